@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(tcestd VERSION 0.1.0 LANGUAGES CXX)
+
+# Top-level detection (as spdlog does) so the libraries can be embedded in another build.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(TCESTD_MASTER_PROJECT ON)
+else()
+  set(TCESTD_MASTER_PROJECT OFF)
+endif()
+
+option(TCESTD_BUILD_TESTS "Build the Catch2 tests" ${TCESTD_MASTER_PROJECT})
+option(TCESTD_BUILD_BENCH "Build the Google Benchmark programs" ${TCESTD_MASTER_PROJECT})
+option(TCESTD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TCESTD_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(TcestdWarnings)
+
+if(TCESTD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+
+add_subdirectory(can)
+add_subdirectory(estimators)
+add_subdirectory(config)
+add_subdirectory(daemon)
+add_subdirectory(tools)
+
+if(TCESTD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TCESTD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

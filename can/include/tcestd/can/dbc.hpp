@@ -1,0 +1,80 @@
+// Reader for DBC files (the Vector CANdb++ text format) into plain structs.
+//
+// Understood: VERSION, NS_, BS_, BU_, BO_ (messages), SG_ (signals: Intel/Motorola, sign,
+// factor, offset, min/max, unit, receivers, multiplexor `M` and multiplexed `m<k>` markers),
+// CM_ (comments, also multi-line), BA_DEF_/BA_DEF_DEF_/BA_ (attributes: GenMsgCycleTime is
+// read into the message's cycle time), VAL_ / VAL_TABLE_ (value descriptions), and the other
+// sections are skipped statement by statement. The reader takes text, not a file: it does no
+// I/O, so the daemon, the configuration loader and the fuzzer feed it the same way.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tcestd/can/signal_codec.hpp"
+
+namespace tcestd::can {
+
+struct DbcSignal {
+  std::string name;
+  SignalLayout layout;
+  double minimum = 0.0;  ///< [min|max] of the SG_ line; both 0 means "no range given"
+  double maximum = 0.0;
+  std::string unit;
+  std::vector<std::string> receivers;
+  bool is_multiplexor = false;      ///< `M`
+  bool is_multiplexed = false;      ///< `m<k>` (or `m<k>M`)
+  std::uint32_t multiplex_value = 0;
+  std::string comment;
+  std::map<std::int64_t, std::string> value_descriptions;  ///< from VAL_
+  int line = 0;                                             ///< line of the SG_ statement
+};
+
+struct DbcMessage {
+  std::uint32_t id = 0;   ///< identifier without the extended flag
+  bool extended = false;  ///< bit 31 of the BO_ id set in the file
+  std::string name;
+  std::uint8_t length = 0;  ///< payload bytes (DLC of the BO_ line; up to 64 for FD)
+  std::string transmitter;
+  std::vector<DbcSignal> signals;
+  int cycle_time_ms = 0;  ///< BA_ "GenMsgCycleTime" if given, else 0
+  std::string comment;
+  int line = 0;  ///< line of the BO_ statement
+
+  const DbcSignal* find_signal(std::string_view signal_name) const;
+};
+
+struct DbcError {
+  int line = 0;
+  int column = 0;
+  std::string message;  ///< what was expected, e.g. "expected '|' after start bit"
+};
+
+struct DbcDatabase {
+  std::string version;
+  std::vector<std::string> nodes;
+  std::vector<DbcMessage> messages;
+
+  const DbcMessage* find_message(std::string_view message_name) const;
+  const DbcMessage* find_message(std::uint32_t id, bool extended) const;
+  std::size_t signal_count() const;
+};
+
+struct DbcParseResult {
+  DbcDatabase db;
+  std::vector<DbcError> errors;  ///< empty when the text parsed
+  bool ok() const { return errors.empty(); }
+};
+
+/// Parse DBC text. Errors are collected with line and column (1-based); the reader goes on
+/// after a bad statement so that one pass reports them all. Statements that refer to a
+/// message or signal that does not exist (CM_, BA_, VAL_) are errors too.
+DbcParseResult parse_dbc(std::string_view text);
+
+/// Write a database back as DBC text (used by `tcestd dbc` for the output frames).
+std::string format_dbc(const DbcDatabase& db);
+
+}  // namespace tcestd::can

@@ -1,0 +1,90 @@
+// A vehicle configuration, loaded from YAML (and the DBC files it names) and validated once
+// at start-up. Nothing here is touched by the loop except through the resolved structs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tcestd/can/signal_codec.hpp"
+#include "tcestd/estimators/inputs.hpp"
+#include "tcestd/estimators/pipeline.hpp"
+#include "tcestd/estimators/touchpoint/actuator_params.hpp"
+
+namespace tcestd::config {
+
+/// Where an input role's value lives on the bus, and how to turn it into SI.
+struct SignalSource {
+  std::uint32_t id = 0;
+  bool extended = false;
+  std::uint8_t frame_len = 8;  ///< expected payload bytes (the DBC message length)
+  can::SignalLayout layout;
+  std::string unit;             ///< as written (after the DBC's, if overridden)
+  double si_scale = 1.0;        ///< si = physical * si_scale + si_offset
+  double si_offset = 0.0;
+  bool has_range = false;       ///< physical [minimum, maximum] checked per frame
+  double minimum = 0.0;
+  double maximum = 0.0;
+  std::int64_t period_ns = 0;   ///< expected period
+  std::int64_t timeout_ns = 0;  ///< older than this: invalid
+  std::string message;          ///< DBC message and signal, when named by DBC
+  std::string signal;
+  int line = 0;                 ///< configuration line that declared it
+};
+
+struct InputRole {
+  bool configured = false;  ///< false: the vehicle does not provide it (absent)
+  SignalSource source;
+};
+
+struct TickConfig {
+  std::int64_t period_ns = 10'000'000;  ///< fixed period in log time (replay) or monotonic time
+  bool triggered = false;               ///< tick on each arrival of the trigger frame instead
+  std::uint32_t trigger_id = 0;
+  bool trigger_extended = false;
+  std::int64_t max_gap_ns = 5'000'000'000;  ///< longer silences in a log are skipped, not ticked
+};
+
+struct OutputConfig {
+  std::string interface = "can0";
+  std::uint32_t base_id = 0x6A0;  ///< four consecutive identifiers from here
+  bool extended = false;
+};
+
+struct Config {
+  std::string path;          ///< the YAML file
+  std::string vehicle_name;
+  std::vector<std::string> interfaces;
+  std::array<InputRole, est::kRoleCount> inputs{};
+  TickConfig tick;
+  OutputConfig outputs;
+  est::PipelineParams pipeline;
+  est::ActuatorParams actuator;
+
+  const InputRole& role(est::Role r) const { return inputs[static_cast<std::size_t>(r)]; }
+};
+
+struct ConfigError {
+  std::string file;
+  int line = 0;    ///< 1-based, 0 when the error concerns the file as a whole
+  int column = 0;  ///< 1-based
+  std::string message;
+  /// `file:line:column: message`
+  std::string to_string() const;
+};
+
+struct LoadResult {
+  Config config;
+  std::vector<ConfigError> errors;
+  bool ok() const { return errors.empty(); }
+};
+
+/// Load and validate a configuration file; DBC paths are relative to its folder.
+LoadResult load_config(const std::string& path);
+
+/// The same from text already in memory (tests, fuzzing); `path` names it in errors and
+/// sets the folder DBC paths are relative to.
+LoadResult load_config_text(const std::string& text, const std::string& path);
+
+}  // namespace tcestd::config

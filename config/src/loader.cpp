@@ -1,0 +1,778 @@
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include "tcestd/can/dbc.hpp"
+#include "tcestd/can/frame.hpp"
+#include "tcestd/config/config.hpp"
+#include "tcestd/config/units.hpp"
+
+namespace tcestd::config {
+
+std::string ConfigError::to_string() const {
+  std::ostringstream s;
+  s << file;
+  if (line > 0) s << ':' << line << ':' << column;
+  s << ": " << message;
+  return s.str();
+}
+
+namespace {
+
+using est::Role;
+
+struct Ctx {
+  std::string file;
+  std::vector<ConfigError>* errors;
+
+  void error(const YAML::Mark& m, const std::string& msg) const {
+    if (m.is_null())
+      errors->push_back({file, 0, 0, msg});
+    else
+      errors->push_back({file, m.line + 1, m.column + 1, msg});
+  }
+};
+
+// A YAML mapping whose keys are checked: every key a reader asks for becomes known, and
+// finish() reports the ones nobody asked for (a misspelt key must not be silently ignored).
+class MapView {
+ public:
+  MapView(const Ctx& ctx, const YAML::Node& node, std::string where)
+      : ctx_(ctx), node_(node), where_(std::move(where)) {
+    if (node_ && !node_.IsMap() && !node_.IsNull()) {
+      ctx_.error(node_.Mark(), "'" + where_ + "' must be a mapping of keys to values");
+      usable_ = false;
+    }
+  }
+  YAML::Node take(const std::string& key) {
+    known_.push_back(key);
+    if (!usable_ || !node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    return node_[key];
+  }
+  bool has(const std::string& key) const {
+    return usable_ && node_ && node_.IsMap() && node_[key];
+  }
+  const YAML::Node& node() const { return node_; }
+  const std::string& where() const { return where_; }
+  const Ctx& ctx() const { return ctx_; }
+  YAML::Mark mark() const { return node_ ? node_.Mark() : YAML::Mark::null_mark(); }
+
+  void finish() const {
+    if (!usable_ || !node_ || !node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+      std::string expected;
+      for (const auto& k : known_) expected += (expected.empty() ? "" : ", ") + k;
+      ctx_.error(kv.first.Mark(),
+                 "unknown key '" + key + "' in '" + where_ + "' (expected one of: " + expected + ")");
+    }
+  }
+
+ private:
+  const Ctx& ctx_;
+  YAML::Node node_;
+  std::string where_;
+  std::vector<std::string> known_;
+  bool usable_ = true;
+};
+
+enum class Check { kAny, kPositive, kNonNegative, kUnitInterval };
+
+std::string key_path(const MapView& m, const std::string& key) { return m.where() + "." + key; }
+
+// A number under `key`; false (and an error where appropriate) when absent or bad.
+bool number(MapView& m, const std::string& key, double& out, Check check, bool required = false) {
+  const YAML::Node n = m.take(key);
+  if (!n) {
+    if (required) m.ctx().error(m.mark(), "missing required key '" + key_path(m, key) + "'");
+    return false;
+  }
+  double v = 0.0;
+  bool ok = n.IsScalar();
+  if (ok) {
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      ok = false;
+    }
+  }
+  if (!ok) {
+    m.ctx().error(n.Mark(), "expected a number for '" + key_path(m, key) + "'");
+    return false;
+  }
+  const char* why = nullptr;
+  if (!std::isfinite(v))
+    why = "a finite number";
+  else if (check == Check::kPositive && !(v > 0.0))
+    why = "a positive number";
+  else if (check == Check::kNonNegative && !(v >= 0.0))
+    why = "a number >= 0";
+  else if (check == Check::kUnitInterval && !(v > 0.0 && v <= 1.0))
+    why = "a number in (0, 1]";
+  if (why) {
+    m.ctx().error(n.Mark(), "expected " + std::string(why) + " for '" + key_path(m, key) +
+                                "', got " + n.Scalar());
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+// Integers accept decimal and 0x-prefixed hexadecimal (CAN identifiers are written in hex).
+bool integer(MapView& m, const std::string& key, std::uint64_t& out, std::uint64_t max,
+             bool required = false) {
+  const YAML::Node n = m.take(key);
+  if (!n) {
+    if (required) m.ctx().error(m.mark(), "missing required key '" + key_path(m, key) + "'");
+    return false;
+  }
+  std::string s = n.IsScalar() ? n.Scalar() : std::string();
+  int base = 10;
+  std::size_t skip = 0;
+  if (s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X')) {
+    base = 16;
+    skip = 2;
+  }
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(s.data() + skip, s.data() + s.size(), v, base);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || v > max) {
+    m.ctx().error(n.Mark(), "expected an integer 0.." + std::to_string(max) + " for '" +
+                                key_path(m, key) + "'" + (s.empty() ? "" : ", got " + s));
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool boolean(MapView& m, const std::string& key, bool& out) {
+  const YAML::Node n = m.take(key);
+  if (!n) return false;
+  bool ok = n.IsScalar();
+  if (ok) {
+    try {
+      out = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      ok = false;
+    }
+  }
+  if (!ok) m.ctx().error(n.Mark(), "expected true or false for '" + key_path(m, key) + "'");
+  return ok;
+}
+
+bool string(MapView& m, const std::string& key, std::string& out, bool required = false) {
+  const YAML::Node n = m.take(key);
+  if (!n) {
+    if (required) m.ctx().error(m.mark(), "missing required key '" + key_path(m, key) + "'");
+    return false;
+  }
+  if (!n.IsScalar()) {
+    m.ctx().error(n.Mark(), "expected a string for '" + key_path(m, key) + "'");
+    return false;
+  }
+  out = n.Scalar();
+  return true;
+}
+
+std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
+
+struct LoadedDbc {
+  std::string name;  ///< as written in the configuration
+  std::string path;
+  can::DbcDatabase db;
+  bool failed = false;  ///< unreadable or invalid: its errors are reported, lookups stay quiet
+};
+
+std::optional<std::string> read_file(const std::string& path, std::string& why) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    why = std::strerror(errno);
+    return std::nullopt;
+  }
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
+                                 const std::filesystem::path& dir) {
+  std::vector<LoadedDbc> out;
+  if (!node) return out;
+  std::vector<YAML::Node> items;
+  if (node.IsScalar()) {
+    items.push_back(node);
+  } else if (node.IsSequence()) {
+    for (const auto& n : node) items.push_back(n);
+  } else {
+    ctx.error(node.Mark(), "expected a DBC file name or a list of them for 'dbc'");
+    return out;
+  }
+  for (const auto& n : items) {
+    if (!n.IsScalar()) {
+      ctx.error(n.Mark(), "expected a DBC file name");
+      continue;
+    }
+    const std::string name = n.Scalar();
+    const std::filesystem::path p =
+        std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    std::string why;
+    const auto text = read_file(p.string(), why);
+    if (!text) {
+      ctx.error(n.Mark(), "cannot read DBC file '" + p.string() + "': " + why);
+      out.push_back(LoadedDbc{name, p.string(), {}, true});
+      continue;
+    }
+    can::DbcParseResult parsed = can::parse_dbc(*text);
+    for (const auto& e : parsed.errors)
+      ctx.errors->push_back({p.string(), e.line, e.column, e.message});
+    out.push_back(LoadedDbc{name, p.string(), std::move(parsed.db), !parsed.ok()});
+  }
+  return out;
+}
+
+config::Dimension role_dimension(Role r) {
+  switch (r) {
+    case Role::kWheelSpeedFl:
+    case Role::kWheelSpeedFr:
+    case Role::kWheelSpeedRl:
+    case Role::kWheelSpeedRr:
+    case Role::kYawRate: return Dimension::kAngularVelocity;
+    case Role::kAccelX: return Dimension::kAcceleration;
+    case Role::kMotorVoltage:
+    case Role::kCamPosition: return Dimension::kVoltage;
+    case Role::kEngineTorque: return Dimension::kTorque;
+    case Role::kTirePressureFront:
+    case Role::kTirePressureRear: return Dimension::kPressure;
+    case Role::kSteeringAngle: return Dimension::kAngle;
+    default: return Dimension::kDimensionless;
+  }
+}
+
+bool role_required(Role r) {
+  return r == Role::kWheelSpeedFl || r == Role::kWheelSpeedFr || r == Role::kWheelSpeedRl ||
+         r == Role::kWheelSpeedRr || r == Role::kAccelX;
+}
+
+// Find a DBC message by name: in the file named by `dbc:` if given, else in all of them.
+const can::DbcMessage* find_message(const Ctx& ctx, const std::vector<LoadedDbc>& dbcs,
+                                    const YAML::Node& msg_node, const std::string& dbc_name,
+                                    const std::string& name) {
+  const can::DbcMessage* found = nullptr;
+  std::string where;
+  std::string searched;
+  bool any_failed = false;
+  for (const auto& d : dbcs) {
+    if (!dbc_name.empty() && d.name != dbc_name) continue;
+    any_failed |= d.failed;
+    if (d.failed) continue;
+    searched += (searched.empty() ? "" : ", ") + d.name;
+    if (const can::DbcMessage* m = d.db.find_message(name)) {
+      if (found) {
+        ctx.error(msg_node.Mark(), "message '" + name + "' is in both " + where + " and " +
+                                       d.name + "; say which with 'dbc:'");
+        return nullptr;
+      }
+      found = m;
+      where = d.name;
+    }
+  }
+  if (!found && any_failed) return nullptr;  // the DBC's own errors say why
+  if (!found) {
+    if (searched.empty())
+      ctx.error(msg_node.Mark(), dbc_name.empty()
+                                     ? "message '" + name + "' named but no DBC file is loaded"
+                                     : "DBC file '" + dbc_name + "' is not in the 'dbc' list");
+    else
+      ctx.error(msg_node.Mark(), "message '" + name + "' not found in " + searched);
+  }
+  return found;
+}
+
+void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
+                const std::vector<LoadedDbc>& dbcs, InputRole& out) {
+  const std::string name(est::kRoleNames[static_cast<std::size_t>(role)]);
+  if (node.IsScalar() && node.Scalar() == "absent") {
+    out.configured = false;
+    return;
+  }
+  if (!node.IsMap()) {
+    ctx.error(node.Mark(), "input '" + name +
+                               "' must be 'absent' or a mapping (message/signal, or id/start_bit/...)");
+    return;
+  }
+  MapView m(ctx, node, "inputs." + name);
+  SignalSource& s = out.source;
+  s.line = key_line;
+  bool ok = true;
+  double period_ms = 0.0;
+  bool have_period = false;
+  std::string unit;
+  const bool by_dbc = m.has("message") || m.has("signal");
+  if (by_dbc) {
+    std::string dbc_name;
+    string(m, "dbc", dbc_name);
+    ok &= string(m, "message", s.message, true);
+    ok &= string(m, "signal", s.signal, true);
+    for (const char* k : {"id", "extended", "dlc", "start_bit", "length", "byte_order", "signed",
+                          "factor", "offset", "min", "max"})
+      if (m.take(k))
+        ctx.error(node[k].Mark(), std::string("'") + k +
+                                      "' cannot be combined with message/signal: the DBC gives it");
+    if (!ok) return;
+    const can::DbcMessage* msg = find_message(ctx, dbcs, node["message"], dbc_name, s.message);
+    if (!msg) return;
+    const can::DbcSignal* sig = msg->find_signal(s.signal);
+    if (!sig) {
+      std::string names;
+      for (std::size_t i = 0; i < msg->signals.size() && i < 8; ++i)
+        names += (i ? ", " : "") + msg->signals[i].name;
+      if (msg->signals.size() > 8) names += ", ...";
+      ctx.error(node["signal"].Mark(), "signal '" + s.signal + "' not found in message '" +
+                                           s.message + "' (it has: " + names + ")");
+      return;
+    }
+    if (sig->is_multiplexed || sig->is_multiplexor) {
+      ctx.error(node["signal"].Mark(), "signal '" + s.signal +
+                                           "' is multiplexed; multiplexed signals are not supported");
+      return;
+    }
+    s.id = msg->id;
+    s.extended = msg->extended;
+    s.frame_len = msg->length;
+    s.layout = sig->layout;
+    s.unit = sig->unit;
+    if (sig->minimum != 0.0 || sig->maximum != 0.0) {
+      s.has_range = sig->minimum < sig->maximum;
+      s.minimum = sig->minimum;
+      s.maximum = sig->maximum;
+    }
+    if (msg->cycle_time_ms > 0) {
+      period_ms = msg->cycle_time_ms;
+      have_period = true;
+    }
+  } else {
+    std::uint64_t v = 0;
+    ok &= integer(m, "id", v, can::kEffMask, true);
+    s.id = static_cast<std::uint32_t>(v);
+    boolean(m, "extended", s.extended);
+    if (ok && !s.extended && s.id > can::kSffMask) {
+      ctx.error(node["id"].Mark(), "identifier above 0x7FF needs 'extended: true'");
+      ok = false;
+    }
+    if (integer(m, "dlc", v, can::kFdMaxLen)) s.frame_len = static_cast<std::uint8_t>(v);
+    if (integer(m, "start_bit", v, 8u * can::kFdMaxLen - 1u, true))
+      s.layout.start_bit = static_cast<std::uint16_t>(v);
+    else
+      ok = false;
+    if (integer(m, "length", v, 64, true))
+      s.layout.length = static_cast<std::uint8_t>(v);
+    else
+      ok = false;
+    std::string order = "intel";
+    if (string(m, "byte_order", order)) {
+      if (order == "intel" || order == "little_endian") {
+        s.layout.order = can::ByteOrder::kIntel;
+      } else if (order == "motorola" || order == "big_endian") {
+        s.layout.order = can::ByteOrder::kMotorola;
+      } else {
+        ctx.error(node["byte_order"].Mark(),
+                  "expected 'intel' or 'motorola' for 'inputs." + name + ".byte_order'");
+        ok = false;
+      }
+    }
+    boolean(m, "signed", s.layout.is_signed);
+    number(m, "factor", s.layout.factor, Check::kAny);
+    number(m, "offset", s.layout.offset, Check::kAny);
+    const bool has_min = number(m, "min", s.minimum, Check::kAny);
+    const bool has_max = number(m, "max", s.maximum, Check::kAny);
+    if (has_min != has_max) {
+      ctx.error(node.Mark(), "'inputs." + name + "' needs both 'min' and 'max' or neither");
+    } else if (has_min) {
+      if (s.minimum >= s.maximum)
+        ctx.error(node["min"].Mark(), "'min' must be below 'max' in 'inputs." + name + "'");
+      s.has_range = true;
+    }
+    if (!m.has("unit")) {
+      ctx.error(node.Mark(), "missing required key 'inputs." + name + ".unit'");
+      ok = false;
+    }
+    if (ok) {
+      if (const char* why = can::layout_error(s.layout, s.frame_len)) {
+        ctx.error(node["start_bit"].Mark(), "'inputs." + name + "': " + why + " (" +
+                                                std::to_string(s.frame_len) + " bytes)");
+        ok = false;
+      }
+    }
+  }
+  if (string(m, "unit", unit)) s.unit = unit;
+  if (number(m, "period_ms", period_ms, Check::kPositive)) have_period = true;
+  double timeout_ms = 0.0;
+  const bool have_timeout = number(m, "timeout_ms", timeout_ms, Check::kPositive);
+  m.finish();
+  if (!have_period && m.node()["period_ms"].IsDefined() == false) {
+    ctx.error(node.Mark(), "missing 'inputs." + name + ".period_ms'" +
+                               (by_dbc ? " (the DBC gives no GenMsgCycleTime for this message)"
+                                       : std::string()));
+    ok = false;
+  }
+  if (!ok || !have_period) return;
+  s.period_ns = ms_to_ns(period_ms);
+  // Default timeout: ten periods, as opendbc's message validity does.
+  s.timeout_ns = have_timeout ? ms_to_ns(timeout_ms) : 10 * s.period_ns;
+  if (s.timeout_ns < s.period_ns) {
+    ctx.error(node["timeout_ms"].Mark(), "'inputs." + name +
+                                             ".timeout_ms' must not be shorter than its period");
+    return;
+  }
+  const Dimension dim = role_dimension(role);
+  const auto conv = lookup_unit(s.unit);
+  const YAML::Mark unit_mark = m.node()["unit"] ? m.node()["unit"].Mark() : node.Mark();
+  if (!conv) {
+    ctx.error(unit_mark, "unknown unit '" + s.unit + "' for input '" + name + "' (expected " +
+                             std::string(dimension_name(dim)) + ")");
+    return;
+  }
+  if (conv->dimension != dim) {
+    ctx.error(unit_mark, "unit '" + s.unit + "' of input '" + name + "' is not " +
+                             std::string(dimension_name(dim)));
+    return;
+  }
+  s.si_scale = conv->scale;
+  s.si_offset = conv->offset;
+  out.configured = true;
+}
+
+// Two roles in one frame must not share bits, and must agree on the frame's length.
+void check_overlaps(const Ctx& ctx, Config& c) {
+  for (std::size_t a = 0; a < est::kRoleCount; ++a) {
+    const InputRole& ra = c.inputs[a];
+    if (!ra.configured) continue;
+    for (std::size_t b = a + 1; b < est::kRoleCount; ++b) {
+      const InputRole& rb = c.inputs[b];
+      if (!rb.configured || rb.source.id != ra.source.id ||
+          rb.source.extended != ra.source.extended)
+        continue;
+      const std::string na(est::kRoleNames[a]);
+      const std::string nb(est::kRoleNames[b]);
+      char idbuf[16];
+      std::snprintf(idbuf, sizeof idbuf, "0x%X", rb.source.id);
+      if (ra.source.frame_len != rb.source.frame_len) {
+        ctx.errors->push_back({ctx.file, rb.source.line, 1,
+                               "frame " + std::string(idbuf) + " has " +
+                                   std::to_string(rb.source.frame_len) + " bytes for '" + nb +
+                                   "' but " + std::to_string(ra.source.frame_len) + " for '" +
+                                   na + "'"});
+        continue;
+      }
+      // Reported at whichever of the two the file declares later.
+      const bool b_later = rb.source.line >= ra.source.line;
+      const std::string& later = b_later ? nb : na;
+      const std::string& earlier = b_later ? na : nb;
+      const int line = b_later ? rb.source.line : ra.source.line;
+      for (unsigned bit = 0; bit < 8u * ra.source.frame_len; ++bit) {
+        if (can::covers_bit(ra.source.layout, bit) && can::covers_bit(rb.source.layout, bit)) {
+          ctx.errors->push_back({ctx.file, line, 1,
+                                 "input '" + later + "' overlaps input '" + earlier + "' in frame " +
+                                     std::string(idbuf) + " at bit " + std::to_string(bit)});
+          break;
+        }
+      }
+    }
+  }
+}
+
+void parse_vehicle(MapView& v, Config& c) {
+  est::PipelineParams& p = c.pipeline;
+  string(v, "name", c.vehicle_name);
+  double mass = p.tire.mass_kg;
+  number(v, "mass_kg", mass, Check::kPositive);
+  p.tire.mass_kg = p.speed.mass_kg = mass;
+  number(v, "cg_to_front_axle_m", p.tire.cg_to_front_axle_m, Check::kPositive);
+  number(v, "cg_to_rear_axle_m", p.tire.cg_to_rear_axle_m, Check::kPositive);
+  double ifd = p.clutch.front_diff_ratio;
+  number(v, "front_diff_ratio", ifd, Check::kPositive);
+  p.clutch.front_diff_ratio = p.ctm1.front_diff_ratio = ifd;
+  number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, Check::kPositive);
+  number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, Check::kNonNegative);
+  number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, Check::kNonNegative);
+  number(v, "rolling_a", p.speed.rolling_a, Check::kNonNegative);
+  number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, Check::kNonNegative);
+  double g = p.speed.gravity_mps2;
+  number(v, "gravity_mps2", g, Check::kPositive);
+  p.speed.gravity_mps2 = p.tire.gravity_mps2 = g;
+  const YAML::Node gears = v.take("gear_ratios");
+  if (gears) {
+    if (!gears.IsSequence() || gears.size() > est::kMaxGears) {
+      v.ctx().error(gears.Mark(), "expected a list of at most " + std::to_string(est::kMaxGears) +
+                                      " gear ratios for 'vehicle.gear_ratios'");
+    } else {
+      std::uint8_t n = 0;
+      for (const auto& gn : gears) {
+        double r = 0.0;
+        bool ok = gn.IsScalar();
+        if (ok) {
+          try {
+            r = gn.as<double>();
+          } catch (const YAML::Exception&) {
+            ok = false;
+          }
+        }
+        if (!ok || !std::isfinite(r) || r <= 0.0) {
+          v.ctx().error(gn.Mark(), "expected a positive gear ratio");
+          continue;
+        }
+        p.driveline.gear_ratios[++n] = r;
+      }
+      p.driveline.gear_count = n;
+    }
+  }
+  v.finish();
+}
+
+void parse_tires(MapView& t, est::PipelineParams& p) {
+  number(t, "undeformed_radius_front_m", p.tire.undeformed_radius_front_m, Check::kPositive);
+  number(t, "undeformed_radius_rear_m", p.tire.undeformed_radius_rear_m, Check::kPositive);
+  number(t, "lumped_param", p.tire.lumped_tire_param, Check::kPositive);
+  number(t, "stiffness_a_front", p.tire.stiffness_a_front, Check::kAny);
+  number(t, "stiffness_b_front", p.tire.stiffness_b_front, Check::kAny);
+  number(t, "stiffness_a_rear", p.tire.stiffness_a_rear, Check::kAny);
+  number(t, "stiffness_b_rear", p.tire.stiffness_b_rear, Check::kAny);
+  number(t, "stiffness_unit_n_per_m", p.tire.stiffness_unit_n_per_m, Check::kPositive);
+  double kpa = p.tire.nominal_pressure_front_pa * 1e-3;
+  if (number(t, "nominal_pressure_front_kpa", kpa, Check::kPositive))
+    p.tire.nominal_pressure_front_pa = kpa * 1e3;
+  kpa = p.tire.nominal_pressure_rear_pa * 1e-3;
+  if (number(t, "nominal_pressure_rear_kpa", kpa, Check::kPositive))
+    p.tire.nominal_pressure_rear_pa = kpa * 1e3;
+  double cf = p.speed.stiffness_front_n;
+  number(t, "longitudinal_stiffness_front_n", cf, Check::kPositive);
+  p.speed.stiffness_front_n = p.ctm1.stiffness_front_n = cf;
+  number(t, "longitudinal_stiffness_rear_n", p.speed.stiffness_rear_n, Check::kPositive);
+  t.finish();
+}
+
+void parse_actuator(MapView& a, est::ActuatorParams& p) {
+  number(a, "motor_inertia_kgm2", p.motor_inertia_kgm2, Check::kPositive);
+  number(a, "motor_damping_nms", p.motor_damping_nms, Check::kNonNegative);
+  number(a, "motor_resistance_ohm", p.motor_resistance_ohm, Check::kPositive);
+  number(a, "motor_inductance_h", p.motor_inductance_h, Check::kPositive);
+  number(a, "torque_constant_nm_per_a", p.torque_constant_nm_per_a, Check::kPositive);
+  number(a, "back_emf_v_s_per_rad", p.back_emf_v_s_per_rad, Check::kPositive);
+  number(a, "supply_voltage_v", p.supply_voltage_v, Check::kPositive);
+  number(a, "reduction_ratio", p.reduction_ratio, Check::kPositive);
+  number(a, "reduction_efficiency", p.reduction_efficiency, Check::kUnitInterval);
+  number(a, "lever_ratio", p.lever_ratio, Check::kPositive);
+  number(a, "lever_efficiency", p.lever_efficiency, Check::kUnitInterval);
+  number(a, "ramp_efficiency", p.ramp_efficiency, Check::kUnitInterval);
+  number(a, "cam_slope_m_per_rad", p.cam_slope_m_per_rad, Check::kPositive);
+  number(a, "cam_intercept_m", p.cam_intercept_m, Check::kAny);
+  number(a, "ball_ramp_gain", p.ball_ramp_gain, Check::kPositive);
+  number(a, "ball_ramp_offset_m", p.ball_ramp_offset_m, Check::kAny);
+  number(a, "ball_orbit_radius_m", p.ball_orbit_radius_m, Check::kPositive);
+  double deg = p.ramp_angle_rad * 180.0 / std::numbers::pi;
+  if (number(a, "ramp_angle_deg", deg, Check::kPositive)) {
+    if (deg >= 90.0)
+      a.ctx().error(a.node()["ramp_angle_deg"].Mark(), "expected a ramp angle below 90 degrees");
+    p.ramp_angle_rad = deg * std::numbers::pi / 180.0;
+  }
+  number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, Check::kPositive);
+  number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, Check::kPositive);
+  number(a, "cam_sensor_offset_v", p.cam_sensor_offset_v, Check::kAny);
+  number(a, "cam_sensor_gain_v_per_rad", p.cam_sensor_gain_v_per_rad, Check::kAny);
+  if (p.cam_sensor_gain_v_per_rad == 0.0)
+    a.ctx().error(a.mark(), "'actuator.cam_sensor_gain_v_per_rad' must not be zero");
+  a.finish();
+}
+
+void parse_estimators(MapView& e, est::PipelineParams& p) {
+  MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
+  number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, Check::kPositive);
+  speed.finish();
+  MapView cs(e.ctx(), e.take("clutch_state"), "estimators.clutch_state");
+  number(cs, "slip_threshold_rpm", p.clutch.slip_threshold_rpm, Check::kPositive);
+  number(cs, "hysteresis_rpm", p.clutch.hysteresis_rpm, Check::kNonNegative);
+  number(cs, "open_below_cam_v", p.clutch.open_below_cam_v, Check::kAny);
+  if (p.clutch.hysteresis_rpm >= p.clutch.slip_threshold_rpm)
+    e.ctx().error(cs.mark(), "'estimators.clutch_state.hysteresis_rpm' must be below "
+                             "'slip_threshold_rpm'");
+  cs.finish();
+  MapView c1(e.ctx(), e.take("ctm1"), "estimators.ctm1");
+  number(c1, "min_speed_mps", p.ctm1.min_speed_mps, Check::kPositive);
+  number(c1, "accel_filter_tau_s", p.ctm1.accel_filter_tau_s, Check::kNonNegative);
+  number(c1, "max_dt_s", p.ctm1.max_dt_s, Check::kPositive);
+  c1.finish();
+  e.finish();
+}
+
+void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick) {
+  double ms = 10.0;
+  if (number(t, "period_ms", ms, Check::kPositive)) tick.period_ns = ms_to_ns(ms);
+  if (tick.period_ns <= 0) t.ctx().error(t.node()["period_ms"].Mark(), "tick period rounds to 0 ns");
+  double gap = 5.0;
+  if (number(t, "max_gap_s", gap, Check::kPositive)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
+  const YAML::Node trig = t.take("trigger");
+  if (trig) {
+    MapView tr(t.ctx(), trig, "tick.trigger");
+    std::string msg;
+    std::uint64_t id = 0;
+    const bool by_name = string(tr, "message", msg);
+    const bool by_id = integer(tr, "id", id, can::kEffMask);
+    bool ext = false;
+    boolean(tr, "extended", ext);
+    tr.finish();
+    if (by_name == by_id) {
+      t.ctx().error(trig.Mark(), "'tick.trigger' needs exactly one of 'message' or 'id'");
+    } else if (by_name) {
+      if (const can::DbcMessage* m = find_message(t.ctx(), dbcs, trig["message"], "", msg)) {
+        tick.triggered = true;
+        tick.trigger_id = m->id;
+        tick.trigger_extended = m->extended;
+      }
+    } else {
+      if (!ext && id > can::kSffMask) {
+        t.ctx().error(trig["id"].Mark(), "identifier above 0x7FF needs 'extended: true'");
+      } else {
+        tick.triggered = true;
+        tick.trigger_id = static_cast<std::uint32_t>(id);
+        tick.trigger_extended = ext;
+      }
+    }
+  }
+  t.finish();
+}
+
+void parse_outputs(MapView& o, Config& c) {
+  string(o, "interface", c.outputs.interface);
+  std::uint64_t id = c.outputs.base_id;
+  boolean(o, "extended", c.outputs.extended);
+  if (integer(o, "base_id", id, can::kEffMask)) {
+    if (!c.outputs.extended && id + 3 > can::kSffMask)
+      o.ctx().error(o.node()["base_id"].Mark(),
+                    "'outputs.base_id' + 3 must fit in 11 bits, or set 'extended: true'");
+    c.outputs.base_id = static_cast<std::uint32_t>(id);
+  }
+  o.finish();
+  for (std::size_t r = 0; r < est::kRoleCount; ++r) {
+    const InputRole& in = c.inputs[r];
+    if (in.configured && in.source.extended == c.outputs.extended &&
+        in.source.id >= c.outputs.base_id && in.source.id <= c.outputs.base_id + 3) {
+      o.ctx().error(o.mark(), "output frames 'outputs.base_id'..+3 collide with the frame of input '" +
+                                  std::string(est::kRoleNames[r]) + "'");
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+LoadResult load_config_text(const std::string& text, const std::string& path) {
+  LoadResult res;
+  res.config.path = path;
+  Ctx ctx{path, &res.errors};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    ctx.error(e.mark, "YAML syntax: " + e.msg);
+    return res;
+  } catch (const YAML::Exception& e) {
+    ctx.error(e.mark, std::string("YAML: ") + e.what());
+    return res;
+  }
+  if (!root.IsMap()) {
+    ctx.error(root.Mark(), "expected a mapping at the top of the configuration");
+    return res;
+  }
+  try {
+    Config& c = res.config;
+    MapView top(ctx, root, "configuration");
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    const std::vector<LoadedDbc> dbcs = load_dbcs(ctx, top.take("dbc"), dir);
+
+    MapView can_view(ctx, top.take("can"), "can");
+    const YAML::Node ifs = can_view.take("interfaces");
+    if (ifs && ifs.IsSequence() && ifs.size() > 0) {
+      for (const auto& n : ifs) {
+        if (n.IsScalar() && !n.Scalar().empty() && n.Scalar().size() < 16)
+          c.interfaces.push_back(n.Scalar());
+        else
+          ctx.error(n.Mark(), "expected an interface name of 1 to 15 characters");
+      }
+    } else {
+      ctx.error(ifs ? ifs.Mark() : can_view.mark(),
+                "expected 'can.interfaces' as a non-empty list of interface names");
+    }
+    can_view.finish();
+
+    MapView tick(ctx, top.take("tick"), "tick");
+    parse_tick(tick, dbcs, c.tick);
+
+    const YAML::Node inputs = top.take("inputs");
+    if (!inputs || !inputs.IsMap()) {
+      ctx.error(inputs ? inputs.Mark() : root.Mark(), "expected an 'inputs' mapping of roles");
+    } else {
+      MapView iv(ctx, inputs, "inputs");
+      for (std::size_t r = 0; r < est::kRoleCount; ++r) {
+        const std::string name(est::kRoleNames[r]);
+        const YAML::Node n = iv.take(name);
+        const auto role = static_cast<Role>(r);
+        if (!n) {
+          if (role_required(role))
+            ctx.error(inputs.Mark(), "missing required input '" + name + "'");
+          continue;
+        }
+        int key_line = n.Mark().line + 1;
+        for (const auto& kv : inputs)
+          if (kv.first.IsScalar() && kv.first.Scalar() == name) key_line = kv.first.Mark().line + 1;
+        parse_role(ctx, n, key_line, role, dbcs, c.inputs[r]);
+        if (role_required(role) && n.IsScalar() && n.Scalar() == "absent")
+          ctx.error(n.Mark(), "input '" + name + "' is required and cannot be absent");
+      }
+      iv.finish();
+    }
+    check_overlaps(ctx, c);
+
+    MapView vehicle(ctx, top.take("vehicle"), "vehicle");
+    parse_vehicle(vehicle, c);
+    MapView tires(ctx, top.take("tires"), "tires");
+    parse_tires(tires, c.pipeline);
+    MapView actuator(ctx, top.take("actuator"), "actuator");
+    parse_actuator(actuator, c.actuator);
+    MapView estimators(ctx, top.take("estimators"), "estimators");
+    parse_estimators(estimators, c.pipeline);
+    MapView outputs(ctx, top.take("outputs"), "outputs");
+    parse_outputs(outputs, c);
+    top.finish();
+
+    for (std::size_t r = 0; r < est::kRoleCount; ++r)
+      if (c.inputs[r].configured) c.pipeline.configured_inputs |= 1u << r;
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp throws on shapes the walk above did not anticipate; report, never crash.
+    ctx.error(e.mark, std::string("unexpected structure: ") + e.what());
+  }
+  return res;
+}
+
+LoadResult load_config(const std::string& path) {
+  std::string why;
+  const auto text = read_file(path, why);
+  if (!text) {
+    LoadResult res;
+    res.config.path = path;
+    res.errors.push_back({path, 0, 0, "cannot read configuration: " + why});
+    return res;
+  }
+  return load_config_text(*text, path);
+}
+
+}  // namespace tcestd::config

@@ -1,0 +1,69 @@
+// The deterministic core shared by replay and live operation: frames in timestamp order
+// update the input table; ticks come at a fixed period of frame time or on each arrival of
+// a trigger frame; each tick snapshots the table, runs the pipeline and encodes the outputs.
+// Time is whatever the frames carry (log time in replay), never a clock read here.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/input_table.hpp"
+#include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/estimators/pipeline.hpp"
+
+namespace tcestd::daemon {
+
+/// Receives each tick's outputs and their encoded frames.
+class TickSink {
+ public:
+  virtual ~TickSink() = default;
+  virtual void on_tick(const est::Outputs& out,
+                       const std::array<can::Frame, kOutputFrameCount>& frames) = 0;
+};
+
+struct EngineCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t frames_used = 0;     ///< data frames whose ID some role uses
+  std::uint64_t frames_unknown = 0;  ///< data frames no role uses
+  std::uint64_t out_of_order = 0;    ///< frames older than the frame before them
+  std::uint64_t gaps_skipped = 0;    ///< silences longer than max_gap, not ticked through
+  std::uint64_t bad_input_frames = 0;
+  std::array<std::uint64_t, 4> clutch_state_ticks{};  ///< by est::ClutchState
+  std::array<std::uint64_t, 16> valid_ticks{};        ///< per valid bit
+  double t_f_sum = 0.0;     ///< sum of valid T_f, for the summary's mean
+  double t_f_max = 0.0;
+  double v_max = 0.0;
+};
+
+class Engine {
+ public:
+  Engine(const config::Config& c, TickSink& sink);
+
+  /// One data frame received at `time_ns`. Runs the fixed-period ticks due before it.
+  void on_frame(const can::Frame& f, std::int64_t time_ns);
+
+  const EngineCounters& counters() const { return counters_; }
+  const InputTable& inputs() const { return table_; }
+  const OutputFrames& output_frames() const { return frames_; }
+
+ private:
+  void tick(std::int64_t time_ns);
+  std::int64_t align_up(std::int64_t t) const;
+
+  config::TickConfig tick_cfg_;
+  std::uint32_t trigger_key_ = 0;
+  InputTable table_;
+  est::Pipeline pipeline_;
+  OutputFrames frames_;
+  TickSink& sink_;
+  bool started_ = false;
+  std::int64_t next_tick_ns_ = 0;
+  std::int64_t last_frame_ns_ = 0;
+  est::Snapshot snapshot_{};
+  std::array<can::Frame, kOutputFrameCount> encoded_{};
+  HealthCounters health_{};
+  EngineCounters counters_{};
+};
+
+}  // namespace tcestd::daemon

@@ -1,0 +1,47 @@
+// `tcestd replay`: a candump log through the engine as fast as the machine allows, the
+// outputs written as a candump log and/or CSV. Same log and configuration, same bytes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/engine.hpp"
+
+namespace tcestd::daemon {
+
+struct ReplayOptions {
+  std::string log_path;
+  std::string out_log;   ///< candump log of the output frames ("" = none)
+  std::string csv_path;  ///< CSV of the outputs ("" = none)
+  bool skip_bad_lines = false;  ///< count and go on instead of stopping at the first
+  bool progress = false;        ///< show progress on stderr
+};
+
+struct ReplayReport {
+  std::uint64_t lines = 0;
+  std::uint64_t frames = 0;         ///< lines that held a frame
+  std::uint64_t skipped_lines = 0;  ///< lines without a frame (not starting with '(')
+  std::uint64_t bad_lines = 0;
+  std::vector<std::string> first_bad;  ///< `file:line:col: reason` of the first few
+  std::uint64_t other_interface = 0;   ///< frames on interfaces the configuration does not list
+  std::uint64_t error_frames = 0;
+  std::uint64_t remote_frames = 0;
+  std::uint64_t output_frames = 0;
+  std::uint64_t csv_rows = 0;
+  std::int64_t first_ns = 0;
+  std::int64_t last_ns = 0;
+  EngineCounters engine;
+  std::array<RoleCounters, est::kRoleCount> roles{};
+  std::string error;  ///< set when the replay stopped (bad line, I/O error)
+};
+
+/// Run a replay. Returns 0 on success, 1 when it stopped on an error (see report.error).
+int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& report);
+
+/// A summary a person can read: what was read, what was estimated, what was written.
+std::string format_summary(const config::Config& c, const ReplayOptions& opt,
+                           const ReplayReport& r);
+
+}  // namespace tcestd::daemon

@@ -1,0 +1,72 @@
+#include "tcestd/daemon/engine.hpp"
+
+#include <cmath>
+
+namespace tcestd::daemon {
+
+Engine::Engine(const config::Config& c, TickSink& sink)
+    : tick_cfg_(c.tick),
+      trigger_key_(can::frame_key(c.tick.trigger_id, c.tick.trigger_extended)),
+      table_(c),
+      pipeline_(c.pipeline),
+      frames_(c.outputs),
+      sink_(sink) {}
+
+std::int64_t Engine::align_up(std::int64_t t) const {
+  // Ticks fall on whole multiples of the period, so two replays of logs that start at
+  // different moments still tick at the same instants of log time.
+  const std::int64_t p = tick_cfg_.period_ns;
+  const std::int64_t q = t / p;
+  return (q * p < t ? q + 1 : q) * p;
+}
+
+void Engine::on_frame(const can::Frame& f, std::int64_t time_ns) {
+  if (!tick_cfg_.triggered) {
+    if (!started_) {
+      next_tick_ns_ = align_up(time_ns);
+      started_ = true;
+    }
+    if (time_ns - next_tick_ns_ >= tick_cfg_.max_gap_ns) {
+      ++counters_.gaps_skipped;
+      next_tick_ns_ = align_up(time_ns);
+    }
+    // A tick at T sees the frames stamped before T; a frame stamped exactly T comes after it.
+    while (next_tick_ns_ <= time_ns) {
+      tick(next_tick_ns_);
+      next_tick_ns_ += tick_cfg_.period_ns;
+    }
+  }
+  if (time_ns < last_frame_ns_) ++counters_.out_of_order;
+  last_frame_ns_ = time_ns;
+  if (table_.apply(f, time_ns))
+    ++counters_.frames_used;
+  else
+    ++counters_.frames_unknown;
+  if (tick_cfg_.triggered && can::frame_key(f.id, f.extended) == trigger_key_) tick(time_ns);
+}
+
+void Engine::tick(std::int64_t time_ns) {
+  table_.snapshot(time_ns, snapshot_);
+  const est::Outputs out = pipeline_.step(snapshot_);
+
+  std::uint64_t bad = 0;
+  for (const RoleCounters& rc : table_.counters()) bad += rc.wrong_length + rc.out_of_range;
+  counters_.bad_input_frames = bad;
+  health_.bad_input_frames = static_cast<std::uint32_t>(bad > 0xFFFFFFFFu ? 0xFFFFFFFFu : bad);
+  frames_.encode(out, health_, encoded_);
+  ++health_.tick_counter;
+
+  ++counters_.ticks;
+  counters_.clutch_state_ticks[static_cast<std::size_t>(out.clutch_state) & 3u]++;
+  for (std::size_t b = 0; b < counters_.valid_ticks.size(); ++b)
+    if (out.valid_bits >> b & 1u) ++counters_.valid_ticks[b];
+  if (out.valid_bits & est::valid::kFrontTorque) {
+    counters_.t_f_sum += out.t_f_nm;
+    if (std::fabs(out.t_f_nm) > std::fabs(counters_.t_f_max)) counters_.t_f_max = out.t_f_nm;
+  }
+  if ((out.valid_bits & est::valid::kVehicleSpeed) && out.v_mps > counters_.v_max)
+    counters_.v_max = out.v_mps;
+  sink_.on_tick(out, encoded_);
+}
+
+}  // namespace tcestd::daemon

@@ -1,0 +1,145 @@
+// tcestd: transfer-case clutch estimation daemon. Subcommands:
+//   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]
+//   check-config FILE
+//   dbc [-c CONFIG]
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tcestd/can/dbc.hpp"
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/daemon/replay.hpp"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;  ///< also: the configuration is invalid
+
+constexpr const char* kUsage =
+    "usage: tcestd <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
+    "        run the estimators over a candump log (candump -l format) as fast as possible;\n"
+    "        --out writes the output frames as a candump log, --csv one row per tick.\n"
+    "        A malformed log line stops the replay unless --skip-bad-lines is given.\n"
+    "  check-config FILE\n"
+    "        validate a vehicle configuration and the DBC files it names; exit 2 if invalid\n"
+    "  dbc [-c CONFIG]\n"
+    "        print the DBC describing the output frames (identifiers from CONFIG)\n"
+    "  version\n";
+
+int usage_error(const std::string& msg) {
+  std::fprintf(stderr, "tcestd: %s\n%s", msg.c_str(), kUsage);
+  return kExitUsage;
+}
+
+// Loads a configuration, printing each error as one `file:line:col: message` line.
+bool load(const std::string& path, tcestd::config::Config& out) {
+  tcestd::config::LoadResult res = tcestd::config::load_config(path);
+  for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
+  if (!res.ok()) return false;
+  out = std::move(res.config);
+  return true;
+}
+
+int cmd_check_config(const std::vector<std::string>& args) {
+  if (args.size() != 1) return usage_error("check-config takes one configuration file");
+  tcestd::config::Config c;
+  if (!load(args[0], c)) return kExitUsage;
+  std::size_t roles = 0;
+  for (const auto& r : c.inputs) roles += r.configured ? 1 : 0;
+  std::printf("%s: valid (%zu input roles, tick %s)\n", args[0].c_str(), roles,
+              c.tick.triggered ? "on a trigger frame" : "at a fixed period");
+  return kExitOk;
+}
+
+int cmd_dbc(const std::vector<std::string>& args) {
+  tcestd::config::OutputConfig out;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if ((args[i] == "-c" || args[i] == "--config") && i + 1 < args.size()) {
+      tcestd::config::Config c;
+      if (!load(args[++i], c)) return kExitUsage;
+      out = c.outputs;
+    } else {
+      return usage_error("unknown option for dbc: " + args[i]);
+    }
+  }
+  const tcestd::daemon::OutputFrames frames(out);
+  std::fputs(tcestd::can::format_dbc(frames.dbc()).c_str(), stdout);
+  return kExitOk;
+}
+
+int cmd_replay(const std::vector<std::string>& args) {
+  tcestd::daemon::ReplayOptions opt;
+  std::string config_path;
+  bool quiet = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string& dst) {
+      if (i + 1 >= args.size()) return false;
+      dst = args[++i];
+      return true;
+    };
+    if (a == "-c" || a == "--config") {
+      if (!value(config_path)) return usage_error("-c needs a configuration file");
+    } else if (a == "--out") {
+      if (!value(opt.out_log)) return usage_error("--out needs a file");
+    } else if (a == "--csv") {
+      if (!value(opt.csv_path)) return usage_error("--csv needs a file");
+    } else if (a == "--skip-bad-lines") {
+      opt.skip_bad_lines = true;
+    } else if (a == "--quiet" || a == "-q") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      return usage_error("unknown option for replay: " + a);
+    } else if (opt.log_path.empty()) {
+      opt.log_path = a;
+    } else {
+      return usage_error("replay takes one log file");
+    }
+  }
+  if (opt.log_path.empty()) return usage_error("replay needs a log file");
+  if (config_path.empty()) return usage_error("replay needs -c CONFIG");
+  tcestd::config::Config c;
+  if (!load(config_path, c)) return kExitUsage;
+  opt.progress = !quiet && ::isatty(STDERR_FILENO);
+
+  tcestd::daemon::ReplayReport report;
+  const int rc = tcestd::daemon::run_replay(c, opt, report);
+  if (!quiet) std::fputs(tcestd::daemon::format_summary(c, opt, report).c_str(), stdout);
+  if (rc != 0) {
+    std::fprintf(stderr, "%s\n", report.error.c_str());
+    return kExitFailure;
+  }
+  if (report.bad_lines > 0)
+    std::fprintf(stderr, "tcestd: %llu bad log lines skipped\n",
+                 static_cast<unsigned long long>(report.bad_lines));
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage_error("no command given");
+  const std::string cmd = argv[1];
+  std::vector<std::string> args(argv + 2, argv + argc);
+  if (cmd == "replay") return cmd_replay(args);
+  if (cmd == "check-config") return cmd_check_config(args);
+  if (cmd == "dbc") return cmd_dbc(args);
+  if (cmd == "version" || cmd == "--version") {
+    std::printf("tcestd " TCESTD_VERSION "\n");
+    return kExitOk;
+  }
+  if (cmd == "help" || cmd == "--help" || cmd == "-h") {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  return usage_error("unknown command '" + cmd + "'");
+}

@@ -1,0 +1,176 @@
+#include "tcestd/daemon/output_frames.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "tcestd/can/signal_codec.hpp"
+
+namespace tcestd::daemon {
+namespace {
+
+using est::Outputs;
+namespace valid = est::valid;
+
+struct OutputSignal {
+  const char* name;
+  std::uint8_t frame;  ///< index into the output frames
+  can::SignalLayout layout;
+  const char* unit;
+  double (*get)(const Outputs&, const HealthCounters&);
+  std::uint16_t valid_mask;  ///< 0: always valid (bit fields, counters)
+  bool has_na;               ///< reserves the not-available raw value
+  const char* comment;
+};
+
+constexpr can::SignalLayout intel(std::uint16_t start, std::uint8_t len, bool is_signed,
+                                  double factor, double offset = 0.0) {
+  return can::SignalLayout{start, len, can::ByteOrder::kIntel, is_signed, factor, offset};
+}
+
+// Signal table in frame order. Layout changes are a compatibility break for consumers: keep
+// existing positions and add new signals in free bits.
+const OutputSignal kSignals[] = {
+    {"TcTorqueFront", 0, intel(0, 16, true, 0.25), "Nm",
+     [](const Outputs& o, const HealthCounters&) { return o.t_f_nm; }, valid::kFrontTorque, true,
+     "Front propeller-shaft (clutch) torque T_f"},
+    {"TcTorqueFrontSd", 0, intel(16, 16, false, 0.25), "Nm",
+     [](const Outputs& o, const HealthCounters&) { return o.t_f_sd_nm; }, valid::kFrontTorque,
+     true, "Standard deviation of T_f (not available from CTM-1)"},
+    {"TcTorqueRear", 0, intel(32, 16, true, 0.25), "Nm",
+     [](const Outputs& o, const HealthCounters&) { return o.t_r_nm; }, valid::kRearTorque, true,
+     "Rear propeller-shaft torque T_to - T_f"},
+    {"TcTorqueTransOut", 0, intel(48, 16, true, 0.25), "Nm",
+     [](const Outputs& o, const HealthCounters&) { return o.t_to_nm; }, valid::kRearTorque, true,
+     "Transmission output torque T_to"},
+    {"TcVehicleSpeed", 1, intel(0, 16, false, 0.01), "m/s",
+     [](const Outputs& o, const HealthCounters&) { return o.v_mps; }, valid::kVehicleSpeed, true,
+     "Vehicle speed from the tire force balance (4.11)"},
+    {"TcRadiusFront", 1, intel(16, 16, false, 1e-5), "m",
+     [](const Outputs& o, const HealthCounters&) { return o.r_ef_m; }, valid::kTireRadius, true,
+     "Effective front tire radius"},
+    {"TcRadiusRear", 1, intel(32, 16, false, 1e-5), "m",
+     [](const Outputs& o, const HealthCounters&) { return o.r_er_m; }, valid::kTireRadius, true,
+     "Effective rear tire radius"},
+    {"TcSlipSpeed", 1, intel(48, 16, true, 0.1), "rpm",
+     [](const Outputs& o, const HealthCounters&) { return o.slip_rpm; }, valid::kSlipSpeed, true,
+     "Propeller-shaft slip speed rear minus front (4.20)"},
+    {"TcTouchpoint", 2, intel(0, 16, false, 0.001), "mm",
+     [](const Outputs& o, const HealthCounters&) { return o.x_ct_m * 1e3; }, valid::kTouchpoint,
+     true, "Clutch touchpoint x_ct"},
+    {"TcTouchpointOffset", 2, intel(16, 16, true, 0.001), "mm",
+     [](const Outputs& o, const HealthCounters&) { return o.x_0_m * 1e3; }, valid::kTouchpoint,
+     true, "Touchpoint variation x_0"},
+    {"TcFrictionCoeff", 2, intel(32, 16, false, 1e-5), "",
+     [](const Outputs& o, const HealthCounters&) { return o.mu_c; }, valid::kMuDirect, true,
+     "Clutch friction coefficient (6.3)"},
+    {"TcClutchState", 2, intel(48, 4, false, 1.0), "",
+     [](const Outputs& o, const HealthCounters&) { return double(o.clutch_state); }, 0, false,
+     "0 unknown, 1 open, 2 overtaken, 3 slip"},
+    {"TcValidBits", 3, intel(0, 16, false, 1.0), "",
+     [](const Outputs& o, const HealthCounters&) { return double(o.valid_bits); }, 0, false,
+     "Validity bit per estimate (docs/outputs.md)"},
+    {"TcStatusBits", 3, intel(16, 16, false, 1.0), "",
+     [](const Outputs& o, const HealthCounters&) { return double(o.status_bits); }, 0, false,
+     "Estimator status bits (docs/outputs.md)"},
+    {"TcStaleInputs", 3, intel(32, 16, false, 1.0), "",
+     [](const Outputs& o, const HealthCounters&) { return double(o.stale_inputs); }, 0, false,
+     "Bit per input role configured but not valid"},
+    {"TcTickCounter", 3, intel(48, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.tick_counter); }, 0, false,
+     "Rolling tick counter"},
+    {"TcBadInputFrames", 3, intel(56, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0,
+     false, "Input frames rejected (wrong length or out of range), saturating at 255"},
+};
+
+constexpr const char* kMessageNames[kOutputFrameCount] = {"TCESTD_TORQUE", "TCESTD_SPEED",
+                                                          "TCESTD_CLUTCH", "TCESTD_HEALTH"};
+
+std::uint64_t na_raw(const can::SignalLayout& l) {
+  const std::uint64_t all = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
+  return l.is_signed ? (1ull << (l.length - 1)) : all;
+}
+
+}  // namespace
+
+OutputFrames::OutputFrames(const config::OutputConfig& c) {
+  db_.version = "tcestd output frames";
+  db_.nodes = {"TCESTD"};
+  for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
+    can::DbcMessage m;
+    m.id = c.base_id + static_cast<std::uint32_t>(k);
+    m.extended = c.extended;
+    m.name = kMessageNames[k];
+    m.length = 8;
+    m.transmitter = "TCESTD";
+    m.cycle_time_ms = 10;
+    for (const OutputSignal& s : kSignals) {
+      if (s.frame != k) continue;
+      can::DbcSignal d;
+      d.name = s.name;
+      d.layout = s.layout;
+      d.minimum = can::raw_min_physical(s.layout);
+      d.maximum = can::raw_max_physical(s.layout);
+      if (s.has_na) {
+        // The reserved raw value is outside the range a consumer should accept.
+        if (s.layout.is_signed)
+          d.minimum += s.layout.factor;
+        else
+          d.maximum -= s.layout.factor;
+        d.value_descriptions[s.layout.is_signed ? -(1ll << (s.layout.length - 1))
+                                                : static_cast<std::int64_t>(na_raw(s.layout))] =
+            "not available";
+      }
+      d.unit = s.unit;
+      d.receivers = {"Vector__XXX"};
+      d.comment = s.comment;
+      m.signals.push_back(std::move(d));
+    }
+    db_.messages.push_back(std::move(m));
+  }
+}
+
+void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
+                          std::array<can::Frame, kOutputFrameCount>& frames) const {
+  for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
+    can::Frame& f = frames[k];
+    f = can::Frame{};
+    f.id = db_.messages[k].id;
+    f.extended = db_.messages[k].extended;
+    f.len = 8;
+  }
+  for (const OutputSignal& s : kSignals) {
+    std::uint8_t* data = frames[s.frame].data.data();
+    double v = s.get(out, health);
+    const bool ok = std::isfinite(v) && (s.valid_mask == 0 || (out.valid_bits & s.valid_mask));
+    if (!ok) {
+      can::insert_raw(s.layout, data, na_raw(s.layout));
+      continue;
+    }
+    if (s.has_na) {
+      // Saturate valid values one step inside the range so they never read as not-available.
+      const double lo = can::raw_min_physical(s.layout) + (s.layout.is_signed ? s.layout.factor : 0);
+      const double hi = can::raw_max_physical(s.layout) - (s.layout.is_signed ? 0 : s.layout.factor);
+      v = v < lo ? lo : (v > hi ? hi : v);
+    }
+    can::encode(s.layout, data, 8, v);
+  }
+}
+
+double OutputFrames::decode(const std::array<can::Frame, kOutputFrameCount>& frames,
+                            const std::string& signal) const {
+  for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
+    for (const can::DbcSignal& s : db_.messages[k].signals) {
+      if (s.name != signal) continue;
+      const std::uint8_t* data = frames[k].data.data();
+      const bool na = !s.value_descriptions.empty() && can::extract_raw(s.layout, data) ==
+                                                            na_raw(s.layout);
+      if (na) return std::numeric_limits<double>::quiet_NaN();
+      return can::decode(s.layout, data, frames[k].len).value_or(
+          std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace tcestd::daemon

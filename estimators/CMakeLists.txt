@@ -1,0 +1,14 @@
+# tcestd::estimators — the algorithms of Chapters 2-6. Eigen only: no I/O, no logging.
+add_library(tcestd_estimators
+  src/tire_radius.cpp
+  src/vehicle_speed.cpp
+  src/clutch_state.cpp
+  src/ctm1.cpp
+  src/pipeline.cpp)
+add_library(tcestd::estimators ALIAS tcestd_estimators)
+target_include_directories(tcestd_estimators PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tcestd_estimators PUBLIC Eigen3::Eigen)
+target_compile_features(tcestd_estimators PUBLIC cxx_std_20)
+tcestd_warnings(tcestd_estimators)

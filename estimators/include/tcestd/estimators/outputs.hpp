@@ -1,0 +1,58 @@
+// What the pipeline publishes each tick. Every estimate carries a validity bit; a value whose
+// bit is clear is not to be used (it is written as "nan" in CSV and as the signal's
+// not-available raw value on CAN).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include "tcestd/estimators/torque/clutch_state.hpp"
+
+namespace tcestd::est {
+
+/// Bits of Outputs::valid_bits.
+namespace valid {
+inline constexpr std::uint16_t kVehicleSpeed = 1u << 0;
+inline constexpr std::uint16_t kTireRadius = 1u << 1;
+inline constexpr std::uint16_t kClutchState = 1u << 2;
+inline constexpr std::uint16_t kSlipSpeed = 1u << 3;
+inline constexpr std::uint16_t kFrontTorque = 1u << 4;
+inline constexpr std::uint16_t kRearTorque = 1u << 5;
+inline constexpr std::uint16_t kTouchpoint = 1u << 6;
+inline constexpr std::uint16_t kMuDirect = 1u << 7;
+}  // namespace valid
+
+/// Bits of Outputs::status_bits: why an estimate is degraded or missing.
+namespace status {
+inline constexpr std::uint16_t kWheelSpeedMissing = 1u << 0;
+inline constexpr std::uint16_t kAccelMissing = 1u << 1;
+inline constexpr std::uint16_t kRadiusFromNominalPressure = 1u << 2;
+inline constexpr std::uint16_t kBelowMinSpeed = 1u << 3;
+inline constexpr std::uint16_t kTransmissionTorqueMissing = 1u << 4;
+inline constexpr std::uint16_t kActuatorSignalMissing = 1u << 5;
+inline constexpr std::uint16_t kTouchpointNotEstimated = 1u << 6;  ///< no touchpoint estimator yet
+inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;          ///< no friction estimator yet
+}  // namespace status
+
+inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+struct Outputs {
+  std::int64_t time_ns = 0;
+  double x_ct_m = kNan;      ///< clutch touchpoint
+  double x_0_m = kNan;       ///< touchpoint offset from nominal
+  double t_f_nm = kNan;      ///< front propeller-shaft torque (clutch torque, eq. 4.1)
+  double t_f_sd_nm = kNan;   ///< its standard deviation, when the estimator provides one
+  double t_r_nm = kNan;      ///< rear propeller-shaft torque T_to - T_f
+  double t_to_nm = kNan;     ///< transmission output torque
+  double mu_c = kNan;        ///< clutch friction coefficient (6.3)
+  double v_mps = kNan;       ///< vehicle speed (4.11)
+  double r_ef_m = kNan;      ///< effective front tire radius
+  double r_er_m = kNan;      ///< effective rear tire radius
+  double slip_rpm = kNan;    ///< propeller-shaft slip speed (4.20)
+  ClutchState clutch_state = ClutchState::kUnknown;
+  std::uint16_t valid_bits = 0;
+  std::uint16_t status_bits = 0;
+  std::uint32_t stale_inputs = 0;  ///< bit per Role: configured but not valid at this tick
+};
+
+}  // namespace tcestd::est

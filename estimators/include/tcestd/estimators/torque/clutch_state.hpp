@@ -1,0 +1,45 @@
+// Clutch state from the propeller-shaft slip speed, eqs. (4.20)-(4.21), Fig. 4.3.
+#pragma once
+
+#include <cstdint>
+
+namespace tcestd::est {
+
+enum class ClutchState : std::uint8_t { kUnknown = 0, kOpen = 1, kOvertaken = 2, kSlip = 3 };
+
+struct ClutchStateParams {
+  double front_diff_ratio = 3.09;     ///< (1) i_fd, Table 4.1
+  double rear_diff_ratio = 3.09;      ///< (1) i_rd, Table 4.1
+  double slip_threshold_rpm = 5.0;    ///< (rpm) Delta_0 of (4.21)
+  double hysteresis_rpm = 1.0;        ///< (rpm) half-width of the band around Delta_0; assumed
+  /// (V) cam sensor voltage at the touchpoint; below it the clutch is open (Fig. 4.3 step 1).
+  /// Assumed: the nominal touchpoint in cam-sensor volts as Table 2.2 reports it.
+  double open_below_cam_v = 2.30;
+};
+
+struct ClutchStateInput {
+  double w_f_radps = 0.0;
+  double w_r_radps = 0.0;
+  double cam_v = 0.0;
+  bool cam_valid = false;
+};
+
+struct ClutchStateOutput {
+  ClutchState state = ClutchState::kUnknown;
+  double slip_rpm = 0.0;  ///< Delta rpm of (4.20), propeller-shaft side, rear minus front
+};
+
+class ClutchStateDetector {
+ public:
+  using Params = ClutchStateParams;
+  explicit ClutchStateDetector(const Params& p) : p_(p) {}
+  ClutchStateOutput step(const ClutchStateInput& in);
+  void reset() { slipping_ = false; }
+  const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+  bool slipping_ = false;  ///< hysteresis memory
+};
+
+}  // namespace tcestd::est

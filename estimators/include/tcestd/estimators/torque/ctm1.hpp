@@ -1,0 +1,54 @@
+// CTM-1, the baseline clutch torque model: tire dynamics (4.2) with the linear tire force
+// (4.3)-(4.4) and the speed of (4.11) (Section 4.3.1).
+#pragma once
+
+#include <cstdint>
+
+#include "tcestd/estimators/torque/clutch_state.hpp"
+
+namespace tcestd::est {
+
+struct Ctm1Params {
+  double front_inertia_kgm2 = 1.6;      ///< (kg m^2) J_f, Table 4.1
+  double front_diff_ratio = 3.09;       ///< (1) i_fd, Table 4.1
+  double stiffness_front_n = 2.5e5;     ///< (N) C_f, Table 4.1
+  double min_speed_mps = 1.0;           ///< (m/s) below this T_f is not computed (slip ratio singular)
+  /// (s) time constant of the first-order filter on the wheel-speed difference that gives
+  /// w_f-dot; assumed, see docs/equations.md.
+  double accel_filter_tau_s = 0.04;
+  double max_dt_s = 0.1;                ///< (s) a longer gap between steps restarts the derivative
+};
+
+struct Ctm1Input {
+  std::int64_t time_ns = 0;
+  double w_f_radps = 0.0;
+  double r_ef_m = 0.0;
+  double v_mps = 0.0;
+  bool inputs_valid = false;  ///< wheel speeds, radius and speed all valid
+  ClutchState clutch = ClutchState::kUnknown;
+};
+
+struct Ctm1Output {
+  double t_f_nm = 0.0;
+  double slip_ratio_front = 0.0;  ///< lambda_f of (4.3)
+  double w_f_dot_radps2 = 0.0;
+  bool valid = false;
+};
+
+class Ctm1Torque {
+ public:
+  using Params = Ctm1Params;
+  explicit Ctm1Torque(const Params& p) : p_(p) {}
+  Ctm1Output step(const Ctm1Input& in);
+  void reset();
+  const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+  bool have_prev_ = false;
+  std::int64_t prev_time_ns_ = 0;
+  double prev_w_f_ = 0.0;
+  double w_f_dot_ = 0.0;
+};
+
+}  // namespace tcestd::est

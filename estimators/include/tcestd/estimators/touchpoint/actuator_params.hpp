@@ -1,0 +1,37 @@
+// Clutch actuator parameters of Chapter 2 (eqs. 2.1-2.16) and Table 3.1. The touchpoint
+// estimators are built on them; values not in the text are assumed (see docs/parameters.md)
+// and have to be calibrated per vehicle.
+#pragma once
+
+namespace tcestd::est {
+
+struct ActuatorParams {
+  // DC motor, eqs. (2.1)-(2.2), Table 3.1. The table swaps the labels of the torque and
+  // back-EMF constants; both are 0.036 in SI units (seed-notes item 3).
+  double motor_inertia_kgm2 = 7e-5;         ///< (kg m^2) J_m
+  double motor_damping_nms = 1.17e-3;       ///< (N m s) b_1
+  double motor_resistance_ohm = 0.25;       ///< (ohm) R
+  double motor_inductance_h = 0.495e-3;     ///< (H) L
+  double torque_constant_nm_per_a = 0.036;  ///< (N m/A) K_t (the text's K_m in 2.2)
+  double back_emf_v_s_per_rad = 0.036;      ///< (V s/rad) K_e
+  double supply_voltage_v = 12.0;           ///< (V) saturation of the motor voltage; assumed
+  // Mechanism, eqs. (2.3)-(2.16); all assumed.
+  double reduction_ratio = 50.0;        ///< (1) i_r, motor to cam shaft
+  double reduction_efficiency = 0.9;    ///< (1) eta_r
+  double lever_ratio = 1.0;             ///< (1) i_s, shaft 2 to shaft 3 equivalent ratio
+  double lever_efficiency = 0.9;        ///< (1) eta_s
+  double ramp_efficiency = 0.95;        ///< (1) eta_p
+  double cam_slope_m_per_rad = 0.01;    ///< (m/rad) k_cam of (2.6)
+  double cam_intercept_m = 0.0;         ///< (m) b_cam of (2.6)
+  double ball_ramp_gain = 0.25;         ///< (1) k_br of (2.7)
+  double ball_ramp_offset_m = 0.0;      ///< (m) b_br of (2.7)
+  double ball_orbit_radius_m = 0.05;    ///< (m) r_b of (2.13)
+  double ramp_angle_rad = 0.0873;       ///< (rad) beta of (2.12), 5 degrees
+  double clutch_stiffness_n_per_m = 2e7;  ///< (N/m) k_c of (2.11)
+  double nominal_touchpoint_m = 1.5e-3;   ///< (m) x_c0 of (2.8)
+  // Cam position sensor: volts = offset + gain * theta_2.
+  double cam_sensor_offset_v = 0.5;      ///< (V) output at theta_2 = 0
+  double cam_sensor_gain_v_per_rad = 3.0;  ///< (V/rad)
+};
+
+}  // namespace tcestd::est

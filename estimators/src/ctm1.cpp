@@ -1,0 +1,56 @@
+#include "tcestd/estimators/torque/ctm1.hpp"
+
+#include <cmath>
+
+namespace tcestd::est {
+
+void Ctm1Torque::reset() {
+  have_prev_ = false;
+  prev_time_ns_ = 0;
+  prev_w_f_ = 0.0;
+  w_f_dot_ = 0.0;
+}
+
+Ctm1Output Ctm1Torque::step(const Ctm1Input& in) {
+  Ctm1Output out;
+  if (!in.inputs_valid || !std::isfinite(in.w_f_radps)) {
+    reset();
+    return out;
+  }
+  // w_f-dot: backward difference through a first-order low-pass (time constant tau). The
+  // wheel speed is quantised by the CAN scaling and the tone wheel, so the raw difference
+  // would put that noise straight into T_f through J_f.
+  if (have_prev_) {
+    const double dt = static_cast<double>(in.time_ns - prev_time_ns_) * 1e-9;
+    if (dt > 0.0 && dt <= p_.max_dt_s) {
+      const double raw = (in.w_f_radps - prev_w_f_) / dt;
+      const double alpha = dt / (p_.accel_filter_tau_s + dt);
+      w_f_dot_ += alpha * (raw - w_f_dot_);
+    } else {
+      w_f_dot_ = 0.0;  // a gap (or time going backwards): restart the derivative
+    }
+  }
+  have_prev_ = true;
+  prev_time_ns_ = in.time_ns;
+  prev_w_f_ = in.w_f_radps;
+  out.w_f_dot_radps2 = w_f_dot_;
+
+  if (in.clutch == ClutchState::kOpen) {  // Fig. 4.3 step 1
+    out.t_f_nm = 0.0;
+    out.valid = true;
+    return out;
+  }
+  const double front_tire_speed = in.r_ef_m * in.w_f_radps;
+  if (in.clutch == ClutchState::kUnknown || in.v_mps < p_.min_speed_mps ||
+      front_tire_speed < p_.min_speed_mps)
+    return out;
+  // eqs. (4.3)-(4.4), acceleration branch: lambda_f = (r_ef w_f - v) / (r_ef w_f), F_f = C_f lambda_f.
+  out.slip_ratio_front = (front_tire_speed - in.v_mps) / front_tire_speed;
+  const double f_f = p_.stiffness_front_n * out.slip_ratio_front;
+  // eq. (4.2): T_f i_fd = J_f w_f-dot + F_f r_ef.
+  out.t_f_nm = (p_.front_inertia_kgm2 * w_f_dot_ + f_f * in.r_ef_m) / p_.front_diff_ratio;
+  out.valid = std::isfinite(out.t_f_nm);
+  return out;
+}
+
+}  // namespace tcestd::est

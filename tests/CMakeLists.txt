@@ -1,0 +1,29 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# One Catch2 main shared by every test program.
+add_library(tcestd_catch_main OBJECT catch_main.cpp)
+target_link_libraries(tcestd_catch_main PUBLIC Catch2::Catch2)
+
+# tcestd_add_test(name SOURCES... LIBS...): one test program per module, registered with CTest.
+function(tcestd_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:tcestd_catch_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    TCESTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TCESTD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  tcestd_warnings(${name})
+  catch_discover_tests(${name} TEST_PREFIX "${name}:")
+endfunction()
+
+tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
+tcestd_add_test(test_config SOURCES config/test_config.cpp LIBS tcestd::config)
+
+# Whole-program tests of the tcestd binary.
+add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,701 @@
+// Tests of the DBC reader and writer: every statement kind on hand-written texts, the position
+// and wording of each kind of error, parse(format(db)) == db, and the real opendbc files.
+#include "tcestd/can/dbc.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using tcestd::can::ByteOrder;
+using tcestd::can::DbcDatabase;
+using tcestd::can::DbcError;
+using tcestd::can::DbcMessage;
+using tcestd::can::DbcParseResult;
+using tcestd::can::DbcSignal;
+using tcestd::can::format_dbc;
+using tcestd::can::parse_dbc;
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  INFO("reading " << path);
+  REQUIRE(in.good());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string real_dbc(const char* name) {
+  return read_text(std::string(TCESTD_SHARED_DIR) + "/data/real/dbc/" + name);
+}
+
+std::string describe(const std::vector<DbcError>& errors) {
+  std::ostringstream ss;
+  for (const DbcError& e : errors) ss << e.line << ':' << e.column << ": " << e.message << '\n';
+  return ss.str();
+}
+
+// Equality of everything a DBC carries; the line fields are where a statement stood in one
+// particular text, so they are left out.
+void check_same(const DbcDatabase& a, const DbcDatabase& b) {
+  CHECK(a.version == b.version);
+  CHECK(a.nodes == b.nodes);
+  REQUIRE(a.messages.size() == b.messages.size());
+  for (std::size_t i = 0; i < a.messages.size(); ++i) {
+    const DbcMessage& x = a.messages[i];
+    const DbcMessage& y = b.messages[i];
+    INFO("message " << x.name);
+    CHECK(x.id == y.id);
+    CHECK(x.extended == y.extended);
+    CHECK(x.name == y.name);
+    CHECK(x.length == y.length);
+    CHECK(x.transmitter == y.transmitter);
+    CHECK(x.cycle_time_ms == y.cycle_time_ms);
+    CHECK(x.comment == y.comment);
+    REQUIRE(x.signals.size() == y.signals.size());
+    for (std::size_t k = 0; k < x.signals.size(); ++k) {
+      const DbcSignal& s = x.signals[k];
+      const DbcSignal& t = y.signals[k];
+      INFO("signal " << s.name);
+      CHECK(s.name == t.name);
+      CHECK(s.layout.start_bit == t.layout.start_bit);
+      CHECK(s.layout.length == t.layout.length);
+      CHECK(s.layout.order == t.layout.order);
+      CHECK(s.layout.is_signed == t.layout.is_signed);
+      CHECK(s.layout.factor == t.layout.factor);  // exact: the writer must round-trip doubles
+      CHECK(s.layout.offset == t.layout.offset);
+      CHECK(s.minimum == t.minimum);
+      CHECK(s.maximum == t.maximum);
+      CHECK(s.unit == t.unit);
+      CHECK(s.receivers == t.receivers);
+      CHECK(s.is_multiplexor == t.is_multiplexor);
+      CHECK(s.is_multiplexed == t.is_multiplexed);
+      CHECK(s.multiplex_value == t.multiplex_value);
+      CHECK(s.comment == t.comment);
+      CHECK(s.value_descriptions == t.value_descriptions);
+    }
+  }
+}
+
+struct ExpectedError {
+  int line;
+  int column;
+  const char* text;  // part of the message
+};
+
+void check_errors(const std::string& dbc, const std::vector<ExpectedError>& expected) {
+  const DbcParseResult r = parse_dbc(dbc);
+  INFO("errors:\n" << describe(r.errors));
+  REQUIRE(r.errors.size() == expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    CHECK(r.errors[i].line == expected[i].line);
+    CHECK(r.errors[i].column == expected[i].column);
+    CHECK_THAT(r.errors[i].message, Catch::Matchers::Contains(expected[i].text));
+  }
+}
+
+// One of each statement kind. Line numbers matter to the checks of `line` below.
+const std::string kSample = R"DBC(VERSION "1.2 test"
+
+
+NS_ :
+	NS_DESC_
+	CM_
+	BA_DEF_
+	BA_
+	VAL_
+	SIG_VALTYPE_
+
+BS_:
+
+BU_: ECU1 ECU2 Vector__XXX GW
+
+VAL_TABLE_ GearTable 3 "Drive" 2 "Neutral" 1 "Reverse" 0 "Park" ;
+
+BO_ 100 IntelFrame: 8 ECU1
+ SG_ Speed : 0|16@1+ (0.01,0) [0|655.35] "km/h" ECU2,GW
+ SG_ Temp : 16|8@1- (0.5,-40) [-104|23.5] "°C"  ECU2
+ SG_ Tiny : 24|8@1+ (1E-005,+0) [-3.4e+38|3.4E+38] "" Vector__XXX
+ SG_ Gear : 32|2@1+ (1,0) [0|3] "" GW
+
+BO_ 2147484160 MotorolaFrame: 6 ECU2
+ SG_ Whl : 7|15@0+ (0.01,0) [0|327.67] "rad/s" ECU1
+ SG_ Torque : 23|12@0- (2,-1.5) [-4096|4094] "Nm" ECU1, GW
+
+BO_ 300 Muxed: 8 Vector__XXX
+ SG_ Mode M : 0|8@1+ (1,0) [0|0] "" ECU1
+ SG_ A m0 : 8|16@1+ (1,0) [0|0] "" ECU1
+ SG_ B m1 : 8|16@1- (1,0) [0|0] "" ECU1
+ SG_ Sub m2M : 24|4@1+ (1,0) [0|0] "" ECU1
+
+BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX
+ SG_ Orphan : 0|8@1+ (1,0) [0|0] "" Vector__XXX
+
+BO_TX_BU_ 100 : ECU1,GW;
+
+CM_ "Global comment, no field for it";
+CM_ BU_ ECU1 "The first ECU";
+CM_ BO_ 100 "Intel frame
+spanning two lines with \"quotes\" and a \\ backslash";
+CM_ SG_ 100 Speed "Vehicle speed";
+CM_ SG_ 3221225472 Orphan "independent signal";
+BA_DEF_ BO_ "GenMsgCycleTime" INT 0 65535;
+BA_DEF_ SG_ "GenSigStartValue" INT 0 100000;
+BA_DEF_ "BusType" STRING ;
+BA_DEF_ BO_ "VFrameFormat" ENUM "StandardCAN","ExtendedCAN";
+BA_DEF_DEF_ "GenMsgCycleTime" 0;
+BA_DEF_DEF_ "BusType" "";
+BA_ "BusType" "CAN FD";
+BA_ "GenMsgCycleTime" BO_ 100 20;
+BA_ "GenMsgCycleTime" BO_ 2147484160 10;
+BA_ "VFrameFormat" BO_ 2147484160 1;
+BA_ "GenSigStartValue" SG_ 100 Speed 5;
+BA_ "NodeLayerModules" BU_ ECU1 "x.dll";
+BA_ "GenMsgCycleTime" BO_ 3221225472 0;
+VAL_ 100 Gear 3 "Drive" 2 "Neutral" 1 "Reverse" 0 "Park" ;
+VAL_ 2147484160 Torque -1 "invalid" 0 "zero";
+SIG_VALTYPE_ 100 Speed : 0;
+EV_ EnvVar: 0 [0|100] "" 0 1 DUMMY_NODE_VECTOR0 Vector__XXX;
+VAL_ EnvVar 0 "off" 1 "on";
+SIG_GROUP_ 100 Grp 1 : Speed Temp;
+SG_MUL_VAL_ 300 Sub Mode 2-2;
+CAT_DEF_ 1 "cat" 0;
+)DBC";
+
+}  // namespace
+
+TEST_CASE("parse_dbc reads every statement kind of a small database", "[dbc]") {
+  const DbcParseResult r = parse_dbc(kSample);
+  INFO(describe(r.errors));
+  REQUIRE(r.ok());
+  const DbcDatabase& db = r.db;
+  CHECK(db.version == "1.2 test");
+  // Vector__XXX is DBC's "no node", not a node.
+  CHECK(db.nodes == std::vector<std::string>{"ECU1", "ECU2", "GW"});
+  // The independent-signals pseudo-message is skipped, and so are the statements naming it.
+  REQUIRE(db.messages.size() == 3);
+  CHECK(db.signal_count() == 10);
+
+  SECTION("Intel frame: sign, factor/offset, min/max, unit, receivers, comments, VAL_") {
+    const DbcMessage* m = db.find_message("IntelFrame");
+    REQUIRE(m != nullptr);
+    CHECK(m->id == 100);
+    CHECK_FALSE(m->extended);
+    CHECK(m->length == 8);
+    CHECK(m->transmitter == "ECU1");
+    CHECK(m->line == 18);
+    CHECK(m->cycle_time_ms == 20);
+    CHECK(m->comment == "Intel frame\nspanning two lines with \"quotes\" and a \\ backslash");
+
+    const DbcSignal* speed = m->find_signal("Speed");
+    REQUIRE(speed != nullptr);
+    CHECK(speed->line == 19);
+    CHECK(speed->layout.start_bit == 0);
+    CHECK(speed->layout.length == 16);
+    CHECK(speed->layout.order == ByteOrder::kIntel);
+    CHECK_FALSE(speed->layout.is_signed);
+    CHECK(speed->layout.factor == 0.01);
+    CHECK(speed->layout.offset == 0.0);
+    CHECK(speed->minimum == 0.0);
+    CHECK(speed->maximum == 655.35);
+    CHECK(speed->unit == "km/h");
+    CHECK(speed->receivers == std::vector<std::string>{"ECU2", "GW"});
+    CHECK(speed->comment == "Vehicle speed");
+    CHECK_FALSE(speed->is_multiplexor);
+    CHECK_FALSE(speed->is_multiplexed);
+
+    const DbcSignal* temp = m->find_signal("Temp");
+    REQUIRE(temp != nullptr);
+    CHECK(temp->layout.is_signed);
+    CHECK(temp->layout.factor == 0.5);
+    CHECK(temp->layout.offset == -40.0);
+    CHECK(temp->minimum == -104.0);
+    CHECK(temp->maximum == 23.5);
+    CHECK(temp->unit == "°C");
+    CHECK(temp->unit.size() == 3);  // the UTF-8 degree sign is two bytes, kept as they are
+
+    const DbcSignal* tiny = m->find_signal("Tiny");
+    REQUIRE(tiny != nullptr);
+    CHECK(tiny->layout.factor == 1e-5);
+    CHECK(tiny->minimum == -3.4e38);
+    CHECK(tiny->maximum == 3.4e38);
+    CHECK(tiny->receivers.empty());
+
+    const DbcSignal* gear = m->find_signal("Gear");
+    REQUIRE(gear != nullptr);
+    CHECK(gear->value_descriptions ==
+          std::map<std::int64_t, std::string>{
+              {0, "Park"}, {1, "Reverse"}, {2, "Neutral"}, {3, "Drive"}});
+    CHECK(m->find_signal("Nope") == nullptr);
+  }
+
+  SECTION("Motorola frame with an extended id") {
+    const DbcMessage* m = db.find_message(0x200, true);
+    REQUIRE(m != nullptr);
+    CHECK(m->name == "MotorolaFrame");
+    CHECK(m->extended);
+    CHECK(m->id == 0x200);  // bit 31 stripped
+    CHECK(db.find_message(0x200, false) == nullptr);
+    CHECK(m->length == 6);
+    CHECK(m->cycle_time_ms == 10);
+    const DbcSignal* whl = m->find_signal("Whl");
+    REQUIRE(whl != nullptr);
+    CHECK(whl->layout.order == ByteOrder::kMotorola);
+    CHECK(whl->layout.start_bit == 7);
+    CHECK(whl->layout.length == 15);
+    const DbcSignal* torque = m->find_signal("Torque");
+    REQUIRE(torque != nullptr);
+    CHECK(torque->layout.order == ByteOrder::kMotorola);
+    CHECK(torque->layout.is_signed);
+    CHECK(torque->layout.factor == 2.0);
+    CHECK(torque->layout.offset == -1.5);
+    CHECK(torque->receivers == std::vector<std::string>{"ECU1", "GW"});
+    CHECK(torque->value_descriptions ==
+          std::map<std::int64_t, std::string>{{-1, "invalid"}, {0, "zero"}});
+  }
+
+  SECTION("multiplexor and multiplexed signals") {
+    const DbcMessage* m = db.find_message(300, false);
+    REQUIRE(m != nullptr);
+    CHECK(m->transmitter.empty());  // Vector__XXX
+    CHECK(m->cycle_time_ms == 0);
+    const DbcSignal* mode = m->find_signal("Mode");
+    const DbcSignal* a = m->find_signal("A");
+    const DbcSignal* b = m->find_signal("B");
+    const DbcSignal* sub = m->find_signal("Sub");
+    REQUIRE((mode && a && b && sub));
+    CHECK(mode->is_multiplexor);
+    CHECK_FALSE(mode->is_multiplexed);
+    CHECK(a->is_multiplexed);
+    CHECK(a->multiplex_value == 0);
+    CHECK_FALSE(a->is_multiplexor);
+    CHECK(b->is_multiplexed);
+    CHECK(b->multiplex_value == 1);
+    CHECK(sub->is_multiplexed);
+    CHECK(sub->is_multiplexor);
+    CHECK(sub->multiplex_value == 2);
+  }
+
+  SECTION("lookups") {
+    CHECK(db.find_message("VECTOR__INDEPENDENT_SIG_MSG") == nullptr);
+    CHECK(db.find_message("Missing") == nullptr);
+    CHECK(db.find_message(100, true) == nullptr);
+  }
+}
+
+TEST_CASE("parse_dbc accepts CRLF line endings and a UTF-8 byte order mark", "[dbc]") {
+  std::string crlf = "\xEF\xBB\xBF";
+  for (const char c : kSample) {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  const DbcParseResult lf = parse_dbc(kSample);
+  const DbcParseResult r = parse_dbc(crlf);
+  INFO(describe(r.errors));
+  REQUIRE(r.ok());
+  check_same(r.db, lf.db);
+  // The multi-line comment keeps a plain '\n', not "\r\n".
+  CHECK(r.db.messages[0].comment == lf.db.messages[0].comment);
+  CHECK(r.db.messages[0].line == 18);
+
+  // Columns on line 1 do not count the byte order mark.
+  const DbcParseResult bad = parse_dbc(
+      "\xEF\xBB\xBF"
+      "BO_ x");
+  REQUIRE(bad.errors.size() == 1);
+  CHECK(bad.errors[0].line == 1);
+  CHECK(bad.errors[0].column == 5);
+}
+
+TEST_CASE("parse_dbc keeps units that are not UTF-8", "[dbc]") {
+  // Files from Windows tools carry Windows-1252 bytes, e.g. 0xB0 for the degree sign.
+  const DbcParseResult r = parse_dbc(
+      "BO_ 1 M: 8 X\n"
+      " SG_ T : 0|8@1+ (1,0) [0|0] \"\xB0"
+      "C\" X\n");
+  INFO(describe(r.errors));
+  REQUIRE(r.ok());
+  CHECK(r.db.messages.at(0).signals.at(0).unit ==
+        "\xB0"
+        "C");
+}
+
+TEST_CASE("parse_dbc reads the number forms real files use", "[dbc]") {
+  const DbcParseResult r = parse_dbc(
+      "BO_ 1 M: 8 X\n"
+      " SG_ A : 0|8@1+ (1E-005,-3.4e+38) [+5|-0.25] \"\" X\n"
+      " SG_ B : 8|8@1+ (2.,.5) [-1e3|1.5E2] \"\" X\n"
+      "VAL_ 1 A -2 \"minus two\" +3 \"three\" 9223372036854775807 \"max\";\n");
+  INFO(describe(r.errors));
+  REQUIRE(r.ok());
+  const DbcSignal& a = r.db.messages.at(0).signals.at(0);
+  CHECK(a.layout.factor == 1e-5);
+  CHECK(a.layout.offset == -3.4e38);
+  CHECK(a.minimum == 5.0);
+  CHECK(a.maximum == -0.25);
+  CHECK(a.value_descriptions.at(-2) == "minus two");
+  CHECK(a.value_descriptions.at(3) == "three");
+  CHECK(a.value_descriptions.at(std::numeric_limits<std::int64_t>::max()) == "max");
+  const DbcSignal& b = r.db.messages.at(0).signals.at(1);
+  CHECK(b.layout.factor == 2.0);
+  CHECK(b.layout.offset == 0.5);
+  CHECK(b.minimum == -1000.0);
+  CHECK(b.maximum == 150.0);
+}
+
+TEST_CASE("bad SG_ syntax is reported with line, column and what was expected", "[dbc]") {
+  const std::string bo = "BO_ 100 M: 8 ECU\n";  // line 1
+  check_errors(bo + " SG_ A : 0 8@1+ (1,0) [0|0] \"\" X\n",
+               {{2, 12, "expected '|' after start bit"}});
+  check_errors(bo + " SG_ A : 0|8@2+ (1,0) [0|0] \"\" X\n",
+               {{2, 14, "expected byte order '0' (Motorola) or '1' (Intel) after '@'"}});
+  check_errors(bo + " SG_ A : 0|8@1* (1,0) [0|0] \"\" X\n",
+               {{2, 15, "expected '+' (unsigned) or '-' (signed)"}});
+  check_errors(bo + " SG_ A : 0|8@1+ (1;0) [0|0] \"\" X\n", {{2, 19, "expected ',' after factor"}});
+  check_errors(bo + " SG_ A : 0|8@1+ (1,0) [0|0]\n",
+               {{2, 28, "expected unit string in quotes after ']'"}});
+  check_errors(bo + " SG_ A X : 0|8@1+ (1,0) [0|0] \"\" X\n",
+               {{2, 8, "expected ':' or a multiplexer indicator"}});
+  check_errors(bo + " SG_ A : 0|8@1+ (x,0) [0|0] \"\" X\n", {{2, 18, "expected factor after '('"}});
+  check_errors(bo + " SG_ A : 0|8@1+ (1,0) [0|0] \"\" X;\n",
+               {{2, 33, "expected receiver node name or end of line"}});
+  check_errors(bo + " SG_ A : 0|0@1+ (1,0) [0|0] \"\" X\n",
+               {{2, 12, "expected signal length 1 to 64 bits"}});
+  check_errors(bo + " SG_ A : 0|65@1+ (1,0) [0|0] \"\" X\n",
+               {{2, 12, "expected signal length 1 to 64 bits"}});
+  check_errors(bo + " SG_ A : 0|8@1+ (0,0) [0|0] \"\" X\n",
+               {{2, 18, "expected a finite, non-zero factor"}});
+  check_errors(" SG_ A : 0|8@1+ (1,0) [0|0] \"\" X\n",
+               {{1, 2, "expected SG_ only in the lines after a BO_ message"}});
+}
+
+TEST_CASE("signal bits outside the message are an error at the SG_ line", "[dbc]") {
+  const std::string text =
+      "BO_ 100 Short: 2 ECU\n"
+      " SG_ Fits : 0|16@1+ (1,0) [0|0] \"\" X\n"
+      " SG_ IntelOut : 8|9@1+ (1,0) [0|0] \"\" X\n"
+      " SG_ MotoOut : 7|17@0+ (1,0) [0|0] \"\" X\n"
+      " SG_ MotoFits : 7|16@0+ (1,0) [0|0] \"\" X\n";
+  check_errors(text, {{3, 17, "expected the signal's bits inside the 2-byte message"},
+                      {4, 16, "expected the signal's bits inside the 2-byte message"}});
+  const DbcParseResult r = parse_dbc(text);
+  REQUIRE(r.db.messages.size() == 1);
+  // The bad signals are left out; the good ones after them are still read.
+  REQUIRE(r.db.messages[0].signals.size() == 2);
+  CHECK(r.db.messages[0].signals[1].name == "MotoFits");
+}
+
+TEST_CASE("CM_, BA_ and VAL_ naming an unknown message or signal are errors", "[dbc]") {
+  check_errors(
+      "BO_ 100 M: 8 ECU\n"
+      " SG_ A : 0|8@1+ (1,0) [0|0] \"\" X\n"
+      "CM_ BO_ 101 \"x\";\n"
+      "CM_ SG_ 100 B \"x\";\n"
+      "BA_ \"GenMsgCycleTime\" BO_ 102 10;\n"
+      "VAL_ 103 A 1 \"one\";\n"
+      "VAL_ 100 C 1 \"one\";\n"
+      "BA_ \"X\" SG_ 104 A 1;\n"
+      "BA_ \"X\" SG_ 100 D 1;\n"
+      "CM_ BO_ 2147483748 \"100 with the extended flag is another message\";\n",
+      {{3, 9, "no message has id 101"},
+       {4, 13, "it has no signal 'B'"},
+       {5, 27, "no message has id 102"},
+       {6, 6, "no message has id 103"},
+       {7, 10, "it has no signal 'C'"},
+       {8, 13, "no message has id 104"},
+       {9, 17, "it has no signal 'D'"},
+       {10, 9, "no message has id 2147483748"}});
+}
+
+TEST_CASE("CM_, BA_ and VAL_ may come before the BO_ they name", "[dbc]") {
+  // The format puts them after the messages, but nothing in the meaning depends on the order.
+  const DbcParseResult r = parse_dbc(
+      "CM_ SG_ 7 A \"early\";\n"
+      "BA_ \"GenMsgCycleTime\" BO_ 7 50;\n"
+      "VAL_ 7 A 0 \"off\" 1 \"on\";\n"
+      "BO_ 7 M: 1 ECU\n"
+      " SG_ A : 0|1@1+ (1,0) [0|1] \"\" X\n");
+  INFO(describe(r.errors));
+  REQUIRE(r.ok());
+  const DbcMessage& m = r.db.messages.at(0);
+  CHECK(m.cycle_time_ms == 50);
+  CHECK(m.signals.at(0).comment == "early");
+  CHECK(m.signals.at(0).value_descriptions.size() == 2);
+}
+
+TEST_CASE("a bad cycle time value is an error", "[dbc]") {
+  check_errors(
+      "BO_ 100 M: 8 ECU\n"
+      "BA_ \"GenMsgCycleTime\" BO_ 100 -5;\n"
+      "BA_ \"GenMsgCycleTime\" BO_ 100 12.5;\n"
+      "BA_ \"GenMsgCycleTime\" BO_ 100 \"10\";\n",
+      {{2, 31, "expected a non-negative integer cycle time in ms"},
+       {3, 31, "expected a non-negative integer cycle time in ms"},
+       {4, 31, "expected a non-negative integer cycle time in ms"}});
+}
+
+TEST_CASE("duplicate signal names and message ids are errors", "[dbc]") {
+  const std::string text =
+      "BO_ 100 M: 8 ECU\n"
+      " SG_ A : 0|8@1+ (1,0) [0|0] \"\" X\n"
+      " SG_ A : 8|8@1+ (1,0) [0|0] \"\" X\n"
+      "BO_ 100 N: 8 ECU\n"
+      " SG_ Z : 0|8@1+ (1,0) [0|0] \"\" X\n";
+  check_errors(text, {{3, 6, "duplicate signal name 'A' in message 'M' (first defined on line 2)"},
+                      {4, 5, "duplicate message id 100 (first defined on line 1)"}});
+  const DbcParseResult r = parse_dbc(text);
+  REQUIRE(r.db.messages.size() == 1);
+  REQUIRE(r.db.messages[0].signals.size() == 1);
+  CHECK(r.db.messages[0].signals[0].layout.start_bit == 0);  // the first A is kept
+}
+
+TEST_CASE("reading goes on after a bad statement and reports all errors", "[dbc]") {
+  const std::string text =
+      "BO_ 100 M: 8 ECU\n"                     // 1
+      " SG_ A : 0 8@1+ (1,0) [0|0] \"\" X\n"   // 2: bad
+      " SG_ B : 8|8@1+ (1,0) [0|0] \"\" X\n"   // 3
+      "BO_ x N: 8 ECU\n"                       // 4: bad
+      " SG_ C : 0|8@1+ (1,0) [0|0] \"\" X\n"   // 5: belongs to the bad BO_
+      "FOO bar;\n"                             // 6: bad
+      "CM_ BO_ 100 \"first line\n"             // 7
+      "second \\\"line\\\"\";\n"               // 8
+      "CM_ SG_ 100 B \"missing semicolon\"\n"  // 9: bad
+      "VAL_ 100 B 1 \"one\" 2 ;\n"             // 10: bad
+      "BA_ \"GenMsgCycleTime\" BO_ 100 25;\n"  // 11
+      "BA_DEF_ BO_ \"Forgot\" INT 0 10\n"      // 12: bad
+      "BO_ 200 Last: 8 ECU\n"                  // 13
+      " SG_ D : 0|8@1+ (1,0) [0|0] \"\" X\n";  // 14
+  check_errors(text, {{2, 12, "expected '|' after start bit"},
+                      {4, 5, "expected message id"},
+                      {6, 1, "expected a DBC keyword"},
+                      {9, 34, "expected ';' after comment"},
+                      {10, 22, "expected description in quotes after value"},
+                      {12, 30, "expected ';' at the end of the BA_DEF_ statement"}});
+  const DbcParseResult r = parse_dbc(text);
+  REQUIRE(r.db.messages.size() == 2);
+  const DbcMessage& m = r.db.messages[0];
+  REQUIRE(m.signals.size() == 1);
+  CHECK(m.signals[0].name == "B");
+  CHECK(m.signals[0].comment.empty());  // its CM_ was the broken one
+  CHECK(m.signals[0].value_descriptions.empty());
+  CHECK(m.comment == "first line\nsecond \"line\"");
+  CHECK(m.cycle_time_ms == 25);
+  CHECK(r.db.messages[1].name == "Last");
+  CHECK(r.db.messages[1].line == 13);
+  REQUIRE(r.db.messages[1].signals.size() == 1);
+  CHECK(r.db.messages[1].signals[0].line == 14);
+}
+
+TEST_CASE("an unterminated string is reported where it opens", "[dbc]") {
+  check_errors(
+      "BO_ 100 M: 8 ECU\n"
+      "BA_ \"GenMsgCycleTime\" BO_ 100 25;\n"
+      "CM_ BO_ 100 \"never closed;\n",
+      {{3, 13, "expected '\"' to close the string opened here"}});
+  check_errors("VERSION \"1\n", {{1, 9, "expected '\"' to close the string"}});
+}
+
+TEST_CASE("parse_dbc survives truncated and mangled input", "[dbc]") {
+  // What the fuzzer does, in small: every prefix and random byte changes, checking that each
+  // reported position lies inside the text.
+  auto check_positions = [](const std::string& text) {
+    const DbcParseResult r = parse_dbc(text);
+    const auto lines = 1 + std::count(text.begin(), text.end(), '\n');
+    for (const DbcError& e : r.errors) {
+      REQUIRE(e.line >= 1);
+      REQUIRE(e.line <= lines);
+      REQUIRE(e.column >= 1);
+      REQUIRE(!e.message.empty());
+    }
+    return r.errors.size();
+  };
+  std::size_t prefixes_with_errors = 0;
+  for (std::size_t n = 0; n <= kSample.size(); ++n) {
+    if (check_positions(kSample.substr(0, n)) > 0) ++prefixes_with_errors;
+  }
+  CHECK(prefixes_with_errors > 0);
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<std::size_t> where(0, kSample.size() - 1);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (int i = 0; i < 2000; ++i) {
+    std::string text = kSample;
+    for (int k = 0; k < 4; ++k) text[where(rng)] = static_cast<char>(byte(rng));
+    check_positions(text);
+  }
+}
+
+TEST_CASE("format_dbc writes text that parse_dbc reads back to the same database", "[dbc]") {
+  SECTION("the sample") {
+    const DbcParseResult first = parse_dbc(kSample);
+    REQUIRE(first.ok());
+    const std::string text = format_dbc(first.db);
+    const DbcParseResult again = parse_dbc(text);
+    INFO(text);
+    INFO(describe(again.errors));
+    REQUIRE(again.ok());
+    check_same(again.db, first.db);
+  }
+
+  SECTION("a database built in code, with awkward values") {
+    DbcDatabase db;
+    db.version = "v \"2\"";
+    db.nodes = {"A", "B"};
+    DbcMessage m;
+    m.id = 0x1FFFFFFF;
+    m.extended = true;
+    m.name = "Ext";
+    m.length = 64;
+    m.transmitter = "A";
+    m.cycle_time_ms = 100000;  // above the usual 65535 range
+    m.comment = "line 1\nline 2 \\ \"quoted\"";
+    DbcSignal s;
+    s.name = "Third";
+    s.layout = {511, 1, ByteOrder::kMotorola, false, 1.0 / 3.0, -0.1};  // last bit of 64 bytes
+    s.minimum = -1e-300;
+    s.maximum = 1.7976931348623157e308;
+    s.unit = "\xC2\xB5s \"x\"";
+    s.receivers = {"B"};
+    s.comment = "c";
+    s.value_descriptions = {{std::numeric_limits<std::int64_t>::min(), "min"},
+                            {-1, ""},
+                            {std::numeric_limits<std::int64_t>::max(), "max"}};
+    s.is_multiplexed = true;
+    s.is_multiplexor = true;
+    s.multiplex_value = 4294967295u;
+    m.signals.push_back(s);
+    DbcSignal t;
+    t.name = "Mux";
+    t.layout = {0, 64, ByteOrder::kIntel, true, 0.1, 0.0};
+    t.is_multiplexor = true;
+    m.signals.push_back(t);
+    db.messages.push_back(m);
+    DbcMessage std_msg;
+    std_msg.id = 0x7FF;
+    std_msg.name = "Std";
+    std_msg.length = 0;
+    db.messages.push_back(std_msg);
+
+    const std::string text = format_dbc(db);
+    const DbcParseResult r = parse_dbc(text);
+    INFO(text);
+    INFO(describe(r.errors));
+    REQUIRE(r.ok());
+    check_same(r.db, db);
+  }
+}
+
+TEST_CASE("the Ford DBC from opendbc loads completely", "[dbc][real]") {
+  const std::string text = real_dbc("ford_lincoln_base_pt.dbc");
+  const DbcParseResult r = parse_dbc(text);
+  INFO(describe(r.errors));
+  REQUIRE(r.ok());
+  // The file defines 331 BO_ lines and 2150 SG_ lines (grep -c '^BO_ ', grep -c '^ SG_ ');
+  // shared/data/real/README.md says 368 and 7,770, which matches no count of definitions in it.
+  CHECK(r.db.messages.size() == 331);
+  CHECK(r.db.signal_count() == 2150);
+
+  const DbcMessage* wheels = r.db.find_message(535, false);
+  REQUIRE(wheels != nullptr);
+  CHECK(wheels->name == "WheelSpeed");
+  CHECK(wheels->length == 8);
+  CHECK(wheels->transmitter == "ABS_ESC");
+  CHECK(wheels->cycle_time_ms == 10);  // BA_ "GenMsgCycleTime" BO_ 535 10;
+  const DbcSignal* fl = wheels->find_signal("WhlFl_W_Meas");
+  REQUIRE(fl != nullptr);
+  CHECK(fl->layout.start_bit == 6);
+  CHECK(fl->layout.length == 15);
+  CHECK(fl->layout.order == ByteOrder::kMotorola);
+  CHECK_FALSE(fl->layout.is_signed);
+  CHECK(fl->layout.factor == 0.01);
+  CHECK(fl->layout.offset == 0.0);
+  CHECK(fl->maximum == 327.65);
+  CHECK(fl->unit == "rad/s");
+  CHECK(fl->receivers.size() == 9);
+
+  const DbcMessage* brake = r.db.find_message("BrakeSysFeatures");
+  REQUIRE(brake != nullptr);
+  CHECK(brake->id == 1045);
+  CHECK(brake->cycle_time_ms == 20);  // BA_ "GenMsgCycleTime" BO_ 1045 20;
+  const DbcSignal* fluid = brake->find_signal("BrkFluidLvl_D_Stat");
+  REQUIRE(fluid != nullptr);
+  CHECK(fluid->value_descriptions.size() == 4);
+  CHECK(fluid->value_descriptions.at(1) == "Low");
+
+  // BO_ 2612224016 = 0x9BB36010: an extended id.
+  const DbcMessage* ext = r.db.find_message("PARSEDPushPCMtoGWM_ECG");
+  REQUIRE(ext != nullptr);
+  CHECK(ext->extended);
+  CHECK(ext->id == 0x1BB36010u);
+
+  const DbcMessage* edge = r.db.find_message(133, false);
+  REQUIRE(edge != nullptr);
+  CHECK(edge->comment == "Seen on Ford Edge MK2");
+
+  std::size_t with_cycle_time = 0;
+  for (const DbcMessage& m : r.db.messages) with_cycle_time += m.cycle_time_ms > 0 ? 1 : 0;
+  CHECK(with_cycle_time > 100);
+
+  SECTION("and survives format_dbc unchanged") {
+    const DbcParseResult again = parse_dbc(format_dbc(r.db));
+    INFO(describe(again.errors));
+    REQUIRE(again.ok());
+    check_same(again.db, r.db);
+  }
+}
+
+TEST_CASE("the Toyota DBCs from opendbc load without errors", "[dbc][real]") {
+  struct Expected {
+    const char* file;
+    std::size_t messages;
+    std::size_t signals;
+  };
+  for (const Expected& e :
+       {Expected{"_toyota_2017.dbc", 50, 310}, Expected{"_toyota_adas_standard.dbc", 5, 36},
+        Expected{"toyota_new_mc_pt.dbc", 3, 7}, Expected{"toyota_2017_ref_pt.dbc", 143, 1315}}) {
+    INFO(e.file);
+    const DbcParseResult r = parse_dbc(real_dbc(e.file));
+    INFO(describe(r.errors));
+    CHECK(r.ok());
+    CHECK(r.db.messages.size() == e.messages);
+    CHECK(r.db.signal_count() == e.signals);
+    const DbcParseResult again = parse_dbc(format_dbc(r.db));
+    CHECK(again.ok());
+    check_same(again.db, r.db);
+  }
+
+  const DbcParseResult toyota = parse_dbc(real_dbc("_toyota_2017.dbc"));
+  const DbcMessage* wheels = toyota.db.find_message("WHEEL_SPEEDS");
+  REQUIRE(wheels != nullptr);
+  CHECK(wheels->id == 170);
+  const DbcSignal* fr = wheels->find_signal("WHEEL_SPEED_FR");
+  REQUIRE(fr != nullptr);
+  CHECK(fr->layout.start_bit == 6);
+  CHECK(fr->layout.length == 15);
+  CHECK(fr->layout.order == ByteOrder::kMotorola);
+  CHECK(fr->layout.factor == 0.01);
+  CHECK(fr->layout.offset == -67.67);
+  CHECK(fr->unit == "km/h");
+
+  // Ids above 0x7FF without the extended flag (0x4014xxxx, Toyota's gateway frames) are kept as
+  // written, as opendbc and cantools do.
+  const DbcParseResult ref = parse_dbc(real_dbc("toyota_2017_ref_pt.dbc"));
+  const DbcMessage* gateway = ref.db.find_message("BDB1F01_14");
+  REQUIRE(gateway != nullptr);
+  CHECK(gateway->id == 1075054137u);
+  CHECK_FALSE(gateway->extended);
+  const DbcMessage* engine = ref.db.find_message(705, false);
+  REQUIRE(engine != nullptr);
+  const DbcSignal* torque = engine->find_signal("ETQREAL");
+  REQUIRE(torque != nullptr);
+  CHECK(torque->layout.is_signed);
+  CHECK(torque->layout.factor == 0.03125);
+  CHECK(torque->unit == "Nm");
+}

@@ -1,0 +1,207 @@
+// Configuration loading: the example loads, and every kind of mistake a user makes is one
+// error naming the file, line and column and what was expected.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tcestd/config/config.hpp"
+
+using tcestd::config::load_config;
+using tcestd::config::load_config_text;
+using tcestd::est::Role;
+
+namespace {
+
+const std::string kExample = TCESTD_SOURCE_DIR "/config/examples/example_4wd.yaml";
+
+std::string example_text() {
+  std::ifstream f(kExample);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// The example with `from` replaced by `to` (which must occur).
+std::string mutate(const std::string& from, const std::string& to) {
+  std::string t = example_text();
+  const auto pos = t.find(from);
+  REQUIRE(pos != std::string::npos);
+  t.replace(pos, from.size(), to);
+  return t;
+}
+
+int line_of(const std::string& text, const std::string& needle) {
+  const auto pos = text.find(needle);
+  REQUIRE(pos != std::string::npos);
+  int line = 1;
+  for (std::size_t i = 0; i < pos; ++i) line += text[i] == '\n';
+  return line;
+}
+
+// Exactly one error, containing `what`; returns it.
+tcestd::config::ConfigError one_error(const std::string& text, const std::string& what) {
+  const auto res = load_config_text(text, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.errors.size() == 1);
+  const auto& e = res.errors.front();
+  INFO(e.to_string());
+  REQUIRE(e.to_string().find(what) != std::string::npos);
+  REQUIRE(e.file == kExample);
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("the example configuration loads with its DBC", "[config]") {
+  const auto res = load_config(kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.ok());
+  const auto& c = res.config;
+  REQUIRE(c.vehicle_name == "example-4wd-pickup");
+  REQUIRE(c.interfaces == std::vector<std::string>{"can0"});
+  const auto& fl = c.role(Role::kWheelSpeedFl);
+  REQUIRE(fl.configured);
+  REQUIRE(fl.source.id == 0x0B0);
+  REQUIRE(fl.source.layout.length == 16);
+  REQUIRE(fl.source.period_ns == 10'000'000);   // GenMsgCycleTime
+  REQUIRE(fl.source.timeout_ns == 100'000'000);  // ten periods by default
+  REQUIRE(c.role(Role::kAccelX).source.timeout_ns == 50'000'000);
+  const auto& cam = c.role(Role::kCamPosition);
+  REQUIRE(cam.source.layout.order == tcestd::can::ByteOrder::kMotorola);
+  const auto& tp = c.role(Role::kTirePressureFront);
+  REQUIRE(tp.source.si_scale == Approx(1000.0));  // kPa -> Pa
+  REQUIRE(c.role(Role::kBrakeSwitch).source.layout.start_bit == 48);
+  REQUIRE(c.pipeline.speed.mass_kg == 2949.0);
+  REQUIRE(c.pipeline.tire.mass_kg == 2949.0);
+  REQUIRE(c.pipeline.driveline.gear_count == 8);
+  REQUIRE(c.actuator.ramp_angle_rad == Approx(5.0 * 3.14159265358979 / 180.0));
+  REQUIRE(c.tick.period_ns == 10'000'000);
+  REQUIRE_FALSE(c.tick.triggered);
+}
+
+TEST_CASE("unknown keys are errors at their position", "[config]") {
+  const std::string t = mutate("  mass_kg: 2949", "  mass_kgs: 2949");
+  const auto e = one_error(t, "unknown key 'mass_kgs' in 'vehicle'");
+  REQUIRE(e.line == line_of(t, "mass_kgs"));
+  REQUIRE(e.column == 3);
+}
+
+TEST_CASE("wrong types say what was expected", "[config]") {
+  const std::string t = mutate("  mass_kg: 2949", "  mass_kg: heavy");
+  const auto e = one_error(t, "expected a number for 'vehicle.mass_kg'");
+  REQUIRE(e.line == line_of(t, "heavy"));
+  REQUIRE(e.column == 12);
+  one_error(mutate("    signed: false", "    signed: maybe"), "expected true or false");
+  one_error(mutate("  interfaces: [can0]", "  interfaces: can0"), "non-empty list");
+}
+
+TEST_CASE("missing required roles are named", "[config]") {
+  const std::string t =
+      mutate("  wheel_speed_rl: {message: WHEEL_SPEEDS, signal: WHL_SPD_RL}\n", "");
+  one_error(t, "missing required input 'wheel_speed_rl'");
+  one_error(mutate("  accel_x: {message: VEH_DYNAMICS, signal: LONG_ACCEL, timeout_ms: 50}",
+                   "  accel_x: absent"),
+            "'accel_x' is required and cannot be absent");
+}
+
+TEST_CASE("optional roles may be declared absent", "[config]") {
+  const auto res = load_config_text(
+      mutate("  cam_position: {message: TC_ACTUATOR, signal: CAM_POSITION}", "  cam_position: absent"),
+      kExample);
+  REQUIRE(res.ok());
+  REQUIRE_FALSE(res.config.role(Role::kCamPosition).configured);
+}
+
+TEST_CASE("overlapping signals in one frame are rejected", "[config]") {
+  // brake_switch by hand at bit 48 of 0x0C0; move it onto STEER_ANGLE's bits 32..47.
+  const std::string t = mutate("    start_bit: 48", "    start_bit: 40");
+  const auto e = one_error(t, "input 'brake_switch' overlaps input 'steering_angle' in frame 0xC0 at bit 40");
+  REQUIRE(e.line == line_of(t, "  brake_switch:"));
+}
+
+TEST_CASE("bits outside the frame are rejected", "[config]") {
+  const std::string t = mutate("    length: 1\n", "    length: 17\n");
+  one_error(t, "signal bits outside the frame (8 bytes)");
+  one_error(mutate("    length: 1\n", "    length: 65\n"), "expected an integer 0..64");
+  one_error(mutate("    start_bit: 48", "    start_bit: 48\n    dlc: 6"), "outside the frame (6 bytes)");
+}
+
+TEST_CASE("a DBC signal or message that does not exist is named with what exists", "[config]") {
+  std::string t = mutate("signal: WHL_SPD_RR}", "signal: WHL_SPD_RX}");
+  auto e = one_error(t, "signal 'WHL_SPD_RX' not found in message 'WHEEL_SPEEDS' (it has: WHL_SPD_FL");
+  REQUIRE(e.line == line_of(t, "WHL_SPD_RX"));
+  one_error(mutate("{message: ENGINE, signal: GEAR}", "{message: ENGINES, signal: GEAR}"),
+            "message 'ENGINES' not found in example_4wd.dbc");
+}
+
+TEST_CASE("nonsensical parameters are refused", "[config]") {
+  one_error(mutate("  mass_kg: 2949", "  mass_kg: -2949"), "expected a positive number for 'vehicle.mass_kg'");
+  one_error(mutate("  period_ms: 10                 #", "  period_ms: 0                 #"),
+            "expected a positive number for 'tick.period_ms'");
+  one_error(mutate("    period_ms: 10\n", "    period_ms: 0\n"),
+            "expected a positive number for 'inputs.brake_switch.period_ms'");
+  one_error(mutate("  reduction_efficiency: 0.9", "  reduction_efficiency: 1.5"),
+            "expected a number in (0, 1]");
+  one_error(mutate("    timeout_ms: 100\n", "    timeout_ms: 5\n"), "must not be shorter than its period");
+  one_error(mutate("    hysteresis_rpm: 1.0", "    hysteresis_rpm: 6.0"), "must be below");
+  one_error(mutate("  mass_kg: 2949", "  mass_kg: .nan"), "expected a finite number");
+}
+
+TEST_CASE("units are checked against the role's dimension", "[config]") {
+  one_error(mutate("    unit: \"1\"", "    unit: furlong"), "unknown unit 'furlong' for input 'brake_switch'");
+  one_error(mutate("signal: LONG_ACCEL, timeout_ms: 50}", "signal: LONG_ACCEL, timeout_ms: 50, unit: rpm}"),
+            "unit 'rpm' of input 'accel_x' is not acceleration");
+}
+
+TEST_CASE("hand layouts need an identifier in range", "[config]") {
+  one_error(mutate("    id: 0x0C0", "    id: 0x8C0"), "identifier above 0x7FF needs 'extended: true'");
+  one_error(mutate("    id: 0x0C0", "    id: 0xZZ"), "expected an integer");
+  one_error(mutate("    byte_order: intel", "    byte_order: middle"), "expected 'intel' or 'motorola'");
+  one_error(mutate("    id: 0x0C0\n", ""), "missing required key 'inputs.brake_switch.id'");
+}
+
+TEST_CASE("DBC keys and hand layout keys do not mix", "[config]") {
+  one_error(mutate("{message: ENGINE, signal: GEAR}", "{message: ENGINE, signal: GEAR, start_bit: 3}"),
+            "'start_bit' cannot be combined with message/signal");
+}
+
+TEST_CASE("YAML syntax errors carry their position", "[config]") {
+  const std::string t = mutate("  mass_kg: 2949", "  mass_kg: [2949");
+  const auto res = load_config_text(t, kExample);
+  REQUIRE_FALSE(res.ok());
+  REQUIRE(res.errors.front().line > 0);
+  REQUIRE(res.errors.front().to_string().find("YAML syntax") != std::string::npos);
+}
+
+TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {
+  one_error(mutate("dbc: example_4wd.dbc", "dbc: nowhere.dbc"), "cannot read DBC file");
+}
+
+TEST_CASE("output identifiers must not collide with inputs", "[config]") {
+  one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AE"), "collide with the frame of input");
+  one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FE"), "must fit in 11 bits");
+}
+
+TEST_CASE("a trigger frame is named by message or id", "[config]") {
+  auto res = load_config_text(
+      mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS}"), kExample);
+  REQUIRE(res.ok());
+  REQUIRE(res.config.tick.triggered);
+  REQUIRE(res.config.tick.trigger_id == 0x0B0);
+  one_error(mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS, id: 3}"),
+            "exactly one of 'message' or 'id'");
+}
+
+TEST_CASE("all errors of a file are reported in one pass", "[config]") {
+  std::string t = mutate("  mass_kg: 2949", "  mass_kg: -1\n  colour: red");
+  const auto res = load_config_text(t, kExample);
+  REQUIRE(res.errors.size() == 2);
+}
+
+TEST_CASE("an unreadable file is an error, not an exception", "[config]") {
+  const auto res = load_config("/nonexistent/vehicle.yaml");
+  REQUIRE(res.errors.size() == 1);
+  REQUIRE(res.errors[0].to_string().find("cannot read configuration") != std::string::npos);
+}

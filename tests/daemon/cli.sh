@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# The command line as a user meets it: exit codes and one-line `file:line:col:` errors.
+set -euo pipefail
+tcestd=$1 src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cfg=$src/config/examples/example_4wd.yaml
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# A valid configuration passes check-config with exit 0.
+"$tcestd" check-config "$cfg" >/dev/null || fail "example config rejected"
+
+# A bad one exits 2, one line per error, naming file:line:col; nothing else runs.
+sed 's/  mass_kg: 2949/  mass_kg: -5/; s/  rolling_a: 0.0136/  rolling_aa: 0.0136/' "$cfg" >"$work/bad.yaml"
+cp "$src/config/examples/example_4wd.dbc" "$work/"
+set +e
+"$tcestd" check-config "$work/bad.yaml" 2>"$work/err.txt"
+rc=$?
+set -e
+[ $rc -eq 2 ] || fail "check-config exit $rc, expected 2"
+[ "$(wc -l <"$work/err.txt")" -eq 2 ] || fail "expected 2 error lines: $(cat "$work/err.txt")"
+grep -qE "^$work/bad.yaml:[0-9]+:[0-9]+: expected a positive number for 'vehicle.mass_kg'" "$work/err.txt" || fail "mass error: $(cat "$work/err.txt")"
+grep -qE "^$work/bad.yaml:[0-9]+:3: unknown key 'rolling_aa' in 'vehicle'" "$work/err.txt" || fail "unknown key error"
+
+# replay refuses to start with a bad configuration, and writes nothing.
+set +e
+"$tcestd" replay "$src/tests/data/golden/short.log" -c "$work/bad.yaml" --csv "$work/never.csv" 2>/dev/null
+rc=$?
+set -e
+[ $rc -eq 2 ] || fail "replay with bad config exit $rc"
+[ ! -e "$work/never.csv" ] || fail "replay wrote output with a bad configuration"
+
+# A malformed log line stops the replay with file:line:col: reason ...
+head -100 "$src/tests/data/golden/short.log" >"$work/bad.log"
+echo "(1765000000.500000) can0 0B0#00112" >>"$work/bad.log"
+echo "DROPCOUNT: 3" >>"$work/bad.log"
+sed -n '101,200p' "$src/tests/data/golden/short.log" >>"$work/bad.log"
+echo "(1765000000.900000) can0 0B0 00" >>"$work/bad.log"
+set +e
+"$tcestd" replay "$work/bad.log" -c "$cfg" --quiet --csv "$work/stop.csv" 2>"$work/err.txt"
+rc=$?
+set -e
+[ $rc -eq 1 ] || fail "bad line: exit $rc, expected 1"
+grep -qE "^$work/bad.log:101:[0-9]+: expected an even number of hex data digits" "$work/err.txt" || fail "bad line message: $(cat "$work/err.txt")"
+
+# ... or, with --skip-bad-lines, is counted and reported at the end.
+"$tcestd" replay "$work/bad.log" -c "$cfg" --skip-bad-lines --csv "$work/skip.csv" >"$work/out.txt" 2>"$work/err.txt"
+grep -q "2 BAD LINES skipped" "$work/out.txt" || fail "skip summary: $(cat "$work/out.txt")"
+grep -q "bad.log:203:26: expected .#. after the CAN identifier" "$work/out.txt" || fail "second bad line not named"
+grep -q "1 lines without a frame" "$work/out.txt" || fail "DROPCOUNT line not counted as skipped"
+grep -q "2 bad log lines skipped" "$work/err.txt" || fail "stderr count"
+
+# dbc prints a DBC that names the output frames with the configured identifiers.
+"$tcestd" dbc -c "$cfg" >"$work/out.dbc"
+grep -q "^BO_ 1696 TCESTD_TORQUE: 8 TCESTD" "$work/out.dbc" || fail "dbc output: $(head -20 "$work/out.dbc")"
+grep -q "SG_ TcTorqueFront : 0|16@1- (0.25,0)" "$work/out.dbc" || fail "dbc signal"
+
+# Unknown commands and options are usage errors.
+set +e
+"$tcestd" frobnicate 2>/dev/null; [ $? -eq 2 ] || fail "unknown command"
+"$tcestd" replay x.log -c "$cfg" --bogus 2>/dev/null; [ $? -eq 2 ] || fail "unknown option"
+"$tcestd" replay /nonexistent.log -c "$cfg" --quiet 2>"$work/err.txt"; [ $? -eq 1 ] || fail "missing log"
+set -e
+grep -q "/nonexistent.log: cannot read" "$work/err.txt" || fail "missing log message"
+echo "cli: all checks passed"
