@@ -215,6 +215,11 @@ char* put_dec(char* p, std::int64_t v, int width) {
 
 std::size_t format_log_line(char* buf, std::int64_t time_ns, std::string_view iface,
                             const Frame& f) {
+  const std::size_t n = format_log_prefix(buf, time_ns, iface);
+  return n + format_log_frame(buf + n, f);
+}
+
+std::size_t format_log_prefix(char* buf, std::int64_t time_ns, std::string_view iface) {
   char* p = buf;
   if (time_ns < 0) time_ns = 0;
   *p++ = '(';
@@ -227,6 +232,11 @@ std::size_t format_log_line(char* buf, std::int64_t time_ns, std::string_view if
   std::memcpy(p, iface.data(), n);
   p += n;
   *p++ = ' ';
+  return static_cast<std::size_t>(p - buf);
+}
+
+std::size_t format_log_frame(char* buf, const Frame& f) {
+  char* p = buf;
   if (f.kind == FrameKind::kError) {
     p = put_hex(p, (f.id & kEffMask) | kErrFlag, 8);
   } else if (f.extended) {

@@ -133,13 +133,13 @@ void insert_raw(const SignalLayout& s, std::uint8_t* data, std::uint64_t raw) {
 namespace {
 
 // Raw integer range as doubles; the signed range is two's complement of `length` bits.
-double raw_lo(const SignalLayout& s) {
-  if (!s.is_signed) return 0.0;
-  return -std::ldexp(1.0, s.length - 1);
+// 2^bits as a double, exact for 0..64 (a shift, not ldexp: this runs per encoded signal).
+double pow2(unsigned bits) {
+  return bits >= 64 ? 18446744073709551616.0 : static_cast<double>(std::uint64_t{1} << bits);
 }
+double raw_lo(const SignalLayout& s) { return s.is_signed ? -pow2(s.length - 1u) : 0.0; }
 double raw_hi(const SignalLayout& s) {
-  if (s.is_signed) return std::ldexp(1.0, s.length - 1) - 1.0;
-  return std::ldexp(1.0, s.length) - 1.0;
+  return s.is_signed ? pow2(s.length - 1u) - 1.0 : pow2(s.length) - 1.0;
 }
 
 }  // namespace

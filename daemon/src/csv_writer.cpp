@@ -1,9 +1,7 @@
 #include "tcestd/daemon/csv_writer.hpp"
 
-#include <fmt/format.h>
-
 #include <cmath>
-#include <iterator>
+#include <cstdint>
 
 namespace tcestd::daemon {
 
@@ -16,37 +14,75 @@ std::string CsvWriter::header() {
 
 namespace {
 
-// A value whose validity bit is clear is written as "nan": a consumer must not use it.
-template <typename Out>
-void put(Out& it, double v, bool ok, int decimals) {
-  if (!ok || !std::isfinite(v))
-    it = fmt::format_to(it, ",nan");
-  else
-    it = fmt::format_to(it, ",{:.{}f}", v, decimals);
+constexpr std::int64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
+
+char* put_uint(char* p, std::uint64_t v, int min_digits) {
+  char tmp[24];
+  int n = 0;
+  do {
+    tmp[n++] = static_cast<char>('0' + v % 10);
+    v /= 10;
+  } while (v > 0);
+  for (int k = n; k < min_digits; ++k) *p++ = '0';
+  while (n > 0) *p++ = tmp[--n];
+  return p;
+}
+
+// ",<value>" with a fixed number of decimals, rounded half away from zero, or ",nan" when
+// the validity bit is clear or the value is not finite. Written by hand rather than with
+// printf or fmt: the CSV is the larger part of a replay's output and this is several times
+// faster, and it is just as deterministic (no locale, no float-to-decimal library choice).
+char* put(char* p, double v, bool ok, int decimals) {
+  *p++ = ',';
+  if (!ok || !std::isfinite(v) || std::fabs(v) >= 1e12) {
+    *p++ = 'n';
+    *p++ = 'a';
+    *p++ = 'n';
+    return p;
+  }
+  const std::int64_t scaled = std::llround(v * static_cast<double>(kPow10[decimals]));
+  if (scaled < 0) *p++ = '-';
+  const auto mag = static_cast<std::uint64_t>(scaled < 0 ? -scaled : scaled);
+  p = put_uint(p, mag / static_cast<std::uint64_t>(kPow10[decimals]), 1);
+  if (decimals > 0) {
+    *p++ = '.';
+    p = put_uint(p, mag % static_cast<std::uint64_t>(kPow10[decimals]), decimals);
+  }
+  return p;
 }
 
 }  // namespace
 
 bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
-  fmt::memory_buffer buf;  // inline storage: a row never reaches the heap
-  auto it = std::back_inserter(buf);
+  char buf[512];
+  char* p = buf;
   const std::int64_t t = o.time_ns < 0 ? 0 : o.time_ns;
-  it = fmt::format_to(it, "{}.{:06d}", t / 1'000'000'000, (t % 1'000'000'000) / 1000);
+  p = put_uint(p, static_cast<std::uint64_t>(t / 1'000'000'000), 1);
+  *p++ = '.';
+  p = put_uint(p, static_cast<std::uint64_t>(t % 1'000'000'000 / 1000), 6);
   const std::uint16_t vb = o.valid_bits;
-  put(it, o.x_ct_m * 1e3, vb & valid::kTouchpoint, 4);
-  put(it, o.x_0_m * 1e3, vb & valid::kTouchpoint, 4);
-  put(it, o.t_f_nm, vb & valid::kFrontTorque, 2);
-  put(it, o.t_f_sd_nm, vb & valid::kFrontTorque, 2);
-  put(it, o.t_r_nm, vb & valid::kRearTorque, 2);
-  put(it, o.t_to_nm, std::isfinite(o.t_to_nm), 2);
-  put(it, o.mu_c, vb & valid::kMuDirect, 5);
-  put(it, o.v_mps, vb & valid::kVehicleSpeed, 4);
-  put(it, o.r_ef_m, vb & valid::kTireRadius, 5);
-  put(it, o.r_er_m, vb & valid::kTireRadius, 5);
-  it = fmt::format_to(it, ",{}", static_cast<int>(o.clutch_state));
-  put(it, o.slip_rpm, vb & valid::kSlipSpeed, 2);
-  it = fmt::format_to(it, ",{},{},{}\n", o.valid_bits, o.status_bits, o.stale_inputs);
-  return std::fwrite(buf.data(), 1, buf.size(), file) == buf.size();
+  p = put(p, o.x_ct_m * 1e3, vb & valid::kTouchpoint, 4);
+  p = put(p, o.x_0_m * 1e3, vb & valid::kTouchpoint, 4);
+  p = put(p, o.t_f_nm, vb & valid::kFrontTorque, 2);
+  p = put(p, o.t_f_sd_nm, vb & valid::kFrontTorque, 2);
+  p = put(p, o.t_r_nm, vb & valid::kRearTorque, 2);
+  p = put(p, o.t_to_nm, true, 2);
+  p = put(p, o.mu_c, vb & valid::kMuDirect, 5);
+  p = put(p, o.v_mps, vb & valid::kVehicleSpeed, 4);
+  p = put(p, o.r_ef_m, vb & valid::kTireRadius, 5);
+  p = put(p, o.r_er_m, vb & valid::kTireRadius, 5);
+  *p++ = ',';
+  p = put_uint(p, static_cast<std::uint64_t>(o.clutch_state), 1);
+  p = put(p, o.slip_rpm, vb & valid::kSlipSpeed, 2);
+  *p++ = ',';
+  p = put_uint(p, o.valid_bits, 1);
+  *p++ = ',';
+  p = put_uint(p, o.status_bits, 1);
+  *p++ = ',';
+  p = put_uint(p, o.stale_inputs, 1);
+  *p++ = '\n';
+  const auto n = static_cast<std::size_t>(p - buf);
+  return std::fwrite(buf, 1, n, file) == n;
 }
 
 }  // namespace tcestd::daemon

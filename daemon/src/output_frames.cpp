@@ -147,13 +147,10 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
       can::insert_raw(s.layout, data, na_raw(s.layout));
       continue;
     }
-    if (s.has_na) {
-      // Saturate valid values one step inside the range so they never read as not-available.
-      const double lo = can::raw_min_physical(s.layout) + (s.layout.is_signed ? s.layout.factor : 0);
-      const double hi = can::raw_max_physical(s.layout) - (s.layout.is_signed ? 0 : s.layout.factor);
-      v = v < lo ? lo : (v > hi ? hi : v);
-    }
     can::encode(s.layout, data, 8, v);
+    // Saturated valid values stay one step inside the range: never read as not-available.
+    if (s.has_na && can::extract_raw(s.layout, data) == na_raw(s.layout))
+      can::insert_raw(s.layout, data, s.layout.is_signed ? na_raw(s.layout) + 1 : na_raw(s.layout) - 1);
   }
 }
 

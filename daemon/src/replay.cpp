@@ -32,11 +32,16 @@ class FileSink final : public TickSink {
   void on_tick(const est::Outputs& out,
                const std::array<can::Frame, kOutputFrameCount>& frames) override {
     if (log_) {
-      char line[can::kMaxLogLine];
+      // One timestamp and interface for all frames of a tick: format the prefix once.
+      char buf[kOutputFrameCount * can::kMaxLogLine];
+      const std::size_t prefix = can::format_log_prefix(buf, out.time_ns, iface_);
+      std::size_t n = 0;
       for (const can::Frame& f : frames) {
-        const std::size_t n = can::format_log_line(line, out.time_ns, iface_, f);
-        if (std::fwrite(line, 1, n, log_) != n) failed_ = true;
+        if (n > 0) std::memcpy(buf + n, buf, prefix);
+        n += prefix;
+        n += can::format_log_frame(buf + n, f);
       }
+      if (std::fwrite(buf, 1, n, log_) != n) failed_ = true;
       r_.output_frames += frames.size();
     }
     if (csv_) {

@@ -22,4 +22,6 @@ head -1 "$work/1.csv" | grep -q '^t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_t
 rows=$(($(wc -l <"$work/1.csv") - 1))
 frames=$(wc -l <"$work/1.log")
 [ "$frames" -eq $((4 * rows)) ]
+# An independent reader (python3-can) sees the same frames in the input drive and our output.
+/usr/bin/python3 "$src/tests/daemon/pycan_readback.py" "$log" "$work/1.log"
 echo "golden replay: $rows ticks, identical across runs and to the committed CSV"

@@ -51,4 +51,9 @@ inline constexpr std::size_t kMaxLogLine = 200;
 std::size_t format_log_line(char* buf, std::int64_t time_ns, std::string_view iface,
                             const Frame& frame);
 
+/// The two halves of format_log_line, for writers that put several frames at one time:
+/// `(SSSSSSSSSS.ffffff) iface ` (with the trailing space) and `frame\n`.
+std::size_t format_log_prefix(char* buf, std::int64_t time_ns, std::string_view iface);
+std::size_t format_log_frame(char* buf, const Frame& frame);
+
 }  // namespace tcestd::can

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Replay throughput against can-utils' log2asc on the same generated log, side by side.
+# usage: bench/replay_vs_log2asc.sh [BUILD_DIR] [SECONDS_OF_DRIVE]
+# Prints frames per second for both (best of three runs each) and the ratio. A figure, not a
+# test: nothing is asserted.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+seconds=${2:-3000}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cfg=$root/config/examples/example_4wd.yaml
+"$build/tools/gendrive/tcestd-gendrive" --config "$cfg" --out "$work/drive.log" --duration "$seconds" --seed 3 2>/dev/null
+frames=$(grep -c '^(' "$work/drive.log")
+bytes=$(stat -c %s "$work/drive.log")
+
+best() {  # best wall time in ns of three runs of "$@"
+  local b=0
+  for _ in 1 2 3; do
+    local t0 t1
+    t0=$(date +%s%N)
+    "$@" >/dev/null 2>&1
+    t1=$(date +%s%N)
+    local d=$((t1 - t0))
+    if [ $b -eq 0 ] || [ $d -lt $b ]; then b=$d; fi
+  done
+  echo $b
+}
+
+cat "$work/drive.log" >/dev/null  # page cache warm for both
+t_replay=$(best "$build/daemon/tcestd" replay "$work/drive.log" -c "$cfg" --quiet \
+  --out "$work/est.log" --csv "$work/est.csv")
+t_core=$(best "$build/daemon/tcestd" replay "$work/drive.log" -c "$cfg" --quiet)
+t_l2a=$(best log2asc -I "$work/drive.log" -O "$work/drive.asc" can0)
+ticks=$(($(wc -l <"$work/est.csv") - 1))
+
+awk -v f="$frames" -v b="$bytes" -v tr="$t_replay"  -v tc="$t_core" -v tl="$t_l2a" -v ticks="$ticks" \
+    -v cpu="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')" -v n="$(nproc)" 'BEGIN {
+  printf "machine: %s, %d cores\n", cpu, n
+  printf "log: %d frames, %.1f MB, %d ticks of estimation\n", f, b / 1e6, ticks
+  printf "tcestd replay (parse, decode, estimate, encode, write log+CSV): %.3f s, %.2f M frames/s\n", tr / 1e9, f / (tr / 1e9) / 1e6
+  printf "tcestd replay without output files (parse, decode, estimate):  %.3f s, %.2f M frames/s\n", tc / 1e9, f / (tc / 1e9) / 1e6
+  printf "log2asc (parse and print ASC):                                 %.3f s, %.2f M frames/s\n", tl / 1e9, f / (tl / 1e9) / 1e6
+  printf "ratio: tcestd replay is %.2fx the speed of log2asc (%.2fx without output files)\n", tl / tr, tl / tc
+}'

@@ -1,0 +1,207 @@
+// The deterministic core: input table validity, tick timing, and the output frames.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "tcestd/can/dbc.hpp"
+#include "tcestd/can/signal_codec.hpp"
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/engine.hpp"
+#include "tcestd/daemon/input_table.hpp"
+#include "tcestd/daemon/output_frames.hpp"
+
+using namespace tcestd;
+using est::Role;
+
+namespace {
+
+config::Config example() {
+  auto res = config::load_config(TCESTD_SOURCE_DIR "/config/examples/example_4wd.yaml");
+  REQUIRE(res.ok());
+  return res.config;
+}
+
+// A frame carrying `value` (physical, in the signal's own unit) for one role.
+can::Frame frame_for(const config::Config& c, Role r, double value) {
+  const auto& src = c.role(r).source;
+  can::Frame f;
+  f.id = src.id;
+  f.extended = src.extended;
+  f.len = src.frame_len;
+  REQUIRE(can::encode(src.layout, f.data.data(), f.len, value));
+  return f;
+}
+
+struct Recorder final : daemon::TickSink {
+  std::vector<est::Outputs> ticks;
+  std::vector<std::array<can::Frame, daemon::kOutputFrameCount>> frames;
+  void on_tick(const est::Outputs& o,
+               const std::array<can::Frame, daemon::kOutputFrameCount>& f) override {
+    ticks.push_back(o);
+    frames.push_back(f);
+  }
+};
+
+constexpr std::int64_t kMs = 1'000'000;
+
+}  // namespace
+
+TEST_CASE("input table converts to SI and times values out", "[input_table]") {
+  const config::Config c = example();
+  daemon::InputTable table(c);
+  est::Snapshot s;
+  // Tire pressure in kPa on the bus, Pa inside.
+  REQUIRE(table.apply(frame_for(c, Role::kTirePressureFront, 250.0), 0));
+  table.snapshot(1 * kMs, s);
+  REQUIRE(s[Role::kTirePressureFront].valid);
+  REQUIRE(s[Role::kTirePressureFront].value == Approx(250e3));
+  // Timeout 3000 ms: valid at the limit, invalid just after.
+  table.snapshot(3000 * kMs, s);
+  REQUIRE(s[Role::kTirePressureFront].valid);
+  table.snapshot(3000 * kMs + 1, s);
+  REQUIRE_FALSE(s[Role::kTirePressureFront].valid);
+  // Never received: invalid.
+  REQUIRE_FALSE(s[Role::kWheelSpeedFl].valid);
+  REQUIRE(table.counters()[static_cast<std::size_t>(Role::kWheelSpeedFl)].stale_ticks == 3);
+}
+
+TEST_CASE("a frame that fails its checks updates nothing it should not", "[input_table]") {
+  const config::Config c = example();
+  daemon::InputTable table(c);
+  est::Snapshot s;
+  can::Frame f = frame_for(c, Role::kWheelSpeedFl, 50.0);
+  table.apply(f, 0);
+  can::Frame shorter = f;
+  shorter.len = 6;
+  can::encode(c.role(Role::kWheelSpeedFl).source.layout, shorter.data.data(), 8, 60.0);
+  REQUIRE(table.apply(shorter, 5 * kMs));  // known ID, wrong length
+  table.snapshot(6 * kMs, s);
+  REQUIRE(s[Role::kWheelSpeedFl].value == Approx(50.0));  // not updated
+  REQUIRE(table.counters()[0].wrong_length == 1);
+  // Out of the DBC range [0|655.34]: raw 0xFFFF reads 655.35 -> invalid until a good value.
+  can::Frame high = f;
+  high.data[0] = 0xFF;
+  high.data[1] = 0xFF;
+  table.apply(high, 7 * kMs);
+  table.snapshot(8 * kMs, s);
+  REQUIRE_FALSE(s[Role::kWheelSpeedFl].valid);
+  REQUIRE(s[Role::kWheelSpeedFr].valid);  // same frame, other signal in range
+  REQUIRE(table.counters()[0].out_of_range == 1);
+  // Unknown identifiers are not ours.
+  can::Frame other;
+  other.id = 0x123;
+  other.len = 8;
+  REQUIRE_FALSE(table.apply(other, 9 * kMs));
+}
+
+TEST_CASE("fixed-period ticks fall on multiples of the period in frame time", "[engine]") {
+  const config::Config c = example();
+  Recorder rec;
+  daemon::Engine engine(c, rec);
+  const can::Frame f = frame_for(c, Role::kWheelSpeedFl, 50.0);
+  engine.on_frame(f, 1'000'003 * kMs + 400'000);  // 1000003.4 ms: first tick due at ...010 ms
+  REQUIRE(rec.ticks.empty());
+  engine.on_frame(f, 1'000'010 * kMs);  // exactly on a tick: the tick runs first
+  REQUIRE(rec.ticks.size() == 1);
+  REQUIRE(rec.ticks[0].time_ns == 1'000'010 * kMs);
+  engine.on_frame(f, 1'000'045 * kMs);
+  REQUIRE(rec.ticks.size() == 4);  // 20, 30, 40
+  REQUIRE(rec.ticks[3].time_ns == 1'000'040 * kMs);
+  // A silence longer than max_gap (5 s) is skipped, not ticked through.
+  engine.on_frame(f, 1'010'000 * kMs + 1);
+  REQUIRE(rec.ticks.size() == 4);
+  REQUIRE(engine.counters().gaps_skipped == 1);
+  engine.on_frame(f, 1'010'020 * kMs);
+  REQUIRE(rec.ticks.size() == 6);  // 1010010, 1010020
+  REQUIRE(rec.ticks.back().time_ns == 1'010'020 * kMs);
+}
+
+TEST_CASE("a tick at T sees the frames stamped before T", "[engine]") {
+  const config::Config c = example();
+  Recorder rec;
+  daemon::Engine engine(c, rec);
+  engine.on_frame(frame_for(c, Role::kTirePressureFront, 230.0), 5 * kMs);
+  engine.on_frame(frame_for(c, Role::kTirePressureFront, 260.0), 10 * kMs);
+  engine.on_frame(frame_for(c, Role::kTirePressureFront, 260.0), 10 * kMs + 1);
+  REQUIRE(rec.ticks.size() == 1);
+  // The tick at 10 ms used 230 kPa: the radius of a 230 kPa tire, not of a 260 kPa one.
+  est::TireRadius tr{c.pipeline.tire};
+  const double r230 = tr.step(est::TireRadiusInput{230e3, true, 240e3, false}).r_ef_m;
+  REQUIRE(rec.ticks[0].r_ef_m == Approx(r230));
+}
+
+TEST_CASE("trigger-frame ticks run on each arrival of the trigger", "[engine]") {
+  config::Config c = example();
+  c.tick.triggered = true;
+  c.tick.trigger_id = c.role(Role::kWheelSpeedFl).source.id;
+  Recorder rec;
+  daemon::Engine engine(c, rec);
+  engine.on_frame(frame_for(c, Role::kAccelX, 1.0), 3 * kMs);
+  REQUIRE(rec.ticks.empty());
+  engine.on_frame(frame_for(c, Role::kWheelSpeedFl, 50.0), 7 * kMs);
+  engine.on_frame(frame_for(c, Role::kWheelSpeedFl, 50.0), 13 * kMs);
+  REQUIRE(rec.ticks.size() == 2);
+  REQUIRE(rec.ticks[0].time_ns == 7 * kMs);  // the trigger frame's own time, after applying it
+  REQUIRE(rec.ticks[1].time_ns == 13 * kMs);
+}
+
+TEST_CASE("output frames carry values, and not-available for invalid ones", "[output_frames]") {
+  const config::Config c = example();
+  const daemon::OutputFrames of(c.outputs);
+  est::Outputs o;
+  o.t_f_nm = 321.5;
+  o.t_r_nm = -12.25;
+  o.v_mps = 23.45;
+  o.r_ef_m = 0.40237;
+  o.slip_rpm = -3.2;
+  o.clutch_state = est::ClutchState::kSlip;
+  o.valid_bits = est::valid::kFrontTorque | est::valid::kVehicleSpeed | est::valid::kSlipSpeed;
+  o.status_bits = 0x1234;
+  std::array<can::Frame, daemon::kOutputFrameCount> f;
+  of.encode(o, daemon::HealthCounters{7, 300}, f);
+  REQUIRE(f[0].id == 0x6A0);
+  REQUIRE(f[3].id == 0x6A3);
+  REQUIRE(of.decode(f, "TcTorqueFront") == Approx(321.5));
+  REQUIRE(of.decode(f, "TcVehicleSpeed") == Approx(23.45));
+  REQUIRE(of.decode(f, "TcSlipSpeed") == Approx(-3.2));
+  REQUIRE(of.decode(f, "TcClutchState") == 3.0);
+  REQUIRE(of.decode(f, "TcStatusBits") == double(0x1234));
+  REQUIRE(of.decode(f, "TcTickCounter") == 7.0);
+  REQUIRE(of.decode(f, "TcBadInputFrames") == 255.0);  // saturates
+  // Invalid (bit clear) and non-finite values read as not available.
+  REQUIRE(std::isnan(of.decode(f, "TcTorqueRear")));
+  REQUIRE(std::isnan(of.decode(f, "TcRadiusFront")));
+  REQUIRE(std::isnan(of.decode(f, "TcTouchpoint")));
+  // A huge valid value saturates one step short of the reserved raw value.
+  o.t_f_nm = 1e9;
+  of.encode(o, daemon::HealthCounters{}, f);
+  REQUIRE(of.decode(f, "TcTorqueFront") == Approx(32767 * 0.25));
+  o.t_f_nm = -1e9;
+  of.encode(o, daemon::HealthCounters{}, f);
+  REQUIRE(of.decode(f, "TcTorqueFront") == Approx(-32767 * 0.25));
+}
+
+TEST_CASE("the output DBC reads back through the DBC reader", "[output_frames]") {
+  const config::Config c = example();
+  const daemon::OutputFrames of(c.outputs);
+  const auto parsed = can::parse_dbc(can::format_dbc(of.dbc()));
+  for (const auto& e : parsed.errors) UNSCOPED_INFO(e.line << ":" << e.column << " " << e.message);
+  REQUIRE(parsed.ok());
+  REQUIRE(parsed.db.messages.size() == daemon::kOutputFrameCount);
+  const auto* m = parsed.db.find_message("TCESTD_TORQUE");
+  REQUIRE(m != nullptr);
+  REQUIRE(m->id == 0x6A0);
+  REQUIRE(m->cycle_time_ms == 10);
+  const auto* s = m->find_signal("TcTorqueFront");
+  REQUIRE(s != nullptr);
+  REQUIRE(s->layout.is_signed);
+  REQUIRE(s->value_descriptions.count(-32768) == 1);
+  // No two signals of one output frame share a bit.
+  for (const auto& msg : parsed.db.messages)
+    for (std::size_t a = 0; a < msg.signals.size(); ++a)
+      for (std::size_t b = a + 1; b < msg.signals.size(); ++b)
+        for (unsigned bit = 0; bit < 64; ++bit)
+          REQUIRE_FALSE((can::covers_bit(msg.signals[a].layout, bit) &&
+                         can::covers_bit(msg.signals[b].layout, bit)));
+}
