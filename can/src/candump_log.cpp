@@ -13,7 +13,9 @@ constexpr std::uint8_t nibble(char c) {
   return 0xFF;
 }
 
-constexpr bool is_space(char c) { return c == ' ' || c == '\t'; }
+constexpr bool is_space(char c) {
+  return c == ' ' || c == '\t';
+}
 
 struct Cursor {
   std::string_view s;
@@ -42,8 +44,9 @@ const char* parse_data(Cursor& c, std::size_t end, std::uint8_t max, Frame& f) {
     if (c.i + 1 >= end) return "expected an even number of hex data digits";
     const std::uint8_t lo = nibble(c.s[c.i + 1]);
     if (lo > 0xF) return "expected a hex data digit";
-    if (n >= max) return max == kClassicMaxLen ? "more than 8 data bytes in a classic frame"
-                                               : "more than 64 data bytes in a CAN FD frame";
+    if (n >= max)
+      return max == kClassicMaxLen ? "more than 8 data bytes in a classic frame"
+                                   : "more than 64 data bytes in a CAN FD frame";
     f.data[n++] = static_cast<std::uint8_t>(hi << 4 | lo);
     c.i += 2;
   }

@@ -137,7 +137,9 @@ namespace {
 double pow2(unsigned bits) {
   return bits >= 64 ? 18446744073709551616.0 : static_cast<double>(std::uint64_t{1} << bits);
 }
-double raw_lo(const SignalLayout& s) { return s.is_signed ? -pow2(s.length - 1u) : 0.0; }
+double raw_lo(const SignalLayout& s) {
+  return s.is_signed ? -pow2(s.length - 1u) : 0.0;
+}
 double raw_hi(const SignalLayout& s) {
   return s.is_signed ? pow2(s.length - 1u) - 1.0 : pow2(s.length) - 1.0;
 }

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -59,9 +59,7 @@ class MapView {
     if (!usable_ || !node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
     return node_[key];
   }
-  bool has(const std::string& key) const {
-    return usable_ && node_ && node_.IsMap() && node_[key];
-  }
+  bool has(const std::string& key) const { return usable_ && node_ && node_.IsMap() && node_[key]; }
   const YAML::Node& node() const { return node_; }
   const std::string& where() const { return where_; }
   const Ctx& ctx() const { return ctx_; }
@@ -74,8 +72,8 @@ class MapView {
       if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
       std::string expected;
       for (const auto& k : known_) expected += (expected.empty() ? "" : ", ") + k;
-      ctx_.error(kv.first.Mark(),
-                 "unknown key '" + key + "' in '" + where_ + "' (expected one of: " + expected + ")");
+      ctx_.error(kv.first.Mark(), "unknown key '" + key + "' in '" + where_ +
+                                      "' (expected one of: " + expected + ")");
     }
   }
 
@@ -89,7 +87,9 @@ class MapView {
 
 enum class Check { kAny, kPositive, kNonNegative, kUnitInterval };
 
-std::string key_path(const MapView& m, const std::string& key) { return m.where() + "." + key; }
+std::string key_path(const MapView& m, const std::string& key) {
+  return m.where() + "." + key;
+}
 
 // A number under `key`; false (and an error where appropriate) when absent or bad.
 bool number(MapView& m, const std::string& key, double& out, Check check, bool required = false) {
@@ -184,7 +184,9 @@ bool string(MapView& m, const std::string& key, std::string& out, bool required 
   return true;
 }
 
-std::int64_t ms_to_ns(double ms) { return static_cast<std::int64_t>(std::llround(ms * 1e6)); }
+std::int64_t ms_to_ns(double ms) {
+  return static_cast<std::int64_t>(std::llround(ms * 1e6));
+}
 
 struct LoadedDbc {
   std::string name;  ///< as written in the configuration
@@ -246,15 +248,22 @@ config::Dimension role_dimension(Role r) {
     case Role::kWheelSpeedFr:
     case Role::kWheelSpeedRl:
     case Role::kWheelSpeedRr:
-    case Role::kYawRate: return Dimension::kAngularVelocity;
-    case Role::kAccelX: return Dimension::kAcceleration;
+    case Role::kYawRate:
+      return Dimension::kAngularVelocity;
+    case Role::kAccelX:
+      return Dimension::kAcceleration;
     case Role::kMotorVoltage:
-    case Role::kCamPosition: return Dimension::kVoltage;
-    case Role::kEngineTorque: return Dimension::kTorque;
+    case Role::kCamPosition:
+      return Dimension::kVoltage;
+    case Role::kEngineTorque:
+      return Dimension::kTorque;
     case Role::kTirePressureFront:
-    case Role::kTirePressureRear: return Dimension::kPressure;
-    case Role::kSteeringAngle: return Dimension::kAngle;
-    default: return Dimension::kDimensionless;
+    case Role::kTirePressureRear:
+      return Dimension::kPressure;
+    case Role::kSteeringAngle:
+      return Dimension::kAngle;
+    default:
+      return Dimension::kDimensionless;
   }
 }
 
@@ -278,8 +287,8 @@ const can::DbcMessage* find_message(const Ctx& ctx, const std::vector<LoadedDbc>
     searched += (searched.empty() ? "" : ", ") + d.name;
     if (const can::DbcMessage* m = d.db.find_message(name)) {
       if (found) {
-        ctx.error(msg_node.Mark(), "message '" + name + "' is in both " + where + " and " +
-                                       d.name + "; say which with 'dbc:'");
+        ctx.error(msg_node.Mark(), "message '" + name + "' is in both " + where + " and " + d.name +
+                                       "; say which with 'dbc:'");
         return nullptr;
       }
       found = m;
@@ -306,8 +315,9 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
     return;
   }
   if (!node.IsMap()) {
-    ctx.error(node.Mark(), "input '" + name +
-                               "' must be 'absent' or a mapping (message/signal, or id/start_bit/...)");
+    ctx.error(
+        node.Mark(),
+        "input '" + name + "' must be 'absent' or a mapping (message/signal, or id/start_bit/...)");
     return;
   }
   MapView m(ctx, node, "inputs." + name);
@@ -342,8 +352,8 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
       return;
     }
     if (sig->is_multiplexed || sig->is_multiplexor) {
-      ctx.error(node["signal"].Mark(), "signal '" + s.signal +
-                                           "' is multiplexed; multiplexed signals are not supported");
+      ctx.error(node["signal"].Mark(),
+                "signal '" + s.signal + "' is multiplexed; multiplexed signals are not supported");
       return;
     }
     s.id = msg->id;
@@ -408,8 +418,8 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
     }
     if (ok) {
       if (const char* why = can::layout_error(s.layout, s.frame_len)) {
-        ctx.error(node["start_bit"].Mark(), "'inputs." + name + "': " + why + " (" +
-                                                std::to_string(s.frame_len) + " bytes)");
+        ctx.error(node["start_bit"].Mark(),
+                  "'inputs." + name + "': " + why + " (" + std::to_string(s.frame_len) + " bytes)");
         ok = false;
       }
     }
@@ -430,8 +440,8 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
   // Default timeout: ten periods, as opendbc's message validity does.
   s.timeout_ns = have_timeout ? ms_to_ns(timeout_ms) : 10 * s.period_ns;
   if (s.timeout_ns < s.period_ns) {
-    ctx.error(node["timeout_ms"].Mark(), "'inputs." + name +
-                                             ".timeout_ms' must not be shorter than its period");
+    ctx.error(node["timeout_ms"].Mark(),
+              "'inputs." + name + ".timeout_ms' must not be shorter than its period");
     return;
   }
   const Dimension dim = role_dimension(role);
@@ -470,8 +480,8 @@ void check_overlaps(const Ctx& ctx, Config& c) {
         ctx.errors->push_back({ctx.file, rb.source.line, 1,
                                "frame " + std::string(idbuf) + " has " +
                                    std::to_string(rb.source.frame_len) + " bytes for '" + nb +
-                                   "' but " + std::to_string(ra.source.frame_len) + " for '" +
-                                   na + "'"});
+                                   "' but " + std::to_string(ra.source.frame_len) + " for '" + na +
+                                   "'"});
         continue;
       }
       // Reported at whichever of the two the file declares later.
@@ -482,8 +492,9 @@ void check_overlaps(const Ctx& ctx, Config& c) {
       for (unsigned bit = 0; bit < 8u * ra.source.frame_len; ++bit) {
         if (can::covers_bit(ra.source.layout, bit) && can::covers_bit(rb.source.layout, bit)) {
           ctx.errors->push_back({ctx.file, line, 1,
-                                 "input '" + later + "' overlaps input '" + earlier + "' in frame " +
-                                     std::string(idbuf) + " at bit " + std::to_string(bit)});
+                                 "input '" + later + "' overlaps input '" + earlier +
+                                     "' in frame " + std::string(idbuf) + " at bit " +
+                                     std::to_string(bit)});
           break;
         }
       }
@@ -603,8 +614,9 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   number(cs, "hysteresis_rpm", p.clutch.hysteresis_rpm, Check::kNonNegative);
   number(cs, "open_below_cam_v", p.clutch.open_below_cam_v, Check::kAny);
   if (p.clutch.hysteresis_rpm >= p.clutch.slip_threshold_rpm)
-    e.ctx().error(cs.mark(), "'estimators.clutch_state.hysteresis_rpm' must be below "
-                             "'slip_threshold_rpm'");
+    e.ctx().error(cs.mark(),
+                  "'estimators.clutch_state.hysteresis_rpm' must be below "
+                  "'slip_threshold_rpm'");
   cs.finish();
   MapView c1(e.ctx(), e.take("ctm1"), "estimators.ctm1");
   number(c1, "min_speed_mps", p.ctm1.min_speed_mps, Check::kPositive);
@@ -617,7 +629,8 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
 void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick) {
   double ms = 10.0;
   if (number(t, "period_ms", ms, Check::kPositive)) tick.period_ns = ms_to_ns(ms);
-  if (tick.period_ns <= 0) t.ctx().error(t.node()["period_ms"].Mark(), "tick period rounds to 0 ns");
+  if (tick.period_ns <= 0)
+    t.ctx().error(t.node()["period_ms"].Mark(), "tick period rounds to 0 ns");
   double gap = 5.0;
   if (number(t, "max_gap_s", gap, Check::kPositive)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
   const YAML::Node trig = t.take("trigger");
@@ -666,8 +679,9 @@ void parse_outputs(MapView& o, Config& c) {
     const InputRole& in = c.inputs[r];
     if (in.configured && in.source.extended == c.outputs.extended &&
         in.source.id >= c.outputs.base_id && in.source.id <= c.outputs.base_id + 3) {
-      o.ctx().error(o.mark(), "output frames 'outputs.base_id'..+3 collide with the frame of input '" +
-                                  std::string(est::kRoleNames[r]) + "'");
+      o.ctx().error(o.mark(),
+                    "output frames 'outputs.base_id'..+3 collide with the frame of input '" +
+                        std::string(est::kRoleNames[r]) + "'");
       break;
     }
   }

@@ -60,14 +60,22 @@ std::optional<UnitConversion> lookup_unit(std::string_view unit) {
 
 std::string_view dimension_name(Dimension d) {
   switch (d) {
-    case Dimension::kDimensionless: return "dimensionless (\"1\", \"\", \"%\")";
-    case Dimension::kAngularVelocity: return "angular velocity (rad/s, rpm, deg/s)";
-    case Dimension::kAcceleration: return "acceleration (m/s^2, g)";
-    case Dimension::kTorque: return "torque (Nm, kNm)";
-    case Dimension::kVoltage: return "voltage (V, mV)";
-    case Dimension::kPressure: return "pressure (Pa, kPa, bar, psi)";
-    case Dimension::kAngle: return "angle (rad, deg)";
-    case Dimension::kSpeed: return "speed (m/s, km/h, mph)";
+    case Dimension::kDimensionless:
+      return "dimensionless (\"1\", \"\", \"%\")";
+    case Dimension::kAngularVelocity:
+      return "angular velocity (rad/s, rpm, deg/s)";
+    case Dimension::kAcceleration:
+      return "acceleration (m/s^2, g)";
+    case Dimension::kTorque:
+      return "torque (Nm, kNm)";
+    case Dimension::kVoltage:
+      return "voltage (V, mV)";
+    case Dimension::kPressure:
+      return "pressure (Pa, kPa, bar, psi)";
+    case Dimension::kAngle:
+      return "angle (rad, deg)";
+    case Dimension::kSpeed:
+      return "speed (m/s, km/h, mph)";
   }
   return "?";
 }

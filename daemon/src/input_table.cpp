@@ -31,8 +31,9 @@ void InputTable::reset() {
 
 bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   const std::uint32_t key = can::frame_key(f.id, f.extended);
-  const auto it = std::lower_bound(frames_.begin(), frames_.end(), key,
-                                   [](const FrameRoles& fr, std::uint32_t k) { return fr.key < k; });
+  const auto it =
+      std::lower_bound(frames_.begin(), frames_.end(), key,
+                       [](const FrameRoles& fr, std::uint32_t k) { return fr.key < k; });
   if (it == frames_.end() || it->key != key) return false;
   if (f.len != it->len) {
     // A frame that fails its check updates nothing (opendbc's rule): no partial updates.

@@ -34,8 +34,8 @@ const OutputSignal kSignals[] = {
      [](const Outputs& o, const HealthCounters&) { return o.t_f_nm; }, valid::kFrontTorque, true,
      "Front propeller-shaft (clutch) torque T_f"},
     {"TcTorqueFrontSd", 0, intel(16, 16, false, 0.25), "Nm",
-     [](const Outputs& o, const HealthCounters&) { return o.t_f_sd_nm; }, valid::kFrontTorque,
-     true, "Standard deviation of T_f (not available from CTM-1)"},
+     [](const Outputs& o, const HealthCounters&) { return o.t_f_sd_nm; }, valid::kFrontTorque, true,
+     "Standard deviation of T_f (not available from CTM-1)"},
     {"TcTorqueRear", 0, intel(32, 16, true, 0.25), "Nm",
      [](const Outputs& o, const HealthCounters&) { return o.t_r_nm; }, valid::kRearTorque, true,
      "Rear propeller-shaft torque T_to - T_f"},
@@ -79,8 +79,8 @@ const OutputSignal kSignals[] = {
      [](const Outputs&, const HealthCounters& h) { return double(h.tick_counter); }, 0, false,
      "Rolling tick counter"},
     {"TcBadInputFrames", 3, intel(56, 8, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0,
-     false, "Input frames rejected (wrong length or out of range), saturating at 255"},
+     [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0, false,
+     "Input frames rejected (wrong length or out of range), saturating at 255"},
 };
 
 constexpr const char* kMessageNames[kOutputFrameCount] = {"TCESTD_TORQUE", "TCESTD_SPEED",
@@ -150,7 +150,8 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
     can::encode(s.layout, data, 8, v);
     // Saturated valid values stay one step inside the range: never read as not-available.
     if (s.has_na && can::extract_raw(s.layout, data) == na_raw(s.layout))
-      can::insert_raw(s.layout, data, s.layout.is_signed ? na_raw(s.layout) + 1 : na_raw(s.layout) - 1);
+      can::insert_raw(s.layout, data,
+                      s.layout.is_signed ? na_raw(s.layout) + 1 : na_raw(s.layout) - 1);
   }
 }
 
@@ -160,11 +161,11 @@ double OutputFrames::decode(const std::array<can::Frame, kOutputFrameCount>& fra
     for (const can::DbcSignal& s : db_.messages[k].signals) {
       if (s.name != signal) continue;
       const std::uint8_t* data = frames[k].data.data();
-      const bool na = !s.value_descriptions.empty() && can::extract_raw(s.layout, data) ==
-                                                            na_raw(s.layout);
+      const bool na =
+          !s.value_descriptions.empty() && can::extract_raw(s.layout, data) == na_raw(s.layout);
       if (na) return std::numeric_limits<double>::quiet_NaN();
-      return can::decode(s.layout, data, frames[k].len).value_or(
-          std::numeric_limits<double>::quiet_NaN());
+      return can::decode(s.layout, data, frames[k].len)
+          .value_or(std::numeric_limits<double>::quiet_NaN());
     }
   }
   return std::numeric_limits<double>::quiet_NaN();

@@ -228,11 +228,12 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
                  e.frames_used, e.frames_unknown, r.other_interface, r.error_frames,
                  r.remote_frames, e.out_of_order);
   fmt::format_to(out, "  ticks     {} ({}){}\n", e.ticks,
-                 c.tick.triggered ? fmt::format("on frame 0x{:X}", c.tick.trigger_id)
-                                  : fmt::format("every {} ms of log time", double(c.tick.period_ns) / 1e6),
+                 c.tick.triggered
+                     ? fmt::format("on frame 0x{:X}", c.tick.trigger_id)
+                     : fmt::format("every {} ms of log time", double(c.tick.period_ns) / 1e6),
                  e.gaps_skipped ? fmt::format(", {} silent gaps skipped", e.gaps_skipped) : "");
-  fmt::format_to(out, "  inputs    {:<20} {:>9} {:>8} {:>8} {:>12}\n", "role", "frames",
-                 "bad len", "range", "stale ticks");
+  fmt::format_to(out, "  inputs    {:<20} {:>9} {:>8} {:>8} {:>12}\n", "role", "frames", "bad len",
+                 "range", "stale ticks");
   for (std::size_t k = 0; k < est::kRoleCount; ++k) {
     if (!c.inputs[k].configured) continue;
     const RoleCounters& rc = r.roles[k];
@@ -254,7 +255,8 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
   const std::uint64_t tf_n = e.valid_ticks[4];
   fmt::format_to(out, "  estimates T_f mean {:.1f} N*m, peak {:.1f} N*m; top speed {:.1f} km/h\n",
                  tf_n ? e.t_f_sum / double(tf_n) : 0.0, e.t_f_max, e.v_max * 3.6);
-  fmt::format_to(out, "  clutch    open {:.1f} %, overtaken {:.1f} %, slip {:.1f} %, unknown {:.1f} %\n",
+  fmt::format_to(out,
+                 "  clutch    open {:.1f} %, overtaken {:.1f} %, slip {:.1f} %, unknown {:.1f} %\n",
                  100.0 * double(e.clutch_state_ticks[1]) / ticks,
                  100.0 * double(e.clutch_state_ticks[2]) / ticks,
                  100.0 * double(e.clutch_state_ticks[3]) / ticks,

@@ -44,7 +44,8 @@ Ctm1Output Ctm1Torque::step(const Ctm1Input& in) {
   if (in.clutch == ClutchState::kUnknown || in.v_mps < p_.min_speed_mps ||
       front_tire_speed < p_.min_speed_mps)
     return out;
-  // eqs. (4.3)-(4.4), acceleration branch: lambda_f = (r_ef w_f - v) / (r_ef w_f), F_f = C_f lambda_f.
+  // eqs. (4.3)-(4.4), acceleration branch: lambda_f = (r_ef w_f - v) / (r_ef w_f), F_f = C_f
+  // lambda_f.
   out.slip_ratio_front = (front_tire_speed - in.v_mps) / front_tire_speed;
   const double f_f = p_.stiffness_front_n * out.slip_ratio_front;
   // eq. (4.2): T_f i_fd = J_f w_f-dot + F_f r_ef.

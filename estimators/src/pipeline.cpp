@@ -86,9 +86,9 @@ Outputs Pipeline::step(const Snapshot& s) {
   }
 
   // Stage 4: front propeller-shaft torque, CTM-1 (4.2)-(4.4).
-  const Ctm1Output torque = ctm1_.step(Ctm1Input{s.time_ns, w_f, radius.r_ef_m, speed.v_mps,
-                                                 wheels && radius.valid && speed.valid,
-                                                 clutch.state});
+  const Ctm1Output torque =
+      ctm1_.step(Ctm1Input{s.time_ns, w_f, radius.r_ef_m, speed.v_mps,
+                           wheels && radius.valid && speed.valid, clutch.state});
   if (torque.valid) {
     out.t_f_nm = torque.t_f_nm;
     out.valid_bits |= valid::kFrontTorque;

@@ -19,10 +19,10 @@ TireRadiusOutput TireRadius::step(const TireRadiusInput& in) const {
   const double fz_front_tire = 0.5 * weight * p_.cg_to_rear_axle_m / wheelbase;
   const double fz_rear_tire = 0.5 * weight * p_.cg_to_front_axle_m / wheelbase;
 
-  const bool pf_ok = in.pressure_front_valid && std::isfinite(in.pressure_front_pa) &&
-                     in.pressure_front_pa > 0.0;
-  const bool pr_ok = in.pressure_rear_valid && std::isfinite(in.pressure_rear_pa) &&
-                     in.pressure_rear_pa > 0.0;
+  const bool pf_ok =
+      in.pressure_front_valid && std::isfinite(in.pressure_front_pa) && in.pressure_front_pa > 0.0;
+  const bool pr_ok =
+      in.pressure_rear_valid && std::isfinite(in.pressure_rear_pa) && in.pressure_rear_pa > 0.0;
   out.front_from_nominal = !pf_ok;
   out.rear_from_nominal = !pr_ok;
   const double pf = pf_ok ? in.pressure_front_pa : p_.nominal_pressure_front_pa;

@@ -134,8 +134,8 @@ TEST_CASE("property: encode then decode is within half a quantum", "[codec][prop
       const double back = decode(s, d, len).value();
       // Half a quantum, plus the double rounding of values far beyond 2^53.
       const double tol = 0.5 * std::fabs(s.factor) + 8 * std::fabs(v) * 1e-16 + 1e-9;
-      INFO("len " << int(s.length) << " start " << s.start_bit << " factor " << s.factor
-                  << " v " << v << " back " << back);
+      INFO("len " << int(s.length) << " start " << s.start_bit << " factor " << s.factor << " v "
+                  << v << " back " << back);
       REQUIRE(std::fabs(back - v) <= tol);
     }
   }

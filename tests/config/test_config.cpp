@@ -65,7 +65,7 @@ TEST_CASE("the example configuration loads with its DBC", "[config]") {
   REQUIRE(fl.configured);
   REQUIRE(fl.source.id == 0x0B0);
   REQUIRE(fl.source.layout.length == 16);
-  REQUIRE(fl.source.period_ns == 10'000'000);   // GenMsgCycleTime
+  REQUIRE(fl.source.period_ns == 10'000'000);    // GenMsgCycleTime
   REQUIRE(fl.source.timeout_ns == 100'000'000);  // ten periods by default
   REQUIRE(c.role(Role::kAccelX).source.timeout_ns == 50'000'000);
   const auto& cam = c.role(Role::kCamPosition);
@@ -107,9 +107,10 @@ TEST_CASE("missing required roles are named", "[config]") {
 }
 
 TEST_CASE("optional roles may be declared absent", "[config]") {
-  const auto res = load_config_text(
-      mutate("  cam_position: {message: TC_ACTUATOR, signal: CAM_POSITION}", "  cam_position: absent"),
-      kExample);
+  const auto res =
+      load_config_text(mutate("  cam_position: {message: TC_ACTUATOR, signal: CAM_POSITION}",
+                              "  cam_position: absent"),
+                       kExample);
   REQUIRE(res.ok());
   REQUIRE_FALSE(res.config.role(Role::kCamPosition).configured);
 }
@@ -117,7 +118,8 @@ TEST_CASE("optional roles may be declared absent", "[config]") {
 TEST_CASE("overlapping signals in one frame are rejected", "[config]") {
   // brake_switch by hand at bit 48 of 0x0C0; move it onto STEER_ANGLE's bits 32..47.
   const std::string t = mutate("    start_bit: 48", "    start_bit: 40");
-  const auto e = one_error(t, "input 'brake_switch' overlaps input 'steering_angle' in frame 0xC0 at bit 40");
+  const auto e =
+      one_error(t, "input 'brake_switch' overlaps input 'steering_angle' in frame 0xC0 at bit 40");
   REQUIRE(e.line == line_of(t, "  brake_switch:"));
 }
 
@@ -125,46 +127,55 @@ TEST_CASE("bits outside the frame are rejected", "[config]") {
   const std::string t = mutate("    length: 1\n", "    length: 17\n");
   one_error(t, "signal bits outside the frame (8 bytes)");
   one_error(mutate("    length: 1\n", "    length: 65\n"), "expected an integer 0..64");
-  one_error(mutate("    start_bit: 48", "    start_bit: 48\n    dlc: 6"), "outside the frame (6 bytes)");
+  one_error(mutate("    start_bit: 48", "    start_bit: 48\n    dlc: 6"),
+            "outside the frame (6 bytes)");
 }
 
 TEST_CASE("a DBC signal or message that does not exist is named with what exists", "[config]") {
   std::string t = mutate("signal: WHL_SPD_RR}", "signal: WHL_SPD_RX}");
-  auto e = one_error(t, "signal 'WHL_SPD_RX' not found in message 'WHEEL_SPEEDS' (it has: WHL_SPD_FL");
+  auto e =
+      one_error(t, "signal 'WHL_SPD_RX' not found in message 'WHEEL_SPEEDS' (it has: WHL_SPD_FL");
   REQUIRE(e.line == line_of(t, "WHL_SPD_RX"));
   one_error(mutate("{message: ENGINE, signal: GEAR}", "{message: ENGINES, signal: GEAR}"),
             "message 'ENGINES' not found in example_4wd.dbc");
 }
 
 TEST_CASE("nonsensical parameters are refused", "[config]") {
-  one_error(mutate("  mass_kg: 2949", "  mass_kg: -2949"), "expected a positive number for 'vehicle.mass_kg'");
+  one_error(mutate("  mass_kg: 2949", "  mass_kg: -2949"),
+            "expected a positive number for 'vehicle.mass_kg'");
   one_error(mutate("  period_ms: 10                 #", "  period_ms: 0                 #"),
             "expected a positive number for 'tick.period_ms'");
   one_error(mutate("    period_ms: 10\n", "    period_ms: 0\n"),
             "expected a positive number for 'inputs.brake_switch.period_ms'");
   one_error(mutate("  reduction_efficiency: 0.9", "  reduction_efficiency: 1.5"),
             "expected a number in (0, 1]");
-  one_error(mutate("    timeout_ms: 100\n", "    timeout_ms: 5\n"), "must not be shorter than its period");
+  one_error(mutate("    timeout_ms: 100\n", "    timeout_ms: 5\n"),
+            "must not be shorter than its period");
   one_error(mutate("    hysteresis_rpm: 1.0", "    hysteresis_rpm: 6.0"), "must be below");
   one_error(mutate("  mass_kg: 2949", "  mass_kg: .nan"), "expected a finite number");
 }
 
 TEST_CASE("units are checked against the role's dimension", "[config]") {
-  one_error(mutate("    unit: \"1\"", "    unit: furlong"), "unknown unit 'furlong' for input 'brake_switch'");
-  one_error(mutate("signal: LONG_ACCEL, timeout_ms: 50}", "signal: LONG_ACCEL, timeout_ms: 50, unit: rpm}"),
+  one_error(mutate("    unit: \"1\"", "    unit: furlong"),
+            "unknown unit 'furlong' for input 'brake_switch'");
+  one_error(mutate("signal: LONG_ACCEL, timeout_ms: 50}",
+                   "signal: LONG_ACCEL, timeout_ms: 50, unit: rpm}"),
             "unit 'rpm' of input 'accel_x' is not acceleration");
 }
 
 TEST_CASE("hand layouts need an identifier in range", "[config]") {
-  one_error(mutate("    id: 0x0C0", "    id: 0x8C0"), "identifier above 0x7FF needs 'extended: true'");
+  one_error(mutate("    id: 0x0C0", "    id: 0x8C0"),
+            "identifier above 0x7FF needs 'extended: true'");
   one_error(mutate("    id: 0x0C0", "    id: 0xZZ"), "expected an integer");
-  one_error(mutate("    byte_order: intel", "    byte_order: middle"), "expected 'intel' or 'motorola'");
+  one_error(mutate("    byte_order: intel", "    byte_order: middle"),
+            "expected 'intel' or 'motorola'");
   one_error(mutate("    id: 0x0C0\n", ""), "missing required key 'inputs.brake_switch.id'");
 }
 
 TEST_CASE("DBC keys and hand layout keys do not mix", "[config]") {
-  one_error(mutate("{message: ENGINE, signal: GEAR}", "{message: ENGINE, signal: GEAR, start_bit: 3}"),
-            "'start_bit' cannot be combined with message/signal");
+  one_error(
+      mutate("{message: ENGINE, signal: GEAR}", "{message: ENGINE, signal: GEAR, start_bit: 3}"),
+      "'start_bit' cannot be combined with message/signal");
 }
 
 TEST_CASE("YAML syntax errors carry their position", "[config]") {
@@ -186,12 +197,14 @@ TEST_CASE("output identifiers must not collide with inputs", "[config]") {
 
 TEST_CASE("a trigger frame is named by message or id", "[config]") {
   auto res = load_config_text(
-      mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS}"), kExample);
+      mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS}"),
+      kExample);
   REQUIRE(res.ok());
   REQUIRE(res.config.tick.triggered);
   REQUIRE(res.config.tick.trigger_id == 0x0B0);
-  one_error(mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS, id: 3}"),
-            "exactly one of 'message' or 'id'");
+  one_error(
+      mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS, id: 3}"),
+      "exactly one of 'message' or 'id'");
 }
 
 TEST_CASE("all errors of a file are reported in one pass", "[config]") {

@@ -74,8 +74,8 @@ TEST_CASE("clutch state from slip speed with hysteresis, (4.20)-(4.21)", "[clutc
   };
   REQUIRE(at(5.5) == ClutchState::kOvertaken);  // inside the band: no change
   REQUIRE(at(6.5) == ClutchState::kSlip);
-  REQUIRE(at(4.5) == ClutchState::kSlip);       // inside the band: stays slipping
-  REQUIRE(at(-4.5) == ClutchState::kSlip);      // the magnitude counts
+  REQUIRE(at(4.5) == ClutchState::kSlip);   // inside the band: stays slipping
+  REQUIRE(at(-4.5) == ClutchState::kSlip);  // the magnitude counts
   REQUIRE(at(3.9) == ClutchState::kOvertaken);
   REQUIRE(at(-6.5) == ClutchState::kSlip);
   // Cam below the touchpoint voltage: open, whatever the wheels do.
@@ -106,8 +106,8 @@ TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
     double w = 0.0;
     for (int k = 0; k < 200; ++k) {
       w = 50.0 + slope * k * 0.01;
-      out = t.step(Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), true,
-                             ClutchState::kOvertaken});
+      out = t.step(
+          Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), true, ClutchState::kOvertaken});
     }
     REQUIRE(out.w_f_dot_radps2 == Approx(slope).epsilon(1e-6));
     REQUIRE(out.t_f_nm == Approx((1.6 * slope + 2.5e5 * 0.004 * r) / 3.09).epsilon(1e-6));
@@ -149,9 +149,9 @@ Snapshot driving_snapshot(std::int64_t t_ns) {
 
 TEST_CASE("the pipeline joins the stages and reports validity", "[pipeline]") {
   PipelineParams p;
-  for (Role r : {Role::kWheelSpeedFl, Role::kWheelSpeedFr, Role::kWheelSpeedRl,
-                 Role::kWheelSpeedRr, Role::kAccelX, Role::kCamPosition, Role::kEngineTorque,
-                 Role::kTorqueRatio, Role::kTirePressureFront, Role::kTirePressureRear})
+  for (Role r : {Role::kWheelSpeedFl, Role::kWheelSpeedFr, Role::kWheelSpeedRl, Role::kWheelSpeedRr,
+                 Role::kAccelX, Role::kCamPosition, Role::kEngineTorque, Role::kTorqueRatio,
+                 Role::kTirePressureFront, Role::kTirePressureRear})
     p.configured_inputs |= 1u << static_cast<unsigned>(r);
   Pipeline pipe{p};
   Outputs out;

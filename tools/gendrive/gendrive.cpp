@@ -77,19 +77,30 @@ double role_value(Role r, const Truth& t, std::mt19937_64& rng) {
   const double ratio = kGears[t.gear - 1];
   switch (r) {
     case Role::kWheelSpeedFl:
-    case Role::kWheelSpeedFr: return std::max(0.0, t.w_f + 0.02 * n(rng));
+    case Role::kWheelSpeedFr:
+      return std::max(0.0, t.w_f + 0.02 * n(rng));
     case Role::kWheelSpeedRl:
-    case Role::kWheelSpeedRr: return std::max(0.0, t.w_r + 0.02 * n(rng));
-    case Role::kAccelX: return t.a + 0.03 * n(rng);
-    case Role::kMotorVoltage: return t.clutch_state == 1 ? 0.0 : 1.5;
-    case Role::kCamPosition: return t.cam_v + 0.005 * n(rng);
-    case Role::kEngineTorque: return t.t_to / ratio;
-    case Role::kTorqueRatio: return ratio;
-    case Role::kGear: return t.gear;
+    case Role::kWheelSpeedRr:
+      return std::max(0.0, t.w_r + 0.02 * n(rng));
+    case Role::kAccelX:
+      return t.a + 0.03 * n(rng);
+    case Role::kMotorVoltage:
+      return t.clutch_state == 1 ? 0.0 : 1.5;
+    case Role::kCamPosition:
+      return t.cam_v + 0.005 * n(rng);
+    case Role::kEngineTorque:
+      return t.t_to / ratio;
+    case Role::kTorqueRatio:
+      return ratio;
+    case Role::kGear:
+      return t.gear;
     case Role::kTirePressureFront:
-    case Role::kTirePressureRear: return 240e3;
-    case Role::kBrakeSwitch: return t.brake;
-    default: return 0.0;
+    case Role::kTirePressureRear:
+      return 240e3;
+    case Role::kBrakeSwitch:
+      return t.brake;
+    default:
+      return 0.0;
   }
 }
 
@@ -117,12 +128,18 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage();
-    if (a == "--config") config_path = argv[++i];
-    else if (a == "--out") out_path = argv[++i];
-    else if (a == "--truth") truth_path = argv[++i];
-    else if (a == "--duration") duration = std::atof(argv[++i]);
-    else if (a == "--seed") seed = std::strtoull(argv[++i], nullptr, 10);
-    else return usage();
+    if (a == "--config")
+      config_path = argv[++i];
+    else if (a == "--out")
+      out_path = argv[++i];
+    else if (a == "--truth")
+      truth_path = argv[++i];
+    else if (a == "--duration")
+      duration = std::atof(argv[++i]);
+    else if (a == "--seed")
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    else
+      return usage();
   }
   if (config_path.empty() || out_path.empty() || !(duration > 0)) return usage();
   const tcestd::config::LoadResult cfg = tcestd::config::load_config(config_path);
@@ -147,8 +164,8 @@ int main(int argc, char** argv) {
       return f.id == in.source.id && f.extended == in.source.extended;
     });
     if (it == frames.end()) {
-      frames.push_back({in.source.id, in.source.extended, in.source.frame_len,
-                        in.source.period_ns, 0, {}});
+      frames.push_back(
+          {in.source.id, in.source.extended, in.source.frame_len, in.source.period_ns, 0, {}});
       it = frames.end() - 1;
     }
     it->period_ns = std::min(it->period_ns, in.source.period_ns);
@@ -171,8 +188,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (truth)
-    std::fprintf(truth,
-                 "t_s,v_mps,a_mps2,t_f_nm,t_r_nm,t_to_nm,r_ef_m,r_er_m,slip_rpm,clutch_state,gear\n");
+    std::fprintf(
+        truth, "t_s,v_mps,a_mps2,t_f_nm,t_r_nm,t_to_nm,r_ef_m,r_er_m,slip_rpm,clutch_state,gear\n");
 
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::int64_t> jitter(-200'000, 200'000);  // +-0.2 ms
@@ -203,12 +220,15 @@ int main(int argc, char** argv) {
     const double dfz = m * a * kCgHeight / wheelbase;
     const double fz_f = 0.5 * (m * g * tp.cg_to_rear_axle_m / wheelbase - dfz);
     const double fz_r = 0.5 * (m * g * tp.cg_to_front_axle_m / wheelbase + dfz);
-    t.r_ef = radius(tp, tp.undeformed_radius_front_m, tp.stiffness_a_front, tp.stiffness_b_front, fz_f);
-    t.r_er = radius(tp, tp.undeformed_radius_rear_m, tp.stiffness_a_rear, tp.stiffness_b_rear, fz_r);
+    t.r_ef =
+        radius(tp, tp.undeformed_radius_front_m, tp.stiffness_a_front, tp.stiffness_b_front, fz_f);
+    t.r_er =
+        radius(tp, tp.undeformed_radius_rear_m, tp.stiffness_a_rear, tp.stiffness_b_rear, fz_r);
 
     // Force the tires must deliver: (4.9) with drag and rolling resistance.
     const double drag = 0.5 * sp.drag_product_kg_per_m * t.v * t.v;
-    const double roll = t.v > 0.01 ? (sp.rolling_a + sp.rolling_b_s2_per_m2 * t.v * t.v) * m * g : 0.0;
+    const double roll =
+        t.v > 0.01 ? (sp.rolling_a + sp.rolling_b_s2_per_m2 * t.v * t.v) * m * g : 0.0;
     const double force = t.v > 0.01 ? m * a + drag + roll : 0.0;
     double lf = 0.0, lr = 0.0;  // slip ratios, (4.3)
     t.cam_v = 1.0;
@@ -272,7 +292,8 @@ int main(int argc, char** argv) {
       for (std::size_t r : f.roles) {
         const auto& src = c.inputs[r].source;
         const double si = role_value(static_cast<Role>(r), t, rng);
-        tcestd::can::encode(src.layout, fr_out.data.data(), f.len, (si - src.si_offset) / src.si_scale);
+        tcestd::can::encode(src.layout, fr_out.data.data(), f.len,
+                            (si - src.si_offset) / src.si_scale);
       }
       // Receive order is time order in a real capture: keep stamps strictly increasing.
       const std::int64_t stamp = std::max(t0_ns + f.next_ns + jitter(rng), last_stamp + 1000);

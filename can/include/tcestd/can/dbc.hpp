@@ -25,12 +25,12 @@ struct DbcSignal {
   double maximum = 0.0;
   std::string unit;
   std::vector<std::string> receivers;
-  bool is_multiplexor = false;      ///< `M`
-  bool is_multiplexed = false;      ///< `m<k>` (or `m<k>M`)
+  bool is_multiplexor = false;  ///< `M`
+  bool is_multiplexed = false;  ///< `m<k>` (or `m<k>M`)
   std::uint32_t multiplex_value = 0;
   std::string comment;
   std::map<std::int64_t, std::string> value_descriptions;  ///< from VAL_
-  int line = 0;                                             ///< line of the SG_ statement
+  int line = 0;                                            ///< line of the SG_ statement
 };
 
 struct DbcMessage {

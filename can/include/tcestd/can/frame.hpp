@@ -35,9 +35,9 @@ inline constexpr std::uint32_t kCnt = 0x200;  ///< data[6] TX, data[7] RX error 
 enum class FrameKind : std::uint8_t { kData, kRemote, kError };
 
 struct Frame {
-  std::uint32_t id = 0;       ///< identifier without flags (11 or 29 bits; error class bits for kError)
-  bool extended = false;      ///< 29-bit identifier
-  bool fd = false;            ///< CAN FD frame (`##` in a log)
+  std::uint32_t id = 0;   ///< identifier without flags (11 or 29 bits; error class bits for kError)
+  bool extended = false;  ///< 29-bit identifier
+  bool fd = false;        ///< CAN FD frame (`##` in a log)
   FrameKind kind = FrameKind::kData;
   std::uint8_t len = 0;       ///< payload length in bytes (0..8 classic, 0..64 FD)
   std::uint8_t raw_dlc = 0;   ///< classic frames with len 8: raw DLC 9..15 if given (`_X`), else 0

@@ -20,17 +20,17 @@ struct SignalSource {
   bool extended = false;
   std::uint8_t frame_len = 8;  ///< expected payload bytes (the DBC message length)
   can::SignalLayout layout;
-  std::string unit;             ///< as written (after the DBC's, if overridden)
-  double si_scale = 1.0;        ///< si = physical * si_scale + si_offset
+  std::string unit;       ///< as written (after the DBC's, if overridden)
+  double si_scale = 1.0;  ///< si = physical * si_scale + si_offset
   double si_offset = 0.0;
-  bool has_range = false;       ///< physical [minimum, maximum] checked per frame
+  bool has_range = false;  ///< physical [minimum, maximum] checked per frame
   double minimum = 0.0;
   double maximum = 0.0;
   std::int64_t period_ns = 0;   ///< expected period
   std::int64_t timeout_ns = 0;  ///< older than this: invalid
   std::string message;          ///< DBC message and signal, when named by DBC
   std::string signal;
-  int line = 0;                 ///< configuration line that declared it
+  int line = 0;  ///< configuration line that declared it
 };
 
 struct InputRole {
@@ -53,7 +53,7 @@ struct OutputConfig {
 };
 
 struct Config {
-  std::string path;          ///< the YAML file
+  std::string path;  ///< the YAML file
   std::string vehicle_name;
   std::vector<std::string> interfaces;
   std::array<InputRole, est::kRoleCount> inputs{};

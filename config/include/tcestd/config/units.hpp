@@ -6,12 +6,20 @@
 
 namespace tcestd::config {
 
-enum class Dimension { kDimensionless, kAngularVelocity, kAcceleration, kTorque, kVoltage,
-                       kPressure, kAngle, kSpeed };
+enum class Dimension {
+  kDimensionless,
+  kAngularVelocity,
+  kAcceleration,
+  kTorque,
+  kVoltage,
+  kPressure,
+  kAngle,
+  kSpeed
+};
 
 struct UnitConversion {
   Dimension dimension;
-  double scale;   ///< si = value * scale + offset
+  double scale;  ///< si = value * scale + offset
   double offset;
 };
 

@@ -31,7 +31,7 @@ struct EngineCounters {
   std::uint64_t bad_input_frames = 0;
   std::array<std::uint64_t, 4> clutch_state_ticks{};  ///< by est::ClutchState
   std::array<std::uint64_t, 16> valid_ticks{};        ///< per valid bit
-  double t_f_sum = 0.0;     ///< sum of valid T_f, for the summary's mean
+  double t_f_sum = 0.0;                               ///< sum of valid T_f, for the summary's mean
   double t_f_max = 0.0;
   double v_max = 0.0;
 };

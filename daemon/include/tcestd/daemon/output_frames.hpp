@@ -19,8 +19,8 @@ inline constexpr std::size_t kOutputFrameCount = 4;
 
 /// Extra counters published in the health frame, beside the estimator's own bits.
 struct HealthCounters {
-  std::uint8_t tick_counter = 0;      ///< rolling, +1 per tick
-  std::uint32_t bad_input_frames = 0; ///< wrong length or out of range, saturating in the frame
+  std::uint8_t tick_counter = 0;       ///< rolling, +1 per tick
+  std::uint32_t bad_input_frames = 0;  ///< wrong length or out of range, saturating in the frame
 };
 
 class OutputFrames {

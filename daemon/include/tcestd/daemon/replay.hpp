@@ -13,8 +13,8 @@ namespace tcestd::daemon {
 
 struct ReplayOptions {
   std::string log_path;
-  std::string out_log;   ///< candump log of the output frames ("" = none)
-  std::string csv_path;  ///< CSV of the outputs ("" = none)
+  std::string out_log;          ///< candump log of the output frames ("" = none)
+  std::string csv_path;         ///< CSV of the outputs ("" = none)
   bool skip_bad_lines = false;  ///< count and go on instead of stopping at the first
   bool progress = false;        ///< show progress on stderr
 };

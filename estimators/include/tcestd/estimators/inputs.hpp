@@ -34,10 +34,9 @@ inline constexpr std::size_t kRoleCount = static_cast<std::size_t>(Role::kCount)
 
 /// Configuration and CSV name of each role, in Role order.
 inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
-    "wheel_speed_fl",      "wheel_speed_fr",      "wheel_speed_rl", "wheel_speed_rr",
-    "accel_x",             "motor_voltage",       "cam_position",   "engine_torque",
-    "torque_ratio",        "gear",                "tire_pressure_front",
-    "tire_pressure_rear",  "brake_switch",        "steering_angle", "yaw_rate",
+    "wheel_speed_fl",      "wheel_speed_fr",     "wheel_speed_rl", "wheel_speed_rr", "accel_x",
+    "motor_voltage",       "cam_position",       "engine_torque",  "torque_ratio",   "gear",
+    "tire_pressure_front", "tire_pressure_rear", "brake_switch",   "steering_angle", "yaw_rate",
     "motor_brake"};
 
 struct Sample {

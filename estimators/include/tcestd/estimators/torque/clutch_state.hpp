@@ -8,10 +8,10 @@ namespace tcestd::est {
 enum class ClutchState : std::uint8_t { kUnknown = 0, kOpen = 1, kOvertaken = 2, kSlip = 3 };
 
 struct ClutchStateParams {
-  double front_diff_ratio = 3.09;     ///< (1) i_fd, Table 4.1
-  double rear_diff_ratio = 3.09;      ///< (1) i_rd, Table 4.1
-  double slip_threshold_rpm = 5.0;    ///< (rpm) Delta_0 of (4.21)
-  double hysteresis_rpm = 1.0;        ///< (rpm) half-width of the band around Delta_0; assumed
+  double front_diff_ratio = 3.09;   ///< (1) i_fd, Table 4.1
+  double rear_diff_ratio = 3.09;    ///< (1) i_rd, Table 4.1
+  double slip_threshold_rpm = 5.0;  ///< (rpm) Delta_0 of (4.21)
+  double hysteresis_rpm = 1.0;      ///< (rpm) half-width of the band around Delta_0; assumed
   /// (V) cam sensor voltage at the touchpoint; below it the clutch is open (Fig. 4.3 step 1).
   /// Assumed: the nominal touchpoint in cam-sensor volts as Table 2.2 reports it.
   double open_below_cam_v = 2.30;

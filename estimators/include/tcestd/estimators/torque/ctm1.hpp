@@ -9,14 +9,14 @@
 namespace tcestd::est {
 
 struct Ctm1Params {
-  double front_inertia_kgm2 = 1.6;      ///< (kg m^2) J_f, Table 4.1
-  double front_diff_ratio = 3.09;       ///< (1) i_fd, Table 4.1
-  double stiffness_front_n = 2.5e5;     ///< (N) C_f, Table 4.1
-  double min_speed_mps = 1.0;           ///< (m/s) below this T_f is not computed (slip ratio singular)
+  double front_inertia_kgm2 = 1.6;   ///< (kg m^2) J_f, Table 4.1
+  double front_diff_ratio = 3.09;    ///< (1) i_fd, Table 4.1
+  double stiffness_front_n = 2.5e5;  ///< (N) C_f, Table 4.1
+  double min_speed_mps = 1.0;        ///< (m/s) below this T_f is not computed (slip ratio singular)
   /// (s) time constant of the first-order filter on the wheel-speed difference that gives
   /// w_f-dot; assumed, see docs/equations.md.
   double accel_filter_tau_s = 0.04;
-  double max_dt_s = 0.1;                ///< (s) a longer gap between steps restarts the derivative
+  double max_dt_s = 0.1;  ///< (s) a longer gap between steps restarts the derivative
 };
 
 struct Ctm1Input {

@@ -16,12 +16,13 @@ struct TireRadiusParams {
   /// (N/m) unit of the value (4.16) yields. The text gives none; read as kgf/mm it puts a
   /// loaded tire's deflection at 14 mm, inside the plausible 10-30 mm (docs/equations.md).
   double stiffness_unit_n_per_m = 9806.65;
-  double nominal_pressure_front_pa = 240e3;  ///< (Pa) used when no pressure signal is valid; assumed
-  double nominal_pressure_rear_pa = 240e3;   ///< (Pa) assumed
-  double mass_kg = 2949.0;                   ///< (kg) m, Table 4.1
-  double cg_to_front_axle_m = 1.60;          ///< (m) L_f; assumed
-  double cg_to_rear_axle_m = 1.95;           ///< (m) L_r; assumed
-  double gravity_mps2 = 9.80665;             ///< (m/s^2) g
+  double nominal_pressure_front_pa =
+      240e3;                                ///< (Pa) used when no pressure signal is valid; assumed
+  double nominal_pressure_rear_pa = 240e3;  ///< (Pa) assumed
+  double mass_kg = 2949.0;                  ///< (kg) m, Table 4.1
+  double cg_to_front_axle_m = 1.60;         ///< (m) L_f; assumed
+  double cg_to_rear_axle_m = 1.95;          ///< (m) L_r; assumed
+  double gravity_mps2 = 9.80665;            ///< (m/s^2) g
 };
 
 struct TireRadiusInput {
@@ -32,8 +33,8 @@ struct TireRadiusInput {
 };
 
 struct TireRadiusOutput {
-  double r_ef_m = 0.0;         ///< effective front radius (4.12)
-  double r_er_m = 0.0;         ///< effective rear radius (4.12)
+  double r_ef_m = 0.0;              ///< effective front radius (4.12)
+  double r_er_m = 0.0;              ///< effective rear radius (4.12)
   double deflection_front_m = 0.0;  ///< z_f (4.13)
   double deflection_rear_m = 0.0;   ///< z_r (4.13)
   bool front_from_nominal = false;  ///< no valid pressure: nominal pressure used

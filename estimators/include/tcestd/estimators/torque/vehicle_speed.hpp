@@ -4,14 +4,14 @@
 namespace tcestd::est {
 
 struct VehicleSpeedParams {
-  double mass_kg = 2949.0;                 ///< (kg) m, Table 4.1
-  double stiffness_front_n = 2.5e5;        ///< (N) C_f, linear longitudinal stiffness per axle, Table 4.1
-  double stiffness_rear_n = 2.5e5;         ///< (N) C_r, Table 4.1
-  double drag_product_kg_per_m = 0.7965;   ///< (kg/m) C_a rho_a A_a of (4.6), Table 4.1
-  double rolling_a = 0.0136;               ///< (1) a_r of (4.7) (Table 4.1's a_v)
-  double rolling_b_s2_per_m2 = 5.18e-7;    ///< (s^2/m^2) b_r of (4.7) (Table 4.1's b_v)
-  double gravity_mps2 = 9.80665;           ///< (m/s^2) g
-  double min_tire_speed_mps = 0.2;         ///< (m/s) below this the slip ratio (4.3) is singular
+  double mass_kg = 2949.0;           ///< (kg) m, Table 4.1
+  double stiffness_front_n = 2.5e5;  ///< (N) C_f, linear longitudinal stiffness per axle, Table 4.1
+  double stiffness_rear_n = 2.5e5;   ///< (N) C_r, Table 4.1
+  double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a of (4.6), Table 4.1
+  double rolling_a = 0.0136;              ///< (1) a_r of (4.7) (Table 4.1's a_v)
+  double rolling_b_s2_per_m2 = 5.18e-7;   ///< (s^2/m^2) b_r of (4.7) (Table 4.1's b_v)
+  double gravity_mps2 = 9.80665;          ///< (m/s^2) g
+  double min_tire_speed_mps = 0.2;        ///< (m/s) below this the slip ratio (4.3) is singular
 };
 
 struct VehicleSpeedInput {
@@ -25,7 +25,7 @@ struct VehicleSpeedInput {
 struct VehicleSpeedOutput {
   double v_mps = 0.0;
   double total_force_n = 0.0;  ///< F of (4.9) at the solved speed
-  bool valid = false;  ///< inputs valid, tires turning fast enough for (4.10), a real root
+  bool valid = false;          ///< inputs valid, tires turning fast enough for (4.10), a real root
 };
 
 class VehicleSpeed {

@@ -16,21 +16,21 @@ struct ActuatorParams {
   double back_emf_v_s_per_rad = 0.036;      ///< (V s/rad) K_e
   double supply_voltage_v = 12.0;           ///< (V) saturation of the motor voltage; assumed
   // Mechanism, eqs. (2.3)-(2.16); all assumed.
-  double reduction_ratio = 50.0;        ///< (1) i_r, motor to cam shaft
-  double reduction_efficiency = 0.9;    ///< (1) eta_r
-  double lever_ratio = 1.0;             ///< (1) i_s, shaft 2 to shaft 3 equivalent ratio
-  double lever_efficiency = 0.9;        ///< (1) eta_s
-  double ramp_efficiency = 0.95;        ///< (1) eta_p
-  double cam_slope_m_per_rad = 0.01;    ///< (m/rad) k_cam of (2.6)
-  double cam_intercept_m = 0.0;         ///< (m) b_cam of (2.6)
-  double ball_ramp_gain = 0.25;         ///< (1) k_br of (2.7)
-  double ball_ramp_offset_m = 0.0;      ///< (m) b_br of (2.7)
-  double ball_orbit_radius_m = 0.05;    ///< (m) r_b of (2.13)
-  double ramp_angle_rad = 0.0873;       ///< (rad) beta of (2.12), 5 degrees
+  double reduction_ratio = 50.0;          ///< (1) i_r, motor to cam shaft
+  double reduction_efficiency = 0.9;      ///< (1) eta_r
+  double lever_ratio = 1.0;               ///< (1) i_s, shaft 2 to shaft 3 equivalent ratio
+  double lever_efficiency = 0.9;          ///< (1) eta_s
+  double ramp_efficiency = 0.95;          ///< (1) eta_p
+  double cam_slope_m_per_rad = 0.01;      ///< (m/rad) k_cam of (2.6)
+  double cam_intercept_m = 0.0;           ///< (m) b_cam of (2.6)
+  double ball_ramp_gain = 0.25;           ///< (1) k_br of (2.7)
+  double ball_ramp_offset_m = 0.0;        ///< (m) b_br of (2.7)
+  double ball_orbit_radius_m = 0.05;      ///< (m) r_b of (2.13)
+  double ramp_angle_rad = 0.0873;         ///< (rad) beta of (2.12), 5 degrees
   double clutch_stiffness_n_per_m = 2e7;  ///< (N/m) k_c of (2.11)
   double nominal_touchpoint_m = 1.5e-3;   ///< (m) x_c0 of (2.8)
   // Cam position sensor: volts = offset + gain * theta_2.
-  double cam_sensor_offset_v = 0.5;      ///< (V) output at theta_2 = 0
+  double cam_sensor_offset_v = 0.5;        ///< (V) output at theta_2 = 0
   double cam_sensor_gain_v_per_rad = 3.0;  ///< (V/rad)
 };
 
