@@ -428,6 +428,9 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
   if (number(m, "period_ms", period_ms, Check::kPositive)) have_period = true;
   double timeout_ms = 0.0;
   const bool have_timeout = number(m, "timeout_ms", timeout_ms, Check::kPositive);
+  // A wheel speed some vehicles report as a linear speed (km/h at the ECU's own radius).
+  double speed_radius_m = 0.0;
+  const bool have_speed_radius = number(m, "speed_radius_m", speed_radius_m, Check::kPositive);
   m.finish();
   if (!have_period && m.node()["period_ms"].IsDefined() == false) {
     ctx.error(node.Mark(), "missing 'inputs." + name + ".period_ms'" +
@@ -452,13 +455,25 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
                              std::string(dimension_name(dim)) + ")");
     return;
   }
-  if (conv->dimension != dim) {
+  const bool linear_wheel_speed =
+      dim == Dimension::kAngularVelocity && conv->dimension == Dimension::kSpeed;
+  if (linear_wheel_speed && !have_speed_radius) {
+    ctx.error(unit_mark, "input '" + name + "' is a linear speed (" + s.unit +
+                             "): give 'speed_radius_m', the radius it was computed with");
+    return;
+  }
+  if (conv->dimension != dim && !linear_wheel_speed) {
     ctx.error(unit_mark, "unit '" + s.unit + "' of input '" + name + "' is not " +
                              std::string(dimension_name(dim)));
     return;
   }
-  s.si_scale = conv->scale;
-  s.si_offset = conv->offset;
+  if (have_speed_radius && !linear_wheel_speed) {
+    ctx.error(m.node()["speed_radius_m"].Mark(),
+              "'speed_radius_m' applies only to a wheel speed given as a linear speed");
+    return;
+  }
+  s.si_scale = conv->scale / (linear_wheel_speed ? speed_radius_m : 1.0);
+  s.si_offset = conv->offset / (linear_wheel_speed ? speed_radius_m : 1.0);
   out.configured = true;
 }
 
@@ -770,11 +785,46 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)
       if (c.inputs[r].configured) c.pipeline.configured_inputs |= 1u << r;
+    for (const LoadedDbc& d : dbcs)
+      if (!d.failed) c.dbcs.push_back(d.db);
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on shapes the walk above did not anticipate; report, never crash.
     ctx.error(e.mark, std::string("unexpected structure: ") + e.what());
   }
   return res;
+}
+
+std::optional<SignalSource> find_dbc_signal(const Config& c, const std::string& message,
+                                            const std::string& signal, std::string& why) {
+  for (const can::DbcDatabase& db : c.dbcs) {
+    const can::DbcMessage* m = db.find_message(message);
+    if (!m) continue;
+    const can::DbcSignal* sg = m->find_signal(signal);
+    if (!sg) {
+      why = "signal '" + signal + "' not found in message '" + message + "'";
+      return std::nullopt;
+    }
+    SignalSource s;
+    s.id = m->id;
+    s.extended = m->extended;
+    s.frame_len = m->length;
+    s.layout = sg->layout;
+    s.unit = sg->unit;
+    if (const auto conv = lookup_unit(sg->unit)) {
+      s.si_scale = conv->scale;
+      s.si_offset = conv->offset;
+    }
+    s.has_range = sg->minimum < sg->maximum;
+    s.minimum = sg->minimum;
+    s.maximum = sg->maximum;
+    s.period_ns = std::int64_t{m->cycle_time_ms} * 1'000'000;
+    s.timeout_ns = 10 * s.period_ns;
+    s.message = message;
+    s.signal = signal;
+    return s;
+  }
+  why = "message '" + message + "' not found in the configuration's DBC files";
+  return std::nullopt;
 }
 
 LoadResult load_config(const std::string& path) {

@@ -118,9 +118,9 @@ int cmd_replay(const std::vector<std::string>& args) {
     std::fprintf(stderr, "%s\n", report.error.c_str());
     return kExitFailure;
   }
-  if (report.bad_lines > 0)
+  if (report.log.bad_lines > 0)
     std::fprintf(stderr, "tcestd: %llu bad log lines skipped\n",
-                 static_cast<unsigned long long>(report.bad_lines));
+                 static_cast<unsigned long long>(report.log.bad_lines));
   return kExitOk;
 }
 

@@ -4,9 +4,11 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "tcestd/can/dbc.hpp"
 #include "tcestd/can/signal_codec.hpp"
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/pipeline.hpp"
@@ -61,6 +63,8 @@ struct Config {
   OutputConfig outputs;
   est::PipelineParams pipeline;
   est::ActuatorParams actuator;
+  /// The DBC files it names, kept for tools that decode further signals (calibrate).
+  std::vector<can::DbcDatabase> dbcs;
 
   const InputRole& role(est::Role r) const { return inputs[static_cast<std::size_t>(r)]; }
 };
@@ -79,6 +83,11 @@ struct LoadResult {
   std::vector<ConfigError> errors;
   bool ok() const { return errors.empty(); }
 };
+
+/// A signal of one of the configuration's DBC files as a SignalSource (SI conversion from its
+/// unit when known, else 1:1); nullopt with `why` set when it does not exist.
+std::optional<SignalSource> find_dbc_signal(const Config& c, const std::string& message,
+                                            const std::string& signal, std::string& why);
 
 /// Load and validate a configuration file; DBC paths are relative to its folder.
 LoadResult load_config(const std::string& path);

@@ -8,6 +8,7 @@
 
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/engine.hpp"
+#include "tcestd/daemon/log_reader.hpp"
 
 namespace tcestd::daemon {
 
@@ -20,18 +21,9 @@ struct ReplayOptions {
 };
 
 struct ReplayReport {
-  std::uint64_t lines = 0;
-  std::uint64_t frames = 0;         ///< lines that held a frame
-  std::uint64_t skipped_lines = 0;  ///< lines without a frame (not starting with '(')
-  std::uint64_t bad_lines = 0;
-  std::vector<std::string> first_bad;  ///< `file:line:col: reason` of the first few
-  std::uint64_t other_interface = 0;   ///< frames on interfaces the configuration does not list
-  std::uint64_t error_frames = 0;
-  std::uint64_t remote_frames = 0;
+  LogReadCounts log;
   std::uint64_t output_frames = 0;
   std::uint64_t csv_rows = 0;
-  std::int64_t first_ns = 0;
-  std::int64_t last_ns = 0;
   EngineCounters engine;
   std::array<RoleCounters, est::kRoleCount> roles{};
   std::string error;  ///< set when the replay stopped (bad line, I/O error)
