@@ -5,6 +5,7 @@ add_library(tcestd_daemon_core
   src/engine.cpp
   src/csv_writer.cpp
   src/log_reader.cpp
+  src/calibrate.cpp
   src/replay.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC

@@ -472,6 +472,7 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
               "'speed_radius_m' applies only to a wheel speed given as a linear speed");
     return;
   }
+  s.speed_radius_m = linear_wheel_speed ? speed_radius_m : 0.0;
   s.si_scale = conv->scale / (linear_wheel_speed ? speed_radius_m : 1.0);
   s.si_offset = conv->offset / (linear_wheel_speed ? speed_radius_m : 1.0);
   out.configured = true;

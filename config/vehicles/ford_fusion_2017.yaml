@@ -48,10 +48,11 @@ vehicle:
   rolling_b_s2_per_m2: 5.0e-7    # assumed
 
 tires:
-  # public: 235/50R17 (SE standard fitment): 0.333 m unloaded. Calibrated to the measured
-  # rolling radius (tcestd calibrate on the 30->80 km/h run; docs/real-vehicles.md).
-  undeformed_radius_front_m: 0.33296
-  undeformed_radius_rear_m: 0.33235
+  # public: 235/50R17 (SE standard fitment) is 0.333 m unloaded. Calibrated: rolling radii
+  # 0.32449 m front, 0.32526 m rear (tcestd calibrate on the 30->80 km/h run, with
+  # Veh_V_ActlBrk; docs/real-vehicles.md), written as the undeformed radius of (4.12).
+  undeformed_radius_front_m: 0.328527
+  undeformed_radius_rear_m: 0.327836
   lumped_param: 360.6            # t_p of (4.16) for 235/50R17 (AR 50, S_N 235 mm, D_R 431.8 mm)
   stiffness_a_front: 4.5e-4      # Table 4.1's tire coefficients (assumed alike)
   stiffness_b_front: 3.45
@@ -60,8 +61,8 @@ tires:
   stiffness_unit_n_per_m: 9806.65
   nominal_pressure_front_kpa: 240   # public: door-placard 35 psi
   nominal_pressure_rear_kpa: 240
-  longitudinal_stiffness_front_n: 1.5e5   # calibrated (see docs/real-vehicles.md)
-  longitudinal_stiffness_rear_n: 1.5e5
+  longitudinal_stiffness_front_n: 419376  # calibrated against PrplWhlTot2_Tq_Actl (30->80 km/h run)
+  longitudinal_stiffness_rear_n: 419376   # assumed equal: the undriven axle does not identify it
 
 estimators:
   clutch_state:

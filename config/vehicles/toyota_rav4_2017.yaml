@@ -4,7 +4,10 @@
 # No transfer-case clutch and no actuator: it tests wheel-speed-based vehicle speed and the
 # rolling radius. Several DBC files together, as opendbc combines them; the reference DBC
 # adds the engine torque. The car reports wheel speeds as linear speeds (km/h at its ABS
-# module's own radius): `speed_radius_m` turns them back into rad/s.
+# module's own radius): `speed_radius_m` turns them back into rad/s. It is set to the
+# effective radius the tire model gives (0.35818 m), so the speed (4.11) reads the ABS
+# module's own wheel speed; the car's SPEED signal reads 2.1 % above that (a speedometer
+# offset, recovered by tcestd calibrate; docs/real-vehicles.md), so it is not used to set it.
 # "public" = published specifications; "assumed" = neither public nor fitted.
 
 dbc:
@@ -21,10 +24,10 @@ tick:
 
 inputs:
   # No cycle times in these DBCs: periods as measured in the log (about 83 Hz, 41 Hz, 31 Hz).
-  wheel_speed_fl: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_FL, period_ms: 12, speed_radius_m: 0.3497}
-  wheel_speed_fr: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_FR, period_ms: 12, speed_radius_m: 0.3497}
-  wheel_speed_rl: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_RL, period_ms: 12, speed_radius_m: 0.3497}
-  wheel_speed_rr: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_RR, period_ms: 12, speed_radius_m: 0.3497}
+  wheel_speed_fl: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_FL, period_ms: 12, speed_radius_m: 0.35818}
+  wheel_speed_fr: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_FR, period_ms: 12, speed_radius_m: 0.35818}
+  wheel_speed_rl: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_RL, period_ms: 12, speed_radius_m: 0.35818}
+  wheel_speed_rr: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: WHEEL_SPEEDS, signal: WHEEL_SPEED_RR, period_ms: 12, speed_radius_m: 0.35818}
   accel_x: {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: VSC1S29, signal: DVS0PCS, period_ms: 24}
   engine_torque: {message: ENG1S01, signal: ETQREAL, period_ms: 32}
   torque_ratio: absent

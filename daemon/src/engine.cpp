@@ -47,6 +47,7 @@ void Engine::on_frame(const can::Frame& f, std::int64_t time_ns) {
 
 void Engine::tick(std::int64_t time_ns) {
   table_.snapshot(time_ns, snapshot_);
+  sink_.on_snapshot(snapshot_);
   const est::Outputs out = pipeline_.step(snapshot_);
 
   std::uint64_t bad = 0;

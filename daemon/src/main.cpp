@@ -12,6 +12,7 @@
 
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/config/config.hpp"
+#include "tcestd/daemon/calibrate.hpp"
 #include "tcestd/daemon/output_frames.hpp"
 #include "tcestd/daemon/replay.hpp"
 
@@ -33,6 +34,10 @@ constexpr const char* kUsage =
     "        validate a vehicle configuration and the DBC files it names; exit 2 if invalid\n"
     "  dbc [-c CONFIG]\n"
     "        print the DBC describing the output frames (identifiers from CONFIG)\n"
+    "  calibrate LOG... -c CONFIG --speed-ref MSG.SIG [--torque-ref MSG.SIG]\n"
+    "            [--torque-at wheels|shaft] [--driven front|rear] [-o FRAGMENT.yaml]\n"
+    "        fit rolling radii, tire stiffness and the (4.19) coefficients by least squares\n"
+    "        against the car's own signals; prints a configuration fragment\n"
     "  version\n";
 
 int usage_error(const std::string& msg) {
@@ -124,6 +129,63 @@ int cmd_replay(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+int cmd_calibrate(const std::vector<std::string>& args) {
+  tcestd::daemon::CalibrateOptions opt;
+  std::string config_path, out_path;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string& dst) {
+      if (i + 1 >= args.size()) return false;
+      dst = args[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "-c" || a == "--config") {
+      if (!value(config_path)) return usage_error("-c needs a configuration file");
+    } else if (a == "--speed-ref") {
+      if (!value(opt.speed_ref)) return usage_error("--speed-ref needs MESSAGE.SIGNAL");
+    } else if (a == "--torque-ref") {
+      if (!value(opt.torque_ref)) return usage_error("--torque-ref needs MESSAGE.SIGNAL");
+    } else if (a == "--torque-at") {
+      if (!value(v) || (v != "wheels" && v != "shaft"))
+        return usage_error("--torque-at takes 'wheels' or 'shaft'");
+      opt.torque_at_wheels = v == "wheels";
+    } else if (a == "--driven") {
+      if (!value(v) || (v != "front" && v != "rear"))
+        return usage_error("--driven takes 'front' or 'rear'");
+      opt.driven_front = v == "front";
+    } else if (a == "-o") {
+      if (!value(out_path)) return usage_error("-o needs a file");
+    } else if (!a.empty() && a[0] == '-') {
+      return usage_error("unknown option for calibrate: " + a);
+    } else {
+      opt.logs.push_back(a);
+    }
+  }
+  if (opt.logs.empty()) return usage_error("calibrate needs at least one log");
+  if (config_path.empty()) return usage_error("calibrate needs -c CONFIG");
+  tcestd::config::Config c;
+  if (!load(config_path, c)) return kExitUsage;
+  tcestd::daemon::CalibrateReport report;
+  std::string error;
+  if (tcestd::daemon::run_calibrate(c, opt, report, error) != 0) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return error.rfind("reference", 0) == 0 || error.rfind("calibrate needs", 0) == 0
+               ? kExitUsage
+               : kExitFailure;
+  }
+  if (out_path.empty()) {
+    std::fputs(report.fragment.c_str(), stdout);
+  } else {
+    std::FILE* f = std::fopen(out_path.c_str(), "w");
+    if (!f || std::fputs(report.fragment.c_str(), f) < 0 || std::fclose(f) != 0) {
+      std::fprintf(stderr, "%s: cannot write\n", out_path.c_str());
+      return kExitFailure;
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,6 +195,7 @@ int main(int argc, char** argv) {
   if (cmd == "replay") return cmd_replay(args);
   if (cmd == "check-config") return cmd_check_config(args);
   if (cmd == "dbc") return cmd_dbc(args);
+  if (cmd == "calibrate") return cmd_calibrate(args);
   if (cmd == "version" || cmd == "--version") {
     std::printf("tcestd " TCESTD_VERSION "\n");
     return kExitOk;

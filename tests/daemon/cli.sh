@@ -62,4 +62,16 @@ set +e
 "$tcestd" replay /nonexistent.log -c "$cfg" --quiet 2>"$work/err.txt"; [ $? -eq 1 ] || fail "missing log"
 set -e
 grep -q "/nonexistent.log: cannot read" "$work/err.txt" || fail "missing log message"
+# calibrate on a steady-speed run: radii fitted, the acceleration terms refused with a reason.
+ford=$src/../shared/data/real/ford_fusion_2017/acc_on_going_at_60km_per_hour.candump
+"$tcestd" calibrate "$ford" -c "$src/config/vehicles/ford_fusion_2017.yaml" \
+  --speed-ref BrakeSysFeatures.Veh_V_ActlBrk >"$work/frag.yaml"
+grep -qE "^  undeformed_radius_rear_m: 0\.32" "$work/frag.yaml" || fail "calibrate radius: $(cat "$work/frag.yaml")"
+grep -q "not fitted: estimators.ctm2.rear_n1..3: the data do not excite them" "$work/frag.yaml" || fail "calibrate refusal"
+set +e
+"$tcestd" calibrate "$ford" -c "$src/config/vehicles/ford_fusion_2017.yaml" --speed-ref NoSuch.Signal 2>"$work/err.txt"
+rc=$?
+set -e
+[ $rc -eq 2 ] || fail "calibrate with an unknown reference: exit $rc"
+grep -q "message 'NoSuch' not found" "$work/err.txt" || fail "calibrate reference error: $(cat "$work/err.txt")"
 echo "cli: all checks passed"

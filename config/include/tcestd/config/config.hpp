@@ -25,6 +25,7 @@ struct SignalSource {
   std::string unit;       ///< as written (after the DBC's, if overridden)
   double si_scale = 1.0;  ///< si = physical * si_scale + si_offset
   double si_offset = 0.0;
+  double speed_radius_m = 0.0;  ///< > 0: a wheel speed sent as a linear speed at this radius
   bool has_range = false;  ///< physical [minimum, maximum] checked per frame
   double minimum = 0.0;
   double maximum = 0.0;

@@ -20,6 +20,8 @@ class TickSink {
   virtual ~TickSink() = default;
   virtual void on_tick(const est::Outputs& out,
                        const std::array<can::Frame, kOutputFrameCount>& frames) = 0;
+  /// The inputs the tick's outputs were computed from (tools that fit parameters need them).
+  virtual void on_snapshot(const est::Snapshot& /*snapshot*/) {}
 };
 
 struct EngineCounters {

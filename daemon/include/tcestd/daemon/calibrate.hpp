@@ -1,0 +1,55 @@
+// `tcestd calibrate`: least-squares fits of the parameters the dissertation calls "to be
+// calibrated", from logs that carry a reference signal: the car's own speed, a torque sensor
+// channel, or the car's own wheel-torque estimate. A parameter the data do not excite is
+// refused, with the reason, rather than fitted to noise.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tcestd/config/config.hpp"
+
+namespace tcestd::daemon {
+
+struct CalibrateOptions {
+  std::vector<std::string> logs;
+  std::string speed_ref;   ///< "Message.Signal" of a vehicle speed in the configuration's DBCs
+  std::string torque_ref;  ///< "Message.Signal" of the driven axle's torque ("" = none)
+  bool torque_at_wheels = true;  ///< the torque reference is at the wheels (else at the shaft)
+  bool driven_front = true;      ///< which axle carries the drive torque
+  // Selection of the data (defaults as docs/real-vehicles.md explains).
+  double min_speed_mps = 3.0;         ///< below this the slip ratio (4.3) is meaningless
+  double steady_accel_mps2 = 0.3;     ///< |a_x| below this: near free rolling, for the radii
+  double accel_threshold_mps2 = 0.1;  ///< a_x above this: "accelerating" of (4.18)
+  double min_accel_span_mps2 = 0.5;   ///< spread of a_x needed to identify (4.19)'s n_i1
+  std::size_t min_ticks = 100;
+};
+
+/// One fitted (or refused) parameter.
+struct FitResult {
+  std::string key;  ///< configuration key, e.g. "tires.undeformed_radius_front_m"
+  double value = 0.0;
+  bool fitted = false;
+  std::string note;  ///< what it was fitted from and how well, or why it was refused
+};
+
+struct CalibrateReport {
+  std::vector<FitResult> fits;
+  std::uint64_t ticks = 0;
+  double span_s = 0.0;
+  double rolling_radius_front_m = 0.0;
+  double rolling_radius_rear_m = 0.0;
+  double radius_residual_pct = 0.0;  ///< RMS of (r w - v_ref) / v_ref over the radius ticks
+  /// v_ref / (mean wheel speed as the car sends it), when the wheel speeds are linear
+  /// speeds (0 otherwise): a speedometer offset shows here.
+  double speed_ref_over_wheel_speed = 0.0;
+  std::string fragment;  ///< the fitted values as a configuration fragment (YAML)
+};
+
+/// Run the fits. Returns 0, or 1 with `error` set (unreadable log, unknown reference).
+int run_calibrate(const config::Config& c, const CalibrateOptions& opt, CalibrateReport& out,
+                  std::string& error);
+
+}  // namespace tcestd::daemon
