@@ -4,6 +4,8 @@ add_library(tcestd_estimators
   src/vehicle_speed.cpp
   src/clutch_state.cpp
   src/ctm1.cpp
+  src/compensation.cpp
+  src/ekf_ui.cpp
   src/pipeline.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC

@@ -52,6 +52,7 @@ vehicle:
   front_diff_ratio: 3.09         # i_fd, Table 4.1
   rear_diff_ratio: 3.09          # i_rd, Table 4.1
   front_inertia_kgm2: 1.6        # J_f, Table 4.1
+  rear_inertia_kgm2: 1.6         # J_r, assumed equal to J_f (the text gives none)
   drag_product_kg_per_m: 0.7965  # C_a rho_a A_a, Table 4.1
   rolling_a: 0.0136              # a_r of (4.7), Table 4.1's a_v
   rolling_b_s2_per_m2: 5.18e-7   # b_r of (4.7), Table 4.1's b_v
@@ -102,9 +103,42 @@ estimators:
     slip_threshold_rpm: 5.0          # Delta_0 of (4.21)
     hysteresis_rpm: 1.0              # assumed
     open_below_cam_v: 2.30           # the nominal touchpoint in cam-sensor volts
-  ctm1:
+  ctm1:                              # the torque equation (4.2)/(4.26) shared by CTM-1/2/3
     min_speed_mps: 1.0
-    accel_filter_tau_s: 0.04
+    accel_filter_tau_s: 0.04         # first-order filter on the w_f difference (docs/torque.md)
+  torque:
+    model: ekf_ui                    # ekf_ui (Ch. 5, the default) | ctm1 | ctm2 | ctm3 (Ch. 4)
+    ekf_min_speed_mps: 1.0           # the EKF-UI runs above this estimated speed
+  acceleration_phase:                # "accelerating" of (4.18) and the EKF-UI window (docs/torque.md)
+    on_mps2: 0.15                    # low-passed a_x above this starts a phase
+    off_mps2: 0.05                   # below this (or brake on) ends it
+    filter_tau_s: 0.05
+  radius_compensation:               # CTM-2 (4.18)-(4.19): dr = n1 a_x^2 + n2 a_x + n3, free in sign
+    n_f1_s4_per_m: 3.0e-4            # (4.27)
+    n_f2_s2: 0.0
+    n_f3_m: 0.0
+    n_r1_s4_per_m: 0.0               # (4.31)
+    n_r2_s2: 0.0
+    n_r3_m: 0.0
+  slip_compensation:                 # CTM-3 (4.22)-(4.23) as (5.10)
+    slip_speed_factor: 0.5           # the text's 1/2, unexplained (seed-notes 7)
+    blend_time_s: 0.1                # overtaken <-> slip ramp, so T_f does not jump
+  ekf_ui:                            # Ch. 5; W, V, P_0 as standard deviations per step
+    process_sd_w_f_radps: 1.0        # W = diag[1, 1, 10] of 5.5.1
+    process_sd_w_r_radps: 1.0
+    process_sd_v_mps: 3.1623
+    meas_sd_w_f_radps: 1.0e-3        # V = diag[1e-6, 1e-6] of 5.5.1
+    meas_sd_v_mps: 1.0e-3
+    initial_sd_w_f_radps: 1.0        # P_xp,0 = diag[1, 1, 1] of 5.5.1
+    initial_sd_w_r_radps: 1.0
+    initial_sd_v_mps: 1.0
+    initial_torque_nm: 0.0           # u_1(0) of 5.5.1
+    init_from_measurement: true      # x_0 from the measurement, not 0.01 (docs/torque.md)
+    floor_wheel_radps: 0.5           # states kept off the zeros of (A.1)'s denominators
+    floor_speed_mps: 0.1
+    innovation_gate_sd: 5.0          # speed innovation gate
+    max_consecutive_rejections: 10   # then re-initialise on the measurement
+    max_gap_s: 0.1
 
 outputs:
   interface: can0

@@ -503,7 +503,8 @@ void parse_vehicle(MapView& v, Config& c) {
   number(v, "front_diff_ratio", ifd, Check::kPositive);
   p.clutch.front_diff_ratio = p.ctm1.front_diff_ratio = ifd;
   number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, Check::kPositive);
-  number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, Check::kNonNegative);
+  number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, Check::kPositive);
+  number(v, "rear_inertia_kgm2", p.ekf.model.rear_inertia_kgm2, Check::kPositive);
   number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, Check::kNonNegative);
   number(v, "rolling_a", p.speed.rolling_a, Check::kNonNegative);
   number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, Check::kNonNegative);
@@ -611,7 +612,97 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   number(c1, "accel_filter_tau_s", p.ctm1.accel_filter_tau_s, Check::kNonNegative);
   number(c1, "max_dt_s", p.ctm1.max_dt_s, Check::kPositive);
   c1.finish();
+
+  MapView tq(e.ctx(), e.take("torque"), "estimators.torque");
+  std::string model;
+  if (string(tq, "model", model)) {
+    bool found = false;
+    std::string names;
+    for (std::size_t i = 0; i < est::kTorqueModelNames.size(); ++i) {
+      names += (names.empty() ? "" : " | ") + std::string(est::kTorqueModelNames[i]);
+      if (model == est::kTorqueModelNames[i]) {
+        p.torque.model = static_cast<est::TorqueModel>(i);
+        found = true;
+      }
+    }
+    if (!found)
+      e.ctx().error(tq.node()["model"].Mark(), "unknown torque model '" + model +
+                                                   "' for 'estimators.torque.model' (expected " +
+                                                   names + ")");
+  }
+  number(tq, "ekf_min_speed_mps", p.torque.ekf_min_speed_mps, Check::kPositive);
+  tq.finish();
+
+  MapView ap(e.ctx(), e.take("acceleration_phase"), "estimators.acceleration_phase");
+  number(ap, "on_mps2", p.accel.on_mps2, Check::kAny);
+  number(ap, "off_mps2", p.accel.off_mps2, Check::kAny);
+  number(ap, "filter_tau_s", p.accel.filter_tau_s, Check::kNonNegative);
+  number(ap, "max_dt_s", p.accel.max_dt_s, Check::kPositive);
+  if (p.accel.off_mps2 > p.accel.on_mps2)
+    e.ctx().error(ap.mark(), "'estimators.acceleration_phase.off_mps2' must not exceed 'on_mps2'");
+  ap.finish();
+
+  MapView rc(e.ctx(), e.take("radius_compensation"), "estimators.radius_compensation");
+  number(rc, "n_f1_s4_per_m", p.radius_comp.n_f1_s4_per_m, Check::kAny);  // free in sign
+  number(rc, "n_f2_s2", p.radius_comp.n_f2_s2, Check::kAny);
+  number(rc, "n_f3_m", p.radius_comp.n_f3_m, Check::kAny);
+  number(rc, "n_r1_s4_per_m", p.radius_comp.n_r1_s4_per_m, Check::kAny);
+  number(rc, "n_r2_s2", p.radius_comp.n_r2_s2, Check::kAny);
+  number(rc, "n_r3_m", p.radius_comp.n_r3_m, Check::kAny);
+  rc.finish();
+
+  MapView sc(e.ctx(), e.take("slip_compensation"), "estimators.slip_compensation");
+  number(sc, "slip_speed_factor", p.slip_comp.slip_speed_factor, Check::kNonNegative);
+  number(sc, "blend_time_s", p.slip_comp.blend_time_s, Check::kNonNegative);
+  sc.finish();
+
+  MapView ek(e.ctx(), e.take("ekf_ui"), "estimators.ekf_ui");
+  est::EkfUiParams& f = p.ekf;
+  number(ek, "process_sd_w_f_radps", f.process_sd_w_f_radps, Check::kPositive);
+  number(ek, "process_sd_w_r_radps", f.process_sd_w_r_radps, Check::kPositive);
+  number(ek, "process_sd_v_mps", f.process_sd_v_mps, Check::kPositive);
+  number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, Check::kPositive);
+  number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, Check::kPositive);
+  number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, Check::kPositive);
+  number(ek, "initial_sd_w_r_radps", f.initial_sd_w_r_radps, Check::kPositive);
+  number(ek, "initial_sd_v_mps", f.initial_sd_v_mps, Check::kPositive);
+  number(ek, "initial_torque_nm", f.initial_torque_nm, Check::kAny);
+  boolean(ek, "init_from_measurement", f.init_from_measurement);
+  number(ek, "floor_wheel_radps", f.floor_wheel_radps, Check::kPositive);
+  number(ek, "floor_speed_mps", f.floor_speed_mps, Check::kPositive);
+  number(ek, "innovation_gate_sd", f.innovation_gate_sd, Check::kPositive);
+  double max_rej = f.max_consecutive_rejections;
+  if (number(ek, "max_consecutive_rejections", max_rej, Check::kPositive)) {
+    if (max_rej != std::floor(max_rej) || max_rej > 1e6)
+      e.ctx().error(ek.node()["max_consecutive_rejections"].Mark(),
+                    "expected a whole number from 1 to 1000000 for "
+                    "'estimators.ekf_ui.max_consecutive_rejections'");
+    else
+      f.max_consecutive_rejections = static_cast<int>(max_rej);
+  }
+  number(ek, "max_gap_s", f.max_gap_s, Check::kPositive);
+  ek.finish();
   e.finish();
+}
+
+// Parameters that several estimators share are configured once (vehicle, tires, tick) and
+// copied here into each estimator's Params.
+void share_parameters(Config& c) {
+  est::PipelineParams& p = c.pipeline;
+  est::ekf_ui::ModelParams& m = p.ekf.model;
+  m.front_inertia_kgm2 = p.ctm1.front_inertia_kgm2;
+  m.front_diff_ratio = p.clutch.front_diff_ratio;
+  m.rear_diff_ratio = p.clutch.rear_diff_ratio;
+  m.stiffness_front_n = p.speed.stiffness_front_n;
+  m.stiffness_rear_n = p.speed.stiffness_rear_n;
+  m.mass_kg = p.speed.mass_kg;
+  m.drag_product_kg_per_m = p.speed.drag_product_kg_per_m;
+  m.rolling_a = p.speed.rolling_a;
+  m.rolling_b_s2_per_m2 = p.speed.rolling_b_s2_per_m2;
+  m.gravity_mps2 = p.speed.gravity_mps2;
+  m.slip_speed_factor = p.slip_comp.slip_speed_factor;
+  p.slip_comp.front_diff_ratio = p.clutch.front_diff_ratio;
+  p.ekf.sample_time_s = static_cast<double>(c.tick.period_ns) * 1e-9;
 }
 
 void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick) {
@@ -756,6 +847,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)
       if (c.inputs[r].configured) c.pipeline.configured_inputs |= 1u << r;
+    share_parameters(c);
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on shapes the walk above did not anticipate; report, never crash.
     ctx.error(e.mark, std::string("unexpected structure: ") + e.what());

@@ -40,14 +40,16 @@ Ctm1Output Ctm1Torque::step(const Ctm1Input& in) {
     out.valid = true;
     return out;
   }
-  const double front_tire_speed = in.r_ef_m * in.w_f_radps;
-  if (in.clutch == ClutchState::kUnknown || in.v_mps < p_.min_speed_mps ||
-      front_tire_speed < p_.min_speed_mps)
+  // eq. (4.23): v_fc = r_efc w_f + Delta v_f (Delta v_f = 0 reduces it to CTM-1/2's r_ef w_f).
+  const double front_tire_speed = in.r_ef_m * in.w_f_radps + in.delta_v_f_mps;
+  if (in.clutch == ClutchState::kUnknown || !std::isfinite(in.delta_v_f_mps) ||
+      in.v_mps < p_.min_speed_mps || front_tire_speed < p_.min_speed_mps)
     return out;
-  // eqs. (4.3)-(4.4), acceleration branch: lambda_f = (r_ef w_f - v) / (r_ef w_f), F_f = C_f lambda_f.
+  // eqs. (4.3)-(4.4), acceleration branch, and (4.25): lambda_f = (v_fc - v) / v_fc,
+  // F_f = C_f lambda_f.
   out.slip_ratio_front = (front_tire_speed - in.v_mps) / front_tire_speed;
   const double f_f = p_.stiffness_front_n * out.slip_ratio_front;
-  // eq. (4.2): T_f i_fd = J_f w_f-dot + F_f r_ef.
+  // eq. (4.2), (4.26): T_f i_fd = J_f w_f-dot + F_f r_ef.
   out.t_f_nm = (p_.front_inertia_kgm2 * w_f_dot_ + f_f * in.r_ef_m) / p_.front_diff_ratio;
   out.valid = std::isfinite(out.t_f_nm);
   return out;

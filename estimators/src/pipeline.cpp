@@ -1,17 +1,31 @@
 #include "tcestd/estimators/pipeline.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace tcestd::est {
 
 Pipeline::Pipeline(const Params& p)
-    : p_(p), tire_(p.tire), speed_(p.speed), clutch_(p.clutch), ctm1_(p.ctm1) {}
+    : p_(p),
+      tire_(p.tire),
+      accel_(p.accel),
+      radius_comp_(p.radius_comp),
+      speed_(p.speed),
+      clutch_(p.clutch),
+      slip_comp_(p.slip_comp),
+      ctm1_(p.ctm1),
+      ekf_(p.ekf) {}
 
 void Pipeline::reset() {
   tire_.reset();
+  accel_.reset();
+  radius_comp_.reset();
   speed_.reset();
   clutch_.reset();
+  slip_comp_.reset();
   ctm1_.reset();
+  ekf_.reset();
+  last_clutch_ = ClutchState::kUnknown;
 }
 
 double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) const {
@@ -41,6 +55,7 @@ Outputs Pipeline::step(const Snapshot& s) {
   for (std::size_t r = 0; r < kRoleCount; ++r)
     if ((p_.configured_inputs >> r & 1u) && !s.in[r].valid) out.stale_inputs |= 1u << r;
   out.status_bits |= status::kTouchpointNotEstimated | status::kMuNotEstimated;
+  const TorqueModel model = p_.torque.model;
 
   // Stage 1: effective tire radii from pressure, eqs. (4.12)-(4.17).
   const TireRadiusOutput radius = tire_.step(
@@ -48,30 +63,32 @@ Outputs Pipeline::step(const Snapshot& s) {
                       s[Role::kTirePressureRear].value, s[Role::kTirePressureRear].valid});
   if (radius.front_from_nominal || radius.rear_from_nominal)
     out.status_bits |= status::kRadiusFromNominalPressure;
-  if (radius.valid) {
-    out.r_ef_m = radius.r_ef_m;
-    out.r_er_m = radius.r_er_m;
+
+  // Stage 2: acceleration phase, the "accelerating" of (4.18) and the estimators' window.
+  const Sample& ax = s[Role::kAccelX];
+  if (!ax.valid) out.status_bits |= status::kAccelMissing;
+  const Sample& brake = s[Role::kBrakeSwitch];
+  const AccelPhaseOutput phase =
+      accel_.step(AccelPhaseInput{s.time_ns, ax.value, ax.valid, brake.valid && brake.value > 0.5});
+  out.accelerating = phase.accelerating;
+
+  // Stage 3: compensated radii (4.18)-(4.19) for CTM-2, CTM-3 and the EKF-UI's (5.13).
+  RadiusCompensationOutput rc{radius.r_ef_m, radius.r_er_m, radius.valid};
+  if (model != TorqueModel::kCtm1 && radius.valid)
+    rc = radius_comp_.step(radius.r_ef_m, radius.r_er_m, ax.value, phase.accelerating && ax.valid);
+  const bool radius_ok = radius.valid && rc.valid;
+  if (radius_ok) {
+    out.r_ef_m = rc.r_efc_m;
+    out.r_er_m = rc.r_erc_m;
     out.valid_bits |= valid::kTireRadius;
   }
 
-  // Stage 2: axle speeds (bicycle model) and vehicle speed, eq. (4.11).
+  // Stage 4: axle speeds (bicycle model) and clutch state, eqs. (4.20)-(4.21).
   const bool wheels = s[Role::kWheelSpeedFl].valid && s[Role::kWheelSpeedFr].valid &&
                       s[Role::kWheelSpeedRl].valid && s[Role::kWheelSpeedRr].valid;
   if (!wheels) out.status_bits |= status::kWheelSpeedMissing;
-  if (!s[Role::kAccelX].valid) out.status_bits |= status::kAccelMissing;
   const double w_f = 0.5 * (s[Role::kWheelSpeedFl].value + s[Role::kWheelSpeedFr].value);
   const double w_r = 0.5 * (s[Role::kWheelSpeedRl].value + s[Role::kWheelSpeedRr].value);
-  const VehicleSpeedOutput speed = speed_.step(
-      VehicleSpeedInput{radius.r_ef_m * w_f, radius.r_er_m * w_r, s[Role::kAccelX].value,
-                        wheels && radius.valid && s[Role::kAccelX].valid});
-  if (speed.valid) {
-    out.v_mps = speed.v_mps;
-    out.valid_bits |= valid::kVehicleSpeed;
-  } else if (wheels && s[Role::kAccelX].valid) {
-    out.status_bits |= status::kBelowMinSpeed;
-  }
-
-  // Stage 3: clutch state, eqs. (4.20)-(4.21).
   const Sample& cam = s[Role::kCamPosition];
   if (!cam.valid) out.status_bits |= status::kActuatorSignalMissing;
   ClutchStateOutput clutch{};
@@ -85,22 +102,92 @@ Outputs Pipeline::step(const Snapshot& s) {
     clutch_.reset();
   }
 
-  // Stage 4: front propeller-shaft torque, CTM-1 (4.2)-(4.4).
-  const Ctm1Output torque = ctm1_.step(Ctm1Input{s.time_ns, w_f, radius.r_ef_m, speed.v_mps,
-                                                 wheels && radius.valid && speed.valid,
-                                                 clutch.state});
-  if (torque.valid) {
-    out.t_f_nm = torque.t_f_nm;
-    out.valid_bits |= valid::kFrontTorque;
+  // Stage 5: slip compensation (4.22)-(4.23) for CTM-3 and the EKF-UI's slip variant.
+  constexpr double kRpmToRadps = 2.0 * std::numbers::pi / 60.0;
+  SlipCompensationOutput slip{};
+  if ((model == TorqueModel::kCtm3 || model == TorqueModel::kEkfUi) && wheels)
+    slip = slip_comp_.step(SlipCompensationInput{s.time_ns, clutch.slip_rpm * kRpmToRadps,
+                                                 rc.r_efc_m, clutch.state});
+  else
+    slip_comp_.reset();
+
+  // Stage 6: vehicle speed, (4.11), or (4.24) with v_fc = r_efc w_f + Delta v_f (4.23).
+  const VehicleSpeedOutput speed = speed_.step(
+      VehicleSpeedInput{rc.r_efc_m * w_f + slip.delta_v_f_mps, rc.r_erc_m * w_r, ax.value,
+                        wheels && radius_ok && ax.valid});
+  if (speed.valid) {
+    out.v_mps = speed.v_mps;
+    out.valid_bits |= valid::kVehicleSpeed;
+  } else if (wheels && ax.valid) {
+    out.status_bits |= status::kBelowMinSpeed;
   }
 
-  // Stage 5: rear propeller-shaft torque from the known transmission output torque.
+  // Stage 7: front propeller-shaft torque from the selected model.
+  const bool engaged =
+      clutch.state == ClutchState::kOvertaken || clutch.state == ClutchState::kSlip;
   bool t_to_valid = false;
   const double t_to = transmission_output_torque(s, t_to_valid);
+  bool t_f_valid = false;
+  double t_f = kNan;
+  double t_f_sd = kNan;
+  if (model == TorqueModel::kEkfUi) {
+    EkfUiInput in;
+    in.time_ns = s.time_ns;
+    in.w_f_radps = w_f;
+    in.w_r_radps = w_r;
+    in.v_mps = speed.v_mps;
+    in.known = ekf_ui::KnownInputs{t_to, slip.slip_radps, rc.r_efc_m, rc.r_erc_m};
+    in.measurements_valid = wheels && radius_ok && speed.valid;
+    in.t_to_valid = t_to_valid;
+    in.active = engaged && phase.accelerating && speed.valid &&
+                speed.v_mps >= p_.torque.ekf_min_speed_mps;
+    in.reinit = engaged && last_clutch_ == ClutchState::kOpen;
+    if (clutch.state == ClutchState::kOpen && wheels) {
+      // Fig. 4.3 step 1: an open clutch transmits nothing; the filter restarts on engagement.
+      ekf_.reset();
+      t_f = 0.0;
+      t_f_sd = 0.0;
+      t_f_valid = true;
+    } else {
+      const EkfUiOutput e = ekf_.step(in);
+      out.torque_filter_status = e.status;
+      out.torque_meas = e.meas;
+      if (e.valid) {
+        t_f = e.t_f_nm;
+        t_f_sd = e.t_f_sd_nm;
+        t_f_valid = true;
+      }
+      if (e.status & ekf_status::kInactive) out.status_bits |= status::kTorqueInactive;
+      if (e.status & ekf_status::kSpeedRejected) out.status_bits |= status::kTorqueSpeedRejected;
+      if (e.status & ekf_status::kInitialized) out.status_bits |= status::kTorqueReinitialized;
+      if (e.status & (ekf_status::kCovarianceClamped | ekf_status::kStateFloored |
+                      ekf_status::kNumericalReset | ekf_status::kDtClamped))
+        out.status_bits |= status::kTorqueNumericalGuard;
+      if (e.status & ekf_status::kNonFiniteInput) out.status_bits |= status::kTorqueNonFiniteInput;
+    }
+  } else {
+    // CTM-1 (4.2)-(4.4); CTM-2 with the radius of (4.18); CTM-3 with (4.22)-(4.26).
+    const Ctm1Output torque = ctm1_.step(Ctm1Input{s.time_ns, w_f, rc.r_efc_m, speed.v_mps,
+                                                   slip.delta_v_f_mps,
+                                                   wheels && radius_ok && speed.valid,
+                                                   clutch.state});
+    if (torque.valid) {
+      t_f = torque.t_f_nm;
+      t_f_valid = true;
+    }
+  }
+  if (t_f_valid) {
+    out.t_f_nm = t_f;
+    out.t_f_sd_nm = t_f_sd;
+    out.valid_bits |= valid::kFrontTorque;
+  }
+  last_clutch_ = wheels ? clutch.state : ClutchState::kUnknown;
+
+  // Stage 8: rear propeller-shaft torque from the known transmission output torque, (5.1).
   if (t_to_valid) {
     out.t_to_nm = t_to;
-    if (torque.valid) {
-      out.t_r_nm = t_to - torque.t_f_nm;
+    if (t_f_valid) {
+      out.t_r_nm = t_to - t_f;
       out.valid_bits |= valid::kRearTorque;
     }
   } else {

@@ -3,10 +3,12 @@
 // not-available raw value on CAN).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
 #include "tcestd/estimators/torque/clutch_state.hpp"
+#include "tcestd/estimators/torque/ekf_ui.hpp"
 
 namespace tcestd::est {
 
@@ -32,6 +34,17 @@ inline constexpr std::uint16_t kTransmissionTorqueMissing = 1u << 4;
 inline constexpr std::uint16_t kActuatorSignalMissing = 1u << 5;
 inline constexpr std::uint16_t kTouchpointNotEstimated = 1u << 6;  ///< no touchpoint estimator yet
 inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;          ///< no friction estimator yet
+/// Clutch engaged but outside the torque estimator's window (not accelerating, braking, below
+/// its minimum speed): T_f is withheld (EKF-UI; the CTMs compute wherever engaged and moving).
+inline constexpr std::uint16_t kTorqueInactive = 1u << 8;
+/// EKF-UI: the speed measurement failed its innovation gate at this tick (T_f from w_f alone).
+inline constexpr std::uint16_t kTorqueSpeedRejected = 1u << 9;
+/// EKF-UI: (re)initialised at this tick (first tick of a window, engagement after open, reset).
+inline constexpr std::uint16_t kTorqueReinitialized = 1u << 10;
+/// EKF-UI: a numerical guard acted (variance clamped, state floored, failed solve, dt clamped).
+inline constexpr std::uint16_t kTorqueNumericalGuard = 1u << 11;
+/// A torque-model input was non-finite and was rejected at the door.
+inline constexpr std::uint16_t kTorqueNonFiniteInput = 1u << 12;
 }  // namespace status
 
 inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
@@ -53,6 +66,11 @@ struct Outputs {
   std::uint16_t valid_bits = 0;
   std::uint16_t status_bits = 0;
   std::uint32_t stale_inputs = 0;  ///< bit per Role: configured but not valid at this tick
+  /// EKF-UI health (not in the CSV or on CAN beyond the status bits above): its own status
+  /// bits (ekf_status) and the per-measurement diagnostics of y = [w_f, v_c].
+  std::uint16_t torque_filter_status = 0;
+  std::array<MeasurementDiag, ekf_ui::kNy> torque_meas{};
+  bool accelerating = false;  ///< the acceleration-phase decision of this tick
 };
 
 }  // namespace tcestd::est

@@ -1,16 +1,20 @@
 // The estimation pipeline: one snapshot in, the published outputs out. Stages run in the
 // order of the architecture's data flow; each stage is its own estimator class.
-// This is the CTM-1 baseline of Chapter 4 (tire radius, speed, clutch state, T_f); later
-// estimators replace and extend the stages behind the same step().
+// Driveline side of Chapters 4-5: tire radius, acceleration phase, radius compensation
+// (CTM-2), clutch state, slip compensation (CTM-3), vehicle speed, then T_f from the model the
+// configuration selects (CTM-1, CTM-2, CTM-3 or the EKF-UI, the default).
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <string_view>
 
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/outputs.hpp"
 #include "tcestd/estimators/torque/clutch_state.hpp"
+#include "tcestd/estimators/torque/compensation.hpp"
 #include "tcestd/estimators/torque/ctm1.hpp"
+#include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
 
@@ -24,11 +28,26 @@ struct DrivelineParams {
   std::uint8_t gear_count = 0;  ///< how many of gear_ratios[1..] are configured
 };
 
+/// Which clutch torque model publishes T_f (estimators.torque.model).
+enum class TorqueModel : std::uint8_t { kCtm1, kCtm2, kCtm3, kEkfUi };
+inline constexpr std::array<std::string_view, 4> kTorqueModelNames = {"ctm1", "ctm2", "ctm3",
+                                                                      "ekf_ui"};
+
+struct TorqueParams {
+  TorqueModel model = TorqueModel::kEkfUi;
+  double ekf_min_speed_mps = 1.0;  ///< (m/s) the EKF-UI runs above this estimated speed
+};
+
 struct PipelineParams {
   TireRadiusParams tire;
   VehicleSpeedParams speed;
   ClutchStateParams clutch;
   Ctm1Params ctm1;
+  AccelPhaseParams accel;
+  RadiusCompensationParams radius_comp;
+  SlipCompensationParams slip_comp;
+  EkfUiParams ekf;
+  TorqueParams torque;
   DrivelineParams driveline;
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
 };
@@ -46,9 +65,14 @@ class Pipeline {
 
   Params p_;
   TireRadius tire_;
+  AccelerationPhase accel_;
+  RadiusCompensation radius_comp_;
   VehicleSpeed speed_;
   ClutchStateDetector clutch_;
+  SlipCompensation slip_comp_;
   Ctm1Torque ctm1_;
+  EkfUi ekf_;
+  ClutchState last_clutch_ = ClutchState::kUnknown;
 };
 
 }  // namespace tcestd::est

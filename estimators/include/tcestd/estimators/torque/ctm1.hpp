@@ -1,5 +1,7 @@
-// CTM-1, the baseline clutch torque model: tire dynamics (4.2) with the linear tire force
-// (4.3)-(4.4) and the speed of (4.11) (Section 4.3.1).
+// The clutch torque equation of CTM-1 (4.2)-(4.4) and of CTM-2/3 (4.25)-(4.26): tire dynamics
+// with the linear tire force. CTM-1 feeds it the static radius and the speed of (4.11); CTM-2
+// the compensated radius of (4.18); CTM-3 also the front slip speed Delta v_f of (4.22), so
+// that the front tire speed is v_fc of (4.23) and the speed is that of (4.24) (pipeline.cpp).
 #pragma once
 
 #include <cstdint>
@@ -24,6 +26,7 @@ struct Ctm1Input {
   double w_f_radps = 0.0;
   double r_ef_m = 0.0;
   double v_mps = 0.0;
+  double delta_v_f_mps = 0.0;  ///< Delta v_f of (4.22); 0 for CTM-1 and CTM-2
   bool inputs_valid = false;  ///< wheel speeds, radius and speed all valid
   ClutchState clutch = ClutchState::kUnknown;
 };

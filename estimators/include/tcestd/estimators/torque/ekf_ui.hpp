@@ -1,0 +1,204 @@
+// Extended Kalman filter with unknown input (EKF-UI) for the front propeller-shaft torque,
+// Chapter 5: states x = [w_f, w_r, v_c] (5.14), unknown input u_1 = T_f, known inputs
+// u_2 = T_to and, for the slip variant, u_3 = the propeller-shaft slip speed (5.5.3), outputs
+// y = [w_f, v_c] with v_c from the speed estimator (5.8).
+//
+// The input estimate is the one of Yang, Pan and Huang (2007) that (5.28)-(5.30) transcribe,
+// once its slips are corrected (the gain from the predicted covariance, the innovation against
+// the predicted output): the weighted least-squares fit of the innovation, which is exactly the
+// input estimate of Gillijns and De Moor (2007). The state correction uses the latter's
+// minimum-variance gain (docs/torque.md, "The recursion").
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+
+namespace tcestd::est {
+
+namespace ekf_ui {
+
+/// Named state indices of x = [w_f, w_r, v_c] (5.14).
+inline constexpr int kWf = 0;  ///< front axle speed (rad/s)
+inline constexpr int kWr = 1;  ///< rear axle speed (rad/s)
+inline constexpr int kVc = 2;  ///< vehicle speed (m/s)
+inline constexpr int kNx = 3;
+/// Named measurement indices of y = [w_f, v_c].
+inline constexpr int kYWf = 0;
+inline constexpr int kYVc = 1;
+inline constexpr int kNy = 2;
+
+using Vec3 = Eigen::Matrix<double, kNx, 1>;
+using Mat3 = Eigen::Matrix<double, kNx, kNx>;
+using Vec2 = Eigen::Matrix<double, kNy, 1>;
+using Mat2 = Eigen::Matrix<double, kNy, kNy>;
+using Mat23 = Eigen::Matrix<double, kNy, kNx>;
+
+/// Physical parameters of the propulsion model of Section 5.2.
+struct ModelParams {
+  double front_inertia_kgm2 = 1.6;      ///< (kg m^2) J_f, Table 4.1
+  double rear_inertia_kgm2 = 1.6;       ///< (kg m^2) J_r; assumed equal to J_f (not in the text)
+  double front_diff_ratio = 3.09;       ///< (1) i_fd, Table 4.1
+  double rear_diff_ratio = 3.09;        ///< (1) i_rd, Table 4.1
+  double stiffness_front_n = 2.5e5;     ///< (N) C_f, Table 4.1
+  double stiffness_rear_n = 2.5e5;      ///< (N) C_r, Table 4.1
+  double mass_kg = 2949.0;              ///< (kg) m, Table 4.1
+  double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a, Table 4.1
+  double rolling_a = 0.0136;            ///< (1) a_r of (4.7)
+  double rolling_b_s2_per_m2 = 5.18e-7;  ///< (s^2/m^2) b_r of (4.7)
+  double gravity_mps2 = 9.80665;        ///< (m/s^2) g
+  /// (1) the factor 1/2 of (5.10): Delta v_f = k r_fef Delta_rpm / i_fd (seed-notes 7).
+  double slip_speed_factor = 0.5;
+};
+
+/// One evaluation of the discretised model (A.3) and its Jacobians (A.4)-(A.8).
+struct Discrete {
+  Vec3 f;  ///< f(x, u) of (A.3)
+  Mat3 a;  ///< A_k = df/dx (5.18), (A.4)-(A.7)
+  Vec3 g;  ///< B_k = df/du_1 (5.19), (A.8)
+};
+
+/// Known quantities of one step: the known inputs and the radii of (5.13).
+struct KnownInputs {
+  double t_to_nm = 0.0;      ///< u_2, transmission output torque
+  double slip_radps = 0.0;   ///< u_3, propeller-shaft slip speed w_r i_rd - w_f i_fd (rad/s), 0 overtaken
+  double r_ef_m = 0.4;       ///< r_fef, compensated front effective radius (5.13)
+  double r_er_m = 0.4;       ///< r_ref, rear effective radius
+};
+
+/// Continuous model (A.1) with its third-row slip corrected and the slip variant, then the
+/// forward-Euler discretisation (A.2)-(A.3) over dt. `floor_*` keep the denominators away from 0.
+Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
+                    double dt_s, double floor_wheel_radps);
+
+/// Result of one correction.
+struct Correction {
+  Vec3 x;          ///< corrected state
+  Mat3 p;          ///< its covariance
+  double d = 0.0;  ///< unknown-input estimate (of the step that ends at this measurement)
+  double d_var = 0.0;  ///< its variance (F^T R~^-1 F)^-1
+  Vec2 innov = Vec2::Zero();      ///< y - C x_p
+  Vec2 innov_var = Vec2::Zero();  ///< diag of R~ = C P C^T + V
+  double speed_residual = 0.0;      ///< the innovation's part the input cannot explain (unit alpha)
+  double speed_residual_var = 0.0;  ///< its variance
+  double speed_test_ratio = 0.0;    ///< residual^2 / (gate^2 variance)
+  bool speed_fused = false;         ///< false: the speed failed its gate and was not fused
+  bool ok = false;                ///< false: R~ or F^T R~^-1 F not positive (nothing changed)
+};
+
+/// The correction step (5.28)-(5.31), corrected (docs/torque.md): with x_p = f(x, d_old) (5.27),
+///   R~ = C P_p C^T + V,  F = C G,  M = (F^T R~^-1 F)^-1 F^T R~^-1,
+///   d = d_old + M (y - C x_p)  (variance (F^T R~^-1 F)^-1),  x* = x_p + G (d - d_old),
+///   x = x* + K (y - C x*) with the minimum-variance gain of Gillijns and De Moor (2007),
+///   and P from the exact error propagation (symmetric by construction).
+/// The speed output is gated first (test ratio above 1 at `gate_sd`): a rejected speed is
+/// dropped, then only the input is estimated and x = x*. Never allocates; fixed-size Eigen.
+Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const Mat23& c,
+                   const Mat2& v, double d_old, const Vec2& y, double gate_sd);
+
+}  // namespace ekf_ui
+
+/// Bits of EkfUiOutput::status.
+namespace ekf_status {
+inline constexpr std::uint16_t kInactive = 1u << 0;        ///< outside the trigger window: holding
+inline constexpr std::uint16_t kMeasurementInvalid = 1u << 1;  ///< w_f or v_c missing or stale
+inline constexpr std::uint16_t kNonFiniteInput = 1u << 2;  ///< NaN/Inf at the door: rejected
+inline constexpr std::uint16_t kInitialized = 1u << 3;     ///< (re)initialised at this step
+inline constexpr std::uint16_t kSpeedRejected = 1u << 4;   ///< speed innovation failed its gate
+inline constexpr std::uint16_t kCovarianceClamped = 1u << 5;  ///< a variance hit a floor/ceiling
+inline constexpr std::uint16_t kStateFloored = 1u << 6;    ///< a state was kept off a model zero
+inline constexpr std::uint16_t kNumericalReset = 1u << 7;  ///< a solve failed: reset next step
+inline constexpr std::uint16_t kDtClamped = 1u << 8;       ///< step length outside [0.5, 2] T_s
+inline constexpr std::uint16_t kTransOutMissing = 1u << 9;  ///< T_to not valid
+}  // namespace ekf_status
+
+struct EkfUiParams {
+  ekf_ui::ModelParams model;
+  double sample_time_s = 0.01;  ///< (s) nominal T_s (5.5); dt is clamped to [0.5, 2] T_s
+  double max_gap_s = 0.1;       ///< (s) a longer pause between active steps re-initialises
+  /// Process noise W = diag(sd^2), per step (5.15); defaults W = diag[1, 1, 10] of 5.5.1.
+  double process_sd_w_f_radps = 1.0;             ///< (rad/s)
+  double process_sd_w_r_radps = 1.0;             ///< (rad/s)
+  double process_sd_v_mps = 3.1622776601683795;  ///< (m/s)
+  /// Measurement noise V = diag(sd^2) (5.15); defaults V = diag[1e-6, 1e-6] of 5.5.1.
+  double meas_sd_w_f_radps = 1e-3;  ///< (rad/s)
+  double meas_sd_v_mps = 1e-3;      ///< (m/s)
+  /// Initial covariance P_xp,0 = diag(sd^2); default diag[1, 1, 1] of 5.5.1.
+  double initial_sd_w_f_radps = 1.0;  ///< (rad/s)
+  double initial_sd_w_r_radps = 1.0;  ///< (rad/s)
+  double initial_sd_v_mps = 1.0;      ///< (m/s)
+  double initial_torque_nm = 0.0;     ///< (N m) u_1(0) of 5.5.1
+  /// (rad/s, rad/s, m/s) x(0) of 5.5.1, used when init_from_measurement is false.
+  std::array<double, 3> initial_state{0.01, 0.01, 0.01};
+  bool init_from_measurement = true;  ///< start from the measured [w_f, w_r, v] (docs/torque.md)
+  double floor_wheel_radps = 0.5;     ///< (rad/s) states kept above this (denominators of (A.1))
+  double floor_speed_mps = 0.1;       ///< (m/s)
+  double min_variance = 1e-12;        ///< (state unit^2) variance floor
+  double max_variance = 1e6;          ///< (state unit^2) variance ceiling
+  /// (sd) gate on the speed innovation: rejected when nu^2 / (gate^2 S) > 1.
+  double innovation_gate_sd = 5.0;
+  /// (1) consecutive rejections after which the filter re-initialises on the measurement.
+  int max_consecutive_rejections = 10;
+};
+
+struct EkfUiInput {
+  std::int64_t time_ns = 0;
+  double w_f_radps = 0.0;   ///< measured front axle speed (y_1)
+  double w_r_radps = 0.0;   ///< measured rear axle speed (initialisation only)
+  double v_mps = 0.0;       ///< v_c from the speed estimator (5.8) (y_2)
+  ekf_ui::KnownInputs known;
+  bool measurements_valid = false;  ///< w_f, w_r and v_c valid at this tick
+  bool t_to_valid = false;
+  bool active = false;   ///< inside the trigger window (accelerating, clutch engaged)
+  bool reinit = false;   ///< re-initialise (clutch engaged again after being open)
+};
+
+/// Per-measurement diagnostics (PX4 habit): innovation, its variance, the test ratio
+/// nu^2 / (gate^2 S), whether it was rejected and whether it was fused.
+struct MeasurementDiag {
+  double innovation = 0.0;
+  double variance = 0.0;
+  double test_ratio = 0.0;
+  bool rejected = false;
+  bool fused = false;
+};
+
+struct EkfUiOutput {
+  double t_f_nm = 0.0;      ///< u_1 estimate
+  double t_f_sd_nm = 0.0;   ///< its standard deviation, sqrt((F^T R~^-1 F)^-1)
+  ekf_ui::Vec3 x = ekf_ui::Vec3::Zero();  ///< state estimate [w_f, w_r, v_c]
+  ekf_ui::Vec3 sd = ekf_ui::Vec3::Zero();  ///< state standard deviations
+  std::array<MeasurementDiag, ekf_ui::kNy> meas{};  ///< per output: w_f, v_c
+  std::uint16_t status = 0;  ///< ekf_status bits
+  bool valid = false;        ///< t_f_nm is an estimate of this step
+};
+
+class EkfUi {
+ public:
+  using Params = EkfUiParams;
+  explicit EkfUi(const Params& p);
+  EkfUiOutput step(const EkfUiInput& in);
+  void reset();
+  const Params& params() const { return p_; }
+  bool initialized() const { return initialized_; }
+
+ private:
+  void initialize(const EkfUiInput& in);
+  bool inputs_finite(const EkfUiInput& in) const;
+
+  Params p_;
+  ekf_ui::Mat23 c_;  ///< C_k of (5.14)
+  ekf_ui::Mat2 v_;   ///< V
+  ekf_ui::Mat3 w_;   ///< W
+  ekf_ui::Mat3 p0_;  ///< P_xp,0
+  ekf_ui::Vec3 x_ = ekf_ui::Vec3::Zero();
+  ekf_ui::Mat3 p_cov_ = ekf_ui::Mat3::Identity();
+  double d_ = 0.0;  ///< last input estimate (u_1,k of (5.27))
+  bool initialized_ = false;
+  bool reset_pending_ = false;
+  int rejections_ = 0;
+  std::int64_t last_time_ns_ = 0;
+  ekf_ui::KnownInputs last_known_{};  ///< known inputs of the step being predicted over
+};
+
+}  // namespace tcestd::est

@@ -1,0 +1,320 @@
+#include "tcestd/estimators/torque/ekf_ui.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+namespace tcestd::est {
+
+namespace ekf_ui {
+
+Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
+                    double dt_s, double floor_wheel_radps) {
+  const double jf = m.front_inertia_kgm2, jr = m.rear_inertia_kgm2;
+  const double ifd = m.front_diff_ratio, ird = m.rear_diff_ratio;
+  const double cf = m.stiffness_front_n, cr = m.stiffness_rear_n;
+  const double mass = m.mass_kg;
+  const double rf = k.r_ef_m, rr = k.r_er_m;
+  // Slip variant (5.9)-(5.11): v_fc = r_fef w_f + k r_fef u_3 / i_fd = r_fef (w_f + s), so the
+  // overtaken model (A.1) is the case s = 0. `wf_s` is the front tire's compensated angular speed.
+  const double s = m.slip_speed_factor * k.slip_radps / ifd;
+  const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
+  const double wr = std::max(x[kWr], floor_wheel_radps);
+  const double v = x[kVc];
+  // Tire forces (5.4)-(5.5): F_fc = C_f (1 - v_c / v_fc), F_r = C_r (1 - v_c / (r_ref w_r)).
+  const double f_fc = cf * (1.0 - v / (rf * wf_s));
+  const double f_r = cr * (1.0 - v / (rr * wr));
+  // Resistances (5.6): F_a + F_ro = (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g.
+  const double res = 0.5 * m.drag_product_kg_per_m * v * v +
+                     (m.rolling_a + m.rolling_b_s2_per_m2 * v * v) * mass * m.gravity_mps2;
+  const double dres_dv = m.drag_product_kg_per_m * v + 2.0 * m.rolling_b_s2_per_m2 * mass * m.gravity_mps2 * v;
+
+  // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
+  // the radii as (A.7) does (seed-notes 8). Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
+  Vec3 xdot;
+  xdot[kWf] = (t_f_nm * ifd - f_fc * rf) / jf;
+  xdot[kWr] = ((k.t_to_nm - t_f_nm) * ird - f_r * rr) / jr;  // (5.1), (5.3)
+  xdot[kVc] = (f_fc + f_r - res) / mass;                      // (5.6)-(5.7), grade in W
+
+  // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
+  Mat3 j = Mat3::Zero();
+  j(kWf, kWf) = -cf * v / (jf * wf_s * wf_s);
+  j(kWf, kVc) = cf / (jf * wf_s);
+  j(kWr, kWr) = -cr * v / (jr * wr * wr);
+  j(kWr, kVc) = cr / (jr * wr);
+  j(kVc, kWf) = cf * v / (mass * rf * wf_s * wf_s);
+  j(kVc, kWr) = cr * v / (mass * rr * wr * wr);
+  j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - dres_dv / mass;
+  const Vec3 b_c(ifd / jf, -ird / jr, 0.0);  // (A.8) divided by T_s
+
+  // Discretisation. (A.2)-(A.3) is forward Euler, x+ = x + T_s f_c, A = I + T_s J. The wheel
+  // slip modes have time constants J w / (C r) of a fraction of a millisecond, so at
+  // T_s = 10 ms the Euler factor 1 - T_s C v / (J w^2) is about -20: the unmeasured w_r
+  // prediction diverges (the "vibrations in rear tire speed" of 5.5.2). We take the linearly
+  // implicit Euler step instead, x+ = x + (I - T_s J)^-1 T_s f_c, A = (I - T_s J)^-1,
+  // B = (I - T_s J)^-1 T_s b_c: the same first-order accuracy, stable for any T_s, and equal
+  // to (A.3)-(A.8) as T_s -> 0 (docs/torque.md). f stays affine in u_1 exactly.
+  const Mat3 lhs = Mat3::Identity() - dt_s * j;
+  const Eigen::PartialPivLU<Mat3> lu(lhs);
+  Discrete d;
+  d.a = lu.solve(Mat3::Identity());
+  d.f = x + lu.solve(dt_s * xdot);
+  d.g = lu.solve(dt_s * b_c);
+  return d;
+}
+
+namespace {
+
+// The correction for R measured outputs (R = 2: [w_f, v_c]; R = 1: w_f alone).
+template <int R>
+Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
+                     const Eigen::Matrix<double, R, kNx>& c, const Eigen::Matrix<double, R, R>& v,
+                     double d_old, const Eigen::Matrix<double, R, 1>& y) {
+  using VecR = Eigen::Matrix<double, R, 1>;
+  using MatR = Eigen::Matrix<double, R, R>;
+  Correction out;
+  out.x = x_pred;
+  out.p = p_pred;
+  // Innovation covariance from the predicted covariance, R~ = C P_xp C^T + V (seed-notes 9:
+  // (5.28) prints P_x,k+1 here).
+  const MatR rt = c * p_pred * c.transpose() + v;
+  const Eigen::LDLT<MatR> ldlt(rt);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
+  const VecR f = c * g;                          // F = C B_k
+  const VecR rinv_f = ldlt.solve(f);             // R~^-1 F
+  const double ftrf = f.dot(rinv_f);             // F^T R~^-1 F: the rank condition r >= q
+  if (!(ftrf > 0.0) || !std::isfinite(ftrf)) return out;
+  const VecR nu = y - c * x_pred;                // innovation against the predicted output (5.29)
+  // eq. (5.28) third line, (5.30): U = (F^T R~^-1 F)^-1 (with V^-1 (I - C K) = R~^-1), and
+  // d = d_old + U F^T R~^-1 nu: the "+ C B u_k" of (5.30) undoes the d_old in x_p.
+  const Eigen::Matrix<double, 1, R> m = rinv_f.transpose() / ftrf;  // M
+  const double dd = m * nu;
+  out.d = d_old + dd;
+  out.d_var = 1.0 / ftrf;
+  // State with the input estimate, x* = x_p + G (d - d_old), and its covariance
+  // P* = (I - G M C) P_p (I - G M C)^T + G M V M^T G^T (Gillijns-De Moor (25)).
+  const Vec3 x_star = x_pred + g * dd;
+  const Eigen::Matrix<double, kNx, R> gm = g * m;
+  const Mat3 i_gmc = Mat3::Identity() - gm * c;
+  Mat3 p_star = i_gmc * p_pred * i_gmc.transpose() + gm * v * gm.transpose();
+  out.x = x_star;
+  out.p = 0.5 * (p_star + p_star.transpose());
+  if constexpr (R > 1) {
+    // What the input did not explain: e* = y - C x* = (I - F M) nu, covariance
+    // R~* = (I - F M) R~ (I - F M)^T of rank R - 1. The gain (GDM Theorem 8) acts on the
+    // directions alpha with alpha F = 0; for R = 2 that is alpha = [-F_2, F_1].
+    static_assert(R == 2, "one unknown input, two outputs");
+    const VecR nu_star = nu - f * dd;
+    const MatR i_fm = MatR::Identity() - f * m;
+    const MatR rt_star = i_fm * rt * i_fm.transpose();
+    const Eigen::Matrix<double, 1, R> alpha(-f[1], f[0]);
+    const double a_r_a = alpha * rt_star * alpha.transpose();
+    if (!(a_r_a > 0.0) || !std::isfinite(a_r_a)) return out;
+    // V* = P* C^T + S*, S* = E[x~* v^T] = -G M V.
+    const Eigen::Matrix<double, kNx, R> v_star = p_star * c.transpose() - gm * v;
+    const Eigen::Matrix<double, kNx, R> k = v_star * alpha.transpose() * alpha / a_r_a;
+    out.x = x_star + k * nu_star;  // (5.29), corrected
+    // eq. (5.31), corrected: P = P* - K V*^T - V* K^T + K R~* K^T (equal to P* - K V*^T for
+    // this gain, written so that rounding keeps it symmetric).
+    const Mat3 p_new = p_star - k * v_star.transpose() - v_star * k.transpose() +
+                       k * rt_star * k.transpose();
+    out.p = 0.5 * (p_new + p_new.transpose());
+  }
+  out.ok = out.x.allFinite() && out.p.allFinite() && std::isfinite(out.d);
+  return out;
+}
+
+}  // namespace
+
+Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const Mat23& c,
+                   const Mat2& v, double d_old, const Vec2& y, double gate_sd) {
+  // The speed measurement's test. What the unknown input cannot explain is the component
+  // alpha nu with alpha F = 0 (alpha = [-F_2, F_1]): its variance alpha R~ alpha^T does not
+  // involve the input, so it can be gated like an ordinary innovation.
+  const Mat2 rt = c * p_pred * c.transpose() + v;
+  const Vec2 f = c * g;
+  const Vec2 nu = y - c * x_pred;
+  const Eigen::Matrix<double, 1, kNy> alpha(-f[1], f[0]);
+  const double res = alpha * nu;
+  const double var = alpha * rt * alpha.transpose();
+  const double ratio = res * res / (gate_sd * gate_sd * var);
+  const bool fuse_speed = std::isfinite(ratio) && ratio <= 1.0;
+  Correction r;
+  if (fuse_speed) {
+    r = correct_n<kNy>(x_pred, p_pred, g, c, v, d_old, y);
+  } else {
+    const Eigen::Matrix<double, 1, kNx> c1 = c.row(kYWf);
+    const Eigen::Matrix<double, 1, 1> v1(v(kYWf, kYWf));
+    const Eigen::Matrix<double, 1, 1> y1(y[kYWf]);
+    r = correct_n<1>(x_pred, p_pred, g, c1, v1, d_old, y1);
+  }
+  r.innov = nu;
+  r.innov_var = rt.diagonal();
+  r.speed_residual = res / std::sqrt(std::max(alpha.squaredNorm(), 1e-300));
+  r.speed_residual_var = var / std::max(alpha.squaredNorm(), 1e-300);
+  r.speed_test_ratio = ratio;
+  r.speed_fused = fuse_speed;
+  return r;
+}
+
+}  // namespace ekf_ui
+
+using namespace ekf_ui;
+
+EkfUi::EkfUi(const Params& p) : p_(p) {
+  c_ << 1.0, 0.0, 0.0,  // C_k of (5.14): y = [w_f, v_c]
+      0.0, 0.0, 1.0;
+  v_ = Vec2(p.meas_sd_w_f_radps * p.meas_sd_w_f_radps, p.meas_sd_v_mps * p.meas_sd_v_mps)
+           .asDiagonal();
+  w_ = Vec3(p.process_sd_w_f_radps * p.process_sd_w_f_radps,
+            p.process_sd_w_r_radps * p.process_sd_w_r_radps, p.process_sd_v_mps * p.process_sd_v_mps)
+           .asDiagonal();
+  p0_ = Vec3(p.initial_sd_w_f_radps * p.initial_sd_w_f_radps,
+             p.initial_sd_w_r_radps * p.initial_sd_w_r_radps,
+             p.initial_sd_v_mps * p.initial_sd_v_mps)
+            .asDiagonal();
+  reset();
+}
+
+void EkfUi::reset() {
+  x_ = Vec3(p_.initial_state[0], p_.initial_state[1], p_.initial_state[2]);
+  p_cov_ = p0_;
+  d_ = p_.initial_torque_nm;
+  initialized_ = false;
+  reset_pending_ = false;
+  rejections_ = 0;
+  last_time_ns_ = 0;
+  last_known_ = KnownInputs{};
+}
+
+bool EkfUi::inputs_finite(const EkfUiInput& in) const {
+  return std::isfinite(in.w_f_radps) && std::isfinite(in.w_r_radps) && std::isfinite(in.v_mps) &&
+         std::isfinite(in.known.t_to_nm) && std::isfinite(in.known.slip_radps) &&
+         std::isfinite(in.known.r_ef_m) && std::isfinite(in.known.r_er_m) &&
+         in.known.r_ef_m > 0.0 && in.known.r_er_m > 0.0;
+}
+
+void EkfUi::initialize(const EkfUiInput& in) {
+  // Step 0 (5.26), defaults of 5.5.1. From the measurement when asked (the default): the
+  // text's x(0) = 0.01 exists only to keep (A.1)'s denominators finite at standstill, and the
+  // filter here starts only above the minimum speed, where the measurement is the better prior.
+  if (p_.init_from_measurement)
+    x_ = Vec3(in.w_f_radps, in.w_r_radps, in.v_mps);
+  else
+    x_ = Vec3(p_.initial_state[0], p_.initial_state[1], p_.initial_state[2]);
+  x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
+  x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
+  x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
+  p_cov_ = p0_;
+  d_ = p_.initial_torque_nm;
+  rejections_ = 0;
+  initialized_ = true;
+  reset_pending_ = false;
+  last_time_ns_ = in.time_ns;
+  last_known_ = in.known;
+}
+
+EkfUiOutput EkfUi::step(const EkfUiInput& in) {
+  EkfUiOutput out;
+  // Stage 1: the door. Nothing non-finite enters; a missing measurement invalidates at once.
+  if (!in.t_to_valid) out.status |= ekf_status::kTransOutMissing;
+  if (!in.measurements_valid || !in.t_to_valid) {
+    out.status |= ekf_status::kMeasurementInvalid;
+    initialized_ = false;  // the state is stale once a measurement is missed
+    return out;
+  }
+  if (!inputs_finite(in)) {
+    out.status |= ekf_status::kNonFiniteInput;
+    initialized_ = false;
+    return out;
+  }
+  // Stage 2: the trigger window. Outside it the filter holds and the output is flagged.
+  if (!in.active) {
+    out.status |= ekf_status::kInactive;
+    initialized_ = false;  // re-initialise when the window opens again
+    return out;
+  }
+  const double dt_raw = static_cast<double>(in.time_ns - last_time_ns_) * 1e-9;
+  if (!initialized_ || reset_pending_ || in.reinit || !(dt_raw > 0.0) || dt_raw > p_.max_gap_s) {
+    initialize(in);
+    out.status |= ekf_status::kInitialized;
+    out.x = x_;
+    out.sd = p_cov_.diagonal().cwiseSqrt();
+    return out;  // the first input estimate needs the next measurement (one-step lag)
+  }
+  double dt = dt_raw;
+  const double ts = p_.sample_time_s;
+  if (dt < 0.5 * ts || dt > 2.0 * ts) {
+    dt = std::clamp(dt, 0.5 * ts, 2.0 * ts);
+    out.status |= ekf_status::kDtClamped;
+  }
+
+  // Stage 3: prediction (5.27) and covariance prediction (5.28) first line, linearised at the
+  // last estimate (5.16)-(5.19), over the known inputs of the interval's start (forward Euler).
+  const Discrete m = discretise(p_.model, x_, d_, last_known_, dt, p_.floor_wheel_radps);
+  Mat3 p_pred = m.a * p_cov_ * m.a.transpose() + w_;
+  p_pred = 0.5 * (p_pred + p_pred.transpose());
+
+  // Stage 4: input estimate, speed gate and correction (5.28)-(5.31), corrected.
+  const Vec2 y(in.w_f_radps, in.v_mps);
+  const Correction c = correct(m.f, p_pred, m.g, c_, v_, d_, y, p_.innovation_gate_sd);
+  if (!c.ok) {
+    out.status |= ekf_status::kNumericalReset;
+    reset_pending_ = true;
+    return out;
+  }
+  const double gate2 = p_.innovation_gate_sd * p_.innovation_gate_sd;
+  // Per-measurement diagnostics. The speed channel's test is on the part of its innovation the
+  // input cannot explain; the w_f innovation is what estimates T_f, so it has no test of its own
+  // (its ratio is reported against its prediction variance for information only).
+  out.meas[kYVc].innovation = c.speed_residual;
+  out.meas[kYVc].variance = c.speed_residual_var;
+  out.meas[kYVc].test_ratio = c.speed_test_ratio;
+  out.meas[kYVc].rejected = !c.speed_fused;
+  out.meas[kYVc].fused = c.speed_fused;
+  out.meas[kYWf].innovation = c.innov[kYWf];
+  out.meas[kYWf].variance = c.innov_var[kYWf];
+  out.meas[kYWf].test_ratio = c.innov[kYWf] * c.innov[kYWf] / (gate2 * c.innov_var[kYWf]);
+  out.meas[kYWf].fused = true;
+  if (!c.speed_fused) {
+    out.status |= ekf_status::kSpeedRejected;
+    if (++rejections_ >= p_.max_consecutive_rejections) reset_pending_ = true;
+  } else {
+    rejections_ = 0;
+  }
+
+  // Stage 6: keep the estimate healthy: states off the model's zeros, variances bounded.
+  x_ = c.x;
+  if (x_[kWf] < p_.floor_wheel_radps || x_[kWr] < p_.floor_wheel_radps ||
+      x_[kVc] < p_.floor_speed_mps) {
+    x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
+    x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
+    x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
+    out.status |= ekf_status::kStateFloored;
+  }
+  p_cov_ = c.p;
+  for (int i = 0; i < kNx; ++i) {
+    const double var = p_cov_(i, i);
+    if (var < p_.min_variance || var > p_.max_variance) {
+      const double clamped = std::clamp(var, p_.min_variance, p_.max_variance);
+      // Scale the row and column so the correlations stay valid (PSD is kept).
+      const double sc = std::sqrt(clamped / std::max(var, 1e-300));
+      p_cov_.row(i) *= sc;
+      p_cov_.col(i) *= sc;
+      out.status |= ekf_status::kCovarianceClamped;
+    }
+  }
+  d_ = c.d;
+  last_time_ns_ = in.time_ns;
+  last_known_ = in.known;
+
+  out.t_f_nm = c.d;
+  out.t_f_sd_nm = std::sqrt(c.d_var);
+  out.x = x_;
+  out.sd = p_cov_.diagonal().cwiseSqrt();
+  out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);
+  return out;
+}
+
+}  // namespace tcestd::est
