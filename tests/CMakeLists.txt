@@ -27,3 +27,7 @@ add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_re
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+
+# Estimators (Ch. 4-5): the torque models and the EKF with unknown input.
+tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp LIBS tcestd::estimators)

@@ -205,3 +205,45 @@ TEST_CASE("an unreadable file is an error, not an exception", "[config]") {
   REQUIRE(res.errors.size() == 1);
   REQUIRE(res.errors[0].to_string().find("cannot read configuration") != std::string::npos);
 }
+
+TEST_CASE("the torque model and its parameters load and are checked", "[config][torque]") {
+  const auto res = load_config(kExample);
+  REQUIRE(res.ok());
+  const auto& p = res.config.pipeline;
+  REQUIRE(p.torque.model == tcestd::est::TorqueModel::kEkfUi);
+  REQUIRE(p.radius_comp.n_f1_s4_per_m == Approx(3.0e-4));
+  REQUIRE(p.slip_comp.slip_speed_factor == Approx(0.5));
+  REQUIRE(p.ekf.model.slip_speed_factor == Approx(0.5));  // shared with the EKF-UI's (5.10)
+  REQUIRE(p.ekf.model.mass_kg == 2949.0);                // shared from 'vehicle'
+  REQUIRE(p.ekf.model.rear_inertia_kgm2 == Approx(1.6));
+  REQUIRE(p.ekf.sample_time_s == Approx(0.01));          // from the tick period
+  for (const char* m : {"ctm1", "ctm2", "ctm3"}) {
+    const auto r = load_config_text(mutate("    model: ekf_ui ", std::string("    model: ") + m + " "),
+                                    kExample);
+    REQUIRE(r.ok());
+    REQUIRE(r.config.pipeline.torque.model != tcestd::est::TorqueModel::kEkfUi);
+  }
+  // Coefficients of (4.19) are free in sign (seed-notes 13).
+  const auto neg = load_config_text(mutate("    n_f1_s4_per_m: 3.0e-4", "    n_f1_s4_per_m: -2.0e-4"),
+                                    kExample);
+  REQUIRE(neg.ok());
+  REQUIRE(neg.config.pipeline.radius_comp.n_f1_s4_per_m == Approx(-2.0e-4));
+}
+
+TEST_CASE("torque configuration mistakes are errors at their position", "[config][torque]") {
+  const std::string t = mutate("    model: ekf_ui ", "    model: ekf ");
+  const auto e = one_error(t, "unknown torque model 'ekf' for 'estimators.torque.model' "
+                              "(expected ctm1 | ctm2 | ctm3 | ekf_ui)");
+  REQUIRE(e.line == line_of(t, "model: ekf "));
+  one_error(mutate("    off_mps2: 0.05", "    off_mps2: 0.5"), "must not exceed 'on_mps2'");
+  one_error(mutate("    meas_sd_v_mps: 1.0e-3", "    meas_sd_v_mps: 0"),
+            "expected a positive number for 'estimators.ekf_ui.meas_sd_v_mps'");
+  one_error(mutate("    max_consecutive_rejections: 10", "    max_consecutive_rejections: 2.5"),
+            "expected a whole number");
+  one_error(mutate("    slip_speed_factor: 0.5", "    slip_speed_factor: -1"),
+            "expected a number >= 0 for 'estimators.slip_compensation.slip_speed_factor'");
+  one_error(mutate("    innovation_gate_sd: 5.0", "    innovation_gate_sds: 5.0"),
+            "unknown key 'innovation_gate_sds' in 'estimators.ekf_ui'");
+  one_error(mutate("  rear_inertia_kgm2: 1.6", "  rear_inertia_kgm2: 0"),
+            "expected a positive number for 'vehicle.rear_inertia_kgm2'");
+}
