@@ -31,3 +31,7 @@ tcestd_add_test(test_estimators_ctm1_chain SOURCES estimators/test_ctm1_chain.cp
 tcestd_add_test(test_daemon_engine SOURCES daemon/test_engine.cpp LIBS tcestd::daemon_core)
 # Real-vehicle logs from ../shared/data/real (used in place).
 tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tcestd::daemon_core)
+
+# Estimators (Ch. 4-5): the torque models and the EKF with unknown input.
+tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp LIBS tcestd::estimators)

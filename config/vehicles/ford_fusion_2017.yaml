@@ -61,10 +61,21 @@ tires:
   stiffness_unit_n_per_m: 9806.65
   nominal_pressure_front_kpa: 240   # public: door-placard 35 psi
   nominal_pressure_rear_kpa: 240
-  longitudinal_stiffness_front_n: 419376  # calibrated against PrplWhlTot2_Tq_Actl (30->80 km/h run)
-  longitudinal_stiffness_rear_n: 419376   # assumed equal: the undriven axle does not identify it
+  # calibrated jointly with the (4.19) coefficients below against PrplWhlTot2_Tq_Actl
+  # (30->80 km/h run); fitted alone it would be 419,376 N with a 179 N*m residual.
+  longitudinal_stiffness_front_n: 31194.6
+  longitudinal_stiffness_rear_n: 2.5e5    # Table 4.1: the undriven axle does not identify it
 
 estimators:
+  torque:
+    model: ctm2                  # the tire-force torque of the driven axle; the EKF-UI needs T_to
+  radius_compensation:           # (4.19), calibrated on the 30->80 km/h run
+    n_f1_s4_per_m: 0.00278135
+    n_f2_s2: -0.0188242
+    n_f3_m: -0.00159994
+    n_r1_s4_per_m: -9.33795e-05
+    n_r2_s2: -0.00095855
+    n_r3_m: 0.000116821
   clutch_state:
     slip_threshold_rpm: 5.0
     hysteresis_rpm: 1.0

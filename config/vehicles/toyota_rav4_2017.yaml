@@ -68,6 +68,8 @@ tires:
   longitudinal_stiffness_rear_n: 1.5e5
 
 estimators:
+  torque:
+    model: ctm2                  # no transmission output torque on this bus for the EKF-UI
   clutch_state:
     slip_threshold_rpm: 5.0
     hysteresis_rpm: 1.0

@@ -137,9 +137,10 @@ struct Ls {
   }
 };
 
-std::string fmt_value(double v) {
-  return fmt::format("{:.6g}", v);
-}
+std::string fmt_value(double v) { return fmt::format("{:.6g}", v); }
+
+// Key suffixes of (4.19)'s coefficients with their units, as the loader names them.
+constexpr const char* kSuffix[3] = {"1_s4_per_m", "2_s2", "3_m"};
 
 }  // namespace
 
@@ -267,7 +268,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
 
   // 2. Undriven-axle compensation (4.19), (4.31): a free-rolling axle's apparent radius
   // v_ref / w changes with acceleration only through its load, so dr = r - v_ref / w.
-  const std::string ukey = "estimators.ctm2." + un + "_n";
+  const std::string ukey = std::string("estimators.radius_compensation.n_") + un[0];
   if (have_radius && a_excited) {
     Ls<3> ls;
     for (const Row* r : acc) {
@@ -276,7 +277,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
     }
     if (const auto sol = ls.solve()) {
       for (int k = 0; k < 3; ++k)
-        out.fits.push_back({ukey + std::to_string(k + 1), sol->theta(k), true,
+        out.fits.push_back({ukey + kSuffix[k], sol->theta(k), true,
                             fmt::format("(4.19) on {} accelerating ticks, a_x {:.2f}..{:.2f} "
                                         "m/s^2, residual {:.3f} mm RMS, standard error {:.2g}",
                                         ls.n, a_lo, a_hi, sol->rms * 1e3, sol->se(k))});
@@ -291,7 +292,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   // (4.2)-(4.4), T_w - J w-dot = C (r - v / w) - C dr(a), with v from the free-rolling axle;
   // without one, from the force balance (4.9).
   const std::string ckey = "tires.longitudinal_stiffness_" + dn + "_n";
-  const std::string dkey = "estimators.ctm2." + dn + "_n";
+  const std::string dkey = std::string("estimators.radius_compensation.n_") + dn[0];
   if (!have_radius) {
     out.fits.push_back({ckey, 0, false, "needs the rolling radius first"});
   } else if (tref) {
@@ -316,16 +317,32 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
       full.add(Eigen::Vector4d(x0, -r.a * r.a, -r.a, -1.0), y);
       conly.add(Eigen::Matrix<double, 1, 1>(x0), y);
     }
-    // C alone is what CTM-1 uses. The (4.19) compensation is fitted jointly with its own C,
-    // because a radius offset and the stiffness trade against each other; both are printed,
-    // and the joint C is named in the coefficients' notes.
+    // The (4.19) compensation and the stiffness trade against each other (a radius offset
+    // looks like a stiffness change), so they are fitted jointly; when acceleration does not
+    // excite the compensation, C is fitted alone and the compensation refused.
     const auto sol = full.solve();
     const auto sol_c = conly.solve();
-    if (sol_c && sol_c->theta(0) > 0.0 && sol_c->se(0) < 0.2 * sol_c->theta(0)) {
+    const bool joint_ok =
+        a_excited && sol && sol->theta(0) > 0.0 && sol->se(0) < 0.2 * sol->theta(0);
+    if (joint_ok) {
+      out.fits.push_back({ckey, sol->theta(0), true,
+                          fmt::format("jointly with (4.19) from (4.2)-(4.4) against {} on {} "
+                                      "accelerating ticks, residual {:.1f} N*m RMS (C alone: "
+                                      "{:.4g} N, {:.1f} N*m)",
+                                      opt.torque_ref, full.n, sol->rms,
+                                      sol_c ? sol_c->theta(0) : 0.0, sol_c ? sol_c->rms : 0.0)});
+      for (int k = 0; k < 3; ++k)
+        out.fits.push_back({dkey + kSuffix[k], sol->theta(k + 1) / sol->theta(0), true,
+                            fmt::format("(4.19) jointly with C, a_x {:.2f}..{:.2f} m/s^2", a_lo,
+                                        a_hi)});
+    } else if (sol_c && sol_c->theta(0) > 0.0 && sol_c->se(0) < 0.2 * sol_c->theta(0)) {
       out.fits.push_back({ckey, sol_c->theta(0), true,
                           fmt::format("from (4.2)-(4.4) against {} on {} accelerating ticks, "
                                       "residual {:.1f} N*m RMS, standard error {:.2g} N",
                                       opt.torque_ref, conly.n, sol_c->rms, sol_c->se(0))});
+      out.fits.push_back({dkey + "1..3", 0, false,
+                          a_excited ? "C is not determined jointly with them"
+                                    : "the data do not excite them: " + a_why});
     } else {
       out.fits.push_back({ckey, 0, false,
                           sol_c ? fmt::format("the data do not excite C: estimate {:.3g} N with "
@@ -334,17 +351,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
                                 : fmt::format("too few accelerating ticks with the torque "
                                               "reference ({})",
                                               conly.n)});
-    }
-    if (a_excited && sol && sol->theta(0) > 0.0 && sol->se(0) < 0.2 * sol->theta(0)) {
-      for (int k = 1; k < 4; ++k)
-        out.fits.push_back({dkey + std::to_string(k), sol->theta(k) / sol->theta(0), true,
-                            fmt::format("(4.19) jointly with C = {:.4g} N, a_x {:.2f}..{:.2f} "
-                                        "m/s^2, residual {:.1f} N*m RMS",
-                                        sol->theta(0), a_lo, a_hi, sol->rms)});
-    } else {
-      out.fits.push_back({dkey + "1..3", 0, false,
-                          a_excited ? "C is not determined jointly with them"
-                                    : "the data do not excite them: " + a_why});
+      out.fits.push_back({dkey + "1..3", 0, false, "needs C"});
     }
   } else {
     const auto& sp = c.pipeline.speed;

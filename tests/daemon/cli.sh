@@ -67,7 +67,7 @@ ford=$src/../shared/data/real/ford_fusion_2017/acc_on_going_at_60km_per_hour.can
 "$tcestd" calibrate "$ford" -c "$src/config/vehicles/ford_fusion_2017.yaml" \
   --speed-ref BrakeSysFeatures.Veh_V_ActlBrk >"$work/frag.yaml"
 grep -qE "^  undeformed_radius_rear_m: 0\.32" "$work/frag.yaml" || fail "calibrate radius: $(cat "$work/frag.yaml")"
-grep -q "not fitted: estimators.ctm2.rear_n1..3: the data do not excite them" "$work/frag.yaml" || fail "calibrate refusal"
+grep -q "not fitted: estimators.radius_compensation.n_r1..3: the data do not excite them" "$work/frag.yaml" || fail "calibrate refusal"
 set +e
 "$tcestd" calibrate "$ford" -c "$src/config/vehicles/ford_fusion_2017.yaml" --speed-ref NoSuch.Signal 2>"$work/err.txt"
 rc=$?

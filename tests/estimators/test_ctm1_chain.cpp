@@ -94,7 +94,7 @@ TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
     const double w = v / (r * (1.0 - 0.004));  // slip ratio 0.4 %
     Ctm1Output out;
     for (int k = 0; k < 100; ++k)
-      out = t.step(Ctm1Input{k * 10'000'000LL, w, r, v, true, ClutchState::kOvertaken});
+      out = t.step(Ctm1Input{k * 10'000'000LL, w, r, v, 0.0, true, ClutchState::kOvertaken});
     REQUIRE(out.valid);
     REQUIRE(out.slip_ratio_front == Approx(0.004).epsilon(1e-9));
     REQUIRE(out.w_f_dot_radps2 == Approx(0.0).margin(1e-9));
@@ -107,23 +107,23 @@ TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
     for (int k = 0; k < 200; ++k) {
       w = 50.0 + slope * k * 0.01;
       out = t.step(
-          Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), true, ClutchState::kOvertaken});
+          Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), 0.0, true, ClutchState::kOvertaken});
     }
     REQUIRE(out.w_f_dot_radps2 == Approx(slope).epsilon(1e-6));
     REQUIRE(out.t_f_nm == Approx((1.6 * slope + 2.5e5 * 0.004 * r) / 3.09).epsilon(1e-6));
   }
   SECTION("open clutch: zero torque, valid (Fig. 4.3 step 1)") {
-    const auto out = t.step(Ctm1Input{0, 50.0, r, v, true, ClutchState::kOpen});
+    const auto out = t.step(Ctm1Input{0, 50.0, r, v, 0.0, true, ClutchState::kOpen});
     REQUIRE(out.valid);
     REQUIRE(out.t_f_nm == 0.0);
   }
   SECTION("below the minimum speed and with invalid inputs: no torque") {
-    REQUIRE_FALSE(t.step(Ctm1Input{0, 1.0, r, 0.4, true, ClutchState::kOvertaken}).valid);
-    REQUIRE_FALSE(t.step(Ctm1Input{0, 50.0, r, v, false, ClutchState::kOvertaken}).valid);
+    REQUIRE_FALSE(t.step(Ctm1Input{0, 1.0, r, 0.4, 0.0, true, ClutchState::kOvertaken}).valid);
+    REQUIRE_FALSE(t.step(Ctm1Input{0, 50.0, r, v, 0.0, false, ClutchState::kOvertaken}).valid);
   }
   SECTION("a gap in time restarts the derivative instead of differentiating across it") {
-    t.step(Ctm1Input{0, 50.0, r, v, true, ClutchState::kOvertaken});
-    const auto out = t.step(Ctm1Input{1'000'000'000, 80.0, r, v, true, ClutchState::kOvertaken});
+    t.step(Ctm1Input{0, 50.0, r, v, 0.0, true, ClutchState::kOvertaken});
+    const auto out = t.step(Ctm1Input{1'000'000'000, 80.0, r, v, 0.0, true, ClutchState::kOvertaken});
     REQUIRE(out.w_f_dot_radps2 == 0.0);
   }
 }

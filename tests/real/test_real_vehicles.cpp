@@ -140,6 +140,7 @@ double torque_rmse_pct(const Run& r, double ifd, std::size_t& n) {
 // (235/50R17: 0.3334 m) and Table 4.1's tire stiffness.
 config::Config uncalibrated_ford() {
   config::Config c = load(kFordCfg);
+  c.pipeline.radius_comp = est::RadiusCompensationParams{};  // the text's n_f1 = 3e-4 only
   c.pipeline.tire.undeformed_radius_front_m = c.pipeline.tire.undeformed_radius_rear_m = 0.3334;
   c.pipeline.speed.stiffness_front_n = c.pipeline.speed.stiffness_rear_n = 2.5e5;
   c.pipeline.ctm1.stiffness_front_n = 2.5e5;
@@ -147,8 +148,15 @@ config::Config uncalibrated_ford() {
 }
 
 void apply(config::Config& c, const daemon::CalibrateReport& rep) {
+  auto& rc = c.pipeline.radius_comp;
   for (const auto& f : rep.fits) {
     if (!f.fitted) continue;
+    if (f.key == "estimators.radius_compensation.n_f1_s4_per_m") rc.n_f1_s4_per_m = f.value;
+    if (f.key == "estimators.radius_compensation.n_f2_s2") rc.n_f2_s2 = f.value;
+    if (f.key == "estimators.radius_compensation.n_f3_m") rc.n_f3_m = f.value;
+    if (f.key == "estimators.radius_compensation.n_r1_s4_per_m") rc.n_r1_s4_per_m = f.value;
+    if (f.key == "estimators.radius_compensation.n_r2_s2") rc.n_r2_s2 = f.value;
+    if (f.key == "estimators.radius_compensation.n_r3_m") rc.n_r3_m = f.value;
     if (f.key == "tires.undeformed_radius_front_m")
       c.pipeline.tire.undeformed_radius_front_m = f.value;
     if (f.key == "tires.undeformed_radius_rear_m")
@@ -200,6 +208,8 @@ TEST_CASE("Ford: speed (4.11) against the car's own, calibrated on one run", "[r
       REQUIRE(committed.pipeline.tire.undeformed_radius_rear_m == Approx(f.value).epsilon(1e-5));
     if (f.key == "tires.longitudinal_stiffness_front_n")
       REQUIRE(committed.pipeline.speed.stiffness_front_n == Approx(f.value).epsilon(1e-4));
+    if (f.key == "estimators.radius_compensation.n_f1_s4_per_m")
+      REQUIRE(committed.pipeline.radius_comp.n_f1_s4_per_m == Approx(f.value).epsilon(1e-4));
   }
   // The rolling radius the data README measured: 0.3251 +- 0.0003 m.
   REQUIRE(rep.rolling_radius_rear_m == Approx(0.3251).margin(0.0006));
@@ -249,7 +259,7 @@ TEST_CASE("Ford: tire-force wheel torque against PrplWhlTot2_Tq_Actl", "[real][f
   const double val = torque_rmse_pct(replay(c, rest, kSpeedRef, kTorqueRef), ifd, n);
   const double raw = torque_rmse_pct(replay(uncalibrated, rest, kSpeedRef, kTorqueRef), ifd, n0);
   std::printf(
-      "ford CTM-1 wheel torque RMSE (4.30): %.1f %% on the calibration part (%zu traction "
+      "ford CTM-2 wheel torque RMSE (4.30): %.1f %% on the calibration part (%zu traction "
       "ticks), %.1f %% on the validation part (%zu ticks); %.1f %% there before "
       "calibration\n",
       fit, n_fit, val, n, raw);
@@ -284,11 +294,11 @@ TEST_CASE("a steady-speed log cannot identify the acceleration terms", "[real][f
   REQUIRE(daemon::run_calibrate(c, opt, rep, error) == 0);
   bool refused_n = false, fitted_radius = false;
   for (const auto& f : rep.fits) {
-    if (f.key.find("_n1") != std::string::npos) refused_n |= !f.fitted;
+    if (f.key.find("1..3") != std::string::npos) refused_n |= !f.fitted;
     if (f.key == "tires.undeformed_radius_rear_m") fitted_radius = f.fitted;
   }
   REQUIRE(refused_n);
   REQUIRE(fitted_radius);
-  REQUIRE(rep.fragment.find("not fitted: estimators.ctm2.rear_n1..3: the data do not excite") !=
+  REQUIRE(rep.fragment.find("not fitted: estimators.radius_compensation.n_r1..3: the data do not excite") !=
           std::string::npos);
 }
