@@ -4,7 +4,14 @@ add_library(tcestd_estimators
   src/vehicle_speed.cpp
   src/clutch_state.cpp
   src/ctm1.cpp
-  src/pipeline.cpp)
+  src/pipeline.cpp
+  src/actuator_model.cpp
+  src/friction.cpp
+  src/trigger.cpp
+  src/adaptive.cpp
+  src/backstepping.cpp
+  src/direct.cpp
+  src/touchpoint_stage.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

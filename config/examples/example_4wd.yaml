@@ -105,6 +105,55 @@ estimators:
   ctm1:
     min_speed_mps: 1.0
     accel_filter_tau_s: 0.04
+  touchpoint:                        # Ch. 2-3, docs/touchpoint.md
+    scheme: adaptive                 # adaptive (Ch. 2) | backstepping (Ch. 3) | direct (1.2.2) | off
+    touchpoint_min_m: 1.0e-3         # projection bounds of theta (2.24); assumed
+    touchpoint_max_m: 2.5e-3
+    # initial_touchpoint_m: 1.5e-3   # start value; default actuator.nominal_touchpoint_m
+    velocity_filter_tau_s: 0.05      # low-pass of the ball velocity from the cam signal
+    friction:                        # ball-ramp friction, 2.5
+      model: mgkf                    # none | coulomb (2.30) | gkf (2.32) | mgkf (2.33)
+      coulomb_n: 20                  # F_c = coulomb_n + coulomb_per_load * F_N; assumed
+      coulomb_per_load: 0.01
+      stiction_n: 30                 # F_s = stiction_n + stiction_per_load * F_N; assumed
+      stiction_per_load: 0.015
+      viscous_n_s_per_m: 2000        # F_v; assumed
+      stribeck_velocity_mps: 1.0e-3  # v_s; assumed
+      stribeck_exponent: 2           # delta
+      static_velocity_mps: 5.0e-4    # v_0 of (2.33), the text's value
+    trigger:                         # Table 2.1: every condition must hold
+      min_vehicle_speed_mps: 2.0     # v > v_0
+      motor_voltage_min_v: -12.0     # u in [u_0, u_max]; the text's u_max is 0
+      motor_voltage_max_v: 0.0
+      ball_velocity_min_mps: -5.0e-3 # v_b in [v_b0, v_b_max]; the text's v_b_max is 0
+      ball_velocity_max_mps: 0.0
+      ball_beyond_nominal_m: 0.0     # x_p > x_c0 + this
+      max_steering_angle_deg: 10     # C_v < w_0
+      slip_min_rpm: 5                # Delta_l < Delta rpm < Delta_u
+      slip_max_rpm: 300
+      min_dwell_s: 0.05              # added: all of the above this long first
+    adaptive:                        # normalized gradient (2.23)-(2.24)
+      gamma: 0.05                    # Gamma in (0, 2)
+      tau_rad2_per_nm2: 1.0          # tau of m^2 = tau + phi^2
+      min_regressor_rad_per_nm: 1.0  # no update while |phi| is smaller
+      converged_sd_m: 5.0e-6         # health: converged when SD(x_ct) is below
+      min_samples: 50
+    backstepping:                    # normalized least squares (3.13)-(3.14)
+      kappa_rad2: 0.04
+      initial_covariance_nm2: 1.0    # P(0)
+      forgetting: 0.998              # lambda; 1 is the text's (3.14)
+      converged_sd_m: 5.0e-6
+      min_samples: 50
+      reference_filter_tau_s: 0.05   # 3.4.1, control mode
+      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]  # g(p) of (3.3) [m, m/rad, m/rad^2, m/rad^3]; default the affine cam
+    direct:                          # production direct detection, baseline
+      window_m: 0.6e-3               # search x_c0 +- window
+      baseline_tau_s: 0.2            # slip baseline filter below the window
+      slip_drop_rpm: 8               # slip drop that marks torque onset; assumed
+      min_ball_velocity_mps: 1.0e-4
+      min_vehicle_speed_mps: 2.0
+      detection_lag_s: 0.0
+      average_gain: 0.3              # EWMA across engagements
 
 outputs:
   interface: can0

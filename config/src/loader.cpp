@@ -1,6 +1,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
+#include <utility>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -594,6 +596,146 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
   a.finish();
 }
 
+// One of several words for `key`; false when absent or not one of them (with an error).
+template <typename E, std::size_t N>
+bool choice(MapView& m, const std::string& key, const std::array<std::pair<const char*, E>, N>& words,
+            E& out) {
+  std::string w;
+  if (!string(m, key, w)) return false;
+  std::string list;
+  for (const auto& [name, value] : words) {
+    if (w == name) {
+      out = value;
+      return true;
+    }
+    list += (list.empty() ? "" : " | ") + std::string(name);
+  }
+  m.ctx().error(m.node()[key].Mark(),
+                "expected one of " + list + " for '" + key_path(m, key) + "', got '" + w + "'");
+  return false;
+}
+
+// Touchpoint estimation, Ch. 2-3 (docs/touchpoint.md): scheme, friction, Table 2.1 trigger,
+// and the parameters of each scheme.
+void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
+  const auto at = [](const MapView& m, const char* key) {
+    return m.has(key) ? m.node()[key].Mark() : m.mark();
+  };
+  using est::FrictionModel;
+  using est::TouchpointScheme;
+  choice(t, "scheme",
+         std::array<std::pair<const char*, TouchpointScheme>, 4>{
+             {{"adaptive", TouchpointScheme::kAdaptive},
+              {"backstepping", TouchpointScheme::kBackstepping},
+              {"direct", TouchpointScheme::kDirect},
+              {"off", TouchpointScheme::kOff}}},
+         p.scheme);
+  const bool has_min = number(t, "touchpoint_min_m", p.touchpoint_min_m, Check::kPositive);
+  const bool has_max = number(t, "touchpoint_max_m", p.touchpoint_max_m, Check::kPositive);
+  if (!(p.touchpoint_min_m < p.touchpoint_max_m))
+    t.ctx().error(at(t, has_max ? "touchpoint_max_m" : "touchpoint_min_m"),
+                  "'estimators.touchpoint.touchpoint_min_m' must be below 'touchpoint_max_m'");
+  (void)has_min;
+  if (number(t, "initial_touchpoint_m", p.initial_touchpoint_m, Check::kPositive) &&
+      (p.initial_touchpoint_m < p.touchpoint_min_m || p.initial_touchpoint_m > p.touchpoint_max_m))
+    t.ctx().error(t.node()["initial_touchpoint_m"].Mark(),
+                  "'estimators.touchpoint.initial_touchpoint_m' must lie within "
+                  "[touchpoint_min_m, touchpoint_max_m]");
+  number(t, "velocity_filter_tau_s", p.velocity_filter_tau_s, Check::kNonNegative);
+
+  MapView f(t.ctx(), t.take("friction"), "estimators.touchpoint.friction");
+  est::FrictionParams& fp = p.friction;
+  choice(f, "model",
+         std::array<std::pair<const char*, FrictionModel>, 4>{{{"none", FrictionModel::kNone},
+                                                               {"coulomb", FrictionModel::kCoulomb},
+                                                               {"gkf", FrictionModel::kGkf},
+                                                               {"mgkf", FrictionModel::kMgkf}}},
+         fp.model);
+  number(f, "coulomb_n", fp.coulomb_n, Check::kNonNegative);
+  number(f, "coulomb_per_load", fp.coulomb_per_load, Check::kNonNegative);
+  number(f, "stiction_n", fp.stiction_n, Check::kNonNegative);
+  number(f, "stiction_per_load", fp.stiction_per_load, Check::kNonNegative);
+  number(f, "viscous_n_s_per_m", fp.viscous_n_s_per_m, Check::kNonNegative);
+  number(f, "stribeck_velocity_mps", fp.stribeck_velocity_mps, Check::kPositive);
+  number(f, "stribeck_exponent", fp.stribeck_exponent, Check::kPositive);
+  number(f, "static_velocity_mps", fp.static_velocity_mps, Check::kNonNegative);
+  f.finish();
+
+  MapView g(t.ctx(), t.take("trigger"), "estimators.touchpoint.trigger");
+  est::TriggerParams& tr = p.trigger;
+  number(g, "min_vehicle_speed_mps", tr.min_vehicle_speed_mps, Check::kNonNegative);
+  number(g, "motor_voltage_min_v", tr.motor_voltage_min_v, Check::kAny);
+  number(g, "motor_voltage_max_v", tr.motor_voltage_max_v, Check::kAny);
+  if (tr.motor_voltage_min_v > tr.motor_voltage_max_v)
+    t.ctx().error(at(g, "motor_voltage_max_v"),
+                  "'estimators.touchpoint.trigger.motor_voltage_min_v' must not exceed "
+                            "'motor_voltage_max_v'");
+  number(g, "ball_velocity_min_mps", tr.ball_velocity_min_mps, Check::kAny);
+  number(g, "ball_velocity_max_mps", tr.ball_velocity_max_mps, Check::kAny);
+  if (tr.ball_velocity_min_mps > tr.ball_velocity_max_mps)
+    t.ctx().error(at(g, "ball_velocity_max_mps"),
+                  "'estimators.touchpoint.trigger.ball_velocity_min_mps' must not "
+                            "exceed 'ball_velocity_max_mps'");
+  number(g, "ball_beyond_nominal_m", tr.ball_beyond_nominal_m, Check::kAny);
+  number(g, "max_steering_angle_deg", tr.max_steering_angle_deg, Check::kPositive);
+  number(g, "slip_min_rpm", tr.slip_min_rpm, Check::kAny);
+  number(g, "slip_max_rpm", tr.slip_max_rpm, Check::kAny);
+  if (!(tr.slip_min_rpm < tr.slip_max_rpm))
+    t.ctx().error(at(g, "slip_max_rpm"),
+                  "'estimators.touchpoint.trigger.slip_min_rpm' must be below 'slip_max_rpm'");
+  number(g, "min_dwell_s", tr.min_dwell_s, Check::kNonNegative);
+  g.finish();
+
+  MapView a(t.ctx(), t.take("adaptive"), "estimators.touchpoint.adaptive");
+  est::AdaptiveParams& ap = p.adaptive;
+  if (number(a, "gamma", ap.gamma, Check::kPositive) && !(ap.gamma < 2.0))
+    t.ctx().error(a.node()["gamma"].Mark(),
+                  "expected 'estimators.touchpoint.adaptive.gamma' in (0, 2) (eq. 2.24)");
+  number(a, "tau_rad2_per_nm2", ap.tau, Check::kPositive);
+  number(a, "min_regressor_rad_per_nm", ap.min_regressor_rad_per_nm, Check::kNonNegative);
+  number(a, "converged_sd_m", ap.converged_sd_m, Check::kPositive);
+  std::uint64_t n = 0;
+  if (integer(a, "min_samples", n, 1u << 30)) ap.min_samples = static_cast<std::uint32_t>(n);
+  a.finish();
+
+  MapView b(t.ctx(), t.take("backstepping"), "estimators.touchpoint.backstepping");
+  est::BacksteppingParams& bp = p.backstepping;
+  number(b, "kappa_rad2", bp.kappa, Check::kPositive);
+  number(b, "initial_covariance_nm2", bp.initial_covariance, Check::kPositive);
+  number(b, "forgetting", bp.forgetting, Check::kUnitInterval);
+  number(b, "converged_sd_m", bp.converged_sd_m, Check::kPositive);
+  if (integer(b, "min_samples", n, 1u << 30)) bp.min_samples = static_cast<std::uint32_t>(n);
+  number(b, "reference_filter_tau_s", bp.reference_filter_tau_s, Check::kNonNegative);
+  const YAML::Node poly = b.take("cam_poly_m");
+  if (poly) {
+    bool ok = poly.IsSequence() && poly.size() == 4;
+    for (std::size_t i = 0; ok && i < 4; ++i) {
+      try {
+        bp.cam_poly[i] = poly[i].as<double>();
+        ok = std::isfinite(bp.cam_poly[i]);
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok)
+      t.ctx().error(poly.Mark(), "expected four finite numbers [h0 (m), h1 (m/rad), h2 (m/rad^2), "
+                                 "h3 (m/rad^3)] for 'estimators.touchpoint.backstepping.cam_poly_m'");
+  }
+  b.finish();
+
+  MapView d(t.ctx(), t.take("direct"), "estimators.touchpoint.direct");
+  est::DirectParams& dp = p.direct;
+  number(d, "window_m", dp.window_m, Check::kPositive);
+  number(d, "baseline_tau_s", dp.baseline_tau_s, Check::kPositive);
+  number(d, "slip_drop_rpm", dp.slip_drop_rpm, Check::kPositive);
+  number(d, "min_ball_velocity_mps", dp.min_ball_velocity_mps, Check::kNonNegative);
+  number(d, "min_vehicle_speed_mps", dp.min_vehicle_speed_mps, Check::kNonNegative);
+  number(d, "detection_lag_s", dp.detection_lag_s, Check::kNonNegative);
+  number(d, "average_gain", dp.average_gain, Check::kUnitInterval);
+  d.finish();
+  t.finish();
+}
+
 void parse_estimators(MapView& e, est::PipelineParams& p) {
   MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
   number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, Check::kPositive);
@@ -611,6 +753,8 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   number(c1, "accel_filter_tau_s", p.ctm1.accel_filter_tau_s, Check::kNonNegative);
   number(c1, "max_dt_s", p.ctm1.max_dt_s, Check::kPositive);
   c1.finish();
+  MapView tp(e.ctx(), e.take("touchpoint"), "estimators.touchpoint");
+  parse_touchpoint(tp, p.touchpoint);
   e.finish();
 }
 
@@ -756,6 +900,16 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)
       if (c.inputs[r].configured) c.pipeline.configured_inputs |= 1u << r;
+    // The touchpoint stage works on the actuator and the tick of this configuration.
+    est::TouchpointParams& tpp = c.pipeline.touchpoint;
+    tpp.actuator = c.actuator;
+    tpp.period_s = static_cast<double>(c.tick.period_ns) * 1e-9;
+    if (!std::isfinite(tpp.initial_touchpoint_m) && tpp.touchpoint_min_m < tpp.touchpoint_max_m &&
+        (c.actuator.nominal_touchpoint_m < tpp.touchpoint_min_m ||
+         c.actuator.nominal_touchpoint_m > tpp.touchpoint_max_m))
+      ctx.error(actuator.mark(), "'actuator.nominal_touchpoint_m' lies outside "
+                                 "[estimators.touchpoint.touchpoint_min_m, touchpoint_max_m]; "
+                                 "widen the bounds or set 'initial_touchpoint_m'");
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on shapes the walk above did not anticipate; report, never crash.
     ctx.error(e.mark, std::string("unexpected structure: ") + e.what());

@@ -11,7 +11,8 @@ namespace valid = est::valid;
 
 std::string CsvWriter::header() {
   return "t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_to_nm,mu_c,v_mps,r_ef_m,r_er_m,"
-         "clutch_state,slip_rpm,valid_bits,status_bits,stale_inputs";
+         "clutch_state,slip_rpm,valid_bits,status_bits,stale_inputs,x_ct_v,x_ct_sd_mm,tp_trigger,"
+         "tp_flags";
 }
 
 namespace {
@@ -45,7 +46,11 @@ bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
   put(it, o.r_er_m, vb & valid::kTireRadius, 5);
   it = fmt::format_to(it, ",{}", static_cast<int>(o.clutch_state));
   put(it, o.slip_rpm, vb & valid::kSlipSpeed, 2);
-  it = fmt::format_to(it, ",{},{},{}\n", o.valid_bits, o.status_bits, o.stale_inputs);
+  it = fmt::format_to(it, ",{},{},{}", o.valid_bits, o.status_bits, o.stale_inputs);
+  // Touchpoint columns, appended after the foundation's (docs/touchpoint.md).
+  put(it, o.x_ct_v, vb & valid::kTouchpoint, 4);
+  put(it, o.x_ct_sd_m * 1e3, vb & valid::kTouchpoint, 6);
+  it = fmt::format_to(it, ",{},{}\n", o.tp_trigger, o.tp_flags);
   return std::fwrite(buf.data(), 1, buf.size(), file) == buf.size();
 }
 

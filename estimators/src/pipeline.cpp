@@ -5,13 +5,15 @@
 namespace tcestd::est {
 
 Pipeline::Pipeline(const Params& p)
-    : p_(p), tire_(p.tire), speed_(p.speed), clutch_(p.clutch), ctm1_(p.ctm1) {}
+    : p_(p), tire_(p.tire), speed_(p.speed), clutch_(p.clutch), ctm1_(p.ctm1),
+      touchpoint_(p.touchpoint) {}
 
 void Pipeline::reset() {
   tire_.reset();
   speed_.reset();
   clutch_.reset();
   ctm1_.reset();
+  touchpoint_.reset();
 }
 
 double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) const {
@@ -106,7 +108,42 @@ Outputs Pipeline::step(const Snapshot& s) {
   } else {
     out.status_bits |= status::kTransmissionTorqueMissing;
   }
+
+  touchpoint_stage(s, out);
   return out;
+}
+
+// Touchpoint stage (Ch. 2-3): runs after the driveline stages because Table 2.1 reads the
+// vehicle speed and the clutch slip speed they publish.
+void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
+  const auto configured = [this](Role r) {
+    return (p_.configured_inputs >> static_cast<unsigned>(r) & 1u) != 0;
+  };
+  TouchpointStageInput in;
+  in.time_ns = s.time_ns;
+  in.motor_voltage = s[Role::kMotorVoltage];
+  in.cam_position = s[Role::kCamPosition];
+  in.motor_brake = s[Role::kMotorBrake];
+  in.motor_brake_configured = configured(Role::kMotorBrake);
+  in.steering_angle = s[Role::kSteeringAngle];
+  in.steering_configured = configured(Role::kSteeringAngle);
+  in.brake_switch = s[Role::kBrakeSwitch];
+  in.brake_configured = configured(Role::kBrakeSwitch);
+  in.vehicle_speed_mps = out.v_mps;
+  in.vehicle_speed_valid = (out.valid_bits & valid::kVehicleSpeed) != 0;
+  in.slip_rpm = out.slip_rpm;
+  in.slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
+  const TouchpointStageOutput tp = touchpoint_.step(in);
+  out.tp_trigger = tp.trigger;
+  out.tp_flags = tp.flags;
+  if (tp.valid) {
+    out.x_ct_m = tp.x_ct_m;
+    out.x_0_m = tp.x_0_m;
+    out.x_ct_v = tp.x_ct_v;
+    out.x_ct_sd_m = tp.sd_m;
+    out.valid_bits |= valid::kTouchpoint;
+    out.status_bits &= static_cast<std::uint16_t>(~status::kTouchpointNotEstimated);
+  }
 }
 
 }  // namespace tcestd::est

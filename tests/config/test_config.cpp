@@ -205,3 +205,55 @@ TEST_CASE("an unreadable file is an error, not an exception", "[config]") {
   REQUIRE(res.errors.size() == 1);
   REQUIRE(res.errors[0].to_string().find("cannot read configuration") != std::string::npos);
 }
+
+TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config][touchpoint]") {
+  const auto res = load_config(kExample);
+  REQUIRE(res.ok());
+  const auto& tp = res.config.pipeline.touchpoint;
+  CHECK(tp.scheme == tcestd::est::TouchpointScheme::kAdaptive);
+  CHECK(tp.friction.model == tcestd::est::FrictionModel::kMgkf);
+  CHECK(tp.friction.static_velocity_mps == Approx(5e-4));
+  CHECK(tp.trigger.slip_max_rpm == Approx(300.0));
+  CHECK(tp.adaptive.gamma == Approx(0.05));
+  CHECK(tp.backstepping.forgetting == Approx(0.998));
+  CHECK(tp.period_s == Approx(0.01));
+  // The actuator section reaches the stage.
+  CHECK(tp.actuator.cam_sensor_gain_v_per_rad == Approx(3.0));
+  const auto bs = load_config_text(mutate("    scheme: adaptive ", "    scheme: backstepping "), kExample);
+  REQUIRE(bs.ok());
+  CHECK(bs.config.pipeline.touchpoint.scheme == tcestd::est::TouchpointScheme::kBackstepping);
+  const auto poly = load_config_text(
+      mutate("      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]", "      cam_poly_m: [0.0, 0.01, 1.0e-4, 0.0]"),
+      kExample);
+  REQUIRE(poly.ok());
+  CHECK(poly.config.pipeline.touchpoint.backstepping.cam_poly[2] == Approx(1e-4));
+}
+
+TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpoint]") {
+  std::string t = mutate("    scheme: adaptive ", "    scheme: adaptiv ");
+  auto e = one_error(t, "expected one of adaptive | backstepping | direct | off for "
+                        "'estimators.touchpoint.scheme', got 'adaptiv'");
+  CHECK(e.line == line_of(t, "    scheme: adaptiv "));
+  one_error(mutate("      model: mgkf", "      model: stribeck"),
+            "expected one of none | coulomb | gkf | mgkf for 'estimators.touchpoint.friction.model'");
+  t = mutate("      gamma: 0.05", "      gamma: 2.0");
+  e = one_error(t, "'estimators.touchpoint.adaptive.gamma' in (0, 2)");
+  CHECK(e.line == line_of(t, "      gamma: 2.0"));
+  one_error(mutate("      gamma: 0.05", "      gamma: 0"), "expected a positive number");
+  t = mutate("      slip_max_rpm: 300", "      slip_max_rpm: 4");
+  e = one_error(t, "trigger.slip_min_rpm' must be below 'slip_max_rpm'");
+  CHECK(e.line == line_of(t, "      slip_max_rpm: 4"));
+  one_error(mutate("      motor_voltage_max_v: 0.0", "      motor_voltage_max_v: -20.0"),
+            "must not exceed 'motor_voltage_max_v'");
+  one_error(mutate("      forgetting: 0.998", "      forgetting: 1.2"), "a number in (0, 1]");
+  one_error(mutate("    touchpoint_max_m: 2.5e-3", "    touchpoint_max_m: 0.9e-3"),
+            "'estimators.touchpoint.touchpoint_min_m' must be below 'touchpoint_max_m'");
+  one_error(mutate("    touchpoint_max_m: 2.5e-3", "    touchpoint_max_m: 1.4e-3"),
+            "'actuator.nominal_touchpoint_m' lies outside");
+  one_error(mutate("    # initial_touchpoint_m: 1.5e-3", "    initial_touchpoint_m: 3.0e-3"),
+            "must lie within");
+  one_error(mutate("      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]", "      cam_poly_m: [0.0, 0.01]"),
+            "expected four finite numbers");
+  one_error(mutate("      stribeck_exponent: 2", "      stribeck_exponet: 2"),
+            "unknown key 'stribeck_exponet' in 'estimators.touchpoint.friction'");
+}

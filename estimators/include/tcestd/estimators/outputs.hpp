@@ -30,7 +30,7 @@ inline constexpr std::uint16_t kRadiusFromNominalPressure = 1u << 2;
 inline constexpr std::uint16_t kBelowMinSpeed = 1u << 3;
 inline constexpr std::uint16_t kTransmissionTorqueMissing = 1u << 4;
 inline constexpr std::uint16_t kActuatorSignalMissing = 1u << 5;
-inline constexpr std::uint16_t kTouchpointNotEstimated = 1u << 6;  ///< no touchpoint estimator yet
+inline constexpr std::uint16_t kTouchpointNotEstimated = 1u << 6;  ///< no valid touchpoint estimate (yet)
 inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;          ///< no friction estimator yet
 }  // namespace status
 
@@ -40,6 +40,10 @@ struct Outputs {
   std::int64_t time_ns = 0;
   double x_ct_m = kNan;      ///< clutch touchpoint
   double x_0_m = kNan;       ///< touchpoint offset from nominal
+  double x_ct_v = kNan;      ///< touchpoint in cam-sensor volts (as Table 2.2 reports it)
+  double x_ct_sd_m = kNan;   ///< standard deviation of x_ct the estimator reports
+  std::uint16_t tp_trigger = 0;  ///< Table 2.1 conditions that hold (est::trigger_bit)
+  std::uint8_t tp_flags = 0;     ///< touchpoint health (est::touchpoint_flag)
   double t_f_nm = kNan;      ///< front propeller-shaft torque (clutch torque, eq. 4.1)
   double t_f_sd_nm = kNan;   ///< its standard deviation, when the estimator provides one
   double t_r_nm = kNan;      ///< rear propeller-shaft torque T_to - T_f

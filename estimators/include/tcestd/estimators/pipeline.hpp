@@ -9,6 +9,7 @@
 
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/outputs.hpp"
+#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "tcestd/estimators/torque/clutch_state.hpp"
 #include "tcestd/estimators/torque/ctm1.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
@@ -30,6 +31,7 @@ struct PipelineParams {
   ClutchStateParams clutch;
   Ctm1Params ctm1;
   DrivelineParams driveline;
+  TouchpointParams touchpoint;  ///< Ch. 2-3 stage (scheme, trigger, friction, actuator)
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
 };
 
@@ -49,6 +51,9 @@ class Pipeline {
   VehicleSpeed speed_;
   ClutchStateDetector clutch_;
   Ctm1Torque ctm1_;
+  TouchpointStage touchpoint_;
+
+  void touchpoint_stage(const Snapshot& s, Outputs& out);
 };
 
 }  // namespace tcestd::est

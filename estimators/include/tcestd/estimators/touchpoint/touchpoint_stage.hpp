@@ -1,0 +1,99 @@
+// The touchpoint stage of the pipeline: cam volts to angles and ball position, the ball
+// velocity, the trigger of Table 2.1, and the scheme the configuration selects: the adaptive
+// estimator (Ch. 2, default), deadbeat adaptive backstepping (Ch. 3, estimation only), or
+// the production direct detection (1.2.2).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include "tcestd/estimators/inputs.hpp"
+#include "tcestd/estimators/touchpoint/adaptive.hpp"
+#include "tcestd/estimators/touchpoint/backstepping.hpp"
+#include "tcestd/estimators/touchpoint/direct.hpp"
+#include "tcestd/estimators/touchpoint/trigger.hpp"
+
+namespace tcestd::est {
+
+enum class TouchpointScheme : std::uint8_t { kAdaptive, kBackstepping, kDirect, kOff };
+
+/// Bits of TouchpointStageOutput::flags (and Outputs::tp_flags).
+namespace touchpoint_flag {
+inline constexpr std::uint8_t kActive = 1u << 0;     ///< trigger active: estimating now
+inline constexpr std::uint8_t kHeld = 1u << 1;       ///< valid estimate, held (not estimating)
+inline constexpr std::uint8_t kConverged = 1u << 2;  ///< the estimator reports convergence
+inline constexpr std::uint8_t kAtBound = 1u << 3;    ///< the projection clipped the estimate
+inline constexpr std::uint8_t kRejected = 1u << 4;   ///< actuator inputs invalid this tick
+}  // namespace touchpoint_flag
+
+struct TouchpointParams {
+  TouchpointScheme scheme = TouchpointScheme::kAdaptive;
+  ActuatorParams actuator;       ///< from the `actuator:` section
+  FrictionParams friction;       ///< used by the adaptive and backstepping schemes
+  TriggerParams trigger;         ///< Table 2.1
+  AdaptiveParams adaptive;       ///< its actuator, friction, period and bounds are set from here
+  BacksteppingParams backstepping;
+  DirectParams direct;
+  double period_s = 0.01;                   ///< (s) tick period
+  double touchpoint_min_m = 1.0e-3;         ///< (m) projection bounds of both schemes; assumed
+  double touchpoint_max_m = 2.5e-3;         ///< (m)
+  double initial_touchpoint_m = std::numeric_limits<double>::quiet_NaN();  ///< (m) NaN: x_c0
+  double velocity_filter_tau_s = 0.05;      ///< (s) low-pass of the ball velocity derivative
+};
+
+struct TouchpointStageInput {
+  std::int64_t time_ns = 0;
+  Sample motor_voltage;
+  Sample cam_position;          ///< volts
+  Sample motor_brake;
+  bool motor_brake_configured = false;
+  Sample steering_angle;
+  bool steering_configured = false;
+  Sample brake_switch;
+  bool brake_configured = false;
+  double vehicle_speed_mps = 0.0;
+  bool vehicle_speed_valid = false;
+  double slip_rpm = 0.0;
+  bool slip_valid = false;
+};
+
+struct TouchpointStageOutput {
+  double x_ct_m = std::numeric_limits<double>::quiet_NaN();
+  double x_0_m = std::numeric_limits<double>::quiet_NaN();
+  double x_ct_v = std::numeric_limits<double>::quiet_NaN();   ///< in cam-sensor volts
+  double sd_m = std::numeric_limits<double>::quiet_NaN();
+  double ball_m = std::numeric_limits<double>::quiet_NaN();
+  double ball_velocity_mps = std::numeric_limits<double>::quiet_NaN();
+  std::uint16_t trigger = 0;    ///< trigger_bit conditions
+  std::uint8_t flags = 0;       ///< touchpoint_flag
+  bool valid = false;
+};
+
+class TouchpointStage {
+ public:
+  using Params = TouchpointParams;
+  explicit TouchpointStage(const Params& p);
+  TouchpointStageOutput step(const TouchpointStageInput& in);
+  void reset();
+  const Params& params() const { return p_; }
+
+  /// The parameters each estimator is built from (shared fields copied in).
+  static AdaptiveParams adaptive_params(const Params& p);
+  static BacksteppingParams backstepping_params(const Params& p);
+  static DirectParams direct_params(const Params& p);
+
+ private:
+  Params p_;
+  ActuatorModel model_;
+  TouchpointTrigger trigger_;
+  AdaptiveTouchpoint adaptive_;
+  DeadbeatBackstepping backstepping_;
+  DirectDetection direct_;
+  double vel_alpha_ = 1.0;
+  double ball_prev_ = 0.0;
+  double ball_vel_ = 0.0;
+  std::int64_t last_ns_ = 0;
+  bool have_prev_ = false;
+};
+
+}  // namespace tcestd::est

@@ -1,0 +1,47 @@
+#include "tcestd/estimators/touchpoint/actuator_model.hpp"
+
+#include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace tcestd::est {
+
+namespace s = actuator_state;
+
+ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
+  // eq. (2.15): T_l1 = F_b r_b / (i_r i_s eta_r eta_s eta_p), with 3 F_b = F_N tan(beta)
+  // (2.12) summed over the three balls (2.13).
+  c_f_m_ = p.ball_orbit_radius_m * std::tan(p.ramp_angle_rad) /
+           (p.lever_ratio * p.reduction_ratio * p.reduction_efficiency * p.lever_efficiency *
+            p.ramp_efficiency);
+  k_c_c_f_ = p.clutch_stiffness_n_per_m * c_f_m_;
+  // eq. (2.16): K = k_c r_b tan(beta) k_cam k_br / (i_s i_r^2 eta_r eta_s eta_p).
+  k_ = k_c_c_f_ * ball_per_motor_rad_m();
+
+  const double j = p.motor_inertia_kgm2;
+  const double l = p.motor_inductance_h;
+  // eq. (2.19) with x_3 = (K_t/J_m) i.
+  a_ << 0.0, 1.0, 0.0,                                                     //
+      -k_ / j, -p.motor_damping_nms / j, 1.0,                              //
+      0.0, -p.back_emf_v_s_per_rad * p.torque_constant_nm_per_a / (j * l), //
+      -p.motor_resistance_ohm / l;
+  b_u_ << 0.0, 0.0, p.torque_constant_nm_per_a / (j * l);  // seed-notes item 3: K_t, not K_e
+  b_d_ << 0.0, -1.0 / j, 0.0;
+}
+
+DiscreteActuator ActuatorModel::discretize(double period_s) const {
+  constexpr int n = s::kSize;
+  Eigen::Matrix<double, n + 2, n + 2> m = Eigen::Matrix<double, n + 2, n + 2>::Zero();
+  m.topLeftCorner<n, n>() = a_;
+  m.block<n, 1>(0, n) = b_u_;
+  m.block<n, 1>(0, n + 1) = b_d_;
+  m *= period_s;
+  // Eigen's scaling-and-squaring Pade exponential (unsupported/MatrixFunctions).
+  const Eigen::Matrix<double, n + 2, n + 2> e = m.exp();
+  DiscreteActuator d;
+  d.a_d = e.topLeftCorner<n, n>();
+  d.b_ud = e.block<n, 1>(0, n);
+  d.b_dd = e.block<n, 1>(0, n + 1);
+  return d;
+}
+
+}  // namespace tcestd::est

@@ -1,0 +1,215 @@
+#include "tcestd/estimators/touchpoint/backstepping.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tcestd::est {
+
+DeadbeatBackstepping::DeadbeatBackstepping(const Params& p)
+    : p_(p), model_(p.actuator), friction_(p.friction) {
+  const ActuatorParams& a = p.actuator;
+  poly_ = p.cam_poly;
+  if (!std::isfinite(poly_[0]) || !std::isfinite(poly_[1])) poly_ = {a.cam_intercept_m, a.cam_slope_m_per_rad, 0.0, 0.0};
+  beta_ = a.torque_constant_nm_per_a / (a.motor_inertia_kgm2 * a.motor_inductance_h);
+  f2_ = -1.0 / a.motor_inertia_kgm2;
+  d_min_ = model_.d_from_touchpoint(p.touchpoint_max_m);
+  d_max_ = model_.d_from_touchpoint(p.touchpoint_min_m);
+  prior_sd_nm_ = (d_max_ - d_min_) / std::sqrt(12.0);
+  current_pole_ = std::exp(-a.motor_resistance_ohm * p.period_s / a.motor_inductance_h);
+  ref_alpha_ = p.reference_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.reference_filter_tau_s)
+                                              : 1.0;
+  reset();
+}
+
+void DeadbeatBackstepping::reset() {
+  const double x0 = std::isfinite(p_.initial_touchpoint_m) ? p_.initial_touchpoint_m
+                                                           : p_.actuator.nominal_touchpoint_m;
+  // d of (3.1) without the cam's affine part, which h(x_1) carries (3.2).
+  theta_ = std::clamp(model_.d_from_touchpoint(x0), d_min_, d_max_);
+  p_cov_ = p_.initial_covariance;
+  resid_var_ = 0.0;
+  samples_ = 0;
+  valid_ = false;
+  hist_ = 0;
+  current_a_ = 0.0;
+  have_z3_ = false;
+  ref_init_ = false;
+}
+
+double DeadbeatBackstepping::h(double x1) const {
+  // eq. (3.2) with g of (3.3) at p = x_1 / i_r. The affine cam intercept k_br b_cam is part of
+  // d in (2.16); it is taken out of h here so that theta-hat is the d of (2.16) exactly.
+  const ActuatorParams& a = p_.actuator;
+  const double p = x1 / a.reduction_ratio;
+  const double g = poly_[0] + p * (poly_[1] + p * (poly_[2] + p * poly_[3]));
+  return model_.d_per_touchpoint_nm_per_m() * a.ball_ramp_gain * (g - a.cam_intercept_m);
+}
+
+double DeadbeatBackstepping::g2(double x1, double x2, double friction_nm) const {
+  const ActuatorParams& a = p_.actuator;
+  return (-a.motor_damping_nms * x2 - h(x1) - friction_nm) / a.motor_inertia_kgm2;  // (3.4)
+}
+
+double DeadbeatBackstepping::g3(double x2, double x3) const {
+  const ActuatorParams& a = p_.actuator;
+  return -a.back_emf_v_s_per_rad * a.torque_constant_nm_per_a /
+             (a.motor_inertia_kgm2 * a.motor_inductance_h) * x2 -
+         a.motor_resistance_ohm / a.motor_inductance_h * x3;  // (3.4)
+}
+
+double DeadbeatBackstepping::friction_nm(double x1, double x2, double x3, Output* out) const {
+  // The text's Chapter 3 has no friction; the ball-ramp friction of 2.5 enters g_2 as a known
+  // load torque c_f F_f (2.28), with F_N and F_e as in the adaptive estimator.
+  const ActuatorParams& a = p_.actuator;
+  const double c_f = model_.torque_per_force_m();
+  const double x_b = model_.ball_m(x1 / a.reduction_ratio);
+  const double x_ct = model_.touchpoint_from_d(theta_);
+  if (x_b <= x_ct || p_.friction.model == FrictionModel::kNone) return 0.0;
+  const double f_n = a.clutch_stiffness_n_per_m * (x_b - x_ct);
+  const double f_a = (a.motor_inertia_kgm2 * x3 - a.motor_damping_nms * x2) / c_f;
+  const FrictionResult fr =
+      friction_.force(x2 * model_.ball_per_motor_rad_m(), f_n, f_n - f_a);
+  if (out) {
+    out->f_f_n = fr.f_f_n;
+    out->branch = fr.branch;
+  }
+  return c_f * fr.f_f_n;
+}
+
+void DeadbeatBackstepping::update(double eps, double phi, Output* out) {
+  // eqs. (3.13)-(3.14); the forgetting factor lambda (1 in the text) keeps P from vanishing,
+  // so the estimate keeps following slow wear (docs/touchpoint.md).
+  const double den = p_.kappa + phi * p_cov_ * phi;
+  const double updated = theta_ + p_cov_ * phi * eps / den;
+  theta_ = std::clamp(updated, d_min_, d_max_);
+  p_cov_ = std::min((p_cov_ - p_cov_ * phi * phi * p_cov_ / den) / p_.forgetting,
+                    p_.initial_covariance);
+  ++samples_;
+  const double g = std::max(1.0 / samples_, 1.0 - p_.forgetting);
+  resid_var_ += g * (eps * eps - resid_var_);
+  if (out) {
+    out->adapted = true;
+    out->at_bound = updated != theta_;
+    out->epsilon_rad = eps;
+  }
+}
+
+BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
+  Output out;
+  const ActuatorParams& a = p_.actuator;
+  const double t = p_.period_s;
+  const bool finite = std::isfinite(in.motor_voltage_v) && std::isfinite(in.motor_angle_rad) &&
+                      std::isfinite(in.ball_m);
+  if (!finite || !in.valid) {
+    hist_ = 0;
+    out.rejected = true;
+  } else {
+    // Shift the history: index 0 is now.
+    for (int i = 2; i > 0; --i) {
+      x1_[i] = x1_[i - 1];
+      x3_[i] = x3_[i - 1];
+      xb_[i] = xb_[i - 1];
+      adapt_[i] = adapt_[i - 1];
+    }
+    x1_[0] = in.motor_angle_rad;
+    xb_[0] = in.ball_m;
+    adapt_[0] = in.adapt;
+    hist_ = std::min(hist_ + 1, 3);
+    const double x2_now = hist_ >= 2 ? (x1_[0] - x1_[1]) / t : 0.0;
+    x3_[0] = a.torque_constant_nm_per_a / a.motor_inertia_kgm2 * current_a_;
+    if (hist_ == 3 && adapt_[2] && adapt_[0]) {
+      // eqs. (3.10)-(3.12) at instant k-2, where the Euler model (3.6) gives
+      // x_2(k-2) = (x_1(k-1) - x_1(k-2))/T and z_2(k-1) = x_1(k):
+      // epsilon = z_2(k-1) - z_3(k-2) = -theta~ T^2 f_2.
+      const double x2 = (x1_[1] - x1_[2]) / t;
+      const double fric = friction_nm(x1_[2], x2, x3_[2], &out);
+      const double z2_next = x1_[0];
+      const double z3 = x1_[2] + 2.0 * t * x2 +
+                        t * t * (x3_[2] + g2(x1_[2], x2, fric) + theta_ * f2_);  // (3.11)
+      const double phi = t * t * f2_;  // (3.12)
+      update(z2_next - z3, phi, &out);
+    }
+    // Current observer, eq. (2.1) exact for u and speed held over the period.
+    current_a_ = current_pole_ * current_a_ +
+                 (1.0 - current_pole_) * (in.motor_voltage_v - a.back_emf_v_s_per_rad * x2_now) /
+                     a.motor_resistance_ohm;
+  }
+  const double phi = t * t * f2_;
+  const double noise_var = resid_var_ * p_cov_ / p_.kappa / (phi * phi) * (phi * phi);
+  const double prior = prior_sd_nm_ * p_cov_ / p_.initial_covariance;
+  // Var(theta-hat) = sigma_eps^2 P / kappa for white epsilon (3.14 as weighted LS).
+  const double sd_nm = std::sqrt(noise_var + prior * prior);
+  out.d_nm = theta_;
+  out.x_ct_m = model_.touchpoint_from_d(theta_);
+  out.sd_m = sd_nm / model_.d_per_touchpoint_nm_per_m();
+  out.samples = samples_;
+  out.converged = samples_ >= p_.min_samples && out.sd_m < p_.converged_sd_m;
+  valid_ = valid_ || out.converged;
+  out.valid = valid_;
+  return out;
+}
+
+BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingControlInput& in) {
+  BacksteppingControlOutput out;
+  const ActuatorParams& a = p_.actuator;
+  const double t = p_.period_s;
+  if (!in.valid || !std::isfinite(in.x1_rad) || !std::isfinite(in.x2_radps) ||
+      !std::isfinite(in.x3) || !std::isfinite(in.reference_rad)) {
+    // A clear refusal: no command from stale inputs, and the regression restarts.
+    have_z3_ = false;
+    out.refused = true;
+    out.d_nm = theta_;
+    return out;
+  }
+  const double x1 = in.x1_rad, x2 = in.x2_radps, x3 = in.x3;
+  const double fric = friction_nm(x1, x2, x3, nullptr);
+  const double z2 = x1 + t * x2;  // (3.8)
+  // Step 1, estimation: epsilon(k-1) = z_2(k) - z_3(k-1), eq. (3.12); update (3.13)-(3.14).
+  if (have_z3_ && in.adapt) update(z2 - z3_prev_, t * t * f2_, nullptr);
+  const double g2k = g2(x1, x2, fric);
+  const double z3 = z2 + t * t * x3 + t * x2 + t * t * g2k + theta_ * t * t * f2_;  // (3.11)
+
+  double r3 = in.reference_rad;
+  if (!in.reference_is_preview) {
+    // 3.4.1: a reference arriving slower than the loop is low-pass filtered; without preview
+    // the loop tracks it three steps late.
+    if (!ref_init_) ref_f_ = r3;
+    ref_init_ = true;
+    ref_f_ += ref_alpha_ * (r3 - ref_f_);
+    r3 = ref_f_;
+  }
+  // Step 2, control: u from (3.15) so that z_3(k+1) = r(k+3) - theta~(2 - bT/J)T^2 f_2 (3.17)
+  // (seed-notes item 6). theta-hat(k+1) of (3.15) is not known at k (it needs x(k+1)); the
+  // law uses theta-hat(k), which leaves (theta-hat(k+1) - theta-hat(k)) T^2 f_2 in z_3(k+1):
+  // zero once the estimate has converged.
+  const double bj = a.motor_damping_nms / a.motor_inertia_kgm2;
+  const double x2_next = t * x3 + x2 + t * g2k + theta_ * t * f2_;
+  const double x1_next = x1 + t * x2;
+  const double rest = t * t * x3 + t * t * t * g3(x2, x3) + z3 + (t - bj * t * t) * x2_next -
+                      t * t * h(x1_next) / a.motor_inertia_kgm2 + theta_ * t * t * f2_;
+  const double u = (r3 - rest) / (t * t * t * beta_);
+  out.u_unsaturated_v = u;
+  out.u_v = std::clamp(u, -a.supply_voltage_v, a.supply_voltage_v);
+  out.saturated = out.u_v != u;
+  out.d_nm = theta_;
+  out.z3 = z3;
+  z3_prev_ = z3;
+  have_z3_ = true;
+  return out;
+}
+
+Eigen::Matrix3d deadbeat_closed_loop() {
+  Eigen::Matrix3d m;
+  m << 0, 1, 0, 0, 0, 1, 0, 0, 0;  // A_z of (3.19)
+  return m;
+}
+
+Eigen::Matrix3d canonical_closed_loop(double p) {
+  Eigen::Matrix3d m;
+  // (3.32): characteristic polynomial (z - p)^3 = z^3 + m_3 z^2 + m_2 z + m_1.
+  const double m1 = -p * p * p, m2 = 3.0 * p * p, m3 = -3.0 * p;
+  m << 0, 1, 0, 0, 0, 1, -m1, -m2, -m3;
+  return m;
+}
+
+}  // namespace tcestd::est

@@ -1,0 +1,65 @@
+#include "tcestd/estimators/touchpoint/direct.hpp"
+
+#include <cmath>
+
+namespace tcestd::est {
+
+void DirectDetection::reset() {
+  state_ = DirectState::kIdle;
+  baseline_ = 0.0;
+  baseline_s_ = 0.0;
+  x_ = p_.nominal_touchpoint_m;
+  last_ = std::numeric_limits<double>::quiet_NaN();
+  detections_ = 0;
+  misses_ = 0;
+}
+
+DirectOutput DirectDetection::step(const DirectInput& in) {
+  DirectOutput out;
+  const bool usable = in.ball_valid && in.slip_valid && in.vehicle_speed_valid &&
+                      std::isfinite(in.ball_m) && std::isfinite(in.ball_velocity_mps) &&
+                      std::isfinite(in.slip_rpm) && std::isfinite(in.vehicle_speed_mps) &&
+                      in.vehicle_speed_mps > p_.min_vehicle_speed_mps;
+  const double lo = p_.nominal_touchpoint_m - p_.window_m;
+  const double hi = p_.nominal_touchpoint_m + p_.window_m;
+  if (!usable) {
+    state_ = DirectState::kIdle;
+  } else if (in.ball_m < lo) {
+    // Below the window the clutch is surely open: learn the slip of the rear axle alone.
+    if (state_ != DirectState::kBaseline) {
+      baseline_ = in.slip_rpm;
+      baseline_s_ = 0.0;
+    }
+    state_ = DirectState::kBaseline;
+    const double a = 1.0 - std::exp(-p_.period_s / p_.baseline_tau_s);
+    baseline_ += a * (in.slip_rpm - baseline_);
+    baseline_s_ += p_.period_s;
+  } else if (state_ == DirectState::kBaseline && baseline_s_ >= p_.baseline_tau_s) {
+    state_ = DirectState::kSearching;
+  } else if (state_ == DirectState::kBaseline) {
+    state_ = DirectState::kIdle;  // entered the window without a baseline: skip it
+  }
+  if (usable && state_ == DirectState::kSearching) {
+    if (in.ball_m > hi) {
+      ++misses_;
+      state_ = DirectState::kDone;
+    } else if (in.ball_velocity_mps >= p_.min_ball_velocity_mps &&
+               baseline_ - in.slip_rpm > p_.slip_drop_rpm) {
+      // Torque onset seen in the wheel speeds: the ball was at the touchpoint a lag ago.
+      last_ = in.ball_m - in.ball_velocity_mps * p_.detection_lag_s;
+      x_ = detections_ == 0 ? last_ : x_ + p_.average_gain * (last_ - x_);
+      ++detections_;
+      out.detected = true;
+      state_ = DirectState::kDone;
+    }
+  }
+  out.state = state_;
+  out.detections = detections_;
+  out.misses = misses_;
+  out.last_detection_m = last_;
+  out.valid = detections_ > 0;
+  out.x_ct_m = x_;
+  return out;
+}
+
+}  // namespace tcestd::est

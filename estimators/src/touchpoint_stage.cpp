@@ -1,0 +1,163 @@
+#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
+
+#include <cmath>
+
+namespace tcestd::est {
+
+AdaptiveParams TouchpointStage::adaptive_params(const Params& p) {
+  AdaptiveParams a = p.adaptive;
+  a.actuator = p.actuator;
+  a.friction = p.friction;
+  a.period_s = p.period_s;
+  a.touchpoint_min_m = p.touchpoint_min_m;
+  a.touchpoint_max_m = p.touchpoint_max_m;
+  a.initial_touchpoint_m = p.initial_touchpoint_m;
+  return a;
+}
+
+BacksteppingParams TouchpointStage::backstepping_params(const Params& p) {
+  BacksteppingParams b = p.backstepping;
+  b.actuator = p.actuator;
+  b.friction = p.friction;
+  b.period_s = p.period_s;
+  b.touchpoint_min_m = p.touchpoint_min_m;
+  b.touchpoint_max_m = p.touchpoint_max_m;
+  b.initial_touchpoint_m = p.initial_touchpoint_m;
+  return b;
+}
+
+DirectParams TouchpointStage::direct_params(const Params& p) {
+  DirectParams d = p.direct;
+  d.nominal_touchpoint_m = std::isfinite(p.initial_touchpoint_m) ? p.initial_touchpoint_m
+                                                                 : p.actuator.nominal_touchpoint_m;
+  d.period_s = p.period_s;
+  return d;
+}
+
+TouchpointStage::TouchpointStage(const Params& p)
+    : p_(p),
+      model_(p.actuator),
+      trigger_(p.trigger),
+      adaptive_(adaptive_params(p)),
+      backstepping_(backstepping_params(p)),
+      direct_(direct_params(p)) {
+  vel_alpha_ = p.velocity_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.velocity_filter_tau_s)
+                                             : 1.0;
+}
+
+void TouchpointStage::reset() {
+  trigger_.reset();
+  adaptive_.reset();
+  backstepping_.reset();
+  direct_.reset();
+  have_prev_ = false;
+  ball_vel_ = 0.0;
+}
+
+TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
+  TouchpointStageOutput out;
+  if (p_.scheme == TouchpointScheme::kOff) return out;
+  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(p_.period_s * 1e9));
+
+  // Cam volts to angles and ball position, eqs. (2.3), (2.6)-(2.7); the calibration is
+  // configuration (actuator.cam_sensor_*).
+  const bool actuator_ok = in.motor_voltage.valid && in.cam_position.valid &&
+                           std::isfinite(in.motor_voltage.value) &&
+                           std::isfinite(in.cam_position.value);
+  const double theta2 = model_.cam_angle_rad(in.cam_position.value);
+  const double theta1 = model_.motor_angle_rad(theta2);
+  const double ball = model_.ball_m(theta2);
+  // A gap longer than 1.5 periods restarts the velocity filter (and the estimators' filters).
+  const bool contiguous =
+      have_prev_ && in.time_ns - last_ns_ > 0 && in.time_ns - last_ns_ < period_ns * 3 / 2;
+  if (actuator_ok) {
+    if (contiguous) {
+      ball_vel_ += vel_alpha_ * ((ball - ball_prev_) / p_.period_s - ball_vel_);
+    } else {
+      ball_vel_ = 0.0;
+    }
+    ball_prev_ = ball;
+    last_ns_ = in.time_ns;
+    have_prev_ = true;
+  } else {
+    have_prev_ = false;
+  }
+  const bool inputs_ok = actuator_ok && contiguous;
+  out.ball_m = actuator_ok ? ball : out.ball_m;
+  out.ball_velocity_mps = inputs_ok ? ball_vel_ : out.ball_velocity_mps;
+
+  // Table 2.1.
+  TriggerInput ti;
+  ti.vehicle_speed_mps = in.vehicle_speed_mps;
+  ti.vehicle_speed_valid = in.vehicle_speed_valid;
+  ti.motor_voltage_v = in.motor_voltage.value;
+  ti.ball_velocity_mps = ball_vel_;
+  ti.ball_m = ball;
+  ti.actuator_valid = inputs_ok;
+  ti.nominal_touchpoint_m = p_.actuator.nominal_touchpoint_m;
+  // A role the vehicle does not provide drops its condition; one provided but stale fails it.
+  ti.motor_brake = in.motor_brake_configured && in.motor_brake.value > 0.5;
+  ti.motor_brake_known = !in.motor_brake_configured || in.motor_brake.valid;
+  ti.steering_angle_rad = in.steering_configured ? in.steering_angle.value : 0.0;
+  ti.steering_known = !in.steering_configured || in.steering_angle.valid;
+  ti.vehicle_brake = in.brake_configured && in.brake_switch.value > 0.5;
+  ti.vehicle_brake_known = !in.brake_configured || in.brake_switch.valid;
+  ti.slip_rpm = in.slip_rpm;
+  ti.slip_valid = in.slip_valid;
+  ti.dt_s = p_.period_s;
+  const TriggerOutput trig = trigger_.step(ti);
+  out.trigger = trig.conditions;
+
+  bool valid = false, converged = false, at_bound = false;
+  double x_ct = std::numeric_limits<double>::quiet_NaN(), sd = std::numeric_limits<double>::quiet_NaN();
+  const double motor_speed = ball_vel_ / model_.ball_per_motor_rad_m();
+  switch (p_.scheme) {
+    case TouchpointScheme::kAdaptive: {
+      const AdaptiveOutput a = adaptive_.step(AdaptiveInput{
+          in.motor_voltage.value, theta1, motor_speed, ball, ball_vel_, trig.active, inputs_ok});
+      valid = a.valid;
+      converged = a.converged;
+      at_bound = a.at_bound;
+      x_ct = a.x_ct_m;
+      sd = a.sd_m;
+      break;
+    }
+    case TouchpointScheme::kBackstepping: {
+      const BacksteppingOutput b = backstepping_.step(
+          BacksteppingInput{in.motor_voltage.value, theta1, ball, trig.active, inputs_ok});
+      valid = b.valid;
+      converged = b.converged;
+      at_bound = b.at_bound;
+      x_ct = b.x_ct_m;
+      sd = b.sd_m;
+      break;
+    }
+    case TouchpointScheme::kDirect: {
+      const DirectOutput d = direct_.step(DirectInput{ball, ball_vel_, inputs_ok, in.slip_rpm,
+                                                      in.slip_valid, in.vehicle_speed_mps,
+                                                      in.vehicle_speed_valid});
+      valid = d.valid;
+      converged = d.valid;
+      x_ct = d.x_ct_m;
+      break;
+    }
+    case TouchpointScheme::kOff: break;
+  }
+  // The direct method has its own window instead of Table 2.1: "active" is its search.
+  const bool active = p_.scheme == TouchpointScheme::kDirect ? false : trig.active;
+  if (active) out.flags |= touchpoint_flag::kActive;
+  if (valid && !active) out.flags |= touchpoint_flag::kHeld;
+  if (converged) out.flags |= touchpoint_flag::kConverged;
+  if (at_bound) out.flags |= touchpoint_flag::kAtBound;
+  if (!inputs_ok) out.flags |= touchpoint_flag::kRejected;
+  out.valid = valid;
+  if (valid) {
+    out.x_ct_m = x_ct;
+    out.x_0_m = x_ct - p_.actuator.nominal_touchpoint_m;  // eq. (2.8)
+    out.x_ct_v = model_.cam_volts(model_.cam_angle_at_ball_rad(x_ct));
+    out.sd_m = sd;
+  }
+  return out;
+}
+
+}  // namespace tcestd::est

@@ -1,0 +1,56 @@
+// A simulated clutch actuator for the touchpoint tests: the continuous model (2.17)-(2.18)
+// with the piecewise-linear spring (2.11), integrated by RK4 with many substeps per sample so
+// that it is independent of the estimators' matrix exponential.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "tcestd/estimators/touchpoint/actuator_model.hpp"
+#include "tcestd/estimators/touchpoint/friction.hpp"
+
+namespace tcestd::test {
+
+struct SimActuator {
+  est::ActuatorParams p;
+  est::ActuatorModel m;
+  double x_ct;            ///< true touchpoint (m)
+  bool linear = false;    ///< true: load K theta + d everywhere (the linear model of 2.19)
+  const est::Friction* friction = nullptr;  ///< kinetic ball-ramp friction (2.32), if set
+  double th = 0, om = 0, cur = 0;  ///< theta_1, omega_1, i
+
+  SimActuator(const est::ActuatorParams& pp, double touchpoint) : p(pp), m(pp), x_ct(touchpoint) {}
+
+  double load(double theta1, double omega1) const {
+    const double d = m.d_from_touchpoint(x_ct);
+    const double lin = m.stiffness_nm_per_rad() * theta1 + d;  // eq. (2.16)
+    const double spring = linear ? lin : std::max(lin, 0.0);     // eq. (2.11)
+    if (!friction || spring <= 0.0) return spring;
+    const double f_n = spring / m.torque_per_force_m();
+    return spring + m.torque_per_force_m() *
+                        friction->kinetic(omega1 * m.ball_per_motor_rad_m(), f_n);  // (2.28)
+  }
+  void deriv(double t1, double w, double i, double u, double& dt1, double& dw, double& di) const {
+    dt1 = w;
+    dw = (p.torque_constant_nm_per_a * i - p.motor_damping_nms * w - load(t1, w)) /
+         p.motor_inertia_kgm2;                                                       // (2.18)
+    di = (u - p.motor_resistance_ohm * i - p.back_emf_v_s_per_rad * w) / p.motor_inductance_h;  // (2.17)
+  }
+  void advance(double u, double period, int sub = 400) {
+    const double h = period / sub;
+    for (int k = 0; k < sub; ++k) {
+      double a1, b1, c1, a2, b2, c2, a3, b3, c3, a4, b4, c4;
+      deriv(th, om, cur, u, a1, b1, c1);
+      deriv(th + h / 2 * a1, om + h / 2 * b1, cur + h / 2 * c1, u, a2, b2, c2);
+      deriv(th + h / 2 * a2, om + h / 2 * b2, cur + h / 2 * c2, u, a3, b3, c3);
+      deriv(th + h * a3, om + h * b3, cur + h * c3, u, a4, b4, c4);
+      th += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+      om += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+      cur += h / 6 * (c1 + 2 * c2 + 2 * c3 + c4);
+    }
+  }
+  double cam_volts() const { return m.cam_volts(th / p.reduction_ratio); }
+  double ball() const { return m.ball_m(th / p.reduction_ratio); }
+};
+
+}  // namespace tcestd::test

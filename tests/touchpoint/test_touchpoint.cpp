@@ -1,0 +1,490 @@
+// Touchpoint estimators (Ch. 2-3 and the direct baseline) on analytic cases.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "sim_actuator.hpp"
+#include "tcestd/estimators/touchpoint/adaptive.hpp"
+#include "tcestd/estimators/touchpoint/backstepping.hpp"
+#include "tcestd/estimators/touchpoint/direct.hpp"
+#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/trigger.hpp"
+#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
+
+using namespace tcestd::est;
+using tcestd::test::SimActuator;
+
+namespace {
+
+constexpr double kT = 0.01;
+
+AdaptiveParams adaptive_params(FrictionModel fm = FrictionModel::kNone) {
+  AdaptiveParams p;
+  p.friction.model = fm;
+  p.period_s = kT;
+  return p;
+}
+
+// A voltage that holds the actuator beyond the touchpoint and keeps it moving a little.
+double drive_voltage(int k) { return 8.0 + 1.5 * std::sin(0.7 * k * kT) + 0.8 * std::sin(5.3 * k * kT); }
+
+AdaptiveInput adaptive_input(const ActuatorModel& m, double u, double cam_v, double vel_mps,
+                             bool adapt) {
+  const double th2 = m.cam_angle_rad(cam_v);
+  return AdaptiveInput{u, m.motor_angle_rad(th2), vel_mps / m.ball_per_motor_rad_m(), m.ball_m(th2),
+                       vel_mps, adapt, true};
+}
+
+}  // namespace
+
+TEST_CASE("ZOH discretization by the augmented exponential matches a fine integration",
+          "[touchpoint][model]") {
+  const ActuatorParams ap;
+  const ActuatorModel m(ap);
+  const DiscreteActuator d = m.discretize(kT);
+  // Column j of A_d is the state after T from e_j with no input; B_ud the state from rest
+  // under u = 1; B_dd under d = 1. Integrate the continuous (2.19) by RK4, fine steps.
+  auto integrate = [&](ActuatorVector x, double u, double dd) {
+    const int n = 20000;
+    const double h = kT / n;
+    for (int k = 0; k < n; ++k) {
+      auto f = [&](const ActuatorVector& s) { return ActuatorVector(m.a() * s + m.b_u() * u + m.b_d() * dd); };
+      const ActuatorVector k1 = f(x), k2 = f(x + h / 2 * k1), k3 = f(x + h / 2 * k2), k4 = f(x + h * k3);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    return x;
+  };
+  for (int j = 0; j < 3; ++j) {
+    const ActuatorVector col = integrate(ActuatorVector::Unit(j), 0.0, 0.0);
+    for (int i = 0; i < 3; ++i) CHECK(d.a_d(i, j) == Approx(col(i)).margin(1e-9).epsilon(1e-9));
+  }
+  const ActuatorVector bu = integrate(ActuatorVector::Zero(), 1.0, 0.0);
+  const ActuatorVector bd = integrate(ActuatorVector::Zero(), 0.0, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(d.b_ud(i) == Approx(bu(i)).epsilon(1e-8).margin(1e-12));
+    CHECK(d.b_dd(i) == Approx(bd(i)).epsilon(1e-8).margin(1e-12));
+  }
+  // (2.16): K and d at the nominal touchpoint balance at the nominal touchpoint's angle.
+  const double th1 = m.motor_angle_rad(m.cam_angle_at_ball_rad(ap.nominal_touchpoint_m));
+  CHECK(m.stiffness_nm_per_rad() * th1 + m.d_from_touchpoint(ap.nominal_touchpoint_m) ==
+        Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("a constant d is recovered from a simulated linear actuator to 1e-6 relative",
+          "[touchpoint][adaptive]") {
+  AdaptiveParams p = adaptive_params();
+  p.gamma = 1.0;
+  p.tau = 1e-3;
+  AdaptiveTouchpoint est(p);
+  const double x_true = 1.83e-3;
+  SimActuator sim(p.actuator, x_true);
+  sim.linear = true;  // the plant is exactly (2.19)
+  const double d_true = est.model().d_from_touchpoint(x_true);
+  AdaptiveOutput o;
+  for (int k = 0; k < 400; ++k) {
+    const double u = drive_voltage(k);
+    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    in.ball_m = 1.0;  // linear plant: always "engaged"
+    o = est.step(in);
+    sim.advance(u, kT);
+  }
+  CHECK(std::fabs(o.d_nm - d_true) / std::fabs(d_true) < 1e-6);
+  CHECK(std::fabs(o.x_ct_m - x_true) / x_true < 1e-6);
+  CHECK(o.converged);
+  CHECK(o.valid);
+}
+
+TEST_CASE("the projection clips at the bounds and leaves them again", "[touchpoint][adaptive]") {
+  AdaptiveParams p = adaptive_params();
+  p.gamma = 0.5;
+  p.touchpoint_min_m = 1.2e-3;
+  p.touchpoint_max_m = 1.8e-3;
+  AdaptiveTouchpoint est(p);
+  SimActuator sim(p.actuator, 2.2e-3);  // beyond the upper bound
+  sim.linear = true;
+  AdaptiveOutput o;
+  int at_bound = 0;
+  for (int k = 0; k < 300; ++k) {
+    const double u = drive_voltage(k);
+    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    in.ball_m = 1.0;
+    o = est.step(in);
+    at_bound += o.at_bound;
+    sim.advance(u, kT);
+  }
+  CHECK(o.x_ct_m == Approx(1.8e-3).epsilon(1e-12));
+  CHECK(o.at_bound);
+  CHECK(at_bound > 100);
+  // The printed (2.24) would freeze here for good; the projection follows the touchpoint back.
+  sim.x_ct = 1.5e-3;
+  for (int k = 300; k < 700; ++k) {
+    const double u = drive_voltage(k);
+    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    in.ball_m = 1.0;
+    o = est.step(in);
+    sim.advance(u, kT);
+  }
+  CHECK_FALSE(o.at_bound);
+  CHECK(o.x_ct_m == Approx(1.5e-3).epsilon(1e-6));
+}
+
+TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][adaptive]") {
+  AdaptiveParams p = adaptive_params();
+  p.gamma = 0.5;
+  AdaptiveTouchpoint est(p);
+  SimActuator sim(p.actuator, 1.7e-3);
+  sim.linear = true;
+  AdaptiveOutput o;
+  for (int k = 0; k < 300; ++k) {
+    const double u = drive_voltage(k);
+    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    in.ball_m = 1.0;
+    o = est.step(in);
+    sim.advance(u, kT);
+  }
+  const double held = o.x_ct_m;
+  REQUIRE(o.valid);
+  sim.x_ct = 1.4e-3;  // the touchpoint moves while the trigger is off: the estimate holds
+  for (int k = 300; k < 400; ++k) {
+    const double u = drive_voltage(k);
+    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, false);
+    in.ball_m = 1.0;
+    o = est.step(in);
+    CHECK_FALSE(o.adapted);
+    sim.advance(u, kT);
+  }
+  CHECK(o.x_ct_m == held);
+  CHECK(o.valid);
+  AdaptiveInput bad = adaptive_input(est.model(), std::nan(""), sim.cam_volts(), 0.0, true);
+  o = est.step(bad);
+  CHECK(o.rejected);
+  CHECK(o.x_ct_m == held);
+  bad = adaptive_input(est.model(), 1.0, INFINITY, 0.0, true);
+  o = est.step(bad);
+  CHECK(o.rejected);
+  CHECK(std::isfinite(o.x_ct_m));
+}
+
+TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0", "[touchpoint][friction]") {
+  FrictionParams p;
+  const Friction f(p);
+  const double fn = 1.0e4;
+  const double fs = p.stiction_n + p.stiction_per_load * fn;
+  const double fc = p.coulomb_n + p.coulomb_per_load * fn;
+  // Kinetic above v_0, with the sign of v (2.33, Stribeck decaying: seed-notes item 1).
+  const FrictionResult kin = f.force(2e-3, fn, 0.0);
+  CHECK(kin.branch == FrictionBranch::kKinetic);
+  CHECK(kin.f_f_n == Approx(fc + (fs - fc) * std::exp(-4.0) + p.viscous_n_s_per_m * 2e-3));
+  CHECK(f.force(-2e-3, fn, 0.0).f_f_n == Approx(-kin.f_f_n));
+  // Far above v_s the level approaches the Coulomb level plus viscous.
+  CHECK(f.kinetic(0.05, fn) == Approx(fc + p.viscous_n_s_per_m * 0.05).epsilon(1e-9));
+  // Static inside the band: F_f = -F_e.
+  const FrictionResult st = f.force(1e-4, fn, 0.3 * fs);
+  CHECK(st.branch == FrictionBranch::kStatic);
+  CHECK(st.f_f_n == Approx(-0.3 * fs));
+  // At the stiction limit: -F_s sign(F_e), continuous with -F_e at |F_e| = F_s.
+  const FrictionResult br = f.force(-1e-4, fn, 2.0 * fs);
+  CHECK(br.branch == FrictionBranch::kBreakaway);
+  CHECK(br.f_f_n == Approx(-fs));
+  CHECK(f.force(0.0, fn, fs * (1 - 1e-12)).f_f_n == Approx(f.force(0.0, fn, fs * (1 + 1e-12)).f_f_n));
+  CHECK(f.force(0.0, fn, -fs * (1 - 1e-12)).f_f_n == Approx(fs));
+  // At v_0: the breakaway value F_s and the kinetic F_g(v_0) differ only by what the Stribeck
+  // curve and the viscous term have shed by v_0; it vanishes as v_0/v_s -> 0.
+  const double v0 = p.static_velocity_mps;
+  const double inside = f.force(v0, fn, -2.0 * fs).f_f_n;           // |v| <= v_0: breakaway
+  const double outside = f.force(v0 * (1 + 1e-9), fn, -2.0 * fs).f_f_n;  // kinetic
+  CHECK(inside == Approx(fs));
+  const double jump = (fs - fc) * (1 - std::exp(-std::pow(v0 / p.stribeck_velocity_mps, 2.0))) +
+                      -p.viscous_n_s_per_m * v0;
+  CHECK(inside - outside == Approx(jump).epsilon(1e-6));
+  FrictionParams q = p;
+  q.static_velocity_mps = 1e-6;
+  q.viscous_n_s_per_m = 0.0;
+  const Friction g(q);
+  CHECK(g.force(1e-6, fn, -2 * fs).f_f_n - g.force(1e-6 * (1 + 1e-9), fn, -2 * fs).f_f_n ==
+        Approx(0.0).margin(1e-3 * fs));
+  // GKF: static only at exactly zero; Coulomb: constant level with the sign of v.
+  p.model = FrictionModel::kGkf;
+  CHECK(Friction(p).force(1e-6, fn, 0.0).branch == FrictionBranch::kKinetic);
+  CHECK(Friction(p).force(0.0, fn, 0.0).branch == FrictionBranch::kStatic);
+  p.model = FrictionModel::kCoulomb;
+  CHECK(Friction(p).force(-1e-6, fn, 0.0).f_f_n == Approx(-fc));
+  CHECK(Friction(p).force(0.0, fn, 0.0).f_f_n == 0.0);
+}
+
+TEST_CASE("the friction correction recovers the touchpoint under kinetic friction",
+          "[touchpoint][adaptive][friction]") {
+  // The plant carries MGKF friction on a slow release; the estimator with the same model
+  // (fed through G_d, the (2.28)-(2.29) correction) recovers x_ct, the one without does not.
+  for (FrictionModel fm : {FrictionModel::kMgkf, FrictionModel::kNone}) {
+    AdaptiveParams p = adaptive_params(fm);
+    p.gamma = 0.2;
+    AdaptiveTouchpoint est(p);
+    const double x_true = 1.6e-3;
+    const ActuatorModel& m = est.model();
+    const Friction truth(FrictionParams{});
+    // Quasi-static release at -2 mm/s from 0.6 mm beyond the touchpoint: per sample, the
+    // actuator state that (2.18) balances with the friction-laden load, and the ZOH voltage
+    // that holds it (the simulated controller).
+    const double vb = -1e-3;
+    AdaptiveOutput o;
+    // The integrated plant with friction, driven by the voltage that would hold a constant
+    // release velocity quasi-statically (ZOH per sample).
+    SimActuator sim(p.actuator, x_true);
+    sim.friction = &truth;
+    est.reset();
+    sim.th = (x_true + 1.0e-3 - m.ball_m(0.0)) / m.ball_per_motor_rad_m();
+    sim.om = vb / m.ball_per_motor_rad_m();
+    double fric_force = 0.0;
+    for (int k = 0; k < 95; ++k) {
+      const double w = vb / m.ball_per_motor_rad_m();
+      const double fn = p.actuator.clutch_stiffness_n_per_m * std::max(sim.ball() - x_true, 0.0);
+      fric_force = truth.kinetic(vb, fn);
+      const double tl = m.torque_per_force_m() * (fn + fric_force);
+      const double i = (tl + p.actuator.motor_damping_nms * w) / p.actuator.torque_constant_nm_per_a;
+      const double u = p.actuator.motor_resistance_ohm * i + p.actuator.back_emf_v_s_per_rad * w;
+      if (k == 0) sim.cur = i;
+      const double v_actual = sim.om * m.ball_per_motor_rad_m();
+      AdaptiveInput in = adaptive_input(m, u, sim.cam_volts(), v_actual, k > 40);
+      o = est.step(in);
+      sim.advance(u, kT, 100);
+    }
+    INFO("friction " << fric_force << " N, error " << (o.x_ct_m - x_true) * 1e6 << " um");
+    if (fm == FrictionModel::kMgkf)
+      CHECK(std::fabs(o.x_ct_m - x_true) < 0.02 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
+    else
+      CHECK(std::fabs(o.x_ct_m - x_true) > 0.5 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
+  }
+}
+
+TEST_CASE("reported SD agrees with the actual error over many seeds", "[touchpoint][adaptive][stats]") {
+  AdaptiveParams p = adaptive_params();
+  p.gamma = 0.05;
+  const ActuatorModel m(p.actuator);
+  const double noise_v = 0.005;  // cam sensor noise (V)
+  int n = 0, in1 = 0, in2 = 0, conv = 0, conv_bad = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    std::uniform_real_distribution<double> ux(1.3e-3, 1.9e-3);
+    const double x_true = ux(rng);
+    AdaptiveTouchpoint est(p);
+    SimActuator sim(p.actuator, x_true);
+    sim.linear = true;
+    const int steps = 100 + static_cast<int>(seed % 7) * 40;
+    AdaptiveOutput o;
+    for (int k = 0; k < steps; ++k) {
+      const double u = drive_voltage(k);
+      AdaptiveInput in = adaptive_input(m, u, sim.cam_volts() + noise_v * nd(rng), 0.0, k > 30);
+      in.ball_m = 1.0;
+      o = est.step(in);
+      sim.advance(u, kT, 40);
+    }
+    const double err = std::fabs(o.x_ct_m - x_true);
+    ++n;
+    in1 += err < o.sd_m;
+    in2 += err < 2.0 * o.sd_m;
+    if (o.converged) {
+      ++conv;
+      conv_bad += err > 3.0 * p.converged_sd_m;
+    }
+  }
+  INFO("within 1 SD: " << in1 << "/" << n << ", within 2 SD: " << in2 << "/" << n
+                       << ", converged " << conv << " (bad " << conv_bad << ")");
+  CHECK(in1 > 0.55 * n);
+  CHECK(in1 < 0.85 * n);
+  CHECK(in2 > 0.90 * n);
+  CHECK(conv > 0);
+  CHECK(conv_bad <= conv / 50);
+}
+
+TEST_CASE("a 0.12 V cam offset moves the estimate by the geometry's amount", "[touchpoint][drift]") {
+  AdaptiveParams p = adaptive_params();
+  p.gamma = 0.5;
+  const ActuatorModel m(p.actuator);
+  const double expected = m.ball_m(0.12 / p.actuator.cam_sensor_gain_v_per_rad) - m.ball_m(0.0);
+  CHECK(expected == Approx(0.1e-3).epsilon(1e-9));  // the dissertation's "about 0.1 mm"
+  double est_x[2];
+  for (int c = 0; c < 2; ++c) {
+    AdaptiveTouchpoint est(p);
+    SimActuator sim(p.actuator, 1.6e-3);
+    sim.linear = true;
+    AdaptiveOutput o;
+    for (int k = 0; k < 400; ++k) {
+      const double u = drive_voltage(k);
+      AdaptiveInput in = adaptive_input(m, u, sim.cam_volts() + 0.12 * c, 0.0, true);
+      in.ball_m = 1.0;
+      o = est.step(in);
+      sim.advance(u, kT);
+    }
+    est_x[c] = o.x_ct_m;
+  }
+  CHECK(est_x[1] - est_x[0] == Approx(expected).epsilon(1e-6));
+}
+
+TEST_CASE("canonical vs deadbeat closed loops (3.31)-(3.32), Fig. 3.3 pole sets",
+          "[touchpoint][backstepping]") {
+  const Eigen::Vector3d b(0, 0, 1);
+  const Eigen::RowVector3d c(1, 0, 0);
+  // (3.32) with the text's numbers for poles at 0.6.
+  const Eigen::Matrix3d m06 = canonical_closed_loop(0.6);
+  CHECK(-m06(2, 0) == Approx(-0.216));
+  CHECK(-m06(2, 1) == Approx(1.08));
+  CHECK(-m06(2, 2) == Approx(-1.8));
+  auto run = [&](const Eigen::Matrix3d& a, int steps, int& settle) {
+    Eigen::Vector3d z = Eigen::Vector3d::Zero();
+    double y = 0;
+    settle = -1;
+    for (int k = 1; k <= steps; ++k) {
+      z = a * z + b * 1.0;  // r = 1, no estimation error
+      y = c * z;
+      if (settle < 0 && std::fabs(y - 1.0) < 1e-12) settle = k;
+      if (std::fabs(y - 1.0) >= 1e-12) settle = -1;
+    }
+    return y;
+  };
+  int s_db = 0, s06 = 0, s03 = 0;
+  CHECK(run(deadbeat_closed_loop(), 50, s_db) == Approx(1.0).epsilon(1e-15));
+  CHECK(s_db == 3);  // deadbeat: exact within three steps
+  const double y06 = run(m06, 400, s06), y03 = run(canonical_closed_loop(0.3), 400, s03);
+  CHECK(s06 < 0);
+  CHECK(s03 < 0);
+  // The canonical loops converge to r / (1 + m_1 + m_2 + m_3) = r / (1 - p)^3, not to r.
+  CHECK(y06 == Approx(1.0 / std::pow(0.4, 3)).epsilon(1e-9));
+  CHECK(y03 == Approx(1.0 / std::pow(0.7, 3)).epsilon(1e-9));
+  // ... and slower: distance from their final value after 3 and 10 steps.
+  int dummy;
+  CHECK(std::fabs(run(m06, 10, dummy) - y06) > std::fabs(run(canonical_closed_loop(0.3), 10, dummy) - y03));
+  CHECK(std::fabs(run(canonical_closed_loop(0.3), 3, dummy) - y03) > 0.1);
+  // With all poles at 0 the canonical loop is the deadbeat one.
+  CHECK(canonical_closed_loop(0.0).isApprox(deadbeat_closed_loop()));
+}
+
+TEST_CASE("deadbeat backstepping tracks exactly within three steps of the estimate converging",
+          "[touchpoint][backstepping]") {
+  BacksteppingParams p;
+  p.friction.model = FrictionModel::kNone;
+  p.forgetting = 1.0;
+  p.initial_covariance = 1e6;
+  p.kappa = 1e-12;
+  p.touchpoint_min_m = 0.5e-3;
+  p.touchpoint_max_m = 3e-3;
+  DeadbeatBackstepping bs(p);
+  const ActuatorParams& a = p.actuator;
+  const double x_true = 1.7e-3;
+  const double d = bs.model().d_from_touchpoint(x_true);
+  // The plant is the Euler model (3.6) itself, as in the text's Fig. 3.3-3.9.
+  double x1 = 40.0, x2 = 0.0, x3 = 0.0;
+  auto ref = [](int k) { return 40.0 + 5.0 * std::sin(0.02 * k); };
+  int converged_at = -1;
+  double max_err_after = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    BacksteppingControlInput in{x1, x2, x3, ref(k + 3), true, true, true};
+    const BacksteppingControlOutput o = bs.control(in);
+    REQUIRE_FALSE(o.refused);
+    if (converged_at < 0 && std::fabs(o.d_nm - d) < 1e-9 * std::fabs(d)) converged_at = k;
+    if (converged_at >= 0 && k >= converged_at + 3)
+      max_err_after = std::max(max_err_after, std::fabs(x1 - ref(k)));
+    // Plant (3.6), unsaturated command.
+    const double u = o.u_unsaturated_v;
+    const double nx1 = x1 + kT * x2;
+    const double nx2 = x2 + kT * (x3 + bs.g2(x1, x2, 0.0) + d * bs.f2());
+    const double nx3 = x3 + kT * (bs.beta() * u + bs.g3(x2, x3));
+    x1 = nx1, x2 = nx2, x3 = nx3;
+  }
+  (void)a;
+  REQUIRE(converged_at >= 0);
+  CHECK(converged_at < 5);
+  CHECK(max_err_after < 1e-6);
+  // Stale inputs: a clear refusal, no command.
+  BacksteppingControlInput stale{x1, x2, x3, 40.0, true, true, false};
+  const BacksteppingControlOutput r = bs.control(stale);
+  CHECK(r.refused);
+  CHECK(std::isnan(r.u_v));
+}
+
+TEST_CASE("backstepping estimation-only recovers d from cam position and voltage",
+          "[touchpoint][backstepping]") {
+  BacksteppingParams p;
+  p.friction.model = FrictionModel::kNone;
+  DeadbeatBackstepping bs(p);
+  const double x_true = 1.65e-3;
+  SimActuator sim(p.actuator, x_true);
+  sim.linear = true;
+  BacksteppingOutput o;
+  for (int k = 0; k < 1500; ++k) {
+    const double u = drive_voltage(k);
+    const double th2 = bs.model().cam_angle_rad(sim.cam_volts());
+    o = bs.step(BacksteppingInput{u, bs.model().motor_angle_rad(th2), 1.0, true, true});
+    sim.advance(u, kT);
+  }
+  INFO("x_ct " << o.x_ct_m << " sd " << o.sd_m);
+  // Euler (3.5) on a plant whose electrical pole is faster than T: close, not exact.
+  CHECK(std::fabs(o.x_ct_m - x_true) < 0.01 * x_true);
+}
+
+TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpoint][direct]") {
+  DirectParams p;
+  p.detection_lag_s = 0.0;
+  p.average_gain = 1.0;
+  DirectDetection dd(p);
+  const double x_true = 1.55e-3;
+  DirectOutput o;
+  for (int e = 0; e < 3; ++e) {
+    double xb = 0.5e-3;
+    for (int k = 0; k < 400; ++k) {
+      const double vb = k < 100 ? 0.0 : 2e-3;
+      xb += vb * 0.01;
+      const double slip = 20.0 - (xb > x_true ? 2e4 * (xb - x_true) * 1e3 / 1e3 : 0.0);
+      o = dd.step(DirectInput{xb, vb, true, slip, true, 10.0, true});
+      if (xb > 2.5e-3) break;
+    }
+  }
+  CHECK(o.valid);
+  CHECK(o.detections == 3);
+  // Detected at the first sample with slip drop > 8 rpm: 0.4 um past the touchpoint per rpm.
+  CHECK(o.x_ct_m == Approx(x_true + 8.0 / 2e4).margin(2.1e-5));
+}
+
+TEST_CASE("trigger: every Table 2.1 condition gates estimation", "[touchpoint][trigger]") {
+  TriggerParams p;
+  p.min_dwell_s = 0.0;
+  TouchpointTrigger t(p);
+  TriggerInput in;
+  in.vehicle_speed_mps = 10;
+  in.vehicle_speed_valid = true;
+  in.motor_voltage_v = -1.0;
+  in.ball_velocity_mps = -1e-3;
+  in.ball_m = 2e-3;
+  in.actuator_valid = true;
+  in.nominal_touchpoint_m = 1.5e-3;
+  in.slip_rpm = 50;
+  in.slip_valid = true;
+  CHECK(t.step(in).active);
+  auto fails = [&](auto mutate) {
+    TriggerInput j = in;
+    mutate(j);
+    t.reset();
+    return !t.step(j).active;
+  };
+  CHECK(fails([](TriggerInput& j) { j.vehicle_speed_mps = 1.0; }));
+  CHECK(fails([](TriggerInput& j) { j.motor_voltage_v = 0.5; }));
+  CHECK(fails([](TriggerInput& j) { j.ball_velocity_mps = 1e-4; }));
+  CHECK(fails([](TriggerInput& j) { j.ball_velocity_mps = -1e-2; }));
+  CHECK(fails([](TriggerInput& j) { j.ball_m = 1.4e-3; }));
+  CHECK(fails([](TriggerInput& j) { j.motor_brake = true; }));
+  CHECK(fails([](TriggerInput& j) { j.steering_angle_rad = 0.3; }));
+  CHECK(fails([](TriggerInput& j) { j.vehicle_brake = true; }));
+  CHECK(fails([](TriggerInput& j) { j.slip_rpm = 2.0; }));
+  CHECK(fails([](TriggerInput& j) { j.slip_rpm = 400.0; }));
+  CHECK(fails([](TriggerInput& j) { j.motor_voltage_v = std::nan(""); }));
+  CHECK(fails([](TriggerInput& j) { j.vehicle_brake_known = false; }));
+  // The dwell: conditions must hold min_dwell_s first.
+  p.min_dwell_s = 0.05;
+  TouchpointTrigger d(p);
+  int first = -1;
+  for (int k = 0; k < 10; ++k)
+    if (d.step(in).active && first < 0) first = k;
+  CHECK(first == 4);  // five samples held: 0.05 s
+}

@@ -1,0 +1,67 @@
+// No heap allocation inside step(): a replacement global operator new counts every
+// allocation of this test program; the pipeline with each touchpoint scheme runs many ticks
+// after a warm-up and the count must not move.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "tcestd/estimators/pipeline.hpp"
+
+namespace {
+std::atomic<long> g_allocs{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace tcestd::est;
+
+namespace {
+Snapshot snapshot(int k) {
+  Snapshot s;
+  s.time_ns = static_cast<std::int64_t>(k) * 10'000'000;
+  const double w = 20.0 + 0.01 * k;
+  for (Role r : {Role::kWheelSpeedFl, Role::kWheelSpeedFr}) s[r] = {w, true};
+  for (Role r : {Role::kWheelSpeedRl, Role::kWheelSpeedRr}) s[r] = {w * 1.02, true};
+  s[Role::kAccelX] = {1.0, true};
+  s[Role::kMotorVoltage] = {-1.0 + std::sin(0.01 * k), true};
+  s[Role::kCamPosition] = {2.5 + 0.2 * std::sin(0.003 * k), k % 97 != 0};  // some stale ticks
+  s[Role::kEngineTorque] = {300.0, true};
+  s[Role::kTorqueRatio] = {3.0, true};
+  s[Role::kTirePressureFront] = {240e3, true};
+  s[Role::kTirePressureRear] = {240e3, true};
+  s[Role::kBrakeSwitch] = {0.0, true};
+  return s;
+}
+}  // namespace
+
+TEST_CASE("no allocation in the pipeline step with any touchpoint scheme", "[touchpoint][alloc]") {
+  for (TouchpointScheme scheme : {TouchpointScheme::kAdaptive, TouchpointScheme::kBackstepping,
+                                  TouchpointScheme::kDirect}) {
+    PipelineParams p;
+    p.touchpoint.scheme = scheme;
+    p.configured_inputs = ~0u;
+    Pipeline pipe(p);
+    for (int k = 0; k < 100; ++k) (void)pipe.step(snapshot(k));  // warm-up
+    const long before = g_allocs.load();
+    double sum = 0.0;
+    for (int k = 100; k < 20100; ++k) {
+      const Outputs o = pipe.step(snapshot(k));
+      sum += std::isfinite(o.x_ct_m) ? o.x_ct_m : 0.0;
+    }
+    const long after = g_allocs.load();
+    INFO("scheme " << static_cast<int>(scheme) << ", checksum " << sum);
+    CHECK(after - before == 0);
+  }
+}
