@@ -6,7 +6,14 @@ add_library(tcestd_estimators
   src/ctm1.cpp
   src/compensation.cpp
   src/ekf_ui.cpp
-  src/pipeline.cpp)
+  src/pipeline.cpp
+  src/actuator_model.cpp
+  src/friction.cpp
+  src/trigger.cpp
+  src/adaptive.cpp
+  src/backstepping.cpp
+  src/direct.cpp
+  src/touchpoint_stage.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

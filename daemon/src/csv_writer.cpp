@@ -9,7 +9,8 @@ namespace valid = est::valid;
 
 std::string CsvWriter::header() {
   return "t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_to_nm,mu_c,v_mps,r_ef_m,r_er_m,"
-         "clutch_state,slip_rpm,valid_bits,status_bits,stale_inputs";
+         "clutch_state,slip_rpm,valid_bits,status_bits,stale_inputs,x_ct_v,x_ct_sd_mm,tp_trigger,"
+         "tp_flags";
 }
 
 namespace {
@@ -80,6 +81,13 @@ bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
   p = put_uint(p, o.status_bits, 1);
   *p++ = ',';
   p = put_uint(p, o.stale_inputs, 1);
+  // Touchpoint columns, appended after the foundation's (docs/touchpoint.md).
+  p = put(p, o.x_ct_v, vb & valid::kTouchpoint, 4);
+  p = put(p, o.x_ct_sd_m * 1e3, vb & valid::kTouchpoint, 6);
+  *p++ = ',';
+  p = put_uint(p, o.tp_trigger, 1);
+  *p++ = ',';
+  p = put_uint(p, o.tp_flags, 1);
   *p++ = '\n';
   const auto n = static_cast<std::size_t>(p - buf);
   return std::fwrite(buf, 1, n, file) == n;

@@ -11,6 +11,7 @@
 
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/outputs.hpp"
+#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "tcestd/estimators/torque/clutch_state.hpp"
 #include "tcestd/estimators/torque/compensation.hpp"
 #include "tcestd/estimators/torque/ctm1.hpp"
@@ -49,6 +50,7 @@ struct PipelineParams {
   EkfUiParams ekf;
   TorqueParams torque;
   DrivelineParams driveline;
+  TouchpointParams touchpoint;  ///< Ch. 2-3 stage (scheme, trigger, friction, actuator)
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
 };
 
@@ -73,6 +75,9 @@ class Pipeline {
   Ctm1Torque ctm1_;
   EkfUi ekf_;
   ClutchState last_clutch_ = ClutchState::kUnknown;
+  TouchpointStage touchpoint_;
+
+  void touchpoint_stage(const Snapshot& s, Outputs& out);
 };
 
 }  // namespace tcestd::est
