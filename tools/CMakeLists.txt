@@ -1,1 +1,2 @@
 add_subdirectory(gendrive)
+add_subdirectory(tcsim)

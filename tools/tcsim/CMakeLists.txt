@@ -1,0 +1,17 @@
+# tcsim: the plant simulator (issue 3), the project's test track. The plant is a library so
+# the tests can drive it; it shares the CAN codec and the configuration loader (for layouts
+# and nominal values), never the estimators' code.
+add_library(tcestd_tcsim
+  src/actuator.cpp
+  src/vehicle.cpp
+  src/scenario.cpp
+  src/simulator.cpp)
+add_library(tcestd::tcsim ALIAS tcestd_tcsim)
+target_include_directories(tcestd_tcsim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tcestd_tcsim PUBLIC tcestd::can tcestd::config Eigen3::Eigen PRIVATE yaml-cpp)
+tcestd_warnings(tcestd_tcsim)
+
+add_executable(tcsim src/main.cpp)
+target_link_libraries(tcsim PRIVATE tcestd::tcsim)
+target_compile_definitions(tcsim PRIVATE TCSIM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+tcestd_warnings(tcsim)
