@@ -27,3 +27,13 @@ add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_re
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+
+# tcsim, the plant simulator (issue 3).
+tcestd_add_test(test_tcsim_actuator SOURCES tcsim/test_tcsim_actuator.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_vehicle SOURCES tcsim/test_tcsim_vehicle.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS tcestd::tcsim)
+add_executable(tcsim_logdump tcsim/logdump.cpp)
+target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
+tcestd_warnings(tcsim_logdump)
+add_test(NAME tcsim_readback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/readback.sh
+         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcsim_logdump> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

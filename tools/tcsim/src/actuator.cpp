@@ -21,7 +21,9 @@ double ClutchActuator::ball_position_at(double t) const {
   return p_.ball_ramp_gain * s + p_.ball_ramp_offset_m;  // eq. (2.7)
 }
 
-double ClutchActuator::ball_position() const { return ball_position_at(theta2()); }
+double ClutchActuator::ball_position() const {
+  return ball_position_at(theta2());
+}
 
 double ClutchActuator::ball_velocity() const {
   return p_.ball_ramp_gain * cam_slope(theta2()) * s_.omega1_radps / p_.reduction_ratio;
@@ -42,7 +44,9 @@ double ClutchActuator::spring_force(double e) const {
   return p_.clutch_stiffness_n_per_m * (e - ek * (1.0 - std::exp(-e / ek)));
 }
 
-double ClutchActuator::normal_force() const { return spring_force(ball_position() - touchpoint()); }
+double ClutchActuator::normal_force() const {
+  return spring_force(ball_position() - touchpoint());
+}
 
 void ClutchActuator::add_slip_energy(double joules) {
   slip_energy_j_ += joules;
@@ -180,14 +184,16 @@ double ActuatorController::update(double dt, double cam_v, ClutchRequest req, do
   // Motor brake: engaged once the position has settled on a steady reference, released as
   // soon as the reference moves away.
   if (brake_) {
-    if (std::fabs(target_ - ref_) > c_.brake_hold_band_rad || std::fabs(e) > 3 * c_.brake_hold_band_rad) {
+    if (std::fabs(target_ - ref_) > c_.brake_hold_band_rad ||
+        std::fabs(e) > 3 * c_.brake_hold_band_rad) {
       brake_ = false;
       settle_timer_ = 0.0;
     } else {
       prev_meas_ = meas;
       return 0.0;
     }
-  } else if (std::fabs(e) < c_.brake_hold_band_rad && std::fabs(target_ - ref_) < 0.5 * c_.brake_hold_band_rad) {
+  } else if (std::fabs(e) < c_.brake_hold_band_rad &&
+             std::fabs(target_ - ref_) < 0.5 * c_.brake_hold_band_rad) {
     settle_timer_ += dt;
     if (settle_timer_ >= c_.brake_settle_s) {
       brake_ = true;

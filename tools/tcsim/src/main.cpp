@@ -75,10 +75,14 @@ int main(int argc, char** argv) {
     if (a == "-h" || a == "--help") return usage(nullptr), 0;
     if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
     const char* v = argv[++i];
-    if (a == "--scenario") scenario_arg = v;
-    else if (a == "--config") config_path = v;
-    else if (a == "--out") out_path = v;
-    else if (a == "--truth") truth_path = v;
+    if (a == "--scenario")
+      scenario_arg = v;
+    else if (a == "--config")
+      config_path = v;
+    else if (a == "--out")
+      out_path = v;
+    else if (a == "--truth")
+      truth_path = v;
     else if (a == "--seed") {
       char* end = nullptr;
       seed = std::strtoull(v, &end, 10);
@@ -93,7 +97,8 @@ int main(int argc, char** argv) {
       if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
     std::sort(names.begin(), names.end());
     for (const auto& n : names) {
-      const auto s = tcestd::sim::load_scenario((fs::path(scenario_dir()) / (n + ".yaml")).string());
+      const auto s =
+          tcestd::sim::load_scenario((fs::path(scenario_dir()) / (n + ".yaml")).string());
       std::printf("%-22s %s\n", n.c_str(), s.scenario.description.c_str());
     }
     return 0;
@@ -102,9 +107,11 @@ int main(int argc, char** argv) {
     return usage("--scenario, --config and --out are required");
 
   std::string scenario_path = scenario_arg;
-  if (!fs::exists(scenario_path)) scenario_path = (fs::path(scenario_dir()) / (scenario_arg + ".yaml")).string();
+  if (!fs::exists(scenario_path))
+    scenario_path = (fs::path(scenario_dir()) / (scenario_arg + ".yaml")).string();
   if (!fs::exists(scenario_path)) {
-    std::fprintf(stderr, "%s: no such scenario (tcsim --list shows the shipped ones)\n", scenario_arg.c_str());
+    std::fprintf(stderr, "%s: no such scenario (tcsim --list shows the shipped ones)\n",
+                 scenario_arg.c_str());
     return 2;
   }
   const auto sl = tcestd::sim::load_scenario(scenario_path);
@@ -138,7 +145,8 @@ int main(int argc, char** argv) {
   const auto t_start = std::chrono::steady_clock::now();
   tcestd::sim::Simulator sim(tcestd::sim::PlantParams{}, sl.scenario, seed, cfg);
   const bool complete = sim.run(sink);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   bool ok = sink.ok();
   ok &= std::fclose(log) == 0;
   if (truth) ok &= std::fclose(truth) == 0;
@@ -146,9 +154,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tcsim: writing the output failed\n");
     return 1;
   }
-  std::fprintf(stderr, "tcsim: %s seed %llu: %.1f s simulated in %.2f s, %llu frames, %llu truth rows, %u engagements%s\n",
+  std::fprintf(stderr,
+               "tcsim: %s seed %llu: %.1f s simulated in %.2f s, %llu frames, %llu truth rows, %u "
+               "engagements%s\n",
                sl.scenario.name.c_str(), seed, sim.time(), wall,
-               static_cast<unsigned long long>(sim.frames()), static_cast<unsigned long long>(sink.rows()),
-               sim.actuator().engagements(), complete ? "" : " (stopped at max_duration_s)");
+               static_cast<unsigned long long>(sim.frames()),
+               static_cast<unsigned long long>(sink.rows()), sim.actuator().engagements(),
+               complete ? "" : " (stopped at max_duration_s)");
   return 0;
 }

@@ -23,15 +23,18 @@ struct Ctx {
   std::string file;
   std::vector<ScenarioError>* errors;
   void error(const YAML::Mark& m, const std::string& msg) const {
-    if (m.is_null()) errors->push_back({file, 0, 0, msg});
-    else errors->push_back({file, m.line + 1, m.column + 1, msg});
+    if (m.is_null())
+      errors->push_back({file, 0, 0, msg});
+    else
+      errors->push_back({file, m.line + 1, m.column + 1, msg});
   }
 };
 
 // A mapping whose unknown keys are reported: a misspelt key must not be silently ignored.
 class Map {
  public:
-  Map(const Ctx& ctx, const YAML::Node& n, std::string where) : ctx_(ctx), n_(n), where_(std::move(where)) {
+  Map(const Ctx& ctx, const YAML::Node& n, std::string where)
+      : ctx_(ctx), n_(n), where_(std::move(where)) {
     if (n_ && !n_.IsMap()) {
       ctx_.error(n_.Mark(), "expected a mapping for '" + where_ + "'");
       ok_ = false;
@@ -52,7 +55,8 @@ class Map {
       if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
       std::string list;
       for (const auto& e : known_) list += (list.empty() ? "" : ", ") + e;
-      ctx_.error(kv.first.Mark(), "unknown key '" + k + "' in '" + where_ + "' (expected one of: " + list + ")");
+      ctx_.error(kv.first.Mark(),
+                 "unknown key '" + k + "' in '" + where_ + "' (expected one of: " + list + ")");
     }
   }
 
@@ -78,7 +82,8 @@ std::optional<double> number(Map& m, const char* key, double lo, double hi) {
   }
   if (!ok || !std::isfinite(v) || v < lo || v > hi) {
     std::ostringstream s;
-    s << "expected a number in [" << lo << ", " << hi << "] for '" << m.where() << "." << key << "'";
+    s << "expected a number in [" << lo << ", " << hi << "] for '" << m.where() << "." << key
+      << "'";
     m.ctx().error(n.Mark(), s.str());
     return std::nullopt;
   }
@@ -99,8 +104,10 @@ void read_segment(const Ctx& ctx, const YAML::Node& n, std::size_t idx, Scenario
   Map m(ctx, n, "segments[" + std::to_string(idx) + "]");
   Segment seg;
   seg.line = n.Mark().line + 1;
-  if (auto d = number(m, "duration_s", 1e-3, 1e6)) seg.duration_s = *d;
-  else if (!m.get("duration_s")) ctx.error(n.Mark(), "expected 'duration_s' in " + m.where());
+  if (auto d = number(m, "duration_s", 1e-3, 1e6))
+    seg.duration_s = *d;
+  else if (!m.get("duration_s"))
+    ctx.error(n.Mark(), "expected 'duration_s' in " + m.where());
   seg.pedal = number(m, "pedal", 0.0, 1.0);
   seg.pedal_end = number(m, "pedal_end", 0.0, 1.0);
   seg.speed_mps = number(m, "speed_mps", 0.0, 60.0);
@@ -136,10 +143,14 @@ void read_segment(const Ctx& ctx, const YAML::Node& n, std::size_t idx, Scenario
   const YAML::Node g = m.get("gear");
   if (g) {
     const std::string v = g.IsScalar() ? g.Scalar() : "";
-    if (v == "auto") seg.gear = 0;
-    else if (v == "neutral") seg.gear = -1;
-    else if (v.size() == 1 && v[0] >= '1' && v[0] <= '8') seg.gear = v[0] - '0';
-    else ctx.error(g.Mark(), "expected 'auto', 'neutral' or a gear 1..8 for '" + m.where() + ".gear'");
+    if (v == "auto")
+      seg.gear = 0;
+    else if (v == "neutral")
+      seg.gear = -1;
+    else if (v.size() == 1 && v[0] >= '1' && v[0] <= '8')
+      seg.gear = v[0] - '0';
+    else
+      ctx.error(g.Mark(), "expected 'auto', 'neutral' or a gear 1..8 for '" + m.where() + ".gear'");
   }
   m.finish();
   s.segments.push_back(seg);
@@ -159,17 +170,21 @@ ScenarioLoad load_scenario_text(const std::string& text_in, const std::string& p
     return out;
   }
   if (!root || !root.IsMap()) {
-    ctx.error(root ? root.Mark() : YAML::Mark::null_mark(), "expected a mapping at the top of the scenario");
+    ctx.error(root ? root.Mark() : YAML::Mark::null_mark(),
+              "expected a mapping at the top of the scenario");
     return out;
   }
   Scenario& s = out.scenario;
   Map top(ctx, root, "scenario");
-  if (auto n = text(top, "name")) s.name = *n;
-  else ctx.error(top.mark(), "expected 'name' in the scenario");
+  if (auto n = text(top, "name"))
+    s.name = *n;
+  else
+    ctx.error(top.mark(), "expected 'name' in the scenario");
   if (auto d = text(top, "description")) s.description = *d;
   if (auto r = number(top, "repeat", 1, 10000)) {
     s.repeat = static_cast<int>(*r);
-    if (*r != std::floor(*r)) ctx.error(root["repeat"].Mark(), "expected a whole number for 'repeat'");
+    if (*r != std::floor(*r))
+      ctx.error(root["repeat"].Mark(), "expected a whole number for 'repeat'");
   }
   if (auto d = number(top, "max_duration_s", 1.0, 86400.0)) s.max_duration_s = *d;
   if (const YAML::Node n = top.get("initial")) {
@@ -211,13 +226,17 @@ ScenarioLoad load_scenario_text(const std::string& text_in, const std::string& p
         Map m(ctx, ev[i], "events[" + std::to_string(i) + "]");
         Event e;
         e.line = ev[i].Mark().line + 1;
-        if (auto t = number(m, "at_s", 0.0, 1e6)) e.at_s = *t;
-        else ctx.error(ev[i].Mark(), "expected 'at_s' in " + m.where());
+        if (auto t = number(m, "at_s", 0.0, 1e6))
+          e.at_s = *t;
+        else
+          ctx.error(ev[i].Mark(), "expected 'at_s' in " + m.where());
         if (auto w = text(m, "pothole")) {
           static const char* names[] = {"fl", "fr", "rl", "rr"};
           const auto it = std::find(std::begin(names), std::end(names), *w);
-          if (it == std::end(names)) ctx.error(ev[i]["pothole"].Mark(), "expected fl, fr, rl or rr for 'pothole'");
-          else e.pothole = static_cast<Wheel>(it - std::begin(names));
+          if (it == std::end(names))
+            ctx.error(ev[i]["pothole"].Mark(), "expected fl, fr, rl or rr for 'pothole'");
+          else
+            e.pothole = static_cast<Wheel>(it - std::begin(names));
         } else {
           ctx.error(ev[i].Mark(), "expected 'pothole: fl|fr|rl|rr' in " + m.where());
         }

@@ -46,9 +46,13 @@ class Rng {
 };
 
 // One independent stream per purpose, so adding noise to one sensor leaves the others alone.
-Rng stream(std::uint64_t seed, std::uint64_t id) { return Rng(seed * 0x100000001B3ull + id * 0x9E3779B97F4A7C15ull + 1); }
+Rng stream(std::uint64_t seed, std::uint64_t id) {
+  return Rng(seed * 0x100000001B3ull + id * 0x9E3779B97F4A7C15ull + 1);
+}
 
-double quantize(double v, double step) { return std::round(v / step) * step; }
+double quantize(double v, double step) {
+  return std::round(v / step) * step;
+}
 
 // An ABS wheel-speed channel: a tone wheel with pitch errors and once-per-revolution runout,
 // edge times stamped by a timer, speed from the tooth intervals between the last edge of the
@@ -72,7 +76,7 @@ class ToneWheel {
     while (next_ <= a1 && d > 0.0) {
       const double t = t0 + dt * (next_ - a0) / d + p_.edge_jitter_sd_s * rng.normal();
       last_edge_t_ = std::floor(t / p_.edge_timer_resolution_s) * p_.edge_timer_resolution_s;
-      ++count_;
+      if (++count_ == 1) first_edge_t_ = last_edge_t_;
       next_ = boundary(count_ + 1);
     }
     abs_angle_ = a1;
@@ -82,12 +86,17 @@ class ToneWheel {
   // The module's speed computation at time t, once per transmitted frame.
   double measure(double t) {
     const double pitch = 2.0 * std::numbers::pi / teeth_;
-    if (count_ > calc_count_ && calc_count_ > 0 && last_edge_t_ > calc_edge_t_) {
+    if (calc_count_ == 0 && count_ >= 2 && last_edge_t_ > first_edge_t_) {
+      // First window after power-up: the intervals between this window's own edges.
+      est_ = static_cast<double>(count_ - 1) * pitch / (last_edge_t_ - first_edge_t_);
+    } else if (count_ > calc_count_ && calc_count_ > 0 && last_edge_t_ > calc_edge_t_) {
       est_ = static_cast<double>(count_ - calc_count_) * pitch / (last_edge_t_ - calc_edge_t_);
     } else if (count_ == calc_count_ && count_ > 0) {
       // No edge in this window: the speed is at most one pitch over the time since the last.
-      if (t - last_edge_t_ > p_.abs_zero_speed_timeout_s) est_ = 0.0;
-      else est_ = std::min(est_, pitch / std::max(t - last_edge_t_, 1e-6));
+      if (t - last_edge_t_ > p_.abs_zero_speed_timeout_s)
+        est_ = 0.0;
+      else
+        est_ = std::min(est_, pitch / std::max(t - last_edge_t_, 1e-6));
     }
     if (count_ > calc_count_) {
       calc_count_ = count_;
@@ -109,7 +118,7 @@ class ToneWheel {
   double phase_ = 0.0;
   double abs_angle_ = 0.0, prev_phi_ = 0.0, next_ = 0.0;
   std::uint64_t count_ = 0, calc_count_ = 0;
-  double last_edge_t_ = 0.0, calc_edge_t_ = 0.0, est_ = 0.0;
+  double last_edge_t_ = 0.0, calc_edge_t_ = 0.0, first_edge_t_ = 0.0, est_ = 0.0;
 };
 
 struct TxMessage {
@@ -161,15 +170,25 @@ struct Simulator::Impl {
   DriverInput in;
 
   Impl(const PlantParams& pp, const Scenario& s, std::uint64_t seed, const config::Config& c)
-      : p(pp), sc(s), cfg(c), act(pp.actuator), ctl(pp.controller, pp.actuator), veh(pp),
-        rng_abs(stream(seed, 1)), rng_sens(stream(seed, 2)), rng_can(stream(seed, 3)),
-        dt(pp.actuator_dt_s * pp.actuator_substeps), x_c0_nominal(c.actuator.nominal_touchpoint_m) {
-    if (sc.wear_per_engagement_um) p.actuator.wear_per_engagement_m = *sc.wear_per_engagement_um * 1e-6;
+      : p(pp),
+        sc(s),
+        cfg(c),
+        act(pp.actuator),
+        ctl(pp.controller, pp.actuator),
+        veh(pp),
+        rng_abs(stream(seed, 1)),
+        rng_sens(stream(seed, 2)),
+        rng_can(stream(seed, 3)),
+        dt(pp.actuator_dt_s * pp.actuator_substeps),
+        x_c0_nominal(c.actuator.nominal_touchpoint_m) {
+    if (sc.wear_per_engagement_um)
+      p.actuator.wear_per_engagement_m = *sc.wear_per_engagement_um * 1e-6;
     if (sc.initial_clutch_temp_c) p.clutch.initial_temp_c = *sc.initial_clutch_temp_c;
     act = ClutchActuator(p.actuator);
     veh = Vehicle(p);
     veh.reset(sc.initial_speed_mps, sc.initial_gear);
     act.set_theta2(p.controller.standby_theta2_rad);
+    act.set_clutch_temperature(veh.clutch_temperature());
     ctl.reset(p.controller.standby_theta2_rad);
     Rng rng_fixed = stream(seed, 4);
     for (int k = 0; k < 4; ++k) abs.emplace_back(p.sensors, rng_fixed);
@@ -188,11 +207,16 @@ struct Simulator::Impl {
         m.id = role.source.id;
         m.extended = role.source.extended;
         m.len = role.source.frame_len;
-        m.period_s = static_cast<double>(role.source.period_ns > 0 ? role.source.period_ns : 10'000'000) * 1e-9;
+        m.period_s =
+            static_cast<double>(role.source.period_ns > 0 ? role.source.period_ns : 10'000'000) *
+            1e-9;
         msgs.push_back(m);
         it = msgs.end() - 1;
       }
-      it->period_s = std::min(it->period_s, static_cast<double>(role.source.period_ns > 0 ? role.source.period_ns : 10'000'000) * 1e-9);
+      it->period_s = std::min(
+          it->period_s,
+          static_cast<double>(role.source.period_ns > 0 ? role.source.period_ns : 10'000'000) *
+              1e-9);
       it->roles.push_back(r);
     }
     for (TxMessage& m : msgs) {
@@ -200,6 +224,7 @@ struct Simulator::Impl {
       m.drift = 1.0 + p.sensors.clock_drift_ppm * 1e-6 * rng_fixed.uniform(-1.0, 1.0);
     }
     event_done.assign(sc.events.size(), false);
+    v_target = sc.initial_speed_mps;
     cam_v_meas = cam_volts_true();
     ecm_torque = veh.engine_torque();
   }
@@ -239,9 +264,10 @@ struct Simulator::Impl {
       drv_integ = std::clamp(drv_integ + 0.04 * e * dt, -0.2, 0.5);
       const double ff = 0.06 + 0.00035 * v_target * v_target;
       in.pedal = std::clamp(ff + 0.18 * e + drv_integ, 0.0, 1.0);
-      in.brake = std::max(s.brake, std::clamp(-0.15 * (e + 0.3), 0.0, 0.6));
+      in.brake = std::max(s.brake, std::clamp(-0.15 * (e + 0.8), 0.0, 0.6));
       // Stopping: hold the car on the brake once the target is standstill.
-      if (*s.speed_mps < 0.1 && v_target < 0.1 && veh.speed() < 2.0) in.brake = std::max(in.brake, 0.3);
+      if (*s.speed_mps < 0.1 && v_target < 0.1 && veh.speed() < 2.0)
+        in.brake = std::max(in.brake, 0.3);
       if (in.brake > 0.0) in.pedal = 0.0;
     } else {
       const double p0 = s.pedal.value_or(0.0);
@@ -265,34 +291,47 @@ struct Simulator::Impl {
     Rng& n = rng_sens;
     const SensorTruth& sp = p.sensors;
     switch (r) {
-      case Role::kWheelSpeedFl: return abs[0].measure(t);
-      case Role::kWheelSpeedFr: return abs[1].measure(t);
-      case Role::kWheelSpeedRl: return abs[2].measure(t);
-      case Role::kWheelSpeedRr: return abs[3].measure(t);
+      case Role::kWheelSpeedFl:
+        return abs[0].measure(t);
+      case Role::kWheelSpeedFr:
+        return abs[1].measure(t);
+      case Role::kWheelSpeedRl:
+        return abs[2].measure(t);
+      case Role::kWheelSpeedRr:
+        return abs[3].measure(t);
       case Role::kAccelX:
         return accel_filt + accel_bias + sp.accel_noise_sd_mps2 * n.normal() +
                sp.accel_vibration_sd_per_mps * std::fabs(veh.speed()) * n.normal();
-      case Role::kYawRate: return yaw_bias + sp.yaw_noise_sd_radps * n.normal();
-      case Role::kSteeringAngle: return sp.steer_noise_sd_rad * n.normal();
+      case Role::kYawRate:
+        return yaw_bias + sp.yaw_noise_sd_radps * n.normal();
+      case Role::kSteeringAngle:
+        return sp.steer_noise_sd_rad * n.normal();
       case Role::kEngineTorque:
         return (1.0 + sp.engine_torque_gain_error) * ecm_torque + sp.engine_torque_offset_nm +
                sp.engine_torque_noise_nm * n.normal();
       case Role::kTorqueRatio: {
         if (veh.gear() <= 0) return 0.0;
         // The TCM's own converter map (a little flatter than the real one).
-        const double tr = veh.lockup_engaged() ? 1.0 : 1.0 + 0.93 * (veh.converter_torque_ratio() - 1.0);
+        const double tr =
+            veh.lockup_engaged() ? 1.0 : 1.0 + 0.93 * (veh.converter_torque_ratio() - 1.0);
         return p.powertrain.gear_ratios[veh.gear()] * tr;
       }
-      case Role::kGear: return veh.gear();
-      case Role::kMotorVoltage: return volt_meas;
-      case Role::kCamPosition: return cam_v_meas;
-      case Role::kMotorBrake: return act.state().brake_engaged ? 1.0 : 0.0;
+      case Role::kGear:
+        return veh.gear();
+      case Role::kMotorVoltage:
+        return volt_meas;
+      case Role::kCamPosition:
+        return cam_v_meas;
+      case Role::kMotorBrake:
+        return act.state().brake_engaged ? 1.0 : 0.0;
       case Role::kTirePressureFront:
         return 0.5 * (veh.tire_pressure_pa(0) + veh.tire_pressure_pa(1)) + tp_err[0];
       case Role::kTirePressureRear:
         return 0.5 * (veh.tire_pressure_pa(2) + veh.tire_pressure_pa(3)) + tp_err[1];
-      case Role::kBrakeSwitch: return in.brake > p.driveline.brake_switch_threshold ? 1.0 : 0.0;
-      default: return 0.0;
+      case Role::kBrakeSwitch:
+        return in.brake > p.driveline.brake_switch_threshold ? 1.0 : 0.0;
+      default:
+        return 0.0;
     }
   }
 
@@ -307,7 +346,10 @@ struct Simulator::Impl {
   // The ECM's torque model: it trails the real torque by its own filter and misses part of a
   // shift's torque cut (it reports the spark retard it asked for, not all it got).
   void update_ecm(double t_true_uncut, double cut) {
-    const double target = t_true_uncut > 0.0 ? t_true_uncut * (1.0 - cut * (1.0 - p.sensors.engine_torque_shift_error)) : t_true_uncut;
+    const double target =
+        t_true_uncut > 0.0
+            ? t_true_uncut * (1.0 - cut * (1.0 - p.sensors.engine_torque_shift_error))
+            : t_true_uncut;
     ecm_torque += (target - ecm_torque) * std::min(1.0, dt / 0.02);
   }
 
@@ -411,16 +453,20 @@ struct Simulator::Impl {
       if (ctl_timer <= 0.0) {
         ctl_timer += 1.0 / p.controller.rate_hz;
         const double t = t0 + k * adt;
-        cam_v_meas = quantize(cam_volts_true() + cam_drift(t) + sp.cam_noise_sd_v * rng_sens.normal(), sp.cam_adc_step_v);
+        cam_v_meas =
+            quantize(cam_volts_true() + cam_drift(t) + sp.cam_noise_sd_v * rng_sens.normal(),
+                     sp.cam_adc_step_v);
         u_cmd = ctl.update(1.0 / p.controller.rate_hz, cam_v_meas, s.clutch, s.clutch_nm);
       }
       act.step(adt, u_cmd, ctl.brake());
-      volt_meas = quantize(act.applied_voltage() + sp.voltage_noise_sd_v * rng_sens.normal(), sp.voltage_adc_step_v);
+      volt_meas = quantize(act.applied_voltage() + sp.voltage_noise_sd_v * rng_sens.normal(),
+                           sp.voltage_adc_step_v);
     }
     veh.step(dt, in, act.normal_force());
     act.set_clutch_temperature(veh.clutch_temperature());
     act.add_slip_energy(veh.clutch_slip_energy_step());
-    update_ecm(veh.engine_torque() / std::max(1e-6, 1.0 - veh.engine_torque_cut()), veh.engine_torque_cut());
+    update_ecm(veh.engine_torque() / std::max(1e-6, 1.0 - veh.engine_torque_cut()),
+               veh.engine_torque_cut());
     update_sensors(t0);
     ++steps;
     const double t1 = static_cast<double>(steps) * dt;
@@ -432,21 +478,34 @@ struct Simulator::Impl {
   }
 };
 
-Simulator::Simulator(const PlantParams& p, const Scenario& s, std::uint64_t seed, const config::Config& cfg)
+Simulator::Simulator(const PlantParams& p, const Scenario& s, std::uint64_t seed,
+                     const config::Config& cfg)
     : d_(std::make_unique<Impl>(p, s, seed, cfg)) {}
 Simulator::~Simulator() = default;
 
-bool Simulator::step(Sink& sink) { return d_->step(sink); }
+bool Simulator::step(Sink& sink) {
+  return d_->step(sink);
+}
 bool Simulator::run(Sink& sink) {
   while (d_->step(sink)) {
   }
   return !d_->guard_hit;
 }
-double Simulator::time() const { return static_cast<double>(d_->steps) * d_->dt; }
-const Vehicle& Simulator::vehicle() const { return d_->veh; }
-const ClutchActuator& Simulator::actuator() const { return d_->act; }
-std::uint64_t Simulator::frames() const { return d_->frames; }
-std::size_t Simulator::segment_index() const { return d_->seg; }
+double Simulator::time() const {
+  return static_cast<double>(d_->steps) * d_->dt;
+}
+const Vehicle& Simulator::vehicle() const {
+  return d_->veh;
+}
+const ClutchActuator& Simulator::actuator() const {
+  return d_->act;
+}
+std::uint64_t Simulator::frames() const {
+  return d_->frames;
+}
+std::size_t Simulator::segment_index() const {
+  return d_->seg;
+}
 
 std::string truth_csv_header() {
   return "t_s,x_ct_mm,x_0_mm,t_f_nm,t_c_nm,t_r_nm,t_to_nm,mu_c,f_n_n,v_mps,a_mps2,r_ef_m,r_er_m,"
@@ -459,8 +518,10 @@ std::string truth_csv_header() {
 std::size_t format_truth_row(char* buf, std::size_t size, const TruthRow& r) {
   const std::int64_t t = r.time_ns;
   char mu[32];
-  if (std::isfinite(r.mu_c)) std::snprintf(mu, sizeof mu, "%.5f", r.mu_c);
-  else std::snprintf(mu, sizeof mu, "nan");
+  if (std::isfinite(r.mu_c))
+    std::snprintf(mu, sizeof mu, "%.5f", r.mu_c);
+  else
+    std::snprintf(mu, sizeof mu, "nan");
   const int n = std::snprintf(
       buf, size,
       "%lld.%06lld,%.5f,%.5f,%.2f,%.2f,%.2f,%.2f,%s,%.1f,%.4f,%.4f,%.5f,%.5f,%.3f,%d,%d,%.5f,"

@@ -34,7 +34,8 @@ Vehicle::Vehicle(const PlantParams& p) : p_(p) {
 double Vehicle::mu_curve(double slip_rpm, double temp_c) const {
   const ClutchTruth& c = p_.clutch;
   const double s = std::fabs(slip_rpm);
-  const double base = c.mu0 + (c.mu1 - c.mu0) * (1.0 - std::exp(-s / c.mu_s0_rpm)) + c.mu_per_rpm * s;
+  const double base =
+      c.mu0 + (c.mu1 - c.mu0) * (1.0 - std::exp(-s / c.mu_s0_rpm)) + c.mu_per_rpm * s;
   return base * (1.0 - c.mu_temp_coeff_per_k * (temp_c - c.mu_ref_temp_c));
 }
 
@@ -99,16 +100,19 @@ void Vehicle::update_loads(double dt) {
   if (dt > 0.0) {
     const double ms = tb.sprung_fraction * m;
     const double acc = (ms * a_ * tb.sprung_cg_height_m - tb.pitch_stiffness_nm_per_rad * pitch_ -
-                        tb.pitch_damping_nms_per_rad * pitch_rate_) / tb.pitch_inertia_kgm2;
+                        tb.pitch_damping_nms_per_rad * pitch_rate_) /
+                       tb.pitch_inertia_kgm2;
     pitch_rate_ += dt * acc;
     pitch_ += dt * pitch_rate_;
   }
-  const double transfer = (tb.pitch_stiffness_nm_per_rad * pitch_ +
-                           tb.pitch_damping_nms_per_rad * pitch_rate_) / l +
-                          (1.0 - tb.sprung_fraction) * m * a_ * tb.unsprung_cg_height_m / l;
+  const double transfer =
+      (tb.pitch_stiffness_nm_per_rad * pitch_ + tb.pitch_damping_nms_per_rad * pitch_rate_) / l +
+      (1.0 - tb.sprung_fraction) * m * a_ * tb.unsprung_cg_height_m / l;
   const double g = kGravity;
-  const double fz_f = m * g * (std::cos(grade_) * tb.cg_to_rear_axle_m - std::sin(grade_) * h) / l - transfer;
-  const double fz_r = m * g * (std::cos(grade_) * tb.cg_to_front_axle_m + std::sin(grade_) * h) / l + transfer;
+  const double fz_f =
+      m * g * (std::cos(grade_) * tb.cg_to_rear_axle_m - std::sin(grade_) * h) / l - transfer;
+  const double fz_r =
+      m * g * (std::cos(grade_) * tb.cg_to_front_axle_m + std::sin(grade_) * h) / l + transfer;
   for (int k = 0; k < 4; ++k) {
     double f = 0.5 * (k < 2 ? fz_f : fz_r);
     // Pothole: the wheel drops into it (load nearly gone), then hits its far edge.
@@ -127,8 +131,9 @@ void Vehicle::update_tires(double dt) {
   for (int k = 0; k < 4; ++k) {
     const double w = w_[dof::kWheel0 + k];
     // Inflation pressure rises as the tires warm up while driving.
-    const double p_kpa = tb.cold_pressure_kpa[k] *
-                         (1.0 + tb.hot_pressure_rise * (1.0 - std::exp(-drive_time_s_ / tb.tire_warmup_s)));
+    const double p_kpa =
+        tb.cold_pressure_kpa[k] *
+        (1.0 + tb.hot_pressure_rise * (1.0 - std::exp(-drive_time_s_ / tb.tire_warmup_s)));
     pressure_pa_[k] = p_kpa * 1e3;
     // Vertical stiffness from pressure, (4.16) with this tire's coefficients, progressive.
     const double kz = 9806.65 * (tb.stiffness_tp * tb.stiffness_a * p_kpa + tb.stiffness_b);
@@ -157,7 +162,8 @@ void Vehicle::update_transmission(double dt, const DriverInput& in) {
     desired = std::clamp(in.gear_request, 1, pt.gear_count);
   } else if (in.gear_request == 0) {
     const double scale = 1.0 + pt.shift_pedal_gain * in.pedal;
-    if (gear_ < pt.gear_count && v_ > pt.upshift_speed_mps[gear_ - 1] * scale) desired = gear_ + 1;
+    if (gear_ < pt.gear_count && v_ > pt.upshift_speed_mps[gear_ - 1] * scale)
+      desired = gear_ + 1;
     else if (gear_ > 1 && v_ < pt.downshift_fraction * pt.upshift_speed_mps[gear_ - 2] * scale)
       desired = gear_ - 1;
   }
@@ -181,7 +187,8 @@ void Vehicle::update_transmission(double dt, const DriverInput& in) {
     // Upshift: the on-coming clutch must take the turbine torque and pull the turbine (and
     // the engine behind the open converter) down to the new ratio in the inertia phase.
     const double dw = std::fabs(w_[dof::kTurbine] - pt.gear_ratios[gear_] * w_o);
-    shift_cap_ = (pt.turbine_inertia_kgm2 + 0.5 * pt.engine_inertia_kgm2) * dw / pt.shift_inertia_phase_s;
+    shift_cap_ =
+        (pt.turbine_inertia_kgm2 + 0.5 * pt.engine_inertia_kgm2) * dw / pt.shift_inertia_phase_s;
   }
   if (shift_phase_ != 0) shift_timer_ += dt;
   if (shift_phase_ == 2 &&
@@ -194,7 +201,8 @@ void Vehicle::update_transmission(double dt, const DriverInput& in) {
   // Lock-up clutch: applied in the high gears at speed, released for shifts and kick-downs.
   const bool lu = !neutral_ && shift_phase_ == 0 && gear_ >= pt.lockup_min_gear &&
                   v_ > pt.lockup_min_speed_mps && in.pedal < 0.85 && since_shift_s_ > 1.5;
-  lockup_cap_ = lu ? std::min(pt.lockup_capacity_nm, lockup_cap_ + dt * pt.lockup_capacity_nm / 1.2) : 0.0;
+  lockup_cap_ =
+      lu ? std::min(pt.lockup_capacity_nm, lockup_cap_ + dt * pt.lockup_capacity_nm / 1.2) : 0.0;
 }
 
 void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau,
@@ -206,9 +214,11 @@ void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau
   // Jacobian rows: G_j w = relative speed of joint j.
   Eigen::Matrix<double, joint::kCount, dof::kCount> g = decltype(g)::Zero();
   g(joint::kFrontDiff, dof::kFrontShaft) = 1.0;
-  g(joint::kFrontDiff, dof::kWheel0 + 0) = g(joint::kFrontDiff, dof::kWheel0 + 1) = -0.5 * dl.front_diff_ratio;
+  g(joint::kFrontDiff, dof::kWheel0 + 0) = g(joint::kFrontDiff, dof::kWheel0 + 1) =
+      -0.5 * dl.front_diff_ratio;
   g(joint::kRearDiff, dof::kOutput) = 1.0;
-  g(joint::kRearDiff, dof::kWheel0 + 2) = g(joint::kRearDiff, dof::kWheel0 + 3) = -0.5 * dl.rear_diff_ratio;
+  g(joint::kRearDiff, dof::kWheel0 + 2) = g(joint::kRearDiff, dof::kWheel0 + 3) =
+      -0.5 * dl.rear_diff_ratio;
   g(joint::kLockup, dof::kEngine) = 1.0;
   g(joint::kLockup, dof::kTurbine) = -1.0;
   const int ratio_gear = shift_phase_ == 2 ? gear_from_ : gear_;
@@ -228,7 +238,7 @@ void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau
     cap_static[joint::kGear] = -1.0;
   } else {
     const double tt = std::fabs(t_turb_);
-    const double c = shift_phase_ == 1 ? tt + shift_cap_ + 20.0
+    const double c = shift_phase_ == 1   ? tt + shift_cap_ + 20.0
                      : shift_phase_ == 2 ? 0.35 * tt + 15.0
                                          : tt + 250.0;
     cap_static[joint::kGear] = cap_kin[joint::kGear] = c;
@@ -237,8 +247,10 @@ void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau
   const double r_ceff = 0.5 * (ct.inner_radius_m + ct.outer_radius_m);  // eq. (6.2)
   const double slip_rpm = (w_[dof::kOutput] - w_[dof::kFrontShaft]) * kRpmPerRadps;
   cap_static[joint::kClutch] = ct.surfaces * ct.mu_static * fn_ * r_ceff;
-  cap_kin[joint::kClutch] = ct.surfaces * mu_curve(slip_rpm, clutch_temp_c_) * fn_ * r_ceff;  // (6.1)
-  for (int k = 0; k < 4; ++k) cap_static[joint::kBrake0 + k] = cap_kin[joint::kBrake0 + k] = brake_cap_[k];
+  mu_ = mu_curve(slip_rpm, clutch_temp_c_);  // the truth's mu_c is the one this step uses
+  cap_kin[joint::kClutch] = ct.surfaces * mu_ * fn_ * r_ceff;  // (6.1)
+  for (int k = 0; k < 4; ++k)
+    cap_static[joint::kBrake0 + k] = cap_kin[joint::kBrake0 + k] = brake_cap_[k];
 
   std::array<int, joint::kCount> mode{};  // 0 absent, 1 locked, 2 slipping
   std::array<double, joint::kCount> lam{};
@@ -254,7 +266,8 @@ void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau
     // relative motion within this step, so trying to lock it would only cost a solve.
     if (mode[j] == 1 && cap_static[j] > 0.0 && !locked_[j]) {
       const double rel = g.row(j).dot(wcur);
-      const double reach = dt * cap_kin[j] * (g.row(j).cwiseProduct(minv.transpose())).dot(g.row(j));
+      const double reach =
+          dt * cap_kin[j] * (g.row(j).cwiseProduct(minv.transpose())).dot(g.row(j));
       if (std::fabs(rel) > 4.0 * reach + 1e-3) {
         mode[j] = 2;
         lam[j] = -std::copysign(cap_kin[j], rel);
@@ -304,9 +317,12 @@ void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau
     double rel = 0.0;
     for (int k = 0; k < dof::kCount; ++k) rel += g(j, k) * 0.5 * (w_[k] + w_new[k]);
     const double e = -lam[j] * rel * dt;
-    if (mode[j] == 1) ledger_.constraint += e;
-    else if (j >= joint::kBrake0) ledger_.brakes += e;
-    else ledger_.clutches += e;
+    if (mode[j] == 1)
+      ledger_.constraint += e;
+    else if (j >= joint::kBrake0)
+      ledger_.brakes += e;
+    else
+      ledger_.clutches += e;
   }
   t_to_ = neutral_ ? 0.0 : -lambda_[joint::kGear] * pt.gear_ratios[ratio_gear];
 }
@@ -319,7 +335,8 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
   pedal_ = std::clamp(in.pedal, 0.0, 1.0);
   mu_road_ = in.road_mu;
   grade_ += (in.grade_rad - grade_) * std::min(1.0, dt / 2.0);  // roads change grade gradually
-  brake_level_ += (std::clamp(in.brake, 0.0, 1.0) - brake_level_) * std::min(1.0, dt / dl.brake_lag_s);
+  brake_level_ +=
+      (std::clamp(in.brake, 0.0, 1.0) - brake_level_) * std::min(1.0, dt / dl.brake_lag_s);
   for (int k = 0; k < 4; ++k)
     brake_cap_[k] = brake_level_ * (k < 2 ? dl.brake_nm_max_front : dl.brake_nm_max_rear);
   if (std::fabs(v_) > 1.0) drive_time_s_ += dt;
@@ -357,12 +374,16 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
       const double x = b * kappa_[k];
       f = d * std::sin(tb.mf_c * std::atan(x - tb.mf_e * (x - std::atan(x))));
     }
+    // The far edge of a pothole pushes the tire back as it climbs out: a braking impulse.
+    if (pothole_t_[k] >= 0.035 && pothole_t_[k] < 0.075) f -= 0.5 * fz;
     const double w = w_[dof::kWheel0 + k];
     const double low = std::max(0.0, 1.0 - std::fabs(v_) / tb.low_speed_mps);
-    f += tb.low_speed_damping_n_s_per_m * low * (r_eff_[k] * w - v_) * std::min(1.0, fz / tb.nominal_load_n);
+    f += tb.low_speed_damping_n_s_per_m * low * (r_eff_[k] * w - v_) *
+         std::min(1.0, fz / tb.nominal_load_n);
     fx_[k] = f;
     // Rolling resistance as a moment at the wheel (the tire's M_y), f0 + f2 v^2 (4.7).
-    m_roll[k] = fz * (tb.rolling_f0 + tb.rolling_f2_s2_per_m2 * v_ * v_) * r_load_[k] * std::tanh(w / 0.5);
+    m_roll[k] =
+        fz * (tb.rolling_f0 + tb.rolling_f2_s2_per_m2 * v_ * v_) * r_load_[k] * std::tanh(w / 0.5);
     // The contact force acts at the loaded radius, not the effective rolling radius.
     tau[dof::kWheel0 + k] = -f * r_load_[k] - m_roll[k];
   }
@@ -399,7 +420,8 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
   ledger_.drag += f_drag * v_mid * dt;
   ledger_.potential += f_grade * v_mid * dt;
 
-  for (int k = 0; k < 4; ++k) wheel_angle_[k] += dt * 0.5 * (w_[dof::kWheel0 + k] + w_new[dof::kWheel0 + k]);
+  for (int k = 0; k < 4; ++k)
+    wheel_angle_[k] += dt * 0.5 * (w_[dof::kWheel0 + k] + w_new[dof::kWheel0 + k]);
   a_ = (v_new - v_) / dt;
   w_ = w_new;
   v_ = v_new;
@@ -412,13 +434,12 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
   t_c_ = -lambda_[joint::kClutch] + drag_t;
   t_to_ -= spin;
   if (shift_phase_ != 0 && locked_[joint::kGear] && shift_phase_ != 2) shift_phase_ = 0;
-  const double slip_rpm = (w_[dof::kOutput] - w_[dof::kFrontShaft]) * kRpmPerRadps;
-  mu_ = mu_curve(slip_rpm, clutch_temp_c_);
   // Clutch heat: slip power in, convection to the oil out.
   const double p_slip = std::fabs(t_c_ * (w_[dof::kOutput] - w_[dof::kFrontShaft]));
   slip_energy_step_ = p_slip * dt;
   const ClutchTruth& ct = p_.clutch;
-  clutch_temp_c_ += dt * (p_slip - ct.cooling_w_per_k * (clutch_temp_c_ - ct.oil_temp_c)) / ct.heat_capacity_j_per_k;
+  clutch_temp_c_ += dt * (p_slip - ct.cooling_w_per_k * (clutch_temp_c_ - ct.oil_temp_c)) /
+                    ct.heat_capacity_j_per_k;
   time_s_ += dt;
 }
 

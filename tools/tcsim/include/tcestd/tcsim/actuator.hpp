@@ -37,12 +37,12 @@ class ClutchActuator {
   void add_wear(double metres) { wear_m_ += metres; }
 
   double theta2() const { return s_.theta1_rad / p_.reduction_ratio; }
-  double cam_stroke() const;                 ///< s = g(theta_2), eq. (3.3)
-  double ball_position() const;              ///< x_b of (2.7)
-  double touchpoint() const;                 ///< x_ct of (2.8), true
-  double normal_force() const;               ///< F_N, stiffening spring (2.11)
+  double cam_stroke() const;     ///< s = g(theta_2), eq. (3.3)
+  double ball_position() const;  ///< x_b of (2.7)
+  double touchpoint() const;     ///< x_ct of (2.8), true
+  double normal_force() const;   ///< F_N, stiffening spring (2.11)
   double applied_voltage() const { return u_; }
-  double ball_velocity() const;              ///< dx_b/dt
+  double ball_velocity() const;  ///< dx_b/dt
   const ActuatorState& state() const { return s_; }
   std::uint32_t engagements() const { return engagements_; }
   double wear() const { return wear_m_; }

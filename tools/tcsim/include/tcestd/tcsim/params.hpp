@@ -39,32 +39,32 @@ struct ActuatorTruth {
   /// (m) cam profile g(theta_2) = h3 t^3 + h2 t^2 + h1 t + h0, eq. (3.3). Near engagement
   /// (theta_2 0.6-1.2 rad) the slope is 0.0091-0.0102 m/rad, the nominal k_cam = 0.01 of (2.6).
   double cam_h3 = 0.002315, cam_h2 = -0.006917, cam_h1 = 0.016, cam_h0 = 0.0;
-  double ball_ramp_gain = 0.25;         ///< (1) k_br of (2.7): r_b tan(beta) / lever arm
+  double ball_ramp_gain = 0.25;          ///< (1) k_br of (2.7): r_b tan(beta) / lever arm
   double ball_ramp_offset_m = -0.40e-3;  ///< (m) b_br of (2.7)
-  double theta2_min_rad = 0.0;          ///< (rad) end stops of the cam shaft
+  double theta2_min_rad = 0.0;           ///< (rad) end stops of the cam shaft
   double theta2_max_rad = 1.45;
   // Clutch pack and springs (2.8)-(2.11).
-  double touchpoint_initial_m = 1.560e-3;  ///< (m) x_ct at the start: a medium-wear clutch
+  double touchpoint_initial_m = 1.560e-3;    ///< (m) x_ct at the start: a medium-wear clutch
   double clutch_stiffness_n_per_m = 1.85e7;  ///< (N/m) k_c far above the knee, nominal 2e7
   /// (m) knee of the stiffening spring: F_N = k_c (e - e_k (1 - exp(-e/e_k))); slope 0 at the
   /// touchpoint, k_c beyond. The linear model (2.11) fitted beyond the knee sees x_ct + e_k.
   double spring_knee_m = 0.03e-3;
-  double return_spring_preload_n = 120.0;      ///< (N) ball-ramp return spring, axial
-  double return_spring_rate_n_per_m = 3.0e4;   ///< (N/m)
+  double return_spring_preload_n = 120.0;     ///< (N) ball-ramp return spring, axial
+  double return_spring_rate_n_per_m = 3.0e4;  ///< (N/m)
   // Ball-ramp friction, axial-equivalent (2.28), GKF (2.32) with load-dependent levels.
-  double friction_coulomb_n = 40.0;        ///< (N) F_c at zero clutch load
-  double friction_coulomb_per_load = 0.015;  ///< (1) F_c grows with F_N (seed-notes item 14)
-  double friction_stiction_n = 60.0;       ///< (N) F_s at zero load
+  double friction_coulomb_n = 40.0;           ///< (N) F_c at zero clutch load
+  double friction_coulomb_per_load = 0.015;   ///< (1) F_c grows with F_N (seed-notes item 14)
+  double friction_stiction_n = 60.0;          ///< (N) F_s at zero load
   double friction_stiction_per_load = 0.022;  ///< (1)
-  double stribeck_velocity_mps = 1.0e-3;   ///< (m/s) v_s
-  double stribeck_exponent = 2.0;          ///< (1) delta
-  double viscous_n_s_per_m = 2000.0;       ///< (N s/m) F_v
-  double stick_velocity_mps = 2.0e-6;      ///< (m/s) below this a ball counts as stopped
+  double stribeck_velocity_mps = 1.0e-3;      ///< (m/s) v_s
+  double stribeck_exponent = 2.0;             ///< (1) delta
+  double viscous_n_s_per_m = 2000.0;          ///< (N s/m) F_v
+  double stick_velocity_mps = 2.0e-6;         ///< (m/s) below this a ball counts as stopped
   // Touchpoint drift: x_ct = x_c0 + x_0 grows with wear, shrinks as the pack warms.
-  double wear_per_engagement_m = 0.4e-6;   ///< (m) per engagement
-  double wear_per_kj_m = 0.05e-6;          ///< (m) per kJ of slip energy
+  double wear_per_engagement_m = 0.4e-6;            ///< (m) per engagement
+  double wear_per_kj_m = 0.05e-6;                   ///< (m) per kJ of slip energy
   double touchpoint_temp_coeff_m_per_k = -0.24e-6;  ///< (m/K) thermal growth of the pack
-  double reference_temp_c = 60.0;          ///< (degC) temperature of touchpoint_initial_m
+  double reference_temp_c = 60.0;                   ///< (degC) temperature of touchpoint_initial_m
   // Cam position sensor: volts = offset + gain * theta_2, end-of-line calibrated (= nominal).
   double cam_sensor_offset_v = 0.5;
   double cam_sensor_gain_v_per_rad = 3.0;
@@ -72,21 +72,21 @@ struct ActuatorTruth {
 
 /// Transfer-case clutch (6.1)-(6.2) and its true friction curve.
 struct ClutchTruth {
-  int surfaces = 12;                 ///< (1) n_c
-  double inner_radius_m = 0.054;     ///< (m) R_ci
-  double outer_radius_m = 0.070;     ///< (m) R_co; R_ceff = 0.062 m (6.2)
+  int surfaces = 12;              ///< (1) n_c
+  double inner_radius_m = 0.054;  ///< (m) R_ci
+  double outer_radius_m = 0.070;  ///< (m) R_co; R_ceff = 0.062 m (6.2)
   // mu(s, T) = [mu0 + (mu1 - mu0)(1 - exp(-s/s0)) + mu_v s] (1 - k_T (T - T_ref)), s in rpm.
-  double mu0 = 0.095;                ///< (1) kinetic mu as slip -> 0
-  double mu1 = 0.122;                ///< (1)
-  double mu_s0_rpm = 6.0;            ///< (rpm)
-  double mu_per_rpm = 1.0e-4;        ///< (1/rpm)
+  double mu0 = 0.095;                   ///< (1) kinetic mu as slip -> 0
+  double mu1 = 0.122;                   ///< (1)
+  double mu_s0_rpm = 6.0;               ///< (rpm)
+  double mu_per_rpm = 1.0e-4;           ///< (1/rpm)
   double mu_temp_coeff_per_k = 1.5e-3;  ///< (1/K)
   double mu_ref_temp_c = 60.0;
-  double mu_static = 0.104;          ///< (1) breakaway coefficient of a locked clutch
-  double drag_nm_per_radps = 0.02;   ///< (N m s) viscous drag of the open wet clutch
+  double mu_static = 0.104;               ///< (1) breakaway coefficient of a locked clutch
+  double drag_nm_per_radps = 0.02;        ///< (N m s) viscous drag of the open wet clutch
   double heat_capacity_j_per_k = 1500.0;  ///< (J/K) pack and the oil around it
-  double cooling_w_per_k = 15.0;     ///< (W/K) to the transfer-case oil
-  double oil_temp_c = 55.0;          ///< (degC)
+  double cooling_w_per_k = 15.0;          ///< (W/K) to the transfer-case oil
+  double oil_temp_c = 55.0;               ///< (degC)
   double initial_temp_c = 55.0;
 };
 
@@ -113,23 +113,23 @@ struct PowertrainTruth {
   /// Gear ratios, exact and equal to the vehicle configuration's (index 0 unused).
   std::array<double, 9> gear_ratios = {0.0, 4.70, 2.99, 2.15, 1.77, 1.52, 1.28, 1.00, 0.85};
   int gear_count = 8;
-  double output_inertia_kgm2 = 0.05;   ///< transmission output, transfer-case drum, rear shaft
-  double spin_loss_nm = 3.0;           ///< (N m) at the output, drag of the gearbox
+  double output_inertia_kgm2 = 0.05;  ///< transmission output, transfer-case drum, rear shaft
+  double spin_loss_nm = 3.0;          ///< (N m) at the output, drag of the gearbox
   double spin_loss_nm_per_radps = 0.02;
   double upshift_speed_mps[8] = {4.0, 7.5, 11.0, 14.5, 18.0, 22.0, 26.0, 1e9};  ///< light pedal
-  double shift_pedal_gain = 0.9;       ///< thresholds grow by this fraction at full pedal
-  double downshift_fraction = 0.62;    ///< downshift at this fraction of the upshift speed
-  double shift_inertia_phase_s = 0.30; ///< (s) target duration of the ratio change
+  double shift_pedal_gain = 0.9;         ///< thresholds grow by this fraction at full pedal
+  double downshift_fraction = 0.62;      ///< downshift at this fraction of the upshift speed
+  double shift_inertia_phase_s = 0.30;   ///< (s) target duration of the ratio change
   double shift_torque_reduction = 0.45;  ///< engine torque kept during an upshift's inertia phase
 };
 
 /// Differentials, shafts, wheels and brakes.
 struct DrivelineTruth {
-  double front_diff_ratio = 3.09;  ///< (1) i_fd, exact, Table 4.1
-  double rear_diff_ratio = 3.09;   ///< (1) i_rd, exact
+  double front_diff_ratio = 3.09;          ///< (1) i_fd, exact, Table 4.1
+  double rear_diff_ratio = 3.09;           ///< (1) i_rd, exact
   double front_shaft_inertia_kgm2 = 0.03;  ///< clutch hub, chain, front propeller shaft
-  double wheel_inertia_kgm2 = 1.15;  ///< (kg m^2) per wheel with its half of the axle (J_f = 2.3
-                                     ///< per axle against the nominal 1.6)
+  double wheel_inertia_kgm2 = 1.15;    ///< (kg m^2) per wheel with its half of the axle (J_f = 2.3
+                                       ///< per axle against the nominal 1.6)
   double brake_nm_max_front = 4200.0;  ///< (N m) per wheel at full pedal
   double brake_nm_max_rear = 2300.0;
   double brake_lag_s = 0.12;
@@ -138,7 +138,7 @@ struct DrivelineTruth {
 
 /// Tires (Pacejka magic formula) and body.
 struct TireBodyTruth {
-  double mass_kg = 2985.0;       ///< (kg) 2,949 nominal plus a driver and fuel
+  double mass_kg = 2985.0;           ///< (kg) 2,949 nominal plus a driver and fuel
   double cg_to_front_axle_m = 1.63;  ///< (m) nominal 1.60
   double cg_to_rear_axle_m = 1.92;   ///< (m) nominal 1.95
   double sprung_fraction = 0.85;
@@ -147,8 +147,8 @@ struct TireBodyTruth {
   double pitch_inertia_kgm2 = 4600.0;
   double pitch_stiffness_nm_per_rad = 2.4e5;
   double pitch_damping_nms_per_rad = 2.6e4;
-  double drag_product_kg_per_m = 0.83;  ///< (kg/m) C_a rho_a A_a, nominal 0.7965
-  double rolling_f0 = 0.0125;           ///< (1) nominal a_r 0.0136
+  double drag_product_kg_per_m = 0.83;   ///< (kg/m) C_a rho_a A_a, nominal 0.7965
+  double rolling_f0 = 0.0125;            ///< (1) nominal a_r 0.0136
   double rolling_f2_s2_per_m2 = 5.6e-7;  ///< (s^2/m^2) nominal b_r 5.18e-7
   /// Unloaded radii FL, FR, RL, RR (m): worn tires, slightly different per corner.
   std::array<double, 4> unloaded_radius_m = {0.4078, 0.4072, 0.4061, 0.4056};
@@ -161,16 +161,16 @@ struct TireBodyTruth {
   double stiffness_progressive_m = 0.08;
   double effective_radius_factor = 0.31;  ///< r_e = r0 - f z; (4.12) takes f = 1/3
   std::array<double, 4> cold_pressure_kpa = {236.0, 234.0, 246.0, 244.0};
-  double hot_pressure_rise = 0.07;   ///< fraction the pressure rises when the tires are warm
-  double tire_warmup_s = 900.0;      ///< time constant of that rise while driving
+  double hot_pressure_rise = 0.07;  ///< fraction the pressure rises when the tires are warm
+  double tire_warmup_s = 900.0;     ///< time constant of that rise while driving
   // Magic formula F = D sin(C atan(B k - E (B k - atan(B k)))), per wheel.
   double mf_c = 1.65;
   double mf_e = 0.20;
-  double mf_mu_peak = 1.05;          ///< on a dry road (scaled by the road's mu)
-  double mf_mu_load_sens = -0.08;    ///< peak mu change per unit of dfz
+  double mf_mu_peak = 1.05;               ///< on a dry road (scaled by the road's mu)
+  double mf_mu_load_sens = -0.08;         ///< peak mu change per unit of dfz
   double slip_stiffness_per_load = 17.0;  ///< C_k / F_z at the nominal load (1)
   double slip_stiffness_load_sens = -0.12;
-  double nominal_load_n = 7000.0;    ///< F_z0
+  double nominal_load_n = 7000.0;  ///< F_z0
   double relaxation_length_m = 0.35;
   double low_speed_damping_n_s_per_m = 2500.0;
   double low_speed_mps = 3.0;
@@ -188,14 +188,14 @@ struct SensorTruth {
   double accel_noise_sd_mps2 = 0.02;
   double accel_vibration_sd_per_mps = 0.0015;
   double accel_tau_s = 0.012;
-  double engine_torque_gain_error = 0.03;    ///< ECM's model reads 3 % high
+  double engine_torque_gain_error = 0.03;  ///< ECM's model reads 3 % high
   double engine_torque_offset_nm = 4.0;
   double engine_torque_noise_nm = 1.5;
-  double engine_torque_shift_error = 0.35;   ///< fraction of a shift's torque cut not reported
+  double engine_torque_shift_error = 0.35;  ///< fraction of a shift's torque cut not reported
   double voltage_noise_sd_v = 0.02;
   double voltage_adc_step_v = 32.0 / 4096.0;  ///< 12-bit over +-16 V
   double cam_noise_sd_v = 0.003;
-  double cam_adc_step_v = 5.0 / 1024.0;       ///< 10-bit over 0-5 V
+  double cam_adc_step_v = 5.0 / 1024.0;  ///< 10-bit over 0-5 V
   double pressure_error_kpa = 1.5;
   double steer_noise_sd_rad = 0.002;
   double yaw_noise_sd_radps = 0.002;
@@ -212,10 +212,10 @@ struct ControllerTruth {
   double ki_v_per_rad_s = 400.0;
   double kd_v_s_per_rad = 0.9;
   double derivative_tau_s = 0.003;
-  double reference_tau_s = 0.05;       ///< low-pass of the 10 Hz reference (Ch. 3)
+  double reference_tau_s = 0.05;  ///< low-pass of the 10 Hz reference (Ch. 3)
   double request_rate_hz = 10.0;
   double standby_theta2_rad = 0.45;    ///< pre-position below the touchpoint when open
-  double brake_hold_band_rad = 0.004;
+  double brake_hold_band_rad = 0.010;  ///< (rad) 30 mV of cam sensor
   double brake_settle_s = 0.25;
   // The controller's own (nominal) model to turn a torque request into a cam angle.
   double nominal_mu = 0.11;

@@ -27,7 +27,7 @@ namespace tcestd::sim {
 
 struct Segment {
   double duration_s = 0.0;
-  std::optional<double> pedal;      ///< accelerator 0..1 (constant, or ramps to pedal_end)
+  std::optional<double> pedal;  ///< accelerator 0..1 (constant, or ramps to pedal_end)
   std::optional<double> pedal_end;
   std::optional<double> speed_mps;  ///< a driver model holds this speed instead of a pedal
   double accel_mps2 = 1.5;          ///< how fast the driver's target speed moves
@@ -59,7 +59,7 @@ struct Scenario {
   int repeat = 1;
   std::vector<Segment> segments;
   std::vector<Event> events;
-  double cam_drift_v = 0.0;        ///< the cam sensor's output drifts by this (Fig. 2.23)
+  double cam_drift_v = 0.0;  ///< the cam sensor's output drifts by this (Fig. 2.23)
   double cam_drift_start_s = 0.0;
   double cam_drift_ramp_s = 1.0;
   std::optional<double> wear_per_engagement_um;

@@ -35,25 +35,25 @@ inline constexpr int kCount = 9;
 enum class Wheel : std::uint8_t { kFl, kFr, kRl, kRr };
 
 struct DriverInput {
-  double pedal = 0.0;     ///< accelerator, 0..1
-  double brake = 0.0;     ///< brake pedal, 0..1 of full braking
-  int gear_request = 0;   ///< 0 automatic, -1 neutral, 1..8 held in that gear
-  double grade_rad = 0.0; ///< road grade (positive uphill)
-  double road_mu = 1.0;   ///< road friction scale of the magic formula's D
+  double pedal = 0.0;      ///< accelerator, 0..1
+  double brake = 0.0;      ///< brake pedal, 0..1 of full braking
+  int gear_request = 0;    ///< 0 automatic, -1 neutral, 1..8 held in that gear
+  double grade_rad = 0.0;  ///< road grade (positive uphill)
+  double road_mu = 1.0;    ///< road friction scale of the magic formula's D
 };
 
 /// Energy ledger (J) since the start, for the energy-balance check.
 struct EnergyLedger {
-  double engine = 0.0;       ///< net engine torque times engine speed
-  double converter = 0.0;    ///< hydrodynamic loss in the torque converter
-  double clutches = 0.0;     ///< slip losses: lock-up, shift clutch, transfer clutch + drag
+  double engine = 0.0;     ///< net engine torque times engine speed
+  double converter = 0.0;  ///< hydrodynamic loss in the torque converter
+  double clutches = 0.0;   ///< slip losses: lock-up, shift clutch, transfer clutch + drag
   double brakes = 0.0;
-  double tires = 0.0;        ///< slip and damping power at the contact patches
-  double rolling = 0.0;      ///< rolling-resistance moments
-  double drag = 0.0;         ///< aerodynamic
-  double gearbox = 0.0;      ///< spin losses
-  double potential = 0.0;    ///< m g h climbed
-  double constraint = 0.0;   ///< work of the joints' impulses (numerical, should be ~0)
+  double tires = 0.0;       ///< slip and damping power at the contact patches
+  double rolling = 0.0;     ///< rolling-resistance moments
+  double drag = 0.0;        ///< aerodynamic
+  double gearbox = 0.0;     ///< spin losses
+  double potential = 0.0;   ///< m g h climbed
+  double constraint = 0.0;  ///< work of the joints' impulses (numerical, should be ~0)
 };
 
 class Vehicle {
@@ -72,7 +72,7 @@ class Vehicle {
   // --- truth ---
   double time() const { return time_s_; }
   double speed() const { return v_; }
-  double accel() const { return a_; }                ///< dv/dt
+  double accel() const { return a_; }  ///< dv/dt
   double grade() const { return grade_; }
   double pitch() const { return pitch_; }
   double wheel_speed(int i) const { return w_[dof::kWheel0 + i]; }
@@ -85,18 +85,18 @@ class Vehicle {
   double tire_pressure_pa(int i) const { return pressure_pa_[i]; }
   double engine_speed() const { return w_[dof::kEngine]; }
   double turbine_speed() const { return w_[dof::kTurbine]; }
-  double engine_torque() const { return t_eng_; }      ///< net brake torque delivered
-  double engine_torque_cut() const { return cut_; }    ///< fraction removed for a shift (0..1)
+  double engine_torque() const { return t_eng_; }    ///< net brake torque delivered
+  double engine_torque_cut() const { return cut_; }  ///< fraction removed for a shift (0..1)
   double transmission_output_torque() const { return t_to_; }
-  double front_shaft_torque() const { return t_f_; }   ///< front propeller shaft, at the diff
+  double front_shaft_torque() const { return t_f_; }  ///< front propeller shaft, at the diff
   double rear_shaft_torque() const { return t_r_; }
   double clutch_torque() const { return t_c_; }
   double clutch_slip_radps() const { return w_[dof::kOutput] - w_[dof::kFrontShaft]; }
   bool clutch_locked() const { return locked_[joint::kClutch]; }
-  double clutch_mu() const { return mu_; }             ///< true mu at the current slip, temp
+  double clutch_mu() const { return mu_; }  ///< true mu at the current slip, temp
   double clutch_temperature() const { return clutch_temp_c_; }
   double clutch_slip_energy_step() const { return slip_energy_step_; }
-  int gear() const { return gear_; }                   ///< engaged (target during a shift)
+  int gear() const { return gear_; }  ///< engaged (target during a shift)
   bool shifting() const { return shift_phase_ != 0; }
   bool lockup_engaged() const { return lockup_cap_ > 0.0; }
   double converter_torque_ratio() const { return tc_ratio_; }
