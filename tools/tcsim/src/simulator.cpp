@@ -465,8 +465,7 @@ struct Simulator::Impl {
     veh.step(dt, in, act.normal_force());
     act.set_clutch_temperature(veh.clutch_temperature());
     act.add_slip_energy(veh.clutch_slip_energy_step());
-    update_ecm(veh.engine_torque() / std::max(1e-6, 1.0 - veh.engine_torque_cut()),
-               veh.engine_torque_cut());
+    update_ecm(veh.engine_torque_uncut(), veh.engine_torque_cut());
     update_sensors(t0);
     ++steps;
     const double t1 = static_cast<double>(steps) * dt;

@@ -348,13 +348,19 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
   const double w_e = w_[dof::kEngine];
   const double fric = pt.friction_nm + pt.friction_nm_per_krpm * w_e / kRadpsPerRpm / 1000.0;
   double cmd = pedal_ * engine_full_load(w_e) - (1.0 - pedal_) * fric;
-  const double idle_err = pt.idle_rpm * kRadpsPerRpm - w_e;
-  idle_integ_ = std::clamp(idle_integ_ + dt * 400.0 * idle_err, 0.0, 120.0);
-  cmd += std::max(0.0, 4.0 * idle_err + idle_integ_);
   if (w_e > pt.rev_limit_rpm * kRadpsPerRpm) cmd = -fric;
   t_eng_cmd_ = cmd;
   t_eng_ += (t_eng_cmd_ - t_eng_) * std::min(1.0, dt / pt.torque_lag_s);
-  const double t_eng = t_eng_ > 0.0 ? t_eng_ * (1.0 - cut_) : t_eng_;
+  // The idle governor works through spark and idle air on top of the pedal's torque: fast
+  // enough that its PI does not cycle against the manifold lag.
+  const double idle_err = pt.idle_rpm * kRadpsPerRpm - w_e;
+  idle_integ_ = std::clamp(idle_integ_ + dt * 150.0 * idle_err, 0.0, 120.0);
+  const double idle =
+      w_e > pt.rev_limit_rpm * kRadpsPerRpm ? 0.0 : std::max(0.0, 3.0 * idle_err + idle_integ_);
+  const double t_raw = t_eng_ + idle;
+  const double t_eng = t_raw > 0.0 ? t_raw * (1.0 - cut_) : t_raw;
+  t_eng_raw_ = t_raw;
+  t_eng_out_ = t_eng;
 
   converter(w_e, w_[dof::kTurbine], t_pump_, t_turb_);
   update_loads(dt);

@@ -172,7 +172,7 @@ struct TireBodyTruth {
   double slip_stiffness_load_sens = -0.12;
   double nominal_load_n = 7000.0;  ///< F_z0
   double relaxation_length_m = 0.35;
-  double low_speed_damping_n_s_per_m = 2500.0;
+  double low_speed_damping_n_s_per_m = 8000.0;
   double low_speed_mps = 3.0;
 };
 

@@ -85,7 +85,8 @@ class Vehicle {
   double tire_pressure_pa(int i) const { return pressure_pa_[i]; }
   double engine_speed() const { return w_[dof::kEngine]; }
   double turbine_speed() const { return w_[dof::kTurbine]; }
-  double engine_torque() const { return t_eng_; }    ///< net brake torque delivered
+  double engine_torque() const { return t_eng_out_; }        ///< net brake torque delivered
+  double engine_torque_uncut() const { return t_eng_raw_; }  ///< before a shift's torque cut
   double engine_torque_cut() const { return cut_; }  ///< fraction removed for a shift (0..1)
   double transmission_output_torque() const { return t_to_; }
   double front_shaft_torque() const { return t_f_; }  ///< front propeller shaft, at the diff
@@ -137,7 +138,8 @@ class Vehicle {
   std::array<double, 4> brake_cap_{};
   double brake_level_ = 0.0;
   // powertrain
-  double t_eng_cmd_ = 0.0, t_eng_ = 0.0, cut_ = 0.0, idle_integ_ = 0.0;
+  double t_eng_cmd_ = 0.0, t_eng_ = 0.0, t_eng_raw_ = 0.0, t_eng_out_ = 0.0, cut_ = 0.0,
+         idle_integ_ = 0.0;
   int gear_ = 1, gear_from_ = 1;
   int shift_phase_ = 0;  ///< 0 none, 1 upshift sync, 2 downshift flare, 3 downshift engage
   double shift_timer_ = 0.0, since_shift_s_ = 10.0, shift_cap_ = 0.0;
