@@ -299,3 +299,30 @@ segments:
   // 3 x 5 um, plus the small thermal and slip-energy terms (standstill: no slip energy).
   CHECK(dx == Approx(15e-6).margin(1e-6));
 }
+
+TEST_CASE("the cam sensor drift appears in the reported voltage and nowhere in the truth") {
+  const auto& c = config();
+  Collect sink;
+  Simulator sim(PlantParams{}, inline_scenario(R"(
+name: drift
+sensors: {cam_drift_v: 0.12, cam_drift_start_s: 1, cam_drift_ramp_s: 2}
+segments:
+  - {duration_s: 5, brake: 0.4, clutch: 300}
+)"),
+                1, c);
+  sim.run(sink);
+  const std::uint32_t id = c.role(Role::kCamPosition).source.id;
+  double early = 0.0, late = 0.0;
+  int ne = 0, nl = 0;
+  for (const auto& f : sink.frames) {
+    if (f.f.id != id) continue;
+    const double t = static_cast<double>(f.t - kLogEpochNs) * 1e-9;
+    const double d = decode(c, Role::kCamPosition, f.f) - f.truth.cam_v;
+    if (t > 0.5 && t < 0.95) early += d, ++ne;
+    if (t > 3.5) late += d, ++nl;
+  }
+  REQUIRE(ne > 20);
+  REQUIRE(nl > 100);
+  CHECK(std::fabs(early / ne) < 0.01);
+  CHECK(late / nl == Approx(0.12).margin(0.01));
+}

@@ -1,5 +1,5 @@
 name: demo
-description: "The default drive (70 s): locked launch, 2WD cruise, slipping launch, shifts, braking."
+description: "The default drive (about a minute): locked launch, 2WD cruise, slipping launch, shifts, braking."
 initial: {speed_mps: 0, gear: 1}
 segments:
   - {duration_s: 2, brake: 0.4, clutch: open}

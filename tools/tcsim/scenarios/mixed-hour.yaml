@@ -20,4 +20,4 @@ segments:
   - {duration_s: 5, brake: 0.4, clutch: open}
   - {duration_s: 7, pedal: 0.7, clutch: lock}
   - {duration_s: 10, speed_mps: 0, accel_mps2: 3, clutch: open, until_speed_below_mps: 0.05}
-  - {duration_s: 5, brake: 0.4, clutch: open}
+  - {duration_s: 6, brake: 0.4, clutch: open}
