@@ -207,8 +207,9 @@ void Vehicle::update_transmission(double dt, const DriverInput& in) {
 
 void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau,
                            std::array<double, dof::kCount>& w_new) {
-  using Mat = Eigen::Matrix<double, joint::kCount, joint::kCount>;
-  using Vec = Eigen::Matrix<double, joint::kCount, 1>;
+  using Mat =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, joint::kCount, joint::kCount>;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, joint::kCount, 1>;
   const PowertrainTruth& pt = p_.powertrain;
   const DrivelineTruth& dl = p_.driveline;
   // Jacobian rows: G_j w = relative speed of joint j.
@@ -279,16 +280,25 @@ void Vehicle::solve_joints(double dt, const std::array<double, dof::kCount>& tau
     wstar = w0;
     for (int j = 0; j < joint::kCount; ++j)
       if (mode[j] == 2) wstar += dt * lam[j] * minv.cwiseProduct(g.row(j).transpose());
-    Mat a = Mat::Identity();
-    Vec b = Vec::Zero();
-    for (int i = 0; i < joint::kCount; ++i) {
-      if (mode[i] != 1) continue;
-      b(i) = -g.row(i).dot(wstar) / dt;
-      for (int j = 0; j < joint::kCount; ++j)
-        if (mode[j] == 1) a(i, j) = (g.row(i).cwiseProduct(minv.transpose())).dot(g.row(j));
-      a(i, i) += 1e-9 * (1.0 + a(i, i));  // a redundant set (all wheels braked) stays solvable
+    // Only the locked joints enter the solve (at most 9, usually 3-5): a compact system with
+    // fixed maximum size, so nothing is allocated.
+    int idx[joint::kCount];
+    int n = 0;
+    for (int i = 0; i < joint::kCount; ++i)
+      if (mode[i] == 1) idx[n++] = i;
+    Mat a(n, n);
+    Vec b(n);
+    for (int r = 0; r < n; ++r) {
+      const int i = idx[r];
+      b(r) = -g.row(i).dot(wstar) / dt;
+      const Eigen::Matrix<double, 1, dof::kCount> gm = g.row(i).cwiseProduct(minv.transpose());
+      for (int c = r; c < n; ++c) a(r, c) = a(c, r) = gm.dot(g.row(idx[c]));
+      a(r, r) += 1e-9 * (1.0 + a(r, r));  // a redundant set (all wheels braked) stays solvable
     }
-    const Vec x = a.ldlt().solve(b);
+    Vec xs(n);
+    if (n > 0) xs = a.ldlt().solve(b);
+    Eigen::Matrix<double, joint::kCount, 1> x = Eigen::Matrix<double, joint::kCount, 1>::Zero();
+    for (int r = 0; r < n; ++r) x(idx[r]) = xs(r);
     // The friction joint most over its capacity breaks away and slips at its kinetic torque.
     int worst = -1;
     double worst_ratio = 1.0;
