@@ -56,7 +56,8 @@ std::size_t format_truth_row(char* buf, std::size_t size, const TruthRow& r);
 
 class Simulator {
  public:
-  /// `cfg` gives the CAN layout of each input role and the nominal touchpoint (for x_0).
+  /// `cfg` gives the CAN layout of each input role and the nominal touchpoint (for x_0); it is
+  /// referenced, not copied, and must outlive the simulator.
   Simulator(const PlantParams& p, const Scenario& s, std::uint64_t seed, const config::Config& cfg);
   ~Simulator();
   Simulator(const Simulator&) = delete;
