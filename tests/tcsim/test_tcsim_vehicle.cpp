@@ -326,3 +326,37 @@ segments:
   CHECK(std::fabs(early / ne) < 0.01);
   CHECK(late / nl == Approx(0.12).margin(0.01));
 }
+
+TEST_CASE("the engine controller's torque is a few per cent off and worse during shifts") {
+  const auto& c = config();
+  Collect sink;
+  Simulator sim(PlantParams{}, shipped("shifts-under-load"), 1, c);
+  sim.run(sink);
+  const std::uint32_t id = c.role(Role::kEngineTorque).source.id;
+  std::vector<double> rel;
+  double worst_abs = 0.0, typical_abs = 0.0;
+  int gear_prev = 0, since_shift = 0, n_steady = 0;
+  for (const auto& f : sink.frames) {
+    if (f.f.id != id) continue;
+    const int gear = static_cast<int>(decode(c, Role::kGear, f.f));
+    since_shift = gear != gear_prev ? 0 : since_shift + 1;
+    gear_prev = gear;
+    const double err = decode(c, Role::kEngineTorque, f.f) - f.truth.engine_nm;
+    worst_abs = std::max(worst_abs, std::fabs(err));
+    // Steady pedal, well after a shift: the ECM's model error alone.
+    if (since_shift > 50 && f.truth.engine_nm > 150.0 && f.truth.pedal > 0.8) {
+      rel.push_back(err / f.truth.engine_nm);
+      typical_abs += std::fabs(err);
+      ++n_steady;
+    }
+  }
+  REQUIRE(n_steady > 100);
+  std::sort(rel.begin(), rel.end());
+  const double median = rel[rel.size() / 2];
+  typical_abs /= n_steady;
+  INFO("median relative error " << median << ", typical " << typical_abs << " N*m, worst "
+                                << worst_abs);
+  CHECK(median > 0.01);
+  CHECK(median < 0.08);
+  CHECK(worst_abs > 3.0 * typical_abs);  // shifts: the reported cut lags and misses a share
+}
