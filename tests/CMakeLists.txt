@@ -37,3 +37,14 @@ tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIB
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp LIBS tcestd::estimators)
+
+
+# tcsim, the plant simulator (issue 3).
+tcestd_add_test(test_tcsim_actuator SOURCES tcsim/test_tcsim_actuator.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_vehicle SOURCES tcsim/test_tcsim_vehicle.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS tcestd::tcsim)
+add_executable(tcsim_logdump tcsim/logdump.cpp)
+target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
+tcestd_warnings(tcsim_logdump)
+add_test(NAME tcsim_readback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/readback.sh
+         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcsim_logdump> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
