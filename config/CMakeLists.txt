@@ -1,10 +1,11 @@
 # tcestd::config — YAML schema, loading and validation into the estimators' Params.
 add_library(tcestd_config
   src/units.cpp
+  src/yaml_map.cpp
   src/loader.cpp)
 add_library(tcestd::config ALIAS tcestd_config)
 target_include_directories(tcestd_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(tcestd_config PUBLIC tcestd::can tcestd::estimators PRIVATE yaml-cpp)
+target_link_libraries(tcestd_config PUBLIC tcestd::can tcestd::estimators PUBLIC yaml-cpp)
 tcestd_warnings(tcestd_config)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <utility>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -13,11 +12,13 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/can/frame.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/config/units.hpp"
+#include "tcestd/config/yaml_map.hpp"
 
 namespace tcestd::config {
 
@@ -33,59 +34,8 @@ namespace {
 
 using est::Role;
 
-struct Ctx {
-  std::string file;
-  std::vector<ConfigError>* errors;
-
-  void error(const YAML::Mark& m, const std::string& msg) const {
-    if (m.is_null())
-      errors->push_back({file, 0, 0, msg});
-    else
-      errors->push_back({file, m.line + 1, m.column + 1, msg});
-  }
-};
-
-// A YAML mapping whose keys are checked: every key a reader asks for becomes known, and
-// finish() reports the ones nobody asked for (a misspelt key must not be silently ignored).
-class MapView {
- public:
-  MapView(const Ctx& ctx, const YAML::Node& node, std::string where)
-      : ctx_(ctx), node_(node), where_(std::move(where)) {
-    if (node_ && !node_.IsMap() && !node_.IsNull()) {
-      ctx_.error(node_.Mark(), "'" + where_ + "' must be a mapping of keys to values");
-      usable_ = false;
-    }
-  }
-  YAML::Node take(const std::string& key) {
-    known_.push_back(key);
-    if (!usable_ || !node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    return node_[key];
-  }
-  bool has(const std::string& key) const { return usable_ && node_ && node_.IsMap() && node_[key]; }
-  const YAML::Node& node() const { return node_; }
-  const std::string& where() const { return where_; }
-  const Ctx& ctx() const { return ctx_; }
-  YAML::Mark mark() const { return node_ ? node_.Mark() : YAML::Mark::null_mark(); }
-
-  void finish() const {
-    if (!usable_ || !node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      std::string expected;
-      for (const auto& k : known_) expected += (expected.empty() ? "" : ", ") + k;
-      ctx_.error(kv.first.Mark(), "unknown key '" + key + "' in '" + where_ +
-                                      "' (expected one of: " + expected + ")");
-    }
-  }
-
- private:
-  const Ctx& ctx_;
-  YAML::Node node_;
-  std::string where_;
-  std::vector<std::string> known_;
-  bool usable_ = true;
-};
+using yaml::MapView;
+using Ctx = yaml::ErrorSink;
 
 enum class Check { kAny, kPositive, kNonNegative, kUnitInterval };
 
@@ -626,8 +576,8 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
 
 // One of several words for `key`; false when absent or not one of them (with an error).
 template <typename E, std::size_t N>
-bool choice(MapView& m, const std::string& key, const std::array<std::pair<const char*, E>, N>& words,
-            E& out) {
+bool choice(MapView& m, const std::string& key,
+            const std::array<std::pair<const char*, E>, N>& words, E& out) {
   std::string w;
   if (!string(m, key, w)) return false;
   std::string list;
@@ -697,13 +647,13 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   if (tr.motor_voltage_min_v > tr.motor_voltage_max_v)
     t.ctx().error(at(g, "motor_voltage_max_v"),
                   "'estimators.touchpoint.trigger.motor_voltage_min_v' must not exceed "
-                            "'motor_voltage_max_v'");
+                  "'motor_voltage_max_v'");
   number(g, "ball_velocity_min_mps", tr.ball_velocity_min_mps, Check::kAny);
   number(g, "ball_velocity_max_mps", tr.ball_velocity_max_mps, Check::kAny);
   if (tr.ball_velocity_min_mps > tr.ball_velocity_max_mps)
     t.ctx().error(at(g, "ball_velocity_max_mps"),
                   "'estimators.touchpoint.trigger.ball_velocity_min_mps' must not "
-                            "exceed 'ball_velocity_max_mps'");
+                  "exceed 'ball_velocity_max_mps'");
   number(g, "ball_beyond_nominal_m", tr.ball_beyond_nominal_m, Check::kAny);
   number(g, "max_steering_angle_deg", tr.max_steering_angle_deg, Check::kPositive);
   number(g, "slip_min_rpm", tr.slip_min_rpm, Check::kAny);
@@ -746,8 +696,9 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
       }
     }
     if (!ok)
-      t.ctx().error(poly.Mark(), "expected four finite numbers [h0 (m), h1 (m/rad), h2 (m/rad^2), "
-                                 "h3 (m/rad^3)] for 'estimators.touchpoint.backstepping.cam_poly_m'");
+      t.ctx().error(poly.Mark(),
+                    "expected four finite numbers [h0 (m), h1 (m/rad), h2 (m/rad^2), "
+                    "h3 (m/rad^3)] for 'estimators.touchpoint.backstepping.cam_poly_m'");
   }
   b.finish();
 
@@ -944,16 +895,8 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
   LoadResult res;
   res.config.path = path;
   Ctx ctx{path, &res.errors};
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    ctx.error(e.mark, "YAML syntax: " + e.msg);
-    return res;
-  } catch (const YAML::Exception& e) {
-    ctx.error(e.mark, std::string("YAML: ") + e.what());
-    return res;
-  }
+  const YAML::Node root = yaml::parse(text, ctx);
+  if (!root.IsDefined()) return res;
   if (!root.IsMap()) {
     ctx.error(root.Mark(), "expected a mapping at the top of the configuration");
     return res;
@@ -1031,9 +974,10 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
     if (!std::isfinite(tpp.initial_touchpoint_m) && tpp.touchpoint_min_m < tpp.touchpoint_max_m &&
         (c.actuator.nominal_touchpoint_m < tpp.touchpoint_min_m ||
          c.actuator.nominal_touchpoint_m > tpp.touchpoint_max_m))
-      ctx.error(actuator.mark(), "'actuator.nominal_touchpoint_m' lies outside "
-                                 "[estimators.touchpoint.touchpoint_min_m, touchpoint_max_m]; "
-                                 "widen the bounds or set 'initial_touchpoint_m'");
+      ctx.error(actuator.mark(),
+                "'actuator.nominal_touchpoint_m' lies outside "
+                "[estimators.touchpoint.touchpoint_min_m, touchpoint_max_m]; "
+                "widen the bounds or set 'initial_touchpoint_m'");
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on shapes the walk above did not anticipate; report, never crash.
     ctx.error(e.mark, std::string("unexpected structure: ") + e.what());

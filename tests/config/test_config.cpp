@@ -183,7 +183,7 @@ TEST_CASE("YAML syntax errors carry their position", "[config]") {
   const auto res = load_config_text(t, kExample);
   REQUIRE_FALSE(res.ok());
   REQUIRE(res.errors.front().line > 0);
-  REQUIRE(res.errors.front().to_string().find("YAML syntax") != std::string::npos);
+  REQUIRE(res.errors.front().to_string().find("expected valid YAML") != std::string::npos);
 }
 
 TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {

@@ -1,5 +1,7 @@
 #include "tcestd/tcsim/scenario.hpp"
 
+#include "tcestd/config/yaml_map.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -9,67 +11,14 @@
 
 namespace tcestd::sim {
 
-std::string ScenarioError::to_string() const {
-  std::ostringstream s;
-  s << file;
-  if (line > 0) s << ':' << line << ':' << column;
-  s << ": " << message;
-  return s.str();
-}
-
 namespace {
 
-struct Ctx {
-  std::string file;
-  std::vector<ScenarioError>* errors;
-  void error(const YAML::Mark& m, const std::string& msg) const {
-    if (m.is_null())
-      errors->push_back({file, 0, 0, msg});
-    else
-      errors->push_back({file, m.line + 1, m.column + 1, msg});
-  }
-};
-
-// A mapping whose unknown keys are reported: a misspelt key must not be silently ignored.
-class Map {
- public:
-  Map(const Ctx& ctx, const YAML::Node& n, std::string where)
-      : ctx_(ctx), n_(n), where_(std::move(where)) {
-    if (n_ && !n_.IsMap()) {
-      ctx_.error(n_.Mark(), "expected a mapping for '" + where_ + "'");
-      ok_ = false;
-    }
-  }
-  YAML::Node get(const char* key) {
-    known_.emplace_back(key);
-    if (!ok_ || !n_) return YAML::Node(YAML::NodeType::Undefined);
-    return n_[key];
-  }
-  const Ctx& ctx() const { return ctx_; }
-  const std::string& where() const { return where_; }
-  YAML::Mark mark() const { return n_ ? n_.Mark() : YAML::Mark::null_mark(); }
-  void finish() const {
-    if (!ok_ || !n_) return;
-    for (const auto& kv : n_) {
-      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-      if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
-      std::string list;
-      for (const auto& e : known_) list += (list.empty() ? "" : ", ") + e;
-      ctx_.error(kv.first.Mark(),
-                 "unknown key '" + k + "' in '" + where_ + "' (expected one of: " + list + ")");
-    }
-  }
-
- private:
-  const Ctx& ctx_;
-  YAML::Node n_;
-  std::string where_;
-  std::vector<std::string> known_;
-  bool ok_ = true;
-};
+// The project's checked mappings: unknown keys and wrong shapes reported with their position.
+using Ctx = config::yaml::ErrorSink;
+using Map = config::yaml::MapView;
 
 std::optional<double> number(Map& m, const char* key, double lo, double hi) {
-  const YAML::Node n = m.get(key);
+  const YAML::Node n = m.take(key);
   if (!n) return std::nullopt;
   double v = 0.0;
   bool ok = n.IsScalar();
@@ -91,7 +40,7 @@ std::optional<double> number(Map& m, const char* key, double lo, double hi) {
 }
 
 std::optional<std::string> text(Map& m, const char* key) {
-  const YAML::Node n = m.get(key);
+  const YAML::Node n = m.take(key);
   if (!n) return std::nullopt;
   if (!n.IsScalar()) {
     m.ctx().error(n.Mark(), std::string("expected a string for '") + m.where() + "." + key + "'");
@@ -106,7 +55,7 @@ void read_segment(const Ctx& ctx, const YAML::Node& n, std::size_t idx, Scenario
   seg.line = n.Mark().line + 1;
   if (auto d = number(m, "duration_s", 1e-3, 1e6))
     seg.duration_s = *d;
-  else if (!m.get("duration_s"))
+  else if (!m.take("duration_s"))
     ctx.error(n.Mark(), "expected 'duration_s' in " + m.where());
   seg.pedal = number(m, "pedal", 0.0, 1.0);
   seg.pedal_end = number(m, "pedal_end", 0.0, 1.0);
@@ -119,7 +68,7 @@ void read_segment(const Ctx& ctx, const YAML::Node& n, std::size_t idx, Scenario
   seg.until_speed_below_mps = number(m, "until_speed_below_mps", 0.0, 60.0);
   if (seg.pedal && seg.speed_mps)
     ctx.error(n.Mark(), "expected either 'pedal' or 'speed_mps' in " + m.where() + ", not both");
-  const YAML::Node c = m.get("clutch");
+  const YAML::Node c = m.take("clutch");
   if (c) {
     const std::string v = c.IsScalar() ? c.Scalar() : "";
     if (v == "open") {
@@ -140,7 +89,7 @@ void read_segment(const Ctx& ctx, const YAML::Node& n, std::size_t idx, Scenario
       seg.clutch_nm = std::max(0.0, t);
     }
   }
-  const YAML::Node g = m.get("gear");
+  const YAML::Node g = m.take("gear");
   if (g) {
     const std::string v = g.IsScalar() ? g.Scalar() : "";
     if (v == "auto")
@@ -162,13 +111,8 @@ ScenarioLoad load_scenario_text(const std::string& text_in, const std::string& p
   ScenarioLoad out;
   out.scenario.path = path;
   Ctx ctx{path, &out.errors};
-  YAML::Node root;
-  try {
-    root = YAML::Load(text_in);
-  } catch (const YAML::ParserException& e) {
-    ctx.error(e.mark, "expected valid YAML: " + e.msg);
-    return out;
-  }
+  const YAML::Node root = config::yaml::parse(text_in, ctx);
+  if (!root.IsDefined()) return out;
   if (!root || !root.IsMap()) {
     ctx.error(root ? root.Mark() : YAML::Mark::null_mark(),
               "expected a mapping at the top of the scenario");
@@ -187,38 +131,38 @@ ScenarioLoad load_scenario_text(const std::string& text_in, const std::string& p
       ctx.error(root["repeat"].Mark(), "expected a whole number for 'repeat'");
   }
   if (auto d = number(top, "max_duration_s", 1.0, 86400.0)) s.max_duration_s = *d;
-  if (const YAML::Node n = top.get("initial")) {
+  if (const YAML::Node n = top.take("initial")) {
     Map m(ctx, n, "initial");
     if (auto v = number(m, "speed_mps", 0.0, 50.0)) s.initial_speed_mps = *v;
     if (auto g = number(m, "gear", 1, 8)) s.initial_gear = static_cast<int>(*g);
     if (auto t = number(m, "clutch_temp_c", -30.0, 200.0)) s.initial_clutch_temp_c = *t;
     m.finish();
   }
-  if (const YAML::Node n = top.get("road")) {
+  if (const YAML::Node n = top.take("road")) {
     Map m(ctx, n, "road");
     if (auto v = number(m, "grade_pct", -30.0, 30.0)) s.grade_pct = *v;
     if (auto v = number(m, "mu", 0.05, 1.5)) s.mu = *v;
     m.finish();
   }
-  if (const YAML::Node n = top.get("sensors")) {
+  if (const YAML::Node n = top.take("sensors")) {
     Map m(ctx, n, "sensors");
     if (auto v = number(m, "cam_drift_v", -1.0, 1.0)) s.cam_drift_v = *v;
     if (auto v = number(m, "cam_drift_start_s", 0.0, 1e6)) s.cam_drift_start_s = *v;
     if (auto v = number(m, "cam_drift_ramp_s", 1e-3, 1e6)) s.cam_drift_ramp_s = *v;
     m.finish();
   }
-  if (const YAML::Node n = top.get("plant")) {
+  if (const YAML::Node n = top.take("plant")) {
     Map m(ctx, n, "plant");
     s.wear_per_engagement_um = number(m, "wear_per_engagement_um", 0.0, 100.0);
     m.finish();
   }
-  const YAML::Node segs = top.get("segments");
+  const YAML::Node segs = top.take("segments");
   if (!segs || !segs.IsSequence() || segs.size() == 0) {
     ctx.error(segs ? segs.Mark() : top.mark(), "expected a non-empty list 'segments'");
   } else {
     for (std::size_t i = 0; i < segs.size(); ++i) read_segment(ctx, segs[i], i, s);
   }
-  if (const YAML::Node ev = top.get("events")) {
+  if (const YAML::Node ev = top.take("events")) {
     if (!ev.IsSequence()) {
       ctx.error(ev.Mark(), "expected a list for 'events'");
     } else {

@@ -16,6 +16,8 @@
 //   plant: {wear_per_engagement_um: 2.0}
 #pragma once
 
+#include "tcestd/config/config.hpp"
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,12 +69,8 @@ struct Scenario {
   double max_duration_s = 4.0 * 3600.0;  ///< a guard: `until` conditions that never fire
 };
 
-struct ScenarioError {
-  std::string file;
-  int line = 0, column = 0;
-  std::string message;
-  std::string to_string() const;  ///< file:line:col: message
-};
+/// file:line:col: message, as the configuration loader reports its errors.
+using ScenarioError = config::ConfigError;
 
 struct ScenarioLoad {
   Scenario scenario;

@@ -1,0 +1,53 @@
+// Checked YAML mappings, shared by every loader of the project's YAML files (vehicle
+// configuration, tcsim scenarios): errors are collected as `file:line:col: what was
+// expected`, and every key a reader asks for becomes known, so that finish() reports the ones
+// nobody asked for (a misspelt key must not be silently ignored).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "tcestd/config/config.hpp"
+
+namespace tcestd::config::yaml {
+
+/// Where errors of one file go.
+struct ErrorSink {
+  std::string file;
+  std::vector<ConfigError>* errors;
+
+  void error(const YAML::Mark& m, const std::string& msg) const;
+};
+
+/// Parse YAML text; on a syntax error (or any yaml-cpp exception) reports it with its position
+/// and returns an undefined node.
+YAML::Node parse(const std::string& text, const ErrorSink& sink);
+
+class MapView {
+ public:
+  /// `where` names the mapping in messages, e.g. "vehicle" or "segments[3]". A node that is
+  /// present but not a mapping is an error; an absent one reads as empty.
+  MapView(const ErrorSink& sink, const YAML::Node& node, std::string where);
+
+  /// The value under `key` (undefined when absent); the key becomes known.
+  YAML::Node take(const std::string& key);
+  bool has(const std::string& key) const;
+  /// Report every key of the mapping that no take() asked for.
+  void finish() const;
+
+  const YAML::Node& node() const { return node_; }
+  const std::string& where() const { return where_; }
+  const ErrorSink& ctx() const { return sink_; }
+  YAML::Mark mark() const { return node_ ? node_.Mark() : YAML::Mark::null_mark(); }
+
+ private:
+  const ErrorSink& sink_;
+  YAML::Node node_;
+  std::string where_;
+  std::vector<std::string> known_;
+  bool usable_ = true;
+};
+
+}  // namespace tcestd::config::yaml
