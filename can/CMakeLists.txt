@@ -1,11 +1,21 @@
-# tcestd::can — frames, signal codec, DBC reader, candump log format. No I/O, no logging.
+# tcestd::can — frames, signal codec, DBC reader, candump log format, error-frame decoding.
+# No I/O, no logging: tests and fuzzers link it on machines without kernel CAN.
 add_library(tcestd_can
   src/signal_codec.cpp
   src/dbc.cpp
-  src/candump_log.cpp)
+  src/candump_log.cpp
+  src/bus_state.cpp)
 add_library(tcestd::can ALIAS tcestd_can)
 target_include_directories(tcestd_can PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(tcestd_can PUBLIC cxx_std_20)
 tcestd_warnings(tcestd_can)
+
+# tcestd::can_socket — the SocketCAN CAN_RAW socket and libsocketcan's controller queries:
+# the only part of can/ that does I/O, kept in its own target so the pure one stays pure.
+pkg_check_modules(LIBSOCKETCAN REQUIRED IMPORTED_TARGET libsocketcan)
+add_library(tcestd_can_socket src/socketcan.cpp)
+add_library(tcestd::can_socket ALIAS tcestd_can_socket)
+target_link_libraries(tcestd_can_socket PUBLIC tcestd::can PRIVATE PkgConfig::LIBSOCKETCAN)
+tcestd_warnings(tcestd_can_socket)

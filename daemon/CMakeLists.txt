@@ -4,12 +4,15 @@ add_library(tcestd_daemon_core
   src/output_frames.cpp
   src/engine.cpp
   src/csv_writer.cpp
-  src/replay.cpp)
+  src/replay.cpp
+  src/live.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(tcestd_daemon_core PUBLIC tcestd::config tcestd::estimators tcestd::can
-                                          fmt::fmt spdlog::spdlog)
+                                          tcestd::can_socket fmt::fmt spdlog::spdlog
+                                          PRIVATE PkgConfig::LIBSYSTEMD)
 tcestd_warnings(tcestd_daemon_core)
 
 add_executable(tcestd src/main.cpp)
@@ -17,3 +20,13 @@ target_link_libraries(tcestd PRIVATE tcestd::daemon_core)
 target_compile_definitions(tcestd PRIVATE TCESTD_VERSION="${PROJECT_VERSION}")
 tcestd_warnings(tcestd)
 install(TARGETS tcestd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The same daemon with every heap allocation counted (alloc_count.cpp replaces malloc), for
+# the vm test that asserts the loop allocates nothing after warm-up. Not in sanitizer
+# builds: ASan owns malloc there.
+if(NOT TCESTD_SANITIZE)
+  add_executable(tcestd-alloccount src/main.cpp src/alloc_count.cpp)
+  target_link_libraries(tcestd-alloccount PRIVATE tcestd::daemon_core)
+  target_compile_definitions(tcestd-alloccount PRIVATE TCESTD_VERSION="${PROJECT_VERSION}")
+  tcestd_warnings(tcestd-alloccount)
+endif()

@@ -620,6 +620,8 @@ void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick
   if (tick.period_ns <= 0) t.ctx().error(t.node()["period_ms"].Mark(), "tick period rounds to 0 ns");
   double gap = 5.0;
   if (number(t, "max_gap_s", gap, Check::kPositive)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
+  double tmo = 0.0;
+  if (number(t, "trigger_timeout_ms", tmo, Check::kPositive)) tick.trigger_timeout_ns = ms_to_ns(tmo);
   const YAML::Node trig = t.take("trigger");
   if (trig) {
     MapView tr(t.ctx(), trig, "tick.trigger");
@@ -656,21 +658,36 @@ void parse_outputs(MapView& o, Config& c) {
   std::uint64_t id = c.outputs.base_id;
   boolean(o, "extended", c.outputs.extended);
   if (integer(o, "base_id", id, can::kEffMask)) {
-    if (!c.outputs.extended && id + 3 > can::kSffMask)
+    constexpr std::uint64_t last = kOutputFrameCount - 1;
+    if ((!c.outputs.extended && id + last > can::kSffMask) || id + last > can::kEffMask)
       o.ctx().error(o.node()["base_id"].Mark(),
-                    "'outputs.base_id' + 3 must fit in 11 bits, or set 'extended: true'");
+                    c.outputs.extended
+                        ? "'outputs.base_id' + " + std::to_string(last) + " must fit in 29 bits"
+                        : "'outputs.base_id' + " + std::to_string(last) +
+                              " must fit in 11 bits, or set 'extended: true'");
     c.outputs.base_id = static_cast<std::uint32_t>(id);
   }
   o.finish();
   for (std::size_t r = 0; r < est::kRoleCount; ++r) {
     const InputRole& in = c.inputs[r];
     if (in.configured && in.source.extended == c.outputs.extended &&
-        in.source.id >= c.outputs.base_id && in.source.id <= c.outputs.base_id + 3) {
-      o.ctx().error(o.mark(), "output frames 'outputs.base_id'..+3 collide with the frame of input '" +
+        in.source.id >= c.outputs.base_id &&
+        in.source.id <= c.outputs.base_id + (kOutputFrameCount - 1)) {
+      o.ctx().error(o.mark(), "output frames 'outputs.base_id'..+" +
+                                  std::to_string(kOutputFrameCount - 1) +
+                                  " collide with the frame of input '" +
                                   std::string(est::kRoleNames[r]) + "'");
       break;
     }
   }
+}
+
+void parse_live(MapView& l, LiveConfig& live) {
+  boolean(l, "lock_memory", live.lock_memory);
+  std::uint64_t prio = 0;
+  if (integer(l, "realtime_priority", prio, 99)) live.realtime_priority = static_cast<int>(prio);
+  boolean(l, "restart_bus_off", live.restart_bus_off);
+  l.finish();
 }
 
 }  // namespace
@@ -712,6 +729,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
       ctx.error(ifs ? ifs.Mark() : can_view.mark(),
                 "expected 'can.interfaces' as a non-empty list of interface names");
     }
+    boolean(can_view, "fd", c.can_fd);
     can_view.finish();
 
     MapView tick(ctx, top.take("tick"), "tick");
@@ -752,6 +770,8 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
     parse_estimators(estimators, c.pipeline);
     MapView outputs(ctx, top.take("outputs"), "outputs");
     parse_outputs(outputs, c);
+    MapView live(ctx, top.take("live"), "live");
+    parse_live(live, c.live);
     top.finish();
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)

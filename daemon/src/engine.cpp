@@ -38,11 +38,65 @@ void Engine::on_frame(const can::Frame& f, std::int64_t time_ns) {
   }
   if (time_ns < last_frame_ns_) ++counters_.out_of_order;
   last_frame_ns_ = time_ns;
+  if (!tick_cfg_.triggered) {
+    apply_counted(f, time_ns);
+    return;
+  }
+  const bool is_trigger = can::frame_key(f.id, f.extended) == trigger_key_;
+  if (!started_) {
+    // Before the first trigger, frames keep their measured time; the first trigger sets the
+    // tick clock's origin to its own measured time, so ages stay consistent.
+    if (!is_trigger) {
+      apply_counted(f, time_ns);
+      return;
+    }
+    started_ = true;
+    clock_ns_ = time_ns;
+  } else if (is_trigger) {
+    // One period per trigger: the sender samples at its own fixed rate, and the arrival
+    // jitter of its frames (bus, gateway, canplayer) is not a change of the sample interval.
+    const std::int64_t gap = time_ns - last_tick_measured_;
+    std::int64_t advance = tick_cfg_.period_ns;
+    if (gap > tick_cfg_.trigger_timeout()) {
+      const std::int64_t p = tick_cfg_.period_ns;
+      advance = (gap + p / 2) / p * p;
+    }
+    clock_ns_ += advance;
+  }
+  if (!is_trigger) {
+    // Stamped just after the last tick: at tick k+j its age is j periods less 1 ns, the same
+    // timeout decisions as log time makes for a frame sent between two triggers.
+    apply_counted(f, clock_ns_ + 1);
+    return;
+  }
+  apply_counted(f, clock_ns_);
+  last_tick_measured_ = time_ns;
+  tick(clock_ns_);
+}
+
+void Engine::apply_counted(const can::Frame& f, std::int64_t time_ns) {
   if (table_.apply(f, time_ns))
     ++counters_.frames_used;
   else
     ++counters_.frames_unknown;
-  if (tick_cfg_.triggered && can::frame_key(f.id, f.extended) == trigger_key_) tick(time_ns);
+}
+
+void Engine::apply_frame(const can::Frame& f, std::int64_t time_ns) {
+  if (time_ns < last_frame_ns_) ++counters_.out_of_order;
+  last_frame_ns_ = time_ns;
+  apply_counted(f, time_ns);
+}
+
+void Engine::tick_at(std::int64_t time_ns) { tick(time_ns); }
+
+bool Engine::trigger_silent(std::int64_t measured_ns) const {
+  return started_ && measured_ns - last_tick_measured_ > tick_cfg_.trigger_timeout();
+}
+
+void Engine::tick_fallback(std::int64_t measured_ns) {
+  clock_ns_ += tick_cfg_.period_ns;
+  last_tick_measured_ = measured_ns;
+  tick(clock_ns_);
 }
 
 void Engine::tick(std::int64_t time_ns) {

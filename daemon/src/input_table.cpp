@@ -29,6 +29,10 @@ void InputTable::reset() {
   counters_ = {};
 }
 
+void InputTable::invalidate() {
+  for (Slot& s : slots_) s.received = false;
+}
+
 bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   const std::uint32_t key = can::frame_key(f.id, f.extended);
   const auto it = std::lower_bound(frames_.begin(), frames_.end(), key,

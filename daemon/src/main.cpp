@@ -1,10 +1,12 @@
 // tcestd: transfer-case clutch estimation daemon. Subcommands:
+//   run -c CONFIG [--state-dir DIR]
 //   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]
 //   check-config FILE
 //   dbc [-c CONFIG]
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -12,6 +14,8 @@
 
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/config/config.hpp"
+#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/output_frames.hpp"
 #include "tcestd/daemon/replay.hpp"
 
@@ -25,6 +29,10 @@ constexpr const char* kUsage =
     "usage: tcestd <command> [options]\n"
     "\n"
     "commands:\n"
+    "  run -c CONFIG [--state-dir DIR]\n"
+    "        the live daemon: read the configured SocketCAN interfaces, estimate, publish\n"
+    "        the output frames; SIGTERM/SIGINT stop, SIGHUP reloads CONFIG (docs/live.md).\n"
+    "        Learned state lives in DIR (default $STATE_DIRECTORY, else the current folder).\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
     "        run the estimators over a candump log (candump -l format) as fast as possible;\n"
     "        --out writes the output frames as a candump log, --csv one row per tick.\n"
@@ -74,6 +82,25 @@ int cmd_dbc(const std::vector<std::string>& args) {
   const tcestd::daemon::OutputFrames frames(out);
   std::fputs(tcestd::can::format_dbc(frames.dbc()).c_str(), stdout);
   return kExitOk;
+}
+
+int cmd_run(const std::vector<std::string>& args) {
+  tcestd::daemon::LiveOptions opt;
+  if (const char* sd = std::getenv("STATE_DIRECTORY")) opt.state_dir = sd;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if ((args[i] == "-c" || args[i] == "--config") && i + 1 < args.size())
+      opt.config_path = args[++i];
+    else if (args[i] == "--state-dir" && i + 1 < args.size())
+      opt.state_dir = args[++i];
+    else
+      return usage_error("unknown option for run: " + args[i]);
+  }
+  if (opt.config_path.empty()) return usage_error("run needs -c CONFIG");
+  tcestd::config::Config c;
+  if (!load(opt.config_path, c)) return kExitUsage;
+  // Issue 6 brings the estimators that learn; until then the hooks run with nothing to keep.
+  tcestd::daemon::NoLearnedState state;
+  return tcestd::daemon::run_live(std::move(c), opt, state);
 }
 
 int cmd_replay(const std::vector<std::string>& args) {
@@ -130,6 +157,7 @@ int main(int argc, char** argv) {
   if (argc < 2) return usage_error("no command given");
   const std::string cmd = argv[1];
   std::vector<std::string> args(argv + 2, argv + argc);
+  if (cmd == "run") return cmd_run(args);
   if (cmd == "replay") return cmd_replay(args);
   if (cmd == "check-config") return cmd_check_config(args);
   if (cmd == "dbc") return cmd_dbc(args);

@@ -81,10 +81,29 @@ const OutputSignal kSignals[] = {
     {"TcBadInputFrames", 3, intel(56, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0,
      false, "Input frames rejected (wrong length or out of range), saturating at 255"},
+    // BUS (base_id + 4): live health of the interfaces and the loop; zero in replay.
+    {"TcBusState", 4, intel(0, 4, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.bus_state); }, 0, false,
+     "0 error-active, 1 warning, 2 passive, 3 bus-off, 4 stopped, 5 down, 6 absent"},
+    {"TcLearnedState", 4, intel(4, 4, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.learned); }, 0, false,
+     "0 none, 1 restored, 2 defaulted, 3 corrupt file kept aside"},
+    {"TcBusEvents", 4, intel(8, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.bus_events); }, 0, false,
+     "Bus-off, interface down or removed events, saturating at 255"},
+    {"TcRxDrops", 4, intel(16, 16, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.rx_drops); }, 0, false,
+     "Received frames dropped (socket queue and controller), saturating"},
+    {"TcTxDrops", 4, intel(32, 16, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.tx_drops); }, 0, false,
+     "Output frames dropped (transmit queue full or bus away), saturating"},
+    {"TcOverruns", 4, intel(48, 16, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.overruns); }, 0, false,
+     "Tick periods missed by the loop, saturating"},
 };
 
-constexpr const char* kMessageNames[kOutputFrameCount] = {"TCESTD_TORQUE", "TCESTD_SPEED",
-                                                          "TCESTD_CLUTCH", "TCESTD_HEALTH"};
+constexpr const char* kMessageNames[kOutputFrameCount] = {
+    "TCESTD_TORQUE", "TCESTD_SPEED", "TCESTD_CLUTCH", "TCESTD_HEALTH", "TCESTD_BUS"};
 
 std::uint64_t na_raw(const can::SignalLayout& l) {
   const std::uint64_t all = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);

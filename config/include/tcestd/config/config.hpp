@@ -14,6 +14,9 @@
 
 namespace tcestd::config {
 
+/// Frames published from outputs.base_id: TORQUE, SPEED, CLUTCH, HEALTH, BUS.
+inline constexpr std::uint32_t kOutputFrameCount = 5;
+
 /// Where an input role's value lives on the bus, and how to turn it into SI.
 struct SignalSource {
   std::uint32_t id = 0;
@@ -44,11 +47,25 @@ struct TickConfig {
   std::uint32_t trigger_id = 0;
   bool trigger_extended = false;
   std::int64_t max_gap_ns = 5'000'000'000;  ///< longer silences in a log are skipped, not ticked
+  /// Triggered ticks: a trigger silence longer than this is not one period of estimator time
+  /// but its measured length, and live the daemon ticks by its timer until the trigger
+  /// returns (docs/live.md). 0 = 10 periods.
+  std::int64_t trigger_timeout_ns = 0;
+  std::int64_t trigger_timeout() const {
+    return trigger_timeout_ns > 0 ? trigger_timeout_ns : 10 * period_ns;
+  }
+};
+
+/// `tcestd run` only: how the process runs (docs/live.md).
+struct LiveConfig {
+  bool lock_memory = false;    ///< mlockall(MCL_CURRENT|MCL_FUTURE) after start-up
+  int realtime_priority = 0;   ///< SCHED_FIFO priority 1..99; 0 = normal scheduling
+  bool restart_bus_off = false;  ///< can_do_restart after bus-off (when restart-ms is 0)
 };
 
 struct OutputConfig {
   std::string interface = "can0";
-  std::uint32_t base_id = 0x6A0;  ///< four consecutive identifiers from here
+  std::uint32_t base_id = 0x6A0;  ///< kOutputFrameCount consecutive identifiers from here
   bool extended = false;
 };
 
@@ -56,9 +73,11 @@ struct Config {
   std::string path;          ///< the YAML file
   std::string vehicle_name;
   std::vector<std::string> interfaces;
+  bool can_fd = false;  ///< open the sockets with CAN FD frames enabled
   std::array<InputRole, est::kRoleCount> inputs{};
   TickConfig tick;
   OutputConfig outputs;
+  LiveConfig live;
   est::PipelineParams pipeline;
   est::ActuatorParams actuator;
 

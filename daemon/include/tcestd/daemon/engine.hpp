@@ -1,7 +1,14 @@
 // The deterministic core shared by replay and live operation: frames in timestamp order
 // update the input table; ticks come at a fixed period of frame time or on each arrival of
 // a trigger frame; each tick snapshots the table, runs the pipeline and encodes the outputs.
-// Time is whatever the frames carry (log time in replay), never a clock read here.
+// Time is whatever the frames carry (log time in replay, monotonic live), never a clock
+// read here.
+//
+// Triggered ticks run on a tick clock (docs/live.md): each trigger advances estimator time
+// by exactly one period, and frames between triggers are stamped just after the last tick.
+// The outputs then depend only on the order of frames, not on their arrival jitter, so a log
+// played into vcan gives the same outputs live as offline. A trigger silence longer than
+// tick.trigger_timeout advances the clock by the measured silence instead.
 #pragma once
 
 #include <array>
@@ -40,8 +47,26 @@ class Engine {
  public:
   Engine(const config::Config& c, TickSink& sink);
 
-  /// One data frame received at `time_ns`. Runs the fixed-period ticks due before it.
+  /// One data frame received at `time_ns`. Runs the fixed-period ticks due before it
+  /// (replay), or the tick it triggers.
   void on_frame(const can::Frame& f, std::int64_t time_ns);
+
+  // Live operation with a fixed period: frames only update the table, the timer ticks.
+  /// Update the input table with one data frame received at monotonic `time_ns`.
+  void apply_frame(const can::Frame& f, std::int64_t time_ns);
+  /// One tick at monotonic `time_ns` (the timer's deadline).
+  void tick_at(std::int64_t time_ns);
+
+  // Live operation with triggered ticks.
+  /// True when the trigger has been silent (in measured time) longer than its timeout.
+  bool trigger_silent(std::int64_t measured_ns) const;
+  /// A tick while the trigger is silent: the tick clock advances one period, inputs age.
+  void tick_fallback(std::int64_t measured_ns);
+
+  /// Every input invalid until a fresh frame arrives (the bus went away).
+  void invalidate_inputs() { table_.invalidate(); }
+  /// Live health published in the BUS frame; replay leaves it zero.
+  HealthCounters& health() { return health_; }
 
   const EngineCounters& counters() const { return counters_; }
   const InputTable& inputs() const { return table_; }
@@ -49,6 +74,7 @@ class Engine {
 
  private:
   void tick(std::int64_t time_ns);
+  void apply_counted(const can::Frame& f, std::int64_t time_ns);
   std::int64_t align_up(std::int64_t t) const;
 
   config::TickConfig tick_cfg_;
@@ -60,6 +86,9 @@ class Engine {
   bool started_ = false;
   std::int64_t next_tick_ns_ = 0;
   std::int64_t last_frame_ns_ = 0;
+  // Tick clock of triggered mode.
+  std::int64_t clock_ns_ = 0;          ///< estimator time of the last tick
+  std::int64_t last_tick_measured_ = 0;  ///< measured time of the last tick
   est::Snapshot snapshot_{};
   std::array<can::Frame, kOutputFrameCount> encoded_{};
   HealthCounters health_{};

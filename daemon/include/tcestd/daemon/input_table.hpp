@@ -29,6 +29,8 @@ class InputTable {
   /// Validity and values at tick time `time_ns` (a value older than its timeout is invalid).
   void snapshot(std::int64_t time_ns, est::Snapshot& out);
   void reset();
+  /// Forget every received value (counters kept): all roles invalid until fresh frames.
+  void invalidate();
 
   const std::array<RoleCounters, est::kRoleCount>& counters() const { return counters_; }
 

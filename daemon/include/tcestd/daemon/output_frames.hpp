@@ -15,12 +15,28 @@
 
 namespace tcestd::daemon {
 
-inline constexpr std::size_t kOutputFrameCount = 4;
+inline constexpr std::size_t kOutputFrameCount = config::kOutputFrameCount;
 
-/// Extra counters published in the health frame, beside the estimator's own bits.
+/// Learned-state status published in the BUS frame (TcLearnedState).
+enum class LearnedStatus : std::uint8_t {
+  kNone = 0,       ///< no estimator keeps learned state (yet: issue 6 owns the state file)
+  kRestored = 1,   ///< loaded from the state file at start
+  kDefaulted = 2,  ///< no usable file: defaults in use
+  kCorrupt = 3,    ///< the file was corrupt, kept aside, defaults in use
+};
+
+/// Extra counters published in the HEALTH and BUS frames, beside the estimator's own bits.
+/// Replay leaves the live fields zero; the live loop fills them before each tick.
 struct HealthCounters {
   std::uint8_t tick_counter = 0;      ///< rolling, +1 per tick
   std::uint32_t bad_input_frames = 0; ///< wrong length or out of range, saturating in the frame
+  // Live only (BUS frame).
+  std::uint8_t bus_state = 0;         ///< can::BusState, worst over the interfaces
+  LearnedStatus learned = LearnedStatus::kNone;
+  std::uint32_t bus_events = 0;       ///< bus-off, down, removed: each counts once
+  std::uint32_t rx_drops = 0;         ///< socket queue (SO_RXQ_OVFL) + controller overflows
+  std::uint32_t tx_drops = 0;         ///< output frames dropped: queue full or bus away
+  std::uint32_t overruns = 0;         ///< timer periods missed (skipped, never burst)
 };
 
 class OutputFrames {

@@ -1,0 +1,21 @@
+// `tcestd run`: the live daemon on SocketCAN. One thread, one epoll over the CAN sockets, a
+// timerfd and a signalfd; see docs/live.md for the loop, the time base and error handling.
+#pragma once
+
+#include <string>
+
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/learned_state.hpp"
+
+namespace tcestd::daemon {
+
+struct LiveOptions {
+  std::string config_path;  ///< reloaded from here on SIGHUP
+  std::string state_dir;    ///< learned state (systemd StateDirectory); "" = current folder
+};
+
+/// Run until SIGTERM/SIGINT. Returns the process exit code: 0 after a clean stop, 1 when
+/// start-up failed (the reason is logged).
+int run_live(config::Config c, const LiveOptions& opt, LearnedStateStore& state);
+
+}  // namespace tcestd::daemon
