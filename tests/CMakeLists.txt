@@ -20,10 +20,24 @@ endfunction()
 tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_bus_state SOURCES can/test_bus_state.cpp LIBS tcestd::can)
 tcestd_add_test(test_config SOURCES config/test_config.cpp LIBS tcestd::config)
+tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 
 # Whole-program tests of the tcestd binary.
 add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+
+# Real-kernel SocketCAN scenarios (label vm): each boots Debian's kernel under qemu with the
+# build tree visible through 9p (tests/vm/vm-run). Serialised among themselves: each guest
+# takes a whole host core. Not in sanitizer builds (scripts/test runs them once, plainly).
+if(NOT TCESTD_SANITIZE)
+  foreach(scenario equals_replay faults flood lifecycle)
+    add_test(NAME vm_${scenario}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/scenario ${scenario} ${PROJECT_BINARY_DIR}
+                     ${PROJECT_SOURCE_DIR})
+    set_tests_properties(vm_${scenario} PROPERTIES LABELS vm RESOURCE_LOCK vm TIMEOUT 600)
+  endforeach()
+endif()

@@ -86,17 +86,22 @@ CanSocket CanSocket::open(const SocketOptions& o, int& err, const char*& step) {
 
   // Exact-ID filters: the mask includes EFF and RTR so that 0x123 does not also accept
   // the extended 0x00000123 or a remote request (can-notes.md).
-  std::vector<can_filter> filters;
-  filters.reserve(o.filter_keys.size());
+  // On the stack: the loop re-opens sockets when an interface returns, and must not
+  // allocate doing so.
+  if (o.filter_keys.size() > kMaxFilters) {
+    errno = EINVAL;
+    return fail("too many filters (at most 512)");
+  }
+  std::array<can_filter, kMaxFilters> filters{};
+  std::size_t n = 0;
   for (std::uint32_t key : o.filter_keys) {
     const bool ext = (key & 0x80000000u) != 0;
-    can_filter f{};
+    can_filter& f = filters[n++];
     f.can_id = ext ? ((key & CAN_EFF_MASK) | CAN_EFF_FLAG) : (key & CAN_SFF_MASK);
     f.can_mask = (ext ? CAN_EFF_MASK : CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
-    filters.push_back(f);
   }
-  if (::setsockopt(s.fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters.empty() ? nullptr : filters.data(),
-                   static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0)
+  if (::setsockopt(s.fd_, SOL_CAN_RAW, CAN_RAW_FILTER, n == 0 ? nullptr : filters.data(),
+                   static_cast<socklen_t>(n * sizeof(can_filter))) < 0)
     return fail("setsockopt(CAN_RAW_FILTER)");
   const can_err_mask_t mask = o.error_frames ? kErrMask : 0;
   if (::setsockopt(s.fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0)

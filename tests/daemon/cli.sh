@@ -54,6 +54,8 @@ grep -q "2 bad log lines skipped" "$work/err.txt" || fail "stderr count"
 "$tcestd" dbc -c "$cfg" >"$work/out.dbc"
 grep -q "^BO_ 1696 TCESTD_TORQUE: 8 TCESTD" "$work/out.dbc" || fail "dbc output: $(head -20 "$work/out.dbc")"
 grep -q "SG_ TcTorqueFront : 0|16@1- (0.25,0)" "$work/out.dbc" || fail "dbc signal"
+grep -q "^BO_ 1700 TCESTD_BUS: 8 TCESTD" "$work/out.dbc" || fail "dbc: no BUS frame at base_id + 4"
+grep -q "SG_ TcBusState : 0|4@1+ (1,0)" "$work/out.dbc" || fail "dbc: TcBusState"
 
 # Unknown commands and options are usage errors.
 set +e

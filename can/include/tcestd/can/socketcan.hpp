@@ -15,6 +15,9 @@
 
 namespace tcestd::can {
 
+/// CAN_RAW accepts at most this many filters per socket (CAN_RAW_FILTER_MAX).
+inline constexpr std::size_t kMaxFilters = 512;
+
 struct SocketOptions {
   char interface[16] = {};  ///< NUL-terminated (IFNAMSIZ)
   /// Identifiers to receive, as can::frame_key values; the kernel drops every other data

@@ -1,0 +1,212 @@
+#!/usr/bin/env python3
+"""Host side of the vm scenarios: reads what the guest wrote and asserts on it.
+
+usage: check.py SCENARIO RUN_DIR BUILD_DIR SOURCE_DIR
+Output frames are decoded by the layout of daemon/src/output_frames.cpp (base_id 0x6A0).
+"""
+import os
+import re
+import subprocess
+import sys
+
+BASE = 0x6A0
+HEALTH, BUS, SPEED = BASE + 3, BASE + 4, BASE + 1
+# est::valid::kSlipSpeed: needs the four wheel speeds, and is valid from the first second
+# of the drive (the vehicle speed only once the drive is under way: canplayer restarts the
+# drive from its beginning after each fault).
+V_OK = 1 << 3
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+def frames(path):
+    """(time_s, id, bytes) of each candump -L line."""
+    out = []
+    if not os.path.exists(path):
+        return out
+    for line in open(path):
+        m = re.match(r"\((\d+\.\d+)\) \S+ ([0-9A-F]+)#([0-9A-F]*)$", line.strip())
+        if m:
+            out.append((float(m.group(1)), int(m.group(2), 16), bytes.fromhex(m.group(3))))
+    return out
+
+
+def health(d):
+    return {"valid": d[0] | d[1] << 8, "tick": d[6], "bad": d[7]}
+
+
+def bus(d):
+    return {"state": d[0] & 15, "learned": d[0] >> 4, "events": d[1],
+            "rx_drops": d[2] | d[3] << 8, "tx_drops": d[4] | d[5] << 8,
+            "overruns": d[6] | d[7] << 8}
+
+
+def marks(run):
+    m = {}
+    for line in open(os.path.join(run, "marks")):
+        k, v = line.split()
+        m[k] = float(v)
+    return m
+
+
+def text(run, name):
+    p = os.path.join(run, name)
+    return open(p, errors="replace").read() if os.path.exists(p) else ""
+
+
+def between(fs, fid, t0, t1):
+    return [f for f in fs if f[1] == fid and t0 <= f[0] < t1]
+
+
+def equals_replay(run, build, src):
+    cfg = os.path.join(run, "cfg.yaml")
+    host_cfg = os.path.join(run, "replay.yaml")
+    with open(cfg) as f:
+        body = f.read().replace("[vcan0]", "[can0]").replace("interface: vcan0", "interface: can0")
+    with open(host_cfg, "w") as f:
+        f.write(body.replace("dbc: example_4wd.dbc",
+                             "dbc: " + os.path.join(src, "config/examples/example_4wd.dbc")))
+    replay_log = os.path.join(run, "replay.log")
+    subprocess.run([os.path.join(build, "daemon/tcestd"), "replay",
+                    os.path.join(src, "tests/data/golden/short.log"), "-c", host_cfg,
+                    "--quiet", "--out", replay_log], check=True)
+    live = [line.split()[2] for line in open(os.path.join(run, "live.log")) if line.startswith("(")]
+    ref = [line.split()[2] for line in open(replay_log) if line.startswith("(")]
+    print(f"live {len(live)} output frames, replay {len(ref)} ({len(ref) // 5} ticks)")
+    check(len(ref) > 1000, "replay produced the drive's ticks")
+    check(len(live) == len(ref), "same number of output frames live and in replay")
+
+    # One field cannot be equal: TcOverruns (BUS frame bytes 6-7) counts the periods the
+    # live loop's timer missed, a measurement of the loop that replay does not have (it
+    # publishes 0). Every other byte of every frame must be equal.
+    def masked(f):
+        return f[:4 + 12] + "????" if f.startswith("6A4#") else f
+
+    overruns = [int(f[4 + 14:4 + 16] + f[4 + 12:4 + 14], 16) for f in live if f.startswith("6A4#")]
+    print(f"TcOverruns live: up to {max(overruns) if overruns else 0} (replay: 0); not compared")
+    diff = [i for i in range(min(len(live), len(ref))) if masked(live[i]) != masked(ref[i])]
+    if diff:
+        i = diff[0]
+        print(f"first difference at frame {i}: live {live[i]} replay {ref[i]}; {len(diff)} differ")
+    check(not diff, "every output frame's identifier and payload bytes equal the replay's "
+          "(TcOverruns excepted)")
+    err = text(run, "daemon.err")
+    check("rx_drops=0 " in err, "no frame dropped by the socket during the drive")
+
+
+def faults(run, build, src):
+    m = marks(run)
+    f1, f2 = frames(os.path.join(run, "out1.log")), frames(os.path.join(run, "out2.log"))
+    err = text(run, "daemon.err")
+    # Down and up.
+    before = between(f1, HEALTH, 0, m["down"])
+    after = between(f1, HEALTH, m["up"], m["del"])
+    check(len(before) > 100 and len(after) > 50, f"outputs before the outage ({len(before)}) and after it ({len(after)})")
+    if before and after:
+        gap = (health(after[0][2])["tick"] - health(before[-1][2])["tick"]) % 256
+        check(gap >= 50, f"first tick after the outage is current, not one held back ({gap} ticks later)")
+    check(not between(f1, HEALTH, m["down"] + 0.05, m["up"]), "nothing sent while the interface was down")
+    b_up = between(f1, BUS, m["up"], m["del"])
+    check(bool(b_up) and bus(b_up[0][2])["events"] >= 1, "BUS frame counts the outage")
+    check(bool(b_up) and bus(b_up[0][2])["tx_drops"] > 0, "BUS frame counts the frames dropped during it")
+    check(any(health(f[2])["valid"] & V_OK for f in after), "valid outputs resume after down/up")
+    for line in ("vcan0: up -> down", "vcan0: down -> up", "-> absent: interface removed",
+                 "interface back: socket re-created and re-bound",
+                 "bus error-active -> error-passive", "error-passive -> bus-off",
+                 "bus-off -> error-active"):
+        check(line in err, f"logged: {line}")
+    # Deleted and re-created.
+    h2 = between(f2, HEALTH, m["readd"], m["malformed"])
+    check(len(h2) > 50, f"outputs again after the interface was re-created ({len(h2)})")
+    check(any(health(f[2])["valid"] & V_OK for f in h2), "valid outputs resume after re-creation")
+    b2 = between(f2, BUS, m["readd"], m["malformed"])
+    check(bool(b2) and bus(b2[-1][2])["events"] >= 2, "BUS frame counts both outages")
+    # Malformed frames.
+    hb = between(f2, HEALTH, 0, m["malformed"])
+    ha = between(f2, HEALTH, m["passive"], m["end"])
+    if hb and ha:
+        d = health(ha[-1][2])["bad"] - health(hb[-1][2])["bad"]
+        check(d >= 5, f"the 5 wrong-length frames counted as bad input frames (+{d})")
+    # The kernel filters match exact identifiers with the RTR bit in the mask: the remote
+    # requests and the unknown identifier never reach the daemon.
+    check("rx_remote=0 " in err and "frames_unknown=0 " in err,
+          "remote requests and the unknown identifier stopped by the kernel filters")
+    check("error_frames=3 " in err, "the 3 error frames seen")
+    states = lambda t0, t1: {bus(f[2])["state"] for f in between(f2, BUS, t0, t1)}
+    check(2 in states(m["passive"], m["end"]), "BUS frame reports error-passive")
+    check(3 in states(m["busoff"], m["end"]), "BUS frame reports bus-off")
+    # The emulated guest runs the daemon late against the script's marks: the last frames,
+    # not a time window, show the state after the restart.
+    last = [bus(f[2])["state"] for f in between(f2, BUS, m["restarted"], m["end"])][-5:]
+    check(len(last) == 5 and set(last) == {0}, f"BUS frame reports error-active after the restart ({last})")
+    check(any(health(f[2])["valid"] & V_OK for f in between(f2, HEALTH, m["restarted"] + 1.0, m["end"])),
+          "valid outputs after the error frames")
+    a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
+    check(bool(a), "allocation count reported")
+    if a:
+        check(int(a.group(2)) > 500, f"allocations counted over {a.group(2)} ticks, faults included")
+        check(int(a.group(1)) == 0, f"no allocation in the loop after warm-up ({a.group(1)})")
+
+
+def flood(run, build, src):
+    m = marks(run)
+    fs = frames(os.path.join(run, "out.log"))
+    err = text(run, "daemon.err")
+    fig = dict(kv.split("=") for kv in text(run, "figure").split())
+    tck = float(fig["clk_tck"])
+    drops_d = re.search(r"summary vcan0: rx_frames=(\d+) rx_drops=(\d+)", err)
+    drops_c = [int(x) for x in re.findall(r"total drops = (\d+)", text(run, "candump-flood.txt"))]
+    ticks_in = len(between(fs, HEALTH, m["flood"], m["flood-end"]))
+    dur = m["flood-end"] - m["flood"]
+    print(f"flood: {fig['flood_frames']} frames in {dur:.1f} s of guest time")
+    print(f"  tcestd  receive CPU {int(fig['daemon_cpu_ticks']) / tck:.2f} s, "
+          f"socket drops {drops_d.group(2) if drops_d else '?'} (frames taken {drops_d.group(1) if drops_d else '?'})")
+    print(f"  candump receive CPU {int(fig['candump_cpu_ticks']) / tck:.2f} s, "
+          f"drops {max(drops_c) if drops_c else 0}")
+    print(f"  tcestd published {ticks_in} ticks during the flood ({ticks_in / dur:.0f} per s of 100 nominal)")
+    check(int(fig["flood_frames"]) > 1000, "the flood reached the interface")
+    check(bool(drops_d), "daemon summary with its drop count")
+    check(any(health(f[2])["valid"] & V_OK for f in between(fs, HEALTH, m["flood-end"] + 1.0, m["end"])),
+          "valid outputs after the flood")
+    b = between(fs, BUS, m["flood-end"] + 0.5, m["end"])
+    if drops_d and b:
+        check(bus(b[-1][2])["rx_drops"] == min(int(drops_d.group(2)), 0xFFFF),
+              "BUS frame's TcRxDrops equals the daemon's drop count")
+    a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
+    check(bool(a) and int(a.group(1)) == 0, "no allocation in the loop under the flood")
+
+
+def lifecycle(run, build, src):
+    m = marks(run)
+    err, second, third = text(run, "daemon.err"), text(run, "second.err"), text(run, "third.err")
+    check("reloading: restarting the loop" in err, "SIGHUP with a valid configuration restarts the loop")
+    check(err.count("ready: ") >= 2, "READY again after the reload")
+    check("reload refused" in err and "expected a positive number for 'vehicle.mass_kg'" in err,
+          "SIGHUP with an invalid configuration refused, with the reason")
+    fs = frames(os.path.join(run, "out.log"))
+    check(len(between(fs, HEALTH, m["hup-bad"] + 0.2, m["after-bad"])) > 20,
+          "outputs continue after the refused reload")
+    check(err.count("learned state: save hook ran") == 2, "save hook on reload and on SIGTERM")
+    check("learned state: load hook ran" in second and "save hook" not in second,
+          "SIGKILL: no save hook ran")
+    check("learned state: load hook ran" in third and "save hook ran" in third,
+          "restart after SIGKILL runs the load hook")
+
+
+def main():
+    name, run, build, src = sys.argv[1:5]
+    {"equals_replay": equals_replay, "faults": faults, "flood": flood,
+     "lifecycle": lifecycle}[name](run, build, src)
+    if failures:
+        print(f"{name}: {len(failures)} check(s) failed")
+        sys.exit(1)
+    print(f"{name}: all checks passed")
+
+
+if __name__ == "__main__":
+    main()

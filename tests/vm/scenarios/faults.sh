@@ -1,0 +1,63 @@
+# Faults while running: interface down/up, deleted and re-created, malformed frames and
+# error frames. The daemon (the allocation-counting build) must survive each and report it.
+build=$1 src=$2
+TCESTD=$build/daemon/tcestd-alloccount
+. "$src/tests/vm/lib.sh"
+make_config /tmp/cfg timer vcan0
+candump -D -L vcan0,6A0:7F8 >"$out/out1.log" 2>/dev/null &   # -D: stay when it goes down
+dump=$!
+sleep 0.3
+start_daemon /tmp/cfg/cfg.yaml
+# The drive in a loop: canplayer exits when the interface goes away, and starts again.
+(while [ ! -e /tmp/stop-feed ]; do canplayer -I "$drive" vcan0=can0 2>/dev/null || true; sleep 0.05; done) &
+feed=$!
+sleep 2.5
+alive "before the faults"
+
+mark down
+ip link set vcan0 down
+sleep 1
+mark up
+ip link set vcan0 up
+sleep 2
+alive "after down/up"
+wait_for "$out/daemon.err" "vcan0: down -> up" 5
+
+mark del
+ip link del vcan0
+kill "$dump" 2>/dev/null || true   # candump leaves on ENODEV anyway
+sleep 1
+ip link add dev vcan0 type vcan
+ip link set vcan0 up
+candump -L vcan0,6A0:7F8 >"$out/out2.log" 2>/dev/null &
+dump=$!
+mark readd
+wait_for "$out/daemon.err" "interface back: socket re-created" 5
+sleep 2
+alive "after delete/re-create"
+
+mark malformed
+for i in 1 2 3 4 5; do
+  cansend vcan0 0B0#0011          # WHEEL_SPEEDS with 2 bytes instead of 8
+  cansend vcan0 123#1122334455    # an identifier nobody uses (filtered by the kernel)
+  cansend vcan0 0B0#R             # a remote request
+done
+sleep 0.3
+mark passive
+cansend vcan0 20000004#0020000000000000   # controller: TX passive
+sleep 0.5
+mark busoff
+cansend vcan0 20000040#0000000000000000   # bus-off
+sleep 0.5
+mark restarted
+cansend vcan0 20000100#0000000000000000   # controller restarted
+sleep 2
+alive "after malformed and error frames"
+mark end
+
+touch /tmp/stop-feed
+wait "$feed" || true
+stop_daemon
+kill "$dump" 2>/dev/null || true
+wait "$dump" 2>/dev/null || true
+grep -E "summary|allocations" "$out/daemon.err"

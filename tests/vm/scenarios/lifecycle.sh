@@ -1,0 +1,36 @@
+# SIGHUP reloads (a valid configuration restarts the loop; an invalid one is refused and the
+# old one keeps running); SIGTERM stops cleanly through the learned-state save hook; after
+# SIGKILL a restart runs the load hook. (What the state holds waits for issue 6.)
+build=$1 src=$2
+. "$src/tests/vm/lib.sh"
+make_config /tmp/cfg timer vcan0
+start_daemon /tmp/cfg/cfg.yaml
+candump -L vcan0,6A0:7F8 >"$out/out.log" 2>/dev/null &
+dump=$!
+sleep 1
+kill -HUP "$daemon"
+wait_for "$out/daemon.err" "reloading: restarting the loop" 5
+sleep 1
+cp /tmp/cfg/cfg.yaml /tmp/cfg/good.yaml
+sed -i 's/  mass_kg: 2949/  mass_kg: -1/' /tmp/cfg/cfg.yaml
+mark hup-bad
+kill -HUP "$daemon"
+wait_for "$out/daemon.err" "reload refused" 5
+sleep 1
+mark after-bad
+alive "after a refused reload"
+cp /tmp/cfg/good.yaml /tmp/cfg/cfg.yaml
+stop_daemon
+kill "$dump" 2>/dev/null || true
+wait "$dump" 2>/dev/null || true
+
+"$tcestd" run -c /tmp/cfg/cfg.yaml 2>"$out/second.err" &
+daemon=$!
+wait_for "$out/second.err" "ready: " 20
+sleep 0.5
+kill -KILL "$daemon"
+wait "$daemon" || true
+"$tcestd" run -c /tmp/cfg/cfg.yaml 2>"$out/third.err" &
+daemon=$!
+wait_for "$out/third.err" "ready: " 20
+stop_daemon
