@@ -41,3 +41,6 @@ if(NOT TCESTD_SANITIZE)
     set_tests_properties(vm_${scenario} PROPERTIES LABELS vm RESOURCE_LOCK vm TIMEOUT 600)
   endforeach()
 endif()
+
+# cmake --install into a staging root: files where Debian expects them; the unit verified.
+add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})

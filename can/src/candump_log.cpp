@@ -1,6 +1,7 @@
 #include "tcestd/can/candump_log.hpp"
 
 #include <cstring>
+#include <limits>
 
 namespace tcestd::can {
 namespace {
@@ -80,6 +81,10 @@ LineResult parse_log_line(std::string_view line, LogRecord& rec) {
     ++c.i;
   }
   if (c.i == sec_start) return fail(c, "expected timestamp seconds after '('");
+  // Integer nanoseconds in 64 bits reach year 2262; 11 digits could overflow (found by
+  // tests/fuzz/fuzz_log_line).
+  if (sec > std::numeric_limits<std::int64_t>::max() / 1'000'000'000 - 1)
+    return fail(c, "timestamp seconds out of range");
   if (c.peek() != '.') return fail(c, "expected '.' in timestamp");
   ++c.i;
   std::int64_t frac = 0;
@@ -101,7 +106,13 @@ LineResult parse_log_line(std::string_view line, LogRecord& rec) {
   if (!is_space(c.peek())) return fail(c, "expected a space after the timestamp");
   while (is_space(c.peek())) ++c.i;
   const std::size_t if_start = c.i;
-  while (!c.done() && !is_space(c.peek())) ++c.i;
+  while (!c.done() && !is_space(c.peek())) {
+    // Printable only: a NUL would cut the stored name short, a control character cannot
+    // name a Linux interface (found by tests/fuzz/fuzz_log_line).
+    const auto ch = static_cast<unsigned char>(c.peek());
+    if (ch <= 0x20 || ch >= 0x7F) return fail(c, "unexpected character in interface name");
+    ++c.i;
+  }
   const std::size_t if_len = c.i - if_start;
   if (if_len == 0) return fail(c, "expected an interface name");
   if (if_len >= sizeof(rec.iface)) return fail(c, "interface name longer than 15 characters");

@@ -108,5 +108,12 @@ estimators:
 
 outputs:
   interface: can0
-  base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health
+  base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health, 0x6A4 bus
   extended: false
+
+# `tcestd run` only (docs/live.md): real-time scheduling and memory locking, when the unit's
+# LimitRTPRIO=/LimitMEMLOCK= allow them; bus-off restart when systemd-networkd does not.
+# live:
+#   lock_memory: true
+#   realtime_priority: 40
+#   restart_bus_off: false

@@ -75,6 +75,7 @@ __attribute__((format(printf, 2, 3))) void log_line(int level, const char* fmt, 
 constexpr int kErr = 3, kWarn = 4, kInfo = 6;
 
 enum class LogKind : std::uint8_t { kLink, kBus, kTx, kRx, kTimer, kCount };
+constexpr const char* kLogKindNames[] = {"link", "bus", "transmit", "receive", "overrun"};
 
 // Per-kind budget of lines: a flooding fault (a bus-off storm, a full transmit queue at
 // 100 Hz) costs at most kBurst lines per window, and the next window says how many it hid.
@@ -84,7 +85,9 @@ class LoopLog {
                                                  const char* fmt, ...) {
     Bucket& b = buckets_[static_cast<std::size_t>(k)];
     if (now - b.window_start >= kWindow) {
-      if (b.suppressed > 0) log_line(kWarn, "(%u similar lines suppressed)", b.suppressed);
+      if (b.suppressed > 0)
+        log_line(kWarn, "(%u more %s lines suppressed)", b.suppressed,
+                 kLogKindNames[static_cast<std::size_t>(k)]);
       b = Bucket{now, 0, 0};
     }
     if (b.count >= kBurst) {
@@ -235,6 +238,11 @@ bool Live::start(int sigfd, std::string& why) {
   if (cfg_.tick.triggered) keys.push_back(can::frame_key(cfg_.tick.trigger_id, cfg_.tick.trigger_extended));
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+  for (const config::InputRole& r : cfg_.inputs)
+    if (r.configured && r.source.frame_len > can::kClassicMaxLen && !cfg_.can_fd)
+      log_line(kWarn, "an input frame has %u bytes but can.fd is false: it cannot be received",
+               r.source.frame_len);
 
   std::vector<std::string> names = cfg_.interfaces;
   const bool out_separate =

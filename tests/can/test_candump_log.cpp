@@ -216,3 +216,22 @@ TEST_CASE("property: format then parse returns the same frame", "[candump][prope
     REQUIRE(format(out) == line);
   }
 }
+
+TEST_CASE("inputs found by the fuzzer are errors, not overflows or truncated names",
+          "[candump]") {
+  LogRecord r;
+  // 11 digits of seconds would overflow integer nanoseconds.
+  LineResult res = parse_log_line("(17650000011.001306) can0 1A0#00", r);
+  CHECK(res.status == LineStatus::kError);
+  CHECK(std::string(res.reason) == "timestamp seconds out of range");
+  // The largest accepted second still converts exactly.
+  res = parse_log_line("(9223372035.000001) can0 1A0#00", r);
+  REQUIRE(res.status == LineStatus::kFrame);
+  CHECK(r.time_ns == 9223372035000001000);
+  // A NUL or control character inside the interface name.
+  const char with_nul[] = "(1.000000) c\0n0 123#00";
+  res = parse_log_line(std::string_view(with_nul, sizeof with_nul - 1), r);
+  CHECK(res.status == LineStatus::kError);
+  CHECK(std::string(res.reason) == "unexpected character in interface name");
+  CHECK(parse_log_line("(1.000000) can\x01 123#00", r).status == LineStatus::kError);
+}

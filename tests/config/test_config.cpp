@@ -32,6 +32,14 @@ std::string mutate(const std::string& from, const std::string& to) {
   return t;
 }
 
+// `text` with `from` replaced by `to` (which must occur).
+std::string replace_in(std::string t, const std::string& from, const std::string& to) {
+  const auto pos = t.find(from);
+  REQUIRE(pos != std::string::npos);
+  t.replace(pos, from.size(), to);
+  return t;
+}
+
 int line_of(const std::string& text, const std::string& needle) {
   const auto pos = text.find(needle);
   REQUIRE(pos != std::string::npos);
@@ -182,6 +190,32 @@ TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AE"), "collide with the frame of input");
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FE"), "must fit in 11 bits");
+  // Five frames now (BUS at base_id + 4): 0x0AC..0x0B0 reaches WHEEL_SPEEDS, 0x7FC..0x800 overflows.
+  one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AC"), "'outputs.base_id'..+4 collide");
+  one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FC"), "'outputs.base_id' + 4 must fit");
+  CHECK(load_config_text(mutate("  base_id: 0x6A0", "  base_id: 0x0AB"), kExample).ok());
+}
+
+TEST_CASE("the live keys: can.fd, tick.trigger_timeout_ms, live", "[config]") {
+  const auto def = load_config(kExample);
+  REQUIRE(def.ok());
+  CHECK_FALSE(def.config.can_fd);
+  CHECK(def.config.tick.trigger_timeout() == 10 * def.config.tick.period_ns);
+  CHECK_FALSE(def.config.live.lock_memory);
+  CHECK(def.config.live.realtime_priority == 0);
+  std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0]\n  fd: true");
+  t = replace_in(t, "  max_gap_s: 5", "  max_gap_s: 5\n  trigger_timeout_ms: 250");
+  t += "\nlive:\n  lock_memory: true\n  realtime_priority: 40\n  restart_bus_off: true\n";
+  const auto res = load_config_text(t, kExample);
+  for (const auto& e : res.errors) INFO(e.to_string());
+  REQUIRE(res.ok());
+  CHECK(res.config.can_fd);
+  CHECK(res.config.tick.trigger_timeout() == 250'000'000);
+  CHECK(res.config.live.lock_memory);
+  CHECK(res.config.live.realtime_priority == 40);
+  CHECK(res.config.live.restart_bus_off);
+  one_error(example_text() + "\nlive:\n  realtime_priority: 100\n", "expected an integer 0..99");
+  one_error(example_text() + "\nlive:\n  lock_memroy: true\n", "unknown key 'lock_memroy'");
 }
 
 TEST_CASE("a trigger frame is named by message or id", "[config]") {

@@ -103,18 +103,25 @@ def faults(run, build, src):
     m = marks(run)
     f1, f2 = frames(os.path.join(run, "out1.log")), frames(os.path.join(run, "out2.log"))
     err = text(run, "daemon.err")
-    # Down and up.
-    before = between(f1, HEALTH, 0, m["down"])
-    after = between(f1, HEALTH, m["up"], m["del"])
-    check(len(before) > 100 and len(after) > 50, f"outputs before the outage ({len(before)}) and after it ({len(after)})")
-    if before and after:
-        gap = (health(after[0][2])["tick"] - health(before[-1][2])["tick"]) % 256
-        check(gap >= 50, f"first tick after the outage is current, not one held back ({gap} ticks later)")
-    check(not between(f1, HEALTH, m["down"] + 0.05, m["up"]), "nothing sent while the interface was down")
-    b_up = between(f1, BUS, m["up"], m["del"])
-    check(bool(b_up) and bus(b_up[0][2])["events"] >= 1, "BUS frame counts the outage")
-    check(bool(b_up) and bus(b_up[0][2])["tx_drops"] > 0, "BUS frame counts the frames dropped during it")
-    check(any(health(f[2])["valid"] & V_OK for f in after), "valid outputs resume after down/up")
+    # Down and up. The emulated guest runs `ip` seconds after the script's mark, so the
+    # outage is found in the data: the longest silence of the HEALTH frame between the marks.
+    h1 = between(f1, HEALTH, m["down"], m["del"])
+    gaps = [(h1[i + 1][0] - h1[i][0], i) for i in range(len(h1) - 1)]
+    gap, gi = max(gaps) if gaps else (0.0, 0)
+    check(gap >= 0.5, f"an outage of {gap:.2f} s in the output frames while the interface was down")
+    if gaps:
+        before, after = h1[:gi + 1], h1[gi + 1:]
+        jump = (health(after[0][2])["tick"] - health(before[-1][2])["tick"]) % 256
+        # Frames held during the outage would come out as a burst continuing the count;
+        # the loop kept ticking instead, and dropped what it could not send.
+        check(jump > 1, f"first tick after the outage is a current one (tick counter +{jump}), not one held back")
+        t0 = after[0][0]
+        burst = len([f for f in after if f[0] < t0 + 0.1])
+        check(burst <= 15, f"no burst of late frames after the outage ({burst} HEALTH frames in 100 ms)")
+        b_up = between(f1, BUS, t0, m["del"])
+        check(bool(b_up) and bus(b_up[0][2])["events"] >= 1, "BUS frame counts the outage")
+        check(bool(b_up) and bus(b_up[0][2])["tx_drops"] > 0, "BUS frame counts the frames dropped during it")
+        check(any(health(f[2])["valid"] & V_OK for f in after), "valid outputs resume after down/up")
     for line in ("vcan0: up -> down", "vcan0: down -> up", "-> absent: interface removed",
                  "interface back: socket re-created and re-bound",
                  "bus error-active -> error-passive", "error-passive -> bus-off",

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# `cmake --install` into a staging root (DESTDIR) puts the binary, the unit, the networkd
+# examples, the example configuration and its DBC where a Debian system expects them, and
+# systemd accepts the unit. usage: install.sh BUILD_DIR
+set -euo pipefail
+build=$1
+stage=$(mktemp -d)
+trap 'rm -rf "$stage"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+DESTDIR=$stage cmake --install "$build" >/dev/null
+prefix=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$build/CMakeCache.txt")
+unitdir=$(sed -n 's/^TCESTD_SYSTEMD_UNIT_DIR:PATH=//p' "$build/CMakeCache.txt")
+conf=/etc/tcestd
+[ "$prefix" = /usr ] || conf=$prefix/etc/tcestd
+for f in "$prefix/bin/tcestd" "$unitdir/tcestd@.service" "$conf/example_4wd.yaml" \
+         "$conf/example_4wd.dbc" "$prefix/share/doc/tcestd/examples/80-tcestd-can.network" \
+         "$prefix/share/doc/tcestd/live.md"; do
+  [ -e "$stage$f" ] || fail "not installed: $f"
+done
+if [ "$prefix" = /usr ]; then
+  [ "$unitdir" = /lib/systemd/system ] || [ "$unitdir" = /usr/lib/systemd/system ] || fail "unit dir $unitdir"
+fi
+unit=$stage$unitdir/tcestd@.service
+grep -q "^ExecStart=$prefix/bin/tcestd run -c $conf/%i.yaml$" "$unit" || fail "ExecStart: $(grep ExecStart "$unit")"
+# The installed example configuration loads from where it was installed.
+"$stage$prefix/bin/tcestd" check-config "$stage$conf/example_4wd.yaml" >/dev/null || fail "installed example config"
+if command -v systemd-analyze >/dev/null; then
+  # An instance of the template, with the paths of the staging root.
+  inst=$stage/tcestd@vcan0.service
+  sed "s|$prefix/bin/tcestd|$stage$prefix/bin/tcestd|" "$unit" >"$inst"
+  out=$(systemd-analyze verify "$inst" 2>&1 || true)
+  echo "$out" | grep -v -E "sys-subsystem-net-devices|Failed to .*bus|Unit .* not found|^$" | grep . && fail "systemd-analyze verify: $out"
+  score=$(systemd-analyze security --offline=yes "$inst" 2>/dev/null | sed -n 's/.*Overall exposure level for .*: \([0-9.]*\).*/\1/p')
+  echo "systemd-analyze security: exposure $score"
+  [ -n "$score" ] || fail "systemd-analyze security gave no score"
+  awk -v s="$score" 'BEGIN { exit !(s <= 2.0) }' || fail "exposure $score above 2.0"
+fi
+echo "install: files in place, unit verified"
