@@ -4,14 +4,22 @@ namespace tcestd::can {
 
 const char* bus_state_name(BusState s) {
   switch (s) {
-    case BusState::kErrorActive: return "error-active";
-    case BusState::kErrorWarning: return "error-warning";
-    case BusState::kErrorPassive: return "error-passive";
-    case BusState::kBusOff: return "bus-off";
-    case BusState::kStopped: return "stopped";
-    case BusState::kDown: return "down";
-    case BusState::kAbsent: return "absent";
-    case BusState::kUnknown: return "unknown";
+    case BusState::kErrorActive:
+      return "error-active";
+    case BusState::kErrorWarning:
+      return "error-warning";
+    case BusState::kErrorPassive:
+      return "error-passive";
+    case BusState::kBusOff:
+      return "bus-off";
+    case BusState::kStopped:
+      return "stopped";
+    case BusState::kDown:
+      return "down";
+    case BusState::kAbsent:
+      return "absent";
+    case BusState::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }

@@ -22,24 +22,30 @@ namespace {
 // Error classes that change what the daemon reports. BUSERROR and PROT are left out: a
 // disturbed bus can raise them for every frame (error.h: "may flood!"), and the state they
 // lead to arrives as CRTL/BUSOFF anyway.
-constexpr can_err_mask_t kErrMask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_TRX |
-                                    CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_RESTARTED |
-                                    CAN_ERR_CNT;
+constexpr can_err_mask_t kErrMask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_TRX | CAN_ERR_ACK |
+                                    CAN_ERR_BUSOFF | CAN_ERR_RESTARTED | CAN_ERR_CNT;
 
 IoStatus status_of(int e) {
   switch (e) {
-    case EAGAIN: return IoStatus::kWouldBlock;
-    case ENOBUFS: return IoStatus::kNoBuffer;
-    case ENETDOWN: return IoStatus::kDown;
+    case EAGAIN:
+      return IoStatus::kWouldBlock;
+    case ENOBUFS:
+      return IoStatus::kNoBuffer;
+    case ENETDOWN:
+      return IoStatus::kDown;
     case ENODEV:
-    case ENXIO: return IoStatus::kNoDevice;
-    default: return IoStatus::kError;
+    case ENXIO:
+      return IoStatus::kNoDevice;
+    default:
+      return IoStatus::kError;
   }
 }
 
 }  // namespace
 
-CanSocket::~CanSocket() { close(); }
+CanSocket::~CanSocket() {
+  close();
+}
 
 CanSocket::CanSocket(CanSocket&& o) noexcept
     : fd_(o.fd_), ifindex_(o.ifindex_), fd_frames_(o.fd_frames_), errno_(o.errno_) {
@@ -203,12 +209,15 @@ IoStatus CanSocket::send(const Frame& f) {
   return status_of(errno_);
 }
 
-LinkState CanSocket::link_state() const { return query_link(fd_, ifname_); }
+LinkState CanSocket::link_state() const {
+  return query_link(fd_, ifname_);
+}
 
 LinkState query_link(int fd, const char* ifname) {
   ifreq ifr{};
   std::strncpy(ifr.ifr_name, ifname, sizeof ifr.ifr_name - 1);
-  if (::ioctl(fd, SIOCGIFFLAGS, &ifr) < 0) return errno == ENODEV ? LinkState::kAbsent : LinkState::kError;
+  if (::ioctl(fd, SIOCGIFFLAGS, &ifr) < 0)
+    return errno == ENODEV ? LinkState::kAbsent : LinkState::kError;
   return (ifr.ifr_flags & IFF_UP) ? LinkState::kUp : LinkState::kDown;
 }
 
@@ -218,11 +227,21 @@ void query_controller(const char* ifname, ControllerInfo& info) {
   if (::can_get_state(ifname, &state) != 0) return;  // vcan: no CAN netlink attributes
   info.supported = true;
   switch (state) {
-    case CAN_STATE_ERROR_ACTIVE: info.state = BusState::kErrorActive; break;
-    case CAN_STATE_ERROR_WARNING: info.state = BusState::kErrorWarning; break;
-    case CAN_STATE_ERROR_PASSIVE: info.state = BusState::kErrorPassive; break;
-    case CAN_STATE_BUS_OFF: info.state = BusState::kBusOff; break;
-    default: info.state = BusState::kStopped; break;
+    case CAN_STATE_ERROR_ACTIVE:
+      info.state = BusState::kErrorActive;
+      break;
+    case CAN_STATE_ERROR_WARNING:
+      info.state = BusState::kErrorWarning;
+      break;
+    case CAN_STATE_ERROR_PASSIVE:
+      info.state = BusState::kErrorPassive;
+      break;
+    case CAN_STATE_BUS_OFF:
+      info.state = BusState::kBusOff;
+      break;
+    default:
+      info.state = BusState::kStopped;
+      break;
   }
   can_berr_counter bc{};
   if (::can_get_berr_counter(ifname, &bc) == 0) {
@@ -244,6 +263,8 @@ void query_controller(const char* ifname, ControllerInfo& info) {
   if (::can_get_restart_ms(ifname, &ms) == 0) info.restart_ms = ms;
 }
 
-bool restart_controller(const char* ifname) { return ::can_do_restart(ifname) == 0; }
+bool restart_controller(const char* ifname) {
+  return ::can_do_restart(ifname) == 0;
+}
 
 }  // namespace tcestd::can

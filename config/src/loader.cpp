@@ -621,7 +621,8 @@ void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick
   double gap = 5.0;
   if (number(t, "max_gap_s", gap, Check::kPositive)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
   double tmo = 0.0;
-  if (number(t, "trigger_timeout_ms", tmo, Check::kPositive)) tick.trigger_timeout_ns = ms_to_ns(tmo);
+  if (number(t, "trigger_timeout_ms", tmo, Check::kPositive))
+    tick.trigger_timeout_ns = ms_to_ns(tmo);
   const YAML::Node trig = t.take("trigger");
   if (trig) {
     MapView tr(t.ctx(), trig, "tick.trigger");

@@ -15,7 +15,9 @@ namespace {
 std::atomic<unsigned long long> g_allocations{0};
 }
 
-unsigned long long tcestd_allocations() { return g_allocations.load(std::memory_order_relaxed); }
+unsigned long long tcestd_allocations() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 
 void* malloc(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
@@ -33,7 +35,9 @@ void* memalign(std::size_t a, std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_memalign(a, n);
 }
-void* aligned_alloc(std::size_t a, std::size_t n) { return memalign(a, n); }
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  return memalign(a, n);
+}
 int posix_memalign(void** out, std::size_t a, std::size_t n) {
   void* p = memalign(a, n);
   if (!p) return 12;  // ENOMEM

@@ -87,7 +87,9 @@ void Engine::apply_frame(const can::Frame& f, std::int64_t time_ns) {
   apply_counted(f, time_ns);
 }
 
-void Engine::tick_at(std::int64_t time_ns) { tick(time_ns); }
+void Engine::tick_at(std::int64_t time_ns) {
+  tick(time_ns);
+}
 
 bool Engine::trigger_silent(std::int64_t measured_ns) const {
   return started_ && measured_ns - last_tick_measured_ > tick_cfg_.trigger_timeout();

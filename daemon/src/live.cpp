@@ -49,7 +49,9 @@ std::int64_t clock_ns(clockid_t id) {
   return std::int64_t(ts.tv_sec) * kSec + ts.tv_nsec;
 }
 
-bool journal_prefix() { return std::getenv("JOURNAL_STREAM") != nullptr; }
+bool journal_prefix() {
+  return std::getenv("JOURNAL_STREAM") != nullptr;
+}
 
 // One line to stderr: `<level>tcestd: message`, the syslog prefix only under journald.
 // vsnprintf into a stack buffer and one write(2): no heap, no stdio lock, no partial lines.
@@ -119,7 +121,7 @@ struct Channel {
   can::SocketOptions opts;
   can::CanSocket sock;
   Phase phase = Phase::kAbsent;
-  bool inputs = false;  ///< frames from here feed the engine
+  bool inputs = false;      ///< frames from here feed the engine
   bool controller = false;  ///< libsocketcan answers for it (a real controller, not vcan)
   can::BusErrorState bus;
   can::ControllerInfo ctrl;
@@ -130,7 +132,9 @@ struct Channel {
   std::uint32_t reopens = 0;
 };
 
-std::uint32_t sat32(std::uint64_t v) { return v > 0xFFFFFFFFu ? 0xFFFFFFFFu : std::uint32_t(v); }
+std::uint32_t sat32(std::uint64_t v) {
+  return v > 0xFFFFFFFFu ? 0xFFFFFFFFu : std::uint32_t(v);
+}
 
 class Live final : public TickSink {
  public:
@@ -176,8 +180,8 @@ class Live final : public TickSink {
   LoopLog log_;
 
   // Loop state.
-  std::int64_t now_ = 0;         ///< CLOCK_MONOTONIC of this wake-up
-  std::int64_t real_offset_ = 0; ///< monotonic - realtime at this wake-up
+  std::int64_t now_ = 0;          ///< CLOCK_MONOTONIC of this wake-up
+  std::int64_t real_offset_ = 0;  ///< monotonic - realtime at this wake-up
   std::int64_t last_stamp_ = 0;
   std::int64_t next_deadline_ = 0;
   bool stop_ = false, reload_ = false, ready_ = false;
@@ -235,7 +239,8 @@ bool Live::start(int sigfd, std::string& why) {
   std::vector<std::uint32_t> keys;
   for (const config::InputRole& r : cfg_.inputs)
     if (r.configured) keys.push_back(can::frame_key(r.source.id, r.source.extended));
-  if (cfg_.tick.triggered) keys.push_back(can::frame_key(cfg_.tick.trigger_id, cfg_.tick.trigger_extended));
+  if (cfg_.tick.triggered)
+    keys.push_back(can::frame_key(cfg_.tick.trigger_id, cfg_.tick.trigger_extended));
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
 
@@ -292,7 +297,8 @@ bool Live::start(int sigfd, std::string& why) {
   const std::int64_t now = clock_ns(CLOCK_MONOTONIC);
   next_deadline_ = (now / p + 1) * p;  // absolute, on whole periods
   itimerspec its{};
-  its.it_value = {static_cast<time_t>(next_deadline_ / kSec), static_cast<long>(next_deadline_ % kSec)};
+  its.it_value = {static_cast<time_t>(next_deadline_ / kSec),
+                  static_cast<long>(next_deadline_ % kSec)};
   its.it_interval = {static_cast<time_t>(p / kSec), static_cast<long>(p % kSec)};
   if (::timerfd_settime(timer_, TFD_TIMER_ABSTIME, &its, nullptr) < 0) {
     why = std::string("timerfd_settime: ") + std::strerror(errno);
@@ -314,7 +320,8 @@ bool Live::start(int sigfd, std::string& why) {
   // Real time after init, from configuration (chrony's order): a failure is reported and
   // the daemon runs on without it rather than not at all.
   if (cfg_.live.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    log_line(kWarn, "mlockall: %s (LimitMEMLOCK=infinity in the unit allows it)", std::strerror(errno));
+    log_line(kWarn, "mlockall: %s (LimitMEMLOCK=infinity in the unit allows it)",
+             std::strerror(errno));
   if (cfg_.live.realtime_priority > 0) {
     sched_param sp{};
     sp.sched_priority = cfg_.live.realtime_priority;
@@ -421,10 +428,17 @@ void Live::drain(Channel& ch) {
   for (int k = 0; k < kDrainBudget; ++k) {
     const can::IoStatus st = ch.sock.receive(frame_, meta_);
     switch (st) {
-      case can::IoStatus::kOk: handle_frame(ch); continue;
-      case can::IoStatus::kWouldBlock: return;
-      case can::IoStatus::kDown: set_phase(ch, Phase::kDown, "interface down (ENETDOWN)"); return;
-      case can::IoStatus::kNoDevice: lose_socket(ch); return;
+      case can::IoStatus::kOk:
+        handle_frame(ch);
+        continue;
+      case can::IoStatus::kWouldBlock:
+        return;
+      case can::IoStatus::kDown:
+        set_phase(ch, Phase::kDown, "interface down (ENETDOWN)");
+        return;
+      case can::IoStatus::kNoDevice:
+        lose_socket(ch);
+        return;
       case can::IoStatus::kNoBuffer:
       case can::IoStatus::kError:
         ++ch.rx_errors;
@@ -458,8 +472,8 @@ void Live::handle_frame(Channel& ch) {
         if (ch.inputs) engine_.invalidate_inputs();
         if (cfg_.live.restart_bus_off && ch.controller && ch.ctrl.restart_ms == 0 &&
             !can::restart_controller(ch.opts.interface))
-          log_.log(LogKind::kBus, now_, kWarn, "%s: bus-off restart refused: %s",
-                   ch.opts.interface, std::strerror(errno));
+          log_.log(LogKind::kBus, now_, kWarn, "%s: bus-off restart refused: %s", ch.opts.interface,
+                   std::strerror(errno));
       }
     }
     return;
@@ -479,7 +493,8 @@ void Live::handle_frame(Channel& ch) {
 
 void Live::on_timer() {
   std::uint64_t expirations = 0;
-  if (::read(timer_, &expirations, sizeof expirations) != static_cast<ssize_t>(sizeof expirations) ||
+  if (::read(timer_, &expirations, sizeof expirations) !=
+          static_cast<ssize_t>(sizeof expirations) ||
       expirations == 0)
     return;
   const std::int64_t p = cfg_.tick.period_ns;
@@ -522,8 +537,9 @@ void Live::housekeeping() {
       if (ch.phase != Phase::kAbsent) continue;
       if (open_channel(ch, nullptr)) {
         ++ch.reopens;
-        log_.log(LogKind::kLink, now_, kInfo, "%s: interface back: socket re-created and re-bound%s",
-                 ch.opts.interface, ch.phase == Phase::kDown ? " (still down)" : "");
+        log_.log(LogKind::kLink, now_, kInfo,
+                 "%s: interface back: socket re-created and re-bound%s", ch.opts.interface,
+                 ch.phase == Phase::kDown ? " (still down)" : "");
       }
     }
   }
@@ -641,7 +657,9 @@ void Live::on_tick(const est::Outputs&, const std::array<can::Frame, kOutputFram
       continue;
     }
     switch (ch->sock.send(f)) {
-      case can::IoStatus::kOk: ++ch->tx_frames; break;
+      case can::IoStatus::kOk:
+        ++ch->tx_frames;
+        break;
       case can::IoStatus::kNoBuffer:
       case can::IoStatus::kWouldBlock:
         ++ch->tx_drops;
@@ -683,17 +701,16 @@ void Live::summary() const {
            ru.ru_utime.tv_sec * 1000 + ru.ru_utime.tv_usec / 1000,
            ru.ru_stime.tv_sec * 1000 + ru.ru_stime.tv_usec / 1000);
   for (const Channel& ch : channels_)
-    log_line(kInfo,
-             "summary %s: rx_frames=%llu rx_drops=%llu rx_remote=%llu error_frames=%u "
-             "bus_off=%u controller_overflows=%u tx_frames=%llu tx_drops=%llu events=%u "
-             "reopens=%u bus=%s",
-             ch.opts.interface, static_cast<unsigned long long>(ch.rx_frames),
-             static_cast<unsigned long long>(ch.rx_drops),
-             static_cast<unsigned long long>(ch.rx_remote), ch.bus.error_frames,
-             ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
-             static_cast<unsigned long long>(ch.tx_frames),
-             static_cast<unsigned long long>(ch.tx_drops), ch.events, ch.reopens,
-             can::bus_state_name(ch.bus.state));
+    log_line(
+        kInfo,
+        "summary %s: rx_frames=%llu rx_drops=%llu rx_remote=%llu error_frames=%u "
+        "bus_off=%u controller_overflows=%u tx_frames=%llu tx_drops=%llu events=%u "
+        "reopens=%u bus=%s",
+        ch.opts.interface, static_cast<unsigned long long>(ch.rx_frames),
+        static_cast<unsigned long long>(ch.rx_drops), static_cast<unsigned long long>(ch.rx_remote),
+        ch.bus.error_frames, ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
+        static_cast<unsigned long long>(ch.tx_frames), static_cast<unsigned long long>(ch.tx_drops),
+        ch.events, ch.reopens, can::bus_state_name(ch.bus.state));
   if (tcestd_allocations) {
     if (alloc_window_)
       log_line(kInfo, "allocations in the loop after warm-up: %llu over %llu ticks",

@@ -80,7 +80,6 @@ TEST_CASE("a short error frame (from a log) reads as zero details, not past its 
 }
 
 TEST_CASE("every state has a name") {
-  for (int i = 0; i <= 7; ++i)
-    CHECK(std::string(bus_state_name(static_cast<BusState>(i))) != "");
+  for (int i = 0; i <= 7; ++i) CHECK(std::string(bus_state_name(static_cast<BusState>(i))) != "");
   CHECK(std::string(bus_state_name(BusState::kBusOff)) == "bus-off");
 }

@@ -217,8 +217,7 @@ TEST_CASE("property: format then parse returns the same frame", "[candump][prope
   }
 }
 
-TEST_CASE("inputs found by the fuzzer are errors, not overflows or truncated names",
-          "[candump]") {
+TEST_CASE("inputs found by the fuzzer are errors, not overflows or truncated names", "[candump]") {
   LogRecord r;
   // 11 digits of seconds would overflow integer nanoseconds.
   LineResult res = parse_log_line("(17650000011.001306) can0 1A0#00", r);

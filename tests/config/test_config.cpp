@@ -190,7 +190,8 @@ TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AE"), "collide with the frame of input");
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FE"), "must fit in 11 bits");
-  // Five frames now (BUS at base_id + 4): 0x0AC..0x0B0 reaches WHEEL_SPEEDS, 0x7FC..0x800 overflows.
+  // Five frames now (BUS at base_id + 4): 0x0AC..0x0B0 reaches WHEEL_SPEEDS, 0x7FC..0x800
+  // overflows.
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AC"), "'outputs.base_id'..+4 collide");
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FC"), "'outputs.base_id' + 4 must fit");
   CHECK(load_config_text(mutate("  base_id: 0x6A0", "  base_id: 0x0AB"), kExample).ok());

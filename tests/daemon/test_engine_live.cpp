@@ -100,7 +100,8 @@ TEST_CASE("triggered ticks: outputs depend on the order of frames, not on their 
   CHECK(exact.outs[10].time_ns - exact.outs[9].time_ns == c.tick.period_ns);
   // And something was estimated (the comparison is not between two empty runs).
   std::size_t valid = 0;
-  for (const est::Outputs& o : exact.outs) valid += (o.valid_bits & est::valid::kVehicleSpeed) ? 1 : 0;
+  for (const est::Outputs& o : exact.outs)
+    valid += (o.valid_bits & est::valid::kVehicleSpeed) ? 1 : 0;
   CHECK(valid > 1000);
 }
 
@@ -194,8 +195,8 @@ TEST_CASE("the BUS frame carries the live health, zero in replay") {
   const daemon::OutputFrames& of = e.output_frames();
   REQUIRE(r.ticks.size() == 1);
   CHECK(r.ticks[0][4].id == c.outputs.base_id + 4);
-  for (const char* s : {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops",
-                        "TcOverruns"})
+  for (const char* s :
+       {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops", "TcOverruns"})
     CHECK(of.decode(r.ticks[0], s) == 0.0);
   daemon::HealthCounters& h = e.health();
   h.bus_state = static_cast<std::uint8_t>(can::BusState::kBusOff);

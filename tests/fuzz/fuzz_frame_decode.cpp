@@ -1,8 +1,8 @@
 // libFuzzer: the frame decoder. The first bytes choose a signal layout (start bit, length,
 // byte order, sign, factor, payload length), the rest is the payload: a layout that passes
 // layout_error() must decode without reading outside the payload, and encoding the decoded
-// value must give back the same raw bits (up to 48-bit signals: see below). The same bytes as an error frame go through the
-// bus-state decoder.
+// value must give back the same raw bits (up to 48-bit signals: see below). The same bytes as an
+// error frame go through the bus-state decoder.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>

@@ -167,15 +167,21 @@ def flood(run, build, src):
     fig = dict(kv.split("=") for kv in text(run, "figure").split())
     tck = float(fig["clk_tck"])
     drops_d = re.search(r"summary vcan0: rx_frames=(\d+) rx_drops=(\d+)", err)
-    drops_c = [int(x) for x in re.findall(r"total drops = (\d+)", text(run, "candump-flood.txt"))]
+    # candump -d: "DROPCOUNT: dropped N CAN frames on 'vcan0' socket (total drops T)"
+    drops_c = [int(x) for x in re.findall(r"\(total drops (\d+)\)", text(run, "candump-flood.txt"))]
     ticks_in = len(between(fs, HEALTH, m["flood"], m["flood-end"]))
     dur = m["flood-end"] - m["flood"]
-    print(f"flood: {fig['flood_frames']} frames in {dur:.1f} s of guest time")
-    print(f"  tcestd  receive CPU {int(fig['daemon_cpu_ticks']) / tck:.2f} s, "
-          f"socket drops {drops_d.group(2) if drops_d else '?'} (frames taken {drops_d.group(1) if drops_d else '?'})")
-    print(f"  candump receive CPU {int(fig['candump_cpu_ticks']) / tck:.2f} s, "
-          f"drops {max(drops_c) if drops_c else 0}")
-    print(f"  tcestd published {ticks_in} ticks during the flood ({ticks_in / dur:.0f} per s of 100 nominal)")
+    lines = [
+        f"flood: {fig['flood_frames']} frames in {dur:.1f} s of guest time (cangen -g 0, one vCPU, TCG)",
+        f"  tcestd  CPU {int(fig['daemon_cpu_ticks']) / tck:.2f} s, socket drops "
+        f"{drops_d.group(2) if drops_d else '?'} (frames taken, drive and flood: {drops_d.group(1) if drops_d else '?'})",
+        f"  candump CPU {int(fig['candump_cpu_ticks']) / tck:.2f} s, socket drops {max(drops_c) if drops_c else 0}",
+        f"  tcestd published {ticks_in} ticks during the flood ({ticks_in / dur:.0f} per s of 100 nominal)",
+    ]
+    print("\n".join(lines))
+    # Kept for scripts/test to print: ctest shows nothing of a test that passes.
+    with open(os.path.join(run, "figure.txt"), "w") as f:
+        f.write("\n".join(lines) + "\n")
     check(int(fig["flood_frames"]) > 1000, "the flood reached the interface")
     check(bool(drops_d), "daemon summary with its drop count")
     check(any(health(f[2])["valid"] & V_OK for f in between(fs, HEALTH, m["flood-end"] + 1.0, m["end"])),
@@ -193,6 +199,8 @@ def lifecycle(run, build, src):
     err, second, third = text(run, "daemon.err"), text(run, "second.err"), text(run, "third.err")
     check("reloading: restarting the loop" in err, "SIGHUP with a valid configuration restarts the loop")
     check(err.count("ready: ") >= 2, "READY again after the reload")
+    check("SCHED_FIFO priority 10" in err and "mlockall:" not in err,
+          "the reloaded configuration's real-time settings applied (SCHED_FIFO, mlockall)")
     check("reload refused" in err and "expected a positive number for 'vehicle.mass_kg'" in err,
           "SIGHUP with an invalid configuration refused, with the reason")
     fs = frames(os.path.join(run, "out.log"))
@@ -206,7 +214,7 @@ def lifecycle(run, build, src):
 
 
 def main():
-    name, run, build, src = sys.argv[1:5]
+    name, run, build, src = (sys.argv[1], *map(os.path.abspath, sys.argv[2:5]))
     {"equals_replay": equals_replay, "faults": faults, "flood": flood,
      "lifecycle": lifecycle}[name](run, build, src)
     if failures:

@@ -8,8 +8,14 @@ start_daemon /tmp/cfg/cfg.yaml
 candump -L vcan0,6A0:7F8 >"$out/out.log" 2>/dev/null &
 dump=$!
 sleep 1
+# The reloaded configuration asks for real time: the new loop must apply it (root in the
+# guest may lock memory and take SCHED_FIFO).
+printf 'live:\n  lock_memory: true\n  realtime_priority: 10\n' >>/tmp/cfg/cfg.yaml
 kill -HUP "$daemon"
 wait_for "$out/daemon.err" "reloading: restarting the loop" 5
+wait_for "$out/daemon.err" "SCHED_FIFO priority 10" 5
+chrt -p "$daemon" 2>&1 | grep -q SCHED_FIFO || fail "not SCHED_FIFO after reload: $(chrt -p "$daemon" 2>&1)"
+grep -q "VmLck:[[:space:]]*[1-9]" "/proc/$daemon/status" || fail "memory not locked after reload: $(grep VmLck "/proc/$daemon/status")"
 sleep 1
 cp /tmp/cfg/cfg.yaml /tmp/cfg/good.yaml
 sed -i 's/  mass_kg: 2949/  mass_kg: -1/' /tmp/cfg/cfg.yaml

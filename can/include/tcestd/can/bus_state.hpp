@@ -48,11 +48,11 @@ struct BusErrorState {
   BusState state = BusState::kErrorActive;  ///< controller state from error frames
   std::uint8_t tx_errors = 0;               ///< last reported (class kCnt, or data[6]/[7])
   std::uint8_t rx_errors = 0;
-  std::uint32_t error_frames = 0;       ///< every error frame seen
-  std::uint32_t bus_off_events = 0;     ///< transitions into bus-off
-  std::uint32_t restarts = 0;           ///< controller restarted frames
+  std::uint32_t error_frames = 0;             ///< every error frame seen
+  std::uint32_t bus_off_events = 0;           ///< transitions into bus-off
+  std::uint32_t restarts = 0;                 ///< controller restarted frames
   std::uint32_t controller_rx_overflows = 0;  ///< CAN_ERR_CRTL_RX_OVERFLOW: frames lost in hardware
-  std::uint32_t protocol_errors = 0;    ///< kProt / kBusError / kAck / kTxTimeout
+  std::uint32_t protocol_errors = 0;          ///< kProt / kBusError / kAck / kTxTimeout
 };
 
 /// Apply one error frame (`f.kind == FrameKind::kError`; other frames are ignored). Returns

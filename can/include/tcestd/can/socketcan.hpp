@@ -23,9 +23,9 @@ struct SocketOptions {
   /// Identifiers to receive, as can::frame_key values; the kernel drops every other data
   /// frame before it reaches the socket. Empty: receive no data frames (a transmit socket).
   std::vector<std::uint32_t> filter_keys;
-  bool fd = false;            ///< CAN_RAW_FD_FRAMES: receive and send CAN FD frames
-  bool error_frames = true;   ///< CAN_RAW_ERR_FILTER for the state-changing error classes
-  int receive_buffer = 0;     ///< SO_RCVBUF in bytes, 0 = kernel default
+  bool fd = false;           ///< CAN_RAW_FD_FRAMES: receive and send CAN FD frames
+  bool error_frames = true;  ///< CAN_RAW_ERR_FILTER for the state-changing error classes
+  int receive_buffer = 0;    ///< SO_RCVBUF in bytes, 0 = kernel default
 };
 
 enum class IoStatus : std::uint8_t {
@@ -92,12 +92,12 @@ struct ControllerInfo {
   BusState state = BusState::kUnknown;
   std::uint16_t tx_errors = 0;
   std::uint16_t rx_errors = 0;
-  std::uint32_t bus_off = 0;       ///< can_device_stats
+  std::uint32_t bus_off = 0;  ///< can_device_stats
   std::uint32_t restarts = 0;
   std::uint32_t error_passive = 0;
-  std::uint64_t rx_dropped = 0;    ///< link statistics: frames the driver dropped
+  std::uint64_t rx_dropped = 0;  ///< link statistics: frames the driver dropped
   std::uint64_t rx_over_errors = 0;
-  std::uint32_t restart_ms = 0;    ///< automatic bus-off restart delay (0 = off)
+  std::uint32_t restart_ms = 0;  ///< automatic bus-off restart delay (0 = off)
 };
 
 /// Query controller state, error counters and statistics.

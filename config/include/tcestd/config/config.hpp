@@ -58,8 +58,8 @@ struct TickConfig {
 
 /// `tcestd run` only: how the process runs (docs/live.md).
 struct LiveConfig {
-  bool lock_memory = false;    ///< mlockall(MCL_CURRENT|MCL_FUTURE) after start-up
-  int realtime_priority = 0;   ///< SCHED_FIFO priority 1..99; 0 = normal scheduling
+  bool lock_memory = false;      ///< mlockall(MCL_CURRENT|MCL_FUTURE) after start-up
+  int realtime_priority = 0;     ///< SCHED_FIFO priority 1..99; 0 = normal scheduling
   bool restart_bus_off = false;  ///< can_do_restart after bus-off (when restart-ms is 0)
 };
 

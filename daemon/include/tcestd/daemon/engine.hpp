@@ -87,7 +87,7 @@ class Engine {
   std::int64_t next_tick_ns_ = 0;
   std::int64_t last_frame_ns_ = 0;
   // Tick clock of triggered mode.
-  std::int64_t clock_ns_ = 0;          ///< estimator time of the last tick
+  std::int64_t clock_ns_ = 0;            ///< estimator time of the last tick
   std::int64_t last_tick_measured_ = 0;  ///< measured time of the last tick
   est::Snapshot snapshot_{};
   std::array<can::Frame, kOutputFrameCount> encoded_{};

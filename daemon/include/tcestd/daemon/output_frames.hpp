@@ -31,12 +31,12 @@ struct HealthCounters {
   std::uint8_t tick_counter = 0;      ///< rolling, +1 per tick
   std::uint32_t bad_input_frames = 0; ///< wrong length or out of range, saturating in the frame
   // Live only (BUS frame).
-  std::uint8_t bus_state = 0;         ///< can::BusState, worst over the interfaces
+  std::uint8_t bus_state = 0;  ///< can::BusState, worst over the interfaces
   LearnedStatus learned = LearnedStatus::kNone;
-  std::uint32_t bus_events = 0;       ///< bus-off, down, removed: each counts once
-  std::uint32_t rx_drops = 0;         ///< socket queue (SO_RXQ_OVFL) + controller overflows
-  std::uint32_t tx_drops = 0;         ///< output frames dropped: queue full or bus away
-  std::uint32_t overruns = 0;         ///< timer periods missed (skipped, never burst)
+  std::uint32_t bus_events = 0;  ///< bus-off, down, removed: each counts once
+  std::uint32_t rx_drops = 0;    ///< socket queue (SO_RXQ_OVFL) + controller overflows
+  std::uint32_t tx_drops = 0;    ///< output frames dropped: queue full or bus away
+  std::uint32_t overruns = 0;    ///< timer periods missed (skipped, never burst)
 };
 
 class OutputFrames {
