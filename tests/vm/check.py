@@ -153,6 +153,21 @@ def faults(run, build, src):
     check(len(last) == 5 and set(last) == {0}, f"BUS frame reports error-active after the restart ({last})")
     check(any(health(f[2])["valid"] & V_OK for f in between(f2, HEALTH, m["restarted"] + 1.0, m["end"])),
           "valid outputs after the error frames")
+    # Full transmit queue.
+    check("transmit queue full: output frame dropped" in err, "logged: transmit queue full")
+    hq = between(f2, HEALTH, m["txfull"], m["end"])
+    gq = max(((hq[i + 1][0] - hq[i][0], i) for i in range(len(hq) - 1)), default=(0.0, 0))
+    if gq[0] > 0:
+        before, after = hq[:gq[1] + 1], hq[gq[1] + 1:]
+        jump = (health(after[0][2])["tick"] - health(before[-1][2])["tick"]) % 256
+        check(jump > 1, f"ticks went on while the queue was full ({gq[0]:.2f} s without a frame, "
+                        f"tick counter +{jump}): the loop did not block")
+    bq = [bus(f[2])["tx_drops"] for f in between(f2, BUS, m["txfree"], m["end"])]
+    bb = [bus(f[2])["tx_drops"] for f in between(f2, BUS, m["restarted"], m["txfull"])]
+    check(bool(bq) and bool(bb) and bq[-1] > bb[-1],
+          f"BUS frame counts the dropped output frames ({bb[-1] if bb else '?'} -> {bq[-1] if bq else '?'})")
+    check(any(health(f[2])["valid"] & V_OK for f in between(f2, HEALTH, m["txfree"], m["end"])),
+          "valid outputs after the queue drained")
     a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
     check(bool(a), "allocation count reported")
     if a:

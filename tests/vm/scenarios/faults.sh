@@ -53,6 +53,16 @@ mark restarted
 cansend vcan0 20000100#0000000000000000   # controller restarted
 sleep 2
 alive "after malformed and error frames"
+
+# A full transmit queue: a token bucket of about one frame per second in front of vcan0 makes
+# the kernel refuse the daemon's frames (ENOBUFS); the loop must drop, count and go on.
+mark txfull
+tc qdisc add dev vcan0 root tbf rate 1kbit burst 128 limit 64
+sleep 1.5
+tc qdisc del dev vcan0 root
+mark txfree
+sleep 1.5
+alive "after the full transmit queue"
 mark end
 
 touch /tmp/stop-feed
