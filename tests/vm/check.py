@@ -187,9 +187,10 @@ def flood(run, build, src):
     ticks_in = len(between(fs, HEALTH, m["flood"], m["flood-end"]))
     dur = m["flood-end"] - m["flood"]
     lines = [
-        f"flood: {fig['flood_frames']} frames in {dur:.1f} s of guest time (cangen -g 0, one vCPU, TCG)",
+        f"flood: {fig['flood_frames']} frames crossed vcan0 in {dur:.1f} s of guest time "
+        f"(cangen -g 0 beside the drive and the daemon's own frames; one vCPU, TCG)",
         f"  tcestd  CPU {int(fig['daemon_cpu_ticks']) / tck:.2f} s, socket drops "
-        f"{drops_d.group(2) if drops_d else '?'} (frames taken, drive and flood: {drops_d.group(1) if drops_d else '?'})",
+        f"{drops_d.group(2) if drops_d else '?'} (frames it received over the whole run: {drops_d.group(1) if drops_d else '?'})",
         f"  candump CPU {int(fig['candump_cpu_ticks']) / tck:.2f} s, socket drops {max(drops_c) if drops_c else 0}",
         f"  tcestd published {ticks_in} ticks during the flood ({ticks_in / dur:.0f} per s of 100 nominal)",
     ]
