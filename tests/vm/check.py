@@ -77,8 +77,12 @@ def equals_replay(run, build, src):
                     "--quiet", "--out", replay_log], check=True)
     live = [line.split()[2] for line in open(os.path.join(run, "live.log")) if line.startswith("(")]
     ref = [line.split()[2] for line in open(replay_log) if line.startswith("(")]
-    print(f"live {len(live)} output frames, replay {len(ref)} ({len(ref) // 5} ticks)")
+    err = text(run, "daemon.err")
+    sent = re.search(r"summary vcan0: .*tx_frames=(\d+)", err)
+    print(f"live {len(live)} output frames recorded ({sent.group(1) if sent else '?'} sent by "
+          f"tcestd), replay {len(ref)} ({len(ref) // 5} ticks)")
     check(len(ref) > 1000, "replay produced the drive's ticks")
+    check("DROPCOUNT" not in text(run, "live.log"), "candump recorded every frame (no DROPCOUNT)")
     check(len(live) == len(ref), "same number of output frames live and in replay")
 
     # One field cannot be equal: TcOverruns (BUS frame bytes 6-7) counts the periods the
@@ -95,7 +99,6 @@ def equals_replay(run, build, src):
         print(f"first difference at frame {i}: live {live[i]} replay {ref[i]}; {len(diff)} differ")
     check(not diff, "every output frame's identifier and payload bytes equal the replay's "
           "(TcOverruns excepted)")
-    err = text(run, "daemon.err")
     check("rx_drops=0 " in err, "no frame dropped by the socket during the drive")
 
 

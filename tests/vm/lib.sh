@@ -34,10 +34,10 @@ make_config() {
   sed -e "s/interfaces: \[can0\]/interfaces: [$3]/" -e "s/^  interface: can0/  interface: $3/" \
     "$src/config/examples/example_4wd.yaml" >"$1/cfg.yaml"
   if [ "$2" = trigger ]; then
-    # A silence of 3 s (not the default 10 periods) before the tick clock follows measured
-    # time and the timer ticks instead: canplayer in an emulated guest can stall for tens of
-    # milliseconds, and the scenario stops the daemon within 3 s of the drive's end.
-    sed -i 's/^  # trigger: {message: WHEEL_SPEEDS}.*/  trigger: {message: WHEEL_SPEEDS}\n  trigger_timeout_ms: 3000/' "$1/cfg.yaml"
+    # A silence of 10 s (not the default 10 periods) before the tick clock follows measured
+    # time and the timer ticks instead: canplayer in an emulated guest on a loaded host can
+    # stall for seconds, and the scenario stops the daemon soon after the drive's end.
+    sed -i 's/^  # trigger: {message: WHEEL_SPEEDS}.*/  trigger: {message: WHEEL_SPEEDS}\n  trigger_timeout_ms: 10000/' "$1/cfg.yaml"
     grep -q '^  trigger: ' "$1/cfg.yaml" || fail "trigger not set in the configuration"
   fi
 }
@@ -56,6 +56,27 @@ stop_daemon() {
   local rc=0
   wait "$daemon" || rc=$?
   [ $rc -eq 0 ] || fail "tcestd exited $rc after SIGTERM"
+}
+
+# record FILE [FILTER]: candump of the daemon's output frames in the background ($recorder),
+# with a receive buffer large enough that a loaded host does not make it drop (-r, forced as
+# root) and its drop counter in the log (-d); -D: it stays when the interface goes down.
+record() {
+  candump -D -d -r 8388608 -L "vcan0,${2:-6A0:7F8}" >"$1" 2>/dev/null &
+  recorder=$!
+}
+
+# stop_recorder FILE: the emulated guest runs candump late on a loaded host; let it drain its
+# socket (the file grows while it does) before stopping it, so the record is complete.
+stop_recorder() {
+  local last=-1 still=0 n
+  while [ $still -lt 30 ]; do
+    n=$(stat -c %s "$1")
+    if [ "$n" = "$last" ]; then still=$((still + 1)); else still=0; last=$n; fi
+    sleep 0.1
+  done
+  kill -INT "$recorder" 2>/dev/null || true
+  wait "$recorder" 2>/dev/null || true
 }
 
 alive() { kill -0 "$daemon" 2>/dev/null || fail "tcestd died: $1"; }

@@ -4,8 +4,7 @@ build=$1 src=$2
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg trigger vcan0
 cp /tmp/cfg/cfg.yaml "$out/cfg.yaml"
-candump -L vcan0,6A0:7F8 >"$out/live.log" &
-dump=$!
+record "$out/live.log"
 sleep 0.3
 start_daemon /tmp/cfg/cfg.yaml
 mark play
@@ -14,6 +13,5 @@ mark played
 sleep 0.3
 alive "after the drive"
 stop_daemon
-kill "$dump"
-wait "$dump" || true
+stop_recorder "$out/live.log"
 grep -E "summary" "$out/daemon.err"

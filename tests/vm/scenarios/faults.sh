@@ -4,8 +4,7 @@ build=$1 src=$2
 TCESTD=$build/daemon/tcestd-alloccount
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg timer vcan0
-candump -D -L vcan0,6A0:7F8 >"$out/out1.log" 2>/dev/null &   # -D: stay when it goes down
-dump=$!
+record "$out/out1.log"
 sleep 0.3
 start_daemon /tmp/cfg/cfg.yaml
 # The drive in a loop: canplayer exits when the interface goes away, and starts again.
@@ -25,12 +24,11 @@ wait_for "$out/daemon.err" "vcan0: down -> up" 5
 
 mark del
 ip link del vcan0
-kill "$dump" 2>/dev/null || true   # candump leaves on ENODEV anyway
+stop_recorder "$out/out1.log"   # candump leaves on ENODEV anyway
 sleep 1
 ip link add dev vcan0 type vcan
 ip link set vcan0 up
-candump -L vcan0,6A0:7F8 >"$out/out2.log" 2>/dev/null &
-dump=$!
+record "$out/out2.log"
 mark readd
 wait_for "$out/daemon.err" "interface back: socket re-created" 5
 sleep 2
@@ -68,6 +66,5 @@ mark end
 touch /tmp/stop-feed
 wait "$feed" || true
 stop_daemon
-kill "$dump" 2>/dev/null || true
-wait "$dump" 2>/dev/null || true
+stop_recorder "$out/out2.log"
 grep -E "summary|allocations" "$out/daemon.err"

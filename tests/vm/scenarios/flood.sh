@@ -5,8 +5,7 @@ build=$1 src=$2
 TCESTD=$build/daemon/tcestd-alloccount
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg timer vcan0
-candump -L vcan0,6A0:7F8 >"$out/out.log" 2>/dev/null &
-outdump=$!
+record "$out/out.log"
 sleep 0.3
 start_daemon /tmp/cfg/cfg.yaml
 (while [ ! -e /tmp/stop-feed ]; do canplayer -I "$drive" vcan0=can0 2>/dev/null || true; sleep 0.05; done) &
@@ -32,7 +31,6 @@ wait "$feed" || true
 kill -INT "$ref"
 wait "$ref" || true
 stop_daemon
-kill "$outdump" 2>/dev/null || true
-wait "$outdump" 2>/dev/null || true
+stop_recorder "$out/out.log"
 echo "flood_frames=$((rx1 - rx0)) daemon_cpu_ticks=$((d1 - d0)) candump_cpu_ticks=$((c1 - c0)) clk_tck=$(getconf CLK_TCK)" | tee "$out/figure"
 grep -E "summary|allocations" "$out/daemon.err"

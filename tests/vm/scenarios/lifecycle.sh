@@ -5,8 +5,7 @@ build=$1 src=$2
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg timer vcan0
 start_daemon /tmp/cfg/cfg.yaml
-candump -L vcan0,6A0:7F8 >"$out/out.log" 2>/dev/null &
-dump=$!
+record "$out/out.log"
 sleep 1
 # The reloaded configuration asks for real time: the new loop must apply it (root in the
 # guest may lock memory and take SCHED_FIFO).
@@ -27,8 +26,7 @@ mark after-bad
 alive "after a refused reload"
 cp /tmp/cfg/good.yaml /tmp/cfg/cfg.yaml
 stop_daemon
-kill "$dump" 2>/dev/null || true
-wait "$dump" 2>/dev/null || true
+stop_recorder "$out/out.log"
 
 "$tcestd" run -c /tmp/cfg/cfg.yaml 2>"$out/second.err" &
 daemon=$!
