@@ -142,8 +142,10 @@ TEST_CASE("trigger-frame ticks run on each arrival of the trigger", "[engine]") 
   engine.on_frame(frame_for(c, Role::kWheelSpeedFl, 50.0), 7 * kMs);
   engine.on_frame(frame_for(c, Role::kWheelSpeedFl, 50.0), 13 * kMs);
   REQUIRE(rec.ticks.size() == 2);
-  REQUIRE(rec.ticks[0].time_ns == 7 * kMs);  // the trigger frame's own time, after applying it
-  REQUIRE(rec.ticks[1].time_ns == 13 * kMs);
+  // The first trigger sets the tick clock to its own time; each further trigger advances it by
+  // exactly one period, whatever the arrival jitter (docs/live.md).
+  REQUIRE(rec.ticks[0].time_ns == 7 * kMs);
+  REQUIRE(rec.ticks[1].time_ns == 7 * kMs + c.tick.period_ns);
 }
 
 TEST_CASE("output frames carry values, and not-available for invalid ones", "[output_frames]") {
