@@ -6,6 +6,7 @@ add_library(tcestd_daemon_core
   src/csv_writer.cpp
   src/log_reader.cpp
   src/calibrate.cpp
+  src/calibrate_actuator.cpp
   src/replay.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC

@@ -93,6 +93,7 @@ actuator:
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
+  load_stiffness_nm_per_rad: 0.0279   # K identified (tcestd calibrate-actuator, docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed
   cam_sensor_gain_v_per_rad: 3.0     # assumed: x_c0 reads 2.30 V
 
@@ -154,16 +155,18 @@ estimators:
       viscous_n_s_per_m: 2000        # F_v; assumed
       stribeck_velocity_mps: 1.0e-3  # v_s; assumed
       stribeck_exponent: 2           # delta
-      static_velocity_mps: 5.0e-4    # v_0 of (2.33), the text's value
+      static_velocity_mps: 2.0e-5    # v_0 of (2.33): below the slow release's ball speeds
+                                     # (seed-notes 14); the text's 5e-4 makes every sample static
     trigger:                         # Table 2.1: every condition must hold
-      min_vehicle_speed_mps: 2.0     # v > v_0
+      min_vehicle_speed_mps: 0.2     # v > v_0: rolling (launches engage at standstill)
       motor_voltage_min_v: -12.0     # u in [u_0, u_max]; the text's u_max is 0
-      motor_voltage_max_v: 0.0
-      ball_velocity_min_mps: -5.0e-3 # v_b in [v_b0, v_b_max]; the text's v_b_max is 0
+      motor_voltage_max_v: 12.0      # the text's 0 fits a release by reversed voltage; a controller
+                                     # holding against the spring releases with u > 0 (docs/touchpoint.md)
+      ball_velocity_min_mps: -1.0e-3 # v_b in [v_b0, v_b_max]; the text's v_b_max is 0; faster is a release (2.5.3)
       ball_velocity_max_mps: 0.0
       ball_beyond_nominal_m: 0.0     # x_p > x_c0 + this
       max_steering_angle_deg: 10     # C_v < w_0
-      slip_min_rpm: 5                # Delta_l < Delta rpm < Delta_u
+      slip_min_rpm: -5               # Delta_l < Delta rpm < Delta_u; -Delta_0 of (4.21): overtaken or slipping
       slip_max_rpm: 300
       min_dwell_s: 0.05              # added: all of the above this long first
     adaptive:                        # normalized gradient (2.23)-(2.24)
@@ -176,14 +179,14 @@ estimators:
       kappa_rad2: 0.04
       initial_covariance_nm2: 1.0    # P(0)
       forgetting: 0.998              # lambda; 1 is the text's (3.14)
-      converged_sd_m: 5.0e-6
+      converged_sd_m: 2.0e-5         # the identified K makes d per metre of x_ct 4x smaller than (2.15)'s
       min_samples: 50
       reference_filter_tau_s: 0.05   # 3.4.1, control mode
       # cam_poly_m: [0.0, 0.01, 0.0, 0.0]  # g(p) of (3.3) [m, m/rad, m/rad^2, m/rad^3]; default the affine cam
     direct:                          # production direct detection, baseline
-      window_m: 0.6e-3               # search x_c0 +- window
+      window_m: 0.3e-3               # search x_c0 +- window; below the open pre-position gap
       baseline_tau_s: 0.2            # slip baseline filter below the window
-      slip_drop_rpm: 8               # slip drop that marks torque onset; assumed
+      slip_drop_rpm: 1.0             # |slip - baseline| that marks torque onset or end; assumed
       min_ball_velocity_mps: 1.0e-4
       min_vehicle_speed_mps: 2.0
       detection_lag_s: 0.0

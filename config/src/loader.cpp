@@ -617,6 +617,7 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
   }
   number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, Check::kPositive);
   number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, Check::kPositive);
+  number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, Check::kNonNegative);
   number(a, "cam_sensor_offset_v", p.cam_sensor_offset_v, Check::kAny);
   number(a, "cam_sensor_gain_v_per_rad", p.cam_sensor_gain_v_per_rad, Check::kAny);
   if (p.cam_sensor_gain_v_per_rad == 0.0)

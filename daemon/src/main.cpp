@@ -13,6 +13,7 @@
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/calibrate.hpp"
+#include "tcestd/daemon/calibrate_actuator.hpp"
 #include "tcestd/daemon/output_frames.hpp"
 #include "tcestd/daemon/replay.hpp"
 
@@ -186,6 +187,48 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+int cmd_calibrate_actuator(const std::vector<std::string>& args) {
+  std::vector<std::string> logs;
+  std::string config_path, out_path;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string& dst) {
+      if (i + 1 >= args.size()) return false;
+      dst = args[++i];
+      return true;
+    };
+    if (a == "-c" || a == "--config") {
+      if (!value(config_path)) return usage_error("-c needs a configuration file");
+    } else if (a == "-o") {
+      if (!value(out_path)) return usage_error("-o needs a file");
+    } else if (!a.empty() && a[0] == '-') {
+      return usage_error("unknown option for calibrate-actuator: " + a);
+    } else {
+      logs.push_back(a);
+    }
+  }
+  if (logs.empty()) return usage_error("calibrate-actuator needs at least one log");
+  if (config_path.empty()) return usage_error("calibrate-actuator needs -c CONFIG");
+  tcestd::config::Config c;
+  if (!load(config_path, c)) return kExitUsage;
+  tcestd::daemon::CalibrateActuatorReport report;
+  std::string error;
+  if (tcestd::daemon::run_calibrate_actuator(c, logs, report, error) != 0) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return kExitFailure;
+  }
+  if (out_path.empty()) {
+    std::fputs(report.fragment.c_str(), stdout);
+  } else {
+    std::FILE* f = std::fopen(out_path.c_str(), "w");
+    if (!f || std::fputs(report.fragment.c_str(), f) < 0 || std::fclose(f) != 0) {
+      std::fprintf(stderr, "%s: cannot write\n", out_path.c_str());
+      return kExitFailure;
+    }
+  }
+  return report.fit.ok ? kExitOk : kExitFailure;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -196,6 +239,7 @@ int main(int argc, char** argv) {
   if (cmd == "check-config") return cmd_check_config(args);
   if (cmd == "dbc") return cmd_dbc(args);
   if (cmd == "calibrate") return cmd_calibrate(args);
+  if (cmd == "calibrate-actuator") return cmd_calibrate_actuator(args);
   if (cmd == "version" || cmd == "--version") {
     std::printf("tcestd " TCESTD_VERSION "\n");
     return kExitOk;

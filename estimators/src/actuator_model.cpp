@@ -16,6 +16,13 @@ ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
   k_c_c_f_ = p.clutch_stiffness_n_per_m * c_f_m_;
   // eq. (2.16): K = k_c r_b tan(beta) k_cam k_br / (i_s i_r^2 eta_r eta_s eta_p).
   k_ = k_c_c_f_ * ball_per_motor_rad_m();
+  if (p.load_stiffness_nm_per_rad > 0.0) {
+    // K identified from data: the assumed geometry of (2.15) can be far off (docs/tcsim.md);
+    // only K and the ratio d/K, which (2.16) turns into x_ct, are observable at the motor.
+    k_ = p.load_stiffness_nm_per_rad;
+    k_c_c_f_ = k_ / ball_per_motor_rad_m();
+    c_f_m_ = k_c_c_f_ / p.clutch_stiffness_n_per_m;
+  }
 
   const double j = p.motor_inertia_kgm2;
   const double l = p.motor_inductance_h;

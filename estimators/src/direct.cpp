@@ -8,6 +8,7 @@ void DirectDetection::reset() {
   state_ = DirectState::kIdle;
   baseline_ = 0.0;
   baseline_s_ = 0.0;
+  side_ = 0;
   x_ = p_.nominal_touchpoint_m;
   last_ = std::numeric_limits<double>::quiet_NaN();
   detections_ = 0;
@@ -22,15 +23,24 @@ DirectOutput DirectDetection::step(const DirectInput& in) {
                       in.vehicle_speed_mps > p_.min_vehicle_speed_mps;
   const double lo = p_.nominal_touchpoint_m - p_.window_m;
   const double hi = p_.nominal_touchpoint_m + p_.window_m;
+  // Outside the window the clutch is surely open (below) or surely carrying torque (above):
+  // learn the slip there. Entering the window from that side starts the search for the
+  // change that marks torque onset (engaging) or its end (releasing). Launches from standstill
+  // give no wheel-speed signature (the wheels do not turn before the clutch catches, and the
+  // ABS reads 0 at a crawl), so the release, at speed, is where such a drive shows it.
+  const int side = in.ball_m < lo ? 1 : (in.ball_m > hi ? -1 : 0);
   if (!usable) {
     state_ = DirectState::kIdle;
-  } else if (in.ball_m < lo) {
-    // Below the window the clutch is surely open: learn the slip of the rear axle alone.
-    if (state_ != DirectState::kBaseline) {
+  } else if (side != 0) {
+    if (state_ == DirectState::kSearching) {
+      if (side != side_) ++misses_;  // passed the window without a detection
+    }
+    if (state_ != DirectState::kBaseline || side != side_) {
       baseline_ = in.slip_rpm;
       baseline_s_ = 0.0;
     }
     state_ = DirectState::kBaseline;
+    side_ = side;
     const double a = 1.0 - std::exp(-p_.period_s / p_.baseline_tau_s);
     baseline_ += a * (in.slip_rpm - baseline_);
     baseline_s_ += p_.period_s;
@@ -39,13 +49,11 @@ DirectOutput DirectDetection::step(const DirectInput& in) {
   } else if (state_ == DirectState::kBaseline) {
     state_ = DirectState::kIdle;  // entered the window without a baseline: skip it
   }
-  if (usable && state_ == DirectState::kSearching) {
-    if (in.ball_m > hi) {
-      ++misses_;
-      state_ = DirectState::kDone;
-    } else if (in.ball_velocity_mps >= p_.min_ball_velocity_mps &&
-               baseline_ - in.slip_rpm > p_.slip_drop_rpm) {
-      // Torque onset seen in the wheel speeds: the ball was at the touchpoint a lag ago.
+  if (usable && side == 0 && state_ == DirectState::kSearching) {
+    // Moving through the window in the direction it was entered, the slip leaves the baseline.
+    if (side_ * in.ball_velocity_mps >= p_.min_ball_velocity_mps &&
+        std::fabs(in.slip_rpm - baseline_) > p_.slip_drop_rpm) {
+      // The ball was at the touchpoint a lag ago.
       last_ = in.ball_m - in.ball_velocity_mps * p_.detection_lag_s;
       x_ = detections_ == 0 ? last_ : x_ + p_.average_gain * (last_ - x_);
       ++detections_;

@@ -267,7 +267,9 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
   const auto& tp = res.config.pipeline.touchpoint;
   CHECK(tp.scheme == tcestd::est::TouchpointScheme::kAdaptive);
   CHECK(tp.friction.model == tcestd::est::FrictionModel::kMgkf);
-  CHECK(tp.friction.static_velocity_mps == Approx(5e-4));
+  CHECK(tp.friction.static_velocity_mps == Approx(2e-5));
+  // K identified by calibrate-actuator overrides (2.15) (docs/touchpoint.md).
+  CHECK(tp.actuator.load_stiffness_nm_per_rad == Approx(0.0279));
   CHECK(tp.trigger.slip_max_rpm == Approx(300.0));
   CHECK(tp.adaptive.gamma == Approx(0.05));
   CHECK(tp.backstepping.forgetting == Approx(0.998));
@@ -295,10 +297,12 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
   e = one_error(t, "'estimators.touchpoint.adaptive.gamma' in (0, 2)");
   CHECK(e.line == line_of(t, "      gamma: 2.0"));
   one_error(mutate("      gamma: 0.05", "      gamma: 0"), "expected a positive number");
-  t = mutate("      slip_max_rpm: 300", "      slip_max_rpm: 4");
+  t = mutate("      slip_max_rpm: 300", "      slip_max_rpm: -6");
   e = one_error(t, "trigger.slip_min_rpm' must be below 'slip_max_rpm'");
-  CHECK(e.line == line_of(t, "      slip_max_rpm: 4"));
-  one_error(mutate("      motor_voltage_max_v: 0.0", "      motor_voltage_max_v: -20.0"),
+  CHECK(e.line == line_of(t, "      slip_max_rpm: -6"));
+  one_error(mutate("  load_stiffness_nm_per_rad: 0.0279", "  load_stiffness_nm_per_rad: -0.03"),
+            "expected a number >= 0 for 'actuator.load_stiffness_nm_per_rad'");
+  one_error(mutate("      motor_voltage_max_v: 12.0", "      motor_voltage_max_v: -20.0"),
             "must not exceed 'motor_voltage_max_v'");
   one_error(mutate("      forgetting: 0.998", "      forgetting: 1.2"), "a number in (0, 1]");
   one_error(mutate("    touchpoint_max_m: 2.5e-3", "    touchpoint_max_m: 0.9e-3"),

@@ -9,6 +9,7 @@
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 #include "tcestd/estimators/touchpoint/direct.hpp"
 #include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/identify.hpp"
 #include "tcestd/estimators/touchpoint/trigger.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 
@@ -428,6 +429,8 @@ TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpo
   DirectParams p;
   p.detection_lag_s = 0.0;
   p.average_gain = 1.0;
+  p.slip_drop_rpm = 8.0;
+  p.window_m = 0.6e-3;  // the slow slip drop is found 0.4 mm past the touchpoint
   DirectDetection dd(p);
   const double x_true = 1.55e-3;
   DirectOutput o;
@@ -445,6 +448,76 @@ TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpo
   CHECK(o.detections == 3);
   // Detected at the first sample with slip drop > 8 rpm: 0.4 um past the touchpoint per rpm.
   CHECK(o.x_ct_m == Approx(x_true + 8.0 / 2e4).margin(2.1e-5));
+}
+
+TEST_CASE("direct detection on release, and nothing from a standstill launch", "[touchpoint][direct]") {
+  DirectParams p;  // the defaults: window 0.3 mm, |slip - baseline| > 1 rpm
+  p.average_gain = 1.0;
+  const double x_true = 1.56e-3;
+  // A standstill launch: the wheels do not turn before the clutch catches (the ABS reads 0),
+  // and the vehicle speed is below the gate: no detection, no false one.
+  {
+    DirectDetection dd(p);
+    DirectOutput o;
+    double xb = 1.1e-3;
+    for (int k = 0; k < 300; ++k) {
+      const double vb = k < 100 ? 0.0 : 4e-3;
+      xb = std::min(xb + vb * 0.01, 1.8e-3);
+      o = dd.step(DirectInput{xb, vb, true, 0.0, true, k * 0.005, true});
+    }
+    CHECK_FALSE(o.valid);
+    CHECK(o.detections == 0);
+  }
+  // A release at speed: locked (slip 0) while the ball is beyond the window, the open-clutch
+  // slip (2.5 rpm) as soon as the ball is below the touchpoint: detected at the first sample
+  // past it, which the fast release (4 mm/s, 40 um per tick) puts within one tick's travel.
+  DirectDetection dd(p);
+  DirectOutput o;
+  for (int e = 0; e < 3; ++e) {
+    double xb = 1.85e-3;
+    for (int k = 0; k < 200; ++k) {
+      const double vb = k < 100 ? 0.0 : -4e-3;
+      xb = std::max(xb + vb * 0.01, 1.1e-3);
+      const double slip = xb < x_true ? 2.5 : 0.0;
+      o = dd.step(DirectInput{xb, vb, true, slip, true, 12.0, true});
+    }
+    for (int k = 0; k < 50; ++k) o = dd.step(DirectInput{1.1e-3, 0.0, true, 2.5, true, 12.0, true});
+  }
+  CHECK(o.valid);
+  CHECK(o.detections == 3);
+  CHECK(o.x_ct_m <= x_true);
+  CHECK(o.x_ct_m > x_true - 4e-3 * 0.01 - 1e-9);
+}
+
+TEST_CASE("K and d identified from a back-driven actuator whose K is not the geometry's",
+          "[touchpoint][identify]") {
+  // The plant's K differs from what (2.15) gives for the assumed geometry (docs/tcsim.md).
+  ActuatorParams truth;
+  truth.load_stiffness_nm_per_rad = 0.058;
+  const double x_true = 1.60e-3;
+  SimActuator sim(truth, x_true);
+  ActuatorIdentifyParams ip;  // the assumed geometry: K 0.114 by (2.15)
+  ip.period_s = kT;
+  ActuatorIdentifier id(ip);
+  REQUIRE(ActuatorModel(ip.actuator).stiffness_nm_per_rad() > 0.1);
+  // Settle at 8 V, then let the spring drive the ball back by ramping the voltage down
+  // (v_b about -2e-5 m/s), then a brake-on stretch that must be ignored.
+  double u = 8.0;
+  for (int k = 0; k < 5000; ++k) {
+    if (k >= 300 && k < 3300) u -= 4.0 / 3000.0;
+    const bool brake = k >= 3500;
+    if (!brake) sim.advance(u, kT);
+    id.step(ActuatorIdentifyInput{brake ? 0.0 : u, sim.cam_volts(), brake, true});
+  }
+  const ActuatorIdentifyResult r = id.result();
+  REQUIRE(r.ok);
+  CHECK(r.theta2_max_rad - r.theta2_min_rad > 0.05);
+  CHECK(r.k_nm_per_rad == Approx(0.058).epsilon(0.005));
+  CHECK(r.touchpoint_m == Approx(x_true).margin(2e-6));
+  // Too little spread: refused.
+  ActuatorIdentifier few(ip);
+  for (int k = 0; k < 50; ++k) few.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
+  CHECK_FALSE(few.result().ok);
 }
 
 TEST_CASE("trigger: every Table 2.1 condition gates estimation", "[touchpoint][trigger]") {

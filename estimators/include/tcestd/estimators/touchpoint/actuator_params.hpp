@@ -29,6 +29,11 @@ struct ActuatorParams {
   double ramp_angle_rad = 0.0873;         ///< (rad) beta of (2.12), 5 degrees
   double clutch_stiffness_n_per_m = 2e7;  ///< (N/m) k_c of (2.11)
   double nominal_touchpoint_m = 1.5e-3;   ///< (m) x_c0 of (2.8)
+  /// (N m/rad) load stiffness K at the motor, identified from the actuator's own signals
+  /// (`tcestd calibrate-actuator`, docs/touchpoint.md); 0 = K from the geometry by (2.15).
+  /// When set, the force-to-torque factor c_f of (2.15) follows as K / (k_c dx_b/dtheta_1), so
+  /// (2.16) and the friction torque stay consistent with it.
+  double load_stiffness_nm_per_rad = 0.0;
   // Cam position sensor: volts = offset + gain * theta_2.
   double cam_sensor_offset_v = 0.5;        ///< (V) output at theta_2 = 0
   double cam_sensor_gain_v_per_rad = 3.0;  ///< (V/rad)

@@ -2,9 +2,12 @@
 // the clutch starts to carry torque to the front axle, which shows as a change in the wheel
 // speeds. Each engagement, the detector learns the slip speed (rear minus front propeller
 // shaft, 4.20) while the ball is well below the touchpoint, and takes the ball position at
-// the moment the slip has dropped by a threshold from that baseline as that engagement's
+// the moment the slip has left that baseline by a threshold as that engagement's
 // touchpoint; a detection lag (the wheel speeds answer the torque late) is compensated by the
 // ball velocity times a configured lag. Successive detections are averaged exponentially.
+// The same is done on release: slip learned while the ball is well beyond the touchpoint, the
+// detection where the slip leaves it as the torque ends (launches from standstill show nothing
+// in the wheel speeds on the way in).
 // It is a baseline, kept as simple as the text describes it; docs/touchpoint.md says more.
 #pragma once
 
@@ -15,10 +18,13 @@ namespace tcestd::est {
 
 struct DirectParams {
   double nominal_touchpoint_m = 1.5e-3;   ///< (m) x_c0, the start value and window centre
-  double window_m = 0.6e-3;               ///< (m) search from x_c0 - window to x_c0 + window
+  double window_m = 0.3e-3;               ///< (m) search from x_c0 - window to x_c0 + window;
+                                          ///< below the controller's open pre-position gap
   double baseline_tau_s = 0.2;            ///< (s) filter of the slip baseline below the window
-  double slip_drop_rpm = 8.0;             ///< (rpm) slip drop that marks torque onset; assumed
-  double min_ball_velocity_mps = 1.0e-4;  ///< (m/s) only while the ball moves outwards
+  double slip_drop_rpm = 1.0;             ///< (rpm) |slip - baseline| that marks torque onset
+                                          ///< or its end; assumed
+  double min_ball_velocity_mps = 1.0e-4;  ///< (m/s) only while the ball moves through the
+                                          ///< window in the direction it entered
   double min_vehicle_speed_mps = 2.0;     ///< (m/s) detections need wheel speeds that mean it
   double detection_lag_s = 0.0;           ///< (s) wheel-speed response lag compensated
   double average_gain = 0.3;              ///< (1) x <- x + gain (detection - x), in (0, 1]
@@ -60,6 +66,7 @@ class DirectDetection {
   DirectState state_ = DirectState::kIdle;
   double baseline_ = 0.0;
   double baseline_s_ = 0.0;
+  int side_ = 0;  ///< +1 baseline learned below the window (engaging), -1 above (releasing)
   double x_ = 0.0;
   double last_ = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t detections_ = 0;
