@@ -93,7 +93,7 @@ actuator:
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
-  load_stiffness_nm_per_rad: 0.0279   # K identified (tcestd calibrate-actuator, docs/touchpoint.md); (2.15) gives 0.114
+  load_stiffness_nm_per_rad: 0.0354   # K identified (tcestd calibrate-actuator --at-cam-rad 0.705, docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed
   cam_sensor_gain_v_per_rad: 3.0     # assumed: x_c0 reads 2.30 V
 

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/log_reader.hpp"
 
@@ -40,7 +42,8 @@ class Feeder final : public TickSink {
 }  // namespace
 
 int run_calibrate_actuator(const config::Config& c, const std::vector<std::string>& logs,
-                           CalibrateActuatorReport& out, std::string& error) {
+                           double operating_theta2_rad, CalibrateActuatorReport& out,
+                           std::string& error) {
   if (!c.role(Role::kMotorVoltage).configured || !c.role(Role::kCamPosition).configured) {
     error = "calibrate-actuator needs the motor_voltage and cam_position roles";
     return 1;
@@ -65,21 +68,25 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
       return 1;
   }
   out.ticks = feeder.ticks;
-  out.fit = id.result();
+  out.fit = id.result(100, 0.05, operating_theta2_rad);
   const est::ActuatorIdentifyResult& r = out.fit;
   if (r.ok) {
     out.fragment = fmt::format(
         "actuator:\n"
         "  load_stiffness_nm_per_rad: {:.6g}  # identified: {} samples, cam {:.3f}..{:.3f} rad, "
-        "SE {:.2g}, residual {:.3g} N m RMS\n"
+        "{}, SE {:.2g}, residual {:.3g} N m RMS\n"
         "# d = {:.6g} N m (SE {:.2g}): bench touchpoint {:.4f} mm by (2.16)\n",
-        r.k_nm_per_rad, r.samples, r.theta2_min_rad, r.theta2_max_rad, r.k_se, r.rms_nm, r.d_nm,
-        r.d_se, r.touchpoint_m * 1e3);
+        r.k_nm_per_rad, r.samples, r.theta2_min_rad, r.theta2_max_rad,
+        std::isfinite(operating_theta2_rad)
+            ? fmt::format("tangent of a quadratic at cam {:.3f} rad", operating_theta2_rad)
+            : std::string("straight line"),
+        r.k_se, r.rms_nm, r.d_nm, r.d_se, r.touchpoint_m * 1e3);
   } else {
     out.fragment = fmt::format(
         "# actuator.load_stiffness_nm_per_rad refused: {} samples with the motor brake off and "
         "the ball beyond x_c0 moving back, cam spread {:.3f} rad (100 samples and 0.05 rad "
-        "needed; step the clutch to several loads at rest)\n",
+        "needed, and an operating angle inside the range; step the clutch to several loads at "
+        "rest)\n",
         r.samples, r.samples ? r.theta2_max_rad - r.theta2_min_rad : 0.0);
   }
   return 0;

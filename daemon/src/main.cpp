@@ -4,7 +4,10 @@
 //   dbc [-c CONFIG]
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -189,7 +192,8 @@ int cmd_calibrate(const std::vector<std::string>& args) {
 
 int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   std::vector<std::string> logs;
-  std::string config_path, out_path;
+  std::string config_path, out_path, at;
+  double operating = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string& dst) {
@@ -201,6 +205,12 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
       if (!value(config_path)) return usage_error("-c needs a configuration file");
     } else if (a == "-o") {
       if (!value(out_path)) return usage_error("-o needs a file");
+    } else if (a == "--at-cam-rad") {
+      char* end = nullptr;
+      if (!value(at)) return usage_error("--at-cam-rad needs a cam angle in rad");
+      operating = std::strtod(at.c_str(), &end);
+      if (end == at.c_str() || *end != '\0' || !std::isfinite(operating))
+        return usage_error("--at-cam-rad needs a cam angle in rad");
     } else if (!a.empty() && a[0] == '-') {
       return usage_error("unknown option for calibrate-actuator: " + a);
     } else {
@@ -213,7 +223,7 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   if (!load(config_path, c)) return kExitUsage;
   tcestd::daemon::CalibrateActuatorReport report;
   std::string error;
-  if (tcestd::daemon::run_calibrate_actuator(c, logs, report, error) != 0) {
+  if (tcestd::daemon::run_calibrate_actuator(c, logs, operating, report, error) != 0) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return kExitFailure;
   }

@@ -1,5 +1,6 @@
 #include "tcestd/estimators/touchpoint/identify.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -17,6 +18,8 @@ void ActuatorIdentifier::reset() {
   have_prev_ = false;
   theta1_prev_ = w_ = w_prev_ = current_a_ = u_prev_ = held_s_ = 0.0;
   n_ = sx_ = sy_ = sxx_ = sxy_ = syy_ = 0.0;
+  sz_ = szz_ = sz3_ = sz4_ = szy_ = szzy_ = 0.0;
+  ref_ = model_.motor_angle_rad(model_.cam_angle_at_ball_rad(p_.actuator.nominal_touchpoint_m));
   th2_lo_ = 1e300;
   th2_hi_ = -1e300;
 }
@@ -64,12 +67,19 @@ void ActuatorIdentifier::step(const ActuatorIdentifyInput& in) {
   sxx_ += theta1 * theta1;
   sxy_ += theta1 * y;
   syy_ += y * y;
+  const double z = theta1 - ref_;
+  sz_ += z;
+  szz_ += z * z;
+  sz3_ += z * z * z;
+  sz4_ += z * z * z * z;
+  szy_ += z * y;
+  szzy_ += z * z * y;
   th2_lo_ = std::min(th2_lo_, theta2);
   th2_hi_ = std::max(th2_hi_, theta2);
 }
 
-ActuatorIdentifyResult ActuatorIdentifier::result(std::uint64_t min_samples,
-                                                  double min_spread_rad) const {
+ActuatorIdentifyResult ActuatorIdentifier::result(std::uint64_t min_samples, double min_spread_rad,
+                                                  double operating_theta2_rad) const {
   ActuatorIdentifyResult r;
   r.samples = static_cast<std::uint64_t>(n_);
   if (n_ < 3.0) return r;
@@ -86,7 +96,29 @@ ActuatorIdentifyResult ActuatorIdentifier::result(std::uint64_t min_samples,
   r.rms_nm = std::sqrt(sse / n_);
   r.k_se = std::sqrt(s2 / cxx);
   r.d_se = std::sqrt(s2 * (1.0 / n_ + mx * mx / cxx));
-  r.ok = r.samples >= min_samples && th2_hi_ - th2_lo_ >= min_spread_rad && r.k_nm_per_rad > 0.0;
+  bool op_ok = true;
+  if (std::isfinite(operating_theta2_rad)) {
+    // Quadratic y = c0 + c1 z + c2 z^2; K = dy/dtheta_1 at the operating angle, d from the
+    // tangent through the fitted load there.
+    op_ok = operating_theta2_rad >= th2_lo_ && operating_theta2_rad <= th2_hi_;
+    Eigen::Matrix3d a;
+    a << n_, sz_, szz_, sz_, szz_, sz3_, szz_, sz3_, sz4_;
+    const Eigen::Vector3d b(sy_, szy_, szzy_);
+    const auto ldlt = a.ldlt();
+    const Eigen::Vector3d c = ldlt.solve(b);
+    const double sse3 = std::max(0.0, syy_ - 2.0 * c.dot(b) + c.dot(a * c));
+    const double s3 = n_ > 3.0 ? sse3 / (n_ - 3.0) : 0.0;
+    const double th1 = model_.motor_angle_rad(operating_theta2_rad);
+    const double zo = th1 - ref_;
+    r.k_nm_per_rad = c(1) + 2.0 * c(2) * zo;
+    r.d_nm = c(0) + c(1) * zo + c(2) * zo * zo - r.k_nm_per_rad * th1;
+    r.rms_nm = std::sqrt(sse3 / n_);
+    const Eigen::Vector3d g(0.0, 1.0, 2.0 * zo);
+    r.k_se = std::sqrt(std::max(0.0, s3 * g.dot(ldlt.solve(g))));
+    r.d_se = 0.0;  // not propagated for the tangent
+  }
+  r.ok = r.samples >= min_samples && th2_hi_ - th2_lo_ >= min_spread_rad && r.k_nm_per_rad > 0.0 &&
+         op_ok;
   if (r.k_nm_per_rad > 0.0) {
     ActuatorParams a = p_.actuator;
     a.load_stiffness_nm_per_rad = r.k_nm_per_rad;

@@ -269,7 +269,7 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
   CHECK(tp.friction.model == tcestd::est::FrictionModel::kMgkf);
   CHECK(tp.friction.static_velocity_mps == Approx(2e-5));
   // K identified by calibrate-actuator overrides (2.15) (docs/touchpoint.md).
-  CHECK(tp.actuator.load_stiffness_nm_per_rad == Approx(0.0279));
+  CHECK(tp.actuator.load_stiffness_nm_per_rad == Approx(0.0354));
   CHECK(tp.trigger.slip_max_rpm == Approx(300.0));
   CHECK(tp.adaptive.gamma == Approx(0.05));
   CHECK(tp.backstepping.forgetting == Approx(0.998));
@@ -300,7 +300,7 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
   t = mutate("      slip_max_rpm: 300", "      slip_max_rpm: -6");
   e = one_error(t, "trigger.slip_min_rpm' must be below 'slip_max_rpm'");
   CHECK(e.line == line_of(t, "      slip_max_rpm: -6"));
-  one_error(mutate("  load_stiffness_nm_per_rad: 0.0279", "  load_stiffness_nm_per_rad: -0.03"),
+  one_error(mutate("  load_stiffness_nm_per_rad: 0.0354", "  load_stiffness_nm_per_rad: -0.03"),
             "expected a number >= 0 for 'actuator.load_stiffness_nm_per_rad'");
   one_error(mutate("      motor_voltage_max_v: 12.0", "      motor_voltage_max_v: -20.0"),
             "must not exceed 'motor_voltage_max_v'");

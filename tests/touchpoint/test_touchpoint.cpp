@@ -514,6 +514,14 @@ TEST_CASE("K and d identified from a back-driven actuator whose K is not the geo
   CHECK(r.theta2_max_rad - r.theta2_min_rad > 0.05);
   CHECK(r.k_nm_per_rad == Approx(0.058).epsilon(0.005));
   CHECK(r.touchpoint_m == Approx(x_true).margin(2e-6));
+  // On a linear plant the tangent of the quadratic fit is the same K anywhere in the range,
+  // and an operating angle outside the samples is refused.
+  const double mid = 0.5 * (r.theta2_min_rad + r.theta2_max_rad);
+  const ActuatorIdentifyResult q = id.result(100, 0.05, mid);
+  REQUIRE(q.ok);
+  CHECK(q.k_nm_per_rad == Approx(0.058).epsilon(0.005));
+  CHECK(q.touchpoint_m == Approx(x_true).margin(2e-6));
+  CHECK_FALSE(id.result(100, 0.05, r.theta2_max_rad + 0.1).ok);
   // Too little spread: refused.
   ActuatorIdentifier few(ip);
   for (int k = 0; k < 50; ++k) few.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});

@@ -18,7 +18,10 @@ struct CalibrateActuatorReport {
 };
 
 /// Returns 0, or 1 with `error` set (unreadable log, missing actuator roles).
+/// `operating_theta2_rad` finite: K is the tangent of a quadratic fit at that cam angle (the
+/// angle where the trigger fires on the vehicle's drives); NaN: a straight line.
 int run_calibrate_actuator(const config::Config& c, const std::vector<std::string>& logs,
-                           CalibrateActuatorReport& out, std::string& error);
+                           double operating_theta2_rad, CalibrateActuatorReport& out,
+                           std::string& error);
 
 }  // namespace tcestd::daemon

@@ -15,10 +15,15 @@
 // The ratio d/K is the bench touchpoint (2.16). Motor constants that are off by a common
 // factor (K_t/R) scale K and d alike and leave x_ct unchanged.
 //
+// With an operating cam angle, a quadratic in theta_1 is fitted instead and K is its slope
+// there (the tangent): a cam that is not affine (2.6) makes the load's slope vary with the
+// angle, and a straight line through a wide bench range is not the K of the operating windows.
+//
 // No I/O, no allocation: sums are accumulated in step(), the fit solved in result().
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
 
@@ -60,8 +65,11 @@ class ActuatorIdentifier {
   explicit ActuatorIdentifier(const Params& p);
   void step(const ActuatorIdentifyInput& in);
   /// The fit; not ok with fewer than min_samples or a cam-angle spread below min_spread_rad.
-  ActuatorIdentifyResult result(std::uint64_t min_samples = 100,
-                                double min_spread_rad = 0.05) const;
+  /// A finite operating_theta2_rad (inside the samples' range) gives the tangent of a
+  /// quadratic fit there; NaN the straight line.
+  ActuatorIdentifyResult result(std::uint64_t min_samples = 100, double min_spread_rad = 0.05,
+                                double operating_theta2_rad =
+                                    std::numeric_limits<double>::quiet_NaN()) const;
   void reset();
 
  private:
@@ -74,6 +82,8 @@ class ActuatorIdentifier {
   double held_s_ = 0.0;
   // Normal equations of y = K x + d.
   double n_ = 0.0, sx_ = 0.0, sy_ = 0.0, sxx_ = 0.0, sxy_ = 0.0, syy_ = 0.0;
+  // ... and of the quadratic, in z = theta_1 - theta_1(x_c0) for conditioning.
+  double ref_ = 0.0, sz_ = 0.0, szz_ = 0.0, sz3_ = 0.0, sz4_ = 0.0, szy_ = 0.0, szzy_ = 0.0;
   double th2_lo_ = 0.0, th2_hi_ = 0.0;
 };
 
