@@ -129,6 +129,24 @@ struct TxMessage {
   double next_s = 0.0;
   double drift = 1.0;  ///< the sending ECU's clock
   std::vector<std::size_t> roles;
+  std::vector<std::size_t> refs;  ///< reference instruments in this message
+};
+
+// Reference instruments a calibration car carries; emitted when the DBC names them. They are
+// not input roles: the daemon never reads them, calibrate and the reports do.
+enum class RefKind { kFrontShaftTorque, kGnssSpeed };
+struct RefSpec {
+  const char* message;
+  const char* signal;
+  RefKind kind;
+};
+constexpr RefSpec kRefSpecs[] = {
+    {"TC_TORQUE_SENSOR", "FRONT_SHAFT_TORQUE", RefKind::kFrontShaftTorque},
+    {"GNSS_REF", "GNSS_SPEED", RefKind::kGnssSpeed},
+};
+struct RefChannel {
+  config::SignalSource src;
+  RefKind kind;
 };
 
 struct Ready {
@@ -148,6 +166,9 @@ struct Simulator::Impl {
   Rng rng_abs, rng_sens, rng_can;
   std::vector<ToneWheel> abs;
   std::vector<TxMessage> msgs;
+  std::vector<RefChannel> refs;
+  Rng rng_ref;
+  double torque_sensor_filt = 0.0;
   std::vector<Ready> ready;
   double bus_free_s = 0.0;
   std::uint64_t frames = 0;
@@ -179,6 +200,7 @@ struct Simulator::Impl {
         rng_abs(stream(seed, 1)),
         rng_sens(stream(seed, 2)),
         rng_can(stream(seed, 3)),
+        rng_ref(stream(seed, 5)),
         dt(pp.actuator_dt_s * pp.actuator_substeps),
         x_c0_nominal(c.actuator.nominal_touchpoint_m) {
     if (sc.wear_per_engagement_um)
@@ -222,6 +244,30 @@ struct Simulator::Impl {
     for (TxMessage& m : msgs) {
       m.next_s = rng_fixed.uniform(0.05e-3, m.period_s);
       m.drift = 1.0 + p.sensors.clock_drift_ppm * 1e-6 * rng_fixed.uniform(-1.0, 1.0);
+    }
+    // Reference instruments, after the inputs and from their own stream, so a DBC without
+    // them gives the same drive as before they existed.
+    Rng rng_ref_fixed = stream(seed, 6);
+    for (const RefSpec& spec : kRefSpecs) {
+      std::string why;
+      const auto src = config::find_dbc_signal(cfg, spec.message, spec.signal, why);
+      if (!src) continue;
+      auto it = std::find_if(msgs.begin(), msgs.end(), [&](const TxMessage& m) {
+        return m.id == src->id && m.extended == src->extended;
+      });
+      if (it == msgs.end()) {
+        TxMessage m;
+        m.id = src->id;
+        m.extended = src->extended;
+        m.len = src->frame_len;
+        m.period_s = static_cast<double>(src->period_ns > 0 ? src->period_ns : 10'000'000) * 1e-9;
+        m.next_s = rng_ref_fixed.uniform(0.05e-3, m.period_s);
+        m.drift = 1.0 + p.sensors.clock_drift_ppm * 1e-6 * rng_ref_fixed.uniform(-1.0, 1.0);
+        msgs.push_back(m);
+        it = msgs.end() - 1;
+      }
+      it->refs.push_back(refs.size());
+      refs.push_back({*src, spec.kind});
     }
     event_done.assign(sc.events.size(), false);
     v_target = sc.initial_speed_mps;
@@ -286,6 +332,19 @@ struct Simulator::Impl {
     return false;
   }
 
+  // --- reference instruments (SI units) ---
+  double ref_value(RefKind k) {
+    const SensorTruth& sp = p.sensors;
+    switch (k) {
+      case RefKind::kFrontShaftTorque:
+        return (1.0 + sp.torque_sensor_gain_error) * torque_sensor_filt +
+               sp.torque_sensor_noise_nm * rng_ref.normal();
+      case RefKind::kGnssSpeed:
+        return std::max(0.0, veh.speed() + sp.gnss_speed_noise_mps * rng_ref.normal());
+    }
+    return 0.0;
+  }
+
   // --- sensors as each ECU reports them (SI units) ---
   double role_value(Role r, double t) {
     Rng& n = rng_sens;
@@ -341,6 +400,8 @@ struct Simulator::Impl {
     // The accelerometer on the sprung body reads dv/dt plus gravity along its tilted axis (4.8).
     const double a_meas = veh.accel() + kGravity * std::sin(veh.grade() + veh.pitch());
     accel_filt += (a_meas - accel_filt) * std::min(1.0, dt / sp.accel_tau_s);
+    torque_sensor_filt += (veh.front_shaft_torque() - torque_sensor_filt) *
+                          std::min(1.0, dt / sp.torque_sensor_tau_s);
   }
 
   // The ECM's torque model: it trails the real torque by its own filter and misses part of a
@@ -376,6 +437,11 @@ struct Simulator::Impl {
       for (std::size_t role : m.roles) {
         const auto& src = cfg.inputs[role].source;
         const double si = role_value(static_cast<Role>(role), r.t_s);
+        can::encode(src.layout, f.data.data(), f.len, (si - src.si_offset) / src.si_scale);
+      }
+      for (std::size_t k : m.refs) {
+        const auto& src = refs[k].src;
+        const double si = ref_value(refs[k].kind);
         can::encode(src.layout, f.data.data(), f.len, (si - src.si_offset) / src.si_scale);
       }
       // 8-byte classic frame with stuffing: about 125 bits; 29-bit ids 20 more.
