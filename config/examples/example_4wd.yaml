@@ -53,6 +53,7 @@ vehicle:
   rear_diff_ratio: 3.09          # i_rd, Table 4.1
   front_inertia_kgm2: 1.6        # J_f, Table 4.1
   rear_inertia_kgm2: 1.6         # J_r, assumed equal to J_f (the text gives none)
+  engine_torque_scale: 1.0       # T_to = scale * reported engine torque * ratio; calibrated (docs/torque.md)
   drag_product_kg_per_m: 0.7965  # C_a rho_a A_a, Table 4.1
   rolling_a: 0.0136              # a_r of (4.7), Table 4.1's a_v
   rolling_b_s2_per_m2: 5.18e-7   # b_r of (4.7), Table 4.1's b_v

@@ -534,6 +534,7 @@ void parse_vehicle(MapView& v, Config& c) {
   number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, Check::kPositive);
   number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, Check::kPositive);
   number(v, "rear_inertia_kgm2", p.ekf.model.rear_inertia_kgm2, Check::kPositive);
+  number(v, "engine_torque_scale", p.driveline.engine_torque_scale, Check::kPositive);
   number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, Check::kNonNegative);
   number(v, "rolling_a", p.speed.rolling_a, Check::kNonNegative);
   number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, Check::kNonNegative);

@@ -25,6 +25,10 @@ struct Row {
   bool inputs_ok = false;
   double v_ref = 0.0, t_ref = 0.0;
   bool v_ok = false, t_ok = false;
+  double t_to = 0.0;  ///< transmission output torque as the ECM reports it (unscaled)
+  bool t_to_ok = false;
+  double v_est = 0.0;  ///< the pipeline's vehicle speed (4.11)
+  bool v_est_ok = false;
 };
 
 struct Reference {
@@ -79,14 +83,23 @@ class Collector final : public TickSink {
     }
     rows_.push_back(r);
   }
-  void on_tick(const est::Outputs&, const std::array<can::Frame, kOutputFrameCount>&) override {}
+  void on_tick(const est::Outputs& o, const std::array<can::Frame, kOutputFrameCount>&) override {
+    if (rows_.empty()) return;
+    Row& r = rows_.back();
+    r.t_to_ok = std::isfinite(o.t_to_nm);
+    r.t_to = r.t_to_ok ? o.t_to_nm / scale_ : 0.0;
+    r.v_est_ok = std::isfinite(o.v_mps);
+    r.v_est = r.v_est_ok ? o.v_mps : 0.0;
+  }
   void set_log(std::size_t k) { log_ = k; }
+  void set_torque_scale(double s) { scale_ = s; }
 
  private:
   std::vector<Row>& rows_;
   const Reference* v_;
   const Reference* t_;
   std::size_t log_ = 0;
+  double scale_ = 1.0;
 };
 
 void feed(Reference* ref, const can::Frame& f, std::int64_t t) {
@@ -142,6 +155,353 @@ std::string fmt_value(double v) { return fmt::format("{:.6g}", v); }
 // Key suffixes of (4.19)'s coefficients with their units, as the loader names them.
 constexpr const char* kSuffix[3] = {"1_s4_per_m", "2_s2", "3_m"};
 
+
+// Central-difference wheel acceleration over +-3 ticks of the same log, or nothing.
+std::optional<std::array<double, 2>> wheel_accel(const std::vector<Row>& rows, std::size_t k) {
+  if (k < 3 || k + 3 >= rows.size()) return std::nullopt;
+  const Row &p = rows[k - 3], &q = rows[k + 3], &r = rows[k];
+  if (p.log != r.log || q.log != r.log || !p.inputs_ok || !q.inputs_ok) return std::nullopt;
+  const double dt = q.t_s - p.t_s;
+  if (!(dt > 0.0)) return std::nullopt;
+  return std::array<double, 2>{(q.w_f - p.w_f) / dt, (q.w_r - p.w_r) / dt};
+}
+
+// White-noise standard deviation of a sampled signal from its second differences over
+// consecutive ticks of one log: var(x[k+1] - 2 x[k] + x[k-1]) = 6 sigma^2 for white noise on
+// a signal smooth at the tick scale.
+template <class Get, class Use>
+std::pair<double, std::size_t> noise_sd(const std::vector<Row>& rows, Get get, Use use) {
+  double s2 = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 1; k + 1 < rows.size(); ++k) {
+    const Row &p = rows[k - 1], &r = rows[k], &q = rows[k + 1];
+    if (p.log != r.log || q.log != r.log || !use(p) || !use(r) || !use(q)) continue;
+    const double d2 = get(q) - 2.0 * get(r) + get(p);
+    s2 += d2 * d2;
+    ++n;
+  }
+  return {n ? std::sqrt(s2 / (6.0 * double(n))) : 0.0, n};
+}
+
+bool determined(double v, double se) { return v > 0.0 && se < 0.2 * v; }
+
+// An ECM torque model more than 15 % off is a fault to report, not a scale to calibrate: a
+// fit outside this range says the rear balance misses something (the converter's and the
+// engine's inertia in launches, shift torque cuts), not that the ECM is that far off.
+constexpr double kScaleLo = 0.85, kScaleHi = 1.15;
+
+// Zero-phase moving average over +-half ticks of one log (offline, so no lag), applied alike
+// to every signal of a fit. The slip term r - v/w is a small difference of two measured
+// speeds: at 5 m/s a 0.03 m/s reference noise is 4 mm of it, as much as a brisk launch's slip,
+// and noise in a regressor biases a least-squares slope towards zero (errors in variables).
+std::vector<Row> smoothed(const std::vector<Row>& rows, std::size_t half) {
+  std::vector<Row> out = rows;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& c = rows[k];
+    if (k < half || k + half >= rows.size() || rows[k - half].log != c.log ||
+        rows[k + half].log != c.log) {
+      out[k].inputs_ok = false;
+      continue;
+    }
+    Row sum{};
+    bool ok = true;
+    for (std::size_t i = k - half; i <= k + half; ++i) {
+      const Row& r = rows[i];
+      ok = ok && r.inputs_ok && r.v_ok && r.t_ok && r.t_to_ok;
+      sum.w_f += r.w_f;
+      sum.w_r += r.w_r;
+      sum.a += r.a;
+      sum.v_ref += r.v_ref;
+      sum.t_ref += r.t_ref;
+      sum.t_to += r.t_to;
+    }
+    const double n = double(2 * half + 1);
+    Row& o = out[k];
+    o.inputs_ok = o.inputs_ok && ok;
+    o.w_f = sum.w_f / n;
+    o.w_r = sum.w_r / n;
+    o.a = sum.a / n;
+    o.v_ref = sum.v_ref / n;
+    o.t_ref = sum.t_ref / n;
+    o.t_to = sum.t_to / n;
+  }
+  return out;
+}
+
+// Both axles driven through the transfer case (--driven both), with the front propeller-shaft
+// torque T_f measured (a torque sensor, as in 4.4) and the vehicle speed from the reference:
+//   front (4.2)-(4.4) at the wheels:  i_fd T_f = J_f w_f-dot + C_f (r_f - v/w_f) - C_f dr_f(a)
+//   rear  (5.1) with T_r = s T_to - T_f:
+//         i_rd T_f = s i_rd T_to - J_r w_r-dot - C_r (r_r - v/w_r) + C_r dr_r(a)
+// where s is the scale of the ECM's torque report. Each axle is one least-squares fit; a
+// parameter whose standard error exceeds 20 % of its value (or a non-positive one) is refused,
+// and the inertia is then held at its configured value and the rest refitted.
+void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
+                    const std::vector<Row>& raw, CalibrateReport& out) {
+  const std::vector<Row> rows = smoothed(raw, opt.smoothing_half_ticks);
+  const double ifd = c.pipeline.clutch.front_diff_ratio, ird = c.pipeline.clutch.rear_diff_ratio;
+  const double rf = out.rolling_radius_front_m, rr = out.rolling_radius_rear_m;
+  std::vector<std::size_t> use;
+  double a_lo = 1e9, a_hi = -1e9;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& r = rows[k];
+    if (!r.inputs_ok || !r.v_ok || !r.t_ok || !r.t_to_ok || r.v_ref < opt.min_speed_mps ||
+        r.a <= opt.accel_threshold_mps2 || !wheel_accel(rows, k))
+      continue;
+    use.push_back(k);
+    a_lo = std::min(a_lo, r.a);
+    a_hi = std::max(a_hi, r.a);
+  }
+  const bool a_excited = use.size() >= opt.min_ticks && a_hi - a_lo >= opt.min_accel_span_mps2;
+  if (use.size() < opt.min_ticks) {
+    out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
+                        fmt::format("only {} accelerating ticks with the torque reference and "
+                                    "T_to, {} needed",
+                                    use.size(), opt.min_ticks)});
+    return;
+  }
+  // The front fit needs torque through the clutch: with it open (2WD) T_f is zero throughout
+  // and any C_f would be fitted to noise.
+  const auto n_torque = std::count_if(use.begin(), use.end(), [&](std::size_t k) {
+    return std::fabs(rows[k].t_ref) > opt.free_rolling_torque_nm;
+  });
+  if (static_cast<std::size_t>(n_torque) < opt.min_ticks) {
+    out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
+                        fmt::format("the data do not excite C_f: {} accelerating ticks carry "
+                                    "more than {} N*m through the clutch, {} needed",
+                                    n_torque, opt.free_rolling_torque_nm, opt.min_ticks)});
+    return;
+  }
+  const std::string span = fmt::format("a_x {:.2f}..{:.2f} m/s^2", a_lo, a_hi);
+  struct Axle {
+    const char* name;
+    char letter;
+    double j_cfg;
+    double resid_nm = 0.0;  // wheel-torque residual RMS of the accepted fit
+    double j = 0.0;
+  };
+  Axle front{"front", 'f', c.pipeline.ctm1.front_inertia_kgm2};
+  Axle rear{"rear", 'r', c.pipeline.ekf.model.rear_inertia_kgm2};
+
+  // Front: theta = [C_f, J_f, C n1, C n2, C n3] (the (4.19) terms only when excited).
+  {
+    Ls<5> full;
+    Ls<2> fixed_j;  // [C_f, C n3] with J_f held and no acceleration terms
+    Ls<4> fixed_j_comp;  // [C_f, C n1, C n2, C n3] with J_f held
+    for (std::size_t k : use) {
+      const Row& r = rows[k];
+      const double wd = (*wheel_accel(rows, k))[0];
+      const double y = ifd * r.t_ref;
+      const double x = rf - r.v_ref / r.w_f;
+      Eigen::Matrix<double, 5, 1> v;
+      v << x, wd, -r.a * r.a, -r.a, -1.0;
+      full.add(v, y);
+      fixed_j.add(Eigen::Vector2d(x, -1.0), y - front.j_cfg * wd);
+      fixed_j_comp.add(Eigen::Vector4d(x, -r.a * r.a, -r.a, -1.0), y - front.j_cfg * wd);
+    }
+    const auto sol = full.solve();
+    if (a_excited && sol && determined(sol->theta(0), sol->se(0)) &&
+        determined(sol->theta(1), sol->se(1))) {
+      const double cf = sol->theta(0);
+      front.j = sol->theta(1);
+      front.resid_nm = sol->rms;
+      out.fits.push_back({"tires.longitudinal_stiffness_front_n", cf, true,
+                          fmt::format("(4.2)-(4.4) against the shaft torque on {} accelerating "
+                                      "ticks, {}, residual {:.1f} N*m RMS at the wheels, "
+                                      "standard error {:.2g} N",
+                                      full.n, span, sol->rms, sol->se(0))});
+      out.fits.push_back({"vehicle.front_inertia_kgm2", front.j, true,
+                          fmt::format("jointly with C_f, standard error {:.2g} kg m^2",
+                                      sol->se(1))});
+      for (int k = 0; k < 3; ++k)
+        out.fits.push_back({std::string("estimators.radius_compensation.n_f") + kSuffix[k],
+                            sol->theta(k + 2) / cf, true,
+                            fmt::format("(4.19) jointly with C_f, {}", span)});
+    } else {
+      // J_f not determined (or acceleration not spread): hold it, refit.
+      front.j = front.j_cfg;
+      out.fits.push_back({"vehicle.front_inertia_kgm2", 0, false,
+                          sol ? fmt::format("not determined: estimate {:.3g} kg m^2, standard "
+                                            "error {:.2g}; held at {}",
+                                            sol->theta(1), sol->se(1), front.j_cfg)
+                              : std::string("the normal matrix is singular")});
+      const auto s4 = fixed_j_comp.solve();
+      const auto s2 = fixed_j.solve();
+      if (a_excited && s4 && determined(s4->theta(0), s4->se(0))) {
+        front.resid_nm = s4->rms;
+        out.fits.push_back({"tires.longitudinal_stiffness_front_n", s4->theta(0), true,
+                            fmt::format("with J_f held, {} ticks, residual {:.1f} N*m",
+                                        fixed_j_comp.n, s4->rms)});
+        for (int k = 0; k < 3; ++k)
+          out.fits.push_back({std::string("estimators.radius_compensation.n_f") + kSuffix[k],
+                              s4->theta(k + 1) / s4->theta(0), true,
+                              fmt::format("(4.19) jointly with C_f, {}", span)});
+      } else if (s2 && determined(s2->theta(0), s2->se(0))) {
+        front.resid_nm = s2->rms;
+        out.fits.push_back({"tires.longitudinal_stiffness_front_n", s2->theta(0), true,
+                            fmt::format("with J_f held and a radius offset, {} ticks, residual "
+                                        "{:.1f} N*m",
+                                        fixed_j.n, s2->rms)});
+        out.fits.push_back({"estimators.radius_compensation.n_f3_m", s2->theta(1) / s2->theta(0),
+                            true, "radius offset while accelerating, jointly with C_f"});
+      } else {
+        out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
+                            "the data do not excite C_f"});
+      }
+    }
+  }
+
+  // Rear: theta = [s, C_r, J_r, C n1, C n2, C n3].
+  {
+    Ls<6> full;
+    Ls<5> fixed_j;  // J_r held
+    for (std::size_t k : use) {
+      const Row& r = rows[k];
+      const double wd = (*wheel_accel(rows, k))[1];
+      const double y = ird * r.t_ref;
+      const double x = rr - r.v_ref / r.w_r;
+      Eigen::Matrix<double, 6, 1> v;
+      v << ird * r.t_to, -x, -wd, r.a * r.a, r.a, 1.0;
+      full.add(v, y);
+      Eigen::Matrix<double, 5, 1> u;
+      u << ird * r.t_to, -x, r.a * r.a, r.a, 1.0;
+      fixed_j.add(u, y + rear.j_cfg * wd);
+    }
+    const auto sol = full.solve();
+    const bool scale_ok = [&](const auto& s) {
+      return s && s->theta(0) > kScaleLo && s->theta(0) < kScaleHi && s->se(0) < 0.05;
+    }(sol);
+    auto push_rear = [&](double scale, double scale_se, double cr, double cr_se, double n1,
+                         double n2, double n3, double rms, std::size_t n) {
+      rear.resid_nm = rms;
+      out.fits.push_back({"vehicle.engine_torque_scale", scale, true,
+                          fmt::format("T_r = s T_to - T_f through the rear tires, {} "
+                                      "accelerating ticks, standard error {:.2g}",
+                                      n, scale_se)});
+      out.fits.push_back({"tires.longitudinal_stiffness_rear_n", cr, true,
+                          fmt::format("(4.2)-(4.4) of the rear axle with T_r = s T_to - T_f, "
+                                      "{}, residual {:.1f} N*m RMS at the wheels, standard "
+                                      "error {:.2g} N",
+                                      span, rms, cr_se)});
+      const double nn[3] = {n1, n2, n3};
+      for (int k = 0; k < 3; ++k)
+        out.fits.push_back({std::string("estimators.radius_compensation.n_r") + kSuffix[k],
+                            nn[k], true, fmt::format("(4.19) jointly with C_r, {}", span)});
+    };
+    if (a_excited && scale_ok && determined(sol->theta(1), sol->se(1)) &&
+        determined(sol->theta(2), sol->se(2))) {
+      const double cr = sol->theta(1);
+      rear.j = sol->theta(2);
+      out.fits.push_back({"vehicle.rear_inertia_kgm2", rear.j, true,
+                          fmt::format("jointly with C_r, standard error {:.2g} kg m^2",
+                                      sol->se(2))});
+      push_rear(sol->theta(0), sol->se(0), cr, sol->se(1), sol->theta(3) / cr,
+                sol->theta(4) / cr, sol->theta(5) / cr, sol->rms, full.n);
+    } else {
+      rear.j = rear.j_cfg;
+      out.fits.push_back({"vehicle.rear_inertia_kgm2", 0, false,
+                          sol ? fmt::format("not determined: estimate {:.3g} kg m^2, standard "
+                                            "error {:.2g}; held at {}",
+                                            sol->theta(2), sol->se(2), rear.j_cfg)
+                              : std::string("the normal matrix is singular")});
+      const auto s5 = fixed_j.solve();
+      if (a_excited && s5 && s5->theta(0) > kScaleLo && s5->theta(0) < kScaleHi &&
+          s5->se(0) < 0.05 && determined(s5->theta(1), s5->se(1))) {
+        const double cr = s5->theta(1);
+        push_rear(s5->theta(0), s5->se(0), cr, s5->se(1), s5->theta(2) / cr, s5->theta(3) / cr,
+                  s5->theta(4) / cr, s5->rms, fixed_j.n);
+      } else {
+        // Last: no (4.19) terms, a constant radius offset only.
+        Ls<3> small;
+        for (std::size_t k : use) {
+          const Row& r = rows[k];
+          const double wd = (*wheel_accel(rows, k))[1];
+          small.add(Eigen::Vector3d(ird * r.t_to, -(rr - r.v_ref / r.w_r), 1.0),
+                    ird * r.t_ref + rear.j_cfg * wd);
+        }
+        const auto s3 = small.solve();
+        if (s3 && s3->theta(0) > kScaleLo && s3->theta(0) < kScaleHi && s3->se(0) < 0.05 &&
+            determined(s3->theta(1), s3->se(1))) {
+          push_rear(s3->theta(0), s3->se(0), s3->theta(1), s3->se(1), 0.0, 0.0,
+                    s3->theta(2) / s3->theta(1), s3->rms, small.n);
+        } else {
+          const auto& b = s3;
+          out.fits.push_back(
+              {"vehicle.engine_torque_scale", 0, false,
+               b ? fmt::format("not determined or implausible (outside {}..{}): estimate {:.3g}, "
+                               "standard error {:.2g}; held at {}",
+                               kScaleLo, kScaleHi, b->theta(0), b->se(0),
+                               c.pipeline.driveline.engine_torque_scale)
+                 : std::string("the normal matrix is singular")});
+          // C_r with the scale held at its configured value.
+          const double s0 = c.pipeline.driveline.engine_torque_scale;
+          Ls<2> held;
+          for (std::size_t k : use) {
+            const Row& r = rows[k];
+            const double wd = (*wheel_accel(rows, k))[1];
+            held.add(Eigen::Vector2d(rr - r.v_ref / r.w_r, -1.0),
+                     ird * (s0 * r.t_to - r.t_ref) - rear.j_cfg * wd);
+          }
+          const auto s2 = held.solve();
+          if (s2 && determined(s2->theta(0), s2->se(0))) {
+            rear.resid_nm = s2->rms;
+            out.fits.push_back(
+                {"tires.longitudinal_stiffness_rear_n", s2->theta(0), true,
+                 fmt::format("(4.2)-(4.4) of the rear axle with T_r = {} T_to - T_f and J_r "
+                             "held, {}, residual {:.1f} N*m RMS at the wheels, standard error "
+                             "{:.2g} N",
+                             s0, span, s2->rms, s2->se(0))});
+            out.fits.push_back({"estimators.radius_compensation.n_r3_m",
+                                s2->theta(1) / s2->theta(0), true,
+                                "radius offset while accelerating, jointly with C_r"});
+          } else {
+            out.fits.push_back({"tires.longitudinal_stiffness_rear_n", 0, false,
+                                s2 ? fmt::format("the data do not excite C_r: estimate {:.3g} N, "
+                                                 "standard error {:.2g}",
+                                                 s2->theta(0), s2->se(0))
+                                   : std::string("the normal matrix is singular")});
+          }
+        }
+      }
+    }
+  }
+
+  // EKF-UI noise (5.15) from what the fits leave. Measurement: the wheel-speed noise from
+  // second differences; the speed output's error against the reference, less the reference's
+  // own noise. Process: the axle's torque residual turned into a speed error per step,
+  // T_s * residual / J. The speed state's process noise is not identified here.
+  const double ts = c.pipeline.ekf.sample_time_s;
+  auto moving = [&](const Row& r) { return r.inputs_ok && r.v_ok && r.v_ref > opt.min_speed_mps; };
+  const auto [sd_w, n_w] = noise_sd(raw, [](const Row& r) { return r.w_f; }, moving);
+  const auto [sd_g, n_g] = noise_sd(raw, [](const Row& r) { return r.v_ref; }, moving);
+  double ev2 = 0.0;
+  std::size_t n_v = 0;
+  for (std::size_t k : use) {
+    if (!raw[k].v_est_ok) continue;
+    const double e = raw[k].v_est - raw[k].v_ref;
+    ev2 += e * e;
+    ++n_v;
+  }
+  if (n_w >= opt.min_ticks)
+    out.fits.push_back({"estimators.ekf_ui.meas_sd_w_f_radps", sd_w, true,
+                        fmt::format("white part of the front wheel speed, {} ticks", n_w)});
+  if (n_v >= opt.min_ticks && n_g >= opt.min_ticks) {
+    const double sd_v = std::sqrt(std::max(ev2 / double(n_v) - sd_g * sd_g, 1e-6));
+    out.fits.push_back({"estimators.ekf_ui.meas_sd_v_mps", sd_v, true,
+                        fmt::format("speed (4.11) against the reference on {} accelerating "
+                                    "ticks, less the reference's own {:.3f} m/s",
+                                    n_v, sd_g)});
+  }
+  if (front.resid_nm > 0.0)
+    out.fits.push_back({"estimators.ekf_ui.process_sd_w_f_radps",
+                        ts * front.resid_nm / front.j, true,
+                        fmt::format("T_s x {:.1f} N*m front residual / J_f", front.resid_nm)});
+  if (rear.resid_nm > 0.0)
+    out.fits.push_back({"estimators.ekf_ui.process_sd_w_r_radps", ts * rear.resid_nm / rear.j,
+                        true,
+                        fmt::format("T_s x {:.1f} N*m rear residual / J_r", rear.resid_nm)});
+}
+
 }  // namespace
 
 int run_calibrate(const config::Config& c, const CalibrateOptions& opt, CalibrateReport& out,
@@ -160,6 +520,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
 
   std::vector<Row> rows;
   Collector sink(rows, &*vref, tref ? &*tref : nullptr);
+  sink.set_torque_scale(c.pipeline.driveline.engine_torque_scale);
   double span = 0.0;
   for (std::size_t k = 0; k < opt.logs.size(); ++k) {
     sink.set_log(k);
@@ -191,12 +552,17 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   std::size_t n_steady = 0;
   const bool linear = c.role(Role::kWheelSpeedFl).source.speed_radius_m > 0.0;
   const double conv_r = c.role(Role::kWheelSpeedFl).source.speed_radius_m;
+  std::size_t n_front_free = 0;
   for (const Row& r : rows) {
     if (!r.inputs_ok || !r.v_ok || r.v_ref < opt.min_speed_mps ||
         std::fabs(r.a) > opt.steady_accel_mps2)
       continue;
-    sfv += r.v_ref * r.w_f;
-    sff += r.w_f * r.w_f;
+    // Four-wheel drive: the front axle rolls free only while the clutch passes no torque.
+    if (!opt.four_wheel || (r.t_ok && std::fabs(r.t_ref) < opt.free_rolling_torque_nm)) {
+      sfv += r.v_ref * r.w_f;
+      sff += r.w_f * r.w_f;
+      ++n_front_free;
+    }
     srv += r.v_ref * r.w_r;
     srr += r.w_r * r.w_r;
     const double u = 0.5 * (r.w_f + r.w_r) * conv_r;  // the car's own mean wheel speed
@@ -207,7 +573,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   const est::TireRadius tire(c.pipeline.tire);
   const est::TireRadiusOutput stat = tire.step(est::TireRadiusInput{});
   bool have_radius = false;
-  if (n_steady >= opt.min_ticks && sff > 0 && srr > 0) {
+  if (n_steady >= opt.min_ticks && n_front_free >= opt.min_ticks && sff > 0 && srr > 0) {
     have_radius = true;
     out.rolling_radius_front_m = sfv / sff;
     out.rolling_radius_rear_m = srv / srr;
@@ -266,6 +632,15 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
                 "is needed to identify the quadratic term",
                 a_lo, a_hi, opt.min_accel_span_mps2);
 
+  if (opt.four_wheel) {
+    if (!tref || opt.torque_at_wheels) {
+      error = "calibrate --driven both needs --torque-ref at the front shaft (--torque-at shaft)";
+      return 1;
+    }
+    if (have_radius) fit_four_wheel(c, opt, rows, out);
+    else out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
+                             "needs the rolling radius first"});
+  } else {
   // 2. Undriven-axle compensation (4.19), (4.31): a free-rolling axle's apparent radius
   // v_ref / w changes with acceleration only through its load, so dr = r - v_ref / w.
   const std::string ukey = std::string("estimators.radius_compensation.n_") + un[0];
@@ -374,6 +749,8 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
     }
   }
 
+  }  // two-axle-driven or single-axle
+
   // The fragment: fitted keys grouped by section, refusals as comments.
   std::string frag = fmt::format("# tcestd calibrate: {} log(s), {} ticks, {:.1f} s of data\n",
                                  opt.logs.size(), out.ticks, out.span_s);
@@ -385,17 +762,23 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
     if (!f.fitted) continue;
     sections[f.key.substr(0, f.key.rfind('.'))].push_back(&f);
   }
+  std::vector<std::string> open;  // the section path written last (sections come sorted)
   for (const auto& [section, fits] : sections) {
-    std::string indent;
-    std::size_t pos = 0;
-    for (;;) {
+    std::vector<std::string> path;
+    for (std::size_t pos = 0;;) {
       const std::size_t dot = section.find('.', pos);
-      frag += indent +
-              section.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos) + ":\n";
-      indent += "  ";
+      path.push_back(section.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos));
       if (dot == std::string::npos) break;
       pos = dot + 1;
     }
+    std::size_t same = 0;
+    while (same < path.size() && same < open.size() && path[same] == open[same]) ++same;
+    std::string indent(2 * same, ' ');
+    for (std::size_t i = same; i < path.size(); ++i) {
+      frag += indent + path[i] + ":\n";
+      indent += "  ";
+    }
+    open = path;
     for (const FitResult* f : fits)
       frag += indent + f->key.substr(f->key.rfind('.') + 1) + ": " + fmt_value(f->value) + "   # " +
               f->note + "\n";

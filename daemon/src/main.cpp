@@ -35,7 +35,7 @@ constexpr const char* kUsage =
     "  dbc [-c CONFIG]\n"
     "        print the DBC describing the output frames (identifiers from CONFIG)\n"
     "  calibrate LOG... -c CONFIG --speed-ref MSG.SIG [--torque-ref MSG.SIG]\n"
-    "            [--torque-at wheels|shaft] [--driven front|rear] [-o FRAGMENT.yaml]\n"
+    "            [--torque-at wheels|shaft] [--driven front|rear|both] [-o FRAGMENT.yaml]\n"
     "        fit rolling radii, tire stiffness and the (4.19) coefficients by least squares\n"
     "        against the car's own signals; prints a configuration fragment\n"
     "  version\n";
@@ -151,9 +151,10 @@ int cmd_calibrate(const std::vector<std::string>& args) {
         return usage_error("--torque-at takes 'wheels' or 'shaft'");
       opt.torque_at_wheels = v == "wheels";
     } else if (a == "--driven") {
-      if (!value(v) || (v != "front" && v != "rear"))
-        return usage_error("--driven takes 'front' or 'rear'");
-      opt.driven_front = v == "front";
+      if (!value(v) || (v != "front" && v != "rear" && v != "both"))
+        return usage_error("--driven takes 'front', 'rear' or 'both'");
+      opt.driven_front = v != "rear";
+      opt.four_wheel = v == "both";
     } else if (a == "-o") {
       if (!value(out_path)) return usage_error("-o needs a file");
     } else if (!a.empty() && a[0] == '-') {

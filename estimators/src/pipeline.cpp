@@ -38,14 +38,15 @@ double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) cons
   const Sample& ratio = s[Role::kTorqueRatio];
   if (ratio.valid) {
     valid = true;
-    return te.value * ratio.value;
+    return p_.driveline.engine_torque_scale * te.value * ratio.value;
   }
   const Sample& gear = s[Role::kGear];
   if (gear.valid) {
     const long g = std::lround(gear.value);
     if (g >= 1 && g <= p_.driveline.gear_count) {
       valid = true;
-      return te.value * p_.driveline.gear_ratios[static_cast<std::size_t>(g)];
+      return p_.driveline.engine_torque_scale * te.value *
+             p_.driveline.gear_ratios[static_cast<std::size_t>(g)];
     }
   }
   return kNan;

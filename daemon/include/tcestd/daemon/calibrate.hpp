@@ -19,6 +19,11 @@ struct CalibrateOptions {
   std::string torque_ref;  ///< "Message.Signal" of the driven axle's torque ("" = none)
   bool torque_at_wheels = true;  ///< the torque reference is at the wheels (else at the shaft)
   bool driven_front = true;      ///< which axle carries the drive torque
+  /// Both axles driven through the transfer case (--driven both): torque_ref is the front
+  /// propeller-shaft torque, the rear torque T_to - T_f (docs/torque.md, calibration).
+  bool four_wheel = false;
+  double free_rolling_torque_nm = 10.0;  ///< (N m) |T_f| below this: the front rolls free
+  std::size_t smoothing_half_ticks = 15;  ///< zero-phase moving average +-this (4WD fits)
   // Selection of the data (defaults as docs/real-vehicles.md explains).
   double min_speed_mps = 3.0;         ///< below this the slip ratio (4.3) is meaningless
   double steady_accel_mps2 = 0.3;     ///< |a_x| below this: near free rolling, for the radii

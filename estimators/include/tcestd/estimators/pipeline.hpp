@@ -27,6 +27,9 @@ struct DrivelineParams {
   /// (1) engine-to-output ratio per gear, index = gear number (index 0 unused: neutral).
   std::array<double, kMaxGears + 1> gear_ratios{};
   std::uint8_t gear_count = 0;  ///< how many of gear_ratios[1..] are configured
+  /// (1) the engine torque the ECM reports times this is the torque T_to is built from; an
+  /// ECM's torque model is a calibration, not a measurement (`tcestd calibrate` fits it).
+  double engine_torque_scale = 1.0;
 };
 
 /// Which clutch torque model publishes T_f (estimators.torque.model).

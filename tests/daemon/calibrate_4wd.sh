@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# tcestd calibrate --driven both on tcsim drives: the calibration drive (with the torque
+# sensor and GNSS reference channels of the example DBC) gives every 4WD parameter; a drive
+# that never accelerates refuses the stiffness and says why. The reference channels are no
+# estimator input: replaying with and without them gives the same estimates.
+set -euo pipefail
+tcsim=$1 tcestd=$2 src=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cfg=$src/config/examples/example_4wd.yaml
+"$tcsim" --scenario calibration --seed 3 --config "$cfg" --out "$work/cal.log" --truth "$work/cal.csv"
+# The reference frames are on the bus at 100 Hz (0x2C8 torque sensor, 0x300 GNSS).
+ticks=$(($(wc -l <"$work/cal.csv") - 1))
+n_tq=$(grep -c ' 2C8#' "$work/cal.log" || true)
+n_gn=$(grep -c ' 300#' "$work/cal.log" || true)
+[ "$n_tq" -gt $((ticks * 9 / 10)) ] && [ "$n_gn" -gt $((ticks * 9 / 10)) ] ||
+  { echo "reference frames: $n_tq torque, $n_gn GNSS for $ticks ticks"; exit 1; }
+"$tcestd" calibrate "$work/cal.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \
+  --torque-ref TC_TORQUE_SENSOR.FRONT_SHAFT_TORQUE --torque-at shaft --driven both \
+  -o "$work/frag.yaml" >"$work/out.txt"
+cat "$work/frag.yaml"
+for key in undeformed_radius_front_m undeformed_radius_rear_m longitudinal_stiffness_front_n \
+  longitudinal_stiffness_rear_n n_f1_s4_per_m meas_sd_w_f_radps meas_sd_v_mps \
+  process_sd_w_f_radps; do
+  grep -q "^ *$key: " "$work/frag.yaml" || { echo "not fitted: $key"; exit 1; }
+done
+val() { grep "^ *$1: " "$work/frag.yaml" | head -1 | sed 's/^ *[a-z0-9_]*: *\([^ ]*\).*/\1/'; }
+# Plausibility, not the plant's values: stiffnesses of the order of a tire's (1e5..1e6 N).
+awk -v f="$(val longitudinal_stiffness_front_n)" -v r="$(val longitudinal_stiffness_rear_n)" \
+  'BEGIN { exit !(f > 1e5 && f < 1e6 && r > 1e5 && r < 1e6) }' ||
+  { echo "implausible stiffness"; exit 1; }
+# Every parameter is either fitted or refused with its estimate and the reason; a fitted
+# engine-torque scale is inside the plausible band.
+for key in front_inertia_kgm2 rear_inertia_kgm2 engine_torque_scale; do
+  if ! grep -q "^ *$key: " "$work/frag.yaml"; then
+    grep -q "^# not fitted: vehicle.$key: .*standard error" "$work/frag.yaml" ||
+      { echo "$key neither fitted nor refused with a reason"; exit 1; }
+  fi
+done
+if grep -q "^ *engine_torque_scale: " "$work/frag.yaml"; then
+  awk -v s="$(val engine_torque_scale)" 'BEGIN { exit !(s > 0.85 && s < 1.15) }' ||
+    { echo "implausible scale accepted"; exit 1; }
+fi
+# A steady cruise does not excite C: refused with the reason.
+"$tcsim" --scenario cruise-2wd --seed 3 --config "$cfg" --out "$work/cr.log" --truth "$work/cr.csv"
+"$tcestd" calibrate "$work/cr.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \
+  --torque-ref TC_TORQUE_SENSOR.FRONT_SHAFT_TORQUE --torque-at shaft --driven both \
+  -o "$work/frag2.yaml" >/dev/null
+grep -q "^# not fitted: tires.longitudinal_stiffness_front_n" "$work/frag2.yaml" ||
+  { cat "$work/frag2.yaml"; echo "cruise: C_f should be refused"; exit 1; }
+# Without the torque sensor, --driven both is a usage error.
+if "$tcestd" calibrate "$work/cal.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \
+  --driven both >/dev/null 2>&1; then
+  echo "--driven both without --torque-ref accepted"; exit 1
+fi
+# The references are not inputs: dropping their frames changes no estimate.
+grep -v -e ' 2C8#' -e ' 300#' "$work/cal.log" >"$work/noref.log"
+"$tcestd" replay "$work/cal.log" -c "$cfg" --quiet --csv "$work/a.csv"
+"$tcestd" replay "$work/noref.log" -c "$cfg" --quiet --csv "$work/b.csv"
+cmp "$work/a.csv" "$work/b.csv"
+# vehicle.engine_torque_scale multiplies T_to (and nothing else reads it).
+sed -e 's/^\(  engine_torque_scale:\) *[0-9.]*/\1 0.5/' -e "s#^dbc: *#dbc: $src/config/examples/#" \
+  "$cfg" >"$work/half.yaml"
+grep -q "^  engine_torque_scale: 0.5" "$work/half.yaml"
+"$tcestd" replay "$work/cal.log" -c "$work/half.yaml" --quiet --csv "$work/h.csv"
+python3 - "$work/a.csv" "$work/h.csv" <<'PY'
+import csv, math, sys
+a = list(csv.DictReader(open(sys.argv[1])))
+h = list(csv.DictReader(open(sys.argv[2])))
+n = 0
+for x, y in zip(a, h):
+    ta, th = float(x["t_to_nm"]), float(y["t_to_nm"])
+    if math.isfinite(ta) and abs(ta) > 50:
+        assert abs(th - 0.5 * ta) < 0.011, (x["t_s"], ta, th)  # CSV keeps 2 decimals
+        n += 1
+assert n > 1000, n
+PY
+echo "calibrate 4wd: fitted on $ticks ticks; cruise refused; references are not inputs"
