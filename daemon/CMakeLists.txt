@@ -6,7 +6,8 @@ add_library(tcestd_daemon_core
   src/csv_writer.cpp
   src/log_reader.cpp
   src/calibrate.cpp
-  src/replay.cpp)
+  src/replay.cpp
+  src/learned_state.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -13,7 +13,9 @@ add_library(tcestd_estimators
   src/adaptive.cpp
   src/backstepping.cpp
   src/direct.cpp
-  src/touchpoint_stage.cpp)
+  src/touchpoint_stage.cpp
+  src/mu_direct.cpp
+  src/adaptive_table.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -48,3 +48,11 @@ target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
 tcestd_warnings(tcsim_logdump)
 add_test(NAME tcsim_readback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/readback.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcsim_logdump> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+
+# Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
+tcestd_add_test(test_friction SOURCES friction/test_friction.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state.cpp LIBS tcestd::daemon_core)
+if(TARGET tcsim)
+  add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+endif()

@@ -188,8 +188,26 @@ estimators:
       min_vehicle_speed_mps: 2.0
       detection_lag_s: 0.0
       average_gain: 0.3              # EWMA across engagements
+  friction:                          # Ch. 6, docs/friction.md
+    surfaces: 12                     # n_c of (6.1); assumed (tcsim's plant)
+    inner_radius_m: 0.054            # R_ci of (6.2); assumed
+    outer_radius_m: 0.070            # R_co of (6.2); assumed
+    min_normal_force_n: 300          # (6.3) only above this F_N ...
+    min_slip_rpm: 1.0                # ... and while the clutch slips
+    min_mu: 0.01                     # plausibility window of (6.3)
+    max_mu: 0.5
+    fuse: true                       # T_f and n_c mu F_N R_ceff combined by their variances
+    normal_force_sd_floor_n: 50      # added to k_c SD(x_ct) in the table torque's SD
+    table:                           # RLS table (6.4)-(6.12), Thomas solve
+      nodes_rpm: [0, 5, 10, 15]      # the text's axis; up to 64 nodes
+      initial_value: 0.11            # Theta(0), the prior at every node
+      forgetting: 0.999              # beta of (6.10), per learned sample
+      initial_information: 1.0       # R(0) = this I
+      floor_information: 1.0         # lambda_0 of (6.10'): R stays >= lambda_0 I
+      initial_residual_sd: 0.01
+      residual_time_constant_samples: 500
 
 outputs:
   interface: can0
-  base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health
+  base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health, 0x6A5 friction
   extended: false

@@ -764,6 +764,68 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   t.finish();
 }
 
+// Friction coefficient and the adaptive table, Ch. 6 (docs/friction.md).
+void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
+  const auto at = [](const MapView& m, const char* key) {
+    return m.node()[key] ? m.node()[key].Mark() : m.mark();
+  };
+  boolean(f, "enabled", p.enabled);
+  est::ClutchGeometry& g = p.direct.geometry;
+  number(f, "surfaces", g.surfaces, Check::kPositive);
+  number(f, "inner_radius_m", g.inner_radius_m, Check::kPositive);
+  const bool has_outer = number(f, "outer_radius_m", g.outer_radius_m, Check::kPositive);
+  if (!(g.inner_radius_m < g.outer_radius_m))
+    f.ctx().error(at(f, has_outer ? "outer_radius_m" : "inner_radius_m"),
+                  "'estimators.friction.inner_radius_m' must be below 'outer_radius_m' (eq. 6.2)");
+  number(f, "min_normal_force_n", p.direct.min_normal_force_n, Check::kNonNegative);
+  number(f, "min_slip_rpm", p.direct.min_slip_rpm, Check::kNonNegative);
+  number(f, "min_mu", p.direct.min_mu, Check::kNonNegative);
+  const bool has_max_mu = number(f, "max_mu", p.direct.max_mu, Check::kPositive);
+  if (!(p.direct.min_mu < p.direct.max_mu))
+    f.ctx().error(at(f, has_max_mu ? "max_mu" : "min_mu"),
+                  "'estimators.friction.min_mu' must be below 'max_mu'");
+  boolean(f, "fuse", p.fuse);
+  number(f, "normal_force_sd_floor_n", p.normal_force_sd_floor_n, Check::kNonNegative);
+
+  MapView t(f.ctx(), f.take("table"), "estimators.friction.table");
+  est::AdaptiveTableParams& tp = p.table;
+  const YAML::Node nodes = t.take("nodes_rpm");
+  if (nodes) {
+    bool ok = nodes.IsSequence() && nodes.size() >= 2 && nodes.size() <= est::kMaxTableNodes;
+    std::array<double, est::kMaxTableNodes> xs{};
+    for (std::size_t i = 0; ok && i < nodes.size(); ++i) {
+      try {
+        xs[i] = nodes[i].as<double>();
+        ok = std::isfinite(xs[i]) && xs[i] >= 0.0 && (i == 0 || xs[i] > xs[i - 1]);
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) {
+      t.ctx().error(nodes.Mark(), "expected 2 to 64 strictly increasing non-negative numbers "
+                                  "(rpm) for 'estimators.friction.table.nodes_rpm'");
+    } else {
+      tp.nodes_rpm = xs;
+      tp.node_count = nodes.size();
+    }
+  }
+  number(t, "initial_value", tp.initial_value, Check::kPositive);
+  number(t, "forgetting", tp.forgetting, Check::kUnitInterval);
+  if (!(tp.forgetting > 0.0))
+    t.ctx().error(at(t, "forgetting"),
+                  "expected 'estimators.friction.table.forgetting' in (0, 1] (beta of eq. 6.10)");
+  number(t, "initial_information", tp.initial_information, Check::kPositive);
+  number(t, "floor_information", tp.floor_information, Check::kNonNegative);
+  number(t, "initial_residual_sd", tp.initial_residual_sd, Check::kPositive);
+  number(t, "residual_time_constant_samples", tp.residual_time_constant_samples,
+         Check::kPositive);
+  if (tp.residual_time_constant_samples < 1.0)
+    t.ctx().error(at(t, "residual_time_constant_samples"),
+                  "'estimators.friction.table.residual_time_constant_samples' must be at least 1");
+  t.finish();
+  f.finish();
+}
+
 void parse_estimators(MapView& e, est::PipelineParams& p) {
   MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
   number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, Check::kPositive);
@@ -854,6 +916,8 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   ek.finish();
   MapView tp(e.ctx(), e.take("touchpoint"), "estimators.touchpoint");
   parse_touchpoint(tp, p.touchpoint);
+  MapView fr(e.ctx(), e.take("friction"), "estimators.friction");
+  parse_friction(fr, p.friction);
   e.finish();
 }
 

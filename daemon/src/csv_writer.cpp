@@ -10,7 +10,8 @@ namespace valid = est::valid;
 std::string CsvWriter::header() {
   return "t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_to_nm,mu_c,v_mps,r_ef_m,r_er_m,"
          "clutch_state,slip_rpm,valid_bits,status_bits,stale_inputs,x_ct_v,x_ct_sd_mm,tp_trigger,"
-         "tp_flags";
+         "tp_flags,f_n_n,mu_table,mu_table_sd,t_c_table_nm,t_c_table_sd_nm,t_c_fused_nm,"
+         "t_c_fused_sd_nm,mu_flags,table_flags";
 }
 
 namespace {
@@ -88,6 +89,18 @@ bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
   p = put_uint(p, o.tp_trigger, 1);
   *p++ = ',';
   p = put_uint(p, o.tp_flags, 1);
+  // Friction columns (Ch. 6), appended after the touchpoint's (docs/friction.md).
+  p = put(p, o.f_n_n, vb & valid::kNormalForce, 1);
+  p = put(p, o.mu_table, vb & valid::kMuTable, 5);
+  p = put(p, o.mu_table_sd, vb & valid::kMuTable, 6);
+  p = put(p, o.t_c_table_nm, vb & valid::kTableTorque, 2);
+  p = put(p, o.t_c_table_sd_nm, vb & valid::kTableTorque, 2);
+  p = put(p, o.t_c_fused_nm, vb & valid::kFusedTorque, 2);
+  p = put(p, o.t_c_fused_sd_nm, vb & valid::kFusedTorque, 2);
+  *p++ = ',';
+  p = put_uint(p, o.mu_flags, 1);
+  *p++ = ',';
+  p = put_uint(p, o.table_flags, 1);
   *p++ = '\n';
   const auto n = static_cast<std::size_t>(p - buf);
   return std::fwrite(buf, 1, n, file) == n;

@@ -1,5 +1,5 @@
 // tcestd: transfer-case clutch estimation daemon. Subcommands:
-//   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]
+//   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines] [--quiet]
 //   check-config FILE
 //   dbc [-c CONFIG]
 #include <unistd.h>
@@ -26,10 +26,13 @@ constexpr const char* kUsage =
     "usage: tcestd <command> [options]\n"
     "\n"
     "commands:\n"
-    "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
+    "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]\n"
+    "         [--quiet]\n"
     "        run the estimators over a candump log (candump -l format) as fast as possible;\n"
     "        --out writes the output frames as a candump log, --csv one row per tick.\n"
     "        A malformed log line stops the replay unless --skip-bad-lines is given.\n"
+    "        --state loads the learned state from FILE at the start (a bad file is moved\n"
+    "        aside) and saves it after each engagement and at the end.\n"
     "  check-config FILE\n"
     "        validate a vehicle configuration and the DBC files it names; exit 2 if invalid\n"
     "  dbc [-c CONFIG]\n"
@@ -98,6 +101,8 @@ int cmd_replay(const std::vector<std::string>& args) {
       if (!value(opt.out_log)) return usage_error("--out needs a file");
     } else if (a == "--csv") {
       if (!value(opt.csv_path)) return usage_error("--csv needs a file");
+    } else if (a == "--state") {
+      if (!value(opt.state_path)) return usage_error("--state needs a file");
     } else if (a == "--skip-bad-lines") {
       opt.skip_bad_lines = true;
     } else if (a == "--quiet" || a == "-q") {
@@ -119,6 +124,9 @@ int cmd_replay(const std::vector<std::string>& args) {
   tcestd::daemon::ReplayReport report;
   const int rc = tcestd::daemon::run_replay(c, opt, report);
   if (!quiet) std::fputs(tcestd::daemon::format_summary(c, opt, report).c_str(), stdout);
+  // A learned-state file moved aside or unreadable is reported even with --quiet.
+  if (report.learned_status >= 2)
+    std::fprintf(stderr, "tcestd: %s\n", report.learned_message.c_str());
   if (rc != 0) {
     std::fprintf(stderr, "%s\n", report.error.c_str());
     return kExitFailure;

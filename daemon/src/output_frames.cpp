@@ -84,10 +84,31 @@ const OutputSignal kSignals[] = {
     {"TcBadInputFrames", 3, intel(56, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0, false,
      "Input frames rejected (wrong length or out of range), saturating at 255"},
+    {"TcLearnedState", 2, intel(60, 4, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.learned_state); }, 0, false,
+     "Learned state at start: 0 none, 1 restored, 2 defaults (file moved aside), 3 unreadable"},
+    // Friction frame (Ch. 6, docs/friction.md), at base_id + 5: base_id + 4 is left to the
+    // bus-state frame of the live daemon.
+    {"TcMuTable", 4, intel(0, 16, false, 1e-5), "",
+     [](const Outputs& o, const HealthCounters&) { return o.mu_table; }, valid::kMuTable, true,
+     "Table friction coefficient at the current slip speed (6.5)"},
+    {"TcMuTableSd", 4, intel(16, 16, false, 1e-6), "",
+     [](const Outputs& o, const HealthCounters&) { return o.mu_table_sd; }, valid::kMuTable,
+     true, "Standard deviation of TcMuTable from the table's information matrix"},
+    {"TcTorqueTable", 4, intel(32, 16, true, 0.25), "Nm",
+     [](const Outputs& o, const HealthCounters&) { return o.t_c_table_nm; },
+     valid::kTableTorque, true, "Clutch torque n_c mu_table F_N R_ceff (6.1)"},
+    {"TcTorqueFused", 4, intel(48, 16, true, 0.25), "Nm",
+     [](const Outputs& o, const HealthCounters&) { return o.t_c_fused_nm; },
+     valid::kFusedTorque, true, "TcTorqueFront and TcTorqueTable combined by their variances"},
 };
 
+/// Identifier offset of each frame from base_id.
+constexpr std::uint32_t kFrameIdOffset[kOutputFrameCount] = {0, 1, 2, 3, 5};
+
 constexpr const char* kMessageNames[kOutputFrameCount] = {"TCESTD_TORQUE", "TCESTD_SPEED",
-                                                          "TCESTD_CLUTCH", "TCESTD_HEALTH"};
+                                                          "TCESTD_CLUTCH", "TCESTD_HEALTH",
+                                                          "TCESTD_FRICTION"};
 
 std::uint64_t na_raw(const can::SignalLayout& l) {
   const std::uint64_t all = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
@@ -101,7 +122,7 @@ OutputFrames::OutputFrames(const config::OutputConfig& c) {
   db_.nodes = {"TCESTD"};
   for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
     can::DbcMessage m;
-    m.id = c.base_id + static_cast<std::uint32_t>(k);
+    m.id = c.base_id + kFrameIdOffset[k];
     m.extended = c.extended;
     m.name = kMessageNames[k];
     m.length = 8;

@@ -8,6 +8,7 @@
 
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/daemon/csv_writer.hpp"
+#include "tcestd/daemon/learned_state.hpp"
 #include "tcestd/daemon/log_reader.hpp"
 
 namespace tcestd::daemon {
@@ -79,10 +80,48 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
 
   FileSink sink(out_log.get(), out_csv.get(), c.outputs.interface, r);
   Engine engine(c, sink);
+
+  // Learned state: load before the first tick; a bad file is moved aside (never overwritten).
+  const LearnedStateIdentity id = learned_state_identity(c.vehicle_name, c.pipeline.friction.table);
+  bool may_save = !opt.state_path.empty();
+  std::uint64_t sequence = 0;
+  if (!opt.state_path.empty()) {
+    auto accept = [](const est::PipelineLearnedState& s, void* ctx) {
+      return static_cast<est::Pipeline*>(ctx)->set_learned_state(s);
+    };
+    const LoadedLearnedState loaded =
+        load_learned_state(opt.state_path, id, accept, &engine.pipeline());
+    r.learned_status = static_cast<std::uint8_t>(loaded.status);
+    r.learned_message = loaded.message;
+    engine.set_learned_state_status(r.learned_status);
+    sequence = loaded.sequence;
+    // An unreadable file that could not be moved aside stays as it is: not saved over.
+    may_save = loaded.status != LearnedStateStatus::kUnreadable;
+  }
+  std::string save_error;
+  auto save = [&]() {
+    if (!may_save) return;
+    if (save_learned_state(opt.state_path, engine.pipeline().learned_state(), id, ++sequence,
+                           save_error)) {
+      ++r.state_saves;
+      r.state_sequence = sequence;
+    }
+  };
+  std::uint64_t engagements = engine.pipeline().engagements();
   const LogReadOptions read_opt{opt.log_path, c.interfaces, opt.skip_bad_lines, opt.progress};
-  int rc = read_log(read_opt, r.log, r.error, [&engine](const can::Frame& f, std::int64_t t) {
+  int rc = read_log(read_opt, r.log, r.error, [&](const can::Frame& f, std::int64_t t) {
     engine.on_frame(f, t);
+    if (may_save && engine.pipeline().engagements() != engagements) {
+      engagements = engine.pipeline().engagements();
+      save();  // after each completed engagement
+    }
   });
+  save();  // and at the end (a clean stop)
+  r.table = engine.pipeline().learned_state().table;
+  if (!save_error.empty() && r.error.empty()) {
+    r.error = "learned state not saved: " + save_error;
+    rc = 1;
+  }
 
   r.engine = engine.counters();
   r.roles = engine.inputs().counters();
@@ -150,6 +189,18 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
     fmt::format_to(out, "  wrote     {} ({} frames)\n", opt.out_log, r.output_frames);
   if (!opt.csv_path.empty())
     fmt::format_to(out, "  wrote     {} ({} rows)\n", opt.csv_path, r.csv_rows);
+  if (!opt.state_path.empty()) {
+    fmt::format_to(out, "  state     {}\n", r.learned_message);
+    fmt::format_to(out, "            saved {} times, last sequence {}\n", r.state_saves,
+                   r.state_sequence);
+  }
+  {
+    const est::AdaptiveTableState& t = r.table;
+    fmt::format_to(out, "  table     mu at");
+    for (std::size_t k = 0; k < t.node_count; ++k)
+      fmt::format_to(out, " {:g} rpm {:.5f} (n {})", t.nodes_rpm[k], t.theta[k], t.counts[k]);
+    fmt::format_to(out, "; {} updates\n", t.updates);
+  }
   return fmt::to_string(b);
 }
 

@@ -135,4 +135,21 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
   return out;
 }
 
+AdaptiveTouchpoint::LearnedState AdaptiveTouchpoint::learned_state() const {
+  return LearnedState{theta_, resid_var_, decay_, gain_, samples_, valid_};
+}
+
+bool AdaptiveTouchpoint::set_learned_state(const LearnedState& s) {
+  if (!std::isfinite(s.theta_nm) || !std::isfinite(s.resid_var) || !std::isfinite(s.decay) ||
+      !std::isfinite(s.gain) || s.resid_var < 0.0 || s.decay < 0.0 || s.decay > 1.0)
+    return false;
+  theta_ = std::clamp(s.theta_nm, d_min_, d_max_);  // restored values clamped to sane ranges
+  resid_var_ = s.resid_var;
+  decay_ = s.decay;
+  gain_ = s.gain;
+  samples_ = s.samples;
+  valid_ = s.valid;
+  return true;
+}
+
 }  // namespace tcestd::est

@@ -1,5 +1,6 @@
 #include "tcestd/estimators/pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -15,7 +16,9 @@ Pipeline::Pipeline(const Params& p)
       slip_comp_(p.slip_comp),
       ctm1_(p.ctm1),
       ekf_(p.ekf),
-      touchpoint_(p.touchpoint) {}
+      touchpoint_(p.touchpoint),
+      mu_(p.friction.direct),
+      table_(p.friction.table) {}
 
 void Pipeline::reset() {
   tire_.reset();
@@ -28,6 +31,26 @@ void Pipeline::reset() {
   ekf_.reset();
   last_clutch_ = ClutchState::kUnknown;
   touchpoint_.reset();
+  mu_.reset();
+  table_.reset();
+  engagements_ = 0;
+  learned_this_phase_ = false;
+  ball_valid_ = false;
+}
+
+PipelineLearnedState Pipeline::learned_state() const {
+  return PipelineLearnedState{touchpoint_.learned_state(), table_.state(), engagements_};
+}
+
+bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
+  // Check both before changing either: never a partial restore.
+  AdaptiveTable probe(p_.friction.table);
+  if (!probe.set_state(s.table)) return false;
+  if (p_.touchpoint.scheme == TouchpointScheme::kAdaptive && !touchpoint_.set_learned_state(s.touchpoint))
+    return false;
+  table_.set_state(s.table);
+  engagements_ = s.engagements;
+  return true;
 }
 
 double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) const {
@@ -197,6 +220,7 @@ Outputs Pipeline::step(const Snapshot& s) {
   }
 
   touchpoint_stage(s, out);
+  friction_stage(out);
   return out;
 }
 
@@ -221,6 +245,8 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
   in.slip_rpm = out.slip_rpm;
   in.slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
   const TouchpointStageOutput tp = touchpoint_.step(in);
+  ball_m_ = tp.ball_m;
+  ball_valid_ = std::isfinite(tp.ball_m) && in.cam_position.valid;
   out.tp_trigger = tp.trigger;
   out.tp_flags = tp.flags;
   if (tp.valid) {
@@ -231,6 +257,76 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
     out.valid_bits |= valid::kTouchpoint;
     out.status_bits &= static_cast<std::uint16_t>(~status::kTouchpointNotEstimated);
   }
+}
+
+// Friction stage (Ch. 6): F_N from the touchpoint side, T_c from the torque side, mu_c by
+// (6.3), the table (6.10) learning from it, and the table's torque (6.1) fused with T_f.
+void Pipeline::friction_stage(Outputs& out) {
+  const ClutchFrictionParams& fp = p_.friction;
+  if (!fp.enabled) return;
+  // F_N = k_c (x_b - x_ct), eq. (2.11); zero while the ball is short of the touchpoint.
+  const bool tp_valid = (out.valid_bits & valid::kTouchpoint) != 0;
+  const double kc = p_.touchpoint.actuator.clutch_stiffness_n_per_m;
+  double f_n = kNan;
+  if (tp_valid && ball_valid_) {
+    f_n = std::max(0.0, kc * (ball_m_ - out.x_ct_m));
+    out.f_n_n = f_n;
+    out.valid_bits |= valid::kNormalForce;
+  }
+  const bool f_n_valid = (out.valid_bits & valid::kNormalForce) != 0;
+  const bool slipping = out.clutch_state == ClutchState::kSlip;
+
+  // (6.3) from the estimated T_f (the EKF-UI's or a CTM's), never from the fused or table
+  // torque: the table must not learn from a torque that it produced itself.
+  const bool t_f_valid = (out.valid_bits & valid::kFrontTorque) != 0;
+  const MuDirectOutput mu = mu_.step(MuDirectInput{out.time_ns, out.t_f_nm, t_f_valid, f_n,
+                                                   f_n_valid, out.slip_rpm, slipping});
+  out.mu_flags = mu.flags;
+  if (mu.valid) {
+    out.mu_c = mu.mu;
+    out.valid_bits |= valid::kMuDirect;
+    out.status_bits &= static_cast<std::uint16_t>(~status::kMuNotEstimated);
+  }
+
+  // The table (6.10): learns from each fresh mu_c at |Delta rpm|, queried at the same slip.
+  const bool slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
+  if (!slip_valid) return;
+  const AdaptiveTableOutput t =
+      table_.step(AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh});
+  out.table_flags = t.flags;
+  if (t.flags & table_flag::kUpdated) learned_this_phase_ = true;
+  if (!slipping && learned_this_phase_) {
+    ++engagements_;  // a slip phase that taught the table has ended
+    learned_this_phase_ = false;
+  }
+  if (!t.valid) return;
+  out.mu_table = t.value;
+  out.mu_table_sd = t.sd;
+  out.valid_bits |= valid::kMuTable;
+  if (!f_n_valid) return;
+  // Table torque n_c mu F_N R_ceff (6.1); its SD from the table's and from F_N's
+  // (k_c SD(x_ct), with a floor for the unmodelled ball-position error).
+  const double arm = fp.direct.geometry.torque_arm_m();
+  const double sd_f = std::hypot(kc * (std::isfinite(out.x_ct_sd_m) ? out.x_ct_sd_m : 0.0),
+                                 fp.normal_force_sd_floor_n);
+  out.t_c_table_nm = arm * t.value * f_n;
+  out.t_c_table_sd_nm = arm * std::hypot(t.sd * f_n, t.value * sd_f);
+  out.valid_bits |= valid::kTableTorque;
+  // Fused: the inverse-variance combination of two independent estimates of one torque.
+  // Only while slipping (locked, the clutch transmits less than n_c mu F_N R_ceff) and when
+  // T_f reports its SD (the EKF-UI); otherwise the fused value is T_f itself.
+  if (!fp.fuse || !t_f_valid) return;
+  const double sd_e = out.t_f_sd_nm;
+  if (slipping && std::isfinite(sd_e) && sd_e > 0.0 && out.t_c_table_sd_nm > 0.0) {
+    const double we = 1.0 / (sd_e * sd_e);
+    const double wt = 1.0 / (out.t_c_table_sd_nm * out.t_c_table_sd_nm);
+    out.t_c_fused_nm = (we * out.t_f_nm + wt * out.t_c_table_nm) / (we + wt);
+    out.t_c_fused_sd_nm = std::sqrt(1.0 / (we + wt));
+  } else {
+    out.t_c_fused_nm = out.t_f_nm;
+    out.t_c_fused_sd_nm = sd_e;
+  }
+  out.valid_bits |= valid::kFusedTorque;
 }
 
 }  // namespace tcestd::est

@@ -18,10 +18,10 @@ if ! cmp "$work/1.csv" "$src/tests/data/golden/short.expected.csv"; then
   exit 1
 fi
 head -1 "$work/1.csv" | grep -q '^t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_to_nm,mu_c,v_mps,r_ef_m,r_er_m,clutch_state,slip_rpm,valid_bits'
-# Four output frames per tick, one CSV row per tick.
+# Five output frames per tick (base_id + 0..3 and + 5), one CSV row per tick.
 rows=$(($(wc -l <"$work/1.csv") - 1))
 frames=$(wc -l <"$work/1.log")
-[ "$frames" -eq $((4 * rows)) ]
+[ "$frames" -eq $((5 * rows)) ]
 # An independent reader (python3-can) sees the same frames in the input drive and our output.
 /usr/bin/python3 "$src/tests/daemon/pycan_readback.py" "$log" "$work/1.log"
 echo "golden replay: $rows ticks, identical across runs and to the committed CSV"

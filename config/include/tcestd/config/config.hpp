@@ -51,7 +51,7 @@ struct TickConfig {
 
 struct OutputConfig {
   std::string interface = "can0";
-  std::uint32_t base_id = 0x6A0;  ///< four consecutive identifiers from here
+  std::uint32_t base_id = 0x6A0;  ///< frames at base_id + 0..3 and + 5 (friction)
   bool extended = false;
 };
 

@@ -48,6 +48,10 @@ class Engine {
   const EngineCounters& counters() const { return counters_; }
   const InputTable& inputs() const { return table_; }
   const OutputFrames& output_frames() const { return frames_; }
+  /// The pipeline, for the learned state (get/set between ticks only).
+  est::Pipeline& pipeline() { return pipeline_; }
+  /// Reported in the frames from the next tick on (daemon::LearnedStateStatus).
+  void set_learned_state_status(std::uint8_t s) { health_.learned_state = s; }
 
  private:
   void tick(std::int64_t time_ns);

@@ -15,12 +15,14 @@
 
 namespace tcestd::daemon {
 
-inline constexpr std::size_t kOutputFrameCount = 4;
+/// Torque, speed, clutch, health at base_id + 0..3; friction at base_id + 5.
+inline constexpr std::size_t kOutputFrameCount = 5;
 
 /// Extra counters published in the health frame, beside the estimator's own bits.
 struct HealthCounters {
   std::uint8_t tick_counter = 0;       ///< rolling, +1 per tick
   std::uint32_t bad_input_frames = 0;  ///< wrong length or out of range, saturating in the frame
+  std::uint8_t learned_state = 0;      ///< daemon::LearnedStateStatus of the start-up load
 };
 
 class OutputFrames {

@@ -18,6 +18,9 @@ struct ReplayOptions {
   std::string csv_path;         ///< CSV of the outputs ("" = none)
   bool skip_bad_lines = false;  ///< count and go on instead of stopping at the first
   bool progress = false;        ///< show progress on stderr
+  /// Learned-state file ("" = none): loaded at start, saved after each completed engagement
+  /// and at the end (docs/friction.md).
+  std::string state_path;
 };
 
 struct ReplayReport {
@@ -27,6 +30,11 @@ struct ReplayReport {
   EngineCounters engine;
   std::array<RoleCounters, est::kRoleCount> roles{};
   std::string error;  ///< set when the replay stopped (bad line, I/O error)
+  std::uint8_t learned_status = 0;  ///< LearnedStateStatus of the load
+  std::string learned_message;      ///< what the load found and did
+  std::uint64_t state_saves = 0;
+  std::uint64_t state_sequence = 0;  ///< of the last save
+  est::AdaptiveTableState table;     ///< the table at the end
 };
 
 /// Run a replay. Returns 0 on success, 1 when it stopped on an error (see report.error).

@@ -21,7 +21,11 @@ inline constexpr std::uint16_t kSlipSpeed = 1u << 3;
 inline constexpr std::uint16_t kFrontTorque = 1u << 4;
 inline constexpr std::uint16_t kRearTorque = 1u << 5;
 inline constexpr std::uint16_t kTouchpoint = 1u << 6;
-inline constexpr std::uint16_t kMuDirect = 1u << 7;
+inline constexpr std::uint16_t kMuDirect = 1u << 7;      ///< mu_c (6.3), fresh or held
+inline constexpr std::uint16_t kNormalForce = 1u << 8;   ///< F_N = k_c (x_b - x_ct)
+inline constexpr std::uint16_t kMuTable = 1u << 9;       ///< table mu and its SD (6.5)
+inline constexpr std::uint16_t kTableTorque = 1u << 10;  ///< n_c mu_table F_N R_ceff (6.1)
+inline constexpr std::uint16_t kFusedTorque = 1u << 11;  ///< T_f and the table torque fused
 }  // namespace valid
 
 /// Bits of Outputs::status_bits: why an estimate is degraded or missing.
@@ -33,7 +37,7 @@ inline constexpr std::uint16_t kBelowMinSpeed = 1u << 3;
 inline constexpr std::uint16_t kTransmissionTorqueMissing = 1u << 4;
 inline constexpr std::uint16_t kActuatorSignalMissing = 1u << 5;
 inline constexpr std::uint16_t kTouchpointNotEstimated = 1u << 6;  ///< no valid touchpoint estimate (yet)
-inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;          ///< no friction estimator yet
+inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;          ///< no mu_c (6.3) yet (none since start)
 /// Clutch engaged but outside the torque estimator's window (not accelerating, braking, below
 /// its minimum speed): T_f is withheld (EKF-UI; the CTMs compute wherever engaged and moving).
 inline constexpr std::uint16_t kTorqueInactive = 1u << 8;
@@ -61,7 +65,16 @@ struct Outputs {
   double t_f_sd_nm = kNan;   ///< its standard deviation, when the estimator provides one
   double t_r_nm = kNan;      ///< rear propeller-shaft torque T_to - T_f
   double t_to_nm = kNan;     ///< transmission output torque
-  double mu_c = kNan;        ///< clutch friction coefficient (6.3)
+  double mu_c = kNan;        ///< clutch friction coefficient (6.3), fresh or held (mu_flags)
+  double f_n_n = kNan;       ///< clutch normal force k_c (x_b - x_ct), (2.11)
+  double mu_table = kNan;    ///< table mu at the current slip speed (6.5)
+  double mu_table_sd = kNan; ///< its SD from the information matrix
+  double t_c_table_nm = kNan;     ///< n_c mu_table F_N R_ceff (6.1)
+  double t_c_table_sd_nm = kNan;  ///< its SD
+  double t_c_fused_nm = kNan;     ///< T_f and the table torque fused by their variances
+  double t_c_fused_sd_nm = kNan;  ///< its SD
+  std::uint8_t mu_flags = 0;      ///< est::mu_flag
+  std::uint8_t table_flags = 0;   ///< est::table_flag
   double v_mps = kNan;       ///< vehicle speed (4.11)
   double r_ef_m = kNan;      ///< effective front tire radius
   double r_er_m = kNan;      ///< effective rear tire radius

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "tcestd/estimators/friction/adaptive_table.hpp"
+#include "tcestd/estimators/friction/mu_direct.hpp"
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/outputs.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
@@ -39,6 +41,23 @@ struct TorqueParams {
   double ekf_min_speed_mps = 1.0;  ///< (m/s) the EKF-UI runs above this estimated speed
 };
 
+/// Chapter 6 (estimators.friction): direct mu (6.1)-(6.3), the RLS table (6.4)-(6.12) and the
+/// fused clutch torque (docs/friction.md).
+struct ClutchFrictionParams {
+  bool enabled = true;
+  MuDirectParams direct;       ///< geometry n_c, R_ci, R_co and the (6.3) window
+  AdaptiveTableParams table;   ///< nodes, forgetting, floor
+  bool fuse = true;            ///< publish the variance-weighted T_f / table torque
+  double normal_force_sd_floor_n = 50.0;  ///< (N) added to k_c SD(x_ct) in the table torque's SD
+};
+
+/// What the pipeline has learned and the learned-state file keeps.
+struct PipelineLearnedState {
+  AdaptiveTouchpoint::LearnedState touchpoint;
+  AdaptiveTableState table;
+  std::uint64_t engagements = 0;  ///< slip phases that taught the table
+};
+
 struct PipelineParams {
   TireRadiusParams tire;
   VehicleSpeedParams speed;
@@ -51,6 +70,7 @@ struct PipelineParams {
   TorqueParams torque;
   DrivelineParams driveline;
   TouchpointParams touchpoint;  ///< Ch. 2-3 stage (scheme, trigger, friction, actuator)
+  ClutchFrictionParams friction;  ///< Ch. 6 stage
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
 };
 
@@ -61,6 +81,13 @@ class Pipeline {
   Outputs step(const Snapshot& s);
   void reset();
   const Params& params() const { return p_; }
+
+  /// Learned state for the state file (get after any tick; set before the first).
+  PipelineLearnedState learned_state() const;
+  /// Adopt a learned state; false (nothing changed) when it does not fit this configuration.
+  bool set_learned_state(const PipelineLearnedState& s);
+  /// Completed slip phases that taught the table: the daemon saves the state when it rises.
+  std::uint64_t engagements() const { return engagements_; }
 
  private:
   double transmission_output_torque(const Snapshot& s, bool& valid) const;
@@ -77,7 +104,15 @@ class Pipeline {
   ClutchState last_clutch_ = ClutchState::kUnknown;
   TouchpointStage touchpoint_;
 
+  MuDirect mu_;
+  AdaptiveTable table_;
+  std::uint64_t engagements_ = 0;
+  bool learned_this_phase_ = false;
+  double ball_m_ = 0.0;
+  bool ball_valid_ = false;
+
   void touchpoint_stage(const Snapshot& s, Outputs& out);
+  void friction_stage(Outputs& out);
 };
 
 }  // namespace tcestd::est

@@ -68,6 +68,20 @@ class AdaptiveTouchpoint {
   explicit AdaptiveTouchpoint(const Params& p);
   Output step(const Input& in);
   void reset();
+
+  /// What the estimator has learned (theta and its adaptation state), for the learned-state
+  /// file; the filter states are not learned and restart from zero.
+  struct LearnedState {
+    double theta_nm = 0.0;      ///< (N m) theta of (2.24)
+    double resid_var = 0.0;     ///< ((N m)^2) EW residual variance
+    double decay = 1.0;         ///< (1) what is left of the initial error
+    double gain = 0.0;          ///< (1) last effective gain
+    std::uint32_t samples = 0;  ///< updates made
+    bool valid = false;         ///< converged at least once
+  };
+  LearnedState learned_state() const;
+  /// Adopt a learned state, theta clamped into the projection bounds; false if not finite.
+  bool set_learned_state(const LearnedState& s);
   const Params& params() const { return p_; }
   const ActuatorModel& model() const { return model_; }
   const DiscreteActuator& discrete() const { return disc_; }

@@ -77,6 +77,12 @@ class TouchpointStage {
   void reset();
   const Params& params() const { return p_; }
 
+  /// The adaptive scheme's learned state (the other schemes have none in the file).
+  AdaptiveTouchpoint::LearnedState learned_state() const { return adaptive_.learned_state(); }
+  bool set_learned_state(const AdaptiveTouchpoint::LearnedState& s) {
+    return p_.scheme == TouchpointScheme::kAdaptive && adaptive_.set_learned_state(s);
+  }
+
   /// The parameters each estimator is built from (shared fields copied in).
   static AdaptiveParams adaptive_params(const Params& p);
   static BacksteppingParams backstepping_params(const Params& p);

@@ -1,0 +1,76 @@
+// The learned-state file: what the estimators have learned (touchpoint, the friction table,
+// counters) kept across restarts and crashes (docs/friction.md, "Learned state").
+//
+// Layout (little-endian; 48-byte header, then the payload):
+//   0  magic "TCESTDLS"        8  u32 schema version     12 u32 payload length
+//   16 u64 sequence            24 u64 vehicle identity   32 u64 node-axis identity
+//   40 u32 CRC-32 (IEEE, over bytes 0..39 and the payload)  44 u32 zero
+// Saved by temp file + fsync + rename + fsync(directory): a crash at any point leaves either
+// the old file or the new one. A file that fails any check is moved aside with a timestamped
+// name (never overwritten) and the estimators start from the configuration's defaults.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tcestd/estimators/pipeline.hpp"
+
+namespace tcestd::daemon {
+
+inline constexpr std::uint32_t kLearnedStateVersion = 1;
+inline constexpr std::size_t kLearnedStateHeaderSize = 48;
+
+/// What the start-up load found (also published as TcLearnedState).
+enum class LearnedStateStatus : std::uint8_t {
+  kNone = 0,        ///< no file: defaults
+  kRestored = 1,    ///< loaded and adopted
+  kMovedAside = 2,  ///< corrupt, incompatible, other vehicle or axis: moved aside, defaults
+  kUnreadable = 3,  ///< an I/O error (permissions...): defaults, file left in place
+};
+
+/// Whose state it is: the vehicle (by name) and the table's node axis.
+struct LearnedStateIdentity {
+  std::uint64_t vehicle = 0;
+  std::uint64_t axis = 0;
+};
+LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
+                                            const est::AdaptiveTableParams& table);
+
+/// CRC-32 (IEEE 802.3, reflected 0xEDB88320), table-driven; `crc` chains calls.
+std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
+
+std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
+                                               const LearnedStateIdentity& id,
+                                               std::uint64_t sequence);
+
+struct DecodedLearnedState {
+  bool ok = false;
+  std::string why;  ///< the first failed check
+  est::PipelineLearnedState state;
+  std::uint64_t sequence = 0;
+};
+DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n,
+                                         const LearnedStateIdentity& id);
+
+/// Atomic save: `path`.tmp, write, fsync, rename over `path`, fsync the directory.
+bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
+                        const LearnedStateIdentity& id, std::uint64_t sequence,
+                        std::string& error);
+
+struct LoadedLearnedState {
+  LearnedStateStatus status = LearnedStateStatus::kNone;
+  std::string message;     ///< for the log: what was found and done
+  std::string moved_to;    ///< where a bad file went
+  est::PipelineLearnedState state;
+  std::uint64_t sequence = 0;
+};
+/// Load `path`; a file that fails a check is renamed to `path`.bad-YYYYMMDDTHHMMSSZ[-k].
+/// `accept` runs the estimators' own check (axis, finite, positive definite); a rejected
+/// state is moved aside as well.
+LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
+                                      bool (*accept)(const est::PipelineLearnedState&, void*) =
+                                          nullptr,
+                                      void* accept_ctx = nullptr);
+
+}  // namespace tcestd::daemon

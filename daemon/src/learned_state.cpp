@@ -1,0 +1,363 @@
+#include "tcestd/daemon/learned_state.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+
+namespace tcestd::daemon {
+namespace {
+
+constexpr char kMagic[8] = {'T', 'C', 'E', 'S', 'T', 'D', 'L', 'S'};
+
+// CRC-32 written here rather than taken from zlib: 20 lines, no new dependency for the
+// daemon, and the same reflected 0xEDB88320 polynomial (zlib's crc32() gives equal values).
+constexpr std::array<std::uint32_t, 256> make_crc_table() {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+constexpr std::array<std::uint32_t, 256> kCrcTable = make_crc_table();
+
+std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ull) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+class Writer {
+ public:
+  explicit Writer(std::vector<std::uint8_t>& b) : b_(b) {}
+  void u8(std::uint8_t v) { b_.push_back(v); }
+  void u32(std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) b_.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+  }
+  void u64(std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) b_.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+  }
+  void f64(double d) {
+    std::uint64_t v;
+    std::memcpy(&v, &d, 8);
+    u64(v);
+  }
+
+ private:
+  std::vector<std::uint8_t>& b_;
+};
+
+class Reader {
+ public:
+  Reader(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+  bool ok() const { return ok_; }
+  std::size_t left() const { return n_ - at_; }
+  std::uint8_t u8() { return need(1) ? p_[at_++] : 0; }
+  std::uint32_t u32() {
+    if (!need(4)) return 0;
+    std::uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) v |= std::uint32_t(p_[at_++]) << (8 * k);
+    return v;
+  }
+  std::uint64_t u64() {
+    if (!need(8)) return 0;
+    std::uint64_t v = 0;
+    for (int k = 0; k < 8; ++k) v |= std::uint64_t(p_[at_++]) << (8 * k);
+    return v;
+  }
+  double f64() {
+    const std::uint64_t v = u64();
+    double d;
+    std::memcpy(&d, &v, 8);
+    return d;
+  }
+
+ private:
+  bool need(std::size_t k) {
+    if (!ok_ || n_ - at_ < k) ok_ = false;
+    return ok_;
+  }
+  const std::uint8_t* p_;
+  std::size_t n_;
+  std::size_t at_ = 0;
+  bool ok_ = true;
+};
+
+bool write_all(int fd, const std::uint8_t* p, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+std::string dir_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+bool fsync_dir(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  return ok;
+}
+
+// path.bad-YYYYMMDDTHHMMSSZ, with -1, -2... if that exists: a bad file is never overwritten.
+std::string move_aside(const std::string& path, std::string& error) {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
+  const std::string base = path + ".bad-" + stamp;
+  for (int k = 0; k < 1000; ++k) {
+    const std::string to = k == 0 ? base : base + "-" + std::to_string(k);
+    struct stat st{};
+    if (::lstat(to.c_str(), &st) == 0) continue;
+    if (::rename(path.c_str(), to.c_str()) != 0) {
+      error = std::strerror(errno);
+      return {};
+    }
+    fsync_dir(dir_of(path));
+    return to;
+  }
+  error = "no free name to move it aside";
+  return {};
+}
+
+}  // namespace
+
+std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) crc = kCrcTable[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+  return ~crc;
+}
+
+LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
+                                            const est::AdaptiveTableParams& table) {
+  LearnedStateIdentity id;
+  id.vehicle = fnv1a(vehicle_name.data(), vehicle_name.size());
+  const std::uint64_t n = table.node_count;
+  id.axis = fnv1a(&n, sizeof n);
+  id.axis = fnv1a(table.nodes_rpm.data(), table.node_count * sizeof(double), id.axis);
+  return id;
+}
+
+std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
+                                               const LearnedStateIdentity& id,
+                                               std::uint64_t sequence) {
+  std::vector<std::uint8_t> b(kLearnedStateHeaderSize, 0);
+  Writer w(b);
+  // Touchpoint (Ch. 2) adaptation state.
+  w.f64(s.touchpoint.theta_nm);
+  w.f64(s.touchpoint.resid_var);
+  w.f64(s.touchpoint.decay);
+  w.f64(s.touchpoint.gain);
+  w.u32(s.touchpoint.samples);
+  w.u8(s.touchpoint.valid ? 1 : 0);
+  // The table (Ch. 6): axis, nodes, information matrix, counts.
+  const est::AdaptiveTableState& t = s.table;
+  const std::size_t n = t.node_count <= est::kMaxTableNodes ? t.node_count : 0;
+  w.u32(static_cast<std::uint32_t>(n));
+  for (std::size_t k = 0; k < n; ++k) w.f64(t.nodes_rpm[k]);
+  for (std::size_t k = 0; k < n; ++k) w.f64(t.theta[k]);
+  for (std::size_t k = 0; k < n; ++k) w.f64(t.r_diag[k]);
+  for (std::size_t k = 0; k < n; ++k) w.f64(t.r_off[k]);
+  for (std::size_t k = 0; k < n; ++k) w.u32(t.counts[k]);
+  w.f64(t.residual_var);
+  w.u64(t.updates);
+  w.u64(s.engagements);
+  // Header.
+  const std::size_t payload = b.size() - kLearnedStateHeaderSize;
+  std::vector<std::uint8_t> h;
+  Writer hw(h);
+  for (char c : kMagic) hw.u8(static_cast<std::uint8_t>(c));
+  hw.u32(kLearnedStateVersion);
+  hw.u32(static_cast<std::uint32_t>(payload));
+  hw.u64(sequence);
+  hw.u64(id.vehicle);
+  hw.u64(id.axis);
+  std::uint32_t crc = crc32(h.data(), h.size());
+  crc = crc32(b.data() + kLearnedStateHeaderSize, payload, crc);
+  hw.u32(crc);
+  hw.u32(0);
+  std::memcpy(b.data(), h.data(), kLearnedStateHeaderSize);
+  return b;
+}
+
+DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n,
+                                         const LearnedStateIdentity& id) {
+  DecodedLearnedState d;
+  if (n < kLearnedStateHeaderSize) {
+    d.why = "truncated (" + std::to_string(n) + " bytes, header is 48)";
+    return d;
+  }
+  if (std::memcmp(data, kMagic, sizeof kMagic) != 0) {
+    d.why = "not a tcestd learned-state file (bad magic)";
+    return d;
+  }
+  Reader h(data + 8, 40);
+  const std::uint32_t version = h.u32();
+  const std::uint32_t payload = h.u32();
+  d.sequence = h.u64();
+  const std::uint64_t vehicle = h.u64();
+  const std::uint64_t axis = h.u64();
+  const std::uint32_t crc_stored = h.u32();
+  if (version != kLearnedStateVersion) {
+    d.why = "schema version " + std::to_string(version) + ", this build reads " +
+            std::to_string(kLearnedStateVersion);
+    return d;
+  }
+  if (n != kLearnedStateHeaderSize + payload) {
+    d.why = "length " + std::to_string(n) + " does not match the header's " +
+            std::to_string(kLearnedStateHeaderSize + payload);
+    return d;
+  }
+  std::uint32_t crc = crc32(data, 40);
+  crc = crc32(data + kLearnedStateHeaderSize, payload, crc);
+  if (crc != crc_stored) {
+    d.why = "CRC-32 mismatch";
+    return d;
+  }
+  if (vehicle != id.vehicle) {
+    d.why = "written for another vehicle";
+    return d;
+  }
+  if (axis != id.axis) {
+    d.why = "written for another node axis of the friction table";
+    return d;
+  }
+  Reader r(data + kLearnedStateHeaderSize, payload);
+  est::PipelineLearnedState& s = d.state;
+  s.touchpoint.theta_nm = r.f64();
+  s.touchpoint.resid_var = r.f64();
+  s.touchpoint.decay = r.f64();
+  s.touchpoint.gain = r.f64();
+  s.touchpoint.samples = r.u32();
+  s.touchpoint.valid = r.u8() != 0;
+  const std::uint32_t nodes = r.u32();
+  if (!r.ok() || nodes < 2 || nodes > est::kMaxTableNodes) {
+    d.why = "bad node count";
+    return d;
+  }
+  est::AdaptiveTableState& t = s.table;
+  t.node_count = nodes;
+  for (std::size_t k = 0; k < nodes; ++k) t.nodes_rpm[k] = r.f64();
+  for (std::size_t k = 0; k < nodes; ++k) t.theta[k] = r.f64();
+  for (std::size_t k = 0; k < nodes; ++k) t.r_diag[k] = r.f64();
+  for (std::size_t k = 0; k < nodes; ++k) t.r_off[k] = r.f64();
+  for (std::size_t k = 0; k < nodes; ++k) t.counts[k] = r.u32();
+  t.residual_var = r.f64();
+  t.updates = r.u64();
+  s.engagements = r.u64();
+  if (!r.ok() || r.left() != 0) {
+    d.why = "payload does not match its layout";
+    return d;
+  }
+  d.ok = true;
+  return d;
+}
+
+bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
+                        const LearnedStateIdentity& id, std::uint64_t sequence,
+                        std::string& error) {
+  const std::vector<std::uint8_t> bytes = encode_learned_state(s, id, sequence);
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    error = tmp + ": " + std::strerror(errno);
+    return false;
+  }
+  // Without the fsync before the rename, ext4 may commit the rename before the data and a
+  // crash leaves a zero-length file (daemon-notes, "Learned state").
+  if (!write_all(fd, bytes.data(), bytes.size()) || ::fsync(fd) != 0) {
+    error = tmp + ": " + std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  if (::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    error = path + ": " + std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  if (!fsync_dir(dir_of(path))) {  // the rename itself is durable only after this
+    error = dir_of(path) + ": fsync: " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
+                                      bool (*accept)(const est::PipelineLearnedState&, void*),
+                                      void* accept_ctx) {
+  LoadedLearnedState out;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) {
+      out.message = path + ": no learned state, starting from the configuration's defaults";
+      return out;
+    }
+    out.status = LearnedStateStatus::kUnreadable;
+    out.message = path + ": cannot read (" + std::strerror(errno) + "), using defaults";
+    return out;
+  }
+  std::vector<std::uint8_t> bytes;
+  std::uint8_t buf[4096];
+  bool read_ok = true;
+  for (;;) {
+    const ssize_t r = ::read(fd, buf, sizeof buf);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      read_ok = false;
+      break;
+    }
+    if (r == 0) break;
+    bytes.insert(bytes.end(), buf, buf + r);
+    if (bytes.size() > (1u << 20)) break;  // far larger than any valid file: corrupt
+  }
+  ::close(fd);
+  if (!read_ok) {
+    out.status = LearnedStateStatus::kUnreadable;
+    out.message = path + ": read error, using defaults";
+    return out;
+  }
+  DecodedLearnedState d = decode_learned_state(bytes.data(), bytes.size(), id);
+  if (d.ok && accept && !accept(d.state, accept_ctx)) {
+    d.ok = false;
+    d.why = "rejected by the estimators (axis, non-finite value or R not positive definite)";
+  }
+  if (d.ok) {
+    out.status = LearnedStateStatus::kRestored;
+    out.state = d.state;
+    out.sequence = d.sequence;
+    out.message = path + ": learned state restored (sequence " + std::to_string(d.sequence) + ")";
+    return out;
+  }
+  std::string err;
+  out.moved_to = move_aside(path, err);
+  out.status = LearnedStateStatus::kMovedAside;
+  out.message = path + ": " + d.why + "; " +
+                (out.moved_to.empty() ? "could not move it aside (" + err + ")"
+                                      : "moved aside to " + out.moved_to) +
+                ", using defaults";
+  if (out.moved_to.empty()) out.status = LearnedStateStatus::kUnreadable;
+  return out;
+}
+
+}  // namespace tcestd::daemon

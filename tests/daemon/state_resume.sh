@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Stop and resume: a replay of a drive stopped halfway (between two launches, the vehicle at
+# rest and the clutch open) and resumed from its learned-state file ends with the same table
+# as one uninterrupted replay. Also: a corrupt state file is moved aside and reported.
+set -euo pipefail
+tcestd=$1 tcsim=$2 src=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# The example configuration with the touchpoint overrides of docs/touchpoint.md: without them
+# no touchpoint estimate exists on tcsim, hence no F_N and nothing for the table to learn.
+cfg=$work/vehicle.yaml
+sed -e '0,/motor_voltage_max_v:/s/motor_voltage_max_v: *[^ #]*/motor_voltage_max_v: 12/' \
+    -e '0,/min_vehicle_speed_mps:/s/min_vehicle_speed_mps: *[^ #]*/min_vehicle_speed_mps: 0.3/' \
+    -e 's/slip_min_rpm: *[^ #]*/slip_min_rpm: -1000/' \
+    -e 's/static_velocity_mps: *[^ #]*/static_velocity_mps: 2e-5/' \
+    -e 's/coulomb_per_load: *[^ #]*/coulomb_per_load: 0.46/' \
+    -e 's/stiction_per_load: *[^ #]*/stiction_per_load: 0.46/' \
+    -e 's/coulomb_n: *[^ #]*/coulomb_n: 0/' -e 's/stiction_n: *[^ #]*/stiction_n: 0/' \
+    -e 's/viscous_n_s_per_m: *[^ #]*/viscous_n_s_per_m: 0/' \
+    -e "s|^dbc: *\(.*\)|dbc: $src/config/examples/\1|" \
+    "$src/config/examples/example_4wd.yaml" >"$cfg"
+sed 's/^repeat: 60/repeat: 6/; s/^name: wear-50/name: wear-6/' \
+  "$src/tools/tcsim/scenarios/wear-50.yaml" >"$work/wear-6.yaml"
+"$tcsim" --scenario "$work/wear-6.yaml" --seed 1 --config "$src/config/examples/example_4wd.yaml" --out "$work/drive.log" >/dev/null
+# Split at the middle of the third launch's rest (the 10 s stop segment ends each launch):
+# the launch cycle is 1.5 + 6 + 3 + 3 s and a stop of a few seconds.
+first=$(head -1 "$work/drive.log" | sed 's/^(\([0-9.]*\)).*/\1/')
+"$tcestd" replay "$work/drive.log" -c "$cfg" --quiet --csv "$work/full.csv" --state "$work/full.state"
+# The split: the first tick after 3 launches where the clutch is open and the car stands still.
+split_t=$(awk -F, -v t0="$first" 'NR > 1 && $12 == 1 && ($9 == "nan" || $9 < 0.05) && $1 - t0 > 3 * 13.5 + 4 { print $1 - t0; exit }' "$work/full.csv")
+[ -n "$split_t" ]
+awk -v t="$(echo "$first + $split_t" | bc -l)" '{ s = substr($1, 2, length($1) - 2); if (s + 0 < t + 0) print > "'"$work/a.log"'"; else print > "'"$work/b.log"'" }' "$work/drive.log"
+"$tcestd" replay "$work/a.log" -c "$cfg" --quiet --state "$work/resumed.state"
+"$tcestd" replay "$work/b.log" -c "$cfg" --state "$work/resumed.state" >"$work/b.txt"
+grep -q "learned state restored" "$work/b.txt"
+# The table must have learned something, or the equality says nothing.
+grep '^  table' "$work/b.txt" | grep -qv '; 0 updates' 
+"$tcestd" replay "$work/drive.log" -c "$cfg" >"$work/full.txt"
+full=$(grep '^  table' "$work/full.txt")
+resumed=$(grep '^  table' "$work/b.txt")
+echo "uninterrupted: $full"
+echo "resumed:       $resumed"
+[ "$full" = "$resumed" ]
+# A corrupt file: moved aside, reported, defaults used, the bad copy kept.
+printf 'garbage' >"$work/bad.state"
+"$tcestd" replay "$work/a.log" -c "$cfg" --quiet --state "$work/bad.state" 2>"$work/err.txt"
+grep -q "moved aside" "$work/err.txt"
+ls "$work"/bad.state.bad-* >/dev/null
+echo "state resume: the same table after stop and resume at t = $split_t s"

@@ -1,0 +1,214 @@
+// The learned-state file: round trip, corruption (truncated, flipped bit, wrong version, other
+// node axis, other vehicle) moved aside and never overwritten, and the killer test: a child
+// process saving in a loop is SIGKILLed at random points hundreds of times; afterwards the file
+// always loads and holds either the old or a newer complete state.
+#include <catch2/catch.hpp>
+
+#include <dirent.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tcestd/daemon/learned_state.hpp"
+
+using namespace tcestd;
+
+namespace {
+
+std::string temp_dir() {
+  char tmpl[] = "/tmp/tcestd-state-XXXXXX";
+  REQUIRE(::mkdtemp(tmpl) != nullptr);
+  return tmpl;
+}
+
+// A state whose every value follows from its sequence number, so a mixed file shows.
+est::PipelineLearnedState state_for(std::uint64_t seq, std::size_t nodes = 4) {
+  est::PipelineLearnedState s;
+  s.touchpoint.theta_nm = 1.0 + double(seq);
+  s.touchpoint.samples = static_cast<std::uint32_t>(seq);
+  s.touchpoint.valid = true;
+  s.table.node_count = nodes;
+  for (std::size_t k = 0; k < nodes; ++k) {
+    s.table.nodes_rpm[k] = 5.0 * double(k);
+    s.table.theta[k] = 0.1 + 1e-6 * double(seq) + double(k);
+    s.table.r_diag[k] = 2.0 + double(seq);
+    s.table.r_off[k] = k + 1 < nodes ? 0.5 : 0.0;
+    s.table.counts[k] = static_cast<std::uint32_t>(seq + k);
+  }
+  s.table.residual_var = 1e-4;
+  s.table.updates = seq * 10;
+  s.engagements = seq;
+  return s;
+}
+
+bool consistent(const est::PipelineLearnedState& s, std::uint64_t seq) {
+  const est::PipelineLearnedState e = state_for(seq);
+  if (s.table.node_count != e.table.node_count || s.engagements != seq) return false;
+  for (std::size_t k = 0; k < e.table.node_count; ++k)
+    if (s.table.theta[k] != e.table.theta[k] || s.table.counts[k] != e.table.counts[k])
+      return false;
+  return s.touchpoint.theta_nm == e.touchpoint.theta_nm;
+}
+
+std::vector<char> read_file(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+void write_file(const std::string& p, const std::vector<char>& b) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  f.write(b.data(), std::streamsize(b.size()));
+}
+std::vector<std::string> list_dir(const std::string& d) {
+  std::vector<std::string> out;
+  DIR* dir = ::opendir(d.c_str());
+  while (dirent* e = ::readdir(dir))
+    if (e->d_name[0] != '.') out.emplace_back(e->d_name);
+  ::closedir(dir);
+  return out;
+}
+void remove_dir(const std::string& d) {
+  for (const auto& n : list_dir(d)) std::remove((d + "/" + n).c_str());
+  ::rmdir(d.c_str());
+}
+
+est::AdaptiveTableParams axis4() {
+  est::AdaptiveTableParams p;
+  for (std::size_t k = 0; k < 4; ++k) p.nodes_rpm[k] = 5.0 * double(k);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("CRC-32 is the IEEE one", "[state]") {
+  CHECK(daemon::crc32("123456789", 9) == 0xCBF43926u);  // the standard check value
+}
+
+TEST_CASE("a saved state loads back exactly", "[state]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::string err;
+  REQUIRE(daemon::save_learned_state(path, state_for(7), id, 7, err));
+  const auto l = daemon::load_learned_state(path, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kRestored);
+  CHECK(l.sequence == 7);
+  CHECK(consistent(l.state, 7));
+  CHECK(list_dir(dir).size() == 1);  // no temp file left
+  const auto none = daemon::load_learned_state(dir + "/absent", id);
+  CHECK(none.status == daemon::LearnedStateStatus::kNone);
+  remove_dir(dir);
+}
+
+TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  est::AdaptiveTableParams other_axis = axis4();
+  other_axis.nodes_rpm[3] = 20.0;
+  struct Case {
+    const char* name;
+    void (*spoil)(std::vector<char>&);
+    daemon::LearnedStateIdentity load_as;
+    const char* why;
+  };
+  const Case cases[] = {
+      {"truncated", [](std::vector<char>& b) { b.resize(b.size() - 9); }, id, "length"},
+      {"truncated header", [](std::vector<char>& b) { b.resize(20); }, id, "truncated"},
+      {"empty", [](std::vector<char>& b) { b.clear(); }, id, "truncated"},
+      {"flipped bit", [](std::vector<char>& b) { b[70] = char(b[70] ^ 0x10); }, id, "CRC"},
+      {"flipped header bit", [](std::vector<char>& b) { b[17] = char(b[17] ^ 1); }, id, "CRC"},
+      {"wrong version", [](std::vector<char>& b) { b[8] = 99; }, id, "version"},
+      {"bad magic", [](std::vector<char>& b) { b[0] = 'X'; }, id, "magic"},
+      {"other node axis", [](std::vector<char>&) {},
+       daemon::learned_state_identity("car", other_axis), "axis"},
+      {"other vehicle", [](std::vector<char>&) {}, daemon::learned_state_identity("van", axis4()),
+       "vehicle"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    const std::string dir = temp_dir();
+    const std::string path = dir + "/learned.state";
+    std::string err;
+    REQUIRE(daemon::save_learned_state(path, state_for(3), id, 3, err));
+    std::vector<char> b = read_file(path);
+    c.spoil(b);
+    write_file(path, b);
+    const auto l = daemon::load_learned_state(path, c.load_as);
+    CHECK(l.status == daemon::LearnedStateStatus::kMovedAside);
+    CHECK(l.message.find(c.why) != std::string::npos);
+    // Moved aside with a timestamped name, byte for byte; the path is free for a new save.
+    REQUIRE_FALSE(l.moved_to.empty());
+    CHECK(l.moved_to.find(".bad-") != std::string::npos);
+    CHECK(read_file(l.moved_to) == b);
+    CHECK(list_dir(dir).size() == 1);
+    // A second bad file in the same second gets its own name: nothing is overwritten.
+    write_file(path, b);
+    const auto l2 = daemon::load_learned_state(path, c.load_as);
+    CHECK(l2.moved_to != l.moved_to);
+    CHECK(list_dir(dir).size() == 2);
+    remove_dir(dir);
+  }
+}
+
+TEST_CASE("the estimators' own check rejects a state (R not positive definite)", "[state]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  est::AdaptiveTableParams p = axis4();
+  const auto id = daemon::learned_state_identity("car", p);
+  est::PipelineLearnedState s = state_for(1);
+  s.table.r_diag[1] = -1.0;
+  std::string err;
+  REQUIRE(daemon::save_learned_state(path, s, id, 1, err));
+  auto accept = [](const est::PipelineLearnedState& st, void* ctx) {
+    est::AdaptiveTable t(*static_cast<est::AdaptiveTableParams*>(ctx));
+    return t.set_state(st.table);
+  };
+  const auto l = daemon::load_learned_state(path, id, accept, &p);
+  CHECK(l.status == daemon::LearnedStateStatus::kMovedAside);
+  remove_dir(dir);
+}
+
+TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[state][killer]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::string err;
+  REQUIRE(daemon::save_learned_state(path, state_for(1), id, 1, err));
+  std::uint64_t old_seq = 1;
+  std::mt19937 rng(2026);
+  std::uniform_int_distribution<int> delay_us(0, 3000);
+  const auto t0 = std::chrono::steady_clock::now();
+  int kills = 0, advanced = 0;
+  for (int round = 0; round < 600; ++round) {
+    const pid_t child = ::fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+      // The writer: the real save path, as fast as it goes, until killed.
+      std::string e;
+      for (std::uint64_t s = old_seq + 1;; ++s) daemon::save_learned_state(path, state_for(s), id, s, e);
+    }
+    ::usleep(static_cast<useconds_t>(delay_us(rng)));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    ++kills;
+    const auto l = daemon::load_learned_state(path, id);
+    INFO("round " << round << ": " << l.message);
+    REQUIRE(l.status == daemon::LearnedStateStatus::kRestored);
+    REQUIRE(l.sequence >= old_seq);      // the old state or a newer one, never older
+    REQUIRE(consistent(l.state, l.sequence));  // and whole: never a mix of two
+    if (l.sequence > old_seq) ++advanced;
+    old_seq = l.sequence;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  WARN("killer test: " << kills << " kills in " << s << " s, the state advanced in " << advanced
+                       << " rounds, last sequence " << old_seq);
+  CHECK(advanced > 0);
+  remove_dir(dir);
+}

@@ -1,0 +1,256 @@
+// Chapter 6: direct mu (6.1)-(6.3) and the RLS adaptive table (6.4)-(6.12): the Thomas-solved
+// information form against the dense-covariance RLS (6.11), convergence on a synthetic mu
+// curve, clamping, regularization of unexcited nodes over a long run, the SD, no allocation.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include "tcestd/estimators/friction/adaptive_table.hpp"
+#include "tcestd/estimators/friction/mu_direct.hpp"
+#include "tcestd/estimators/pipeline.hpp"
+
+namespace {
+std::atomic<long> g_allocs{0};
+}
+void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace tcestd::est;
+
+namespace {
+
+// tcsim's true mu at 60 degC (docs/tcsim.md): 0.095, 0.107, 0.115, 0.118 at 0/5/10/15 rpm.
+double true_mu(double s) {
+  return 0.095 + (0.122 - 0.095) * (1.0 - std::exp(-s / 6.0)) + 1e-4 * s;
+}
+
+// The dense-covariance RLS of (6.11) with phi of (6.7), the reference.
+struct DenseRls {
+  Eigen::MatrixXd P;
+  Eigen::VectorXd theta;
+  double beta;
+  DenseRls(std::size_t n, double theta0, double r0, double b)
+      : P(Eigen::MatrixXd::Identity(long(n), long(n)) / r0),
+        theta(Eigen::VectorXd::Constant(long(n), theta0)),
+        beta(b) {}
+  void update(const Eigen::VectorXd& phi, double y) {
+    const Eigen::VectorXd pphi = P * phi;
+    const Eigen::VectorXd L = pphi / (beta + phi.dot(pphi));  // eq. (6.11)
+    theta += L * (y - phi.dot(theta));
+    P = (P - L * pphi.transpose()) / beta;
+    P = 0.5 * (P + P.transpose());
+  }
+};
+
+Eigen::VectorXd phi_of(const AdaptiveTable& t, double x) {
+  std::size_t i = 0;
+  double r = 0.0;
+  std::uint8_t f = 0;
+  t.locate(x, i, r, f);
+  Eigen::VectorXd phi = Eigen::VectorXd::Zero(long(t.params().node_count));
+  phi[long(i)] = 1.0 - r;
+  phi[long(i) + 1] = r;
+  return phi;
+}
+
+}  // namespace
+
+TEST_CASE("Thomas-solved table agrees with the dense-covariance RLS (6.11) to 1e-9",
+          "[friction][table]") {
+  for (double beta : {1.0, 0.999, 0.98}) {
+    for (std::size_t n : {std::size_t{4}, std::size_t{9}, std::size_t{64}}) {
+      if (beta < 0.99 && n > 4) continue;  // 64 nodes in a 50-sample window: P is ill-posed
+      AdaptiveTableParams p;
+      p.node_count = n;
+      for (std::size_t k = 0; k < n; ++k) p.nodes_rpm[k] = 15.0 * double(k) / double(n - 1);
+      p.forgetting = beta;
+      p.floor_information = 0.0;  // the text's (6.10) exactly
+      p.initial_information = 1.0;
+      AdaptiveTable table(p);
+      DenseRls ref(n, p.initial_value, p.initial_information, beta);
+      std::mt19937 rng(42);
+      std::uniform_real_distribution<double> xs(-1.0, 17.0);
+      std::normal_distribution<double> noise(0.0, 0.003);
+      for (int k = 0; k < 3000; ++k) {
+        const double x = xs(rng);
+        const double y = true_mu(std::fabs(x)) + noise(rng);
+        ref.update(phi_of(table, std::fabs(x)), y);
+        table.step(AdaptiveTableInput{x, y, true});
+      }
+      double worst = 0.0;
+      for (std::size_t k = 0; k < n; ++k)
+        worst = std::max(worst, std::fabs(table.state().theta[k] - ref.theta[long(k)]));
+      INFO("beta " << beta << ", n " << n);
+      CHECK(worst < 1e-9);
+      // The information matrix is the inverse of the reference covariance.
+      Eigen::MatrixXd R = Eigen::MatrixXd::Zero(long(n), long(n));
+      for (std::size_t k = 0; k < n; ++k) {
+        R(long(k), long(k)) = table.state().r_diag[k];
+        if (k + 1 < n) R(long(k), long(k) + 1) = R(long(k) + 1, long(k)) = table.state().r_off[k];
+      }
+      const double scale = R.norm();
+      CHECK((R * ref.P - Eigen::MatrixXd::Identity(long(n), long(n))).norm() < 1e-6 * scale);
+    }
+  }
+}
+
+TEST_CASE("with the floor the table matches a dense information-form solve", "[friction][table]") {
+  AdaptiveTableParams p;  // 0/5/10/15 rpm, beta 0.999, lambda_0 = 1
+  AdaptiveTable table(p);
+  const long n = 4;
+  Eigen::MatrixXd R = Eigen::MatrixXd::Identity(n, n) * p.initial_information;
+  Eigen::VectorXd th = Eigen::VectorXd::Constant(n, p.initial_value);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> xs(0.0, 15.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double x = xs(rng), y = true_mu(x);
+    const Eigen::VectorXd phi = phi_of(table, x);
+    // eq. (6.10'): R = beta R + (1 - beta) lambda_0 I + phi phi^T; Theta += R^-1 phi e.
+    R = p.forgetting * R + (1.0 - p.forgetting) * p.floor_information * Eigen::MatrixXd::Identity(n, n) +
+        phi * phi.transpose();
+    th += R.ldlt().solve(phi) * (y - phi.dot(th));
+    table.step(AdaptiveTableInput{x, y, true});
+  }
+  for (long k = 0; k < n; ++k) CHECK(table.state().theta[std::size_t(k)] == Approx(th[k]).margin(1e-9));
+}
+
+TEST_CASE("the table converges to a synthetic mu curve at its nodes", "[friction][table]") {
+  AdaptiveTableParams p;
+  p.nodes_rpm = {0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0};
+  p.node_count = 8;
+  AdaptiveTable table(p);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> xs(0.0, 15.0);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  for (int k = 0; k < 20000; ++k) {
+    const double x = xs(rng);
+    table.step(AdaptiveTableInput{x, true_mu(x) + noise(rng), true});
+  }
+  // A piecewise-linear least-squares fit of a smooth curve: within the interpolation error
+  // (about 1e-3 for this curvature and spacing) plus noise.
+  for (std::size_t k = 0; k < p.node_count; ++k)
+    CHECK(table.state().theta[k] == Approx(true_mu(p.nodes_rpm[k])).margin(2.5e-3));
+  // The reported SD is consistent with the spread about the curve (within a factor 3).
+  const AdaptiveTableOutput q = table.query(7.0);
+  CHECK(q.valid);
+  CHECK(q.sd > 0.0);
+  CHECK(q.sd < 3.0 * 0.005);
+  for (std::size_t k = 0; k < p.node_count; ++k) CHECK(table.state().counts[k] > 0);
+}
+
+TEST_CASE("samples outside the axis are clamped to the end segments", "[friction][table]") {
+  AdaptiveTable table{AdaptiveTableParams{}};
+  std::size_t i = 9;
+  double r = -1.0;
+  std::uint8_t f = 0;
+  table.locate(40.0, i, r, f);
+  CHECK(i == 2);
+  CHECK(r == 1.0);
+  CHECK((f & table_flag::kClampedHigh) != 0);
+  f = 0;
+  table.locate(-3.0, i, r, f);
+  CHECK(i == 0);
+  CHECK(r == 0.0);
+  CHECK((f & table_flag::kClampedLow) != 0);
+  table.locate(7.5, i, r, f);  // eq. (6.4) as corrected: (x - x_i)/(x_{i+1} - x_i)
+  CHECK(i == 1);
+  CHECK(r == Approx(0.5));
+  // Learning at 40 rpm teaches only the last node; no extrapolation.
+  for (int k = 0; k < 500; ++k) table.step(AdaptiveTableInput{40.0, 0.13, true});
+  CHECK(table.state().theta[3] == Approx(0.13).margin(1e-4));
+  CHECK(table.state().theta[0] == Approx(0.11).margin(1e-12));
+  CHECK(table.state().counts[3] == 500);
+  CHECK(table.state().counts[0] == 0);
+  const AdaptiveTableOutput q = table.query(40.0);
+  CHECK(q.value == Approx(0.13).margin(1e-4));
+  // NaN is rejected at the door.
+  const AdaptiveTableOutput bad = table.step(AdaptiveTableInput{std::nan(""), 0.1, true});
+  CHECK((bad.flags & table_flag::kRejected) != 0);
+  CHECK(table.state().updates == 500);
+}
+
+TEST_CASE("unexcited nodes neither wind up nor drift over a long run", "[friction][table]") {
+  AdaptiveTableParams p;
+  p.nodes_rpm = {0.0, 5.0, 10.0, 15.0, 30.0, 60.0};
+  p.node_count = 6;
+  p.forgetting = 0.99;  // strong forgetting: the text's (6.10) would lose node 5 within minutes
+  AdaptiveTable table(p);
+  AdaptiveTableParams q = p;
+  q.floor_information = 0.0;
+  AdaptiveTable bare(q);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> xs(0.0, 10.0);  // only nodes 0-2 are ever excited
+  std::normal_distribution<double> noise(0.0, 0.004);
+  // Ten million samples: about eight years of a few slip seconds a day at 100 Hz.
+  for (int k = 0; k < 2'000'000; ++k) {
+    const double x = xs(rng), y = true_mu(x) + noise(rng);
+    table.step(AdaptiveTableInput{x, y, true});
+    bare.step(AdaptiveTableInput{x, y, true});
+  }
+  const AdaptiveTableState& s = table.state();
+  // Floor: node 4, 5 information stays at lambda_0, their value at the prior.
+  CHECK(s.r_diag[4] == Approx(p.floor_information).epsilon(1e-6));
+  CHECK(s.r_diag[5] == Approx(p.floor_information).epsilon(1e-6));
+  CHECK(s.theta[5] == Approx(p.initial_value).margin(1e-9));
+  CHECK(std::fabs(s.theta[4] - p.initial_value) < 1e-3);
+  CHECK(std::isfinite(table.query(60.0).sd));
+  // Condition bound of (6.10'): R >= lambda_0 I, so every pivot is at least lambda_0 - ...
+  for (std::size_t k = 0; k < 6; ++k) CHECK(s.r_diag[k] >= p.floor_information * 0.999999);
+  // Without the floor the unexcited information has decayed to nothing: the wind-up.
+  CHECK(bare.state().r_diag[5] < 1e-100);
+  // Excited nodes are still learned.
+  CHECK(s.theta[1] == Approx(true_mu(5.0)).margin(3e-3));
+}
+
+TEST_CASE("direct mu (6.3) only while slipping above the force floor, else held", "[friction][mu]") {
+  MuDirect mu{MuDirectParams{}};
+  const double arm = 12.0 * 0.062;  // n_c R_ceff, (6.2): (0.054 + 0.070)/2
+  MuDirectOutput o = mu.step(MuDirectInput{0, 0.11 * arm * 4000.0, true, 4000.0, true, 8.0, true});
+  CHECK(o.fresh);
+  CHECK(o.mu == Approx(0.11));
+  o = mu.step(MuDirectInput{1, 200.0, true, 100.0, true, 8.0, true});  // F_N below the floor
+  CHECK_FALSE(o.fresh);
+  CHECK((o.flags & mu_flag::kLowForce) != 0);
+  CHECK((o.flags & mu_flag::kHeld) != 0);
+  CHECK(o.mu == Approx(0.11));
+  o = mu.step(MuDirectInput{2, 400.0, true, 4000.0, true, 0.0, false});  // locked
+  CHECK((o.flags & mu_flag::kNotSlipping) != 0);
+  CHECK(o.valid);
+  o = mu.step(MuDirectInput{3, 4000.0, true, 4000.0, true, 8.0, true});  // mu 1.3: implausible
+  CHECK((o.flags & mu_flag::kImplausible) != 0);
+  CHECK(o.mu == Approx(0.11));
+  mu.reset();
+  o = mu.step(MuDirectInput{4, 400.0, false, 4000.0, true, 8.0, true});
+  CHECK_FALSE(o.valid);
+  CHECK((o.flags & mu_flag::kNoTorque) != 0);
+}
+
+TEST_CASE("no allocation in the table step", "[friction][alloc]") {
+  AdaptiveTableParams p;
+  p.node_count = 64;
+  for (std::size_t k = 0; k < 64; ++k) p.nodes_rpm[k] = double(k);
+  AdaptiveTable table(p);
+  MuDirect mu{MuDirectParams{}};
+  table.step(AdaptiveTableInput{1.0, 0.1, true});
+  const long before = g_allocs.load();
+  double sum = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    const MuDirectOutput m = mu.step(MuDirectInput{k, 300.0, true, 4000.0, true, 8.0, true});
+    sum += table.step(AdaptiveTableInput{std::fmod(0.37 * k, 70.0), m.mu, m.fresh}).value;
+  }
+  CHECK(g_allocs.load() == before);
+  CHECK(std::isfinite(sum));
+}
