@@ -56,3 +56,5 @@ if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
+add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
