@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Stop and resume: a replay of a drive stopped halfway (between two launches, the vehicle at
-# rest and the clutch open) and resumed from its learned-state file ends with the same table
+# Stop and resume: a replay of a drive stopped between two launches (the vehicle at rest, the
+# clutch open, the table already taught) and resumed from its learned-state file ends with the same table
 # as one uninterrupted replay. Also: a corrupt state file is moved aside and reported.
 set -euo pipefail
 tcestd=$1 tcsim=$2 src=$3
@@ -26,11 +26,16 @@ sed 's/^repeat: 60/repeat: 6/; s/^name: wear-50/name: wear-6/' \
 # the launch cycle is 1.5 + 6 + 3 + 3 s and a stop of a few seconds.
 first=$(head -1 "$work/drive.log" | sed 's/^(\([0-9.]*\)).*/\1/')
 "$tcestd" replay "$work/drive.log" -c "$cfg" --quiet --csv "$work/full.csv" --state "$work/full.state"
-# The split: the first tick after 3 launches where the clutch is open and the car stands still.
-split_t=$(awk -F, -v t0="$first" 'NR > 1 && $12 == 1 && ($9 == "nan" || $9 < 0.05) && $1 - t0 > 3 * 13.5 + 4 { print $1 - t0; exit }' "$work/full.csv")
+# The split: the first tick, after the table has first learned (column 29, table_flags bit 0)
+# and a second has passed, where the clutch is open and the car stands still.
+split_t=$(awk -F, -v t0="$first" 'NR > 1 && !learned && $29 % 2 == 1 { learned = $1 }
+  NR > 1 && learned && $1 - learned > 1 && $12 == 1 && ($9 == "nan" || $9 < 0.05) { print $1 - t0; exit }' "$work/full.csv")
 [ -n "$split_t" ]
 awk -v t="$(echo "$first + $split_t" | bc -l)" '{ s = substr($1, 2, length($1) - 2); if (s + 0 < t + 0) print > "'"$work/a.log"'"; else print > "'"$work/b.log"'" }' "$work/drive.log"
-"$tcestd" replay "$work/a.log" -c "$cfg" --quiet --state "$work/resumed.state"
+"$tcestd" replay "$work/a.log" -c "$cfg" --state "$work/resumed.state" >"$work/a.txt"
+# The table has learned before the stop, so the file carries something to resume from.
+grep '^  table' "$work/a.txt" | grep -qv '; 0 updates'
+echo "stopped:       $(grep '^  table' "$work/a.txt")"
 "$tcestd" replay "$work/b.log" -c "$cfg" --state "$work/resumed.state" >"$work/b.txt"
 grep -q "learned state restored" "$work/b.txt"
 # The table must have learned something, or the equality says nothing.
@@ -41,6 +46,8 @@ resumed=$(grep '^  table' "$work/b.txt")
 echo "uninterrupted: $full"
 echo "resumed:       $resumed"
 [ "$full" = "$resumed" ]
+# And bit for bit: the payloads (after the 48-byte header, whose sequence differs) are equal.
+cmp <(tail -c +49 "$work/full.state") <(tail -c +49 "$work/resumed.state")
 # A corrupt file: moved aside, reported, defaults used, the bad copy kept.
 printf 'garbage' >"$work/bad.state"
 "$tcestd" replay "$work/a.log" -c "$cfg" --quiet --state "$work/bad.state" 2>"$work/err.txt"
