@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -211,4 +212,28 @@ TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[sta
                        << " rounds, last sequence " << old_seq);
   CHECK(advanced > 0);
   remove_dir(dir);
+}
+
+#include "tcestd/daemon/output_frames.hpp"
+
+TEST_CASE("the friction frame sits at base_id + 5 and carries the table's outputs", "[state][can]") {
+  config::OutputConfig oc;
+  daemon::OutputFrames frames(oc);
+  est::Outputs o;
+  o.mu_table = 0.11234;
+  o.mu_table_sd = 0.000321;
+  o.t_c_table_nm = 412.5;
+  o.t_c_fused_nm = -20.25;
+  o.valid_bits = est::valid::kMuTable | est::valid::kTableTorque;  // fused not valid
+  daemon::HealthCounters h;
+  h.learned_state = static_cast<std::uint8_t>(daemon::LearnedStateStatus::kMovedAside);
+  std::array<can::Frame, daemon::kOutputFrameCount> f{};
+  frames.encode(o, h, f);
+  CHECK(f[4].id == oc.base_id + 5);
+  CHECK(f[3].id == oc.base_id + 3);
+  CHECK(frames.decode(f, "TcMuTable") == Approx(0.11234).margin(1e-5));
+  CHECK(frames.decode(f, "TcMuTableSd") == Approx(0.000321).margin(1e-6));
+  CHECK(frames.decode(f, "TcTorqueTable") == Approx(412.5));
+  CHECK(std::isnan(frames.decode(f, "TcTorqueFused")));
+  CHECK(frames.decode(f, "TcLearnedState") == 2.0);
 }
