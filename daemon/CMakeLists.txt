@@ -8,6 +8,7 @@ add_library(tcestd_daemon_core
   src/calibrate.cpp
   src/calibrate_actuator.cpp
   src/replay.cpp
+  src/learned_state.cpp
   src/live.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC

@@ -17,7 +17,7 @@
 namespace tcestd::config {
 
 /// Frames published from outputs.base_id: TORQUE, SPEED, CLUTCH, HEALTH, BUS.
-inline constexpr std::uint32_t kOutputFrameCount = 5;
+inline constexpr std::uint32_t kOutputFrameCount = 6;  // torque, speed, clutch, health, bus, friction
 
 /// Where an input role's value lives on the bus, and how to turn it into SI.
 struct SignalSource {
