@@ -36,9 +36,9 @@ tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tces
 
 # Estimators (Ch. 4-5): the torque models and the EKF with unknown input.
 tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
-tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint.cpp LIBS tcestd::estimators)
-tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
 
 
 # tcsim, the plant simulator (issue 3).
@@ -69,7 +69,7 @@ endif()
 # cmake --install into a staging root: files where Debian expects them; the unit verified.
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})
 # Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
-tcestd_add_test(test_friction SOURCES friction/test_friction.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_friction SOURCES friction/test_friction.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state.cpp LIBS tcestd::daemon_core)
 if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh

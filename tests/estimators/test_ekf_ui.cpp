@@ -12,37 +12,11 @@
 #include <random>
 #include <vector>
 
+#include "../support/counting_new.hpp"
 #include "plant.hpp"
 #include "tcestd/estimators/pipeline.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 
-// A replacement global operator new that counts while armed: step() must not reach the heap.
-namespace {
-std::atomic<bool> g_count_allocs{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_count_allocs.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-// The nothrow forms too (Catch2 allocates with them): every form must pair with the
-// malloc/free above, or a sanitizer build reports new/free mismatches.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace tcestd;
 using namespace tcestd::est;
@@ -420,12 +394,11 @@ TEST_CASE("step() allocates nothing", "[ekf][alloc]") {
   Pipeline pipe(rig.params);
   EkfUi f(tuned());
   for (int i = 0; i < 50; ++i) pipe.step(rig.next());  // warm-up
-  g_allocs = 0;
-  g_count_allocs = true;
+  REQUIRE(tcestd::test::allocation_counting_active());
+  tcestd::test::AllocationScope allocations;
   for (int i = 0; i < 2000; ++i) {
     pipe.step(rig.next());
     f.step(input(i, 20.0 + 1e-3 * i, 20.5 + 1e-3 * i, 8.0 + 4e-4 * i, 900.0));
   }
-  g_count_allocs = false;
-  REQUIRE(g_allocs.load() == 0);
+  REQUIRE(allocations.count() == 0);
 }

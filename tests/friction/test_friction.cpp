@@ -13,32 +13,8 @@
 #include "tcestd/estimators/friction/adaptive_table.hpp"
 #include "tcestd/estimators/friction/mu_direct.hpp"
 #include "tcestd/estimators/pipeline.hpp"
+#include "../support/counting_new.hpp"
 
-namespace {
-std::atomic<long> g_allocs{0};
-}
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-// The nothrow forms too (Catch2 allocates with them): every form must pair with the
-// malloc/free above, or a sanitizer build reports new/free mismatches.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace tcestd::est;
 
@@ -257,12 +233,13 @@ TEST_CASE("no allocation in the table step", "[friction][alloc]") {
   AdaptiveTable table(p);
   MuDirect mu{MuDirectParams{}};
   table.step(AdaptiveTableInput{1.0, 0.1, true});
-  const long before = g_allocs.load();
+  REQUIRE(tcestd::test::allocation_counting_active());
+  tcestd::test::AllocationScope allocations;
   double sum = 0.0;
   for (int k = 0; k < 5000; ++k) {
     const MuDirectOutput m = mu.step(MuDirectInput{k, 300.0, true, 4000.0, true, 8.0, true});
     sum += table.step(AdaptiveTableInput{std::fmod(0.37 * k, 70.0), m.mu, m.fresh}).value;
   }
-  CHECK(g_allocs.load() == before);
+  CHECK(allocations.count() == 0);
   CHECK(std::isfinite(sum));
 }

@@ -1,4 +1,4 @@
-// No heap allocation inside step(): a replacement global operator new counts every
+// No heap allocation inside step(): tests/support/counting_new.cpp counts every
 // allocation of this test program; the pipeline with each touchpoint scheme runs many ticks
 // after a warm-up and the count must not move.
 #include <catch2/catch.hpp>
@@ -9,33 +9,8 @@
 #include <new>
 
 #include "tcestd/estimators/pipeline.hpp"
+#include "../support/counting_new.hpp"
 
-namespace {
-std::atomic<long> g_allocs{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-// The nothrow forms too (Catch2 allocates with them): every form must pair with the
-// malloc/free above, or a sanitizer build reports new/free mismatches.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return operator new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace tcestd::est;
 
@@ -66,14 +41,15 @@ TEST_CASE("no allocation in the pipeline step with any touchpoint scheme", "[tou
     p.configured_inputs = ~0u;
     Pipeline pipe(p);
     for (int k = 0; k < 100; ++k) (void)pipe.step(snapshot(k));  // warm-up
-    const long before = g_allocs.load();
+    REQUIRE(tcestd::test::allocation_counting_active());
+    tcestd::test::AllocationScope allocations;
     double sum = 0.0;
     for (int k = 100; k < 20100; ++k) {
       const Outputs o = pipe.step(snapshot(k));
       sum += std::isfinite(o.x_ct_m) ? o.x_ct_m : 0.0;
     }
-    const long after = g_allocs.load();
+    const long count = allocations.count();
     INFO("scheme " << static_cast<int>(scheme) << ", checksum " << sum);
-    CHECK(after - before == 0);
+    CHECK(count == 0);
   }
 }
