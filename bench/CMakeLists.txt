@@ -15,3 +15,15 @@ add_executable(bench_tcsim bench_tcsim.cpp)
 target_link_libraries(bench_tcsim PRIVATE tcestd::tcsim benchmark::benchmark)
 target_compile_definitions(bench_tcsim PRIVATE TCESTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tcestd_warnings(bench_tcsim)
+
+# The whole pipeline per tick on a recorded drive (tools/report's performance table): ns per
+# tick, instructions per tick under callgrind (--ticks=N), heap allocations per tick after
+# warm-up (--allocs, malloc counted by the daemon's alloc_count.cpp; not with sanitizers,
+# which own malloc).
+add_executable(bench_pipeline bench_pipeline.cpp)
+if(NOT TCESTD_SANITIZE)
+  target_sources(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/daemon/src/alloc_count.cpp)
+endif()
+target_link_libraries(bench_pipeline PRIVATE tcestd::daemon_core benchmark::benchmark)
+target_compile_definitions(bench_pipeline PRIVATE TCESTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+tcestd_warnings(bench_pipeline)
