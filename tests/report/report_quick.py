@@ -62,7 +62,7 @@ def main():
         need("Tables 4.2", lambda rows: len(rows) == 4 and all(finite(r[1]) and finite(r[3]) for r in rows),
              "a model without a finite overtaken RMSE % and AMSE")
         need("6.4", lambda rows: finite(rows[0][1]) and finite(rows[0][2]), "the table-vs-T_f AMSE/RMSE is not finite")
-        need("Robustness", lambda rows: len(rows) >= 2 and all(finite(r[1]) and finite(r[4]) and finite(r[5]) for r in rows),
+        need("Robustness", lambda rows: len(rows) >= 2 and all(finite(r[1]) and finite(r[5]) and finite(r[6]) for r in rows),
              "a fault row without a finite error, withheld or flagged time")
         need("Performance", lambda rows: all(finite(r[1]) for r in rows if r[0].startswith(("whole", "heap", "peak RSS of tcestd replay", "tcestd replay", "ratio"))),
              "a performance figure is not a number")
