@@ -78,8 +78,9 @@ endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 
-# tools/report in quick mode on short drives: every table present with finite figures.
-if(NOT TCESTD_SANITIZE)
+# tools/report in quick mode on short drives: every table present with finite figures. It
+# needs bench_pipeline (the performance table), so it exists where the benchmarks are built.
+if(TCESTD_BUILD_BENCH AND NOT TCESTD_SANITIZE)
   add_test(NAME report_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/report_quick.py
            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(report_quick PROPERTIES TIMEOUT 180)
