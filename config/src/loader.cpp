@@ -843,9 +843,16 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
 
   MapView ek(e.ctx(), e.take("ekf_ui"), "estimators.ekf_ui");
   est::EkfUiParams& f = p.ekf;
+  choice(ek, "input_model",
+         std::array<std::pair<const char*, est::EkfInputModel>, 2>{
+             {{"unknown_input", est::EkfInputModel::kUnknownInput},
+              {"random_walk", est::EkfInputModel::kRandomWalk}}},
+         f.input_model);
   number(ek, "process_sd_w_f_radps", f.process_sd_w_f_radps, Check::kPositive);
   number(ek, "process_sd_w_r_radps", f.process_sd_w_r_radps, Check::kPositive);
   number(ek, "process_sd_v_mps", f.process_sd_v_mps, Check::kPositive);
+  number(ek, "process_sd_t_f_nm", f.process_sd_t_f_nm, Check::kPositive);
+  number(ek, "initial_sd_t_f_nm", f.initial_sd_t_f_nm, Check::kPositive);
   number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, Check::kPositive);
   number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, Check::kPositive);
   number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, Check::kPositive);

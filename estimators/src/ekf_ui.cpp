@@ -207,6 +207,9 @@ void EkfUi::initialize(const EkfUiInput& in) {
   x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
   x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
   p_cov_ = p0_;
+  p_aug_.setZero();
+  p_aug_.topLeftCorner<kNx, kNx>() = p0_;
+  p_aug_(kZTf, kZTf) = p_.initial_sd_t_f_nm * p_.initial_sd_t_f_nm;
   d_ = p_.initial_torque_nm;
   rejections_ = 0;
   initialized_ = true;
@@ -249,6 +252,7 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
     dt = std::clamp(dt, 0.5 * ts, 2.0 * ts);
     out.status |= ekf_status::kDtClamped;
   }
+  if (p_.input_model == EkfInputModel::kRandomWalk) return step_random_walk(in, dt, out);
 
   // Stage 3: prediction (5.27) and covariance prediction (5.28) first line, linearised at the
   // last estimate (5.16)-(5.19), over the known inputs of the interval's start (forward Euler).
@@ -311,6 +315,107 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
 
   out.t_f_nm = c.d;
   out.t_f_sd_nm = std::sqrt(c.d_var);
+  out.x = x_;
+  out.sd = p_cov_.diagonal().cwiseSqrt();
+  out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);
+  return out;
+}
+
+// The random-walk input model (docs/torque.md, a deviation from (5.26)-(5.31)): T_f is the
+// fourth state. z_k = [x_k, u_1,k-1] holds the input of the interval that ended at the last
+// measurement (the same timing as the unknown-input estimate); the interval's input is
+// u_1,k = u_1,k-1 + eta, var(eta) = q_T, and x_k+1 = f(x_k, u_1,k) with the discretised model
+// (A.1)-(A.3) (here the implicit step): linearised, x_k+1 = f(x_k, u_1,k-1) + B eta, so
+// z_p = [f(x, u_old), u_old], A_z = [[A, B], [0, 1]], P_p = A_z P A_z^T + diag(W, 0)
+// + q_T Gamma Gamma^T with Gamma = [B; 1]. Then the ordinary EKF correction (Joseph form).
+// As q_T -> infinity the prior on u_1,k is flat and the filter is the unknown-input one.
+EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput out) {
+  const Discrete m = discretise(p_.model, x_, d_, last_known_, dt, p_.floor_wheel_radps);
+  Mat4 a = Mat4::Zero();
+  a.topLeftCorner<kNx, kNx>() = m.a;
+  a.block<kNx, 1>(0, kZTf) = m.g;
+  a(kZTf, kZTf) = 1.0;
+  Vec4 gamma;
+  gamma << m.g, 1.0;
+  Mat4 p_pred = a * p_aug_ * a.transpose() +
+                (p_.process_sd_t_f_nm * p_.process_sd_t_f_nm) * (gamma * gamma.transpose());
+  p_pred.topLeftCorner<kNx, kNx>() += w_;
+  p_pred = 0.5 * (p_pred + p_pred.transpose());
+  Vec4 z_pred;
+  z_pred << m.f, d_;
+
+  Eigen::Matrix<double, kNy, kNz> c = Eigen::Matrix<double, kNy, kNz>::Zero();
+  c(kYWf, kWf) = 1.0;  // C of (5.14), with a zero column for T_f
+  c(kYVc, kVc) = 1.0;
+  const Vec2 y(in.w_f_radps, in.v_mps);
+  const Vec2 nu = y - c * z_pred;
+  const Mat2 s = c * p_pred * c.transpose() + v_;
+  // The speed's test, on the part of its innovation the w_f innovation does not explain (the
+  // conditional residual; with the unknown-input filter it is the part the input cannot).
+  const double s_ww = s(kYWf, kYWf);
+  const double res = nu[kYVc] - s(kYVc, kYWf) / s_ww * nu[kYWf];
+  const double var = s(kYVc, kYVc) - s(kYVc, kYWf) * s(kYWf, kYVc) / s_ww;
+  const double gate2 = p_.innovation_gate_sd * p_.innovation_gate_sd;
+  const double ratio = res * res / (gate2 * var);
+  const bool fuse_speed = std::isfinite(ratio) && ratio <= 1.0;
+  Eigen::Matrix<double, kNz, kNy> k = Eigen::Matrix<double, kNz, kNy>::Zero();
+  bool ok = s_ww > 0.0 && std::isfinite(s_ww) && var > 0.0;
+  if (ok && fuse_speed) {
+    const Eigen::LDLT<Mat2> ldlt(s);
+    ok = ldlt.info() == Eigen::Success && ldlt.isPositive();
+    if (ok) k = ldlt.solve(c * p_pred).transpose();  // K = P_p C^T S^-1 (S symmetric)
+  } else if (ok) {
+    k.col(kYWf) = p_pred.col(kWf) / s_ww;
+  }
+  Vec4 z = z_pred + k * nu;
+  const Mat4 i_kc = Mat4::Identity() - k * c;
+  Mat4 p_new = i_kc * p_pred * i_kc.transpose() + k * v_ * k.transpose();  // Joseph form
+  p_new = 0.5 * (p_new + p_new.transpose());
+  if (!ok || !z.allFinite() || !p_new.allFinite()) {
+    out.status |= ekf_status::kNumericalReset;
+    reset_pending_ = true;
+    return out;
+  }
+  out.meas[kYVc].innovation = res;
+  out.meas[kYVc].variance = var;
+  out.meas[kYVc].test_ratio = ratio;
+  out.meas[kYVc].rejected = !fuse_speed;
+  out.meas[kYVc].fused = fuse_speed;
+  out.meas[kYWf].innovation = nu[kYWf];
+  out.meas[kYWf].variance = s_ww;
+  out.meas[kYWf].test_ratio = nu[kYWf] * nu[kYWf] / (gate2 * s_ww);
+  out.meas[kYWf].fused = true;
+  if (!fuse_speed) {
+    out.status |= ekf_status::kSpeedRejected;
+    if (++rejections_ >= p_.max_consecutive_rejections) reset_pending_ = true;
+  } else {
+    rejections_ = 0;
+  }
+  x_ = z.head<kNx>();
+  if (x_[kWf] < p_.floor_wheel_radps || x_[kWr] < p_.floor_wheel_radps ||
+      x_[kVc] < p_.floor_speed_mps) {
+    x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
+    x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
+    x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
+    out.status |= ekf_status::kStateFloored;
+  }
+  for (int i = 0; i < kNz; ++i) {
+    const double v = p_new(i, i);
+    const double hi = i == kZTf ? 1e12 : p_.max_variance;  // T_f in (N m)^2
+    if (v < p_.min_variance || v > hi) {
+      const double sc = std::sqrt(std::clamp(v, p_.min_variance, hi) / std::max(v, 1e-300));
+      p_new.row(i) *= sc;
+      p_new.col(i) *= sc;
+      out.status |= ekf_status::kCovarianceClamped;
+    }
+  }
+  p_aug_ = p_new;
+  p_cov_ = p_aug_.topLeftCorner<kNx, kNx>();
+  d_ = z[kZTf];
+  last_time_ns_ = in.time_ns;
+  last_known_ = in.known;
+  out.t_f_nm = d_;
+  out.t_f_sd_nm = std::sqrt(p_aug_(kZTf, kZTf));
   out.x = x_;
   out.sd = p_cov_.diagonal().cwiseSqrt();
   out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);

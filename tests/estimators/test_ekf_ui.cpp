@@ -80,11 +80,12 @@ struct RunStats {
 };
 
 // The fine-step linear-tire plant (not the filter's discretisation) with measurement noise.
-RunStats run_plant(double (*t_f_of)(double), std::uint64_t seed) {
+RunStats run_plant(double (*t_f_of)(double), std::uint64_t seed,
+                   const EkfUiParams& params = tuned()) {
   test::LinearTirePlant pl;
   const double t_to = 900.0;
   pl.start(6.0, t_f_of(0.0), t_to);
-  EkfUi f(tuned());
+  EkfUi f(params);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 0.01);
   RunStats s;
@@ -127,6 +128,91 @@ TEST_CASE("EKF-UI recovers a ramped T_f from a linear-tire plant", "[ekf]") {
   WARN("mean error " << s.mean_err << " rms " << s.rms_err << " mean sd " << s.mean_sd);
   REQUIRE(std::fabs(s.mean_err) < 0.02 * s.mean_truth);  // within 2 % (it ran 1.3 % low)
   REQUIRE(s.rms_err < 2.0 * s.mean_sd);
+}
+
+EkfUiParams random_walk(double sd_t_f_nm) {
+  EkfUiParams p = tuned();
+  p.input_model = EkfInputModel::kRandomWalk;
+  p.process_sd_t_f_nm = sd_t_f_nm;
+  return p;
+}
+
+TEST_CASE("random-walk input model: constant and ramped T_f from a linear-tire plant", "[ekf][rw]") {
+  const RunStats c = run_plant([](double) { return 350.0; }, 11, random_walk(5.0));
+  WARN("constant: mean error " << c.mean_err << " rms " << c.rms_err << " mean sd " << c.mean_sd);
+  REQUIRE(std::fabs(c.mean_err) < 0.01 * 350.0);
+  REQUIRE(c.rms_err < 2.0 * c.mean_sd);
+  const RunStats u = run_plant([](double) { return 350.0; }, 11);
+  REQUIRE(c.rms_err < 0.5 * u.rms_err);  // the prior smooths what the inversion passes on
+  const RunStats r = run_plant([](double t) { return 100.0 + 80.0 * t; }, 12, random_walk(5.0));
+  WARN("ramp: mean error " << r.mean_err << " rms " << r.rms_err << " mean sd " << r.mean_sd);
+  // A random walk lags a ramp by about slope x its time constant (here -8 N m, 2.5 %).
+  REQUIRE(std::fabs(r.mean_err) < 0.03 * r.mean_truth);
+  REQUIRE(r.rms_err < 2.0 * r.mean_sd);
+}
+
+TEST_CASE("random-walk input model becomes the unknown-input filter as q_T grows", "[ekf][rw]") {
+  EkfUi ui(tuned()), rw(random_walk(1e6));
+  test::LinearTirePlant pl;
+  pl.start(8.0, 300.0, 900.0);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 0.01);
+  double worst = 0.0, worst_sd = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const EkfUiInput in = input(k, pl.w_f + n(rng), pl.w_r, pl.v + n(rng), 900.0);
+    const auto a = ui.step(in);
+    const auto b = rw.step(in);
+    if (k > 5) {
+      REQUIRE(a.valid);
+      REQUIRE(b.valid);
+      worst = std::max(worst, std::fabs(a.t_f_nm - b.t_f_nm) / a.t_f_sd_nm);
+      worst_sd = std::max(worst_sd, std::fabs(b.t_f_sd_nm / a.t_f_sd_nm - 1.0));
+    }
+    pl.advance(0.01, 300.0 + 50.0 * std::sin(0.03 * k), 900.0);
+  }
+  WARN("largest difference " << worst << " sigma, sigma ratio off by " << worst_sd);
+  REQUIRE(worst < 0.01);
+  REQUIRE(worst_sd < 0.01);
+}
+
+TEST_CASE("random-walk input model: sigma agrees with its error over many seeds", "[ekf][rw][statistics]") {
+  // Data from the filter's own model: x from (A.3) with W, T_f a random walk with q_T.
+  const EkfUiParams p = random_walk(10.0);
+  const ModelParams m = p.model;
+  int inside = 0, total = 0;
+  double z2 = 0.0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n(0.0, 1.0);
+    EkfUi f(p);
+    test::LinearTirePlant pl;
+    pl.start(8.0, 300.0, 900.0);
+    Vec3 x(pl.w_f, pl.w_r, pl.v);
+    const KnownInputs k{900.0, 0.0, 0.4, 0.4};
+    double t_f = 300.0 + 100.0 * n(rng);
+    for (int step = 0; step < 200; ++step) {
+      EkfUiInput in = input(step, x[kWf] + p.meas_sd_w_f_radps * n(rng), x[kWr],
+                            x[kVc] + p.meas_sd_v_mps * n(rng), 900.0);
+      const auto o = f.step(in);
+      if (step >= 100 && step % 25 == 0) {
+        REQUIRE(o.valid);
+        const double z = (o.t_f_nm - t_f) / o.t_f_sd_nm;
+        z2 += z * z;
+        inside += std::fabs(z) <= 1.0;
+        ++total;
+      }
+      t_f += p.process_sd_t_f_nm * n(rng);
+      x = discretise(m, x, t_f, k, 0.01, p.floor_wheel_radps).f;
+      x[kWf] += p.process_sd_w_f_radps * n(rng);
+      x[kWr] += p.process_sd_w_r_radps * n(rng);
+      x[kVc] += p.process_sd_v_mps * n(rng);
+    }
+  }
+  const double frac = static_cast<double>(inside) / total;
+  WARN("within 1 sigma: " << frac << " of " << total << ", mean z^2 " << z2 / total);
+  REQUIRE(frac > 0.62);
+  REQUIRE(frac < 0.74);
+  REQUIRE(z2 / total == Approx(1.0).margin(0.2));
 }
 
 TEST_CASE("EKF-UI sigma agrees with its error over many seeds", "[ekf][statistics]") {
@@ -419,12 +505,14 @@ TEST_CASE("step() allocates nothing", "[ekf][alloc]") {
   PipelineRig rig;
   Pipeline pipe(rig.params);
   EkfUi f(tuned());
+  EkfUi rw(random_walk(10.0));
   for (int i = 0; i < 50; ++i) pipe.step(rig.next());  // warm-up
   g_allocs = 0;
   g_count_allocs = true;
   for (int i = 0; i < 2000; ++i) {
     pipe.step(rig.next());
     f.step(input(i, 20.0 + 1e-3 * i, 20.5 + 1e-3 * i, 8.0 + 4e-4 * i, 900.0));
+    rw.step(input(i, 20.0 + 1e-3 * i, 20.5 + 1e-3 * i, 8.0 + 4e-4 * i, 900.0));
   }
   g_count_allocs = false;
   REQUIRE(g_allocs.load() == 0);

@@ -33,6 +33,11 @@ using Mat3 = Eigen::Matrix<double, kNx, kNx>;
 using Vec2 = Eigen::Matrix<double, kNy, 1>;
 using Mat2 = Eigen::Matrix<double, kNy, kNy>;
 using Mat23 = Eigen::Matrix<double, kNy, kNx>;
+/// The augmented state z = [w_f, w_r, v_c, T_f] of the random-walk input model.
+inline constexpr int kNz = 4;
+inline constexpr int kZTf = 3;
+using Vec4 = Eigen::Matrix<double, kNz, 1>;
+using Mat4 = Eigen::Matrix<double, kNz, kNz>;
 
 /// Physical parameters of the propulsion model of Section 5.2.
 struct ModelParams {
@@ -112,8 +117,23 @@ inline constexpr std::uint16_t kDtClamped = 1u << 8;       ///< step length outs
 inline constexpr std::uint16_t kTransOutMissing = 1u << 9;  ///< T_to not valid
 }  // namespace ekf_status
 
+/// How the filter treats the input T_f.
+enum class EkfInputModel {
+  /// The published recursion (5.26)-(5.31), corrected: T_f has no prior and is re-estimated
+  /// from each step's innovation (Gillijns-De Moor).
+  kUnknownInput,
+  /// A deviation from Ch. 5 (docs/torque.md): T_f is a fourth state with a random-walk
+  /// process model T_f,k+1 = T_f,k + eta, var(eta) = process_sd_t_f_nm^2, and the ordinary
+  /// EKF over z = [w_f, w_r, v_c, T_f]. As process_sd_t_f_nm -> infinity it becomes the
+  /// unknown-input filter (tested).
+  kRandomWalk,
+};
+
 struct EkfUiParams {
   ekf_ui::ModelParams model;
+  EkfInputModel input_model = EkfInputModel::kUnknownInput;
+  double process_sd_t_f_nm = 20.0;  ///< (N m per step) random-walk input model only
+  double initial_sd_t_f_nm = 500.0;  ///< (N m) random-walk input model: prior of T_f at a start
   double sample_time_s = 0.01;  ///< (s) nominal T_s (5.5); dt is clamped to [0.5, 2] T_s
   double max_gap_s = 0.1;       ///< (s) a longer pause between active steps re-initialises
   /// Process noise W = diag(sd^2), per step (5.15); defaults W = diag[1, 1, 10] of 5.5.1.
@@ -185,6 +205,7 @@ class EkfUi {
  private:
   void initialize(const EkfUiInput& in);
   bool inputs_finite(const EkfUiInput& in) const;
+  EkfUiOutput step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput out);
 
   Params p_;
   ekf_ui::Mat23 c_;  ///< C_k of (5.14)
@@ -193,6 +214,7 @@ class EkfUi {
   ekf_ui::Mat3 p0_;  ///< P_xp,0
   ekf_ui::Vec3 x_ = ekf_ui::Vec3::Zero();
   ekf_ui::Mat3 p_cov_ = ekf_ui::Mat3::Identity();
+  ekf_ui::Mat4 p_aug_ = ekf_ui::Mat4::Identity();  ///< covariance of [x, T_f] (random walk)
   double d_ = 0.0;  ///< last input estimate (u_1,k of (5.27))
   bool initialized_ = false;
   bool reset_pending_ = false;
