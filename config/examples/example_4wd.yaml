@@ -129,6 +129,7 @@ estimators:
     input_model: unknown_input       # unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
     process_sd_t_f_nm: 20.0          # random_walk: T_f change per step (N m)
     initial_sd_t_f_nm: 500.0         # random_walk: T_f prior at a (re)start (N m)
+    sd_model_error_rel: 0.0          # published sigma: sqrt(var + (this * T_f)^2), tools/tune-ekf-noise
     process_sd_w_f_radps: 1.0        # W = diag[1, 1, 10] of 5.5.1
     process_sd_w_r_radps: 1.0
     process_sd_v_mps: 3.1623

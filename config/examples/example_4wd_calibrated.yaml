@@ -130,12 +130,13 @@ estimators:
     slip_speed_factor: 0.5           # the text's 1/2, unexplained (seed-notes 7)
     blend_time_s: 0.1                # overtaken <-> slip ramp, so T_f does not jump
   ekf_ui:                            # Ch. 5; W, V, P_0 as standard deviations per step
-    input_model: unknown_input       # unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
-    process_sd_t_f_nm: 20.0          # random_walk: T_f change per step (N m)
+    input_model: random_walk         # tools/tune-ekf-noise; unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
+    process_sd_t_f_nm: 5             # tools/tune-ekf-noise on the calibration drive
     initial_sd_t_f_nm: 500.0         # random_walk: T_f prior at a (re)start (N m)
-    process_sd_w_f_radps: 0.713278   # calibrated
+    sd_model_error_rel: 0.03         # published sigma: sqrt(var + (this * T_f)^2), tools/tune-ekf-noise
+    process_sd_w_f_radps: 0.03       # tools/tune-ekf-noise (calibrate: 0.713278)
     process_sd_w_r_radps: 1.73459   # calibrated
-    process_sd_v_mps: 3.1623
+    process_sd_v_mps: 0.002          # tools/tune-ekf-noise (5.5.1: 3.1623)
     meas_sd_w_f_radps: 0.0350803   # calibrated
     meas_sd_v_mps: 0.072031   # calibrated
     initial_sd_w_f_radps: 1.0        # P_xp,0 = diag[1, 1, 1] of 5.5.1

@@ -853,6 +853,7 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   number(ek, "process_sd_v_mps", f.process_sd_v_mps, Check::kPositive);
   number(ek, "process_sd_t_f_nm", f.process_sd_t_f_nm, Check::kPositive);
   number(ek, "initial_sd_t_f_nm", f.initial_sd_t_f_nm, Check::kPositive);
+  number(ek, "sd_model_error_rel", f.sd_model_error_rel, Check::kNonNegative);
   number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, Check::kPositive);
   number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, Check::kPositive);
   number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, Check::kPositive);

@@ -314,7 +314,7 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   last_known_ = in.known;
 
   out.t_f_nm = c.d;
-  out.t_f_sd_nm = std::sqrt(c.d_var);
+  out.t_f_sd_nm = std::sqrt(c.d_var + std::pow(p_.sd_model_error_rel * c.d, 2));
   out.x = x_;
   out.sd = p_cov_.diagonal().cwiseSqrt();
   out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);
@@ -415,7 +415,7 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
   last_time_ns_ = in.time_ns;
   last_known_ = in.known;
   out.t_f_nm = d_;
-  out.t_f_sd_nm = std::sqrt(p_aug_(kZTf, kZTf));
+  out.t_f_sd_nm = std::sqrt(p_aug_(kZTf, kZTf) + std::pow(p_.sd_model_error_rel * d_, 2));
   out.x = x_;
   out.sd = p_cov_.diagonal().cwiseSqrt();
   out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);

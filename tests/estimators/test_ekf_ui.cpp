@@ -175,6 +175,27 @@ TEST_CASE("random-walk input model becomes the unknown-input filter as q_T grows
   REQUIRE(worst_sd < 0.01);
 }
 
+TEST_CASE("the relative model error widens only the published sigma", "[ekf][rw]") {
+  for (const EkfInputModel im : {EkfInputModel::kUnknownInput, EkfInputModel::kRandomWalk}) {
+    EkfUiParams a = random_walk(5.0), b = random_walk(5.0);
+    a.input_model = b.input_model = im;
+    b.sd_model_error_rel = 0.1;
+    EkfUi fa(a), fb(b);
+    test::LinearTirePlant pl;
+    pl.start(8.0, 300.0, 900.0);
+    for (int k = 0; k < 100; ++k) {
+      const auto oa = fa.step(input(k, pl.w_f, pl.w_r, pl.v, 900.0));
+      const auto ob = fb.step(input(k, pl.w_f, pl.w_r, pl.v, 900.0));
+      if (k > 0) {
+        REQUIRE(ob.t_f_nm == oa.t_f_nm);  // the estimate is untouched
+        REQUIRE(ob.t_f_sd_nm * ob.t_f_sd_nm ==
+                Approx(oa.t_f_sd_nm * oa.t_f_sd_nm + 0.01 * oa.t_f_nm * oa.t_f_nm).epsilon(1e-9));
+      }
+      pl.advance(0.01, 300.0, 900.0);
+    }
+  }
+}
+
 TEST_CASE("random-walk input model: sigma agrees with its error over many seeds", "[ekf][rw][statistics]") {
   // Data from the filter's own model: x from (A.3) with W, T_f a random walk with q_T.
   const EkfUiParams p = random_walk(10.0);

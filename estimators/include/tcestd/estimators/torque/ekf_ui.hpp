@@ -134,6 +134,10 @@ struct EkfUiParams {
   EkfInputModel input_model = EkfInputModel::kUnknownInput;
   double process_sd_t_f_nm = 20.0;  ///< (N m per step) random-walk input model only
   double initial_sd_t_f_nm = 500.0;  ///< (N m) random-walk input model: prior of T_f at a start
+  /// (1) relative model error added to the published sigma only: sd = sqrt(var + (e T_f)^2).
+  /// The filter's noise is white; the tire law's error on a real (or tcsim) tire is not, and
+  /// scales with the torque (docs/torque.md). 0 publishes the filter's own variance.
+  double sd_model_error_rel = 0.0;
   double sample_time_s = 0.01;  ///< (s) nominal T_s (5.5); dt is clamped to [0.5, 2] T_s
   double max_gap_s = 0.1;       ///< (s) a longer pause between active steps re-initialises
   /// Process noise W = diag(sd^2), per step (5.15); defaults W = diag[1, 1, 10] of 5.5.1.
