@@ -7,8 +7,11 @@
 using namespace tcestd;
 using namespace tcestd::est;
 
+// Argument 0: the unknown-input recursion; 1: the random-walk input model.
 static void BM_EkfUiStep(benchmark::State& state) {
-  EkfUi f(EkfUiParams{});
+  EkfUiParams params;
+  if (state.range(0) == 1) params.input_model = EkfInputModel::kRandomWalk;
+  EkfUi f(params);
   test::LinearTirePlant pl;
   pl.start(10.0, 300.0, 900.0);
   std::int64_t k = 0;
@@ -23,7 +26,7 @@ static void BM_EkfUiStep(benchmark::State& state) {
     benchmark::DoNotOptimize(f.step(in));
   }
 }
-BENCHMARK(BM_EkfUiStep);
+BENCHMARK(BM_EkfUiStep)->DenseRange(0, 1);
 
 static void BM_PipelineStep(benchmark::State& state) {
   PipelineParams p;
