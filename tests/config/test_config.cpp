@@ -276,6 +276,15 @@ TEST_CASE("the torque model and its parameters load and are checked", "[config][
                                     kExample);
   REQUIRE(neg.ok());
   REQUIRE(neg.config.pipeline.radius_comp.n_f1_s4_per_m == Approx(-2.0e-4));
+  // The EKF-UI's input model: the published recursion by default, the random walk on request.
+  REQUIRE(p.ekf.input_model == tcestd::est::EkfInputModel::kUnknownInput);
+  REQUIRE(p.ekf.sd_model_error_rel == 0.0);
+  const auto rw = load_config_text(
+      mutate("    input_model: unknown_input ", "    input_model: random_walk "), kExample);
+  REQUIRE(rw.ok());
+  REQUIRE(rw.config.pipeline.ekf.input_model == tcestd::est::EkfInputModel::kRandomWalk);
+  REQUIRE(rw.config.pipeline.ekf.process_sd_t_f_nm == Approx(20.0));
+  REQUIRE(rw.config.pipeline.ekf.initial_sd_t_f_nm == Approx(500.0));
 }
 
 TEST_CASE("torque configuration mistakes are errors at their position", "[config][torque]") {
@@ -288,6 +297,12 @@ TEST_CASE("torque configuration mistakes are errors at their position", "[config
             "expected a positive number for 'estimators.ekf_ui.meas_sd_v_mps'");
   one_error(mutate("    max_consecutive_rejections: 10", "    max_consecutive_rejections: 2.5"),
             "expected a whole number");
+  one_error(mutate("    input_model: unknown_input ", "    input_model: randomwalk "),
+            "expected one of unknown_input | random_walk for 'estimators.ekf_ui.input_model'");
+  one_error(mutate("    process_sd_t_f_nm: 20.0", "    process_sd_t_f_nm: 0"),
+            "expected a positive number for 'estimators.ekf_ui.process_sd_t_f_nm'");
+  one_error(mutate("    sd_model_error_rel: 0.0", "    sd_model_error_rel: -0.1"),
+            "expected a number >= 0 for 'estimators.ekf_ui.sd_model_error_rel'");
   one_error(mutate("    slip_speed_factor: 0.5", "    slip_speed_factor: -1"),
             "expected a number >= 0 for 'estimators.slip_compensation.slip_speed_factor'");
   one_error(mutate("    innovation_gate_sd: 5.0", "    innovation_gate_sds: 5.0"),
