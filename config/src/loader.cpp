@@ -569,6 +569,24 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
   number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, Check::kPositive);
   number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, Check::kPositive);
   number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, Check::kNonNegative);
+  const YAML::Node poly = a.take("cam_poly_m");
+  if (poly) {
+    bool ok = poly.IsSequence() && poly.size() == 4;
+    for (std::size_t i = 0; ok && i < 4; ++i) {
+      try {
+        p.cam_poly_m[i] = poly[i].as<double>();
+        ok = std::isfinite(p.cam_poly_m[i]);
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (ok && !(p.cam_poly_m[1] > 0.0)) ok = false;
+    if (!ok)
+      a.ctx().error(poly.Mark(),
+                    "expected four finite numbers [h0 (m), h1 (m/rad) > 0, h2 (m/rad^2), "
+                    "h3 (m/rad^3)] for 'actuator.cam_poly_m'");
+  }
+  number(a, "operating_cam_rad", p.operating_cam_rad, Check::kPositive);
   number(a, "cam_sensor_offset_v", p.cam_sensor_offset_v, Check::kAny);
   number(a, "cam_sensor_gain_v_per_rad", p.cam_sensor_gain_v_per_rad, Check::kAny);
   if (p.cam_sensor_gain_v_per_rad == 0.0)

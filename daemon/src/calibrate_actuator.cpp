@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tcestd/daemon/engine.hpp"
@@ -41,8 +42,32 @@ class Feeder final : public TickSink {
 
 }  // namespace
 
+namespace {
+
+// One pass over the logs into a fresh identifier.
+int identify(const config::Config& c, const std::vector<std::string>& logs,
+             const est::ActuatorIdentifyParams& ip, std::int64_t period_ns,
+             est::ActuatorIdentifier& id, std::uint64_t& ticks, std::string& error) {
+  Feeder feeder(id, period_ns);
+  for (const std::string& log : logs) {
+    feeder.restart();
+    Engine engine(c, feeder);
+    LogReadCounts counts;
+    const LogReadOptions ro{log, c.interfaces, false, false};
+    if (read_log(ro, counts, error, [&](const can::Frame& f, std::int64_t t) {
+          engine.on_frame(f, t);
+        }) != 0)
+      return 1;
+  }
+  (void)ip;
+  ticks = feeder.ticks;
+  return 0;
+}
+
+}  // namespace
+
 int run_calibrate_actuator(const config::Config& c, const std::vector<std::string>& logs,
-                           double operating_theta2_rad, CalibrateActuatorReport& out,
+                           const CalibrateActuatorOptions& opt, CalibrateActuatorReport& out,
                            std::string& error) {
   if (!c.role(Role::kMotorVoltage).configured || !c.role(Role::kCamPosition).configured) {
     error = "calibrate-actuator needs the motor_voltage and cam_position roles";
@@ -55,32 +80,51 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
   ip.period_s = tp.period_s;
   ip.velocity_filter_tau_s = tp.velocity_filter_tau_s;
   ip.min_dwell_s = tp.trigger.min_dwell_s;
-  est::ActuatorIdentifier id(ip);
-  Feeder feeder(id, static_cast<std::int64_t>(tp.period_s * 1e9 + 0.5));
-  for (const std::string& log : logs) {
-    feeder.restart();
-    Engine engine(c, feeder);
-    LogReadCounts counts;
-    const LogReadOptions ro{log, c.interfaces, false, false};
-    if (read_log(ro, counts, error, [&](const can::Frame& f, std::int64_t t) {
-          engine.on_frame(f, t);
-        }) != 0)
-      return 1;
+  const bool friction = opt.with_friction && tp.friction.model != est::FrictionModel::kNone;
+  if (friction && tp.friction.model == est::FrictionModel::kMgkf) {
+    // Only where the road's MGKF (2.33) is in its kinetic branch: below v_0 it holds the
+    // estimate (the stuck branch) and the sample says nothing about the friction.
+    ip.ball_velocity_max_mps = std::min(ip.ball_velocity_max_mps, -tp.friction.static_velocity_mps);
   }
-  out.ticks = feeder.ticks;
-  out.fit = id.result(100, 0.05, operating_theta2_rad);
+  const auto period_ns = static_cast<std::int64_t>(tp.period_s * 1e9 + 0.5);
+  est::ActuatorIdentifier id(ip);
+  if (identify(c, logs, ip, period_ns, id, out.ticks, error) != 0) return 1;
+  out.fit = id.result(100, 0.05, opt.operating_theta2_rad, opt.quadratic);
+  out.passes = 1;
+  if (friction && out.fit.ok) {
+    // Second pass: the estimators' friction torque (2.28) taken out of the load, with F_N from
+    // the first fit, so the slope is the friction-free k_c c_f and not counted twice on the road.
+    est::ActuatorIdentifyParams ip2 = ip;
+    ip2.friction = tp.friction;
+    for (int pass = 0; pass < 2; ++pass) {
+      ip2.load_per_ball_nm_per_m = out.fit.load_per_ball_nm_per_m;
+      ip2.touchpoint_m = out.fit.touchpoint_m;
+      est::ActuatorIdentifier id2(ip2);
+      if (identify(c, logs, ip2, period_ns, id2, out.ticks, error) != 0) return 1;
+      out.fit = id2.result(100, 0.05, opt.operating_theta2_rad, opt.quadratic);
+      ++out.passes;
+    }
+  }
   const est::ActuatorIdentifyResult& r = out.fit;
   if (r.ok) {
+    const std::string how = fmt::format(
+        "{} in x_b of the {} cam{}, tangent at cam {:.4f} rad",
+        opt.quadratic ? "quadratic" : "straight line",
+        est::ActuatorModel(ip.actuator).cam_is_affine() ? "affine" : "cubic",
+        friction ? ", the estimators' friction taken out" : "", r.operating_theta2_rad);
     out.fragment = fmt::format(
         "actuator:\n"
+        "{}"
         "  load_stiffness_nm_per_rad: {:.6g}  # identified: {} samples, cam {:.3f}..{:.3f} rad, "
         "{}, SE {:.2g}, residual {:.3g} N m RMS\n"
-        "# d = {:.6g} N m (SE {:.2g}): bench touchpoint {:.4f} mm by (2.16)\n",
-        r.k_nm_per_rad, r.samples, r.theta2_min_rad, r.theta2_max_rad,
-        std::isfinite(operating_theta2_rad)
-            ? fmt::format("tangent of a quadratic at cam {:.3f} rad", operating_theta2_rad)
-            : std::string("straight line"),
-        r.k_se, r.rms_nm, r.d_nm, r.d_se, r.touchpoint_m * 1e3);
+        "# k_c c_f = {:.6g} N m/m, d = {:.6g} N m (load at x_c0 SE {:.2g} N m): bench touchpoint "
+        "{:.4f} mm by (2.16)\n",
+        std::isfinite(opt.operating_theta2_rad)
+            ? std::string()
+            : fmt::format("  operating_cam_rad: {:.4f}  # median cam angle of the bench samples\n",
+                          r.operating_theta2_rad),
+        r.k_nm_per_rad, r.samples, r.theta2_min_rad, r.theta2_max_rad, how, r.k_se, r.rms_nm,
+        r.load_per_ball_nm_per_m, r.d_nm, r.d_se, r.touchpoint_m * 1e3);
   } else {
     out.fragment = fmt::format(
         "# actuator.load_stiffness_nm_per_rad refused: {} samples with the motor brake off and "

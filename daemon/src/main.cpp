@@ -54,6 +54,9 @@ constexpr const char* kUsage =
     "            [--torque-at wheels|shaft] [--driven front|rear|both] [-o FRAGMENT.yaml]\n"
     "        fit rolling radii, tire stiffness and the (4.19) coefficients by least squares\n"
     "        against the car's own signals; prints a configuration fragment\n"
+    "  calibrate-actuator LOG... -c CONFIG [--at-cam-rad THETA2] [--no-friction]\n"
+    "            [--straight] [-o FRAGMENT.yaml]\n"
+    "        the actuator's load stiffness K (2.16) from a bench drive (docs/touchpoint.md)\n"
     "  version\n";
 
 int usage_error(const std::string& msg) {
@@ -230,7 +233,8 @@ int cmd_calibrate(const std::vector<std::string>& args) {
 int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   std::vector<std::string> logs;
   std::string config_path, out_path, at;
-  double operating = std::numeric_limits<double>::quiet_NaN();
+  tcestd::daemon::CalibrateActuatorOptions opt;
+  double& operating = opt.operating_theta2_rad;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string& dst) {
@@ -248,6 +252,10 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
       operating = std::strtod(at.c_str(), &end);
       if (end == at.c_str() || *end != '\0' || !std::isfinite(operating))
         return usage_error("--at-cam-rad needs a cam angle in rad");
+    } else if (a == "--straight") {
+      opt.quadratic = false;
+    } else if (a == "--no-friction") {
+      opt.with_friction = false;
     } else if (!a.empty() && a[0] == '-') {
       return usage_error("unknown option for calibrate-actuator: " + a);
     } else {
@@ -260,7 +268,7 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   if (!load(config_path, c)) return kExitUsage;
   tcestd::daemon::CalibrateActuatorReport report;
   std::string error;
-  if (tcestd::daemon::run_calibrate_actuator(c, logs, operating, report, error) != 0) {
+  if (tcestd::daemon::run_calibrate_actuator(c, logs, opt, report, error) != 0) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return kExitFailure;
   }

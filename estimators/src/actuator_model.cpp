@@ -8,6 +8,18 @@ namespace tcestd::est {
 namespace s = actuator_state;
 
 ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
+  poly_ = p.cam_poly_m;
+  if (!std::isfinite(poly_[0]) || !std::isfinite(poly_[1]) || !std::isfinite(poly_[2]) ||
+      !std::isfinite(poly_[3]))
+    poly_ = {p.cam_intercept_m, p.cam_slope_m_per_rad, 0.0, 0.0};  // the affine (2.6)
+  // The tangent of the cam at the operating angle: (2.16) is linear in theta_1 there.
+  theta_op_ = 0.0;  // ball_m() needs no tangent
+  slope_op_ = ball_per_motor_rad_at_m(0.0);
+  intercept_op_ = ball_m(0.0);
+  theta_op_ = std::isfinite(p.operating_cam_rad) ? p.operating_cam_rad
+                                                 : cam_angle_at_ball_rad(p.nominal_touchpoint_m);
+  slope_op_ = ball_per_motor_rad_at_m(theta_op_);
+  intercept_op_ = ball_m(theta_op_) - slope_op_ * motor_angle_rad(theta_op_);
   // eq. (2.15): T_l1 = F_b r_b / (i_r i_s eta_r eta_s eta_p), with 3 F_b = F_N tan(beta)
   // (2.12) summed over the three balls (2.13).
   c_f_m_ = p.ball_orbit_radius_m * std::tan(p.ramp_angle_rad) /
@@ -33,6 +45,21 @@ ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
       -p.motor_resistance_ohm / l;
   b_u_ << 0.0, 0.0, p.torque_constant_nm_per_a / (j * l);  // seed-notes item 3: K_t, not K_e
   b_d_ << 0.0, -1.0 / j, 0.0;
+}
+
+double ActuatorModel::cam_angle_at_ball_rad(double x_b_m) const {
+  const double stroke = (x_b_m - p_.ball_ramp_offset_m) / p_.ball_ramp_gain;
+  if (cam_is_affine()) return (stroke - poly_[0]) / poly_[1];
+  // Newton from the tangent at the operating angle (the cam is monotonic over its travel).
+  double t = theta_op_ + (stroke - cam_stroke_m(theta_op_)) / cam_stroke_slope_m_per_rad(theta_op_);
+  for (int i = 0; i < 8; ++i) {
+    const double slope = cam_stroke_slope_m_per_rad(t);
+    if (!(std::fabs(slope) > 0.0)) break;
+    const double step = (cam_stroke_m(t) - stroke) / slope;
+    t -= step;
+    if (std::fabs(step) < 1e-12) break;
+  }
+  return t;
 }
 
 DiscreteActuator ActuatorModel::discretize(double period_s) const {

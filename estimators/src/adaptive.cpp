@@ -80,6 +80,11 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       out.f_n_n = f_n;
       out.branch = fr.branch;
       load_nm = c_f * fr.f_f_n;  // eq. (2.28): the friction term of d, as a torque
+      // The cam's departure from the tangent (2.16) is linearised on: with the cubic (3.3) the
+      // spring's load is k_c c_f (x_b(theta_1) - x_ct), Ch. 3's h(x_1) + d; what the tangent
+      // misses is a known function of theta_1, fed through G_d like the friction.
+      load_nm += model_.d_per_touchpoint_nm_per_m() *
+                 model_.ball_off_tangent_m(in.motor_angle_rad / a.reduction_ratio);
     } else {
       // Ball off the clutch: no load at all, where the model (2.16) would say K theta_1 + d.
       load_nm = -(model_.stiffness_nm_per_rad() * in.motor_angle_rad + theta_);

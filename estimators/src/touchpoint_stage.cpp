@@ -110,7 +110,7 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
 
   bool valid = false, converged = false, at_bound = false;
   double x_ct = std::numeric_limits<double>::quiet_NaN(), sd = std::numeric_limits<double>::quiet_NaN();
-  const double motor_speed = ball_vel_ / model_.ball_per_motor_rad_m();
+  const double motor_speed = ball_vel_ / model_.ball_per_motor_rad_at_m(theta2);
   switch (p_.scheme) {
     case TouchpointScheme::kAdaptive: {
       const AdaptiveOutput a = adaptive_.step(AdaptiveInput{

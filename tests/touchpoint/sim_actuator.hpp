@@ -22,13 +22,15 @@ struct SimActuator {
   SimActuator(const est::ActuatorParams& pp, double touchpoint) : p(pp), m(pp), x_ct(touchpoint) {}
 
   double load(double theta1, double omega1) const {
-    const double d = m.d_from_touchpoint(x_ct);
-    const double lin = m.stiffness_nm_per_rad() * theta1 + d;  // eq. (2.16)
+    // k_c c_f (x_b(theta_1) - x_ct): (2.16) K theta_1 + d for the affine cam, Ch. 3's
+    // h(x_1) + d for the cubic (3.3).
+    const double lin =
+        m.d_per_touchpoint_nm_per_m() * (m.ball_m(theta1 / p.reduction_ratio) - x_ct);
     const double spring = linear ? lin : std::max(lin, 0.0);     // eq. (2.11)
     if (!friction || spring <= 0.0) return spring;
     const double f_n = spring / m.torque_per_force_m();
     return spring + m.torque_per_force_m() *
-                        friction->kinetic(omega1 * m.ball_per_motor_rad_m(), f_n);  // (2.28)
+                        friction->kinetic(omega1 * m.ball_per_motor_rad_at_m(theta1 / p.reduction_ratio), f_n);  // (2.28)
   }
   void deriv(double t1, double w, double i, double u, double& dt1, double& dw, double& di) const {
     dt1 = w;

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "sim_actuator.hpp"
@@ -94,6 +95,88 @@ TEST_CASE("a constant d is recovered from a simulated linear actuator to 1e-6 re
   CHECK(std::fabs(o.x_ct_m - x_true) / x_true < 1e-6);
   CHECK(o.converged);
   CHECK(o.valid);
+}
+
+ActuatorParams cubic_cam(double operating_rad) {
+  // tcsim's cam profile (3.3) and pack coordinate; the tangent at operating_rad.
+  ActuatorParams a;
+  a.cam_poly_m = {0.0, 0.016, -0.006917, 0.002315};
+  a.ball_ramp_offset_m = -0.40e-3;
+  a.operating_cam_rad = operating_rad;
+  a.load_stiffness_nm_per_rad = 0.03;
+  return a;
+}
+
+TEST_CASE("cubic cam: the tangent (2.16) plus the cam's departure through G_d recovers x_ct",
+          "[touchpoint][adaptive][cam]") {
+  // Ch. 3's load h(x_1) + d with the cubic (3.3); the adaptive scheme keeps the linear
+  // (2.19) at the tangent and feeds the rest through G_d as a known load (held over the
+  // period, so exact only while the cam angle is steady: the drive settles, then creeps).
+  const double x_true = 1.70e-3;
+  for (const double op : {0.62, 0.705, 0.80}) {
+    AdaptiveParams p = adaptive_params();
+    p.actuator = cubic_cam(op);
+    p.gamma = 1.0;
+    p.tau = 1e-3;
+    AdaptiveTouchpoint est(p);
+    CHECK(est.model().operating_cam_rad() == op);
+    CHECK(est.model().ball_off_tangent_m(op) == Approx(0.0).margin(1e-15));
+    SimActuator sim(p.actuator, x_true);
+    sim.linear = true;
+    sim.th = 50.0 * 0.70;
+    AdaptiveOutput o;
+    for (int k = 0; k < 1500; ++k) {
+      const double u = 9.0 + 0.5 * std::sin(0.3 * k * kT);
+      AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+      in.ball_m = 1.0;
+      o = est.step(in);
+      sim.advance(u, kT);
+    }
+    INFO("operating angle " << op << " estimate " << o.x_ct_m);
+    CHECK(std::fabs(o.x_ct_m - x_true) / x_true < 1e-5);
+    CHECK(o.valid);
+  }
+  // The inverse of the cubic.
+  const ActuatorModel m(cubic_cam(0.705));
+  for (const double t : {0.3, 0.7, 1.1}) CHECK(m.cam_angle_at_ball_rad(m.ball_m(t)) == Approx(t).epsilon(1e-12));
+  // The affine cam (the default) has no departure from its tangent.
+  const ActuatorModel lin{ActuatorParams{}};
+  CHECK(lin.cam_is_affine());
+  CHECK(lin.ball_off_tangent_m(1.1) == 0.0);
+  CHECK(lin.tangent_intercept_m() == Approx(0.0).margin(1e-18));
+}
+
+TEST_CASE("cubic cam: the bench fit is linear in x_b, K the tangent's slope",
+          "[touchpoint][identify][cam]") {
+  const ActuatorParams truth = cubic_cam(0.705);
+  const double x_true = 1.60e-3;
+  SimActuator sim(truth, x_true);
+  ActuatorIdentifyParams ip;
+  ip.actuator = truth;
+  ip.actuator.load_stiffness_nm_per_rad = 0.0;
+  ip.actuator.operating_cam_rad = std::numeric_limits<double>::quiet_NaN();
+  ip.period_s = kT;
+  ActuatorIdentifier id(ip);
+  sim.th = 50.0 * 0.9;
+  double u = 2.7;  // holds the cam near 0.9 rad; ramped down, the spring drives it back
+  for (int k = 0; k < 5000; ++k) {
+    if (k >= 300 && k < 4300) u -= 2.4 / 4000.0;
+    sim.advance(u, kT);
+    id.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
+  }
+  const ActuatorIdentifyResult r = id.result(100, 0.05, 0.705);
+  INFO("samples " << r.samples << " cam " << r.theta2_min_rad << ".." << r.theta2_max_rad);
+  REQUIRE(r.ok);
+  const ActuatorModel m(truth);
+  CHECK(r.load_per_ball_nm_per_m == Approx(m.d_per_touchpoint_nm_per_m()).epsilon(0.01));
+  CHECK(r.k_nm_per_rad == Approx(0.03).epsilon(0.01));
+  CHECK(r.touchpoint_m == Approx(x_true).margin(2e-6));
+  // At another angle: K is the slope of the same line there; the touchpoint does not move.
+  const ActuatorIdentifyResult r2 = id.result();
+  CHECK(r2.operating_theta2_rad == Approx(r2.median_theta2_rad));
+  CHECK(r2.touchpoint_m == Approx(r.touchpoint_m).margin(2e-7));
+  CHECK(r2.k_nm_per_rad / r.k_nm_per_rad ==
+        Approx(m.ball_per_motor_rad_at_m(r2.operating_theta2_rad) / m.ball_per_motor_rad_m()).epsilon(1e-3));
 }
 
 TEST_CASE("the projection clips at the bounds and leaves them again", "[touchpoint][adaptive]") {
@@ -515,13 +598,21 @@ TEST_CASE("K and d identified from a back-driven actuator whose K is not the geo
   CHECK(r.k_nm_per_rad == Approx(0.058).epsilon(0.005));
   CHECK(r.touchpoint_m == Approx(x_true).margin(2e-6));
   // On a linear plant the tangent of the quadratic fit is the same K anywhere in the range,
-  // and an operating angle outside the samples is refused.
+  // the straight line agrees, and an operating angle outside the samples is refused.
   const double mid = 0.5 * (r.theta2_min_rad + r.theta2_max_rad);
   const ActuatorIdentifyResult q = id.result(100, 0.05, mid);
   REQUIRE(q.ok);
   CHECK(q.k_nm_per_rad == Approx(0.058).epsilon(0.005));
   CHECK(q.touchpoint_m == Approx(x_true).margin(2e-6));
+  const ActuatorIdentifyResult line = id.result(100, 0.05, mid, false);
+  REQUIRE(line.ok);
+  CHECK(line.k_nm_per_rad == Approx(0.058).epsilon(0.005));
+  CHECK(line.touchpoint_m == Approx(x_true).margin(2e-6));
   CHECK_FALSE(id.result(100, 0.05, r.theta2_max_rad + 0.1).ok);
+  // The operating angle defaults to the samples' median.
+  CHECK(r.operating_theta2_rad == Approx(r.median_theta2_rad));
+  CHECK(r.median_theta2_rad >= r.theta2_min_rad - 1e-3);
+  CHECK(r.median_theta2_rad <= r.theta2_max_rad + 1e-3);
   // Too little spread: refused.
   ActuatorIdentifier few(ip);
   for (int k = 0; k < 50; ++k) few.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});

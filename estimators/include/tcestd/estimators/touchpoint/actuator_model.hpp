@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 
 #include "tcestd/estimators/touchpoint/actuator_params.hpp"
 
@@ -51,28 +52,46 @@ class ActuatorModel {
   }
   /// theta_1 = i_r theta_2, eq. (2.3).
   double motor_angle_rad(double theta2_rad) const { return p_.reduction_ratio * theta2_rad; }
-  /// x_b = k_br (k_cam theta_2 + b_cam) + b_br, eqs. (2.6)-(2.7).
+  /// The cam stroke g(theta_2) of (3.3) (the affine (2.6) unless a cubic is configured), and
+  /// its slope.
+  double cam_stroke_m(double theta2_rad) const {
+    const double p = theta2_rad;
+    return poly_[0] + p * (poly_[1] + p * (poly_[2] + p * poly_[3]));
+  }
+  double cam_stroke_slope_m_per_rad(double theta2_rad) const {
+    const double p = theta2_rad;
+    return poly_[1] + p * (2.0 * poly_[2] + p * 3.0 * poly_[3]);
+  }
+  bool cam_is_affine() const { return poly_[2] == 0.0 && poly_[3] == 0.0; }
+  /// x_b = k_br g(theta_2) + b_br, eqs. (2.5)/(3.3) and (2.7).
   double ball_m(double theta2_rad) const {
-    return p_.ball_ramp_gain * (p_.cam_slope_m_per_rad * theta2_rad + p_.cam_intercept_m) +
-           p_.ball_ramp_offset_m;
+    return p_.ball_ramp_gain * cam_stroke_m(theta2_rad) + p_.ball_ramp_offset_m;
   }
-  /// Inverse of ball_m: the cam angle at which the ball sits at x_b.
-  double cam_angle_at_ball_rad(double x_b_m) const {
-    return ((x_b_m - p_.ball_ramp_offset_m) / p_.ball_ramp_gain - p_.cam_intercept_m) /
-           p_.cam_slope_m_per_rad;
+  /// Inverse of ball_m: the cam angle at which the ball sits at x_b (Newton on the cubic,
+  /// from the tangent; closed form for the affine cam).
+  double cam_angle_at_ball_rad(double x_b_m) const;
+  /// (m/rad) ball travel per motor-shaft radian at the operating angle: the tangent's slope
+  /// k_br g'(theta_op) / i_r (k_br k_cam / i_r for the affine cam).
+  double ball_per_motor_rad_m() const { return slope_op_; }
+  /// (m/rad) the same at theta_2 (local slope of the cam).
+  double ball_per_motor_rad_at_m(double theta2_rad) const {
+    return p_.ball_ramp_gain * cam_stroke_slope_m_per_rad(theta2_rad) / p_.reduction_ratio;
   }
-  /// (m/rad) ball travel per motor-shaft radian, k_br k_cam / i_r.
-  double ball_per_motor_rad_m() const {
-    return p_.ball_ramp_gain * p_.cam_slope_m_per_rad / p_.reduction_ratio;
+  /// (rad) theta_2 of the tangent (operating_cam_rad, or the angle of x_c0).
+  double operating_cam_rad() const { return theta_op_; }
+  /// (m) the ball position of the tangent at theta_1 = 0: x_b ~ intercept + slope theta_1.
+  double tangent_intercept_m() const { return intercept_op_; }
+  /// (m) the cam's departure from its tangent at theta_2: x_b(theta_2) - tangent; zero for the
+  /// affine cam. The load the tangent model (2.16) misses is k_c c_f times this.
+  double ball_off_tangent_m(double theta2_rad) const {
+    return ball_m(theta2_rad) - (intercept_op_ + slope_op_ * motor_angle_rad(theta2_rad));
   }
 
-  /// d of (2.16)/(2.27) for a touchpoint x_ct, and its inverse.
-  double d_from_touchpoint(double x_ct_m) const {
-    return k_c_c_f_ * (p_.ball_ramp_gain * p_.cam_intercept_m + p_.ball_ramp_offset_m - x_ct_m);
-  }
-  double touchpoint_from_d(double d_nm) const {
-    return p_.ball_ramp_gain * p_.cam_intercept_m + p_.ball_ramp_offset_m - d_nm / k_c_c_f_;
-  }
+  /// d of (2.16)/(2.27) for a touchpoint x_ct, and its inverse: with the load
+  /// k_c c_f (x_b(theta_1) - x_ct) = K theta_1 + d + k_c c_f ball_off_tangent, d is
+  /// k_c c_f (intercept - x_ct) (for the affine cam intercept = k_br b_cam + b_br, as 2.15).
+  double d_from_touchpoint(double x_ct_m) const { return k_c_c_f_ * (intercept_op_ - x_ct_m); }
+  double touchpoint_from_d(double d_nm) const { return intercept_op_ - d_nm / k_c_c_f_; }
 
   /// Continuous-time matrices of (2.19), with the input gain K_t/(J_m L) (seed-notes item 3).
   const ActuatorMatrix& a() const { return a_; }
@@ -87,6 +106,8 @@ class ActuatorModel {
 
  private:
   ActuatorParams p_;
+  std::array<double, 4> poly_{};  ///< g of (3.3), h_0..h_3
+  double theta_op_ = 0.0, slope_op_ = 0.0, intercept_op_ = 0.0;
   double c_f_m_ = 0.0;
   double k_ = 0.0;
   double k_c_c_f_ = 0.0;

@@ -3,6 +3,9 @@
 // and have to be calibrated per vehicle.
 #pragma once
 
+#include <array>
+#include <limits>
+
 namespace tcestd::est {
 
 struct ActuatorParams {
@@ -23,13 +26,22 @@ struct ActuatorParams {
   double ramp_efficiency = 0.95;          ///< (1) eta_p
   double cam_slope_m_per_rad = 0.01;      ///< (m/rad) k_cam of (2.6)
   double cam_intercept_m = 0.0;           ///< (m) b_cam of (2.6)
+  /// (m, m/rad, m/rad^2, m/rad^3) the cam profile g(theta_2) = h_0 + h_1 p + h_2 p^2 + h_3 p^3
+  /// of (3.3), the nonlinear (2.5) of Fig. 2.4. NaN h_0 (the default): the affine (2.6),
+  /// h_0 = b_cam, h_1 = k_cam. Used by both schemes: the adaptive one keeps the linear (2.19)
+  /// for the dynamics (the tangent at operating_cam_rad) and feeds the cam's departure from
+  /// that tangent through G_d(z) as a known load (docs/touchpoint.md).
+  std::array<double, 4> cam_poly_m{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0};
+  /// (rad) theta_2 at which (2.16) is the tangent of the cam: K and d are the load's slope and
+  /// intercept there. Only matters with a nonlinear cam; NaN: the angle of x_c0.
+  double operating_cam_rad = std::numeric_limits<double>::quiet_NaN();
   double ball_ramp_gain = 0.25;           ///< (1) k_br of (2.7)
   double ball_ramp_offset_m = 0.0;        ///< (m) b_br of (2.7)
   double ball_orbit_radius_m = 0.05;      ///< (m) r_b of (2.13)
   double ramp_angle_rad = 0.0873;         ///< (rad) beta of (2.12), 5 degrees
   double clutch_stiffness_n_per_m = 2e7;  ///< (N/m) k_c of (2.11)
   double nominal_touchpoint_m = 1.5e-3;   ///< (m) x_c0 of (2.8)
-  /// (N m/rad) load stiffness K at the motor, identified from the actuator's own signals
+  /// (N m/rad) load stiffness K at the motor (at operating_cam_rad), identified from the actuator's own signals
   /// (`tcestd calibrate-actuator`, docs/touchpoint.md); 0 = K from the geometry by (2.15).
   /// When set, the force-to-torque factor c_f of (2.15) follows as K / (k_c dx_b/dtheta_1), so
   /// (2.16) and the friction torque stay consistent with it.

@@ -9,23 +9,28 @@
 // There the quasi-static motor equation (2.2) reads K_t i - b_1 w - J_m w' = K theta_1 + d
 // (+ friction): the current i comes from the exact-ZOH observer of (2.1) driven by u and the
 // filtered speed, w from the filtered cam position. An ordinary least-squares fit of the left
-// side on [theta_1, 1] gives K and d. Friction and efficiency in the back-driven direction
-// are proportional to the load and are absorbed into K, their constant part (with any preload)
-// into d; that is the direction the estimator sees, so the identified K is the one it needs.
-// The ratio d/K is the bench touchpoint (2.16). Motor constants that are off by a common
-// factor (K_t/R) scale K and d alike and leave x_ct unchanged.
+// side on the ball position x_b(theta_2) of the configured cam (3.3) gives the load's slope
+// C = k_c c_f and the touchpoint where it vanishes; K is C dx_b/dtheta_1 at the operating
+// angle (2.16's tangent). Friction and efficiency in the back-driven direction that are
+// proportional to the load end up in C, their constant part (with any preload) in d; that is
+// the direction the estimator sees. With a configured friction model the estimators' own
+// friction torque (2.28) is taken out first (with F_N from a first fit), so that it is not
+// counted twice on the road. Motor constants that are off by a common factor (K_t/R) scale K
+// and d alike and leave x_ct unchanged.
 //
-// With an operating cam angle, a quadratic in theta_1 is fitted instead and K is its slope
-// there (the tangent): a cam that is not affine (2.6) makes the load's slope vary with the
-// angle, and a straight line through a wide bench range is not the K of the operating windows.
+// The load's slope is not constant over a wide bench range (docs/touchpoint.md): by default a
+// quadratic in x_b is fitted and K, d are its tangent at the operating angle, the median cam
+// angle of the bench samples unless given.
 //
 // No I/O, no allocation: sums are accumulated in step(), the fit solved in result().
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
+#include "tcestd/estimators/touchpoint/friction.hpp"
 
 namespace tcestd::est {
 
@@ -37,6 +42,13 @@ struct ActuatorIdentifyParams {
   double ball_velocity_max_mps = -2.0e-6; ///< (m/s) moving back, not stuck
   double ball_beyond_nominal_m = 0.05e-3; ///< (m) the ball this far beyond x_c0 (engaged)
   double min_dwell_s = 0.05;              ///< (s) all conditions this long first
+  /// Ball-ramp friction the estimators will add on the road (2.28). With a model and a first
+  /// fit (load_per_ball_nm_per_m > 0, touchpoint_m), its torque c_f F_f is taken out of the
+  /// load before fitting, so the fitted slope is the friction-free k_c c_f the estimators'
+  /// friction correction assumes, not one that already contains it (docs/touchpoint.md).
+  FrictionParams friction{FrictionModel::kNone};
+  double load_per_ball_nm_per_m = 0.0;    ///< (N m/m) k_c c_f of the first fit; 0: no friction
+  double touchpoint_m = 0.0;              ///< (m) x_ct of the first fit (F_N of the friction)
 };
 
 struct ActuatorIdentifyInput {
@@ -57,6 +69,11 @@ struct ActuatorIdentifyResult {
   double theta2_min_rad = 0.0;    ///< spread of the cam angle over the samples
   double theta2_max_rad = 0.0;
   double touchpoint_m = 0.0;      ///< x_ct by (2.16) from d and K
+  /// (N m/m) k_c c_f: the load's slope against the ball position x_b(theta_2) of the cam
+  /// (3.3); K = this times dx_b/dtheta_1 at the operating angle.
+  double load_per_ball_nm_per_m = 0.0;
+  double median_theta2_rad = 0.0; ///< median cam angle of the samples (1 mrad bins)
+  double operating_theta2_rad = 0.0;  ///< the angle K and d are given at
 };
 
 class ActuatorIdentifier {
@@ -65,11 +82,15 @@ class ActuatorIdentifier {
   explicit ActuatorIdentifier(const Params& p);
   void step(const ActuatorIdentifyInput& in);
   /// The fit; not ok with fewer than min_samples or a cam-angle spread below min_spread_rad.
-  /// A finite operating_theta2_rad (inside the samples' range) gives the tangent of a
-  /// quadratic fit there; NaN the straight line.
+  /// The load is fitted against the ball position x_b(theta_2) of the configured cam (3.3)
+  /// (for the affine cam x_b is linear in theta_1); K and d are given as the tangent (2.16) at
+  /// operating_theta2_rad, NaN: at the samples' median cam angle. quadratic (the default): a
+  /// quadratic in x_b, K and d from its tangent at that angle (which must lie inside the
+  /// samples' range); false: a straight line.
   ActuatorIdentifyResult result(std::uint64_t min_samples = 100, double min_spread_rad = 0.05,
                                 double operating_theta2_rad =
-                                    std::numeric_limits<double>::quiet_NaN()) const;
+                                    std::numeric_limits<double>::quiet_NaN(),
+                                bool quadratic = true) const;
   void reset();
 
  private:
@@ -80,11 +101,14 @@ class ActuatorIdentifier {
   bool have_prev_ = false;
   double theta1_prev_ = 0.0, w_ = 0.0, w_prev_ = 0.0, current_a_ = 0.0, u_prev_ = 0.0;
   double held_s_ = 0.0;
-  // Normal equations of y = K x + d.
-  double n_ = 0.0, sx_ = 0.0, sy_ = 0.0, sxx_ = 0.0, sxy_ = 0.0, syy_ = 0.0;
-  // ... and of the quadratic, in z = theta_1 - theta_1(x_c0) for conditioning.
-  double ref_ = 0.0, sz_ = 0.0, szz_ = 0.0, sz3_ = 0.0, sz4_ = 0.0, szy_ = 0.0, szzy_ = 0.0;
+  // Normal equations of y = c0 + c1 b + c2 b^2, b = x_b - x_c0 in mm (conditioning), with y
+  // the load less the estimators' friction when that is configured.
+  double n_ = 0.0, sb_ = 0.0, sbb_ = 0.0, sb3_ = 0.0, sb4_ = 0.0;
+  double sy_ = 0.0, sby_ = 0.0, sbby_ = 0.0, syy_ = 0.0;
   double th2_lo_ = 0.0, th2_hi_ = 0.0;
+  static constexpr int kBins = 2000;  ///< 1 mrad bins of theta_2 over 0..2 rad, for the median
+  std::array<std::uint32_t, kBins> hist_{};
+  Friction friction_;
 };
 
 }  // namespace tcestd::est
