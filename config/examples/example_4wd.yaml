@@ -89,12 +89,15 @@ actuator:
   cam_slope_m_per_rad: 0.01          # k_cam of (2.6), assumed
   cam_intercept_m: 0.0               # b_cam, assumed
   ball_ramp_gain: 0.25               # k_br of (2.7), assumed
-  ball_ramp_offset_m: 0.0            # b_br, assumed
+  ball_ramp_offset_m: -0.40e-3       # b_br: the pack's coordinate, from the drawing (tcsim's plant)
+  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]  # g(theta_2) of (3.3) [m, m/rad, m/rad^2, m/rad^3]: the cam's
+                                     # measured profile (Fig. 2.4); replaces k_cam, b_cam (docs/touchpoint.md)
+  operating_cam_rad: 0.6795          # tangent of (2.16): median bench angle (tcestd calibrate-actuator)
   ball_orbit_radius_m: 0.05          # r_b, assumed
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
-  load_stiffness_nm_per_rad: 0.0354   # K identified (tcestd calibrate-actuator --at-cam-rad 0.705, docs/touchpoint.md); (2.15) gives 0.114
+  load_stiffness_nm_per_rad: 0.0398   # K at operating_cam_rad (tcestd calibrate-actuator on actuator-bench seeds 11, 12; docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed
   cam_sensor_gain_v_per_rad: 3.0     # assumed: x_c0 reads 2.30 V
 
@@ -179,7 +182,7 @@ estimators:
     backstepping:                    # normalized least squares (3.13)-(3.14)
       kappa_rad2: 0.04
       initial_covariance_nm2: 1.0    # P(0)
-      forgetting: 0.998              # lambda; 1 is the text's (3.14)
+      forgetting: 0.99               # lambda; 1 is the text's (3.14); memory 1/(1-lambda) = 100 updates (docs/touchpoint.md)
       converged_sd_m: 2.0e-5         # the identified K makes d per metre of x_ct 4x smaller than (2.15)'s
       min_samples: 50
       reference_filter_tau_s: 0.05   # 3.4.1, control mode

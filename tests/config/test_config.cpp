@@ -304,10 +304,14 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
   CHECK(tp.friction.model == tcestd::est::FrictionModel::kMgkf);
   CHECK(tp.friction.static_velocity_mps == Approx(2e-5));
   // K identified by calibrate-actuator overrides (2.15) (docs/touchpoint.md).
-  CHECK(tp.actuator.load_stiffness_nm_per_rad == Approx(0.0354));
+  CHECK(tp.actuator.load_stiffness_nm_per_rad == Approx(0.0398));
+  // The cam's profile (3.3) and the tangent's angle (docs/touchpoint.md).
+  CHECK(tp.actuator.cam_poly_m[1] == Approx(0.016));
+  CHECK(tp.actuator.cam_poly_m[3] == Approx(0.002315));
+  CHECK(tp.actuator.operating_cam_rad == Approx(0.6795));
   CHECK(tp.trigger.slip_max_rpm == Approx(300.0));
   CHECK(tp.adaptive.gamma == Approx(0.05));
-  CHECK(tp.backstepping.forgetting == Approx(0.998));
+  CHECK(tp.backstepping.forgetting == Approx(0.99));
   CHECK(tp.period_s == Approx(0.01));
   // The actuator section reaches the stage.
   CHECK(tp.actuator.cam_sensor_gain_v_per_rad == Approx(3.0));
@@ -335,11 +339,17 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
   t = mutate("      slip_max_rpm: 300", "      slip_max_rpm: -6");
   e = one_error(t, "trigger.slip_min_rpm' must be below 'slip_max_rpm'");
   CHECK(e.line == line_of(t, "      slip_max_rpm: -6"));
-  one_error(mutate("  load_stiffness_nm_per_rad: 0.0354", "  load_stiffness_nm_per_rad: -0.03"),
+  one_error(mutate("  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]", "  cam_poly_m: [0.0, 0.016]"),
+            "expected four finite numbers [h0 (m), h1 (m/rad) > 0");
+  one_error(mutate("  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]", "  cam_poly_m: [0.0, -0.016, 0, 0]"),
+            "for 'actuator.cam_poly_m'");
+  one_error(mutate("  operating_cam_rad: 0.6795", "  operating_cam_rad: -1"),
+            "expected a positive number for 'actuator.operating_cam_rad'");
+  one_error(mutate("  load_stiffness_nm_per_rad: 0.0398", "  load_stiffness_nm_per_rad: -0.03"),
             "expected a number >= 0 for 'actuator.load_stiffness_nm_per_rad'");
   one_error(mutate("      motor_voltage_max_v: 12.0", "      motor_voltage_max_v: -20.0"),
             "must not exceed 'motor_voltage_max_v'");
-  one_error(mutate("      forgetting: 0.998", "      forgetting: 1.2"), "a number in (0, 1]");
+  one_error(mutate("      forgetting: 0.99 ", "      forgetting: 1.2 "), "a number in (0, 1]");
   one_error(mutate("    touchpoint_max_m: 2.5e-3", "    touchpoint_max_m: 0.9e-3"),
             "'estimators.touchpoint.touchpoint_min_m' must be below 'touchpoint_max_m'");
   one_error(mutate("    touchpoint_max_m: 2.5e-3", "    touchpoint_max_m: 1.4e-3"),
