@@ -136,6 +136,19 @@ TEST_CASE("cubic cam: the tangent (2.16) plus the cam's departure through G_d re
     CHECK(std::fabs(o.x_ct_m - x_true) / x_true < 1e-5);
     CHECK(o.valid);
   }
+  // The backstepping's h(x_1) (3.2) defaults to the actuator's cubic, and h + d is the same
+  // load k_c c_f (x_b - x_ct) with the same d as the adaptive scheme's.
+  {
+    BacksteppingParams bp;
+    bp.actuator = cubic_cam(0.705);
+    const DeadbeatBackstepping bs(bp);
+    const ActuatorModel& bm = bs.model();
+    for (const double t2 : {0.6, 0.705, 0.9}) {
+      const double x1 = bm.motor_angle_rad(t2);
+      CHECK(bs.h(x1) + bm.d_from_touchpoint(x_true) ==
+            Approx(bm.d_per_touchpoint_nm_per_m() * (bm.ball_m(t2) - x_true)).margin(1e-12));
+    }
+  }
   // The inverse of the cubic.
   const ActuatorModel m(cubic_cam(0.705));
   for (const double t : {0.3, 0.7, 1.1}) CHECK(m.cam_angle_at_ball_rad(m.ball_m(t)) == Approx(t).epsilon(1e-12));
