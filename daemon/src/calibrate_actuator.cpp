@@ -45,8 +45,7 @@ class Feeder final : public TickSink {
 namespace {
 
 // One pass over the logs into a fresh identifier.
-int identify(const config::Config& c, const std::vector<std::string>& logs,
-             const est::ActuatorIdentifyParams& ip, std::int64_t period_ns,
+int identify(const config::Config& c, const std::vector<std::string>& logs, std::int64_t period_ns,
              est::ActuatorIdentifier& id, std::uint64_t& ticks, std::string& error) {
   Feeder feeder(id, period_ns);
   for (const std::string& log : logs) {
@@ -59,7 +58,6 @@ int identify(const config::Config& c, const std::vector<std::string>& logs,
         }) != 0)
       return 1;
   }
-  (void)ip;
   ticks = feeder.ticks;
   return 0;
 }
@@ -88,7 +86,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
   }
   const auto period_ns = static_cast<std::int64_t>(tp.period_s * 1e9 + 0.5);
   est::ActuatorIdentifier id(ip);
-  if (identify(c, logs, ip, period_ns, id, out.ticks, error) != 0) return 1;
+  if (identify(c, logs, period_ns, id, out.ticks, error) != 0) return 1;
   out.fit = id.result(100, 0.05, opt.operating_theta2_rad, opt.quadratic);
   out.passes = 1;
   if (friction && out.fit.ok) {
@@ -100,7 +98,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
       ip2.load_per_ball_nm_per_m = out.fit.load_per_ball_nm_per_m;
       ip2.touchpoint_m = out.fit.touchpoint_m;
       est::ActuatorIdentifier id2(ip2);
-      if (identify(c, logs, ip2, period_ns, id2, out.ticks, error) != 0) return 1;
+      if (identify(c, logs, period_ns, id2, out.ticks, error) != 0) return 1;
       out.fit = id2.result(100, 0.05, opt.operating_theta2_rad, opt.quadratic);
       ++out.passes;
     }
