@@ -9,6 +9,7 @@ add_library(tcestd_daemon_core
   src/calibrate_actuator.cpp
   src/replay.cpp
   src/learned_state.cpp
+  src/state_store.cpp
   src/live.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
@@ -16,7 +17,7 @@ target_include_directories(tcestd_daemon_core PUBLIC
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(tcestd_daemon_core PUBLIC tcestd::config tcestd::estimators tcestd::can
                                           tcestd::can_socket fmt::fmt spdlog::spdlog
-                                          PRIVATE PkgConfig::LIBSYSTEMD)
+                                          Threads::Threads PRIVATE PkgConfig::LIBSYSTEMD)
 tcestd_warnings(tcestd_daemon_core)
 
 add_executable(tcestd src/main.cpp)

@@ -222,3 +222,4 @@ outputs:
 #   lock_memory: true
 #   realtime_priority: 40
 #   restart_bus_off: false
+#   state_save_period_s: 60           # learned state saved this often, after each engagement, on stop

@@ -969,6 +969,7 @@ void parse_live(MapView& l, LiveConfig& live) {
   std::uint64_t prio = 0;
   if (integer(l, "realtime_priority", prio, 99)) live.realtime_priority = static_cast<int>(prio);
   boolean(l, "restart_bus_off", live.restart_bus_off);
+  number(l, "state_save_period_s", live.state_save_period_s, Check::kPositive);
   l.finish();
 }
 

@@ -33,15 +33,25 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 0xcbf29ce
   return h;
 }
 
+// Writes little-endian values into a caller's buffer, never past its end (the live loop
+// encodes into a buffer sized once at start-up: no allocation).
 class Writer {
  public:
-  explicit Writer(std::vector<std::uint8_t>& b) : b_(b) {}
-  void u8(std::uint8_t v) { b_.push_back(v); }
+  Writer(std::uint8_t* b, std::size_t cap, std::size_t at = 0) : b_(b), cap_(cap), at_(at) {}
+  std::size_t size() const { return at_; }
+  bool ok() const { return ok_; }
+  void u8(std::uint8_t v) {
+    if (at_ >= cap_) {
+      ok_ = false;
+      return;
+    }
+    b_[at_++] = v;
+  }
   void u32(std::uint32_t v) {
-    for (int k = 0; k < 4; ++k) b_.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+    for (int k = 0; k < 4; ++k) u8(static_cast<std::uint8_t>(v >> (8 * k)));
   }
   void u64(std::uint64_t v) {
-    for (int k = 0; k < 8; ++k) b_.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+    for (int k = 0; k < 8; ++k) u8(static_cast<std::uint8_t>(v >> (8 * k)));
   }
   void f64(double d) {
     std::uint64_t v;
@@ -50,7 +60,10 @@ class Writer {
   }
 
  private:
-  std::vector<std::uint8_t>& b_;
+  std::uint8_t* b_;
+  std::size_t cap_;
+  std::size_t at_;
+  bool ok_ = true;
 };
 
 class Reader {
@@ -108,8 +121,8 @@ std::string dir_of(const std::string& path) {
   return slash == 0 ? "/" : path.substr(0, slash);
 }
 
-bool fsync_dir(const std::string& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+bool fsync_dir(const char* dir) {
+  const int fd = ::open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) return false;
   const bool ok = ::fsync(fd) == 0;
   ::close(fd);
@@ -132,7 +145,7 @@ std::string move_aside(const std::string& path, std::string& error) {
       error = std::strerror(errno);
       return {};
     }
-    fsync_dir(dir_of(path));
+    fsync_dir(dir_of(path).c_str());
     return to;
   }
   error = "no free name to move it aside";
@@ -158,11 +171,11 @@ LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
   return id;
 }
 
-std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
-                                               const LearnedStateIdentity& id,
-                                               std::uint64_t sequence) {
-  std::vector<std::uint8_t> b(kLearnedStateHeaderSize, 0);
-  Writer w(b);
+std::size_t encode_learned_state(const est::PipelineLearnedState& s,
+                                 const LearnedStateIdentity& id, std::uint64_t sequence,
+                                 std::uint8_t* out, std::size_t capacity) {
+  Writer w(out, capacity, kLearnedStateHeaderSize);
+  if (capacity < kLearnedStateHeaderSize) return 0;
   // Touchpoint (Ch. 2) adaptation state.
   w.f64(s.touchpoint.theta_nm);
   w.f64(s.touchpoint.resid_var);
@@ -182,21 +195,29 @@ std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& 
   w.f64(t.residual_var);
   w.u64(t.updates);
   w.u64(s.engagements);
+  if (!w.ok()) return 0;
+  const std::size_t size = w.size();
   // Header.
-  const std::size_t payload = b.size() - kLearnedStateHeaderSize;
-  std::vector<std::uint8_t> h;
-  Writer hw(h);
-  for (char c : kMagic) hw.u8(static_cast<std::uint8_t>(c));
+  const std::size_t payload = size - kLearnedStateHeaderSize;
+  Writer hw(out, kLearnedStateHeaderSize);
+  for (char ch : kMagic) hw.u8(static_cast<std::uint8_t>(ch));
   hw.u32(kLearnedStateVersion);
   hw.u32(static_cast<std::uint32_t>(payload));
   hw.u64(sequence);
   hw.u64(id.vehicle);
   hw.u64(id.axis);
-  std::uint32_t crc = crc32(h.data(), h.size());
-  crc = crc32(b.data() + kLearnedStateHeaderSize, payload, crc);
+  std::uint32_t crc = crc32(out, 40);
+  crc = crc32(out + kLearnedStateHeaderSize, payload, crc);
   hw.u32(crc);
   hw.u32(0);
-  std::memcpy(b.data(), h.data(), kLearnedStateHeaderSize);
+  return size;
+}
+
+std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
+                                               const LearnedStateIdentity& id,
+                                               std::uint64_t sequence) {
+  std::vector<std::uint8_t> b(kLearnedStateMaxSize);
+  b.resize(encode_learned_state(s, id, sequence, b.data(), b.size()));
   return b;
 }
 
@@ -273,35 +294,65 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
   return d;
 }
 
-bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
-                        const LearnedStateIdentity& id, std::uint64_t sequence,
-                        std::string& error) {
-  const std::vector<std::uint8_t> bytes = encode_learned_state(s, id, sequence);
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
+                              const std::uint8_t* bytes, std::size_t n, SaveError& e) {
+  e = SaveError{};
+  const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) {
-    error = tmp + ": " + std::strerror(errno);
+    e = SaveError{"open", errno};
     return false;
   }
   // Without the fsync before the rename, ext4 may commit the rename before the data and a
   // crash leaves a zero-length file (daemon-notes, "Learned state").
-  if (!write_all(fd, bytes.data(), bytes.size()) || ::fsync(fd) != 0) {
-    error = tmp + ": " + std::strerror(errno);
+  if (!write_all(fd, bytes, n)) {
+    e = SaveError{"write", errno};
+  } else if (::fsync(fd) != 0) {
+    e = SaveError{"fsync", errno};
+  }
+  if (e.step) {
     ::close(fd);
-    ::unlink(tmp.c_str());
+    ::unlink(tmp);
     return false;
   }
-  if (::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    error = path + ": " + std::strerror(errno);
-    ::unlink(tmp.c_str());
+  if (::close(fd) != 0) {
+    e = SaveError{"close", errno};
+  } else if (::rename(tmp, path) != 0) {
+    e = SaveError{"rename", errno};
+  }
+  if (e.step) {
+    ::unlink(tmp);  // the old file is untouched: rename is the only step that replaces it
     return false;
   }
-  if (!fsync_dir(dir_of(path))) {  // the rename itself is durable only after this
-    error = dir_of(path) + ": fsync: " + std::strerror(errno);
+  if (!fsync_dir(dir)) {  // the rename itself is durable only after this
+    e = SaveError{"fsync(directory)", errno};
     return false;
   }
   return true;
 }
+
+bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
+                        const LearnedStateIdentity& id, std::uint64_t sequence,
+                        std::string& error) {
+  const std::vector<std::uint8_t> bytes = encode_learned_state(s, id, sequence);
+  if (bytes.empty()) {
+    error = path + ": state does not fit its layout";
+    return false;
+  }
+  const std::string tmp = path + ".tmp";
+  const std::string dir = dir_of(path);
+  SaveError e;
+  if (!write_learned_state_file(path.c_str(), tmp.c_str(), dir.c_str(), bytes.data(), bytes.size(),
+                                e)) {
+    const std::string& what = std::strcmp(e.step, "rename") == 0             ? path
+                              : std::strcmp(e.step, "fsync(directory)") == 0 ? dir
+                                                                             : tmp;
+    error = what + ": " + e.step + ": " + std::strerror(e.err);
+    return false;
+  }
+  return true;
+}
+
+std::string learned_state_dir_of(const std::string& path) { return dir_of(path); }
 
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
                                       bool (*accept)(const est::PipelineLearnedState&, void*),

@@ -28,6 +28,7 @@
 #include "tcestd/can/bus_state.hpp"
 #include "tcestd/can/socketcan.hpp"
 #include "tcestd/daemon/engine.hpp"
+#include "tcestd/daemon/state_store.hpp"
 
 // Defined only in the allocation-counting build (alloc_count.cpp): the number of heap
 // allocations so far. Weak, so the normal binary links without it.
@@ -76,8 +77,9 @@ __attribute__((format(printf, 2, 3))) void log_line(int level, const char* fmt, 
 
 constexpr int kErr = 3, kWarn = 4, kInfo = 6;
 
-enum class LogKind : std::uint8_t { kLink, kBus, kTx, kRx, kTimer, kCount };
-constexpr const char* kLogKindNames[] = {"link", "bus", "transmit", "receive", "overrun"};
+enum class LogKind : std::uint8_t { kLink, kBus, kTx, kRx, kTimer, kState, kCount };
+constexpr const char* kLogKindNames[] = {"link",    "bus",     "transmit",
+                                         "receive", "overrun", "learned-state"};
 
 // Per-kind budget of lines: a flooding fault (a bus-off storm, a full transmit queue at
 // 100 Hz) costs at most kBurst lines per window, and the next window says how many it hid.
@@ -140,14 +142,14 @@ class Live final : public TickSink {
  public:
   enum class Outcome { kStop, kReload };
 
-  Live(const config::Config& c, const LiveOptions& o, LearnedStatus learned)
-      : cfg_(c), opt_(o), engine_(cfg_, *this) {
-    engine_.health().learned = learned;
-  }
+  Live(const config::Config& c, const LiveOptions& o, LearnedStateStore& store)
+      : cfg_(c), opt_(o), engine_(cfg_, *this), store_(store) {}
   ~Live() override { close_all(); }
   Live(const Live&) = delete;
   Live& operator=(const Live&) = delete;
 
+  void load_state();
+  void save_state();
   bool start(int sigfd, std::string& why);
   Outcome run(config::Config& next);
   void close_all();
@@ -163,6 +165,7 @@ class Live final : public TickSink {
   void on_timer();
   void on_signal();
   void housekeeping();
+  void state_housekeeping();
   void set_phase(Channel& ch, Phase p, const char* why);
   void lose_socket(Channel& ch);
   void refresh_health();
@@ -172,6 +175,7 @@ class Live final : public TickSink {
   config::Config cfg_;
   LiveOptions opt_;
   Engine engine_;
+  LearnedStateStore& store_;
   std::vector<Channel> channels_;  ///< sized at start(), never resized in the loop
   Channel* out_ = nullptr;         ///< where the output frames go
   int epoll_ = -1;
@@ -196,6 +200,12 @@ class Live final : public TickSink {
                next_ctrl_ = 0;
   std::uint64_t ticks_at_ping_ = 0, overruns_at_ping_ = 0;
   std::uint64_t ready_ticks_ = 0;
+  // Learned state: a save is due periodically and after each completed engagement.
+  std::int64_t state_period_ns_ = 0, next_state_save_ = 0;
+  bool state_save_due_ = false;
+  std::uint64_t engagements_seen_ = 0, state_requests_ = 0, state_deferred_ = 0;
+  std::uint64_t state_engagement_saves_ = 0;
+  std::uint64_t state_failures_seen_ = 0;
   bool alloc_window_ = false;
   unsigned long long alloc_start_ = 0, alloc_end_ = 0;
   std::uint64_t alloc_ticks_ = 0;
@@ -225,6 +235,22 @@ bool Live::open_channel(Channel& ch, std::string* why, int* err_out) {
   can::query_controller(ch.opts.interface, ch.ctrl);
   ch.controller = ch.ctrl.supported;
   return true;
+}
+
+void Live::load_state() {
+  std::string message;
+  const LearnedStatus st = store_.load(engine_.pipeline(), message);
+  engine_.health().learned = st;
+  static constexpr const char* kNames[] = {"none", "restored", "defaulted", "corrupt file kept aside"};
+  log_line(st == LearnedStatus::kCorrupt ? kWarn : kInfo, "learned state: %s (%s)",
+           kNames[static_cast<int>(st)], message.c_str());
+  engagements_seen_ = engine_.pipeline().engagements();
+}
+
+void Live::save_state() {
+  std::string message;
+  const bool ok = store_.save_now(engine_.pipeline(), message);
+  log_line(ok ? kInfo : kErr, "learned state: %s", message.c_str());
 }
 
 bool Live::start(int sigfd, std::string& why) {
@@ -343,6 +369,8 @@ bool Live::start(int sigfd, std::string& why) {
   next_link_check_ = now;
   next_reopen_ = now;
   next_ctrl_ = now + kSec;
+  state_period_ns_ = static_cast<std::int64_t>(cfg_.live.state_save_period_s * 1e9);
+  next_state_save_ = now + state_period_ns_;
   if (cfg_.tick.triggered) became_ready();  // a quiet bus must not fail the start
   return true;
 }
@@ -570,25 +598,64 @@ void Live::housekeeping() {
     overruns_at_ping_ = overruns_;
     next_ping_ = now_ + interval;
   }
+  state_housekeeping();
   if (now_ >= next_status_) {
     next_status_ = now_ + 5 * kSec;
     notify_status();
   }
 }
 
+void Live::state_housekeeping() {
+  if (!store_.enabled()) return;
+  // An engagement is complete when a slip phase that taught the friction table ends
+  // (Pipeline::engagements(), from the clutch-state detector): the state learned over it
+  // is worth a save at once rather than at the next period.
+  const std::uint64_t eng = engine_.pipeline().engagements();
+  if (eng != engagements_seen_) {
+    engagements_seen_ = eng;
+    state_save_due_ = true;
+    ++state_engagement_saves_;
+  }
+  if (now_ >= next_state_save_) {
+    next_state_save_ = now_ + state_period_ns_;
+    state_save_due_ = true;
+  }
+  if (state_save_due_) {
+    // The writer may still be on the previous file (a slow medium): try at the next tick.
+    if (store_.request(engine_.pipeline())) {
+      state_save_due_ = false;
+      ++state_requests_;
+    } else {
+      ++state_deferred_;
+    }
+  }
+  const LearnedStateStore::Report r = store_.report();
+  engine_.health().learned_save_failed = r.last_failed;
+  if (r.failures != state_failures_seen_) {
+    state_failures_seen_ = r.failures;
+    log_.log(LogKind::kState, now_, kErr,
+             "learned state: save failed at %s: %s (%llu failed so far); the previous file is kept",
+             r.last_error.step ? r.last_error.step : "?", std::strerror(r.last_error.err),
+             static_cast<unsigned long long>(r.failures));
+  }
+}
+
 void Live::notify_status() {
+  static constexpr const char* kLearnedNames[] = {"none", "restored", "defaulted",
+                                                  "corrupt file kept aside"};
   char buf[256];
   const HealthCounters& h = engine_.health();
   const std::uint64_t wakes = timer_wakes_ ? timer_wakes_ : 1;
   std::snprintf(buf, sizeof buf,
                 "STATUS=%llu ticks, %llu overruns, jitter mean %lld us max %lld us, bus %s, "
-                "drops rx %u tx %u, learned state %s",
+                "drops rx %u tx %u, learned state %s%s",
                 static_cast<unsigned long long>(engine_.counters().ticks),
                 static_cast<unsigned long long>(overruns_),
                 static_cast<long long>(jitter_sum_ / static_cast<std::int64_t>(wakes) / 1000),
                 static_cast<long long>(jitter_max_ / 1000),
                 can::bus_state_name(static_cast<can::BusState>(h.bus_state)), h.rx_drops,
-                h.tx_drops, h.learned == LearnedStatus::kNone ? "none" : "restored/defaulted");
+                h.tx_drops, kLearnedNames[static_cast<int>(h.learned)],
+                h.learned_save_failed ? ", last save FAILED" : "");
   ::sd_notify(0, buf);
 }
 
@@ -711,6 +778,17 @@ void Live::summary() const {
         ch.bus.error_frames, ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
         static_cast<unsigned long long>(ch.tx_frames), static_cast<unsigned long long>(ch.tx_drops),
         ch.events, ch.reopens, can::bus_state_name(ch.bus.state));
+  if (store_.enabled()) {
+    const LearnedStateStore::Report r = store_.report();
+    log_line(kInfo,
+             "summary learned state: saves=%llu save_failures=%llu requests=%llu "
+             "after_engagements=%llu deferred_ticks=%llu engagements=%llu",
+             static_cast<unsigned long long>(r.saves), static_cast<unsigned long long>(r.failures),
+             static_cast<unsigned long long>(state_requests_),
+             static_cast<unsigned long long>(state_engagement_saves_),
+             static_cast<unsigned long long>(state_deferred_),
+             static_cast<unsigned long long>(engagements_seen_));
+  }
   if (tcestd_allocations) {
     if (alloc_window_)
       log_line(kInfo, "allocations in the loop after warm-up: %llu over %llu ticks",
@@ -723,7 +801,7 @@ void Live::summary() const {
 
 }  // namespace
 
-int run_live(config::Config c, const LiveOptions& opt, LearnedStateStore& state) {
+int run_live(config::Config c, const LiveOptions& opt) {
   // Signals arrive through a signalfd read by the loop: no handler runs asynchronously, the
   // loop sees them between two frames. Blocked before anything else so none is lost.
   sigset_t mask;
@@ -740,15 +818,17 @@ int run_live(config::Config c, const LiveOptions& opt, LearnedStateStore& state)
     log_line(kErr, "signalfd: %s", std::strerror(errno));
     return 1;
   }
-  const std::string dir = opt.state_dir.empty() ? "." : opt.state_dir;
+  if (opt.state_dir.empty())
+    log_line(kWarn, "no state directory (--state-dir, or StateDirectory= in the unit): learned "
+                    "state is not kept across restarts");
   int rc = 0;
   for (;;) {
     // Ordered start: learned state, then the sockets and the loop; reverse on the way out.
-    std::string detail;
-    const LearnedStatus learned = state.load(dir, detail);
-    log_line(kInfo, "learned state: load hook ran (%s: %s)",
-             learned == LearnedStatus::kNone ? "none" : "status", detail.c_str());
-    auto live = std::make_unique<Live>(c, opt, learned);
+    // The store (and its writer thread) lives as long as one configuration: a reload may
+    // change the vehicle or the table's axis, hence the file's identity.
+    auto store = std::make_unique<LearnedStateStore>(opt.state_dir, c);
+    auto live = std::make_unique<Live>(c, opt, *store);
+    live->load_state();
     std::string why;
     if (!live->start(sigfd, why)) {
       log_line(kErr, "start-up failed: %s", why.c_str());
@@ -760,10 +840,11 @@ int run_live(config::Config c, const LiveOptions& opt, LearnedStateStore& state)
     ::sd_notify(0, out == Live::Outcome::kStop ? "STOPPING=1" : "RELOADING=1");
     log_line(kInfo, out == Live::Outcome::kStop ? "stopping" : "reloading: restarting the loop");
     live->close_all();
-    const bool saved = state.save(dir, detail);
-    log_line(saved ? kInfo : kErr, "learned state: save hook ran (%s)", detail.c_str());
+    // Synchronous: the writer thread finishes its file, then the final state is written.
+    live->save_state();
     live->summary();
     live.reset();
+    store.reset();
     if (out == Live::Outcome::kStop) break;
     c = std::move(next);
   }

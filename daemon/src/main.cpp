@@ -19,6 +19,7 @@
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/calibrate.hpp"
 #include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/state_store.hpp"
 #include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/calibrate_actuator.hpp"
 #include "tcestd/daemon/output_frames.hpp"
@@ -37,7 +38,7 @@ constexpr const char* kUsage =
     "  run -c CONFIG [--state-dir DIR]\n"
     "        the live daemon: read the configured SocketCAN interfaces, estimate, publish\n"
     "        the output frames; SIGTERM/SIGINT stop, SIGHUP reloads CONFIG (docs/live.md).\n"
-    "        Learned state lives in DIR (default $STATE_DIRECTORY, else the current folder).\n"
+    "        Learned state lives in DIR/learned.state (default $STATE_DIRECTORY, else none).\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]\n"
     "         [--quiet]\n"
@@ -99,7 +100,6 @@ int cmd_dbc(const std::vector<std::string>& args) {
 
 int cmd_run(const std::vector<std::string>& args) {
   tcestd::daemon::LiveOptions opt;
-  if (const char* sd = std::getenv("STATE_DIRECTORY")) opt.state_dir = sd;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if ((args[i] == "-c" || args[i] == "--config") && i + 1 < args.size())
       opt.config_path = args[++i];
@@ -109,11 +109,10 @@ int cmd_run(const std::vector<std::string>& args) {
       return usage_error("unknown option for run: " + args[i]);
   }
   if (opt.config_path.empty()) return usage_error("run needs -c CONFIG");
+  opt.state_dir = tcestd::daemon::live_state_dir(opt.state_dir, std::getenv("STATE_DIRECTORY"));
   tcestd::config::Config c;
   if (!load(opt.config_path, c)) return kExitUsage;
-  // Issue 6 brings the estimators that learn; until then the hooks run with nothing to keep.
-  tcestd::daemon::NoLearnedState state;
-  return tcestd::daemon::run_live(std::move(c), opt, state);
+  return tcestd::daemon::run_live(std::move(c), opt);
 }
 
 int cmd_replay(const std::vector<std::string>& args) {

@@ -89,8 +89,11 @@ const OutputSignal kSignals[] = {
      [](const Outputs&, const HealthCounters& h) { return double(h.bus_state); }, 0, false,
      "0 error-active, 1 warning, 2 passive, 3 bus-off, 4 stopped, 5 down, 6 absent"},
     {"TcLearnedState", 4, intel(4, 4, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.learned); }, 0, false,
-     "0 none, 1 restored, 2 defaulted, 3 corrupt file kept aside"},
+     [](const Outputs&, const HealthCounters& h) {
+       return double(h.learned) + (h.learned_save_failed ? 4.0 : 0.0);
+     },
+     0, false,
+     "0 none, 1 restored, 2 defaulted, 3 corrupt file kept aside; +4 while the last save failed"},
     {"TcBusEvents", 4, intel(8, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.bus_events); }, 0, false,
      "Bus-off, interface down or removed events, saturating at 255"},

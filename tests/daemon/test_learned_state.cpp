@@ -6,6 +6,7 @@
 
 #include <dirent.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,7 +19,11 @@
 #include <string>
 #include <vector>
 
+#include <algorithm>
+#include <array>
+
 #include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/state_store.hpp"
 
 using namespace tcestd;
 
@@ -157,6 +162,19 @@ TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used
   }
 }
 
+TEST_CASE("the encoder writes into a fixed buffer and refuses one too small", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::array<std::uint8_t, daemon::kLearnedStateMaxSize> buf{};
+  const std::size_t n = daemon::encode_learned_state(state_for(2), id, 2, buf.data(), buf.size());
+  const std::vector<std::uint8_t> v = daemon::encode_learned_state(state_for(2), id, 2);
+  REQUIRE(n == v.size());
+  CHECK(std::equal(v.begin(), v.end(), buf.begin()));
+  CHECK(daemon::encode_learned_state(state_for(2), id, 2, buf.data(), n - 1) == 0);
+  // 64 nodes, the largest table, fits the live daemon's buffer exactly.
+  CHECK(daemon::encode_learned_state(state_for(2, est::kMaxTableNodes), id, 2, buf.data(),
+                                     buf.size()) == daemon::kLearnedStateMaxSize);
+}
+
 TEST_CASE("the estimators' own check rejects a state (R not positive definite)", "[state]") {
   const std::string dir = temp_dir();
   const std::string path = dir + "/learned.state";
@@ -237,4 +255,67 @@ TEST_CASE("the friction frame sits at base_id + 5 and carries the table's output
   CHECK(frames.decode(f, "TcTorqueTable") == Approx(412.5));
   CHECK(std::isnan(frames.decode(f, "TcTorqueFused")));
   CHECK(frames.decode(f, "TcLearnedState") == 3.0);
+}
+
+TEST_CASE("the live store: the writer thread saves the slot and a failed save is counted and the "
+          "old file stays",
+          "[state][store]") {
+  config::Config c;
+  c.vehicle_name = "car";
+  c.pipeline.friction.table = axis4();
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/" + daemon::kLearnedStateFileName;
+  est::Pipeline p(c.pipeline);
+  auto wait_idle = [](daemon::LearnedStateStore& s, std::uint64_t done) {
+    for (int k = 0; k < 2000; ++k) {
+      const auto r = s.report();
+      if (r.saves + r.failures >= done) return r;
+      ::usleep(1000);
+    }
+    return s.report();
+  };
+  {
+    daemon::LearnedStateStore store(dir, c);
+    std::string msg;
+    CHECK(store.load(p, msg) == daemon::LearnedStatus::kDefaulted);  // no file yet
+    REQUIRE(store.request(p));
+    const auto r = wait_idle(store, 1);
+    CHECK(r.saves == 1);
+    CHECK_FALSE(r.last_failed);
+    const auto id = daemon::learned_state_identity("car", axis4());
+    const auto l = daemon::load_learned_state(path, id);
+    CHECK(l.status == daemon::LearnedStateStatus::kRestored);
+    CHECK(l.sequence == 1);
+  }
+  const std::vector<char> good = read_file(path);
+  {
+    // The temp file's name taken by a folder: open(2) fails, nothing replaces the file.
+    REQUIRE(::mkdir((path + ".tmp").c_str(), 0700) == 0);
+    daemon::LearnedStateStore store(dir, c);
+    std::string msg;
+    CHECK(store.load(p, msg) == daemon::LearnedStatus::kRestored);
+    for (;;)
+      if (store.request(p)) break;
+    const auto r = wait_idle(store, 1);
+    CHECK(r.failures == 1);
+    CHECK(r.last_failed);
+    REQUIRE(r.last_error.step != nullptr);
+    CHECK(std::string(r.last_error.step) == "open");
+    CHECK(read_file(path) == good);
+    CHECK_FALSE(store.save_now(p, msg));  // the synchronous final save fails the same way
+    CHECK(msg.find("previous file is kept") != std::string::npos);
+    CHECK(store.report().failures == 2);
+    CHECK(read_file(path) == good);
+    ::rmdir((path + ".tmp").c_str());
+  }
+  {
+    daemon::LearnedStateStore none("", c);
+    std::string msg;
+    CHECK(none.load(p, msg) == daemon::LearnedStatus::kNone);
+    CHECK_FALSE(none.request(p));
+  }
+  CHECK(daemon::live_state_dir("", "/var/lib/tcestd/can0:/var/lib/other") == "/var/lib/tcestd/can0");
+  CHECK(daemon::live_state_dir("/x", "/var/lib/tcestd/can0") == "/x");
+  CHECK(daemon::live_state_dir("", nullptr).empty());
+  remove_dir(dir);
 }

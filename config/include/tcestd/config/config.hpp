@@ -64,6 +64,9 @@ struct LiveConfig {
   bool lock_memory = false;      ///< mlockall(MCL_CURRENT|MCL_FUTURE) after start-up
   int realtime_priority = 0;     ///< SCHED_FIFO priority 1..99; 0 = normal scheduling
   bool restart_bus_off = false;  ///< can_do_restart after bus-off (when restart-ms is 0)
+  /// (s) the learned state is saved this often (and after each engagement, and on stop);
+  /// openpilot's paramsd caches its learned values every 60 s.
+  double state_save_period_s = 60.0;
 };
 
 struct OutputConfig {

@@ -1,10 +1,3 @@
-// The hooks through which the live daemon keeps learned state (touchpoint, friction table)
-// across restarts. Issue 6 owns the state file and the estimators that learn; until then the
-// daemon runs with NoLearnedState, publishes TcLearnedState = none, and calls the hooks at
-// the points where the real store will run:
-//   load()  once at start-up, before the sockets open (and after a reload);
-//   save()  on SIGTERM/SIGINT and before a reload swaps the configuration, after the loop
-//           has stopped: never inside the loop.
 #pragma once
 
 #include <cstdint>
@@ -15,28 +8,6 @@
 #include "tcestd/estimators/pipeline.hpp"
 
 namespace tcestd::daemon {
-
-class LearnedStateStore {
- public:
-  virtual ~LearnedStateStore() = default;
-  /// Restore from `dir` (systemd's StateDirectory); returns what happened.
-  virtual LearnedStatus load(const std::string& dir, std::string& detail) = 0;
-  /// Write atomically to `dir`; false (with `detail`) when the write failed.
-  virtual bool save(const std::string& dir, std::string& detail) = 0;
-};
-
-/// No estimator learns yet: nothing to load or save, status "none".
-class NoLearnedState final : public LearnedStateStore {
- public:
-  LearnedStatus load(const std::string&, std::string& detail) override {
-    detail = "no estimator keeps learned state";
-    return LearnedStatus::kNone;
-  }
-  bool save(const std::string&, std::string& detail) override {
-    detail = "nothing to save";
-    return true;
-  }
-};
 
 // The learned-state file: what the estimators have learned (touchpoint, the friction table,
 // counters) kept across restarts and crashes (docs/friction.md, "Learned state").
@@ -51,6 +22,9 @@ class NoLearnedState final : public LearnedStateStore {
 
 inline constexpr std::uint32_t kLearnedStateVersion = 1;
 inline constexpr std::size_t kLearnedStateHeaderSize = 48;
+/// The largest file: 64 nodes. The live daemon's buffer has this size.
+inline constexpr std::size_t kLearnedStateMaxSize =
+    kLearnedStateHeaderSize + 37 + 4 + est::kMaxTableNodes * 36 + 24;
 
 /// What the start-up load found (also published as TcLearnedState).
 enum class LearnedStateStatus : std::uint8_t {
@@ -74,6 +48,23 @@ std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
 std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
                                                const LearnedStateIdentity& id,
                                                std::uint64_t sequence);
+/// The same into `out` (allocates nothing); returns the size, 0 when it does not fit.
+std::size_t encode_learned_state(const est::PipelineLearnedState& s,
+                                 const LearnedStateIdentity& id, std::uint64_t sequence,
+                                 std::uint8_t* out, std::size_t capacity);
+
+/// Where a save failed: the system call and its errno.
+struct SaveError {
+  const char* step = nullptr;
+  int err = 0;
+};
+/// The atomic write of encoded bytes: `tmp`, write, fsync, rename over `path`, fsync `dir`.
+/// Allocates nothing (the live daemon's writer thread runs it). On failure the old file at
+/// `path` is unchanged and `tmp` removed.
+bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
+                              const std::uint8_t* bytes, std::size_t n, SaveError& e);
+/// The folder of a path ("." when it has none).
+std::string learned_state_dir_of(const std::string& path);
 
 struct DecodedLearnedState {
   bool ok = false;

@@ -5,17 +5,16 @@
 #include <string>
 
 #include "tcestd/config/config.hpp"
-#include "tcestd/daemon/learned_state.hpp"
 
 namespace tcestd::daemon {
 
 struct LiveOptions {
   std::string config_path;  ///< reloaded from here on SIGHUP
-  std::string state_dir;    ///< learned state (systemd StateDirectory); "" = current folder
+  std::string state_dir;    ///< learned state (live_state_dir()); "" = none kept
 };
 
 /// Run until SIGTERM/SIGINT. Returns the process exit code: 0 after a clean stop, 1 when
 /// start-up failed (the reason is logged).
-int run_live(config::Config c, const LiveOptions& opt, LearnedStateStore& state);
+int run_live(config::Config c, const LiveOptions& opt);
 
 }  // namespace tcestd::daemon

@@ -19,7 +19,7 @@ inline constexpr std::size_t kOutputFrameCount = config::kOutputFrameCount;
 
 /// Learned-state status published in the BUS frame (TcLearnedState).
 enum class LearnedStatus : std::uint8_t {
-  kNone = 0,       ///< no estimator keeps learned state (yet: issue 6 owns the state file)
+  kNone = 0,       ///< no state file (replay without --state, run without a state directory)
   kRestored = 1,   ///< loaded from the state file at start
   kDefaulted = 2,  ///< no usable file: defaults in use
   kCorrupt = 3,    ///< the file was corrupt, kept aside, defaults in use
@@ -33,6 +33,7 @@ struct HealthCounters {
   // Live only (BUS frame).
   std::uint8_t bus_state = 0;  ///< can::BusState, worst over the interfaces
   LearnedStatus learned = LearnedStatus::kNone;
+  bool learned_save_failed = false;  ///< the last save failed (previous file kept): +4
   std::uint32_t bus_events = 0;  ///< bus-off, down, removed: each counts once
   std::uint32_t rx_drops = 0;    ///< socket queue (SO_RXQ_OVFL) + controller overflows
   std::uint32_t tx_drops = 0;    ///< output frames dropped: queue full or bus away

@@ -1,0 +1,152 @@
+#include "tcestd/daemon/state_store.hpp"
+
+#include <cstring>
+
+namespace tcestd::daemon {
+
+std::string live_state_dir(const std::string& option, const char* env) {
+  if (!option.empty()) return option;
+  if (env == nullptr) return {};
+  const std::string s(env);
+  return s.substr(0, s.find(':'));
+}
+
+LearnedStateStore::LearnedStateStore(const std::string& dir, const config::Config& c)
+    : enabled_(!dir.empty()),
+      id_(learned_state_identity(c.vehicle_name, c.pipeline.friction.table)) {
+  if (!enabled_) return;
+  path_ = dir + "/" + kLearnedStateFileName;
+  tmp_ = path_ + ".tmp";
+  dir_ = dir;
+  writer_ = std::thread([this] { writer_main(); });
+}
+
+LearnedStateStore::~LearnedStateStore() {
+  if (!writer_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    quit_ = true;
+  }
+  cv_.notify_one();
+  writer_.join();
+}
+
+LearnedStatus LearnedStateStore::load(est::Pipeline& p, std::string& message) {
+  if (!enabled_) {
+    message = "no state directory (--state-dir or systemd's StateDirectory=): learned state "
+              "is neither loaded nor saved";
+    return LearnedStatus::kNone;
+  }
+  auto accept = [](const est::PipelineLearnedState& s, void* ctx) {
+    return static_cast<est::Pipeline*>(ctx)->set_learned_state(s);
+  };
+  const LoadedLearnedState l = load_learned_state(path_, id_, accept, &p);
+  message = l.message;
+  sequence_ = l.sequence;
+  switch (l.status) {
+    case LearnedStateStatus::kRestored:
+      return LearnedStatus::kRestored;
+    case LearnedStateStatus::kMovedAside:
+      return LearnedStatus::kCorrupt;
+    case LearnedStateStatus::kUnreadable:
+      // Neither read nor moved aside: saving over it would destroy what may still be good.
+      enabled_ = false;
+      message += "; learned state will not be saved over it";
+      return LearnedStatus::kDefaulted;
+    case LearnedStateStatus::kNone:
+      break;
+  }
+  return LearnedStatus::kDefaulted;
+}
+
+bool LearnedStateStore::request(const est::Pipeline& p) {
+  if (!enabled_ || busy_.load(std::memory_order_acquire)) return false;
+  // The slot is ours until busy_ is set: encode in place (a PipelineLearnedState on the
+  // stack, the bytes into the slot), then hand it over.
+  const std::size_t n = encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(),
+                                             slot_.size());
+  if (n == 0) return false;
+  ++sequence_;
+  slot_n_ = n;
+  busy_.store(true, std::memory_order_release);
+  {
+    // Held only while the writer is between two waits, never during its I/O.
+    std::lock_guard<std::mutex> lk(m_);
+    pending_ = true;
+  }
+  cv_.notify_one();
+  return true;
+}
+
+bool LearnedStateStore::write_slot(std::size_t n) {
+  SaveError e;
+  const bool ok =
+      write_learned_state_file(path_.c_str(), tmp_.c_str(), dir_.c_str(), slot_.data(), n, e);
+  if (ok) {
+    saves_.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    err_step_.store(e.step, std::memory_order_relaxed);
+    err_no_.store(e.err, std::memory_order_relaxed);
+    failures_.fetch_add(1, std::memory_order_relaxed);
+  }
+  last_failed_.store(!ok, std::memory_order_release);
+  return ok;
+}
+
+void LearnedStateStore::writer_main() {
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lk(m_);
+      cv_.wait(lk, [this] { return pending_ || quit_; });
+      if (!pending_) return;  // quit with nothing left to write
+      pending_ = false;
+    }
+    write_slot(slot_n_);
+    busy_.store(false, std::memory_order_release);
+  }
+}
+
+LearnedStateStore::Report LearnedStateStore::report() const {
+  Report r;
+  r.saves = saves_.load(std::memory_order_relaxed);
+  r.failures = failures_.load(std::memory_order_relaxed);
+  r.last_failed = last_failed_.load(std::memory_order_acquire);
+  r.last_error = SaveError{err_step_.load(std::memory_order_relaxed),
+                           err_no_.load(std::memory_order_relaxed)};
+  return r;
+}
+
+bool LearnedStateStore::save_now(const est::Pipeline& p, std::string& message) {
+  if (!enabled_) {
+    message = "not saved (no state directory, or an unreadable file is kept)";
+    return true;
+  }
+  // The writer finishes what it has (a newer state follows), then stops.
+  if (writer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      quit_ = true;
+    }
+    cv_.notify_one();
+    writer_.join();
+  }
+  const std::size_t n = encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(),
+                                             slot_.size());
+  if (n == 0) {
+    message = path_ + ": state does not fit its layout";
+    return false;
+  }
+  ++sequence_;
+  if (!write_slot(n)) {
+    const Report r = report();
+    message = path_ + ": " + (r.last_error.step ? r.last_error.step : "?") + ": " +
+              std::strerror(r.last_error.err) + "; the previous file is kept";
+    return false;
+  }
+  message = path_ + ": saved (sequence " + std::to_string(sequence_) + ", " +
+            std::to_string(saves_.load()) + " saves, " + std::to_string(failures_.load()) +
+            " failed)";
+  return true;
+}
+
+}  // namespace tcestd::daemon
