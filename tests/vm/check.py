@@ -176,6 +176,10 @@ def faults(run, build, src):
     if a:
         check(int(a.group(2)) > 500, f"allocations counted over {a.group(2)} ticks, faults included")
         check(int(a.group(1)) == 0, f"no allocation in the loop after warm-up ({a.group(1)})")
+    saves = re.search(r"summary learned state: saves=(\d+) save_failures=(\d+)", err)
+    print(f"learned state during the faults: {saves.group(0) if saves else 'no summary'}")
+    check(bool(saves) and int(saves.group(1)) >= 5 and saves.group(2) == "0",
+          "the learned state was saved (writer thread) during the counted window, none failed")
 
 
 def flood(run, build, src):
@@ -225,17 +229,88 @@ def lifecycle(run, build, src):
     fs = frames(os.path.join(run, "out.log"))
     check(len(between(fs, HEALTH, m["hup-bad"] + 0.2, m["after-bad"])) > 20,
           "outputs continue after the refused reload")
-    check(err.count("learned state: save hook ran") == 2, "save hook on reload and on SIGTERM")
-    check("learned state: load hook ran" in second and "save hook" not in second,
-          "SIGKILL: no save hook ran")
-    check("learned state: load hook ran" in third and "save hook ran" in third,
-          "restart after SIGKILL runs the load hook")
+    # No state directory here (the state scenario has one): the load and the save still run
+    # at their moments and say that nothing is kept.
+    check(err.count("learned state: not saved") == 2, "save step on reload and on SIGTERM")
+    check("learned state: none" in second and "not saved" not in second,
+          "SIGKILL: no save ran")
+    check("learned state: none" in third and "learned state: not saved" in third,
+          "restart after SIGKILL runs the load step")
+
+
+def state_file(build, path, cfg):
+    """Load a state file (a copy of it) the way the daemon does, through `tcestd replay
+    --state` of an empty log: (its load message, its table line, its sequence)."""
+    if not os.path.exists(path):
+        return "", "", -1
+    work = path + ".check"
+    with open(path, "rb") as f:
+        data = f.read()
+    with open(work, "wb") as f:
+        f.write(data)
+    empty = path + ".empty.log"
+    open(empty, "w").close()
+    r = subprocess.run([os.path.join(build, "daemon/tcestd"), "replay", empty, "-c", cfg,
+                        "--state", work], capture_output=True, text=True)
+    state = re.search(r"^  state     (.*)$", r.stdout, re.M)
+    table = re.search(r"^  table     (.*)$", r.stdout, re.M)
+    return (state.group(1) if state else r.stderr.strip()), (table.group(1) if table else ""), \
+        int.from_bytes(data[16:24], "little") if len(data) >= 24 else -1
+
+
+def counts(table_line):
+    return [int(n) for n in re.findall(r"\(n (\d+)\)", table_line)]
+
+
+def state(run, build, src):
+    cfg = os.path.join(run, "replay.yaml")
+    with open(os.path.join(run, "cfg.yaml")) as f:
+        body = f.read().replace("[vcan0]", "[can0]").replace("interface: vcan0", "interface: can0")
+    with open(cfg, "w") as f:
+        f.write(body.replace("dbc: example_4wd.dbc",
+                             "dbc: " + os.path.join(src, "config/examples/example_4wd.dbc")))
+    first, second = text(run, "first.err"), text(run, "second.err")
+    # The drive taught the table: what an uninterrupted replay of it learns.
+    ref = subprocess.run([os.path.join(build, "daemon/tcestd"), "replay",
+                          os.path.join(run, "drive.log"), "-c", cfg], capture_output=True,
+                         text=True).stdout
+    ref_table = re.search(r"^  table     (.*)$", ref, re.M)
+    ref_counts = counts(ref_table.group(1)) if ref_table else []
+    print(f"replay of the drive: {ref_table.group(1) if ref_table else '?'}")
+    check(sum(ref_counts) > 0, "the drive teaches the table (replay)")
+    check("learned state: defaulted" in first, "first start: no file, defaults")
+    # 1. SIGKILL after periodic saves: the file it left is whole and holds the table.
+    k_state, k_table, k_seq = state_file(build, os.path.join(run, "killed.state"), cfg)
+    print(f"after SIGKILL: sequence {k_seq}; {k_state}; table {k_table}")
+    check("learned state restored" in k_state, "the file left by SIGKILL loads")
+    check(sum(counts(k_table)) > 0, "it holds a learned table (excitation counts > 0)")
+    check(counts(k_table) == ref_counts,
+          "its excitation counts are the whole drive's (a save after the drive's end)")
+    check("summary" not in first, "SIGKILL: no clean-stop save or summary ran")
+    # 2. The restart loaded that file, not the defaults, and says so in log and BUS frame.
+    check(f"learned state: restored (" in second and f"(sequence {k_seq})" in second,
+          f"restart: restored the killed daemon's last file (sequence {k_seq})")
+    learned = [bus(f[2])["learned"] for f in frames(os.path.join(run, "restart.log")) if f[1] == BUS]
+    print(f"restart: {len(learned)} BUS frames, TcLearnedState values {sorted(set(learned))}")
+    check(len(learned) > 10 and set(learned) == {1}, "every BUS frame after the restart says restored (1)")
+    # 3. SIGTERM saved: a new file (the restart's configuration saves only on stop), whole,
+    # with the learned table.
+    s_state, s_table, s_seq = state_file(build, os.path.join(run, "stopped.state"), cfg)
+    print(f"after SIGTERM: sequence {s_seq}; {s_state}; table {s_table}")
+    check(s_seq == k_seq + 1, "SIGTERM wrote exactly one new file (sequence +1)")
+    check(re.search(r"learned state: .*saved \(sequence %d" % s_seq, second) is not None,
+          "the stop save is logged")
+    check("learned state restored" in s_state and sum(counts(s_table)) > 0,
+          "the file SIGTERM left loads and holds the learned table")
+    check(".tmp" not in text(run, "state-dir-after-stop") and
+          ".bad-" not in text(run, "state-dir-after-stop"),
+          "no temporary or moved-aside file left in the state directory")
 
 
 def main():
     name, run, build, src = (sys.argv[1], *map(os.path.abspath, sys.argv[2:5]))
     {"equals_replay": equals_replay, "faults": faults, "flood": flood,
-     "lifecycle": lifecycle}[name](run, build, src)
+     "lifecycle": lifecycle, "state": state}[name](run, build, src)
     if failures:
         print(f"{name}: {len(failures)} check(s) failed")
         sys.exit(1)

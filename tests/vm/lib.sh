@@ -42,10 +42,12 @@ make_config() {
   fi
 }
 
-# start_daemon CONFIG [ERRFILE]: run tcestd in the background, wait for READY.
+# start_daemon CONFIG [ERRFILE]: run tcestd in the background (with $DAEMON_ARGS), wait for
+# READY.
 start_daemon() {
   local err=${2:-$out/daemon.err}
-  "$tcestd" run -c "$1" 2>>"$err" &
+  # shellcheck disable=SC2086
+  "$tcestd" run -c "$1" ${DAEMON_ARGS:-} 2>>"$err" &
   daemon=$!
   wait_for "$err" "ready: " 20
 }

@@ -4,6 +4,11 @@ build=$1 src=$2
 TCESTD=$build/daemon/tcestd-alloccount
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg timer vcan0
+# The learned state saved every second: the writer thread works through the faults, inside
+# the allocation-counting window.
+printf 'live:\n  state_save_period_s: 1\n' >>/tmp/cfg/cfg.yaml
+mkdir -p /tmp/state
+DAEMON_ARGS="--state-dir /tmp/state"
 record "$out/out1.log"
 sleep 0.3
 start_daemon /tmp/cfg/cfg.yaml

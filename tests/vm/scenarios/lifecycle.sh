@@ -1,6 +1,6 @@
 # SIGHUP reloads (a valid configuration restarts the loop; an invalid one is refused and the
 # old one keeps running); SIGTERM stops cleanly through the learned-state save hook; after
-# SIGKILL a restart runs the load hook. (What the state holds waits for issue 6.)
+# SIGKILL a restart runs the load step (what the state holds: the state scenario).
 build=$1 src=$2
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg timer vcan0
