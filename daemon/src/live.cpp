@@ -10,6 +10,7 @@
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/signalfd.h>
+#include <sys/socket.h>
 #include <sys/timerfd.h>
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
@@ -286,6 +287,7 @@ bool Live::start(int sigfd, std::string& why) {
     ch.inputs = !(out_separate && i + 1 == names.size());
     if (ch.inputs) ch.opts.filter_keys = keys;
     ch.opts.fd = cfg_.can_fd;
+    if (ch.inputs) ch.opts.receive_buffer = static_cast<int>(cfg_.live.rx_buffer_bytes);
     if (names[i] == cfg_.outputs.interface) out_ = &ch;
     std::string err;
     int code = 0;
@@ -310,8 +312,15 @@ bool Live::start(int sigfd, std::string& why) {
                "%s: no controller state from libsocketcan (vcan or a driver without CAN "
                "netlink attributes): bus state from error frames only",
                ch.opts.interface);
-    log_line(kInfo, "%s: bound, %zu filters%s%s", ch.opts.interface, ch.opts.filter_keys.size(),
-             ch.opts.fd ? ", CAN FD" : "", ch.phase == Phase::kDown ? ", interface is DOWN" : "");
+    int rcvbuf = 0;
+    socklen_t len = sizeof rcvbuf;
+    if (::getsockopt(ch.sock.fd(), SOL_SOCKET, SO_RCVBUF, &rcvbuf, &len) != 0) rcvbuf = -1;
+    // The kernel reports twice what it grants (its bookkeeping) and caps the request at
+    // net.core.rmem_max: the log says what the socket really got.
+    log_line(kInfo, "%s: bound, %zu filters%s%s, receive buffer %d bytes (asked %u, 0 = default)",
+             ch.opts.interface, ch.opts.filter_keys.size(), ch.opts.fd ? ", CAN FD" : "",
+             ch.phase == Phase::kDown ? ", interface is DOWN" : "", rcvbuf,
+             ch.inputs ? cfg_.live.rx_buffer_bytes : 0u);
   }
 
   timer_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);

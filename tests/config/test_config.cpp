@@ -217,7 +217,8 @@ TEST_CASE("the live keys: can.fd, tick.trigger_timeout_ms, live", "[config]") {
   CHECK(def.config.live.realtime_priority == 0);
   std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0]\n  fd: true");
   t = replace_in(t, "  max_gap_s: 5", "  max_gap_s: 5\n  trigger_timeout_ms: 250");
-  t += "\nlive:\n  lock_memory: true\n  realtime_priority: 40\n  restart_bus_off: true\n";
+  t += "\nlive:\n  lock_memory: true\n  realtime_priority: 40\n  restart_bus_off: true\n"
+       "  state_save_period_s: 15.5\n  rx_buffer_bytes: 0x100000\n";
   const auto res = load_config_text(t, kExample);
   for (const auto& e : res.errors) INFO(e.to_string());
   REQUIRE(res.ok());
@@ -226,7 +227,19 @@ TEST_CASE("the live keys: can.fd, tick.trigger_timeout_ms, live", "[config]") {
   CHECK(res.config.live.lock_memory);
   CHECK(res.config.live.realtime_priority == 40);
   CHECK(res.config.live.restart_bus_off);
+  CHECK(def.config.live.state_save_period_s == 60.0);
+  CHECK(res.config.live.state_save_period_s == 15.5);
+  CHECK(def.config.live.rx_buffer_bytes == 0);
+  CHECK(res.config.live.rx_buffer_bytes == 0x100000);
   one_error(example_text() + "\nlive:\n  realtime_priority: 100\n", "expected an integer 0..99");
+  // file:line:col of the value, and what was expected.
+  const auto e = one_error(example_text() + "\nlive:\n  state_save_period_s: 0\n",
+                           "expected a positive number for 'live.state_save_period_s', got 0");
+  CHECK(e.line > 200);
+  one_error(example_text() + "\nlive:\n  state_save_period_s: .nan\n",
+            "expected a finite number for 'live.state_save_period_s'");
+  one_error(example_text() + "\nlive:\n  rx_buffer_bytes: 1000000000\n",
+            "expected an integer 0..268435456 for 'live.rx_buffer_bytes'");
   one_error(example_text() + "\nlive:\n  lock_memroy: true\n", "unknown key 'lock_memroy'");
 }
 

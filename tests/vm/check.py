@@ -224,6 +224,15 @@ def lifecycle(run, build, src):
     check(err.count("ready: ") >= 2, "READY again after the reload")
     check("SCHED_FIFO priority 10" in err and "mlockall:" not in err,
           "the reloaded configuration's real-time settings applied (SCHED_FIFO, mlockall)")
+    # libsocketcan on vcan: no CAN netlink attributes, a normal answer (logged once per
+    # start as information), not a start-up failure nor an error line.
+    check(err.count("no controller state from libsocketcan (vcan") == err.count("ready: ") and
+          "start-up failed" not in err,
+          "libsocketcan's 'not supported' on vcan: one information line per start, no failure")
+    rcv = re.findall(r"vcan0: bound, .*receive buffer (-?\d+) bytes \(asked (\d+)", err)
+    print(f"receive buffers (granted, asked): {rcv}")
+    check(len(rcv) >= 2 and rcv[0][1] == "0" and rcv[1] == ("131072", "65536"),
+          "live.rx_buffer_bytes: the kernel default first, 65536 asked (131072 granted) after the reload")
     check("reload refused" in err and "expected a positive number for 'vehicle.mass_kg'" in err,
           "SIGHUP with an invalid configuration refused, with the reason")
     fs = frames(os.path.join(run, "out.log"))
@@ -270,22 +279,31 @@ def state(run, build, src):
         f.write(body.replace("dbc: example_4wd.dbc",
                              "dbc: " + os.path.join(src, "config/examples/example_4wd.dbc")))
     first, second = text(run, "first.err"), text(run, "second.err")
-    # The drive taught the table: what an uninterrupted replay of it learns.
+    # The drive taught the table: what an uninterrupted replay of it learns, and after how
+    # many completed engagements (replay saves after each, and once at the end).
+    ref_state = os.path.join(run, "replay.state")
+    if os.path.exists(ref_state):
+        os.remove(ref_state)
     ref = subprocess.run([os.path.join(build, "daemon/tcestd"), "replay",
-                          os.path.join(run, "drive.log"), "-c", cfg], capture_output=True,
-                         text=True).stdout
+                          os.path.join(run, "drive.log"), "-c", cfg, "--state", ref_state],
+                         capture_output=True, text=True).stdout
     ref_table = re.search(r"^  table     (.*)$", ref, re.M)
     ref_counts = counts(ref_table.group(1)) if ref_table else []
-    print(f"replay of the drive: {ref_table.group(1) if ref_table else '?'}")
-    check(sum(ref_counts) > 0, "the drive teaches the table (replay)")
+    saved = re.search(r"saved (\d+) times", ref)
+    engagements = int(saved.group(1)) - 1 if saved else -1
+    print(f"replay of the drive: {engagements} engagements; {ref_table.group(1) if ref_table else '?'}")
+    check(sum(ref_counts) > 0 and engagements >= 1, "the drive teaches the table (replay)")
     check("learned state: defaulted" in first, "first start: no file, defaults")
-    # 1. SIGKILL after periodic saves: the file it left is whole and holds the table.
+    # 1. SIGKILL after the engagement saves: the file it left is whole, is the last of them
+    # (one save per completed engagement, no periodic save within the scenario), and holds
+    # the table.
     k_state, k_table, k_seq = state_file(build, os.path.join(run, "killed.state"), cfg)
     print(f"after SIGKILL: sequence {k_seq}; {k_state}; table {k_table}")
     check("learned state restored" in k_state, "the file left by SIGKILL loads")
     check(sum(counts(k_table)) > 0, "it holds a learned table (excitation counts > 0)")
+    check(k_seq == engagements, f"one save after each of the {engagements} completed engagements")
     check(counts(k_table) == ref_counts,
-          "its excitation counts are the whole drive's (a save after the drive's end)")
+          "its excitation counts are those the replay learned over the same engagements")
     check("summary" not in first, "SIGKILL: no clean-stop save or summary ran")
     # 2. The restart loaded that file, not the defaults, and says so in log and BUS frame.
     check(f"learned state: restored (" in second and f"(sequence {k_seq})" in second,
@@ -293,8 +311,8 @@ def state(run, build, src):
     learned = [bus(f[2])["learned"] for f in frames(os.path.join(run, "restart.log")) if f[1] == BUS]
     print(f"restart: {len(learned)} BUS frames, TcLearnedState values {sorted(set(learned))}")
     check(len(learned) > 10 and set(learned) == {1}, "every BUS frame after the restart says restored (1)")
-    # 3. SIGTERM saved: a new file (the restart's configuration saves only on stop), whole,
-    # with the learned table.
+    # 3. SIGTERM saved: a new file (no engagement in the restart's few frames), whole, with
+    # the learned table.
     s_state, s_table, s_seq = state_file(build, os.path.join(run, "stopped.state"), cfg)
     print(f"after SIGTERM: sequence {s_seq}; {s_state}; table {s_table}")
     check(s_seq == k_seq + 1, "SIGTERM wrote exactly one new file (sequence +1)")

@@ -9,7 +9,8 @@ record "$out/out.log"
 sleep 1
 # The reloaded configuration asks for real time: the new loop must apply it (root in the
 # guest may lock memory and take SCHED_FIFO).
-printf 'live:\n  lock_memory: true\n  realtime_priority: 10\n' >>/tmp/cfg/cfg.yaml
+# And a receive buffer below net.core.rmem_max, so that the kernel grants it (doubled).
+printf 'live:\n  lock_memory: true\n  realtime_priority: 10\n  rx_buffer_bytes: 65536\n' >>/tmp/cfg/cfg.yaml
 kill -HUP "$daemon"
 wait_for "$out/daemon.err" "reloading: restarting the loop" 5
 wait_for "$out/daemon.err" "SCHED_FIFO priority 10" 5

@@ -67,6 +67,10 @@ struct LiveConfig {
   /// (s) the learned state is saved this often (and after each engagement, and on stop);
   /// openpilot's paramsd caches its learned values every 60 s.
   double state_save_period_s = 60.0;
+  /// (bytes) SO_RCVBUF of each receiving socket; 0 = the kernel's default (net.core.
+  /// rmem_default). Larger rides out longer stalls of the loop without dropping frames; the
+  /// kernel caps it at net.core.rmem_max and reserves twice the value for its bookkeeping.
+  std::uint32_t rx_buffer_bytes = 0;
 };
 
 struct OutputConfig {
