@@ -30,6 +30,7 @@
 #include "tcestd/can/socketcan.hpp"
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/state_store.hpp"
+#include "tcestd/daemon/time_base.hpp"
 
 // Defined only in the allocation-counting build (alloc_count.cpp): the number of heap
 // allocations so far. Weak, so the normal binary links without it.
@@ -492,9 +493,9 @@ void Live::handle_frame(Channel& ch) {
     ch.last_ovfl = meta_.dropped;
   }
   if (ch.phase != Phase::kUp) set_phase(ch, Phase::kUp, "frames again");
-  std::int64_t t = meta_.has_time ? meta_.realtime_ns + real_offset_ : now_;
   // Monotonic and never in the future, whatever the realtime clock did meanwhile.
-  t = std::clamp(t, last_stamp_, now_);
+  const std::int64_t t =
+      monotonic_stamp(meta_.has_time, meta_.realtime_ns, real_offset_, last_stamp_, now_);
   last_stamp_ = t;
 
   if (frame_.kind == can::FrameKind::kError) {

@@ -14,6 +14,7 @@
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/engine.hpp"
+#include "tcestd/daemon/time_base.hpp"
 
 using namespace tcestd;
 
@@ -211,4 +212,33 @@ TEST_CASE("the BUS frame carries the live health, zero in replay") {
   CHECK(of.decode(r.ticks[1], "TcTxDrops") == 65535.0);
   CHECK(of.decode(r.ticks[1], "TcOverruns") == 7.0);
   CHECK(of.decode(r.ticks[1], "TcLearnedState") == 0.0);
+}
+
+TEST_CASE("frame stamps: a realtime clock step never makes time run backwards or ahead") {
+  using daemon::monotonic_stamp;
+  constexpr std::int64_t kS = 1'000'000'000;
+  // Realtime 1000 s ahead of monotonic (offset -1000 s); wake-up at monotonic 50 s.
+  const std::int64_t offset = -1000 * kS, now = 50 * kS, last = 49 * kS;
+  // A frame received 2 ms before the wake-up maps to monotonic 49.998 s.
+  CHECK(monotonic_stamp(true, 1050 * kS - 2'000'000, offset, last, now) == now - 2'000'000);
+  // Realtime stepped back an hour between the kernel's stamp and the wake-up (the offset,
+  // monotonic - realtime, read after the step is an hour larger): the stamp would land an
+  // hour ahead; it is held at now.
+  CHECK(monotonic_stamp(true, 1050 * kS, offset + 3600 * kS, last, now) == now);
+  // Stepped forward: the stamp would be an hour old, before the previous frame; held there.
+  CHECK(monotonic_stamp(true, 1050 * kS, offset - 3600 * kS, last, now) == last);
+  // No timestamp in the control message: the wake-up's own time.
+  CHECK(monotonic_stamp(false, 0, offset, last, now) == now);
+  // Over a sequence of wake-ups with steps of either sign, stamps never decrease and never
+  // pass their wake-up.
+  std::int64_t prev = 0, off = offset;
+  for (int k = 1; k <= 200; ++k) {
+    const std::int64_t wake = k * 10'000'000;
+    if (k % 37 == 0) off += (k % 2 ? 1 : -1) * 7200 * kS;  // a step
+    const std::int64_t real = wake - off - 1'000'000 + (k % 5) * 3'000'000;  // jittered stamp
+    const std::int64_t t = monotonic_stamp(true, real, off - (k % 37 == 0 ? 5 * kS : 0), prev, wake);
+    CHECK(t >= prev);
+    CHECK(t <= wake);
+    prev = t;
+  }
 }
