@@ -352,8 +352,6 @@ bool save_learned_state(const std::string& path, const est::PipelineLearnedState
   return true;
 }
 
-std::string learned_state_dir_of(const std::string& path) { return dir_of(path); }
-
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
                                       bool (*accept)(const est::PipelineLearnedState&, void*),
                                       void* accept_ctx) {

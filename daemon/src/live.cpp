@@ -243,7 +243,8 @@ void Live::load_state() {
   std::string message;
   const LearnedStatus st = store_.load(engine_.pipeline(), message);
   engine_.health().learned = st;
-  static constexpr const char* kNames[] = {"none", "restored", "defaulted", "corrupt file kept aside"};
+  static constexpr const char* kNames[] = {"none", "restored", "defaulted",
+                                           "corrupt file kept aside"};
   log_line(st == LearnedStatus::kCorrupt ? kWarn : kInfo, "learned state: %s (%s)",
            kNames[static_cast<int>(st)], message.c_str());
   engagements_seen_ = engine_.pipeline().engagements();
@@ -316,8 +317,8 @@ bool Live::start(int sigfd, std::string& why) {
     int rcvbuf = 0;
     socklen_t len = sizeof rcvbuf;
     if (::getsockopt(ch.sock.fd(), SOL_SOCKET, SO_RCVBUF, &rcvbuf, &len) != 0) rcvbuf = -1;
-    // The kernel reports twice what it grants (its bookkeeping) and caps the request at
-    // net.core.rmem_max: the log says what the socket really got.
+    // The kernel caps the request at net.core.rmem_max and doubles it for its bookkeeping
+    // (65536 asked reads back as 131072): the log says what the socket really got.
     log_line(kInfo, "%s: bound, %zu filters%s%s, receive buffer %d bytes (asked %u, 0 = default)",
              ch.opts.interface, ch.opts.filter_keys.size(), ch.opts.fd ? ", CAN FD" : "",
              ch.phase == Phase::kDown ? ", interface is DOWN" : "", rcvbuf,

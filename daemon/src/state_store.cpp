@@ -33,8 +33,9 @@ LearnedStateStore::~LearnedStateStore() {
 
 LearnedStatus LearnedStateStore::load(est::Pipeline& p, std::string& message) {
   if (!enabled_) {
-    message = "no state directory (--state-dir or systemd's StateDirectory=): learned state "
-              "is neither loaded nor saved";
+    message =
+        "no state directory (--state-dir or systemd's StateDirectory=): learned state "
+        "is neither loaded nor saved";
     return LearnedStatus::kNone;
   }
   auto accept = [](const est::PipelineLearnedState& s, void* ctx) {
@@ -63,8 +64,8 @@ bool LearnedStateStore::request(const est::Pipeline& p) {
   if (!enabled_ || busy_.load(std::memory_order_acquire)) return false;
   // The slot is ours until busy_ is set: encode in place (a PipelineLearnedState on the
   // stack, the bytes into the slot), then hand it over.
-  const std::size_t n = encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(),
-                                             slot_.size());
+  const std::size_t n =
+      encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(), slot_.size());
   if (n == 0) return false;
   ++sequence_;
   slot_n_ = n;
@@ -111,8 +112,8 @@ LearnedStateStore::Report LearnedStateStore::report() const {
   r.saves = saves_.load(std::memory_order_relaxed);
   r.failures = failures_.load(std::memory_order_relaxed);
   r.last_failed = last_failed_.load(std::memory_order_acquire);
-  r.last_error = SaveError{err_step_.load(std::memory_order_relaxed),
-                           err_no_.load(std::memory_order_relaxed)};
+  r.last_error =
+      SaveError{err_step_.load(std::memory_order_relaxed), err_no_.load(std::memory_order_relaxed)};
   return r;
 }
 
@@ -130,8 +131,8 @@ bool LearnedStateStore::save_now(const est::Pipeline& p, std::string& message) {
     cv_.notify_one();
     writer_.join();
   }
-  const std::size_t n = encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(),
-                                             slot_.size());
+  const std::size_t n =
+      encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(), slot_.size());
   if (n == 0) {
     message = path_ + ": state does not fit its layout";
     return false;

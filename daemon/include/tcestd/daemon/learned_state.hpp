@@ -63,8 +63,6 @@ struct SaveError {
 /// `path` is unchanged and `tmp` removed.
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
                               const std::uint8_t* bytes, std::size_t n, SaveError& e);
-/// The folder of a path ("." when it has none).
-std::string learned_state_dir_of(const std::string& path);
 
 struct DecodedLearnedState {
   bool ok = false;
