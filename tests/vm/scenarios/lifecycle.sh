@@ -1,6 +1,6 @@
 # SIGHUP reloads (a valid configuration restarts the loop; an invalid one is refused and the
 # old one keeps running); SIGTERM stops cleanly through the learned-state save hook; after
-# SIGKILL a restart runs the load hook. (What the state holds waits for issue 6.)
+# SIGKILL a restart runs the load step (what the state holds: the state scenario).
 build=$1 src=$2
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg timer vcan0
@@ -9,7 +9,8 @@ record "$out/out.log"
 sleep 1
 # The reloaded configuration asks for real time: the new loop must apply it (root in the
 # guest may lock memory and take SCHED_FIFO).
-printf 'live:\n  lock_memory: true\n  realtime_priority: 10\n' >>/tmp/cfg/cfg.yaml
+# And a receive buffer below net.core.rmem_max, so that the kernel grants it (doubled).
+printf 'live:\n  lock_memory: true\n  realtime_priority: 10\n  rx_buffer_bytes: 65536\n' >>/tmp/cfg/cfg.yaml
 kill -HUP "$daemon"
 wait_for "$out/daemon.err" "reloading: restarting the loop" 5
 wait_for "$out/daemon.err" "SCHED_FIFO priority 10" 5

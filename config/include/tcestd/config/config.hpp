@@ -64,6 +64,13 @@ struct LiveConfig {
   bool lock_memory = false;      ///< mlockall(MCL_CURRENT|MCL_FUTURE) after start-up
   int realtime_priority = 0;     ///< SCHED_FIFO priority 1..99; 0 = normal scheduling
   bool restart_bus_off = false;  ///< can_do_restart after bus-off (when restart-ms is 0)
+  /// (s) the learned state is saved this often (and after each engagement, and on stop);
+  /// openpilot's paramsd caches its learned values every 60 s.
+  double state_save_period_s = 60.0;
+  /// (bytes) SO_RCVBUF of each receiving socket; 0 = the kernel's default (net.core.
+  /// rmem_default). Larger rides out longer stalls of the loop without dropping frames; the
+  /// kernel caps it at net.core.rmem_max and reserves twice the value for its bookkeeping.
+  std::uint32_t rx_buffer_bytes = 0;
 };
 
 struct OutputConfig {
