@@ -16,7 +16,8 @@ add_library(tcestd_estimators
   src/touchpoint_stage.cpp
   src/identify.cpp
   src/mu_direct.cpp
-  src/adaptive_table.cpp)
+  src/adaptive_table.cpp
+  src/torque_fusion.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

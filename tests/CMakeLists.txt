@@ -74,6 +74,8 @@ tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state.cpp LIBS tc
 if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  add_test(NAME friction_guard COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_guard.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

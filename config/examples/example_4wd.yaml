@@ -206,6 +206,11 @@ estimators:
     max_mu: 0.5
     fuse: true                       # T_f and n_c mu F_N R_ceff combined by their variances
     normal_force_sd_floor_n: 50      # added to k_c SD(x_ct) in the table torque's SD
+    fusion:                          # (F.1)-(F.2), docs/friction.md "Fused torque"
+      min_slip_rpm: 1.0              # the table torque is a measurement while |slip| >= this (and F_N >= min_normal_force_n)
+      initial_bias_sd_nm: 200        # table torque bias SD b before any disagreement with T_f
+      min_bias_sd_nm: 5              # floor of b
+      bias_time_constant_samples: 2000  # EW window of the mean square T_f - table disagreement (F.2)
     table:                           # RLS table (6.4)-(6.12), Thomas solve
       nodes_rpm: [0, 5, 10, 15]      # the text's axis; up to 64 nodes
       initial_value: 0.11            # Theta(0), the prior at every node

@@ -740,6 +740,17 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
   boolean(f, "fuse", p.fuse);
   number(f, "normal_force_sd_floor_n", p.normal_force_sd_floor_n, Check::kNonNegative);
 
+  MapView fu(f.ctx(), f.take("fusion"), "estimators.friction.fusion");
+  est::TorqueFusionParams& fp = p.fusion;
+  number(fu, "min_slip_rpm", fp.min_slip_rpm, Check::kNonNegative);
+  number(fu, "initial_bias_sd_nm", fp.initial_bias_sd_nm, Check::kNonNegative);
+  number(fu, "min_bias_sd_nm", fp.min_bias_sd_nm, Check::kNonNegative);
+  number(fu, "bias_time_constant_samples", fp.bias_time_constant_samples, Check::kPositive);
+  if (fp.bias_time_constant_samples < 1.0)
+    fu.ctx().error(at(fu, "bias_time_constant_samples"),
+                   "'estimators.friction.fusion.bias_time_constant_samples' must be at least 1");
+  fu.finish();
+
   MapView t(f.ctx(), f.take("table"), "estimators.friction.table");
   est::AdaptiveTableParams& tp = p.table;
   const YAML::Node nodes = t.take("nodes_rpm");

@@ -18,7 +18,12 @@ Pipeline::Pipeline(const Params& p)
       ekf_(p.ekf),
       touchpoint_(p.touchpoint),
       mu_(p.friction.direct),
-      table_(p.friction.table) {}
+      table_(p.friction.table),
+      fusion_([&p] {
+        TorqueFusionParams f = p.friction.fusion;
+        f.min_normal_force_n = p.friction.direct.min_normal_force_n;
+        return f;
+      }()) {}
 
 void Pipeline::reset() {
   tire_.reset();
@@ -33,6 +38,7 @@ void Pipeline::reset() {
   touchpoint_.reset();
   mu_.reset();
   table_.reset();
+  fusion_.reset();
   engagements_ = 0;
   learned_this_phase_ = false;
   ball_valid_ = false;
@@ -313,20 +319,16 @@ void Pipeline::friction_stage(Outputs& out) {
   out.t_c_table_nm = arm * t.value * f_n;
   out.t_c_table_sd_nm = arm * std::hypot(t.sd * f_n, t.value * sd_f);
   out.valid_bits |= valid::kTableTorque;
-  // Fused: the inverse-variance combination of two independent estimates of one torque.
-  // Only while slipping (locked, the clutch transmits less than n_c mu F_N R_ceff) and when
-  // T_f reports its SD (the EKF-UI); otherwise the fused value is T_f itself.
-  if (!fp.fuse || !t_f_valid) return;
-  const double sd_e = out.t_f_sd_nm;
-  if (slipping && std::isfinite(sd_e) && sd_e > 0.0 && out.t_c_table_sd_nm > 0.0) {
-    const double we = 1.0 / (sd_e * sd_e);
-    const double wt = 1.0 / (out.t_c_table_sd_nm * out.t_c_table_sd_nm);
-    out.t_c_fused_nm = (we * out.t_f_nm + wt * out.t_c_table_nm) / (we + wt);
-    out.t_c_fused_sd_nm = std::sqrt(1.0 / (we + wt));
-  } else {
-    out.t_c_fused_nm = out.t_f_nm;
-    out.t_c_fused_sd_nm = sd_e;
-  }
+  // Fused (F.1)-(F.2): the table torque as a second measurement of the tire-side T_f. Its
+  // output goes nowhere but t_c_fused: the loop guard (the table learned from T_f above).
+  if (!fp.fuse) return;
+  const TorqueFusionOutput fu = fusion_.step(TorqueFusionInput{
+      out.time_ns, out.t_f_nm, out.t_f_sd_nm, t_f_valid, out.t_c_table_nm,
+      out.t_c_table_sd_nm, true, f_n, out.slip_rpm});
+  if (!fu.valid) return;
+  out.t_c_table_sd_nm = fu.table_sd_nm;  // with the bias term: the SD the fusion used
+  out.t_c_fused_nm = fu.value_nm;
+  out.t_c_fused_sd_nm = fu.sd_nm;
   out.valid_bits |= valid::kFusedTorque;
 }
 

@@ -12,6 +12,7 @@
 
 #include "tcestd/estimators/friction/adaptive_table.hpp"
 #include "tcestd/estimators/friction/mu_direct.hpp"
+#include "tcestd/estimators/friction/torque_fusion.hpp"
 #include "tcestd/estimators/pipeline.hpp"
 
 namespace {
@@ -263,6 +264,113 @@ TEST_CASE("no allocation in the table step", "[friction][alloc]") {
     const MuDirectOutput m = mu.step(MuDirectInput{k, 300.0, true, 4000.0, true, 8.0, true});
     sum += table.step(AdaptiveTableInput{std::fmod(0.37 * k, 70.0), m.mu, m.fresh}).value;
   }
+  TorqueFusion fusion{TorqueFusionParams{}};
+  for (int k = 0; k < 5000; ++k)
+    sum += fusion.step(TorqueFusionInput{k, 300.0 + k % 7, 40.0, true, 310.0, 5.0, true, 4000.0,
+                                         double(k % 9)}).value_nm;
   CHECK(g_allocs.load() == before);
   CHECK(std::isfinite(sum));
+}
+
+namespace {
+struct FusionRun {
+  double rms_f = 0, rms_t = 0, rms_fused = 0, z2 = 0, within = 0, bias_sd = 0;
+  int n = 0;
+};
+// A random-walk torque seen by a tire side (SD sd_f, reported honestly) and a table side with
+// a constant bias and white noise sd_t (reported SD sd_t: the bias is not in it).
+FusionRun run_fusion(unsigned seed, double sd_f, double sd_t, double bias, int steps) {
+  TorqueFusionParams p;
+  p.min_bias_sd_nm = 0.0;
+  p.bias_time_constant_samples = 500.0;
+  TorqueFusion fu(p);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01;
+  double truth = 400.0;
+  FusionRun r;
+  for (int k = 0; k < steps; ++k) {
+    truth += 2.0 * n01(rng);
+    const double tf = truth + sd_f * n01(rng);
+    const double tt = truth + bias + sd_t * n01(rng);
+    const TorqueFusionOutput o =
+        fu.step(TorqueFusionInput{k, tf, sd_f, true, tt, sd_t, true, 4000.0, 8.0});
+    REQUIRE(o.valid);
+    REQUIRE((o.flags & fusion_flag::kFused) != 0);
+    r.bias_sd = o.bias_sd_nm;
+    if (k < steps / 2) continue;  // (F.2) forgets its start b_0 = 200 N m over a few tau
+    const double e = o.value_nm - truth;
+    r.rms_f += (tf - truth) * (tf - truth);
+    r.rms_t += (tt - truth) * (tt - truth);
+    r.rms_fused += e * e;
+    r.z2 += e * e / (o.sd_nm * o.sd_nm);
+    r.within += std::fabs(e) <= o.sd_nm;
+    ++r.n;
+  }
+  return r;
+}
+}  // namespace
+
+TEST_CASE("fusing two unbiased sources beats either, and its SD is consistent", "[friction][fusion]") {
+  FusionRun all;
+  for (unsigned seed = 1; seed <= 50; ++seed) {
+    const FusionRun r = run_fusion(seed, 60.0, 40.0, 0.0, 6000);
+    all.rms_f += r.rms_f; all.rms_t += r.rms_t; all.rms_fused += r.rms_fused;
+    all.z2 += r.z2; all.within += r.within; all.n += r.n;
+  }
+  const double rf = std::sqrt(all.rms_f / all.n), rt = std::sqrt(all.rms_t / all.n);
+  const double ru = std::sqrt(all.rms_fused / all.n);
+  // Inverse-variance optimum: 60*40/sqrt(60^2 + 40^2) = 33.3 N m.
+  CHECK(ru < rt);
+  CHECK(ru < rf);
+  CHECK(ru == Approx(33.3).epsilon(0.05));
+  CHECK(all.z2 / all.n == Approx(1.0).margin(0.1));
+  CHECK(all.within / all.n == Approx(0.683).margin(0.04));
+}
+
+TEST_CASE("a biased table is down-weighted by the learned bias, SD stays consistent", "[friction][fusion]") {
+  FusionRun all;
+  for (unsigned seed = 1; seed <= 50; ++seed) {
+    const FusionRun r = run_fusion(seed, 60.0, 5.0, 80.0, 6000);
+    all.rms_f += r.rms_f; all.rms_t += r.rms_t; all.rms_fused += r.rms_fused;
+    all.z2 += r.z2; all.within += r.within; all.bias_sd += r.bias_sd / 50.0; all.n += r.n;
+  }
+  const double rf = std::sqrt(all.rms_f / all.n), rt = std::sqrt(all.rms_t / all.n);
+  const double ru = std::sqrt(all.rms_fused / all.n);
+  // The table's own SD (5) would put it at weight 0.99; with b ~ 80 it is ~0.36, and the
+  // fused error is below both sides'.
+  CHECK(ru < rf);
+  CHECK(ru < rt);
+  // (F.2) finds the bias the table's own SD does not hold; the fused SD is about right.
+  CHECK(all.bias_sd == Approx(80.0).epsilon(0.1));
+  CHECK(all.within / all.n == Approx(0.683).margin(0.08));
+}
+
+TEST_CASE("the fusion runs only in kinetic slip above the force floor, rejects non-finite", "[friction][fusion]") {
+  TorqueFusion fu{TorqueFusionParams{}};
+  // Locked (|slip| below min_slip_rpm): the fused value is T_f with its SD.
+  TorqueFusionOutput o = fu.step(TorqueFusionInput{0, 300.0, 30.0, true, 500.0, 5.0, true, 4000.0, 0.5});
+  CHECK(o.value_nm == 300.0);
+  CHECK(o.sd_nm == 30.0);
+  CHECK((o.flags & fusion_flag::kNotSlipping) != 0);
+  // F_N below the (6.3) floor.
+  o = fu.step(TorqueFusionInput{1, 300.0, 30.0, true, 500.0, 5.0, true, 100.0, 8.0});
+  CHECK(o.value_nm == 300.0);
+  // Slipping: between the two, nearer T_f while b is the initial 200 N m.
+  o = fu.step(TorqueFusionInput{2, 300.0, 30.0, true, 500.0, 5.0, true, 4000.0, -8.0});
+  CHECK((o.flags & fusion_flag::kFused) != 0);
+  CHECK(o.value_nm > 300.0);
+  CHECK(o.value_nm < 400.0);
+  CHECK(o.sd_nm < 30.0);
+  // A T_f without SD (a CTM) is passed through.
+  o = fu.step(TorqueFusionInput{3, 300.0, std::nan(""), true, 500.0, 5.0, true, 4000.0, 8.0});
+  CHECK(o.value_nm == 300.0);
+  CHECK(std::isnan(o.sd_nm));
+  // Non-finite torque refused, table alone used while slipping.
+  o = fu.step(TorqueFusionInput{4, INFINITY, 30.0, true, 500.0, 5.0, true, 4000.0, 8.0});
+  CHECK((o.flags & fusion_flag::kRejected) != 0);
+  CHECK(o.value_nm == 500.0);
+  const double m = fu.mean_square_disagreement();
+  o = fu.step(TorqueFusionInput{5, 300.0, 30.0, true, NAN, 5.0, true, 4000.0, 8.0});
+  CHECK(o.value_nm == 300.0);
+  CHECK(fu.mean_square_disagreement() == m);  // nothing learned from a refused input
 }

@@ -11,6 +11,7 @@
 
 #include "tcestd/estimators/friction/adaptive_table.hpp"
 #include "tcestd/estimators/friction/mu_direct.hpp"
+#include "tcestd/estimators/friction/torque_fusion.hpp"
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/outputs.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
@@ -50,7 +51,9 @@ struct ClutchFrictionParams {
   bool enabled = true;
   MuDirectParams direct;       ///< geometry n_c, R_ci, R_co and the (6.3) window
   AdaptiveTableParams table;   ///< nodes, forgetting, floor
-  bool fuse = true;            ///< publish the variance-weighted T_f / table torque
+  bool fuse = true;            ///< publish T_f fused with the table torque, (F.1)-(F.2)
+  /// (F.1)-(F.2); its min_normal_force_n is taken from direct's (the (6.3) floor).
+  TorqueFusionParams fusion;
   double normal_force_sd_floor_n = 50.0;  ///< (N) added to k_c SD(x_ct) in the table torque's SD
 };
 
@@ -109,6 +112,7 @@ class Pipeline {
 
   MuDirect mu_;
   AdaptiveTable table_;
+  TorqueFusion fusion_;
   std::uint64_t engagements_ = 0;
   bool learned_this_phase_ = false;
   double ball_m_ = 0.0;
