@@ -19,7 +19,8 @@ TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
   const bool table = in.t_table_valid && std::isfinite(in.t_table_nm) &&
                      std::isfinite(in.t_table_sd_nm) && in.t_table_sd_nm >= 0.0 &&
                      std::isfinite(in.f_n_n);
-  if ((in.t_f_valid && !tire_value) || (in.t_table_valid && !table)) o.flags |= fusion_flag::kRejected;
+  if ((in.t_f_valid && !tire_value) || (in.t_table_valid && !table))
+    o.flags |= fusion_flag::kRejected;
   const bool kinetic = std::isfinite(in.slip_rpm) && std::fabs(in.slip_rpm) >= p_.min_slip_rpm &&
                        table && in.f_n_n >= p_.min_normal_force_n;
   const double var_tab_own = table ? in.t_table_sd_nm * in.t_table_sd_nm : 0.0;

@@ -27,9 +27,9 @@ struct TorqueFusionParams {
   /// (rpm) the table's torque is a measurement only while |Delta rpm| is at least this
   /// (kinetic friction; the (4.21) detector's "overtaken" includes micro-slip above it).
   double min_slip_rpm = 1.0;
-  double min_normal_force_n = 300.0;     ///< (N) and F_N at least this ((6.3)'s floor)
-  double initial_bias_sd_nm = 200.0;     ///< (N m) b before any disagreement was seen
-  double min_bias_sd_nm = 5.0;           ///< (N m) b_min of (F.2)
+  double min_normal_force_n = 300.0;           ///< (N) and F_N at least this ((6.3)'s floor)
+  double initial_bias_sd_nm = 200.0;           ///< (N m) b before any disagreement was seen
+  double min_bias_sd_nm = 5.0;                 ///< (N m) b_min of (F.2)
   double bias_time_constant_samples = 2000.0;  ///< (samples) tau of (F.2)
 };
 
@@ -44,14 +44,14 @@ inline constexpr std::uint8_t kRejected = 1u << 4;     ///< a non-finite input r
 
 struct TorqueFusionInput {
   std::int64_t time_ns = 0;
-  double t_f_nm = 0.0;       ///< tire side T_f
-  double t_f_sd_nm = 0.0;    ///< its SD (the EKF-UI's published sigma)
+  double t_f_nm = 0.0;     ///< tire side T_f
+  double t_f_sd_nm = 0.0;  ///< its SD (the EKF-UI's published sigma)
   bool t_f_valid = false;
-  double t_table_nm = 0.0;   ///< clutch side n_c mu_table F_N R_ceff
+  double t_table_nm = 0.0;     ///< clutch side n_c mu_table F_N R_ceff
   double t_table_sd_nm = 0.0;  ///< its SD from the table's information matrix and SD(F_N)
   bool t_table_valid = false;
-  double f_n_n = 0.0;        ///< clutch normal force
-  double slip_rpm = 0.0;     ///< clutch slip speed
+  double f_n_n = 0.0;     ///< clutch normal force
+  double slip_rpm = 0.0;  ///< clutch slip speed
 };
 
 struct TorqueFusionOutput {
@@ -60,7 +60,7 @@ struct TorqueFusionOutput {
   /// (N m) the table torque's SD including the bias term, sqrt(sd_table^2 + b^2).
   double table_sd_nm = std::numeric_limits<double>::quiet_NaN();
   double bias_sd_nm = std::numeric_limits<double>::quiet_NaN();  ///< (N m) b of (F.2)
-  double gain = 0.0;          ///< K of (F.1), the table's weight
+  double gain = 0.0;                                             ///< K of (F.1), the table's weight
   double innovation_nm = std::numeric_limits<double>::quiet_NaN();  ///< d = T_table - T_f
   std::uint8_t flags = 0;
   bool valid = false;
