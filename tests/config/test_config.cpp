@@ -311,6 +311,27 @@ TEST_CASE("torque configuration mistakes are errors at their position", "[config
             "expected a positive number for 'vehicle.rear_inertia_kgm2'");
 }
 
+TEST_CASE("the fused torque's parameters load and are checked", "[config][friction]") {
+  const auto res = load_config(kExample);
+  REQUIRE(res.ok());
+  const auto& f = res.config.pipeline.friction;
+  CHECK(f.fuse);
+  CHECK(f.fusion.min_slip_rpm == Approx(1.0));
+  CHECK(f.fusion.initial_bias_sd_nm == Approx(200.0));
+  CHECK(f.fusion.min_bias_sd_nm == Approx(5.0));
+  CHECK(f.fusion.bias_time_constant_samples == Approx(2000.0));
+  const auto m = load_config_text(
+      mutate("      min_bias_sd_nm: 5 ", "      min_bias_sd_nm: 12 "), kExample);
+  REQUIRE(m.ok());
+  CHECK(m.config.pipeline.friction.fusion.min_bias_sd_nm == Approx(12.0));
+  const std::string t = mutate("      initial_bias_sd_nm: 200 ", "      initial_bias_sd_nm: -3 ");
+  const auto e = one_error(t, "expected a number >= 0 for "
+                              "'estimators.friction.fusion.initial_bias_sd_nm'");
+  REQUIRE(e.line == line_of(t, "initial_bias_sd_nm: -3"));
+  one_error(mutate("      bias_time_constant_samples: 2000 ", "      bias_time_constant_samples: 0.5 "),
+            "'estimators.friction.fusion.bias_time_constant_samples' must be at least 1");
+}
+
 TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config][touchpoint]") {
   const auto res = load_config(kExample);
   REQUIRE(res.ok());
