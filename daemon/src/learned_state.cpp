@@ -195,6 +195,7 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
   w.f64(t.residual_var);
   w.u64(t.updates);
   w.u64(s.engagements);
+  w.f64(s.fusion_mean_square_nm2);  // schema 2
   if (!w.ok()) return 0;
   const std::size_t size = w.size();
   // Header.
@@ -239,8 +240,9 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
   const std::uint64_t vehicle = h.u64();
   const std::uint64_t axis = h.u64();
   const std::uint32_t crc_stored = h.u32();
-  if (version != kLearnedStateVersion) {
+  if (version < kLearnedStateOldestVersion || version > kLearnedStateVersion) {
     d.why = "schema version " + std::to_string(version) + ", this build reads " +
+            std::to_string(kLearnedStateOldestVersion) + " to " +
             std::to_string(kLearnedStateVersion);
     return d;
   }
@@ -286,6 +288,7 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
   t.residual_var = r.f64();
   t.updates = r.u64();
   s.engagements = r.u64();
+  if (version >= 2) s.fusion_mean_square_nm2 = r.f64();
   if (!r.ok() || r.left() != 0) {
     d.why = "payload does not match its layout";
     return d;

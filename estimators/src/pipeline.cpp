@@ -45,16 +45,25 @@ void Pipeline::reset() {
 }
 
 PipelineLearnedState Pipeline::learned_state() const {
-  return PipelineLearnedState{touchpoint_.learned_state(), table_.state(), engagements_};
+  return PipelineLearnedState{touchpoint_.learned_state(), table_.state(), engagements_,
+                              fusion_.mean_square_disagreement()};
 }
 
 bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
-  // Check both before changing either: never a partial restore.
+  // Check everything before changing anything: never a partial restore.
   AdaptiveTable probe(p_.friction.table);
   if (!probe.set_state(s.table)) return false;
+  const bool fusion_saved = !std::isnan(s.fusion_mean_square_nm2);  // NaN: a schema-1 file
+  TorqueFusion fusion_probe(fusion_.params());
+  if (fusion_saved && !fusion_probe.set_mean_square_disagreement(s.fusion_mean_square_nm2))
+    return false;
   if (p_.touchpoint.scheme == TouchpointScheme::kAdaptive && !touchpoint_.set_learned_state(s.touchpoint))
     return false;
   table_.set_state(s.table);
+  if (fusion_saved)
+    fusion_.set_mean_square_disagreement(s.fusion_mean_square_nm2);
+  else
+    fusion_.reset();  // the fusion's configured prior
   engagements_ = s.engagements;
   return true;
 }

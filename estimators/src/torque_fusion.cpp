@@ -11,6 +11,12 @@ void TorqueFusion::reset() {
   m_ = p_.initial_bias_sd_nm * p_.initial_bias_sd_nm;
 }
 
+bool TorqueFusion::set_mean_square_disagreement(double m) {
+  if (!std::isfinite(m) || m < 0.0) return false;
+  m_ = m;
+  return true;
+}
+
 TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
   TorqueFusionOutput o;
   // A T_f without a SD (a CTM) is passed through, never fused.

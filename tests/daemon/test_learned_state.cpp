@@ -52,6 +52,7 @@ est::PipelineLearnedState state_for(std::uint64_t seq, std::size_t nodes = 4) {
   s.table.residual_var = 1e-4;
   s.table.updates = seq * 10;
   s.engagements = seq;
+  s.fusion_mean_square_nm2 = 100.0 + double(seq);
   return s;
 }
 
@@ -61,7 +62,8 @@ bool consistent(const est::PipelineLearnedState& s, std::uint64_t seq) {
   for (std::size_t k = 0; k < e.table.node_count; ++k)
     if (s.table.theta[k] != e.table.theta[k] || s.table.counts[k] != e.table.counts[k])
       return false;
-  return s.touchpoint.theta_nm == e.touchpoint.theta_nm;
+  return s.touchpoint.theta_nm == e.touchpoint.theta_nm &&
+         s.fusion_mean_square_nm2 == e.fusion_mean_square_nm2;
 }
 
 std::vector<char> read_file(const std::string& p) {
@@ -111,6 +113,35 @@ TEST_CASE("a saved state loads back exactly", "[state]") {
   const auto none = daemon::load_learned_state(dir + "/absent", id);
   CHECK(none.status == daemon::LearnedStateStatus::kNone);
   remove_dir(dir);
+}
+
+TEST_CASE("a schema-1 file (before the fused torque's m) still loads", "[state]") {
+  // Schema 1 is schema 2 without the last f64: rebuild one from a schema-2 encoding.
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::vector<std::uint8_t> b = daemon::encode_learned_state(state_for(5), id, 5);
+  REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + 8);
+  b.resize(b.size() - 8);
+  auto put_u32 = [&b](std::size_t at, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+  };
+  put_u32(8, 1);
+  put_u32(12, static_cast<std::uint32_t>(b.size() - daemon::kLearnedStateHeaderSize));
+  std::uint32_t crc = daemon::crc32(b.data(), 40);
+  crc = daemon::crc32(b.data() + daemon::kLearnedStateHeaderSize,
+                      b.size() - daemon::kLearnedStateHeaderSize, crc);
+  put_u32(40, crc);
+  const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+  INFO(d.why);
+  REQUIRE(d.ok);
+  CHECK(d.state.table.theta[2] == state_for(5).table.theta[2]);
+  CHECK(std::isnan(d.state.fusion_mean_square_nm2));  // the fusion starts from its prior
+  // The same bytes claiming schema 2 are one f64 short: refused.
+  put_u32(8, 2);
+  crc = daemon::crc32(b.data(), 40);
+  crc = daemon::crc32(b.data() + daemon::kLearnedStateHeaderSize,
+                      b.size() - daemon::kLearnedStateHeaderSize, crc);
+  put_u32(40, crc);
+  CHECK_FALSE(daemon::decode_learned_state(b.data(), b.size(), id).ok);
 }
 
 TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used", "[state]") {

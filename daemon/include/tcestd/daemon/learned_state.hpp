@@ -20,11 +20,14 @@ namespace tcestd::daemon {
 // name (never overwritten) and the estimators start from the configuration's defaults.
 
 
-inline constexpr std::uint32_t kLearnedStateVersion = 1;
+/// Schema 2 adds the fused torque's m of (F.2) after the engagement count; schema 1 files
+/// (without it) still load, the fusion starting from its prior.
+inline constexpr std::uint32_t kLearnedStateVersion = 2;
+inline constexpr std::uint32_t kLearnedStateOldestVersion = 1;
 inline constexpr std::size_t kLearnedStateHeaderSize = 48;
 /// The largest file: 64 nodes. The live daemon's buffer has this size.
 inline constexpr std::size_t kLearnedStateMaxSize =
-    kLearnedStateHeaderSize + 37 + 4 + est::kMaxTableNodes * 36 + 24;
+    kLearnedStateHeaderSize + 37 + 4 + est::kMaxTableNodes * 36 + 32;
 
 /// What the start-up load found (also published as TcLearnedState).
 enum class LearnedStateStatus : std::uint8_t {

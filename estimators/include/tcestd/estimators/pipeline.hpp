@@ -5,6 +5,8 @@
 // configuration selects (CTM-1, CTM-2, CTM-3 or the EKF-UI, the default).
 #pragma once
 
+#include <limits>
+
 #include <array>
 #include <cstdint>
 #include <string_view>
@@ -62,6 +64,9 @@ struct PipelineLearnedState {
   AdaptiveTouchpoint::LearnedState touchpoint;
   AdaptiveTableState table;
   std::uint64_t engagements = 0;  ///< slip phases that taught the table
+  /// (N m^2) m of (F.2), the fused torque's running mean square disagreement; NaN when the
+  /// file predates it (schema 1): the fusion then starts from its configured prior.
+  double fusion_mean_square_nm2 = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct PipelineParams {

@@ -76,6 +76,8 @@ class TorqueFusion {
   const Params& params() const { return p_; }
   /// (N m^2) the running mean square disagreement m of (F.2).
   double mean_square_disagreement() const { return m_; }
+  /// Adopt a saved m (learned state); false, nothing changed, when it is not finite and >= 0.
+  bool set_mean_square_disagreement(double m);
 
  private:
   Params p_;
