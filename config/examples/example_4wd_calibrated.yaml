@@ -2,7 +2,8 @@
 # marked "calibrated" come from `tcestd calibrate --driven both` on tcsim's calibration drive
 # (seed 1) against its torque-sensor and GNSS reference channels, written in by
 # tools/apply-fragment; nothing here is read from tcsim's plant parameters. Refused by
-# calibrate and so left nominal: J_f, J_r, the engine-torque scale.
+# calibrate and so left nominal: J_f, J_r, the engine-torque scale. The ekf_ui noise marked
+# "tools/tune-ekf-noise" is that tool's choice on the same calibration drive (docs/torque.md).
 # tcestd vehicle configuration: an example four-wheel-drive pickup.
 #
 # Values from the dissertation cite their table; values it does not give are marked
@@ -94,11 +95,15 @@ actuator:
   cam_slope_m_per_rad: 0.01          # k_cam of (2.6), assumed
   cam_intercept_m: 0.0               # b_cam, assumed
   ball_ramp_gain: 0.25               # k_br of (2.7), assumed
-  ball_ramp_offset_m: 0.0            # b_br, assumed
+  ball_ramp_offset_m: -0.40e-3       # b_br: the pack's coordinate, from the drawing (tcsim's plant)
+  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]  # g(theta_2) of (3.3) [m, m/rad, m/rad^2, m/rad^3]: the cam's
+                                     # measured profile (Fig. 2.4); replaces k_cam, b_cam (docs/touchpoint.md)
+  operating_cam_rad: 0.6795          # tangent of (2.16): median bench angle (tcestd calibrate-actuator)
   ball_orbit_radius_m: 0.05          # r_b, assumed
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
+  load_stiffness_nm_per_rad: 0.0398   # K at operating_cam_rad (tcestd calibrate-actuator on actuator-bench seeds 11, 12; docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed
   cam_sensor_gain_v_per_rad: 3.0     # assumed: x_c0 reads 2.30 V
 
@@ -130,13 +135,13 @@ estimators:
     slip_speed_factor: 0.5           # the text's 1/2, unexplained (seed-notes 7)
     blend_time_s: 0.1                # overtaken <-> slip ramp, so T_f does not jump
   ekf_ui:                            # Ch. 5; W, V, P_0 as standard deviations per step
-    input_model: random_walk         # tools/tune-ekf-noise; unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
-    process_sd_t_f_nm: 5             # tools/tune-ekf-noise on the calibration drive
+    input_model: random_walk   # tools/tune-ekf-noise; unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
+    process_sd_t_f_nm: 5   # tools/tune-ekf-noise on the calibration drive
     initial_sd_t_f_nm: 500.0         # random_walk: T_f prior at a (re)start (N m)
-    sd_model_error_rel: 0.03         # published sigma: sqrt(var + (this * T_f)^2), tools/tune-ekf-noise
-    process_sd_w_f_radps: 0.03       # tools/tune-ekf-noise (calibrate: 0.713278)
+    sd_model_error_rel: 0.03   # tools/tune-ekf-noise on the calibration drive
+    process_sd_w_f_radps: 0.03   # tools/tune-ekf-noise on the calibration drive (calibrate: 0.713278)
     process_sd_w_r_radps: 1.73459   # calibrated
-    process_sd_v_mps: 0.002          # tools/tune-ekf-noise (5.5.1: 3.1623)
+    process_sd_v_mps: 0.002   # tools/tune-ekf-noise on the calibration drive
     meas_sd_w_f_radps: 0.0350803   # calibrated
     meas_sd_v_mps: 0.072031   # calibrated
     initial_sd_w_f_radps: 1.0        # P_xp,0 = diag[1, 1, 1] of 5.5.1
@@ -164,16 +169,18 @@ estimators:
       viscous_n_s_per_m: 2000        # F_v; assumed
       stribeck_velocity_mps: 1.0e-3  # v_s; assumed
       stribeck_exponent: 2           # delta
-      static_velocity_mps: 5.0e-4    # v_0 of (2.33), the text's value
+      static_velocity_mps: 2.0e-5    # v_0 of (2.33): below the slow release's ball speeds
+                                     # (seed-notes 14); the text's 5e-4 makes every sample static
     trigger:                         # Table 2.1: every condition must hold
-      min_vehicle_speed_mps: 2.0     # v > v_0
+      min_vehicle_speed_mps: 0.2     # v > v_0: rolling (launches engage at standstill)
       motor_voltage_min_v: -12.0     # u in [u_0, u_max]; the text's u_max is 0
-      motor_voltage_max_v: 0.0
-      ball_velocity_min_mps: -5.0e-3 # v_b in [v_b0, v_b_max]; the text's v_b_max is 0
+      motor_voltage_max_v: 12.0      # the text's 0 fits a release by reversed voltage; a controller
+                                     # holding against the spring releases with u > 0 (docs/touchpoint.md)
+      ball_velocity_min_mps: -1.0e-3 # v_b in [v_b0, v_b_max]; the text's v_b_max is 0; faster is a release (2.5.3)
       ball_velocity_max_mps: 0.0
       ball_beyond_nominal_m: 0.0     # x_p > x_c0 + this
       max_steering_angle_deg: 10     # C_v < w_0
-      slip_min_rpm: 5                # Delta_l < Delta rpm < Delta_u
+      slip_min_rpm: -5               # Delta_l < Delta rpm < Delta_u; -Delta_0 of (4.21): overtaken or slipping
       slip_max_rpm: 300
       min_dwell_s: 0.05              # added: all of the above this long first
     adaptive:                        # normalized gradient (2.23)-(2.24)
@@ -185,21 +192,52 @@ estimators:
     backstepping:                    # normalized least squares (3.13)-(3.14)
       kappa_rad2: 0.04
       initial_covariance_nm2: 1.0    # P(0)
-      forgetting: 0.998              # lambda; 1 is the text's (3.14)
-      converged_sd_m: 5.0e-6
+      forgetting: 0.99               # lambda; 1 is the text's (3.14); memory 1/(1-lambda) = 100 updates (docs/touchpoint.md)
+      converged_sd_m: 2.0e-5         # the identified K makes d per metre of x_ct 4x smaller than (2.15)'s
       min_samples: 50
       reference_filter_tau_s: 0.05   # 3.4.1, control mode
       # cam_poly_m: [0.0, 0.01, 0.0, 0.0]  # g(p) of (3.3) [m, m/rad, m/rad^2, m/rad^3]; default the affine cam
     direct:                          # production direct detection, baseline
-      window_m: 0.6e-3               # search x_c0 +- window
+      window_m: 0.3e-3               # search x_c0 +- window; below the open pre-position gap
       baseline_tau_s: 0.2            # slip baseline filter below the window
-      slip_drop_rpm: 8               # slip drop that marks torque onset; assumed
+      slip_drop_rpm: 1.0             # |slip - baseline| that marks torque onset or end; assumed
       min_ball_velocity_mps: 1.0e-4
       min_vehicle_speed_mps: 2.0
       detection_lag_s: 0.0
       average_gain: 0.3              # EWMA across engagements
+  friction:                          # Ch. 6, docs/friction.md
+    surfaces: 12                     # n_c of (6.1); assumed (tcsim's plant)
+    inner_radius_m: 0.054            # R_ci of (6.2); assumed
+    outer_radius_m: 0.070            # R_co of (6.2); assumed
+    min_normal_force_n: 300          # (6.3) only above this F_N ...
+    min_slip_rpm: 1.0                # ... and while the clutch slips
+    min_mu: 0.01                     # plausibility window of (6.3)
+    max_mu: 0.5
+    fuse: true                       # T_f and n_c mu F_N R_ceff combined by their variances
+    normal_force_sd_floor_n: 50      # added to k_c SD(x_ct) in the table torque's SD
+    fusion:                          # (F.1)-(F.2), docs/friction.md "Fused torque"
+      min_slip_rpm: 1.0              # the table torque is a measurement while |slip| >= this (and F_N >= min_normal_force_n)
+      initial_bias_sd_nm: 200        # table torque bias SD b before any disagreement with T_f
+      min_bias_sd_nm: 5              # floor of b
+      bias_time_constant_samples: 2000  # EW window of the mean square T_f - table disagreement (F.2)
+    table:                           # RLS table (6.4)-(6.12), Thomas solve
+      nodes_rpm: [0, 5, 10, 15]      # the text's axis; up to 64 nodes
+      initial_value: 0.11            # Theta(0), the prior at every node
+      forgetting: 0.999              # beta of (6.10), per learned sample
+      initial_information: 1.0       # R(0) = this I
+      floor_information: 1.0         # lambda_0 of (6.10'): R stays >= lambda_0 I
+      initial_residual_sd: 0.01
+      residual_time_constant_samples: 500
 
 outputs:
   interface: can0
-  base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health
+  base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health, 0x6A4 bus, 0x6A5 friction
   extended: false
+
+# `tcestd run` only (docs/live.md): real-time scheduling and memory locking, when the unit's
+# LimitRTPRIO=/LimitMEMLOCK= allow them; bus-off restart when systemd-networkd does not.
+# live:
+#   lock_memory: true
+#   realtime_priority: 40
+#   restart_bus_off: false
+#   state_save_period_s: 60           # learned state saved this often, after each engagement, on stop
