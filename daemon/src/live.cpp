@@ -769,7 +769,7 @@ void Live::summary() const {
   log_line(kInfo,
            "summary: ticks=%llu overruns=%llu jitter_mean_us=%lld jitter_max_us=%lld "
            "frames_used=%llu frames_unknown=%llu bad_input_frames=%llu cpu_user_ms=%ld "
-           "cpu_sys_ms=%ld",
+           "cpu_sys_ms=%ld max_rss_kib=%ld",
            static_cast<unsigned long long>(e.ticks), static_cast<unsigned long long>(overruns_),
            static_cast<long long>(jitter_sum_ / static_cast<std::int64_t>(wakes) / 1000),
            static_cast<long long>(jitter_max_ / 1000),
@@ -777,7 +777,8 @@ void Live::summary() const {
            static_cast<unsigned long long>(e.frames_unknown),
            static_cast<unsigned long long>(e.bad_input_frames),
            ru.ru_utime.tv_sec * 1000 + ru.ru_utime.tv_usec / 1000,
-           ru.ru_stime.tv_sec * 1000 + ru.ru_stime.tv_usec / 1000);
+           ru.ru_stime.tv_sec * 1000 + ru.ru_stime.tv_usec / 1000,
+           ru.ru_maxrss);  // peak resident set in KiB (getrusage(2) on Linux)
   for (const Channel& ch : channels_)
     log_line(
         kInfo,

@@ -201,12 +201,17 @@ def flood(run, build, src):
         f"  candump CPU {int(fig['candump_cpu_ticks']) / tck:.2f} s, socket drops {max(drops_c) if drops_c else 0}",
         f"  tcestd published {ticks_in} ticks during the flood ({ticks_in / dur:.0f} per s of 100 nominal)",
     ]
+    rss = re.search(r"summary: .*max_rss_kib=(\d+)", err)
+    if rss:
+        lines.append(f"  tcestd peak RSS {int(rss.group(1)) / 1024.0:.2f} MiB over the whole run "
+                     f"(getrusage ru_maxrss at its clean stop)")
     print("\n".join(lines))
     # Kept for scripts/test to print: ctest shows nothing of a test that passes.
     with open(os.path.join(run, "figure.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")
     check(int(fig["flood_frames"]) > 1000, "the flood reached the interface")
     check(bool(drops_d), "daemon summary with its drop count")
+    check(bool(rss) and int(rss.group(1)) > 0, "daemon summary with its peak resident set size")
     check(any(health(f[2])["valid"] & V_OK for f in between(fs, HEALTH, m["flood-end"] + 1.0, m["end"])),
           "valid outputs after the flood")
     b = between(fs, BUS, m["flood-end"] + 0.5, m["end"])
