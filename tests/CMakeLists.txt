@@ -76,6 +76,9 @@ if(TARGET tcsim)
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
   add_test(NAME friction_guard COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_guard.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  # scripts/demo's second part: the touchpoint and the table learn and are scored.
+  add_test(NAME demo_launches COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/demo_launches.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
