@@ -80,7 +80,7 @@ def equals_replay(run, build, src):
     err = text(run, "daemon.err")
     sent = re.search(r"summary vcan0: .*tx_frames=(\d+)", err)
     print(f"live {len(live)} output frames recorded ({sent.group(1) if sent else '?'} sent by "
-          f"tcestd), replay {len(ref)} ({len(ref) // 5} ticks)")
+          f"tcestd), replay {len(ref)} ({len(ref) // 6} ticks of 6 frames)")
     check(len(ref) > 1000, "replay produced the drive's ticks")
     check("DROPCOUNT" not in text(run, "live.log"), "candump recorded every frame (no DROPCOUNT)")
     check(len(live) == len(ref), "same number of output frames live and in replay")
