@@ -218,6 +218,27 @@ void EkfUi::initialize(const EkfUiInput& in) {
   last_known_ = in.known;
 }
 
+void EkfUi::count_speed_rejection(bool fused, EkfUiOutput& out) {
+  // The speed gate: too many rejections in a row and the filter restarts at the next tick.
+  if (!fused) {
+    out.status |= ekf_status::kSpeedRejected;
+    if (++rejections_ >= p_.max_consecutive_rejections) reset_pending_ = true;
+  } else {
+    rejections_ = 0;
+  }
+}
+
+void EkfUi::floor_states(EkfUiOutput& out) {
+  // States off the model's zeros (the denominators of (A.1)), flagged when it acts.
+  if (x_[kWf] < p_.floor_wheel_radps || x_[kWr] < p_.floor_wheel_radps ||
+      x_[kVc] < p_.floor_speed_mps) {
+    x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
+    x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
+    x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
+    out.status |= ekf_status::kStateFloored;
+  }
+}
+
 EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   EkfUiOutput out;
   // Stage 1: the door. Nothing non-finite enters; a missing measurement invalidates at once.
@@ -281,22 +302,11 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   out.meas[kYWf].variance = c.innov_var[kYWf];
   out.meas[kYWf].test_ratio = c.innov[kYWf] * c.innov[kYWf] / (gate2 * c.innov_var[kYWf]);
   out.meas[kYWf].fused = true;
-  if (!c.speed_fused) {
-    out.status |= ekf_status::kSpeedRejected;
-    if (++rejections_ >= p_.max_consecutive_rejections) reset_pending_ = true;
-  } else {
-    rejections_ = 0;
-  }
+  count_speed_rejection(c.speed_fused, out);
 
   // Stage 6: keep the estimate healthy: states off the model's zeros, variances bounded.
   x_ = c.x;
-  if (x_[kWf] < p_.floor_wheel_radps || x_[kWr] < p_.floor_wheel_radps ||
-      x_[kVc] < p_.floor_speed_mps) {
-    x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
-    x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
-    x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
-    out.status |= ekf_status::kStateFloored;
-  }
+  floor_states(out);
   p_cov_ = c.p;
   for (int i = 0; i < kNx; ++i) {
     const double var = p_cov_(i, i);
@@ -385,20 +395,9 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
   out.meas[kYWf].variance = s_ww;
   out.meas[kYWf].test_ratio = nu[kYWf] * nu[kYWf] / (gate2 * s_ww);
   out.meas[kYWf].fused = true;
-  if (!fuse_speed) {
-    out.status |= ekf_status::kSpeedRejected;
-    if (++rejections_ >= p_.max_consecutive_rejections) reset_pending_ = true;
-  } else {
-    rejections_ = 0;
-  }
+  count_speed_rejection(fuse_speed, out);
   x_ = z.head<kNx>();
-  if (x_[kWf] < p_.floor_wheel_radps || x_[kWr] < p_.floor_wheel_radps ||
-      x_[kVc] < p_.floor_speed_mps) {
-    x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
-    x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
-    x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
-    out.status |= ekf_status::kStateFloored;
-  }
+  floor_states(out);
   for (int i = 0; i < kNz; ++i) {
     const double v = p_new(i, i);
     const double hi = i == kZTf ? 1e12 : p_.max_variance;  // T_f in (N m)^2

@@ -210,6 +210,8 @@ class EkfUi {
   void initialize(const EkfUiInput& in);
   bool inputs_finite(const EkfUiInput& in) const;
   EkfUiOutput step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput out);
+  void count_speed_rejection(bool fused, EkfUiOutput& out);
+  void floor_states(EkfUiOutput& out);
 
   Params p_;
   ekf_ui::Mat23 c_;  ///< C_k of (5.14)
