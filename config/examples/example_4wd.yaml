@@ -214,6 +214,7 @@ estimators:
       initial_bias_sd_nm: 200        # table torque bias SD b before any disagreement with T_f
       min_bias_sd_nm: 5              # floor of b
       bias_time_constant_samples: 2000  # EW window of the mean square T_f - table disagreement (F.2)
+      shared_error_rel: 0.2          # (F.3) shared error SD / |T|: chosen on launches-8, the calibration drive's tire-law floor is 20-21 % (docs/friction.md)
     table:                           # RLS table (6.4)-(6.12), Thomas solve
       nodes_rpm: [0, 5, 10, 15]      # the text's axis; up to 64 nodes
       initial_value: 0.11            # Theta(0), the prior at every node

@@ -764,6 +764,7 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
   number(fu, "initial_bias_sd_nm", fp.initial_bias_sd_nm, Check::kNonNegative);
   number(fu, "min_bias_sd_nm", fp.min_bias_sd_nm, Check::kNonNegative);
   number(fu, "bias_time_constant_samples", fp.bias_time_constant_samples, Check::kPositive);
+  number(fu, "shared_error_rel", fp.shared_error_rel, Check::kNonNegative);
   if (fp.bias_time_constant_samples < 1.0)
     fu.ctx().error(at(fu, "bias_time_constant_samples"),
                    "'estimators.friction.fusion.bias_time_constant_samples' must be at least 1");

@@ -44,9 +44,11 @@ TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
     o.innovation_nm = d;
   }
   const double b2 = std::max(m_ - var_f - var_tab_own, b_min2);
+  // (F.3): the shared part, scaled by the torque each side reports.
+  const double s_tab = table ? p_.shared_error_rel * in.t_table_nm : 0.0;
   if (table) {
     o.bias_sd_nm = std::sqrt(b2);
-    o.table_sd_nm = std::sqrt(var_tab_own + b2);
+    o.table_sd_nm = std::sqrt(var_tab_own + b2 + s_tab * s_tab);
   }
 
   if (kinetic && tire) {
@@ -54,7 +56,8 @@ TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
     const double r_t = var_tab_own + b2;
     const double k = var_f / (var_f + r_t);
     o.value_nm = in.t_f_nm + k * (in.t_table_nm - in.t_f_nm);
-    o.sd_nm = std::sqrt((1.0 - k) * var_f);
+    const double s = p_.shared_error_rel * o.value_nm;
+    o.sd_nm = std::sqrt((1.0 - k) * var_f + s * s);  // (F.1) with (F.3)
     o.gain = k;
     o.flags |= fusion_flag::kFused;
     o.valid = true;
@@ -67,7 +70,7 @@ TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
     o.valid = true;
   } else if (kinetic) {
     o.value_nm = in.t_table_nm;  // the clutch side alone
-    o.sd_nm = std::sqrt(var_tab_own + b2);
+    o.sd_nm = o.table_sd_nm;
     o.gain = 1.0;
     o.valid = true;
   }

@@ -322,6 +322,48 @@ TEST_CASE("a biased table is down-weighted by the learned bias, SD stays consist
   CHECK(all.within / all.n == Approx(0.683).margin(0.08));
 }
 
+TEST_CASE("an error both sides share (F.3): same fused value, SD widened to stay consistent",
+          "[friction][fusion]") {
+  // The table learned from T_f, so both carry T_f's systematic error a (one draw per drive,
+  // SD rel |T|); each side adds its own white noise (T_f 60, table 40 N m, reported honestly).
+  const double rel = 0.1;
+  int n = 0, within_with = 0, within_without = 0;
+  double max_value_diff = 0.0, sum_sq = 0.0;
+  for (unsigned seed = 1; seed <= 300; ++seed) {
+    TorqueFusionParams p;
+    p.min_bias_sd_nm = 0.0;
+    p.bias_time_constant_samples = 500.0;
+    TorqueFusionParams p_shared = p;
+    p_shared.shared_error_rel = rel;
+    TorqueFusion fu(p), fu_shared(p_shared);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01;
+    double truth = 400.0;
+    const double a_unit = n01(rng);
+    for (int k = 0; k < 3000; ++k) {
+      truth += 2.0 * n01(rng);
+      const double a = rel * truth * a_unit;
+      const double tf = truth + a + 60.0 * n01(rng);
+      const double tt = truth + a + 40.0 * n01(rng);
+      const TorqueFusionInput in{k, tf, 60.0, true, tt, 40.0, true, 4000.0, 8.0};
+      const TorqueFusionOutput o = fu.step(in), os = fu_shared.step(in);
+      REQUIRE((os.flags & fusion_flag::kFused) != 0);
+      max_value_diff = std::max(max_value_diff, std::fabs(o.value_nm - os.value_nm));
+      if (k < 1500 || k % 100 != 0) continue;  // after (F.2) settled; thinned, a is per drive
+      const double e = os.value_nm - truth;
+      sum_sq += e * e;
+      within_with += std::fabs(e) <= os.sd_nm;
+      within_without += std::fabs(e) <= o.sd_nm;
+      ++n;
+    }
+  }
+  INFO("within 1 SD: with (F.3) " << within_with << ", without " << within_without << " of " << n
+                                  << "; RMS error " << std::sqrt(sum_sq / n));
+  CHECK(max_value_diff == 0.0);  // (F.3) changes no value
+  CHECK(within_with == Approx(0.683 * n).margin(0.06 * n));
+  CHECK(within_without < 0.6 * n);  // independent errors assumed: the SD is too small
+}
+
 TEST_CASE("the fusion runs only in kinetic slip above the force floor, rejects non-finite", "[friction][fusion]") {
   TorqueFusion fu{TorqueFusionParams{}};
   // Locked (|slip| below min_slip_rpm): the fused value is T_f with its SD.

@@ -14,6 +14,13 @@
 // F_N above the (6.3) floor): locked, the clutch transmits less than n_c mu F_N R_ceff.
 // Elsewhere the fused value is T_f.
 //
+// Shared error (F.3): the table learned (6.3) from T_f, so T_f's systematic error (the tire
+// law's, Ch. 4: about 20 % RMS with ideal sensors, tools/torque-model-floor) is in both
+// estimates. Model: e_f = a + n, e_table = a + u, with n (SD sd_f) and u (SD sqrt(sd_table^2 +
+// b^2)) independent and a common, SD s = shared_error_rel |T|. a cancels in d, so (F.2) and the
+// weight K of (F.1) are unchanged (K is the optimal weight of the independent parts), and no
+// fusion can remove a:  sd^2 = (1 - K) sd_f^2 + s^2, table SD^2 = sd_table^2 + b^2 + s^2.
+//
 // Loop guard: this class only reads T_f and the table torque and writes the fused value; the
 // table learns (6.3) from T_f upstream, never from this output (structural, Pipeline).
 #pragma once
@@ -31,6 +38,8 @@ struct TorqueFusionParams {
   double initial_bias_sd_nm = 200.0;           ///< (N m) b before any disagreement was seen
   double min_bias_sd_nm = 5.0;                 ///< (N m) b_min of (F.2)
   double bias_time_constant_samples = 2000.0;  ///< (samples) tau of (F.2)
+  /// (1) SD of the error both sides share (F.3), relative to |T|; 0: independent errors.
+  double shared_error_rel = 0.0;
 };
 
 /// Bits of TorqueFusionOutput::flags.
@@ -57,7 +66,7 @@ struct TorqueFusionInput {
 struct TorqueFusionOutput {
   double value_nm = std::numeric_limits<double>::quiet_NaN();  ///< (N m) fused torque
   double sd_nm = std::numeric_limits<double>::quiet_NaN();     ///< (N m) its SD
-  /// (N m) the table torque's SD including the bias term, sqrt(sd_table^2 + b^2).
+  /// (N m) the table torque's SD including the bias and shared terms, sqrt(sd_table^2 + b^2 + s^2).
   double table_sd_nm = std::numeric_limits<double>::quiet_NaN();
   double bias_sd_nm = std::numeric_limits<double>::quiet_NaN();  ///< (N m) b of (F.2)
   double gain = 0.0;                                             ///< K of (F.1), the table's weight
