@@ -704,6 +704,10 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   number(b, "converged_sd_m", bp.converged_sd_m, Check::kPositive);
   if (integer(b, "min_samples", n, 1u << 30)) bp.min_samples = static_cast<std::uint32_t>(n);
   number(b, "reference_filter_tau_s", bp.reference_filter_tau_s, Check::kNonNegative);
+  if (boolean(b, "control", p.control) && p.control && p.scheme != TouchpointScheme::kBackstepping)
+    t.ctx().error(b.node()["control"].Mark(),
+                  "'estimators.touchpoint.backstepping.control: true' needs "
+                  "'estimators.touchpoint.scheme: backstepping'");
   const YAML::Node poly = b.take("cam_poly_m");
   if (poly) {
     bool ok = poly.IsSequence() && poly.size() == 4;
@@ -987,7 +991,40 @@ void parse_outputs(MapView& o, Config& c) {
                               " must fit in 11 bits, or set 'extended: true'");
     c.outputs.base_id = static_cast<std::uint32_t>(id);
   }
+  c.outputs.command_id = c.outputs.base_id + kOutputFrameCount;
+  const bool has_command_id = o.has("command_id");
+  if (integer(o, "command_id", id, c.outputs.extended ? can::kEffMask : can::kSffMask))
+    c.outputs.command_id = static_cast<std::uint32_t>(id);
+  const bool control = c.pipeline.touchpoint.control;
+  const YAML::Mark command_mark = has_command_id ? o.node()["command_id"].Mark() : o.mark();
   o.finish();
+  if (control) {
+    // Control mode publishes TCESTD_COMMAND; it needs what the law reads (docs/touchpoint.md).
+    for (Role need : {Role::kMotorVoltage, Role::kCamPosition, Role::kClutchPositionRequest})
+      if (!c.inputs[static_cast<std::size_t>(need)].configured)
+        o.ctx().error(o.mark(), "control mode ('estimators.touchpoint.backstepping.control') "
+                                "needs input '" +
+                                    std::string(est::kRoleNames[static_cast<std::size_t>(need)]) +
+                                    "'");
+    if (!c.outputs.extended && c.outputs.command_id > can::kSffMask)
+      o.ctx().error(command_mark, "'outputs.command_id' (default base_id + " +
+                                      std::to_string(kOutputFrameCount) +
+                                      ") must fit in 11 bits, or set 'extended: true'");
+    if (c.outputs.command_id >= c.outputs.base_id &&
+        c.outputs.command_id < c.outputs.base_id + kOutputFrameCount)
+      o.ctx().error(command_mark, "'outputs.command_id' lies inside the estimate frames "
+                                  "'outputs.base_id'..+" +
+                                      std::to_string(kOutputFrameCount - 1));
+    for (std::size_t r = 0; r < est::kRoleCount; ++r) {
+      const InputRole& in = c.inputs[r];
+      if (in.configured && in.source.extended == c.outputs.extended &&
+          in.source.id == c.outputs.command_id) {
+        o.ctx().error(command_mark, "'outputs.command_id' collides with the frame of input '" +
+                                        std::string(est::kRoleNames[r]) + "'");
+        break;
+      }
+    }
+  }
   for (std::size_t r = 0; r < est::kRoleCount; ++r) {
     const InputRole& in = c.inputs[r];
     if (in.configured && in.source.extended == c.outputs.extended &&

@@ -260,7 +260,10 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
   in.vehicle_speed_valid = (out.valid_bits & valid::kVehicleSpeed) != 0;
   in.slip_rpm = out.slip_rpm;
   in.slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
+  in.position_request = s[Role::kClutchPositionRequest];
   const TouchpointStageOutput tp = touchpoint_.step(in);
+  out.command_v = tp.command_v;
+  out.command_flags = tp.command_flags;
   ball_m_ = tp.ball_m;
   ball_valid_ = std::isfinite(tp.ball_m) && in.cam_position.valid;
   out.tp_trigger = tp.trigger;

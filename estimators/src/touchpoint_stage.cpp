@@ -54,6 +54,38 @@ void TouchpointStage::reset() {
   ball_vel_ = 0.0;
 }
 
+void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1, bool contiguous,
+                                   bool inputs_ok, bool adapted, TouchpointStageOutput& out) {
+  // Control mode, Ch. 3: the law (3.15)-(3.16) computes the voltage for the next period from
+  // x_1 (the cam angle through the reduction), x_2 by the same difference the Euler model (3.5)
+  // uses, x_3 from the scheme's current observer, and the reference r: the position request
+  // through the inverse cam (2.7) and the reduction, low-pass filtered (3.4.1) because it is
+  // the present request, not a three-step preview. theta-hat is the one step() just adapted
+  // (under Table 2.1), so the law itself does not adapt a second time.
+  if (!inputs_ok) out.command_flags |= command_flag::kActuatorStale;
+  const bool request_ok = in.position_request.valid && std::isfinite(in.position_request.value);
+  if (!request_ok) out.command_flags |= command_flag::kRequestStale;
+  if (adapted) out.command_flags |= command_flag::kAdapting;
+  const double x2 = contiguous ? (theta1 - theta1_prev_) / p_.period_s : 0.0;
+  theta1_prev_ = theta1;
+  if (!inputs_ok || !request_ok) {
+    // A clear refusal: no command from stale inputs (and the law's own history restarts).
+    backstepping_.control(BacksteppingControlInput{});
+    return;
+  }
+  const double r =
+      model_.motor_angle_rad(model_.cam_angle_at_ball_rad(in.position_request.value));
+  const BacksteppingControlOutput c = backstepping_.control(BacksteppingControlInput{
+      theta1, x2, backstepping_.x3_at_last_step(), r, false, false, true});
+  if (c.refused || !std::isfinite(c.u_v)) {
+    out.command_flags |= command_flag::kNotFinite;
+    return;
+  }
+  out.command_v = c.u_v;
+  out.command_flags |= command_flag::kIssued;
+  if (c.saturated) out.command_flags |= command_flag::kSaturated;
+}
+
 TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   TouchpointStageOutput out;
   if (p_.scheme == TouchpointScheme::kOff) return out;
@@ -130,6 +162,7 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
       at_bound = b.at_bound;
       x_ct = b.x_ct_m;
       sd = b.sd_m;
+      if (p_.control) control_step(in, theta1, contiguous, inputs_ok, b.adapted, out);
       break;
     }
     case TouchpointScheme::kDirect: {

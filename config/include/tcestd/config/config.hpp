@@ -77,6 +77,8 @@ struct OutputConfig {
   std::string interface = "can0";
   std::uint32_t base_id = 0x6A0;  ///< kOutputFrameCount consecutive identifiers from here
   bool extended = false;
+  /// TCESTD_COMMAND's identifier (control mode only); default base_id + kOutputFrameCount.
+  std::uint32_t command_id = 0x6A0 + 6;
 };
 
 struct Config {

@@ -27,6 +27,8 @@ enum class Role : std::uint8_t {
   kSteeringAngle,      ///< rad
   kYawRate,            ///< rad/s
   kMotorBrake,         ///< 1 (actuator motor brake engaged)
+  /// m, desired ball position x_b (the clutch displacement request of 1.2); control mode only
+  kClutchPositionRequest,
   kCount
 };
 
@@ -37,7 +39,7 @@ inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
     "wheel_speed_fl",      "wheel_speed_fr",     "wheel_speed_rl", "wheel_speed_rr", "accel_x",
     "motor_voltage",       "cam_position",       "engine_torque",  "torque_ratio",   "gear",
     "tire_pressure_front", "tire_pressure_rear", "brake_switch",   "steering_angle", "yaw_rate",
-    "motor_brake"};
+    "motor_brake",         "clutch_position_request"};
 
 struct Sample {
   double value = 0.0;  ///< SI unit of the role

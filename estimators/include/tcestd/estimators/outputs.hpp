@@ -61,6 +61,10 @@ struct Outputs {
   double x_ct_sd_m = kNan;   ///< standard deviation of x_ct the estimator reports
   std::uint16_t tp_trigger = 0;  ///< Table 2.1 conditions that hold (est::trigger_bit)
   std::uint8_t tp_flags = 0;     ///< touchpoint health (est::touchpoint_flag)
+  /// (V) control mode: the motor voltage command for the next period (3.16), NaN when
+  /// refused or when control is off; its health in command_flags (est::command_flag).
+  double command_v = kNan;
+  std::uint8_t command_flags = 0;
   double t_f_nm = kNan;      ///< front propeller-shaft torque (clutch torque, eq. 4.1)
   double t_f_sd_nm = kNan;   ///< its standard deviation, when the estimator provides one
   double t_r_nm = kNan;      ///< rear propeller-shaft torque T_to - T_f

@@ -104,6 +104,8 @@ class DeadbeatBackstepping {
   double beta() const { return beta_; }
   /// f_2 of (3.4): -1/J_m.
   double f2() const { return f2_; }
+  /// x_3 = (K_t/J_m) i at the last step's instant, from the current observer (control mode).
+  double x3_at_last_step() const { return x3_[0]; }
 
  private:
   void update(double eps, double phi, Output* out);  // (3.13)-(3.14)

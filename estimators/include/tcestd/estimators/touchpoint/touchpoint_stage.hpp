@@ -26,6 +26,16 @@ inline constexpr std::uint8_t kAtBound = 1u << 3;    ///< the projection clipped
 inline constexpr std::uint8_t kRejected = 1u << 4;   ///< actuator inputs invalid this tick
 }  // namespace touchpoint_flag
 
+/// Bits of TouchpointStageOutput::command_flags (control mode, docs/touchpoint.md).
+namespace command_flag {
+inline constexpr std::uint8_t kIssued = 1u << 0;      ///< a voltage command was computed
+inline constexpr std::uint8_t kSaturated = 1u << 1;   ///< clipped to the supply voltage
+inline constexpr std::uint8_t kActuatorStale = 1u << 2;   ///< refused: cam or voltage stale
+inline constexpr std::uint8_t kRequestStale = 1u << 3;    ///< refused: no fresh position request
+inline constexpr std::uint8_t kNotFinite = 1u << 4;   ///< refused: the law gave no finite value
+inline constexpr std::uint8_t kAdapting = 1u << 5;    ///< the estimate adapted this tick
+}  // namespace command_flag
+
 struct TouchpointParams {
   TouchpointScheme scheme = TouchpointScheme::kAdaptive;
   ActuatorParams actuator;       ///< from the `actuator:` section
@@ -39,6 +49,10 @@ struct TouchpointParams {
   double touchpoint_max_m = 2.5e-3;         ///< (m)
   double initial_touchpoint_m = std::numeric_limits<double>::quiet_NaN();  ///< (m) NaN: x_c0
   double velocity_filter_tau_s = 0.05;      ///< (s) low-pass of the ball velocity derivative
+  /// Control mode (bench/HIL, Ch. 3): the backstepping scheme also computes the motor voltage
+  /// command of (3.15)-(3.16) that tracks the clutch position request. Off: estimation only,
+  /// beside the vehicle's own controller.
+  bool control = false;
 };
 
 struct TouchpointStageInput {
@@ -55,6 +69,7 @@ struct TouchpointStageInput {
   bool vehicle_speed_valid = false;
   double slip_rpm = 0.0;
   bool slip_valid = false;
+  Sample position_request;      ///< (m) desired ball position; control mode only
 };
 
 struct TouchpointStageOutput {
@@ -67,6 +82,9 @@ struct TouchpointStageOutput {
   std::uint16_t trigger = 0;    ///< trigger_bit conditions
   std::uint8_t flags = 0;       ///< touchpoint_flag
   bool valid = false;
+  // Control mode: the command for the next period, NaN when refused or off.
+  double command_v = std::numeric_limits<double>::quiet_NaN();
+  std::uint8_t command_flags = 0;  ///< command_flag
 };
 
 class TouchpointStage {
@@ -89,6 +107,9 @@ class TouchpointStage {
   static DirectParams direct_params(const Params& p);
 
  private:
+  void control_step(const TouchpointStageInput& in, double theta1, bool contiguous,
+                    bool inputs_ok, bool adapted, TouchpointStageOutput& out);
+
   Params p_;
   ActuatorModel model_;
   TouchpointTrigger trigger_;
@@ -98,6 +119,7 @@ class TouchpointStage {
   double vel_alpha_ = 1.0;
   double ball_prev_ = 0.0;
   double ball_vel_ = 0.0;
+  double theta1_prev_ = 0.0;   ///< motor angle of the last tick (control mode's x_2)
   std::int64_t last_ns_ = 0;
   bool have_prev_ = false;
 };
