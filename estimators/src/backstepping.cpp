@@ -33,8 +33,14 @@ void DeadbeatBackstepping::reset() {
   // d of (3.1) without the cam's affine part, which h(x_1) carries (3.2).
   theta_ = std::clamp(model_.d_from_touchpoint(x0), d_min_, d_max_);
   p_cov_ = p_.initial_covariance;
-  resid_var_ = 0.0;
   samples_ = 0;
+  prior_gain_ = 1.0;
+  last_a_ = 0.0;
+  coef_sum_.fill(0.0);
+  coef_.fill(0.0);
+  resid_cov_.fill(0.0);
+  resid_hist_.fill(0.0);
+  resid_n_ = 0;
   valid_ = false;
   hist_ = 0;
   current_a_ = 0.0;
@@ -89,18 +95,70 @@ void DeadbeatBackstepping::update(double eps, double phi, Output* out) {
   // eqs. (3.13)-(3.14); the forgetting factor lambda (1 in the text) keeps P from vanishing,
   // so the estimate keeps following slow wear (docs/touchpoint.md).
   const double den = p_.kappa + phi * p_cov_ * phi;
-  const double updated = theta_ + p_cov_ * phi * eps / den;
+  const double gain = p_cov_ * phi / den;
+  const double updated = theta_ + gain * eps;
   theta_ = std::clamp(updated, d_min_, d_max_);
   p_cov_ = std::min((p_cov_ - p_cov_ * phi * phi * p_cov_ / den) / p_.forgetting,
                     p_.initial_covariance);
   ++samples_;
+
+  // Health. With epsilon = -theta~ phi + v (3.12), (3.13) is theta~ <- a theta~ + K v with
+  // a = 1 - K phi = kappa/den and K = gain (the projection aside), whatever P did (forgetting,
+  // the clip at P(0)). So theta~(k) = (prod a) theta~(0) + sum_i c_i v_i: the newest sample gets
+  // c = K, the older ones are multiplied by a. Var(sum c_i v_i) = sum_l gamma_v(l) S_l (l in
+  // -kLags..kLags) with S_l = sum_i c_i c_{i+l}, kept exactly: S_l <- a^2 S_l + K a c_{l-1}.
+  // For lambda < 1 and a constant phi this is S_l = lambda^l S_0 with
+  // S_0 = ((1-lambda)/phi)^2/(1-lambda^2), i.e. sigma^2 P/kappa (1-lambda)/(1+lambda) for white v,
+  // not the sigma^2 P/kappa of the unweighted LS (that overstated the SD by sqrt((1+l)/l) = 1.41).
+  const double a = p_.kappa / den;
+  prior_gain_ = prior_gain_ > 1e-100 ? prior_gain_ * a : 0.0;  // no denormals on long runs
+  last_a_ = a;
+  for (int l = kLags; l >= 1; --l)
+    coef_sum_[l] = a * a * coef_sum_[l] + gain * a * coef_[l - 1];
+  coef_sum_[0] = a * a * coef_sum_[0] + gain * gain;
+  for (int l = kLags - 1; l >= 1; --l) coef_[l] = a * coef_[l - 1];
+  coef_[0] = gain;
+
+  // The autocovariances of epsilon at lags 0..kLags, exponentially weighted with the same
+  // memory as the estimate (gain max(1/n, 1 - lambda)).
   const double g = std::max(1.0 / samples_, 1.0 - p_.forgetting);
-  resid_var_ += g * (eps * eps - resid_var_);
+  resid_cov_[0] += g * (eps * eps - resid_cov_[0]);
+  for (int l = 1; l <= kLags; ++l) {
+    const double prod = l <= static_cast<int>(resid_n_) ? eps * resid_hist_[l - 1] : 0.0;
+    resid_cov_[l] += g * (prod - resid_cov_[l]);
+  }
+  for (int l = kLags - 1; l >= 1; --l) resid_hist_[l] = resid_hist_[l - 1];
+  resid_hist_[0] = eps;
+  resid_n_ = std::min<std::uint32_t>(resid_n_ + 1, kLags);
   if (out) {
     out->adapted = true;
     out->at_bound = updated != theta_;
     out->epsilon_rad = eps;
   }
+}
+
+void DeadbeatBackstepping::break_lags() {
+  // A sample without an update (outside the trigger, rejected input): the residuals on either
+  // side are further apart than their lag index says, and beyond kLags samples uncorrelated.
+  // Neither the autocovariance products nor the cross sums S_l pair across the gap.
+  resid_n_ = 0;
+  coef_.fill(0.0);
+}
+
+double DeadbeatBackstepping::noise_variance_nm2() const {
+  // Var(theta-hat) from noise: sum_{|l| <= kLags} gamma(l) S_l, the long-run variance of the
+  // residual under the estimate's own weights. The cam noise enters epsilon as a second
+  // difference and, through the current observer, a first difference: these sum to nearly zero
+  // under the slowly varying weights, so the lag-0 variance alone (the old gamma(0) P/kappa)
+  // overstated the SD by an order of magnitude when the cam noise dominates. The estimated
+  // sum is noisy (about 100 residuals in the memory of lambda = 0.99 against a long-run
+  // variance ~1/130 of gamma(0) for cam noise) and can come out negative. It is floored at
+  // (1 - a) gamma(0) S_0, the weighted long-run variance of a once-differenced white noise
+  // (gamma(0) = 2c^2, gamma(1) = -c^2: (1 - lambda) gamma(0) in steady state, a = lambda): the
+  // model's cam noise lies just below it (0.78 (1 - lambda) gamma(0), docs/touchpoint.md).
+  double v = resid_cov_[0] * coef_sum_[0];
+  for (int l = 1; l <= kLags; ++l) v += 2.0 * resid_cov_[l] * coef_sum_[l];
+  return std::max(v, (1.0 - last_a_) * resid_cov_[0] * coef_sum_[0]);
 }
 
 BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
@@ -111,6 +169,7 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
                       std::isfinite(in.ball_m);
   if (!finite || !in.valid) {
     hist_ = 0;
+    break_lags();
     out.rejected = true;
   } else {
     // Shift the history: index 0 is now.
@@ -137,17 +196,18 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
                         t * t * (x3_[2] + g2(x1_[2], x2, fric) + theta_ * f2_);  // (3.11)
       const double phi = t * t * f2_;  // (3.12)
       update(z2_next - z3, phi, &out);
+    } else {
+      break_lags();
     }
     // Current observer, eq. (2.1) exact for u and speed held over the period.
     current_a_ = current_pole_ * current_a_ +
                  (1.0 - current_pole_) * (in.motor_voltage_v - a.back_emf_v_s_per_rad * x2_now) /
                      a.motor_resistance_ohm;
   }
-  const double phi = t * t * f2_;
-  const double noise_var = resid_var_ * p_cov_ / p_.kappa / (phi * phi) * (phi * phi);
-  const double prior = prior_sd_nm_ * p_cov_ / p_.initial_covariance;
-  // Var(theta-hat) = sigma_eps^2 P / kappa for white epsilon (3.14 as weighted LS).
-  const double sd_nm = std::sqrt(noise_var + prior * prior);
+  // SD of theta-hat: the noise part (update, noise_variance_nm2) and what is left of the
+  // initial error, taken as the prior SD (bound range / sqrt 12) times prod a (3.13).
+  const double prior = prior_sd_nm_ * prior_gain_;
+  const double sd_nm = std::sqrt(noise_variance_nm2() + prior * prior);
   out.d_nm = theta_;
   out.x_ct_m = model_.touchpoint_from_d(theta_);
   out.sd_m = sd_nm / model_.d_per_touchpoint_nm_per_m();
@@ -166,6 +226,7 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
       !std::isfinite(in.x3) || !std::isfinite(in.reference_rad)) {
     // A clear refusal: no command from stale inputs, and the regression restarts.
     have_z3_ = false;
+    break_lags();
     out.refused = true;
     out.d_nm = theta_;
     return out;
@@ -174,7 +235,10 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
   const double fric = friction_nm(x1, x2, x3, nullptr);
   const double z2 = x1 + t * x2;  // (3.8)
   // Step 1, estimation: epsilon(k-1) = z_2(k) - z_3(k-1), eq. (3.12); update (3.13)-(3.14).
-  if (have_z3_ && in.adapt) update(z2 - z3_prev_, t * t * f2_, nullptr);
+  if (have_z3_ && in.adapt)
+    update(z2 - z3_prev_, t * t * f2_, nullptr);
+  else
+    break_lags();
   const double g2k = g2(x1, x2, fric);
   const double z3 = z2 + t * t * x3 + t * x2 + t * t * g2k + theta_ * t * t * f2_;  // (3.11)
 

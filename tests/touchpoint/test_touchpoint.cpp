@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <sstream>
 
 #include "sim_actuator.hpp"
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
@@ -519,6 +520,90 @@ TEST_CASE("backstepping estimation-only recovers d from cam position and voltage
   INFO("x_ct " << o.x_ct_m << " sd " << o.sd_m);
   // Euler (3.5) on a plant whose electrical pole is faster than T: close, not exact.
   CHECK(std::fabs(o.x_ct_m - x_true) < 0.01 * x_true);
+}
+
+TEST_CASE("backstepping: reported SD agrees with the actual error over many seeds",
+          "[touchpoint][backstepping][stats]") {
+  // The plant is the estimator's own discrete model: the Euler recursion (3.6) for x_1 and x_2
+  // (x_2(k) = (x_1(k+1) - x_1(k))/T, so x_1(k+2) = 2 x_1(k+1) - x_1(k) + T^2 (x_3(k) + g_2 + d f_2)),
+  // with x_3 = (K_t/J_m) i from the same exact current observer of (2.1) the estimator runs, fed
+  // by the true voltage and the true Euler speed. Without noise the regression (3.10)-(3.12) is
+  // exact on it, so the error is the noise's alone (the continuous plant adds a ~1 % bias).
+  // Noise: white on the measured cam angle (through x_1) and on the measured voltage (the real
+  // car's 100 Hz snapshot of a 1 kHz PID voltage), three mixes across the seeds. Here: 136/210
+  // within 1 SD, 194/210 within 2 SD (seeds +1000, +2000, +3000: 150/200, 150/202, 150/200);
+  // the old SD (lag-0 residual variance times P/kappa) gave 200/210 and 210/210, none converged.
+  BacksteppingParams p;
+  p.friction.model = FrictionModel::kNone;
+  p.forgetting = 0.99;
+  p.converged_sd_m = 1.5e-6;
+  const ActuatorParams& a = p.actuator;
+  const double pole = std::exp(-a.motor_resistance_ohm * kT / a.motor_inductance_h);
+  struct Mix { double cam_v, volt_v; };
+  const Mix mixes[3] = {{0.5e-3, 0.5}, {2.0e-3, 0.3}, {5.0e-3, 0.1}};
+  int n = 0, in1 = 0, in2 = 0, conv = 0, conv_bad = 0;
+  int mix_n[3] = {0, 0, 0}, mix_in1[3] = {0, 0, 0}, mix_in2[3] = {0, 0, 0};
+  double ratio_sum[3] = {0, 0, 0};
+  for (unsigned seed = 1; seed <= 210; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    std::uniform_real_distribution<double> ux(1.3e-3, 1.9e-3);
+    const double x_true = ux(rng);
+    const Mix& mix = mixes[seed % 3];
+    DeadbeatBackstepping bs(p);
+    const ActuatorModel& m = bs.model();
+    const double d = m.d_from_touchpoint(x_true);
+    // cam noise in volts -> motor angle (rad): i_r / sensor gain.
+    const double sd_x1 = mix.cam_v * a.reduction_ratio / a.cam_sensor_gain_v_per_rad;
+    const int steps = 300 + static_cast<int>(seed % 7) * 100;
+    double x1p = m.motor_angle_rad(m.cam_angle_at_ball_rad(1.8e-3));  // x_1(k-1)
+    double x1 = x1p, x1n = x1p;                                        // x_1(k), x_1(k+1)
+    double cur = 0.0;
+    BacksteppingOutput o;
+    double x1m_prev = x1;
+    for (int k = 0; k < steps; ++k) {
+      // The vehicle's controller, from the measured angle: the drive voltage plus a partial
+      // back-EMF compensation, without which the Euler plant's delayed electrical damping
+      // (T K_t K_e/(R J_m) = 0.74 per step) oscillates and diverges.
+      const double x1m = x1 + sd_x1 * nd(rng);
+      const double u = drive_voltage(k) + 0.025 * (x1m - x1m_prev) / kT;
+      x1m_prev = x1m;
+      o = bs.step(BacksteppingInput{u + mix.volt_v * nd(rng), x1m, 1.0, k > 30, true});
+      // Plant, one step: x_3(k) from i(k); x_1(k+2) by (3.6); i(k+1) by the observer.
+      const double x3 = a.torque_constant_nm_per_a / a.motor_inertia_kgm2 * cur;
+      const double x2 = (x1n - x1) / kT;
+      const double x1nn = 2.0 * x1n - x1 + kT * kT * (x3 + bs.g2(x1, x2, 0.0) + d * bs.f2());
+      cur = pole * cur + (1.0 - pole) * (u - a.back_emf_v_s_per_rad * (x1 - x1p) / kT) /
+                             a.motor_resistance_ohm;
+      x1p = x1, x1 = x1n, x1n = x1nn;
+    }
+    REQUIRE(std::isfinite(o.x_ct_m));
+    const double err = std::fabs(o.x_ct_m - x_true);
+    ++n;
+    in1 += err < o.sd_m;
+    in2 += err < 2.0 * o.sd_m;
+    ++mix_n[seed % 3];
+    mix_in1[seed % 3] += err < o.sd_m;
+    mix_in2[seed % 3] += err < 2.0 * o.sd_m;
+    ratio_sum[seed % 3] += err * err / (o.sd_m * o.sd_m);
+    if (o.converged) {
+      ++conv;
+      conv_bad += err > 3.0 * p.converged_sd_m;
+    }
+  }
+  std::ostringstream per_mix;
+  for (int i = 0; i < 3; ++i)
+    per_mix << "cam " << mixes[i].cam_v * 1e3 << " mV + voltage " << mixes[i].volt_v
+            << " V: within 1 SD " << mix_in1[i] << "/" << mix_n[i] << ", 2 SD " << mix_in2[i]
+            << ", mean (err/SD)^2 " << ratio_sum[i] / mix_n[i] << "; ";
+  INFO(per_mix.str());
+  INFO("within 1 SD: " << in1 << "/" << n << ", within 2 SD: " << in2 << "/" << n
+                       << ", converged " << conv << " (bad " << conv_bad << ")");
+  CHECK(in1 > 0.55 * n);
+  CHECK(in1 < 0.85 * n);
+  CHECK(in2 > 0.90 * n);
+  CHECK(conv > 0);
+  CHECK(conv_bad <= conv / 50);
 }
 
 TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpoint][direct]") {

@@ -50,7 +50,7 @@ struct BacksteppingInput {
 struct BacksteppingOutput {
   double x_ct_m = 0.0;        ///< touchpoint from theta-hat through (2.16)
   double d_nm = 0.0;          ///< theta-hat, the estimate of d
-  double sd_m = 0.0;          ///< SD of x_ct from P (3.14) and the residual variance
+  double sd_m = 0.0;          ///< SD of x_ct: the gains of (3.13)-(3.14) and the residual's long-run variance
   double epsilon_rad = 0.0;   ///< epsilon of (3.12)
   double f_f_n = 0.0;         ///< friction used in g_2
   FrictionBranch branch = FrictionBranch::kNone;
@@ -107,6 +107,8 @@ class DeadbeatBackstepping {
 
  private:
   void update(double eps, double phi, Output* out);  // (3.13)-(3.14)
+  double noise_variance_nm2() const;                  // Var(theta-hat) from the noise in (3.12)
+  void break_lags();                                  // no update this sample
   double friction_nm(double x1, double x2, double x3, Output* out) const;
 
   Params p_;
@@ -119,8 +121,20 @@ class DeadbeatBackstepping {
 
   double theta_ = 0.0;
   double p_cov_ = 0.0;
-  double resid_var_ = 0.0;
   std::uint32_t samples_ = 0;
+
+  // Health (docs/touchpoint.md, "Health"). theta~(k) = prior_gain_ theta~(0) + sum_i c_i v_i,
+  // v the noise in epsilon of (3.12), from (3.13)-(3.14): theta~ <- a theta~ + K v with
+  // a = kappa/(kappa + phi P phi), K = P phi/(kappa + phi P phi). The noise in epsilon spans
+  // x_1(k)..x_1(k-4) (see step), so it is MA(kLags): its autocovariances past lag kLags vanish.
+  static constexpr int kLags = 4;
+  double prior_gain_ = 1.0;                  ///< prod a: what is left of theta~(0)
+  double last_a_ = 0.0;                      ///< a of the latest update
+  std::array<double, kLags + 1> coef_sum_{}; ///< sum_i c_i c_{i+l}, l = 0..kLags
+  std::array<double, kLags> coef_{};         ///< the newest c_i, newest first
+  std::array<double, kLags + 1> resid_cov_{};///< autocovariances of epsilon, l = 0..kLags
+  std::array<double, kLags> resid_hist_{};   ///< epsilon of the previous updates, newest first
+  std::uint32_t resid_n_ = 0;                ///< residuals in the history (0..kLags)
   bool valid_ = false;
 
   // Estimation-only history: x_1 and the model terms two samples back.
