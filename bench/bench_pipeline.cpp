@@ -47,7 +47,7 @@ struct CollectSink : tcestd::daemon::TickSink {
   std::vector<est::Snapshot>* out = nullptr;
   std::uint64_t ticks = 0;
   void on_tick(const est::Outputs& o,
-               const std::array<tcestd::can::Frame, tcestd::daemon::kOutputFrameCount>&) override {
+               const tcestd::daemon::OutputFrameSet&) override {
     ++ticks;
     benchmark::DoNotOptimize(o.t_f_nm);
   }

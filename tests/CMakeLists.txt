@@ -74,6 +74,8 @@ tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state.cpp LIBS tc
 if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  add_test(NAME control_mode COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_mode.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
   add_test(NAME friction_guard COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_guard.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
   # scripts/demo's second part: the touchpoint and the table learn and are scored.

@@ -214,6 +214,8 @@ config::Dimension role_dimension(Role r) {
       return Dimension::kPressure;
     case Role::kSteeringAngle:
       return Dimension::kAngle;
+    case Role::kClutchPositionRequest:
+      return Dimension::kLength;
     default:
       return Dimension::kDimensionless;
   }
@@ -996,6 +998,7 @@ void parse_outputs(MapView& o, Config& c) {
   if (integer(o, "command_id", id, c.outputs.extended ? can::kEffMask : can::kSffMask))
     c.outputs.command_id = static_cast<std::uint32_t>(id);
   const bool control = c.pipeline.touchpoint.control;
+  c.outputs.command = control;
   const YAML::Mark command_mark = has_command_id ? o.node()["command_id"].Mark() : o.mark();
   o.finish();
   if (control) {

@@ -48,6 +48,10 @@ constexpr std::array kUnits = {
     Entry{"km/h", {Dimension::kSpeed, 1.0 / 3.6, 0.0}},
     Entry{"kph", {Dimension::kSpeed, 1.0 / 3.6, 0.0}},
     Entry{"mph", {Dimension::kSpeed, 0.44704, 0.0}},
+    Entry{"m", {Dimension::kLength, 1.0, 0.0}},
+    Entry{"mm", {Dimension::kLength, 1e-3, 0.0}},
+    Entry{"um", {Dimension::kLength, 1e-6, 0.0}},
+    Entry{"\xC2\xB5m", {Dimension::kLength, 1e-6, 0.0}},  // µm
 };
 
 }  // namespace
@@ -76,6 +80,8 @@ std::string_view dimension_name(Dimension d) {
       return "angle (rad, deg)";
     case Dimension::kSpeed:
       return "speed (m/s, km/h, mph)";
+    case Dimension::kLength:
+      return "length (m, mm, um)";
   }
   return "?";
 }

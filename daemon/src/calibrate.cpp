@@ -83,7 +83,7 @@ class Collector final : public TickSink {
     }
     rows_.push_back(r);
   }
-  void on_tick(const est::Outputs& o, const std::array<can::Frame, kOutputFrameCount>&) override {
+  void on_tick(const est::Outputs& o, const OutputFrameSet&) override {
     if (rows_.empty()) return;
     Row& r = rows_.back();
     r.t_to_ok = std::isfinite(o.t_to_nm);

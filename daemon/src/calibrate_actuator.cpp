@@ -29,7 +29,7 @@ class Feeder final : public TickSink {
     last_ = s.time_ns;
     have_ = true;
   }
-  void on_tick(const est::Outputs&, const std::array<can::Frame, kOutputFrameCount>&) override {}
+  void on_tick(const est::Outputs&, const OutputFrameSet&) override {}
   void restart() { have_ = false; }
   std::uint64_t ticks = 0;
 

@@ -1,5 +1,7 @@
 #include "tcestd/daemon/csv_writer.hpp"
 
+#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
+
 #include <cmath>
 #include <cstdint>
 
@@ -11,7 +13,7 @@ std::string CsvWriter::header() {
   return "t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_to_nm,mu_c,v_mps,r_ef_m,r_er_m,"
          "clutch_state,slip_rpm,valid_bits,status_bits,stale_inputs,x_ct_v,x_ct_sd_mm,tp_trigger,"
          "tp_flags,f_n_n,mu_table,mu_table_sd,t_c_table_nm,t_c_table_sd_nm,t_c_fused_nm,"
-         "t_c_fused_sd_nm,mu_flags,table_flags";
+         "t_c_fused_sd_nm,mu_flags,table_flags,command_v,command_flags";
 }
 
 namespace {
@@ -101,6 +103,10 @@ bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
   p = put_uint(p, o.mu_flags, 1);
   *p++ = ',';
   p = put_uint(p, o.table_flags, 1);
+  // Control mode (docs/touchpoint.md): the voltage command and its health.
+  p = put(p, o.command_v, o.command_flags & est::command_flag::kIssued, 3);
+  *p++ = ',';
+  p = put_uint(p, o.command_flags, 1);
   *p++ = '\n';
   const auto n = static_cast<std::size_t>(p - buf);
   return std::fwrite(buf, 1, n, file) == n;

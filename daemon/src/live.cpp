@@ -158,7 +158,7 @@ class Live final : public TickSink {
   void summary() const;
 
   void on_tick(const est::Outputs& out,
-               const std::array<can::Frame, kOutputFrameCount>& frames) override;
+               const OutputFrameSet& frames) override;
 
  private:
   bool open_channel(Channel& ch, std::string* why, int* err_out = nullptr);
@@ -716,7 +716,7 @@ void Live::refresh_health() {
   h.overruns = sat32(overruns_);
 }
 
-void Live::on_tick(const est::Outputs&, const std::array<can::Frame, kOutputFrameCount>& frames) {
+void Live::on_tick(const est::Outputs&, const OutputFrameSet& frames) {
   ++ticks_sent_;
   if (ready_ && tcestd_allocations) {
     const std::uint64_t since = engine_.counters().ticks - ready_ticks_;

@@ -119,14 +119,31 @@ const OutputSignal kSignals[] = {
     {"TcTorqueFused", 5, intel(48, 16, true, 0.25), "Nm",
      [](const Outputs& o, const HealthCounters&) { return o.t_c_fused_nm; },
      valid::kFusedTorque, true, "TcTorqueFront and TcTorqueTable combined by their variances"},
+    // COMMAND (outputs.command_id, control mode only): the backstepping law's voltage (3.16).
+    {"TcCmdVoltage", 6, intel(0, 16, true, 0.001), "V",
+     [](const Outputs& o, const HealthCounters&) { return o.command_v; }, 0, true,
+     "Motor voltage command for the next period; not available when refused"},
+    {"TcCmdFlags", 6, intel(16, 8, false, 1.0), "",
+     [](const Outputs& o, const HealthCounters&) { return double(o.command_flags); }, 0, false,
+     "1 issued, 2 saturated, 4 refused: actuator inputs stale, 8 refused: no fresh position "
+     "request, 16 refused: not finite, 32 the estimate adapted"},
+    {"TcCmdCounter", 6, intel(24, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.tick_counter); }, 0, false,
+     "Rolling tick counter, as TcTickCounter"},
+    {"TcCmdRequest", 6, intel(32, 16, false, 0.001), "mm",
+     [](const Outputs& o, const HealthCounters&) { return o.command_request_m * 1e3; }, 0, true,
+     "Clutch position request tracked (ball position x_b)"},
+    {"TcCmdTouchpoint", 6, intel(48, 16, false, 0.001), "mm",
+     [](const Outputs& o, const HealthCounters&) { return o.x_ct_m * 1e3; }, valid::kTouchpoint,
+     true, "Touchpoint x_ct of the estimate the law uses"},
 };
 
 /// Identifier offset of each frame from base_id.
 constexpr std::uint32_t kFrameIdOffset[kOutputFrameCount] = {0, 1, 2, 3, 4, 5};
 
-constexpr const char* kMessageNames[kOutputFrameCount] = {"TCESTD_TORQUE", "TCESTD_SPEED",
-                                                          "TCESTD_CLUTCH", "TCESTD_HEALTH",
-                                                          "TCESTD_BUS",    "TCESTD_FRICTION"};
+constexpr const char* kMessageNames[kMaxOutputFrames] = {
+    "TCESTD_TORQUE", "TCESTD_SPEED",    "TCESTD_CLUTCH", "TCESTD_HEALTH",
+    "TCESTD_BUS",    "TCESTD_FRICTION", "TCESTD_COMMAND"};
 
 std::uint64_t na_raw(const can::SignalLayout& l) {
   const std::uint64_t all = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
@@ -138,9 +155,10 @@ std::uint64_t na_raw(const can::SignalLayout& l) {
 OutputFrames::OutputFrames(const config::OutputConfig& c) {
   db_.version = "tcestd output frames";
   db_.nodes = {"TCESTD"};
-  for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
+  const std::size_t count = c.command ? kMaxOutputFrames : kOutputFrameCount;
+  for (std::size_t k = 0; k < count; ++k) {
     can::DbcMessage m;
-    m.id = c.base_id + kFrameIdOffset[k];
+    m.id = k < kOutputFrameCount ? c.base_id + kFrameIdOffset[k] : c.command_id;
     m.extended = c.extended;
     m.name = kMessageNames[k];
     m.length = 8;
@@ -173,8 +191,9 @@ OutputFrames::OutputFrames(const config::OutputConfig& c) {
 }
 
 void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
-                          std::array<can::Frame, kOutputFrameCount>& frames) const {
-  for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
+                          OutputFrameSet& frames) const {
+  frames.count = db_.messages.size();
+  for (std::size_t k = 0; k < frames.count; ++k) {
     can::Frame& f = frames[k];
     f = can::Frame{};
     f.id = db_.messages[k].id;
@@ -182,6 +201,7 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
     f.len = 8;
   }
   for (const OutputSignal& s : kSignals) {
+    if (s.frame >= frames.count) continue;
     std::uint8_t* data = frames[s.frame].data.data();
     double v = s.get(out, health);
     const bool ok = std::isfinite(v) && (s.valid_mask == 0 || (out.valid_bits & s.valid_mask));
@@ -197,9 +217,9 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
   }
 }
 
-double OutputFrames::decode(const std::array<can::Frame, kOutputFrameCount>& frames,
+double OutputFrames::decode(const OutputFrameSet& frames,
                             const std::string& signal) const {
-  for (std::size_t k = 0; k < kOutputFrameCount; ++k) {
+  for (std::size_t k = 0; k < db_.messages.size(); ++k) {
     for (const can::DbcSignal& s : db_.messages[k].signals) {
       if (s.name != signal) continue;
       const std::uint8_t* data = frames[k].data.data();

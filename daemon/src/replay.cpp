@@ -28,10 +28,10 @@ class FileSink final : public TickSink {
   FileSink(std::FILE* log, std::FILE* csv, std::string iface, ReplayReport& r)
       : log_(log), csv_(csv), iface_(std::move(iface)), r_(r) {}
   void on_tick(const est::Outputs& out,
-               const std::array<can::Frame, kOutputFrameCount>& frames) override {
+               const OutputFrameSet& frames) override {
     if (log_) {
       // One timestamp and interface for all frames of a tick: format the prefix once.
-      char buf[kOutputFrameCount * can::kMaxLogLine];
+      char buf[kMaxOutputFrames * can::kMaxLogLine];
       const std::size_t prefix = can::format_log_prefix(buf, out.time_ns, iface_);
       std::size_t n = 0;
       for (const can::Frame& f : frames) {

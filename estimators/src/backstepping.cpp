@@ -239,8 +239,14 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
     update(z2 - z3_prev_, t * t * f2_, nullptr);
   else
     break_lags();
-  const double g2k = g2(x1, x2, fric);
-  const double z3 = z2 + t * t * x3 + t * x2 + t * t * g2k + theta_ * t * t * f2_;  // (3.11)
+  // The load torque h(x_1) + theta-hat of (3.2) is the spring's k_c c_f (x_b - x_ct), which
+  // (2.11) makes zero while the ball is short of the touchpoint; (3.2) writes it linear, and a
+  // law with the linear form would push against a spring that is not there (a 170 um offset
+  // below the touchpoint on the simulated actuator). So the law takes (2.11)'s piecewise form;
+  // beyond the touchpoint it is (3.11)-(3.16) exactly: acc = g_2 + theta-hat f_2 (3.4).
+  const auto load = [&](double x) { return std::max(h(x) + theta_, 0.0); };
+  const double acc = (-a.motor_damping_nms * x2 - fric - load(x1)) / a.motor_inertia_kgm2;
+  const double z3 = z2 + t * t * x3 + t * x2 + t * t * acc;  // (3.11)
 
   double r3 = in.reference_rad;
   if (!in.reference_is_preview) {
@@ -256,10 +262,11 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
   // law uses theta-hat(k), which leaves (theta-hat(k+1) - theta-hat(k)) T^2 f_2 in z_3(k+1):
   // zero once the estimate has converged.
   const double bj = a.motor_damping_nms / a.motor_inertia_kgm2;
-  const double x2_next = t * x3 + x2 + t * g2k + theta_ * t * f2_;
+  const double x2_next = t * x3 + x2 + t * acc;
   const double x1_next = x1 + t * x2;
+  // -T^2 (h(x_1(k+1)) + theta-hat) / J_m = -T^2 h / J_m + theta-hat T^2 f_2 of (3.15).
   const double rest = t * t * x3 + t * t * t * g3(x2, x3) + z3 + (t - bj * t * t) * x2_next -
-                      t * t * h(x1_next) / a.motor_inertia_kgm2 + theta_ * t * t * f2_;
+                      t * t * load(x1_next) / a.motor_inertia_kgm2;
   const double u = (r3 - rest) / (t * t * t * beta_);
   out.u_unsaturated_v = u;
   out.u_v = std::clamp(u, -a.supply_voltage_v, a.supply_voltage_v);

@@ -264,6 +264,8 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
   const TouchpointStageOutput tp = touchpoint_.step(in);
   out.command_v = tp.command_v;
   out.command_flags = tp.command_flags;
+  if (p_.touchpoint.control && in.position_request.valid)
+    out.command_request_m = in.position_request.value;
   ball_m_ = tp.ball_m;
   ball_valid_ = std::isfinite(tp.ball_m) && in.cam_position.valid;
   out.tp_trigger = tp.trigger;

@@ -35,9 +35,9 @@ can::Frame frame_for(const config::Config& c, Role r, double value) {
 
 struct Recorder final : daemon::TickSink {
   std::vector<est::Outputs> ticks;
-  std::vector<std::array<can::Frame, daemon::kOutputFrameCount>> frames;
+  std::vector<daemon::OutputFrameSet> frames;
   void on_tick(const est::Outputs& o,
-               const std::array<can::Frame, daemon::kOutputFrameCount>& f) override {
+               const daemon::OutputFrameSet& f) override {
     ticks.push_back(o);
     frames.push_back(f);
   }
@@ -160,7 +160,7 @@ TEST_CASE("output frames carry values, and not-available for invalid ones", "[ou
   o.clutch_state = est::ClutchState::kSlip;
   o.valid_bits = est::valid::kFrontTorque | est::valid::kVehicleSpeed | est::valid::kSlipSpeed;
   o.status_bits = 0x1234;
-  std::array<can::Frame, daemon::kOutputFrameCount> f;
+  daemon::OutputFrameSet f;
   of.encode(o, daemon::HealthCounters{7, 300}, f);
   REQUIRE(f[0].id == 0x6A0);
   REQUIRE(f[3].id == 0x6A3);

@@ -52,10 +52,10 @@ std::vector<Timed> drive() {
 
 // Records every tick's encoded frames.
 struct Recorder final : daemon::TickSink {
-  std::vector<std::array<can::Frame, daemon::kOutputFrameCount>> ticks;
+  std::vector<daemon::OutputFrameSet> ticks;
   std::vector<est::Outputs> outs;
   void on_tick(const est::Outputs& o,
-               const std::array<can::Frame, daemon::kOutputFrameCount>& f) override {
+               const daemon::OutputFrameSet& f) override {
     ticks.push_back(f);
     outs.push_back(o);
   }

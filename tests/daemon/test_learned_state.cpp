@@ -276,7 +276,7 @@ TEST_CASE("the friction frame sits at base_id + 5 and carries the table's output
   o.valid_bits = est::valid::kMuTable | est::valid::kTableTorque;  // fused not valid
   daemon::HealthCounters h;
   h.learned = daemon::LearnedStatus::kCorrupt;  // a file moved aside
-  std::array<can::Frame, daemon::kOutputFrameCount> f{};
+  daemon::OutputFrameSet f{};
   frames.encode(o, h, f);
   CHECK(f[4].id == oc.base_id + 4);
   CHECK(f[5].id == oc.base_id + 5);

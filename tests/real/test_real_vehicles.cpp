@@ -61,7 +61,7 @@ class Recorder final : public daemon::TickSink {
   explicit Recorder(Run& r) : r_(r) {}
   void on_snapshot(const est::Snapshot& s) override { a_ = s[est::Role::kAccelX].value; }
   void on_tick(const est::Outputs& o,
-               const std::array<can::Frame, daemon::kOutputFrameCount>&) override {
+               const daemon::OutputFrameSet&) override {
     r_.ticks.push_back(Tick{o, a_, speed, torque});
   }
   double speed = NAN, torque = NAN;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -757,4 +758,118 @@ TEST_CASE("trigger: every Table 2.1 condition gates estimation", "[touchpoint][t
   for (int k = 0; k < 10; ++k)
     if (d.step(in).active && first < 0) first = k;
   CHECK(first == 4);  // five samples held: 0.05 s
+}
+
+namespace {
+// Control mode through the touchpoint stage (the daemon's path): the backstepping law closes
+// the loop on the continuous simulated actuator (RK4, the spring carries no load below the
+// touchpoint), with Table 2.1's other conditions held true.
+struct ControlLoop {
+  TouchpointParams p;
+  std::unique_ptr<TouchpointStage> st;
+  std::unique_ptr<SimActuator> sim;
+  double u = 0.0;
+  std::int64_t k = 0;
+  explicit ControlLoop(double x_true) {
+    p.scheme = TouchpointScheme::kBackstepping;
+    p.control = true;
+    p.friction.model = FrictionModel::kNone;
+    p.trigger.min_vehicle_speed_mps = 0.0;
+    p.trigger.motor_voltage_min_v = -100.0;
+    p.trigger.motor_voltage_max_v = 100.0;
+    p.trigger.ball_velocity_min_mps = -1.0;
+    p.trigger.ball_velocity_max_mps = 1.0;
+    p.trigger.slip_min_rpm = -10.0;
+    p.trigger.slip_max_rpm = 10.0;
+    st = std::make_unique<TouchpointStage>(p);
+    sim = std::make_unique<SimActuator>(p.actuator, x_true);
+    const ActuatorModel m(p.actuator);
+    sim->th = m.motor_angle_rad(m.cam_angle_at_ball_rad(1.3e-3));
+  }
+  TouchpointStageOutput step(double request_m, bool request_valid = true, bool cam_valid = true) {
+    TouchpointStageInput in;
+    in.time_ns = ++k * 10'000'000;
+    in.motor_voltage = Sample{u, true};
+    in.cam_position = Sample{sim->cam_volts(), cam_valid};
+    in.vehicle_speed_mps = 5.0;
+    in.vehicle_speed_valid = true;
+    in.slip_rpm = 0.0;
+    in.slip_valid = true;
+    in.position_request = Sample{request_m, request_valid};
+    const TouchpointStageOutput o = st->step(in);
+    // What the actuator's driver does with a refused command is its own business (its
+    // watchdog); here it holds 0 V.
+    u = std::isfinite(o.command_v) ? o.command_v : 0.0;
+    sim->advance(u, kT);
+    return o;
+  }
+};
+}  // namespace
+
+TEST_CASE("control mode: the stage's command tracks the position request and estimates x_ct",
+          "[touchpoint][backstepping][control]") {
+  const double x_true = 1.6e-3;
+  ControlLoop loop(x_true);
+  const double requests[] = {1.3e-3, 1.9e-3, 2.1e-3, 1.8e-3, 2.0e-3};
+  double worst = 0.0;
+  // The first tick has no previous one to difference: refused (actuator inputs not yet
+  // contiguous), as after any gap.
+  TouchpointStageOutput o = loop.step(requests[0]);
+  CHECK((o.command_flags & command_flag::kActuatorStale) != 0);
+  for (double r : requests) {
+    for (int k = 0; k < 300; ++k) {
+      o = loop.step(r);
+      REQUIRE((o.command_flags & command_flag::kIssued) != 0);
+      REQUIRE(std::fabs(o.command_v) <= loop.p.actuator.supply_voltage_v);
+      if (k >= 150) worst = std::max(worst, std::fabs(loop.sim->ball() - r));
+    }
+    UNSCOPED_INFO("request " << r * 1e3 << " mm: ball " << loop.sim->ball() * 1e3);
+  }
+  INFO("worst tracking error after 1.5 s: " << worst * 1e6 << " um; x_ct " << o.x_ct_m * 1e3
+                                            << " mm (true " << x_true * 1e3 << ")");
+  CHECK(worst < 10e-6);
+  REQUIRE(o.valid);
+  CHECK(o.x_ct_m == Approx(x_true).epsilon(0.01));
+}
+
+TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
+          "[touchpoint][backstepping][control]") {
+  ControlLoop loop(1.6e-3);
+  for (int k = 0; k < 100; ++k) loop.step(1.3e-3);
+  // A large step saturates at the supply voltage and says so.
+  bool saturated = false;
+  for (int k = 0; k < 20; ++k) {
+    const TouchpointStageOutput o = loop.step(2.4e-3);
+    if (o.command_flags & command_flag::kSaturated) {
+      saturated = true;
+      CHECK(std::fabs(o.command_v) == Approx(loop.p.actuator.supply_voltage_v));
+    }
+  }
+  CHECK(saturated);
+  // No fresh request: no command.
+  TouchpointStageOutput o = loop.step(2.0e-3, false);
+  CHECK(std::isnan(o.command_v));
+  CHECK((o.command_flags & command_flag::kIssued) == 0);
+  CHECK((o.command_flags & command_flag::kRequestStale) != 0);
+  // Stale cam position: no command either.
+  o = loop.step(2.0e-3, true, false);
+  CHECK(std::isnan(o.command_v));
+  CHECK((o.command_flags & command_flag::kActuatorStale) != 0);
+  // The first tick back has no motor-angle difference yet (the gap restarts it): refused too;
+  // then commands resume.
+  for (int k = 0; k < 3; ++k) o = loop.step(2.0e-3);
+  CHECK((o.command_flags & command_flag::kIssued) != 0);
+  CHECK(std::isfinite(o.command_v));
+  // Estimation-only: no command at all.
+  TouchpointParams off = loop.p;
+  off.control = false;
+  TouchpointStage st(off);
+  TouchpointStageInput in;
+  in.time_ns = 10'000'000;
+  in.motor_voltage = Sample{1.0, true};
+  in.cam_position = Sample{loop.sim->cam_volts(), true};
+  in.position_request = Sample{2.0e-3, true};
+  const TouchpointStageOutput e = st.step(in);
+  CHECK(std::isnan(e.command_v));
+  CHECK(e.command_flags == 0);
 }

@@ -383,6 +383,10 @@ struct Simulator::Impl {
         return cam_v_meas;
       case Role::kMotorBrake:
         return act.state().brake_engaged ? 1.0 : 0.0;
+      case Role::kClutchPositionRequest:
+        // The position the 4WD logic asks its controller for, as a ball position (control
+        // mode's reference; docs/touchpoint.md): exact, a request has no sensor noise.
+        return act.ball_position_at(ctl.target_theta2());
       case Role::kTirePressureFront:
         return 0.5 * (veh.tire_pressure_pa(0) + veh.tire_pressure_pa(1)) + tp_err[0];
       case Role::kTirePressureRear:

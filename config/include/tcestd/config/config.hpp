@@ -79,6 +79,7 @@ struct OutputConfig {
   bool extended = false;
   /// TCESTD_COMMAND's identifier (control mode only); default base_id + kOutputFrameCount.
   std::uint32_t command_id = 0x6A0 + 6;
+  bool command = false;  ///< send TCESTD_COMMAND (set from estimators...backstepping.control)
 };
 
 struct Config {

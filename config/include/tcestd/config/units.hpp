@@ -14,7 +14,8 @@ enum class Dimension {
   kVoltage,
   kPressure,
   kAngle,
-  kSpeed
+  kSpeed,
+  kLength
 };
 
 struct UnitConversion {

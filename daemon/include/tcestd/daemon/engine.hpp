@@ -26,7 +26,7 @@ class TickSink {
  public:
   virtual ~TickSink() = default;
   virtual void on_tick(const est::Outputs& out,
-                       const std::array<can::Frame, kOutputFrameCount>& frames) = 0;
+                       const OutputFrameSet& frames) = 0;
   /// The inputs the tick's outputs were computed from (tools that fit parameters need them).
   virtual void on_snapshot(const est::Snapshot& /*snapshot*/) {}
 };
@@ -96,7 +96,7 @@ class Engine {
   std::int64_t clock_ns_ = 0;            ///< estimator time of the last tick
   std::int64_t last_tick_measured_ = 0;  ///< measured time of the last tick
   est::Snapshot snapshot_{};
-  std::array<can::Frame, kOutputFrameCount> encoded_{};
+  OutputFrameSet encoded_{};
   HealthCounters health_{};
   EngineCounters counters_{};
 };

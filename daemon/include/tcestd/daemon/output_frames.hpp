@@ -16,6 +16,20 @@
 namespace tcestd::daemon {
 
 inline constexpr std::size_t kOutputFrameCount = config::kOutputFrameCount;
+/// The estimate frames plus TCESTD_COMMAND, which only control mode sends.
+inline constexpr std::size_t kMaxOutputFrames = kOutputFrameCount + 1;
+
+/// One tick's frames: the kOutputFrameCount estimate frames, then TCESTD_COMMAND in control
+/// mode. Iterates over the frames sent (count), so sinks need not know the mode.
+struct OutputFrameSet {
+  std::array<can::Frame, kMaxOutputFrames> frames{};
+  std::size_t count = kOutputFrameCount;
+  const can::Frame* begin() const { return frames.data(); }
+  const can::Frame* end() const { return frames.data() + count; }
+  std::size_t size() const { return count; }
+  const can::Frame& operator[](std::size_t k) const { return frames[k]; }
+  can::Frame& operator[](std::size_t k) { return frames[k]; }
+};
 
 /// Learned-state status published in the BUS frame (TcLearnedState).
 enum class LearnedStatus : std::uint8_t {
@@ -46,14 +60,17 @@ class OutputFrames {
 
   /// Encode one tick; allocates nothing.
   void encode(const est::Outputs& out, const HealthCounters& health,
-              std::array<can::Frame, kOutputFrameCount>& frames) const;
+              OutputFrameSet& frames) const;
+
+  /// Frames per tick: kOutputFrameCount, plus TCESTD_COMMAND in control mode.
+  std::size_t count() const { return db_.messages.size(); }
 
   /// The layout as a DBC database (messages in frame order).
   const can::DbcDatabase& dbc() const { return db_; }
 
   /// Physical value of a signal decoded back from encoded frames (tests, tools), NaN when
   /// it carries the not-available value.
-  double decode(const std::array<can::Frame, kOutputFrameCount>& frames,
+  double decode(const OutputFrameSet& frames,
                 const std::string& signal) const;
 
  private:

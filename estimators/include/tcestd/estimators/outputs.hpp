@@ -64,6 +64,7 @@ struct Outputs {
   /// (V) control mode: the motor voltage command for the next period (3.16), NaN when
   /// refused or when control is off; its health in command_flags (est::command_flag).
   double command_v = kNan;
+  double command_request_m = kNan;  ///< (m) the position request it tracks, NaN when stale
   std::uint8_t command_flags = 0;
   double t_f_nm = kNan;      ///< front propeller-shaft torque (clutch torque, eq. 4.1)
   double t_f_sd_nm = kNan;   ///< its standard deviation, when the estimator provides one

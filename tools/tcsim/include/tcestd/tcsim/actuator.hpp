@@ -83,6 +83,8 @@ class ActuatorController {
   double update(double dt, double cam_v_measured, ClutchRequest req, double torque_nm);
   bool brake() const { return brake_; }
   double reference_theta2() const { return ref_; }
+  /// The cam angle the 4WD logic last requested (before the reference low-pass).
+  double target_theta2() const { return target_; }
   void reset(double theta2);
 
  private:
