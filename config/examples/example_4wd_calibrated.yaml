@@ -196,6 +196,8 @@ estimators:
       converged_sd_m: 2.0e-5         # the identified K makes d per metre of x_ct 4x smaller than (2.15)'s
       min_samples: 50
       reference_filter_tau_s: 0.05   # 3.4.1, control mode
+      control: false                 # true: bench/HIL control mode, TCESTD_COMMAND at outputs.command_id (docs/touchpoint.md)
+      # command_limit_v: 12          # |u| limit of the command; default actuator.supply_voltage_v
       # cam_poly_m: [0.0, 0.01, 0.0, 0.0]  # g(p) of (3.3) [m, m/rad, m/rad^2, m/rad^3]; default the affine cam
     direct:                          # production direct detection, baseline
       window_m: 0.3e-3               # search x_c0 +- window; below the open pre-position gap
@@ -234,6 +236,7 @@ outputs:
   interface: can0
   base_id: 0x6A0                     # 0x6A0 torque, 0x6A1 speed, 0x6A2 clutch, 0x6A3 health, 0x6A4 bus, 0x6A5 friction
   extended: false
+  # command_id: 0x6A6               # TCESTD_COMMAND in control mode; default base_id + 6
 
 # `tcestd run` only (docs/live.md): real-time scheduling and memory locking, when the unit's
 # LimitRTPRIO=/LimitMEMLOCK= allow them; bus-off restart when systemd-networkd does not.

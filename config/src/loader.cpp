@@ -706,6 +706,7 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   number(b, "converged_sd_m", bp.converged_sd_m, Check::kPositive);
   if (integer(b, "min_samples", n, 1u << 30)) bp.min_samples = static_cast<std::uint32_t>(n);
   number(b, "reference_filter_tau_s", bp.reference_filter_tau_s, Check::kNonNegative);
+  number(b, "command_limit_v", bp.command_limit_v, Check::kPositive);
   if (boolean(b, "control", p.control) && p.control && p.scheme != TouchpointScheme::kBackstepping)
     t.ctx().error(b.node()["control"].Mark(),
                   "'estimators.touchpoint.backstepping.control: true' needs "

@@ -269,7 +269,10 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
                       t * t * load(x1_next) / a.motor_inertia_kgm2;
   const double u = (r3 - rest) / (t * t * t * beta_);
   out.u_unsaturated_v = u;
-  out.u_v = std::clamp(u, -a.supply_voltage_v, a.supply_voltage_v);
+  const double limit = std::isfinite(p_.command_limit_v)
+                          ? std::min(p_.command_limit_v, a.supply_voltage_v)
+                          : a.supply_voltage_v;
+  out.u_v = std::clamp(u, -limit, limit);
   out.saturated = out.u_v != u;
   out.d_nm = theta_;
   out.z3 = z3;

@@ -846,6 +846,16 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
     }
   }
   CHECK(saturated);
+  // A configured command limit below the supply: the same step saturates there.
+  {
+    ControlLoop limited(1.6e-3);
+    limited.p.backstepping.command_limit_v = 6.0;
+    limited.st = std::make_unique<TouchpointStage>(limited.p);
+    for (int k = 0; k < 100; ++k) limited.step(1.3e-3);
+    double peak = 0.0;
+    for (int k = 0; k < 20; ++k) peak = std::max(peak, std::fabs(limited.step(2.4e-3).command_v));
+    CHECK(peak == Approx(6.0));
+  }
   // No fresh request: no command.
   TouchpointStageOutput o = loop.step(2.0e-3, false);
   CHECK(std::isnan(o.command_v));

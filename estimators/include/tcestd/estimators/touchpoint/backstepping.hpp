@@ -37,6 +37,8 @@ struct BacksteppingParams {
   double converged_sd_m = 5.0e-6;       ///< (m) converged when the estimate's SD is below
   std::uint32_t min_samples = 50;       ///< (1) and at least this many updates were made
   double reference_filter_tau_s = 0.05; ///< (s) low-pass on a slow reference, 3.4.1; 0: none
+  /// (V) |u| limit of the control law's command; NaN: the actuator's supply_voltage_v.
+  double command_limit_v = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct BacksteppingInput {
