@@ -76,7 +76,7 @@ const OutputSignal kSignals[] = {
      [](const Outputs& o, const HealthCounters&) { return double(o.status_bits); }, 0, false,
      "Estimator status bits (docs/outputs.md)"},
     {"TcStaleInputs", 3, intel(32, 16, false, 1.0), "",
-     [](const Outputs& o, const HealthCounters&) { return double(o.stale_inputs); }, 0, false,
+     [](const Outputs& o, const HealthCounters&) { return double(o.stale_inputs & 0xFFFFu); }, 0, false,
      "Bit per input role configured but not valid"},
     {"TcTickCounter", 3, intel(48, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.tick_counter); }, 0, false,
