@@ -29,27 +29,36 @@ Snapshot snapshot(int k) {
   s[Role::kTirePressureFront] = {240e3, true};
   s[Role::kTirePressureRear] = {240e3, true};
   s[Role::kBrakeSwitch] = {0.0, true};
+  s[Role::kClutchPositionRequest] = {1.8e-3 + 0.2e-3 * std::sin(0.002 * k), k % 89 != 0};
   return s;
 }
 }  // namespace
 
 TEST_CASE("no allocation in the pipeline step with any touchpoint scheme", "[touchpoint][alloc]") {
+  // The backstepping twice: estimation only, then in control mode (the law's command too).
+  int run = 0;
   for (TouchpointScheme scheme : {TouchpointScheme::kAdaptive, TouchpointScheme::kBackstepping,
-                                  TouchpointScheme::kDirect}) {
+                                  TouchpointScheme::kBackstepping, TouchpointScheme::kDirect}) {
     PipelineParams p;
     p.touchpoint.scheme = scheme;
+    p.touchpoint.control = run++ == 2;
     p.configured_inputs = ~0u;
     Pipeline pipe(p);
     for (int k = 0; k < 100; ++k) (void)pipe.step(snapshot(k));  // warm-up
     REQUIRE(tcestd::test::allocation_counting_active());
     tcestd::test::AllocationScope allocations;
     double sum = 0.0;
+    int commands = 0;
     for (int k = 100; k < 20100; ++k) {
       const Outputs o = pipe.step(snapshot(k));
       sum += std::isfinite(o.x_ct_m) ? o.x_ct_m : 0.0;
+      sum += std::isfinite(o.command_v) ? o.command_v : 0.0;
+      commands += std::isfinite(o.command_v);
     }
     const long count = allocations.count();
-    INFO("scheme " << static_cast<int>(scheme) << ", checksum " << sum);
+    INFO("scheme " << static_cast<int>(scheme) << (p.touchpoint.control ? " control" : "")
+                   << ", checksum " << sum);
     CHECK(count == 0);
+    CHECK((commands > 10000) == p.touchpoint.control);  // the law ran where it should
   }
 }
