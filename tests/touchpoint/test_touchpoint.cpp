@@ -357,12 +357,38 @@ TEST_CASE("the friction correction recovers the touchpoint under kinetic frictio
   }
 }
 
+namespace {
+// How a reported SD covers the actual errors over many seeds: 55-85 % within 1 SD, more than
+// 90 % within 2 SD, and "converged" almost never with an error above 3x its threshold.
+struct SdTally {
+  int n = 0, in1 = 0, in2 = 0, conv = 0, conv_bad = 0;
+  void add(double err, double sd, bool converged, double converged_sd) {
+    ++n;
+    in1 += err < sd;
+    in2 += err < 2.0 * sd;
+    if (converged) {
+      ++conv;
+      conv_bad += err > 3.0 * converged_sd;
+    }
+  }
+  void check() const {
+    INFO("within 1 SD: " << in1 << "/" << n << ", within 2 SD: " << in2 << "/" << n
+                         << ", converged " << conv << " (bad " << conv_bad << ")");
+    CHECK(in1 > 0.55 * n);
+    CHECK(in1 < 0.85 * n);
+    CHECK(in2 > 0.90 * n);
+    CHECK(conv > 0);
+    CHECK(conv_bad <= conv / 50);
+  }
+};
+}  // namespace
+
 TEST_CASE("reported SD agrees with the actual error over many seeds", "[touchpoint][adaptive][stats]") {
   AdaptiveParams p = adaptive_params();
   p.gamma = 0.05;
   const ActuatorModel m(p.actuator);
   const double noise_v = 0.005;  // cam sensor noise (V)
-  int n = 0, in1 = 0, in2 = 0, conv = 0, conv_bad = 0;
+  SdTally tally;
   for (unsigned seed = 1; seed <= 200; ++seed) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> nd(0.0, 1.0);
@@ -380,22 +406,9 @@ TEST_CASE("reported SD agrees with the actual error over many seeds", "[touchpoi
       o = est.step(in);
       sim.advance(u, kT, 40);
     }
-    const double err = std::fabs(o.x_ct_m - x_true);
-    ++n;
-    in1 += err < o.sd_m;
-    in2 += err < 2.0 * o.sd_m;
-    if (o.converged) {
-      ++conv;
-      conv_bad += err > 3.0 * p.converged_sd_m;
-    }
+    tally.add(std::fabs(o.x_ct_m - x_true), o.sd_m, o.converged, p.converged_sd_m);
   }
-  INFO("within 1 SD: " << in1 << "/" << n << ", within 2 SD: " << in2 << "/" << n
-                       << ", converged " << conv << " (bad " << conv_bad << ")");
-  CHECK(in1 > 0.55 * n);
-  CHECK(in1 < 0.85 * n);
-  CHECK(in2 > 0.90 * n);
-  CHECK(conv > 0);
-  CHECK(conv_bad <= conv / 50);
+  tally.check();
 }
 
 TEST_CASE("a 0.12 V cam offset moves the estimate by the geometry's amount", "[touchpoint][drift]") {
@@ -542,7 +555,7 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
   const double pole = std::exp(-a.motor_resistance_ohm * kT / a.motor_inductance_h);
   struct Mix { double cam_v, volt_v; };
   const Mix mixes[3] = {{0.5e-3, 0.5}, {2.0e-3, 0.3}, {5.0e-3, 0.1}};
-  int n = 0, in1 = 0, in2 = 0, conv = 0, conv_bad = 0;
+  SdTally tally;
   int mix_n[3] = {0, 0, 0}, mix_in1[3] = {0, 0, 0}, mix_in2[3] = {0, 0, 0};
   double ratio_sum[3] = {0, 0, 0};
   for (unsigned seed = 1; seed <= 210; ++seed) {
@@ -580,17 +593,11 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
     }
     REQUIRE(std::isfinite(o.x_ct_m));
     const double err = std::fabs(o.x_ct_m - x_true);
-    ++n;
-    in1 += err < o.sd_m;
-    in2 += err < 2.0 * o.sd_m;
+    tally.add(err, o.sd_m, o.converged, p.converged_sd_m);
     ++mix_n[seed % 3];
     mix_in1[seed % 3] += err < o.sd_m;
     mix_in2[seed % 3] += err < 2.0 * o.sd_m;
     ratio_sum[seed % 3] += err * err / (o.sd_m * o.sd_m);
-    if (o.converged) {
-      ++conv;
-      conv_bad += err > 3.0 * p.converged_sd_m;
-    }
   }
   std::ostringstream per_mix;
   for (int i = 0; i < 3; ++i)
@@ -598,13 +605,7 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
             << " V: within 1 SD " << mix_in1[i] << "/" << mix_n[i] << ", 2 SD " << mix_in2[i]
             << ", mean (err/SD)^2 " << ratio_sum[i] / mix_n[i] << "; ";
   INFO(per_mix.str());
-  INFO("within 1 SD: " << in1 << "/" << n << ", within 2 SD: " << in2 << "/" << n
-                       << ", converged " << conv << " (bad " << conv_bad << ")");
-  CHECK(in1 > 0.55 * n);
-  CHECK(in1 < 0.85 * n);
-  CHECK(in2 > 0.90 * n);
-  CHECK(conv > 0);
-  CHECK(conv_bad <= conv / 50);
+  tally.check();
 }
 
 TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpoint][direct]") {
