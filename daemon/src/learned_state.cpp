@@ -196,6 +196,17 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
   w.u64(t.updates);
   w.u64(s.engagements);
   w.f64(s.fusion_mean_square_nm2);  // schema 2
+  // Schema 3: the backstepping scheme's estimate, covariance and health sums.
+  const est::DeadbeatBackstepping::LearnedState& b = s.backstepping;
+  w.u8(s.has_backstepping ? 1 : 0);
+  w.f64(b.theta_nm);
+  w.f64(b.p_cov);
+  w.f64(b.prior_gain);
+  w.f64(b.last_a);
+  for (double v : b.coef_sum) w.f64(v);
+  for (double v : b.resid_cov) w.f64(v);
+  w.u32(b.samples);
+  w.u8(b.valid ? 1 : 0);
   if (!w.ok()) return 0;
   const std::size_t size = w.size();
   // Header.
@@ -289,6 +300,18 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
   t.updates = r.u64();
   s.engagements = r.u64();
   if (version >= 2) s.fusion_mean_square_nm2 = r.f64();
+  if (version >= 3) {
+    est::DeadbeatBackstepping::LearnedState& b = s.backstepping;
+    s.has_backstepping = r.u8() != 0;
+    b.theta_nm = r.f64();
+    b.p_cov = r.f64();
+    b.prior_gain = r.f64();
+    b.last_a = r.f64();
+    for (double& v : b.coef_sum) v = r.f64();
+    for (double& v : b.resid_cov) v = r.f64();
+    b.samples = r.u32();
+    b.valid = r.u8() != 0;
+  }
   if (!r.ok() || r.left() != 0) {
     d.why = "payload does not match its layout";
     return d;

@@ -48,6 +48,40 @@ void DeadbeatBackstepping::reset() {
   ref_init_ = false;
 }
 
+DeadbeatBackstepping::LearnedState DeadbeatBackstepping::learned_state() const {
+  static_assert(kLags + 1 == 5, "LearnedState holds lags 0..4");
+  LearnedState s;
+  s.theta_nm = theta_;
+  s.p_cov = p_cov_;
+  s.prior_gain = prior_gain_;
+  s.last_a = last_a_;
+  s.coef_sum = coef_sum_;
+  s.resid_cov = resid_cov_;
+  s.samples = samples_;
+  s.valid = valid_;
+  return s;
+}
+
+bool DeadbeatBackstepping::set_learned_state(const LearnedState& s) {
+  bool ok = std::isfinite(s.theta_nm) && std::isfinite(s.p_cov) && s.p_cov > 0.0 &&
+            std::isfinite(s.prior_gain) && s.prior_gain >= 0.0 && s.prior_gain <= 1.0 &&
+            std::isfinite(s.last_a) && s.last_a >= 0.0 && s.last_a <= 1.0;
+  for (std::size_t l = 0; l < s.coef_sum.size(); ++l)
+    ok = ok && std::isfinite(s.coef_sum[l]) && std::isfinite(s.resid_cov[l]);
+  ok = ok && s.coef_sum[0] >= 0.0 && s.resid_cov[0] >= 0.0;
+  if (!ok) return false;
+  reset();  // the short histories restart
+  theta_ = std::clamp(s.theta_nm, d_min_, d_max_);
+  p_cov_ = std::min(s.p_cov, p_.initial_covariance);
+  prior_gain_ = s.prior_gain;
+  last_a_ = s.last_a;
+  coef_sum_ = s.coef_sum;
+  resid_cov_ = s.resid_cov;
+  samples_ = s.samples;
+  valid_ = s.valid;
+  return true;
+}
+
 double DeadbeatBackstepping::h(double x1) const {
   // eq. (3.2) with g of (3.3) at p = x_1 / i_r. The affine cam intercept k_br b_cam is part of
   // d in (2.16); it is taken out of h here so that theta-hat is the d of (2.16) exactly.

@@ -46,7 +46,8 @@ void Pipeline::reset() {
 
 PipelineLearnedState Pipeline::learned_state() const {
   return PipelineLearnedState{touchpoint_.learned_state(), table_.state(), engagements_,
-                              fusion_.mean_square_disagreement()};
+                              fusion_.mean_square_disagreement(),
+                              touchpoint_.backstepping_learned_state(), true};
 }
 
 bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
@@ -59,7 +60,13 @@ bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
     return false;
   if (p_.touchpoint.scheme == TouchpointScheme::kAdaptive && !touchpoint_.set_learned_state(s.touchpoint))
     return false;
+  if (p_.touchpoint.scheme == TouchpointScheme::kBackstepping && s.has_backstepping) {
+    DeadbeatBackstepping probe_bs(TouchpointStage::backstepping_params(p_.touchpoint));
+    if (!probe_bs.set_learned_state(s.backstepping)) return false;
+  }
   table_.set_state(s.table);
+  if (p_.touchpoint.scheme == TouchpointScheme::kBackstepping && s.has_backstepping)
+    touchpoint_.set_backstepping_learned_state(s.backstepping);
   if (fusion_saved)
     fusion_.set_mean_square_disagreement(s.fusion_mean_square_nm2);
   else

@@ -53,6 +53,17 @@ est::PipelineLearnedState state_for(std::uint64_t seq, std::size_t nodes = 4) {
   s.table.updates = seq * 10;
   s.engagements = seq;
   s.fusion_mean_square_nm2 = 100.0 + double(seq);
+  s.has_backstepping = true;
+  s.backstepping.theta_nm = -1.0 - double(seq);
+  s.backstepping.p_cov = 0.01 + 1e-3 * double(seq);
+  s.backstepping.prior_gain = 0.5;
+  s.backstepping.last_a = 0.99;
+  for (std::size_t l = 0; l < 5; ++l) {
+    s.backstepping.coef_sum[l] = 1e-3 * double(seq + l);
+    s.backstepping.resid_cov[l] = 1e-9 * double(seq + 2 * l);
+  }
+  s.backstepping.samples = static_cast<std::uint32_t>(3 * seq);
+  s.backstepping.valid = true;
   return s;
 }
 
@@ -63,7 +74,12 @@ bool consistent(const est::PipelineLearnedState& s, std::uint64_t seq) {
     if (s.table.theta[k] != e.table.theta[k] || s.table.counts[k] != e.table.counts[k])
       return false;
   return s.touchpoint.theta_nm == e.touchpoint.theta_nm &&
-         s.fusion_mean_square_nm2 == e.fusion_mean_square_nm2;
+         s.fusion_mean_square_nm2 == e.fusion_mean_square_nm2 && s.has_backstepping &&
+         s.backstepping.theta_nm == e.backstepping.theta_nm &&
+         s.backstepping.p_cov == e.backstepping.p_cov &&
+         s.backstepping.coef_sum == e.backstepping.coef_sum &&
+         s.backstepping.resid_cov == e.backstepping.resid_cov &&
+         s.backstepping.samples == e.backstepping.samples && s.backstepping.valid;
 }
 
 std::vector<char> read_file(const std::string& p) {
@@ -115,33 +131,52 @@ TEST_CASE("a saved state loads back exactly", "[state]") {
   remove_dir(dir);
 }
 
-TEST_CASE("a schema-1 file (before the fused torque's m) still loads", "[state]") {
-  // Schema 1 is schema 2 without the last f64: rebuild one from a schema-2 encoding.
-  const auto id = daemon::learned_state_identity("car", axis4());
-  std::vector<std::uint8_t> b = daemon::encode_learned_state(state_for(5), id, 5);
-  REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + 8);
-  b.resize(b.size() - 8);
+namespace {
+// An older schema rebuilt from a current encoding: schema 2 is schema 3 without the
+// backstepping block, schema 1 is schema 2 without the fusion's m (the last f64).
+std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t version,
+                                    std::size_t drop) {
+  REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + drop);
+  b.resize(b.size() - drop);
   auto put_u32 = [&b](std::size_t at, std::uint32_t v) {
     for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
   };
-  put_u32(8, 1);
+  put_u32(8, version);
   put_u32(12, static_cast<std::uint32_t>(b.size() - daemon::kLearnedStateHeaderSize));
   std::uint32_t crc = daemon::crc32(b.data(), 40);
   crc = daemon::crc32(b.data() + daemon::kLearnedStateHeaderSize,
                       b.size() - daemon::kLearnedStateHeaderSize, crc);
   put_u32(40, crc);
+  return b;
+}
+}  // namespace
+
+TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::size_t block = daemon::kBacksteppingBlockSize;
+  // Schema 2: everything but the backstepping's state, which then starts from its prior.
+  {
+    const auto b = as_schema(now, 2, block);
+    const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+    INFO(d.why);
+    REQUIRE(d.ok);
+    CHECK(d.state.fusion_mean_square_nm2 == state_for(5).fusion_mean_square_nm2);
+    CHECK_FALSE(d.state.has_backstepping);
+  }
+  // Schema 1: without the fused torque's m as well.
+  const auto b = as_schema(now, 1, block + 8);
   const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
   INFO(d.why);
   REQUIRE(d.ok);
   CHECK(d.state.table.theta[2] == state_for(5).table.theta[2]);
   CHECK(std::isnan(d.state.fusion_mean_square_nm2));  // the fusion starts from its prior
-  // The same bytes claiming schema 2 are one f64 short: refused.
-  put_u32(8, 2);
-  crc = daemon::crc32(b.data(), 40);
-  crc = daemon::crc32(b.data() + daemon::kLearnedStateHeaderSize,
-                      b.size() - daemon::kLearnedStateHeaderSize, crc);
-  put_u32(40, crc);
-  CHECK_FALSE(daemon::decode_learned_state(b.data(), b.size(), id).ok);
+  CHECK_FALSE(d.state.has_backstepping);
+  // The same bytes claiming a newer schema are short: refused.
+  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 2, block + 8).data(),
+                                           now.size() - block - 8, id).ok);
+  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 3, block).data(),
+                                           now.size() - block, id).ok);
 }
 
 TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used", "[state]") {
@@ -349,4 +384,39 @@ TEST_CASE("the live store: the writer thread saves the slot and a failed save is
   CHECK(daemon::live_state_dir("/x", "/var/lib/tcestd/can0") == "/x");
   CHECK(daemon::live_state_dir("", nullptr).empty());
   remove_dir(dir);
+}
+
+#include "tcestd/estimators/pipeline.hpp"
+
+TEST_CASE("the pipeline restores the backstepping's state only when it is the scheme", "[state]") {
+  est::PipelineParams pp;
+  pp.touchpoint.scheme = est::TouchpointScheme::kBackstepping;
+  est::Pipeline a(pp);
+  est::PipelineLearnedState s = a.learned_state();
+  REQUIRE(s.has_backstepping);
+  s.backstepping.theta_nm += 0.01;
+  s.backstepping.samples = 123;
+  s.backstepping.valid = true;
+  est::Pipeline b(pp);
+  REQUIRE(b.set_learned_state(s));
+  CHECK(b.learned_state().backstepping.samples == 123);
+  CHECK(b.learned_state().backstepping.theta_nm == s.backstepping.theta_nm);
+  // A schema-2 file has none: the scheme keeps its prior.
+  est::PipelineLearnedState old = s;
+  old.has_backstepping = false;
+  est::Pipeline c(pp);
+  REQUIRE(c.set_learned_state(old));
+  CHECK(c.learned_state().backstepping.samples == 0);
+  // A bad one is refused as a whole: the table is not taken either.
+  est::PipelineLearnedState bad = s;
+  bad.backstepping.p_cov = -1.0;
+  bad.engagements = 77;
+  est::Pipeline d(pp);
+  CHECK_FALSE(d.set_learned_state(bad));
+  CHECK(d.learned_state().engagements == 0);
+  // Under the adaptive scheme the backstepping's part is not applied.
+  est::PipelineParams pa;
+  est::Pipeline e(pa);
+  REQUIRE(e.set_learned_state(s));
+  CHECK(e.learned_state().backstepping.samples == 0);
 }

@@ -884,3 +884,49 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
   CHECK(std::isnan(e.command_v));
   CHECK(e.command_flags == 0);
 }
+
+TEST_CASE("backstepping learned state: restored exactly, bad states refused",
+          "[touchpoint][backstepping][state]") {
+  BacksteppingParams p;
+  p.friction.model = FrictionModel::kNone;
+  DeadbeatBackstepping bs(p);
+  SimActuator sim(p.actuator, 1.65e-3);
+  sim.linear = true;
+  BacksteppingOutput o;
+  for (int k = 0; k < 800; ++k) {
+    const double u = drive_voltage(k);
+    const double th2 = bs.model().cam_angle_rad(sim.cam_volts());
+    o = bs.step(BacksteppingInput{u, bs.model().motor_angle_rad(th2), 1.0, true, true});
+    sim.advance(u, kT);
+  }
+  REQUIRE(o.samples > 100);
+  const DeadbeatBackstepping::LearnedState s = bs.learned_state();
+  DeadbeatBackstepping restored(p);
+  REQUIRE(restored.set_learned_state(s));
+  const DeadbeatBackstepping::LearnedState r = restored.learned_state();
+  CHECK(r.theta_nm == s.theta_nm);
+  CHECK(r.p_cov == s.p_cov);
+  CHECK(r.coef_sum == s.coef_sum);
+  CHECK(r.resid_cov == s.resid_cov);
+  CHECK(r.samples == s.samples);
+  CHECK(r.valid == s.valid);
+  // Both report the same estimate and SD at the next (non-adapting) step.
+  const BacksteppingInput idle{0.0, 0.0, 1.0, false, false};
+  const BacksteppingOutput a = bs.step(idle), b = restored.step(idle);
+  CHECK(a.x_ct_m == b.x_ct_m);
+  CHECK(a.sd_m == b.sd_m);
+  CHECK(a.valid == b.valid);
+  // Refused, nothing changed.
+  for (int bad = 0; bad < 4; ++bad) {
+    DeadbeatBackstepping::LearnedState x = s;
+    if (bad == 0) x.theta_nm = std::numeric_limits<double>::quiet_NaN();
+    if (bad == 1) x.p_cov = -1.0;
+    if (bad == 2) x.prior_gain = 2.0;
+    if (bad == 3) x.resid_cov[0] = -1e-9;
+    DeadbeatBackstepping fresh(p);
+    const DeadbeatBackstepping::LearnedState before = fresh.learned_state();
+    CHECK_FALSE(fresh.set_learned_state(x));
+    CHECK(fresh.learned_state().theta_nm == before.theta_nm);
+    CHECK(fresh.learned_state().samples == before.samples);
+  }
+}

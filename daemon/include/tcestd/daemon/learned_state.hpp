@@ -22,12 +22,14 @@ namespace tcestd::daemon {
 
 /// Schema 2 adds the fused torque's m of (F.2) after the engagement count; schema 1 files
 /// (without it) still load, the fusion starting from its prior.
-inline constexpr std::uint32_t kLearnedStateVersion = 2;
+inline constexpr std::uint32_t kLearnedStateVersion = 3;
 inline constexpr std::uint32_t kLearnedStateOldestVersion = 1;
 inline constexpr std::size_t kLearnedStateHeaderSize = 48;
+/// Schema 3's backstepping block: u8 present, 14 f64, u32 samples, u8 valid.
+inline constexpr std::size_t kBacksteppingBlockSize = 1 + 14 * 8 + 4 + 1;
 /// The largest file: 64 nodes. The live daemon's buffer has this size.
 inline constexpr std::size_t kLearnedStateMaxSize =
-    kLearnedStateHeaderSize + 37 + 4 + est::kMaxTableNodes * 36 + 32;
+    kLearnedStateHeaderSize + 37 + 4 + est::kMaxTableNodes * 36 + 32 + kBacksteppingBlockSize;
 
 /// What the start-up load found (also published as TcLearnedState).
 enum class LearnedStateStatus : std::uint8_t {

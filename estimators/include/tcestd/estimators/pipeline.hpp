@@ -67,6 +67,10 @@ struct PipelineLearnedState {
   /// (N m^2) m of (F.2), the fused torque's running mean square disagreement; NaN when the
   /// file predates it (schema 1): the fusion then starts from its configured prior.
   double fusion_mean_square_nm2 = std::numeric_limits<double>::quiet_NaN();
+  /// The backstepping scheme's state (schema 3); applied only when it is the configured
+  /// scheme. has_backstepping false: the file predates it, the scheme starts from its prior.
+  DeadbeatBackstepping::LearnedState backstepping;
+  bool has_backstepping = false;
 };
 
 struct PipelineParams {

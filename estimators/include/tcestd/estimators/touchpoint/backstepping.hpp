@@ -106,6 +106,23 @@ class DeadbeatBackstepping {
   double beta() const { return beta_; }
   /// f_2 of (3.4): -1/J_m.
   double f2() const { return f2_; }
+  /// What a restart must keep (the learned-state file, schema 3): the estimate, its
+  /// covariance and the health sums. The short histories (the last samples, the residual lags)
+  /// restart as after a gap.
+  struct LearnedState {
+    double theta_nm = 0.0;     ///< (N m) theta-hat of (3.13)
+    double p_cov = 0.0;        ///< P of (3.14)
+    double prior_gain = 1.0;   ///< prod a: what is left of the initial error
+    double last_a = 0.0;       ///< a of the latest update
+    std::array<double, 5> coef_sum{};   ///< S_l, l = 0..4 (docs/touchpoint.md, "Health")
+    std::array<double, 5> resid_cov{};  ///< the residual's autocovariances, lags 0..4
+    std::uint32_t samples = 0;
+    bool valid = false;
+  };
+  LearnedState learned_state() const;
+  /// Adopt a saved state, theta clamped into the projection bounds; false, nothing changed,
+  /// when a value is not finite or out of its range.
+  bool set_learned_state(const LearnedState& s);
   /// x_3 = (K_t/J_m) i at the last step's instant, from the current observer (control mode).
   double x3_at_last_step() const { return x3_[0]; }
 

@@ -100,6 +100,13 @@ class TouchpointStage {
   bool set_learned_state(const AdaptiveTouchpoint::LearnedState& s) {
     return p_.scheme == TouchpointScheme::kAdaptive && adaptive_.set_learned_state(s);
   }
+  /// The backstepping scheme's (used when it is the configured scheme).
+  DeadbeatBackstepping::LearnedState backstepping_learned_state() const {
+    return backstepping_.learned_state();
+  }
+  bool set_backstepping_learned_state(const DeadbeatBackstepping::LearnedState& s) {
+    return p_.scheme == TouchpointScheme::kBackstepping && backstepping_.set_learned_state(s);
+  }
 
   /// The parameters each estimator is built from (shared fields copied in).
   static AdaptiveParams adaptive_params(const Params& p);
