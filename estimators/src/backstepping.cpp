@@ -258,9 +258,11 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
   const double t = p_.period_s;
   if (!in.valid || !std::isfinite(in.x1_rad) || !std::isfinite(in.x2_radps) ||
       !std::isfinite(in.x3) || !std::isfinite(in.reference_rad)) {
-    // A clear refusal: no command from stale inputs, and the regression restarts.
+    // A clear refusal: no command from stale inputs, and the regression restarts. Only the
+    // law's own regression: with adapt false the estimate is step()'s, and its SD history is
+    // not the law's to break.
     have_z3_ = false;
-    break_lags();
+    if (in.adapt) break_lags();
     out.refused = true;
     out.d_nm = theta_;
     return out;
@@ -271,7 +273,7 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
   // Step 1, estimation: epsilon(k-1) = z_2(k) - z_3(k-1), eq. (3.12); update (3.13)-(3.14).
   if (have_z3_ && in.adapt)
     update(z2 - z3_prev_, t * t * f2_, nullptr);
-  else
+  else if (in.adapt)
     break_lags();
   // The load torque h(x_1) + theta-hat of (3.2) is the spring's k_c c_f (x_b - x_ct), which
   // (2.11) makes zero while the ball is short of the touchpoint; (3.2) writes it linear, and a

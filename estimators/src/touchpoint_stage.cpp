@@ -70,7 +70,9 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
   theta1_prev_ = theta1;
   if (!inputs_ok || !request_ok) {
     // A clear refusal: no command from stale inputs (and the law's own history restarts).
-    backstepping_.control(BacksteppingControlInput{});
+    BacksteppingControlInput refuse;
+    refuse.adapt = false;  // step() adapts; the law only computes
+    backstepping_.control(refuse);
     return;
   }
   const double r =

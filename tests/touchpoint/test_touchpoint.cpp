@@ -871,6 +871,36 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
   for (int k = 0; k < 3; ++k) o = loop.step(2.0e-3);
   CHECK((o.command_flags & command_flag::kIssued) != 0);
   CHECK(std::isfinite(o.command_v));
+  // Control mode leaves the estimation alone: two stages fed the same signals, one computing
+  // commands (with refusals in between), report the same x_ct and SD on every tick.
+  {
+    TouchpointParams on_p = loop.p, off_p = loop.p;
+    off_p.control = false;
+    TouchpointStage on(on_p), est_only(off_p);
+    SimActuator plant(loop.p.actuator, 1.6e-3);
+    const ActuatorModel m(loop.p.actuator);
+    plant.th = m.motor_angle_rad(m.cam_angle_at_ball_rad(1.9e-3));
+    int differ = 0, valid = 0;
+    for (int k = 0; k < 1500; ++k) {
+      const double u = 4.0 + drive_voltage(k);
+      TouchpointStageInput in;
+      in.time_ns = (k + 1) * 10'000'000LL;
+      in.motor_voltage = Sample{u, true};
+      in.cam_position = Sample{plant.cam_volts(), true};
+      in.vehicle_speed_mps = 5.0;
+      in.vehicle_speed_valid = true;
+      in.slip_rpm = 0.0;
+      in.slip_valid = true;
+      in.position_request = Sample{1.9e-3, k % 50 != 0};  // a refusal now and then
+      const TouchpointStageOutput a = on.step(in), b = est_only.step(in);
+      differ += !(a.x_ct_m == b.x_ct_m || (std::isnan(a.x_ct_m) && std::isnan(b.x_ct_m))) ||
+                !(a.sd_m == b.sd_m || (std::isnan(a.sd_m) && std::isnan(b.sd_m)));
+      valid += a.valid;
+      plant.advance(u, kT);
+    }
+    CHECK(valid > 100);
+    CHECK(differ == 0);
+  }
   // Estimation-only: no command at all.
   TouchpointParams off = loop.p;
   off.control = false;
