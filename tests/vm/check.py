@@ -63,7 +63,9 @@ def between(fs, fid, t0, t1):
     return [f for f in fs if f[1] == fid and t0 <= f[0] < t1]
 
 
-def equals_replay(run, build, src):
+def equals_replay(run, build, src, drive=None, per_tick=6):
+    """Every frame tcestd run sent equals what tcestd replay writes for the same drive."""
+    drive = drive or os.path.join(src, "tests/data/golden/short.log")
     cfg = os.path.join(run, "cfg.yaml")
     host_cfg = os.path.join(run, "replay.yaml")
     with open(cfg) as f:
@@ -72,15 +74,14 @@ def equals_replay(run, build, src):
         f.write(body.replace("dbc: example_4wd.dbc",
                              "dbc: " + os.path.join(src, "config/examples/example_4wd.dbc")))
     replay_log = os.path.join(run, "replay.log")
-    subprocess.run([os.path.join(build, "daemon/tcestd"), "replay",
-                    os.path.join(src, "tests/data/golden/short.log"), "-c", host_cfg,
+    subprocess.run([os.path.join(build, "daemon/tcestd"), "replay", drive, "-c", host_cfg,
                     "--quiet", "--out", replay_log], check=True)
     live = [line.split()[2] for line in open(os.path.join(run, "live.log")) if line.startswith("(")]
     ref = [line.split()[2] for line in open(replay_log) if line.startswith("(")]
     err = text(run, "daemon.err")
     sent = re.search(r"summary vcan0: .*tx_frames=(\d+)", err)
     print(f"live {len(live)} output frames recorded ({sent.group(1) if sent else '?'} sent by "
-          f"tcestd), replay {len(ref)} ({len(ref) // 6} ticks of 6 frames)")
+          f"tcestd), replay {len(ref)} ({len(ref) // per_tick} ticks of {per_tick} frames)")
     check(len(ref) > 1000, "replay produced the drive's ticks")
     check("DROPCOUNT" not in text(run, "live.log"), "candump recorded every frame (no DROPCOUNT)")
     check(len(live) == len(ref), "same number of output frames live and in replay")
@@ -100,6 +101,24 @@ def equals_replay(run, build, src):
     check(not diff, "every output frame's identifier and payload bytes equal the replay's "
           "(TcOverruns excepted)")
     check("rx_drops=0 " in err, "no frame dropped by the socket during the drive")
+    return live
+
+
+def control(run, build, src):
+    """Control mode: TCESTD_COMMAND on every tick live, equal to the replay's."""
+    live = equals_replay(run, build, src, os.path.join(run, "drive.log"), 7)
+    cmd = [f for f in live if f.startswith("6A6#")]
+    ticks = [f for f in live if f.startswith("6A3#")]
+    # TcCmdFlags (byte 2): 1 issued. TcCmdVoltage (bytes 0-1, signed, mV), 0x8000 refused.
+    issued = [f for f in cmd if int(f[4 + 4:4 + 6], 16) & 1]
+    volts = [int.from_bytes(bytes.fromhex(f[4:8]), "little", signed=True) / 1000.0 for f in issued]
+    print(f"control: {len(cmd)} TCESTD_COMMAND frames over {len(ticks)} ticks, {len(issued)} "
+          f"issued, |u| up to {max(map(abs, volts)) if volts else 0:.3f} V")
+    check(len(ticks) > 1000 and len(cmd) == len(ticks), "a command frame on every tick")
+    check(len(issued) > 0.8 * len(cmd), "the law commanded on most ticks")
+    check(all(abs(v) <= 12.0 for v in volts), "every command within the supply voltage")
+    check(all(f[4:8] == "0080" for f in cmd if not int(f[4 + 4:4 + 6], 16) & 1),
+          "a refused tick carries the not-available value")
 
 
 def faults(run, build, src):
@@ -333,7 +352,7 @@ def state(run, build, src):
 def main():
     name, run, build, src = (sys.argv[1], *map(os.path.abspath, sys.argv[2:5]))
     {"equals_replay": equals_replay, "faults": faults, "flood": flood,
-     "lifecycle": lifecycle, "state": state}[name](run, build, src)
+     "lifecycle": lifecycle, "state": state, "control": control}[name](run, build, src)
     if failures:
         print(f"{name}: {len(failures)} check(s) failed")
         sys.exit(1)
