@@ -1002,6 +1002,16 @@ void parse_outputs(MapView& o, Config& c) {
   c.outputs.command = control;
   const YAML::Mark command_mark = has_command_id ? o.node()["command_id"].Mark() : o.mark();
   o.finish();
+  // The first input whose frame an output identifier would collide with, for each check.
+  std::size_t block_role = est::kRoleCount, command_role = est::kRoleCount;
+  for (std::size_t r = 0; r < est::kRoleCount; ++r) {
+    const InputRole& in = c.inputs[r];
+    if (!in.configured || in.source.extended != c.outputs.extended) continue;
+    if (block_role == est::kRoleCount && in.source.id >= c.outputs.base_id &&
+        in.source.id <= c.outputs.base_id + (kOutputFrameCount - 1))
+      block_role = r;
+    if (command_role == est::kRoleCount && in.source.id == c.outputs.command_id) command_role = r;
+  }
   if (control) {
     // Control mode publishes TCESTD_COMMAND; it needs what the law reads (docs/touchpoint.md).
     for (Role need : {Role::kMotorVoltage, Role::kCamPosition, Role::kClutchPositionRequest})
@@ -1019,28 +1029,15 @@ void parse_outputs(MapView& o, Config& c) {
       o.ctx().error(command_mark, "'outputs.command_id' lies inside the estimate frames "
                                   "'outputs.base_id'..+" +
                                       std::to_string(kOutputFrameCount - 1));
-    for (std::size_t r = 0; r < est::kRoleCount; ++r) {
-      const InputRole& in = c.inputs[r];
-      if (in.configured && in.source.extended == c.outputs.extended &&
-          in.source.id == c.outputs.command_id) {
-        o.ctx().error(command_mark, "'outputs.command_id' collides with the frame of input '" +
-                                        std::string(est::kRoleNames[r]) + "'");
-        break;
-      }
-    }
+    if (command_role < est::kRoleCount)
+      o.ctx().error(command_mark, "'outputs.command_id' collides with the frame of input '" +
+                                      std::string(est::kRoleNames[command_role]) + "'");
   }
-  for (std::size_t r = 0; r < est::kRoleCount; ++r) {
-    const InputRole& in = c.inputs[r];
-    if (in.configured && in.source.extended == c.outputs.extended &&
-        in.source.id >= c.outputs.base_id &&
-        in.source.id <= c.outputs.base_id + (kOutputFrameCount - 1)) {
-      o.ctx().error(o.mark(), "output frames 'outputs.base_id'..+" +
-                                  std::to_string(kOutputFrameCount - 1) +
-                                  " collide with the frame of input '" +
-                                  std::string(est::kRoleNames[r]) + "'");
-      break;
-    }
-  }
+  if (block_role < est::kRoleCount)
+    o.ctx().error(o.mark(), "output frames 'outputs.base_id'..+" +
+                                std::to_string(kOutputFrameCount - 1) +
+                                " collide with the frame of input '" +
+                                std::string(est::kRoleNames[block_role]) + "'");
 }
 
 void parse_live(MapView& l, LiveConfig& live) {

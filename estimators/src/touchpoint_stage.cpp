@@ -54,8 +54,8 @@ void TouchpointStage::reset() {
   ball_vel_ = 0.0;
 }
 
-void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1, bool contiguous,
-                                   bool inputs_ok, bool adapted, TouchpointStageOutput& out) {
+void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1, bool inputs_ok,
+                                   bool adapted, TouchpointStageOutput& out) {
   // Control mode, Ch. 3: the law (3.15)-(3.16) computes the voltage for the next period from
   // x_1 (the cam angle through the reduction), x_2 by the same difference the Euler model (3.5)
   // uses, x_3 from the scheme's current observer, and the reference r: the position request
@@ -66,7 +66,8 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
   const bool request_ok = in.position_request.valid && std::isfinite(in.position_request.value);
   if (!request_ok) out.command_flags |= command_flag::kRequestStale;
   if (adapted) out.command_flags |= command_flag::kAdapting;
-  const double x2 = contiguous ? (theta1 - theta1_prev_) / p_.period_s : 0.0;
+  // inputs_ok includes "contiguous": then theta1_prev_ is the previous tick's angle.
+  const double x2 = (theta1 - theta1_prev_) / p_.period_s;
   theta1_prev_ = theta1;
   if (!inputs_ok || !request_ok) {
     // A clear refusal: no command from stale inputs (and the law's own history restarts).
@@ -164,7 +165,7 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
       at_bound = b.at_bound;
       x_ct = b.x_ct_m;
       sd = b.sd_m;
-      if (p_.control) control_step(in, theta1, contiguous, inputs_ok, b.adapted, out);
+      if (p_.control) control_step(in, theta1, inputs_ok, b.adapted, out);
       break;
     }
     case TouchpointScheme::kDirect: {

@@ -10,10 +10,7 @@ set -euo pipefail
 tcestd=$1 tcsim=$2 src=$3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-sed -e "s|^dbc: *\(.*\)|dbc: $src/config/examples/\1|" \
-    -e 's/^    scheme: adaptive /    scheme: backstepping /' \
-    -e 's/^      control: false /      control: true /' \
-    -e 's/^\(  brake_switch:\)$/  clutch_position_request: {id: 0x0C8, start_bit: 0, length: 16, byte_order: intel, signed: false, factor: 0.001, offset: 0, unit: mm, period_ms: 100, timeout_ms: 300}\n\1/' \
+sed -e "s|^dbc: *\(.*\)|dbc: $src/config/examples/\1|" -f "$src/tests/data/control-mode.sed" \
     "$src/config/examples/example_4wd.yaml" >"$work/bench.yaml"
 grep -q '^      control: true' "$work/bench.yaml"
 grep -q '^    scheme: backstepping' "$work/bench.yaml"

@@ -516,21 +516,30 @@ TEST_CASE("deadbeat backstepping tracks exactly within three steps of the estima
   CHECK(std::isnan(r.u_v));
 }
 
+namespace {
+// The backstepping beside a vehicle's controller: the drive voltage into the linear simulated
+// actuator (touchpoint x_true), the scheme fed that voltage and the cam angle, adapting.
+BacksteppingOutput run_estimation_only(DeadbeatBackstepping& bs, double x_true, int steps) {
+  SimActuator sim(bs.params().actuator, x_true);
+  sim.linear = true;
+  BacksteppingOutput o;
+  for (int k = 0; k < steps; ++k) {
+    const double u = drive_voltage(k);
+    const double th2 = bs.model().cam_angle_rad(sim.cam_volts());
+    o = bs.step(BacksteppingInput{u, bs.model().motor_angle_rad(th2), 1.0, true, true});
+    sim.advance(u, kT);
+  }
+  return o;
+}
+}  // namespace
+
 TEST_CASE("backstepping estimation-only recovers d from cam position and voltage",
           "[touchpoint][backstepping]") {
   BacksteppingParams p;
   p.friction.model = FrictionModel::kNone;
   DeadbeatBackstepping bs(p);
   const double x_true = 1.65e-3;
-  SimActuator sim(p.actuator, x_true);
-  sim.linear = true;
-  BacksteppingOutput o;
-  for (int k = 0; k < 1500; ++k) {
-    const double u = drive_voltage(k);
-    const double th2 = bs.model().cam_angle_rad(sim.cam_volts());
-    o = bs.step(BacksteppingInput{u, bs.model().motor_angle_rad(th2), 1.0, true, true});
-    sim.advance(u, kT);
-  }
+  const BacksteppingOutput o = run_estimation_only(bs, x_true, 1500);
   INFO("x_ct " << o.x_ct_m << " sd " << o.sd_m);
   // Euler (3.5) on a plant whose electrical pole is faster than T: close, not exact.
   CHECK(std::fabs(o.x_ct_m - x_true) < 0.01 * x_true);
@@ -920,15 +929,7 @@ TEST_CASE("backstepping learned state: restored exactly, bad states refused",
   BacksteppingParams p;
   p.friction.model = FrictionModel::kNone;
   DeadbeatBackstepping bs(p);
-  SimActuator sim(p.actuator, 1.65e-3);
-  sim.linear = true;
-  BacksteppingOutput o;
-  for (int k = 0; k < 800; ++k) {
-    const double u = drive_voltage(k);
-    const double th2 = bs.model().cam_angle_rad(sim.cam_volts());
-    o = bs.step(BacksteppingInput{u, bs.model().motor_angle_rad(th2), 1.0, true, true});
-    sim.advance(u, kT);
-  }
+  const BacksteppingOutput o = run_estimation_only(bs, 1.65e-3, 800);
   REQUIRE(o.samples > 100);
   const DeadbeatBackstepping::LearnedState s = bs.learned_state();
   DeadbeatBackstepping restored(p);

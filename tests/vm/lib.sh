@@ -85,3 +85,20 @@ alive() { kill -0 "$daemon" 2>/dev/null || fail "tcestd died: $1"; }
 
 # cpu_ticks PID: user + system time of a process in clock ticks (/proc/PID/stat 14, 15).
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
+
+# drive_once CONFIG LOG: candump records the output frames to $out/live.log while `tcestd run`
+# with CONFIG estimates over one play of LOG (can0 in the log, vcan0 on the bus), then a clean
+# stop; the summary lines go to stdout.
+drive_once() {
+  record "$out/live.log"
+  sleep 0.3
+  start_daemon "$1"
+  mark play
+  canplayer -I "$2" vcan0=can0
+  mark played
+  sleep 0.3
+  alive "after the drive"
+  stop_daemon
+  stop_recorder "$out/live.log"
+  grep -E "summary" "$out/daemon.err"
+}

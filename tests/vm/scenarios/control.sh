@@ -5,10 +5,7 @@
 build=$1 src=$2
 . "$src/tests/vm/lib.sh"
 make_config /tmp/cfg trigger vcan0
-sed -i -e 's/^    scheme: adaptive /    scheme: backstepping /' \
-    -e 's/^      control: false /      control: true /' \
-    -e 's/^\(  brake_switch:\)$/  clutch_position_request: {id: 0x0C8, start_bit: 0, length: 16, byte_order: intel, signed: false, factor: 0.001, offset: 0, unit: mm, period_ms: 100, timeout_ms: 300}\n\1/' \
-    /tmp/cfg/cfg.yaml
+sed -i -f "$src/tests/data/control-mode.sed" /tmp/cfg/cfg.yaml
 grep -q '^      control: true' /tmp/cfg/cfg.yaml || fail "control mode not set in the configuration"
 cp /tmp/cfg/cfg.yaml "$out/cfg.yaml"
 sed 's/^repeat: 8/repeat: 1/' "$src/tools/tcsim/scenarios/launches-8.yaml" >/tmp/cfg/launch-1.yaml
@@ -18,14 +15,4 @@ sed 's/^repeat: 8/repeat: 1/' "$src/tools/tcsim/scenarios/launches-8.yaml" >/tmp
 # so that canplayer maps it onto vcan0 and the host's replay reads it.
 sed -i 's/^\(([0-9.]*)\) vcan0 /\1 can0 /' "$out/drive.log"
 grep -q ' can0 0C8#' "$out/drive.log" || fail "the drive carries no position request on can0"
-record "$out/live.log"
-sleep 0.3
-start_daemon /tmp/cfg/cfg.yaml
-mark play
-canplayer -I "$out/drive.log" vcan0=can0
-mark played
-sleep 0.3
-alive "after the drive"
-stop_daemon
-stop_recorder "$out/live.log"
-grep -E "summary" "$out/daemon.err"
+drive_once /tmp/cfg/cfg.yaml "$out/drive.log"

@@ -114,8 +114,8 @@ class TouchpointStage {
   static DirectParams direct_params(const Params& p);
 
  private:
-  void control_step(const TouchpointStageInput& in, double theta1, bool contiguous,
-                    bool inputs_ok, bool adapted, TouchpointStageOutput& out);
+  void control_step(const TouchpointStageInput& in, double theta1, bool inputs_ok,
+                    bool adapted, TouchpointStageOutput& out);
 
   Params p_;
   ActuatorModel model_;
