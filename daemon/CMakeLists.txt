@@ -7,6 +7,7 @@ add_library(tcestd_daemon_core
   src/log_reader.cpp
   src/calibrate.cpp
   src/calibrate_actuator.cpp
+  src/output_file.cpp
   src/replay.cpp
   src/learned_state.cpp
   src/state_store.cpp

@@ -29,6 +29,8 @@ add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_re
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+add_test(NAME nothing_lost COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/nothing_lost.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 tcestd_add_test(test_estimators_ctm1_chain SOURCES estimators/test_ctm1_chain.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_daemon_engine SOURCES daemon/test_engine.cpp LIBS tcestd::daemon_core)
 # Real-vehicle logs from ../shared/data/real (used in place).

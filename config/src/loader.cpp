@@ -1129,8 +1129,10 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)
       if (c.inputs[r].configured) c.pipeline.configured_inputs |= 1u << r;
-    for (const LoadedDbc& d : dbcs)
+    for (const LoadedDbc& d : dbcs) {
       if (!d.failed) c.dbcs.push_back(d.db);
+      c.dbc_paths.push_back(d.path);
+    }
     share_parameters(c);
     // The touchpoint stage works on the actuator and the tick of this configuration.
     est::TouchpointParams& tpp = c.pipeline.touchpoint;

@@ -17,13 +17,35 @@ namespace tcestd::daemon {
 
 int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
              const DataFrameHandler& on_data_frame) {
-  const int fd = ::open(opt.path.c_str(), O_RDONLY | O_CLOEXEC);
+  // "-" is standard input (a pipe from candump or xzcat); otherwise a regular file or a pipe.
+  const bool from_stdin = opt.path == "-";
+  const int fd = from_stdin ? STDIN_FILENO : ::open(opt.path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     error = opt.path + ": cannot read: " + std::strerror(errno);
     return 1;
   }
+  struct FdCloser {
+    int fd;
+    bool own;
+    ~FdCloser() {
+      if (own) ::close(fd);
+    }
+  } closer{fd, !from_stdin};
   struct stat st {};
-  const std::int64_t total_bytes = ::fstat(fd, &st) == 0 ? st.st_size : 0;
+  if (::fstat(fd, &st) != 0) {
+    error = opt.path + ": cannot read: " + std::strerror(errno);
+    return 1;
+  }
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
+    error = opt.path + ": " +
+            (S_ISDIR(st.st_mode)   ? "a folder"
+             : S_ISCHR(st.st_mode) ? "a character device"
+             : S_ISBLK(st.st_mode) ? "a block device"
+                                   : "not a regular file") +
+            ", expected a candump log (a regular file, or a pipe)";
+    return 1;
+  }
+  const std::int64_t total_bytes = S_ISREG(st.st_mode) ? st.st_size : 0;
 
   constexpr std::size_t kChunk = 1 << 20;
   std::vector<char> buf(kChunk);
@@ -119,9 +141,18 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
       }
     }
   }
-  ::close(fd);
   if (opt.progress && std::chrono::steady_clock::now() - start > std::chrono::milliseconds(200))
     std::fprintf(stderr, "\r%60s\r", "");
+  // A file without one frame line is not a candump log (random bytes, a CSV, the wrong file):
+  // replaying it would "succeed" with nothing estimated.
+  if (rc == 0 && r.frames == 0) {
+    error = r.lines == 0
+                ? opt.path + ": empty, expected a candump log"
+                : fmt::format("{}: no CAN frame in {} lines, expected a candump log (lines like "
+                              "'(1700000000.000000) can0 123#11223344')",
+                              opt.path, r.lines);
+    rc = 1;
+  }
   return rc;
 }
 

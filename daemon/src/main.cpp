@@ -6,10 +6,13 @@
 //   dbc [-c CONFIG]
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <new>
+#include <stdexcept>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -23,13 +26,16 @@
 #include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/calibrate_actuator.hpp"
 #include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/replay.hpp"
 
 namespace {
 
+// Exit codes, the same for every command (README, "Exit codes").
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;  ///< also: the configuration is invalid
+constexpr int kExitFailure = 1;    ///< failed at run time (a log, a file, the bus)
+constexpr int kExitUsage = 2;      ///< the command line or the configuration is invalid
+constexpr int kExitNoFit = 3;      ///< calibrate: ran, but fitted nothing
 
 constexpr const char* kUsage =
     "usage: tcestd <command> [options]\n"
@@ -58,7 +64,16 @@ constexpr const char* kUsage =
     "  calibrate-actuator LOG... -c CONFIG [--at-cam-rad THETA2] [--no-friction]\n"
     "            [--straight] [-o FRAGMENT.yaml]\n"
     "        the actuator's load stiffness K (2.16) from a bench drive (docs/touchpoint.md)\n"
-    "  version\n";
+    "  version\n"
+    "\n"
+    "LOG may be '-' (standard input); --out, --csv and -o may be '-' (standard output).\n"
+    "Outputs are written to a temporary file beside them and put in place only when the\n"
+    "command succeeds; an output that is the same file as an input is refused.\n"
+    "\n"
+    "exit codes: 0 done; 1 failed at run time (nothing replaced); 2 usage or configuration\n"
+    "error (nothing started); 3 calibrate or calibrate-actuator ran but fitted nothing;\n"
+    "128+N stopped by signal N (130 SIGINT, 143 SIGTERM; for run, SIGTERM is the normal\n"
+    "stop and exits 0).\n";
 
 int usage_error(const std::string& msg) {
   std::fprintf(stderr, "tcestd: %s\n%s", msg.c_str(), kUsage);
@@ -72,6 +87,29 @@ bool load(const std::string& path, tcestd::config::Config& out) {
   if (!res.ok()) return false;
   out = std::move(res.config);
   return true;
+}
+
+// The files a configuration was read from, for the same-file checks.
+std::vector<tcestd::daemon::NamedPath> config_inputs(const tcestd::config::Config& c) {
+  std::vector<tcestd::daemon::NamedPath> v{{"the configuration", c.path}};
+  for (const std::string& d : c.dbc_paths) v.push_back({"the DBC file", d});
+  return v;
+}
+
+// Writes a fragment to `path` ("-" or "" is standard output) through OutputFile.
+int write_fragment(const std::string& path, const std::string& text) {
+  tcestd::daemon::OutputFile f;
+  std::string error;
+  if (!f.open(path.empty() ? "-" : path, error, 0)) {
+    std::fprintf(stderr, "tcestd: %s\n", error.c_str());
+    return kExitFailure;
+  }
+  if (std::fputs(text.c_str(), f.get()) < 0) f.note_write_error(errno);
+  if (!f.commit(error)) {
+    std::fprintf(stderr, "tcestd: %s\n", error.c_str());
+    return kExitFailure;
+  }
+  return kExitOk;
 }
 
 int cmd_check_config(const std::vector<std::string>& args) {
@@ -141,7 +179,7 @@ int cmd_replay(const std::vector<std::string>& args) {
       opt.skip_bad_lines = true;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
-    } else if (!a.empty() && a[0] == '-') {
+    } else if (a.size() > 1 && a[0] == '-') {
       return usage_error("unknown option for replay: " + a);
     } else if (opt.log_path.empty()) {
       opt.log_path = a;
@@ -153,11 +191,31 @@ int cmd_replay(const std::vector<std::string>& args) {
   if (config_path.empty()) return usage_error("replay needs -c CONFIG");
   tcestd::config::Config c;
   if (!load(config_path, c)) return kExitUsage;
+  {
+    std::vector<tcestd::daemon::NamedPath> inputs = config_inputs(c);
+    inputs.insert(inputs.begin(), {"the log", opt.log_path});
+    std::vector<tcestd::daemon::NamedPath> outputs;
+    if (!opt.out_log.empty()) outputs.push_back({"--out", opt.out_log});
+    if (!opt.csv_path.empty()) outputs.push_back({"--csv", opt.csv_path});
+    // The state file is read and written: it must be none of the other files.
+    if (!opt.state_path.empty()) outputs.push_back({"--state", opt.state_path});
+    if (opt.state_path == "-") return usage_error("--state needs a file, not '-'");
+    const std::string same = tcestd::daemon::check_distinct_files(inputs, outputs);
+    if (!same.empty()) {
+      std::fprintf(stderr, "tcestd: %s\n", same.c_str());
+      return kExitUsage;
+    }
+    const bool stdout_taken = opt.out_log == "-" || opt.csv_path == "-";
+    if (stdout_taken) quiet = true;  // the summary would mix with the output
+  }
   opt.progress = !quiet && ::isatty(STDERR_FILENO);
 
   tcestd::daemon::ReplayReport report;
   const int rc = tcestd::daemon::run_replay(c, opt, report);
-  if (!quiet) std::fputs(tcestd::daemon::format_summary(c, opt, report).c_str(), stdout);
+  if (!quiet) {
+    const std::string summary = tcestd::daemon::format_summary(c, opt, report);
+    std::fputs(summary.c_str(), stdout);
+  }
   // A learned-state file moved aside or unreadable is reported even with --quiet.
   if (report.learned_status >= 2)
     std::fprintf(stderr, "tcestd: %s\n", report.learned_message.c_str());
@@ -169,6 +227,36 @@ int cmd_replay(const std::vector<std::string>& args) {
     std::fprintf(stderr, "tcestd: %llu bad log lines skipped\n",
                  static_cast<unsigned long long>(report.log.bad_lines));
   return kExitOk;
+}
+
+// Before a calibration runs: -o must replace none of its inputs.
+int check_calibrate_files(const tcestd::config::Config& c, const std::vector<std::string>& logs,
+                          const std::string& out_path) {
+  std::vector<tcestd::daemon::NamedPath> inputs = config_inputs(c);
+  for (const std::string& l : logs) inputs.push_back({"the log", l});
+  if (out_path.empty()) return kExitOk;
+  const std::string same = tcestd::daemon::check_distinct_files(inputs, {{"-o", out_path}});
+  if (!same.empty()) {
+    std::fprintf(stderr, "tcestd: %s\n", same.c_str());
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
+// After a calibration: the fragment goes to -o (or standard output). A fragment that fitted
+// nothing holds only refusals: with -o it is printed on standard error and the file (perhaps
+// a good earlier calibration) is left as it is; the exit code says "nothing fitted".
+int finish_calibration(const std::string& out_path, const std::string& fragment, bool any) {
+  if (!any) {
+    if (out_path.empty()) {
+      if (write_fragment("-", fragment) != kExitOk) return kExitFailure;
+    } else {
+      std::fputs(fragment.c_str(), stderr);
+      std::fprintf(stderr, "tcestd: nothing fitted: %s not written\n", out_path.c_str());
+    }
+    return kExitNoFit;
+  }
+  return write_fragment(out_path, fragment);
 }
 
 int cmd_calibrate(const std::vector<std::string>& args) {
@@ -199,7 +287,7 @@ int cmd_calibrate(const std::vector<std::string>& args) {
       opt.four_wheel = v == "both";
     } else if (a == "-o") {
       if (!value(out_path)) return usage_error("-o needs a file");
-    } else if (!a.empty() && a[0] == '-') {
+    } else if (a.size() > 1 && a[0] == '-') {
       return usage_error("unknown option for calibrate: " + a);
     } else {
       opt.logs.push_back(a);
@@ -209,6 +297,7 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   if (config_path.empty()) return usage_error("calibrate needs -c CONFIG");
   tcestd::config::Config c;
   if (!load(config_path, c)) return kExitUsage;
+  if (int rc = check_calibrate_files(c, opt.logs, out_path); rc != kExitOk) return rc;
   tcestd::daemon::CalibrateReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate(c, opt, report, error) != 0) {
@@ -217,16 +306,9 @@ int cmd_calibrate(const std::vector<std::string>& args) {
                ? kExitUsage
                : kExitFailure;
   }
-  if (out_path.empty()) {
-    std::fputs(report.fragment.c_str(), stdout);
-  } else {
-    std::FILE* f = std::fopen(out_path.c_str(), "w");
-    if (!f || std::fputs(report.fragment.c_str(), f) < 0 || std::fclose(f) != 0) {
-      std::fprintf(stderr, "%s: cannot write\n", out_path.c_str());
-      return kExitFailure;
-    }
-  }
-  return kExitOk;
+  bool any = false;
+  for (const auto& f : report.fits) any |= f.fitted;
+  return finish_calibration(out_path, report.fragment, any);
 }
 
 int cmd_calibrate_actuator(const std::vector<std::string>& args) {
@@ -255,7 +337,7 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
       opt.quadratic = false;
     } else if (a == "--no-friction") {
       opt.with_friction = false;
-    } else if (!a.empty() && a[0] == '-') {
+    } else if (a.size() > 1 && a[0] == '-') {
       return usage_error("unknown option for calibrate-actuator: " + a);
     } else {
       logs.push_back(a);
@@ -265,31 +347,24 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   if (config_path.empty()) return usage_error("calibrate-actuator needs -c CONFIG");
   tcestd::config::Config c;
   if (!load(config_path, c)) return kExitUsage;
+  if (int rc = check_calibrate_files(c, logs, out_path); rc != kExitOk) return rc;
   tcestd::daemon::CalibrateActuatorReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate_actuator(c, logs, opt, report, error) != 0) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return kExitFailure;
   }
-  if (out_path.empty()) {
-    std::fputs(report.fragment.c_str(), stdout);
-  } else {
-    std::FILE* f = std::fopen(out_path.c_str(), "w");
-    if (!f || std::fputs(report.fragment.c_str(), f) < 0 || std::fclose(f) != 0) {
-      std::fprintf(stderr, "%s: cannot write\n", out_path.c_str());
-      return kExitFailure;
-    }
-  }
-  return report.fit.ok ? kExitOk : kExitFailure;
+  return finish_calibration(out_path, report.fragment, report.fit.ok);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int dispatch(int argc, char** argv) {
   if (argc < 2) return usage_error("no command given");
   const std::string cmd = argv[1];
   std::vector<std::string> args(argv + 2, argv + argc);
   if (cmd == "run") return cmd_run(args);
+  // The commands that write files remove their temporaries when interrupted.
+  if (cmd == "replay" || cmd == "calibrate" || cmd == "calibrate-actuator")
+    tcestd::daemon::remove_outputs_on_interrupt();
   if (cmd == "replay") return cmd_replay(args);
   if (cmd == "check-config") return cmd_check_config(args);
   if (cmd == "dbc") return cmd_dbc(args);
@@ -304,4 +379,27 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   return usage_error("unknown command '" + cmd + "'");
+}
+
+}  // namespace
+
+// Standard output is checked at the end as every file is: `tcestd dbc > /dev/full` fails
+// with the reason. No exception leaves a command: each failure is a message and an exit code.
+int main(int argc, char** argv) {
+  int rc = kExitFailure;
+  try {
+    rc = dispatch(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fputs("tcestd: out of memory\n", stderr);
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tcestd: %s\n", e.what());
+    return kExitFailure;
+  }
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    const int err = errno != 0 ? errno : EIO;
+    std::fprintf(stderr, "tcestd: standard output: write error: %s\n", std::strerror(err));
+    return rc == kExitOk || rc == kExitNoFit ? kExitFailure : rc;
+  }
+  return rc;
 }

@@ -10,23 +10,20 @@
 #include "tcestd/daemon/csv_writer.hpp"
 #include "tcestd/daemon/learned_state.hpp"
 #include "tcestd/daemon/log_reader.hpp"
+#include "tcestd/daemon/output_file.hpp"
 
 namespace tcestd::daemon {
 namespace {
 
-struct FileCloser {
-  void operator()(std::FILE* f) const {
-    if (f) std::fclose(f);
-  }
-};
-using File = std::unique_ptr<std::FILE, FileCloser>;
-
 // Writes each tick to the requested files. Buffers are large so that writing costs little
-// beside parsing; write errors are remembered and reported once at the end.
+// beside parsing; write errors are remembered (with their errno) and reported at commit.
 class FileSink final : public TickSink {
  public:
-  FileSink(std::FILE* log, std::FILE* csv, std::string iface, ReplayReport& r)
-      : log_(log), csv_(csv), iface_(std::move(iface)), r_(r) {}
+  FileSink(OutputFile& log, OutputFile& csv, std::string iface, ReplayReport& r)
+      : log_(log.is_open() ? &log : nullptr),
+        csv_(csv.is_open() ? &csv : nullptr),
+        iface_(std::move(iface)),
+        r_(r) {}
   void on_tick(const est::Outputs& out,
                const OutputFrameSet& frames) override {
     if (log_) {
@@ -39,46 +36,34 @@ class FileSink final : public TickSink {
         n += prefix;
         n += can::format_log_frame(buf + n, f);
       }
-      if (std::fwrite(buf, 1, n, log_) != n) failed_ = true;
+      if (std::fwrite(buf, 1, n, log_->get()) != n) log_->note_write_error(errno);
       r_.output_frames += frames.size();
     }
     if (csv_) {
-      if (!CsvWriter::write_row(csv_, out)) failed_ = true;
+      if (!CsvWriter::write_row(csv_->get(), out)) csv_->note_write_error(errno);
       ++r_.csv_rows;
     }
   }
-  bool failed() const { return failed_; }
 
  private:
-  std::FILE* log_;
-  std::FILE* csv_;
+  OutputFile* log_;
+  OutputFile* csv_;
   std::string iface_;
   ReplayReport& r_;
-  bool failed_ = false;
 };
-
-File open_output(const std::string& path, std::vector<char>& buffer, std::string& error) {
-  if (path.empty()) return File{};
-  File f(std::fopen(path.c_str(), "wb"));
-  if (!f) {
-    error = path + ": cannot write: " + std::strerror(errno);
-    return File{};
-  }
-  buffer.resize(1 << 20);
-  std::setvbuf(f.get(), buffer.data(), _IOFBF, buffer.size());
-  return f;
-}
 
 }  // namespace
 
 int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& r) {
-  std::vector<char> log_buf, csv_buf;
-  File out_log = open_output(opt.out_log, log_buf, r.error);
-  File out_csv = open_output(opt.csv_path, csv_buf, r.error);
-  if (!r.error.empty()) return 1;
-  if (out_csv) std::fprintf(out_csv.get(), "%s\n", CsvWriter::header().c_str());
+  // The outputs are temporaries until the replay has succeeded (output_file.hpp).
+  OutputFile out_log, out_csv;
+  if (!opt.out_log.empty() && !out_log.open(opt.out_log, r.error, 1 << 20)) return 1;
+  if (!opt.csv_path.empty() && !out_csv.open(opt.csv_path, r.error, 1 << 20)) return 1;
+  if (out_csv.is_open() &&
+      std::fprintf(out_csv.get(), "%s\n", CsvWriter::header().c_str()) < 0)
+    out_csv.note_write_error(errno);
 
-  FileSink sink(out_log.get(), out_csv.get(), c.outputs.interface, r);
+  FileSink sink(out_log, out_csv, c.outputs.interface, r);
   Engine engine(c, sink);
 
   // Learned state: load before the first tick; a bad file is moved aside (never overwritten).
@@ -123,7 +108,9 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
       save();  // after each completed engagement
     }
   });
-  save();  // and at the end (a clean stop)
+  // And at the end of a replay that read its whole log; a failed one keeps the state of its
+  // last completed engagement.
+  if (rc == 0) save();
   r.table = engine.pipeline().learned_state().table;
   if (!save_error.empty() && r.error.empty()) {
     r.error = "learned state not saved: " + save_error;
@@ -132,10 +119,21 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
 
   r.engine = engine.counters();
   r.roles = engine.inputs().counters();
-  if (sink.failed() || (out_log && std::fflush(out_log.get()) != 0) ||
-      (out_csv && std::fflush(out_csv.get()) != 0)) {
-    if (r.error.empty()) r.error = "write error on an output file";
-    rc = 1;
+  // Only a replay that read its whole log puts its outputs in place; otherwise the files
+  // already there stay as they were.
+  for (OutputFile* f : {&out_log, &out_csv}) {
+    if (!f->is_open()) continue;
+    std::string err;
+    if (rc == 0 && !f->commit(err)) {
+      r.error = err;
+      rc = 1;
+    }
+  }
+  if (rc != 0) {
+    out_log.discard();
+    out_csv.discard();
+  } else {
+    r.outputs_written = true;
   }
   return rc;
 }
@@ -192,10 +190,20 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
                  100.0 * double(e.clutch_state_ticks[2]) / ticks,
                  100.0 * double(e.clutch_state_ticks[3]) / ticks,
                  100.0 * double(e.clutch_state_ticks[0]) / ticks);
-  if (!opt.out_log.empty())
-    fmt::format_to(out, "  wrote     {} ({} frames)\n", opt.out_log, r.output_frames);
-  if (!opt.csv_path.empty())
-    fmt::format_to(out, "  wrote     {} ({} rows)\n", opt.csv_path, r.csv_rows);
+  if (!opt.out_log.empty()) {
+    if (r.outputs_written)
+      fmt::format_to(out, "  wrote     {} ({} frames)\n", opt.out_log, r.output_frames);
+    else
+      fmt::format_to(out, "  not written {} (the replay failed; a file already there is kept)\n",
+                     opt.out_log);
+  }
+  if (!opt.csv_path.empty()) {
+    if (r.outputs_written)
+      fmt::format_to(out, "  wrote     {} ({} rows)\n", opt.csv_path, r.csv_rows);
+    else
+      fmt::format_to(out, "  not written {} (the replay failed; a file already there is kept)\n",
+                     opt.csv_path);
+  }
   if (!opt.state_path.empty()) {
     fmt::format_to(out, "  state     {}\n", r.learned_message);
     fmt::format_to(out, "            saved {} times, last sequence {}\n", r.state_saves,

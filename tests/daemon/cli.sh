@@ -64,7 +64,7 @@ set +e
 "$tcestd" replay /nonexistent.log -c "$cfg" --quiet 2>"$work/err.txt"; [ $? -eq 1 ] || fail "missing log"
 set -e
 grep -q "/nonexistent.log: cannot read" "$work/err.txt" || fail "missing log message"
-# calibrate-actuator refuses, exit 1 and the reason, on a drive that does not step the clutch
+# calibrate-actuator refuses, exit 3 and the reason, on a drive that does not step the clutch
 # at rest (the bench fit itself is tested in test_touchpoint); no -c is a usage error.
 set +e
 "$tcestd" calibrate-actuator "$src/tests/data/golden/short.log" -c "$cfg" >"$work/act.yaml"
@@ -72,7 +72,7 @@ rc=$?
 "$tcestd" calibrate-actuator "$src/tests/data/golden/short.log" 2>/dev/null
 rc2=$?
 set -e
-[ $rc -eq 1 ] || fail "calibrate-actuator on a drive without steps: exit $rc"
+[ $rc -eq 3 ] || fail "calibrate-actuator on a drive without steps: exit $rc (3: nothing fitted)"
 grep -q "^# actuator.load_stiffness_nm_per_rad refused: .* cam spread" "$work/act.yaml" || fail "calibrate-actuator refusal: $(cat "$work/act.yaml")"
 [ $rc2 -eq 2 ] || fail "calibrate-actuator without -c: exit $rc2"
 

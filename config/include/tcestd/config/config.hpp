@@ -95,6 +95,8 @@ struct Config {
   est::ActuatorParams actuator;
   /// The DBC files it names, kept for tools that decode further signals (calibrate).
   std::vector<can::DbcDatabase> dbcs;
+  /// The paths of those DBC files, as opened (for the checks that no output replaces one).
+  std::vector<std::string> dbc_paths;
 
   const InputRole& role(est::Role r) const { return inputs[static_cast<std::size_t>(r)]; }
 };

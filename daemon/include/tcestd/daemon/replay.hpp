@@ -27,6 +27,7 @@ struct ReplayReport {
   LogReadCounts log;
   std::uint64_t output_frames = 0;
   std::uint64_t csv_rows = 0;
+  bool outputs_written = false;  ///< the outputs are in place (the replay succeeded)
   EngineCounters engine;
   std::array<RoleCounters, est::kRoleCount> roles{};
   std::string error;  ///< set when the replay stopped (bad line, I/O error)
