@@ -154,6 +154,12 @@ bool OutputFile::open(const std::string& path, std::string& error, std::size_t b
       error = path + ": " + type_name(st.st_mode) + ", expected a regular file to write";
       return false;
     } else {
+      // A file its owner made read-only is not replaced behind their back through the
+      // folder's write permission.
+      if (::access(path.c_str(), W_OK) != 0) {
+        error = path + ": cannot write: " + std::strerror(errno);
+        return false;
+      }
       char buf[PATH_MAX];
       if (::realpath(path.c_str(), buf) == nullptr) {
         error = path + ": cannot resolve: " + std::strerror(errno);
