@@ -190,20 +190,16 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
                  100.0 * double(e.clutch_state_ticks[2]) / ticks,
                  100.0 * double(e.clutch_state_ticks[3]) / ticks,
                  100.0 * double(e.clutch_state_ticks[0]) / ticks);
-  if (!opt.out_log.empty()) {
+  auto wrote = [&](const std::string& path, std::uint64_t n, const char* unit) {
+    if (path.empty()) return;
     if (r.outputs_written)
-      fmt::format_to(out, "  wrote     {} ({} frames)\n", opt.out_log, r.output_frames);
+      fmt::format_to(out, "  wrote     {} ({} {})\n", path, n, unit);
     else
       fmt::format_to(out, "  not written {} (the replay failed; a file already there is kept)\n",
-                     opt.out_log);
-  }
-  if (!opt.csv_path.empty()) {
-    if (r.outputs_written)
-      fmt::format_to(out, "  wrote     {} ({} rows)\n", opt.csv_path, r.csv_rows);
-    else
-      fmt::format_to(out, "  not written {} (the replay failed; a file already there is kept)\n",
-                     opt.csv_path);
-  }
+                     path);
+  };
+  wrote(opt.out_log, r.output_frames, "frames");
+  wrote(opt.csv_path, r.csv_rows, "rows");
   if (!opt.state_path.empty()) {
     fmt::format_to(out, "  state     {}\n", r.learned_message);
     fmt::format_to(out, "            saved {} times, last sequence {}\n", r.state_saves,
