@@ -161,6 +161,14 @@ std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc) {
   return ~crc;
 }
 
+std::uint32_t learned_state_crc(const std::uint8_t* file, std::size_t n, std::uint32_t version) {
+  constexpr std::uint8_t kZero[4] = {0, 0, 0, 0};
+  std::uint32_t crc = crc32(file, 40);
+  if (version < 4) return crc32(file + kLearnedStateHeaderSize, n - kLearnedStateHeaderSize, crc);
+  crc = crc32(kZero, sizeof kZero, crc);
+  return crc32(file + 44, n - 44, crc);
+}
+
 LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
                                             const est::AdaptiveTableParams& table) {
   LearnedStateIdentity id;
@@ -218,10 +226,10 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
   hw.u64(sequence);
   hw.u64(id.vehicle);
   hw.u64(id.axis);
-  std::uint32_t crc = crc32(out, 40);
-  crc = crc32(out + kLearnedStateHeaderSize, payload, crc);
-  hw.u32(crc);
-  hw.u32(0);
+  hw.u32(0);  // the CRC's place, zero while it is computed
+  hw.u32(0);  // reserved
+  const std::uint32_t crc = learned_state_crc(out, size, kLearnedStateVersion);
+  for (int k = 0; k < 4; ++k) out[40 + k] = static_cast<std::uint8_t>(crc >> (8 * k));
   return size;
 }
 
@@ -251,6 +259,7 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
   const std::uint64_t vehicle = h.u64();
   const std::uint64_t axis = h.u64();
   const std::uint32_t crc_stored = h.u32();
+  const std::uint32_t reserved = h.u32();
   if (version < kLearnedStateOldestVersion || version > kLearnedStateVersion) {
     d.why = "schema version " + std::to_string(version) + ", this build reads " +
             std::to_string(kLearnedStateOldestVersion) + " to " +
@@ -262,9 +271,12 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
             std::to_string(kLearnedStateHeaderSize + payload);
     return d;
   }
-  std::uint32_t crc = crc32(data, 40);
-  crc = crc32(data + kLearnedStateHeaderSize, payload, crc);
-  if (crc != crc_stored) {
+  // Outside the CRC of schemas 1-3: only this check covers those bits there.
+  if (reserved != 0) {
+    d.why = "reserved header bytes 44-47 are not zero";
+    return d;
+  }
+  if (learned_state_crc(data, n, version) != crc_stored) {
     d.why = "CRC-32 mismatch";
     return d;
   }

@@ -1,5 +1,5 @@
-// The learned-state file: round trip, corruption (truncated, flipped bit, wrong version, other
-// node axis, other vehicle) moved aside and never overwritten, and the killer test: a child
+// The learned-state file: round trip, corruption (truncated, any single flipped bit, wrong
+// version, other node axis, other vehicle) moved aside and never overwritten, and the killer test: a child
 // process saving in a loop is SIGKILLed at random points hundreds of times; afterwards the file
 // always loads and holds either the old or a newer complete state.
 #include <catch2/catch.hpp>
@@ -132,8 +132,9 @@ TEST_CASE("a saved state loads back exactly", "[state]") {
 }
 
 namespace {
-// An older schema rebuilt from a current encoding: schema 2 is schema 3 without the
-// backstepping block, schema 1 is schema 2 without the fusion's m (the last f64).
+// An older schema rebuilt from a current encoding: schema 3 is schema 4's payload under a CRC
+// over bytes 0..39 and the payload, schema 2 is schema 3 without the backstepping block,
+// schema 1 is schema 2 without the fusion's m (the last f64).
 std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t version,
                                     std::size_t drop) {
   REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + drop);
@@ -143,13 +144,50 @@ std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t v
   };
   put_u32(8, version);
   put_u32(12, static_cast<std::uint32_t>(b.size() - daemon::kLearnedStateHeaderSize));
-  std::uint32_t crc = daemon::crc32(b.data(), 40);
-  crc = daemon::crc32(b.data() + daemon::kLearnedStateHeaderSize,
-                      b.size() - daemon::kLearnedStateHeaderSize, crc);
-  put_u32(40, crc);
+  put_u32(40, 0);
+  put_u32(40, daemon::learned_state_crc(b.data(), b.size(), version));
   return b;
 }
 }  // namespace
+
+TEST_CASE("every single flipped bit of a file fails to load, in schema 4 and schema 3",
+          "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::vector<std::uint8_t> schema3 = as_schema(now, 3, 0);
+  for (const auto* file : {&now, &schema3}) {
+    const std::uint32_t version = (*file)[8];
+    INFO("schema " << version);
+    REQUIRE(daemon::decode_learned_state(file->data(), file->size(), id).ok);
+    std::size_t accepted = 0;
+    std::vector<std::uint8_t> b = *file;
+    for (std::size_t bit = 0; bit < 8 * b.size(); ++bit) {
+      b[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+      const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+      if (d.ok) {
+        ++accepted;
+        UNSCOPED_INFO("bit " << bit << " (byte " << bit / 8 << ") flipped still loads");
+      }
+      b[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+    }
+    CHECK(accepted == 0);
+  }
+}
+
+TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3, 0);
+  const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+  INFO(d.why);
+  REQUIRE(d.ok);
+  CHECK(consistent(d.state, 5));
+  // Its reserved word lies outside its CRC: set, the file is refused all the same.
+  auto r = b;
+  r[46] = 1;
+  const auto dr = daemon::decode_learned_state(r.data(), r.size(), id);
+  CHECK_FALSE(dr.ok);
+  CHECK(dr.why.find("reserved") != std::string::npos);
+}
 
 TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
@@ -176,6 +214,8 @@ TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 2, block + 8).data(),
                                            now.size() - block - 8, id).ok);
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 3, block).data(),
+                                           now.size() - block, id).ok);
+  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 4, block).data(),
                                            now.size() - block, id).ok);
 }
 

@@ -14,15 +14,20 @@ namespace tcestd::daemon {
 // Layout (little-endian; 48-byte header, then the payload):
 //   0  magic "TCESTDLS"        8  u32 schema version     12 u32 payload length
 //   16 u64 sequence            24 u64 vehicle identity   32 u64 node-axis identity
-//   40 u32 CRC-32 (IEEE, over bytes 0..39 and the payload)  44 u32 zero
+//   40 u32 CRC-32              44 u32 reserved, zero
+// Schema 4's CRC-32 (IEEE) covers every byte of the file, its own four taken as zero, so any
+// single flipped bit fails it. Schemas 1-3 (still read) leave bytes 40-47 outside theirs
+// (bytes 0..39 and the payload): their reserved word must read zero, so every bit of those
+// files is checked too.
 // Saved by temp file + fsync + rename + fsync(directory): a crash at any point leaves either
 // the old file or the new one. A file that fails any check is moved aside with a timestamped
 // name (never overwritten) and the estimators start from the configuration's defaults.
 
 
 /// Schema 2 adds the fused torque's m of (F.2) after the engagement count; schema 1 files
-/// (without it) still load, the fusion starting from its prior.
-inline constexpr std::uint32_t kLearnedStateVersion = 3;
+/// (without it) still load, the fusion starting from its prior. Schema 3 adds the
+/// backstepping block; schema 4 has schema 3's payload under a CRC over the whole file.
+inline constexpr std::uint32_t kLearnedStateVersion = 4;
 inline constexpr std::uint32_t kLearnedStateOldestVersion = 1;
 inline constexpr std::size_t kLearnedStateHeaderSize = 48;
 /// Schema 3's backstepping block: u8 present, 14 f64, u32 samples, u8 valid.
@@ -49,6 +54,10 @@ LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
 
 /// CRC-32 (IEEE 802.3, reflected 0xEDB88320), table-driven; `crc` chains calls.
 std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
+/// The CRC a file of `version` carries at bytes 40-43 (`n` >= the header's 48 bytes):
+/// schema 4 over all `n` bytes with bytes 40-43 as zero, schemas 1-3 over bytes 0..39 and
+/// the payload.
+std::uint32_t learned_state_crc(const std::uint8_t* file, std::size_t n, std::uint32_t version);
 
 std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
                                                const LearnedStateIdentity& id,
