@@ -129,6 +129,45 @@ bool fsync_dir(const char* dir) {
   return ok;
 }
 
+// Creates the temporary file and never opens an existing one: O_EXCL and O_NOFOLLOW make a
+// link planted at its name (a symbolic link, or a hard link to another file) fail the open
+// instead of sending the write to the link's target. A regular file there is a crashed
+// save's leftover: unlink(2) removes that name only, never a target, and the exclusive open
+// runs once more. Anything else is not ours to remove. Allocates nothing (the live writer
+// thread calls it).
+int open_temporary(const char* tmp, SaveError& e) {
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int fd = ::open(tmp, kFlags, 0600);
+    if (fd >= 0) return fd;
+    if (errno != EEXIST && errno != ELOOP) break;
+    struct stat st{};
+    if (::lstat(tmp, &st) != 0) {
+      if (errno == ENOENT) continue;  // gone in between: create it again
+      e = SaveError{"lstat", errno};
+      return -1;
+    }
+    if (S_ISLNK(st.st_mode)) {
+      e = SaveError{kSaveStepTmpLink, EEXIST};
+      return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      e = SaveError{kSaveStepTmpNotFile, EEXIST};
+      return -1;
+    }
+    if (attempt == 1) {  // a file again, after removing one: another process is saving
+      errno = EEXIST;
+      break;
+    }
+    if (::unlink(tmp) != 0 && errno != ENOENT) {
+      e = SaveError{"unlink", errno};
+      return -1;
+    }
+  }
+  e = SaveError{"open", errno};
+  return -1;
+}
+
 // path.bad-YYYYMMDDTHHMMSSZ, with -1, -2... if that exists: a bad file is never overwritten.
 std::string move_aside(const std::string& path, std::string& error) {
   char stamp[32];
@@ -335,11 +374,8 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
                               const std::uint8_t* bytes, std::size_t n, SaveError& e) {
   e = SaveError{};
-  const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) {
-    e = SaveError{"open", errno};
-    return false;
-  }
+  const int fd = open_temporary(tmp, e);
+  if (fd < 0) return false;
   // Without the fsync before the rename, ext4 may commit the rename before the data and a
   // crash leaves a zero-length file (daemon-notes, "Learned state").
   if (!write_all(fd, bytes, n)) {
@@ -381,13 +417,21 @@ bool save_learned_state(const std::string& path, const est::PipelineLearnedState
   SaveError e;
   if (!write_learned_state_file(path.c_str(), tmp.c_str(), dir.c_str(), bytes.data(), bytes.size(),
                                 e)) {
-    const std::string& what = std::strcmp(e.step, "rename") == 0             ? path
-                              : std::strcmp(e.step, "fsync(directory)") == 0 ? dir
-                                                                             : tmp;
-    error = what + ": " + e.step + ": " + std::strerror(e.err);
+    error = save_error_message(e, path, tmp, dir);
     return false;
   }
   return true;
+}
+
+std::string save_error_message(const SaveError& e, const std::string& path,
+                               const std::string& tmp, const std::string& dir) {
+  const char* step = e.step ? e.step : "?";
+  if (std::strcmp(step, kSaveStepTmpLink) == 0 || std::strcmp(step, kSaveStepTmpNotFile) == 0)
+    return tmp + ": " + step;
+  const std::string& what = std::strcmp(step, "rename") == 0             ? path
+                            : std::strcmp(step, "fsync(directory)") == 0 ? dir
+                                                                         : tmp;
+  return what + ": " + step + ": " + std::strerror(e.err);
 }
 
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,

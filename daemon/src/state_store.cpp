@@ -1,7 +1,5 @@
 #include "tcestd/daemon/state_store.hpp"
 
-#include <cstring>
-
 namespace tcestd::daemon {
 
 std::string live_state_dir(const std::string& option, const char* env) {
@@ -140,8 +138,7 @@ bool LearnedStateStore::save_now(const est::Pipeline& p, std::string& message) {
   ++sequence_;
   if (!write_slot(n)) {
     const Report r = report();
-    message = path_ + ": " + (r.last_error.step ? r.last_error.step : "?") + ": " +
-              std::strerror(r.last_error.err) + "; the previous file is kept";
+    message = save_error_message(r.last_error, path_, tmp_, dir_) + "; the previous file is kept";
     return false;
   }
   message = path_ + ": saved (sequence " + std::to_string(sequence_) + ", " +

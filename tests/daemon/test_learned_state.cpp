@@ -268,6 +268,65 @@ TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used
   }
 }
 
+TEST_CASE("the temporary file never follows a link: a planted symbolic link is refused, the "
+          "decoy and the old file unchanged",
+          "[state]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  const std::string decoy = dir + "/decoy";
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::string err;
+  REQUIRE(daemon::save_learned_state(path, state_for(1), id, 1, err));
+  const std::vector<char> old = read_file(path);
+  const std::vector<char> decoy_bytes = {'k', 'e', 'e', 'p'};
+  write_file(decoy, decoy_bytes);
+  REQUIRE(::symlink(decoy.c_str(), (path + ".tmp").c_str()) == 0);
+  CHECK_FALSE(daemon::save_learned_state(path, state_for(2), id, 2, err));
+  INFO(err);
+  CHECK(err.find(path + ".tmp") == 0);
+  CHECK(err.find("symbolic link") != std::string::npos);
+  CHECK(err.find("remove it") != std::string::npos);
+  CHECK(read_file(decoy) == decoy_bytes);
+  CHECK(read_file(path) == old);
+  struct stat st{};
+  REQUIRE(::lstat((path + ".tmp").c_str(), &st) == 0);
+  CHECK(S_ISLNK(st.st_mode));  // not ours to remove
+  // A dangling link is refused as well: the exclusive open would otherwise create its target.
+  std::remove((path + ".tmp").c_str());
+  REQUIRE(::symlink((dir + "/created").c_str(), (path + ".tmp").c_str()) == 0);
+  CHECK_FALSE(daemon::save_learned_state(path, state_for(2), id, 2, err));
+  CHECK(::access((dir + "/created").c_str(), F_OK) != 0);
+  CHECK(read_file(path) == old);
+  remove_dir(dir);
+}
+
+TEST_CASE("a leftover temporary file is removed and the save proceeds; a hard link there "
+          "leaves its other name untouched",
+          "[state]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::string err;
+  // A crash between open and rename leaves a partial temporary file.
+  write_file(path + ".tmp", {'h', 'a', 'l', 'f'});
+  REQUIRE(daemon::save_learned_state(path, state_for(4), id, 4, err));
+  auto l = daemon::load_learned_state(path, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kRestored);
+  CHECK(consistent(l.state, 4));
+  CHECK(list_dir(dir).size() == 1);
+  // A second name of another file: unlink(2) removes the name, the file keeps its bytes.
+  const std::string other = dir + "/other";
+  const std::vector<char> other_bytes = {'o', 't', 'h', 'e', 'r'};
+  write_file(other, other_bytes);
+  REQUIRE(::link(other.c_str(), (path + ".tmp").c_str()) == 0);
+  REQUIRE(daemon::save_learned_state(path, state_for(5), id, 5, err));
+  CHECK(read_file(other) == other_bytes);
+  l = daemon::load_learned_state(path, id);
+  CHECK(consistent(l.state, 5));
+  CHECK(list_dir(dir).size() == 2);
+  remove_dir(dir);
+}
+
 TEST_CASE("the encoder writes into a fixed buffer and refuses one too small", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   std::array<std::uint8_t, daemon::kLearnedStateMaxSize> buf{};
@@ -395,7 +454,8 @@ TEST_CASE("the live store: the writer thread saves the slot and a failed save is
   }
   const std::vector<char> good = read_file(path);
   {
-    // The temp file's name taken by a folder: open(2) fails, nothing replaces the file.
+    // The temp file's name taken by a folder: refused, never removed, nothing replaces the
+    // file.
     REQUIRE(::mkdir((path + ".tmp").c_str(), 0700) == 0);
     daemon::LearnedStateStore store(dir, c);
     std::string msg;
@@ -406,13 +466,39 @@ TEST_CASE("the live store: the writer thread saves the slot and a failed save is
     CHECK(r.failures == 1);
     CHECK(r.last_failed);
     REQUIRE(r.last_error.step != nullptr);
-    CHECK(std::string(r.last_error.step) == "open");
+    CHECK(std::string(r.last_error.step) == daemon::kSaveStepTmpNotFile);
     CHECK(read_file(path) == good);
     CHECK_FALSE(store.save_now(p, msg));  // the synchronous final save fails the same way
+    INFO(msg);
+    CHECK(msg.find(path + ".tmp: ") == 0);
+    CHECK(msg.find("remove it") != std::string::npos);
     CHECK(msg.find("previous file is kept") != std::string::npos);
     CHECK(store.report().failures == 2);
     CHECK(read_file(path) == good);
     ::rmdir((path + ".tmp").c_str());
+  }
+  {
+    // A symbolic link there, to a decoy: the writer thread refuses it, the decoy is kept.
+    const std::string decoy = dir + "/decoy";
+    write_file(decoy, {'d'});
+    REQUIRE(::symlink(decoy.c_str(), (path + ".tmp").c_str()) == 0);
+    daemon::LearnedStateStore store(dir, c);
+    std::string msg;
+    CHECK(store.load(p, msg) == daemon::LearnedStatus::kRestored);
+    for (;;)
+      if (store.request(p)) break;
+    const auto r = wait_idle(store, 1);
+    CHECK(r.failures == 1);
+    REQUIRE(r.last_error.step != nullptr);
+    CHECK(std::string(r.last_error.step) == daemon::kSaveStepTmpLink);
+    CHECK(read_file(decoy) == std::vector<char>{'d'});
+    CHECK(read_file(path) == good);
+    std::remove((path + ".tmp").c_str());
+    std::remove(decoy.c_str());
+    // Removed, the next save goes through.
+    for (;;)
+      if (store.request(p)) break;
+    CHECK(wait_idle(store, 2).saves == 1);
   }
   {
     daemon::LearnedStateStore none("", c);

@@ -67,16 +67,28 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
                                  const LearnedStateIdentity& id, std::uint64_t sequence,
                                  std::uint8_t* out, std::size_t capacity);
 
-/// Where a save failed: the system call and its errno.
+/// Where a save failed: the system call and its errno, or one of the two refusals below.
 struct SaveError {
   const char* step = nullptr;
   int err = 0;
 };
+/// The steps of a save refused because something other than a regular file holds the
+/// temporary file's name (`err` EEXIST): never followed, never removed, the old file kept.
+inline constexpr char kSaveStepTmpLink[] =
+    "open (a symbolic link holds the temporary file's name, never followed: remove it)";
+inline constexpr char kSaveStepTmpNotFile[] =
+    "open (a folder, device, fifo or socket holds the temporary file's name: remove it)";
 /// The atomic write of encoded bytes: `tmp`, write, fsync, rename over `path`, fsync `dir`.
-/// Allocates nothing (the live daemon's writer thread runs it). On failure the old file at
-/// `path` is unchanged and `tmp` removed.
+/// `tmp` is created exclusively (O_CREAT|O_EXCL|O_NOFOLLOW, mode 0600): a regular file left
+/// there by a crash is unlinked first; a symbolic link or anything else that is not a
+/// regular file fails the save with kSaveStepTmpLink or kSaveStepTmpNotFile. Allocates
+/// nothing (the live daemon's writer thread runs it). On failure the old file at `path` is
+/// unchanged and a `tmp` this call created removed.
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
                               const std::uint8_t* bytes, std::size_t n, SaveError& e);
+/// One line for the log: the file concerned (`tmp`, `path` or `dir`), the step, the error.
+std::string save_error_message(const SaveError& e, const std::string& path,
+                               const std::string& tmp, const std::string& dir);
 
 struct DecodedLearnedState {
   bool ok = false;
