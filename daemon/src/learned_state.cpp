@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 
@@ -191,7 +192,60 @@ std::string move_aside(const std::string& path, std::string& error) {
   return {};
 }
 
+const char* file_kind(mode_t m) {
+  if (S_ISREG(m)) return "a regular file";
+  if (S_ISDIR(m)) return "a folder";
+  if (S_ISLNK(m)) return "a symbolic link";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a fifo";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+std::string octal_mode(mode_t m) {
+  char b[8];
+  std::snprintf(b, sizeof b, "%04o", static_cast<unsigned>(m & 07777));
+  return b;
+}
+
 }  // namespace
+
+std::string check_state_dir(const std::string& dir) {
+  struct stat st{};
+  if (::stat(dir.c_str(), &st) != 0) {
+    const int err = errno;
+    return dir + ": " + std::strerror(err) +
+           (err == ENOENT ? ": a learned-state folder must exist (create it, mode 0700)" : "");
+  }
+  if (!S_ISDIR(st.st_mode))
+    return dir + ": " + file_kind(st.st_mode) + ", not a folder: learned state needs a folder";
+  if ((st.st_mode & 022) != 0)
+    return dir + ": group- or world-writable (mode " + octal_mode(st.st_mode) +
+           "): a learned-state folder must be writable by its owner only; chmod go-w " + dir +
+           " or choose another folder";
+  const uid_t me = ::geteuid();
+  if (st.st_uid != me && st.st_uid != 0)
+    return dir + ": owned by uid " + std::to_string(st.st_uid) + ", neither this user (uid " +
+           std::to_string(me) + ") nor root: a learned-state folder must be its user's own";
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    return dir + ": not writable by this user (" + std::strerror(errno) +
+           "): learned state is saved there";
+  return {};
+}
+
+std::string check_state_path(const std::string& path) {
+  if (path.empty()) return "an empty learned-state path";
+  struct stat st{};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode))
+      return path + ": " + file_kind(st.st_mode) +
+             ": a learned-state file must be a regular file or a path that does not exist yet";
+  } else if (errno != ENOENT && errno != ENOTDIR) {  // ENOTDIR: its folder is checked below
+    return path + ": " + std::strerror(errno);
+  }
+  return check_state_dir(dir_of(path));
+}
 
 std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc) {
   const auto* p = static_cast<const std::uint8_t*>(data);
@@ -438,14 +492,30 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
                                       bool (*accept)(const est::PipelineLearnedState&, void*),
                                       void* accept_ctx) {
   LoadedLearnedState out;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NOFOLLOW and O_NONBLOCK: a link is not followed and a fifo does not block the open;
+  // what opens is then checked to be a regular file before it is read or moved aside.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  struct stat st{};
   if (fd < 0) {
     if (errno == ENOENT) {
       out.message = path + ": no learned state, starting from the configuration's defaults";
       return out;
     }
+    const int err = errno;
     out.status = LearnedStateStatus::kUnreadable;
-    out.message = path + ": cannot read (" + std::strerror(errno) + "), using defaults";
+    if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+      out.message = path + ": " + file_kind(st.st_mode) +
+                    ", not a learned-state file: left in place, using defaults";
+      return out;
+    }
+    out.message = path + ": cannot read (" + std::strerror(err) + "), using defaults";
+    return out;
+  }
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    out.status = LearnedStateStatus::kUnreadable;
+    out.message = path + ": " + file_kind(st.st_mode) +
+                  ", not a learned-state file: left in place, using defaults";
     return out;
   }
   std::vector<std::uint8_t> bytes;

@@ -327,6 +327,118 @@ TEST_CASE("a leftover temporary file is removed and the save proceeds; a hard li
   remove_dir(dir);
 }
 
+TEST_CASE("check_state_dir: an existing folder writable by its owner only", "[state][path]") {
+  const std::string dir = temp_dir();  // mkdtemp: 0700
+  CHECK(daemon::check_state_dir(dir).empty());
+  REQUIRE(::chmod(dir.c_str(), 0750) == 0);  // readable by others is fine
+  CHECK(daemon::check_state_dir(dir).empty());
+  for (const mode_t m : {mode_t(01777), mode_t(0777), mode_t(0770), mode_t(0702)}) {
+    REQUIRE(::chmod(dir.c_str(), m) == 0);
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", unsigned(m));
+    const std::string e = daemon::check_state_dir(dir);
+    INFO(e);
+    CHECK(e == dir + ": group- or world-writable (mode " + mode +
+                   "): a learned-state folder must be writable by its owner only; chmod go-w " +
+                   dir + " or choose another folder");
+  }
+  REQUIRE(::chmod(dir.c_str(), 0700) == 0);
+  // A symbolic link to a folder is followed (systemd's DynamicUser= makes StateDirectory=
+  // one): the folder it reaches is checked.
+  const std::string target = temp_dir();
+  const std::string link = dir + "/link";
+  REQUIRE(::symlink(target.c_str(), link.c_str()) == 0);
+  CHECK(daemon::check_state_dir(link).empty());
+  REQUIRE(::chmod(target.c_str(), 01777) == 0);
+  CHECK(daemon::check_state_dir(link).find("group- or world-writable (mode 1777)") !=
+        std::string::npos);
+  ::rmdir(target.c_str());
+  // Not a folder, or none.
+  write_file(dir + "/file", {'x'});
+  CHECK(daemon::check_state_dir(dir + "/file") ==
+        dir + "/file: a regular file, not a folder: learned state needs a folder");
+  CHECK(daemon::check_state_dir(dir + "/absent").find(dir + "/absent: No such file") == 0);
+  CHECK(daemon::check_state_dir("/dev/null").find("/dev/null: a character device") == 0);
+  struct stat tmp{};
+  if (::stat("/tmp", &tmp) == 0 && (tmp.st_mode & 022) != 0)
+    CHECK(daemon::check_state_dir("/tmp").find("/tmp: group- or world-writable") == 0);
+  if (::geteuid() == 0) {
+    // Root writes anywhere; a folder another user owns is refused all the same.
+    REQUIRE(::chown(dir.c_str(), 4242, 4242) == 0);
+    CHECK(daemon::check_state_dir(dir).find("owned by uid 4242") != std::string::npos);
+    REQUIRE(::chown(dir.c_str(), 0, 0) == 0);
+  } else {
+    REQUIRE(::chmod(dir.c_str(), 0500) == 0);
+    CHECK(daemon::check_state_dir(dir).find("not writable by this user") != std::string::npos);
+    REQUIRE(::chmod(dir.c_str(), 0700) == 0);
+  }
+  remove_dir(dir);
+}
+
+TEST_CASE("check_state_path: a regular file or a free name, in a folder that passes",
+          "[state][path]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  CHECK(daemon::check_state_path(path).empty());  // not there yet
+  write_file(path, {'x'});
+  CHECK(daemon::check_state_path(path).empty());
+  const std::string expected =
+      ": a learned-state file must be a regular file or a path that does not exist yet";
+  CHECK(daemon::check_state_path("/dev/null") == "/dev/null: a character device" + expected);
+  CHECK(daemon::check_state_path(dir) == dir + ": a folder" + expected);
+  REQUIRE(::mkfifo((dir + "/fifo").c_str(), 0600) == 0);
+  CHECK(daemon::check_state_path(dir + "/fifo") == dir + "/fifo: a fifo" + expected);
+  // A symbolic link to anything, a regular file included: a save would replace the link.
+  for (const std::string& to : {std::string("/dev/null"), dir, dir + "/fifo", path}) {
+    INFO(to);
+    const std::string link = dir + "/link";
+    REQUIRE(::symlink(to.c_str(), link.c_str()) == 0);
+    CHECK(daemon::check_state_path(link) == link + ": a symbolic link" + expected);
+    std::remove(link.c_str());
+  }
+  // The folder: missing, a file, or open to others.
+  CHECK(daemon::check_state_path(dir + "/absent/learned.state").find(dir + "/absent: ") == 0);
+  CHECK(daemon::check_state_path(path + "/learned.state").find(path + ": a regular file") == 0);
+  REQUIRE(::chmod(dir.c_str(), 01777) == 0);
+  CHECK(daemon::check_state_path(path).find(dir + ": group- or world-writable (mode 1777)") == 0);
+  REQUIRE(::chmod(dir.c_str(), 0700) == 0);
+  CHECK(daemon::check_state_path("").find("empty") != std::string::npos);
+  remove_dir(dir);
+}
+
+TEST_CASE("load_learned_state reads and moves aside regular files only", "[state][path]") {
+  const std::string dir = temp_dir();
+  const auto id = daemon::learned_state_identity("car", axis4());
+  // A link to a bad file: neither read through nor moved; the link and its target stay.
+  const std::string target = dir + "/target";
+  write_file(target, {'b', 'a', 'd'});
+  const std::string link = dir + "/link.state";
+  REQUIRE(::symlink(target.c_str(), link.c_str()) == 0);
+  auto l = daemon::load_learned_state(link, id);
+  INFO(l.message);
+  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.moved_to.empty());
+  CHECK(l.message.find("a symbolic link") != std::string::npos);
+  struct stat st{};
+  REQUIRE(::lstat(link.c_str(), &st) == 0);
+  CHECK(S_ISLNK(st.st_mode));
+  CHECK(read_file(target) == std::vector<char>{'b', 'a', 'd'});
+  // A folder and a fifo (whose open does not wait for a writer).
+  const std::string sub = dir + "/sub.state";
+  REQUIRE(::mkdir(sub.c_str(), 0700) == 0);
+  l = daemon::load_learned_state(sub, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.message.find("a folder") != std::string::npos);
+  const std::string fifo = dir + "/fifo.state";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  l = daemon::load_learned_state(fifo, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.message.find("a fifo") != std::string::npos);
+  CHECK(list_dir(dir).size() == 4);  // nothing moved aside
+  ::rmdir(sub.c_str());
+  remove_dir(dir);
+}
+
 TEST_CASE("the encoder writes into a fixed buffer and refuses one too small", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   std::array<std::uint8_t, daemon::kLearnedStateMaxSize> buf{};

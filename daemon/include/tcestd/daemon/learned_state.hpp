@@ -104,6 +104,23 @@ bool save_learned_state(const std::string& path, const est::PipelineLearnedState
                         const LearnedStateIdentity& id, std::uint64_t sequence,
                         std::string& error);
 
+/// Whether `dir` may hold learned state: "" when it may, else one line naming it and what is
+/// expected. It must be a folder (a symbolic link to one is followed: systemd's
+/// DynamicUser= makes StateDirectory= such a link; the folder it reaches is what is checked),
+/// owned by this user or root, writable by this user, and neither group- nor world-writable
+/// (mode & 022, a sticky 1777 /tmp included): in a folder others may write, another user can
+/// plant links at the file's names between two saves, so it is refused as ssh's StrictModes
+/// and chrony refuse theirs. The ancestors of `dir` are not checked.
+std::string check_state_dir(const std::string& dir);
+
+/// Whether `path` may be the learned-state file (`tcestd replay --state`), checked before
+/// anything runs: "" when it may, else one line naming it and what is expected. It must be a
+/// regular file or not exist yet, never a symbolic link (a save replaces the link itself and
+/// leaves its target behind, so the next load would read a different file), a folder, a
+/// device, a fifo or a socket; and its folder must pass check_state_dir(), so that a save
+/// at the end of a replay cannot fail for want of a folder.
+std::string check_state_path(const std::string& path);
+
 struct LoadedLearnedState {
   LearnedStateStatus status = LearnedStateStatus::kNone;
   std::string message;     ///< for the log: what was found and done
@@ -113,7 +130,9 @@ struct LoadedLearnedState {
 };
 /// Load `path`; a file that fails a check is renamed to `path`.bad-YYYYMMDDTHHMMSSZ[-k].
 /// `accept` runs the estimators' own check (axis, finite, positive definite); a rejected
-/// state is moved aside as well.
+/// state is moved aside as well. Only a regular file is read or moved: a symbolic link, a
+/// folder, a device, a fifo or a socket at `path` is left where it is (kUnreadable, which
+/// the callers never save over).
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
                                       bool (*accept)(const est::PipelineLearnedState&, void*) =
                                           nullptr,
