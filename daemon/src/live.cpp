@@ -814,6 +814,15 @@ void Live::summary() const {
 }  // namespace
 
 int run_live(config::Config c, const LiveOptions& opt) {
+  // Refused before anything opens, with the usage errors' exit code 2: a folder others may
+  // write lets them plant links at the learned state's names (check_state_dir()).
+  if (!opt.state_dir.empty()) {
+    const std::string bad = check_state_dir(opt.state_dir);
+    if (!bad.empty()) {
+      log_line(kErr, "state directory %s", bad.c_str());
+      return 2;
+    }
+  }
   // Signals arrive through a signalfd read by the loop: no handler runs asynchronously, the
   // loop sees them between two frames. Blocked before anything else so none is lost.
   sigset_t mask;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Stop and resume: a replay of a drive stopped between two launches (the vehicle at rest, the
 # clutch open, the table already taught) and resumed from its learned-state file ends with the same table
-# as one uninterrupted replay. Also: a corrupt state file is moved aside and reported.
+# as one uninterrupted replay. Also: a corrupt state file is moved aside and reported, and
+# tcestd run refuses a state directory others may write.
 set -euo pipefail
 tcestd=$1 tcsim=$2 src=$3
 work=$(mktemp -d)
@@ -61,4 +62,14 @@ printf 'garbage' >"$work/bad.state"
 "$tcestd" replay "$work/a.log" -c "$cfg" --quiet --state "$work/bad.state" 2>"$work/err.txt"
 grep -q "moved aside" "$work/err.txt"
 ls "$work"/bad.state.bad-* >/dev/null
+# tcestd run refuses a state directory others may write (--state-dir or $STATE_DIRECTORY),
+# with exit code 2, before it opens a socket (a refusal missed would wait for can0 instead).
+mkdir -m 1777 "$work/open"
+rc=0 rc_env=0
+timeout 20 "$tcestd" run -c "$cfg" --state-dir "$work/open" 2>"$work/run.err" || rc=$?
+STATE_DIRECTORY="$work/open" timeout 20 "$tcestd" run -c "$cfg" 2>"$work/run-env.err" || rc_env=$?
+[ "$rc" -eq 2 ] && [ "$rc_env" -eq 2 ]
+why="$work/open: group- or world-writable (mode 1777): a learned-state folder must be writable by its owner only; chmod go-w $work/open or choose another folder"
+grep -qF "$why" "$work/run.err"
+grep -qF "$why" "$work/run-env.err"
 echo "state resume: the same table, touchpoint and table outputs after stop and resume at t = $split_t s"
