@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -21,6 +22,7 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
 
 #include "tcestd/daemon/learned_state.hpp"
 #include "tcestd/daemon/state_store.hpp"
@@ -217,6 +219,38 @@ TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
                                            now.size() - block, id).ok);
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 4, block).data(),
                                            now.size() - block, id).ok);
+}
+
+TEST_CASE("the fuzz corpus holds a valid file of each schema, as this build writes them",
+          "[state][corpus]") {
+  // tests/fuzz/corpus/learned_state/: the seeds of fuzz_learned_state, made here. With
+  // TCESTD_WRITE_STATE_SEEDS=DIR set this test writes them into DIR; otherwise it checks the
+  // committed ones byte for byte, so an encoding that changes shows here first.
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::size_t block = daemon::kBacksteppingBlockSize;
+  const std::pair<const char*, std::vector<std::uint8_t>> seeds[] = {
+      {"schema-1", as_schema(now, 1, block + 8)},
+      {"schema-2", as_schema(now, 2, block)},
+      {"schema-3", as_schema(now, 3, 0)},
+      {"schema-4", now},
+      {"schema-4-64-nodes",
+       daemon::encode_learned_state(state_for(9, est::kMaxTableNodes),
+                                    daemon::learned_state_identity("van", {}), 9)},
+  };
+  const char* out = std::getenv("TCESTD_WRITE_STATE_SEEDS");
+  const std::string dir = out ? out : TCESTD_SOURCE_DIR "/tests/fuzz/corpus/learned_state";
+  for (const auto& [name, bytes] : seeds) {
+    INFO(name);
+    const std::string path = dir + "/" + name;
+    if (out) write_file(path, std::vector<char>(bytes.begin(), bytes.end()));
+    const std::vector<char> file = read_file(path);
+    CHECK(std::vector<std::uint8_t>(file.begin(), file.end()) == bytes);
+    daemon::LearnedStateIdentity own;
+    std::memcpy(&own.vehicle, bytes.data() + 24, 8);
+    std::memcpy(&own.axis, bytes.data() + 32, 8);
+    CHECK(daemon::decode_learned_state(bytes.data(), bytes.size(), own).ok);
+  }
 }
 
 TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used", "[state]") {
