@@ -492,10 +492,17 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
                                       bool (*accept)(const est::PipelineLearnedState&, void*),
                                       void* accept_ctx) {
   LoadedLearnedState out;
-  // O_NOFOLLOW and O_NONBLOCK: a link is not followed and a fifo does not block the open;
-  // what opens is then checked to be a regular file before it is read or moved aside.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  // Only a regular file is opened (opening a device can act on it); O_NOFOLLOW, O_NONBLOCK
+  // and the fstat cover a name replaced between the lstat and the open: a link is not
+  // followed, a fifo does not block, and what opened is checked again.
   struct stat st{};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    out.status = LearnedStateStatus::kUnreadable;
+    out.message = path + ": " + file_kind(st.st_mode) +
+                  ", not a learned-state file: left in place, using defaults";
+    return out;
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
     if (errno == ENOENT) {
       out.message = path + ": no learned state, starting from the configuration's defaults";
