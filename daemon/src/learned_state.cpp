@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 
@@ -129,6 +130,45 @@ bool fsync_dir(const char* dir) {
   return ok;
 }
 
+// Creates the temporary file and never opens an existing one: O_EXCL and O_NOFOLLOW make a
+// link planted at its name (a symbolic link, or a hard link to another file) fail the open
+// instead of sending the write to the link's target. A regular file there is a crashed
+// save's leftover: unlink(2) removes that name only, never a target, and the exclusive open
+// runs once more. Anything else is not ours to remove. Allocates nothing (the live writer
+// thread calls it).
+int open_temporary(const char* tmp, SaveError& e) {
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int fd = ::open(tmp, kFlags, 0600);
+    if (fd >= 0) return fd;
+    if (errno != EEXIST && errno != ELOOP) break;
+    struct stat st{};
+    if (::lstat(tmp, &st) != 0) {
+      if (errno == ENOENT) continue;  // gone in between: create it again
+      e = SaveError{"lstat", errno};
+      return -1;
+    }
+    if (S_ISLNK(st.st_mode)) {
+      e = SaveError{kSaveStepTmpLink, EEXIST};
+      return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      e = SaveError{kSaveStepTmpNotFile, EEXIST};
+      return -1;
+    }
+    if (attempt == 1) {  // a file again, after removing one: another process is saving
+      errno = EEXIST;
+      break;
+    }
+    if (::unlink(tmp) != 0 && errno != ENOENT) {
+      e = SaveError{"unlink", errno};
+      return -1;
+    }
+  }
+  e = SaveError{"open", errno};
+  return -1;
+}
+
 // path.bad-YYYYMMDDTHHMMSSZ, with -1, -2... if that exists: a bad file is never overwritten.
 std::string move_aside(const std::string& path, std::string& error) {
   char stamp[32];
@@ -152,13 +192,74 @@ std::string move_aside(const std::string& path, std::string& error) {
   return {};
 }
 
+const char* file_kind(mode_t m) {
+  if (S_ISREG(m)) return "a regular file";
+  if (S_ISDIR(m)) return "a folder";
+  if (S_ISLNK(m)) return "a symbolic link";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a fifo";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
+std::string octal_mode(mode_t m) {
+  char b[8];
+  std::snprintf(b, sizeof b, "%04o", static_cast<unsigned>(m & 07777));
+  return b;
+}
+
 }  // namespace
+
+std::string check_state_dir(const std::string& dir) {
+  struct stat st{};
+  if (::stat(dir.c_str(), &st) != 0) {
+    const int err = errno;
+    return dir + ": " + std::strerror(err) +
+           (err == ENOENT ? ": a learned-state folder must exist (create it, mode 0700)" : "");
+  }
+  if (!S_ISDIR(st.st_mode))
+    return dir + ": " + file_kind(st.st_mode) + ", not a folder: learned state needs a folder";
+  if ((st.st_mode & 022) != 0)
+    return dir + ": group- or world-writable (mode " + octal_mode(st.st_mode) +
+           "): a learned-state folder must be writable by its owner only; chmod go-w " + dir +
+           " or choose another folder";
+  const uid_t me = ::geteuid();
+  if (st.st_uid != me && st.st_uid != 0)
+    return dir + ": owned by uid " + std::to_string(st.st_uid) + ", neither this user (uid " +
+           std::to_string(me) + ") nor root: a learned-state folder must be its user's own";
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    return dir + ": not writable by this user (" + std::strerror(errno) +
+           "): learned state is saved there";
+  return {};
+}
+
+std::string check_state_path(const std::string& path) {
+  if (path.empty()) return "an empty learned-state path";
+  struct stat st{};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode))
+      return path + ": " + file_kind(st.st_mode) +
+             ": a learned-state file must be a regular file or a path that does not exist yet";
+  } else if (errno != ENOENT && errno != ENOTDIR) {  // ENOTDIR: its folder is checked below
+    return path + ": " + std::strerror(errno);
+  }
+  return check_state_dir(dir_of(path));
+}
 
 std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc) {
   const auto* p = static_cast<const std::uint8_t*>(data);
   crc = ~crc;
   for (std::size_t i = 0; i < n; ++i) crc = kCrcTable[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
   return ~crc;
+}
+
+std::uint32_t learned_state_crc(const std::uint8_t* file, std::size_t n, std::uint32_t version) {
+  constexpr std::uint8_t kZero[4] = {0, 0, 0, 0};
+  std::uint32_t crc = crc32(file, 40);
+  if (version < 4) return crc32(file + kLearnedStateHeaderSize, n - kLearnedStateHeaderSize, crc);
+  crc = crc32(kZero, sizeof kZero, crc);
+  return crc32(file + 44, n - 44, crc);
 }
 
 LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
@@ -218,10 +319,10 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
   hw.u64(sequence);
   hw.u64(id.vehicle);
   hw.u64(id.axis);
-  std::uint32_t crc = crc32(out, 40);
-  crc = crc32(out + kLearnedStateHeaderSize, payload, crc);
-  hw.u32(crc);
-  hw.u32(0);
+  hw.u32(0);  // the CRC's place, zero while it is computed
+  hw.u32(0);  // reserved
+  const std::uint32_t crc = learned_state_crc(out, size, kLearnedStateVersion);
+  for (int k = 0; k < 4; ++k) out[40 + k] = static_cast<std::uint8_t>(crc >> (8 * k));
   return size;
 }
 
@@ -251,6 +352,7 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
   const std::uint64_t vehicle = h.u64();
   const std::uint64_t axis = h.u64();
   const std::uint32_t crc_stored = h.u32();
+  const std::uint32_t reserved = h.u32();
   if (version < kLearnedStateOldestVersion || version > kLearnedStateVersion) {
     d.why = "schema version " + std::to_string(version) + ", this build reads " +
             std::to_string(kLearnedStateOldestVersion) + " to " +
@@ -262,9 +364,12 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
             std::to_string(kLearnedStateHeaderSize + payload);
     return d;
   }
-  std::uint32_t crc = crc32(data, 40);
-  crc = crc32(data + kLearnedStateHeaderSize, payload, crc);
-  if (crc != crc_stored) {
+  // Outside the CRC of schemas 1-3: only this check covers those bits there.
+  if (reserved != 0) {
+    d.why = "reserved header bytes 44-47 are not zero";
+    return d;
+  }
+  if (learned_state_crc(data, n, version) != crc_stored) {
     d.why = "CRC-32 mismatch";
     return d;
   }
@@ -323,11 +428,8 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
                               const std::uint8_t* bytes, std::size_t n, SaveError& e) {
   e = SaveError{};
-  const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) {
-    e = SaveError{"open", errno};
-    return false;
-  }
+  const int fd = open_temporary(tmp, e);
+  if (fd < 0) return false;
   // Without the fsync before the rename, ext4 may commit the rename before the data and a
   // crash leaves a zero-length file (daemon-notes, "Learned state").
   if (!write_all(fd, bytes, n)) {
@@ -369,27 +471,58 @@ bool save_learned_state(const std::string& path, const est::PipelineLearnedState
   SaveError e;
   if (!write_learned_state_file(path.c_str(), tmp.c_str(), dir.c_str(), bytes.data(), bytes.size(),
                                 e)) {
-    const std::string& what = std::strcmp(e.step, "rename") == 0             ? path
-                              : std::strcmp(e.step, "fsync(directory)") == 0 ? dir
-                                                                             : tmp;
-    error = what + ": " + e.step + ": " + std::strerror(e.err);
+    error = save_error_message(e, path, tmp, dir);
     return false;
   }
   return true;
+}
+
+std::string save_error_message(const SaveError& e, const std::string& path,
+                               const std::string& tmp, const std::string& dir) {
+  const char* step = e.step ? e.step : "?";
+  if (std::strcmp(step, kSaveStepTmpLink) == 0 || std::strcmp(step, kSaveStepTmpNotFile) == 0)
+    return tmp + ": " + step;
+  const std::string& what = std::strcmp(step, "rename") == 0             ? path
+                            : std::strcmp(step, "fsync(directory)") == 0 ? dir
+                                                                         : tmp;
+  return what + ": " + step + ": " + std::strerror(e.err);
 }
 
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
                                       bool (*accept)(const est::PipelineLearnedState&, void*),
                                       void* accept_ctx) {
   LoadedLearnedState out;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // Only a regular file is opened (opening a device can act on it); O_NOFOLLOW, O_NONBLOCK
+  // and the fstat cover a name replaced between the lstat and the open: a link is not
+  // followed, a fifo does not block, and what opened is checked again.
+  struct stat st{};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    out.status = LearnedStateStatus::kUnreadable;
+    out.message = path + ": " + file_kind(st.st_mode) +
+                  ", not a learned-state file: left in place, using defaults";
+    return out;
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
     if (errno == ENOENT) {
       out.message = path + ": no learned state, starting from the configuration's defaults";
       return out;
     }
+    const int err = errno;
     out.status = LearnedStateStatus::kUnreadable;
-    out.message = path + ": cannot read (" + std::strerror(errno) + "), using defaults";
+    if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+      out.message = path + ": " + file_kind(st.st_mode) +
+                    ", not a learned-state file: left in place, using defaults";
+      return out;
+    }
+    out.message = path + ": cannot read (" + std::strerror(err) + "), using defaults";
+    return out;
+  }
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    out.status = LearnedStateStatus::kUnreadable;
+    out.message = path + ": " + file_kind(st.st_mode) +
+                  ", not a learned-state file: left in place, using defaults";
     return out;
   }
   std::vector<std::uint8_t> bytes;

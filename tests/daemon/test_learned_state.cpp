@@ -1,5 +1,5 @@
-// The learned-state file: round trip, corruption (truncated, flipped bit, wrong version, other
-// node axis, other vehicle) moved aside and never overwritten, and the killer test: a child
+// The learned-state file: round trip, corruption (truncated, any single flipped bit, wrong
+// version, other node axis, other vehicle) moved aside and never overwritten, and the killer test: a child
 // process saving in a loop is SIGKILLed at random points hundreds of times; afterwards the file
 // always loads and holds either the old or a newer complete state.
 #include <catch2/catch.hpp>
@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -21,6 +22,7 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
 
 #include "tcestd/daemon/learned_state.hpp"
 #include "tcestd/daemon/state_store.hpp"
@@ -132,8 +134,9 @@ TEST_CASE("a saved state loads back exactly", "[state]") {
 }
 
 namespace {
-// An older schema rebuilt from a current encoding: schema 2 is schema 3 without the
-// backstepping block, schema 1 is schema 2 without the fusion's m (the last f64).
+// An older schema rebuilt from a current encoding: schema 3 is schema 4's payload under a CRC
+// over bytes 0..39 and the payload, schema 2 is schema 3 without the backstepping block,
+// schema 1 is schema 2 without the fusion's m (the last f64).
 std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t version,
                                     std::size_t drop) {
   REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + drop);
@@ -143,13 +146,50 @@ std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t v
   };
   put_u32(8, version);
   put_u32(12, static_cast<std::uint32_t>(b.size() - daemon::kLearnedStateHeaderSize));
-  std::uint32_t crc = daemon::crc32(b.data(), 40);
-  crc = daemon::crc32(b.data() + daemon::kLearnedStateHeaderSize,
-                      b.size() - daemon::kLearnedStateHeaderSize, crc);
-  put_u32(40, crc);
+  put_u32(40, 0);
+  put_u32(40, daemon::learned_state_crc(b.data(), b.size(), version));
   return b;
 }
 }  // namespace
+
+TEST_CASE("every single flipped bit of a file fails to load, in schema 4 and schema 3",
+          "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::vector<std::uint8_t> schema3 = as_schema(now, 3, 0);
+  for (const auto* file : {&now, &schema3}) {
+    const std::uint32_t version = (*file)[8];
+    INFO("schema " << version);
+    REQUIRE(daemon::decode_learned_state(file->data(), file->size(), id).ok);
+    std::size_t accepted = 0;
+    std::vector<std::uint8_t> b = *file;
+    for (std::size_t bit = 0; bit < 8 * b.size(); ++bit) {
+      b[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+      const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+      if (d.ok) {
+        ++accepted;
+        UNSCOPED_INFO("bit " << bit << " (byte " << bit / 8 << ") flipped still loads");
+      }
+      b[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+    }
+    CHECK(accepted == 0);
+  }
+}
+
+TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3, 0);
+  const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+  INFO(d.why);
+  REQUIRE(d.ok);
+  CHECK(consistent(d.state, 5));
+  // Its reserved word lies outside its CRC: set, the file is refused all the same.
+  auto r = b;
+  r[46] = 1;
+  const auto dr = daemon::decode_learned_state(r.data(), r.size(), id);
+  CHECK_FALSE(dr.ok);
+  CHECK(dr.why.find("reserved") != std::string::npos);
+}
 
 TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
@@ -177,6 +217,40 @@ TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
                                            now.size() - block - 8, id).ok);
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 3, block).data(),
                                            now.size() - block, id).ok);
+  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 4, block).data(),
+                                           now.size() - block, id).ok);
+}
+
+TEST_CASE("the fuzz corpus holds a valid file of each schema, as this build writes them",
+          "[state][corpus]") {
+  // tests/fuzz/corpus/learned_state/: the seeds of fuzz_learned_state, made here. With
+  // TCESTD_WRITE_STATE_SEEDS=DIR set this test writes them into DIR; otherwise it checks the
+  // committed ones byte for byte, so an encoding that changes shows here first.
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::size_t block = daemon::kBacksteppingBlockSize;
+  const std::pair<const char*, std::vector<std::uint8_t>> seeds[] = {
+      {"schema-1", as_schema(now, 1, block + 8)},
+      {"schema-2", as_schema(now, 2, block)},
+      {"schema-3", as_schema(now, 3, 0)},
+      {"schema-4", now},
+      {"schema-4-64-nodes",
+       daemon::encode_learned_state(state_for(9, est::kMaxTableNodes),
+                                    daemon::learned_state_identity("van", {}), 9)},
+  };
+  const char* out = std::getenv("TCESTD_WRITE_STATE_SEEDS");
+  const std::string dir = out ? out : TCESTD_SOURCE_DIR "/tests/fuzz/corpus/learned_state";
+  for (const auto& [name, bytes] : seeds) {
+    INFO(name);
+    const std::string path = dir + "/" + name;
+    if (out) write_file(path, std::vector<char>(bytes.begin(), bytes.end()));
+    const std::vector<char> file = read_file(path);
+    CHECK(std::vector<std::uint8_t>(file.begin(), file.end()) == bytes);
+    daemon::LearnedStateIdentity own;
+    std::memcpy(&own.vehicle, bytes.data() + 24, 8);
+    std::memcpy(&own.axis, bytes.data() + 32, 8);
+    CHECK(daemon::decode_learned_state(bytes.data(), bytes.size(), own).ok);
+  }
 }
 
 TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used", "[state]") {
@@ -226,6 +300,177 @@ TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used
     CHECK(list_dir(dir).size() == 2);
     remove_dir(dir);
   }
+}
+
+TEST_CASE("the temporary file never follows a link: a planted symbolic link is refused, the "
+          "decoy and the old file unchanged",
+          "[state]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  const std::string decoy = dir + "/decoy";
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::string err;
+  REQUIRE(daemon::save_learned_state(path, state_for(1), id, 1, err));
+  const std::vector<char> old = read_file(path);
+  const std::vector<char> decoy_bytes = {'k', 'e', 'e', 'p'};
+  write_file(decoy, decoy_bytes);
+  REQUIRE(::symlink(decoy.c_str(), (path + ".tmp").c_str()) == 0);
+  CHECK_FALSE(daemon::save_learned_state(path, state_for(2), id, 2, err));
+  INFO(err);
+  CHECK(err.find(path + ".tmp") == 0);
+  CHECK(err.find("symbolic link") != std::string::npos);
+  CHECK(err.find("remove it") != std::string::npos);
+  CHECK(read_file(decoy) == decoy_bytes);
+  CHECK(read_file(path) == old);
+  struct stat st{};
+  REQUIRE(::lstat((path + ".tmp").c_str(), &st) == 0);
+  CHECK(S_ISLNK(st.st_mode));  // not ours to remove
+  // A dangling link is refused as well: the exclusive open would otherwise create its target.
+  std::remove((path + ".tmp").c_str());
+  REQUIRE(::symlink((dir + "/created").c_str(), (path + ".tmp").c_str()) == 0);
+  CHECK_FALSE(daemon::save_learned_state(path, state_for(2), id, 2, err));
+  CHECK(::access((dir + "/created").c_str(), F_OK) != 0);
+  CHECK(read_file(path) == old);
+  remove_dir(dir);
+}
+
+TEST_CASE("a leftover temporary file is removed and the save proceeds; a hard link there "
+          "leaves its other name untouched",
+          "[state]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  const auto id = daemon::learned_state_identity("car", axis4());
+  std::string err;
+  // A crash between open and rename leaves a partial temporary file.
+  write_file(path + ".tmp", {'h', 'a', 'l', 'f'});
+  REQUIRE(daemon::save_learned_state(path, state_for(4), id, 4, err));
+  auto l = daemon::load_learned_state(path, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kRestored);
+  CHECK(consistent(l.state, 4));
+  CHECK(list_dir(dir).size() == 1);
+  // A second name of another file: unlink(2) removes the name, the file keeps its bytes.
+  const std::string other = dir + "/other";
+  const std::vector<char> other_bytes = {'o', 't', 'h', 'e', 'r'};
+  write_file(other, other_bytes);
+  REQUIRE(::link(other.c_str(), (path + ".tmp").c_str()) == 0);
+  REQUIRE(daemon::save_learned_state(path, state_for(5), id, 5, err));
+  CHECK(read_file(other) == other_bytes);
+  l = daemon::load_learned_state(path, id);
+  CHECK(consistent(l.state, 5));
+  CHECK(list_dir(dir).size() == 2);
+  remove_dir(dir);
+}
+
+TEST_CASE("check_state_dir: an existing folder writable by its owner only", "[state][path]") {
+  const std::string dir = temp_dir();  // mkdtemp: 0700
+  CHECK(daemon::check_state_dir(dir).empty());
+  REQUIRE(::chmod(dir.c_str(), 0750) == 0);  // readable by others is fine
+  CHECK(daemon::check_state_dir(dir).empty());
+  for (const mode_t m : {mode_t(01777), mode_t(0777), mode_t(0770), mode_t(0702)}) {
+    REQUIRE(::chmod(dir.c_str(), m) == 0);
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", unsigned(m));
+    const std::string e = daemon::check_state_dir(dir);
+    INFO(e);
+    CHECK(e == dir + ": group- or world-writable (mode " + mode +
+                   "): a learned-state folder must be writable by its owner only; chmod go-w " +
+                   dir + " or choose another folder");
+  }
+  REQUIRE(::chmod(dir.c_str(), 0700) == 0);
+  // A symbolic link to a folder is followed (systemd's DynamicUser= makes StateDirectory=
+  // one): the folder it reaches is checked.
+  const std::string target = temp_dir();
+  const std::string link = dir + "/link";
+  REQUIRE(::symlink(target.c_str(), link.c_str()) == 0);
+  CHECK(daemon::check_state_dir(link).empty());
+  REQUIRE(::chmod(target.c_str(), 01777) == 0);
+  CHECK(daemon::check_state_dir(link).find("group- or world-writable (mode 1777)") !=
+        std::string::npos);
+  ::rmdir(target.c_str());
+  // Not a folder, or none.
+  write_file(dir + "/file", {'x'});
+  CHECK(daemon::check_state_dir(dir + "/file") ==
+        dir + "/file: a regular file, not a folder: learned state needs a folder");
+  CHECK(daemon::check_state_dir(dir + "/absent").find(dir + "/absent: No such file") == 0);
+  CHECK(daemon::check_state_dir("/dev/null").find("/dev/null: a character device") == 0);
+  struct stat tmp{};
+  if (::stat("/tmp", &tmp) == 0 && (tmp.st_mode & 022) != 0)
+    CHECK(daemon::check_state_dir("/tmp").find("/tmp: group- or world-writable") == 0);
+  if (::geteuid() == 0) {
+    // Root writes anywhere; a folder another user owns is refused all the same.
+    REQUIRE(::chown(dir.c_str(), 4242, 4242) == 0);
+    CHECK(daemon::check_state_dir(dir).find("owned by uid 4242") != std::string::npos);
+    REQUIRE(::chown(dir.c_str(), 0, 0) == 0);
+  } else {
+    REQUIRE(::chmod(dir.c_str(), 0500) == 0);
+    CHECK(daemon::check_state_dir(dir).find("not writable by this user") != std::string::npos);
+    REQUIRE(::chmod(dir.c_str(), 0700) == 0);
+  }
+  remove_dir(dir);
+}
+
+TEST_CASE("check_state_path: a regular file or a free name, in a folder that passes",
+          "[state][path]") {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/learned.state";
+  CHECK(daemon::check_state_path(path).empty());  // not there yet
+  write_file(path, {'x'});
+  CHECK(daemon::check_state_path(path).empty());
+  const std::string expected =
+      ": a learned-state file must be a regular file or a path that does not exist yet";
+  CHECK(daemon::check_state_path("/dev/null") == "/dev/null: a character device" + expected);
+  CHECK(daemon::check_state_path(dir) == dir + ": a folder" + expected);
+  REQUIRE(::mkfifo((dir + "/fifo").c_str(), 0600) == 0);
+  CHECK(daemon::check_state_path(dir + "/fifo") == dir + "/fifo: a fifo" + expected);
+  // A symbolic link to anything, a regular file included: a save would replace the link.
+  for (const std::string& to : {std::string("/dev/null"), dir, dir + "/fifo", path}) {
+    INFO(to);
+    const std::string link = dir + "/link";
+    REQUIRE(::symlink(to.c_str(), link.c_str()) == 0);
+    CHECK(daemon::check_state_path(link) == link + ": a symbolic link" + expected);
+    std::remove(link.c_str());
+  }
+  // The folder: missing, a file, or open to others.
+  CHECK(daemon::check_state_path(dir + "/absent/learned.state").find(dir + "/absent: ") == 0);
+  CHECK(daemon::check_state_path(path + "/learned.state").find(path + ": a regular file") == 0);
+  REQUIRE(::chmod(dir.c_str(), 01777) == 0);
+  CHECK(daemon::check_state_path(path).find(dir + ": group- or world-writable (mode 1777)") == 0);
+  REQUIRE(::chmod(dir.c_str(), 0700) == 0);
+  CHECK(daemon::check_state_path("").find("empty") != std::string::npos);
+  remove_dir(dir);
+}
+
+TEST_CASE("load_learned_state reads and moves aside regular files only", "[state][path]") {
+  const std::string dir = temp_dir();
+  const auto id = daemon::learned_state_identity("car", axis4());
+  // A link to a bad file: neither read through nor moved; the link and its target stay.
+  const std::string target = dir + "/target";
+  write_file(target, {'b', 'a', 'd'});
+  const std::string link = dir + "/link.state";
+  REQUIRE(::symlink(target.c_str(), link.c_str()) == 0);
+  auto l = daemon::load_learned_state(link, id);
+  INFO(l.message);
+  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.moved_to.empty());
+  CHECK(l.message.find("a symbolic link") != std::string::npos);
+  struct stat st{};
+  REQUIRE(::lstat(link.c_str(), &st) == 0);
+  CHECK(S_ISLNK(st.st_mode));
+  CHECK(read_file(target) == std::vector<char>{'b', 'a', 'd'});
+  // A folder and a fifo (whose open does not wait for a writer).
+  const std::string sub = dir + "/sub.state";
+  REQUIRE(::mkdir(sub.c_str(), 0700) == 0);
+  l = daemon::load_learned_state(sub, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.message.find("a folder") != std::string::npos);
+  const std::string fifo = dir + "/fifo.state";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  l = daemon::load_learned_state(fifo, id);
+  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.message.find("a fifo") != std::string::npos);
+  CHECK(list_dir(dir).size() == 4);  // nothing moved aside
+  ::rmdir(sub.c_str());
+  remove_dir(dir);
 }
 
 TEST_CASE("the encoder writes into a fixed buffer and refuses one too small", "[state]") {
@@ -355,7 +600,8 @@ TEST_CASE("the live store: the writer thread saves the slot and a failed save is
   }
   const std::vector<char> good = read_file(path);
   {
-    // The temp file's name taken by a folder: open(2) fails, nothing replaces the file.
+    // The temp file's name taken by a folder: refused, never removed, nothing replaces the
+    // file.
     REQUIRE(::mkdir((path + ".tmp").c_str(), 0700) == 0);
     daemon::LearnedStateStore store(dir, c);
     std::string msg;
@@ -366,13 +612,39 @@ TEST_CASE("the live store: the writer thread saves the slot and a failed save is
     CHECK(r.failures == 1);
     CHECK(r.last_failed);
     REQUIRE(r.last_error.step != nullptr);
-    CHECK(std::string(r.last_error.step) == "open");
+    CHECK(std::string(r.last_error.step) == daemon::kSaveStepTmpNotFile);
     CHECK(read_file(path) == good);
     CHECK_FALSE(store.save_now(p, msg));  // the synchronous final save fails the same way
+    INFO(msg);
+    CHECK(msg.find(path + ".tmp: ") == 0);
+    CHECK(msg.find("remove it") != std::string::npos);
     CHECK(msg.find("previous file is kept") != std::string::npos);
     CHECK(store.report().failures == 2);
     CHECK(read_file(path) == good);
     ::rmdir((path + ".tmp").c_str());
+  }
+  {
+    // A symbolic link there, to a decoy: the writer thread refuses it, the decoy is kept.
+    const std::string decoy = dir + "/decoy";
+    write_file(decoy, {'d'});
+    REQUIRE(::symlink(decoy.c_str(), (path + ".tmp").c_str()) == 0);
+    daemon::LearnedStateStore store(dir, c);
+    std::string msg;
+    CHECK(store.load(p, msg) == daemon::LearnedStatus::kRestored);
+    for (;;)
+      if (store.request(p)) break;
+    const auto r = wait_idle(store, 1);
+    CHECK(r.failures == 1);
+    REQUIRE(r.last_error.step != nullptr);
+    CHECK(std::string(r.last_error.step) == daemon::kSaveStepTmpLink);
+    CHECK(read_file(decoy) == std::vector<char>{'d'});
+    CHECK(read_file(path) == good);
+    std::remove((path + ".tmp").c_str());
+    std::remove(decoy.c_str());
+    // Removed, the next save goes through.
+    for (;;)
+      if (store.request(p)) break;
+    CHECK(wait_idle(store, 2).saves == 1);
   }
   {
     daemon::LearnedStateStore none("", c);

@@ -14,15 +14,20 @@ namespace tcestd::daemon {
 // Layout (little-endian; 48-byte header, then the payload):
 //   0  magic "TCESTDLS"        8  u32 schema version     12 u32 payload length
 //   16 u64 sequence            24 u64 vehicle identity   32 u64 node-axis identity
-//   40 u32 CRC-32 (IEEE, over bytes 0..39 and the payload)  44 u32 zero
+//   40 u32 CRC-32              44 u32 reserved, zero
+// Schema 4's CRC-32 (IEEE) covers every byte of the file, its own four taken as zero, so any
+// single flipped bit fails it. Schemas 1-3 (still read) leave bytes 40-47 outside theirs
+// (bytes 0..39 and the payload): their reserved word must read zero, so every bit of those
+// files is checked too.
 // Saved by temp file + fsync + rename + fsync(directory): a crash at any point leaves either
 // the old file or the new one. A file that fails any check is moved aside with a timestamped
 // name (never overwritten) and the estimators start from the configuration's defaults.
 
 
 /// Schema 2 adds the fused torque's m of (F.2) after the engagement count; schema 1 files
-/// (without it) still load, the fusion starting from its prior.
-inline constexpr std::uint32_t kLearnedStateVersion = 3;
+/// (without it) still load, the fusion starting from its prior. Schema 3 adds the
+/// backstepping block; schema 4 has schema 3's payload under a CRC over the whole file.
+inline constexpr std::uint32_t kLearnedStateVersion = 4;
 inline constexpr std::uint32_t kLearnedStateOldestVersion = 1;
 inline constexpr std::size_t kLearnedStateHeaderSize = 48;
 /// Schema 3's backstepping block: u8 present, 14 f64, u32 samples, u8 valid.
@@ -49,6 +54,10 @@ LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
 
 /// CRC-32 (IEEE 802.3, reflected 0xEDB88320), table-driven; `crc` chains calls.
 std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
+/// The CRC a file of `version` carries at bytes 40-43 (`n` >= the header's 48 bytes):
+/// schema 4 over all `n` bytes with bytes 40-43 as zero, schemas 1-3 over bytes 0..39 and
+/// the payload.
+std::uint32_t learned_state_crc(const std::uint8_t* file, std::size_t n, std::uint32_t version);
 
 std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
                                                const LearnedStateIdentity& id,
@@ -58,16 +67,28 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
                                  const LearnedStateIdentity& id, std::uint64_t sequence,
                                  std::uint8_t* out, std::size_t capacity);
 
-/// Where a save failed: the system call and its errno.
+/// Where a save failed: the system call and its errno, or one of the two refusals below.
 struct SaveError {
   const char* step = nullptr;
   int err = 0;
 };
+/// The steps of a save refused because something other than a regular file holds the
+/// temporary file's name (`err` EEXIST): never followed, never removed, the old file kept.
+inline constexpr char kSaveStepTmpLink[] =
+    "open (a symbolic link holds the temporary file's name, never followed: remove it)";
+inline constexpr char kSaveStepTmpNotFile[] =
+    "open (a folder, device, fifo or socket holds the temporary file's name: remove it)";
 /// The atomic write of encoded bytes: `tmp`, write, fsync, rename over `path`, fsync `dir`.
-/// Allocates nothing (the live daemon's writer thread runs it). On failure the old file at
-/// `path` is unchanged and `tmp` removed.
+/// `tmp` is created exclusively (O_CREAT|O_EXCL|O_NOFOLLOW, mode 0600): a regular file left
+/// there by a crash is unlinked first; a symbolic link or anything else that is not a
+/// regular file fails the save with kSaveStepTmpLink or kSaveStepTmpNotFile. Allocates
+/// nothing (the live daemon's writer thread runs it). On failure the old file at `path` is
+/// unchanged and a `tmp` this call created removed.
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
                               const std::uint8_t* bytes, std::size_t n, SaveError& e);
+/// One line for the log: the file concerned (`tmp`, `path` or `dir`), the step, the error.
+std::string save_error_message(const SaveError& e, const std::string& path,
+                               const std::string& tmp, const std::string& dir);
 
 struct DecodedLearnedState {
   bool ok = false;
@@ -83,6 +104,23 @@ bool save_learned_state(const std::string& path, const est::PipelineLearnedState
                         const LearnedStateIdentity& id, std::uint64_t sequence,
                         std::string& error);
 
+/// Whether `dir` may hold learned state: "" when it may, else one line naming it and what is
+/// expected. It must be a folder (a symbolic link to one is followed: systemd's
+/// DynamicUser= makes StateDirectory= such a link; the folder it reaches is what is checked),
+/// owned by this user or root, writable by this user, and neither group- nor world-writable
+/// (mode & 022, a sticky 1777 /tmp included): in a folder others may write, another user can
+/// plant links at the file's names between two saves, so it is refused as ssh's StrictModes
+/// and chrony refuse theirs. The ancestors of `dir` are not checked.
+std::string check_state_dir(const std::string& dir);
+
+/// Whether `path` may be the learned-state file (`tcestd replay --state`), checked before
+/// anything runs: "" when it may, else one line naming it and what is expected. It must be a
+/// regular file or not exist yet, never a symbolic link (a save replaces the link itself and
+/// leaves its target behind, so the next load would read a different file), a folder, a
+/// device, a fifo or a socket; and its folder must pass check_state_dir(), so that a save
+/// at the end of a replay cannot fail for want of a folder.
+std::string check_state_path(const std::string& path);
+
 struct LoadedLearnedState {
   LearnedStateStatus status = LearnedStateStatus::kNone;
   std::string message;     ///< for the log: what was found and done
@@ -92,7 +130,9 @@ struct LoadedLearnedState {
 };
 /// Load `path`; a file that fails a check is renamed to `path`.bad-YYYYMMDDTHHMMSSZ[-k].
 /// `accept` runs the estimators' own check (axis, finite, positive definite); a rejected
-/// state is moved aside as well.
+/// state is moved aside as well. Only a regular file is read or moved: a symbolic link, a
+/// folder, a device, a fifo or a socket at `path` is left where it is (kUnreadable, which
+/// the callers never save over).
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
                                       bool (*accept)(const est::PipelineLearnedState&, void*) =
                                           nullptr,
