@@ -205,6 +205,15 @@ int cmd_replay(const std::vector<std::string>& args) {
       std::fprintf(stderr, "tcestd: %s\n", same.c_str());
       return kExitUsage;
     }
+    // The state file: a regular file or a free name in a folder of the user's own, checked
+    // here so that a replay never ends unable to save, nor moves aside what is not a file.
+    if (!opt.state_path.empty()) {
+      const std::string bad = tcestd::daemon::check_state_path(opt.state_path);
+      if (!bad.empty()) {
+        std::fprintf(stderr, "tcestd: %s\n", bad.c_str());
+        return kExitUsage;
+      }
+    }
     const bool stdout_taken = opt.out_log == "-" || opt.csv_path == "-";
     if (stdout_taken) quiet = true;  // the summary would mix with the output
   }

@@ -158,6 +158,41 @@ done
 [ $named -gt 0 ] || fail "no run was interrupted while writing: the signals all came too early or too late"
 echo "nothing_lost: $interrupted of 30 replays interrupted ($named while writing both outputs), every output whole (replay $replay_ms ms)"
 
+# 3, 4, 12. --state is a regular file or a free name in a folder of the user's own, checked
+# before the replay runs; nothing at the path is renamed or replaced when it is refused.
+mkdir -m 0700 st
+run "$tcestd" replay short.log -c $cfg --state st
+expect 2 "--state a folder"
+grep -q "^tcestd: st: a folder" err.txt && [ -d st ] || fail "--state a folder: $(cat err.txt)"
+run "$tcestd" replay short.log -c $cfg --state nowhere/c.state
+expect 2 "--state in a missing folder"
+grep -q "a learned-state folder must exist" err.txt && [ ! -e nowhere ] || fail "--state in a missing folder: $(cat err.txt)"
+mkdir -m 1777 open
+run "$tcestd" replay short.log -c $cfg --state open/c.state
+expect 2 "--state in a world-writable folder"
+grep -q "group- or world-writable" err.txt || fail "--state in a 1777 folder: $(cat err.txt)"
+ln -s short.log st/link.state
+run "$tcestd" replay short.log -c $cfg --state st/link.state
+expect 2 "--state a symbolic link"
+[ -L st/link.state ] && [ "$(sum short.log)" = "$short_sum" ] || fail "--state a link: moved or changed"
+if [ "$(id -u)" -eq 0 ]; then
+  # A device node of our own (as /dev/null, which a root replay must never move).
+  mknod st/null c 1 3
+  run "$tcestd" replay short.log -c $cfg --state st/null
+  expect 2 "--state a character device"
+  [ -c st/null ] || fail "--state a device: the node was moved"
+fi
+# A link planted at the temporary name is never followed: the save is refused, the decoy kept.
+echo decoy >decoy
+ln -s "$work/decoy" st/c.state.tmp
+run "$tcestd" replay demo.log -c $cfg --quiet --state st/c.state
+expect 1 "a link at STATE.tmp"
+[ "$(cat decoy)" = decoy ] || fail "the state save wrote through a link at STATE.tmp"
+grep -q "c.state.tmp: open (a symbolic link" err.txt || fail "a link at STATE.tmp: $(cat err.txt)"
+rm st/c.state.tmp
+"$tcestd" replay demo.log -c $cfg --quiet --state st/c.state || fail "--state in a folder of our own"
+[ -f st/c.state ] || fail "--state not saved"
+
 # 9. A file that is not a candump log is an error, not an empty success.
 head -c 200000 /dev/urandom | tr -d '(' >random.bin
 run "$tcestd" replay random.bin -c $cfg --csv r.csv
