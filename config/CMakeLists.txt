@@ -1,5 +1,6 @@
 # tcestd::config — YAML schema, loading and validation into the estimators' Params.
 add_library(tcestd_config
+  src/bounded_file.cpp
   src/units.cpp
   src/yaml_map.cpp
   src/loader.cpp)

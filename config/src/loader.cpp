@@ -2,13 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -16,6 +14,7 @@
 
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/can/frame.hpp"
+#include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/config/units.hpp"
 #include "tcestd/config/yaml_map.hpp"
@@ -147,17 +146,6 @@ struct LoadedDbc {
   bool failed = false;  ///< unreadable or invalid: its errors are reported, lookups stay quiet
 };
 
-std::optional<std::string> read_file(const std::string& path, std::string& why) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    why = std::strerror(errno);
-    return std::nullopt;
-  }
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
                                  const std::filesystem::path& dir) {
   std::vector<LoadedDbc> out;
@@ -179,14 +167,19 @@ std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
     const std::string name = n.Scalar();
     const std::filesystem::path p =
         std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
-    std::string why;
-    const auto text = read_file(p.string(), why);
-    if (!text) {
-      ctx.error(n.Mark(), "cannot read DBC file '" + p.string() + "': " + why);
+    const FileText file = read_regular_file(p.string(), kMaxDbcBytes);
+    if (!file.ok()) {
+      using Outcome = FileText::Outcome;
+      const bool system_reason =
+          file.outcome == Outcome::kCannotOpen || file.outcome == Outcome::kCannotRead;
+      ctx.error(n.Mark(), system_reason
+                              ? "cannot read DBC file '" + p.string() + "': " + file.why
+                              : "DBC file '" + p.string() + "' " + file.why);
+      // Marked failed: lookups in it stay quiet instead of repeating "message not found".
       out.push_back(LoadedDbc{name, p.string(), {}, true});
       continue;
     }
-    can::DbcParseResult parsed = can::parse_dbc(*text);
+    can::DbcParseResult parsed = can::parse_dbc(file.text);
     for (const auto& e : parsed.errors)
       ctx.errors->push_back({p.string(), e.line, e.column, e.message});
     out.push_back(LoadedDbc{name, p.string(), std::move(parsed.db), !parsed.ok()});
@@ -1057,13 +1050,20 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
   LoadResult res;
   res.config.path = path;
   Ctx ctx{path, &res.errors};
-  const YAML::Node root = yaml::parse(text, ctx);
-  if (!root.IsDefined()) return res;
-  if (!root.IsMap()) {
-    ctx.error(root.Mark(), "expected a mapping at the top of the configuration");
+  res.errors.reserve(1);
+  if (text.size() > kMaxConfigBytes) {
+    ctx.error(YAML::Mark::null_mark(), "is " + std::to_string(text.size()) + " bytes, above the " +
+                                           format_byte_limit(kMaxConfigBytes) +
+                                           " limit for a configuration file");
     return res;
   }
   try {
+    const YAML::Node root = yaml::parse(text, ctx);
+    if (!root.IsDefined()) return res;
+    if (!root.IsMap()) {
+      ctx.error(root.Mark(), "expected a mapping at the top of the configuration");
+      return res;
+    }
     Config& c = res.config;
     MapView top(ctx, root, "configuration");
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -1146,6 +1146,16 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
   } catch (const YAML::Exception& e) {
     // yaml-cpp throws on shapes the walk above did not anticipate; report, never crash.
     ctx.error(e.mark, std::string("unexpected structure: ") + e.what());
+  } catch (const std::exception& e) {
+    // std::bad_alloc above all (a document of many nodes): an error, and the partial
+    // configuration is never used because errors is not empty.
+    try {
+      res.errors.push_back({path, 0, 0, std::string("cannot load the configuration: ") + e.what()});
+    } catch (...) {
+      // The slot reserved at the start takes an empty error without allocating: ok() stays
+      // false.
+      if (res.errors.empty()) res.errors.emplace_back();
+    }
   }
   return res;
 }
@@ -1184,15 +1194,22 @@ std::optional<SignalSource> find_dbc_signal(const Config& c, const std::string& 
 }
 
 LoadResult load_config(const std::string& path) {
-  std::string why;
-  const auto text = read_file(path, why);
-  if (!text) {
+  const FileText file = read_regular_file(path, kMaxConfigBytes);
+  if (!file.ok()) {
+    using Outcome = FileText::Outcome;
+    const bool system_reason =
+        file.outcome == Outcome::kCannotOpen || file.outcome == Outcome::kCannotRead;
     LoadResult res;
     res.config.path = path;
-    res.errors.push_back({path, 0, 0, "cannot read configuration: " + why});
+    res.errors.push_back(
+        {path, 0, 0,
+         system_reason ? "cannot read configuration: " + file.why
+                       : file.why + (file.outcome == Outcome::kTooLarge
+                                         ? " for a configuration file"
+                                         : std::string())});
     return res;
   }
-  return load_config_text(*text, path);
+  return load_config_text(file.text, path);
 }
 
 }  // namespace tcestd::config

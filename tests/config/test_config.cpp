@@ -1,11 +1,16 @@
 // Configuration loading: the example loads, and every kind of mistake a user makes is one
 // error naming the file, line and column and what was expected.
+#include <sys/stat.h>
+
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
 
 using tcestd::config::load_config;
@@ -59,6 +64,40 @@ tcestd::config::ConfigError one_error(const std::string& text, const std::string
   REQUIRE(e.file == kExample);
   return e;
 }
+
+// A fresh folder under the system's temporary folder, removed with its contents.
+class TempDir {
+ public:
+  TempDir() {
+    std::string name = (std::filesystem::temp_directory_path() / "tcestd-config-XXXXXX").string();
+    REQUIRE(::mkdtemp(name.data()) != nullptr);
+    path_ = name;
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string path() const { return path_.string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string p = (path_ / name).string();
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  // A sparse file of `bytes` bytes: the size check must refuse it without reading it.
+  std::string sparse(const std::string& name, std::uintmax_t bytes) const {
+    const std::string p = write(name, "");
+    std::filesystem::resize_file(p, bytes);
+    return p;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The example's DBC by its absolute path, for configurations written elsewhere.
+const std::string kExampleDbc = TCESTD_SOURCE_DIR "/config/examples/example_4wd.dbc";
 
 }  // namespace
 
@@ -196,6 +235,84 @@ TEST_CASE("YAML syntax errors carry their position", "[config]") {
 
 TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {
   one_error(mutate("dbc: example_4wd.dbc", "dbc: nowhere.dbc"), "cannot read DBC file");
+}
+
+TEST_CASE("a configuration is read only from a regular file of at most 1 MiB", "[config]") {
+  const TempDir tmp;
+  const auto only_error = [](const std::string& path) {
+    const auto res = load_config(path);
+    for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+    REQUIRE(res.errors.size() == 1);
+    return res.errors.front().to_string();
+  };
+  CHECK(only_error(tmp.path()) == tmp.path() + ": is a directory, expected a regular file");
+  CHECK(only_error("/dev/zero") == "/dev/zero: is a character device, expected a regular file");
+  const std::string fifo = tmp.path() + "/fifo.yaml";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK(only_error(fifo) == fifo + ": is a fifo, expected a regular file");
+  const std::string big = tmp.sparse("big.yaml", (1u << 20) + 1);
+  CHECK(only_error(big) ==
+        big + ": is 1048577 bytes, above the 1 MiB limit for a configuration file");
+  // 1 MiB exactly is within the limit.
+  std::string text = replace_in(example_text(), "dbc: example_4wd.dbc", "dbc: " + kExampleDbc);
+  text += "#" + std::string((1u << 20) - text.size() - 2, '-') + "\n";
+  REQUIRE(text.size() == 1u << 20);
+  const auto fits = load_config(tmp.write("fits.yaml", text));
+  for (const auto& e : fits.errors) UNSCOPED_INFO(e.to_string());
+  CHECK(fits.ok());
+  // Text already in memory obeys the same limit.
+  const auto res = load_config_text(text + "#\n", kExample);
+  REQUIRE(res.errors.size() == 1);
+  CHECK(res.errors.front().message ==
+        "is 1048578 bytes, above the 1 MiB limit for a configuration file");
+}
+
+TEST_CASE("the size limit holds while reading, not only by the file's stated size", "[config]") {
+  using tcestd::config::FileText;
+  using tcestd::config::read_regular_file;
+  // Files of /proc state a size of 0 and yet have contents: what is read counts.
+  const FileText whole = read_regular_file("/proc/self/status", tcestd::config::kMaxConfigBytes);
+  REQUIRE(whole.ok());
+  REQUIRE(whole.text.size() > 64);
+  const FileText cut = read_regular_file("/proc/self/status", 64);
+  CHECK(cut.outcome == FileText::Outcome::kTooLarge);
+  CHECK(cut.why == "grows beyond the 64 bytes limit while being read");
+  CHECK(cut.text.empty());
+  const FileText missing = read_regular_file("/nonexistent/x.yaml", 64);
+  CHECK(missing.outcome == FileText::Outcome::kCannotOpen);
+  CHECK(missing.why == "No such file or directory");
+}
+
+TEST_CASE("a DBC path that is not a regular file of at most 32 MiB is one error", "[config]") {
+  const TempDir tmp;
+  const std::string dbc_line = "dbc: example_4wd.dbc";
+  const auto check = [&](const std::string& path, const std::string& what) {
+    const std::string t = mutate(dbc_line, "dbc: " + path);
+    // One error at the configuration line that names the file, and no "message not found"
+    // for each input that names a message of it.
+    const auto e = one_error(t, "DBC file '" + path + "' " + what);
+    CHECK(e.line == line_of(t, "dbc: " + path));
+    CHECK(e.column == 6);
+  };
+  check("/dev/zero", "is a character device, expected a regular file");
+  check(tmp.path(), "is a directory, expected a regular file");
+  const std::string fifo = tmp.path() + "/fifo.dbc";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  check(fifo, "is a fifo, expected a regular file");
+  check(tmp.sparse("big.dbc", (std::uintmax_t{32} << 20) + 1),
+        "is 33554433 bytes, above the 32 MiB limit");
+  // The limit is forty times the largest real DBC file known (0.8 MB): a DBC of 32 MiB exactly
+  // is read. A copy of the example padded with a comment reaches it.
+  std::ifstream f(kExampleDbc, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  std::string dbc = s.str();
+  dbc += "\nCM_ \"" + std::string((std::size_t{32} << 20) - dbc.size() - 9, 'x') + "\";\n";
+  REQUIRE(dbc.size() == std::size_t{32} << 20);
+  const std::string full = tmp.write("full.dbc", dbc);
+  const auto res = load_config_text(mutate(dbc_line, "dbc: " + full), kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  CHECK(res.ok());
 }
 
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {
