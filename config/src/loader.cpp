@@ -1064,6 +1064,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
       ctx.error(root.Mark(), "expected a mapping at the top of the configuration");
       return res;
     }
+    yaml::check_duplicate_keys(root, "configuration", ctx);
     Config& c = res.config;
     MapView top(ctx, root, "configuration");
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -313,6 +314,64 @@ TEST_CASE("a DBC path that is not a regular file of at most 32 MiB is one error"
   const auto res = load_config_text(mutate(dbc_line, "dbc: " + full), kExample);
   for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
   CHECK(res.ok());
+}
+
+TEST_CASE("a key given twice in one mapping is refused with both positions", "[config]") {
+  // yaml-cpp keeps both and a lookup finds the first: the -5 would be silently lost.
+  std::string t = mutate("  mass_kg: 2949", "  mass_kg: 2949\n  mass_kg: -5");
+  const int first = line_of(t, "  mass_kg: 2949");
+  auto e = one_error(t, "duplicate key 'mass_kg' in 'vehicle' (first at line " +
+                            std::to_string(first) + ", column 3)");
+  CHECK(e.line == first + 1);
+  CHECK(e.column == 3);
+  CHECK(e.to_string() == kExample + ":" + std::to_string(first + 1) +
+                             ":3: duplicate key 'mass_kg' in 'vehicle' (first at line " +
+                             std::to_string(first) + ", column 3)");
+  // At the top, in a flow mapping, and deeper.
+  t = example_text() + "tick:\n  period_ms: 20\n";
+  e = one_error(t, "duplicate key 'tick' in 'configuration' (first at line " +
+                       std::to_string(line_of(t, "tick:")) + ", column 1)");
+  CHECK(e.line == line_of(t, "  period_ms: 20") - 1);
+  one_error(mutate("{message: WHEEL_SPEEDS, signal: WHL_SPD_FL}",
+                   "{message: WHEEL_SPEEDS, signal: WHL_SPD_FL, signal: WHL_SPD_FR}"),
+            "duplicate key 'signal' in 'inputs.wheel_speed_fl' (first at line");
+  one_error(mutate("    max_gap_s: 0.1", "    max_gap_s: 0.1\n    max_gap_s: 0.2"),
+            "duplicate key 'max_gap_s' in 'estimators.ekf_ui'");
+}
+
+TEST_CASE("ten thousand duplicate keys are counted, the first twenty listed", "[config]") {
+  std::string t = example_text() + "live:\n";
+  const int first = static_cast<int>(std::count(t.begin(), t.end(), '\n')) + 1;
+  for (int i = 0; i <= 10'000; ++i) t += "  lock_memory: true\n";
+  const auto res = load_config_text(t, kExample);
+  REQUIRE(res.errors.size() == 21);
+  for (int i = 0; i < 20; ++i) {
+    INFO(res.errors[i].to_string());
+    CHECK(res.errors[i].line == first + 1 + i);
+    CHECK(res.errors[i].message == "duplicate key 'lock_memory' in 'live' (first at line " +
+                                       std::to_string(first) + ", column 3)");
+  }
+  CHECK(res.errors[20].line == first + 21);
+  CHECK(res.errors[20].message ==
+        "and 9980 more duplicate keys from here on (the first 20 are listed)");
+}
+
+TEST_CASE("duplicates are found once through aliases, and aliases do not multiply the walk",
+          "[config]") {
+  // Nine levels of ten aliases each: 10^9 paths to a naive walk of the tree, ten nodes a level
+  // to a walk that visits each node once.
+  std::string t = example_text() + "laughs:\n  - &l0 {k: 1, k: 2}\n";
+  for (int level = 1; level <= 9; ++level) {
+    t += "  - &l" + std::to_string(level) + " [";
+    for (int i = 0; i < 10; ++i) t += (i ? ", *l" : "*l") + std::to_string(level - 1);
+    t += "]\n";
+  }
+  const auto res = load_config_text(t, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.errors.size() == 2);
+  CHECK(res.errors[0].message == "duplicate key 'k' in 'laughs[0]' (first at line " +
+                                     std::to_string(line_of(t, "{k: 1")) + ", column 10)");
+  CHECK(res.errors[1].message.find("unknown key 'laughs'") == 0);
 }
 
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {

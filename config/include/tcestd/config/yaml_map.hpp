@@ -25,6 +25,14 @@ struct ErrorSink {
 /// and returns an undefined node.
 YAML::Node parse(const std::string& text, const ErrorSink& sink);
 
+/// Report each key that a mapping anywhere under `root` holds twice, with both positions:
+/// yaml-cpp keeps both pairs and a lookup finds the first, so a later correction would be
+/// silently lost. `where` names `root` in messages; nested mappings are named by their path
+/// ("vehicle", "estimators.ekf_ui", "segments[3]"). Linear in the size of the document, also
+/// when aliases share nodes; beyond `max_reported` duplicates one more error gives the count.
+void check_duplicate_keys(const YAML::Node& root, const std::string& where, const ErrorSink& sink,
+                          std::size_t max_reported = 20);
+
 class MapView {
  public:
   /// `where` names the mapping in messages, e.g. "vehicle" or "segments[3]". A node that is
