@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <new>
@@ -19,6 +20,8 @@
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
+
+#include "tcestd/can/frame.hpp"
 
 namespace tcestd::can {
 
@@ -102,6 +105,16 @@ bool is_blank(char c) {
 
 std::uint32_t raw_id(std::uint32_t id, bool extended) {
   return extended ? id | kExtendedFlag : id;
+}
+
+// A BO_ id with bit 31 set carries a 29-bit identifier: bits 29 and 30 belong to no frame, as
+// a hand layout's 'id' above 0x1FFFFFFF does not. (An id above 0x7FF without bit 31 is kept as
+// written: real files use it, see dbc.hpp.)
+const char* extended_id_error(std::uint32_t raw) {
+  if ((raw & kExtendedFlag) != 0 && (raw & ~kExtendedFlag) > kEffMask)
+    return "expected an extended message id (bit 31 set) of 2147483648 to 2684354559, a "
+           "29-bit identifier of at most 0x1FFFFFFF";
+  return nullptr;
 }
 
 struct Pos {
@@ -462,6 +475,11 @@ class Parser {
     const std::string_view transmitter = ident();
     if (transmitter.empty()) return expected("expected transmitter node name after message length");
     if (!expect_eol("expected end of line after transmitter node name")) return false;
+    if (const char* why = extended_id_error(raw)) {
+      char got[48];
+      std::snprintf(got, sizeof got, ", got %u (0x%X)", raw, raw);
+      return fail(id_pos, why + std::string(got));
+    }
 
     const auto [it, inserted] = index_.emplace(raw, out_.db.messages.size());
     if (!inserted) {

@@ -254,6 +254,19 @@ const can::DbcMessage* find_message(const Ctx& ctx, const std::vector<LoadedDbc>
   return found;
 }
 
+// A DBC may keep an id above 0x7FF without the extended flag (dbc.hpp): no frame carries it,
+// so an input or trigger that names the message could never be received.
+bool receivable(const Ctx& ctx, const YAML::Node& msg_node, const can::DbcMessage& m) {
+  if (m.extended || m.id <= can::kSffMask) return true;
+  char id[40];
+  std::snprintf(id, sizeof id, "%u (0x%X)", m.id, m.id);
+  ctx.error(msg_node.Mark(), "message '" + m.name + "' (DBC line " + std::to_string(m.line) +
+                                 ") has id " + id +
+                                 " without the extended flag (bit 31): expected at most 0x7FF "
+                                 "for a standard frame");
+  return false;
+}
+
 void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
                 const std::vector<LoadedDbc>& dbcs, InputRole& out) {
   const std::string name(est::kRoleNames[static_cast<std::size_t>(role)]);
@@ -287,7 +300,7 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
                                       "' cannot be combined with message/signal: the DBC gives it");
     if (!ok) return;
     const can::DbcMessage* msg = find_message(ctx, dbcs, node["message"], dbc_name, s.message);
-    if (!msg) return;
+    if (!msg || !receivable(ctx, node["message"], *msg)) return;
     const can::DbcSignal* sig = msg->find_signal(s.signal);
     if (!sig) {
       std::string names;
@@ -955,7 +968,8 @@ void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick
     if (by_name == by_id) {
       t.ctx().error(trig.Mark(), "'tick.trigger' needs exactly one of 'message' or 'id'");
     } else if (by_name) {
-      if (const can::DbcMessage* m = find_message(t.ctx(), dbcs, trig["message"], "", msg)) {
+      const can::DbcMessage* m = find_message(t.ctx(), dbcs, trig["message"], "", msg);
+      if (m && receivable(t.ctx(), trig["message"], *m)) {
         tick.triggered = true;
         tick.trigger_id = m->id;
         tick.trigger_extended = m->extended;

@@ -457,6 +457,41 @@ TEST_CASE("duplicate signal names and message ids are errors", "[dbc]") {
   CHECK(r.db.messages[0].signals[0].layout.start_bit == 0);  // the first A is kept
 }
 
+TEST_CASE("an extended BO_ id carries 29 bits, and VECTOR__INDEPENDENT_SIG_MSG is skipped",
+          "[dbc]") {
+  const std::string text =
+      "BO_ 3221225477 Bits29and30: 8 ECU\n"                              // 1: 0xC0000005
+      " SG_ A : 0|8@1+ (1,0) [0|0] \"\" X\n"                                // 2
+      "BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"       // 3: 0xC0000000
+      " SG_ Orphan : 0|8@1+ (1,0) [0|0] \"\" X\n"                           // 4
+      "BO_ 2684354559 LastExtended: 8 ECU\n"                             // 5: 0x9FFFFFFF
+      "BO_ 2684354560 Bit29: 8 ECU\n"                                    // 6: 0xA0000000
+      " SG_ B : 0|8@1+ (1,0) [0|0] \"\" X\n"                                // 7
+      "BO_ 2147483648 FirstExtended: 8 ECU\n"                            // 8: 0x80000000
+      "BO_ 2047 LastStandard: 8 ECU\n"                                   // 9
+      "CM_ BO_ 3221225477 \"about the refused message\";\n"               // 10
+      "BA_ \"GenMsgCycleTime\" BO_ 2684354560 10;\n"                      // 11
+      "CM_ SG_ 3221225472 Orphan \"independent\";\n";                     // 12
+  check_errors(text, {{1, 5,
+                       "expected an extended message id (bit 31 set) of 2147483648 to 2684354559, "
+                       "a 29-bit identifier of at most 0x1FFFFFFF, got 3221225477 (0xC0000005)"},
+                      {6, 5, "got 2684354560 (0xA0000000)"}});
+  const DbcParseResult r = parse_dbc(text);
+  REQUIRE(r.db.messages.size() == 3);
+  CHECK(r.db.messages[0].name == "LastExtended");
+  CHECK(r.db.messages[0].id == 0x1FFFFFFFu);
+  CHECK(r.db.messages[0].extended);
+  CHECK(r.db.messages[1].id == 0u);
+  CHECK(r.db.messages[1].extended);
+  CHECK(r.db.messages[2].id == 0x7FFu);
+  CHECK_FALSE(r.db.messages[2].extended);
+  CHECK(r.db.find_message("VECTOR__INDEPENDENT_SIG_MSG") == nullptr);
+  // Skipped by its name, whatever id a tool gave it (FORD_CADS.dbc of opendbc: 0x40000000).
+  CHECK(parse_dbc("BO_ 1073741824 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"
+                  " SG_ Orphan : 0|8@1+ (1,0) [0|0] \"\" X\n")
+            .ok());
+}
+
 TEST_CASE("reading goes on after a bad statement and reports all errors", "[dbc]") {
   const std::string text =
       "BO_ 100 M: 8 ECU\n"                     // 1

@@ -374,6 +374,29 @@ TEST_CASE("duplicates are found once through aliases, and aliases do not multipl
   CHECK(res.errors[1].message.find("unknown key 'laughs'") == 0);
 }
 
+TEST_CASE("an input or trigger naming a DBC message above 0x7FF without the flag is refused",
+          "[config]") {
+  // The DBC reader keeps such ids as written (real files have them); no frame carries one.
+  const TempDir tmp;
+  std::ifstream f(kExampleDbc, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  std::string dbc = replace_in(s.str(), "BO_ 176 WHEEL_SPEEDS", "BO_ 1073741999 WHEEL_SPEEDS");
+  dbc = replace_in(dbc, "BO_ 176 10;", "BO_ 1073741999 10;");
+  const std::string path = tmp.write("gateway.dbc", dbc);
+  std::string t = mutate("dbc: example_4wd.dbc", "dbc: " + path);
+  t = replace_in(t, "  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS}");
+  const auto res = load_config_text(t, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.errors.size() == 5);  // the trigger and the four wheel speeds
+  CHECK(res.errors[0].line == line_of(t, "  trigger: {message: WHEEL_SPEEDS}"));
+  CHECK(res.errors[1].line == line_of(t, "  wheel_speed_fl:"));
+  for (const auto& e : res.errors)
+    CHECK(e.message == "message 'WHEEL_SPEEDS' (DBC line 13) has id 1073741999 (0x400000AF) "
+                       "without the extended flag (bit 31): expected at most 0x7FF for a "
+                       "standard frame");
+}
+
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AE"), "collide with the frame of input");
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FE"), "must fit in 11 bits");

@@ -4,7 +4,8 @@
 // factor, offset, min/max, unit, receivers, multiplexor `M` and multiplexed `m<k>` markers),
 // CM_ (comments, also multi-line), BA_DEF_/BA_DEF_DEF_/BA_ (attributes: GenMsgCycleTime is
 // read into the message's cycle time), VAL_ / VAL_TABLE_ (value descriptions), and the other
-// sections are skipped statement by statement. The reader takes text, not a file: it does no
+// sections are skipped statement by statement. A BO_ id with bit 31 set (extended) must carry a
+// 29-bit identifier; the pseudo-message VECTOR__INDEPENDENT_SIG_MSG is skipped whatever its id. The reader takes text, not a file: it does no
 // I/O, so the daemon, the configuration loader and the fuzzer feed it the same way.
 #pragma once
 
@@ -34,7 +35,11 @@ struct DbcSignal {
 };
 
 struct DbcMessage {
-  std::uint32_t id = 0;   ///< identifier without the extended flag
+  /// Identifier without the extended flag. Above 0x7FF without the flag it is kept as written
+  /// (Toyota's 0x4xxxxxxx gateway frames, 29-bit ids of VW and GM files written without the
+  /// flag): no standard frame carries it, and the configuration loader refuses an input that
+  /// names such a message.
+  std::uint32_t id = 0;
   bool extended = false;  ///< bit 31 of the BO_ id set in the file
   std::string name;
   std::uint8_t length = 0;  ///< payload bytes (DLC of the BO_ line; up to 64 for FD)
