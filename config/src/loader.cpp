@@ -135,6 +135,30 @@ bool string(MapView& m, const std::string& key, std::string& out, bool required 
   return true;
 }
 
+// The kernel's rule for a network interface name (dev_valid_name, net/core/dev.c): 1 to
+// IFNAMSIZ - 1 = 15 bytes, not "." or "..", no '/', ':' or whitespace (the kernel's isspace,
+// which counts 0xA0 too). A NUL would cut the name short where the socket API reads it.
+bool valid_interface_name(const std::string& name) {
+  if (name.empty() || name.size() > 15 || name == "." || name == "..") return false;
+  return std::none_of(name.begin(), name.end(), [](char ch) {
+    const auto c = static_cast<unsigned char>(ch);
+    return c == '/' || c == ':' || c == ' ' || (c >= '\t' && c <= '\r') || c == 0xA0 || c == 0;
+  });
+}
+
+// An interface name under `n`, checked as valid_interface_name; `where` names it in messages.
+bool interface_name(const Ctx& ctx, const YAML::Node& n, const std::string& where,
+                    std::string& out) {
+  if (!n.IsScalar() || !valid_interface_name(n.Scalar())) {
+    ctx.error(n.Mark(), "expected an interface name of 1 to 15 bytes, not '.' or '..', without "
+                        "'/', ':' or whitespace, for '" +
+                            where + "'" + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+    return false;
+  }
+  out = n.Scalar();
+  return true;
+}
+
 std::int64_t ms_to_ns(double ms) {
   return static_cast<std::int64_t>(std::llround(ms * 1e6));
 }
@@ -988,7 +1012,8 @@ void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick
 }
 
 void parse_outputs(MapView& o, Config& c) {
-  string(o, "interface", c.outputs.interface);
+  if (const YAML::Node n = o.take("interface"))
+    interface_name(o.ctx(), n, "outputs.interface", c.outputs.interface);
   std::uint64_t id = c.outputs.base_id;
   boolean(o, "extended", c.outputs.extended);
   if (integer(o, "base_id", id, can::kEffMask)) {
@@ -1087,11 +1112,22 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
     MapView can_view(ctx, top.take("can"), "can");
     const YAML::Node ifs = can_view.take("interfaces");
     if (ifs && ifs.IsSequence() && ifs.size() > 0) {
+      std::vector<YAML::Mark> marks;  // of c.interfaces, for the second of a pair
+      std::size_t i = 0;
       for (const auto& n : ifs) {
-        if (n.IsScalar() && !n.Scalar().empty() && n.Scalar().size() < 16)
-          c.interfaces.push_back(n.Scalar());
-        else
-          ctx.error(n.Mark(), "expected an interface name of 1 to 15 characters");
+        std::string name;
+        const std::string where = "can.interfaces[" + std::to_string(i++) + "]";
+        if (!interface_name(ctx, n, where, name)) continue;
+        const auto first = std::find(c.interfaces.begin(), c.interfaces.end(), name);
+        if (first != c.interfaces.end()) {
+          const YAML::Mark& m = marks[static_cast<std::size_t>(first - c.interfaces.begin())];
+          ctx.error(n.Mark(), "interface '" + name + "' is listed twice in 'can.interfaces' " +
+                                  "(first at line " + std::to_string(m.line + 1) + ", column " +
+                                  std::to_string(m.column + 1) + ")");
+          continue;
+        }
+        c.interfaces.push_back(name);
+        marks.push_back(n.Mark());
       }
     } else {
       ctx.error(ifs ? ifs.Mark() : can_view.mark(),

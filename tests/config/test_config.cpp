@@ -397,6 +397,39 @@ TEST_CASE("an input or trigger naming a DBC message above 0x7FF without the flag
                        "standard frame");
 }
 
+TEST_CASE("interface names follow the kernel's rule and are listed once", "[config]") {
+  const std::string rule =
+      "expected an interface name of 1 to 15 bytes, not '.' or '..', without '/', ':' or "
+      "whitespace, for ";
+  for (const std::string bad : {"../etc", "\"can 0\"", "can0123456789abc", "\".\"", "\"..\"",
+                                "\"can0:1\"", "\"\"", "\"can\\t0\"", "\"can\\00\""}) {
+    INFO(bad);
+    const std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0, " + bad + "]");
+    const auto e = one_error(t, rule + "'can.interfaces[1]'");
+    CHECK(e.line == line_of(t, "  interfaces: [can0, "));
+    CHECK(e.column == 22);
+    const std::string o = mutate("  interface: can0", "  interface: " + bad);
+    CHECK(one_error(o, rule + "'outputs.interface'").line == line_of(o, "  interface: " + bad));
+  }
+  one_error(mutate("  interfaces: [can0]", "  interfaces: [can0, [can1]]"),
+            rule + "'can.interfaces[1]'");
+  CHECK(one_error(mutate("  interfaces: [can0]", "  interfaces: [../etc]"), "got '../etc'")
+            .column == 16);
+  // 15 bytes, and every other byte the kernel allows.
+  const auto ok = load_config_text(
+      mutate("  interfaces: [can0]", "  interfaces: [can0, can0123456789ab, vcan-x_1.2, \"c@n#\"]"),
+      kExample);
+  for (const auto& e : ok.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(ok.ok());
+  CHECK(ok.config.interfaces ==
+        std::vector<std::string>{"can0", "can0123456789ab", "vcan-x_1.2", "c@n#"});
+  const std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0, can1, can0]");
+  const auto e = one_error(t, "interface 'can0' is listed twice in 'can.interfaces' (first at "
+                              "line " +
+                                  std::to_string(line_of(t, "  interfaces:")) + ", column 16)");
+  CHECK(e.column == 28);
+}
+
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x0AE"), "collide with the frame of input");
   one_error(mutate("  base_id: 0x6A0", "  base_id: 0x7FE"), "must fit in 11 bits");
