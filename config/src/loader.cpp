@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -36,14 +37,84 @@ using est::Role;
 using yaml::MapView;
 using Ctx = yaml::ErrorSink;
 
-enum class Check { kAny, kPositive, kNonNegative, kUnitInterval };
+// The values a number may take: from `lo` to `hi`, each end open or closed. A value below a
+// lower end of 0 is described in words ("a positive number", "a number >= 0"); otherwise the
+// message states the whole range, e.g. "a number in [0.5, 1000]".
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  bool lo_open = true;
+  double hi = std::numeric_limits<double>::infinity();
+  bool hi_open = true;
+  const char* below = nullptr;  ///< words for a value below `lo`; nullptr: the range itself
+
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  bool above(double v) const { return hi_open ? v >= hi : v > hi; }
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// (0, hi]
+constexpr Range positive(double hi = kInf) {
+  return {0.0, true, hi, !(hi < kInf), "a positive number"};
+}
+/// [0, hi]
+constexpr Range non_negative(double hi = kInf) {
+  return {0.0, false, hi, !(hi < kInf), "a number >= 0"};
+}
+/// [lo, hi]
+constexpr Range closed(double lo, double hi) { return {lo, false, hi, false, nullptr}; }
+
+constexpr Range kAny{};  // any finite number
+constexpr Range kUnitInterval{0.0, true, 1.0, false, nullptr};  // (0, 1]
+
+// Families of bounds (docs/configuration.md "Value ranges"): loose enough for any road vehicle
+// and actuator, tight enough that a slip of the keyboard (1e12 for 10) is refused at start-up
+// instead of turning into 0 ticks or a filter that trusts nothing.
+constexpr Range kTickPeriodMs = closed(0.5, 1000.0);  // a fixed-period CAN loop: 2 kHz to 1 Hz
+constexpr Range kFramePeriodMs = positive(600'000.0);  // periods and timeouts: up to 10 min
+constexpr Range kTimeConstantS = non_negative(3600.0);
+constexpr Range kPositiveTimeS = positive(3600.0);
+constexpr Range kLongTimeS = positive(86'400.0);  // a day: log gaps, state saving
+constexpr Range kMassKg = positive(100'000.0);
+constexpr Range kInertiaKgm2 = positive(1000.0);
+constexpr Range kRadiusM = positive(5.0);
+constexpr Range kVehicleLengthM = positive(20.0);
+constexpr Range kTravelM = positive(0.1);  // actuator travel: touchpoint, windows, its SD
+constexpr Range kSpeedMps = positive(100.0);
+constexpr Range kSpeedSdMps = positive(100.0);
+constexpr Range kWheelSpeedRadps = positive(1000.0);
+constexpr Range kTorqueSdNm = positive(100'000.0);
+constexpr Range kSlipRpm = non_negative(100'000.0);
+constexpr Range kRatio = positive(100.0);
+constexpr Range kRelative = non_negative(10.0);
+constexpr Range kVoltageV = closed(-1000.0, 1000.0);
+constexpr Range kSamples = positive(1e9);
 
 std::string key_path(const MapView& m, const std::string& key) {
   return m.where() + "." + key;
 }
 
-// A number under `key`; false (and an error where appropriate) when absent or bad.
-bool number(MapView& m, const std::string& key, double& out, Check check, bool required = false) {
+// A bound as a person writes it: 1000 and 100000 in full, 1e-06 and 2.5e+12 in short.
+std::string format_bound(double v) {
+  char buf[32];
+  if (v == std::floor(v) && std::fabs(v) < 1e12)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string describe(const Range& r) {
+  return std::string("a number in ") + (r.lo_open ? "(" : "[") + format_bound(r.lo) + ", " +
+         format_bound(r.hi) + (r.hi_open ? ")" : "]");
+}
+
+// A number under `key` within `range`; false (and an error where appropriate) when absent or
+// bad. NaN and infinities are refused whatever the range.
+bool number(MapView& m, const std::string& key, double& out, const Range& range,
+            bool required = false) {
   const YAML::Node n = m.take(key);
   if (!n) {
     if (required) m.ctx().error(m.mark(), "missing required key '" + key_path(m, key) + "'");
@@ -62,18 +133,14 @@ bool number(MapView& m, const std::string& key, double& out, Check check, bool r
     m.ctx().error(n.Mark(), "expected a number for '" + key_path(m, key) + "'");
     return false;
   }
-  const char* why = nullptr;
+  std::string why;
   if (!std::isfinite(v))
     why = "a finite number";
-  else if (check == Check::kPositive && !(v > 0.0))
-    why = "a positive number";
-  else if (check == Check::kNonNegative && !(v >= 0.0))
-    why = "a number >= 0";
-  else if (check == Check::kUnitInterval && !(v > 0.0 && v <= 1.0))
-    why = "a number in (0, 1]";
-  if (why) {
-    m.ctx().error(n.Mark(), "expected " + std::string(why) + " for '" + key_path(m, key) +
-                                "', got " + n.Scalar());
+  else if (!range.contains(v))
+    why = range.below && !range.above(v) ? std::string(range.below) : describe(range);
+  if (!why.empty()) {
+    m.ctx().error(n.Mark(), "expected " + why + " for '" + key_path(m, key) + "', got " +
+                                n.Scalar());
     return false;
   }
   out = v;
@@ -385,10 +452,10 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
       }
     }
     boolean(m, "signed", s.layout.is_signed);
-    number(m, "factor", s.layout.factor, Check::kAny);
-    number(m, "offset", s.layout.offset, Check::kAny);
-    const bool has_min = number(m, "min", s.minimum, Check::kAny);
-    const bool has_max = number(m, "max", s.maximum, Check::kAny);
+    number(m, "factor", s.layout.factor, kAny);
+    number(m, "offset", s.layout.offset, kAny);
+    const bool has_min = number(m, "min", s.minimum, kAny);
+    const bool has_max = number(m, "max", s.maximum, kAny);
     if (has_min != has_max) {
       ctx.error(node.Mark(), "'inputs." + name + "' needs both 'min' and 'max' or neither");
     } else if (has_min) {
@@ -409,12 +476,12 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
     }
   }
   if (string(m, "unit", unit)) s.unit = unit;
-  if (number(m, "period_ms", period_ms, Check::kPositive)) have_period = true;
+  if (number(m, "period_ms", period_ms, kFramePeriodMs)) have_period = true;
   double timeout_ms = 0.0;
-  const bool have_timeout = number(m, "timeout_ms", timeout_ms, Check::kPositive);
+  const bool have_timeout = number(m, "timeout_ms", timeout_ms, kFramePeriodMs);
   // A wheel speed some vehicles report as a linear speed (km/h at the ECU's own radius).
   double speed_radius_m = 0.0;
-  const bool have_speed_radius = number(m, "speed_radius_m", speed_radius_m, Check::kPositive);
+  const bool have_speed_radius = number(m, "speed_radius_m", speed_radius_m, kRadiusM);
   m.finish();
   if (!have_period && m.node()["period_ms"].IsDefined() == false) {
     ctx.error(node.Mark(), "missing 'inputs." + name + ".period_ms'" +
@@ -506,22 +573,22 @@ void parse_vehicle(MapView& v, Config& c) {
   est::PipelineParams& p = c.pipeline;
   string(v, "name", c.vehicle_name);
   double mass = p.tire.mass_kg;
-  number(v, "mass_kg", mass, Check::kPositive);
+  number(v, "mass_kg", mass, kMassKg);
   p.tire.mass_kg = p.speed.mass_kg = mass;
-  number(v, "cg_to_front_axle_m", p.tire.cg_to_front_axle_m, Check::kPositive);
-  number(v, "cg_to_rear_axle_m", p.tire.cg_to_rear_axle_m, Check::kPositive);
+  number(v, "cg_to_front_axle_m", p.tire.cg_to_front_axle_m, kVehicleLengthM);
+  number(v, "cg_to_rear_axle_m", p.tire.cg_to_rear_axle_m, kVehicleLengthM);
   double ifd = p.clutch.front_diff_ratio;
-  number(v, "front_diff_ratio", ifd, Check::kPositive);
+  number(v, "front_diff_ratio", ifd, kRatio);
   p.clutch.front_diff_ratio = p.ctm1.front_diff_ratio = ifd;
-  number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, Check::kPositive);
-  number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, Check::kPositive);
-  number(v, "rear_inertia_kgm2", p.ekf.model.rear_inertia_kgm2, Check::kPositive);
-  number(v, "engine_torque_scale", p.driveline.engine_torque_scale, Check::kPositive);
-  number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, Check::kNonNegative);
-  number(v, "rolling_a", p.speed.rolling_a, Check::kNonNegative);
-  number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, Check::kNonNegative);
+  number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, kRatio);
+  number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, kInertiaKgm2);
+  number(v, "rear_inertia_kgm2", p.ekf.model.rear_inertia_kgm2, kInertiaKgm2);
+  number(v, "engine_torque_scale", p.driveline.engine_torque_scale, kRatio);
+  number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, non_negative(100.0));
+  number(v, "rolling_a", p.speed.rolling_a, non_negative(1.0));
+  number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, non_negative(1.0));
   double g = p.speed.gravity_mps2;
-  number(v, "gravity_mps2", g, Check::kPositive);
+  number(v, "gravity_mps2", g, positive(100.0));
   p.speed.gravity_mps2 = p.tire.gravity_mps2 = g;
   const YAML::Node gears = v.take("gear_ratios");
   if (gears) {
@@ -540,8 +607,8 @@ void parse_vehicle(MapView& v, Config& c) {
             ok = false;
           }
         }
-        if (!ok || !std::isfinite(r) || r <= 0.0) {
-          v.ctx().error(gn.Mark(), "expected a positive gear ratio");
+        if (!ok || !std::isfinite(r) || !kRatio.contains(r)) {
+          v.ctx().error(gn.Mark(), "expected a gear ratio in (0, 100]");
           continue;
         }
         p.driveline.gear_ratios[++n] = r;
@@ -553,54 +620,54 @@ void parse_vehicle(MapView& v, Config& c) {
 }
 
 void parse_tires(MapView& t, est::PipelineParams& p) {
-  number(t, "undeformed_radius_front_m", p.tire.undeformed_radius_front_m, Check::kPositive);
-  number(t, "undeformed_radius_rear_m", p.tire.undeformed_radius_rear_m, Check::kPositive);
-  number(t, "lumped_param", p.tire.lumped_tire_param, Check::kPositive);
-  number(t, "stiffness_a_front", p.tire.stiffness_a_front, Check::kAny);
-  number(t, "stiffness_b_front", p.tire.stiffness_b_front, Check::kAny);
-  number(t, "stiffness_a_rear", p.tire.stiffness_a_rear, Check::kAny);
-  number(t, "stiffness_b_rear", p.tire.stiffness_b_rear, Check::kAny);
-  number(t, "stiffness_unit_n_per_m", p.tire.stiffness_unit_n_per_m, Check::kPositive);
+  number(t, "undeformed_radius_front_m", p.tire.undeformed_radius_front_m, kRadiusM);
+  number(t, "undeformed_radius_rear_m", p.tire.undeformed_radius_rear_m, kRadiusM);
+  number(t, "lumped_param", p.tire.lumped_tire_param, positive(1e6));
+  number(t, "stiffness_a_front", p.tire.stiffness_a_front, kAny);
+  number(t, "stiffness_b_front", p.tire.stiffness_b_front, kAny);
+  number(t, "stiffness_a_rear", p.tire.stiffness_a_rear, kAny);
+  number(t, "stiffness_b_rear", p.tire.stiffness_b_rear, kAny);
+  number(t, "stiffness_unit_n_per_m", p.tire.stiffness_unit_n_per_m, positive(1e8));
   double kpa = p.tire.nominal_pressure_front_pa * 1e-3;
-  if (number(t, "nominal_pressure_front_kpa", kpa, Check::kPositive))
+  if (number(t, "nominal_pressure_front_kpa", kpa, positive(10'000.0)))
     p.tire.nominal_pressure_front_pa = kpa * 1e3;
   kpa = p.tire.nominal_pressure_rear_pa * 1e-3;
-  if (number(t, "nominal_pressure_rear_kpa", kpa, Check::kPositive))
+  if (number(t, "nominal_pressure_rear_kpa", kpa, positive(10'000.0)))
     p.tire.nominal_pressure_rear_pa = kpa * 1e3;
   double cf = p.speed.stiffness_front_n;
-  number(t, "longitudinal_stiffness_front_n", cf, Check::kPositive);
+  number(t, "longitudinal_stiffness_front_n", cf, positive(1e8));
   p.speed.stiffness_front_n = p.ctm1.stiffness_front_n = cf;
-  number(t, "longitudinal_stiffness_rear_n", p.speed.stiffness_rear_n, Check::kPositive);
+  number(t, "longitudinal_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
   t.finish();
 }
 
 void parse_actuator(MapView& a, est::ActuatorParams& p) {
-  number(a, "motor_inertia_kgm2", p.motor_inertia_kgm2, Check::kPositive);
-  number(a, "motor_damping_nms", p.motor_damping_nms, Check::kNonNegative);
-  number(a, "motor_resistance_ohm", p.motor_resistance_ohm, Check::kPositive);
-  number(a, "motor_inductance_h", p.motor_inductance_h, Check::kPositive);
-  number(a, "torque_constant_nm_per_a", p.torque_constant_nm_per_a, Check::kPositive);
-  number(a, "back_emf_v_s_per_rad", p.back_emf_v_s_per_rad, Check::kPositive);
-  number(a, "supply_voltage_v", p.supply_voltage_v, Check::kPositive);
-  number(a, "reduction_ratio", p.reduction_ratio, Check::kPositive);
-  number(a, "reduction_efficiency", p.reduction_efficiency, Check::kUnitInterval);
-  number(a, "lever_ratio", p.lever_ratio, Check::kPositive);
-  number(a, "lever_efficiency", p.lever_efficiency, Check::kUnitInterval);
-  number(a, "ramp_efficiency", p.ramp_efficiency, Check::kUnitInterval);
-  number(a, "cam_slope_m_per_rad", p.cam_slope_m_per_rad, Check::kPositive);
-  number(a, "cam_intercept_m", p.cam_intercept_m, Check::kAny);
-  number(a, "ball_ramp_gain", p.ball_ramp_gain, Check::kPositive);
-  number(a, "ball_ramp_offset_m", p.ball_ramp_offset_m, Check::kAny);
-  number(a, "ball_orbit_radius_m", p.ball_orbit_radius_m, Check::kPositive);
+  number(a, "motor_inertia_kgm2", p.motor_inertia_kgm2, kInertiaKgm2);
+  number(a, "motor_damping_nms", p.motor_damping_nms, non_negative(100.0));
+  number(a, "motor_resistance_ohm", p.motor_resistance_ohm, positive(1000.0));
+  number(a, "motor_inductance_h", p.motor_inductance_h, positive(10.0));
+  number(a, "torque_constant_nm_per_a", p.torque_constant_nm_per_a, positive(100.0));
+  number(a, "back_emf_v_s_per_rad", p.back_emf_v_s_per_rad, positive(100.0));
+  number(a, "supply_voltage_v", p.supply_voltage_v, positive(1000.0));
+  number(a, "reduction_ratio", p.reduction_ratio, positive(10'000.0));
+  number(a, "reduction_efficiency", p.reduction_efficiency, kUnitInterval);
+  number(a, "lever_ratio", p.lever_ratio, positive(1000.0));
+  number(a, "lever_efficiency", p.lever_efficiency, kUnitInterval);
+  number(a, "ramp_efficiency", p.ramp_efficiency, kUnitInterval);
+  number(a, "cam_slope_m_per_rad", p.cam_slope_m_per_rad, positive(1.0));
+  number(a, "cam_intercept_m", p.cam_intercept_m, closed(-1.0, 1.0));
+  number(a, "ball_ramp_gain", p.ball_ramp_gain, positive(1000.0));
+  number(a, "ball_ramp_offset_m", p.ball_ramp_offset_m, closed(-1.0, 1.0));
+  number(a, "ball_orbit_radius_m", p.ball_orbit_radius_m, kRadiusM);
   double deg = p.ramp_angle_rad * 180.0 / std::numbers::pi;
-  if (number(a, "ramp_angle_deg", deg, Check::kPositive)) {
+  if (number(a, "ramp_angle_deg", deg, positive())) {
     if (deg >= 90.0)
       a.ctx().error(a.node()["ramp_angle_deg"].Mark(), "expected a ramp angle below 90 degrees");
     p.ramp_angle_rad = deg * std::numbers::pi / 180.0;
   }
-  number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, Check::kPositive);
-  number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, Check::kPositive);
-  number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, Check::kNonNegative);
+  number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, positive(1e10));
+  number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, kTravelM);
+  number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, non_negative(1e6));
   const YAML::Node poly = a.take("cam_poly_m");
   if (poly) {
     bool ok = poly.IsSequence() && poly.size() == 4;
@@ -618,9 +685,9 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
                     "expected four finite numbers [h0 (m), h1 (m/rad) > 0, h2 (m/rad^2), "
                     "h3 (m/rad^3)] for 'actuator.cam_poly_m'");
   }
-  number(a, "operating_cam_rad", p.operating_cam_rad, Check::kPositive);
-  number(a, "cam_sensor_offset_v", p.cam_sensor_offset_v, Check::kAny);
-  number(a, "cam_sensor_gain_v_per_rad", p.cam_sensor_gain_v_per_rad, Check::kAny);
+  number(a, "operating_cam_rad", p.operating_cam_rad, positive(100.0));
+  number(a, "cam_sensor_offset_v", p.cam_sensor_offset_v, kVoltageV);
+  number(a, "cam_sensor_gain_v_per_rad", p.cam_sensor_gain_v_per_rad, closed(-1000.0, 1000.0));
   if (p.cam_sensor_gain_v_per_rad == 0.0)
     a.ctx().error(a.mark(), "'actuator.cam_sensor_gain_v_per_rad' must not be zero");
   a.finish();
@@ -660,18 +727,18 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
               {"direct", TouchpointScheme::kDirect},
               {"off", TouchpointScheme::kOff}}},
          p.scheme);
-  const bool has_min = number(t, "touchpoint_min_m", p.touchpoint_min_m, Check::kPositive);
-  const bool has_max = number(t, "touchpoint_max_m", p.touchpoint_max_m, Check::kPositive);
+  const bool has_min = number(t, "touchpoint_min_m", p.touchpoint_min_m, kTravelM);
+  const bool has_max = number(t, "touchpoint_max_m", p.touchpoint_max_m, kTravelM);
   if (!(p.touchpoint_min_m < p.touchpoint_max_m))
     t.ctx().error(at(t, has_max ? "touchpoint_max_m" : "touchpoint_min_m"),
                   "'estimators.touchpoint.touchpoint_min_m' must be below 'touchpoint_max_m'");
   (void)has_min;
-  if (number(t, "initial_touchpoint_m", p.initial_touchpoint_m, Check::kPositive) &&
+  if (number(t, "initial_touchpoint_m", p.initial_touchpoint_m, kTravelM) &&
       (p.initial_touchpoint_m < p.touchpoint_min_m || p.initial_touchpoint_m > p.touchpoint_max_m))
     t.ctx().error(t.node()["initial_touchpoint_m"].Mark(),
                   "'estimators.touchpoint.initial_touchpoint_m' must lie within "
                   "[touchpoint_min_m, touchpoint_max_m]");
-  number(t, "velocity_filter_tau_s", p.velocity_filter_tau_s, Check::kNonNegative);
+  number(t, "velocity_filter_tau_s", p.velocity_filter_tau_s, kTimeConstantS);
 
   MapView f(t.ctx(), t.take("friction"), "estimators.touchpoint.friction");
   est::FrictionParams& fp = p.friction;
@@ -681,62 +748,62 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
                                                                {"gkf", FrictionModel::kGkf},
                                                                {"mgkf", FrictionModel::kMgkf}}},
          fp.model);
-  number(f, "coulomb_n", fp.coulomb_n, Check::kNonNegative);
-  number(f, "coulomb_per_load", fp.coulomb_per_load, Check::kNonNegative);
-  number(f, "stiction_n", fp.stiction_n, Check::kNonNegative);
-  number(f, "stiction_per_load", fp.stiction_per_load, Check::kNonNegative);
-  number(f, "viscous_n_s_per_m", fp.viscous_n_s_per_m, Check::kNonNegative);
-  number(f, "stribeck_velocity_mps", fp.stribeck_velocity_mps, Check::kPositive);
-  number(f, "stribeck_exponent", fp.stribeck_exponent, Check::kPositive);
-  number(f, "static_velocity_mps", fp.static_velocity_mps, Check::kNonNegative);
+  number(f, "coulomb_n", fp.coulomb_n, non_negative(1e6));
+  number(f, "coulomb_per_load", fp.coulomb_per_load, kRelative);
+  number(f, "stiction_n", fp.stiction_n, non_negative(1e6));
+  number(f, "stiction_per_load", fp.stiction_per_load, kRelative);
+  number(f, "viscous_n_s_per_m", fp.viscous_n_s_per_m, non_negative(1e9));
+  number(f, "stribeck_velocity_mps", fp.stribeck_velocity_mps, positive(10.0));
+  number(f, "stribeck_exponent", fp.stribeck_exponent, positive(100.0));
+  number(f, "static_velocity_mps", fp.static_velocity_mps, non_negative(10.0));
   f.finish();
 
   MapView g(t.ctx(), t.take("trigger"), "estimators.touchpoint.trigger");
   est::TriggerParams& tr = p.trigger;
-  number(g, "min_vehicle_speed_mps", tr.min_vehicle_speed_mps, Check::kNonNegative);
-  number(g, "motor_voltage_min_v", tr.motor_voltage_min_v, Check::kAny);
-  number(g, "motor_voltage_max_v", tr.motor_voltage_max_v, Check::kAny);
+  number(g, "min_vehicle_speed_mps", tr.min_vehicle_speed_mps, non_negative(100.0));
+  number(g, "motor_voltage_min_v", tr.motor_voltage_min_v, kVoltageV);
+  number(g, "motor_voltage_max_v", tr.motor_voltage_max_v, kVoltageV);
   if (tr.motor_voltage_min_v > tr.motor_voltage_max_v)
     t.ctx().error(at(g, "motor_voltage_max_v"),
                   "'estimators.touchpoint.trigger.motor_voltage_min_v' must not exceed "
                   "'motor_voltage_max_v'");
-  number(g, "ball_velocity_min_mps", tr.ball_velocity_min_mps, Check::kAny);
-  number(g, "ball_velocity_max_mps", tr.ball_velocity_max_mps, Check::kAny);
+  number(g, "ball_velocity_min_mps", tr.ball_velocity_min_mps, closed(-10.0, 10.0));
+  number(g, "ball_velocity_max_mps", tr.ball_velocity_max_mps, closed(-10.0, 10.0));
   if (tr.ball_velocity_min_mps > tr.ball_velocity_max_mps)
     t.ctx().error(at(g, "ball_velocity_max_mps"),
                   "'estimators.touchpoint.trigger.ball_velocity_min_mps' must not "
                   "exceed 'ball_velocity_max_mps'");
-  number(g, "ball_beyond_nominal_m", tr.ball_beyond_nominal_m, Check::kAny);
-  number(g, "max_steering_angle_deg", tr.max_steering_angle_deg, Check::kPositive);
-  number(g, "slip_min_rpm", tr.slip_min_rpm, Check::kAny);
-  number(g, "slip_max_rpm", tr.slip_max_rpm, Check::kAny);
+  number(g, "ball_beyond_nominal_m", tr.ball_beyond_nominal_m, closed(-0.1, 0.1));
+  number(g, "max_steering_angle_deg", tr.max_steering_angle_deg, positive(360.0));
+  number(g, "slip_min_rpm", tr.slip_min_rpm, closed(-100'000.0, 100'000.0));
+  number(g, "slip_max_rpm", tr.slip_max_rpm, closed(-100'000.0, 100'000.0));
   if (!(tr.slip_min_rpm < tr.slip_max_rpm))
     t.ctx().error(at(g, "slip_max_rpm"),
                   "'estimators.touchpoint.trigger.slip_min_rpm' must be below 'slip_max_rpm'");
-  number(g, "min_dwell_s", tr.min_dwell_s, Check::kNonNegative);
+  number(g, "min_dwell_s", tr.min_dwell_s, kTimeConstantS);
   g.finish();
 
   MapView a(t.ctx(), t.take("adaptive"), "estimators.touchpoint.adaptive");
   est::AdaptiveParams& ap = p.adaptive;
-  if (number(a, "gamma", ap.gamma, Check::kPositive) && !(ap.gamma < 2.0))
+  if (number(a, "gamma", ap.gamma, positive()) && !(ap.gamma < 2.0))
     t.ctx().error(a.node()["gamma"].Mark(),
                   "expected 'estimators.touchpoint.adaptive.gamma' in (0, 2) (eq. 2.24)");
-  number(a, "tau_rad2_per_nm2", ap.tau, Check::kPositive);
-  number(a, "min_regressor_rad_per_nm", ap.min_regressor_rad_per_nm, Check::kNonNegative);
-  number(a, "converged_sd_m", ap.converged_sd_m, Check::kPositive);
+  number(a, "tau_rad2_per_nm2", ap.tau, positive(1e6));
+  number(a, "min_regressor_rad_per_nm", ap.min_regressor_rad_per_nm, non_negative(1e6));
+  number(a, "converged_sd_m", ap.converged_sd_m, kTravelM);
   std::uint64_t n = 0;
   if (integer(a, "min_samples", n, 1u << 30)) ap.min_samples = static_cast<std::uint32_t>(n);
   a.finish();
 
   MapView b(t.ctx(), t.take("backstepping"), "estimators.touchpoint.backstepping");
   est::BacksteppingParams& bp = p.backstepping;
-  number(b, "kappa_rad2", bp.kappa, Check::kPositive);
-  number(b, "initial_covariance_nm2", bp.initial_covariance, Check::kPositive);
-  number(b, "forgetting", bp.forgetting, Check::kUnitInterval);
-  number(b, "converged_sd_m", bp.converged_sd_m, Check::kPositive);
+  number(b, "kappa_rad2", bp.kappa, positive(1e6));
+  number(b, "initial_covariance_nm2", bp.initial_covariance, positive(1e12));
+  number(b, "forgetting", bp.forgetting, kUnitInterval);
+  number(b, "converged_sd_m", bp.converged_sd_m, kTravelM);
   if (integer(b, "min_samples", n, 1u << 30)) bp.min_samples = static_cast<std::uint32_t>(n);
-  number(b, "reference_filter_tau_s", bp.reference_filter_tau_s, Check::kNonNegative);
-  number(b, "command_limit_v", bp.command_limit_v, Check::kPositive);
+  number(b, "reference_filter_tau_s", bp.reference_filter_tau_s, kTimeConstantS);
+  number(b, "command_limit_v", bp.command_limit_v, positive(1000.0));
   if (boolean(b, "control", p.control) && p.control && p.scheme != TouchpointScheme::kBackstepping)
     t.ctx().error(b.node()["control"].Mark(),
                   "'estimators.touchpoint.backstepping.control: true' needs "
@@ -761,13 +828,13 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
 
   MapView d(t.ctx(), t.take("direct"), "estimators.touchpoint.direct");
   est::DirectParams& dp = p.direct;
-  number(d, "window_m", dp.window_m, Check::kPositive);
-  number(d, "baseline_tau_s", dp.baseline_tau_s, Check::kPositive);
-  number(d, "slip_drop_rpm", dp.slip_drop_rpm, Check::kPositive);
-  number(d, "min_ball_velocity_mps", dp.min_ball_velocity_mps, Check::kNonNegative);
-  number(d, "min_vehicle_speed_mps", dp.min_vehicle_speed_mps, Check::kNonNegative);
-  number(d, "detection_lag_s", dp.detection_lag_s, Check::kNonNegative);
-  number(d, "average_gain", dp.average_gain, Check::kUnitInterval);
+  number(d, "window_m", dp.window_m, kTravelM);
+  number(d, "baseline_tau_s", dp.baseline_tau_s, kPositiveTimeS);
+  number(d, "slip_drop_rpm", dp.slip_drop_rpm, positive(100'000.0));
+  number(d, "min_ball_velocity_mps", dp.min_ball_velocity_mps, non_negative(10.0));
+  number(d, "min_vehicle_speed_mps", dp.min_vehicle_speed_mps, non_negative(100.0));
+  number(d, "detection_lag_s", dp.detection_lag_s, kTimeConstantS);
+  number(d, "average_gain", dp.average_gain, kUnitInterval);
   d.finish();
   t.finish();
 }
@@ -779,29 +846,29 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
   };
   boolean(f, "enabled", p.enabled);
   est::ClutchGeometry& g = p.direct.geometry;
-  number(f, "surfaces", g.surfaces, Check::kPositive);
-  number(f, "inner_radius_m", g.inner_radius_m, Check::kPositive);
-  const bool has_outer = number(f, "outer_radius_m", g.outer_radius_m, Check::kPositive);
+  number(f, "surfaces", g.surfaces, positive(1000.0));
+  number(f, "inner_radius_m", g.inner_radius_m, kRadiusM);
+  const bool has_outer = number(f, "outer_radius_m", g.outer_radius_m, kRadiusM);
   if (!(g.inner_radius_m < g.outer_radius_m))
     f.ctx().error(at(f, has_outer ? "outer_radius_m" : "inner_radius_m"),
                   "'estimators.friction.inner_radius_m' must be below 'outer_radius_m' (eq. 6.2)");
-  number(f, "min_normal_force_n", p.direct.min_normal_force_n, Check::kNonNegative);
-  number(f, "min_slip_rpm", p.direct.min_slip_rpm, Check::kNonNegative);
-  number(f, "min_mu", p.direct.min_mu, Check::kNonNegative);
-  const bool has_max_mu = number(f, "max_mu", p.direct.max_mu, Check::kPositive);
+  number(f, "min_normal_force_n", p.direct.min_normal_force_n, non_negative(1e7));
+  number(f, "min_slip_rpm", p.direct.min_slip_rpm, kSlipRpm);
+  number(f, "min_mu", p.direct.min_mu, non_negative(10.0));
+  const bool has_max_mu = number(f, "max_mu", p.direct.max_mu, positive(10.0));
   if (!(p.direct.min_mu < p.direct.max_mu))
     f.ctx().error(at(f, has_max_mu ? "max_mu" : "min_mu"),
                   "'estimators.friction.min_mu' must be below 'max_mu'");
   boolean(f, "fuse", p.fuse);
-  number(f, "normal_force_sd_floor_n", p.normal_force_sd_floor_n, Check::kNonNegative);
+  number(f, "normal_force_sd_floor_n", p.normal_force_sd_floor_n, non_negative(1e7));
 
   MapView fu(f.ctx(), f.take("fusion"), "estimators.friction.fusion");
   est::TorqueFusionParams& fp = p.fusion;
-  number(fu, "min_slip_rpm", fp.min_slip_rpm, Check::kNonNegative);
-  number(fu, "initial_bias_sd_nm", fp.initial_bias_sd_nm, Check::kNonNegative);
-  number(fu, "min_bias_sd_nm", fp.min_bias_sd_nm, Check::kNonNegative);
-  number(fu, "bias_time_constant_samples", fp.bias_time_constant_samples, Check::kPositive);
-  number(fu, "shared_error_rel", fp.shared_error_rel, Check::kNonNegative);
+  number(fu, "min_slip_rpm", fp.min_slip_rpm, kSlipRpm);
+  number(fu, "initial_bias_sd_nm", fp.initial_bias_sd_nm, non_negative(100'000.0));
+  number(fu, "min_bias_sd_nm", fp.min_bias_sd_nm, non_negative(100'000.0));
+  number(fu, "bias_time_constant_samples", fp.bias_time_constant_samples, kSamples);
+  number(fu, "shared_error_rel", fp.shared_error_rel, kRelative);
   if (fp.bias_time_constant_samples < 1.0)
     fu.ctx().error(at(fu, "bias_time_constant_samples"),
                    "'estimators.friction.fusion.bias_time_constant_samples' must be at least 1");
@@ -816,29 +883,29 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
     for (std::size_t i = 0; ok && i < nodes.size(); ++i) {
       try {
         xs[i] = nodes[i].as<double>();
-        ok = std::isfinite(xs[i]) && xs[i] >= 0.0 && (i == 0 || xs[i] > xs[i - 1]);
+        ok = std::isfinite(xs[i]) && kSlipRpm.contains(xs[i]) && (i == 0 || xs[i] > xs[i - 1]);
       } catch (const YAML::Exception&) {
         ok = false;
       }
     }
     if (!ok) {
-      t.ctx().error(nodes.Mark(), "expected 2 to 64 strictly increasing non-negative numbers "
+      t.ctx().error(nodes.Mark(), "expected 2 to 64 strictly increasing numbers in [0, 100000] "
                                   "(rpm) for 'estimators.friction.table.nodes_rpm'");
     } else {
       tp.nodes_rpm = xs;
       tp.node_count = nodes.size();
     }
   }
-  number(t, "initial_value", tp.initial_value, Check::kPositive);
-  number(t, "forgetting", tp.forgetting, Check::kUnitInterval);
+  number(t, "initial_value", tp.initial_value, positive(10.0));
+  number(t, "forgetting", tp.forgetting, kUnitInterval);
   if (!(tp.forgetting > 0.0))
     t.ctx().error(at(t, "forgetting"),
                   "expected 'estimators.friction.table.forgetting' in (0, 1] (beta of eq. 6.10)");
-  number(t, "initial_information", tp.initial_information, Check::kPositive);
-  number(t, "floor_information", tp.floor_information, Check::kNonNegative);
-  number(t, "initial_residual_sd", tp.initial_residual_sd, Check::kPositive);
+  number(t, "initial_information", tp.initial_information, positive(1e12));
+  number(t, "floor_information", tp.floor_information, non_negative(1e12));
+  number(t, "initial_residual_sd", tp.initial_residual_sd, positive(1000.0));
   number(t, "residual_time_constant_samples", tp.residual_time_constant_samples,
-         Check::kPositive);
+         kSamples);
   if (tp.residual_time_constant_samples < 1.0)
     t.ctx().error(at(t, "residual_time_constant_samples"),
                   "'estimators.friction.table.residual_time_constant_samples' must be at least 1");
@@ -848,21 +915,21 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
 
 void parse_estimators(MapView& e, est::PipelineParams& p) {
   MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
-  number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, Check::kPositive);
+  number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, kSpeedMps);
   speed.finish();
   MapView cs(e.ctx(), e.take("clutch_state"), "estimators.clutch_state");
-  number(cs, "slip_threshold_rpm", p.clutch.slip_threshold_rpm, Check::kPositive);
-  number(cs, "hysteresis_rpm", p.clutch.hysteresis_rpm, Check::kNonNegative);
-  number(cs, "open_below_cam_v", p.clutch.open_below_cam_v, Check::kAny);
+  number(cs, "slip_threshold_rpm", p.clutch.slip_threshold_rpm, positive(100'000.0));
+  number(cs, "hysteresis_rpm", p.clutch.hysteresis_rpm, kSlipRpm);
+  number(cs, "open_below_cam_v", p.clutch.open_below_cam_v, kVoltageV);
   if (p.clutch.hysteresis_rpm >= p.clutch.slip_threshold_rpm)
     e.ctx().error(cs.mark(),
                   "'estimators.clutch_state.hysteresis_rpm' must be below "
                   "'slip_threshold_rpm'");
   cs.finish();
   MapView c1(e.ctx(), e.take("ctm1"), "estimators.ctm1");
-  number(c1, "min_speed_mps", p.ctm1.min_speed_mps, Check::kPositive);
-  number(c1, "accel_filter_tau_s", p.ctm1.accel_filter_tau_s, Check::kNonNegative);
-  number(c1, "max_dt_s", p.ctm1.max_dt_s, Check::kPositive);
+  number(c1, "min_speed_mps", p.ctm1.min_speed_mps, kSpeedMps);
+  number(c1, "accel_filter_tau_s", p.ctm1.accel_filter_tau_s, kTimeConstantS);
+  number(c1, "max_dt_s", p.ctm1.max_dt_s, kPositiveTimeS);
   c1.finish();
 
   MapView tq(e.ctx(), e.take("torque"), "estimators.torque");
@@ -882,30 +949,30 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
                                                    "' for 'estimators.torque.model' (expected " +
                                                    names + ")");
   }
-  number(tq, "ekf_min_speed_mps", p.torque.ekf_min_speed_mps, Check::kPositive);
+  number(tq, "ekf_min_speed_mps", p.torque.ekf_min_speed_mps, kSpeedMps);
   tq.finish();
 
   MapView ap(e.ctx(), e.take("acceleration_phase"), "estimators.acceleration_phase");
-  number(ap, "on_mps2", p.accel.on_mps2, Check::kAny);
-  number(ap, "off_mps2", p.accel.off_mps2, Check::kAny);
-  number(ap, "filter_tau_s", p.accel.filter_tau_s, Check::kNonNegative);
-  number(ap, "max_dt_s", p.accel.max_dt_s, Check::kPositive);
+  number(ap, "on_mps2", p.accel.on_mps2, closed(-100.0, 100.0));
+  number(ap, "off_mps2", p.accel.off_mps2, closed(-100.0, 100.0));
+  number(ap, "filter_tau_s", p.accel.filter_tau_s, kTimeConstantS);
+  number(ap, "max_dt_s", p.accel.max_dt_s, kPositiveTimeS);
   if (p.accel.off_mps2 > p.accel.on_mps2)
     e.ctx().error(ap.mark(), "'estimators.acceleration_phase.off_mps2' must not exceed 'on_mps2'");
   ap.finish();
 
   MapView rc(e.ctx(), e.take("radius_compensation"), "estimators.radius_compensation");
-  number(rc, "n_f1_s4_per_m", p.radius_comp.n_f1_s4_per_m, Check::kAny);  // free in sign
-  number(rc, "n_f2_s2", p.radius_comp.n_f2_s2, Check::kAny);
-  number(rc, "n_f3_m", p.radius_comp.n_f3_m, Check::kAny);
-  number(rc, "n_r1_s4_per_m", p.radius_comp.n_r1_s4_per_m, Check::kAny);
-  number(rc, "n_r2_s2", p.radius_comp.n_r2_s2, Check::kAny);
-  number(rc, "n_r3_m", p.radius_comp.n_r3_m, Check::kAny);
+  number(rc, "n_f1_s4_per_m", p.radius_comp.n_f1_s4_per_m, kAny);  // free in sign
+  number(rc, "n_f2_s2", p.radius_comp.n_f2_s2, kAny);
+  number(rc, "n_f3_m", p.radius_comp.n_f3_m, kAny);
+  number(rc, "n_r1_s4_per_m", p.radius_comp.n_r1_s4_per_m, kAny);
+  number(rc, "n_r2_s2", p.radius_comp.n_r2_s2, kAny);
+  number(rc, "n_r3_m", p.radius_comp.n_r3_m, kAny);
   rc.finish();
 
   MapView sc(e.ctx(), e.take("slip_compensation"), "estimators.slip_compensation");
-  number(sc, "slip_speed_factor", p.slip_comp.slip_speed_factor, Check::kNonNegative);
-  number(sc, "blend_time_s", p.slip_comp.blend_time_s, Check::kNonNegative);
+  number(sc, "slip_speed_factor", p.slip_comp.slip_speed_factor, non_negative(100.0));
+  number(sc, "blend_time_s", p.slip_comp.blend_time_s, kTimeConstantS);
   sc.finish();
 
   MapView ek(e.ctx(), e.take("ekf_ui"), "estimators.ekf_ui");
@@ -915,24 +982,24 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
              {{"unknown_input", est::EkfInputModel::kUnknownInput},
               {"random_walk", est::EkfInputModel::kRandomWalk}}},
          f.input_model);
-  number(ek, "process_sd_w_f_radps", f.process_sd_w_f_radps, Check::kPositive);
-  number(ek, "process_sd_w_r_radps", f.process_sd_w_r_radps, Check::kPositive);
-  number(ek, "process_sd_v_mps", f.process_sd_v_mps, Check::kPositive);
-  number(ek, "process_sd_t_f_nm", f.process_sd_t_f_nm, Check::kPositive);
-  number(ek, "initial_sd_t_f_nm", f.initial_sd_t_f_nm, Check::kPositive);
-  number(ek, "sd_model_error_rel", f.sd_model_error_rel, Check::kNonNegative);
-  number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, Check::kPositive);
-  number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, Check::kPositive);
-  number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, Check::kPositive);
-  number(ek, "initial_sd_w_r_radps", f.initial_sd_w_r_radps, Check::kPositive);
-  number(ek, "initial_sd_v_mps", f.initial_sd_v_mps, Check::kPositive);
-  number(ek, "initial_torque_nm", f.initial_torque_nm, Check::kAny);
+  number(ek, "process_sd_w_f_radps", f.process_sd_w_f_radps, kWheelSpeedRadps);
+  number(ek, "process_sd_w_r_radps", f.process_sd_w_r_radps, kWheelSpeedRadps);
+  number(ek, "process_sd_v_mps", f.process_sd_v_mps, kSpeedSdMps);
+  number(ek, "process_sd_t_f_nm", f.process_sd_t_f_nm, kTorqueSdNm);
+  number(ek, "initial_sd_t_f_nm", f.initial_sd_t_f_nm, kTorqueSdNm);
+  number(ek, "sd_model_error_rel", f.sd_model_error_rel, kRelative);
+  number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, kWheelSpeedRadps);
+  number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, kSpeedSdMps);
+  number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, kWheelSpeedRadps);
+  number(ek, "initial_sd_w_r_radps", f.initial_sd_w_r_radps, kWheelSpeedRadps);
+  number(ek, "initial_sd_v_mps", f.initial_sd_v_mps, kSpeedSdMps);
+  number(ek, "initial_torque_nm", f.initial_torque_nm, closed(-100'000.0, 100'000.0));
   boolean(ek, "init_from_measurement", f.init_from_measurement);
-  number(ek, "floor_wheel_radps", f.floor_wheel_radps, Check::kPositive);
-  number(ek, "floor_speed_mps", f.floor_speed_mps, Check::kPositive);
-  number(ek, "innovation_gate_sd", f.innovation_gate_sd, Check::kPositive);
+  number(ek, "floor_wheel_radps", f.floor_wheel_radps, kWheelSpeedRadps);
+  number(ek, "floor_speed_mps", f.floor_speed_mps, kSpeedMps);
+  number(ek, "innovation_gate_sd", f.innovation_gate_sd, positive(1000.0));
   double max_rej = f.max_consecutive_rejections;
-  if (number(ek, "max_consecutive_rejections", max_rej, Check::kPositive)) {
+  if (number(ek, "max_consecutive_rejections", max_rej, positive())) {
     if (max_rej != std::floor(max_rej) || max_rej > 1e6)
       e.ctx().error(ek.node()["max_consecutive_rejections"].Mark(),
                     "expected a whole number from 1 to 1000000 for "
@@ -940,7 +1007,7 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
     else
       f.max_consecutive_rejections = static_cast<int>(max_rej);
   }
-  number(ek, "max_gap_s", f.max_gap_s, Check::kPositive);
+  number(ek, "max_gap_s", f.max_gap_s, kLongTimeS);
   ek.finish();
   MapView tp(e.ctx(), e.take("touchpoint"), "estimators.touchpoint");
   parse_touchpoint(tp, p.touchpoint);
@@ -971,13 +1038,11 @@ void share_parameters(Config& c) {
 
 void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick) {
   double ms = 10.0;
-  if (number(t, "period_ms", ms, Check::kPositive)) tick.period_ns = ms_to_ns(ms);
-  if (tick.period_ns <= 0)
-    t.ctx().error(t.node()["period_ms"].Mark(), "tick period rounds to 0 ns");
+  if (number(t, "period_ms", ms, kTickPeriodMs)) tick.period_ns = ms_to_ns(ms);
   double gap = 5.0;
-  if (number(t, "max_gap_s", gap, Check::kPositive)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
+  if (number(t, "max_gap_s", gap, kLongTimeS)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
   double tmo = 0.0;
-  if (number(t, "trigger_timeout_ms", tmo, Check::kPositive))
+  if (number(t, "trigger_timeout_ms", tmo, kFramePeriodMs))
     tick.trigger_timeout_ns = ms_to_ns(tmo);
   const YAML::Node trig = t.take("trigger");
   if (trig) {
@@ -1077,7 +1142,7 @@ void parse_live(MapView& l, LiveConfig& live) {
   std::uint64_t prio = 0;
   if (integer(l, "realtime_priority", prio, 99)) live.realtime_priority = static_cast<int>(prio);
   boolean(l, "restart_bus_off", live.restart_bus_off);
-  number(l, "state_save_period_s", live.state_save_period_s, Check::kPositive);
+  number(l, "state_save_period_s", live.state_save_period_s, kLongTimeS);
   std::uint64_t rx = 0;
   if (integer(l, "rx_buffer_bytes", rx, 256u << 20)) live.rx_buffer_bytes = static_cast<std::uint32_t>(rx);
   l.finish();

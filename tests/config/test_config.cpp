@@ -192,7 +192,7 @@ TEST_CASE("nonsensical parameters are refused", "[config]") {
   one_error(mutate("  mass_kg: 2949", "  mass_kg: -2949"),
             "expected a positive number for 'vehicle.mass_kg'");
   one_error(mutate("  period_ms: 10                 #", "  period_ms: 0                 #"),
-            "expected a positive number for 'tick.period_ms'");
+            "expected a number in [0.5, 1000] for 'tick.period_ms', got 0");
   one_error(mutate("    period_ms: 10\n", "    period_ms: 0\n"),
             "expected a positive number for 'inputs.brake_switch.period_ms'");
   one_error(mutate("  reduction_efficiency: 0.9", "  reduction_efficiency: 1.5"),
@@ -201,6 +201,64 @@ TEST_CASE("nonsensical parameters are refused", "[config]") {
             "must not be shorter than its period");
   one_error(mutate("    hysteresis_rpm: 1.0", "    hysteresis_rpm: 6.0"), "must be below");
   one_error(mutate("  mass_kg: 2949", "  mass_kg: .nan"), "expected a finite number");
+}
+
+TEST_CASE("numbers have upper bounds as well as lower ones", "[config]") {
+  const std::string tick = "  period_ms: 10                 #";
+  // 1e12 ms would give no tick at all over a log; 0.4 ms is faster than the loop can run.
+  auto t = mutate(tick, "  period_ms: 1e12                 #");
+  auto e = one_error(t, "expected a number in [0.5, 1000] for 'tick.period_ms', got 1e12");
+  CHECK(e.line == line_of(t, "  period_ms: 1e12"));
+  CHECK(e.column == 14);
+  one_error(mutate(tick, "  period_ms: 0.4                 #"),
+            "expected a number in [0.5, 1000] for 'tick.period_ms', got 0.4");
+  for (const char* edge : {"0.5", "1000"}) {
+    const auto res = load_config_text(mutate(tick, std::string("  period_ms: ") + edge + " #"),
+                                      kExample);
+    for (const auto& err : res.errors) UNSCOPED_INFO(err.to_string());
+    CHECK(res.ok());
+  }
+  one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: 1e308"),
+            "expected a number in (0, 100] for 'estimators.ekf_ui.process_sd_v_mps', got 1e308");
+  // Below the lower end the words stay those of the sign.
+  one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: -1"),
+            "expected a positive number for 'estimators.ekf_ui.process_sd_v_mps', got -1");
+  one_error(mutate("  mass_kg: 2949", "  mass_kg: 2949e3"),
+            "expected a number in (0, 100000] for 'vehicle.mass_kg', got 2949e3");
+  one_error(mutate("  front_inertia_kgm2: 1.6", "  front_inertia_kgm2: 1.6e4"),
+            "expected a number in (0, 1000] for 'vehicle.front_inertia_kgm2'");
+  one_error(mutate("  undeformed_radius_front_m: 0.407", "  undeformed_radius_front_m: 407"),
+            "expected a number in (0, 5] for 'tires.undeformed_radius_front_m', got 407");
+  one_error(mutate("    timeout_ms: 100\n", "    timeout_ms: 1e9\n"),
+            "expected a number in (0, 600000] for 'inputs.brake_switch.timeout_ms'");
+  one_error(mutate("    initial_torque_nm: 0.0", "    initial_torque_nm: -1e6"),
+            "expected a number in [-100000, 100000] for 'estimators.ekf_ui.initial_torque_nm'");
+  one_error(mutate("      slip_min_rpm: -5 ", "      slip_min_rpm: -5e5 "),
+            "expected a number in [-100000, 100000] for "
+            "'estimators.touchpoint.trigger.slip_min_rpm'");
+  one_error(mutate("  gear_ratios: [4.70,", "  gear_ratios: [470,"),
+            "expected a gear ratio in (0, 100]");
+  one_error(mutate("      nodes_rpm: [0, 5, 10, 15]", "      nodes_rpm: [0, 5, 10, 1e6]"),
+            "strictly increasing numbers in [0, 100000]");
+  one_error(example_text() + "\nlive:\n  state_save_period_s: 1e7\n",
+            "expected a number in (0, 86400] for 'live.state_save_period_s'");
+}
+
+TEST_CASE("NaN and infinities are refused by every number key", "[config]") {
+  for (const char* value : {".nan", ".inf", "-.inf", ".NaN", "+.Inf"}) {
+    INFO(value);
+    const std::string v(value);
+    one_error(mutate("  mass_kg: 2949", "  mass_kg: " + v),
+              "expected a finite number for 'vehicle.mass_kg'");
+    one_error(mutate("    on_mps2: 0.15", "    on_mps2: " + v),
+              "expected a finite number for 'estimators.acceleration_phase.on_mps2'");
+    one_error(mutate("  period_ms: 10                 #", "  period_ms: " + v + " #"),
+              "expected a finite number for 'tick.period_ms'");
+    one_error(mutate("    n_f1_s4_per_m: ", "    n_f1_s4_per_m: " + v + " #"),
+              "expected a finite number for 'estimators.radius_compensation.n_f1_s4_per_m'");
+    one_error(mutate("  gear_ratios: [4.70,", "  gear_ratios: [" + v + ","),
+              "expected a gear ratio in (0, 100]");
+  }
 }
 
 TEST_CASE("units are checked against the role's dimension", "[config]") {
