@@ -1,5 +1,7 @@
 #include "tcestd/config/yaml_map.hpp"
 
+#include <yaml-cpp/depthguard.h>
+
 #include <algorithm>
 #include <deque>
 #include <set>
@@ -19,6 +21,9 @@ void ErrorSink::error(const YAML::Mark& m, const std::string& msg) const {
 YAML::Node parse(const std::string& text, const ErrorSink& sink) {
   try {
     return YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own message for it is "bad file".
+    sink.error(e.mark, "expected valid YAML: nested too deeply");
   } catch (const YAML::ParserException& e) {
     sink.error(e.mark, "expected valid YAML: " + e.msg);
   } catch (const YAML::Exception& e) {

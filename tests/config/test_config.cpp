@@ -292,6 +292,16 @@ TEST_CASE("YAML syntax errors carry their position", "[config]") {
   REQUIRE(res.errors.front().to_string().find("expected valid YAML") != std::string::npos);
 }
 
+TEST_CASE("nesting too deep for the parser is one error at its position", "[config]") {
+  const std::string t = example_text() + "deep: " + std::string(3000, '[') +
+                        std::string(3000, ']') + "\n";
+  const auto e = one_error(t, "expected valid YAML: nested too deeply");
+  CHECK(e.line == line_of(t, "deep: "));
+  // Nesting within the parser's limit reaches the loader, which names the key.
+  one_error(example_text() + "deep: " + std::string(300, '[') + std::string(300, ']') + "\n",
+            "unknown key 'deep' in 'configuration'");
+}
+
 TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {
   one_error(mutate("dbc: example_4wd.dbc", "dbc: nowhere.dbc"), "cannot read DBC file");
 }
