@@ -1,11 +1,17 @@
 // Configuration loading: the example loads, and every kind of mistake a user makes is one
 // error naming the file, line and column and what was expected.
+#include <sys/stat.h>
+
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
 
 using tcestd::config::load_config;
@@ -59,6 +65,40 @@ tcestd::config::ConfigError one_error(const std::string& text, const std::string
   REQUIRE(e.file == kExample);
   return e;
 }
+
+// A fresh folder under the system's temporary folder, removed with its contents.
+class TempDir {
+ public:
+  TempDir() {
+    std::string name = (std::filesystem::temp_directory_path() / "tcestd-config-XXXXXX").string();
+    REQUIRE(::mkdtemp(name.data()) != nullptr);
+    path_ = name;
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string path() const { return path_.string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string p = (path_ / name).string();
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  // A sparse file of `bytes` bytes: the size check must refuse it without reading it.
+  std::string sparse(const std::string& name, std::uintmax_t bytes) const {
+    const std::string p = write(name, "");
+    std::filesystem::resize_file(p, bytes);
+    return p;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The example's DBC by its absolute path, for configurations written elsewhere.
+const std::string kExampleDbc = TCESTD_SOURCE_DIR "/config/examples/example_4wd.dbc";
 
 }  // namespace
 
@@ -152,7 +192,7 @@ TEST_CASE("nonsensical parameters are refused", "[config]") {
   one_error(mutate("  mass_kg: 2949", "  mass_kg: -2949"),
             "expected a positive number for 'vehicle.mass_kg'");
   one_error(mutate("  period_ms: 10                 #", "  period_ms: 0                 #"),
-            "expected a positive number for 'tick.period_ms'");
+            "expected a number in [0.5, 1000] for 'tick.period_ms', got 0");
   one_error(mutate("    period_ms: 10\n", "    period_ms: 0\n"),
             "expected a positive number for 'inputs.brake_switch.period_ms'");
   one_error(mutate("  reduction_efficiency: 0.9", "  reduction_efficiency: 1.5"),
@@ -161,6 +201,64 @@ TEST_CASE("nonsensical parameters are refused", "[config]") {
             "must not be shorter than its period");
   one_error(mutate("    hysteresis_rpm: 1.0", "    hysteresis_rpm: 6.0"), "must be below");
   one_error(mutate("  mass_kg: 2949", "  mass_kg: .nan"), "expected a finite number");
+}
+
+TEST_CASE("numbers have upper bounds as well as lower ones", "[config]") {
+  const std::string tick = "  period_ms: 10                 #";
+  // 1e12 ms would give no tick at all over a log; 0.4 ms is faster than the loop can run.
+  auto t = mutate(tick, "  period_ms: 1e12                 #");
+  auto e = one_error(t, "expected a number in [0.5, 1000] for 'tick.period_ms', got 1e12");
+  CHECK(e.line == line_of(t, "  period_ms: 1e12"));
+  CHECK(e.column == 14);
+  one_error(mutate(tick, "  period_ms: 0.4                 #"),
+            "expected a number in [0.5, 1000] for 'tick.period_ms', got 0.4");
+  for (const char* edge : {"0.5", "1000"}) {
+    const auto res = load_config_text(mutate(tick, std::string("  period_ms: ") + edge + " #"),
+                                      kExample);
+    for (const auto& err : res.errors) UNSCOPED_INFO(err.to_string());
+    CHECK(res.ok());
+  }
+  one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: 1e308"),
+            "expected a number in (0, 100] for 'estimators.ekf_ui.process_sd_v_mps', got 1e308");
+  // Below the lower end the words stay those of the sign.
+  one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: -1"),
+            "expected a positive number for 'estimators.ekf_ui.process_sd_v_mps', got -1");
+  one_error(mutate("  mass_kg: 2949", "  mass_kg: 2949e3"),
+            "expected a number in (0, 100000] for 'vehicle.mass_kg', got 2949e3");
+  one_error(mutate("  front_inertia_kgm2: 1.6", "  front_inertia_kgm2: 1.6e4"),
+            "expected a number in (0, 1000] for 'vehicle.front_inertia_kgm2'");
+  one_error(mutate("  undeformed_radius_front_m: 0.407", "  undeformed_radius_front_m: 407"),
+            "expected a number in (0, 5] for 'tires.undeformed_radius_front_m', got 407");
+  one_error(mutate("    timeout_ms: 100\n", "    timeout_ms: 1e9\n"),
+            "expected a number in (0, 600000] for 'inputs.brake_switch.timeout_ms'");
+  one_error(mutate("    initial_torque_nm: 0.0", "    initial_torque_nm: -1e6"),
+            "expected a number in [-100000, 100000] for 'estimators.ekf_ui.initial_torque_nm'");
+  one_error(mutate("      slip_min_rpm: -5 ", "      slip_min_rpm: -5e5 "),
+            "expected a number in [-100000, 100000] for "
+            "'estimators.touchpoint.trigger.slip_min_rpm'");
+  one_error(mutate("  gear_ratios: [4.70,", "  gear_ratios: [470,"),
+            "expected a gear ratio in (0, 100]");
+  one_error(mutate("      nodes_rpm: [0, 5, 10, 15]", "      nodes_rpm: [0, 5, 10, 1e6]"),
+            "strictly increasing numbers in [0, 100000]");
+  one_error(example_text() + "\nlive:\n  state_save_period_s: 1e7\n",
+            "expected a number in (0, 86400] for 'live.state_save_period_s'");
+}
+
+TEST_CASE("NaN and infinities are refused by every number key", "[config]") {
+  for (const char* value : {".nan", ".inf", "-.inf", ".NaN", "+.Inf"}) {
+    INFO(value);
+    const std::string v(value);
+    one_error(mutate("  mass_kg: 2949", "  mass_kg: " + v),
+              "expected a finite number for 'vehicle.mass_kg'");
+    one_error(mutate("    on_mps2: 0.15", "    on_mps2: " + v),
+              "expected a finite number for 'estimators.acceleration_phase.on_mps2'");
+    one_error(mutate("  period_ms: 10                 #", "  period_ms: " + v + " #"),
+              "expected a finite number for 'tick.period_ms'");
+    one_error(mutate("    n_f1_s4_per_m: ", "    n_f1_s4_per_m: " + v + " #"),
+              "expected a finite number for 'estimators.radius_compensation.n_f1_s4_per_m'");
+    one_error(mutate("  gear_ratios: [4.70,", "  gear_ratios: [" + v + ","),
+              "expected a gear ratio in (0, 100]");
+  }
 }
 
 TEST_CASE("units are checked against the role's dimension", "[config]") {
@@ -194,8 +292,210 @@ TEST_CASE("YAML syntax errors carry their position", "[config]") {
   REQUIRE(res.errors.front().to_string().find("expected valid YAML") != std::string::npos);
 }
 
+TEST_CASE("nesting too deep for the parser is one error at its position", "[config]") {
+  const std::string t = example_text() + "deep: " + std::string(3000, '[') +
+                        std::string(3000, ']') + "\n";
+  const auto e = one_error(t, "expected valid YAML: nested too deeply");
+  CHECK(e.line == line_of(t, "deep: "));
+  // Nesting within the parser's limit reaches the loader, which names the key.
+  one_error(example_text() + "deep: " + std::string(300, '[') + std::string(300, ']') + "\n",
+            "unknown key 'deep' in 'configuration'");
+}
+
 TEST_CASE("a missing DBC file and DBC errors are reported", "[config]") {
   one_error(mutate("dbc: example_4wd.dbc", "dbc: nowhere.dbc"), "cannot read DBC file");
+}
+
+TEST_CASE("a configuration is read only from a regular file of at most 1 MiB", "[config]") {
+  const TempDir tmp;
+  const auto only_error = [](const std::string& path) {
+    const auto res = load_config(path);
+    for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+    REQUIRE(res.errors.size() == 1);
+    return res.errors.front().to_string();
+  };
+  CHECK(only_error(tmp.path()) == tmp.path() + ": is a directory, expected a regular file");
+  CHECK(only_error("/dev/zero") == "/dev/zero: is a character device, expected a regular file");
+  const std::string fifo = tmp.path() + "/fifo.yaml";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK(only_error(fifo) == fifo + ": is a fifo, expected a regular file");
+  const std::string big = tmp.sparse("big.yaml", (1u << 20) + 1);
+  CHECK(only_error(big) ==
+        big + ": is 1048577 bytes, above the 1 MiB limit for a configuration file");
+  // 1 MiB exactly is within the limit.
+  std::string text = replace_in(example_text(), "dbc: example_4wd.dbc", "dbc: " + kExampleDbc);
+  text += "#" + std::string((1u << 20) - text.size() - 2, '-') + "\n";
+  REQUIRE(text.size() == 1u << 20);
+  const auto fits = load_config(tmp.write("fits.yaml", text));
+  for (const auto& e : fits.errors) UNSCOPED_INFO(e.to_string());
+  CHECK(fits.ok());
+  // Text already in memory obeys the same limit.
+  const auto res = load_config_text(text + "#\n", kExample);
+  REQUIRE(res.errors.size() == 1);
+  CHECK(res.errors.front().message ==
+        "is 1048578 bytes, above the 1 MiB limit for a configuration file");
+}
+
+TEST_CASE("the size limit holds while reading, not only by the file's stated size", "[config]") {
+  using tcestd::config::FileText;
+  using tcestd::config::read_regular_file;
+  // Files of /proc state a size of 0 and yet have contents: what is read counts.
+  const FileText whole = read_regular_file("/proc/self/status", tcestd::config::kMaxConfigBytes);
+  REQUIRE(whole.ok());
+  REQUIRE(whole.text.size() > 64);
+  const FileText cut = read_regular_file("/proc/self/status", 64);
+  CHECK(cut.outcome == FileText::Outcome::kTooLarge);
+  CHECK(cut.why == "grows beyond the 64 bytes limit while being read");
+  CHECK(cut.text.empty());
+  const FileText missing = read_regular_file("/nonexistent/x.yaml", 64);
+  CHECK(missing.outcome == FileText::Outcome::kCannotOpen);
+  CHECK(missing.why == "No such file or directory");
+}
+
+TEST_CASE("a DBC path that is not a regular file of at most 32 MiB is one error", "[config]") {
+  const TempDir tmp;
+  const std::string dbc_line = "dbc: example_4wd.dbc";
+  const auto check = [&](const std::string& path, const std::string& what) {
+    const std::string t = mutate(dbc_line, "dbc: " + path);
+    // One error at the configuration line that names the file, and no "message not found"
+    // for each input that names a message of it.
+    const auto e = one_error(t, "DBC file '" + path + "' " + what);
+    CHECK(e.line == line_of(t, "dbc: " + path));
+    CHECK(e.column == 6);
+  };
+  check("/dev/zero", "is a character device, expected a regular file");
+  check(tmp.path(), "is a directory, expected a regular file");
+  const std::string fifo = tmp.path() + "/fifo.dbc";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  check(fifo, "is a fifo, expected a regular file");
+  check(tmp.sparse("big.dbc", (std::uintmax_t{32} << 20) + 1),
+        "is 33554433 bytes, above the 32 MiB limit");
+  // The limit is forty times the largest real DBC file known (0.8 MB): a DBC of 32 MiB exactly
+  // is read. A copy of the example padded with a comment reaches it.
+  std::ifstream f(kExampleDbc, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  std::string dbc = s.str();
+  dbc += "\nCM_ \"" + std::string((std::size_t{32} << 20) - dbc.size() - 9, 'x') + "\";\n";
+  REQUIRE(dbc.size() == std::size_t{32} << 20);
+  const std::string full = tmp.write("full.dbc", dbc);
+  const auto res = load_config_text(mutate(dbc_line, "dbc: " + full), kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  CHECK(res.ok());
+}
+
+TEST_CASE("a key given twice in one mapping is refused with both positions", "[config]") {
+  // yaml-cpp keeps both and a lookup finds the first: the -5 would be silently lost.
+  std::string t = mutate("  mass_kg: 2949", "  mass_kg: 2949\n  mass_kg: -5");
+  const int first = line_of(t, "  mass_kg: 2949");
+  auto e = one_error(t, "duplicate key 'mass_kg' in 'vehicle' (first at line " +
+                            std::to_string(first) + ", column 3)");
+  CHECK(e.line == first + 1);
+  CHECK(e.column == 3);
+  CHECK(e.to_string() == kExample + ":" + std::to_string(first + 1) +
+                             ":3: duplicate key 'mass_kg' in 'vehicle' (first at line " +
+                             std::to_string(first) + ", column 3)");
+  // At the top, in a flow mapping, and deeper.
+  t = example_text() + "tick:\n  period_ms: 20\n";
+  e = one_error(t, "duplicate key 'tick' in 'configuration' (first at line " +
+                       std::to_string(line_of(t, "tick:")) + ", column 1)");
+  CHECK(e.line == line_of(t, "  period_ms: 20") - 1);
+  one_error(mutate("{message: WHEEL_SPEEDS, signal: WHL_SPD_FL}",
+                   "{message: WHEEL_SPEEDS, signal: WHL_SPD_FL, signal: WHL_SPD_FR}"),
+            "duplicate key 'signal' in 'inputs.wheel_speed_fl' (first at line");
+  one_error(mutate("    max_gap_s: 0.1", "    max_gap_s: 0.1\n    max_gap_s: 0.2"),
+            "duplicate key 'max_gap_s' in 'estimators.ekf_ui'");
+}
+
+TEST_CASE("ten thousand duplicate keys are counted, the first twenty listed", "[config]") {
+  std::string t = example_text() + "live:\n";
+  const int first = static_cast<int>(std::count(t.begin(), t.end(), '\n')) + 1;
+  for (int i = 0; i <= 10'000; ++i) t += "  lock_memory: true\n";
+  const auto res = load_config_text(t, kExample);
+  REQUIRE(res.errors.size() == 21);
+  for (int i = 0; i < 20; ++i) {
+    INFO(res.errors[i].to_string());
+    CHECK(res.errors[i].line == first + 1 + i);
+    CHECK(res.errors[i].message == "duplicate key 'lock_memory' in 'live' (first at line " +
+                                       std::to_string(first) + ", column 3)");
+  }
+  CHECK(res.errors[20].line == first + 21);
+  CHECK(res.errors[20].message ==
+        "and 9980 more duplicate keys from here on (the first 20 are listed)");
+}
+
+TEST_CASE("duplicates are found once through aliases, and aliases do not multiply the walk",
+          "[config]") {
+  // Nine levels of ten aliases each: 10^9 paths to a naive walk of the tree, ten nodes a level
+  // to a walk that visits each node once.
+  std::string t = example_text() + "laughs:\n  - &l0 {k: 1, k: 2}\n";
+  for (int level = 1; level <= 9; ++level) {
+    t += "  - &l" + std::to_string(level) + " [";
+    for (int i = 0; i < 10; ++i) t += (i ? ", *l" : "*l") + std::to_string(level - 1);
+    t += "]\n";
+  }
+  const auto res = load_config_text(t, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.errors.size() == 2);
+  CHECK(res.errors[0].message == "duplicate key 'k' in 'laughs[0]' (first at line " +
+                                     std::to_string(line_of(t, "{k: 1")) + ", column 10)");
+  CHECK(res.errors[1].message.find("unknown key 'laughs'") == 0);
+}
+
+TEST_CASE("an input or trigger naming a DBC message above 0x7FF without the flag is refused",
+          "[config]") {
+  // The DBC reader keeps such ids as written (real files have them); no frame carries one.
+  const TempDir tmp;
+  std::ifstream f(kExampleDbc, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  std::string dbc = replace_in(s.str(), "BO_ 176 WHEEL_SPEEDS", "BO_ 1073741999 WHEEL_SPEEDS");
+  dbc = replace_in(dbc, "BO_ 176 10;", "BO_ 1073741999 10;");
+  const std::string path = tmp.write("gateway.dbc", dbc);
+  std::string t = mutate("dbc: example_4wd.dbc", "dbc: " + path);
+  t = replace_in(t, "  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS}");
+  const auto res = load_config_text(t, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.errors.size() == 5);  // the trigger and the four wheel speeds
+  CHECK(res.errors[0].line == line_of(t, "  trigger: {message: WHEEL_SPEEDS}"));
+  CHECK(res.errors[1].line == line_of(t, "  wheel_speed_fl:"));
+  for (const auto& e : res.errors)
+    CHECK(e.message == "message 'WHEEL_SPEEDS' (DBC line 13) has id 1073741999 (0x400000AF) "
+                       "without the extended flag (bit 31): expected at most 0x7FF for a "
+                       "standard frame");
+}
+
+TEST_CASE("interface names follow the kernel's rule and are listed once", "[config]") {
+  const std::string rule =
+      "expected an interface name of 1 to 15 bytes, not '.' or '..', without '/', ':' or "
+      "whitespace, for ";
+  for (const std::string bad : {"../etc", "\"can 0\"", "can0123456789abc", "\".\"", "\"..\"",
+                                "\"can0:1\"", "\"\"", "\"can\\t0\"", "\"can\\00\""}) {
+    INFO(bad);
+    const std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0, " + bad + "]");
+    const auto e = one_error(t, rule + "'can.interfaces[1]'");
+    CHECK(e.line == line_of(t, "  interfaces: [can0, "));
+    CHECK(e.column == 22);
+    const std::string o = mutate("  interface: can0", "  interface: " + bad);
+    CHECK(one_error(o, rule + "'outputs.interface'").line == line_of(o, "  interface: " + bad));
+  }
+  one_error(mutate("  interfaces: [can0]", "  interfaces: [can0, [can1]]"),
+            rule + "'can.interfaces[1]'");
+  CHECK(one_error(mutate("  interfaces: [can0]", "  interfaces: [../etc]"), "got '../etc'")
+            .column == 16);
+  // 15 bytes, and every other byte the kernel allows.
+  const auto ok = load_config_text(
+      mutate("  interfaces: [can0]", "  interfaces: [can0, can0123456789ab, vcan-x_1.2, \"c@n#\"]"),
+      kExample);
+  for (const auto& e : ok.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(ok.ok());
+  CHECK(ok.config.interfaces ==
+        std::vector<std::string>{"can0", "can0123456789ab", "vcan-x_1.2", "c@n#"});
+  const std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0, can1, can0]");
+  const auto e = one_error(t, "interface 'can0' is listed twice in 'can.interfaces' (first at "
+                              "line " +
+                                  std::to_string(line_of(t, "  interfaces:")) + ", column 16)");
+  CHECK(e.column == 28);
 }
 
 TEST_CASE("output identifiers must not collide with inputs", "[config]") {
