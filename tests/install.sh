@@ -22,6 +22,14 @@ if [ "$prefix" = /usr ]; then
 fi
 unit=$stage$unitdir/tcestd@.service
 grep -q "^ExecStart=$prefix/bin/tcestd run -c $conf/%i.yaml$" "$unit" || fail "ExecStart: $(grep ExecStart "$unit")"
+# The bounds on what the daemon may take (docs/live.md, systemd): private mounts, memory and
+# tasks, and locked memory finite (mlockall of the whole process, MCL_FUTURE included).
+for key in '^PrivateMounts=yes$' '^MemoryMax=[0-9]+[KMG]?$' '^MemorySwapMax=0$' '^TasksMax=[0-9]+$' \
+           '^LimitMEMLOCK=[0-9]+[KMG]?$'; do
+  grep -qE "$key" "$unit" || fail "unit: no line matching $key"
+done
+grep -qE '^SystemCallFilter=.*mlockall' "$unit" && grep -qE '^SystemCallFilter=.*sched_setscheduler' "$unit" ||
+  fail "unit: the filter must allow mlockall and sched_setscheduler (live.lock_memory, live.realtime_priority)"
 # The installed example configuration loads from where it was installed.
 "$stage$prefix/bin/tcestd" check-config "$stage$conf/example_4wd.yaml" >/dev/null || fail "installed example config"
 if command -v systemd-analyze >/dev/null; then
