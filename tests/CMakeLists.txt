@@ -58,7 +58,7 @@ add_test(NAME tcsim_readback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/readback.
 # build tree visible through 9p (tests/vm/vm-run). Serialised among themselves: each guest
 # takes a whole host core. Not in sanitizer builds (scripts/test runs them once, plainly).
 if(NOT TCESTD_SANITIZE)
-  foreach(scenario equals_replay faults flood lifecycle state control)
+  foreach(scenario equals_replay faults flood lifecycle state control unit)
     add_test(NAME vm_${scenario}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/scenario ${scenario} ${PROJECT_BINARY_DIR}
                      ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@ Output frames are decoded by the layout of daemon/src/output_frames.cpp (base_id
 """
 import os
 import re
+import shutil
 import subprocess
 import sys
 
@@ -63,8 +64,13 @@ def between(fs, fid, t0, t1):
     return [f for f in fs if f[1] == fid and t0 <= f[0] < t1]
 
 
-def equals_replay(run, build, src, drive=None, per_tick=6):
-    """Every frame tcestd run sent equals what tcestd replay writes for the same drive."""
+def equals_replay(run, build, src, drive=None, per_tick=6, state=None, mask_learned=False):
+    """Every frame tcestd run sent equals what tcestd replay writes for the same drive.
+
+    state: a learned-state file the live daemon started from (replay loads a copy of it);
+    mask_learned: TcLearnedState (BUS frame byte 0, high nibble) not compared, for a live
+    daemon that started with an empty state directory ("defaulted") where replay without a
+    file says "none"."""
     drive = drive or os.path.join(src, "tests/data/golden/short.log")
     cfg = os.path.join(run, "cfg.yaml")
     host_cfg = os.path.join(run, "replay.yaml")
@@ -74,8 +80,12 @@ def equals_replay(run, build, src, drive=None, per_tick=6):
         f.write(body.replace("dbc: example_4wd.dbc",
                              "dbc: " + os.path.join(src, "config/examples/example_4wd.dbc")))
     replay_log = os.path.join(run, "replay.log")
+    extra = []
+    if state:
+        extra = ["--state", os.path.join(run, "replay.state")]
+        shutil.copyfile(state, extra[1])
     subprocess.run([os.path.join(build, "daemon/tcestd"), "replay", drive, "-c", host_cfg,
-                    "--quiet", "--out", replay_log], check=True)
+                    "--quiet", "--out", replay_log] + extra, check=True)
     live = [line.split()[2] for line in open(os.path.join(run, "live.log")) if line.startswith("(")]
     ref = [line.split()[2] for line in open(replay_log) if line.startswith("(")]
     err = text(run, "daemon.err")
@@ -90,7 +100,9 @@ def equals_replay(run, build, src, drive=None, per_tick=6):
     # live loop's timer missed, a measurement of the loop that replay does not have (it
     # publishes 0). Every other byte of every frame must be equal.
     def masked(f):
-        return f[:4 + 12] + "????" if f.startswith("6A4#") else f
+        if not f.startswith("6A4#"):
+            return f
+        return ("?" + f[5:4 + 12] if mask_learned else f[4:4 + 12]).join(["6A4#", "????"])
 
     overruns = [int(f[4 + 14:4 + 16] + f[4 + 12:4 + 14], 16) for f in live if f.startswith("6A4#")]
     print(f"TcOverruns live: up to {max(overruns) if overruns else 0} (replay: 0); not compared")
@@ -349,10 +361,105 @@ def state(run, build, src):
           "no temporary or moved-aside file left in the state directory")
 
 
+def props(run, name):
+    """KEY=VALUE lines of `systemctl show` (or /proc) written by the guest, as a dict."""
+    out = {}
+    for line in text(run, name).splitlines():
+        k, sep, v = line.partition("=")
+        if sep:
+            out[k] = v
+    return out
+
+
+def unit(run, build, src):
+    show = props(run, "unit-show.txt")
+    if show.get("SystemCallErrorNumber") == "2147483646":  # systemd's value for "kill"
+        show["SystemCallErrorNumber"] = "kill"
+    print("unit: " + ", ".join(f"{k}={v}" for k, v in sorted(show.items()) if k != "SystemCallFilter"))
+    check(show.get("PrivateMounts") == "yes" and show.get("MemorySwapMax") == "0" and
+          all(show.get(k, "infinity").isdigit() for k in ("MemoryMax", "TasksMax", "LimitMEMLOCK")),
+          "the installed unit: private mounts, no swap, finite memory, tasks and locked memory")
+    check(show.get("SystemCallErrorNumber") == "kill", "a refused call kills the daemon")
+    allowed = set(show.get("SystemCallFilter", "").split())
+    print(f"unit: {len(allowed)} system calls allowed")
+    check({"mlockall", "sched_setscheduler"} <= allowed,
+          "the filter allows the real-time calls the daemon makes (mlockall, sched_setscheduler)")
+    check(not allowed & {"setpriority", "sched_setattr", "mlock", "munlockall", "ioprio_set",
+                         "io_uring_setup", "keyctl", "mount", "reboot", "ptrace", "setuid"},
+          "the filter refuses what the daemon never calls (@resources and @memlock besides those, "
+          "@aio, @keyring, @mount, @reboot, @debug, @setuid)")
+    for name, rt in (("rt-off", False), ("rt-on", True)):
+        d = os.path.join(run, name)
+        print(f"--- {name}: {text(d, 'times').strip()}")
+        err = text(d, "daemon.err")
+        proc = text(d, "proc.txt")
+        print(proc.rstrip())
+        after = props(d, "after-drive.txt")
+        stop = props(d, "after-stop.txt")
+        print(f"after the drive: {after}; after the stop: {stop}")
+        check("ready: " in err, f"{name}: the unit reached READY (systemctl start returned)")
+        check(re.search(r"^Seccomp:\s*2$", proc, re.M) is not None and
+              re.search(r"^NoNewPrivs:\s*1$", proc, re.M) is not None,
+              f"{name}: the process runs under the unit's seccomp filter, no new privileges")
+        uid = re.search(r"^Uid:\s*(\d+)", proc, re.M)
+        check(uid is not None and int(uid.group(1)) >= 61184, f"{name}: a dynamic user")
+        if rt:
+            check("SCHED_FIFO priority 10" in err and "mlockall:" not in err and "SCHED_FIFO 10:" not in err,
+                  f"{name}: mlockall and SCHED_FIFO 10 applied under the filter")
+            check("SCHED_FIFO" in proc and re.search(r"^VmLck:\s*[1-9]", proc, re.M) is not None,
+                  f"{name}: the kernel says SCHED_FIFO and locked memory")
+        else:
+            check("SCHED_FIFO" not in err and "SCHED_OTHER" in proc and
+                  re.search(r"^VmLck:\s*0 kB", proc, re.M) is not None,
+                  f"{name}: normal scheduling, nothing locked")
+        check(after.get("ActiveState") == "active" and after.get("NRestarts") == "0",
+              f"{name}: active after the drive, never restarted")
+        # rt-off starts with an empty state directory, rt-on from the file rt-off saved.
+        live = equals_replay(d, build, src, state=os.path.join(run, "rt-off", "learned.state") if rt else None,
+                             mask_learned=not rt)
+        learned = {bus(bytes.fromhex(f[4:]))["learned"] for f in live if f.startswith("6A4#")}
+        check(learned == ({1} if rt else {2}),
+              f"{name}: every BUS frame says {'restored (1)' if rt else 'defaulted (2)'}: {sorted(learned)}")
+        check(text(d, "after-reload.txt").strip() == "active" and
+              "reloading: restarting the loop" in err and err.count("ready: ") >= 2,
+              f"{name}: systemctl reload restarts the loop, READY again")
+        check(stop.get("ActiveState") == "inactive" and stop.get("Result") == "success" and
+              stop.get("ExecMainStatus") == "0", f"{name}: a clean stop (exit 0)")
+        check(re.search(r"learned state: .*saved \(sequence \d+", err) is not None and
+              os.path.exists(os.path.join(d, "learned.state")),
+              f"{name}: the stop saved the learned state in the StateDirectory")
+    check("learned state: restored" in text(os.path.join(run, "rt-on"), "daemon.err"),
+          "rt-on: the state rt-off saved is restored")
+    for name, call in (("deny-mlockall", "mlockall"), ("deny-sched", "sched_setscheduler")):
+        d = os.path.join(run, name)
+        res = props(d, "after-start.txt")
+        print(f"--- {name}: start {text(d, 'start').strip()}; {res}")
+        check(call not in props(d, "filter.txt").get("SystemCallFilter", "").split(),
+              f"{name}: the drop-in takes {call} out of the filter")
+        err = text(d, "daemon.err")
+        check(text(d, "start").strip() == "failed" and res.get("Result") == "signal" and
+              res.get("ExecMainStatus") == "31" and "status=31/SYS" in err and "ready: " not in err,
+              f"{name}: with real time on the start fails, the daemon killed by SIGSYS before READY")
+    seen = {}
+    for name in ("strace-off", "strace-on"):
+        calls = set()
+        for line in text(os.path.join(run, name), "strace.txt").splitlines():
+            f = line.split()
+            if len(f) >= 5 and f[-1] not in ("syscall", "total") and f[0][0].isdigit():
+                calls.add(f[-1])
+        seen[name] = calls
+        print(f"--- {name}: {len(calls)} calls: {' '.join(sorted(calls))}")
+        check(len(calls) > 10, f"{name}: strace counted the daemon's calls")
+    print(f"only with real time on: {' '.join(sorted(seen['strace-on'] - seen['strace-off']))}")
+    missing = sorted((seen["strace-off"] | seen["strace-on"]) - allowed)
+    print(f"called but not in the unit's filter: {' '.join(missing) or 'none'}")
+    check(not missing, "every call the daemon made (real time off and on) is in the unit's filter")
+
+
 def main():
     name, run, build, src = (sys.argv[1], *map(os.path.abspath, sys.argv[2:5]))
     {"equals_replay": equals_replay, "faults": faults, "flood": flood,
-     "lifecycle": lifecycle, "state": state, "control": control}[name](run, build, src)
+     "lifecycle": lifecycle, "state": state, "control": control, "unit": unit}[name](run, build, src)
     if failures:
         print(f"{name}: {len(failures)} check(s) failed")
         sys.exit(1)
