@@ -357,7 +357,7 @@ bool Live::start(int sigfd, std::string& why) {
   // Real time after init, from configuration (chrony's order): a failure is reported and
   // the daemon runs on without it rather than not at all.
   if (cfg_.live.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    log_line(kWarn, "mlockall: %s (LimitMEMLOCK=infinity in the unit allows it)",
+    log_line(kWarn, "mlockall: %s (the unit's LimitMEMLOCK= must cover the process)",
              std::strerror(errno));
   if (cfg_.live.realtime_priority > 0) {
     sched_param sp{};
