@@ -117,10 +117,11 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
         "{}, SE {:.2g}, residual {:.3g} N m RMS\n"
         "# k_c c_f = {:.6g} N m/m, d = {:.6g} N m (load at x_c0 SE {:.2g} N m): bench touchpoint "
         "{:.4f} mm by (2.16)\n",
-        std::isfinite(opt.operating_theta2_rad)
-            ? std::string()
-            : fmt::format("  operating_cam_rad: {:.4f}  # median cam angle of the bench samples\n",
-                          r.operating_theta2_rad),
+        // Always written: K is the tangent at this angle (2.16), and a fragment applied
+        // without it would leave the estimator on another tangent.
+        fmt::format("  operating_cam_rad: {:.4f}  # {}\n", r.operating_theta2_rad,
+                    std::isfinite(opt.operating_theta2_rad) ? "given by --at-cam-rad"
+                                                            : "median cam angle of the bench samples"),
         r.k_nm_per_rad, r.samples, r.theta2_min_rad, r.theta2_max_rad, how, r.k_se, r.rms_nm,
         r.load_per_ball_nm_per_m, r.d_nm, r.d_se, r.touchpoint_m * 1e3);
   } else {

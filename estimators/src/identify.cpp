@@ -19,7 +19,7 @@ void ActuatorIdentifier::reset() {
   have_prev_ = false;
   theta1_prev_ = w_ = w_prev_ = current_a_ = u_prev_ = held_s_ = 0.0;
   n_ = sb_ = sbb_ = sb3_ = sb4_ = sy_ = sby_ = sbby_ = syy_ = 0.0;
-  hist_.fill(0);
+  theta2_median_.reset();
   th2_lo_ = 1e300;
   th2_hi_ = -1e300;
 }
@@ -80,7 +80,7 @@ void ActuatorIdentifier::step(const ActuatorIdentifyInput& in) {
   sby_ += b * y_free;
   sbby_ += b * b * y_free;
   syy_ += y_free * y_free;
-  ++hist_[static_cast<std::size_t>(std::clamp(theta2 * 1e3, 0.0, kBins - 1.0))];
+  theta2_median_.add(theta2);
   th2_lo_ = std::min(th2_lo_, theta2);
   th2_hi_ = std::max(th2_hi_, theta2);
 }
@@ -93,14 +93,7 @@ ActuatorIdentifyResult ActuatorIdentifier::result(std::uint64_t min_samples, dou
   if (n_ < 4.0) return r;
   r.theta2_min_rad = th2_lo_;
   r.theta2_max_rad = th2_hi_;
-  std::uint64_t below = 0;
-  for (int i = 0; i < kBins; ++i) {
-    below += hist_[static_cast<std::size_t>(i)];
-    if (2 * below >= r.samples) {
-      r.median_theta2_rad = (i + 0.5) * 1e-3;
-      break;
-    }
-  }
+  r.median_theta2_rad = theta2_median_.median();
   const double th_op =
       std::isfinite(operating_theta2_rad) ? operating_theta2_rad : r.median_theta2_rad;
   r.operating_theta2_rad = th_op;

@@ -75,4 +75,17 @@ for x, y in zip(a, h):
         n += 1
 assert n > 1000, n
 PY
-echo "calibrate 4wd: fitted on $ticks ticks; cruise refused; references are not inputs"
+
+# calibrate-actuator on the bench drive: the fragment names the angle K is the tangent at,
+# whether it is the samples' median or given by --at-cam-rad, so that applied as it is the
+# estimator uses the same tangent; and the fragment loads.
+"$tcsim" --scenario actuator-bench --seed 1 --config "$cfg" --out "$work/bench.log" --truth "$work/bench.csv" >/dev/null
+"$tcestd" calibrate-actuator "$work/bench.log" -c "$cfg" -o "$work/act.yaml"
+grep -qE "^  operating_cam_rad: [0-9.]+  # median cam angle of the bench samples" "$work/act.yaml" || { cat "$work/act.yaml"; exit 1; }
+"$tcestd" calibrate-actuator "$work/bench.log" -c "$cfg" --at-cam-rad 0.8 -o "$work/act08.yaml"
+grep -q "^  operating_cam_rad: 0.8000  # given by --at-cam-rad" "$work/act08.yaml" || { cat "$work/act08.yaml"; exit 1; }
+python3 "$src/tools/apply-fragment" "$cfg" "$work/act08.yaml" "$work/act08-cfg.yaml" >/dev/null
+grep -q "operating_cam_rad: 0.8" "$work/act08-cfg.yaml" || { echo "fragment not applied"; exit 1; }
+cp "$src/config/examples/example_4wd.dbc" "$work/"
+"$tcestd" check-config "$work/act08-cfg.yaml" >/dev/null
+echo "calibrate 4wd: fitted on $ticks ticks; cruise refused; references are not inputs; actuator fragment names its angle"

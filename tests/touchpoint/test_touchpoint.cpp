@@ -1,17 +1,20 @@
 // Touchpoint estimators (Ch. 2-3 and the direct baseline) on analytic cases.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "sim_actuator.hpp"
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 #include "tcestd/estimators/touchpoint/direct.hpp"
 #include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/median_histogram.hpp"
 #include "tcestd/estimators/touchpoint/identify.hpp"
 #include "tcestd/estimators/touchpoint/trigger.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
@@ -726,6 +729,72 @@ TEST_CASE("K and d identified from a back-driven actuator whose K is not the geo
   ActuatorIdentifier few(ip);
   for (int k = 0; k < 50; ++k) few.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
   CHECK_FALSE(few.result().ok);
+}
+
+TEST_CASE("the bench fit's median cam angle holds for a cam working above 2 rad",
+          "[touchpoint][identify][cam]") {
+  // The affine cam of the back-driven test shifted by 2.5 rad (b_cam = -k_cam 2.5): the same
+  // mechanics, every sample above 2 rad. K, d, the touchpoint and the median must be those
+  // of the unshifted cam, with the median 2.5 rad higher.
+  auto bench = [](double shift_rad, ActuatorIdentifyResult& out) {
+    ActuatorParams truth;
+    truth.load_stiffness_nm_per_rad = 0.058;
+    truth.cam_intercept_m = -truth.cam_slope_m_per_rad * shift_rad;
+    SimActuator sim(truth, 1.60e-3);
+    sim.th = truth.reduction_ratio * shift_rad;
+    ActuatorIdentifyParams ip;
+    ip.actuator = truth;
+    ip.actuator.load_stiffness_nm_per_rad = 0.0;
+    ip.period_s = kT;
+    ActuatorIdentifier id(ip);
+    double u = 8.0;
+    for (int k = 0; k < 5000; ++k) {
+      if (k >= 300 && k < 3300) u -= 4.0 / 3000.0;
+      sim.advance(u, kT);
+      id.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
+    }
+    out = id.result();
+  };
+  ActuatorIdentifyResult base, high;
+  bench(0.0, base);
+  bench(2.5, high);
+  INFO("base cam " << base.theta2_min_rad << ".." << base.theta2_max_rad << ", high cam "
+                   << high.theta2_min_rad << ".." << high.theta2_max_rad);
+  REQUIRE(base.ok);
+  REQUIRE(high.ok);
+  CHECK(high.theta2_min_rad > 2.0);
+  CHECK(high.median_theta2_rad == Approx(base.median_theta2_rad + 2.5).margin(2e-3));
+  CHECK(high.median_theta2_rad >= high.theta2_min_rad - 1e-3);
+  CHECK(high.median_theta2_rad <= high.theta2_max_rad + 1e-3);
+  CHECK(high.k_nm_per_rad == Approx(base.k_nm_per_rad).epsilon(1e-3));
+  CHECK(high.touchpoint_m == Approx(base.touchpoint_m).margin(1e-7));
+}
+
+TEST_CASE("MedianHistogram: the median of any range, to one bin, in fixed memory",
+          "[touchpoint][identify]") {
+  MedianHistogram<64> h(1e-3);
+  CHECK(std::isnan(h.median()));
+  // Within the first span: exact to the initial bin.
+  for (int k = 0; k < 21; ++k) h.add(2.0 + 0.001 * k);
+  CHECK(h.median() == Approx(2.010).margin(1e-3));
+  CHECK(h.bin_width() == 1e-3);
+  // Far above and far below: the bins widen, the median stays within one bin of the truth.
+  MedianHistogram<64> w(1e-3);
+  std::vector<double> xs;
+  for (int k = 0; k < 1001; ++k) xs.push_back(-40.0 + 0.09 * ((k * 37) % 1001));
+  for (double x : xs) w.add(x);
+  std::sort(xs.begin(), xs.end());
+  const double truth = xs[500];
+  CHECK(w.count() == 1001);
+  CHECK(std::abs(w.median() - truth) <= w.bin_width());
+  CHECK(w.bin_width() <= 2.0 * (xs.back() - xs.front()) / 32.0);
+  // Non-finite samples are ignored; reset empties it.
+  w.add(std::nan(""));
+  CHECK(w.count() == 1001);
+  w.reset();
+  CHECK(w.count() == 0);
+  w.add(1e6);
+  CHECK(w.median() == Approx(1e6).margin(1e-3));
 }
 
 TEST_CASE("trigger: every Table 2.1 condition gates estimation", "[touchpoint][trigger]") {

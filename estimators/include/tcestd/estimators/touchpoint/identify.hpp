@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "tcestd/estimators/median_histogram.hpp"
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
 #include "tcestd/estimators/touchpoint/friction.hpp"
 
@@ -72,7 +73,7 @@ struct ActuatorIdentifyResult {
   /// (N m/m) k_c c_f: the load's slope against the ball position x_b(theta_2) of the cam
   /// (3.3); K = this times dx_b/dtheta_1 at the operating angle.
   double load_per_ball_nm_per_m = 0.0;
-  double median_theta2_rad = 0.0; ///< median cam angle of the samples (1 mrad bins)
+  double median_theta2_rad = 0.0; ///< median cam angle of the samples (to 1 mrad over 2 rad)
   double operating_theta2_rad = 0.0;  ///< the angle K and d are given at
 };
 
@@ -106,8 +107,9 @@ class ActuatorIdentifier {
   double n_ = 0.0, sb_ = 0.0, sbb_ = 0.0, sb3_ = 0.0, sb4_ = 0.0;
   double sy_ = 0.0, sby_ = 0.0, sbby_ = 0.0, syy_ = 0.0;
   double th2_lo_ = 0.0, th2_hi_ = 0.0;
-  static constexpr int kBins = 2000;  ///< 1 mrad bins of theta_2 over 0..2 rad, for the median
-  std::array<std::uint32_t, kBins> hist_{};
+  /// The samples' median cam angle: 1 mrad bins from the first sample, widened as the data
+  /// need (any working range, a cam above 2 rad included).
+  MedianHistogram<2048> theta2_median_{1e-3};
   Friction friction_;
 };
 
