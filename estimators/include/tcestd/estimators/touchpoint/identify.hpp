@@ -73,7 +73,7 @@ struct ActuatorIdentifyResult {
   /// (N m/m) k_c c_f: the load's slope against the ball position x_b(theta_2) of the cam
   /// (3.3); K = this times dx_b/dtheta_1 at the operating angle.
   double load_per_ball_nm_per_m = 0.0;
-  double median_theta2_rad = 0.0; ///< median cam angle of the samples (to 1 mrad over 2 rad)
+  double median_theta2_rad = 0.0; ///< median cam angle of the samples (to 1 mrad within 1 rad of the first)
   double operating_theta2_rad = 0.0;  ///< the angle K and d are given at
 };
 
