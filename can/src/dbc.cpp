@@ -129,9 +129,10 @@ struct Cursor {
   std::size_t line_start = 0;
 };
 
-// A CM_/BA_/VAL_ statement's target and payload, applied once all messages are known.
+// A CM_/BA_/VAL_/SG_MUL_VAL_/SIG_VALTYPE_ statement's target and payload, applied once all
+// messages are known.
 struct Reference {
-  enum class Kind { kComment, kCycleTime, kCheck, kValues };
+  enum class Kind { kComment, kCycleTime, kCheck, kValues, kMultiplexRanges, kValueType };
   Kind kind = Kind::kCheck;
   const char* statement = "";
   std::uint32_t raw_id = 0;
@@ -141,6 +142,11 @@ struct Reference {
   std::string text;
   int cycle_time_ms = 0;
   std::map<std::int64_t, std::string> values;
+  std::string_view multiplexor;  // SG_MUL_VAL_
+  Pos multiplexor_pos;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
+  std::uint64_t value_type = 0;  // SIG_VALTYPE_
+  Pos value_type_pos;
 };
 
 class Parser {
@@ -158,6 +164,8 @@ class Parser {
       skip_ws();
       if (eof()) break;
       error_recorded_ = false;
+      subject_.clear();
+      subject_id_.reset();
       statement_start_ = here();
       const std::string_view keyword = scan_ident();
       last_end_ = cur_;
@@ -166,6 +174,7 @@ class Parser {
       if (!statement(keyword)) resync();
     }
     resolve_references();
+    resolve_subjects();
     std::stable_sort(out_.errors.begin(), out_.errors.end(),
                      [](const DbcError& a, const DbcError& b) {
                        return a.line != b.line ? a.line < b.line : a.column < b.column;
@@ -209,9 +218,55 @@ class Parser {
 
   // ---- errors ----------------------------------------------------------------------------------
   bool fail(Pos p, std::string message) {
-    out_.errors.push_back(DbcError{p.line, p.column, std::move(message)});
+    notice(p, std::move(message));
     error_recorded_ = true;
     return false;
+  }
+  // A problem that leaves the statement readable: recorded with the message it concerns (by
+  // name, or by id until all BO_ lines are known), without stopping the statement.
+  void notice(Pos p, std::string message) {
+    DbcError& e = out_.errors.emplace_back(DbcError{p.line, p.column, std::move(message), {}});
+    if (!subject_.empty()) {
+      e.messages.emplace_back(subject_);
+    } else if (subject_id_) {
+      pending_subjects_.emplace_back(out_.errors.size() - 1, *subject_id_);
+    }
+  }
+  // A name outside the grammar's C identifiers that real files use: read as written.
+  void check_name(Pos p, std::string_view name) {
+    if (!name.empty() && is_digit(name.front()))
+      notice(p, "expected a name that begins with a letter or '_': '" + std::string(name) +
+                    "' begins with a digit (read as written)");
+  }
+  // The statement ends without its ';' when the next token is a statement keyword on a later
+  // line, or the end of the text: real files write CM_ and VAL_ so (docs/dbc.md).
+  bool end_statement(const char* statement) {
+    skip_ws();
+    if (peek() == ';') {
+      bump();
+      mark_end();
+      return true;
+    }
+    if (eof() || (here().line != last_end_.line && at_keyword())) {
+      notice({last_end_.line, static_cast<int>(last_end_.pos - last_end_.line_start) + 1},
+             std::string("expected ';' at the end of the ") + statement +
+                 " statement (read up to the end of its line)");
+      return true;
+    }
+    return expected(std::string("expected ';' after the ") + statement + " statement");
+  }
+  // Whether the line after the '\n' at the cursor starts (after blanks) with a keyword.
+  bool next_line_is_keyword() const {
+    std::size_t p = cur_.pos + 1;
+    while (p < text_.size() && is_blank(text_[p])) ++p;
+    std::size_t e = p;
+    while (e < text_.size() && is_ident_char(text_[e])) ++e;
+    return e > p && is_keyword(text_.substr(p, e - p));
+  }
+  bool at_keyword() const {
+    std::size_t e = cur_.pos;
+    while (e < text_.size() && is_ident_char(text_[e])) ++e;
+    return e > cur_.pos && is_keyword(text_.substr(cur_.pos, e - cur_.pos));
   }
   // The position of the next token; when it lies on a later line than the last token (a
   // forgotten ';'), the error belongs right after the last token instead.
@@ -274,6 +329,16 @@ class Parser {
     const std::string_view word = scan_ident();
     if (!word.empty()) mark_end();
     return word;
+  }
+  // A message or signal name: an identifier, or letters, digits and '_' that begin with a
+  // digit (check_name reports those where they are defined).
+  std::string_view name_token() {
+    skip_ws();
+    const std::size_t start = cur_.pos;
+    if (eof() || !is_ident_char(text_[start])) return {};
+    while (!eof() && is_ident_char(text_[cur_.pos])) ++cur_.pos;
+    mark_end();
+    return text_.substr(start, cur_.pos - start);
   }
 
   // Unsigned decimal integer up to `max`; the cursor stays put when there is none.
@@ -359,6 +424,18 @@ class Parser {
     return value;
   }
 
+  // A VAL_ value written as a real number with no fraction ("1.0"), as some files do.
+  std::optional<std::int64_t> read_integral_real(Pos p) {
+    const Cursor before = cur_;
+    const auto real = read_real();
+    if (!real || *real != std::floor(*real) || std::fabs(*real) > 9007199254740992.0) {
+      cur_ = before;
+      return std::nullopt;
+    }
+    notice(p, "expected an integer value in VAL_: a whole real number is read as that integer");
+    return static_cast<std::int64_t>(*real);
+  }
+
   // "..." with \" and \\ as escapes; may span lines. CRLF inside becomes LF.
   // Returns false without an error when there is no string here; records an error when the
   // string is not closed.
@@ -399,6 +476,8 @@ class Parser {
     if (keyword == "BA_") return parse_attribute();
     if (keyword == "VAL_") return parse_value_descriptions();
     if (keyword == "CM_") return parse_comment();
+    if (keyword == "SG_MUL_VAL_") return parse_multiplex_ranges();
+    if (keyword == "SIG_VALTYPE_") return parse_value_type();
     if (keyword == "VERSION") return parse_version();
     if (keyword == "NS_") return skip_new_symbols();
     if (keyword == "BS_") {
@@ -436,11 +515,18 @@ class Parser {
     return true;
   }
 
+  // The node list may go on over indented lines (tesla_can.dbc writes one node a line): the
+  // format separates tokens by any white space, and no statement starts indented.
   bool parse_nodes() {
     multiline_ = false;
     if (!expect_char(':', "expected ':' after BU_")) return false;
     while (true) {
       skip_blanks();
+      if (!eof() && peek() == '\n' && cur_.pos + 1 < text_.size() &&
+          is_blank(text_[cur_.pos + 1]) && !next_line_is_keyword()) {
+        bump();
+        continue;
+      }
       if (eof() || peek() == '\n') return true;
       const std::string_view node = ident();
       if (node.empty()) return expected("expected node name or end of line in BU_");
@@ -462,8 +548,12 @@ class Parser {
   }
 
   bool parse_message_rest(std::uint32_t raw, Pos id_pos) {
-    const std::string_view name = ident();
+    subject_id_ = raw;
+    const Pos name_pos = token_pos();
+    const std::string_view name = name_token();
     if (name.empty()) return expected("expected message name after message id");
+    subject_ = name;
+    check_name(name_pos, name);
     if (name == kIndependentSignals) {
       ignored_ids_.insert(raw);
       skip_to_eol();
@@ -485,6 +575,8 @@ class Parser {
     if (!inserted) {
       fail(id_pos, "duplicate message id " + std::to_string(raw) + " (first defined on line " +
                        std::to_string(out_.db.messages[it->second].line) + ")");
+      // Frames of this id are described twice: the problem concerns the first one too.
+      out_.errors.back().messages.push_back(out_.db.messages[it->second].name);
       return true;  // the line itself was read; its SG_ lines are skipped
     }
     DbcMessage& m = out_.db.messages.emplace_back();
@@ -527,17 +619,25 @@ class Parser {
       skip_to_eol();
       return true;
     }
+    subject_ = out_.db.messages[current_].name;
     DbcSignal s;
     s.line = statement_start_.line;
     const Pos name_pos = token_pos();
-    const std::string_view name = ident();
+    const std::string_view name = name_token();
     if (name.empty()) return expected("expected signal name after SG_");
+    check_name(name_pos, name);
     s.name = name;
     skip_ws();
     if (peek() != ':') {
       const Pos mux_pos = here();
       const std::string_view mux = ident();
-      if (mux.empty() || !parse_multiplex(mux, s)) {
+      if (mux == "m") {
+        // vw_pq.dbc writes its multiplexor so; the m<k> signals and SG_MUL_VAL_ lines name it.
+        s.is_multiplexor = true;
+        notice(mux_pos,
+               "expected 'M' for a multiplexor: a lowercase 'm' without a value is "
+               "read as 'M'");
+      } else if (mux.empty() || !parse_multiplex(mux, s)) {
         return fail(mux_pos,
                     "expected ':' or a multiplexer indicator (M, m<value>, m<value>M) after "
                     "signal name");
@@ -605,17 +705,17 @@ class Parser {
     const std::uint32_t raw = raw_id(m.id, m.extended);
     if (*length < 1 || *length > 64) {
       rejected_signals_.emplace(raw, s.name);
-      return note(length_pos, "expected signal length 1 to 64 bits");
+      return note(length_pos, "expected signal length 1 to 64 bits; '" + s.name + "' is dropped");
     }
     s.layout.length = static_cast<std::uint8_t>(*length);
     if (!std::isfinite(*factor) || *factor == 0.0) {
       rejected_signals_.emplace(raw, s.name);
-      return note(factor_pos, "expected a finite, non-zero factor");
+      return note(factor_pos, "expected a finite, non-zero factor; '" + s.name + "' is dropped");
     }
     if (const char* why = layout_error(s.layout, m.length)) {
       rejected_signals_.emplace(raw, s.name);
       return note(start_pos, "expected the signal's bits inside the " + std::to_string(m.length) +
-                                 "-byte message: " + why);
+                                 "-byte message: " + why + "; '" + s.name + "' is dropped");
     }
     if (const DbcSignal* first = m.find_signal(s.name)) {
       return note(name_pos, "duplicate signal name '" + s.name + "' in message '" + m.name +
@@ -631,9 +731,10 @@ class Parser {
     const auto id = read_uint(std::numeric_limits<std::uint32_t>::max());
     if (!id) return expected("expected message id after BO_/SG_");
     ref.raw_id = static_cast<std::uint32_t>(*id);
+    subject_id_ = ref.raw_id;
     if (!with_signal) return true;
     ref.signal_pos = token_pos();
-    ref.signal = ident();
+    ref.signal = name_token();
     if (ref.signal.empty()) return expected("expected signal name after message id");
     return true;
   }
@@ -658,7 +759,7 @@ class Parser {
       }
     }
     if (!read_string(ref.text)) return expected("expected comment string in quotes");
-    if (!expect_char(';', "expected ';' after comment")) return false;
+    if (!end_statement("CM_")) return false;
     if (has_target) refs_.push_back(std::move(ref));
     return true;
   }
@@ -719,22 +820,71 @@ class Parser {
     const auto id = read_uint(std::numeric_limits<std::uint32_t>::max());
     if (!id) return expected("expected message id or environment variable name after VAL_");
     ref.raw_id = static_cast<std::uint32_t>(*id);
+    subject_id_ = ref.raw_id;
     ref.signal_pos = token_pos();
-    ref.signal = ident();
+    ref.signal = name_token();
     if (ref.signal.empty()) return expected("expected signal name after message id");
     std::string description;
     while (true) {
       skip_ws();
-      if (peek() == ';') {
-        bump();
-        mark_end();
+      if (peek() == ';' || eof() || (here().line != last_end_.line && at_keyword())) {
+        if (!end_statement("VAL_")) return false;
         break;
       }
-      const auto value = read_int();
+      const Pos value_pos = here();
+      auto value = read_int();
+      if (!value) value = read_integral_real(value_pos);
       if (!value) return expected("expected integer value or ';' in VAL_");
       if (!read_string(description)) return expected("expected description in quotes after value");
       ref.values.insert_or_assign(*value, std::move(description));
     }
+    refs_.push_back(std::move(ref));
+    return true;
+  }
+
+  // SG_MUL_VAL_ <id> <signal> <multiplexor> <first>-<last>[, <first>-<last>]... ;
+  bool parse_multiplex_ranges() {
+    Reference ref;
+    ref.kind = Reference::Kind::kMultiplexRanges;
+    ref.statement = "SG_MUL_VAL_";
+    if (!read_target(ref, true)) return false;
+    ref.multiplexor_pos = token_pos();
+    ref.multiplexor = name_token();
+    if (ref.multiplexor.empty()) return expected("expected multiplexor signal name in SG_MUL_VAL_");
+    constexpr auto kMax = std::numeric_limits<std::uint32_t>::max();
+    while (true) {
+      const auto first = read_uint(kMax);
+      if (!first) return expected("expected a multiplexor value range <first>-<last>");
+      if (!expect_char('-', "expected '-' between the values of a range")) return false;
+      const Pos last_pos = token_pos();
+      const auto last = read_uint(kMax);
+      if (!last) return expected("expected the last value of the range after '-'");
+      if (*last < *first)
+        return fail(last_pos, "expected the last value of the range, not below its first");
+      ref.ranges.emplace_back(static_cast<std::uint32_t>(*first),
+                              static_cast<std::uint32_t>(*last));
+      skip_ws();
+      if (peek() != ',') break;
+      bump();
+      mark_end();
+    }
+    if (!expect_char(';', "expected ';' after the ranges of SG_MUL_VAL_")) return false;
+    refs_.push_back(std::move(ref));
+    return true;
+  }
+
+  // SIG_VALTYPE_ <id> <signal> : <0 integer | 1 IEEE float | 2 IEEE double> ;
+  bool parse_value_type() {
+    Reference ref;
+    ref.kind = Reference::Kind::kValueType;
+    ref.statement = "SIG_VALTYPE_";
+    if (!read_target(ref, true)) return false;
+    if (!expect_char(':', "expected ':' after signal name in SIG_VALTYPE_")) return false;
+    ref.value_type_pos = token_pos();
+    const auto type = read_uint(std::numeric_limits<std::uint32_t>::max());
+    if (!type) return expected("expected value type 0, 1 (float) or 2 (double) after ':'");
+    ref.value_type = *type;
+    if (!expect_char(';', "expected ';' after the value type of SIG_VALTYPE_")) return false;
     refs_.push_back(std::move(ref));
     return true;
   }
@@ -774,6 +924,8 @@ class Parser {
   // ---- references ------------------------------------------------------------------------------
   void resolve_references() {
     for (Reference& ref : refs_) {
+      subject_.clear();
+      subject_id_.reset();
       const auto it = index_.find(ref.raw_id);
       if (it == index_.end()) {
         if (ignored_ids_.count(ref.raw_id) == 0) {
@@ -783,6 +935,7 @@ class Parser {
         continue;
       }
       DbcMessage& m = out_.db.messages[it->second];
+      subject_ = m.name;
       if (ref.signal.empty()) {
         if (ref.kind == Reference::Kind::kComment) m.comment = std::move(ref.text);
         if (ref.kind == Reference::Kind::kCycleTime) m.cycle_time_ms = ref.cycle_time_ms;
@@ -805,6 +958,67 @@ class Parser {
       }
       if (ref.kind == Reference::Kind::kComment) s->comment = std::move(ref.text);
       if (ref.kind == Reference::Kind::kValues) s->value_descriptions = std::move(ref.values);
+      if (ref.kind == Reference::Kind::kMultiplexRanges) apply_multiplex_ranges(ref, m, *s);
+      if (ref.kind == Reference::Kind::kValueType) apply_value_type(ref, *s);
+    }
+    // A signal whose value type does not fit its length would decode as garbage: dropped.
+    for (const auto& dropped : dropped_signals_) {
+      auto& sigs = out_.db.messages[dropped.first].signals;
+      const std::string& name = dropped.second;
+      sigs.erase(std::remove_if(sigs.begin(), sigs.end(),
+                                [&](const DbcSignal& x) { return x.name == name; }),
+                 sigs.end());
+    }
+  }
+
+  void apply_multiplex_ranges(const Reference& ref, const DbcMessage& m, DbcSignal& s) {
+    const DbcSignal* mux = m.find_signal(ref.multiplexor);
+    if (mux == nullptr) {
+      notice(ref.multiplexor_pos, "expected a multiplexor of message '" + m.name +
+                                      "' in SG_MUL_VAL_: it has no signal '" +
+                                      std::string(ref.multiplexor) + "'");
+      return;
+    }
+    if (!mux->is_multiplexor || !s.is_multiplexed || mux == &s) {
+      notice(ref.multiplexor_pos,
+             "expected SG_MUL_VAL_ to name a multiplexed signal (m<k>) and "
+             "a multiplexor (M) of message '" +
+                 m.name + "'; '" + s.name + "' on '" + mux->name + "' is ignored");
+      return;
+    }
+    s.multiplexor = mux->name;
+    s.multiplex_ranges = ref.ranges;
+  }
+
+  void apply_value_type(const Reference& ref, DbcSignal& s) {
+    using tcestd::can::ValueType;
+    if (ref.value_type > 2) {
+      notice(ref.value_type_pos,
+             "expected value type 0, 1 (float) or 2 (double) in "
+             "SIG_VALTYPE_: the signal stays an integer");
+      return;
+    }
+    const ValueType type = ref.value_type == 1   ? ValueType::kFloat32
+                           : ref.value_type == 2 ? ValueType::kFloat64
+                                                 : ValueType::kInteger;
+    const unsigned bits = ref.value_type == 1 ? 32u : 64u;
+    if (type != ValueType::kInteger && s.layout.length != bits) {
+      notice(ref.value_type_pos, "expected a " + std::to_string(bits) +
+                                     "-bit signal for value type " +
+                                     std::to_string(ref.value_type) + ": '" + s.name + "' has " +
+                                     std::to_string(s.layout.length) + " bits and is dropped");
+      dropped_signals_.emplace_back(index_.at(ref.raw_id), s.name);
+      return;
+    }
+    s.layout.value_type = type;
+  }
+
+  // Errors recorded while only a message's id was known get its name once all BO_ are read.
+  void resolve_subjects() {
+    for (const auto& [index, raw] : pending_subjects_) {
+      const auto it = index_.find(raw);
+      if (it != index_.end())
+        out_.errors[index].messages.push_back(out_.db.messages[it->second].name);
     }
   }
 
@@ -820,6 +1034,10 @@ class Parser {
   std::unordered_set<std::uint32_t> ignored_ids_;         // skipped or broken BO_ ids
   std::set<std::pair<std::uint32_t, std::string>> rejected_signals_;
   std::vector<Reference> refs_;
+  std::string subject_;                      // name of the message the statement concerns
+  std::optional<std::uint32_t> subject_id_;  // its raw id, while the name is not known
+  std::vector<std::pair<std::size_t, std::uint32_t>> pending_subjects_;  // error, raw id
+  std::vector<std::pair<std::size_t, std::string>> dropped_signals_;     // message, signal
 };
 
 // ---- writer ------------------------------------------------------------------------------------
@@ -853,6 +1071,45 @@ void append_node(std::string& out, const std::string& node) {
 
 }  // namespace
 
+namespace {
+
+// The multiplexor a multiplexed signal depends on: the one SG_MUL_VAL_ names, else the
+// message's top-level `M`.
+const DbcSignal* multiplexor_of(const DbcMessage& m, const DbcSignal& s) {
+  if (!s.multiplexor.empty()) return m.find_signal(s.multiplexor);
+  for (const DbcSignal& c : m.signals)
+    if (c.is_multiplexor && !c.is_multiplexed) return &c;
+  return nullptr;
+}
+
+bool present(const DbcMessage& m, const DbcSignal& s, const std::uint8_t* data, std::uint8_t len,
+             std::size_t depth) {
+  if (!s.is_multiplexed) return true;
+  // A chain of multiplexors is at most as long as the message has signals; longer is a cycle.
+  if (depth > m.signals.size()) return false;
+  const DbcSignal* mux = multiplexor_of(m, s);
+  if (mux == nullptr || mux == &s || bytes_needed(mux->layout) > len) return false;
+  if (!present(m, *mux, data, len, depth + 1)) return false;
+  const std::uint64_t raw = extract_raw(mux->layout, data);
+  if (s.multiplex_ranges.empty()) return raw == s.multiplex_value;
+  for (const auto& [first, last] : s.multiplex_ranges)
+    if (raw >= first && raw <= last) return true;
+  return false;
+}
+
+}  // namespace
+
+bool signal_present(const DbcMessage& m, const DbcSignal& s, const std::uint8_t* data,
+                    std::uint8_t len) {
+  return present(m, s, data, len, 0);
+}
+
+std::optional<double> decode_signal(const DbcMessage& m, const DbcSignal& s,
+                                    const std::uint8_t* data, std::uint8_t len) {
+  if (!signal_present(m, s, data, len)) return std::nullopt;
+  return decode(s.layout, data, len);
+}
+
 DbcParseResult parse_dbc(std::string_view text) {
   DbcParseResult result;
   Parser parser(text, result);
@@ -862,7 +1119,8 @@ DbcParseResult parse_dbc(std::string_view text) {
     // Only allocation can throw here; report it instead of letting it escape.
     const Pos p = parser.position();
     try {
-      result.errors.push_back(DbcError{p.line, p.column, "out of memory while reading the DBC"});
+      result.errors.push_back(
+          DbcError{p.line, p.column, "out of memory while reading the DBC", {}});
     } catch (...) {
     }
   }
@@ -982,6 +1240,35 @@ std::string format_dbc(const DbcDatabase& db) {
         append_quoted(out, it->second);
       }
       out += " ;\n";
+    }
+  }
+
+  for (const DbcMessage& m : db.messages) {
+    for (const DbcSignal& s : m.signals) {
+      if (s.layout.value_type == ValueType::kInteger) continue;
+      out += "SIG_VALTYPE_ ";
+      append_int(out, raw_id(m.id, m.extended));
+      out += ' ';
+      out += s.name;
+      out += s.layout.value_type == ValueType::kFloat32 ? " : 1;\n" : " : 2;\n";
+    }
+  }
+  for (const DbcMessage& m : db.messages) {
+    for (const DbcSignal& s : m.signals) {
+      if (s.multiplexor.empty() || s.multiplex_ranges.empty()) continue;
+      out += "SG_MUL_VAL_ ";
+      append_int(out, raw_id(m.id, m.extended));
+      out += ' ';
+      out += s.name;
+      out += ' ';
+      out += s.multiplexor;
+      for (std::size_t i = 0; i < s.multiplex_ranges.size(); ++i) {
+        out += i == 0 ? " " : ", ";
+        append_int(out, s.multiplex_ranges[i].first);
+        out += '-';
+        append_int(out, s.multiplex_ranges[i].second);
+      }
+      out += ";\n";
     }
   }
   return out;

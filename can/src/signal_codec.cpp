@@ -3,6 +3,7 @@
 #include "tcestd/can/frame.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace tcestd::can {
@@ -45,6 +46,8 @@ const char* layout_error(const SignalLayout& s, std::uint8_t frame_len) {
   if (!std::isfinite(s.offset)) return "offset must be finite";
   if (s.start_bit >= 8u * kFdMaxLen) return "start bit outside a 64-byte frame";
   if (bytes_needed(s) > frame_len) return "signal bits outside the frame";
+  if (s.value_type == ValueType::kFloat32 && s.length != 32) return "a float signal has 32 bits";
+  if (s.value_type == ValueType::kFloat64 && s.length != 64) return "a double signal has 64 bits";
   return nullptr;
 }
 
@@ -138,9 +141,13 @@ double pow2(unsigned bits) {
   return bits >= 64 ? 18446744073709551616.0 : static_cast<double>(std::uint64_t{1} << bits);
 }
 double raw_lo(const SignalLayout& s) {
+  if (s.value_type == ValueType::kFloat32) return -std::numeric_limits<float>::max();
+  if (s.value_type == ValueType::kFloat64) return -std::numeric_limits<double>::max();
   return s.is_signed ? -pow2(s.length - 1u) : 0.0;
 }
 double raw_hi(const SignalLayout& s) {
+  if (s.value_type == ValueType::kFloat32) return std::numeric_limits<float>::max();
+  if (s.value_type == ValueType::kFloat64) return std::numeric_limits<double>::max();
   return s.is_signed ? pow2(s.length - 1u) - 1.0 : pow2(s.length) - 1.0;
 }
 
@@ -150,7 +157,17 @@ std::optional<double> decode(const SignalLayout& s, const std::uint8_t* data, st
   if (bytes_needed(s) > len) return std::nullopt;
   const std::uint64_t raw = extract_raw(s, data);
   double value;
-  if (s.is_signed) {
+  if (s.value_type == ValueType::kFloat32) {
+    const auto bits = static_cast<std::uint32_t>(raw);
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    value = f;
+    // A NaN or an infinity on the bus carries no measurement: it stops here, not downstream.
+    if (!std::isfinite(value)) return std::nullopt;
+  } else if (s.value_type == ValueType::kFloat64) {
+    std::memcpy(&value, &raw, sizeof value);
+    if (!std::isfinite(value)) return std::nullopt;
+  } else if (s.is_signed) {
     // Sign-extend from `length` bits.
     const std::uint64_t sign = std::uint64_t{1} << (s.length - 1);
     const auto sraw = static_cast<std::int64_t>((raw ^ sign) - sign);
@@ -163,6 +180,22 @@ std::optional<double> decode(const SignalLayout& s, const std::uint8_t* data, st
 
 bool encode(const SignalLayout& s, std::uint8_t* data, std::uint8_t len, double value) {
   if (bytes_needed(s) > len || !std::isfinite(value)) return false;
+  if (s.value_type != ValueType::kInteger) {
+    // The physical value's raw counterpart is written as IEEE bits, without rounding to a step.
+    const double r = (value - s.offset) / s.factor;
+    std::uint64_t raw = 0;
+    if (s.value_type == ValueType::kFloat32) {
+      const float f = static_cast<float>(std::fmax(
+          -std::numeric_limits<float>::max(), std::fmin(std::numeric_limits<float>::max(), r)));
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      raw = bits;
+    } else {
+      std::memcpy(&raw, &r, sizeof raw);
+    }
+    insert_raw(s, data, raw);
+    return true;
+  }
   double r = std::nearbyint((value - s.offset) / s.factor);
   const double lo = raw_lo(s);
   const double hi = raw_hi(s);

@@ -17,6 +17,11 @@ namespace tcestd::can {
 
 enum class ByteOrder : std::uint8_t { kIntel, kMotorola };
 
+/// How the raw bits read: a two's complement or unsigned integer, or (SIG_VALTYPE_ 1 and 2)
+/// an IEEE 754 single of 32 bits or double of 64 bits, scaled by factor and offset like an
+/// integer.
+enum class ValueType : std::uint8_t { kInteger, kFloat32, kFloat64 };
+
 struct SignalLayout {
   std::uint16_t start_bit = 0;  ///< DBC start bit (LSB for Intel, MSB for Motorola)
   std::uint8_t length = 1;      ///< 1..64 bits
@@ -24,10 +29,12 @@ struct SignalLayout {
   bool is_signed = false;  ///< two's complement
   double factor = 1.0;     ///< physical = raw * factor + offset
   double offset = 0.0;
+  ValueType value_type = ValueType::kInteger;
 };
 
 /// Why a layout cannot be used (nullptr when it can): length outside 1..64, factor zero or
-/// not finite, or bits outside a payload of `frame_len` bytes.
+/// not finite, bits outside a payload of `frame_len` bytes, or a float that is not 32 bits
+/// (a double not 64).
 const char* layout_error(const SignalLayout& s, std::uint8_t frame_len);
 
 /// Number of payload bytes a frame must have for the signal to be present
@@ -43,7 +50,8 @@ std::uint64_t extract_raw(const SignalLayout& s, const std::uint8_t* data);
 /// Write the low `length` bits of raw into the signal's bits, leaving the others untouched.
 void insert_raw(const SignalLayout& s, std::uint8_t* data, std::uint64_t raw);
 
-/// Physical value; nullopt when the payload is too short for the signal.
+/// Physical value; nullopt when the payload is too short for the signal, or a float signal
+/// carries a NaN or an infinity.
 std::optional<double> decode(const SignalLayout& s, const std::uint8_t* data, std::uint8_t len);
 /// Encode a physical value (rounded to the nearest raw step, saturated at the raw range).
 /// Returns false when the payload is too short or the value is not finite (nothing written).
