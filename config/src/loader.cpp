@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <utility>
 
@@ -235,10 +236,14 @@ struct LoadedDbc {
   std::string path;
   can::DbcDatabase db;
   bool failed = false;  ///< unreadable or invalid: its errors are reported, lookups stay quiet
+  /// Read tolerantly: the reader's problems, sorted once the messages in use are known.
+  std::vector<can::DbcError> problems;
+  /// Names looked up in it by an input role or the tick trigger (found or not).
+  mutable std::set<std::string> used;
 };
 
 std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
-                                 const std::filesystem::path& dir) {
+                                 const std::filesystem::path& dir, bool strict) {
   std::vector<LoadedDbc> out;
   if (!node) return out;
   std::vector<YAML::Node> items;
@@ -267,15 +272,42 @@ std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
                               ? "cannot read DBC file '" + p.string() + "': " + file.why
                               : "DBC file '" + p.string() + "' " + file.why);
       // Marked failed: lookups in it stay quiet instead of repeating "message not found".
-      out.push_back(LoadedDbc{name, p.string(), {}, true});
+      out.push_back(LoadedDbc{name, p.string(), {}, true, {}, {}});
       continue;
     }
     can::DbcParseResult parsed = can::parse_dbc(file.text);
+    if (!strict) {
+      out.push_back(LoadedDbc{name, p.string(), std::move(parsed.db), false,
+                              std::move(parsed.errors), {}});
+      continue;
+    }
     for (const auto& e : parsed.errors)
       ctx.errors->push_back({p.string(), e.line, e.column, e.message});
-    out.push_back(LoadedDbc{name, p.string(), std::move(parsed.db), !parsed.ok()});
+    out.push_back(LoadedDbc{name, p.string(), std::move(parsed.db), !parsed.ok(), {}, {}});
   }
   return out;
+}
+
+// The strict core of a tolerant read (docs/dbc.md): a problem that concerns a message the
+// configuration uses is an error, any other a warning kept beside the database.
+void sort_dbc_problems(const Ctx& ctx, const std::vector<LoadedDbc>& dbcs, LoadResult& res) {
+  for (const LoadedDbc& d : dbcs) {
+    if (d.failed) continue;
+    DbcFileWarnings w{d.name, d.path, {}};
+    for (const can::DbcError& e : d.problems) {
+      const auto used = std::find_if(e.messages.begin(), e.messages.end(),
+                                     [&](const std::string& m) { return d.used.count(m) > 0; });
+      if (used != e.messages.end()) {
+        ctx.errors->push_back({d.path, e.line, e.column,
+                               e.message + " (in message '" + *used +
+                                   "', which the configuration uses)"});
+      } else {
+        res.warnings.push_back({d.path, e.line, e.column, e.message});
+        w.warnings.push_back(e);
+      }
+    }
+    res.config.dbc_warnings.push_back(std::move(w));
+  }
 }
 
 config::Dimension role_dimension(Role r) {
@@ -322,6 +354,7 @@ const can::DbcMessage* find_message(const Ctx& ctx, const std::vector<LoadedDbc>
     if (!dbc_name.empty() && d.name != dbc_name) continue;
     any_failed |= d.failed;
     if (d.failed) continue;
+    d.used.insert(name);
     searched += (searched.empty() ? "" : ", ") + d.name;
     if (const can::DbcMessage* m = d.db.find_message(name)) {
       if (found) {
@@ -1150,7 +1183,8 @@ void parse_live(MapView& l, LiveConfig& live) {
 
 }  // namespace
 
-LoadResult load_config_text(const std::string& text, const std::string& path) {
+LoadResult load_config_text(const std::string& text, const std::string& path,
+                            const LoadOptions& options) {
   LoadResult res;
   res.config.path = path;
   Ctx ctx{path, &res.errors};
@@ -1172,7 +1206,10 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
     Config& c = res.config;
     MapView top(ctx, root, "configuration");
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-    const std::vector<LoadedDbc> dbcs = load_dbcs(ctx, top.take("dbc"), dir);
+    bool strict_key = false;
+    boolean(top, "strict_dbc", strict_key);
+    c.strict_dbc = options.strict_dbc || strict_key;
+    const std::vector<LoadedDbc> dbcs = load_dbcs(ctx, top.take("dbc"), dir, c.strict_dbc);
 
     MapView can_view(ctx, top.take("can"), "can");
     const YAML::Node ifs = can_view.take("interfaces");
@@ -1245,6 +1282,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)
       if (c.inputs[r].configured) c.pipeline.configured_inputs |= 1u << r;
+    sort_dbc_problems(ctx, dbcs, res);
     for (const LoadedDbc& d : dbcs) {
       if (!d.failed) c.dbcs.push_back(d.db);
       c.dbc_paths.push_back(d.path);
@@ -1280,9 +1318,18 @@ LoadResult load_config_text(const std::string& text, const std::string& path) {
 
 std::optional<SignalSource> find_dbc_signal(const Config& c, const std::string& message,
                                             const std::string& signal, std::string& why) {
-  for (const can::DbcDatabase& db : c.dbcs) {
-    const can::DbcMessage* m = db.find_message(message);
+  for (std::size_t i = 0; i < c.dbcs.size(); ++i) {
+    const can::DbcMessage* m = c.dbcs[i].find_message(message);
     if (!m) continue;
+    if (i < c.dbc_warnings.size()) {
+      for (const can::DbcError& e : c.dbc_warnings[i].warnings) {
+        if (std::find(e.messages.begin(), e.messages.end(), message) == e.messages.end()) continue;
+        why = c.dbc_warnings[i].path + ":" + std::to_string(e.line) + ":" +
+              std::to_string(e.column) + ": " + e.message + " (in message '" + message +
+              "', which the reference uses)";
+        return std::nullopt;
+      }
+    }
     const can::DbcSignal* sg = m->find_signal(signal);
     if (!sg) {
       why = "signal '" + signal + "' not found in message '" + message + "'";
@@ -1311,7 +1358,17 @@ std::optional<SignalSource> find_dbc_signal(const Config& c, const std::string& 
   return std::nullopt;
 }
 
-LoadResult load_config(const std::string& path) {
+std::vector<std::string> dbc_warning_summary(const Config& c) {
+  std::vector<std::string> lines;
+  for (const DbcFileWarnings& w : c.dbc_warnings) {
+    if (w.warnings.empty()) continue;
+    lines.push_back(w.name + ": " + std::to_string(w.warnings.size()) + " DBC warning" +
+                    (w.warnings.size() == 1 ? "" : "s") + " (check-config lists them)");
+  }
+  return lines;
+}
+
+LoadResult load_config(const std::string& path, const LoadOptions& options) {
   const FileText file = read_regular_file(path, kMaxConfigBytes);
   if (!file.ok()) {
     using Outcome = FileText::Outcome;
@@ -1327,7 +1384,7 @@ LoadResult load_config(const std::string& path) {
                                          : std::string())});
     return res;
   }
-  return load_config_text(file.text, path);
+  return load_config_text(file.text, path, options);
 }
 
 }  // namespace tcestd::config

@@ -393,6 +393,8 @@ void Live::became_ready() {
   ::sd_notify(0, "READY=1");
   log_line(kInfo, "ready: %s, tick %s", cfg_.path.c_str(),
            cfg_.tick.triggered ? "on the trigger frame" : "from the timer");
+  for (const std::string& line : config::dbc_warning_summary(cfg_))
+    log_line(kWarn, "%s", line.c_str());
 }
 
 void Live::close_all() {

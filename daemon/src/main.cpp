@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -73,18 +74,34 @@ constexpr const char* kUsage =
     "exit codes: 0 done; 1 failed at run time (nothing replaced); 2 usage or configuration\n"
     "error (nothing started); 3 calibrate or calibrate-actuator ran but fitted nothing;\n"
     "128+N stopped by signal N (130 SIGINT, 143 SIGTERM; for run, SIGTERM is the normal\n"
-    "stop and exits 0).\n";
+    "stop and exits 0).\n"
+    "\n"
+    "run, replay, check-config, calibrate and calibrate-actuator take --strict-dbc: every\n"
+    "departure of a DBC file from the format is an error, not only in the messages the\n"
+    "configuration uses (docs/dbc.md).\n";
 
 int usage_error(const std::string& msg) {
   std::fprintf(stderr, "tcestd: %s\n%s", msg.c_str(), kUsage);
   return kExitUsage;
 }
 
+// --strict-dbc, taken out of the arguments of the commands that load a configuration.
+bool g_strict_dbc = false;
+
+std::vector<std::string> take_strict_dbc(std::vector<std::string> args) {
+  const auto end = std::remove(args.begin(), args.end(), std::string("--strict-dbc"));
+  g_strict_dbc = end != args.end();
+  args.erase(end, args.end());
+  return args;
+}
+
 // Loads a configuration, printing each error as one `file:line:col: message` line.
-bool load(const std::string& path, tcestd::config::Config& out) {
-  tcestd::config::LoadResult res = tcestd::config::load_config(path);
+bool load(const std::string& path, tcestd::config::Config& out,
+          std::vector<tcestd::config::ConfigError>* warnings = nullptr) {
+  tcestd::config::LoadResult res = tcestd::config::load_config(path, {g_strict_dbc});
   for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
   if (!res.ok()) return false;
+  if (warnings) *warnings = std::move(res.warnings);
   out = std::move(res.config);
   return true;
 }
@@ -112,10 +129,26 @@ int write_fragment(const std::string& path, const std::string& text) {
   return kExitOk;
 }
 
+// The first DBC warnings of check-config, then how many there are in all.
+void print_dbc_warnings(const std::vector<tcestd::config::ConfigError>& warnings) {
+  constexpr std::size_t kListed = 10;
+  for (std::size_t i = 0; i < warnings.size() && i < kListed; ++i)
+    std::printf("%s:%d:%d: warning: %s\n", warnings[i].file.c_str(), warnings[i].line,
+                warnings[i].column, warnings[i].message.c_str());
+  if (warnings.size() > kListed)
+    std::printf("... and %zu more\n", warnings.size() - kListed);
+  if (!warnings.empty())
+    std::printf("%zu DBC warnings in statements the configuration does not use "
+                "(--strict-dbc makes them errors)\n",
+                warnings.size());
+}
+
 int cmd_check_config(const std::vector<std::string>& args) {
   if (args.size() != 1) return usage_error("check-config takes one configuration file");
   tcestd::config::Config c;
-  if (!load(args[0], c)) return kExitUsage;
+  std::vector<tcestd::config::ConfigError> warnings;
+  if (!load(args[0], c, &warnings)) return kExitUsage;
+  print_dbc_warnings(warnings);
   std::size_t roles = 0;
   for (const auto& r : c.inputs) roles += r.configured ? 1 : 0;
   std::printf("%s: valid (%zu input roles, tick %s)\n", args[0].c_str(), roles,
@@ -370,6 +403,9 @@ int dispatch(int argc, char** argv) {
   if (argc < 2) return usage_error("no command given");
   const std::string cmd = argv[1];
   std::vector<std::string> args(argv + 2, argv + argc);
+  if (cmd == "run" || cmd == "replay" || cmd == "check-config" || cmd == "calibrate" ||
+      cmd == "calibrate-actuator")
+    args = take_strict_dbc(std::move(args));
   if (cmd == "run") return cmd_run(args);
   // The commands that write files remove their temporaries when interrupted.
   if (cmd == "replay" || cmd == "calibrate" || cmd == "calibrate-actuator")

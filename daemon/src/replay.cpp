@@ -55,6 +55,8 @@ class FileSink final : public TickSink {
 }  // namespace
 
 int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& r) {
+  for (const std::string& line : config::dbc_warning_summary(c))
+    std::fprintf(stderr, "%s\n", line.c_str());
   // The outputs are temporaries until the replay has succeeded (output_file.hpp).
   OutputFile out_log, out_csv;
   if (!opt.out_log.empty() && !out_log.open(opt.out_log, r.error, 1 << 20)) return 1;

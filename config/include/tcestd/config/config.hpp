@@ -82,6 +82,21 @@ struct OutputConfig {
   bool command = false;  ///< send TCESTD_COMMAND (set from estimators...backstepping.control)
 };
 
+/// What the tolerant DBC reader stepped over in one file (docs/dbc.md): problems in statements
+/// that no input role, tick trigger or find_dbc_signal lookup uses.
+struct DbcFileWarnings {
+  std::string name;  ///< as written under 'dbc'
+  std::string path;
+  std::vector<can::DbcError> warnings;
+};
+
+/// How a configuration is loaded.
+struct LoadOptions {
+  /// Every departure of a DBC file from the format is an error, whichever message it concerns
+  /// (`--strict-dbc`; the configuration's top-level `strict_dbc: true` asks the same).
+  bool strict_dbc = false;
+};
+
 struct Config {
   std::string path;  ///< the YAML file
   std::string vehicle_name;
@@ -97,6 +112,9 @@ struct Config {
   std::vector<can::DbcDatabase> dbcs;
   /// The paths of those DBC files, as opened (for the checks that no output replaces one).
   std::vector<std::string> dbc_paths;
+  /// Beside dbcs, one entry per file: the problems its reader stepped over.
+  std::vector<DbcFileWarnings> dbc_warnings;
+  bool strict_dbc = false;  ///< the DBC files were read strictly (LoadOptions, 'strict_dbc')
 
   const InputRole& role(est::Role r) const { return inputs[static_cast<std::size_t>(r)]; }
 };
@@ -113,19 +131,27 @@ struct ConfigError {
 struct LoadResult {
   Config config;
   std::vector<ConfigError> errors;
+  /// Problems of the DBC files in statements the configuration does not use, in file order.
+  std::vector<ConfigError> warnings;
   bool ok() const { return errors.empty(); }
 };
 
 /// A signal of one of the configuration's DBC files as a SignalSource (SI conversion from its
-/// unit when known, else 1:1); nullopt with `why` set when it does not exist.
+/// unit when known, else 1:1); nullopt with `why` set when it does not exist, or when a problem
+/// of its DBC file concerns its message (the strict core of docs/dbc.md).
 std::optional<SignalSource> find_dbc_signal(const Config& c, const std::string& message,
                                             const std::string& signal, std::string& why);
 
 /// Load and validate a configuration file; DBC paths are relative to its folder.
-LoadResult load_config(const std::string& path);
+LoadResult load_config(const std::string& path, const LoadOptions& options = {});
 
 /// The same from text already in memory (tests, fuzzing); `path` names it in errors and
 /// sets the folder DBC paths are relative to.
-LoadResult load_config_text(const std::string& text, const std::string& path);
+LoadResult load_config_text(const std::string& text, const std::string& path,
+                            const LoadOptions& options = {});
+
+/// One line per DBC file with warnings: "example.dbc: 3 DBC warnings (check-config lists
+/// them)", for replay and run.
+std::vector<std::string> dbc_warning_summary(const Config& c);
 
 }  // namespace tcestd::config
