@@ -3,6 +3,7 @@
 add_library(tcestd_can
   src/signal_codec.cpp
   src/dbc.cpp
+  src/dbc_dump.cpp
   src/candump_log.cpp
   src/bus_state.cpp)
 add_library(tcestd::can ALIAS tcestd_can)

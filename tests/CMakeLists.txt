@@ -31,6 +31,13 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME nothing_lost COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/nothing_lost.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# Every signal layout of the DBC corpus and the real data, tcestd dbc-dump against Debian's
+# python3-canmatrix (docs/dbc.md); /usr/bin/python3 has Debian's modules.
+add_test(NAME dbc_canmatrix COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dbc/compare_canmatrix.py
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR}/../shared/data/dbc-corpus
+         ${PROJECT_SOURCE_DIR}/../shared/data/real/dbc)
+add_test(NAME dbc_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc/cli_dbc.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 tcestd_add_test(test_estimators_ctm1_chain SOURCES estimators/test_ctm1_chain.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_daemon_engine SOURCES daemon/test_engine.cpp LIBS tcestd::daemon_core)
 # Real-vehicle logs from ../shared/data/real (used in place).

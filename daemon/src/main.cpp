@@ -4,6 +4,7 @@
 //   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines] [--quiet]
 //   check-config FILE
 //   dbc [-c CONFIG]
+//   dbc-dump FILE [--json]
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,6 +21,8 @@
 #include <vector>
 
 #include "tcestd/can/dbc.hpp"
+#include "tcestd/can/dbc_dump.hpp"
+#include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/calibrate.hpp"
 #include "tcestd/daemon/learned_state.hpp"
@@ -58,6 +61,10 @@ constexpr const char* kUsage =
     "        validate a vehicle configuration and the DBC files it names; exit 2 if invalid\n"
     "  dbc [-c CONFIG]\n"
     "        print the DBC describing the output frames (identifiers from CONFIG)\n"
+    "  dbc-dump FILE [--json]\n"
+    "        what the DBC reader makes of FILE: per message its id, name, length, cycle time\n"
+    "        and transmitter, per signal its layout, range, unit, multiplexing and value\n"
+    "        table, then the warnings (file:line:col); --json as one object (docs/dbc.md)\n"
     "  calibrate LOG... -c CONFIG --speed-ref MSG.SIG [--torque-ref MSG.SIG]\n"
     "            [--torque-at wheels|shaft] [--driven front|rear|both] [-o FRAGMENT.yaml]\n"
     "        fit rolling radii, tire stiffness and the (4.19) coefficients by least squares\n"
@@ -141,6 +148,32 @@ void print_dbc_warnings(const std::vector<tcestd::config::ConfigError>& warnings
     std::printf("%zu DBC warnings in statements the configuration does not use "
                 "(--strict-dbc makes them errors)\n",
                 warnings.size());
+}
+
+int cmd_dbc_dump(const std::vector<std::string>& args) {
+  std::string path;
+  bool json = false;
+  for (const std::string& a : args) {
+    if (a == "--json")
+      json = true;
+    else if (!a.empty() && a[0] == '-')
+      return usage_error("unknown option for dbc-dump: " + a);
+    else if (path.empty())
+      path = a;
+    else
+      return usage_error("dbc-dump takes one DBC file");
+  }
+  if (path.empty()) return usage_error("dbc-dump needs a DBC file");
+  const tcestd::config::FileText file =
+      tcestd::config::read_regular_file(path, tcestd::config::kMaxDbcBytes);
+  if (!file.ok()) {
+    std::fprintf(stderr, "%s: %s\n", path.c_str(), file.why.c_str());
+    return kExitFailure;
+  }
+  const tcestd::can::DbcParseResult r = tcestd::can::parse_dbc(file.text);
+  std::fputs((json ? tcestd::can::dump_dbc_json(r) : tcestd::can::dump_dbc_text(r, path)).c_str(),
+             stdout);
+  return kExitOk;
 }
 
 int cmd_check_config(const std::vector<std::string>& args) {
@@ -406,6 +439,7 @@ int dispatch(int argc, char** argv) {
   if (cmd == "run" || cmd == "replay" || cmd == "check-config" || cmd == "calibrate" ||
       cmd == "calibrate-actuator")
     args = take_strict_dbc(std::move(args));
+  if (cmd == "dbc-dump") return cmd_dbc_dump(args);
   if (cmd == "run") return cmd_run(args);
   // The commands that write files remove their temporaries when interrupted.
   if (cmd == "replay" || cmd == "calibrate" || cmd == "calibrate-actuator")
