@@ -440,7 +440,7 @@ Live::Outcome Live::run(config::Config& next) {
       // A reload builds a new configuration: this allocates, by design outside the
       // steady state (docs/live.md). The old one keeps running if the new one is invalid.
       log_line(kInfo, "SIGHUP: reloading %s", opt_.config_path.c_str());
-      config::LoadResult r = config::load_config(opt_.config_path);
+      config::LoadResult r = config::load_config(opt_.config_path, {opt_.strict_dbc});
       if (!r.ok()) {
         log_line(kErr, "reload refused, keeping the running configuration: %zu error(s)",
                  r.errors.size());

@@ -7,8 +7,8 @@
 //   dbc-dump FILE [--json]
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -216,6 +216,7 @@ int cmd_run(const std::vector<std::string>& args) {
       return usage_error("unknown option for run: " + args[i]);
   }
   if (opt.config_path.empty()) return usage_error("run needs -c CONFIG");
+  opt.strict_dbc = g_strict_dbc;
   opt.state_dir = tcestd::daemon::live_state_dir(opt.state_dir, std::getenv("STATE_DIRECTORY"));
   tcestd::config::Config c;
   if (!load(opt.config_path, c)) return kExitUsage;

@@ -11,6 +11,7 @@ namespace tcestd::daemon {
 struct LiveOptions {
   std::string config_path;  ///< reloaded from here on SIGHUP
   std::string state_dir;    ///< learned state (live_state_dir()); "" = none kept
+  bool strict_dbc = false;  ///< --strict-dbc: reloads read the DBC files strictly too
 };
 
 /// Run until SIGTERM/SIGINT. Returns the process exit code: 0 after a clean stop, 1 when
