@@ -37,7 +37,7 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
     return 1;
   }
   if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
-    error = opt.path + ": " +
+    error = (from_stdin ? std::string("standard input") : opt.path) + ": " +
             (S_ISDIR(st.st_mode)   ? "a folder"
              : S_ISCHR(st.st_mode) ? "a character device"
              : S_ISBLK(st.st_mode) ? "a block device"

@@ -92,6 +92,28 @@ int usage_error(const std::string& msg) {
   return kExitUsage;
 }
 
+// Options that take a value may be given once, with a value that is not empty: the last of
+// two `-c` would otherwise win silently, and `--out ''` would write nothing without a word.
+std::string repeated_or_empty(const std::vector<std::string>& args) {
+  static const std::vector<std::vector<std::string>> kValueOptions = {
+      {"-c", "--config"}, {"--out"},       {"--csv"},       {"--state"},
+      {"-o"},             {"--speed-ref"}, {"--torque-ref"}, {"--torque-at"},
+      {"--driven"},       {"--at-cam-rad"}, {"--state-dir"}};
+  std::vector<bool> seen(kValueOptions.size(), false);
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    for (std::size_t g = 0; g < kValueOptions.size(); ++g) {
+      const auto& names = kValueOptions[g];
+      if (std::find(names.begin(), names.end(), args[i]) == names.end()) continue;
+      if (seen[g]) return args[i] + " given twice";
+      seen[g] = true;
+      if (i + 1 < args.size() && args[i + 1].empty()) return args[i] + " needs a value, got ''";
+      ++i;
+      break;
+    }
+  }
+  return {};
+}
+
 // --strict-dbc, taken out of the arguments of the commands that load a configuration.
 bool g_strict_dbc = false;
 
@@ -120,11 +142,10 @@ std::vector<tcestd::daemon::NamedPath> config_inputs(const tcestd::config::Confi
   return v;
 }
 
-// Writes a fragment to `path` ("-" or "" is standard output) through OutputFile.
-int write_fragment(const std::string& path, const std::string& text) {
-  tcestd::daemon::OutputFile f;
+// Writes a fragment to `f` (opened by check_calibrate_files, or standard output).
+int write_fragment(tcestd::daemon::OutputFile& f, const std::string& text) {
   std::string error;
-  if (!f.open(path.empty() ? "-" : path, error, 0)) {
+  if (!f.is_open() && !f.open("-", error, 0)) {
     std::fprintf(stderr, "tcestd: %s\n", error.c_str());
     return kExitFailure;
   }
@@ -288,6 +309,10 @@ int cmd_replay(const std::vector<std::string>& args) {
 
   tcestd::daemon::ReplayReport report;
   const int rc = tcestd::daemon::run_replay(c, opt, report);
+  if (rc == 2) {  // an output that cannot be written: nothing ran
+    std::fprintf(stderr, "tcestd: %s\n", report.error.c_str());
+    return kExitUsage;
+  }
   if (!quiet) {
     const std::string summary = tcestd::daemon::format_summary(c, opt, report);
     std::fputs(summary.c_str(), stdout);
@@ -305,15 +330,18 @@ int cmd_replay(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-// Before a calibration runs: -o must replace none of its inputs.
+// Before a calibration runs: -o must replace none of its inputs, and is opened (its
+// temporary created) so that an output that cannot be written stops it before the fit and
+// an interrupt names it.
 int check_calibrate_files(const tcestd::config::Config& c, const std::vector<std::string>& logs,
-                          const std::string& out_path) {
+                          const std::string& out_path, tcestd::daemon::OutputFile& out) {
   std::vector<tcestd::daemon::NamedPath> inputs = config_inputs(c);
   for (const std::string& l : logs) inputs.push_back({"the log", l});
   if (out_path.empty()) return kExitOk;
   const std::string same = tcestd::daemon::check_distinct_files(inputs, {{"-o", out_path}});
-  if (!same.empty()) {
-    std::fprintf(stderr, "tcestd: %s\n", same.c_str());
+  std::string error;
+  if (!same.empty() || !out.open(out_path, error, 0)) {
+    std::fprintf(stderr, "tcestd: %s\n", same.empty() ? error.c_str() : same.c_str());
     return kExitUsage;
   }
   return kExitOk;
@@ -322,17 +350,18 @@ int check_calibrate_files(const tcestd::config::Config& c, const std::vector<std
 // After a calibration: the fragment goes to -o (or standard output). A fragment that fitted
 // nothing holds only refusals: with -o it is printed on standard error and the file (perhaps
 // a good earlier calibration) is left as it is; the exit code says "nothing fitted".
-int finish_calibration(const std::string& out_path, const std::string& fragment, bool any) {
+int finish_calibration(tcestd::daemon::OutputFile& out, const std::string& fragment, bool any) {
   if (!any) {
-    if (out_path.empty()) {
-      if (write_fragment("-", fragment) != kExitOk) return kExitFailure;
+    if (!out.is_open()) {
+      if (write_fragment(out, fragment) != kExitOk) return kExitFailure;
     } else {
       std::fputs(fragment.c_str(), stderr);
-      std::fprintf(stderr, "tcestd: nothing fitted: %s not written\n", out_path.c_str());
+      std::fprintf(stderr, "tcestd: nothing fitted: %s not written\n", out.path().c_str());
+      out.discard();
     }
     return kExitNoFit;
   }
-  return write_fragment(out_path, fragment);
+  return write_fragment(out, fragment);
 }
 
 int cmd_calibrate(const std::vector<std::string>& args) {
@@ -373,7 +402,8 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   if (config_path.empty()) return usage_error("calibrate needs -c CONFIG");
   tcestd::config::Config c;
   if (!load(config_path, c)) return kExitUsage;
-  if (int rc = check_calibrate_files(c, opt.logs, out_path); rc != kExitOk) return rc;
+  tcestd::daemon::OutputFile out;
+  if (int rc = check_calibrate_files(c, opt.logs, out_path, out); rc != kExitOk) return rc;
   tcestd::daemon::CalibrateReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate(c, opt, report, error) != 0) {
@@ -384,7 +414,7 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   }
   bool any = false;
   for (const auto& f : report.fits) any |= f.fitted;
-  return finish_calibration(out_path, report.fragment, any);
+  return finish_calibration(out, report.fragment, any);
 }
 
 int cmd_calibrate_actuator(const std::vector<std::string>& args) {
@@ -423,14 +453,15 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   if (config_path.empty()) return usage_error("calibrate-actuator needs -c CONFIG");
   tcestd::config::Config c;
   if (!load(config_path, c)) return kExitUsage;
-  if (int rc = check_calibrate_files(c, logs, out_path); rc != kExitOk) return rc;
+  tcestd::daemon::OutputFile out;
+  if (int rc = check_calibrate_files(c, logs, out_path, out); rc != kExitOk) return rc;
   tcestd::daemon::CalibrateActuatorReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate_actuator(c, logs, opt, report, error) != 0) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return kExitFailure;
   }
-  return finish_calibration(out_path, report.fragment, report.fit.ok);
+  return finish_calibration(out, report.fragment, report.fit.ok);
 }
 
 int dispatch(int argc, char** argv) {
@@ -440,6 +471,7 @@ int dispatch(int argc, char** argv) {
   if (cmd == "run" || cmd == "replay" || cmd == "check-config" || cmd == "calibrate" ||
       cmd == "calibrate-actuator")
     args = take_strict_dbc(std::move(args));
+  if (const std::string bad = repeated_or_empty(args); !bad.empty()) return usage_error(bad);
   if (cmd == "dbc-dump") return cmd_dbc_dump(args);
   if (cmd == "run") return cmd_run(args);
   // The commands that write files remove their temporaries when interrupted.
@@ -477,9 +509,15 @@ int main(int argc, char** argv) {
     return kExitFailure;
   }
   if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    // A failed command has said why already; a successful one has put its files in place,
+    // and only what it printed is lost: say so.
+    if (rc != kExitOk && rc != kExitNoFit) return rc;
     const int err = errno != 0 ? errno : EIO;
-    std::fprintf(stderr, "tcestd: standard output: write error: %s\n", std::strerror(err));
-    return rc == kExitOk || rc == kExitNoFit ? kExitFailure : rc;
+    std::fprintf(stderr,
+                 "tcestd: standard output: write error: %s (the command's own files, if any, "
+                 "are written)\n",
+                 std::strerror(err));
+    return kExitFailure;
   }
   return rc;
 }

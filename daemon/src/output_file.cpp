@@ -48,6 +48,7 @@ sigset_t interrupt_signals() {
   sigaddset(&s, SIGINT);
   sigaddset(&s, SIGTERM);
   sigaddset(&s, SIGHUP);
+  sigaddset(&s, SIGPIPE);
   return s;
 }
 
@@ -113,7 +114,10 @@ void say(const char* s) {
 }
 
 extern "C" void on_interrupt(int sig) {
-  const char* name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP";
+  const char* name = sig == SIGINT    ? "SIGINT"
+                     : sig == SIGTERM ? "SIGTERM"
+                     : sig == SIGHUP  ? "SIGHUP"
+                                      : "SIGPIPE";
   say("tcestd: interrupted by ");
   say(name);
   bool any = false;
@@ -222,7 +226,25 @@ bool OutputFile::open(const std::string& path, std::string& error, std::size_t b
   return true;
 }
 
-bool OutputFile::commit(std::string& error) {
+bool OutputFile::commit_all(const std::vector<OutputFile*>& files, std::string& error) {
+  bool ok = true;
+  for (OutputFile* f : files)
+    if (ok && !f->finish(error)) ok = false;
+  if (ok) {
+    SignalsBlocked blocked;
+    for (OutputFile* f : files)
+      if (ok && !f->place(error)) ok = false;
+    if (!ok) {
+      // A rename that fails (it hardly can, beside its file) leaves the rest unplaced.
+      for (OutputFile* f : files) f->discard();
+    }
+  }
+  if (!ok)
+    for (OutputFile* f : files) f->discard();
+  return ok;
+}
+
+bool OutputFile::finish(std::string& error) {
   if (f_ == nullptr) {
     error = path_ + ": not open";
     return false;
@@ -243,19 +265,22 @@ bool OutputFile::commit(std::string& error) {
     discard();
     return false;
   }
-  if (!tmp_.empty()) {
-    SignalsBlocked blocked;
-    if (::rename(tmp_.c_str(), final_.c_str()) != 0) {
-      error = path_ + ": cannot put in place (rename): " + std::strerror(errno);
-      ::unlink(tmp_.c_str());
-    }
-    if (slot_ >= 0) g_slots[slot_].used = 0;
-    slot_ = -1;
-    tmp_.clear();
-    if (!error.empty()) return false;
-    fsync_dir(dir_of(final_));
-  }
   return true;
+}
+
+bool OutputFile::place(std::string& error) {
+  if (tmp_.empty()) return true;  // written in place
+  SignalsBlocked blocked;
+  const bool ok = ::rename(tmp_.c_str(), final_.c_str()) == 0;
+  if (!ok) {
+    error = path_ + ": cannot put in place (rename): " + std::strerror(errno);
+    ::unlink(tmp_.c_str());
+  }
+  if (slot_ >= 0) g_slots[slot_].used = 0;
+  slot_ = -1;
+  tmp_.clear();
+  if (ok) fsync_dir(dir_of(final_));
+  return ok;
 }
 
 void OutputFile::discard() {
@@ -281,13 +306,21 @@ std::string check_distinct_files(const std::vector<NamedPath>& inputs,
     ino_t ino = 0;
     std::string resolved;  ///< for names not taken yet
   };
-  auto key_of = [](const std::string& path) {
+  auto key_of = [](const std::string& path, int std_fd) {
     Key k;
+    struct stat st {};
     if (path == "-") {
-      k.resolved = "-";
+      // The file behind the stream: a pipe or a terminal is nobody's file.
+      if (::fstat(std_fd, &st) == 0 && S_ISREG(st.st_mode)) {
+        k.exists = true;
+        k.dev = st.st_dev;
+        k.ino = st.st_ino;
+      } else {
+        k.device = true;
+        k.resolved = std_fd == STDIN_FILENO ? "-in" : "-out";
+      }
       return k;
     }
-    struct stat st {};
     if (::stat(path.c_str(), &st) == 0) {
       k.exists = true;
       k.device = S_ISCHR(st.st_mode);
@@ -301,6 +334,8 @@ std::string check_distinct_files(const std::vector<NamedPath>& inputs,
   };
   auto same = [](const Key& a, const Key& b) {
     if (a.exists != b.exists) return false;
+    if (a.device || b.device) return a.device && b.device && a.resolved == b.resolved &&
+                                      a.resolved == "-out";
     return a.exists ? (a.dev == b.dev && a.ino == b.ino) : a.resolved == b.resolved;
   };
   auto name = [](const NamedPath& p) {
@@ -308,10 +343,11 @@ std::string check_distinct_files(const std::vector<NamedPath>& inputs,
                                                                      : p.what + " (" + p.path + ")";
   };
   std::vector<Key> in_keys, out_keys;
-  for (const NamedPath& p : inputs) in_keys.push_back(key_of(p.path));
-  for (const NamedPath& p : outputs) out_keys.push_back(key_of(p.path));
+  for (const NamedPath& p : inputs) in_keys.push_back(key_of(p.path, STDIN_FILENO));
+  for (const NamedPath& p : outputs) out_keys.push_back(key_of(p.path, STDOUT_FILENO));
   for (std::size_t o = 0; o < outputs.size(); ++o) {
-    if (out_keys[o].device) continue;
+    // Character devices may repeat; standard output twice (--out - --csv -) may not.
+    if (out_keys[o].device && out_keys[o].resolved != "-out") continue;
     for (std::size_t i = 0; i < inputs.size(); ++i)
       if (same(out_keys[o], in_keys[i]))
         return name(outputs[o]) + " is the same file as " + name(inputs[i]) +
@@ -330,7 +366,7 @@ void remove_outputs_on_interrupt() {
   sigemptyset(&sa.sa_mask);
   // The handler ends the process: block the other interrupts while it runs.
   sa.sa_mask = interrupt_signals();
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) ::sigaction(sig, &sa, nullptr);
   ::signal(SIGXFSZ, SIG_IGN);
 }
 

@@ -59,8 +59,9 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
     std::fprintf(stderr, "%s\n", line.c_str());
   // The outputs are temporaries until the replay has succeeded (output_file.hpp).
   OutputFile out_log, out_csv;
-  if (!opt.out_log.empty() && !out_log.open(opt.out_log, r.error, 1 << 20)) return 1;
-  if (!opt.csv_path.empty() && !out_csv.open(opt.csv_path, r.error, 1 << 20)) return 1;
+  // An output that cannot be written is refused before the replay starts.
+  if (!opt.out_log.empty() && !out_log.open(opt.out_log, r.error, 1 << 20)) return 2;
+  if (!opt.csv_path.empty() && !out_csv.open(opt.csv_path, r.error, 1 << 20)) return 2;
   if (out_csv.is_open() &&
       std::fprintf(out_csv.get(), "%s\n", CsvWriter::header().c_str()) < 0)
     out_csv.note_write_error(errno);
@@ -123,14 +124,10 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
   r.roles = engine.inputs().counters();
   // Only a replay that read its whole log puts its outputs in place; otherwise the files
   // already there stay as they were.
-  for (OutputFile* f : {&out_log, &out_csv}) {
-    if (!f->is_open()) continue;
-    std::string err;
-    if (rc == 0 && !f->commit(err)) {
-      r.error = err;
-      rc = 1;
-    }
-  }
+  std::vector<OutputFile*> outputs;
+  for (OutputFile* f : {&out_log, &out_csv})
+    if (f->is_open()) outputs.push_back(f);
+  if (rc == 0 && !OutputFile::commit_all(outputs, r.error)) rc = 1;
   if (rc != 0) {
     out_log.discard();
     out_csv.discard();
@@ -150,7 +147,10 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
                  c.vehicle_name.empty() ? c.path : c.vehicle_name);
   fmt::format_to(out, "  log       {} lines, {} frames over {:.2f} s; {} lines without a frame",
                  r.log.lines, r.log.frames, span, r.log.skipped_lines);
-  if (r.log.bad_lines) fmt::format_to(out, "; {} BAD LINES skipped", r.log.bad_lines);
+  if (r.log.bad_lines && opt.skip_bad_lines)
+    fmt::format_to(out, "; {} BAD LINES skipped", r.log.bad_lines);
+  else if (r.log.bad_lines)
+    fmt::format_to(out, "; STOPPED at bad line {}", r.log.lines);
   fmt::format_to(out, "\n");
   for (const auto& m : r.log.first_bad) fmt::format_to(out, "            {}\n", m);
   fmt::format_to(out,

@@ -67,6 +67,30 @@ expect 2 "calibrate-actuator -o the log"
 [ "$(sum $cfg)" = "$cfg_sum" ] && [ "$(sum example_4wd.dbc)" = "$dbc_sum" ] &&
   [ "$(sum short.log)" = "$short_sum" ] || fail "an input changed"
 rm link.log hard.log
+# Standard input and standard output are the files behind them.
+set +e
+"$tcestd" replay - -c $cfg --out short.log <short.log 2>err.txt
+rc=$?
+set -e
+expect 2 "--out the file behind standard input"
+[ "$(sum short.log)" = "$short_sum" ] || fail "--out the file behind standard input changed it"
+set +e
+"$tcestd" replay short.log -c $cfg --out - >>short.log 2>err.txt
+rc=$?
+set -e
+expect 2 "--out - appended to the log"
+[ "$(sum short.log)" = "$short_sum" ] || fail "--out - >> the log changed it"
+"$tcestd" replay short.log -c $cfg --quiet --out short-ref.log
+cat short.log | "$tcestd" replay - -c $cfg --out - --quiet | cat >piped.log || fail "replay - --out - through pipes"
+[ "$(sum piped.log)" = "$(sum short-ref.log)" ] || fail "replay - --out - through pipes differs"
+run "$tcestd" replay short.log -c $cfg --out - --csv -
+expect 2 "--out - --csv -"
+# Options given twice or with an empty value are usage errors.
+run "$tcestd" replay short.log -c $cfg --out ''
+expect 2 "--out ''"
+run "$tcestd" replay short.log -c $cfg -c $cfg
+expect 2 "-c given twice"
+grep -q "given twice" err.txt || fail "-c twice: $(cat err.txt)"
 
 # A symlinked output is followed: the file it names is replaced, the link stays a link.
 cp ref.csv target.csv
@@ -78,7 +102,8 @@ rm via.csv target.csv
 # A folder is not an output.
 mkdir folder
 run "$tcestd" replay short.log -c $cfg --csv folder
-expect 1 "--csv a folder"
+expect 2 "--csv a folder (refused before the replay)"
+[ ! -s out.txt ] || fail "a refused output printed a summary: $(cat out.txt)"
 grep -q "folder: a folder, expected a regular file to write" err.txt || fail "--csv folder: $(cat err.txt)"
 rmdir folder
 
@@ -109,6 +134,42 @@ expect 1 "ulimit -f"
 grep -q "big.csv: write error: File too large" err.txt || fail "ulimit -f message: $(cat err.txt)"
 [ "$(cat big.csv)" = old ] || fail "ulimit -f replaced big.csv"
 no_temporaries "ulimit -f"
+
+# A run that fails after one output is whole replaces neither: here the CSV cannot be
+# written (/dev/full is written in place), so the log must stay as it was.
+if [ -w /dev/full ]; then
+  echo previous >pair.log
+  run "$tcestd" replay demo.log -c $cfg --quiet --out pair.log --csv /dev/full
+  expect 1 "--csv /dev/full beside --out"
+  [ "$(cat pair.log)" = previous ] || fail "a failed replay replaced one of its outputs"
+fi
+# A reader of standard output that goes away (SIGPIPE) is an interrupt like the others.
+set +e
+"$tcestd" replay demo.log -c $cfg --out - --csv pipe-cut.csv 2>err.txt | head -c 100 >/dev/null
+rc=${PIPESTATUS[0]}
+set -e
+expect 141 "SIGPIPE"
+grep -q "interrupted by SIGPIPE: pipe-cut.csv not written" err.txt || fail "SIGPIPE message: $(cat err.txt)"
+[ ! -e pipe-cut.csv ] || fail "SIGPIPE left pipe-cut.csv"
+no_temporaries "SIGPIPE"
+# An interrupted calibration names its -o (opened at the start) and leaves it as it was.
+mkfifo cal.fifo
+echo "# earlier" >cal.yaml
+set +e
+"$tcestd" calibrate cal.fifo -c $cfg --speed-ref GNSS_REF.GNSS_SPEED -o cal.yaml 2>err.txt &
+pid=$!
+exec 3>cal.fifo
+head -2000 demo.log >&3
+sleep 0.3
+kill -INT $pid
+wait $pid
+rc=$?
+exec 3>&-
+set -e
+expect 130 "interrupted calibrate"
+grep -q "interrupted by SIGINT: cal.yaml not written" err.txt || fail "calibrate interrupt message: $(cat err.txt)"
+[ "$(cat cal.yaml)" = "# earlier" ] || fail "an interrupted calibrate changed cal.yaml"
+no_temporaries "interrupted calibrate"
 
 # Two replays to the same outputs at once: each output is whole, never spliced.
 "$tcestd" replay demo.log -c $cfg --quiet --out two.log --csv two.csv &
@@ -186,9 +247,9 @@ fi
 echo decoy >decoy
 ln -s "$work/decoy" st/c.state.tmp
 run "$tcestd" replay demo.log -c $cfg --quiet --state st/c.state
-expect 1 "a link at STATE.tmp"
+expect 2 "a link at STATE.tmp (refused before the replay)"
 [ "$(cat decoy)" = decoy ] || fail "the state save wrote through a link at STATE.tmp"
-grep -q "c.state.tmp: open (a symbolic link" err.txt || fail "a link at STATE.tmp: $(cat err.txt)"
+grep -q "c.state.tmp: a symbolic link holds the learned state's temporary name" err.txt || fail "a link at STATE.tmp: $(cat err.txt)"
 rm st/c.state.tmp
 "$tcestd" replay demo.log -c $cfg --quiet --state st/c.state || fail "--state in a folder of our own"
 [ -f st/c.state ] || fail "--state not saved"

@@ -39,7 +39,11 @@ class OutputFile {
   }
   /// Flushes, syncs and puts the file in place. False with `error` naming the file and the
   /// reason; the temporary is removed then, and an old file at the path stays as it was.
-  bool commit(std::string& error);
+  bool commit(std::string& error) { return commit_all({this}, error); }
+  /// The same for several files as one step: each is flushed and synced first, and only when
+  /// all of them are whole are they renamed into place, with the interrupting signals
+  /// blocked, so that a failure or a signal leaves either none or all of them replaced.
+  static bool commit_all(const std::vector<OutputFile*>& files, std::string& error);
   /// Removes the temporary (an old file at the path stays as it was).
   void discard();
 
@@ -52,6 +56,9 @@ class OutputFile {
   int slot_ = -1;       ///< in the table of pending temporaries (interrupt handling)
   int write_errno_ = 0;
   std::vector<char> buf_;
+
+  bool finish(std::string& error);  ///< flush, sync, close; the temporary stays
+  bool place(std::string& error);   ///< rename the finished temporary into place
 };
 
 /// One file a command reads or writes, with what it is to the user (for the messages).
@@ -63,13 +70,15 @@ struct NamedPath {
 /// "" when every output is a file distinct from every input and from every other output
 /// (device and inode, links followed; names not taken yet compared by their resolved
 /// folder), else one line naming both: "--out in.log is the same file as the log (in.log)".
-/// Character devices (/dev/null) may be named more than once.
+/// "-" is the file behind standard input (an input) or standard output (an output), so
+/// `--out - >> in.log` is refused and `replay - --out -` through pipes is not. Character
+/// devices (/dev/null) may be named more than once.
 std::string check_distinct_files(const std::vector<NamedPath>& inputs,
                                  const std::vector<NamedPath>& outputs);
 
-/// For replay and calibrate: on SIGINT, SIGTERM or SIGHUP, the pending temporaries are
-/// removed, one line names the outputs not written, and the process exits 128 + the
-/// signal number (130, 143, 129). SIGXFSZ is ignored so that a file-size limit is a write
+/// For replay and calibrate: on SIGINT, SIGTERM, SIGHUP or SIGPIPE (a reader of standard
+/// output gone), the pending temporaries are removed, one line names the outputs not
+/// written, and the process exits 128 + the signal number (130, 143, 129, 141). SIGXFSZ is ignored so that a file-size limit is a write
 /// error with its file name, not a silent kill.
 void remove_outputs_on_interrupt();
 

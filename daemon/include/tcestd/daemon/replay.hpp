@@ -38,7 +38,8 @@ struct ReplayReport {
   est::AdaptiveTableState table;     ///< the table at the end
 };
 
-/// Run a replay. Returns 0 on success, 1 when it stopped on an error (see report.error).
+/// Run a replay. Returns 0 on success, 1 when it stopped on an error (see report.error), 2
+/// when an output cannot be written (refused before the replay starts).
 int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& report);
 
 /// A summary a person can read: what was read, what was estimated, what was written.
