@@ -84,9 +84,15 @@ constexpr Range kRadiusM = positive(5.0);
 constexpr Range kVehicleLengthM = positive(20.0);
 constexpr Range kTravelM = positive(0.1);  // actuator travel: touchpoint, windows, its SD
 constexpr Range kSpeedMps = positive(100.0);
-constexpr Range kSpeedSdMps = positive(100.0);
+// Standard deviations: a floor far below any sensor's noise, so that a denormal (1e-320)
+// is refused instead of making a filter trust a measurement without limit.
+constexpr Range standard_deviation(double hi) {
+  return {1e-6, false, hi, false, "a standard deviation of at least 1e-06"};
+}
+constexpr Range kSpeedSdMps = standard_deviation(100.0);
 constexpr Range kWheelSpeedRadps = positive(1000.0);
-constexpr Range kTorqueSdNm = positive(100'000.0);
+constexpr Range kTorqueSdNm = standard_deviation(100'000.0);
+constexpr Range kWheelSpeedSdRadps = standard_deviation(1000.0);
 constexpr Range kSlipRpm = non_negative(100'000.0);
 constexpr Range kRatio = positive(100.0);
 constexpr Range kRelative = non_negative(10.0);
@@ -1015,16 +1021,16 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
              {{"unknown_input", est::EkfInputModel::kUnknownInput},
               {"random_walk", est::EkfInputModel::kRandomWalk}}},
          f.input_model);
-  number(ek, "process_sd_w_f_radps", f.process_sd_w_f_radps, kWheelSpeedRadps);
-  number(ek, "process_sd_w_r_radps", f.process_sd_w_r_radps, kWheelSpeedRadps);
+  number(ek, "process_sd_w_f_radps", f.process_sd_w_f_radps, kWheelSpeedSdRadps);
+  number(ek, "process_sd_w_r_radps", f.process_sd_w_r_radps, kWheelSpeedSdRadps);
   number(ek, "process_sd_v_mps", f.process_sd_v_mps, kSpeedSdMps);
   number(ek, "process_sd_t_f_nm", f.process_sd_t_f_nm, kTorqueSdNm);
   number(ek, "initial_sd_t_f_nm", f.initial_sd_t_f_nm, kTorqueSdNm);
   number(ek, "sd_model_error_rel", f.sd_model_error_rel, kRelative);
-  number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, kWheelSpeedRadps);
+  number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, kWheelSpeedSdRadps);
   number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, kSpeedSdMps);
-  number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, kWheelSpeedRadps);
-  number(ek, "initial_sd_w_r_radps", f.initial_sd_w_r_radps, kWheelSpeedRadps);
+  number(ek, "initial_sd_w_f_radps", f.initial_sd_w_f_radps, kWheelSpeedSdRadps);
+  number(ek, "initial_sd_w_r_radps", f.initial_sd_w_r_radps, kWheelSpeedSdRadps);
   number(ek, "initial_sd_v_mps", f.initial_sd_v_mps, kSpeedSdMps);
   number(ek, "initial_torque_nm", f.initial_torque_nm, closed(-100'000.0, 100'000.0));
   boolean(ek, "init_from_measurement", f.init_from_measurement);

@@ -219,10 +219,14 @@ TEST_CASE("numbers have upper bounds as well as lower ones", "[config]") {
     CHECK(res.ok());
   }
   one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: 1e308"),
-            "expected a number in (0, 100] for 'estimators.ekf_ui.process_sd_v_mps', got 1e308");
-  // Below the lower end the words stay those of the sign.
+            "expected a number in [1e-06, 100] for 'estimators.ekf_ui.process_sd_v_mps', got 1e308");
+  // Below the lower end the words say what the number is; a denormal SD is refused too.
   one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: -1"),
-            "expected a positive number for 'estimators.ekf_ui.process_sd_v_mps', got -1");
+            "expected a standard deviation of at least 1e-06 for "
+            "'estimators.ekf_ui.process_sd_v_mps', got -1");
+  one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: 1e-320"),
+            "expected a standard deviation of at least 1e-06 for "
+            "'estimators.ekf_ui.process_sd_v_mps', got 1e-320");
   one_error(mutate("  mass_kg: 2949", "  mass_kg: 2949e3"),
             "expected a number in (0, 100000] for 'vehicle.mass_kg', got 2949e3");
   one_error(mutate("  front_inertia_kgm2: 1.6", "  front_inertia_kgm2: 1.6e4"),
@@ -607,13 +611,13 @@ TEST_CASE("torque configuration mistakes are errors at their position", "[config
   REQUIRE(e.line == line_of(t, "model: ekf "));
   one_error(mutate("    off_mps2: 0.05", "    off_mps2: 0.5"), "must not exceed 'on_mps2'");
   one_error(mutate("    meas_sd_v_mps: 1.0e-3", "    meas_sd_v_mps: 0"),
-            "expected a positive number for 'estimators.ekf_ui.meas_sd_v_mps'");
+            "expected a standard deviation of at least 1e-06 for 'estimators.ekf_ui.meas_sd_v_mps'");
   one_error(mutate("    max_consecutive_rejections: 10", "    max_consecutive_rejections: 2.5"),
             "expected a whole number");
   one_error(mutate("    input_model: unknown_input ", "    input_model: randomwalk "),
             "expected one of unknown_input | random_walk for 'estimators.ekf_ui.input_model'");
   one_error(mutate("    process_sd_t_f_nm: 20.0", "    process_sd_t_f_nm: 0"),
-            "expected a positive number for 'estimators.ekf_ui.process_sd_t_f_nm'");
+            "expected a standard deviation of at least 1e-06 for 'estimators.ekf_ui.process_sd_t_f_nm'");
   one_error(mutate("    sd_model_error_rel: 0.0", "    sd_model_error_rel: -0.1"),
             "expected a number >= 0 for 'estimators.ekf_ui.sd_model_error_rel'");
   one_error(mutate("    slip_speed_factor: 0.5", "    slip_speed_factor: -1"),
