@@ -220,13 +220,30 @@ bool valid_interface_name(const std::string& name) {
   });
 }
 
+// A name as a message shows it: control bytes, 0xA0 and a NUL as \xHH, so that a message is
+// never cut short or garbled by what it quotes.
+std::string printable(const std::string& name) {
+  std::string out;
+  for (const char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7F || c == 0xA0) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 // An interface name under `n`, checked as valid_interface_name; `where` names it in messages.
 bool interface_name(const Ctx& ctx, const YAML::Node& n, const std::string& where,
                     std::string& out) {
   if (!n.IsScalar() || !valid_interface_name(n.Scalar())) {
     ctx.error(n.Mark(), "expected an interface name of 1 to 15 bytes, not '.' or '..', without "
                         "'/', ':' or whitespace, for '" +
-                            where + "'" + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+                            where + "'" + (n.IsScalar() ? ", got '" + printable(n.Scalar()) + "'" : ""));
     return false;
   }
   out = n.Scalar();

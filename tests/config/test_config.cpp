@@ -487,6 +487,11 @@ TEST_CASE("interface names follow the kernel's rule and are listed once", "[conf
             rule + "'can.interfaces[1]'");
   CHECK(one_error(mutate("  interfaces: [can0]", "  interfaces: [../etc]"), "got '../etc'")
             .column == 16);
+  // A control byte or a NUL is shown as \xHH: the message keeps its closing quote.
+  const auto nul = one_error(mutate("  interfaces: [can0]", "  interfaces: [\"can\\0x\"]"),
+                             "got 'can\\x00x'");
+  CHECK(nul.message.find('\0') == std::string::npos);
+  one_error(mutate("  interfaces: [can0]", "  interfaces: [\"can\\t0\"]"), "got 'can\\x090'");
   // 15 bytes, and every other byte the kernel allows.
   const auto ok = load_config_text(
       mutate("  interfaces: [can0]", "  interfaces: [can0, can0123456789ab, vcan-x_1.2, \"c@n#\"]"),
