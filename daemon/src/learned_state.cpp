@@ -10,6 +10,8 @@
 #include <cstring>
 #include <ctime>
 
+#include "tcestd/daemon/output_file.hpp"
+
 namespace tcestd::daemon {
 namespace {
 
@@ -192,16 +194,6 @@ std::string move_aside(const std::string& path, std::string& error) {
   return {};
 }
 
-const char* file_kind(mode_t m) {
-  if (S_ISREG(m)) return "a regular file";
-  if (S_ISDIR(m)) return "a folder";
-  if (S_ISLNK(m)) return "a symbolic link";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISFIFO(m)) return "a fifo";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
 
 std::string octal_mode(mode_t m) {
   char b[8];

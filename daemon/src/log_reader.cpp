@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "tcestd/can/candump_log.hpp"
+#include "tcestd/daemon/output_file.hpp"
 
 namespace tcestd::daemon {
 
@@ -38,11 +39,7 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
   }
   if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
     error = (from_stdin ? std::string("standard input") : opt.path) + ": " +
-            (S_ISDIR(st.st_mode)   ? "a folder"
-             : S_ISCHR(st.st_mode) ? "a character device"
-             : S_ISBLK(st.st_mode) ? "a block device"
-                                   : "not a regular file") +
-            ", expected a candump log (a regular file, or a pipe)";
+            file_kind(st.st_mode) + ", expected a candump log (a regular file, or a pipe)";
     return 1;
   }
   const std::int64_t total_bytes = S_ISREG(st.st_mode) ? st.st_size : 0;

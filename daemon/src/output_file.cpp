@@ -94,12 +94,6 @@ void fsync_dir(const std::string& dir) {
   ::close(fd);
 }
 
-std::string type_name(mode_t m) {
-  if (S_ISDIR(m)) return "a folder";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
 
 // Async-signal-safe output of a few strings to standard error.
 void say(const char* s) {
@@ -134,6 +128,17 @@ extern "C" void on_interrupt(int sig) {
 
 }  // namespace
 
+const char* file_kind(mode_t m) {
+  if (S_ISREG(m)) return "a regular file";
+  if (S_ISDIR(m)) return "a folder";
+  if (S_ISLNK(m)) return "a symbolic link";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a fifo";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+
 OutputFile::~OutputFile() { discard(); }
 
 bool OutputFile::open(const std::string& path, std::string& error, std::size_t buffer_bytes) {
@@ -155,7 +160,7 @@ bool OutputFile::open(const std::string& path, std::string& error, std::size_t b
         return false;
       }
     } else if (!S_ISREG(st.st_mode)) {
-      error = path + ": " + type_name(st.st_mode) + ", expected a regular file to write";
+      error = path + ": " + file_kind(st.st_mode) + ", expected a regular file to write";
       return false;
     } else {
       // A file its owner made read-only is not replaced behind their back through the

@@ -61,6 +61,10 @@ class OutputFile {
   bool place(std::string& error);   ///< rename the finished temporary into place
 };
 
+/// What a file of this mode is, in the words of the messages ("a folder", "a character
+/// device", ...), for the checks of outputs, logs and the learned-state file.
+const char* file_kind(mode_t mode);
+
 /// One file a command reads or writes, with what it is to the user (for the messages).
 struct NamedPath {
   std::string what;  ///< e.g. "the log", "the configuration", "--csv"
