@@ -3,6 +3,7 @@ add_library(tcestd_config
   src/bounded_file.cpp
   src/units.cpp
   src/yaml_map.cpp
+  src/layers.cpp
   src/loader.cpp)
 add_library(tcestd::config ALIAS tcestd_config)
 target_include_directories(tcestd_config PUBLIC

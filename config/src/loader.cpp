@@ -18,6 +18,7 @@
 #include "tcestd/can/frame.hpp"
 #include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
+#include "tcestd/config/layers.hpp"
 #include "tcestd/config/units.hpp"
 #include "tcestd/config/yaml_map.hpp"
 
@@ -265,8 +266,7 @@ struct LoadedDbc {
   mutable std::set<std::string> used;
 };
 
-std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
-                                 const std::filesystem::path& dir, bool strict) {
+std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node, bool strict) {
   std::vector<LoadedDbc> out;
   if (!node) return out;
   std::vector<YAML::Node> items;
@@ -284,8 +284,11 @@ std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node,
       continue;
     }
     const std::string name = n.Scalar();
+    // Relative to the file that names it (a layer's base may lie elsewhere).
     const std::filesystem::path p =
-        std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+        std::filesystem::path(name).is_absolute()
+            ? std::filesystem::path(name)
+            : std::filesystem::path(ctx.file_of(n.Mark())).parent_path() / name;
     const FileText file = read_regular_file(p.string(), kMaxDbcBytes);
     if (!file.ok()) {
       using Outcome = FileText::Outcome;
@@ -586,6 +589,13 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
 }
 
 // Two roles in one frame must not share bits, and must agree on the frame's length.
+// The position of a 1-based line of the document, for the files of its layers.
+YAML::Mark line_mark(int line) {
+  YAML::Mark m;
+  m.line = line - 1;
+  return m;
+}
+
 void check_overlaps(const Ctx& ctx, Config& c) {
   for (std::size_t a = 0; a < est::kRoleCount; ++a) {
     const InputRole& ra = c.inputs[a];
@@ -600,7 +610,8 @@ void check_overlaps(const Ctx& ctx, Config& c) {
       char idbuf[16];
       std::snprintf(idbuf, sizeof idbuf, "0x%X", rb.source.id);
       if (ra.source.frame_len != rb.source.frame_len) {
-        ctx.errors->push_back({ctx.file, rb.source.line, 1,
+        ctx.errors->push_back({ctx.file_of(line_mark(rb.source.line)),
+                               ctx.line_in_file(line_mark(rb.source.line)) + 1, 1,
                                "frame " + std::string(idbuf) + " has " +
                                    std::to_string(rb.source.frame_len) + " bytes for '" + nb +
                                    "' but " + std::to_string(ra.source.frame_len) + " for '" + na +
@@ -614,7 +625,8 @@ void check_overlaps(const Ctx& ctx, Config& c) {
       const int line = b_later ? rb.source.line : ra.source.line;
       for (unsigned bit = 0; bit < 8u * ra.source.frame_len; ++bit) {
         if (can::covers_bit(ra.source.layout, bit) && can::covers_bit(rb.source.layout, bit)) {
-          ctx.errors->push_back({ctx.file, line, 1,
+          ctx.errors->push_back({ctx.file_of(line_mark(line)),
+                                 ctx.line_in_file(line_mark(line)) + 1, 1,
                                  "input '" + later + "' overlaps input '" + earlier +
                                      "' in frame " + std::string(idbuf) + " at bit " +
                                      std::to_string(bit)});
@@ -1219,20 +1231,16 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
     return res;
   }
   try {
-    const YAML::Node root = yaml::parse(text, ctx);
+    LayeredDocument doc = read_layers(text, path, ctx);
+    res.config.layers = std::move(doc.layers);
+    const YAML::Node root = doc.root;
     if (!root.IsDefined()) return res;
-    if (!root.IsMap()) {
-      ctx.error(root.Mark(), "expected a mapping at the top of the configuration");
-      return res;
-    }
-    yaml::check_duplicate_keys(root, "configuration", ctx);
     Config& c = res.config;
     MapView top(ctx, root, "configuration");
-    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
     bool strict_key = false;
     boolean(top, "strict_dbc", strict_key);
     c.strict_dbc = options.strict_dbc || strict_key;
-    const std::vector<LoadedDbc> dbcs = load_dbcs(ctx, top.take("dbc"), dir, c.strict_dbc);
+    const std::vector<LoadedDbc> dbcs = load_dbcs(ctx, top.take("dbc"), c.strict_dbc);
 
     MapView can_view(ctx, top.take("can"), "can");
     const YAML::Node ifs = can_view.take("interfaces");
@@ -1247,7 +1255,8 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
         if (first != c.interfaces.end()) {
           const YAML::Mark& m = marks[static_cast<std::size_t>(first - c.interfaces.begin())];
           ctx.error(n.Mark(), "interface '" + name + "' is listed twice in 'can.interfaces' " +
-                                  "(first at line " + std::to_string(m.line + 1) + ", column " +
+                                  "(first at line " + std::to_string(ctx.line_in_file(m) + 1) +
+                                  ", column " +
                                   std::to_string(m.column + 1) + ")");
           continue;
         }

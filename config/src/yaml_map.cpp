@@ -11,11 +11,33 @@
 
 namespace tcestd::config::yaml {
 
+namespace {
+
+const SourceLayer* layer_of(const std::vector<SourceLayer>& layers, const YAML::Mark& m) {
+  const SourceLayer* found = nullptr;
+  for (const SourceLayer& l : layers)
+    if (l.first_line <= m.line) found = &l;
+  return found;
+}
+
+}  // namespace
+
+const std::string& ErrorSink::file_of(const YAML::Mark& m) const {
+  if (m.is_null()) return file;
+  const SourceLayer* l = layer_of(layers, m);
+  return l ? l->file : file;
+}
+
+int ErrorSink::line_in_file(const YAML::Mark& m) const {
+  const SourceLayer* l = m.is_null() ? nullptr : layer_of(layers, m);
+  return l ? m.line - l->first_line : m.line;
+}
+
 void ErrorSink::error(const YAML::Mark& m, const std::string& msg) const {
   if (m.is_null())
     errors->push_back({file, 0, 0, msg});
   else
-    errors->push_back({file, m.line + 1, m.column + 1, msg});
+    errors->push_back({file_of(m), line_in_file(m) + 1, m.column + 1, msg});
 }
 
 YAML::Node parse(const std::string& text, const ErrorSink& sink) {
@@ -96,7 +118,7 @@ void check_duplicate_keys(const YAML::Node& root, const std::string& where, cons
   for (std::size_t i = 0; i < found.size() && i < max_reported; ++i) {
     const Duplicate& d = found[i];
     sink.error(d.at, "duplicate key " + quoted_key(d.key) + " in '" + d.where + "' (first at line " +
-                         std::to_string(d.first.line + 1) + ", column " +
+                         std::to_string(sink.line_in_file(d.first) + 1) + ", column " +
                          std::to_string(d.first.column + 1) + ")");
   }
   if (found.size() > max_reported)

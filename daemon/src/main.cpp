@@ -138,6 +138,8 @@ bool load(const std::string& path, tcestd::config::Config& out,
 // The files a configuration was read from, for the same-file checks.
 std::vector<tcestd::daemon::NamedPath> config_inputs(const tcestd::config::Config& c) {
   std::vector<tcestd::daemon::NamedPath> v{{"the configuration", c.path}};
+  for (std::size_t i = 1; i < c.layers.size(); ++i)
+    v.push_back({"the base configuration", c.layers[i].path});
   for (const std::string& d : c.dbc_paths) v.push_back({"the DBC file", d});
   return v;
 }
@@ -205,6 +207,12 @@ int cmd_check_config(const std::vector<std::string>& args) {
   print_dbc_warnings(warnings);
   std::size_t roles = 0;
   for (const auto& r : c.inputs) roles += r.configured ? 1 : 0;
+  // The layers, the named file first: what lies over what, and where each came from.
+  for (std::size_t i = 1; i < c.layers.size(); ++i)
+    std::printf("%s: over base %s\n", c.layers[i - 1].path.c_str(), c.layers[i].path.c_str());
+  for (const auto& layer : c.layers)
+    for (const std::string& line : layer.provenance)
+      std::printf("%s: provenance: %s\n", layer.path.c_str(), line.c_str());
   std::printf("%s: valid (%zu input roles, tick %s)\n", args[0].c_str(), roles,
               c.tick.triggered ? "on a trigger frame" : "at a fixed period");
   return kExitOk;

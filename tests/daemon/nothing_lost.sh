@@ -45,6 +45,11 @@ grep -q "^tcestd: --out short.log is the same file as the log (short.log)" err.t
 run "$tcestd" replay short.log -c $cfg --csv $cfg
 expect 2 "--csv the configuration"
 grep -q "is the same file as the configuration" err.txt || fail "--csv the config: $(cat err.txt)"
+printf 'base: %s\n' "$cfg" >layer.yaml
+run "$tcestd" replay short.log -c layer.yaml --csv $cfg
+expect 2 "--csv the base of a layered configuration"
+grep -q "is the same file as the base configuration" err.txt || fail "--csv the base: $(cat err.txt)"
+[ "$(sum $cfg)" = "$cfg_sum" ] || fail "--csv the base changed the base"
 run "$tcestd" replay short.log -c $cfg --csv example_4wd.dbc
 expect 2 "--csv the DBC"
 grep -q "is the same file as the DBC file" err.txt || fail "--csv the DBC: $(cat err.txt)"

@@ -97,8 +97,19 @@ struct LoadOptions {
   bool strict_dbc = false;
 };
 
+/// One file of a layered configuration (config/layers.hpp).
+struct ConfigLayer {
+  std::string path;
+  /// Its `provenance` mapping flattened to `key: value` lines ("logs[0].sha256: ..."), in
+  /// file order; empty when the file has none.
+  std::vector<std::string> provenance;
+};
+
 struct Config {
   std::string path;  ///< the YAML file
+  /// The files it was read from: `path` first, then its base, and so on (one for a file
+  /// without `base`).
+  std::vector<ConfigLayer> layers;
   std::string vehicle_name;
   std::vector<std::string> interfaces;
   bool can_fd = false;  ///< open the sockets with CAN FD frames enabled

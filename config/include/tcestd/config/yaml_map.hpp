@@ -13,12 +13,25 @@
 
 namespace tcestd::config::yaml {
 
-/// Where errors of one file go.
+/// A file of a layered document (config/src/layers.cpp): its lines were parsed from
+/// `first_line` (0-based) on, so that a position names its file.
+struct SourceLayer {
+  int first_line = 0;
+  std::string file;
+};
+
+/// Where errors of one file (or of one layered document) go.
 struct ErrorSink {
   std::string file;
   std::vector<ConfigError>* errors;
+  /// Empty for a single file; else every file of the document, by first_line ascending.
+  std::vector<SourceLayer> layers{};
 
   void error(const YAML::Mark& m, const std::string& msg) const;
+  /// The file a position lies in (`file` for a null position or a single file).
+  const std::string& file_of(const YAML::Mark& m) const;
+  /// The 0-based line of a position within its own file.
+  int line_in_file(const YAML::Mark& m) const;
 };
 
 /// Parse YAML text; on a syntax error (or any yaml-cpp exception) reports it with its position
