@@ -8,6 +8,7 @@ add_library(tcestd_daemon_core
   src/calibrate.cpp
   src/calibrate_actuator.cpp
   src/output_file.cpp
+  src/provenance.cpp
   src/replay.cpp
   src/learned_state.cpp
   src/state_store.cpp
@@ -16,9 +17,12 @@ add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# SHA-256 of the logs a calibration came from (provenance.cpp): GnuTLS's nettle.
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
 target_link_libraries(tcestd_daemon_core PUBLIC tcestd::config tcestd::estimators tcestd::can
                                           tcestd::can_socket fmt::fmt spdlog::spdlog
-                                          Threads::Threads PRIVATE PkgConfig::LIBSYSTEMD)
+                                          Threads::Threads PRIVATE PkgConfig::LIBSYSTEMD
+                                          PkgConfig::NETTLE)
 tcestd_warnings(tcestd_daemon_core)
 
 add_executable(tcestd src/main.cpp)

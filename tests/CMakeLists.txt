@@ -57,6 +57,9 @@ tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS t
 # tcestd calibrate --driven both on tcsim's calibration drive (torque sensor, GNSS reference).
 add_test(NAME calibrate_4wd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_4wd.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# A calibration as a layer over the design file: the bench's, then the drive's (docs/configuration.md).
+add_test(NAME calibration_layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibration_layers.sh
+         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_executable(tcsim_logdump tcsim/logdump.cpp)
 target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
 tcestd_warnings(tcsim_logdump)

@@ -31,6 +31,7 @@
 #include "tcestd/daemon/calibrate_actuator.hpp"
 #include "tcestd/daemon/output_frames.hpp"
 #include "tcestd/daemon/output_file.hpp"
+#include "tcestd/daemon/provenance.hpp"
 #include "tcestd/daemon/replay.hpp"
 
 namespace {
@@ -422,7 +423,9 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   }
   bool any = false;
   for (const auto& f : report.fits) any |= f.fitted;
-  return finish_calibration(out, report.fragment, any);
+  const std::string head = tcestd::daemon::calibration_header(
+      {"calibrate", TCESTD_VERSION, config_path, out_path, opt.logs});
+  return finish_calibration(out, head + report.fragment, any);
 }
 
 int cmd_calibrate_actuator(const std::vector<std::string>& args) {
@@ -469,7 +472,9 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return kExitFailure;
   }
-  return finish_calibration(out, report.fragment, report.fit.ok);
+  const std::string head = tcestd::daemon::calibration_header(
+      {"calibrate-actuator", TCESTD_VERSION, config_path, out_path, logs});
+  return finish_calibration(out, head + report.fragment, report.fit.ok);
 }
 
 int dispatch(int argc, char** argv) {
