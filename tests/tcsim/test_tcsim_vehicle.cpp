@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -359,4 +360,45 @@ TEST_CASE("the engine controller's torque is a few per cent off and worse during
   CHECK(median > 0.01);
   CHECK(median < 0.08);
   CHECK(worst_abs > 3.0 * typical_abs);  // shifts: the reported cut lags and misses a share
+}
+
+TEST_CASE("the tone wheel's runout moves its edges by its fraction of a pitch") {
+  // A clean tone wheel (no pitch errors, jitter or timer steps) with a runout of 0.05 of a
+  // pitch: the edges move by 0.05 pitch sin(theta), so the edge-period speed over a window of
+  // angle W ripples once per revolution by 0.05 pitch sinc(W / 2) of the speed. Read in
+  // radians, the same number would ripple 1 / pitch (7.6 at 48 teeth) times more.
+  PlantParams p;
+  p.sensors.tooth_pitch_error_sd = 0.0;
+  p.sensors.edge_jitter_sd_s = 0.0;
+  p.sensors.edge_timer_resolution_s = 1e-9;
+  p.sensors.runout_amplitude = 0.05;
+  const auto& c = config();
+  Collect sink;
+  Simulator sim(p, inline_scenario(R"(
+name: cruise
+initial: {speed_mps: 25}
+segments:
+  - {duration_s: 8, speed_mps: 25, accel_mps2: 1, clutch: open}
+)"),
+                1, c);
+  sim.run(sink);
+  const auto& src = c.role(Role::kWheelSpeedFl).source;
+  const double pitch = 2.0 * std::numbers::pi / p.sensors.tone_wheel_teeth;
+  double sum2 = 0.0, w_mean = 0.0;
+  int n = 0;
+  for (const auto& f : sink.frames) {
+    if (f.f.id != src.id || f.t < kLogEpochNs + 2'000'000'000) continue;
+    const double w_true = f.truth.wheel_radps[0];
+    const double e = decode(c, Role::kWheelSpeedFl, f.f) / w_true - 1.0;
+    sum2 += e * e;
+    w_mean += w_true;
+    ++n;
+  }
+  REQUIRE(n > 400);
+  w_mean /= n;
+  const double window = w_mean * 0.010;  // one 10 ms report of WHEEL_SPEEDS
+  const double expected = 0.05 * pitch * std::sin(window / 2.0) / (window / 2.0);
+  const double amplitude = std::sqrt(2.0 * sum2 / n);  // of a sinusoid with that RMS
+  INFO("ripple amplitude " << amplitude << " of the speed, expected " << expected);
+  CHECK(amplitude == Approx(expected).epsilon(0.05));
 }

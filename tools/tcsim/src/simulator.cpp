@@ -54,12 +54,15 @@ double quantize(double v, double step) {
   return std::round(v / step) * step;
 }
 
-// An ABS wheel-speed channel: a tone wheel with pitch errors and once-per-revolution runout,
-// edge times stamped by a timer, speed from the tooth intervals between the last edge of the
+// An ABS wheel-speed channel: a tone wheel with pitch errors and once-per-revolution runout
+// (both in fractions of a pitch), edge times stamped by a timer, speed from the tooth intervals between the last edge of the
 // previous window and the last edge of this one (so the value lags by half the window).
 class ToneWheel {
  public:
-  ToneWheel(const SensorTruth& p, Rng& rng) : p_(p), teeth_(p.tone_wheel_teeth) {
+  ToneWheel(const SensorTruth& p, Rng& rng)
+      : p_(p),
+        teeth_(p.tone_wheel_teeth),
+        runout_rad_(p.runout_amplitude * (2.0 * std::numbers::pi / p.tone_wheel_teeth)) {
     pitch_err_.resize(teeth_);
     double mean = 0.0;
     for (double& e : pitch_err_) mean += (e = p.tooth_pitch_error_sd * rng.normal());
@@ -109,11 +112,12 @@ class ToneWheel {
   double boundary(std::uint64_t n) const {
     const double pitch = 2.0 * std::numbers::pi / teeth_;
     const double theta = static_cast<double>(n) * pitch;
-    return theta + pitch_err_[n % teeth_] * pitch + p_.runout_amplitude * std::sin(theta + phase_);
+    return theta + pitch_err_[n % teeth_] * pitch + runout_rad_ * std::sin(theta + phase_);
   }
 
   const SensorTruth& p_;
   int teeth_;
+  double runout_rad_;  ///< (rad) the runout's amplitude in wheel angle
   std::vector<double> pitch_err_;
   double phase_ = 0.0;
   double abs_angle_ = 0.0, prev_phi_ = 0.0, next_ = 0.0;

@@ -180,7 +180,8 @@ struct TireBodyTruth {
 struct SensorTruth {
   int tone_wheel_teeth = 48;
   double tooth_pitch_error_sd = 0.0015;  ///< (fraction of a pitch) per tooth, fixed per wheel
-  double runout_amplitude = 0.004;       ///< (fraction of a pitch) once per revolution
+  /// (fraction of a pitch) once-per-revolution runout of the edges: 0.004 rad at 48 teeth.
+  double runout_amplitude = 0.030557749073643906;
   double edge_timer_resolution_s = 1.0e-6;
   double edge_jitter_sd_s = 1.5e-6;
   double abs_zero_speed_timeout_s = 0.25;
