@@ -38,10 +38,12 @@ double ClutchActuator::touchpoint() const {
 
 double ClutchActuator::spring_force(double e) const {
   // (2.11) is piecewise linear; the real pack is soft at first contact (separator springs,
-  // plate waviness) and reaches k_c beyond a knee e_k: F = k_c (e - e_k (1 - exp(-e/e_k))).
+  // plate waviness) and reaches k_c beyond a knee e_k: F = k_c (e - e_k (1 - exp(-e/e_k))),
+  // times the progression (1 + e p) of a pack whose discs stiffen as they flatten.
   if (e <= 0.0) return 0.0;
   const double ek = p_.spring_knee_m;
-  return p_.clutch_stiffness_n_per_m * (e - ek * (1.0 - std::exp(-e / ek)));
+  return p_.clutch_stiffness_n_per_m * (e - ek * (1.0 - std::exp(-e / ek))) *
+         (1.0 + e * p_.spring_progression_per_m);
 }
 
 double ClutchActuator::normal_force() const {
@@ -145,7 +147,7 @@ ActuatorController::ActuatorController(const ControllerTruth& c, const ActuatorT
       sensor_offset_v_(a.cam_sensor_offset_v),
       sensor_gain_v_per_rad_(a.cam_sensor_gain_v_per_rad),
       // The production method learned the touchpoint coarsely: 20 um short of the truth.
-      touchpoint_believed_m_(a.touchpoint_initial_m - 20e-6),
+      touchpoint_believed_m_(a.touchpoint_initial_m + c.touchpoint_belief_error_m),
       u_max_(a.supply_voltage_v) {
   reset(c.standby_theta2_rad);
 }
@@ -157,6 +159,8 @@ void ActuatorController::reset(double theta2) {
   brake_ = false;
   settle_timer_ = 0.0;
   request_timer_ = 0.0;
+  returning_ = false;
+  return_timer_ = 0.0;
 }
 
 double ActuatorController::target_for(ClutchRequest req, double torque_nm) const {
@@ -164,10 +168,11 @@ double ActuatorController::target_for(ClutchRequest req, double torque_nm) const
     return c_.standby_theta2_rad;
   const double t = req == ClutchRequest::kLock ? c_.lock_request_nm : torque_nm;
   // The controller's nominal chain: T = n mu F_N R (6.1), F_N = k_c e (2.11), affine cam (2.6)
-  // with k_cam = 0.01 m/rad and k_br = 0.25: x_b = 0.0025 m/rad * theta_2.
+  // and ball ramp (2.7): x_b = gain * theta_2 + offset.
   const double fn = t / (c_.nominal_surfaces * c_.nominal_mu * c_.nominal_radius_m);
-  const double xb = touchpoint_believed_m_ + fn / 2.0e7;
-  return std::clamp(xb / 0.0025, c_.standby_theta2_rad, 1.40);
+  const double xb = touchpoint_believed_m_ + fn / c_.nominal_stiffness_n_per_m;
+  return std::clamp((xb - c_.nominal_ball_offset_m) / c_.nominal_ball_gain_m_per_rad,
+                    c_.standby_theta2_rad, c_.max_theta2_rad);
 }
 
 double ActuatorController::update(double dt, double cam_v, ClutchRequest req, double torque_nm) {
@@ -175,11 +180,37 @@ double ActuatorController::update(double dt, double cam_v, ClutchRequest req, do
   request_timer_ -= dt;
   if (request_timer_ <= 0.0) {
     request_timer_ += 1.0 / c_.request_rate_hz;
-    target_ = target_for(req, torque_nm);
+    const double target = target_for(req, torque_nm);
+    if (c_.release == ReleaseStrategy::kSpringReturn &&
+        target < target_ - c_.spring_return_band_rad) {
+      returning_ = true;
+      return_timer_ = 0.0;
+    }
+    target_ = target;
   }
-  ref_ += (target_ - ref_) * std::min(1.0, dt / c_.reference_tau_s);
+  if (c_.profile == ReferenceProfile::kRateLimited)
+    ref_ +=
+        std::clamp(target_ - ref_, -c_.release_rate_rad_per_s * dt, c_.engage_rate_rad_per_s * dt);
+  else
+    ref_ += (target_ - ref_) * std::min(1.0, dt / c_.reference_tau_s);
   const double meas = (cam_v - sensor_offset_v_) / sensor_gain_v_per_rad_;
   const double e = ref_ - meas;
+
+  // Spring return: after a request to open further, the motor is left unpowered and the
+  // springs open the clutch until the cam is within the band of the reference (or 0.3 s
+  // have passed, when friction holds the balls); the loop restarts from a clean state.
+  if (returning_) {
+    return_timer_ += dt;
+    if (e >= -c_.spring_return_band_rad || return_timer_ > 0.3) {
+      returning_ = false;
+    } else {
+      integ_ = deriv_ = 0.0;
+      have_prev_ = false;
+      brake_ = false;
+      settle_timer_ = 0.0;
+      return 0.0;
+    }
+  }
 
   // Motor brake: engaged once the position has settled on a steady reference, released as
   // soon as the reference moves away.

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "tcestd/can/signal_codec.hpp"
+#include "tcestd/tcsim/rng.hpp"
 
 namespace tcestd::sim {
 
@@ -14,49 +15,15 @@ namespace {
 
 using est::Role;
 
-// SplitMix64 and a Box-Muller normal: the same numbers on every platform and library, so a
-// seed gives the same drive anywhere (std::normal_distribution is implementation-defined).
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  double normal() {
-    if (have_spare_) {
-      have_spare_ = false;
-      return spare_;
-    }
-    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * std::numbers::pi * u2);
-    have_spare_ = true;
-    return r * std::cos(2.0 * std::numbers::pi * u2);
-  }
-
- private:
-  std::uint64_t s_;
-  double spare_ = 0.0;
-  bool have_spare_ = false;
-};
-
-// One independent stream per purpose, so adding noise to one sensor leaves the others alone.
-Rng stream(std::uint64_t seed, std::uint64_t id) {
-  return Rng(seed * 0x100000001B3ull + id * 0x9E3779B97F4A7C15ull + 1);
-}
-
 double quantize(double v, double step) {
   return std::round(v / step) * step;
 }
 
 // An ABS wheel-speed channel: a tone wheel with pitch errors and once-per-revolution runout
-// (both in fractions of a pitch), edge times stamped by a timer, speed from the tooth intervals between the last edge of the
-// previous window and the last edge of this one (so the value lags by half the window).
+// (both in fractions of a pitch), edge times stamped by a timer, speed by the module's
+// AbsSpeedMethod: from the tooth intervals between the last edge of the previous window and
+// the last edge of this one, or between the first and last edge inside the window (either
+// way the value lags by half the window), then the module's optional low-pass.
 class ToneWheel {
  public:
   ToneWheel(const SensorTruth& p, Rng& rng)
@@ -78,8 +45,10 @@ class ToneWheel {
     const double a0 = abs_angle_, a1 = abs_angle_ + d;
     while (next_ <= a1 && d > 0.0) {
       const double t = t0 + dt * (next_ - a0) / d + p_.edge_jitter_sd_s * rng.normal();
+      prev_edge_t_ = last_edge_t_;
       last_edge_t_ = std::floor(t / p_.edge_timer_resolution_s) * p_.edge_timer_resolution_s;
       if (++count_ == 1) first_edge_t_ = last_edge_t_;
+      if (count_ == window_count_ + 1) window_first_edge_t_ = last_edge_t_;
       next_ = boundary(count_ + 1);
     }
     abs_angle_ = a1;
@@ -88,6 +57,36 @@ class ToneWheel {
 
   // The module's speed computation at time t, once per transmitted frame.
   double measure(double t) {
+    if (p_.abs_method == AbsSpeedMethod::kCountingWindow)
+      count_in_window(t);
+    else
+      edge_period(t);
+    if (p_.abs_filter_tau_s <= 0.0) return est_;
+    filtered_ += (est_ - filtered_) * std::min(1.0, (t - filter_t_) / p_.abs_filter_tau_s);
+    filter_t_ = t;
+    return filtered_;
+  }
+
+ private:
+  // The edges inside this report's window alone: the teeth between its first and last edge
+  // over their time; with one edge in the window, the last tooth interval. Without an edge
+  // the speed is at most one pitch over the time since the last edge, and 0 after the
+  // zero-speed timeout.
+  void count_in_window(double t) {
+    const double pitch = 2.0 * std::numbers::pi / teeth_;
+    const std::uint64_t k = count_ - window_count_;
+    if (k >= 2 && last_edge_t_ > window_first_edge_t_)
+      est_ = static_cast<double>(k - 1) * pitch / (last_edge_t_ - window_first_edge_t_);
+    else if (k == 1 && count_ >= 2 && last_edge_t_ > prev_edge_t_)
+      est_ = pitch / (last_edge_t_ - prev_edge_t_);
+    else if (count_ > 0 && t - last_edge_t_ > p_.abs_zero_speed_timeout_s)
+      est_ = 0.0;
+    else if (count_ > 0)
+      est_ = std::min(est_, pitch / std::max(t - last_edge_t_, 1e-6));
+    window_count_ = count_;
+  }
+
+  void edge_period(double t) {
     const double pitch = 2.0 * std::numbers::pi / teeth_;
     if (calc_count_ == 0 && count_ >= 2 && last_edge_t_ > first_edge_t_) {
       // First window after power-up: the intervals between this window's own edges.
@@ -105,10 +104,8 @@ class ToneWheel {
       calc_count_ = count_;
       calc_edge_t_ = last_edge_t_;
     }
-    return est_;
   }
 
- private:
   double boundary(std::uint64_t n) const {
     const double pitch = 2.0 * std::numbers::pi / teeth_;
     const double theta = static_cast<double>(n) * pitch;
@@ -123,6 +120,10 @@ class ToneWheel {
   double abs_angle_ = 0.0, prev_phi_ = 0.0, next_ = 0.0;
   std::uint64_t count_ = 0, calc_count_ = 0;
   double last_edge_t_ = 0.0, calc_edge_t_ = 0.0, first_edge_t_ = 0.0, est_ = 0.0;
+  std::uint64_t window_count_ = 0;          ///< kCountingWindow: edges before this window
+  double window_first_edge_t_ = 0.0;        ///< kCountingWindow: this window's first edge
+  double prev_edge_t_ = 0.0;                ///< the edge before the last
+  double filtered_ = 0.0, filter_t_ = 0.0;  ///< abs_filter_tau_s's state
 };
 
 struct TxMessage {

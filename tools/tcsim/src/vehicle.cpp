@@ -19,6 +19,15 @@ double interp(const std::array<double, N>& xs, const std::array<double, N>& ys, 
 
 constexpr double kRadpsPerRpm = 2.0 * 3.14159265358979323846 / 60.0;
 
+// The tire's longitudinal force at slip kappa, peak d and slip stiffness ck (TireLaw).
+double longitudinal_force(const TireBodyTruth& tb, double d, double ck, double kappa) {
+  if (tb.law == TireLaw::kExponential)
+    return std::copysign(d * (1.0 - std::exp(-ck * std::fabs(kappa) / d)), kappa);
+  const double b = ck / (tb.mf_c * d);
+  const double x = b * kappa;
+  return d * std::sin(tb.mf_c * std::atan(x - tb.mf_e * (x - std::atan(x))));
+}
+
 }  // namespace
 
 Vehicle::Vehicle(const PlantParams& p) : p_(p) {
@@ -375,8 +384,8 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
   converter(w_e, w_[dof::kTurbine], t_pump_, t_turb_);
   update_loads(dt);
 
-  // Tire forces from the transient slip (magic formula), plus the low-speed damping that a
-  // relaxation model needs near standstill.
+  // Tire forces from the transient slip (the tire's force law, TireLaw), plus the low-speed damping
+  // that a relaxation model needs near standstill.
   std::array<double, dof::kCount> tau{};
   std::array<double, 4> m_roll{};
   for (int k = 0; k < 4; ++k) {
@@ -385,11 +394,7 @@ void Vehicle::step(double dt, const DriverInput& in, double clutch_normal_force)
     const double d = mu_road_ * tb.mf_mu_peak * (1.0 + tb.mf_mu_load_sens * dfz) * fz;
     const double ck = fz * tb.slip_stiffness_per_load * (1.0 + tb.slip_stiffness_load_sens * dfz);
     double f = 0.0;
-    if (d > 1.0) {
-      const double b = ck / (tb.mf_c * d);
-      const double x = b * kappa_[k];
-      f = d * std::sin(tb.mf_c * std::atan(x - tb.mf_e * (x - std::atan(x))));
-    }
+    if (d > 1.0) f = longitudinal_force(tb, d, ck, kappa_[k]);
     // The far edge of a pothole pushes the tire back as it climbs out: a braking impulse.
     if (pothole_t_[k] >= 0.035 && pothole_t_[k] < 0.075) f -= 0.5 * fz;
     const double w = w_[dof::kWheel0 + k];

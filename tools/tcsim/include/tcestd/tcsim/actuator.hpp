@@ -99,6 +99,8 @@ class ActuatorController {
   bool have_prev_ = false;
   bool brake_ = false;
   double settle_timer_ = 0.0;
+  bool returning_ = false;  ///< ReleaseStrategy::kSpringReturn: the springs are opening it
+  double return_timer_ = 0.0;
   double u_max_;
 };
 

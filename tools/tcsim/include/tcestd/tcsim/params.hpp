@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 
 namespace tcestd::sim {
 
@@ -49,6 +50,9 @@ struct ActuatorTruth {
   /// (m) knee of the stiffening spring: F_N = k_c (e - e_k (1 - exp(-e/e_k))); slope 0 at the
   /// touchpoint, k_c beyond. The linear model (2.11) fitted beyond the knee sees x_ct + e_k.
   double spring_knee_m = 0.03e-3;
+  /// (1/m) progression of the pack beyond the knee: F_N is multiplied by (1 + e p), so the
+  /// stiffness grows with the compression e; 0 keeps k_c constant beyond the knee.
+  double spring_progression_per_m = 0.0;
   double return_spring_preload_n = 120.0;     ///< (N) ball-ramp return spring, axial
   double return_spring_rate_n_per_m = 3.0e4;  ///< (N/m)
   // Ball-ramp friction, axial-equivalent (2.28), GKF (2.32) with load-dependent levels.
@@ -68,6 +72,7 @@ struct ActuatorTruth {
   // Cam position sensor: volts = offset + gain * theta_2, end-of-line calibrated (= nominal).
   double cam_sensor_offset_v = 0.5;
   double cam_sensor_gain_v_per_rad = 3.0;
+  friend bool operator==(const ActuatorTruth&, const ActuatorTruth&) = default;
 };
 
 /// Transfer-case clutch (6.1)-(6.2) and its true friction curve.
@@ -88,6 +93,7 @@ struct ClutchTruth {
   double cooling_w_per_k = 15.0;          ///< (W/K) to the transfer-case oil
   double oil_temp_c = 55.0;               ///< (degC)
   double initial_temp_c = 55.0;
+  friend bool operator==(const ClutchTruth&, const ClutchTruth&) = default;
 };
 
 /// Engine, torque converter and gearbox (Ch. 5's propulsion system, Fig. 5.2).
@@ -121,6 +127,7 @@ struct PowertrainTruth {
   double downshift_fraction = 0.62;      ///< downshift at this fraction of the upshift speed
   double shift_inertia_phase_s = 0.30;   ///< (s) target duration of the ratio change
   double shift_torque_reduction = 0.45;  ///< engine torque kept during an upshift's inertia phase
+  friend bool operator==(const PowertrainTruth&, const PowertrainTruth&) = default;
 };
 
 /// Differentials, shafts, wheels and brakes.
@@ -134,6 +141,13 @@ struct DrivelineTruth {
   double brake_nm_max_rear = 2300.0;
   double brake_lag_s = 0.12;
   double brake_switch_threshold = 0.03;  ///< pedal fraction where the switch closes
+  friend bool operator==(const DrivelineTruth&, const DrivelineTruth&) = default;
+};
+
+/// Shape of a tire's longitudinal force law F(kappa), with peak D and slip stiffness C_k.
+enum class TireLaw : std::uint8_t {
+  kMagicFormula,  ///< D sin(C atan(B k - E (B k - atan(B k)))), B = C_k / (C D): a peak, then less
+  kExponential,   ///< D (1 - exp(-C_k |k| / D)) sign(k): saturates at D without a peak
 };
 
 /// Tires (Pacejka magic formula) and body.
@@ -163,7 +177,9 @@ struct TireBodyTruth {
   std::array<double, 4> cold_pressure_kpa = {236.0, 234.0, 246.0, 244.0};
   double hot_pressure_rise = 0.07;  ///< fraction the pressure rises when the tires are warm
   double tire_warmup_s = 900.0;     ///< time constant of that rise while driving
-  // Magic formula F = D sin(C atan(B k - E (B k - atan(B k)))), per wheel.
+  // The force law per wheel; the magic formula F = D sin(C atan(B k - E (B k - atan(B k)))),
+  // with the peak D and slip stiffness C_k below (the exponential law uses D and C_k only).
+  TireLaw law = TireLaw::kMagicFormula;
   double mf_c = 1.65;
   double mf_e = 0.20;
   double mf_mu_peak = 1.05;               ///< on a dry road (scaled by the road's mu)
@@ -174,6 +190,18 @@ struct TireBodyTruth {
   double relaxation_length_m = 0.35;
   double low_speed_damping_n_s_per_m = 8000.0;
   double low_speed_mps = 3.0;
+  friend bool operator==(const TireBodyTruth&, const TireBodyTruth&) = default;
+};
+
+/// How an ABS module turns tone-wheel edges into a speed (docs/tcsim.md "The vehicle family").
+enum class AbsSpeedMethod : std::uint8_t {
+  /// Teeth between the last edge of the previous report and the last edge of this one, over
+  /// the time between those edges: lag about half a report period.
+  kEdgePeriod,
+  /// The edges inside a fixed window (the report period) alone: the teeth between its first
+  /// and last edge over their time, one interval per window unused; below two edges in a
+  /// window the speed only decays. Lag about half a report period.
+  kCountingWindow,
 };
 
 /// Sensors as production ECUs have them.
@@ -182,6 +210,9 @@ struct SensorTruth {
   double tooth_pitch_error_sd = 0.0015;  ///< (fraction of a pitch) per tooth, fixed per wheel
   /// (fraction of a pitch) once-per-revolution runout of the edges: 0.004 rad at 48 teeth.
   double runout_amplitude = 0.030557749073643906;
+  AbsSpeedMethod abs_method = AbsSpeedMethod::kEdgePeriod;
+  /// (s) first-order filter the ABS module applies to its speed before sending; 0: none.
+  double abs_filter_tau_s = 0.0;
   double edge_timer_resolution_s = 1.0e-6;
   double edge_jitter_sd_s = 1.5e-6;
   double abs_zero_speed_timeout_s = 0.25;
@@ -212,6 +243,21 @@ struct SensorTruth {
   double bitrate_bps = 500e3;
   double tx_jitter_s = 0.3e-3;
   double clock_drift_ppm = 40.0;  ///< per ECU, drawn within +- this
+  friend bool operator==(const SensorTruth&, const SensorTruth&) = default;
+};
+
+/// How the controller moves its cam-angle reference to a new request.
+enum class ReferenceProfile : std::uint8_t {
+  kLowPass,      ///< first-order low-pass with reference_tau_s, engaging and releasing
+  kRateLimited,  ///< a ramp at engage_rate_rad_per_s up and release_rate_rad_per_s down
+};
+
+/// How the controller opens the clutch.
+enum class ReleaseStrategy : std::uint8_t {
+  kPositionControl,  ///< the position loop drives the cam back to the standby angle
+  /// The motor is left unpowered and the springs back-drive it until the cam is within
+  /// spring_return_band_rad of the reference; the position loop takes over from there.
+  kSpringReturn,
 };
 
 /// The actuator's production position controller and the 4WD torque-split logic.
@@ -230,7 +276,21 @@ struct ControllerTruth {
   double nominal_mu = 0.11;
   double nominal_surfaces = 12;
   double nominal_radius_m = 0.062;
+  double nominal_stiffness_n_per_m = 2.0e7;  ///< (N/m) k_c of the controller's model
+  /// (m/rad, m) the controller's affine cam and ball ramp: x_b = gain * theta_2 + offset
+  /// ((2.6)-(2.7) with k_cam = 0.01 m/rad and k_br = 0.25).
+  double nominal_ball_gain_m_per_rad = 0.0025;
+  double nominal_ball_offset_m = 0.0;
+  /// (m) error of the production touchpoint learning: it believes x_ct plus this.
+  double touchpoint_belief_error_m = -20e-6;
+  double max_theta2_rad = 1.40;  ///< (rad) largest cam angle the controller requests
   double lock_request_nm = 1600.0;
+  ReferenceProfile profile = ReferenceProfile::kLowPass;
+  double engage_rate_rad_per_s = 0.0;   ///< (rad/s) kRateLimited only
+  double release_rate_rad_per_s = 0.0;  ///< (rad/s) kRateLimited only
+  ReleaseStrategy release = ReleaseStrategy::kPositionControl;
+  double spring_return_band_rad = 0.0;  ///< (rad) kSpringReturn only
+  friend bool operator==(const ControllerTruth&, const ControllerTruth&) = default;
 };
 
 struct PlantParams {
@@ -243,6 +303,8 @@ struct PlantParams {
   ControllerTruth controller;
   double actuator_dt_s = 1.0e-4;  ///< (s) 10 kHz: the motor's L/R is about 2 ms
   int actuator_substeps = 5;      ///< driveline step = 5 actuator steps (2 kHz)
+  /// Field by field (the family's tests compare vehicle 0 with the default).
+  friend bool operator==(const PlantParams&, const PlantParams&) = default;
 };
 
 }  // namespace tcestd::sim
