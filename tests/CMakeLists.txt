@@ -54,8 +54,11 @@ tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.c
 tcestd_add_test(test_tcsim_actuator SOURCES tcsim/test_tcsim_actuator.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_vehicle SOURCES tcsim/test_tcsim_vehicle.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_family SOURCES tcsim/test_tcsim_family.cpp LIBS tcestd::tcsim)
 # tcestd calibrate --driven both on tcsim's calibration drive (torque sensor, GNSS reference).
 add_test(NAME calibrate_4wd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_4wd.sh
+         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+add_test(NAME tcsim_family COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/family.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_executable(tcsim_logdump tcsim/logdump.cpp)
 target_link_libraries(tcsim_logdump PRIVATE tcestd::can)

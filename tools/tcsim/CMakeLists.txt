@@ -4,6 +4,7 @@
 add_library(tcestd_tcsim
   src/actuator.cpp
   src/vehicle.cpp
+  src/family.cpp
   src/scenario.cpp
   src/simulator.cpp)
 add_library(tcestd::tcsim ALIAS tcestd_tcsim)
@@ -13,5 +14,6 @@ tcestd_warnings(tcestd_tcsim)
 
 add_executable(tcsim src/main.cpp)
 target_link_libraries(tcsim PRIVATE tcestd::tcsim)
-target_compile_definitions(tcsim PRIVATE TCSIM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+target_compile_definitions(tcsim PRIVATE TCSIM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
+  TCSIM_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/config/examples/example_4wd.yaml")
 tcestd_warnings(tcsim)

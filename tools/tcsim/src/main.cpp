@@ -1,10 +1,14 @@
 // tcsim: simulate a 4WD drive and write it as a candump log with a ground-truth CSV beside it.
 //
 // usage: tcsim --scenario NAME|FILE.yaml --config VEHICLE.yaml --out drive.log
-//              [--truth truth.csv] [--seed N] [--list]
+//              [--truth truth.csv] [--seed N] [--vehicle N] [--list]
+//        tcsim --vehicle N --write-vehicle DIR
 //
-// NAME is a scenario shipped in tools/tcsim/scenarios (see --list). Bad input (options,
-// scenario or configuration) is reported as `file:line:col: what was expected`, exit code 2.
+// NAME is a scenario shipped in tools/tcsim/scenarios (see --list). --vehicle N simulates
+// vehicle N of the family (0, the default, is the example pickup); --write-vehicle writes its
+// maker data, DIR/vehicle-N.dbc and DIR/vehicle-N.yaml (docs/tcsim.md, The vehicle family).
+// Bad input (options, scenario or configuration) is reported as `file:line:col: what was
+// expected`, exit code 2.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +18,7 @@
 #include <vector>
 
 #include "tcestd/can/candump_log.hpp"
+#include "tcestd/tcsim/family.hpp"
 #include "tcestd/tcsim/simulator.hpp"
 
 namespace {
@@ -24,13 +29,75 @@ int usage(const char* why) {
   if (why) std::fprintf(stderr, "tcsim: %s\n", why);
   std::fprintf(stderr,
                "usage: tcsim --scenario NAME|FILE.yaml --config VEHICLE.yaml --out drive.log "
-               "[--truth truth.csv] [--seed N]\n       tcsim --list\n");
+               "[--truth truth.csv] [--seed N] [--vehicle N]\n"
+               "       tcsim --vehicle N --write-vehicle DIR\n       tcsim --list\n");
   return 2;
 }
 
 std::string scenario_dir() {
   if (const char* env = std::getenv("TCSIM_SCENARIO_DIR")) return env;
   return TCSIM_SCENARIO_DIR;
+}
+
+std::string example_config() {
+  if (const char* env = std::getenv("TCSIM_EXAMPLE_CONFIG")) return env;
+  return TCSIM_EXAMPLE_CONFIG;
+}
+
+bool read_file(const std::string& path, std::string& out) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  char buf[65536];
+  std::size_t k;
+  while ((k = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, k);
+  const bool ok = !std::ferror(f);
+  std::fclose(f);
+  return ok;
+}
+
+bool write_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) {
+    std::perror(path.c_str());
+    return false;
+  }
+  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  ok &= std::fclose(f) == 0;
+  if (!ok) std::fprintf(stderr, "%s: writing failed\n", path.c_str());
+  return ok;
+}
+
+// DIR/vehicle-N.dbc and DIR/vehicle-N.yaml; 0 on success, else the exit code.
+int write_vehicle(std::uint64_t n, const std::string& dir) {
+  using namespace tcestd::sim;
+  std::string example;
+  const std::string example_path = example_config();
+  if (!read_file(example_path, example)) {
+    std::perror(example_path.c_str());
+    return 1;
+  }
+  const PlantParams p = draw_vehicle(n);
+  const BusLayout bus = draw_bus(n, p);
+  const std::string stem = "vehicle-" + std::to_string(n);
+  std::string yaml;
+  try {
+    yaml = write_design_yaml(n, p, bus, example, stem + ".dbc");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", example_path.c_str(), e.what());
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "%s: %s\n", dir.c_str(), ec.message().c_str());
+    return 1;
+  }
+  if (!write_file((fs::path(dir) / (stem + ".dbc")).string(), write_dbc(n, bus)) ||
+      !write_file((fs::path(dir) / (stem + ".yaml")).string(), yaml))
+    return 1;
+  std::fprintf(stderr, "tcsim: %s\ntcsim: wrote %s/%s.dbc and %s.yaml\n",
+               describe_vehicle(n, p, bus).c_str(), dir.c_str(), stem.c_str(), stem.c_str());
+  return 0;
 }
 
 class FileSink : public tcestd::sim::Sink {
@@ -64,7 +131,8 @@ class FileSink : public tcestd::sim::Sink {
 
 int main(int argc, char** argv) {
   std::string scenario_arg, config_path, out_path, truth_path;
-  unsigned long long seed = 1;
+  unsigned long long seed = 1, vehicle = 0;
+  std::string write_dir;
   bool list = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -83,10 +151,13 @@ int main(int argc, char** argv) {
       out_path = v;
     else if (a == "--truth")
       truth_path = v;
-    else if (a == "--seed") {
+    else if (a == "--write-vehicle")
+      write_dir = v;
+    else if (a == "--seed" || a == "--vehicle") {
       char* end = nullptr;
-      seed = std::strtoull(v, &end, 10);
-      if (!end || *end || !*v) return usage("expected a whole number after --seed");
+      (a == "--seed" ? seed : vehicle) = std::strtoull(v, &end, 10);
+      if (!end || *end || !*v || *v == '-')
+        return usage(("expected a whole number after " + a).c_str());
     } else {
       return usage(("unknown option " + a).c_str());
     }
@@ -102,6 +173,10 @@ int main(int argc, char** argv) {
       std::printf("%-22s %s\n", n.c_str(), s.scenario.description.c_str());
     }
     return 0;
+  }
+  if (!write_dir.empty()) {
+    if (const int rc = write_vehicle(vehicle, write_dir)) return rc;
+    if (scenario_arg.empty() && config_path.empty() && out_path.empty()) return 0;
   }
   if (scenario_arg.empty() || config_path.empty() || out_path.empty())
     return usage("--scenario, --config and --out are required");
@@ -143,7 +218,7 @@ int main(int argc, char** argv) {
   const auto& cfg = cl.config;
   FileSink sink(log, truth, cfg.interfaces.empty() ? "can0" : cfg.interfaces.front());
   const auto t_start = std::chrono::steady_clock::now();
-  tcestd::sim::Simulator sim(tcestd::sim::PlantParams{}, sl.scenario, seed, cfg);
+  tcestd::sim::Simulator sim(tcestd::sim::draw_vehicle(vehicle), sl.scenario, seed, cfg);
   const bool complete = sim.run(sink);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -154,12 +229,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tcsim: writing the output failed\n");
     return 1;
   }
-  std::fprintf(stderr,
-               "tcsim: %s seed %llu: %.1f s simulated in %.2f s, %llu frames, %llu truth rows, %u "
-               "engagements%s\n",
-               sl.scenario.name.c_str(), seed, sim.time(), wall,
-               static_cast<unsigned long long>(sim.frames()),
-               static_cast<unsigned long long>(sink.rows()), sim.actuator().engagements(),
-               complete ? "" : " (stopped at max_duration_s)");
+  std::fprintf(
+      stderr,
+      "tcsim: %s%s seed %llu: %.1f s simulated in %.2f s, %llu frames, %llu truth rows, %u "
+      "engagements%s\n",
+      sl.scenario.name.c_str(), vehicle ? (" vehicle " + std::to_string(vehicle)).c_str() : "",
+      seed, sim.time(), wall, static_cast<unsigned long long>(sim.frames()),
+      static_cast<unsigned long long>(sink.rows()), sim.actuator().engagements(),
+      complete ? "" : " (stopped at max_duration_s)");
   return 0;
 }

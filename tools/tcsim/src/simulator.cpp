@@ -120,9 +120,9 @@ class ToneWheel {
   double abs_angle_ = 0.0, prev_phi_ = 0.0, next_ = 0.0;
   std::uint64_t count_ = 0, calc_count_ = 0;
   double last_edge_t_ = 0.0, calc_edge_t_ = 0.0, first_edge_t_ = 0.0, est_ = 0.0;
-  std::uint64_t window_count_ = 0;          ///< kCountingWindow: edges before this window
+  std::uint64_t window_count_ = 0;          ///< kCountingWindow: edges up to this window's start
   double window_first_edge_t_ = 0.0;        ///< kCountingWindow: this window's first edge
-  double prev_edge_t_ = 0.0;                ///< the edge before the last
+  double prev_edge_t_ = 0.0;                ///< the last edge but one
   double filtered_ = 0.0, filter_t_ = 0.0;  ///< abs_filter_tau_s's state
 };
 

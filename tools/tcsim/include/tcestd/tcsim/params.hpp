@@ -211,7 +211,7 @@ struct SensorTruth {
   /// (fraction of a pitch) once-per-revolution runout of the edges: 0.004 rad at 48 teeth.
   double runout_amplitude = 0.030557749073643906;
   AbsSpeedMethod abs_method = AbsSpeedMethod::kEdgePeriod;
-  /// (s) first-order filter the ABS module applies to its speed before sending; 0: none.
+  /// (s) time constant of the ABS module's low-pass on the speed it sends; 0: none.
   double abs_filter_tau_s = 0.0;
   double edge_timer_resolution_s = 1.0e-6;
   double edge_jitter_sd_s = 1.5e-6;
@@ -246,7 +246,7 @@ struct SensorTruth {
   friend bool operator==(const SensorTruth&, const SensorTruth&) = default;
 };
 
-/// How the controller moves its cam-angle reference to a new request.
+/// How the controller moves its cam-angle reference to a changed request.
 enum class ReferenceProfile : std::uint8_t {
   kLowPass,      ///< first-order low-pass with reference_tau_s, engaging and releasing
   kRateLimited,  ///< a ramp at engage_rate_rad_per_s up and release_rate_rad_per_s down
