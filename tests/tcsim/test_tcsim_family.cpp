@@ -157,6 +157,66 @@ TEST_CASE("vehicles 1-200 lie inside the documented ranges, differ, and vary in 
     CHECK((s.cam_adc_step_v == 5.0 / 1024.0 || s.cam_adc_step_v == 5.0 / 4096.0));
     CHECK(std::fabs(s.engine_torque_gain_error) <= 0.06);
     CHECK(c.kp_v_per_rad > 0.0);
+    // The rest of the table, as (value, low, high).
+    const auto& cl = p.clutch;
+    const auto& d = p.driveline;
+    const double w_pitch = std::sqrt(t.pitch_stiffness_nm_per_rad / t.pitch_inertia_kgm2);
+    const double rows[][3] = {
+        {t.sprung_fraction, 0.82, 0.90},
+        {t.sprung_cg_height_m, 0.55, 0.90},
+        {t.unsprung_cg_height_m, 0.30, 0.42},
+        {w_pitch / (2.0 * std::numbers::pi), 1.0, 1.6},
+        {t.drag_product_kg_per_m, 0.60, 1.50},
+        {t.rolling_f0, 0.008, 0.015},
+        {t.rolling_f2_s2_per_m2, 3.0e-7, 8.0e-7},
+        {t.radius_growth_coeff, 0.5e-3, 2.0e-3},
+        {t.stiffness_a, 3.8e-4, 5.0e-4},
+        {t.stiffness_b, 3.0, 4.2},
+        {t.effective_radius_factor, 0.28, 0.34},
+        {t.cold_pressure_kpa[0], 210.0 * 0.97, 290.0 * 1.03},
+        {t.mf_c, 1.45, 1.75},
+        {t.mf_e, -0.20, 0.40},
+        {t.mf_mu_peak, 0.95, 1.15},
+        {pt.engine_inertia_kgm2, 0.12, 0.30},
+        {*std::max_element(pt.full_load_nm.begin(), pt.full_load_nm.end()) / t.mass_kg, 0.14, 0.21},
+        {pt.turbine_inertia_kgm2, 0.04, 0.09},
+        {pt.output_inertia_kgm2, 0.03, 0.07},
+        {d.front_shaft_inertia_kgm2, 0.015, 0.045},
+        {d.brake_lag_s, 0.08, 0.16},
+        {static_cast<double>(cl.surfaces), 8.0, 16.0},
+        {cl.inner_radius_m, 0.045, 0.065},
+        {cl.outer_radius_m - cl.inner_radius_m, 0.012, 0.022},
+        {cl.mu1 - cl.mu0, 0.010, 0.040},
+        {cl.mu_s0_rpm, 3.0, 10.0},
+        {cl.mu_per_rpm, 0.0, 2.0e-4},
+        {cl.mu_temp_coeff_per_k, 0.5e-3, 2.5e-3},
+        {cl.mu_static - cl.mu0, 0.0, 0.015},
+        {a.spring_progression_per_m, 0.0, 200.0},
+        {a.touchpoint_initial_m, 1.0e-3, 2.2e-3},
+        {a.friction_coulomb_n, 20.0, 80.0},
+        {a.wear_per_engagement_m, 0.2e-6, 0.8e-6},
+        {a.wear_per_kj_m, 0.02e-6, 0.10e-6},
+        {a.touchpoint_temp_coeff_m_per_k, -0.40e-6, -0.10e-6},
+        {a.motor_resistance_ohm, 0.15 * 0.93, 0.40 * 1.07},
+        {a.reduction_ratio, 10.0, 400.0},
+        {a.cam_sensor_gain_v_per_rad * a.theta2_max_rad, 3.0, 4.2},
+        {c.kp_v_per_rad / (a.back_emf_v_s_per_rad * a.reduction_ratio), 25.0, 45.0},
+        {c.ki_v_per_rad_s / c.kp_v_per_rad, 4.0, 9.0},
+        {c.kd_v_s_per_rad / c.kp_v_per_rad, 0.008, 0.020},
+        {s.tooth_pitch_error_sd, 0.0005, 0.003},
+        {s.edge_jitter_sd_s, 0.5e-6, 3.0e-6},
+        {s.abs_filter_tau_s, 0.0, 0.015},
+        {s.accel_bias_mps2, 0.01, 0.08},
+        {s.accel_tau_s, 0.005, 0.025},
+        {s.engine_torque_shift_error, 0.10, 0.60},
+        {s.cam_noise_sd_v, 0.001, 0.005},
+    };
+    for (std::size_t k = 0; k < std::size(rows); ++k) {
+      INFO("table row " << k << ": " << rows[k][0] << " in [" << rows[k][1] << ", " << rows[k][2]
+                        << "]");
+      CHECK(rows[k][0] >= rows[k][1] - 1e-12);
+      CHECK(rows[k][0] <= rows[k][2] + 1e-12);
+    }
     // Consistency: the cam rises over its whole range, the touchpoint lies inside it with the
     // standby angle below and the largest request above, and the end stop loads the pack.
     for (int k = 1; k <= 50; ++k) {
