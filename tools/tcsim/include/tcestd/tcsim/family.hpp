@@ -48,9 +48,9 @@ struct BusLayout {
   std::vector<BusMessage> messages;
 };
 
-/// The bus of vehicle n (n = 0: the layout of config/examples/example_4wd.dbc's messages,
-/// drawn ids and layouts for the others); `p` is the vehicle's plant, whose signal ranges
-/// the scales cover.
+/// The bus of vehicle n (n = 0: config/examples/example_4wd.dbc's identifiers, periods,
+/// byte orders and encodings, the signals packed in whole bytes; drawn for the others); `p`
+/// is the vehicle's plant, whose signal ranges the scales cover.
 BusLayout draw_bus(std::uint64_t n, const PlantParams& p);
 
 /// A DBC file of the layout (strict: check-config --strict-dbc reads it without a warning).
