@@ -48,6 +48,7 @@ tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIB
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)
 
 
 # tcsim, the plant simulator (issue 3).
@@ -89,6 +90,9 @@ if(TARGET tcsim)
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
   # scripts/demo's second part: the touchpoint and the table learn and are scored.
   add_test(NAME demo_launches COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/demo_launches.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  # The touchpoint's prior on a short drive without learned state.
+  add_test(NAME prior_short_drive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/prior_short_drive.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh

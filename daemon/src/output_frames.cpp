@@ -68,7 +68,8 @@ const OutputSignal kSignals[] = {
      "0 unknown, 1 open, 2 overtaken, 3 slip"},
     {"TcTouchpointFlags", 2, intel(52, 8, false, 1.0), "",
      [](const Outputs& o, const HealthCounters&) { return double(o.tp_flags); }, 0, false,
-     "Touchpoint: 1 estimating, 2 held, 4 converged, 8 at bound, 16 inputs rejected"},
+     "Touchpoint: 1 estimating, 2 held, 4 converged, 8 at bound, 16 inputs rejected, "
+     "32 prior (not converged yet: TcTouchpoint is the prior)"},
     {"TcValidBits", 3, intel(0, 16, false, 1.0), "",
      [](const Outputs& o, const HealthCounters&) { return double(o.valid_bits); }, 0, false,
      "Validity bit per estimate (docs/outputs.md)"},

@@ -277,13 +277,16 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
   ball_valid_ = std::isfinite(tp.ball_m) && in.cam_position.valid;
   out.tp_trigger = tp.trigger;
   out.tp_flags = tp.flags;
+  const bool prior = (tp.flags & touchpoint_flag::kPrior) != 0;
   if (tp.valid) {
+    // Published from the first tick: the prior (flagged, its SD the scheme's) until the
+    // scheme first converges, so F_N and mu_c run from the first engagement.
     out.x_ct_m = tp.x_ct_m;
     out.x_0_m = tp.x_0_m;
     out.x_ct_v = tp.x_ct_v;
     out.x_ct_sd_m = tp.sd_m;
     out.valid_bits |= valid::kTouchpoint;
-    out.status_bits &= static_cast<std::uint16_t>(~status::kTouchpointNotEstimated);
+    if (!prior) out.status_bits &= static_cast<std::uint16_t>(~status::kTouchpointNotEstimated);
   }
 }
 
@@ -316,11 +319,15 @@ void Pipeline::friction_stage(Outputs& out) {
     out.status_bits &= static_cast<std::uint16_t>(~status::kMuNotEstimated);
   }
 
-  // The table (6.10): learns from each fresh mu_c at |Delta rpm|, queried at the same slip.
+  // The table (6.10): learns from each fresh mu_c at |Delta rpm|, queried at the same slip,
+  // but not from a mu_c whose F_N rests on the prior touchpoint: the prior's error is one bias
+  // shared by every sample until convergence (0.1 mm is k_c 1e-4 m of F_N), which no
+  // weighting averages out, and the table would keep it long after x_ct converges.
   const bool slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
   if (!slip_valid) return;
+  const bool tp_prior = (out.tp_flags & touchpoint_flag::kPrior) != 0;
   const AdaptiveTableOutput t =
-      table_.step(AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh});
+      table_.step(AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh && !tp_prior});
   out.table_flags = t.flags;
   if (t.flags & table_flag::kUpdated) learned_this_phase_ = true;
   if (!slipping && learned_this_phase_) {
@@ -342,12 +349,14 @@ void Pipeline::friction_stage(Outputs& out) {
   out.valid_bits |= valid::kTableTorque;
   // Fused (F.1)-(F.2): the table torque as a second measurement of the tire-side T_f. Its
   // output goes nowhere but t_c_fused: the loop guard (the table learned from T_f above).
+  // A table torque on the prior touchpoint is not given to it: its F_N bias would enter the
+  // mean square disagreement of (F.2), which outlives the prior (and the learned state keeps).
   if (!fp.fuse) return;
   const TorqueFusionOutput fu = fusion_.step(TorqueFusionInput{
       out.time_ns, out.t_f_nm, out.t_f_sd_nm, t_f_valid, out.t_c_table_nm,
-      out.t_c_table_sd_nm, true, f_n, out.slip_rpm});
+      out.t_c_table_sd_nm, !tp_prior, f_n, out.slip_rpm});
   if (!fu.valid) return;
-  out.t_c_table_sd_nm = fu.table_sd_nm;  // with the bias term: the SD the fusion used
+  if (!tp_prior) out.t_c_table_sd_nm = fu.table_sd_nm;  // with the bias term: the fusion's SD
   out.t_c_fused_nm = fu.value_nm;
   out.t_c_fused_sd_nm = fu.sd_nm;
   out.valid_bits |= valid::kFusedTorque;

@@ -186,6 +186,16 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   if (converged) out.flags |= touchpoint_flag::kConverged;
   if (at_bound) out.flags |= touchpoint_flag::kAtBound;
   if (!inputs_ok) out.flags |= touchpoint_flag::kRejected;
+  if (!valid && std::isfinite(x_ct)) {
+    // No convergence yet: the scheme's own value is published as the prior, flagged. It is the
+    // start value (initial_touchpoint_m, x_c0, or the learned state's) moved by whatever
+    // updates were made, with the SD the scheme reports for it: the bound range / sqrt(12)
+    // shrinking with the updates (docs/touchpoint.md "Health"). The direct method reports no
+    // SD; its prior, x_c0 until the first detection, gets the same bound range / sqrt(12).
+    out.flags |= touchpoint_flag::kPrior;
+    if (!std::isfinite(sd)) sd = (p_.touchpoint_max_m - p_.touchpoint_min_m) / std::sqrt(12.0);
+    valid = true;
+  }
   out.valid = valid;
   if (valid) {
     out.x_ct_m = x_ct;

@@ -180,8 +180,9 @@ TEST_CASE("an outage invalidates every input until fresh frames arrive") {
   REQUIRE((r.outs.back().valid_bits & est::valid::kVehicleSpeed) != 0);
   e.invalidate_inputs();
   e.tick_at(t + 2);
-  // Only the tire radius stays valid: it falls back to the nominal pressure by design.
-  CHECK(r.outs.back().valid_bits == est::valid::kTireRadius);
+  // Only the tire radius and the touchpoint stay valid: the radius falls back to the nominal
+  // pressure by design, and the touchpoint is held (here its prior, docs/touchpoint.md).
+  CHECK(r.outs.back().valid_bits == (est::valid::kTireRadius | est::valid::kTouchpoint));
   CHECK(r.outs.back().stale_inputs == c.pipeline.configured_inputs);
   for (std::size_t k = 0; k < 20; ++k, ++i) e.apply_frame(frames[i].f, frames[i].t);
   e.tick_at(frames[i - 1].t + 1);

@@ -162,8 +162,11 @@ TEST_CASE("the pipeline joins the stages and reports validity", "[pipeline]") {
   REQUIRE(out.t_to_nm == Approx(600.0));
   REQUIRE(out.t_r_nm == Approx(600.0 - out.t_f_nm));
   REQUIRE(out.stale_inputs == 0);
+  // Not converged: the touchpoint is the prior, published and flagged (docs/touchpoint.md).
   REQUIRE((out.status_bits & status::kTouchpointNotEstimated));
-  REQUIRE_FALSE((out.valid_bits & valid::kTouchpoint));
+  REQUIRE((out.valid_bits & valid::kTouchpoint));
+  REQUIRE((out.tp_flags & touchpoint_flag::kPrior));
+  REQUIRE(out.x_ct_m == Approx(p.touchpoint.actuator.nominal_touchpoint_m));
 
   SECTION("a stale wheel speed invalidates speed and torque at once") {
     Snapshot s = driving_snapshot(10 * 10'000'000LL);

@@ -24,6 +24,9 @@ inline constexpr std::uint8_t kHeld = 1u << 1;       ///< valid estimate, held (
 inline constexpr std::uint8_t kConverged = 1u << 2;  ///< the estimator reports convergence
 inline constexpr std::uint8_t kAtBound = 1u << 3;    ///< the projection clipped the estimate
 inline constexpr std::uint8_t kRejected = 1u << 4;   ///< actuator inputs invalid this tick
+/// No convergence since reset: x_ct is the prior (docs/touchpoint.md "Outputs"), the
+/// scheme's value until it first converges, with the scheme's SD.
+inline constexpr std::uint8_t kPrior = 1u << 5;
 }  // namespace touchpoint_flag
 
 /// Bits of TouchpointStageOutput::command_flags (control mode, docs/touchpoint.md).
@@ -76,12 +79,12 @@ struct TouchpointStageOutput {
   double x_ct_m = std::numeric_limits<double>::quiet_NaN();
   double x_0_m = std::numeric_limits<double>::quiet_NaN();
   double x_ct_v = std::numeric_limits<double>::quiet_NaN();   ///< in cam-sensor volts
-  double sd_m = std::numeric_limits<double>::quiet_NaN();
+  double sd_m = std::numeric_limits<double>::quiet_NaN();   ///< SD of x_ct_m (NaN: direct)
   double ball_m = std::numeric_limits<double>::quiet_NaN();
   double ball_velocity_mps = std::numeric_limits<double>::quiet_NaN();
   std::uint16_t trigger = 0;    ///< trigger_bit conditions
   std::uint8_t flags = 0;       ///< touchpoint_flag
-  bool valid = false;
+  bool valid = false;           ///< x_ct is published: an estimate, or the prior (kPrior)
   // Control mode: the command for the next period, NaN when refused or off.
   double command_v = std::numeric_limits<double>::quiet_NaN();
   std::uint8_t command_flags = 0;  ///< command_flag
