@@ -94,6 +94,9 @@ if(TARGET tcsim)
   # The touchpoint's prior on a short drive without learned state.
   add_test(NAME prior_short_drive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/prior_short_drive.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  # The clutch state's open threshold that follows the touchpoint, against the fixed one.
+  add_test(NAME open_threshold COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/open_threshold.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

@@ -107,7 +107,9 @@ estimators:
   clutch_state:
     slip_threshold_rpm: 5.0          # Delta_0 of (4.21)
     hysteresis_rpm: 1.0              # assumed
-    open_below_cam_v: 2.30           # the nominal touchpoint in cam-sensor volts
+    open_below_cam_v: 2.30           # the nominal touchpoint in cam-sensor volts: open below it until x_ct converges
+    open_follows_touchpoint: true    # then open below the estimated x_ct_v less open_margin_v
+    open_margin_v: 0.02              # ~3 SD of a converged x_ct (5 um) at 0.82 mm/V
   ctm1:                              # the torque equation (4.2)/(4.26) shared by CTM-1/2/3
     min_speed_mps: 1.0
     accel_filter_tau_s: 0.04         # first-order filter on the w_f difference (docs/torque.md)

@@ -977,6 +977,8 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   number(cs, "slip_threshold_rpm", p.clutch.slip_threshold_rpm, positive(100'000.0));
   number(cs, "hysteresis_rpm", p.clutch.hysteresis_rpm, kSlipRpm);
   number(cs, "open_below_cam_v", p.clutch.open_below_cam_v, kVoltageV);
+  boolean(cs, "open_follows_touchpoint", p.clutch.open_follows_touchpoint);
+  number(cs, "open_margin_v", p.clutch.open_margin_v, non_negative(1000.0));
   if (p.clutch.hysteresis_rpm >= p.clutch.slip_threshold_rpm)
     e.ctx().error(cs.mark(),
                   "'estimators.clutch_state.hysteresis_rpm' must be below "

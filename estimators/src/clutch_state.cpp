@@ -7,6 +7,12 @@ namespace tcestd::est {
 
 ClutchStateOutput ClutchStateDetector::step(const ClutchStateInput& in) {
   ClutchStateOutput out;
+  // The open threshold of Fig. 4.3 step 1. The touchpoint moves with wear and temperature, so
+  // it is the estimated touchpoint less a margin when there is an estimate, the configured
+  // fixed voltage otherwise.
+  out.follows_touchpoint = p_.open_follows_touchpoint && std::isfinite(in.touchpoint_cam_v);
+  out.open_below_cam_v =
+      out.follows_touchpoint ? in.touchpoint_cam_v - p_.open_margin_v : p_.open_below_cam_v;
   // eq. (4.20): propeller-shaft speed difference, converted from rad/s to rpm.
   constexpr double kRadpsToRpm = 60.0 / (2.0 * std::numbers::pi);
   out.slip_rpm =
@@ -16,7 +22,7 @@ ClutchStateOutput ClutchStateDetector::step(const ClutchStateInput& in) {
     return out;
   }
   // Fig. 4.3 step 1: an actuator below the touchpoint cannot transmit torque.
-  if (in.cam_valid && in.cam_v < p_.open_below_cam_v) {
+  if (in.cam_valid && in.cam_v < out.open_below_cam_v) {
     slipping_ = false;
     out.state = ClutchState::kOpen;
     return out;

@@ -35,6 +35,7 @@ void Pipeline::reset() {
   ctm1_.reset();
   ekf_.reset();
   last_clutch_ = ClutchState::kUnknown;
+  touchpoint_cam_v_ = kNan;
   touchpoint_.reset();
   mu_.reset();
   table_.reset();
@@ -141,7 +142,7 @@ Outputs Pipeline::step(const Snapshot& s) {
   if (!cam.valid) out.status_bits |= status::kActuatorSignalMissing;
   ClutchStateOutput clutch{};
   if (wheels) {
-    clutch = clutch_.step(ClutchStateInput{w_f, w_r, cam.value, cam.valid});
+    clutch = clutch_.step(ClutchStateInput{w_f, w_r, cam.value, cam.valid, touchpoint_cam_v_});
     out.slip_rpm = clutch.slip_rpm;
     out.clutch_state = clutch.state;
     if (std::isfinite(clutch.slip_rpm)) out.valid_bits |= valid::kSlipSpeed;
@@ -288,6 +289,9 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
     out.valid_bits |= valid::kTouchpoint;
     if (!prior) out.status_bits &= static_cast<std::uint16_t>(~status::kTouchpointNotEstimated);
   }
+  // The clutch state's open threshold at the next tick follows an estimate, not the prior:
+  // until convergence the configured open_below_cam_v is the better-founded value.
+  touchpoint_cam_v_ = tp.valid && !prior ? tp.x_ct_v : kNan;
 }
 
 // Friction stage (Ch. 6): F_N from the touchpoint side, T_c from the torque side, mu_c by

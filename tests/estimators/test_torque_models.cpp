@@ -111,6 +111,35 @@ TEST_CASE("clutch state (4.20)-(4.21) with hysteresis and the touchpoint", "[tor
   REQUIRE(d.step({w, w + 20 * per_rpm, 2.0, true}).state == ClutchState::kOpen);  // below 2.30 V
 }
 
+TEST_CASE("clutch state: the open threshold follows the estimated touchpoint less the margin",
+          "[torque]") {
+  const double w = 30.0;
+  const double per_rpm = 2.0 * std::numbers::pi / 60.0 / 3.09;
+  ClutchStateParams p;  // open_below_cam_v 2.30 V, margin 0.02 V
+  ClutchStateDetector d(p);
+  // A worn clutch: the estimated touchpoint reads 2.45 V. At 2.40 V the ball is short of it
+  // by more than the margin: open, where the fixed 2.30 V says engaged.
+  ClutchStateOutput o = d.step({w, w + 20 * per_rpm, 2.40, true, 2.45});
+  CHECK(o.state == ClutchState::kOpen);
+  CHECK(o.follows_touchpoint);
+  CHECK(o.open_below_cam_v == Approx(2.45 - p.open_margin_v));
+  // Within the margin below the touchpoint: not open.
+  CHECK(d.step({w, w + 20 * per_rpm, 2.44, true, 2.45}).state == ClutchState::kSlip);
+  // A touchpoint that moved down (a warm pack): 2.25 V is engaged beyond it, where the fixed
+  // threshold says open.
+  CHECK(d.step({w, w + 20 * per_rpm, 2.25, true, 2.20}).state == ClutchState::kSlip);
+  // No estimate (NaN): the fixed threshold.
+  o = d.step({w, w + 20 * per_rpm, 2.25, true});
+  CHECK(o.state == ClutchState::kOpen);
+  CHECK_FALSE(o.follows_touchpoint);
+  CHECK(o.open_below_cam_v == p.open_below_cam_v);
+  // Following off: the fixed threshold whatever the estimate says.
+  p.open_follows_touchpoint = false;
+  ClutchStateDetector fixed(p);
+  CHECK(fixed.step({w, w + 20 * per_rpm, 2.40, true, 2.45}).state == ClutchState::kSlip);
+  CHECK(fixed.step({w, w + 20 * per_rpm, 2.25, true, 2.20}).state == ClutchState::kOpen);
+}
+
 TEST_CASE("acceleration phase: hysteresis on the filtered a_x, brake ends it", "[torque]") {
   AccelPhaseParams p;
   p.filter_tau_s = 0.0;

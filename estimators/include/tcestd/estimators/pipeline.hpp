@@ -117,6 +117,9 @@ class Pipeline {
   Ctm1Torque ctm1_;
   EkfUi ekf_;
   ClutchState last_clutch_ = ClutchState::kUnknown;
+  /// (V) the last tick's estimated touchpoint in cam volts (NaN: none, or only the prior):
+  /// the clutch state's open threshold follows it (it runs before the touchpoint stage).
+  double touchpoint_cam_v_ = kNan;
   TouchpointStage touchpoint_;
 
   MuDirect mu_;
