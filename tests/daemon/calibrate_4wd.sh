@@ -88,4 +88,33 @@ python3 "$src/tools/apply-fragment" "$cfg" "$work/act08.yaml" "$work/act08-cfg.y
 grep -q "operating_cam_rad: 0.8" "$work/act08-cfg.yaml" || { echo "fragment not applied"; exit 1; }
 cp "$src/config/examples/example_4wd.dbc" "$work/"
 "$tcestd" check-config "$work/act08-cfg.yaml" >/dev/null
-echo "calibrate 4wd: fitted on $ticks ticks; cruise refused; references are not inputs; actuator fragment names its angle"
+# Spring and friction apart: the per-load stiction level is fitted from the two directions'
+# difference, with its SE and design value, and the fragment writes it where the touchpoint
+# estimator's friction model reads it; the constant level is fitted or refused with a reason.
+grep -qE "^      stiction_per_load: [0-9.]+  # fitted, SE [0-9.e-]+; design " "$work/act.yaml" || { cat "$work/act.yaml"; echo "stiction_per_load not fitted"; exit 1; }
+grep -qE "^      stiction_n: [0-9.]+  # fitted|^      # stiction_n refused: .+" "$work/act.yaml" || { cat "$work/act.yaml"; echo "stiction_n neither fitted nor refused with a reason"; exit 1; }
+grep -qE "^  load_stiffness_nm_per_rad: [0-9.]+  # spring, both directions: .* design [0-9.]+ by virtual work" "$work/act.yaml" || { cat "$work/act.yaml"; exit 1; }
+grep -qE "^# bench touchpoint x_ct [0-9.]+ mm \(SE [0-9.]+ mm\) by \(2.16\): x_c0 [-+][0-9.]+ mm" "$work/act.yaml" || { cat "$work/act.yaml"; exit 1; }
+python3 "$src/tools/apply-fragment" "$cfg" "$work/act.yaml" "$work/act-cfg.yaml" >/dev/null
+mu=$(grep "^      stiction_per_load: " "$work/act.yaml" | sed 's/^ *stiction_per_load: *\([^ ]*\).*/\1/')
+grep -q "^      stiction_per_load: $mu " "$work/act-cfg.yaml" || { echo "stiction_per_load not applied"; exit 1; }
+awk -v m="$mu" 'BEGIN { exit !(m > 0 && m < 1) }' || { echo "implausible stiction_per_load $mu accepted"; exit 1; }
+"$tcestd" check-config "$work/act-cfg.yaml" >/dev/null
+# --no-friction: the back-driven samples alone, no friction levels.
+"$tcestd" calibrate-actuator "$work/bench.log" -c "$cfg" --no-friction -o "$work/act1.yaml"
+grep -q "identified, one direction" "$work/act1.yaml" && ! grep -q "friction:" "$work/act1.yaml" || { cat "$work/act1.yaml"; exit 1; }
+# An implausible spring is refused with the value, its design value and why: with k_c a
+# quarter of the example's, the design K by virtual work is a quarter too.
+sed -e 's/^\(  clutch_stiffness_n_per_m:\) *[0-9.e]*/\1 5.0e6/' -e "s#^dbc: *#dbc: $src/config/examples/#" \
+  "$cfg" >"$work/soft.yaml"
+grep -q "^  clutch_stiffness_n_per_m: 5.0e6" "$work/soft.yaml"
+if "$tcestd" calibrate-actuator "$work/bench.log" -c "$work/soft.yaml" -o "$work/act3.yaml" 2>"$work/act3.err"; then
+  echo "implausible K accepted"; exit 1
+fi
+grep -q "^# actuator.load_stiffness_nm_per_rad refused: K .* the design .*outside 0.5x..2x" "$work/act3.err" || { cat "$work/act3.err"; exit 1; }
+# A drive with the clutch never moving in both directions at rest refuses, saying why.
+if "$tcestd" calibrate-actuator "$work/cr.log" -c "$cfg" -o "$work/act2.yaml" 2>"$work/act2.err"; then
+  echo "cruise: calibrate-actuator should refuse"; exit 1
+fi
+grep -q "refused: " "$work/act2.err" || { cat "$work/act2.err"; exit 1; }
+echo "calibrate 4wd: fitted on $ticks ticks; cruise refused; references are not inputs; actuator fragment names its angle, fits the friction levels apart and refuses a drive that does not excite them"

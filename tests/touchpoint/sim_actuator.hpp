@@ -17,6 +17,17 @@ struct SimActuator {
   double x_ct;            ///< true touchpoint (m)
   bool linear = false;    ///< true: load K theta + d everywhere (the linear model of 2.19)
   const est::Friction* friction = nullptr;  ///< kinetic ball-ramp friction (2.32), if set
+  /// Direction-dependent efficiency, as a loss that opposes motion: engaging the motor
+  /// supplies the spring's load / engage_efficiency, back-driven the spring delivers
+  /// load * release_efficiency (1, 1: none).
+  double engage_efficiency = 1.0, release_efficiency = 1.0;
+  double motor_friction_nm = 0.0;  ///< (N m) constant motor-side friction, opposing motion
+  /// (rad/s) width of the smooth sign tanh(omega / this) of the two above (no chatter at rest)
+  double sign_width_radps = 0.01;
+  /// The load by virtual work through the cam (3.3): the tangent's k_c c_f at
+  /// operating_cam_rad scaled by the cam's local slope (dx_b/dtheta_1 there / at the tangent),
+  /// as a real cam transmits it; false: k_c c_f constant (the estimators' model).
+  bool virtual_work = false;
   double th = 0, om = 0, cur = 0;  ///< theta_1, omega_1, i
 
   SimActuator(const est::ActuatorParams& pp, double touchpoint) : p(pp), m(pp), x_ct(touchpoint) {}
@@ -24,11 +35,17 @@ struct SimActuator {
   double load(double theta1, double omega1) const {
     // k_c c_f (x_b(theta_1) - x_ct): (2.16) K theta_1 + d for the affine cam, Ch. 3's
     // h(x_1) + d for the cubic (3.3).
-    const double lin =
-        m.d_per_touchpoint_nm_per_m() * (m.ball_m(theta1 / p.reduction_ratio) - x_ct);
-    const double spring = linear ? lin : std::max(lin, 0.0);     // eq. (2.11)
-    if (!friction || spring <= 0.0) return spring;
-    const double f_n = spring / m.torque_per_force_m();
+    const double th2 = theta1 / p.reduction_ratio;
+    const double lever =
+        virtual_work ? m.ball_per_motor_rad_at_m(th2) / m.ball_per_motor_rad_m() : 1.0;
+    const double lin = lever * m.d_per_touchpoint_nm_per_m() * (m.ball_m(th2) - x_ct);
+    const double spring0 = linear ? lin : std::max(lin, 0.0);  // eq. (2.11)
+    const double sg = std::tanh(omega1 / sign_width_radps);
+    const double up = 1.0 / engage_efficiency, down = release_efficiency;
+    const double spring = spring0 * (0.5 * (up + down) + 0.5 * (up - down) * sg) +
+                          motor_friction_nm * sg;  // constant at the motor
+    if (!friction || spring0 <= 0.0) return spring;
+    const double f_n = spring0 / m.torque_per_force_m();
     return spring + m.torque_per_force_m() *
                         friction->kinetic(omega1 * m.ball_per_motor_rad_at_m(theta1 / p.reduction_ratio), f_n);  // (2.28)
   }

@@ -169,6 +169,7 @@ TEST_CASE("cubic cam: the bench fit is linear in x_b, K the tangent's slope",
   const ActuatorParams truth = cubic_cam(0.705);
   const double x_true = 1.60e-3;
   SimActuator sim(truth, x_true);
+  sim.virtual_work = true;  // the load through the cam's local slope, as (2.12)-(2.15)
   ActuatorIdentifyParams ip;
   ip.actuator = truth;
   ip.actuator.load_stiffness_nm_per_rad = 0.0;
@@ -182,19 +183,22 @@ TEST_CASE("cubic cam: the bench fit is linear in x_b, K the tangent's slope",
     sim.advance(u, kT);
     id.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
   }
-  const ActuatorIdentifyResult r = id.result(100, 0.05, 0.705);
+  const ActuatorIdentifyResult r = id.result(100, 0.05, 0.705, true, false);
   INFO("samples " << r.samples << " cam " << r.theta2_min_rad << ".." << r.theta2_max_rad);
   REQUIRE(r.ok);
   const ActuatorModel m(truth);
   CHECK(r.load_per_ball_nm_per_m == Approx(m.d_per_touchpoint_nm_per_m()).epsilon(0.01));
   CHECK(r.k_nm_per_rad == Approx(0.03).epsilon(0.01));
   CHECK(r.touchpoint_m == Approx(x_true).margin(2e-6));
-  // At another angle: K is the slope of the same line there; the touchpoint does not move.
-  const ActuatorIdentifyResult r2 = id.result();
+  // At another angle: K is the same spring through the cam's slope there, K = kappa
+  // (dx_b/dtheta_1)^2 by virtual work; the touchpoint does not move.
+  const ActuatorIdentifyResult r2 =
+      id.result(100, 0.05, std::numeric_limits<double>::quiet_NaN(), true, false);
   CHECK(r2.operating_theta2_rad == Approx(r2.median_theta2_rad));
   CHECK(r2.touchpoint_m == Approx(r.touchpoint_m).margin(2e-7));
-  CHECK(r2.k_nm_per_rad / r.k_nm_per_rad ==
-        Approx(m.ball_per_motor_rad_at_m(r2.operating_theta2_rad) / m.ball_per_motor_rad_m()).epsilon(1e-3));
+  const double ratio =
+      m.ball_per_motor_rad_at_m(r2.operating_theta2_rad) / m.ball_per_motor_rad_m();
+  CHECK(r2.k_nm_per_rad / r.k_nm_per_rad == Approx(ratio * ratio).epsilon(1e-3));
 }
 
 TEST_CASE("the projection clips at the bounds and leaves them again", "[touchpoint][adaptive]") {
@@ -704,7 +708,8 @@ TEST_CASE("K and d identified from a back-driven actuator whose K is not the geo
     if (!brake) sim.advance(u, kT);
     id.step(ActuatorIdentifyInput{brake ? 0.0 : u, sim.cam_volts(), brake, true});
   }
-  const ActuatorIdentifyResult r = id.result();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const ActuatorIdentifyResult r = id.result(100, 0.05, nan, true, false);
   REQUIRE(r.ok);
   CHECK(r.theta2_max_rad - r.theta2_min_rad > 0.05);
   CHECK(r.k_nm_per_rad == Approx(0.058).epsilon(0.005));
@@ -712,15 +717,15 @@ TEST_CASE("K and d identified from a back-driven actuator whose K is not the geo
   // On a linear plant the tangent of the quadratic fit is the same K anywhere in the range,
   // the straight line agrees, and an operating angle outside the samples is refused.
   const double mid = 0.5 * (r.theta2_min_rad + r.theta2_max_rad);
-  const ActuatorIdentifyResult q = id.result(100, 0.05, mid);
+  const ActuatorIdentifyResult q = id.result(100, 0.05, mid, true, false);
   REQUIRE(q.ok);
   CHECK(q.k_nm_per_rad == Approx(0.058).epsilon(0.005));
   CHECK(q.touchpoint_m == Approx(x_true).margin(2e-6));
-  const ActuatorIdentifyResult line = id.result(100, 0.05, mid, false);
+  const ActuatorIdentifyResult line = id.result(100, 0.05, mid, false, false);
   REQUIRE(line.ok);
   CHECK(line.k_nm_per_rad == Approx(0.058).epsilon(0.005));
   CHECK(line.touchpoint_m == Approx(x_true).margin(2e-6));
-  CHECK_FALSE(id.result(100, 0.05, r.theta2_max_rad + 0.1).ok);
+  CHECK_FALSE(id.result(100, 0.05, r.theta2_max_rad + 0.1, true, false).ok);
   // The operating angle defaults to the samples' median.
   CHECK(r.operating_theta2_rad == Approx(r.median_theta2_rad));
   CHECK(r.median_theta2_rad >= r.theta2_min_rad - 1e-3);
@@ -728,7 +733,81 @@ TEST_CASE("K and d identified from a back-driven actuator whose K is not the geo
   // Too little spread: refused.
   ActuatorIdentifier few(ip);
   for (int k = 0; k < 50; ++k) few.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
-  CHECK_FALSE(few.result().ok);
+  CHECK_FALSE(few.result(100, 0.05, nan, true, false).ok);
+}
+
+TEST_CASE(
+    "spring and friction apart: a release efficiency below the engage efficiency and a "
+    "constant motor-side friction",
+    "[touchpoint][identify][friction]") {
+  // The spring K_s = 0.058 N m/rad (affine cam, x_ct 1.6 mm); engaging the motor supplies the
+  // spring's load / 0.70, back-driven the spring delivers 0.57 of it, and a constant 0.03 N m
+  // at the motor opposes the motion. In the model (2.28) the spring is the mean of the two
+  // directions, K_s (1/0.70 + 0.57)/2 = 0.9993 K_s, the per-load friction half their
+  // difference relative to it, and the constant c_f F_0 = 0.03 N m.
+  ActuatorParams truth;
+  truth.load_stiffness_nm_per_rad = 0.058;
+  const double x_true = 1.60e-3;
+  SimActuator sim(truth, x_true);
+  sim.engage_efficiency = 0.70;
+  sim.release_efficiency = 0.57;
+  sim.motor_friction_nm = 0.03;
+  const double up = 1.0 / sim.engage_efficiency, down = sim.release_efficiency;
+  const double k_spring = truth.load_stiffness_nm_per_rad * 0.5 * (up + down);
+  const double mu_true = (up - down) / (up + down);
+  const ActuatorModel tm(truth);
+  const double c_f_true = k_spring / tm.ball_per_motor_rad_m() / truth.clutch_stiffness_n_per_m;
+  const double f0_true = sim.motor_friction_nm / c_f_true;
+  ActuatorIdentifyParams ip;  // the configured geometry; K identified
+  ip.actuator = truth;
+  ip.actuator.load_stiffness_nm_per_rad = 0.0;
+  ip.period_s = kT;
+  ip.friction.viscous_n_s_per_m = 0.0;
+  ActuatorIdentifier id(ip);
+  // Twice: 8 V, ramped down to 1 V (the spring drives the ball back once the motor torque is
+  // below the release's 0.57 of the load), held, ramped up to 8 V (the motor drives it in);
+  // a few 1e-5 m/s either way.
+  double u = 8.0;
+  for (int k = 0; k < 13200; ++k) {
+    const int c = k % 6600;
+    if (c >= 300 && c < 3300) u -= 7.0 / 3000.0;
+    if (c >= 3600 && c < 6600) u += 7.0 / 3000.0;
+    sim.advance(u, kT);
+    id.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const ActuatorIdentifyResult one = id.result(100, 0.05, nan, true, false);
+  const ActuatorIdentifyResult r = id.result();
+  INFO("samples " << r.engage_samples << " engaging, " << r.back_samples << " back");
+  INFO("one direction K " << one.k_nm_per_rad << " x_ct " << one.touchpoint_m << "; both K "
+                          << r.k_nm_per_rad << " x_ct " << r.touchpoint_m << " mu "
+                          << r.stiction_per_load.value << " F0 " << r.stiction_n.value << " (true "
+                          << k_spring << ", " << mu_true << ", " << f0_true << ")");
+  REQUIRE(one.ok);
+  REQUIRE(r.ok);
+  CHECK(r.engage_samples > 1000);
+  CHECK(r.back_samples > 1000);
+  // Back-driven samples alone fold the release loss into K (0.57 K_s) and the constant
+  // friction into the touchpoint (0.03 N m / (0.57 k_c c_f) = 45 um high).
+  CHECK(one.k_nm_per_rad < 0.7 * k_spring);
+  CHECK(one.touchpoint_m > x_true + 30e-6);
+  // Both directions: the spring within 2 %, x_ct within 2 um, the levels within 5 %.
+  CHECK(r.k_nm_per_rad == Approx(k_spring).epsilon(0.02));
+  CHECK(r.k_nm_per_rad == Approx(truth.load_stiffness_nm_per_rad).epsilon(0.02));
+  CHECK(r.touchpoint_m == Approx(x_true).margin(2e-6));
+  CHECK(r.stiction_per_load.fitted);
+  CHECK(r.stiction_per_load.value == Approx(mu_true).epsilon(0.05));
+  CHECK(r.stiction_n.value == Approx(f0_true).epsilon(0.05));
+  // The plant's friction does not drop with speed, and the samples are slow: no Coulomb level
+  // apart from the stiction level, F_c is tied to F_s by the configured ratio.
+  CHECK_FALSE(r.friction_split);
+  CHECK_FALSE(r.coulomb_per_load.fitted);
+  CHECK(r.coulomb_per_load.value ==
+        Approx(r.stiction_per_load.value * ip.friction.coulomb_per_load /
+               ip.friction.stiction_per_load));
+  // The standard errors are small against these differences.
+  CHECK(r.k_se < 0.01 * r.k_nm_per_rad);
+  CHECK(r.stiction_per_load.se < 0.01);
 }
 
 TEST_CASE("the bench fit's median cam angle holds for a cam working above 2 rad",
@@ -753,7 +832,7 @@ TEST_CASE("the bench fit's median cam angle holds for a cam working above 2 rad"
       sim.advance(u, kT);
       id.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
     }
-    out = id.result();
+    out = id.result(100, 0.05, std::numeric_limits<double>::quiet_NaN(), true, false);
   };
   ActuatorIdentifyResult base, high;
   bench(0.0, base);

@@ -1,6 +1,9 @@
-// `tcestd calibrate-actuator`: the clutch actuator's load stiffness K and d (2.16)-(2.19)
-// identified from the motor voltage and cam position on CAN, on a bench-like drive (vehicle at
-// rest, clutch stepped to several loads). The fit itself is est::ActuatorIdentifier.
+// `tcestd calibrate-actuator`: the clutch actuator's spring (the load stiffness K and d of
+// (2.16)) and the ball-ramp friction levels of (2.32)-(2.33), fitted apart from the engaging and
+// back-driven samples of a bench-like drive (vehicle at rest, clutch stepped to several
+// loads), from the motor voltage and cam position on CAN. The fit itself is
+// est::ActuatorIdentifier; this checks each value against its design value and the bench
+// touchpoint against x_c0, and writes the fragment (docs/touchpoint.md).
 #pragma once
 
 #include <limits>
@@ -13,10 +16,17 @@
 namespace tcestd::daemon {
 
 struct CalibrateActuatorReport {
-  est::ActuatorIdentifyResult fit;
+  est::ActuatorIdentifyResult fit;            ///< the fit the fragment is made of
+  est::ActuatorIdentifyResult one_direction;  ///< back-driven samples alone, for comparison
+  /// the fit with the constant level free, when that level was refused and held (else empty)
+  est::ActuatorIdentifyResult unconstrained;
   std::uint64_t ticks = 0;
-  int passes = 0;        ///< fits made (1, or 3 with the friction taken out)
-  std::string fragment;  ///< the fitted key as a configuration fragment (YAML), or a refusal
+  /// (N m/rad) the spring's K at the operating angle by virtual work through the configured
+  /// cam, ball ramp and reduction (2.12)-(2.16), mean of the two directions with the configured
+  /// efficiency (docs/touchpoint.md)
+  double design_k_nm_per_rad = 0.0;
+  std::string refused;   ///< why the fit was refused (empty: accepted)
+  std::string fragment;  ///< the fitted keys as a configuration fragment (YAML), or a refusal
 };
 
 struct CalibrateActuatorOptions {
@@ -25,7 +35,8 @@ struct CalibrateActuatorOptions {
   double operating_theta2_rad = std::numeric_limits<double>::quiet_NaN();
   /// A quadratic in x_b and its tangent there (default); false: a straight line.
   bool quadratic = true;
-  /// Take the configured friction model's torque (2.28) out of the load before fitting.
+  /// Spring and friction apart from both directions (default); false: the back-driven samples
+  /// alone, K with the release friction in it and no friction levels (`--no-friction`).
   bool with_friction = true;
 };
 
