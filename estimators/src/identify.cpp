@@ -107,13 +107,16 @@ void ActuatorIdentifier::step(const ActuatorIdentifyInput& in) {
     return;
   }
   // Speed from the filtered cam position (as the stage's ball velocity), current from the
-  // exact-ZOH observer of (2.1) with u(k-1) held over the last period.
+  // exact-ZOH observer of (2.1) with u(k-1) held over the last period and the back-EMF of that
+  // period's mean speed, the position difference: the filtered speed lags it by the filter's
+  // time constant, which in a decelerating step reads as a friction of the step's direction.
   w_prev_ = w_;
-  w_ += vel_alpha_ * ((theta1 - theta1_prev_) / p_.period_s - w_);
+  const double w_period = (theta1 - theta1_prev_) / p_.period_s;
+  w_ += vel_alpha_ * (w_period - w_);
   theta1_prev_ = theta1;
-  current_a_ = current_pole_ * current_a_ +
-               (1.0 - current_pole_) * (u_prev_ - a.back_emf_v_s_per_rad * w_prev_) /
-                   a.motor_resistance_ohm;
+  current_a_ = current_pole_ * current_a_ + (1.0 - current_pole_) *
+                                                (u_prev_ - a.back_emf_v_s_per_rad * w_period) /
+                                                a.motor_resistance_ohm;
   u_prev_ = in.motor_voltage_v;
   const double v_b = w_ * model_.ball_per_motor_rad_at_m(theta2);
   const double ball = model_.ball_m(theta2);

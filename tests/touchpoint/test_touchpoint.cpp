@@ -810,6 +810,43 @@ TEST_CASE(
   CHECK(r.stiction_per_load.se < 0.01);
 }
 
+TEST_CASE("spring and friction apart: voltage steps on a plant without friction read no friction",
+          "[touchpoint][identify][friction]") {
+  // Step responses decelerate into each new level: a back-EMF from a lagging speed would read
+  // as a friction of the step's direction. The plant has none (efficiency 1 both ways).
+  ActuatorParams truth;
+  truth.load_stiffness_nm_per_rad = 0.058;
+  const double x_true = 1.60e-3;
+  SimActuator sim(truth, x_true);
+  ActuatorIdentifyParams ip;
+  ip.actuator = truth;
+  ip.actuator.load_stiffness_nm_per_rad = 0.0;
+  ip.period_s = kT;
+  ip.friction.viscous_n_s_per_m = 0.0;
+  ip.ball_velocity_min_mps = -1e-2;  // the whole step, where the speed changes fastest
+  ip.engage_velocity_max_mps = 1e-2;
+  ActuatorIdentifier id(ip);
+  const double levels[] = {3.0, 5.0, 7.0, 9.0, 6.0, 4.0};
+  for (int k = 0; k < 6 * 150 * 4; ++k) {
+    const double u = levels[(k / 150) % 6];
+    sim.advance(u, kT);
+    id.step(ActuatorIdentifyInput{u, sim.cam_volts(), false, true});
+  }
+  const ActuatorIdentifyResult r = id.result();
+  INFO("samples " << r.engage_samples << " engaging, " << r.back_samples << " back; K "
+                  << r.k_nm_per_rad << " x_ct " << r.touchpoint_m << " mu "
+                  << r.stiction_per_load.value << " F0 " << r.stiction_n.value);
+  REQUIRE(r.ok);
+  // The steps' inertia and current transients leave about 1 % in K and a few um in x_ct.
+  CHECK(r.k_nm_per_rad == Approx(0.058).epsilon(0.02));
+  CHECK(r.touchpoint_m == Approx(x_true).margin(10e-6));
+  // No friction: both levels within a small band of zero (1 % of the load per newton; the
+  // loads are 7000-23000 N, so 50 N is under 1 % of the smallest). The filtered speed's back-EMF
+  // gave 0.011 and -352 N here.
+  CHECK(std::fabs(r.stiction_per_load.value) < 0.01);
+  CHECK(std::fabs(r.stiction_n.value) < 50.0);
+}
+
 TEST_CASE("the bench fit's median cam angle holds for a cam working above 2 rad",
           "[touchpoint][identify][cam]") {
   // The affine cam of the back-driven test shifted by 2.5 rad (b_cam = -k_cam 2.5): the same
