@@ -7,15 +7,18 @@
 // one direction: back (v_b in [v_b0, -v_min], Table 2.1's actuator rows, where the adaptive
 // estimator updates) or forward (engaging, v_b in [v_min, v_b1]). There the quasi-static motor
 // equation (2.2) reads K_t i - b_1 w - J_m w' = T_l1: the current i comes from the exact-ZOH
-// observer of (2.1) driven by u and the filtered speed, w from the filtered cam position. The
-// load is the model of (2.28) with (2.11) and the MGKF's kinetic branch (2.32)-(2.33),
-//   T_l1 = C (x_b - x_ct) + c_f F_f(v),  C = k_c c_f,
+// observer of (2.1) driven by u and the period's mean speed, w from the filtered cam
+// position. The load is the model of (2.28) with (2.11) and the MGKF's kinetic branch
+// (2.32)-(2.33), taken to the ball by virtual work through the cam's local slope
+// l = dx_b/dtheta_1 (2.12)-(2.15):
+//   T_l1 / l = (kappa / k_c) (F_N + F_f(v)),  F_N = k_c (x_b - x_ct),
 //   F_f = sgn(v) [F_c + (F_s - F_c) e^{-|v/v_s|^delta}] + F_v v,
 //   F_c = coulomb_n + coulomb_per_load F_N,  F_s likewise (seed-notes 14),
+// with C = k_c c_f = kappa l and K = kappa l^2 at the operating angle (2.16),
 // which is linear in x_b (3.3 for the cam) on each side of v = 0: the spring is the mean of the
 // two directions, the friction half their difference, and the constant friction level is what
 // separates the touchpoint from the intercept. One ordinary least-squares fit over both
-// directions gives C (optionally with a quadratic term, K the tangent at the operating angle
+// directions gives kappa (optionally with a quadratic term, K the tangent at the operating angle
 // (2.16)), x_ct and the four friction levels (two when the samples' speeds do not separate
 // Coulomb from stiction: then F_c = rho F_s with the configuration's ratio). v_s, delta and F_v
 // are the configuration's. The back-driven samples alone give the one-direction fit, whose
