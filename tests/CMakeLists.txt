@@ -57,6 +57,10 @@ tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS t
 # tcestd calibrate --driven both on tcsim's calibration drive (torque sensor, GNSS reference).
 add_test(NAME calibrate_4wd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_4wd.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# calibrate --driven both with the ABS wheel speeds 30 ms late: the lag stays in the replay's
+# signal chain, J_f is held, every value plausible; held-back validation and range refusals.
+add_test(NAME calibrate_lag COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_lag.sh
+         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_executable(tcsim_logdump tcsim/logdump.cpp)
 target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
 tcestd_warnings(tcsim_logdump)

@@ -10,6 +10,7 @@
 
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/log_reader.hpp"
+#include "tcestd/estimators/torque/ctm1.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
 
 namespace tcestd::daemon {
@@ -17,7 +18,8 @@ namespace {
 
 using est::Role;
 
-// One tick of a log, with the reference values current at it.
+// One tick of a log, with the reference values current at it and what the pipeline made of
+// it with the configuration of the pass that collected it.
 struct Row {
   std::size_t log = 0;
   double t_s = 0.0;
@@ -29,6 +31,13 @@ struct Row {
   bool t_to_ok = false;
   double v_est = 0.0;  ///< the pipeline's vehicle speed (4.11)
   bool v_est_ok = false;
+  /// Axle accelerations as the replay filters them: CTM-1's w-dot of (4.2) (backward
+  /// difference through its first-order low-pass, ctm1.accel_filter_tau_s), per axle.
+  double wd_f = 0.0, wd_r = 0.0;
+  double t_f = 0.0;  ///< the T_f the pipeline publishes
+  bool t_f_ok = false;
+  bool scored = false;  ///< accelerating with the clutch engaged, v >= 1 m/s: the (4.30) window
+  bool held = false;    ///< held back from the fits for the validation
 };
 
 struct Reference {
@@ -61,8 +70,9 @@ std::optional<Reference> resolve(const config::Config& c, const std::string& spe
 
 class Collector final : public TickSink {
  public:
-  Collector(std::vector<Row>& rows, const Reference* v, const Reference* t)
-      : rows_(rows), v_(v), t_(t) {}
+  Collector(std::vector<Row>& rows, const Reference* v, const Reference* t,
+            const est::Ctm1Params& filter)
+      : rows_(rows), v_(v), t_(t), accel_f_(filter), accel_r_(filter) {}
   void on_snapshot(const est::Snapshot& s) override {
     Row r;
     r.log = log_;
@@ -73,6 +83,13 @@ class Collector final : public TickSink {
     r.inputs_ok = s[Role::kWheelSpeedFl].valid && s[Role::kWheelSpeedFr].valid &&
                   s[Role::kWheelSpeedRl].valid && s[Role::kWheelSpeedRr].valid &&
                   s[Role::kAccelX].valid;
+    // The derivative filter of (4.2) run as the pipeline runs it (with an open clutch the
+    // step gives w-dot and no torque).
+    const bool wheels_ok = r.inputs_ok && std::isfinite(r.w_f) && std::isfinite(r.w_r);
+    r.wd_f = accel_f_.step({s.time_ns, r.w_f, 1.0, 0.0, 0.0, wheels_ok, est::ClutchState::kOpen})
+                 .w_f_dot_radps2;
+    r.wd_r = accel_r_.step({s.time_ns, r.w_r, 1.0, 0.0, 0.0, wheels_ok, est::ClutchState::kOpen})
+                 .w_f_dot_radps2;
     if (v_) {
       r.v_ok = v_->fresh(s.time_ns);
       r.v_ref = v_->value;
@@ -90,14 +107,24 @@ class Collector final : public TickSink {
     r.t_to = r.t_to_ok ? o.t_to_nm / scale_ : 0.0;
     r.v_est_ok = std::isfinite(o.v_mps);
     r.v_est = r.v_est_ok ? o.v_mps : 0.0;
+    r.t_f_ok = std::isfinite(o.t_f_nm);
+    r.t_f = r.t_f_ok ? o.t_f_nm : 0.0;
+    const bool engaged = o.clutch_state == est::ClutchState::kOvertaken ||
+                         o.clutch_state == est::ClutchState::kSlip;
+    r.scored = o.accelerating && engaged && r.v_est_ok && o.v_mps >= 1.0;
   }
-  void set_log(std::size_t k) { log_ = k; }
+  void set_log(std::size_t k) {
+    log_ = k;
+    accel_f_.reset();
+    accel_r_.reset();
+  }
   void set_torque_scale(double s) { scale_ = s; }
 
  private:
   std::vector<Row>& rows_;
   const Reference* v_;
   const Reference* t_;
+  est::Ctm1Torque accel_f_, accel_r_;
   std::size_t log_ = 0;
   double scale_ = 1.0;
 };
@@ -111,7 +138,38 @@ void feed(Reference* ref, const can::Frame& f, std::int64_t t) {
   ref->received = true;
 }
 
-// Ordinary least squares through the normal equations (at most four unknowns, well scaled
+// A log read once into memory: every pass replays it (a log on standard input cannot be
+// read twice).
+struct TimedFrame {
+  can::Frame frame;
+  std::int64_t time_ns = 0;
+};
+struct LogData {
+  std::vector<TimedFrame> frames;
+  double span_s = 0.0;
+};
+
+// One replay of the logs through the engine with configuration `cc`, as `tcestd replay`
+// runs it, collecting a Row per tick.
+void collect(const config::Config& cc, const std::vector<LogData>& logs, Reference* vref,
+             Reference* tref, std::vector<Row>& rows) {
+  rows.clear();
+  Collector sink(rows, vref, tref, cc.pipeline.ctm1);
+  sink.set_torque_scale(cc.pipeline.driveline.engine_torque_scale);
+  for (std::size_t k = 0; k < logs.size(); ++k) {
+    sink.set_log(k);
+    vref->received = false;
+    if (tref) tref->received = false;
+    Engine engine(cc, sink);
+    for (const TimedFrame& f : logs[k].frames) {
+      engine.on_frame(f.frame, f.time_ns);
+      feed(vref, f.frame, f.time_ns);
+      feed(tref, f.frame, f.time_ns);
+    }
+  }
+}
+
+// Ordinary least squares through the normal equations (at most six unknowns, well scaled
 // by construction); returns the estimate, the residual RMS and each estimate's standard
 // error, or nothing when the normal matrix is singular.
 template <int N>
@@ -155,17 +213,6 @@ std::string fmt_value(double v) { return fmt::format("{:.6g}", v); }
 // Key suffixes of (4.19)'s coefficients with their units, as the loader names them.
 constexpr const char* kSuffix[3] = {"1_s4_per_m", "2_s2", "3_m"};
 
-
-// Central-difference wheel acceleration over +-3 ticks of the same log, or nothing.
-std::optional<std::array<double, 2>> wheel_accel(const std::vector<Row>& rows, std::size_t k) {
-  if (k < 3 || k + 3 >= rows.size()) return std::nullopt;
-  const Row &p = rows[k - 3], &q = rows[k + 3], &r = rows[k];
-  if (p.log != r.log || q.log != r.log || !p.inputs_ok || !q.inputs_ok) return std::nullopt;
-  const double dt = q.t_s - p.t_s;
-  if (!(dt > 0.0)) return std::nullopt;
-  return std::array<double, 2>{(q.w_f - p.w_f) / dt, (q.w_r - p.w_r) / dt};
-}
-
 // White-noise standard deviation of a sampled signal from its second differences over
 // consecutive ticks of one log: var(x[k+1] - 2 x[k] + x[k-1]) = 6 sigma^2 for white noise on
 // a signal smooth at the tick scale.
@@ -185,15 +232,141 @@ std::pair<double, std::size_t> noise_sd(const std::vector<Row>& rows, Get get, U
 
 bool determined(double v, double se) { return v > 0.0 && se < 0.2 * v; }
 
-// An ECM torque model more than 15 % off is a fault to report, not a scale to calibrate: a
-// fit outside this range says the rear balance misses something (the converter's and the
-// engine's inertia in launches, shift torque cuts), not that the ECM is that far off.
-constexpr double kScaleLo = 0.85, kScaleHi = 1.15;
+// ---- Plausibility (docs/torque.md, calibration: why each range) ----
+
+// The value a key has in the configuration given with -c (the design value), and the range a
+// fitted value must fall in. Ranges relative to the design value come from the physics and
+// the drawing tolerances of the part; they are not tuned on any vehicle.
+struct Plausible {
+  double design = 0.0;
+  double lo = 0.0, hi = 0.0;
+};
+
+std::optional<Plausible> plausible(const config::Config& c, const std::string& key) {
+  const est::PipelineParams& p = c.pipeline;
+  auto rel = [](double d, double lo, double hi) { return Plausible{d, lo * d, hi * d}; };
+  // A tire's rolling radius: manufacturing tolerance and the inflation range about 1.5 %,
+  // tread wear up to 2 %; 4 % either way is a different tire size.
+  if (key == "tires.undeformed_radius_front_m") return rel(p.tire.undeformed_radius_front_m, 0.96, 1.04);
+  if (key == "tires.undeformed_radius_rear_m") return rel(p.tire.undeformed_radius_rear_m, 0.96, 1.04);
+  // Slip stiffness follows load, pressure, wear, temperature and surface; for one tire size
+  // it stays within a factor of two of its nominal value.
+  if (key == "tires.longitudinal_stiffness_front_n") return rel(p.speed.stiffness_front_n, 0.5, 2.0);
+  if (key == "tires.longitudinal_stiffness_rear_n") return rel(p.speed.stiffness_rear_n, 0.5, 2.0);
+  // An axle's inertia is the sum of drawn parts (wheels, tires, discs, shafts, differential
+  // referred to the wheel); a tire or wheel size change moves it by tens of percent, never
+  // by a factor of two.
+  if (key == "vehicle.front_inertia_kgm2") return rel(p.ctm1.front_inertia_kgm2, 0.5, 2.0);
+  if (key == "vehicle.rear_inertia_kgm2") return rel(p.ekf.model.rear_inertia_kgm2, 0.5, 2.0);
+  // An ECM torque model more than 15 % off is a fault to report, not a scale to calibrate: a
+  // fit outside says the rear balance misses something (the converter's and the engine's
+  // inertia in launches, shift torque cuts), not that the ECM is that far off.
+  if (key == "vehicle.engine_torque_scale")
+    return Plausible{p.driveline.engine_torque_scale, 0.85, 1.15};
+  // Noise: the design values are 5.5.1's initial tuning, not a property of a part, so only
+  // the range applies. A wheel-speed sensor noisier than 0.5 rad/s (0.2 m/s at the tire) is
+  // broken, one below 1e-4 rad/s is below any CAN scaling; a speed noise outside 1 mm/s..0.5
+  // m/s likewise; a process noise above 5 rad/s per step is a wheel the model does not
+  // describe at all.
+  if (key == "estimators.ekf_ui.meas_sd_w_f_radps") return Plausible{p.ekf.meas_sd_w_f_radps, 1e-4, 0.5};
+  if (key == "estimators.ekf_ui.meas_sd_v_mps") return Plausible{p.ekf.meas_sd_v_mps, 1e-3, 0.5};
+  if (key == "estimators.ekf_ui.process_sd_w_f_radps") return Plausible{p.ekf.process_sd_w_f_radps, 1e-4, 5.0};
+  if (key == "estimators.ekf_ui.process_sd_w_r_radps") return Plausible{p.ekf.process_sd_w_r_radps, 1e-4, 5.0};
+  return std::nullopt;
+}
+
+// (4.19): the radius change the compensation makes may not exceed the one of the axle's whole
+// static load, z_0/3 by (4.12) with the configured tire model at its nominal pressure: a load
+// transfer that large would lift the axle off or double its load. It is checked at the 95th
+// percentile of the fitted ticks' acceleration (the largest a_x of a drive is a spike, where
+// (4.19)'s quadratic is extrapolated).
+double max_radius_change_m(const config::Config& c, char axle) {
+  const est::TireRadiusOutput s = est::TireRadius(c.pipeline.tire).step(est::TireRadiusInput{});
+  return (axle == 'f' ? s.deflection_front_m : s.deflection_rear_m) / 3.0;
+}
+
+std::string range_text(const Plausible& r) {
+  return fmt::format("design {}, plausible {}..{}", fmt_value(r.design), fmt_value(r.lo),
+                     fmt_value(r.hi));
+}
+std::string se_text(double se) {
+  return se >= 0.0 ? fmt::format("standard error {:.2g}", se)
+                   : std::string("standard error not estimated");
+}
+
+// Empty when `v` (standard error `se`) is a value to accept for `key`; else why not.
+std::string implausible(const config::Config& c, const std::string& key, double v, double se) {
+  const auto r = plausible(c, key);
+  if (!r) return {};
+  if (std::isfinite(v) && v >= r->lo && v <= r->hi) return {};
+  return fmt::format("fitted {}, {}, {}: outside the plausible range, held at the design value",
+                     fmt_value(v), se_text(se), range_text(*r));
+}
+
+// Empty when (4.19)'s coefficients `n` of an axle make a plausible radius change over
+// 0..a_ref (see max_radius_change_m); else why not, with the design values' change.
+std::string compensation_why(const config::Config& c, char axle, const double (&n)[3],
+                             double a_ref) {
+  const est::RadiusCompensationParams& d = c.pipeline.radius_comp;
+  const double dn[3] = {axle == 'f' ? d.n_f1_s4_per_m : d.n_r1_s4_per_m,
+                        axle == 'f' ? d.n_f2_s2 : d.n_r2_s2, axle == 'f' ? d.n_f3_m : d.n_r3_m};
+  double worst = 0.0, at = 0.0;
+  const double top = std::max(a_ref, 0.0);
+  for (int i = 0; i <= 20; ++i) {
+    const double a = top * i / 20.0;
+    const double dr = n[0] * a * a + n[1] * a + n[2];
+    if (!(std::fabs(dr) <= std::fabs(worst))) {
+      worst = dr;
+      at = a;
+    }
+  }
+  const double bound = max_radius_change_m(c, axle);
+  if (std::fabs(worst) <= bound) return {};
+  return fmt::format("the fitted (4.19) changes the radius by {:.2f} mm at a_x {:.2f} m/s^2 "
+                     "(design {:.2f} mm), plausible -{:.2f}..{:.2f} mm (the static deflection's "
+                     "z_0/3, 4.12)",
+                     worst * 1e3, at, (dn[0] * at * at + dn[1] * at + dn[2]) * 1e3, bound * 1e3,
+                     bound * 1e3);
+}
+
+// Set a fitted key in a configuration, with every copy the loader makes of it
+// (config/src/loader.cpp, share_parameters), so that a replay runs with it.
+void apply(config::Config& c, const std::string& key, double v) {
+  est::PipelineParams& p = c.pipeline;
+  if (key == "tires.undeformed_radius_front_m") p.tire.undeformed_radius_front_m = v;
+  else if (key == "tires.undeformed_radius_rear_m") p.tire.undeformed_radius_rear_m = v;
+  else if (key == "tires.longitudinal_stiffness_front_n")
+    p.speed.stiffness_front_n = p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = v;
+  else if (key == "tires.longitudinal_stiffness_rear_n")
+    p.speed.stiffness_rear_n = p.ekf.model.stiffness_rear_n = v;
+  else if (key == "vehicle.front_inertia_kgm2")
+    p.ctm1.front_inertia_kgm2 = p.ekf.model.front_inertia_kgm2 = v;
+  else if (key == "vehicle.rear_inertia_kgm2") p.ekf.model.rear_inertia_kgm2 = v;
+  else if (key == "vehicle.engine_torque_scale") p.driveline.engine_torque_scale = v;
+  else if (key == "estimators.radius_compensation.n_f1_s4_per_m") p.radius_comp.n_f1_s4_per_m = v;
+  else if (key == "estimators.radius_compensation.n_f2_s2") p.radius_comp.n_f2_s2 = v;
+  else if (key == "estimators.radius_compensation.n_f3_m") p.radius_comp.n_f3_m = v;
+  else if (key == "estimators.radius_compensation.n_r1_s4_per_m") p.radius_comp.n_r1_s4_per_m = v;
+  else if (key == "estimators.radius_compensation.n_r2_s2") p.radius_comp.n_r2_s2 = v;
+  else if (key == "estimators.radius_compensation.n_r3_m") p.radius_comp.n_r3_m = v;
+  else if (key == "estimators.ekf_ui.meas_sd_w_f_radps") p.ekf.meas_sd_w_f_radps = v;
+  else if (key == "estimators.ekf_ui.meas_sd_v_mps") p.ekf.meas_sd_v_mps = v;
+  else if (key == "estimators.ekf_ui.process_sd_w_f_radps") p.ekf.process_sd_w_f_radps = v;
+  else if (key == "estimators.ekf_ui.process_sd_w_r_radps") p.ekf.process_sd_w_r_radps = v;
+}
+
+config::Config with_fits(const config::Config& c, const std::vector<FitResult>& fits) {
+  config::Config out = c;
+  for (const FitResult& f : fits)
+    if (f.fitted) apply(out, f.key, f.value);
+  return out;
+}
 
 // Zero-phase moving average over +-half ticks of one log (offline, so no lag), applied alike
 // to every signal of a fit. The slip term r - v/w is a small difference of two measured
-// speeds: at 5 m/s a 0.03 m/s reference noise is 4 mm of it, as much as a brisk launch's slip,
-// and noise in a regressor biases a least-squares slope towards zero (errors in variables).
+// speeds, and noise in a regressor biases a least-squares slope towards zero (errors in
+// variables). Averaging both sides alike keeps any lag between them: a lag of the replay's
+// signals stays in the fit as it stays in the published T_f.
 std::vector<Row> smoothed(const std::vector<Row>& rows, std::size_t half) {
   std::vector<Row> out = rows;
   for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -207,13 +380,16 @@ std::vector<Row> smoothed(const std::vector<Row>& rows, std::size_t half) {
     bool ok = true;
     for (std::size_t i = k - half; i <= k + half; ++i) {
       const Row& r = rows[i];
-      ok = ok && r.inputs_ok && r.v_ok && r.t_ok && r.t_to_ok;
+      ok = ok && r.inputs_ok && r.v_ok && r.t_ok && r.t_to_ok && r.v_est_ok;
       sum.w_f += r.w_f;
       sum.w_r += r.w_r;
       sum.a += r.a;
       sum.v_ref += r.v_ref;
       sum.t_ref += r.t_ref;
       sum.t_to += r.t_to;
+      sum.v_est += r.v_est;
+      sum.wd_f += r.wd_f;
+      sum.wd_r += r.wd_r;
     }
     const double n = double(2 * half + 1);
     Row& o = out[k];
@@ -224,20 +400,28 @@ std::vector<Row> smoothed(const std::vector<Row>& rows, std::size_t half) {
     o.v_ref = sum.v_ref / n;
     o.t_ref = sum.t_ref / n;
     o.t_to = sum.t_to / n;
+    o.v_est = sum.v_est / n;
+    o.wd_f = sum.wd_f / n;
+    o.wd_r = sum.wd_r / n;
   }
   return out;
 }
 
 // Both axles driven through the transfer case (--driven both), with the front propeller-shaft
-// torque T_f measured (a torque sensor, as in 4.4) and the vehicle speed from the reference:
-//   front (4.2)-(4.4) at the wheels:  i_fd T_f = J_f w_f-dot + C_f (r_f - v/w_f) - C_f dr_f(a)
+// torque T_f measured (a torque sensor, as in 4.4). The fits minimise the error of the T_f the
+// replay publishes: the slip term takes the pipeline's vehicle speed (4.11) from the ABS wheel
+// speeds and the wheel accelerations as the replay filters them (Row), never the reference
+// speed, so that a lag of the wheel speeds is in the fit where it is in the replay and no
+// parameter absorbs it:
+//   front (4.2)-(4.4) at the wheels:  i_fd T_f - J_f w_f-dot = C_f (r_f - v/w_f) - C_f dr_f(a)
 //   rear  (5.1) with T_r = s T_to - T_f:
-//         i_rd T_f = s i_rd T_to - J_r w_r-dot - C_r (r_r - v/w_r) + C_r dr_r(a)
-// where s is the scale of the ECM's torque report. Each axle is one least-squares fit; a
-// parameter whose standard error exceeds 20 % of its value (or a non-positive one) is refused,
-// and the inertia is then held at its configured value and the rest refitted.
+//         i_rd T_f + J_r w_r-dot = s i_rd T_to - C_r (r_r - v/w_r) + C_r dr_r(a)
+// where s is the scale of the ECM's torque report. The inertias are held at their design
+// values (the configuration's); a fit with them free is run only as a check and reported.
+// A value not determined (standard error above 20 %) or outside its plausible range is
+// refused with the reason and a smaller model refitted.
 void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
-                    const std::vector<Row>& raw, CalibrateReport& out) {
+                    const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out) {
   const std::vector<Row> rows = smoothed(raw, opt.smoothing_half_ticks);
   const double ifd = c.pipeline.clutch.front_diff_ratio, ird = c.pipeline.clutch.rear_diff_ratio;
   const double rf = out.rolling_radius_front_m, rr = out.rolling_radius_rear_m;
@@ -245,13 +429,19 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   double a_lo = 1e9, a_hi = -1e9;
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Row& r = rows[k];
-    if (!r.inputs_ok || !r.v_ok || !r.t_ok || !r.t_to_ok || r.v_ref < opt.min_speed_mps ||
-        r.a <= opt.accel_threshold_mps2 || !wheel_accel(rows, k))
+    if (r.held || !r.inputs_ok || !r.v_ok || !r.t_ok || !r.t_to_ok || !r.v_est_ok ||
+        r.v_est < opt.min_speed_mps || r.a <= opt.accel_threshold_mps2)
       continue;
     use.push_back(k);
     a_lo = std::min(a_lo, r.a);
     a_hi = std::max(a_hi, r.a);
   }
+  // The acceleration (4.19) is checked at (max_radius_change_m): the 95th percentile.
+  std::vector<double> accels;
+  for (std::size_t k : use) accels.push_back(rows[k].a);
+  std::sort(accels.begin(), accels.end());
+  const double a_ref = accels.empty() ? 0.0 : accels[accels.size() * 95 / 100];
+  a_ref_out = a_ref;
   const bool a_excited = use.size() >= opt.min_ticks && a_hi - a_lo >= opt.min_accel_span_mps2;
   if (use.size() < opt.min_ticks) {
     out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
@@ -274,193 +464,202 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   }
   const std::string span = fmt::format("a_x {:.2f}..{:.2f} m/s^2", a_lo, a_hi);
   struct Axle {
-    const char* name;
-    char letter;
     double j_cfg;
     double resid_nm = 0.0;  // wheel-torque residual RMS of the accepted fit
-    double j = 0.0;
   };
-  Axle front{"front", 'f', c.pipeline.ctm1.front_inertia_kgm2};
-  Axle rear{"rear", 'r', c.pipeline.ekf.model.rear_inertia_kgm2};
+  Axle front{c.pipeline.ctm1.front_inertia_kgm2};
+  Axle rear{c.pipeline.ekf.model.rear_inertia_kgm2};
+  // The inertia check: held, with the free fit's estimate against the range.
+  auto inertia_note = [&](const std::string& key, const char* with, const auto& sol, int idx) {
+    const Plausible r = *plausible(c, key);
+    if (!sol) return fmt::format("held at the design value {} kg m^2; the fit with it free is "
+                                 "singular", fmt_value(r.design));
+    const double j = sol->theta(idx), se = sol->se(idx);
+    const bool in = j >= r.lo && j <= r.hi;
+    return fmt::format("held at the design value {} kg m^2; with it free jointly with {} the "
+                       "fit gives {:.3g} kg m^2, {}, plausible {}..{}{}",
+                       fmt_value(r.design), with, j, se_text(se), fmt_value(r.lo),
+                       fmt_value(r.hi),
+                       in ? "" : ": outside it, so a free inertia would absorb what (4.2) "
+                                 "lacks at the design value (a sensor lag is one such term)");
+  };
+  // Accept a fitted stiffness: determined and plausible; else the reason.
+  auto stiffness_why = [&](const std::string& key, double v, double se) -> std::string {
+    if (!determined(v, se))
+      return fmt::format("not determined: estimate {:.4g} N, {}", v, se_text(se));
+    return implausible(c, key, v, se);
+  };
 
-  // Front: theta = [C_f, J_f, C n1, C n2, C n3] (the (4.19) terms only when excited).
+  // Front: theta = [C_f, C n1, C n2, C n3] with J_f held; [C_f, J_f, ...] only as the check.
   {
-    Ls<5> full;
-    Ls<2> fixed_j;  // [C_f, C n3] with J_f held and no acceleration terms
+    const std::string ckey = "tires.longitudinal_stiffness_front_n";
+    Ls<5> free_j;
+    Ls<2> fixed_j;       // [C_f, C n3] with J_f held and no acceleration terms
     Ls<4> fixed_j_comp;  // [C_f, C n1, C n2, C n3] with J_f held
     for (std::size_t k : use) {
       const Row& r = rows[k];
-      const double wd = (*wheel_accel(rows, k))[0];
+      const double wd = r.wd_f;
       const double y = ifd * r.t_ref;
-      const double x = rf - r.v_ref / r.w_f;
+      const double x = rf - r.v_est / r.w_f;
       Eigen::Matrix<double, 5, 1> v;
       v << x, wd, -r.a * r.a, -r.a, -1.0;
-      full.add(v, y);
+      free_j.add(v, y);
       fixed_j.add(Eigen::Vector2d(x, -1.0), y - front.j_cfg * wd);
       fixed_j_comp.add(Eigen::Vector4d(x, -r.a * r.a, -r.a, -1.0), y - front.j_cfg * wd);
     }
-    const auto sol = full.solve();
-    if (a_excited && sol && determined(sol->theta(0), sol->se(0)) &&
-        determined(sol->theta(1), sol->se(1))) {
-      const double cf = sol->theta(0);
-      front.j = sol->theta(1);
-      front.resid_nm = sol->rms;
-      out.fits.push_back({"tires.longitudinal_stiffness_front_n", cf, true,
-                          fmt::format("(4.2)-(4.4) against the shaft torque on {} accelerating "
+    const auto sj = free_j.solve();
+    out.fits.push_back({"vehicle.front_inertia_kgm2", 0, false,
+                        inertia_note("vehicle.front_inertia_kgm2", "C_f and (4.19)", sj, 1),
+                        sj ? sj->se(1) : -1.0});
+    const auto s4 = fixed_j_comp.solve();
+    const auto s2 = fixed_j.solve();
+    std::string why4 = !a_excited ? std::string("the accelerations do not excite (4.19)")
+                       : !s4      ? std::string("the normal matrix is singular")
+                                  : stiffness_why(ckey, s4->theta(0), s4->se(0));
+    if (why4.empty()) {
+      const double n[3] = {s4->theta(1) / s4->theta(0), s4->theta(2) / s4->theta(0),
+                           s4->theta(3) / s4->theta(0)};
+      why4 = compensation_why(c, 'f', n, a_ref);
+    }
+    if (why4.empty()) {
+      const double cf = s4->theta(0);
+      front.resid_nm = s4->rms;
+      out.fits.push_back({ckey, cf, true,
+                          fmt::format("(4.2)-(4.4) with J_f held, v (4.11) from the wheel "
+                                      "speeds, against the shaft torque on {} accelerating "
                                       "ticks, {}, residual {:.1f} N*m RMS at the wheels, "
                                       "standard error {:.2g} N",
-                                      full.n, span, sol->rms, sol->se(0))});
-      out.fits.push_back({"vehicle.front_inertia_kgm2", front.j, true,
-                          fmt::format("jointly with C_f, standard error {:.2g} kg m^2",
-                                      sol->se(1))});
+                                      fixed_j_comp.n, span, s4->rms, s4->se(0)),
+                          s4->se(0)});
       for (int k = 0; k < 3; ++k)
         out.fits.push_back({std::string("estimators.radius_compensation.n_f") + kSuffix[k],
-                            sol->theta(k + 2) / cf, true,
-                            fmt::format("(4.19) jointly with C_f, {}", span)});
+                            s4->theta(k + 1) / cf, true,
+                            fmt::format("(4.19) jointly with C_f, {}", span),
+                            s4->se(k + 1) / cf});
     } else {
-      // J_f not determined (or acceleration not spread): hold it, refit.
-      front.j = front.j_cfg;
-      out.fits.push_back({"vehicle.front_inertia_kgm2", 0, false,
-                          sol ? fmt::format("not determined: estimate {:.3g} kg m^2, standard "
-                                            "error {:.2g}; held at {}",
-                                            sol->theta(1), sol->se(1), front.j_cfg)
-                              : std::string("the normal matrix is singular")});
-      const auto s4 = fixed_j_comp.solve();
-      const auto s2 = fixed_j.solve();
-      if (a_excited && s4 && determined(s4->theta(0), s4->se(0))) {
-        front.resid_nm = s4->rms;
-        out.fits.push_back({"tires.longitudinal_stiffness_front_n", s4->theta(0), true,
-                            fmt::format("with J_f held, {} ticks, residual {:.1f} N*m",
-                                        fixed_j_comp.n, s4->rms)});
-        for (int k = 0; k < 3; ++k)
-          out.fits.push_back({std::string("estimators.radius_compensation.n_f") + kSuffix[k],
-                              s4->theta(k + 1) / s4->theta(0), true,
-                              fmt::format("(4.19) jointly with C_f, {}", span)});
-      } else if (s2 && determined(s2->theta(0), s2->se(0))) {
+      const std::string why2 =
+          s2 ? stiffness_why(ckey, s2->theta(0), s2->se(0)) : std::string("singular");
+      if (why2.empty()) {
         front.resid_nm = s2->rms;
-        out.fits.push_back({"tires.longitudinal_stiffness_front_n", s2->theta(0), true,
-                            fmt::format("with J_f held and a radius offset, {} ticks, residual "
-                                        "{:.1f} N*m",
-                                        fixed_j.n, s2->rms)});
+        out.fits.push_back({ckey, s2->theta(0), true,
+                            fmt::format("with J_f held and a radius offset, v (4.11) from the "
+                                        "wheel speeds, {} ticks, residual {:.1f} N*m (with "
+                                        "(4.19): {})",
+                                        fixed_j.n, s2->rms, why4),
+                            s2->se(0)});
         out.fits.push_back({"estimators.radius_compensation.n_f3_m", s2->theta(1) / s2->theta(0),
-                            true, "radius offset while accelerating, jointly with C_f"});
+                            true, "radius offset while accelerating, jointly with C_f",
+                            s2->se(1) / s2->theta(0)});
       } else {
-        out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
-                            "the data do not excite C_f"});
+        out.fits.push_back({ckey, 0, false,
+                            fmt::format("with (4.19): {}; with a radius offset only: {}", why4,
+                                        why2),
+                            s2 ? s2->se(0) : -1.0});
       }
     }
   }
 
-  // Rear: theta = [s, C_r, J_r, C n1, C n2, C n3].
+  // Rear: theta = [s, C_r, C n1, C n2, C n3] with J_r held; with J_r free only as the check.
   {
-    Ls<6> full;
-    Ls<5> fixed_j;  // J_r held
+    const std::string ckey = "tires.longitudinal_stiffness_rear_n";
+    const double s0 = c.pipeline.driveline.engine_torque_scale;
+    Ls<6> free_j;
+    Ls<5> fixed_j;
+    Ls<3> small;  // [s, C_r, C n3]
+    Ls<2> held;   // [C_r, C n3] with s held
     for (std::size_t k : use) {
       const Row& r = rows[k];
-      const double wd = (*wheel_accel(rows, k))[1];
+      const double wd = r.wd_r;
       const double y = ird * r.t_ref;
-      const double x = rr - r.v_ref / r.w_r;
+      const double x = rr - r.v_est / r.w_r;
       Eigen::Matrix<double, 6, 1> v;
       v << ird * r.t_to, -x, -wd, r.a * r.a, r.a, 1.0;
-      full.add(v, y);
+      free_j.add(v, y);
       Eigen::Matrix<double, 5, 1> u;
       u << ird * r.t_to, -x, r.a * r.a, r.a, 1.0;
       fixed_j.add(u, y + rear.j_cfg * wd);
+      small.add(Eigen::Vector3d(ird * r.t_to, -x, 1.0), y + rear.j_cfg * wd);
+      held.add(Eigen::Vector2d(x, -1.0), ird * (s0 * r.t_to - r.t_ref) - rear.j_cfg * wd);
     }
-    const auto sol = full.solve();
-    const bool scale_ok = [&](const auto& s) {
-      return s && s->theta(0) > kScaleLo && s->theta(0) < kScaleHi && s->se(0) < 0.05;
-    }(sol);
-    auto push_rear = [&](double scale, double scale_se, double cr, double cr_se, double n1,
-                         double n2, double n3, double rms, std::size_t n) {
+    const auto sj = free_j.solve();
+    out.fits.push_back({"vehicle.rear_inertia_kgm2", 0, false,
+                        inertia_note("vehicle.rear_inertia_kgm2", "s, C_r and (4.19)", sj, 2),
+                        sj ? sj->se(2) : -1.0});
+    auto scale_why = [&](const auto& s) -> std::string {
+      if (!s) return "the normal matrix is singular";
+      const double v = s->theta(0), se = s->se(0);
+      if (!(se < 0.05)) return fmt::format("not determined: estimate {:.3g}, {}", v, se_text(se));
+      return implausible(c, "vehicle.engine_torque_scale", v, se);
+    };
+    auto push_rear = [&](double scale, double scale_se, double cr, double cr_se,
+                         const double (&nn)[3], const double (&nn_se)[3], double rms,
+                         std::size_t n, bool all_n) {
       rear.resid_nm = rms;
       out.fits.push_back({"vehicle.engine_torque_scale", scale, true,
                           fmt::format("T_r = s T_to - T_f through the rear tires, {} "
                                       "accelerating ticks, standard error {:.2g}",
-                                      n, scale_se)});
-      out.fits.push_back({"tires.longitudinal_stiffness_rear_n", cr, true,
-                          fmt::format("(4.2)-(4.4) of the rear axle with T_r = s T_to - T_f, "
-                                      "{}, residual {:.1f} N*m RMS at the wheels, standard "
-                                      "error {:.2g} N",
-                                      span, rms, cr_se)});
-      const double nn[3] = {n1, n2, n3};
-      for (int k = 0; k < 3; ++k)
+                                      n, scale_se),
+                          scale_se});
+      out.fits.push_back({ckey, cr, true,
+                          fmt::format("(4.2)-(4.4) of the rear axle with T_r = s T_to - T_f "
+                                      "and J_r held, v (4.11) from the wheel speeds, {}, "
+                                      "residual {:.1f} N*m RMS at the wheels, standard error "
+                                      "{:.2g} N",
+                                      span, rms, cr_se),
+                          cr_se});
+      for (int k = all_n ? 0 : 2; k < 3; ++k)
         out.fits.push_back({std::string("estimators.radius_compensation.n_r") + kSuffix[k],
-                            nn[k], true, fmt::format("(4.19) jointly with C_r, {}", span)});
+                            nn[k], true, fmt::format("(4.19) jointly with C_r, {}", span),
+                            nn_se[k]});
     };
-    if (a_excited && scale_ok && determined(sol->theta(1), sol->se(1)) &&
-        determined(sol->theta(2), sol->se(2))) {
-      const double cr = sol->theta(1);
-      rear.j = sol->theta(2);
-      out.fits.push_back({"vehicle.rear_inertia_kgm2", rear.j, true,
-                          fmt::format("jointly with C_r, standard error {:.2g} kg m^2",
-                                      sol->se(2))});
-      push_rear(sol->theta(0), sol->se(0), cr, sol->se(1), sol->theta(3) / cr,
-                sol->theta(4) / cr, sol->theta(5) / cr, sol->rms, full.n);
+    const auto s5 = fixed_j.solve();
+    std::string why5 = !a_excited ? std::string("the accelerations do not excite (4.19)")
+                                  : scale_why(s5);
+    if (why5.empty()) why5 = stiffness_why(ckey, s5->theta(1), s5->se(1));
+    if (why5.empty()) {
+      const double n[3] = {s5->theta(2) / s5->theta(1), s5->theta(3) / s5->theta(1),
+                           s5->theta(4) / s5->theta(1)};
+      why5 = compensation_why(c, 'r', n, a_ref);
+    }
+    if (why5.empty()) {
+      const double cr = s5->theta(1);
+      push_rear(s5->theta(0), s5->se(0), cr, s5->se(1),
+                {s5->theta(2) / cr, s5->theta(3) / cr, s5->theta(4) / cr},
+                {s5->se(2) / cr, s5->se(3) / cr, s5->se(4) / cr}, s5->rms, fixed_j.n, true);
     } else {
-      rear.j = rear.j_cfg;
-      out.fits.push_back({"vehicle.rear_inertia_kgm2", 0, false,
-                          sol ? fmt::format("not determined: estimate {:.3g} kg m^2, standard "
-                                            "error {:.2g}; held at {}",
-                                            sol->theta(2), sol->se(2), rear.j_cfg)
-                              : std::string("the normal matrix is singular")});
-      const auto s5 = fixed_j.solve();
-      if (a_excited && s5 && s5->theta(0) > kScaleLo && s5->theta(0) < kScaleHi &&
-          s5->se(0) < 0.05 && determined(s5->theta(1), s5->se(1))) {
-        const double cr = s5->theta(1);
-        push_rear(s5->theta(0), s5->se(0), cr, s5->se(1), s5->theta(2) / cr, s5->theta(3) / cr,
-                  s5->theta(4) / cr, s5->rms, fixed_j.n);
+      const auto s3 = small.solve();
+      std::string why3 = scale_why(s3);
+      if (why3.empty()) why3 = stiffness_why(ckey, s3->theta(1), s3->se(1));
+      if (why3.empty()) {
+        const double cr = s3->theta(1);
+        push_rear(s3->theta(0), s3->se(0), cr, s3->se(1), {0.0, 0.0, s3->theta(2) / cr},
+                  {0.0, 0.0, s3->se(2) / cr}, s3->rms, small.n, false);
       } else {
-        // Last: no (4.19) terms, a constant radius offset only.
-        Ls<3> small;
-        for (std::size_t k : use) {
-          const Row& r = rows[k];
-          const double wd = (*wheel_accel(rows, k))[1];
-          small.add(Eigen::Vector3d(ird * r.t_to, -(rr - r.v_ref / r.w_r), 1.0),
-                    ird * r.t_ref + rear.j_cfg * wd);
-        }
-        const auto s3 = small.solve();
-        if (s3 && s3->theta(0) > kScaleLo && s3->theta(0) < kScaleHi && s3->se(0) < 0.05 &&
-            determined(s3->theta(1), s3->se(1))) {
-          push_rear(s3->theta(0), s3->se(0), s3->theta(1), s3->se(1), 0.0, 0.0,
-                    s3->theta(2) / s3->theta(1), s3->rms, small.n);
-        } else {
-          const auto& b = s3;
+        out.fits.push_back({"vehicle.engine_torque_scale", 0, false,
+                            fmt::format("with (4.19): {}; with a radius offset only: {}; held "
+                                        "at {}",
+                                        why5, why3, fmt_value(s0)),
+                            s3 ? s3->se(0) : -1.0});
+        // C_r with the scale held at its configured value.
+        const auto s2 = held.solve();
+        const std::string why2 =
+            s2 ? stiffness_why(ckey, s2->theta(0), s2->se(0)) : std::string("singular");
+        if (why2.empty()) {
+          rear.resid_nm = s2->rms;
           out.fits.push_back(
-              {"vehicle.engine_torque_scale", 0, false,
-               b ? fmt::format("not determined or implausible (outside {}..{}): estimate {:.3g}, "
-                               "standard error {:.2g}; held at {}",
-                               kScaleLo, kScaleHi, b->theta(0), b->se(0),
-                               c.pipeline.driveline.engine_torque_scale)
-                 : std::string("the normal matrix is singular")});
-          // C_r with the scale held at its configured value.
-          const double s0 = c.pipeline.driveline.engine_torque_scale;
-          Ls<2> held;
-          for (std::size_t k : use) {
-            const Row& r = rows[k];
-            const double wd = (*wheel_accel(rows, k))[1];
-            held.add(Eigen::Vector2d(rr - r.v_ref / r.w_r, -1.0),
-                     ird * (s0 * r.t_to - r.t_ref) - rear.j_cfg * wd);
-          }
-          const auto s2 = held.solve();
-          if (s2 && determined(s2->theta(0), s2->se(0))) {
-            rear.resid_nm = s2->rms;
-            out.fits.push_back(
-                {"tires.longitudinal_stiffness_rear_n", s2->theta(0), true,
-                 fmt::format("(4.2)-(4.4) of the rear axle with T_r = {} T_to - T_f and J_r "
-                             "held, {}, residual {:.1f} N*m RMS at the wheels, standard error "
-                             "{:.2g} N",
-                             s0, span, s2->rms, s2->se(0))});
-            out.fits.push_back({"estimators.radius_compensation.n_r3_m",
-                                s2->theta(1) / s2->theta(0), true,
-                                "radius offset while accelerating, jointly with C_r"});
-          } else {
-            out.fits.push_back({"tires.longitudinal_stiffness_rear_n", 0, false,
-                                s2 ? fmt::format("the data do not excite C_r: estimate {:.3g} N, "
-                                                 "standard error {:.2g}",
-                                                 s2->theta(0), s2->se(0))
-                                   : std::string("the normal matrix is singular")});
-          }
+              {ckey, s2->theta(0), true,
+               fmt::format("(4.2)-(4.4) of the rear axle with T_r = {} T_to - T_f and J_r "
+                           "held, v (4.11) from the wheel speeds, {}, residual {:.1f} N*m RMS "
+                           "at the wheels, standard error {:.2g} N",
+                           s0, span, s2->rms, s2->se(0)),
+               s2->se(0)});
+          out.fits.push_back({"estimators.radius_compensation.n_r3_m",
+                              s2->theta(1) / s2->theta(0), true,
+                              "radius offset while accelerating, jointly with C_r",
+                              s2->se(1) / s2->theta(0)});
+        } else {
+          out.fits.push_back({ckey, 0, false, "with the scale held: " + why2,
+                              s2 ? s2->se(0) : -1.0});
         }
       }
     }
@@ -471,35 +670,103 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   // own noise. Process: the axle's torque residual turned into a speed error per step,
   // T_s * residual / J. The speed state's process noise is not identified here.
   const double ts = c.pipeline.ekf.sample_time_s;
-  auto moving = [&](const Row& r) { return r.inputs_ok && r.v_ok && r.v_ref > opt.min_speed_mps; };
+  auto moving = [&](const Row& r) {
+    return !r.held && r.inputs_ok && r.v_ok && r.v_ref > opt.min_speed_mps;
+  };
   const auto [sd_w, n_w] = noise_sd(raw, [](const Row& r) { return r.w_f; }, moving);
   const auto [sd_g, n_g] = noise_sd(raw, [](const Row& r) { return r.v_ref; }, moving);
   double ev2 = 0.0;
   std::size_t n_v = 0;
   for (std::size_t k : use) {
-    if (!raw[k].v_est_ok) continue;
+    if (!raw[k].v_est_ok || !raw[k].v_ok) continue;
     const double e = raw[k].v_est - raw[k].v_ref;
     ev2 += e * e;
     ++n_v;
   }
   if (n_w >= opt.min_ticks)
     out.fits.push_back({"estimators.ekf_ui.meas_sd_w_f_radps", sd_w, true,
-                        fmt::format("white part of the front wheel speed, {} ticks", n_w)});
+                        fmt::format("white part of the front wheel speed, {} ticks", n_w),
+                        sd_w / std::sqrt(2.0 * double(n_w))});
   if (n_v >= opt.min_ticks && n_g >= opt.min_ticks) {
     const double sd_v = std::sqrt(std::max(ev2 / double(n_v) - sd_g * sd_g, 1e-6));
     out.fits.push_back({"estimators.ekf_ui.meas_sd_v_mps", sd_v, true,
                         fmt::format("speed (4.11) against the reference on {} accelerating "
                                     "ticks, less the reference's own {:.3f} m/s",
-                                    n_v, sd_g)});
+                                    n_v, sd_g),
+                        sd_v / std::sqrt(2.0 * double(n_v))});
   }
   if (front.resid_nm > 0.0)
     out.fits.push_back({"estimators.ekf_ui.process_sd_w_f_radps",
-                        ts * front.resid_nm / front.j, true,
+                        ts * front.resid_nm / front.j_cfg, true,
                         fmt::format("T_s x {:.1f} N*m front residual / J_f", front.resid_nm)});
   if (rear.resid_nm > 0.0)
-    out.fits.push_back({"estimators.ekf_ui.process_sd_w_r_radps", ts * rear.resid_nm / rear.j,
+    out.fits.push_back({"estimators.ekf_ui.process_sd_w_r_radps", ts * rear.resid_nm / rear.j_cfg,
                         true,
                         fmt::format("T_s x {:.1f} N*m rear residual / J_r", rear.resid_nm)});
+}
+
+// The published T_f against the torque reference over the (4.30) window: every scored tick
+// for the RMS error, those with |T_ref| >= 20 N m for the relative one (a near-zero
+// denominator), as tools/compare-truth scores it.
+TorqueScore score(const std::vector<Row>& rows, bool held) {
+  TorqueScore s;
+  double e2 = 0.0, rel2 = 0.0;
+  std::size_t n_rel = 0;
+  for (const Row& r : rows) {
+    if (r.held != held || !r.scored || !r.t_ok || !r.t_f_ok) continue;
+    const double e = r.t_f - r.t_ref;
+    e2 += e * e;
+    ++s.ticks;
+    if (std::fabs(r.t_ref) >= 20.0) {
+      rel2 += (e / r.t_ref) * (e / r.t_ref);
+      ++n_rel;
+    }
+  }
+  if (s.ticks) s.rms_nm = std::sqrt(e2 / double(s.ticks));
+  if (n_rel) s.rmse_pct = 100.0 * std::sqrt(rel2 / double(n_rel));
+  return s;
+}
+
+std::string score_text(const TorqueScore& s) {
+  return fmt::format("{:.1f} N*m RMS, {:.2f} % (4.30) on {} ticks", s.rms_nm, s.rmse_pct, s.ticks);
+}
+
+// Every fitted value against its plausible range (plausible()); (4.19)'s three coefficients
+// of an axle together, by the radius change they make over the fitted accelerations. A
+// refused stiffness takes its (4.19) terms with it (they are fitted as C n, divided by C).
+void vet(const config::Config& c, double a_ref, std::vector<FitResult>& fits) {
+  for (FitResult& f : fits) {
+    if (!f.fitted) continue;
+    const std::string why = implausible(c, f.key, f.value, f.se);
+    if (!why.empty()) {
+      f.fitted = false;
+      f.note = why + " (" + f.note + ")";
+    }
+  }
+  for (const char axle : {'f', 'r'}) {
+    const std::string prefix = std::string("estimators.radius_compensation.n_") + axle;
+    const std::string ckey = std::string("tires.longitudinal_stiffness_") +
+                             (axle == 'f' ? "front" : "rear") + "_n";
+    double n[3] = {0, 0, 0};
+    bool any = false, c_refused = false;
+    for (const FitResult& f : fits) {
+      if (f.key == ckey && !f.fitted) c_refused = true;
+      for (int k = 0; k < 3; ++k)
+        if (f.fitted && f.key == prefix + kSuffix[k]) {
+          n[k] = f.value;
+          any = true;
+        }
+    }
+    if (!any) continue;
+    const std::string why = c_refused ? "fitted jointly with " + ckey + ", which is refused"
+                                      : compensation_why(c, axle, n, a_ref);
+    if (why.empty()) continue;
+    for (FitResult& f : fits)
+      if (f.fitted && f.key.rfind(prefix, 0) == 0) {
+        f.fitted = false;
+        f.note = fmt::format("fitted {}, {}: {}", fmt_value(f.value), se_text(f.se), why);
+      }
+  }
 }
 
 }  // namespace
@@ -517,29 +784,45 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
     tref = resolve(c, opt.torque_ref, error);
     if (!tref) return 1;
   }
+  if (opt.four_wheel && (!tref || opt.torque_at_wheels)) {
+    error = "calibrate --driven both needs --torque-ref at the front shaft (--torque-at shaft)";
+    return 1;
+  }
 
-  std::vector<Row> rows;
-  Collector sink(rows, &*vref, tref ? &*tref : nullptr);
-  sink.set_torque_scale(c.pipeline.driveline.engine_torque_scale);
+  // Every log read once; the validation drive (4WD only) after the calibration logs.
+  std::vector<std::string> paths = opt.logs;
+  const bool validate_log = opt.four_wheel && !opt.validation_log.empty();
+  if (validate_log) paths.push_back(opt.validation_log);
+  std::vector<LogData> logs(paths.size());
   double span = 0.0;
-  for (std::size_t k = 0; k < opt.logs.size(); ++k) {
-    sink.set_log(k);
-    vref->received = false;
-    if (tref) tref->received = false;
-    Engine engine(c, sink);
+  for (std::size_t k = 0; k < paths.size(); ++k) {
     LogReadCounts counts;
-    const LogReadOptions ro{opt.logs[k], c.interfaces, false, false};
-    Reference* vr = &*vref;
-    Reference* tr = tref ? &*tref : nullptr;
+    const LogReadOptions ro{paths[k], c.interfaces, false, false};
+    std::vector<TimedFrame>& frames = logs[k].frames;
     if (read_log(ro, counts, error, [&](const can::Frame& f, std::int64_t t) {
-          engine.on_frame(f, t);
-          feed(vr, f, t);
-          feed(tr, f, t);
+          frames.push_back({f, t});
         }) != 0)
       return 1;
-    span += double(counts.last_ns - counts.first_ns) * 1e-9;
+    logs[k].span_s = double(counts.last_ns - counts.first_ns) * 1e-9;
+    if (k < opt.logs.size()) span += logs[k].span_s;
   }
-  out.ticks = rows.size();
+  Reference* vr = &*vref;
+  Reference* tr = tref ? &*tref : nullptr;
+  std::vector<Row> rows;  // the replay with the design values (the configuration given)
+  collect(c, logs, vr, tr, rows);
+  // Held back: the validation drive, or the last hold_back of the calibration ticks (4WD).
+  const std::size_t n_fit_logs = opt.logs.size();
+  const std::size_t n_fit_rows = static_cast<std::size_t>(
+      std::count_if(rows.begin(), rows.end(), [&](const Row& r) { return r.log < n_fit_logs; }));
+  const bool hold = opt.four_wheel && !validate_log && opt.hold_back > 0.0;
+  const std::size_t split =
+      hold ? n_fit_rows - static_cast<std::size_t>(opt.hold_back * double(n_fit_rows))
+           : n_fit_rows;
+  auto mark = [&](std::vector<Row>& rs) {
+    for (std::size_t k = 0; k < rs.size(); ++k) rs[k].held = rs[k].log >= n_fit_logs || k >= split;
+  };
+  mark(rows);
+  out.ticks = n_fit_rows;
   out.span_s = span;
   const bool front_driven = opt.driven_front;
   auto w_driven = [&](const Row& r) { return front_driven ? r.w_f : r.w_r; };
@@ -547,18 +830,24 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   const std::string dn = front_driven ? "front" : "rear";
   const std::string un = front_driven ? "rear" : "front";
 
-  // 1. Rolling radii: r = sum(v w) / sum(w^2) over near-steady ticks, per axle.
+  // 1. Rolling radii from the reference speed (the only use of it in the 4WD fits):
+  // r = sum(v w) / sum(w^2) over near-steady ticks, per axle.
   double sfv = 0, sff = 0, srv = 0, srr = 0, suv = 0, suu = 0;
   std::size_t n_steady = 0;
   const bool linear = c.role(Role::kWheelSpeedFl).source.speed_radius_m > 0.0;
   const double conv_r = c.role(Role::kWheelSpeedFl).source.speed_radius_m;
   std::size_t n_front_free = 0;
-  for (const Row& r : rows) {
-    if (!r.inputs_ok || !r.v_ok || r.v_ref < opt.min_speed_mps ||
-        std::fabs(r.a) > opt.steady_accel_mps2)
-      continue;
+  auto steady = [&](const Row& r) {
+    return !r.held && r.inputs_ok && r.v_ok && r.v_ref >= opt.min_speed_mps &&
+           std::fabs(r.a) <= opt.steady_accel_mps2;
+  };
+  auto front_free = [&](const Row& r) {
     // Four-wheel drive: the front axle rolls free only while the clutch passes no torque.
-    if (!opt.four_wheel || (r.t_ok && std::fabs(r.t_ref) < opt.free_rolling_torque_nm)) {
+    return !opt.four_wheel || (r.t_ok && std::fabs(r.t_ref) < opt.free_rolling_torque_nm);
+  };
+  for (const Row& r : rows) {
+    if (!steady(r)) continue;
+    if (front_free(r)) {
       sfv += r.v_ref * r.w_f;
       sff += r.w_f * r.w_f;
       ++n_front_free;
@@ -577,17 +866,20 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
     have_radius = true;
     out.rolling_radius_front_m = sfv / sff;
     out.rolling_radius_rear_m = srv / srr;
-    double e2 = 0.0;
+    double e2 = 0.0, ef2 = 0.0, er2 = 0.0;
     for (const Row& r : rows) {
-      if (!r.inputs_ok || !r.v_ok || r.v_ref < opt.min_speed_mps ||
-          std::fabs(r.a) > opt.steady_accel_mps2)
-        continue;
+      if (!steady(r)) continue;
       const double ru = front_driven ? out.rolling_radius_rear_m : out.rolling_radius_front_m;
       const double e = (ru * w_undriven(r) - r.v_ref) / r.v_ref;
       e2 += e * e;
+      if (front_free(r)) ef2 += std::pow(r.v_ref - out.rolling_radius_front_m * r.w_f, 2);
+      er2 += std::pow(r.v_ref - out.rolling_radius_rear_m * r.w_r, 2);
     }
     out.radius_residual_pct = 100.0 * std::sqrt(e2 / double(n_steady));
     if (linear && suu > 0) out.speed_ref_over_wheel_speed = suv / suu;
+    // Standard error of r = sum(v w)/sum(w^2): sqrt(residual variance / sum(w^2)).
+    const double se_f = std::sqrt(ef2 / double(n_front_free - 1) / sff);
+    const double se_r = std::sqrt(er2 / double(n_steady - 1) / srr);
     // (4.12): the configured tire model gives r_e = r_w - z/3; the undeformed radius that
     // makes it equal the measured rolling radius at the nominal pressure.
     const std::string note = fmt::format(
@@ -596,10 +888,12 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
         n_steady, out.radius_residual_pct);
     out.fits.push_back({"tires.undeformed_radius_front_m",
                         out.rolling_radius_front_m + stat.deflection_front_m / 3.0, true,
-                        fmt::format(fmt::runtime(note), out.rolling_radius_front_m)});
+                        fmt::format(fmt::runtime(note), out.rolling_radius_front_m), se_f});
     out.fits.push_back({"tires.undeformed_radius_rear_m",
                         out.rolling_radius_rear_m + stat.deflection_rear_m / 3.0, true,
-                        fmt::format(fmt::runtime(note), out.rolling_radius_rear_m)});
+                        fmt::format(fmt::runtime(note), out.rolling_radius_rear_m), se_r});
+    vet(c, 0.0, out.fits);
+    for (const FitResult& f : out.fits) have_radius = have_radius && f.fitted;
   } else {
     out.fits.push_back(
         {"tires.undeformed_radius_front_m", 0, false,
@@ -616,7 +910,8 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   std::vector<const Row*> acc;
   double a_lo = 1e9, a_hi = -1e9;
   for (const Row& r : rows) {
-    if (!r.inputs_ok || !r.v_ok || r.v_ref < opt.min_speed_mps || r.a <= opt.accel_threshold_mps2)
+    if (r.held || !r.inputs_ok || !r.v_ok || r.v_ref < opt.min_speed_mps ||
+        r.a <= opt.accel_threshold_mps2)
       continue;
     acc.push_back(&r);
     a_lo = std::min(a_lo, r.a);
@@ -633,13 +928,87 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
                 a_lo, a_hi, opt.min_accel_span_mps2);
 
   if (opt.four_wheel) {
-    if (!tref || opt.torque_at_wheels) {
-      error = "calibrate --driven both needs --torque-ref at the front shaft (--torque-at shaft)";
-      return 1;
+    if (!have_radius) {
+      out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
+                          "needs the rolling radius first"});
+    } else {
+      // The torque fits run on the replay's own signal chain: a replay with the fitted radii
+      // gives v (4.11) and the compensated radii, the fit on it; a second replay with that
+      // fit's values and the fit again, so that the speed the fit saw is the one the replay
+      // will compute with the values written.
+      const std::vector<FitResult> radii = out.fits;
+      config::Config cc = with_fits(c, out.fits);
+      std::vector<Row> chain;
+      double a_ref = 0.0;
+      for (int pass = 0; pass < 2; ++pass) {
+        collect(cc, logs, vr, tr, chain);
+        mark(chain);
+        out.fits = radii;
+        fit_four_wheel(c, opt, chain, out, a_ref);
+        vet(c, a_ref, out.fits);
+        cc = with_fits(c, out.fits);
+      }
+      // Held-back validation: the published T_f with the values written and with the design
+      // values, on the ticks no fit saw.
+      Validation& v = out.validation;
+      if (!hold && !validate_log) {
+        v.note = "none (--hold-back 0)";
+      } else {
+        collect(cc, logs, vr, tr, chain);
+        mark(chain);
+        double t0 = 0.0;  // the start of the log the held-back ticks are in
+        for (const Row& r : rows)
+          if (split < rows.size() && r.log == rows[split].log) {
+            t0 = r.t_s;
+            break;
+          }
+        v.what = validate_log ? "the drive " + opt.validation_log
+                              : fmt::format("the last {:.0f} % of the ticks (t >= {:.1f} s of "
+                                            "{})",
+                                            100.0 * opt.hold_back,
+                                            split < rows.size() ? rows[split].t_s - t0 : 0.0,
+                                            opt.logs.back());
+        v.fitted = score(chain, false);
+        v.held_back = score(chain, true);
+        v.held_back_design = score(rows, true);
+        if (v.held_back.ticks < opt.min_ticks || v.fitted.ticks < opt.min_ticks) {
+          v.note = fmt::format("not possible: {} scored ticks held back, {} fitted, {} needed",
+                               v.held_back.ticks, v.fitted.ticks, opt.min_ticks);
+        } else {
+          v.done = true;
+          const bool far = v.held_back.rms_nm > opt.max_held_back_ratio * v.fitted.rms_nm;
+          const bool worse = v.held_back.rms_nm > v.held_back_design.rms_nm;
+          v.refused = far || worse;
+          v.note = fmt::format("T_f held back on {}: {} with the fitted values, {} with the "
+                               "design values; on the fitted ticks {}",
+                               v.what, score_text(v.held_back), score_text(v.held_back_design),
+                               score_text(v.fitted));
+          if (v.refused) {
+            const std::string why =
+                far ? fmt::format("held-back T_f error {:.1f} N*m RMS is more than {} times the "
+                                  "fitted ticks' {:.1f} N*m",
+                                  v.held_back.rms_nm, opt.max_held_back_ratio, v.fitted.rms_nm)
+                    : fmt::format("held-back T_f error {:.1f} N*m RMS with the fitted values is "
+                                  "above the design values' {:.1f} N*m",
+                                  v.held_back.rms_nm, v.held_back_design.rms_nm);
+            v.note += "; refused: " + why;
+            // The torque calibration goes; the radii (from the reference speed) and the
+            // measurement noise stay.
+            for (FitResult& f : out.fits) {
+              if (!f.fitted) continue;
+              const bool torque = f.key.rfind("tires.longitudinal_stiffness", 0) == 0 ||
+                                  f.key.rfind("estimators.radius_compensation", 0) == 0 ||
+                                  f.key == "vehicle.engine_torque_scale" ||
+                                  f.key.rfind("estimators.ekf_ui.process_sd", 0) == 0;
+              if (!torque) continue;
+              f.fitted = false;
+              f.note = fmt::format("fitted {}, {}, refused by the held-back validation: {}",
+                                   fmt_value(f.value), se_text(f.se), why);
+            }
+          }
+        }
+      }
     }
-    if (have_radius) fit_four_wheel(c, opt, rows, out);
-    else out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
-                             "needs the rolling radius first"});
   } else {
   // 2. Undriven-axle compensation (4.19), (4.31): a free-rolling axle's apparent radius
   // v_ref / w changes with acceleration only through its load, so dr = r - v_ref / w.
@@ -748,7 +1117,10 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
       out.fits.push_back({ckey, 0, false, "the data do not excite C: " + a_why});
     }
   }
-
+    std::vector<double> accels;
+    for (const Row* r : acc) accels.push_back(r->a);
+    std::sort(accels.begin(), accels.end());
+    vet(c, accels.empty() ? 0.0 : accels[accels.size() * 95 / 100], out.fits);
   }  // two-axle-driven or single-axle
 
   // The fragment: fitted keys grouped by section, refusals as comments.
@@ -757,6 +1129,8 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   if (out.speed_ref_over_wheel_speed > 0.0)
     frag += fmt::format("# {} reads {:+.2f} % against the mean wheel speed the car sends\n",
                         opt.speed_ref, 100.0 * (out.speed_ref_over_wheel_speed - 1.0));
+  if (!out.validation.note.empty())
+    frag += "# held-back validation: " + out.validation.note + "\n";
   std::map<std::string, std::vector<const FitResult*>> sections;
   for (const FitResult& f : out.fits) {
     if (!f.fitted) continue;

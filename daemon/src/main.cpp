@@ -67,8 +67,11 @@ constexpr const char* kUsage =
     "        table, then the warnings (file:line:col); --json as one object (docs/dbc.md)\n"
     "  calibrate LOG... -c CONFIG --speed-ref MSG.SIG [--torque-ref MSG.SIG]\n"
     "            [--torque-at wheels|shaft] [--driven front|rear|both] [-o FRAGMENT.yaml]\n"
+    "            [--hold-back FRACTION | --validate LOG]\n"
     "        fit rolling radii, tire stiffness and the (4.19) coefficients by least squares\n"
-    "        against the car's own signals; prints a configuration fragment\n"
+    "        against the car's own signals; prints a configuration fragment. With --driven\n"
+    "        both the last FRACTION of the ticks (0.25; 0 = none), or the drive LOG, is held\n"
+    "        back and the published T_f scored on it (docs/torque.md, calibration)\n"
     "  calibrate-actuator LOG... -c CONFIG [--at-cam-rad THETA2] [--no-friction]\n"
     "            [--straight] [-o FRAGMENT.yaml]\n"
     "        the actuator's load stiffness K (2.16) from a bench drive (docs/touchpoint.md)\n"
@@ -98,7 +101,8 @@ std::string repeated_or_empty(const std::vector<std::string>& args) {
   static const std::vector<std::vector<std::string>> kValueOptions = {
       {"-c", "--config"}, {"--out"},       {"--csv"},       {"--state"},
       {"-o"},             {"--speed-ref"}, {"--torque-ref"}, {"--torque-at"},
-      {"--driven"},       {"--at-cam-rad"}, {"--state-dir"}};
+      {"--driven"},       {"--at-cam-rad"}, {"--state-dir"}, {"--hold-back"},
+      {"--validate"}};
   std::vector<bool> seen(kValueOptions.size(), false);
   for (std::size_t i = 0; i < args.size(); ++i) {
     for (std::size_t g = 0; g < kValueOptions.size(); ++g) {
@@ -392,6 +396,14 @@ int cmd_calibrate(const std::vector<std::string>& args) {
       opt.four_wheel = v == "both";
     } else if (a == "-o") {
       if (!value(out_path)) return usage_error("-o needs a file");
+    } else if (a == "--hold-back") {
+      char* end = nullptr;
+      if (!value(v)) return usage_error("--hold-back needs a fraction from 0 to 0.5");
+      opt.hold_back = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(opt.hold_back >= 0.0 && opt.hold_back <= 0.5))
+        return usage_error("--hold-back needs a fraction from 0 to 0.5, got '" + v + "'");
+    } else if (a == "--validate") {
+      if (!value(opt.validation_log)) return usage_error("--validate needs a log");
     } else if (a.size() > 1 && a[0] == '-') {
       return usage_error("unknown option for calibrate: " + a);
     } else {
@@ -400,10 +412,14 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   }
   if (opt.logs.empty()) return usage_error("calibrate needs at least one log");
   if (config_path.empty()) return usage_error("calibrate needs -c CONFIG");
+  if (!opt.validation_log.empty() && !opt.four_wheel)
+    return usage_error("--validate needs --driven both (the published T_f is scored)");
   tcestd::config::Config c;
   if (!load(config_path, c)) return kExitUsage;
   tcestd::daemon::OutputFile out;
-  if (int rc = check_calibrate_files(c, opt.logs, out_path, out); rc != kExitOk) return rc;
+  std::vector<std::string> inputs = opt.logs;
+  if (!opt.validation_log.empty()) inputs.push_back(opt.validation_log);
+  if (int rc = check_calibrate_files(c, inputs, out_path, out); rc != kExitOk) return rc;
   tcestd::daemon::CalibrateReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate(c, opt, report, error) != 0) {
@@ -412,8 +428,17 @@ int cmd_calibrate(const std::vector<std::string>& args) {
                ? kExitUsage
                : kExitFailure;
   }
+  // On the terminal (standard error: the fragment may be on standard output) what was
+  // refused and why, and the held-back validation's figures.
   bool any = false;
-  for (const auto& f : report.fits) any |= f.fitted;
+  for (const auto& f : report.fits) {
+    any |= f.fitted;
+    if (!f.fitted) std::fprintf(stderr, "tcestd: calibrate: not fitted: %s: %s\n", f.key.c_str(),
+                                f.note.c_str());
+  }
+  if (!report.validation.note.empty())
+    std::fprintf(stderr, "tcestd: calibrate: held-back validation: %s\n",
+                 report.validation.note.c_str());
   return finish_calibration(out, report.fragment, any);
 }
 

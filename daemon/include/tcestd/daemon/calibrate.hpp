@@ -30,6 +30,14 @@ struct CalibrateOptions {
   double accel_threshold_mps2 = 0.1;  ///< a_x above this: "accelerating" of (4.18)
   double min_accel_span_mps2 = 0.5;   ///< spread of a_x needed to identify (4.19)'s n_i1
   std::size_t min_ticks = 100;
+  /// Held-back validation (docs/torque.md, calibration): this fraction of the ticks, at the
+  /// end of the last log, is left out of the fits and the published T_f scored on it. 0 =
+  /// none; ignored when validation_log is given (then every tick of `logs` is fitted).
+  double hold_back = 0.25;
+  std::string validation_log;  ///< a second drive to score the fit on ("" = hold back)
+  /// A calibration whose held-back T_f error (N m RMS) exceeds this many times its error on
+  /// the fitted ticks, or the design values' error on the held-back ticks, is refused.
+  double max_held_back_ratio = 2.0;
 };
 
 /// One fitted (or refused) parameter.
@@ -38,6 +46,26 @@ struct FitResult {
   double value = 0.0;
   bool fitted = false;
   std::string note;  ///< what it was fitted from and how well, or why it was refused
+  double se = -1.0;  ///< standard error of the estimate (negative: not estimated)
+};
+
+/// The published T_f scored against the torque reference over the ticks the pipeline calls
+/// accelerating with the clutch engaged and |T_ref| >= 20 N m: the RMS error (AMSE, 5.32)
+/// and the relative RMSE (4.30).
+struct TorqueScore {
+  std::size_t ticks = 0;
+  double rms_nm = 0.0;
+  double rmse_pct = 0.0;
+};
+
+/// Held-back validation: the fitted ticks and the held-back ones replayed with the fitted
+/// values, and the held-back ones with the design values (the configuration given).
+struct Validation {
+  bool done = false;
+  std::string what;  ///< which ticks were held back
+  TorqueScore fitted, held_back, held_back_design;
+  bool refused = false;
+  std::string note;  ///< the figures, and why the calibration was refused if it was
 };
 
 struct CalibrateReport {
@@ -50,6 +78,7 @@ struct CalibrateReport {
   /// v_ref / (mean wheel speed as the car sends it), when the wheel speeds are linear
   /// speeds (0 otherwise): a speedometer offset shows here.
   double speed_ref_over_wheel_speed = 0.0;
+  Validation validation;
   std::string fragment;  ///< the fitted values as a configuration fragment (YAML)
 };
 
