@@ -148,4 +148,19 @@ for key in undeformed_radius_rear_m longitudinal_stiffness_front_n; do
 done
 grep -q "^tcestd: calibrate: not fitted: tires.undeformed_radius_rear_m: .*plausible 0.3648..0.3952" \
   "$work/small.err" || { echo "range refusal not on the terminal"; exit 1; }
+# --validate LOG: every calibration tick is fitted and the second drive is the held-back one
+# (its figures against its own torque reference); a usage error without --driven both, and a
+# hold-back outside 0..0.5.
+cal "$work/cal.log" "$work/val.yaml" --validate "$work/drv.log"
+grep -q "^# held-back validation: T_f held back on the drive $work/drv.log: [0-9.]* N\*m RMS, .* ticks with the fitted values, [0-9.]* N\*m RMS, .* with the design values; on the fitted ticks [0-9.]* N\*m RMS" \
+  "$work/val.yaml" || { cat "$work/val.yaml"; echo "--validate: no figures"; exit 1; }
+rc=0
+"$tcestd" calibrate "$work/cal.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \
+  --validate "$work/drv.log" >/dev/null 2>"$work/u1.err" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "^tcestd: --validate needs --driven both" "$work/u1.err" ||
+  { cat "$work/u1.err"; echo "--validate without --driven both: rc $rc"; exit 1; }
+rc=0
+cal "$work/cal.log" "$work/u2.yaml" --hold-back 0.7 || rc=$?
+[ "$rc" -eq 2 ] && grep -q "^tcestd: --hold-back needs a fraction from 0 to 0.5, got '0.7'" "$work/u2.yaml.err" ||
+  { echo "--hold-back 0.7: rc $rc"; exit 1; }
 echo "calibrate lag: ABS $k frames late, J_f held and every value plausible; T_f on launches-8 $fit N*m against the design values' $des N*m; a biased calibration and an implausible radius refused"
