@@ -818,8 +818,11 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   const std::size_t split =
       hold ? n_fit_rows - static_cast<std::size_t>(opt.hold_back * double(n_fit_rows))
            : n_fit_rows;
+  // Every replay of the same logs has the same ticks (the tick clock does not depend on the
+  // estimator parameters), so the held-back ticks are the same indices in each.
   auto mark = [&](std::vector<Row>& rs) {
     for (std::size_t k = 0; k < rs.size(); ++k) rs[k].held = rs[k].log >= n_fit_logs || k >= split;
+    return rs.size() == rows.size();
   };
   mark(rows);
   out.ticks = n_fit_rows;
@@ -942,7 +945,10 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
       double a_ref = 0.0;
       for (int pass = 0; pass < 2; ++pass) {
         collect(cc, logs, vr, tr, chain);
-        mark(chain);
+        if (!mark(chain)) {
+          error = "calibrate: the replays of the logs differ in their ticks";
+          return 1;
+        }
         out.fits = radii;
         fit_four_wheel(c, opt, chain, out, a_ref);
         vet(c, a_ref, out.fits);
@@ -955,7 +961,10 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
         v.note = "none (--hold-back 0)";
       } else {
         collect(cc, logs, vr, tr, chain);
-        mark(chain);
+        if (!mark(chain)) {
+          error = "calibrate: the replays of the logs differ in their ticks";
+          return 1;
+        }
         double t0 = 0.0;  // the start of the log the held-back ticks are in
         for (const Row& r : rows)
           if (split < rows.size() && r.log == rows[split].log) {
