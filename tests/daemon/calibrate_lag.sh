@@ -93,21 +93,27 @@ awk -v f="$fit" -v d="$des" 'BEGIN { exit !(f < d) }' ||
 # figures: the calibration drive (no lag) with the torque sensor reading 1.5 times the torque
 # over the fitted part only (before 92.4 s, where the last 25 % of the ticks begin); the
 # held-back tail reads true. The fit follows the false sensor and fails on the tail.
-/usr/bin/python3 - "$work/cal0.log" "$work/biased.log" 1.5 92.4 <<'PY'
+# scale_torque IN OUT FACTOR FROM UNTIL: the torque sensor (2C8) times FACTOR from FROM to
+# UNTIL seconds after the log's start.
+scale_torque() {
+  /usr/bin/python3 - "$@" <<'PY'
 import sys
-src, dst, factor, until = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+src, dst = sys.argv[1], sys.argv[2]
+factor, start, end = float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
 t0 = None
 with open(src) as f, open(dst, "w") as g:
     for line in f:
         t = float(line[1:line.index(")")])
         t0 = t if t0 is None else t0
         head, _, data = line.rstrip("\n").rpartition("#")
-        if head.endswith(" 2C8") and t - t0 < until:  # FRONT_SHAFT_TORQUE: 0|16@1- (0.1,0)
+        if head.endswith(" 2C8") and start <= t - t0 < end:  # FRONT_SHAFT_TORQUE: 0|16@1- (0.1,0)
             raw = int.from_bytes(bytes.fromhex(data[0:4]), "little", signed=True)
             raw = max(-32768, min(32767, round(raw * factor)))
             line = head + "#" + raw.to_bytes(2, "little", signed=True).hex().upper() + data[4:] + "\n"
         g.write(line)
 PY
+}
+scale_torque "$work/cal0.log" "$work/biased.log" 1.5 0 92.4
 cal "$work/biased.log" "$work/biased.yaml"
 line=$(grep "^# held-back validation: " "$work/biased.yaml") || { cat "$work/biased.yaml"; exit 1; }
 echo "$line"
@@ -131,6 +137,23 @@ grep -q "^# not fitted: tires.longitudinal_stiffness_front_n: fitted [0-9.e+]*, 
 grep -q "^ *undeformed_radius_front_m: " "$work/biased.yaml" || { echo "radius lost"; exit 1; }
 grep -q "^tcestd: calibrate: held-back validation: .*; refused: " "$work/biased.yaml.err" ||
   { echo "refusal not on the terminal"; exit 1; }
+
+# A held-back error far above the fitted ticks' is refused too, even when the design values do
+# worse there: the sensor reads twice the torque over the held-back tail only.
+scale_torque "$work/cal0.log" "$work/tail.log" 2 92.4 1e9
+cal "$work/tail.log" "$work/tail.yaml"
+line=$(grep "^# held-back validation: " "$work/tail.yaml") || { cat "$work/tail.yaml"; exit 1; }
+echo "$line"
+/usr/bin/python3 - "$line" <<'PY'
+import re, sys
+m = re.search(r": ([0-9.]+) N\*m RMS, [0-9.]+ % \(4.30\) on \d+ ticks with the fitted values, .*"
+              r"on the fitted ticks ([0-9.]+) N\*m RMS.*; refused: held-back T_f error ([0-9.]+) "
+              r"N\*m RMS is more than 2 times the fitted ticks' ([0-9.]+) N\*m$", sys.argv[1])
+assert m, sys.argv[1]
+held, fitted = float(m.group(1)), float(m.group(2))
+assert held > 2 * fitted and float(m.group(3)) == held and float(m.group(4)) == fitted, m.groups()
+PY
+if grep -q "^ *longitudinal_stiffness_front_n: " "$work/tail.yaml"; then echo "C_f written"; exit 1; fi
 
 # A fitted value outside its plausible range is refused with the value, its standard error,
 # the design value and the range: the same drive against a configuration whose rear tire is
