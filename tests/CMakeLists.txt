@@ -65,6 +65,10 @@ add_test(NAME calibration_layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cali
 # The vehicle family's maker data loads, decodes and replays (docs/tcsim.md "The vehicle family").
 add_test(NAME tcsim_family COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/family.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# calibrate --driven both with the ABS wheel speeds 30 ms late: the lag stays in the replay's
+# signal chain, J_f is held, every value plausible; held-back validation and range refusals.
+add_test(NAME calibrate_lag COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_lag.sh
+         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_executable(tcsim_logdump tcsim/logdump.cpp)
 target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
 tcestd_warnings(tcsim_logdump)
