@@ -119,3 +119,6 @@ if(TCESTD_BUILD_BENCH AND NOT TCESTD_SANITIZE)
            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(report_quick PROPERTIES TIMEOUT 180)
 endif()
+# tools/family-report's smoke run: one drawn vehicle through the calibration workflow.
+add_test(NAME family_report_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/family_quick.sh
+         ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
