@@ -20,5 +20,5 @@ grep -q '^base: "\(bench\|vehicle-3\).yaml"' "$d/drive.yaml" || { echo "FAIL: dr
 row=$(grep '^| T_f RMSE, overtaken' "$work/out.md")
 echo "$row" | awk -F'|' '{ d = $3 + 0; c = $6 + 0; exit !(d > 0 && c > 0) }' ||
   { echo "FAIL: T_f not scored: $row"; exit 1; }
-grep -q '^| parameter | refused on |' "$work/out.md" || { echo "FAIL: no refusal table"; exit 1; }
+grep -q '^| parameter | fitted on | refused on |' "$work/out.md" || { echo "FAIL: no refusal table"; exit 1; }
 echo "family-report quick: ok"
