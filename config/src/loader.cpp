@@ -353,6 +353,10 @@ config::Dimension role_dimension(Role r) {
       return Dimension::kTorque;
     case Role::kTirePressureFront:
     case Role::kTirePressureRear:
+    case Role::kTirePressureFl:
+    case Role::kTirePressureFr:
+    case Role::kTirePressureRl:
+    case Role::kTirePressureRr:
       return Dimension::kPressure;
     case Role::kSteeringAngle:
       return Dimension::kAngle;

@@ -98,6 +98,19 @@ double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) cons
   return kNan;
 }
 
+// One axle's tire pressure for (4.16): the mean of its two wheels' sensors when both are
+// valid, the one valid wheel's when the other is missing (a sensor fault or a wheel without a
+// TPMS frame yet; the two tires of an axle run at about the same pressure), else the axle's
+// own signal (tire_pressure_front/_rear), whose invalidity sends (4.16) to the nominal value.
+Sample Pipeline::axle_pressure(const Snapshot& s, Role left, Role right, Role axle) {
+  const Sample& l = s[left];
+  const Sample& r = s[right];
+  if (l.valid && r.valid) return Sample{0.5 * (l.value + r.value), true};
+  if (l.valid) return l;
+  if (r.valid) return r;
+  return s[axle];
+}
+
 Outputs Pipeline::step(const Snapshot& s) {
   Outputs out;
   out.time_ns = s.time_ns;
@@ -106,10 +119,14 @@ Outputs Pipeline::step(const Snapshot& s) {
   out.status_bits |= status::kTouchpointNotEstimated | status::kMuNotEstimated;
   const TorqueModel model = p_.torque.model;
 
-  // Stage 1: effective tire radii from pressure, eqs. (4.12)-(4.17).
-  const TireRadiusOutput radius = tire_.step(
-      TireRadiusInput{s[Role::kTirePressureFront].value, s[Role::kTirePressureFront].valid,
-                      s[Role::kTirePressureRear].value, s[Role::kTirePressureRear].valid});
+  // Stage 1: effective tire radii from pressure, eqs. (4.12)-(4.17), an axle's pressure from
+  // its wheels' TPMS sensors where the bus has them.
+  const Sample p_front = axle_pressure(s, Role::kTirePressureFl, Role::kTirePressureFr,
+                                       Role::kTirePressureFront);
+  const Sample p_rear = axle_pressure(s, Role::kTirePressureRl, Role::kTirePressureRr,
+                                      Role::kTirePressureRear);
+  const TireRadiusOutput radius =
+      tire_.step(TireRadiusInput{p_front.value, p_front.valid, p_rear.value, p_rear.valid});
   if (radius.front_from_nominal || radius.rear_from_nominal)
     out.status_bits |= status::kRadiusFromNominalPressure;
 

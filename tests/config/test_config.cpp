@@ -1037,3 +1037,23 @@ TEST_CASE("a base's DBC file is found beside the base, wherever the overlay lies
   CHECK(r2.errors[0].file == cal2);
   CHECK(r2.errors[0].message.find(tmp.path() + "/example_4wd.dbc") != std::string::npos);
 }
+
+TEST_CASE("per-wheel TPMS roles load as pressures in kPa") {
+  const std::string roles =
+      "  tire_pressure_fl: {id: 0x3E1, start_bit: 0, length: 16, byte_order: intel, signed: false,"
+      " factor: 0.1, offset: 0, unit: kPa, period_ms: 1000}\n"
+      "  tire_pressure_rr: {id: 0x3E1, start_bit: 16, length: 16, byte_order: intel, signed: false,"
+      " factor: 0.1, offset: 0, unit: kPa, period_ms: 1000}\n";
+  const auto res = load_config_text(mutate("  brake_switch:\n", roles + "  brake_switch:\n"), kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.ok());
+  const auto& fl = res.config.role(Role::kTirePressureFl);
+  REQUIRE(fl.configured);
+  CHECK(fl.source.si_scale == Approx(1000.0));
+  CHECK(res.config.role(Role::kTirePressureRr).configured);
+  CHECK_FALSE(res.config.role(Role::kTirePressureFr).configured);
+  // A pressure role with a speed unit is refused, as for the axle roles.
+  std::string bad = roles;
+  bad.replace(bad.find("unit: kPa"), 9, "unit: m/s");
+  CHECK(!load_config_text(mutate("  brake_switch:\n", bad + "  brake_switch:\n"), kExample).ok());
+}

@@ -198,3 +198,57 @@ TEST_CASE("the pipeline joins the stages and reports validity", "[pipeline]") {
     REQUIRE(std::isnan(pg.step(s).t_to_nm));
   }
 }
+
+TEST_CASE("an axle's pressure from its wheels' TPMS sensors, a missing wheel tolerated",
+          "[tire_radius][pipeline]") {
+  const PipelineParams p;
+  const TireRadius tr{p.tire};
+  // The radii (4.12)-(4.16) give for these axle pressures, the reference of every case.
+  const auto radii = [&](double front_pa, bool front_ok, double rear_pa, bool rear_ok) {
+    return tr.step(TireRadiusInput{front_pa, front_ok, rear_pa, rear_ok});
+  };
+  const auto run = [&](auto set) {
+    Pipeline pl{p};
+    Snapshot s;
+    for (Role r : {Role::kWheelSpeedFl, Role::kWheelSpeedFr, Role::kWheelSpeedRl,
+                   Role::kWheelSpeedRr})
+      s[r] = {20.0, true};
+    s[Role::kAccelX] = {0.0, true};
+    set(s);
+    return pl.step(s);
+  };
+  SECTION("both wheels of an axle: their mean, whatever the axle role says") {
+    const auto o = run([](Snapshot& s) {
+      s[Role::kTirePressureFl] = {230e3, true};
+      s[Role::kTirePressureFr] = {250e3, true};
+      s[Role::kTirePressureFront] = {300e3, true};
+      s[Role::kTirePressureRl] = {260e3, true};
+      s[Role::kTirePressureRr] = {270e3, true};
+    });
+    const auto want = radii(240e3, true, 265e3, true);
+    CHECK(o.r_ef_m == Approx(want.r_ef_m).epsilon(1e-12));
+    CHECK(o.r_er_m == Approx(want.r_er_m).epsilon(1e-12));
+    CHECK((o.status_bits & status::kRadiusFromNominalPressure) == 0);
+  }
+  SECTION("one wheel missing: the other stands for its axle") {
+    const auto o = run([](Snapshot& s) {
+      s[Role::kTirePressureFl] = {0.0, false};
+      s[Role::kTirePressureFr] = {280e3, true};
+      s[Role::kTirePressureRl] = {250e3, true};
+      s[Role::kTirePressureRr] = {0.0, false};
+    });
+    const auto want = radii(280e3, true, 250e3, true);
+    CHECK(o.r_ef_m == Approx(want.r_ef_m).epsilon(1e-12));
+    CHECK(o.r_er_m == Approx(want.r_er_m).epsilon(1e-12));
+    CHECK((o.status_bits & status::kRadiusFromNominalPressure) == 0);
+  }
+  SECTION("no wheel sensor: the axle role, then the nominal pressure, flagged") {
+    const auto o = run([](Snapshot& s) { s[Role::kTirePressureFront] = {220e3, true}; });
+    const auto want = radii(220e3, true, 0.0, false);
+    CHECK(o.r_ef_m == Approx(want.r_ef_m).epsilon(1e-12));
+    CHECK(o.r_er_m == Approx(want.r_er_m).epsilon(1e-12));
+    CHECK((o.status_bits & status::kRadiusFromNominalPressure) != 0);
+    // Different pressures give different radii: the cases above could tell them apart.
+    CHECK(radii(280e3, true, 0, false).r_ef_m != Approx(radii(240e3, true, 0, false).r_ef_m));
+  }
+}

@@ -396,6 +396,16 @@ struct Simulator::Impl {
         return 0.5 * (veh.tire_pressure_pa(0) + veh.tire_pressure_pa(1)) + tp_err[0];
       case Role::kTirePressureRear:
         return 0.5 * (veh.tire_pressure_pa(2) + veh.tire_pressure_pa(3)) + tp_err[1];
+      // One TPMS sensor per wheel, with its axle's calibration error (no new random draw: a
+      // vehicle's other streams stay as they are).
+      case Role::kTirePressureFl:
+        return veh.tire_pressure_pa(0) + tp_err[0];
+      case Role::kTirePressureFr:
+        return veh.tire_pressure_pa(1) + tp_err[0];
+      case Role::kTirePressureRl:
+        return veh.tire_pressure_pa(2) + tp_err[1];
+      case Role::kTirePressureRr:
+        return veh.tire_pressure_pa(3) + tp_err[1];
       case Role::kBrakeSwitch:
         return in.brake > p.driveline.brake_switch_threshold ? 1.0 : 0.0;
       default:

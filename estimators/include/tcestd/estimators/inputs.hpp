@@ -29,6 +29,12 @@ enum class Role : std::uint8_t {
   kMotorBrake,         ///< 1 (actuator motor brake engaged)
   /// m, desired ball position x_b (the clutch displacement request of 1.2); control mode only
   kClutchPositionRequest,
+  /// Pa, one TPMS sensor per wheel; an axle's pressure is the mean of its valid wheels
+  /// (else the axle roles above)
+  kTirePressureFl,
+  kTirePressureFr,
+  kTirePressureRl,
+  kTirePressureRr,
   kCount
 };
 
@@ -39,7 +45,8 @@ inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
     "wheel_speed_fl",      "wheel_speed_fr",     "wheel_speed_rl", "wheel_speed_rr", "accel_x",
     "motor_voltage",       "cam_position",       "engine_torque",  "torque_ratio",   "gear",
     "tire_pressure_front", "tire_pressure_rear", "brake_switch",   "steering_angle", "yaw_rate",
-    "motor_brake",         "clutch_position_request"};
+    "motor_brake",         "clutch_position_request", "tire_pressure_fl", "tire_pressure_fr",
+    "tire_pressure_rl",    "tire_pressure_rr"};
 
 struct Sample {
   double value = 0.0;  ///< SI unit of the role

@@ -130,6 +130,7 @@ class Pipeline {
   double ball_m_ = 0.0;
   bool ball_valid_ = false;
 
+  static Sample axle_pressure(const Snapshot& s, Role left, Role right, Role axle);
   void touchpoint_stage(const Snapshot& s, Outputs& out);
   void friction_stage(Outputs& out);
 };
