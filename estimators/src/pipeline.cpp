@@ -117,6 +117,10 @@ Outputs Pipeline::step(const Snapshot& s) {
   for (std::size_t r = 0; r < kRoleCount; ++r)
     if ((p_.configured_inputs >> r & 1u) && !s.in[r].valid) out.stale_inputs |= 1u << r;
   out.status_bits |= status::kTouchpointNotEstimated | status::kMuNotEstimated;
+  // A shift or a traction-control intervention, where the bus says so.
+  const auto active = [&s](Role r) { return s[r].valid && s[r].value > 0.5; };
+  if (active(Role::kShiftInProgress) || active(Role::kTractionControl))
+    out.status_bits |= status::kTorqueDisturbed;
   const TorqueModel model = p_.torque.model;
 
   // Stage 1: effective tire radii from pressure, eqs. (4.12)-(4.17), an axle's pressure from
@@ -347,8 +351,11 @@ void Pipeline::friction_stage(Outputs& out) {
   const bool slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
   if (!slip_valid) return;
   const bool tp_prior = (out.tp_flags & touchpoint_flag::kPrior) != 0;
+  // Nor from a mu_c whose T_f a shift or traction control disturbs (status::kTorqueDisturbed):
+  // its error is the transmission torque's, not the clutch's.
+  const bool disturbed = (out.status_bits & status::kTorqueDisturbed) != 0;
   const AdaptiveTableOutput t =
-      table_.step(AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh && !tp_prior});
+      table_.step(AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh && !tp_prior && !disturbed});
   out.table_flags = t.flags;
   if (t.flags & table_flag::kUpdated) learned_this_phase_ = true;
   if (!slipping && learned_this_phase_) {
@@ -375,7 +382,7 @@ void Pipeline::friction_stage(Outputs& out) {
   if (!fp.fuse) return;
   const TorqueFusionOutput fu = fusion_.step(TorqueFusionInput{
       out.time_ns, out.t_f_nm, out.t_f_sd_nm, t_f_valid, out.t_c_table_nm,
-      out.t_c_table_sd_nm, !tp_prior, f_n, out.slip_rpm});
+      out.t_c_table_sd_nm, !tp_prior && !disturbed, f_n, out.slip_rpm});
   if (!fu.valid) return;
   if (!tp_prior) out.t_c_table_sd_nm = fu.table_sd_nm;  // with the bias term: the fusion's SD
   out.t_c_fused_nm = fu.value_nm;

@@ -408,6 +408,10 @@ struct Simulator::Impl {
         return veh.tire_pressure_pa(3) + tp_err[1];
       case Role::kBrakeSwitch:
         return in.brake > p.driveline.brake_switch_threshold ? 1.0 : 0.0;
+      case Role::kShiftInProgress:
+        return veh.shifting() ? 1.0 : 0.0;
+      case Role::kTractionControl:
+        return 0.0;  // the plant has no traction control
       default:
         return 0.0;
     }

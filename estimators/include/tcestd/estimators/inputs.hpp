@@ -35,6 +35,10 @@ enum class Role : std::uint8_t {
   kTirePressureFr,
   kTirePressureRl,
   kTirePressureRr,
+  /// 1 while the transmission shifts (the TCM's shift-in-progress bit)
+  kShiftInProgress,
+  /// 1 while traction control (or stability control) acts on engine or brakes
+  kTractionControl,
   kCount
 };
 
@@ -46,7 +50,7 @@ inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
     "motor_voltage",       "cam_position",       "engine_torque",  "torque_ratio",   "gear",
     "tire_pressure_front", "tire_pressure_rear", "brake_switch",   "steering_angle", "yaw_rate",
     "motor_brake",         "clutch_position_request", "tire_pressure_fl", "tire_pressure_fr",
-    "tire_pressure_rl",    "tire_pressure_rr"};
+    "tire_pressure_rl",    "tire_pressure_rr",        "shift_in_progress", "traction_control_active"};
 
 struct Sample {
   double value = 0.0;  ///< SI unit of the role

@@ -49,6 +49,10 @@ inline constexpr std::uint16_t kTorqueReinitialized = 1u << 10;
 inline constexpr std::uint16_t kTorqueNumericalGuard = 1u << 11;
 /// A torque-model input was non-finite and was rejected at the door.
 inline constexpr std::uint16_t kTorqueNonFiniteInput = 1u << 12;
+/// The bus reports a gear shift or a traction-control intervention (shift_in_progress,
+/// traction_control_active): the transmission torque is not what the engine torque and the
+/// ratio say (4.5.2 leaves shifts out), so T_f is flagged and nothing learns from it.
+inline constexpr std::uint16_t kTorqueDisturbed = 1u << 13;
 }  // namespace status
 
 inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
