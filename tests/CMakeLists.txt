@@ -108,6 +108,9 @@ if(TARGET tcsim)
   # The clutch state's open threshold that follows the touchpoint, against the fixed one.
   add_test(NAME open_threshold COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/open_threshold.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  # calibrate-actuator accepts the bench of a drawn vehicle with a high reduction.
+  add_test(NAME family_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/family_bench.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim>)
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

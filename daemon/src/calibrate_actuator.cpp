@@ -85,7 +85,6 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
   ip.actuator = tp.actuator;
   ip.actuator.load_stiffness_nm_per_rad = 0.0;  // identify it, whatever is configured
   ip.period_s = tp.period_s;
-  ip.velocity_filter_tau_s = tp.velocity_filter_tau_s;
   ip.min_dwell_s = tp.trigger.min_dwell_s;
   ip.friction = tp.friction;
   if (tp.friction.model == est::FrictionModel::kMgkf) {

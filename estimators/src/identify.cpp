@@ -65,16 +65,19 @@ double se(const Vec& g, const Mat& cov) {
 }  // namespace
 
 ActuatorIdentifier::ActuatorIdentifier(const Params& p) : p_(p), model_(p.actuator) {
-  vel_alpha_ = p.velocity_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.velocity_filter_tau_s)
-                                             : 1.0;
+  const double h = p.period_s > 0.0 ? std::round(p.speed_half_window_s / p.period_s) : 1.0;
+  half_ = static_cast<int>(std::clamp(h, 1.0, static_cast<double>(kMaxHalfWindow)));
   const ActuatorParams& a = p.actuator;
   current_pole_ = std::exp(-a.motor_resistance_ohm * p.period_s / a.motor_inductance_h);
   reset();
 }
 
 void ActuatorIdentifier::reset() {
-  have_prev_ = false;
-  theta1_prev_ = w_ = w_prev_ = current_a_ = u_prev_ = held_s_ = 0.0;
+  count_ = 0;
+  head_ = -1;
+  observer_started_ = false;
+  current_a_ = 0.0;
+  held_s_ = 0.0;
   held_dir_ = 0;
   all_.setZero();
   back_.setZero();
@@ -88,39 +91,53 @@ void ActuatorIdentifier::reset() {
 }
 
 void ActuatorIdentifier::step(const ActuatorIdentifyInput& in) {
-  const ActuatorParams& a = p_.actuator;
   if (!in.valid || !std::isfinite(in.motor_voltage_v) || !std::isfinite(in.cam_v)) {
-    have_prev_ = false;
+    // A gap: the ticks still in the window are dropped with it, the observer restarts.
+    count_ = 0;
+    observer_started_ = false;
     held_s_ = 0.0;
     held_dir_ = 0;
     return;
   }
   const double theta2 = model_.cam_angle_rad(in.cam_v);
-  const double theta1 = model_.motor_angle_rad(theta2);
-  if (!have_prev_) {
-    // Start at rest at the measured position, as the estimators' filters do.
-    theta1_prev_ = theta1;
-    w_ = w_prev_ = 0.0;
-    current_a_ = 0.0;
-    u_prev_ = in.motor_voltage_v;
-    have_prev_ = true;
-    return;
+  head_ = (head_ + 1) % kRing;
+  ring_[static_cast<std::size_t>(head_)] =
+      Tick{model_.motor_angle_rad(theta2), theta2, in.motor_voltage_v, in.motor_brake};
+  count_ = std::min(count_ + 1, kRing);
+  // Tick j = k - h is taken once ticks j - h - 1 .. j + h have arrived (k the newest).
+  const int m = half_;
+  if (count_ < 2 * m + 2) return;
+  auto at = [&](int back) -> const Tick& {  // the tick `back` ticks before the newest
+    return ring_[static_cast<std::size_t>((head_ - back + kRing) % kRing)];
+  };
+  const double dt = p_.period_s;
+  const Tick& j = at(m);
+  // Speed over the period (j - 1, j], centred on it; the speed at j; the acceleration at j by
+  // the second difference over +-h.
+  const double w_period = (at(0).theta1 - at(2 * m + 1).theta1) / ((2 * m + 1) * dt);
+  const double w = (at(0).theta1 - at(2 * m).theta1) / (2 * m * dt);
+  const double w_dot = (at(0).theta1 - 2.0 * j.theta1 + at(2 * m).theta1) / (m * m * dt * dt);
+  take(j, w_period, w, w_dot, at(m + 1).u);
+}
+
+void ActuatorIdentifier::take(const Tick& t, double w_period, double omega, double omega_dot,
+                              double u_prev) {
+  const ActuatorParams& a = p_.actuator;
+  const double theta2 = t.theta2;
+  // Current from the exact-ZOH observer of (2.1) with u(j-1) held over the period and the
+  // back-EMF of the period's (centred) mean speed; it starts at the first period's quasi-static
+  // current (u - K_e w) / R.
+  if (!observer_started_) {
+    current_a_ = (u_prev - a.back_emf_v_s_per_rad * w_period) / a.motor_resistance_ohm;
+    observer_started_ = true;
+  } else {
+    current_a_ = current_pole_ * current_a_ + (1.0 - current_pole_) *
+                                                  (u_prev - a.back_emf_v_s_per_rad * w_period) /
+                                                  a.motor_resistance_ohm;
   }
-  // Speed from the filtered cam position (as the stage's ball velocity), current from the
-  // exact-ZOH observer of (2.1) with u(k-1) held over the last period and the back-EMF of that
-  // period's mean speed, the position difference: the filtered speed lags it by the filter's
-  // time constant, which in a decelerating step reads as a friction of the step's direction.
-  w_prev_ = w_;
-  const double w_period = (theta1 - theta1_prev_) / p_.period_s;
-  w_ += vel_alpha_ * (w_period - w_);
-  theta1_prev_ = theta1;
-  current_a_ = current_pole_ * current_a_ + (1.0 - current_pole_) *
-                                                (u_prev_ - a.back_emf_v_s_per_rad * w_period) /
-                                                a.motor_resistance_ohm;
-  u_prev_ = in.motor_voltage_v;
-  const double v_b = w_ * model_.ball_per_motor_rad_at_m(theta2);
+  const double v_b = omega * model_.ball_per_motor_rad_at_m(theta2);
   const double ball = model_.ball_m(theta2);
-  const bool engaged = !in.motor_brake && ball > a.nominal_touchpoint_m + p_.ball_beyond_nominal_m;
+  const bool engaged = !t.brake && ball > a.nominal_touchpoint_m + p_.ball_beyond_nominal_m;
   int dir = 0;
   if (engaged && v_b >= p_.ball_velocity_min_mps && v_b <= p_.ball_velocity_max_mps) dir = -1;
   if (engaged && v_b >= p_.engage_velocity_min_mps && v_b <= p_.engage_velocity_max_mps) dir = 1;
@@ -131,9 +148,9 @@ void ActuatorIdentifier::step(const ActuatorIdentifyInput& in) {
   // the cam and the ball ramp (2.12)-(2.15): T_l1 / (dx_b/dtheta_1).
   const double lever = model_.ball_per_motor_rad_at_m(theta2);
   if (!(lever > 0.0)) return;
-  const double y = (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * w_ -
-                    a.motor_inertia_kgm2 * (w_ - w_prev_) / p_.period_s) /
-                   lever;
+  const double y =
+      (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * omega - a.motor_inertia_kgm2 * omega_dot) /
+      lever;
   // x_b about the nominal touchpoint, in mm, for conditioning.
   const double b = (ball - a.nominal_touchpoint_m) * 1e3;
   const FrictionParams& f = p_.friction;

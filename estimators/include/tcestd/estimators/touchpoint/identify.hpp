@@ -7,8 +7,9 @@
 // one direction: back (v_b in [v_b0, -v_min], Table 2.1's actuator rows, where the adaptive
 // estimator updates) or forward (engaging, v_b in [v_min, v_b1]). There the quasi-static motor
 // equation (2.2) reads K_t i - b_1 w - J_m w' = T_l1: the current i comes from the exact-ZOH
-// observer of (2.1) driven by u and the period's mean speed, w from the filtered cam
-// position. The load is the model of (2.28) with (2.11) and the MGKF's kinetic branch
+// observer of (2.1) driven by u and the period's mean speed, w and w' from the cam position;
+// every speed is a centred difference over +-speed_half_window_s, so each tick is taken that
+// long after it arrives (no lag, and the sensor's noise and steps averaged over the window). The load is the model of (2.28) with (2.11) and the MGKF's kinetic branch
 // (2.32)-(2.33), taken to the ball by virtual work through the cam's local slope
 // l = dx_b/dtheta_1 (2.12)-(2.15):
 //   T_l1 / l = (kappa / k_c) (F_N + F_f(v)),  F_N = k_c (x_b - x_ct),
@@ -41,7 +42,9 @@ namespace tcestd::est {
 struct ActuatorIdentifyParams {
   ActuatorParams actuator;
   double period_s = 0.01;                 ///< (s) tick period
-  double velocity_filter_tau_s = 0.05;    ///< (s) low-pass of the ball velocity (as the stage)
+  /// (s) half-width of the centred differences that give the speeds and the acceleration (a
+  /// tick is taken this long after it arrives; rounded to ticks, 1 to kMaxHalfWindow)
+  double speed_half_window_s = 0.05;
   double ball_velocity_min_mps = -1.0e-3; ///< (m/s) v_b0: faster returns are inertia-dominated
   double ball_velocity_max_mps = -2.0e-6; ///< (m/s) moving back, not stuck
   double engage_velocity_min_mps = 2.0e-6;  ///< (m/s) moving forward, not stuck
@@ -123,13 +126,23 @@ class ActuatorIdentifier {
   /// s w, s w b (s = sgn v, w the Stribeck weight), with b = x_b - x_c0 in mm (conditioning);
   /// the last entry is the load y.
   static constexpr int kRegressors = 7;
+  static constexpr int kMaxHalfWindow = 32;  ///< ticks
+  static constexpr int kRing = 2 * kMaxHalfWindow + 2;
+  struct Tick {
+    double theta1 = 0.0, theta2 = 0.0, u = 0.0;
+    bool brake = false;
+  };
+  void take(const Tick& t, double w_period, double omega, double omega_dot, double u_prev);
   using Normal = Eigen::Matrix<double, kRegressors + 1, kRegressors + 1>;
   Params p_;
   ActuatorModel model_;
-  double vel_alpha_ = 1.0;
+  int half_ = 1;  ///< the centred differences' half-width in ticks
   double current_pole_ = 0.0;
-  bool have_prev_ = false;
-  double theta1_prev_ = 0.0, w_ = 0.0, w_prev_ = 0.0, current_a_ = 0.0, u_prev_ = 0.0;
+  std::array<Tick, kRing> ring_{};
+  int count_ = 0;  ///< contiguous ticks in ring_ (the newest at head_)
+  int head_ = -1;
+  bool observer_started_ = false;
+  double current_a_ = 0.0;
   double held_s_ = 0.0;
   int held_dir_ = 0;
   Normal all_ = Normal::Zero();   ///< both directions
