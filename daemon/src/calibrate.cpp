@@ -727,6 +727,18 @@ TorqueScore score(const std::vector<Row>& rows, bool held) {
   return s;
 }
 
+// The 95th percentile of a_x over the ticks score() scores (held back or fitted): how far the
+// held-back ticks reach beyond the accelerations the fits saw ((4.19) is a quadratic in a_x,
+// extrapolated there).
+double scored_accel_p95(const std::vector<Row>& rows, bool held) {
+  std::vector<double> a;
+  for (const Row& r : rows)
+    if (r.held == held && r.scored && r.t_ok && r.t_f_ok) a.push_back(r.a);
+  if (a.empty()) return 0.0;
+  std::sort(a.begin(), a.end());
+  return a[a.size() * 95 / 100];
+}
+
 std::string score_text(const TorqueScore& s) {
   return fmt::format("{:.1f} N*m RMS, {:.2f} % (4.30) on {} ticks", s.rms_nm, s.rmse_pct, s.ticks);
 }
@@ -992,6 +1004,9 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
                                "design values; on the fitted ticks {}",
                                v.what, score_text(v.held_back), score_text(v.held_back_design),
                                score_text(v.fitted));
+          v.note += fmt::format("; a_x 95th percentile of the scored ticks {:.2f} m/s^2 held "
+                                "back, {:.2f} m/s^2 fitted",
+                                scored_accel_p95(chain, true), scored_accel_p95(chain, false));
           if (v.refused) {
             const std::string why =
                 far ? fmt::format("held-back T_f error {:.1f} N*m RMS is more than {} times the "

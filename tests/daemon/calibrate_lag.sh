@@ -67,6 +67,17 @@ grep -q "^# held-back validation: T_f held back on the last 25 % of the ticks .*
 note=$(grep "^# held-back validation: " "$work/frag.yaml" | sed 's/^# held-back validation: //')
 grep -qF "tcestd: calibrate: held-back validation: $note" "$work/frag.yaml.err" ||
   { cat "$work/frag.yaml.err"; echo "held-back figures not on the terminal"; exit 1; }
+# The held-back note gives the 95th percentile of a_x over the scored ticks held back and
+# fitted. The tail of the calibration drive is its 0.95-pedal launch, the only full-load one:
+# it reaches more than twice the fitted ticks' acceleration (docs/torque.md, the vehicle family).
+p95() {  # p95 FILE: "HELD FITTED" from the held-back note
+  grep "^# held-back validation: " "$1" |
+    sed -n 's/.*; a_x 95th percentile of the scored ticks \([0-9.]*\) m\/s^2 held back, \([0-9.]*\) m\/s^2 fitted.*/\1 \2/p'
+}
+tail_p95=$(p95 "$work/frag.yaml")
+[ -n "$tail_p95" ] || { echo "no a_x percentiles in the held-back note: $note"; exit 1; }
+awk -v h="${tail_p95% *}" -v f="${tail_p95#* }" 'BEGIN { exit !(h > 2 * f && f > 0) }' ||
+  { echo "tail hold-back a_x p95 held back / fitted: $tail_p95"; exit 1; }
 grep -q "^tcestd: calibrate: not fitted: vehicle.front_inertia_kgm2: held at the design value" \
   "$work/frag.yaml.err" || { echo "refusal not on the terminal"; exit 1; }
 
@@ -177,6 +188,11 @@ grep -q "^tcestd: calibrate: not fitted: tires.undeformed_radius_rear_m: .*plaus
 cal "$work/cal.log" "$work/val.yaml" --validate "$work/drv.log"
 grep -q "^# held-back validation: T_f held back on the drive $work/drv.log: [0-9.]* N\*m RMS, .* ticks with the fitted values, [0-9.]* N\*m RMS, .* with the design values; on the fitted ticks [0-9.]* N\*m RMS" \
   "$work/val.yaml" || { cat "$work/val.yaml"; echo "--validate: no figures"; exit 1; }
+# With every calibration tick fitted the full-load launch is in the fit: its a_x p95 is above
+# the tail hold-back's fitted one.
+val_p95=$(p95 "$work/val.yaml")
+awk -v f="${val_p95#* }" -v t="${tail_p95#* }" 'BEGIN { exit !(f > t) }' ||
+  { echo "--validate a_x p95 '$val_p95' against the tail hold-back's '$tail_p95'"; exit 1; }
 rc=0
 "$tcestd" calibrate "$work/cal.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \
   --validate "$work/drv.log" >/dev/null 2>"$work/u1.err" || rc=$?
