@@ -157,12 +157,7 @@ LayeredDocument read_layers(const std::string& text, const std::string& path,
     seen.push_back(canonical);
     const FileText file = read_regular_file(p.string(), kMaxConfigBytes);
     if (!file.ok()) {
-      using Outcome = FileText::Outcome;
-      const bool system_reason =
-          file.outcome == Outcome::kCannotOpen || file.outcome == Outcome::kCannotRead;
-      sink.error(base.Mark(), system_reason
-                                  ? "cannot read base configuration '" + p.string() + "': " + file.why
-                                  : "base configuration '" + p.string() + "' " + file.why);
+      sink.error(base.Mark(), file.failure("base configuration '" + p.string() + "'"));
       return doc;
     }
     first_line += count_lines(cur_text);

@@ -291,12 +291,7 @@ std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node, bool st
             : std::filesystem::path(ctx.file_of(n.Mark())).parent_path() / name;
     const FileText file = read_regular_file(p.string(), kMaxDbcBytes);
     if (!file.ok()) {
-      using Outcome = FileText::Outcome;
-      const bool system_reason =
-          file.outcome == Outcome::kCannotOpen || file.outcome == Outcome::kCannotRead;
-      ctx.error(n.Mark(), system_reason
-                              ? "cannot read DBC file '" + p.string() + "': " + file.why
-                              : "DBC file '" + p.string() + "' " + file.why);
+      ctx.error(n.Mark(), file.failure("DBC file '" + p.string() + "'"));
       // Marked failed: lookups in it stay quiet instead of repeating "message not found".
       out.push_back(LoadedDbc{name, p.string(), {}, true, {}, {}});
       continue;

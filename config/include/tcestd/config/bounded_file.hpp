@@ -25,6 +25,13 @@ struct FileText {
   std::string text;
   std::string why;
   bool ok() const { return outcome == Outcome::kRead; }
+  /// Why a file a configuration names was not read, for a message about `what` (e.g.
+  /// "DBC file 'x.dbc'"): "cannot read WHAT: REASON" for the system's reasons, else
+  /// "WHAT REASON" ("... is a directory, expected a regular file").
+  std::string failure(const std::string& what) const {
+    const bool system = outcome == Outcome::kCannotOpen || outcome == Outcome::kCannotRead;
+    return system ? "cannot read " + what + ": " + why : what + " " + why;
+  }
 };
 
 /// The whole of `path` when it is a regular file of at most `max_bytes` bytes. Never blocks on
