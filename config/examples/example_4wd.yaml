@@ -72,6 +72,8 @@ tires:
   nominal_pressure_rear_kpa: 240
   longitudinal_stiffness_front_n: 2.5e5  # C_f, Table 4.1
   longitudinal_stiffness_rear_n: 2.5e5   # C_r, Table 4.1
+  speed_stiffness_front_n: 2.5e5         # C_f, C_r of the speed (4.10)-(4.11); the pair above when
+  speed_stiffness_rear_n: 2.5e5          # absent (tcestd calibrate fits them: docs/torque.md)
 
 actuator:
   motor_inertia_kgm2: 7.0e-5         # J_m, Table 3.1
@@ -104,6 +106,7 @@ actuator:
 estimators:
   vehicle_speed:
     min_tire_speed_mps: 0.2
+    wheel_speed_lag_s: 0.0           # the ABS speeds' delay; the published speed is predicted over it
   clutch_state:
     slip_threshold_rpm: 5.0          # Delta_0 of (4.21)
     hysteresis_rpm: 1.0              # assumed

@@ -701,10 +701,18 @@ void parse_tires(MapView& t, est::PipelineParams& p) {
   kpa = p.tire.nominal_pressure_rear_pa * 1e-3;
   if (number(t, "nominal_pressure_rear_kpa", kpa, positive(10'000.0)))
     p.tire.nominal_pressure_rear_pa = kpa * 1e3;
-  double cf = p.speed.stiffness_front_n;
+  // C_f, C_r of the torque models (4.2), (5.1) and the EKF-UI; the speed (4.10)-(4.11) takes
+  // the same pair unless the speed pair is given (docs/torque.md "Two stiffness pairs").
+  double cf = p.ctm1.stiffness_front_n;
+  double cr = p.ekf.model.stiffness_rear_n;
   number(t, "longitudinal_stiffness_front_n", cf, positive(1e8));
-  p.speed.stiffness_front_n = p.ctm1.stiffness_front_n = cf;
-  number(t, "longitudinal_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
+  number(t, "longitudinal_stiffness_rear_n", cr, positive(1e8));
+  p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = cf;
+  p.ekf.model.stiffness_rear_n = cr;
+  p.speed.stiffness_front_n = cf;
+  p.speed.stiffness_rear_n = cr;
+  number(t, "speed_stiffness_front_n", p.speed.stiffness_front_n, positive(1e8));
+  number(t, "speed_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
   t.finish();
 }
 
@@ -983,6 +991,7 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
 void parse_estimators(MapView& e, est::PipelineParams& p) {
   MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
   number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, kSpeedMps);
+  number(speed, "wheel_speed_lag_s", p.speed.wheel_speed_lag_s, non_negative(0.2));
   speed.finish();
   MapView cs(e.ctx(), e.take("clutch_state"), "estimators.clutch_state");
   number(cs, "slip_threshold_rpm", p.clutch.slip_threshold_rpm, positive(100'000.0));
@@ -1093,8 +1102,6 @@ void share_parameters(Config& c) {
   m.front_inertia_kgm2 = p.ctm1.front_inertia_kgm2;
   m.front_diff_ratio = p.clutch.front_diff_ratio;
   m.rear_diff_ratio = p.clutch.rear_diff_ratio;
-  m.stiffness_front_n = p.speed.stiffness_front_n;
-  m.stiffness_rear_n = p.speed.stiffness_rear_n;
   m.mass_kg = p.speed.mass_kg;
   m.drag_product_kg_per_m = p.speed.drag_product_kg_per_m;
   m.rolling_a = p.speed.rolling_a;

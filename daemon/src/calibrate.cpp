@@ -36,6 +36,7 @@ struct Row {
   double wd_f = 0.0, wd_r = 0.0;
   double t_f = 0.0;  ///< the T_f the pipeline publishes
   bool t_f_ok = false;
+  double t_f_sd = 0.0;  ///< its published standard deviation (0 when there is none)
   bool scored = false;  ///< accelerating with the clutch engaged, v >= 1 m/s: the (4.30) window
   bool held = false;    ///< held back from the fits for the validation
 };
@@ -106,9 +107,12 @@ class Collector final : public TickSink {
     r.t_to_ok = std::isfinite(o.t_to_nm);
     r.t_to = r.t_to_ok ? o.t_to_nm / scale_ : 0.0;
     r.v_est_ok = std::isfinite(o.v_mps);
-    r.v_est = r.v_est_ok ? o.v_mps : 0.0;
+    // (4.11) at the wheel speeds' time, as the torque models take it: the published speed
+    // less its prediction over the wheel speeds' delay (VehicleSpeedParams::wheel_speed_lag_s).
+    r.v_est = r.v_est_ok ? o.v_mps - lag_s_ * r.a : 0.0;
     r.t_f_ok = std::isfinite(o.t_f_nm);
     r.t_f = r.t_f_ok ? o.t_f_nm : 0.0;
+    r.t_f_sd = r.t_f_ok && std::isfinite(o.t_f_sd_nm) ? o.t_f_sd_nm : 0.0;
     const bool engaged = o.clutch_state == est::ClutchState::kOvertaken ||
                          o.clutch_state == est::ClutchState::kSlip;
     r.scored = o.accelerating && engaged && r.v_est_ok && o.v_mps >= 1.0;
@@ -119,6 +123,7 @@ class Collector final : public TickSink {
     accel_r_.reset();
   }
   void set_torque_scale(double s) { scale_ = s; }
+  void set_wheel_speed_lag(double s) { lag_s_ = s; }
 
  private:
   std::vector<Row>& rows_;
@@ -127,6 +132,7 @@ class Collector final : public TickSink {
   est::Ctm1Torque accel_f_, accel_r_;
   std::size_t log_ = 0;
   double scale_ = 1.0;
+  double lag_s_ = 0.0;
 };
 
 void feed(Reference* ref, const can::Frame& f, std::int64_t t) {
@@ -156,6 +162,7 @@ void collect(const config::Config& cc, const std::vector<LogData>& logs, Referen
   rows.clear();
   Collector sink(rows, vref, tref, cc.pipeline.ctm1);
   sink.set_torque_scale(cc.pipeline.driveline.engine_torque_scale);
+  sink.set_wheel_speed_lag(cc.pipeline.speed.wheel_speed_lag_s);
   for (std::size_t k = 0; k < logs.size(); ++k) {
     sink.set_log(k);
     vref->received = false;
@@ -251,8 +258,15 @@ std::optional<Plausible> plausible(const config::Config& c, const std::string& k
   if (key == "tires.undeformed_radius_rear_m") return rel(p.tire.undeformed_radius_rear_m, 0.96, 1.04);
   // Slip stiffness follows load, pressure, wear, temperature and surface; for one tire size
   // it stays within a factor of two of its nominal value.
-  if (key == "tires.longitudinal_stiffness_front_n") return rel(p.speed.stiffness_front_n, 0.5, 2.0);
-  if (key == "tires.longitudinal_stiffness_rear_n") return rel(p.speed.stiffness_rear_n, 0.5, 2.0);
+  if (key == "tires.longitudinal_stiffness_front_n") return rel(p.ctm1.stiffness_front_n, 0.5, 2.0);
+  if (key == "tires.longitudinal_stiffness_rear_n")
+    return rel(p.ekf.model.stiffness_rear_n, 0.5, 2.0);
+  if (key == "tires.speed_stiffness_front_n") return rel(p.speed.stiffness_front_n, 0.5, 2.0);
+  if (key == "tires.speed_stiffness_rear_n") return rel(p.speed.stiffness_rear_n, 0.5, 2.0);
+  // An ABS speed's delay: half its measuring window (10-40 ms), its filter and the bus; a
+  // wheel speed more than 100 ms old is a fault, not a delay to predict over.
+  if (key == "estimators.vehicle_speed.wheel_speed_lag_s")
+    return Plausible{p.speed.wheel_speed_lag_s, 0.0, 0.1};
   // An axle's inertia is the sum of drawn parts (wheels, tires, discs, shafts, differential
   // referred to the wheel); a tire or wheel size change moves it by tens of percent, never
   // by a factor of two.
@@ -335,10 +349,17 @@ void apply(config::Config& c, const std::string& key, double v) {
   est::PipelineParams& p = c.pipeline;
   if (key == "tires.undeformed_radius_front_m") p.tire.undeformed_radius_front_m = v;
   else if (key == "tires.undeformed_radius_rear_m") p.tire.undeformed_radius_rear_m = v;
-  else if (key == "tires.longitudinal_stiffness_front_n")
-    p.speed.stiffness_front_n = p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = v;
-  else if (key == "tires.longitudinal_stiffness_rear_n")
-    p.speed.stiffness_rear_n = p.ekf.model.stiffness_rear_n = v;
+  // The speed (4.11) follows the torque pair unless it has a pair of its own, as the loader
+  // reads them (a pair of its own differs from the torque pair, or is applied after it).
+  else if (key == "tires.longitudinal_stiffness_front_n") {
+    if (p.speed.stiffness_front_n == p.ctm1.stiffness_front_n) p.speed.stiffness_front_n = v;
+    p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = v;
+  } else if (key == "tires.longitudinal_stiffness_rear_n") {
+    if (p.speed.stiffness_rear_n == p.ekf.model.stiffness_rear_n) p.speed.stiffness_rear_n = v;
+    p.ekf.model.stiffness_rear_n = v;
+  } else if (key == "tires.speed_stiffness_front_n") p.speed.stiffness_front_n = v;
+  else if (key == "tires.speed_stiffness_rear_n") p.speed.stiffness_rear_n = v;
+  else if (key == "estimators.vehicle_speed.wheel_speed_lag_s") p.speed.wheel_speed_lag_s = v;
   else if (key == "vehicle.front_inertia_kgm2")
     p.ctm1.front_inertia_kgm2 = p.ekf.model.front_inertia_kgm2 = v;
   else if (key == "vehicle.rear_inertia_kgm2") p.ekf.model.rear_inertia_kgm2 = v;
@@ -353,12 +374,22 @@ void apply(config::Config& c, const std::string& key, double v) {
   else if (key == "estimators.ekf_ui.meas_sd_v_mps") p.ekf.meas_sd_v_mps = v;
   else if (key == "estimators.ekf_ui.process_sd_w_f_radps") p.ekf.process_sd_w_f_radps = v;
   else if (key == "estimators.ekf_ui.process_sd_w_r_radps") p.ekf.process_sd_w_r_radps = v;
+  else if (key == "estimators.ekf_ui.process_sd_t_f_nm") p.ekf.process_sd_t_f_nm = v;
+  else if (key == "estimators.ekf_ui.process_sd_v_mps") p.ekf.process_sd_v_mps = v;
+  else if (key == "estimators.ekf_ui.sd_model_error_rel") p.ekf.sd_model_error_rel = v;
+  else if (key == "estimators.ekf_ui.input_model")
+    p.ekf.input_model = v > 0.5 ? est::EkfInputModel::kRandomWalk : est::EkfInputModel::kUnknownInput;
 }
+
+bool speed_pair_key(const std::string& key) { return key.rfind("tires.speed_stiffness", 0) == 0; }
 
 config::Config with_fits(const config::Config& c, const std::vector<FitResult>& fits) {
   config::Config out = c;
+  // The speed pair last, so that it stays the speed's whatever the torque pair is.
   for (const FitResult& f : fits)
-    if (f.fitted) apply(out, f.key, f.value);
+    if (f.fitted && !speed_pair_key(f.key)) apply(out, f.key, f.value);
+  for (const FitResult& f : fits)
+    if (f.fitted && speed_pair_key(f.key)) apply(out, f.key, f.value);
   return out;
 }
 
@@ -405,6 +436,113 @@ std::vector<Row> smoothed(const std::vector<Row>& rows, std::size_t half) {
     o.wd_r = sum.wd_r / n;
   }
   return out;
+}
+
+// The speed pair of (4.10)-(4.11) and the wheel speeds' delay, from the reference speed.
+// (4.11) with both stiffnesses scaled by lambda reads v = A - B / lambda per tick (A the
+// speed at zero force, B its slip correction; exact but for the drag's q v^2, which the
+// solve of (4.11) takes at v), so two replays, at the configuration's pair (v1) and at twice
+// it (v2), give B = 2 (v2 - v1) and A = 2 v2 - v1. The reference, current where the wheel
+// speeds are delta old, is then linear in the unknowns:
+//   v_ref = A - B mu + delta a_x,   mu = 1 / lambda.
+// The slip correction B grows with v (slip ratio times speed) where the delay's error delta
+// a_x does not, so the two are told apart by drives that accelerate at more than one speed.
+// A scale alone would absorb the delay (it lowers v in every acceleration, as more slip
+// would) and is not fitted.
+void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
+                    const std::vector<Row>& v1, const std::vector<Row>& v2,
+                    std::vector<FitResult>& fits) {
+  const est::VehicleSpeedParams& sp = c.pipeline.speed;
+  const std::string kf = "tires.speed_stiffness_front_n", kr = "tires.speed_stiffness_rear_n",
+                    kl = "estimators.vehicle_speed.wheel_speed_lag_s";
+  auto use = [&](const Row& a, const Row& b) {
+    return a.inputs_ok && a.v_ok && a.v_est_ok && b.v_est_ok && a.v_ref >= opt.min_speed_mps;
+  };
+  Ls<2> ls;
+  Ls<1> at_bound;  // the delay held at its bound 0
+  double b_lo = 0.0, b_hi = 0.0;
+  for (std::size_t k = 0; k < v1.size(); ++k) {
+    const Row &a = v1[k], &b = v2[k];
+    if (a.held || !use(a, b)) continue;
+    const double bb = 2.0 * (b.v_est - a.v_est), aa = 2.0 * b.v_est - a.v_est;
+    ls.add(Eigen::Vector2d(-bb, a.a), a.v_ref - aa);
+    at_bound.add(Eigen::Matrix<double, 1, 1>(-bb), a.v_ref - aa);
+    b_lo = std::min(b_lo, bb);
+    b_hi = std::max(b_hi, bb);
+  }
+  auto sol = ls.solve();
+  // A delay below zero (the wheel speeds ahead of the reference) is no delay: the fit is
+  // projected onto its bound, the delay 0 and the scale alone.
+  bool bounded = false;
+  if (sol && sol->theta(1) < 0.0) {
+    if (const auto one = at_bound.solve()) {
+      sol->theta = Eigen::Vector2d(one->theta(0), 0.0);
+      sol->se = Eigen::Vector2d(one->se(0), 0.0);
+      bounded = true;
+    }
+  }
+  auto refuse = [&](const std::string& why) {
+    fits.push_back({kf, 0, false, why});
+    fits.push_back({kr, 0, false, why});
+    fits.push_back({kl, 0, false, why});
+  };
+  if (ls.n < opt.min_ticks || !sol) {
+    refuse(fmt::format("the speed pair needs {} ticks above {} m/s with the reference speed; "
+                       "the data have {}{}",
+                       opt.min_ticks, opt.min_speed_mps, ls.n, sol ? "" : " (singular)"));
+    return;
+  }
+  const double mu = sol->theta(0), se_mu = sol->se(0);
+  const double delta = sol->theta(1), se_delta = sol->se(1);
+  if (!(mu > 0.0) || !determined(mu, se_mu)) {
+    refuse(fmt::format("not determined: 1/lambda {:.4g}, {} (slip corrections {:.3f}..{:.3f} "
+                       "m/s)",
+                       mu, se_text(se_mu), b_lo, b_hi));
+    return;
+  }
+  const double lambda = 1.0 / mu, se_lambda = se_mu / (mu * mu);
+  // Held back: the reference speed's error with the fitted values and with the design values.
+  double e_fit = 0.0, e_design = 0.0, e_in = 0.0;
+  std::size_t n_held = 0;
+  for (std::size_t k = 0; k < v1.size(); ++k) {
+    const Row &a = v1[k], &b = v2[k];
+    if (!use(a, b)) continue;
+    const double bb = 2.0 * (b.v_est - a.v_est), aa = 2.0 * b.v_est - a.v_est;
+    const double e = aa - bb * mu + delta * a.a - a.v_ref;
+    if (!a.held) {
+      e_in += e * e;
+      continue;
+    }
+    e_fit += e * e;
+    e_design += std::pow(a.v_est + sp.wheel_speed_lag_s * a.a - a.v_ref, 2);
+    ++n_held;
+  }
+  const std::string held =
+      n_held ? fmt::format("; held back: speed error {:.4f} m/s RMS with it, {:.4f} with the "
+                           "design values, on {} ticks",
+                           std::sqrt(e_fit / double(n_held)), std::sqrt(e_design / double(n_held)),
+                           n_held)
+             : std::string("; nothing held back");
+  const std::string how = fmt::format(
+      "(4.11) against the reference speed on {} ticks: lambda {:.4f} ({}) on the pair {} / {} N "
+      "with a delay {:.1f} ms ({}), residual {:.4f} m/s RMS{}",
+      ls.n, lambda, se_text(se_lambda), fmt_value(sp.stiffness_front_n),
+      fmt_value(sp.stiffness_rear_n), delta * 1e3, se_text(se_delta),
+      std::sqrt(e_in / double(ls.n)), held);
+  if (n_held && e_fit > e_design) {
+    refuse("fitted " + how + ", refused: the held-back speed error is above the design "
+           "values'");
+    return;
+  }
+  fits.push_back({kf, lambda * sp.stiffness_front_n, true, how, se_lambda * sp.stiffness_front_n});
+  fits.push_back({kr, lambda * sp.stiffness_rear_n, true, "lambda times the design rear value",
+                  se_lambda * sp.stiffness_rear_n});
+  fits.push_back({kl, delta, true,
+                  bounded ? std::string("the wheel speeds' delay, at its bound 0 (the fit "
+                                        "free gives a negative one)")
+                          : std::string("the wheel speeds' delay behind the reference speed, "
+                                        "fitted with the speed pair"),
+                  bounded ? -1.0 : se_delta});
 }
 
 // Both axles driven through the transfer case (--driven both), with the front propeller-shaft
@@ -755,6 +893,21 @@ void vet(const config::Config& c, double a_ref, std::vector<FitResult>& fits) {
       f.note = why + " (" + f.note + ")";
     }
   }
+  // The speed pair and the delay are one fit: one refused, all three go.
+  const auto joint = [](const std::string& k) {
+    return speed_pair_key(k) || k == "estimators.vehicle_speed.wheel_speed_lag_s";
+  };
+  const auto refused = std::find_if(fits.begin(), fits.end(), [&](const FitResult& f) {
+    return joint(f.key) && !f.fitted;
+  });
+  if (refused != fits.end()) {
+    const std::string why = "fitted jointly with " + refused->key + ", which is refused";
+    for (FitResult& f : fits)
+      if (f.fitted && joint(f.key)) {
+        f.fitted = false;
+        f.note = fmt::format("fitted {}, {}: {}", fmt_value(f.value), se_text(f.se), why);
+      }
+  }
   for (const char axle : {'f', 'r'}) {
     const std::string prefix = std::string("estimators.radius_compensation.n_") + axle;
     const std::string ckey = std::string("tires.longitudinal_stiffness_") +
@@ -782,6 +935,108 @@ void vet(const config::Config& c, double a_ref, std::vector<FitResult>& fits) {
 }
 
 }  // namespace
+
+// The EKF-UI's noise, chosen on the calibration ticks against the torque reference (the
+// choice tools/tune-ekf-noise makes on a tcsim drive, made here on the user's log): the
+// configured input model, and the random walk of docs/torque.md over a grid of its T_f step
+// q_T, the speed state's W and the front wheel's W (the value fitted from the residual among
+// them). The choice is the smallest T_f error (AMSE, 5.32) among the candidates whose
+// published sigma holds 60-76 % of the errors (a consistent sigma; the smallest error when
+// none does); then sd_model_error_rel, the relative model error added to that sigma, the
+// smallest of 0, 0.01, ... 0.2 that holds 68 % of them. Only the fitted ticks take part; the
+// held-back validation judges the choice with the rest of the calibration.
+template <class Replay>
+bool choose_ekf_noise(const config::Config& cc, Replay replay, std::vector<FitResult>& fits) {
+  struct Candidate {
+    est::EkfInputModel model;
+    double q_t, sd_v, sd_w;
+    double rms = 0.0, cover = 0.0;
+    std::size_t n = 0;
+  };
+  const est::EkfUiParams& e = cc.pipeline.ekf;
+  std::vector<Candidate> cands{{e.input_model, e.process_sd_t_f_nm, e.process_sd_v_mps,
+                                e.process_sd_w_f_radps}};
+  for (double q : {1.0, 2.0, 5.0, 10.0, 20.0})
+    for (double sv : {0.0005, 0.002, 0.005})
+      for (double sw : {0.003, 0.03, e.process_sd_w_f_radps})
+        cands.push_back({est::EkfInputModel::kRandomWalk, q, sv, sw});
+  std::vector<Row> rows;
+  auto configured = [&](const Candidate& k) {
+    config::Config t = cc;
+    t.pipeline.ekf.input_model = k.model;
+    t.pipeline.ekf.process_sd_t_f_nm = k.q_t;
+    t.pipeline.ekf.process_sd_v_mps = k.sd_v;
+    t.pipeline.ekf.process_sd_w_f_radps = k.sd_w;
+    t.pipeline.ekf.sd_model_error_rel = 0.0;
+    return t;
+  };
+  auto errors = [](const std::vector<Row>& rs, auto each) {
+    for (const Row& r : rs)
+      if (!r.held && r.scored && r.t_ok && r.t_f_ok) each(r, r.t_f - r.t_ref);
+  };
+  for (Candidate& k : cands) {
+    if (!replay(configured(k), rows)) return false;
+    double e2 = 0.0;
+    std::size_t in = 0;
+    errors(rows, [&](const Row& r, double err) {
+      e2 += err * err;
+      in += std::fabs(err) <= r.t_f_sd;
+      ++k.n;
+    });
+    if (k.n) {
+      k.rms = std::sqrt(e2 / double(k.n));
+      k.cover = double(in) / double(k.n);
+    }
+  }
+  const Candidate* best = nullptr;
+  for (bool consistent : {true, false}) {
+    for (const Candidate& k : cands)
+      if (k.n && (!consistent || (k.cover >= 0.60 && k.cover <= 0.76)) &&
+          (!best || k.rms < best->rms))
+        best = &k;
+    if (best) break;
+  }
+  if (!best) return true;  // no scored tick: the fits' noise stays
+  if (!replay(configured(*best), rows)) return false;
+  double rel = 0.0, cover = 0.0;
+  for (int step = 0; step <= 20; ++step) {
+    rel = 0.01 * step;
+    std::size_t in = 0, n = 0;
+    errors(rows, [&](const Row& r, double err) {
+      in += std::fabs(err) <= std::hypot(r.t_f_sd, rel * r.t_f);
+      ++n;
+    });
+    cover = n ? double(in) / double(n) : 0.0;
+    if (cover >= 0.68) break;
+  }
+  const bool walk = best->model == est::EkfInputModel::kRandomWalk;
+  const std::string how = fmt::format(
+      "chosen on {} fitted ticks among {} candidates: T_f error {:.1f} N*m RMS, {:.0f} % of "
+      "the errors within the sigma (the configured noise: {:.1f} N*m, {:.0f} %)",
+      best->n, cands.size(), best->rms, 100.0 * best->cover, cands[0].rms, 100.0 * cands[0].cover);
+  auto put = [&](const std::string& key, double v, const std::string& note,
+                 const std::string& text = "") {
+    auto f = std::find_if(fits.begin(), fits.end(), [&](const FitResult& x) { return x.key == key; });
+    FitResult r{key, v, true, note, -1.0, text};
+    if (f != fits.end()) *f = r;
+    else fits.push_back(r);
+  };
+  put("estimators.ekf_ui.input_model", walk ? 1.0 : 0.0, how,
+      walk ? "random_walk" : "unknown_input");
+  if (walk) put("estimators.ekf_ui.process_sd_t_f_nm", best->q_t, "with the input model");
+  put("estimators.ekf_ui.process_sd_v_mps", best->sd_v, "with the input model");
+  const auto fitted_w = std::find_if(fits.begin(), fits.end(), [](const FitResult& x) {
+    return x.key == "estimators.ekf_ui.process_sd_w_f_radps";
+  });
+  const std::string w_note =
+      fitted_w != fits.end() && fitted_w->fitted && fitted_w->value != best->sd_w
+          ? fmt::format("with the input model (from the residual: {})", fmt_value(fitted_w->value))
+          : std::string("with the input model");
+  put("estimators.ekf_ui.process_sd_w_f_radps", best->sd_w, w_note);
+  put("estimators.ekf_ui.sd_model_error_rel", rel,
+      fmt::format("{:.0f} % of the fitted ticks' errors within the published sigma", 100.0 * cover));
+  return true;
+}
 
 int run_calibrate(const config::Config& c, const CalibrateOptions& opt, CalibrateReport& out,
                   std::string& error) {
@@ -951,9 +1206,26 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
       // gives v (4.11) and the compensated radii, the fit on it; a second replay with that
       // fit's values and the fit again, so that the speed the fit saw is the one the replay
       // will compute with the values written.
+      std::vector<Row> chain;
+      {
+        // The speed pair first, on the fitted radii: the torque fits then see the speed the
+        // replay computes with it.
+        const config::Config c1 = with_fits(c, out.fits);
+        config::Config c2 = c1;
+        c2.pipeline.speed.stiffness_front_n *= 2.0;
+        c2.pipeline.speed.stiffness_rear_n *= 2.0;
+        std::vector<Row> v2;
+        collect(c1, logs, vr, tr, chain);
+        collect(c2, logs, vr, tr, v2);
+        if (!mark(chain) || !mark(v2)) {
+          error = "calibrate: the replays of the logs differ in their ticks";
+          return 1;
+        }
+        fit_speed_pair(c, opt, chain, v2, out.fits);
+        vet(c, 0.0, out.fits);
+      }
       const std::vector<FitResult> radii = out.fits;
       config::Config cc = with_fits(c, out.fits);
-      std::vector<Row> chain;
       double a_ref = 0.0;
       for (int pass = 0; pass < 2; ++pass) {
         collect(cc, logs, vr, tr, chain);
@@ -964,6 +1236,17 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
         out.fits = radii;
         fit_four_wheel(c, opt, chain, out, a_ref);
         vet(c, a_ref, out.fits);
+        cc = with_fits(c, out.fits);
+      }
+      if (c.pipeline.torque.model == est::TorqueModel::kEkfUi) {
+        auto replay = [&](const config::Config& k, std::vector<Row>& rs) {
+          collect(k, logs, vr, tr, rs);
+          return mark(rs);
+        };
+        if (!choose_ekf_noise(cc, replay, out.fits)) {
+          error = "calibrate: the replays of the logs differ in their ticks";
+          return 1;
+        }
         cc = with_fits(c, out.fits);
       }
       // Held-back validation: the published T_f with the values written and with the design
@@ -1008,13 +1291,15 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
                                 "back, {:.2f} m/s^2 fitted",
                                 scored_accel_p95(chain, true), scored_accel_p95(chain, false));
           if (v.refused) {
+            // Worse than the design values is the reason named first: it says the calibration
+            // would do harm, where far above the fitted ticks says only that it does not carry.
             const std::string why =
-                far ? fmt::format("held-back T_f error {:.1f} N*m RMS is more than {} times the "
-                                  "fitted ticks' {:.1f} N*m",
-                                  v.held_back.rms_nm, opt.max_held_back_ratio, v.fitted.rms_nm)
-                    : fmt::format("held-back T_f error {:.1f} N*m RMS with the fitted values is "
-                                  "above the design values' {:.1f} N*m",
-                                  v.held_back.rms_nm, v.held_back_design.rms_nm);
+                worse ? fmt::format("held-back T_f error {:.1f} N*m RMS with the fitted values is "
+                                    "above the design values' {:.1f} N*m",
+                                    v.held_back.rms_nm, v.held_back_design.rms_nm)
+                      : fmt::format("held-back T_f error {:.1f} N*m RMS is more than {} times the "
+                                    "fitted ticks' {:.1f} N*m",
+                                    v.held_back.rms_nm, opt.max_held_back_ratio, v.fitted.rms_nm);
             v.note += "; refused: " + why;
             // The torque calibration goes; the radii (from the reference speed) and the
             // measurement noise stay.
@@ -1023,7 +1308,8 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
               const bool torque = f.key.rfind("tires.longitudinal_stiffness", 0) == 0 ||
                                   f.key.rfind("estimators.radius_compensation", 0) == 0 ||
                                   f.key == "vehicle.engine_torque_scale" ||
-                                  f.key.rfind("estimators.ekf_ui.process_sd", 0) == 0;
+                                  (f.key.rfind("estimators.ekf_ui.", 0) == 0 &&
+                                   f.key.rfind("estimators.ekf_ui.meas_sd", 0) != 0);
               if (!torque) continue;
               f.fitted = false;
               f.note = fmt::format("fitted {}, {}, refused by the held-back validation: {}",
@@ -1178,8 +1464,8 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
     }
     open = path;
     for (const FitResult* f : fits)
-      frag += indent + f->key.substr(f->key.rfind('.') + 1) + ": " + fmt_value(f->value) + "   # " +
-              f->note + "\n";
+      frag += indent + f->key.substr(f->key.rfind('.') + 1) + ": " +
+              (f->text.empty() ? fmt_value(f->value) : f->text) + "   # " + f->note + "\n";
   }
   for (const FitResult& f : out.fits)
     if (!f.fitted) frag += "# not fitted: " + f.key + ": " + f.note + "\n";

@@ -186,7 +186,7 @@ Outputs Pipeline::step(const Snapshot& s) {
       VehicleSpeedInput{rc.r_efc_m * w_f + slip.delta_v_f_mps, rc.r_erc_m * w_r, ax.value,
                         wheels && radius_ok && ax.valid});
   if (speed.valid) {
-    out.v_mps = speed.v_mps;
+    out.v_mps = speed.v_current_mps;
     out.valid_bits |= valid::kVehicleSpeed;
   } else if (wheels && ax.valid) {
     out.status_bits |= status::kBelowMinSpeed;

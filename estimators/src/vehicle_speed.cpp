@@ -29,6 +29,7 @@ VehicleSpeedOutput VehicleSpeed::step(const VehicleSpeedInput& in) const {
   const double v = 2.0 * k * b / (1.0 + std::sqrt(disc));
   if (!(v > 0.0) || !std::isfinite(v)) return out;
   out.v_mps = v;
+  out.v_current_mps = v + p_.wheel_speed_lag_s * in.a_x_mps2;
   out.total_force_n = m * in.a_x_mps2 + p_.rolling_a * m * g + q * v * v;
   out.valid = true;
   return out;

@@ -900,15 +900,17 @@ TEST_CASE("a calibration over its base takes its values and keeps the rest") {
   for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
   REQUIRE(res.ok());
   const auto& c = res.config;
-  CHECK(c.pipeline.speed.stiffness_front_n == 1.9e5);
   CHECK(c.pipeline.ctm1.stiffness_front_n == 1.9e5);
+  CHECK(c.pipeline.ekf.model.stiffness_front_n == 1.9e5);
   CHECK(c.pipeline.clutch.slip_threshold_rpm == 7.5);
   // The rest from the base: its other clutch-state key, its rear stiffness, its DBC.
   const auto base = load_config(kExample);
   REQUIRE(base.ok());
   CHECK(c.pipeline.clutch.hysteresis_rpm == base.config.pipeline.clutch.hysteresis_rpm);
-  CHECK(c.pipeline.speed.stiffness_rear_n == base.config.pipeline.speed.stiffness_rear_n);
-  CHECK(c.pipeline.speed.stiffness_front_n != base.config.pipeline.speed.stiffness_front_n);
+  CHECK(c.pipeline.ekf.model.stiffness_rear_n == base.config.pipeline.ekf.model.stiffness_rear_n);
+  CHECK(c.pipeline.ctm1.stiffness_front_n != base.config.pipeline.ctm1.stiffness_front_n);
+  // The base names the speed's own pair (4.10)-(4.11): the torque pair leaves it alone.
+  CHECK(c.pipeline.speed.stiffness_front_n == base.config.pipeline.speed.stiffness_front_n);
   CHECK(c.role(Role::kCamPosition).configured);
   REQUIRE(c.layers.size() == 2);
   CHECK(c.layers[0].path == cal);
@@ -920,6 +922,37 @@ TEST_CASE("a calibration over its base takes its values and keeps the rest") {
   CHECK(base.config.layers.size() == 1);
 }
 
+
+TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its own") {
+  auto load_text = [](const std::string& text) {
+    const auto res = load_config_text(text, kExample);
+    for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+    REQUIRE(res.ok());
+    return res.config.pipeline;
+  };
+  const std::string speed_pair =
+      "  speed_stiffness_front_n: 2.5e5         # C_f, C_r of the speed (4.10)-(4.11); the pair "
+      "above when\n  speed_stiffness_rear_n: 2.5e5          # absent (tcestd calibrate fits them: "
+      "docs/torque.md)\n";
+  std::string text = replace_in(example_text(), "longitudinal_stiffness_front_n: 2.5e5",
+                                "longitudinal_stiffness_front_n: 1.1e5");
+  text = replace_in(text, "longitudinal_stiffness_rear_n: 2.5e5",
+                    "longitudinal_stiffness_rear_n: 1.2e5");
+  text = replace_in(text, "wheel_speed_lag_s: 0.0", "wheel_speed_lag_s: 0.02");
+  const auto own = load_text(replace_in(text, speed_pair,
+                                        "  speed_stiffness_front_n: 2.1e5\n"
+                                        "  speed_stiffness_rear_n: 2.2e5\n"));
+  CHECK(own.speed.stiffness_front_n == 2.1e5);
+  CHECK(own.speed.stiffness_rear_n == 2.2e5);
+  CHECK(own.ctm1.stiffness_front_n == 1.1e5);
+  CHECK(own.ekf.model.stiffness_front_n == 1.1e5);
+  CHECK(own.ekf.model.stiffness_rear_n == 1.2e5);
+  CHECK(own.speed.wheel_speed_lag_s == 0.02);
+  const auto shared = load_text(replace_in(text, speed_pair, ""));
+  CHECK(shared.speed.stiffness_front_n == 1.1e5);
+  CHECK(shared.speed.stiffness_rear_n == 1.2e5);
+  CHECK(shared.ekf.model.stiffness_rear_n == 1.2e5);
+}
 TEST_CASE("an error in a layer names that layer's file and its own line") {
   const TempDir tmp;
   // The base is the example with a bad value; the overlay has its own bad value further down.

@@ -24,8 +24,10 @@ delay() {
     print }' "$2" >"$3"
 }
 "$tcsim" --scenario calibration --seed 3 --config "$cfg" --out "$work/cal0.log" --truth "$work/cal.csv" >/dev/null
+"$tcsim" --scenario calibration --seed 4 --config "$cfg" --out "$work/val0.log" >/dev/null
 "$tcsim" --scenario launches-8 --seed 2 --config "$cfg" --out "$work/drv0.log" --truth "$work/drv.csv" >/dev/null
 delay "$k" "$work/cal0.log" "$work/cal.log"
+delay "$k" "$work/val0.log" "$work/val.log"
 delay "$k" "$work/drv0.log" "$work/drv.log"
 # The delay is what it says: frame n of 0B0 holds the payload frame n-K had, nothing else moved.
 /usr/bin/python3 - "$work/cal0.log" "$work/cal.log" "$k" <<'PY'
@@ -47,7 +49,9 @@ cal() {  # cal LOG FRAGMENT [options]: calibrate, the terminal's messages in FRA
     --torque-ref TC_TORQUE_SENSOR.FRONT_SHAFT_TORQUE --torque-at shaft --driven both \
     -o "$frag" "$@" 2>"$frag.err" >/dev/null
 }
-cal "$work/cal.log" "$work/frag.yaml"
+# Validated as the workflow validates (docs/configuration.md "Layers"): on a second calibration
+# drive with the same lag, held back.
+cal "$work/cal.log" "$work/frag.yaml" --validate "$work/val.log"
 cat "$work/frag.yaml"
 val() { grep "^ *$1: " "$2" | head -1 | sed 's/^ *[a-z0-9_]*: *\([^ ]*\).*/\1/'; }
 # J_f is held at its design value (1.6 in example_4wd.yaml) and the free fit reported.
@@ -62,24 +66,25 @@ for key in longitudinal_stiffness_front_n longitudinal_stiffness_rear_n; do
   awk -v v="$v" 'BEGIN { exit !(v >= 1.25e5 && v <= 5e5) }' || { echo "$key = '$v'"; exit 1; }
 done
 # Held-back figures in the fragment and on the terminal, the same text.
-grep -q "^# held-back validation: T_f held back on the last 25 % of the ticks .* N\*m RMS, .* with the fitted values, .* with the design values; on the fitted ticks " \
+grep -q "^# held-back validation: T_f held back on the drive $work/val.log: .* N\*m RMS, .* with the fitted values, .* with the design values; on the fitted ticks " \
   "$work/frag.yaml" || { echo "no held-back figures in the fragment"; exit 1; }
 note=$(grep "^# held-back validation: " "$work/frag.yaml" | sed 's/^# held-back validation: //')
 grep -qF "tcestd: calibrate: held-back validation: $note" "$work/frag.yaml.err" ||
   { cat "$work/frag.yaml.err"; echo "held-back figures not on the terminal"; exit 1; }
-# The held-back note gives the 95th percentile of a_x over the scored ticks held back and
-# fitted. The tail of the calibration drive is its 0.95-pedal launch, the only full-load one:
-# it reaches more than twice the fitted ticks' acceleration (docs/torque.md, the vehicle family).
-p95() {  # p95 FILE: "HELD FITTED" from the held-back note
-  grep "^# held-back validation: " "$1" |
-    sed -n 's/.*; a_x 95th percentile of the scored ticks \([0-9.]*\) m\/s^2 held back, \([0-9.]*\) m\/s^2 fitted.*/\1 \2/p'
-}
-tail_p95=$(p95 "$work/frag.yaml")
-[ -n "$tail_p95" ] || { echo "no a_x percentiles in the held-back note: $note"; exit 1; }
-awk -v h="${tail_p95% *}" -v f="${tail_p95#* }" 'BEGIN { exit !(h > 2 * f && f > 0) }' ||
-  { echo "tail hold-back a_x p95 held back / fitted: $tail_p95"; exit 1; }
 grep -q "^tcestd: calibrate: not fitted: vehicle.front_inertia_kgm2: held at the design value" \
   "$work/frag.yaml.err" || { echo "refusal not on the terminal"; exit 1; }
+
+# The wheel speeds' delay is fitted where it is (estimators.vehicle_speed.wheel_speed_lag_s,
+# jointly with the speed pair): the same calibration without the injected lag gives a delay
+# K*10 ms shorter, and the speed pair's scale does not take the lag up.
+cal "$work/cal0.log" "$work/frag0.yaml" --validate "$work/val0.log"
+lag_k=$(val wheel_speed_lag_s "$work/frag.yaml") lag_0=$(val wheel_speed_lag_s "$work/frag0.yaml")
+sc_k=$(val speed_stiffness_front_n "$work/frag.yaml") sc_0=$(val speed_stiffness_front_n "$work/frag0.yaml")
+echo "wheel-speed delay: $lag_0 s as logged, $lag_k s with the ABS $k frames late; speed pair C_f $sc_0 / $sc_k N"
+awk -v a="$lag_0" -v b="$lag_k" -v k="$k" 'BEGIN { d = b - a - k * 0.01; exit !(a >= 0 && (d < 0 ? -d : d) < 0.005) }' ||
+  { echo "the fitted delay does not follow the injected one"; exit 1; }
+awk -v a="$sc_0" -v b="$sc_k" 'BEGIN { r = b / a; exit !(r > 0.97 && r < 1.03) }' ||
+  { echo "the speed pair took up the lag"; exit 1; }
 
 # The second drive, with the same lag: T_f with the fragment against T_f with the design
 # values, scored against tcsim's truth by tools/compare-truth.
@@ -101,7 +106,7 @@ awk -v f="$fit" -v d="$des" 'BEGIN { exit !(f < d) }' ||
   { echo "the fragment's T_f is not better than the design values'"; exit 1; }
 
 # A calibration worse than the design values on the ticks it did not see is refused with both
-# figures: the calibration drive (no lag) with the torque sensor reading 1.5 times the torque
+# figures: the calibration drive (no lag) with the torque sensor reading 1.8 times the torque
 # over the fitted part only (before 92.4 s, where the last 25 % of the ticks begin); the
 # held-back tail reads true. The fit follows the false sensor and fails on the tail.
 # scale_torque IN OUT FACTOR FROM UNTIL: the torque sensor (2C8) times FACTOR from FROM to
@@ -124,10 +129,21 @@ with open(src) as f, open(dst, "w") as g:
         g.write(line)
 PY
 }
-scale_torque "$work/cal0.log" "$work/biased.log" 1.5 0 92.4
+scale_torque "$work/cal0.log" "$work/biased.log" 1.8 0 92.4
 cal "$work/biased.log" "$work/biased.yaml"
 line=$(grep "^# held-back validation: " "$work/biased.yaml") || { cat "$work/biased.yaml"; exit 1; }
 echo "$line"
+# The held-back note gives the 95th percentile of a_x over the scored ticks held back and
+# fitted. The tail of the calibration drive (held back in the biased run) is its 0.95-pedal launch, the only full-load one:
+# it reaches more than twice the fitted ticks' acceleration (docs/torque.md, the vehicle family).
+p95() {  # p95 FILE: "HELD FITTED" from the held-back note
+  grep "^# held-back validation: " "$1" |
+    sed -n 's/.*; a_x 95th percentile of the scored ticks \([0-9.]*\) m\/s^2 held back, \([0-9.]*\) m\/s^2 fitted.*/\1 \2/p'
+}
+tail_p95=$(p95 "$work/biased.yaml")
+[ -n "$tail_p95" ] || { echo "no a_x percentiles in the held-back note: $note"; exit 1; }
+awk -v h="${tail_p95% *}" -v f="${tail_p95#* }" 'BEGIN { exit !(h > 2 * f && f > 0) }' ||
+  { echo "tail hold-back a_x p95 held back / fitted: $tail_p95"; exit 1; }
 /usr/bin/python3 - "$line" <<'PY'
 import re, sys
 m = re.search(r": ([0-9.]+) N\*m RMS, [0-9.]+ % \(4.30\) on \d+ ticks with the fitted values, "

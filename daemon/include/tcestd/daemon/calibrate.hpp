@@ -47,6 +47,7 @@ struct FitResult {
   bool fitted = false;
   std::string note;  ///< what it was fitted from and how well, or why it was refused
   double se = -1.0;  ///< standard error of the estimate (negative: not estimated)
+  std::string text = {};  ///< a choice rather than a number (an input model): written in place of value
 };
 
 /// The published T_f scored against the torque reference over the ticks the pipeline calls

@@ -12,6 +12,10 @@ struct VehicleSpeedParams {
   double rolling_b_s2_per_m2 = 5.18e-7;   ///< (s^2/m^2) b_r of (4.7) (Table 4.1's b_v)
   double gravity_mps2 = 9.80665;          ///< (m/s^2) g
   double min_tire_speed_mps = 0.2;        ///< (m/s) below this the slip ratio (4.3) is singular
+  /// (s) delay of the wheel speeds behind the vehicle (the ABS speed's window, filter and bus
+  /// latency). The published speed is predicted over it, v + lag a_x; the torque models take
+  /// (4.11) as it is, at the wheel speeds' own time (docs/torque.md "The speed pair").
+  double wheel_speed_lag_s = 0.0;
 };
 
 struct VehicleSpeedInput {
@@ -23,7 +27,8 @@ struct VehicleSpeedInput {
 };
 
 struct VehicleSpeedOutput {
-  double v_mps = 0.0;
+  double v_mps = 0.0;          ///< (4.11) at the wheel speeds' time
+  double v_current_mps = 0.0;  ///< v_mps + wheel_speed_lag_s a_x: the speed now
   double total_force_n = 0.0;  ///< F of (4.9) at the solved speed
   bool valid = false;          ///< inputs valid, tires turning fast enough for (4.10), a real root
 };
