@@ -125,6 +125,9 @@ endif()
 # shift_in_progress: status bit 13 on the shift's ticks, the mu table learns nothing there.
 add_test(NAME shift_gate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/shift_gate.sh
          $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+# A progressive clutch spring: the friction stage's F_N = k_c e (1 + k_c2 e).
+add_test(NAME progressive_spring COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/progressive_spring.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 # tools/family-report's smoke run: one drawn vehicle through the calibration workflow.
 add_test(NAME family_report_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/family_quick.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -57,6 +57,9 @@ vehicle:
   drag_product_kg_per_m: 0.7965  # C_a rho_a A_a, Table 4.1
   rolling_a: 0.0136              # a_r of (4.7), Table 4.1's a_v
   rolling_b_s2_per_m2: 5.18e-7   # b_r of (4.7), Table 4.1's b_v
+  rolling_resistance: body       # (4.7) on the body, as (4.9) and (5.6) take it | wheels: a moment at each wheel (docs/torque.md)
+  front_diff_efficiency: 1.0     # eta of the differentials while driving; 1 in (4.2), (5.1)-(5.3)
+  rear_diff_efficiency: 1.0
   gear_ratios: [4.70, 2.99, 2.15, 1.77, 1.52, 1.28, 1.00, 0.85]  # assumed 8-speed automatic
 
 tires:
@@ -98,6 +101,7 @@ actuator:
   ball_orbit_radius_m: 0.05          # r_b, assumed
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
+  clutch_spring_progression_per_m: 0.0  # k_c2 of F_N = k_c e (1 + k_c2 e), e = x_b - x_ct; 0: (2.11)
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
   load_stiffness_nm_per_rad: 0.0398   # K at operating_cam_rad (tcestd calibrate-actuator on actuator-bench seeds 11, 12; docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed

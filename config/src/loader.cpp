@@ -636,6 +636,10 @@ void check_overlaps(const Ctx& ctx, Config& c) {
   }
 }
 
+template <typename E, std::size_t N>
+bool choice(MapView& m, const std::string& key,
+            const std::array<std::pair<const char*, E>, N>& words, E& out);
+
 void parse_vehicle(MapView& v, Config& c) {
   est::PipelineParams& p = c.pipeline;
   string(v, "name", c.vehicle_name);
@@ -654,6 +658,12 @@ void parse_vehicle(MapView& v, Config& c) {
   number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, non_negative(100.0));
   number(v, "rolling_a", p.speed.rolling_a, non_negative(1.0));
   number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, non_negative(1.0));
+  constexpr Range kEfficiency = closed(0.5, 1.0);
+  number(v, "front_diff_efficiency", p.driveline.front_diff_efficiency, kEfficiency);
+  number(v, "rear_diff_efficiency", p.driveline.rear_diff_efficiency, kEfficiency);
+  choice(v, "rolling_resistance",
+         std::array<std::pair<const char*, bool>, 2>{{{"body", false}, {"wheels", true}}},
+         p.driveline.rolling_at_wheels);
   double g = p.speed.gravity_mps2;
   number(v, "gravity_mps2", g, positive(100.0));
   p.speed.gravity_mps2 = p.tire.gravity_mps2 = g;
@@ -741,6 +751,9 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
     p.ramp_angle_rad = deg * std::numbers::pi / 180.0;
   }
   number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, positive(1e10));
+  // Up to +100 % stiffer per mm of compression: beyond, a spring is a stop.
+  number(a, "clutch_spring_progression_per_m", p.clutch_spring_progression_per_m,
+         non_negative(1e3));
   number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, kTravelM);
   number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, non_negative(1e6));
   const YAML::Node poly = a.take("cam_poly_m");
@@ -1107,6 +1120,21 @@ void share_parameters(Config& c) {
   m.rolling_a = p.speed.rolling_a;
   m.rolling_b_s2_per_m2 = p.speed.rolling_b_s2_per_m2;
   m.gravity_mps2 = p.speed.gravity_mps2;
+  m.front_diff_efficiency = p.ctm1.front_diff_efficiency = p.driveline.front_diff_efficiency;
+  m.rear_diff_efficiency = p.driveline.rear_diff_efficiency;
+  if (p.driveline.rolling_at_wheels) {
+    // (4.7) per axle at the static loads, as moments at the wheels; none on the body.
+    const double l = p.tire.cg_to_front_axle_m + p.tire.cg_to_rear_axle_m;
+    const double weight = p.speed.mass_kg * p.speed.gravity_mps2;
+    const double fz_f = weight * p.tire.cg_to_rear_axle_m / l, fz_r = weight - fz_f;
+    m.front_rolling_a_n = p.ctm1.front_rolling_a_n = p.speed.rolling_a * fz_f;
+    m.front_rolling_b_n_s2_per_m2 = p.ctm1.front_rolling_b_n_s2_per_m2 =
+        p.speed.rolling_b_s2_per_m2 * fz_f;
+    m.rear_rolling_a_n = p.speed.rolling_a * fz_r;
+    m.rear_rolling_b_n_s2_per_m2 = p.speed.rolling_b_s2_per_m2 * fz_r;
+    m.rolling_a = m.rolling_b_s2_per_m2 = 0.0;
+    p.speed.rolling_a = p.speed.rolling_b_s2_per_m2 = 0.0;
+  }
   m.slip_speed_factor = p.slip_comp.slip_speed_factor;
   p.slip_comp.front_diff_ratio = p.clutch.front_diff_ratio;
   p.ekf.sample_time_s = static_cast<double>(c.tick.period_ns) * 1e-9;

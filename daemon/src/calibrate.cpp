@@ -561,8 +561,18 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
 void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                     const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out) {
   const std::vector<Row> rows = smoothed(raw, opt.smoothing_half_ticks);
-  const double ifd = c.pipeline.clutch.front_diff_ratio, ird = c.pipeline.clutch.rear_diff_ratio;
+  // The wheels get eta i_d T of a shaft torque T, and carry the rolling moments when (4.7)
+  // acts at the wheels (docs/torque.md "Losses at the wheels"); both 1 and 0 in the text.
+  const est::ekf_ui::ModelParams& mp = c.pipeline.ekf.model;
+  const double ifd = c.pipeline.clutch.front_diff_ratio * mp.front_diff_efficiency;
+  const double ird = c.pipeline.clutch.rear_diff_ratio * mp.rear_diff_efficiency;
   const double rf = out.rolling_radius_front_m, rr = out.rolling_radius_rear_m;
+  auto roll_f = [&](const Row& r) {
+    return (mp.front_rolling_a_n + mp.front_rolling_b_n_s2_per_m2 * r.v_est * r.v_est) * rf;
+  };
+  auto roll_r = [&](const Row& r) {
+    return (mp.rear_rolling_a_n + mp.rear_rolling_b_n_s2_per_m2 * r.v_est * r.v_est) * rr;
+  };
   std::vector<std::size_t> use;
   double a_lo = 1e9, a_hi = -1e9;
   for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -637,7 +647,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     for (std::size_t k : use) {
       const Row& r = rows[k];
       const double wd = r.wd_f;
-      const double y = ifd * r.t_ref;
+      const double y = ifd * r.t_ref - roll_f(r);
       const double x = rf - r.v_est / r.w_f;
       Eigen::Matrix<double, 5, 1> v;
       v << x, wd, -r.a * r.a, -r.a, -1.0;
@@ -708,7 +718,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     for (std::size_t k : use) {
       const Row& r = rows[k];
       const double wd = r.wd_r;
-      const double y = ird * r.t_ref;
+      const double y = ird * r.t_ref + roll_r(r);
       const double x = rr - r.v_est / r.w_r;
       Eigen::Matrix<double, 6, 1> v;
       v << ird * r.t_to, -x, -wd, r.a * r.a, r.a, 1.0;
@@ -717,7 +727,8 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
       u << ird * r.t_to, -x, r.a * r.a, r.a, 1.0;
       fixed_j.add(u, y + rear.j_cfg * wd);
       small.add(Eigen::Vector3d(ird * r.t_to, -x, 1.0), y + rear.j_cfg * wd);
-      held.add(Eigen::Vector2d(x, -1.0), ird * (s0 * r.t_to - r.t_ref) - rear.j_cfg * wd);
+      held.add(Eigen::Vector2d(x, -1.0),
+               ird * (s0 * r.t_to - r.t_ref) - rear.j_cfg * wd - roll_r(r));
     }
     const auto sj = free_j.solve();
     out.fits.push_back({"vehicle.rear_inertia_kgm2", 0, false,

@@ -29,24 +29,29 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   const double res = 0.5 * m.drag_product_kg_per_m * v * v +
                      (m.rolling_a + m.rolling_b_s2_per_m2 * v * v) * mass * m.gravity_mps2;
   const double dres_dv = m.drag_product_kg_per_m * v + 2.0 * m.rolling_b_s2_per_m2 * mass * m.gravity_mps2 * v;
+  // Rolling moments at the wheels when (4.7) acts there instead (docs/torque.md), and the
+  // differentials' efficiencies: eta i_d T reaches the wheels.
+  const double m_f = (m.front_rolling_a_n + m.front_rolling_b_n_s2_per_m2 * v * v) * rf;
+  const double m_r = (m.rear_rolling_a_n + m.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
+  const double ef = m.front_diff_efficiency * ifd, er = m.rear_diff_efficiency * ird;
 
   // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
   // the radii as (A.7) does (seed-notes 8). Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
   Vec3 xdot;
-  xdot[kWf] = (t_f_nm * ifd - f_fc * rf) / jf;
-  xdot[kWr] = ((k.t_to_nm - t_f_nm) * ird - f_r * rr) / jr;  // (5.1), (5.3)
+  xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;
+  xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
   xdot[kVc] = (f_fc + f_r - res) / mass;                      // (5.6)-(5.7), grade in W
 
   // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
   Mat3 j = Mat3::Zero();
   j(kWf, kWf) = -cf * v / (jf * wf_s * wf_s);
-  j(kWf, kVc) = cf / (jf * wf_s);
+  j(kWf, kVc) = cf / (jf * wf_s) - 2.0 * m.front_rolling_b_n_s2_per_m2 * v * rf / jf;
   j(kWr, kWr) = -cr * v / (jr * wr * wr);
-  j(kWr, kVc) = cr / (jr * wr);
+  j(kWr, kVc) = cr / (jr * wr) - 2.0 * m.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
   j(kVc, kWf) = cf * v / (mass * rf * wf_s * wf_s);
   j(kVc, kWr) = cr * v / (mass * rr * wr * wr);
   j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - dres_dv / mass;
-  const Vec3 b_c(ifd / jf, -ird / jr, 0.0);  // (A.8) divided by T_s
+  const Vec3 b_c(ef / jf, -er / jr, 0.0);  // (A.8) divided by T_s
 
   // Discretisation. (A.2)-(A.3) is forward Euler, x+ = x + T_s f_c, A = I + T_s J. The wheel
   // slip modes have time constants J w / (C r) of a fraction of a millisecond, so at

@@ -320,12 +320,15 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
 void Pipeline::friction_stage(Outputs& out) {
   const ClutchFrictionParams& fp = p_.friction;
   if (!fp.enabled) return;
-  // F_N = k_c (x_b - x_ct), eq. (2.11); zero while the ball is short of the touchpoint.
+  // F_N = k_c e (1 + k_c2 e), e = x_b - x_ct: (2.11) with a progressive spring's k_c2 (0 in
+  // the text); zero while the ball is short of the touchpoint.
   const bool tp_valid = (out.valid_bits & valid::kTouchpoint) != 0;
   const double kc = p_.touchpoint.actuator.clutch_stiffness_n_per_m;
+  const double kc2 = p_.touchpoint.actuator.clutch_spring_progression_per_m;
   double f_n = kNan;
   if (tp_valid && ball_valid_) {
-    f_n = std::max(0.0, kc * (ball_m_ - out.x_ct_m));
+    const double e = std::max(0.0, ball_m_ - out.x_ct_m);
+    f_n = kc * e * (1.0 + kc2 * e);
     out.f_n_n = f_n;
     out.valid_bits |= valid::kNormalForce;
   }

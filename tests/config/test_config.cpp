@@ -923,6 +923,36 @@ TEST_CASE("a calibration over its base takes its values and keeps the rest") {
 }
 
 
+TEST_CASE("rolling resistance at the wheels and the differentials' efficiencies") {
+  const auto body = load_config(kExample);
+  REQUIRE(body.ok());
+  const auto& pb = body.config.pipeline;
+  CHECK(!pb.driveline.rolling_at_wheels);
+  CHECK(pb.speed.rolling_a == 0.0136);
+  CHECK(pb.ekf.model.front_rolling_a_n == 0.0);
+  std::string text = replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: wheels");
+  text = replace_in(text, "front_diff_efficiency: 1.0", "front_diff_efficiency: 0.97");
+  const auto res = load_config_text(text, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.ok());
+  const auto& p = res.config.pipeline;
+  // (4.7) per axle at the static loads (L_f 1.60, L_r 1.95 m), none on the body.
+  const double fz_f = 2949.0 * 9.80665 * 1.95 / 3.55, fz_r = 2949.0 * 9.80665 - fz_f;
+  CHECK(p.speed.rolling_a == 0.0);
+  CHECK(p.ekf.model.rolling_a == 0.0);
+  CHECK(p.ekf.model.front_rolling_a_n == Approx(0.0136 * fz_f));
+  CHECK(p.ctm1.front_rolling_a_n == Approx(0.0136 * fz_f));
+  CHECK(p.ekf.model.rear_rolling_a_n == Approx(0.0136 * fz_r));
+  CHECK(p.ekf.model.rear_rolling_b_n_s2_per_m2 == Approx(5.18e-7 * fz_r));
+  CHECK(p.ctm1.front_diff_efficiency == 0.97);
+  CHECK(p.ekf.model.front_diff_efficiency == 0.97);
+  CHECK(p.ekf.model.rear_diff_efficiency == 1.0);
+  one_error(replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: axle"),
+            "expected one of body | wheels for 'vehicle.rolling_resistance', got 'axle'");
+  one_error(replace_in(example_text(), "rear_diff_efficiency: 1.0", "rear_diff_efficiency: 1.2"),
+            "rear_diff_efficiency");
+}
+
 TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its own") {
   auto load_text = [](const std::string& text) {
     const auto res = load_config_text(text, kExample);

@@ -87,6 +87,68 @@ TEST_CASE("torque (4.2), (4.25)-(4.26) on a hand-computed case", "[torque]") {
   REQUIRE(t.step({10'000'000, 25.0, 0.4, 9.95, 0.0, true, ClutchState::kOpen}).t_f_nm == 0.0);
 }
 
+TEST_CASE("CTM torque with the differential's efficiency and the rolling moment", "[torque]") {
+  // A free-rolling front axle carries a braking slip force equal to its rolling resistance:
+  // with (4.7) at the wheels the two cancel and T_f is 0, where the text's (4.2) reads the
+  // slip force alone as a (negative) shaft torque.
+  Ctm1Params p;
+  p.front_rolling_a_n = 150.0;
+  p.front_rolling_b_n_s2_per_m2 = 0.02;
+  const double v = 10.0, f_roll = 150.0 + 0.02 * v * v;  // 152 N
+  // F_f = C_f lambda = -f_roll: lambda = -f_roll / C_f, v_fc = v / (1 - lambda)
+  const double lambda = -f_roll / p.stiffness_front_n;
+  const double w_f = v / (1.0 - lambda) / 0.4;
+  Ctm1Torque rolling(p);
+  REQUIRE(rolling.step({0, w_f, 0.4, v, 0.0, true, ClutchState::kOvertaken}).t_f_nm ==
+          Approx(0.0).margin(1e-9));
+  Ctm1Torque text(Ctm1Params{});
+  REQUIRE(text.step({0, w_f, 0.4, v, 0.0, true, ClutchState::kOvertaken}).t_f_nm ==
+          Approx(-f_roll * 0.4 / 3.09).epsilon(1e-6));
+  // eta_fd: the shaft gives i_fd T_f, the wheels get eta_fd i_fd T_f, so the same wheel
+  // torque needs 1/eta_fd more shaft torque.
+  Ctm1Params e;
+  e.front_diff_efficiency = 0.95;
+  Ctm1Torque lossy(e), lossless(Ctm1Params{});
+  const auto a = lossy.step({0, 25.0, 0.4, 9.95, 0.05, true, ClutchState::kSlip});
+  const auto b = lossless.step({0, 25.0, 0.4, 9.95, 0.05, true, ClutchState::kSlip});
+  REQUIRE(a.t_f_nm == Approx(b.t_f_nm / 0.95));
+}
+
+TEST_CASE("EKF-UI model with the differentials' efficiencies and the rolling moments",
+          "[torque][ekf]") {
+  using namespace ekf_ui;
+  ModelParams m;
+  m.drag_product_kg_per_m = 0.0;
+  m.rolling_a = m.rolling_b_s2_per_m2 = 0.0;  // (4.7) at the wheels: none on the body
+  m.front_diff_efficiency = 0.96;
+  m.rear_diff_efficiency = 0.94;
+  m.front_rolling_a_n = 160.0;
+  m.rear_rolling_a_n = 180.0;
+  m.front_rolling_b_n_s2_per_m2 = 0.01;
+  m.rear_rolling_b_n_s2_per_m2 = 0.012;
+  const Vec3 x(25.0, 25.5, 9.9);
+  const KnownInputs k{700.0, 0.0, 0.4, 0.4};
+  const double v2 = 9.9 * 9.9;
+  const double ff = 2.5e5 * (1.0 - 9.9 / 10.0), fr = 2.5e5 * (1.0 - 9.9 / 10.2);
+  const double wf_dot = (300.0 * 3.09 * 0.96 - ff * 0.4 - (160.0 + 0.01 * v2) * 0.4) / 1.6;
+  const double wr_dot = (400.0 * 3.09 * 0.94 - fr * 0.4 - (180.0 + 0.012 * v2) * 0.4) / 1.6;
+  const double v_dot = (ff + fr) / 2949.0;
+  const double dt = 1e-7;
+  const Discrete d = discretise(m, x, 300.0, k, dt, 0.5);
+  REQUIRE((d.f[kWf] - x[kWf]) / dt == Approx(wf_dot).epsilon(1e-3));
+  REQUIRE((d.f[kWr] - x[kWr]) / dt == Approx(wr_dot).epsilon(1e-3));
+  REQUIRE((d.f[kVc] - x[kVc]) / dt == Approx(v_dot).epsilon(1e-3));
+  REQUIRE(d.g[kWf] / dt == Approx(0.96 * 3.09 / 1.6).epsilon(1e-3));
+  REQUIRE(d.g[kWr] / dt == Approx(-0.94 * 3.09 / 1.6).epsilon(1e-3));
+  // The Jacobian still matches finite differences (the moments depend on v).
+  auto rate = [&](const Vec3& xx) { return ((discretise(m, xx, 300.0, k, dt, 0.5).f - xx) / dt).eval(); };
+  const Mat3 jac = (d.a - Mat3::Identity()) / dt;
+  Vec3 h = Vec3::Zero();
+  h[kVc] = 1e-4;
+  const Vec3 col = (rate(x + h) - rate(x - h)) / 2e-4;
+  for (int i = 0; i < kNx; ++i) REQUIRE(jac(i, kVc) == Approx(col[i]).margin(1e-3).epsilon(1e-3));
+}
+
 TEST_CASE("the derivative of w_f enters through J_f", "[torque]") {
   Ctm1Params p;
   p.accel_filter_tau_s = 0.0;  // raw difference

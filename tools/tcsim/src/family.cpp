@@ -33,6 +33,8 @@ enum Purpose : std::uint64_t {
   kDesign,
   kCamSensor,
   kSensorStructure,
+  kDesignSpring,  // the design spring's progression: a stream of its own, so the other design
+                  // values keep their draws
 };
 Rng vstream(std::uint64_t n, Purpose p) {
   return stream(n ^ 0x7C5A3E2D91B04F63ull, p);
@@ -758,6 +760,10 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   set(v, "drag_product_kg_per_m", num(tol(r, tb.drag_product_kg_per_m, 0.05)), "vehicle");
   set(v, "rolling_a", num(tol(r, tb.rolling_f0, 0.10)), "vehicle");
   set(v, "rolling_b_s2_per_m2", num(tol(r, tb.rolling_f2_s2_per_m2, 0.10)), "vehicle");
+  // A tire's rolling resistance is a moment at its wheel (the plant's M_y): physics the maker
+  // states, not a value with a tolerance. The differentials are lossless in the plant, so
+  // their efficiencies stay the example's 1.
+  set(v, "rolling_resistance", "wheels", "vehicle");
   YAML::Node gears(YAML::NodeType::Sequence);
   gears.SetStyle(YAML::EmitterStyle::Flow);
   for (int k = 1; k <= p.powertrain.gear_count; ++k)
@@ -789,6 +795,9 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
       "tires");
   set(t, "longitudinal_stiffness_rear_n", num(tol(r, tb.slip_stiffness_per_load * fz_r, 0.15)),
       "tires");
+  // The maker gives one stiffness per axle: the speed (4.11) takes it (no pair of its own).
+  t.remove("speed_stiffness_front_n");
+  t.remove("speed_stiffness_rear_n");
 
   // Actuator: the motor's datasheet (within its tolerance of the unit), the cam drawing, the
   // nominal spring rate, the pack's coordinate; no wear, no drift.
@@ -830,6 +839,10 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   set(ac, "operating_cam_rad", num(th_c0), "actuator");
   const double k_c = tol(r, a.clutch_stiffness_n_per_m, 0.10);
   set(ac, "clutch_stiffness_n_per_m", num(k_c), "actuator");
+  // The spring drawing's progression k_c2 of F_N = k_c e (1 + k_c2 e), +-10 % like its rate.
+  Rng rsp = vstream(n, kDesignSpring);
+  set(ac, "clutch_spring_progression_per_m", num(tol(rsp, a.spring_progression_per_m, 0.10)),
+      "actuator");
   set(ac, "nominal_touchpoint_m", num(x_c0), "actuator");
   // (2.15) with r_b tan(beta) / i_s = k_br k_cam, so it equals the load stiffness by virtual
   // work, K = k_c (k_br g')^2 / (i_r^2 eta), at the operating angle.

@@ -35,6 +35,14 @@ struct DrivelineParams {
   /// (1) the engine torque the ECM reports times this is the torque T_to is built from; an
   /// ECM's torque model is a calibration, not a measurement (`tcestd calibrate` fits it).
   double engine_torque_scale = 1.0;
+  /// (1) differential efficiencies while driving: the wheels get eta i_d T of the shaft
+  /// torque T. 1 is the text's (4.2), (5.1)-(5.3); docs/torque.md "Losses at the wheels".
+  double front_diff_efficiency = 1.0;
+  double rear_diff_efficiency = 1.0;
+  /// Rolling resistance (4.7) as a moment at each wheel, (a_r + b_r v^2) F_z r per wheel with
+  /// the static axle loads, in place of the text's force on the body in (4.9) and (5.6): a
+  /// free-rolling wheel then carries no slip force and a driven one carries the moment too.
+  bool rolling_at_wheels = false;
 };
 
 /// Which clutch torque model publishes T_f (estimators.torque.model).

@@ -50,7 +50,15 @@ struct ModelParams {
   double mass_kg = 2949.0;              ///< (kg) m, Table 4.1
   double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a, Table 4.1
   double rolling_a = 0.0136;            ///< (1) a_r of (4.7)
-  double rolling_b_s2_per_m2 = 5.18e-7;  ///< (s^2/m^2) b_r of (4.7)
+  double rolling_b_s2_per_m2 = 5.18e-7;  ///< (s^2/m^2) b_r of (4.7), on the body (5.6)
+  double front_diff_efficiency = 1.0;   ///< (1) eta_fd: the front wheels get eta_fd i_fd T_f
+  double rear_diff_efficiency = 1.0;    ///< (1) eta_rd
+  /// (N, N s^2/m^2) rolling resistance (a_r + b_r v^2) F_z per axle as a moment at its wheels
+  /// (times the radius); 0 when (4.7) acts on the body, the text's (5.6).
+  double front_rolling_a_n = 0.0;
+  double front_rolling_b_n_s2_per_m2 = 0.0;
+  double rear_rolling_a_n = 0.0;
+  double rear_rolling_b_n_s2_per_m2 = 0.0;
   double gravity_mps2 = 9.80665;        ///< (m/s^2) g
   /// (1) the factor 1/2 of (5.10): Delta v_f = k r_fef Delta_rpm / i_fd (seed-notes 7).
   double slip_speed_factor = 0.5;
