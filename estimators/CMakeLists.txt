@@ -5,6 +5,7 @@ add_library(tcestd_estimators
   src/clutch_state.cpp
   src/ctm1.cpp
   src/compensation.cpp
+  src/converter.cpp
   src/ekf_ui.cpp
   src/pipeline.cpp
   src/actuator_model.cpp

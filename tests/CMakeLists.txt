@@ -45,6 +45,7 @@ tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tces
 
 # Estimators (Ch. 4-5): the torque models and the EKF with unknown input.
 tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_converter SOURCES estimators/test_converter.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
@@ -124,6 +125,9 @@ if(TCESTD_BUILD_BENCH AND NOT TCESTD_SANITIZE)
 endif()
 # shift_in_progress: status bit 13 on the shift's ticks, the mu table learns nothing there.
 add_test(NAME shift_gate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/shift_gate.sh
+         $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+# vehicle.converter: T_to from the converter characteristic where the bus has no torque ratio.
+add_test(NAME converter_torque COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/converter_torque.sh
          $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 # tools/family-report's smoke run: one drawn vehicle through the calibration workflow.
 add_test(NAME family_report_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/family_quick.sh

@@ -26,6 +26,11 @@ inputs:
   engine_torque: {message: ENGINE, signal: ENG_TORQUE}
   torque_ratio: {message: ENGINE, signal: TORQUE_RATIO}
   gear: {message: ENGINE, signal: GEAR}
+  # A bus without a torque ratio: torque_ratio absent, these three and vehicle.converter
+  # (docs/configuration.md, "The converter characteristic").
+  # engine_speed: {message: TRANS_SPEEDS, signal: ENG_SPEED}
+  # turbine_speed: {message: TRANS_SPEEDS, signal: TURBINE_SPEED}
+  # converter_locked: {message: TRANS_SPEEDS, signal: TCC_LOCKED}
   motor_voltage: {message: TC_ACTUATOR, signal: MOTOR_VOLTAGE}
   cam_position: {message: TC_ACTUATOR, signal: CAM_POSITION}
   motor_brake: {message: TC_ACTUATOR, signal: MOTOR_BRAKE}

@@ -338,6 +338,8 @@ config::Dimension role_dimension(Role r) {
     case Role::kWheelSpeedRl:
     case Role::kWheelSpeedRr:
     case Role::kYawRate:
+    case Role::kEngineSpeed:
+    case Role::kTurbineSpeed:
       return Dimension::kAngularVelocity;
     case Role::kAccelX:
       return Dimension::kAcceleration;
@@ -636,6 +638,73 @@ void check_overlaps(const Ctx& ctx, Config& c) {
   }
 }
 
+// vehicle.converter (docs/configuration.md): the converter's TR against SR as its maker
+// draws it, 2 to 16 points, SR strictly increasing in [0, 1], TR in [1, 10]; each refusal at
+// the key or at the point it concerns.
+void parse_converter(MapView& v, est::ConverterParams& out) {
+  const YAML::Node node = v.take("converter");
+  if (!node) return;
+  MapView c(v.ctx(), node, "vehicle.converter");
+  const YAML::Node sr = c.take("speed_ratio");
+  const YAML::Node tr = c.take("torque_ratio");
+  c.finish();
+  const std::string n_max = std::to_string(est::kMaxConverterPoints);
+  const auto list = [&](const YAML::Node& n, const char* key) {
+    if (!n) {
+      c.ctx().error(c.mark(), std::string("missing required key 'vehicle.converter.") + key + "'");
+      return false;
+    }
+    if (!n.IsSequence() || n.size() < 2 || n.size() > est::kMaxConverterPoints) {
+      c.ctx().error(n.Mark(), "expected a list of 2 to " + n_max + " numbers for "
+                              "'vehicle.converter." + key + "'");
+      return false;
+    }
+    return true;
+  };
+  const bool sr_ok = list(sr, "speed_ratio");
+  const bool tr_ok = list(tr, "torque_ratio");
+  if (!sr_ok || !tr_ok) return;
+  if (sr.size() != tr.size()) {
+    c.ctx().error(tr.Mark(), "expected as many torque ratios as speed ratios (" +
+                                 std::to_string(sr.size()) + ") in 'vehicle.converter', got " +
+                                 std::to_string(tr.size()));
+    return;
+  }
+  est::ConverterParams p = out;
+  bool ok = true;
+  const auto value = [&](const YAML::Node& n, double& x) {
+    try {
+      x = n.as<double>();
+      return n.IsScalar() && std::isfinite(x);
+    } catch (const YAML::Exception&) {
+      return false;
+    }
+  };
+  for (std::size_t i = 0; i < sr.size(); ++i) {
+    double x = 0.0, y = 0.0;
+    if (!value(sr[i], x) || x < 0.0 || x > 1.0) {
+      c.ctx().error(sr[i].Mark(), "expected a speed ratio (turbine / engine speed) in [0, 1] "
+                                  "for 'vehicle.converter.speed_ratio'");
+      ok = false;
+    } else if (i > 0 && !(x > p.speed_ratio[i - 1])) {
+      c.ctx().error(sr[i].Mark(), "expected 'vehicle.converter.speed_ratio' strictly "
+                                  "increasing: " + format_bound(x) + " follows " +
+                                  format_bound(p.speed_ratio[i - 1]));
+      ok = false;
+    }
+    if (!value(tr[i], y) || y < 1.0 || y > 10.0) {
+      c.ctx().error(tr[i].Mark(), "expected a torque ratio (turbine / pump torque) in [1, 10] "
+                                  "for 'vehicle.converter.torque_ratio'");
+      ok = false;
+    }
+    p.speed_ratio[i] = x;
+    p.torque_ratio[i] = y;
+  }
+  if (!ok) return;
+  p.points = static_cast<std::uint8_t>(sr.size());
+  out = p;
+}
+
 void parse_vehicle(MapView& v, Config& c) {
   est::PipelineParams& p = c.pipeline;
   string(v, "name", c.vehicle_name);
@@ -683,6 +752,7 @@ void parse_vehicle(MapView& v, Config& c) {
       p.driveline.gear_count = n;
     }
   }
+  parse_converter(v, p.driveline.converter);
   v.finish();
 }
 

@@ -76,26 +76,43 @@ bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
   return true;
 }
 
-double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) const {
+double Pipeline::transmission_output_torque(const Snapshot& s, double w_r, bool rear_wheels,
+                                            bool& valid, bool& from_converter) const {
   valid = false;
+  from_converter = false;
   const Sample& te = s[Role::kEngineTorque];
   if (!te.valid) return kNan;
-  // Prefer a reported torque ratio; otherwise the engaged gear through the configured table.
+  const DrivelineParams& d = p_.driveline;
+  // Prefer a reported torque ratio; otherwise the engaged gear through the configured table,
+  // times the converter's TR(SR) where the characteristic is configured and SR is known.
   const Sample& ratio = s[Role::kTorqueRatio];
   if (ratio.valid) {
     valid = true;
-    return p_.driveline.engine_torque_scale * te.value * ratio.value;
+    return d.engine_torque_scale * te.value * ratio.value;
   }
   const Sample& gear = s[Role::kGear];
-  if (gear.valid) {
-    const long g = std::lround(gear.value);
-    if (g >= 1 && g <= p_.driveline.gear_count) {
-      valid = true;
-      return p_.driveline.engine_torque_scale * te.value *
-             p_.driveline.gear_ratios[static_cast<std::size_t>(g)];
+  if (!gear.valid) return kNan;
+  const long g = std::lround(gear.value);
+  if (g < 1 || g > d.gear_count) return kNan;
+  const double gear_ratio = d.gear_ratios[static_cast<std::size_t>(g)];
+  valid = true;
+  double tr = 1.0;
+  if (d.converter.points > 0) {
+    const Sample& locked = s[Role::kConverterLocked];
+    const Sample& engine = s[Role::kEngineSpeed];
+    const Sample& turbine = s[Role::kTurbineSpeed];
+    // The turbine speed from the bus, else from the transmission output: the rear propeller
+    // shaft (w_r i_rd) times the gear's ratio.
+    const bool turbine_known = turbine.valid || rear_wheels;
+    const double w_t = turbine.valid ? turbine.value : w_r * p_.clutch.rear_diff_ratio * gear_ratio;
+    if (locked.valid && locked.value > 0.5) {
+      from_converter = true;
+    } else if (engine.valid && turbine_known) {
+      tr = converter_torque_ratio(d.converter, engine.value, w_t, false);
+      from_converter = true;
     }
   }
-  return kNan;
+  return d.engine_torque_scale * te.value * tr * gear_ratio;
 }
 
 // One axle's tire pressure for (4.16): the mean of its two wheels' sensors when both are
@@ -196,7 +213,11 @@ Outputs Pipeline::step(const Snapshot& s) {
   const bool engaged =
       clutch.state == ClutchState::kOvertaken || clutch.state == ClutchState::kSlip;
   bool t_to_valid = false;
-  const double t_to = transmission_output_torque(s, t_to_valid);
+  bool tr_from_converter = false;
+  const bool rear_wheels = s[Role::kWheelSpeedRl].valid && s[Role::kWheelSpeedRr].valid;
+  const double t_to =
+      transmission_output_torque(s, w_r, rear_wheels, t_to_valid, tr_from_converter);
+  if (tr_from_converter) out.status_bits |= status::kConverterFromCharacteristic;
   bool t_f_valid = false;
   double t_f = kNan;
   double t_f_sd = kNan;

@@ -1090,3 +1090,85 @@ TEST_CASE("per-wheel TPMS roles load as pressures in kPa") {
   bad.replace(bad.find("unit: kPa"), 9, "unit: m/s");
   CHECK(!load_config_text(mutate("  brake_switch:\n", bad + "  brake_switch:\n"), kExample).ok());
 }
+
+namespace {
+// The example with a vehicle.converter block after its gear ratios.
+std::string with_converter(const std::string& block) {
+  const std::string gears = "  gear_ratios: [4.70, 2.99, 2.15, 1.77, 1.52, 1.28, 1.00, 0.85]";
+  return mutate(gears, gears + "\n  converter:\n" + block);
+}
+}  // namespace
+
+TEST_CASE("the converter characteristic and its input roles load", "[config]") {
+  const std::string t = replace_in(
+      with_converter("    speed_ratio: [0, 0.5, 0.85, 1]\n    torque_ratio: [2.1, 1.5, 1, 1]\n"),
+      "  brake_switch:\n",
+      "  engine_speed: {message: TRANS_SPEEDS, signal: ENG_SPEED}\n"
+      "  turbine_speed: {message: TRANS_SPEEDS, signal: TURBINE_SPEED}\n"
+      "  converter_locked: {message: TRANS_SPEEDS, signal: TCC_LOCKED}\n"
+      "  brake_switch:\n");
+  const auto res = load_config_text(t, kExample);
+  for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
+  REQUIRE(res.ok());
+  const auto& cv = res.config.pipeline.driveline.converter;
+  REQUIRE(cv.points == 4);
+  REQUIRE(cv.speed_ratio[2] == 0.85);
+  REQUIRE(cv.torque_ratio[0] == 2.1);
+  const auto& es = res.config.role(Role::kEngineSpeed);
+  REQUIRE(es.configured);
+  REQUIRE(es.source.id == 0x1A4);
+  REQUIRE(es.source.si_scale == Approx(2.0 * 3.14159265358979 / 60.0));  // rpm -> rad/s
+  REQUIRE(res.config.role(Role::kTurbineSpeed).source.layout.start_bit == 16);
+  REQUIRE(res.config.role(Role::kConverterLocked).source.layout.length == 1);
+  // An engine speed in volts is not an angular velocity.
+  one_error(replace_in(example_text(), "  brake_switch:\n",
+                       "  engine_speed: {id: 0x1A8, start_bit: 0, length: 16, byte_order: intel, "
+                       "signed: false, factor: 1, offset: 0, unit: V, period_ms: 20}\n  brake_switch:\n"),
+            "unit 'V' of input 'engine_speed' is not angular velocity");
+}
+
+TEST_CASE("a bad converter characteristic is refused where it is", "[config]") {
+  const auto refused = [](const std::string& sr, const std::string& tr, const std::string& what,
+                          const std::string& at) {
+    const std::string t = with_converter("    speed_ratio: " + sr + "\n    torque_ratio: " + tr +
+                                         "\n");
+    const auto e = one_error(t, what);
+    REQUIRE(e.line == line_of(t, at));
+    return e;
+  };
+  // Not increasing: at the point that breaks the order.
+  auto e = refused("[0, 0.5, 0.4, 1]", "[2, 1.5, 1.2, 1]",
+                   "'vehicle.converter.speed_ratio' strictly increasing: 0.4 follows 0.5",
+                   "speed_ratio: [");
+  REQUIRE(e.column == 27);
+  refused("[0, 0.5, 0.5, 1]", "[2, 1.5, 1.2, 1]", "strictly increasing", "speed_ratio: [");
+  // Out of range: SR outside [0, 1], TR below 1 or above 10.
+  e = refused("[0, 0.5, 1.2]", "[2, 1.5, 1]",
+              "expected a speed ratio (turbine / engine speed) in [0, 1]", "speed_ratio: [");
+  REQUIRE(e.column == 27);
+  refused("[-0.1, 0.5, 1]", "[2, 1.5, 1]", "speed ratio (turbine / engine speed) in [0, 1]",
+          "speed_ratio: [");
+  e = refused("[0, 0.5, 1]", "[2, 0.9, 1]",
+              "expected a torque ratio (turbine / pump torque) in [1, 10]", "torque_ratio: [");
+  REQUIRE(e.column == 23);
+  refused("[0, 0.5, 1]", "[20, 1.5, 1]", "torque ratio (turbine / pump torque) in [1, 10]",
+          "torque_ratio: [");
+  refused("[0, 0.5, 1]", "[2, .nan, 1]", "torque ratio (turbine / pump torque) in [1, 10]",
+          "torque_ratio: [");
+  refused("[0, 0.5, 1]", "[2, fast, 1]", "torque ratio (turbine / pump torque) in [1, 10]",
+          "torque_ratio: [");
+  // Lengths differ; fewer than 2 points; more than 16.
+  refused("[0, 0.5, 1]", "[2, 1]",
+          "expected as many torque ratios as speed ratios (3) in 'vehicle.converter', got 2",
+          "torque_ratio: [");
+  refused("[0]", "[2, 1]", "expected a list of 2 to 16 numbers for 'vehicle.converter.speed_ratio'",
+          "speed_ratio: [");
+  std::string many = "[0";
+  for (int k = 1; k <= 16; ++k) many += ", " + std::to_string(k / 16.0);
+  refused(many + "]", "[2, 1]", "expected a list of 2 to 16 numbers", "speed_ratio: [");
+  // Both keys are required, no other is known.
+  refused("[0, 1]\n    torque_ratios: [2, 1]", "[2, 1]",
+          "unknown key 'torque_ratios' in 'vehicle.converter'", "torque_ratios");
+  const std::string t = with_converter("    speed_ratio: [0, 1]\n");
+  one_error(t, "missing required key 'vehicle.converter.torque_ratio'");
+}

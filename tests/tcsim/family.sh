@@ -47,8 +47,8 @@ ours = {m["name"]: (m["id"], bool(m["extended"]), len(m["signals"])) for m in d[
 if theirs != ours:
     print("canmatrix", theirs, "\ntcestd", ours)
     sys.exit(1)
-if len(ours) != 7:
-    print("expected 7 messages, got", sorted(ours))
+if len(ours) != 8:  # the seven of the configuration's roles and references, TRANS_SPEEDS
+    print("expected 8 messages, got", sorted(ours))
     sys.exit(1)
 PY
   grep -Eq '^BO_ (2[1-9][0-9]{8}) ' "$dbc" && ext=$((ext + 1))

@@ -298,6 +298,9 @@ TEST_CASE("vehicles 1-200 lie inside the documented ranges, differ, and vary in 
         if (sg.role == "accel_x") need_lo = -15.0, need_hi = 15.0;
         if (sg.role.rfind("tire_pressure", 0) == 0) need_hi = 400.0;
         if (sg.role == "gear") need_hi = pt.gear_count;
+        if (sg.role == "engine_speed" || sg.role == "turbine_speed")
+          need_hi = pt.rev_limit_rpm * 2.0 * std::numbers::pi / 60.0;
+        if (sg.role == "converter_locked") need_hi = 1.0;
         if (sg.role == "ref:speed") need_hi = 70.0;
         if (sg.role == "ref:torque") {
           need_hi = 0.6 * peak * pt.gear_ratios[1] * pt.tc_ratio[0];
@@ -354,7 +357,13 @@ TEST_CASE(
     CHECK(within(c.actuator.motor_resistance_ohm, p.actuator.motor_resistance_ohm, 0.07));
     CHECK(c.actuator.nominal_touchpoint_m <= p.actuator.touchpoint_initial_m);
     CHECK(c.actuator.nominal_touchpoint_m >= p.actuator.touchpoint_initial_m - 0.1e-3);
-    // Every input role on the drawn bus: the message's identifier and frame format.
+    // The converter's drawing: the plant's speed ratios, TR - 1 within 5 % of the plant's.
+    const auto& cv = c.pipeline.driveline.converter;
+    REQUIRE(cv.points == p.powertrain.tc_sr.size());
+    CHECK(cv.speed_ratio[1] == Approx(p.powertrain.tc_sr[1]));
+    CHECK(within(cv.torque_ratio[0] - 1.0, p.powertrain.tc_ratio[0] - 1.0, 0.05 + 1e-5));
+    // Every input role on the drawn bus: the message's identifier and frame format; the
+    // converter's speeds (TRANS_SPEEDS) are on the bus, the file names the torque ratio.
     int roles = 0;
     for (const BusMessage& m : bus.messages)
       for (const BusSignal& sg : m.signals) {
@@ -364,6 +373,10 @@ TEST_CASE(
           if (tcestd::est::kRoleNames[r] == sg.role) {
             found = true;
             const auto& src = c.inputs[r].source;
+            if (m.name == "TRANS_SPEEDS") {
+              CHECK_FALSE(c.inputs[r].configured);
+              continue;
+            }
             CHECK(c.inputs[r].configured);
             CHECK(src.id == m.id);
             CHECK(src.extended == m.extended);
@@ -372,7 +385,7 @@ TEST_CASE(
         CHECK(found);
         ++roles;
       }
-    CHECK(roles == 16);
+    CHECK(roles == 19);
   }
   std::filesystem::remove_all(dir);
 }

@@ -33,6 +33,8 @@ enum Purpose : std::uint64_t {
   kDesign,
   kCamSensor,
   kSensorStructure,
+  kTransSpeedsBus,
+  kConverterDesign,
 };
 Rng vstream(std::uint64_t n, Purpose p) {
   return stream(n ^ 0x7C5A3E2D91B04F63ull, p);
@@ -609,6 +611,37 @@ BusLayout draw_bus(std::uint64_t n, const PlantParams& p) {
         std::swap(m.signals[k - 1], m.signals[r.next() % k]);
     place(m);
   }
+
+  // The engine and turbine speeds and the lock-up bit (vehicle.converter's inputs) in a
+  // message of their own from their own stream, so the messages above keep their draws.
+  Rng rt = vstream(n, kTransSpeedsBus);
+  BusMessage ts = message("TRANS_SPEEDS", "TCM");
+  ts.id = 420;
+  if (vary) {
+    const auto taken = [&bus](const BusMessage& x) {
+      return std::any_of(bus.messages.begin(), bus.messages.end(), [&x](const BusMessage& m) {
+        return m.id == x.id && m.extended == x.extended;
+      });
+    };
+    do {
+      ts.extended = rt.uniform() < 0.3;
+      ts.id = ts.extended ? 0x18000000u + static_cast<std::uint32_t>(rt.next() % 0x00FFFFFFu)
+                          : 0x180u + static_cast<std::uint32_t>(rt.next() % 0x100u);
+    } while (taken(ts));
+    ts.motorola = rt.uniform() < 0.5;
+  }
+  const std::initializer_list<Encoding> speeds = {
+      {"rpm", 16, false, 0.25, 0.0}, {"rpm", 16, false, 0.5, 0.0}, {"rad/s", 16, false, 0.025, 0.0}};
+  const Encoding se = *(speeds.begin() + (vary ? rt.next() % speeds.size() : 0));
+  ts.period_ms = vary ? (rt.uniform() < 0.5 ? 20 : 10) : 20;
+  ts.signals = {make_signal("ENG_SPEED", "engine_speed", se),
+                make_signal("TURBINE_SPEED", "turbine_speed", se),
+                make_signal("TCC_LOCKED", "converter_locked", {"", 1, false, 1.0, 0.0})};
+  if (vary)
+    for (std::size_t k = ts.signals.size(); k > 1; --k)
+      std::swap(ts.signals[k - 1], ts.signals[rt.next() % k]);
+  place(ts);
+  bus.messages.push_back(ts);
   return bus;
 }
 
@@ -619,7 +652,7 @@ std::string write_dbc(std::uint64_t n, const BusLayout& bus) {
                 static_cast<unsigned long long>(n));
   out += line;
   out += "NS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\nBS_:\n\n";
-  out += "BU_: ABS ECM TCCM TPMS TCESTD TQSENS GNSS\n";
+  out += "BU_: ABS ECM TCM TCCM TPMS TCESTD TQSENS GNSS\n";
   const auto dbc_id = [](const BusMessage& m) {
     return static_cast<unsigned long long>(m.extended ? (m.id | 0x80000000u) : m.id);
   };
@@ -722,11 +755,13 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   Rng r = vstream(n, kDesign);
   root["dbc"] = dbc_file;
 
-  // Inputs: every role by the DBC's message and signal (period from GenMsgCycleTime).
+  // Inputs: every role by the DBC's message and signal (period from GenMsgCycleTime), but
+  // TRANS_SPEEDS's: the bus has a torque ratio, and the drive's frames stay those of a bus
+  // without them (docs/tcsim.md, "The vehicle family").
   YAML::Node inputs(YAML::NodeType::Map);
   for (const BusMessage& m : bus.messages)
     for (const BusSignal& s : m.signals) {
-      if (s.role.rfind("ref:", 0) == 0) continue;
+      if (s.role.rfind("ref:", 0) == 0 || m.name == "TRANS_SPEEDS") continue;
       YAML::Node e(YAML::NodeType::Map);
       e.SetStyle(YAML::EmitterStyle::Flow);
       e["message"] = m.name;
@@ -763,6 +798,20 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   for (int k = 1; k <= p.powertrain.gear_count; ++k)
     gears.push_back(num(p.powertrain.gear_ratios[k]));
   v["gear_ratios"] = gears;
+  // The converter's characteristic as its maker draws it: the speed ratios exact, TR - 1
+  // within 5 % of the plant's (one factor for the whole curve), from a stream of its own.
+  Rng rc = vstream(n, kConverterDesign);
+  const double tr_scale = tol(rc, 1.0, 0.05);
+  YAML::Node conv(YAML::NodeType::Map), sr(YAML::NodeType::Sequence), tr(YAML::NodeType::Sequence);
+  sr.SetStyle(YAML::EmitterStyle::Flow);
+  tr.SetStyle(YAML::EmitterStyle::Flow);
+  for (std::size_t k = 0; k < p.powertrain.tc_sr.size(); ++k) {
+    sr.push_back(num(p.powertrain.tc_sr[k]));
+    tr.push_back(num(1.0 + (p.powertrain.tc_ratio[k] - 1.0) * tr_scale));
+  }
+  conv["speed_ratio"] = sr;
+  conv["torque_ratio"] = tr;
+  v["converter"] = conv;
 
   // Tires: the size's radius (unworn), (4.16)'s coefficients, the placard pressure.
   YAML::Node t = root["tires"];

@@ -412,6 +412,14 @@ struct Simulator::Impl {
         return veh.shifting() ? 1.0 : 0.0;
       case Role::kTractionControl:
         return 0.0;  // the plant has no traction control
+      // The ECM's crank speed, the TCM's turbine speed and lock-up bit: exact (their tooth
+      // counts are fine; the DBC's resolution is the error), no random draw.
+      case Role::kEngineSpeed:
+        return veh.engine_speed();
+      case Role::kTurbineSpeed:
+        return veh.turbine_speed();
+      case Role::kConverterLocked:
+        return veh.lockup_engaged() ? 1.0 : 0.0;
       default:
         return 0.0;
     }

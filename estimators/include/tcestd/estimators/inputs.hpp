@@ -39,6 +39,12 @@ enum class Role : std::uint8_t {
   kShiftInProgress,
   /// 1 while traction control (or stability control) acts on engine or brakes
   kTractionControl,
+  /// rad/s, the engine (converter pump) speed
+  kEngineSpeed,
+  /// rad/s, the converter's turbine speed (the transmission input shaft)
+  kTurbineSpeed,
+  /// 1 while the converter's lock-up clutch is engaged (TR = 1)
+  kConverterLocked,
   kCount
 };
 
@@ -50,7 +56,8 @@ inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
     "motor_voltage",       "cam_position",       "engine_torque",  "torque_ratio",   "gear",
     "tire_pressure_front", "tire_pressure_rear", "brake_switch",   "steering_angle", "yaw_rate",
     "motor_brake",         "clutch_position_request", "tire_pressure_fl", "tire_pressure_fr",
-    "tire_pressure_rl",    "tire_pressure_rr",        "shift_in_progress", "traction_control_active"};
+    "tire_pressure_rl",    "tire_pressure_rr",        "shift_in_progress", "traction_control_active",
+    "engine_speed",        "turbine_speed",           "converter_locked"};
 
 struct Sample {
   double value = 0.0;  ///< SI unit of the role

@@ -53,6 +53,9 @@ inline constexpr std::uint16_t kTorqueNonFiniteInput = 1u << 12;
 /// traction_control_active): the transmission torque is not what the engine torque and the
 /// ratio say (4.5.2 leaves shifts out), so T_f is flagged and nothing learns from it.
 inline constexpr std::uint16_t kTorqueDisturbed = 1u << 13;
+/// T_to's converter torque ratio comes from the configured characteristic TR(SR) (or is 1 for
+/// an engaged lock-up clutch), not from a torque_ratio signal (docs/torque.md).
+inline constexpr std::uint16_t kConverterFromCharacteristic = 1u << 14;
 }  // namespace status
 
 inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();

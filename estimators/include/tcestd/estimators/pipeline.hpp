@@ -19,6 +19,7 @@
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "tcestd/estimators/torque/clutch_state.hpp"
 #include "tcestd/estimators/torque/compensation.hpp"
+#include "tcestd/estimators/torque/converter.hpp"
 #include "tcestd/estimators/torque/ctm1.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
@@ -35,6 +36,9 @@ struct DrivelineParams {
   /// (1) the engine torque the ECM reports times this is the torque T_to is built from; an
   /// ECM's torque model is a calibration, not a measurement (`tcestd calibrate` fits it).
   double engine_torque_scale = 1.0;
+  /// The converter's TR(SR) (vehicle.converter): multiplies the gear's ratio where the bus
+  /// has no valid torque_ratio (docs/torque.md, "The converter characteristic").
+  ConverterParams converter;
 };
 
 /// Which clutch torque model publishes T_f (estimators.torque.model).
@@ -105,7 +109,11 @@ class Pipeline {
   std::uint64_t engagements() const { return engagements_; }
 
  private:
-  double transmission_output_torque(const Snapshot& s, bool& valid) const;
+  /// T_to (1) from the engine torque and the torque_ratio role, else the gear's ratio times
+  /// the converter's TR; w_r: the mean rear wheel speed (rad/s), for the turbine speed where
+  /// the bus has none. from_converter: TR came from the converter characteristic or lock-up.
+  double transmission_output_torque(const Snapshot& s, double w_r, bool rear_wheels, bool& valid,
+                                    bool& from_converter) const;
 
   Params p_;
   TireRadius tire_;
