@@ -782,7 +782,7 @@ void parse_tires(MapView& t, est::PipelineParams& p) {
   if (number(t, "nominal_pressure_rear_kpa", kpa, positive(10'000.0)))
     p.tire.nominal_pressure_rear_pa = kpa * 1e3;
   // C_f, C_r of the torque models (4.2), (5.1) and the EKF-UI; the speed (4.10)-(4.11) takes
-  // the same pair unless the speed pair is given (docs/torque.md "Two stiffness pairs").
+  // the same pair unless the speed pair is given (docs/torque.md "The speed pair").
   double cf = p.ctm1.stiffness_front_n;
   double cr = p.ekf.model.stiffness_rear_n;
   number(t, "longitudinal_stiffness_front_n", cf, positive(1e8));
