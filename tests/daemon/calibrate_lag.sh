@@ -74,6 +74,27 @@ grep -qF "tcestd: calibrate: held-back validation: $note" "$work/frag.yaml.err" 
 grep -q "^tcestd: calibrate: not fitted: vehicle.front_inertia_kgm2: held at the design value" \
   "$work/frag.yaml.err" || { echo "refusal not on the terminal"; exit 1; }
 
+# The EKF-UI's noise is chosen on the calibration ticks (docs/torque.md, "The EKF-UI's noise,
+# chosen in tcestd calibrate"): the fragment names the choice with its figures, and the chosen
+# noise's T_f error on the fitted ticks is not above the configured noise's.
+choice=$(grep "^ *input_model: " "$work/frag.yaml") || { echo "no input model chosen"; exit 1; }
+echo "$choice"
+/usr/bin/python3 - "$choice" <<'PY'
+import re, sys
+m = re.search(r"input_model: (random_walk|unknown_input) +# chosen on (\d+) fitted ticks among 46 "
+              r"candidates: T_f error ([0-9.]+) N\*m RMS, (\d+) % of the errors within the sigma "
+              r"\(the configured noise: ([0-9.]+) N\*m, (\d+) %\)", sys.argv[1])
+assert m, sys.argv[1]
+chosen, configured, cover = float(m.group(3)), float(m.group(5)), int(m.group(4))
+# Either a consistent sigma (60-76 %) at no more error than a configured one that has it, or
+# the smallest error of all: never more error than the configured noise while its sigma is
+# no more consistent.
+assert chosen <= configured or 60 <= cover <= 76, m.groups()
+assert int(m.group(2)) > 1000, m.groups()
+PY
+grep -q "^ *sd_model_error_rel: [0-9.]* *# [0-9]* % of the fitted ticks' errors within the published sigma" \
+  "$work/frag.yaml" || { echo "no sd_model_error_rel"; exit 1; }
+
 # The wheel speeds' delay is fitted where it is (estimators.vehicle_speed.wheel_speed_lag_s,
 # jointly with the speed pair): the same calibration without the injected lag gives a delay
 # K*10 ms shorter, and the speed pair's scale does not take the lag up.
