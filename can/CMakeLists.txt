@@ -5,8 +5,12 @@ add_library(tcestd_can
   src/dbc.cpp
   src/dbc_dump.cpp
   src/candump_log.cpp
-  src/bus_state.cpp)
+  src/bus_state.cpp
+  src/integrity.cpp)
 add_library(tcestd::can ALIAS tcestd_can)
+# Boost.CRC (header-only, libboost-dev) for the CRCs of src/integrity.cpp.
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(tcestd_can PRIVATE Boost::headers)
 target_include_directories(tcestd_can PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -21,6 +21,7 @@ tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tce
 tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_bus_state SOURCES can/test_bus_state.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_integrity SOURCES can/test_integrity.cpp LIBS tcestd::can)
 tcestd_add_test(test_config SOURCES config/test_config.cpp LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 

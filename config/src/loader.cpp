@@ -210,6 +210,22 @@ bool string(MapView& m, const std::string& key, std::string& out, bool required 
   return true;
 }
 
+// `byte_order` of a hand layout: intel (default) or motorola; false with an error if neither.
+bool byte_order(MapView& m, can::ByteOrder& out) {
+  std::string order;
+  if (!string(m, "byte_order", order)) return true;
+  if (order == "intel" || order == "little_endian") {
+    out = can::ByteOrder::kIntel;
+  } else if (order == "motorola" || order == "big_endian") {
+    out = can::ByteOrder::kMotorola;
+  } else {
+    m.ctx().error(m.node()["byte_order"].Mark(),
+                  "expected 'intel' or 'motorola' for '" + key_path(m, "byte_order") + "'");
+    return false;
+  }
+  return true;
+}
+
 // The kernel's rule for a network interface name (dev_valid_name, net/core/dev.c): 1 to
 // IFNAMSIZ - 1 = 15 bytes, not "." or "..", no '/', ':' or whitespace (the kernel's isspace,
 // which counts 0xA0 too). A NUL would cut the name short where the socket API reads it.
@@ -497,18 +513,7 @@ void parse_role(const Ctx& ctx, const YAML::Node& node, int key_line, Role role,
       s.layout.length = static_cast<std::uint8_t>(v);
     else
       ok = false;
-    std::string order = "intel";
-    if (string(m, "byte_order", order)) {
-      if (order == "intel" || order == "little_endian") {
-        s.layout.order = can::ByteOrder::kIntel;
-      } else if (order == "motorola" || order == "big_endian") {
-        s.layout.order = can::ByteOrder::kMotorola;
-      } else {
-        ctx.error(node["byte_order"].Mark(),
-                  "expected 'intel' or 'motorola' for 'inputs." + name + ".byte_order'");
-        ok = false;
-      }
-    }
+    ok &= byte_order(m, s.layout.order);
     boolean(m, "signed", s.layout.is_signed);
     number(m, "factor", s.layout.factor, kAny);
     number(m, "offset", s.layout.offset, kAny);
@@ -1105,6 +1110,243 @@ void share_parameters(Config& c) {
   p.ekf.sample_time_s = static_cast<double>(c.tick.period_ns) * 1e-9;
 }
 
+// Message integrity (docs/configuration.md "Message integrity"): per message a counter and/or
+// a checksum, each a DBC signal of the message or bits given by hand.
+
+// A scalar of a list as an integer 0..max (decimal or 0x-hex); false with an error if not.
+bool list_integer(const Ctx& ctx, const YAML::Node& n, const std::string& where,
+                  std::uint64_t max, std::uint64_t& out) {
+  const std::string s = n.IsScalar() ? n.Scalar() : std::string();
+  const bool hex = s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+  std::uint64_t v = 0;
+  const char* first = s.data() + (hex ? 2 : 0);
+  const auto r = std::from_chars(first, s.data() + s.size(), v, hex ? 16 : 10);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || v > max) {
+    ctx.error(n.Mark(), "expected an integer 0.." + std::to_string(max) + " in '" + where + "'" +
+                            (s.empty() ? "" : ", got " + s));
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+// Bits of a counter or checksum: `signal` of the entry's DBC message, or start_bit, length
+// and byte_order by hand. False (with an error) when they cannot be had.
+bool integrity_field(MapView& m, const can::DbcMessage* msg, can::SignalLayout& out) {
+  if (m.has("signal")) {
+    std::string name;
+    string(m, "signal", name);
+    for (const char* k : {"start_bit", "length", "byte_order"})
+      if (m.take(k))
+        m.ctx().error(m.node()[k].Mark(), std::string("'") + k +
+                                              "' cannot be combined with 'signal': the DBC gives it");
+    if (!msg) {
+      m.ctx().error(m.node()["signal"].Mark(),
+                    "'" + key_path(m, "signal") + "' needs the entry to name a DBC 'message'");
+      return false;
+    }
+    const can::DbcSignal* sig = msg->find_signal(name);
+    if (!sig) {
+      m.ctx().error(m.node()["signal"].Mark(),
+                    "signal '" + name + "' not found in message '" + msg->name + "'");
+      return false;
+    }
+    if (sig->is_multiplexed || sig->is_multiplexor) {
+      m.ctx().error(m.node()["signal"].Mark(), "signal '" + name + "' is multiplexed");
+      return false;
+    }
+    out = sig->layout;
+    out.factor = 1.0;
+    out.offset = 0.0;
+    return true;
+  }
+  std::uint64_t v = 0;
+  bool ok = integer(m, "start_bit", v, 8u * can::kFdMaxLen - 1u, true);
+  out.start_bit = static_cast<std::uint16_t>(v);
+  if (integer(m, "length", v, 16, true) && v >= 1)
+    out.length = static_cast<std::uint8_t>(v);
+  else
+    ok = false;
+  return byte_order(m, out.order) && ok;
+}
+
+void parse_counter(MapView& m, const can::DbcMessage* msg, can::CounterSpec& c) {
+  c.present = integrity_field(m, msg, c.field);
+  std::uint64_t v = 1;
+  if (integer(m, "step", v, 0xFFFF)) c.step = static_cast<std::uint16_t>(v);
+  c.wrap = static_cast<std::uint16_t>(c.field.length >= 16 ? 0xFFFF : (1u << c.field.length) - 1u);
+  if (integer(m, "wrap", v, 0xFFFF)) c.wrap = static_cast<std::uint16_t>(v);
+  m.finish();
+}
+
+void parse_checksum(MapView& m, const can::DbcMessage* msg, std::uint8_t frame_len,
+                    can::ChecksumSpec& k) {
+  using can::ChecksumAlgorithm;
+  if (!choice(m, "algorithm",
+              std::array<std::pair<const char*, ChecksumAlgorithm>, 5>{
+                  {{"sum", ChecksumAlgorithm::kSum},
+                   {"xor", ChecksumAlgorithm::kXor},
+                   {"crc8_sae_j1850", ChecksumAlgorithm::kCrc8SaeJ1850},
+                   {"crc8_h2f", ChecksumAlgorithm::kCrc8H2f},
+                   {"crc16_ccitt", ChecksumAlgorithm::kCrc16Ccitt}}},
+              k.algorithm) &&
+      !m.has("algorithm"))
+    m.ctx().error(m.mark(), "missing required key '" + key_path(m, "algorithm") + "'");
+  const bool field_ok = integrity_field(m, msg, k.field);
+  k.init = can::default_init(k.algorithm);
+  k.xor_out = can::default_xor_out(k.algorithm);
+  std::uint64_t v = 0;
+  if (integer(m, "init", v, 0xFFFF)) k.init = static_cast<std::uint16_t>(v);
+  if (integer(m, "xor_out", v, 0xFFFF)) k.xor_out = static_cast<std::uint16_t>(v);
+  boolean(m, "include_id", k.include_id);
+  boolean(m, "include_length", k.include_length);
+  if (integer(m, "data_id", v, 0xFFFF)) {
+    k.has_data_id = true;
+    k.data_id = static_cast<std::uint16_t>(v);
+  }
+  const std::string list_where = key_path(m, "data_id_list");
+  if (const YAML::Node list = m.take("data_id_list")) {
+    if (!list.IsSequence() || list.size() != can::kDataIdListSize) {
+      m.ctx().error(list.Mark(), "expected a list of " + std::to_string(can::kDataIdListSize) +
+                                     " data IDs (one per counter value) for '" + list_where + "'");
+    } else {
+      k.data_id_by_counter = true;
+      for (std::size_t i = 0; i < can::kDataIdListSize; ++i)
+        if (list_integer(m.ctx(), list[i], list_where, 0xFF, v))
+          k.data_id_list[i] = static_cast<std::uint8_t>(v);
+    }
+  }
+  if (field_ok) k.covered_bytes = can::default_covered_bytes(k.field, frame_len);
+  const std::string bytes_where = key_path(m, "bytes");
+  if (const YAML::Node bytes = m.take("bytes")) {
+    std::uint64_t first = 0, last = 0;
+    if (!bytes.IsSequence() || bytes.size() != 2) {
+      m.ctx().error(bytes.Mark(),
+                    "expected [first, last] payload bytes for '" + bytes_where + "'");
+    } else if (list_integer(m.ctx(), bytes[0], bytes_where, can::kFdMaxLen - 1u, first) &&
+               list_integer(m.ctx(), bytes[1], bytes_where, can::kFdMaxLen - 1u, last)) {
+      if (first > last)
+        m.ctx().error(bytes.Mark(), "expected the first byte not after the last in '" +
+                                        bytes_where + "'");
+      k.covered_bytes = 0;
+      for (std::uint64_t b = first; b <= last; ++b) k.covered_bytes |= std::uint64_t{1} << b;
+    }
+  }
+  if (!field_ok) k.algorithm = ChecksumAlgorithm::kNone;
+  m.finish();
+}
+
+// A counter or checksum must not take bits of an input role of the same frame, and the frame
+// must have one length.
+void check_integrity_roles(const Ctx& ctx, const YAML::Node& entry, const MessageIntegrity& mi,
+                           const Config& c) {
+  for (std::size_t r = 0; r < est::kRoleCount; ++r) {
+    const InputRole& role = c.inputs[r];
+    if (!role.configured || role.source.id != mi.id || role.source.extended != mi.extended)
+      continue;
+    const std::string name(est::kRoleNames[r]);
+    if (role.source.frame_len != mi.frame_len) {
+      ctx.error(entry.Mark(), "frame " + mi.name + " has " + std::to_string(mi.frame_len) +
+                                  " bytes here but " + std::to_string(role.source.frame_len) +
+                                  " for input '" + name + "'");
+      return;
+    }
+    const struct {
+      bool present;
+      const can::SignalLayout& field;
+      const char* what;
+    } fields[] = {{mi.spec.counter.present, mi.spec.counter.field, "counter"},
+                  {mi.spec.checksum.algorithm != can::ChecksumAlgorithm::kNone,
+                   mi.spec.checksum.field, "checksum"}};
+    for (const auto& f : fields) {
+      if (!f.present) continue;
+      for (unsigned bit = 0; bit < 8u * mi.frame_len; ++bit) {
+        if (can::covers_bit(f.field, bit) && can::covers_bit(role.source.layout, bit)) {
+          ctx.error(entry[f.what].Mark(), std::string("the ") + f.what + " of " + mi.name +
+                                              " overlaps input '" + name + "' at bit " +
+                                              std::to_string(bit));
+          break;
+        }
+      }
+    }
+  }
+}
+
+void parse_integrity(const Ctx& ctx, const YAML::Node& node, const std::vector<LoadedDbc>& dbcs,
+                     Config& c) {
+  if (!node) return;
+  if (!node.IsSequence()) {
+    ctx.error(node.Mark(), "expected 'integrity' as a list of messages");
+    return;
+  }
+  std::size_t i = 0;
+  for (const YAML::Node& item : node) {
+    MapView e(ctx, item, "integrity[" + std::to_string(i++) + "]");
+    if (!item.IsMap()) continue;
+    MessageIntegrity mi;
+    mi.line = ctx.line_in_file(item.Mark()) + 1;
+    const can::DbcMessage* msg = nullptr;
+    if (e.has("message")) {
+      std::string dbc_name;
+      string(e, "dbc", dbc_name);
+      string(e, "message", mi.name, true);
+      for (const char* k : {"id", "extended", "dlc"})
+        if (e.take(k))
+          ctx.error(item[k].Mark(),
+                    std::string("'") + k + "' cannot be combined with 'message': the DBC gives it");
+      msg = find_message(ctx, dbcs, item["message"], dbc_name, mi.name);
+      if (!msg || !receivable(ctx, item["message"], *msg)) continue;
+      mi.id = msg->id;
+      mi.extended = msg->extended;
+      mi.frame_len = msg->length;
+    } else {
+      std::uint64_t v = 0;
+      if (!integer(e, "id", v, can::kEffMask, true)) continue;
+      mi.id = static_cast<std::uint32_t>(v);
+      mi.name = item["id"].Scalar();
+      boolean(e, "extended", mi.extended);
+      if (!mi.extended && mi.id > can::kSffMask) {
+        ctx.error(item["id"].Mark(), "identifier above 0x7FF needs 'extended: true'");
+        continue;
+      }
+      if (integer(e, "dlc", v, can::kFdMaxLen)) mi.frame_len = static_cast<std::uint8_t>(v);
+    }
+    const bool has_counter = e.has("counter");
+    const bool has_checksum = e.has("checksum");
+    MapView cn(ctx, e.take("counter"), e.where() + ".counter");
+    if (has_counter) parse_counter(cn, msg, mi.spec.counter);
+    MapView ck(ctx, e.take("checksum"), e.where() + ".checksum");
+    if (has_checksum) parse_checksum(ck, msg, mi.frame_len, mi.spec.checksum);
+    e.finish();
+    if (!has_counter && !has_checksum) {
+      ctx.error(item.Mark(), "'" + e.where() + "' needs a 'counter', a 'checksum' or both");
+      continue;
+    }
+    if (!mi.spec.any()) continue;  // the field's own error says why
+    if (const char* why = can::integrity_error(mi.spec, mi.frame_len)) {
+      // At the part the reason concerns: the counter's when it names the counter.
+      const bool about_counter = std::string(why).find("counter") != std::string::npos &&
+                                 std::string(why).find("data-ID") == std::string::npos;
+      const YAML::Node at = about_counter && has_counter ? item["counter"]
+                            : has_checksum              ? item["checksum"]
+                                                        : item;
+      ctx.error(at.Mark(), "'" + e.where() + "' of " + mi.name + ": " + why + " (" +
+                               std::to_string(mi.frame_len) + " bytes)");
+      continue;
+    }
+    const auto twice = std::find_if(c.integrity.begin(), c.integrity.end(), [&](const auto& o) {
+      return o.id == mi.id && o.extended == mi.extended;
+    });
+    if (twice != c.integrity.end()) {
+      ctx.error(item.Mark(), "frame " + mi.name + " is listed twice in 'integrity' (first at line " +
+                                 std::to_string(twice->line) + ")");
+      continue;
+    }
+    check_integrity_roles(ctx, item, mi, c);
+    c.integrity.push_back(std::move(mi));
+  }
+}
+
 void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick) {
   double ms = 10.0;
   if (number(t, "period_ms", ms, kTickPeriodMs)) tick.period_ns = ms_to_ns(ms);
@@ -1145,6 +1387,41 @@ void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick
   t.finish();
 }
 
+// TCESTD_INTEGRITY's identifier (sent with message integrity): outside the estimate frames,
+// not the command's, not a frame the configuration reads.
+void check_integrity_id(MapView& o, Config& c) {
+  c.outputs.integrity = !c.integrity.empty();
+  c.outputs.integrity_id = c.outputs.base_id + kOutputFrameCount + 1;
+  const bool given = o.has("integrity_id");
+  std::uint64_t id = 0;
+  if (integer(o, "integrity_id", id, c.outputs.extended ? can::kEffMask : can::kSffMask))
+    c.outputs.integrity_id = static_cast<std::uint32_t>(id);
+  if (!c.outputs.integrity) return;
+  const YAML::Mark at = given ? o.node()["integrity_id"].Mark() : o.mark();
+  const std::uint32_t iid = c.outputs.integrity_id;
+  const std::string what = "'outputs.integrity_id' (default base_id + " +
+                           std::to_string(kOutputFrameCount + 1) + ")";
+  if (!c.outputs.extended && iid > can::kSffMask) {
+    o.ctx().error(at, what + " must fit in 11 bits, or set 'extended: true'");
+    return;
+  }
+  if (iid >= c.outputs.base_id && iid < c.outputs.base_id + kOutputFrameCount)
+    o.ctx().error(at, what + " lies inside the estimate frames");
+  else if (c.outputs.command && iid == c.outputs.command_id)
+    o.ctx().error(at, what + " is the identifier of TCESTD_COMMAND");
+  for (std::size_t r = 0; r < est::kRoleCount; ++r) {
+    const InputRole& in = c.inputs[r];
+    if (in.configured && in.source.extended == c.outputs.extended && in.source.id == iid) {
+      o.ctx().error(at, what + " collides with the frame of input '" +
+                            std::string(est::kRoleNames[r]) + "'");
+      return;
+    }
+  }
+  for (const MessageIntegrity& m : c.integrity)
+    if (m.extended == c.outputs.extended && m.id == iid)
+      o.ctx().error(at, what + " collides with the checked message " + m.name);
+}
+
 void parse_outputs(MapView& o, Config& c) {
   if (const YAML::Node n = o.take("interface"))
     interface_name(o.ctx(), n, "outputs.interface", c.outputs.interface);
@@ -1167,6 +1444,7 @@ void parse_outputs(MapView& o, Config& c) {
   const bool control = c.pipeline.touchpoint.control;
   c.outputs.command = control;
   const YAML::Mark command_mark = has_command_id ? o.node()["command_id"].Mark() : o.mark();
+  check_integrity_id(o, c);
   o.finish();
   // The first input whose frame an output identifier would collide with, for each check.
   std::size_t block_role = est::kRoleCount, command_role = est::kRoleCount;
@@ -1298,6 +1576,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
       iv.finish();
     }
     check_overlaps(ctx, c);
+    parse_integrity(ctx, top.take("integrity"), dbcs, c);
 
     MapView vehicle(ctx, top.take("vehicle"), "vehicle");
     parse_vehicle(vehicle, c);

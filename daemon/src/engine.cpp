@@ -12,6 +12,27 @@ Engine::Engine(const config::Config& c, TickSink& sink)
       frames_(c.outputs),
       sink_(sink) {}
 
+namespace {
+std::uint32_t saturate32(std::uint64_t v) {
+  return static_cast<std::uint32_t>(v > 0xFFFFFFFFu ? 0xFFFFFFFFu : v);
+}
+}  // namespace
+
+void Engine::fill_integrity_health() {
+  std::uint64_t failures = 0, repeats = 0, jumps = 0, lost = 0;
+  for (const MessageStatus& m : table_.messages()) {
+    failures += m.counters.failed_checksum + m.counters.bad_counter + m.counters.wrong_length;
+    repeats += m.counters.repeated;
+    jumps += m.counters.jumped;
+    lost += m.counters.lost;
+  }
+  health_.integrity_faults = table_.integrity_faults();
+  health_.integrity_failures = saturate32(failures);
+  health_.counter_repeats = saturate32(repeats);
+  health_.counter_jumps = saturate32(jumps);
+  health_.lost_frames = saturate32(lost);
+}
+
 std::int64_t Engine::align_up(std::int64_t t) const {
   // Ticks fall on whole multiples of the period, so two replays of logs that start at
   // different moments still tick at the same instants of log time.
@@ -107,9 +128,11 @@ void Engine::tick(std::int64_t time_ns) {
   const est::Outputs out = pipeline_.step(snapshot_);
 
   std::uint64_t bad = 0;
-  for (const RoleCounters& rc : table_.counters()) bad += rc.wrong_length + rc.out_of_range;
+  for (const RoleCounters& rc : table_.counters())
+    bad += rc.wrong_length + rc.out_of_range + rc.failed_integrity;
   counters_.bad_input_frames = bad;
-  health_.bad_input_frames = static_cast<std::uint32_t>(bad > 0xFFFFFFFFu ? 0xFFFFFFFFu : bad);
+  health_.bad_input_frames = saturate32(bad);
+  fill_integrity_health();
   frames_.encode(out, health_, encoded_);
   ++health_.tick_counter;
 

@@ -8,17 +8,24 @@
 namespace tcestd::daemon {
 
 InputTable::InputTable(const config::Config& c) : roles_(c.inputs) {
+  const auto entry = [this](std::uint32_t key, std::uint8_t len) {
+    auto it = std::find_if(frames_.begin(), frames_.end(),
+                           [key](const FrameRoles& f) { return f.key == key; });
+    if (it != frames_.end()) return it;
+    frames_.push_back(FrameRoles{key, len, 0, {}, -1, {}});
+    return frames_.end() - 1;
+  };
   for (std::size_t r = 0; r < est::kRoleCount; ++r) {
     const config::InputRole& role = roles_[r];
     if (!role.configured) continue;
-    const std::uint32_t key = can::frame_key(role.source.id, role.source.extended);
-    auto it = std::find_if(frames_.begin(), frames_.end(),
-                           [key](const FrameRoles& f) { return f.key == key; });
-    if (it == frames_.end()) {
-      frames_.push_back(FrameRoles{key, role.source.frame_len, 0, {}});
-      it = frames_.end() - 1;
-    }
+    const auto it = entry(can::frame_key(role.source.id, role.source.extended), role.source.frame_len);
     it->roles[it->count++] = static_cast<std::uint8_t>(r);
+  }
+  // A checked message no role reads is still checked and counted.
+  for (const config::MessageIntegrity& m : c.integrity) {
+    const auto it = entry(can::frame_key(m.id, m.extended), m.frame_len);
+    it->integrity = static_cast<std::int16_t>(messages_.size());
+    messages_.push_back(MessageStatus{m.name, m.id, m.extended, m.spec, {}});
   }
   std::sort(frames_.begin(), frames_.end(),
             [](const FrameRoles& a, const FrameRoles& b) { return a.key < b.key; });
@@ -27,10 +34,50 @@ InputTable::InputTable(const config::Config& c) : roles_(c.inputs) {
 void InputTable::reset() {
   slots_ = {};
   counters_ = {};
+  for (MessageStatus& m : messages_) m.counters = {};
+  for (FrameRoles& fr : frames_) fr.counter = {};
+  integrity_faults_ = 0;
 }
 
 void InputTable::invalidate() {
   for (Slot& s : slots_) s.received = false;
+  // The next counter after a silence continues nothing the table remembers.
+  for (FrameRoles& fr : frames_) fr.counter = {};
+}
+
+bool InputTable::check_integrity(FrameRoles& fr, const can::Frame& f) {
+  if (fr.integrity < 0) return true;
+  MessageStatus& m = messages_[static_cast<std::size_t>(fr.integrity)];
+  MessageCounters& n = m.counters;
+  ++n.checked;
+  const can::IntegrityResult r = can::check_frame(m.spec, f, fr.counter);
+  switch (r.verdict) {
+    case can::IntegrityVerdict::kOk:
+      break;
+    case can::IntegrityVerdict::kJumped:
+      ++n.jumped;
+      n.lost += r.lost;
+      break;
+    case can::IntegrityVerdict::kRepeated:
+      ++n.repeated;
+      break;
+    case can::IntegrityVerdict::kBadCounter:
+      ++n.bad_counter;
+      break;
+    case can::IntegrityVerdict::kBadChecksum:
+      ++n.failed_checksum;
+      break;
+    case can::IntegrityVerdict::kBadLength:
+      ++n.wrong_length;
+      break;
+  }
+  const bool ok = can::accepted(r.verdict);
+  for (std::uint8_t k = 0; k < fr.count; ++k) {
+    const std::uint32_t bit = 1u << fr.roles[k];
+    integrity_faults_ = ok ? (integrity_faults_ & ~bit) : (integrity_faults_ | bit);
+    if (!ok) ++counters_[fr.roles[k]].failed_integrity;
+  }
+  return ok;
 }
 
 bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
@@ -42,8 +89,16 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   if (f.len != it->len) {
     // A frame that fails its check updates nothing (opendbc's rule): no partial updates.
     for (std::uint8_t k = 0; k < it->count; ++k) ++counters_[it->roles[k]].wrong_length;
+    if (it->integrity >= 0) {
+      MessageCounters& n = messages_[static_cast<std::size_t>(it->integrity)].counters;
+      ++n.checked;
+      ++n.wrong_length;
+    }
     return true;
   }
+  // The same rule for the message's counter and checksum: a refused frame (a repeated counter
+  // too) refreshes no role's age, so a frozen sender goes stale at its timeout.
+  if (!check_integrity(*it, f)) return true;
   for (std::uint8_t k = 0; k < it->count; ++k) {
     const std::uint8_t r = it->roles[k];
     const config::SignalSource& src = roles_[r].source;

@@ -792,6 +792,18 @@ void Live::summary() const {
         ch.bus.error_frames, ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
         static_cast<unsigned long long>(ch.tx_frames), static_cast<unsigned long long>(ch.tx_drops),
         ch.events, ch.reopens, can::bus_state_name(ch.bus.state));
+  for (const MessageStatus& m : engine_.inputs().messages()) {
+    const MessageCounters& n = m.counters;
+    log_line(kInfo,
+             "summary integrity %s: checked=%llu failed_checksum=%llu bad_counter=%llu "
+             "wrong_length=%llu repeated=%llu jumped=%llu lost=%llu",
+             m.name.c_str(), static_cast<unsigned long long>(n.checked),
+             static_cast<unsigned long long>(n.failed_checksum),
+             static_cast<unsigned long long>(n.bad_counter),
+             static_cast<unsigned long long>(n.wrong_length),
+             static_cast<unsigned long long>(n.repeated), static_cast<unsigned long long>(n.jumped),
+             static_cast<unsigned long long>(n.lost));
+  }
   if (store_.enabled()) {
     const LearnedStateStore::Report r = store_.report();
     log_line(kInfo,

@@ -137,6 +137,22 @@ const OutputSignal kSignals[] = {
     {"TcCmdTouchpoint", 6, intel(48, 16, false, 0.001), "mm",
      [](const Outputs& o, const HealthCounters&) { return o.x_ct_m * 1e3; }, valid::kTouchpoint,
      true, "Touchpoint x_ct of the estimate the law uses"},
+    // INTEGRITY (outputs.integrity_id, with message integrity only): docs/outputs.md.
+    {"TcIntegrityFaults", 7, intel(0, 24, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.integrity_faults); }, 0,
+     false, "Bit per input role whose message refused its last frame (counter or checksum)"},
+    {"TcIntegrityFailures", 7, intel(24, 16, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.integrity_failures); }, 0,
+     false, "Frames refused for checksum, counter value or length, saturating"},
+    {"TcCounterRepeats", 7, intel(40, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.counter_repeats); }, 0,
+     false, "Frames refused for a repeated counter (a frozen sender), saturating at 255"},
+    {"TcCounterJumps", 7, intel(48, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.counter_jumps); }, 0,
+     false, "Counter jumps (frames lost before an accepted one), saturating at 255"},
+    {"TcLostFrames", 7, intel(56, 8, false, 1.0), "",
+     [](const Outputs&, const HealthCounters& h) { return double(h.lost_frames); }, 0,
+     false, "Frames missing by the counters, saturating at 255"},
 };
 
 /// Identifier offset of each frame from base_id.
@@ -144,7 +160,7 @@ constexpr std::uint32_t kFrameIdOffset[kOutputFrameCount] = {0, 1, 2, 3, 4, 5};
 
 constexpr const char* kMessageNames[kMaxOutputFrames] = {
     "TCESTD_TORQUE", "TCESTD_SPEED",    "TCESTD_CLUTCH", "TCESTD_HEALTH",
-    "TCESTD_BUS",    "TCESTD_FRICTION", "TCESTD_COMMAND"};
+    "TCESTD_BUS",    "TCESTD_FRICTION", "TCESTD_COMMAND", "TCESTD_INTEGRITY"};
 
 std::uint64_t na_raw(const can::SignalLayout& l) {
   const std::uint64_t all = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
@@ -156,10 +172,13 @@ std::uint64_t na_raw(const can::SignalLayout& l) {
 OutputFrames::OutputFrames(const config::OutputConfig& c) {
   db_.version = "tcestd output frames";
   db_.nodes = {"TCESTD"};
-  const std::size_t count = c.command ? kMaxOutputFrames : kOutputFrameCount;
-  for (std::size_t k = 0; k < count; ++k) {
+  slot_.fill(-1);
+  for (std::size_t k = 0; k < kMaxOutputFrames; ++k) {
+    const bool command = k == kOutputFrameCount, integrity = k == kOutputFrameCount + 1;
+    if ((command && !c.command) || (integrity && !c.integrity)) continue;
+    slot_[k] = static_cast<int>(db_.messages.size());
     can::DbcMessage m;
-    m.id = k < kOutputFrameCount ? c.base_id + kFrameIdOffset[k] : c.command_id;
+    m.id = command ? c.command_id : integrity ? c.integrity_id : c.base_id + kFrameIdOffset[k];
     m.extended = c.extended;
     m.name = kMessageNames[k];
     m.length = 8;
@@ -202,8 +221,8 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
     f.len = 8;
   }
   for (const OutputSignal& s : kSignals) {
-    if (s.frame >= frames.count) continue;
-    std::uint8_t* data = frames[s.frame].data.data();
+    if (slot_[s.frame] < 0) continue;
+    std::uint8_t* data = frames[static_cast<std::size_t>(slot_[s.frame])].data.data();
     double v = s.get(out, health);
     const bool ok = std::isfinite(v) && (s.valid_mask == 0 || (out.valid_bits & s.valid_mask));
     if (!ok) {

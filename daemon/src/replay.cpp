@@ -122,6 +122,7 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
 
   r.engine = engine.counters();
   r.roles = engine.inputs().counters();
+  r.messages = engine.inputs().messages();
   // Only a replay that read its whole log puts its outputs in place; otherwise the files
   // already there stay as they were.
   std::vector<OutputFile*> outputs;
@@ -170,6 +171,17 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
     const RoleCounters& rc = r.roles[k];
     fmt::format_to(out, "            {:<20} {:>9} {:>8} {:>8} {:>12}\n", est::kRoleNames[k],
                    rc.frames, rc.wrong_length, rc.out_of_range, rc.stale_ticks);
+  }
+  if (!r.messages.empty()) {
+    fmt::format_to(out, "  integrity {:<20} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8}\n",
+                   "message", "checked", "checksum", "counter", "bad len", "repeated", "jumped",
+                   "lost");
+    for (const MessageStatus& m : r.messages) {
+      const MessageCounters& n = m.counters;
+      fmt::format_to(out, "            {:<20} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8}\n",
+                     m.name, n.checked, n.failed_checksum, n.bad_counter, n.wrong_length,
+                     n.repeated, n.jumped, n.lost);
+    }
   }
   const double ticks = e.ticks ? double(e.ticks) : 1.0;
   auto share = [&](std::uint16_t bit) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tcestd/can/dbc.hpp"
+#include "tcestd/can/integrity.hpp"
 #include "tcestd/can/signal_codec.hpp"
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/pipeline.hpp"
@@ -42,6 +43,17 @@ struct SignalSource {
 struct InputRole {
   bool configured = false;  ///< false: the vehicle does not provide it (absent)
   SignalSource source;
+};
+
+/// A message whose frames carry a counter and/or a checksum (`integrity`, docs/configuration.md
+/// "Message integrity"): a frame that fails the check updates none of its signals.
+struct MessageIntegrity {
+  std::uint32_t id = 0;
+  bool extended = false;
+  std::uint8_t frame_len = 8;  ///< the DBC message length, or `dlc`
+  std::string name;            ///< the DBC message's name, or the identifier as written ("0x0C0")
+  can::IntegritySpec spec;
+  int line = 0;  ///< configuration line of its entry
 };
 
 struct TickConfig {
@@ -80,6 +92,10 @@ struct OutputConfig {
   /// TCESTD_COMMAND's identifier (control mode only); default base_id + kOutputFrameCount.
   std::uint32_t command_id = 0x6A0 + 6;
   bool command = false;  ///< send TCESTD_COMMAND (set from estimators...backstepping.control)
+  /// TCESTD_INTEGRITY's identifier (sent when the configuration lists `integrity`); default
+  /// base_id + kOutputFrameCount + 1.
+  std::uint32_t integrity_id = 0x6A0 + 7;
+  bool integrity = false;  ///< send TCESTD_INTEGRITY (set from a non-empty `integrity`)
 };
 
 /// What the tolerant DBC reader stepped over in one file (docs/dbc.md): problems in statements
@@ -114,6 +130,8 @@ struct Config {
   std::vector<std::string> interfaces;
   bool can_fd = false;  ///< open the sockets with CAN FD frames enabled
   std::array<InputRole, est::kRoleCount> inputs{};
+  /// Messages checked for counter and checksum, in file order (at most one entry per frame).
+  std::vector<MessageIntegrity> integrity;
   TickConfig tick;
   OutputConfig outputs;
   LiveConfig live;

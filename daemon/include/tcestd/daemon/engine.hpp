@@ -81,6 +81,8 @@ class Engine {
  private:
   void tick(std::int64_t time_ns);
   void apply_counted(const can::Frame& f, std::int64_t time_ns);
+  /// The message-integrity counts of the table into health_ (TCESTD_INTEGRITY).
+  void fill_integrity_health();
   std::int64_t align_up(std::int64_t t) const;
 
   config::TickConfig tick_cfg_;

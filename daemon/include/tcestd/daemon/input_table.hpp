@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "tcestd/can/frame.hpp"
@@ -18,6 +19,26 @@ struct RoleCounters {
   std::uint64_t wrong_length = 0;  ///< frames of the role's ID with another payload length
   std::uint64_t out_of_range = 0;  ///< decoded outside the signal's [min, max]
   std::uint64_t stale_ticks = 0;   ///< ticks at which the role was configured but invalid
+  std::uint64_t failed_integrity = 0;  ///< frames refused by its message's counter or checksum
+};
+
+/// Per message of the configuration's `integrity` list (docs/configuration.md).
+struct MessageCounters {
+  std::uint64_t checked = 0;          ///< frames of the message checked
+  std::uint64_t failed_checksum = 0;  ///< checksum or CRC did not match: refused
+  std::uint64_t bad_counter = 0;      ///< counter above its wrap: refused
+  std::uint64_t wrong_length = 0;     ///< too short for its counter or checksum: refused
+  std::uint64_t repeated = 0;         ///< counter did not move (a frozen sender): refused
+  std::uint64_t jumped = 0;           ///< counter skipped values: accepted, frames were lost
+  std::uint64_t lost = 0;             ///< frames missing, summed over the jumps
+};
+
+struct MessageStatus {
+  std::string name;  ///< as config::MessageIntegrity names it
+  std::uint32_t id = 0;
+  bool extended = false;
+  can::IntegritySpec spec;
+  MessageCounters counters;
 };
 
 class InputTable {
@@ -33,6 +54,11 @@ class InputTable {
   void invalidate();
 
   const std::array<RoleCounters, est::kRoleCount>& counters() const { return counters_; }
+  /// One per entry of the configuration's `integrity`, in its order.
+  const std::vector<MessageStatus>& messages() const { return messages_; }
+  /// Bit per input role whose message refused its last frame by counter or checksum (cleared
+  /// by the next accepted frame), in the order of est::Role.
+  std::uint32_t integrity_faults() const { return integrity_faults_; }
 
  private:
   struct Slot {
@@ -46,12 +72,19 @@ class InputTable {
     std::uint8_t len = 0;
     std::uint8_t count = 0;
     std::array<std::uint8_t, est::kRoleCount> roles{};
+    std::int16_t integrity = -1;  ///< index into messages_, -1: not checked
+    can::CounterState counter{};
   };
+
+  /// The frame's verdict, counted; true when its signals may be used.
+  bool check_integrity(FrameRoles& fr, const can::Frame& f);
 
   std::array<config::InputRole, est::kRoleCount> roles_;
   std::array<Slot, est::kRoleCount> slots_{};
   std::array<RoleCounters, est::kRoleCount> counters_{};
   std::vector<FrameRoles> frames_;  ///< sorted by key, filled at construction only
+  std::vector<MessageStatus> messages_;  ///< filled at construction only
+  std::uint32_t integrity_faults_ = 0;
 };
 
 }  // namespace tcestd::daemon

@@ -16,11 +16,13 @@
 namespace tcestd::daemon {
 
 inline constexpr std::size_t kOutputFrameCount = config::kOutputFrameCount;
-/// The estimate frames plus TCESTD_COMMAND, which only control mode sends.
-inline constexpr std::size_t kMaxOutputFrames = kOutputFrameCount + 1;
+/// The estimate frames plus TCESTD_COMMAND, which only control mode sends, and
+/// TCESTD_INTEGRITY, which only a configuration with message integrity sends.
+inline constexpr std::size_t kMaxOutputFrames = kOutputFrameCount + 2;
 
 /// One tick's frames: the kOutputFrameCount estimate frames, then TCESTD_COMMAND in control
-/// mode. Iterates over the frames sent (count), so sinks need not know the mode.
+/// mode, then TCESTD_INTEGRITY with message integrity. Iterates over the frames sent (count),
+/// so sinks need not know the mode.
 struct OutputFrameSet {
   std::array<can::Frame, kMaxOutputFrames> frames{};
   std::size_t count = kOutputFrameCount;
@@ -52,6 +54,12 @@ struct HealthCounters {
   std::uint32_t rx_drops = 0;    ///< socket queue (SO_RXQ_OVFL) + controller overflows
   std::uint32_t tx_drops = 0;    ///< output frames dropped: queue full or bus away
   std::uint32_t overruns = 0;    ///< timer periods missed (skipped, never burst)
+  // Message integrity (TCESTD_INTEGRITY), summed over the configuration's `integrity`.
+  std::uint32_t integrity_faults = 0;    ///< bit per role whose message refused its last frame
+  std::uint32_t integrity_failures = 0;  ///< frames refused: checksum, counter value, length
+  std::uint32_t counter_repeats = 0;     ///< frames refused for a repeated counter
+  std::uint32_t counter_jumps = 0;       ///< counter jumps (accepted frames after lost ones)
+  std::uint32_t lost_frames = 0;         ///< frames missing by the counters
 };
 
 class OutputFrames {
@@ -62,7 +70,8 @@ class OutputFrames {
   void encode(const est::Outputs& out, const HealthCounters& health,
               OutputFrameSet& frames) const;
 
-  /// Frames per tick: kOutputFrameCount, plus TCESTD_COMMAND in control mode.
+  /// Frames per tick: kOutputFrameCount, plus TCESTD_COMMAND in control mode, plus
+  /// TCESTD_INTEGRITY with message integrity.
   std::size_t count() const { return db_.messages.size(); }
 
   /// The layout as a DBC database (messages in frame order).
@@ -75,6 +84,8 @@ class OutputFrames {
 
  private:
   can::DbcDatabase db_;
+  /// Position in the frame set of each frame of the signal table (-1: not sent).
+  std::array<int, kMaxOutputFrames> slot_{};
 };
 
 }  // namespace tcestd::daemon

@@ -30,6 +30,7 @@ struct ReplayReport {
   bool outputs_written = false;  ///< the outputs are in place (the replay succeeded)
   EngineCounters engine;
   std::array<RoleCounters, est::kRoleCount> roles{};
+  std::vector<MessageStatus> messages;  ///< per entry of the configuration's `integrity`
   std::string error;  ///< set when the replay stopped (bad line, I/O error)
   std::uint8_t learned_status = 0;  ///< LearnedStateStatus of the load
   std::string learned_message;      ///< what the load found and did
