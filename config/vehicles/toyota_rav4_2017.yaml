@@ -41,6 +41,16 @@ inputs:
   steering_angle: absent
   yaw_rate: absent
 
+# Toyota's checksum (opendbc's toyota_checksum): (id + length + bytes before it) & 0xFF in
+# the last byte. Every frame of these three in the log checks (tests/can/test_integrity.cpp).
+integrity:
+  - {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: VSC1S29,
+     checksum: {algorithm: sum, signal: SM228, include_id: true, include_length: true}}
+  - {message: ENG1S01,
+     checksum: {algorithm: sum, signal: ENG01SUM, include_id: true, include_length: true}}
+  - {dbc: ../../../shared/data/real/dbc/_toyota_2017.dbc, message: SPEED,
+     checksum: {algorithm: sum, signal: CHECKSUM, include_id: true, include_length: true}}
+
 vehicle:
   name: toyota-rav4-2017
   mass_kg: 1735                  # public: curb mass 1,660 kg (AWD) + driver 75 kg

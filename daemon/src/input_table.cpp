@@ -94,11 +94,11 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
       ++n.checked;
       ++n.wrong_length;
     }
-    return true;
+    return it->count > 0;
   }
   // The same rule for the message's counter and checksum: a refused frame (a repeated counter
   // too) refreshes no role's age, so a frozen sender goes stale at its timeout.
-  if (!check_integrity(*it, f)) return true;
+  if (!check_integrity(*it, f)) return it->count > 0;
   for (std::uint8_t k = 0; k < it->count; ++k) {
     const std::uint8_t r = it->roles[k];
     const config::SignalSource& src = roles_[r].source;
@@ -116,7 +116,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
     slot.value = *phys * src.si_scale + src.si_offset;
     ++counters_[r].frames;
   }
-  return true;
+  return it->count > 0;
 }
 
 void InputTable::snapshot(std::int64_t time_ns, est::Snapshot& out) {

@@ -45,7 +45,8 @@ class InputTable {
  public:
   explicit InputTable(const config::Config& c);
 
-  /// Feed one data frame received at `time_ns`. Returns false when no role uses its ID.
+  /// Feed one data frame received at `time_ns`. Returns false when no role uses its ID (a
+  /// message listed only for its integrity is checked and counted all the same).
   bool apply(const can::Frame& f, std::int64_t time_ns);
   /// Validity and values at tick time `time_ns` (a value older than its timeout is invalid).
   void snapshot(std::int64_t time_ns, est::Snapshot& out);
