@@ -7,8 +7,9 @@
 # short drive of that plant on that bus replays through `tcestd replay` with every input role
 # decoded (frames, no bad length, no value out of range, no stale tick after its first frame;
 # the estimated speed, gearbox torque and clutch state follow the truth) and its truth shows
-# the vehicle moving and the clutch engaging. Across the vehicles there is
-# at least one 29-bit identifier and one Motorola message.
+# the vehicle moving and the clutch engaging; every message the family protected with a
+# counter or a checksum is checked and none of its frames refused. Across the vehicles there
+# is at least one 29-bit identifier, one Motorola message, one counter and one checksum.
 # usage: family.sh TCSIM TCESTD SOURCE_DIR
 set -euo pipefail
 tcsim=$1 tcestd=$2 src=$3
@@ -26,7 +27,7 @@ segments:
   - {duration_s: 2.5, pedal: 0.2, clutch: open}
 EOF
 
-ext=0 moto=0
+ext=0 moto=0 counters=0 checksums=0
 for n in 1 2 3 4 5; do
   "$tcsim" --vehicle $n --write-vehicle "$tmp/v"
   cfg=$tmp/v/vehicle-$n.yaml dbc=$tmp/v/vehicle-$n.dbc
@@ -109,6 +110,26 @@ if not bad:
 print("\n".join(bad))
 sys.exit(1 if bad else 0)
 PY
+  # The counters and checksums the family drew for this bus: every frame of each message
+  # checked, none refused, none lost (tcsim's ECUs count and sum as the maker data says).
+  $py - "$cfg" "$tmp/summary.txt" <<'PY' || { cat "$tmp/summary.txt"; fail "integrity of the drawn bus"; }
+import re, sys, yaml
+declared = yaml.safe_load(open(sys.argv[1])).get("integrity") or []
+text = open(sys.argv[2]).read()
+bad = []
+for e in declared:
+    m = re.search(r"^\s+" + e["message"] + r"((?:\s+\d+){7})\s*$", text, re.M)
+    if not m:
+        bad.append(f"{e['message']}: not in the summary's integrity table")
+        continue
+    checked, *refused = map(int, m.group(1).split())
+    if checked == 0 or any(refused):
+        bad.append(f"{e['message']}: checked {checked}, then {refused}")
+print("\n".join(bad))
+sys.exit(1 if bad else 0)
+PY
+  grep -q "counter: {signal: COUNTER}" "$cfg" && counters=$((counters + 1))
+  grep -q "checksum: {algorithm:" "$cfg" && checksums=$((checksums + 1))
   # The same maker data again.
   "$tcsim" --vehicle $n --write-vehicle "$tmp/again" 2> /dev/null
   cmp "$tmp/v/vehicle-$n.yaml" "$tmp/again/vehicle-$n.yaml" || fail "maker data not deterministic"
@@ -116,6 +137,7 @@ PY
 done
 [ $ext -gt 0 ] || { echo "no 29-bit identifier among the vehicles"; exit 1; }
 [ $moto -gt 0 ] || { echo "no Motorola message among the vehicles"; exit 1; }
+[ $counters -gt 0 ] && [ $checksums -gt 0 ] || { echo "no counter or no checksum among the vehicles"; exit 1; }
 
 # Options: a vehicle number must be a whole number.
 set +e

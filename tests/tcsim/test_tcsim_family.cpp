@@ -355,10 +355,23 @@ TEST_CASE(
     CHECK(c.actuator.nominal_touchpoint_m <= p.actuator.touchpoint_initial_m);
     CHECK(c.actuator.nominal_touchpoint_m >= p.actuator.touchpoint_initial_m - 0.1e-3);
     // Every input role on the drawn bus: the message's identifier and frame format.
-    int roles = 0;
+    int roles = 0, protected_signals = 0;
     for (const BusMessage& m : bus.messages)
       for (const BusSignal& sg : m.signals) {
         if (sg.role.rfind("ref:", 0) == 0) continue;
+        if (sg.role.rfind("integrity:", 0) == 0) {
+          // A counter or checksum the family drew: declared for its message, at its bits.
+          const auto it = std::find_if(c.integrity.begin(), c.integrity.end(), [&](const auto& e) {
+            return e.id == m.id && e.extended == m.extended;
+          });
+          REQUIRE(it != c.integrity.end());
+          const bool counter = sg.role == "integrity:counter";
+          CHECK((counter ? it->spec.counter.field : it->spec.checksum.field).start_bit ==
+                sg.start_bit);
+          if (!counter) CHECK(it->spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone);
+          ++protected_signals;
+          continue;
+        }
         bool found = false;
         for (std::size_t r = 0; r < tcestd::est::kRoleCount; ++r)
           if (tcestd::est::kRoleNames[r] == sg.role) {
@@ -373,6 +386,11 @@ TEST_CASE(
         ++roles;
       }
     CHECK(roles == 16);
+    std::size_t declared = 0;
+    for (const auto& e : c.integrity)
+      declared += (e.spec.counter.present ? 1u : 0u) +
+                  (e.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone ? 1u : 0u);
+    CHECK(declared == static_cast<std::size_t>(protected_signals));
   }
   std::filesystem::remove_all(dir);
 }

@@ -33,6 +33,7 @@ enum Purpose : std::uint64_t {
   kDesign,
   kCamSensor,
   kSensorStructure,
+  kIntegrity,
 };
 Rng vstream(std::uint64_t n, Purpose p) {
   return stream(n ^ 0x7C5A3E2D91B04F63ull, p);
@@ -486,6 +487,41 @@ void place(BusMessage& m) {
   }
 }
 
+// Counters and checksums, as production ECUs protect their frames (docs/tcsim.md "The
+// vehicle family"): drawn per input message from a stream of their own, in the bytes its
+// signals leave free, so that the signals and every other draw stay as they were. A counter
+// of 4 bits in the first free byte, a checksum in the last byte: Toyota's kind of sum (a
+// per-message constant, the identifier and the length), an XOR, or one of the CRC-8s.
+void draw_integrity(std::uint64_t n, BusLayout& bus) {
+  Rng r = vstream(n, kIntegrity);
+  for (BusMessage& m : bus.messages) {
+    int used = 0;
+    for (const BusSignal& s : m.signals) {
+      if (s.role.rfind("ref:", 0) == 0) used = 8;  // a reference instrument: left plain
+      used += (s.bits + 7) / 8;
+    }
+    const int free = 8 - used;
+    if (free < 1) continue;
+    const bool counter = r.uniform() < 0.7;
+    const bool checksum = r.uniform() < 0.6 && (!counter || free >= 2);
+    if (counter) {
+      BusSignal c = make_signal("COUNTER", "integrity:counter", {"", 4, false, 1.0, 0.0});
+      c.start_bit = m.motorola ? 8 * used + 3 : 8 * used;
+      m.signals.push_back(c);
+    }
+    if (!checksum) continue;
+    static constexpr const char* kAlgorithms[] = {"sum", "xor", "crc8_sae_j1850", "crc8_h2f"};
+    m.checksum = kAlgorithms[r.next() % 4];
+    if (m.checksum == std::string("sum")) {
+      m.checksum_init = static_cast<int>(r.next() % 256);
+      m.checksum_id_length = r.uniform() < 0.5;
+    }
+    BusSignal k = make_signal("CHECKSUM", "integrity:checksum", {"", 8, false, 1.0, 0.0});
+    k.start_bit = m.motorola ? 63 : 56;
+    m.signals.push_back(k);
+  }
+}
+
 }  // namespace
 
 BusLayout draw_bus(std::uint64_t n, const PlantParams& p) {
@@ -609,6 +645,7 @@ BusLayout draw_bus(std::uint64_t n, const PlantParams& p) {
         std::swap(m.signals[k - 1], m.signals[r.next() % k]);
     place(m);
   }
+  if (vary) draw_integrity(n, bus);
   return bus;
 }
 
@@ -711,6 +748,39 @@ void set(YAML::Node parent, const char* key, const std::string& value, const std
   parent[key] = value;
 }
 
+// The bus's counters and checksums as the configuration's `integrity` list; not a sequence when
+// the bus has none.
+YAML::Node design_integrity(const BusLayout& bus) {
+  YAML::Node list;
+  for (const BusMessage& m : bus.messages) {
+    YAML::Node e(YAML::NodeType::Map);
+    for (const BusSignal& s : m.signals) {
+      YAML::Node field(YAML::NodeType::Map);
+      field.SetStyle(YAML::EmitterStyle::Flow);
+      if (s.role == "integrity:counter") {
+        field["signal"] = s.name;
+        e["counter"] = field;
+      } else if (s.role == "integrity:checksum") {
+        field["algorithm"] = m.checksum;
+        field["signal"] = s.name;
+        if (m.checksum_init != 0) field["init"] = m.checksum_init;
+        if (m.checksum_id_length) {
+          field["include_id"] = true;
+          field["include_length"] = true;
+        }
+        e["checksum"] = field;
+      }
+    }
+    if (e.size() == 0) continue;
+    YAML::Node entry(YAML::NodeType::Map);
+    entry["message"] = m.name;
+    for (const char* k : {"counter", "checksum"})
+      if (e[k]) entry[k] = e[k];
+    list.push_back(entry);
+  }
+  return list;
+}
+
 }  // namespace
 
 std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLayout& bus,
@@ -726,7 +796,7 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   YAML::Node inputs(YAML::NodeType::Map);
   for (const BusMessage& m : bus.messages)
     for (const BusSignal& s : m.signals) {
-      if (s.role.rfind("ref:", 0) == 0) continue;
+      if (s.role.rfind("ref:", 0) == 0 || s.role.rfind("integrity:", 0) == 0) continue;
       YAML::Node e(YAML::NodeType::Map);
       e.SetStyle(YAML::EmitterStyle::Flow);
       e["message"] = m.name;
@@ -737,6 +807,8 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
       inputs[s.role] = e;
     }
   root["inputs"] = inputs;
+  if (const YAML::Node integrity = design_integrity(bus); integrity.IsSequence())
+    root["integrity"] = integrity;
 
   // Vehicle: design values within their drawing tolerance of the plant's.
   const TireBodyTruth& tb = p.tire;

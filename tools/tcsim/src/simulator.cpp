@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "tcestd/can/integrity.hpp"
 #include "tcestd/can/signal_codec.hpp"
 #include "tcestd/tcsim/rng.hpp"
 
@@ -135,6 +136,8 @@ struct TxMessage {
   double drift = 1.0;  ///< the sending ECU's clock
   std::vector<std::size_t> roles;
   std::vector<std::size_t> refs;  ///< reference instruments in this message
+  const can::IntegritySpec* integrity = nullptr;  ///< the configuration's counter and checksum
+  std::uint16_t counter = 0;                      ///< the next frame's counter value
 };
 
 // Reference instruments a calibration car carries; emitted when the DBC names them. They are
@@ -274,6 +277,10 @@ struct Simulator::Impl {
       it->refs.push_back(refs.size());
       refs.push_back({*src, spec.kind});
     }
+    // The sender's counter and checksum, as the configuration declares them (`integrity`).
+    for (TxMessage& m : msgs)
+      for (const config::MessageIntegrity& mi : cfg.integrity)
+        if (mi.id == m.id && mi.extended == m.extended) m.integrity = &mi.spec;
     event_done.assign(sc.events.size(), false);
     v_target = sc.initial_speed_mps;
     cam_v_meas = cam_volts_true();
@@ -466,6 +473,10 @@ struct Simulator::Impl {
         const auto& src = refs[k].src;
         const double si = ref_value(refs[k].kind);
         can::encode(src.layout, f.data.data(), f.len, (si - src.si_offset) / src.si_scale);
+      }
+      if (m.integrity) {
+        can::seal_frame(*m.integrity, f, m.counter);
+        msgs[r.msg].counter = can::next_counter(m.integrity->counter, m.counter);
       }
       // 8-byte classic frame with stuffing: about 125 bits; 29-bit ids 20 more.
       const double bits = 47.0 + 8.0 * m.len * 1.1 + (m.extended ? 20.0 : 0.0);

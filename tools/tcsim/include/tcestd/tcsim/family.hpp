@@ -39,7 +39,11 @@ struct BusMessage {
   bool extended = false;
   bool motorola = false;  ///< every signal of the message in one byte order
   int period_ms = 10;
-  std::vector<BusSignal> signals;
+  std::vector<BusSignal> signals;  ///< with COUNTER / CHECKSUM (roles "integrity:...") if drawn
+  /// The CHECKSUM signal's algorithm (the configuration's word), "" without one.
+  std::string checksum;
+  int checksum_init = 0;            ///< a sum's per-message constant
+  bool checksum_id_length = false;  ///< a sum over the identifier and length too (Toyota's)
 };
 
 /// The CAN bus of a vehicle: every input role and the calibration car's two reference
