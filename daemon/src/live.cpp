@@ -264,10 +264,13 @@ bool Live::start(int sigfd, std::string& why) {
     return false;
   }
 
-  // Filters: every identifier an input uses, and the trigger.
+  // Filters: every identifier an input uses, every message checked for integrity, and the
+  // trigger.
   std::vector<std::uint32_t> keys;
   for (const config::InputRole& r : cfg_.inputs)
     if (r.configured) keys.push_back(can::frame_key(r.source.id, r.source.extended));
+  for (const config::MessageIntegrity& m : cfg_.integrity)
+    keys.push_back(can::frame_key(m.id, m.extended));
   if (cfg_.tick.triggered)
     keys.push_back(can::frame_key(cfg_.tick.trigger_id, cfg_.tick.trigger_extended));
   std::sort(keys.begin(), keys.end());
