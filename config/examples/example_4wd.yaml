@@ -44,6 +44,14 @@ inputs:
     period_ms: 10
     timeout_ms: 100
 
+# Message integrity (docs/configuration.md): this vehicle's ECUs send no counters or
+# checksums, so none is checked. A bus that carries them lists them, e.g. a 4-bit counter and
+# a CRC-8 SAE J1850 in the bytes ENGINE leaves free:
+# integrity:
+#   - message: ENGINE
+#     counter: {start_bit: 40, length: 4}
+#     checksum: {algorithm: crc8_sae_j1850, start_bit: 56, length: 8, data_id: 0x1A0}
+
 vehicle:
   name: example-4wd-pickup
   mass_kg: 2949                  # Table 4.1

@@ -207,3 +207,114 @@ TEST_CASE("the output DBC reads back through the DBC reader", "[output_frames]")
           REQUIRE_FALSE((can::covers_bit(msg.signals[a].layout, bit) &&
                          can::covers_bit(msg.signals[b].layout, bit)));
 }
+
+namespace {
+// The example with VEH_DYNAMICS (accel_x, yaw_rate, steering_angle, brake_switch in bits
+// 0-48) protected by a counter in bits 52-55 and a CRC-8 SAE J1850 in byte 7.
+config::Config example_with_integrity() {
+  config::Config c = example();
+  config::MessageIntegrity m;
+  m.id = c.role(Role::kAccelX).source.id;
+  m.name = "VEH_DYNAMICS";
+  m.spec.counter.present = true;
+  m.spec.counter.field = can::SignalLayout{52, 4};
+  m.spec.checksum.algorithm = can::ChecksumAlgorithm::kCrc8SaeJ1850;
+  m.spec.checksum.field = can::SignalLayout{56, 8};
+  m.spec.checksum.covered_bytes = can::default_covered_bytes(m.spec.checksum.field, 8);
+  m.spec.checksum.init = 0xFF;
+  m.spec.checksum.xor_out = 0xFF;
+  REQUIRE(can::integrity_error(m.spec, 8) == nullptr);
+  c.integrity.push_back(m);
+  c.outputs.integrity = true;
+  return c;
+}
+
+can::Frame sealed_accel(const config::Config& c, double accel, std::uint16_t counter) {
+  can::Frame f = frame_for(c, Role::kAccelX, accel);
+  can::seal_frame(c.integrity[0].spec, f, counter);
+  return f;
+}
+}  // namespace
+
+TEST_CASE("a frame failing its integrity updates none of its signals", "[input_table]") {
+  const config::Config c = example_with_integrity();
+  daemon::InputTable table(c);
+  est::Snapshot s;
+  REQUIRE(table.apply(sealed_accel(c, 1.5, 0), 0));
+  table.snapshot(1 * kMs, s);
+  REQUIRE(s[Role::kAccelX].valid);
+  REQUIRE(s[Role::kAccelX].value == Approx(1.5));
+  // A bad CRC: the value stays, its age is not refreshed, the role is flagged.
+  can::Frame bad = sealed_accel(c, 2.5, 1);
+  bad.data[7] ^= 0x40;
+  REQUIRE(table.apply(bad, 10 * kMs));
+  table.snapshot(11 * kMs, s);
+  REQUIRE(s[Role::kAccelX].value == Approx(1.5));
+  REQUIRE(table.integrity_faults() == ((1u << static_cast<unsigned>(Role::kAccelX)) |
+                                       (1u << static_cast<unsigned>(Role::kYawRate)) |
+                                       (1u << static_cast<unsigned>(Role::kSteeringAngle)) |
+                                       (1u << static_cast<unsigned>(Role::kBrakeSwitch))));
+  // A repeated counter (a frozen sender sending its last frame again) refreshes nothing:
+  // the role goes stale at its timeout (50 ms) after the last accepted frame.
+  REQUIRE(table.apply(sealed_accel(c, 1.5, 0), 40 * kMs));
+  table.snapshot(50 * kMs, s);
+  REQUIRE(s[Role::kAccelX].valid);
+  table.snapshot(50 * kMs + 1, s);
+  REQUIRE_FALSE(s[Role::kAccelX].valid);
+  // The next counter after 0 skipping 1 and 2: accepted, two lost.
+  REQUIRE(table.apply(sealed_accel(c, 3.0, 3), 60 * kMs));
+  table.snapshot(61 * kMs, s);
+  REQUIRE(s[Role::kAccelX].valid);
+  REQUIRE(s[Role::kAccelX].value == Approx(3.0));
+  REQUIRE(table.integrity_faults() == 0);
+  const daemon::MessageCounters& n = table.messages().at(0).counters;
+  CHECK(n.checked == 4);
+  CHECK(n.failed_checksum == 1);
+  CHECK(n.repeated == 1);
+  CHECK(n.jumped == 1);
+  CHECK(n.lost == 2);
+  CHECK(table.counters()[static_cast<std::size_t>(Role::kAccelX)].failed_integrity == 2);
+}
+
+TEST_CASE("TCESTD_INTEGRITY carries the counts and is declared only with an integrity list",
+          "[output_frames]") {
+  const config::Config c = example_with_integrity();
+  Recorder rec;
+  daemon::Engine e(c, rec);
+  can::Frame bad = sealed_accel(c, 1.0, 5);
+  bad.data[0] ^= 1;
+  e.on_frame(sealed_accel(c, 1.0, 0), 1 * kMs);
+  e.on_frame(bad, 2 * kMs);
+  e.on_frame(sealed_accel(c, 1.0, 0), 3 * kMs);
+  e.on_frame(sealed_accel(c, 1.0, 4), 4 * kMs);
+  e.on_frame(bad, 25 * kMs);
+  e.on_frame(sealed_accel(c, 1.0, 6), 35 * kMs);  // ticks at 30 ms before it
+  REQUIRE(!rec.frames.empty());
+  const daemon::OutputFrameSet& f = rec.frames.back();
+  REQUIRE(f.size() == daemon::kOutputFrameCount + 1);
+  const daemon::OutputFrames& of = e.output_frames();
+  CHECK(f[daemon::kOutputFrameCount].id == 0x6A7);
+  CHECK(of.decode(f, "TcIntegrityFailures") == 2.0);
+  CHECK(of.decode(f, "TcCounterRepeats") == 1.0);
+  CHECK(of.decode(f, "TcCounterJumps") == 1.0);
+  CHECK(of.decode(f, "TcLostFrames") == 3.0);
+  CHECK(of.decode(f, "TcIntegrityFaults") ==
+        double(1u << static_cast<unsigned>(Role::kAccelX) |
+               1u << static_cast<unsigned>(Role::kYawRate) |
+               1u << static_cast<unsigned>(Role::kSteeringAngle) |
+               1u << static_cast<unsigned>(Role::kBrakeSwitch)));
+  CHECK(of.decode(f, "TcBadInputFrames") == 12.0);  // 4 roles x 3 refused frames
+  const auto parsed = can::parse_dbc(can::format_dbc(of.dbc()));
+  REQUIRE(parsed.ok());
+  REQUIRE(parsed.db.find_message("TCESTD_INTEGRITY") != nullptr);
+  // Without the list: the six frames of always, byte for byte.
+  const config::Config plain = example();
+  const daemon::OutputFrames po(plain.outputs);
+  CHECK(po.dbc().messages.size() == daemon::kOutputFrameCount);
+  daemon::OutputFrameSet a, b;
+  est::Outputs o{};
+  po.encode(o, daemon::HealthCounters{}, a);
+  of.encode(o, daemon::HealthCounters{}, b);
+  REQUIRE(a.size() == daemon::kOutputFrameCount);
+  for (std::size_t k = 0; k < a.size(); ++k) CHECK(a[k].data == b[k].data);
+}

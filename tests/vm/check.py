@@ -12,6 +12,7 @@ import sys
 
 BASE = 0x6A0
 HEALTH, BUS, SPEED = BASE + 3, BASE + 4, BASE + 1
+INTEGRITY = BASE + 7  # TCESTD_INTEGRITY, with an integrity list (faults.sh)
 # est::valid::kSlipSpeed: needs the four wheel speeds, and is valid from the first second
 # of the drive (the vehicle speed only once the drive is under way: canplayer restarts the
 # drive from its beginning after each fault).
@@ -35,6 +36,22 @@ def frames(path):
         if m:
             out.append((float(m.group(1)), int(m.group(2), 16), bytes.fromhex(m.group(3))))
     return out
+
+
+def crc8_sae_j1850(data):
+    """CRC-8 SAE J1850 (poly 0x1D, init 0xFF, xor-out 0xFF), bit by bit."""
+    reg = 0xFF
+    for b in data:
+        reg ^= b
+        for _ in range(8):
+            reg = ((reg << 1) ^ 0x1D) & 0xFF if reg & 0x80 else (reg << 1) & 0xFF
+    return reg ^ 0xFF
+
+
+# The 0x3F0 frames of faults.sh: (counter, CRC low bit flipped) and the CRC byte each carries.
+FAULTS_3F0 = [(c, 0) for c in range(5)] + [(c, 1) for c in range(5, 10)] + [(4, 0)] * 3 + [(7, 0)]
+FAULTS_3F0_CRC = [0xDA, 0xC7, 0xE0, 0xFD, 0xAE, 0xB2, 0x95, 0x88, 0x33, 0x2E, 0xAE, 0xAE, 0xAE,
+                  0x89]
 
 
 def health(d):
@@ -175,8 +192,21 @@ def faults(run, build, src):
         check(d >= 5, f"the 5 wrong-length frames counted as bad input frames (+{d})")
     # The kernel filters match exact identifiers with the RTR bit in the mask: the remote
     # requests and the unknown identifier never reach the daemon.
-    check("rx_remote=0 " in err and "frames_unknown=0 " in err,
+    # The 14 frames of 0x3F0, checked for integrity only, are the only ones no role reads.
+    check("rx_remote=0 " in err and "frames_unknown=14 " in err,
           "remote requests and the unknown identifier stopped by the kernel filters")
+    # Bad checksums: the frames faults.sh sends, their CRCs recomputed here.
+    check([crc8_sae_j1850(bytes([0x11, 0x22, 0x33, 0x44, 0x55, 0x66, c])) ^ bad
+           for c, bad in FAULTS_3F0] == [b for b in FAULTS_3F0_CRC],
+          "faults.sh's 0x3F0 frames carry the CRCs they mean to (good, or low bit flipped)")
+    check("summary integrity 0x3F0: checked=14 failed_checksum=5 bad_counter=0 wrong_length=0 "
+          "repeated=3 jumped=1 lost=2" in err,
+          "bad checksums, a repeated counter and a jump counted per message in the stop summary")
+    hi = between(f2, INTEGRITY, m["passive"], m["end"])
+    check(bool(hi) and (hi[-1][2][3] | hi[-1][2][4] << 8, hi[-1][2][5], hi[-1][2][6],
+                        hi[-1][2][7]) == (5, 3, 1, 2),
+          "TCESTD_INTEGRITY counts 5 failures, 3 repeats, 1 jump, 2 lost"
+          + (f" ({hi[-1][2].hex()})" if hi else " (no frame)"))
     check("error_frames=3 " in err, "the 3 error frames seen")
     states = lambda t0, t1: {bus(f[2])["state"] for f in between(f2, BUS, t0, t1)}
     check(2 in states(m["passive"], m["end"]), "BUS frame reports error-passive")

@@ -7,6 +7,14 @@ make_config /tmp/cfg timer vcan0
 # The learned state saved every second: the writer thread works through the faults, inside
 # the allocation-counting window.
 printf 'live:\n  state_save_period_s: 1\n' >>/tmp/cfg/cfg.yaml
+# A message checked for integrity (docs/configuration.md): a 4-bit counter in byte 6 and a
+# CRC-8 SAE J1850 of bytes 0-6 in byte 7. No role reads it; the kernel filter lets it in.
+cat >>/tmp/cfg/cfg.yaml <<'EOF'
+integrity:
+  - id: 0x3F0
+    counter: {start_bit: 48, length: 4}
+    checksum: {algorithm: crc8_sae_j1850, start_bit: 56, length: 8}
+EOF
 mkdir -p /tmp/state
 DAEMON_ARGS="--state-dir /tmp/state"
 record "$out/out1.log"
@@ -44,6 +52,15 @@ for i in 1 2 3 4 5; do
   cansend vcan0 0B0#0011          # WHEEL_SPEEDS with 2 bytes instead of 8
   cansend vcan0 123#1122334455    # an identifier nobody uses (filtered by the kernel)
   cansend vcan0 0B0#R             # a remote request
+done
+# Bad checksums: counters 0-4 with good CRCs (tests/vm/check.py recomputes them), 5-9 with
+# the CRC's low bit flipped, counter 4 again three times (a frozen sender), then 7 (two
+# frames lost).
+for f in 3F0#11223344556600DA 3F0#11223344556601C7 3F0#11223344556602E0 3F0#11223344556603FD \
+         3F0#11223344556604AE 3F0#11223344556605B2 3F0#1122334455660695 3F0#1122334455660788 \
+         3F0#1122334455660833 3F0#112233445566092E 3F0#11223344556604AE 3F0#11223344556604AE \
+         3F0#11223344556604AE 3F0#1122334455660789; do
+  cansend vcan0 "$f"
 done
 sleep 0.3
 mark passive
