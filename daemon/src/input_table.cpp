@@ -72,12 +72,16 @@ bool InputTable::check_integrity(FrameRoles& fr, const can::Frame& f) {
       break;
   }
   const bool ok = can::accepted(r.verdict);
+  mark_integrity(fr, ok);
+  for (std::uint8_t k = 0; k < fr.count && !ok; ++k) ++counters_[fr.roles[k]].failed_integrity;
+  return ok;
+}
+
+void InputTable::mark_integrity(const FrameRoles& fr, bool ok) {
   for (std::uint8_t k = 0; k < fr.count; ++k) {
     const std::uint32_t bit = 1u << fr.roles[k];
     integrity_faults_ = ok ? (integrity_faults_ & ~bit) : (integrity_faults_ | bit);
-    if (!ok) ++counters_[fr.roles[k]].failed_integrity;
   }
-  return ok;
 }
 
 bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
@@ -93,6 +97,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
       MessageCounters& n = messages_[static_cast<std::size_t>(it->integrity)].counters;
       ++n.checked;
       ++n.wrong_length;
+      mark_integrity(*it, false);
     }
     return it->count > 0;
   }

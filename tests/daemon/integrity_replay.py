@@ -25,6 +25,10 @@ import subprocess
 import sys
 import tempfile
 
+sys.dont_write_bytecode = True  # nothing written into the source tree
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from crc_reference import crc8_sae_j1850  # noqa: E402
+
 TCESTD, SRC = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 EXAMPLE = os.path.join(SRC, "config/examples/example_4wd.yaml")
 DEMO = os.path.join(SRC, "data/drives/demo.log")
@@ -44,15 +48,6 @@ integrity:
     checksum: {{algorithm: sum, start_bit: 56, length: 8, init: 0x5A,
                include_id: true, include_length: true}}
 """
-
-
-def crc8_sae_j1850(data):
-    reg = 0xFF
-    for b in data:
-        reg ^= b
-        for _ in range(8):
-            reg = ((reg << 1) ^ 0x1D) & 0xFF if reg & 0x80 else (reg << 1) & 0xFF
-    return reg ^ 0xFF
 
 
 def protect(ident, payload, counter):

@@ -10,6 +10,10 @@ import shutil
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # nothing written into the source tree
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from crc_reference import crc8_sae_j1850  # noqa: E402
+
 BASE = 0x6A0
 HEALTH, BUS, SPEED = BASE + 3, BASE + 4, BASE + 1
 INTEGRITY = BASE + 7  # TCESTD_INTEGRITY, with an integrity list (faults.sh)
@@ -36,16 +40,6 @@ def frames(path):
         if m:
             out.append((float(m.group(1)), int(m.group(2), 16), bytes.fromhex(m.group(3))))
     return out
-
-
-def crc8_sae_j1850(data):
-    """CRC-8 SAE J1850 (poly 0x1D, init 0xFF, xor-out 0xFF), bit by bit."""
-    reg = 0xFF
-    for b in data:
-        reg ^= b
-        for _ in range(8):
-            reg = ((reg << 1) ^ 0x1D) & 0xFF if reg & 0x80 else (reg << 1) & 0xFF
-    return reg ^ 0xFF
 
 
 # The 0x3F0 frames of faults.sh: (counter, CRC low bit flipped) and the CRC byte each carries.

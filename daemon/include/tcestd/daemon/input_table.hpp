@@ -57,8 +57,8 @@ class InputTable {
   const std::array<RoleCounters, est::kRoleCount>& counters() const { return counters_; }
   /// One per entry of the configuration's `integrity`, in its order.
   const std::vector<MessageStatus>& messages() const { return messages_; }
-  /// Bit per input role whose message refused its last frame by counter or checksum (cleared
-  /// by the next accepted frame), in the order of est::Role.
+  /// Bit per input role whose checked message refused its last frame (counter, checksum or
+  /// length; cleared by the next accepted frame), in the order of est::Role.
   std::uint32_t integrity_faults() const { return integrity_faults_; }
 
  private:
@@ -79,6 +79,8 @@ class InputTable {
 
   /// The frame's verdict, counted; true when its signals may be used.
   bool check_integrity(FrameRoles& fr, const can::Frame& f);
+  /// Set (refused) or clear (accepted) the integrity fault bits of the frame's roles.
+  void mark_integrity(const FrameRoles& fr, bool ok);
 
   std::array<config::InputRole, est::kRoleCount> roles_;
   std::array<Slot, est::kRoleCount> slots_{};

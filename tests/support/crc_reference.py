@@ -1,0 +1,12 @@
+"""CRCs written from their definitions, bit by bit, for tests that check tcestd's (Boost.CRC's)
+against an independent computation (tests/daemon/integrity_replay.py, tests/vm/check.py)."""
+
+
+def crc8_sae_j1850(data):
+    """CRC-8 SAE J1850: poly 0x1D, init 0xFF, xor-out 0xFF, most significant bit first."""
+    reg = 0xFF
+    for b in data:
+        reg ^= b
+        for _ in range(8):
+            reg = ((reg << 1) ^ 0x1D) & 0xFF if reg & 0x80 else (reg << 1) & 0xFF
+    return reg ^ 0xFF
