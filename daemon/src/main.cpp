@@ -222,6 +222,16 @@ int cmd_check_config(const std::vector<std::string>& args) {
       std::printf("%s: provenance: %s\n", layer.path.c_str(), line.c_str());
   std::printf("%s: valid (%zu input roles, tick %s)\n", args[0].c_str(), roles,
               c.tick.triggered ? "on a trigger frame" : "at a fixed period");
+  // What each checked message carries (docs/configuration.md "Message integrity").
+  for (const tcestd::config::MessageIntegrity& m : c.integrity)
+    std::printf("%s: integrity of %s (0x%X): %s%s%s\n", args[0].c_str(), m.name.c_str(), m.id,
+                m.spec.counter.present ? "counter" : "",
+                m.spec.counter.present && m.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone
+                    ? " and "
+                    : "",
+                m.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone
+                    ? tcestd::can::checksum_algorithm_name(m.spec.checksum.algorithm)
+                    : "");
   return kExitOk;
 }
 

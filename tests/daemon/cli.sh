@@ -88,4 +88,22 @@ rc=$?
 set -e
 [ $rc -eq 2 ] || fail "calibrate with an unknown reference: exit $rc"
 grep -q "message 'NoSuch' not found" "$work/err.txt" || fail "calibrate reference error: $(cat "$work/err.txt")"
+# Message integrity: check-config names what each checked message carries, `tcestd dbc`
+# declares TCESTD_INTEGRITY only for a configuration that checks messages, and a bad entry
+# stops at file:line:col with exit 2.
+rav4=$src/config/vehicles/toyota_rav4_2017.yaml
+"$tcestd" check-config "$rav4" >"$work/check.txt" 2>/dev/null
+grep -q "integrity of SPEED (0xB4): sum$" "$work/check.txt" || fail "check-config integrity: $(cat "$work/check.txt")"
+"$tcestd" dbc -c "$rav4" >"$work/rav4.dbc"
+grep -q "^BO_ 1703 TCESTD_INTEGRITY: 8 TCESTD" "$work/rav4.dbc" || fail "dbc without TCESTD_INTEGRITY"
+"$tcestd" dbc -c "$src/config/examples/example_4wd.yaml" >"$work/example.dbc"
+! grep -q TCESTD_INTEGRITY "$work/example.dbc" || fail "TCESTD_INTEGRITY without integrity"
+sed 's/algorithm: sum, signal: CHECKSUM/algorithm: crc99, signal: CHECKSUM/' "$rav4" >"$work/bad-integrity.yaml"
+sed -i "s|\.\./\.\./\.\./shared|$src/../shared|g" "$work/bad-integrity.yaml"
+set +e
+"$tcestd" check-config "$work/bad-integrity.yaml" 2>"$work/err.txt"
+rc=$?
+set -e
+[ $rc -eq 2 ] || fail "check-config with an unknown algorithm: exit $rc"
+grep -q "bad-integrity.yaml:[0-9]*:[0-9]*: expected one of sum | xor | crc8_sae_j1850 | crc8_h2f | crc16_ccitt for 'integrity\[2\].checksum.algorithm', got 'crc99'" "$work/err.txt" || fail "unknown algorithm: $(cat "$work/err.txt")"
 echo "cli: all checks passed"
