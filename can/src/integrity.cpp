@@ -233,9 +233,13 @@ IntegrityResult check_frame(const IntegritySpec& s, const Frame& f, CounterState
       // Frames missing between the last counter and this one, in steps.
       const std::uint32_t modulus = std::uint32_t{s.counter.wrap} + 1u;
       const std::uint32_t distance = (counter + modulus - state.last) % modulus;
-      r.verdict = IntegrityVerdict::kJumped;
       r.lost = distance % s.counter.step == 0 ? distance / s.counter.step - 1u
                                               : distance / s.counter.step;
+      if (state.recent_jumps < kMaxRecentJumps) ++state.recent_jumps;
+      r.verdict = state.recent_jumps >= kMaxRecentJumps ? IntegrityVerdict::kJumpedAgain
+                                                        : IntegrityVerdict::kJumped;
+    } else if (state.recent_jumps > 0) {
+      --state.recent_jumps;
     }
   }
   state.known = true;

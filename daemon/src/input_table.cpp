@@ -58,6 +58,11 @@ bool InputTable::check_integrity(FrameRoles& fr, const can::Frame& f) {
       ++n.jumped;
       n.lost += r.lost;
       break;
+    case can::IntegrityVerdict::kJumpedAgain:
+      ++n.jumped;
+      n.lost += r.lost;
+      ++n.bad_counter;
+      break;
     case can::IntegrityVerdict::kRepeated:
       ++n.repeated;
       break;

@@ -175,6 +175,37 @@ TEST_CASE("a counter that follows is accepted, a repeat refused, a jump counts t
   CHECK(next_counter(s.counter, 15) == 1);
 }
 
+TEST_CASE("a counter that jumps again and again is refused until it follows (opendbc's rule)") {
+  IntegritySpec s;
+  s.counter.present = true;
+  s.counter.field = byte_field(0, 4);
+  CounterState st;
+  Frame f = frame_of(0x100, {0, 0, 0, 0, 0, 0, 0, 0});
+  REQUIRE(check_frame(s, f, st).verdict == IntegrityVerdict::kOk);
+  // A sender counting by 2 where 1 is declared: four jumps pass, the fifth is refused.
+  for (int c : {2, 4, 6, 8}) {
+    f.data[0] = static_cast<std::uint8_t>(c);
+    INFO("counter " << c);
+    CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kJumped);
+  }
+  f.data[0] = 10;
+  const IntegrityResult r = check_frame(s, f, st);
+  CHECK(r.verdict == IntegrityVerdict::kJumpedAgain);
+  CHECK(r.lost == 1);
+  CHECK_FALSE(accepted(r.verdict));
+  CHECK(st.last == 10);  // the next frame is judged against it
+  f.data[0] = 11;  // follows: accepted, and one jump repaid
+  CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kOk);
+  f.data[0] = 13;
+  CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kJumpedAgain);
+  for (int c : {14, 15, 0, 1, 2}) {
+    f.data[0] = static_cast<std::uint8_t>(c);
+    CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kOk);
+  }
+  f.data[0] = 4;  // the count has leaked away: one lost frame is a plain jump again
+  CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kJumped);
+}
+
 TEST_CASE("a bad checksum is refused before its counter is judged, and leaves the state") {
   IntegritySpec s = toyota_sum();
   s.counter.present = true;

@@ -95,6 +95,7 @@ std::uint16_t crc_bytes(ChecksumAlgorithm a, const std::uint8_t* data, std::size
 enum class IntegrityVerdict : std::uint8_t {
   kOk,           ///< fresh data: the first frame, or its counter follows the last one
   kJumped,       ///< fresh data after lost frames (`lost` says how many); accepted
+  kJumpedAgain,  ///< lost frames again before the counter recovered (kMaxRecentJumps); refused
   kRepeated,     ///< the counter did not move: a frozen sender; refused
   kBadCounter,   ///< the counter holds a value above its wrap; refused
   kBadChecksum,  ///< the checksum does not match; refused
@@ -106,19 +107,26 @@ constexpr bool accepted(IntegrityVerdict v) {
   return v == IntegrityVerdict::kOk || v == IntegrityVerdict::kJumped;
 }
 
+/// opendbc's leaky bad-counter rule: each jump adds one, each counter that follows takes one
+/// away; at this many the message's frames are refused (kJumpedAgain) until it recovers, so a
+/// counter that never follows (a wrong step, a sender that does not count) is a fault.
+inline constexpr std::uint8_t kMaxRecentJumps = 5;
+
 /// What the receiver remembers of one message's counter.
 struct CounterState {
   bool known = false;
   std::uint16_t last = 0;
+  std::uint8_t recent_jumps = 0;  ///< the leaky count of kMaxRecentJumps
 };
 
 struct IntegrityResult {
   IntegrityVerdict verdict = IntegrityVerdict::kOk;
-  std::uint32_t lost = 0;  ///< frames missing before this one (kJumped)
+  std::uint32_t lost = 0;  ///< frames missing before this one (kJumped, kJumpedAgain)
 };
 
 /// Check one frame against its specification and, when it is accepted, remember its counter.
-/// A refused frame leaves the state as it was. Allocates nothing.
+/// A refused frame leaves the state as it was, except that a kJumpedAgain frame's counter is
+/// the one the next must follow. Allocates nothing.
 IntegrityResult check_frame(const IntegritySpec& s, const Frame& f, CounterState& state);
 
 /// The counter value after `c`.

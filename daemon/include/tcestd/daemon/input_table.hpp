@@ -26,10 +26,11 @@ struct RoleCounters {
 struct MessageCounters {
   std::uint64_t checked = 0;          ///< frames of the message checked
   std::uint64_t failed_checksum = 0;  ///< checksum or CRC did not match: refused
-  std::uint64_t bad_counter = 0;      ///< counter above its wrap: refused
+  std::uint64_t bad_counter = 0;      ///< counter above its wrap, or jumping again (can::
+                                      ///< kMaxRecentJumps): refused
   std::uint64_t wrong_length = 0;     ///< too short for its counter or checksum: refused
   std::uint64_t repeated = 0;         ///< counter did not move (a frozen sender): refused
-  std::uint64_t jumped = 0;           ///< counter skipped values: accepted, frames were lost
+  std::uint64_t jumped = 0;           ///< counter skipped values: frames were lost
   std::uint64_t lost = 0;             ///< frames missing, summed over the jumps
 };
 
