@@ -26,6 +26,11 @@ inputs:
   engine_torque: {message: ENGINE, signal: ENG_TORQUE}
   torque_ratio: {message: ENGINE, signal: TORQUE_RATIO}
   gear: {message: ENGINE, signal: GEAR}
+  # A bus without a torque ratio: torque_ratio absent, these three and vehicle.converter
+  # (docs/configuration.md, "The converter characteristic").
+  # engine_speed: {message: TRANS_SPEEDS, signal: ENG_SPEED}
+  # turbine_speed: {message: TRANS_SPEEDS, signal: TURBINE_SPEED}
+  # converter_locked: {message: TRANS_SPEEDS, signal: TCC_LOCKED}
   motor_voltage: {message: TC_ACTUATOR, signal: MOTOR_VOLTAGE}
   cam_position: {message: TC_ACTUATOR, signal: CAM_POSITION}
   motor_brake: {message: TC_ACTUATOR, signal: MOTOR_BRAKE}
@@ -65,6 +70,9 @@ vehicle:
   drag_product_kg_per_m: 0.7965  # C_a rho_a A_a, Table 4.1
   rolling_a: 0.0136              # a_r of (4.7), Table 4.1's a_v
   rolling_b_s2_per_m2: 5.18e-7   # b_r of (4.7), Table 4.1's b_v
+  rolling_resistance: body       # (4.7) on the body, as (4.9) and (5.6) take it | wheels: a moment at each wheel (docs/torque.md)
+  front_diff_efficiency: 1.0     # eta of the differentials while driving; 1 in (4.2), (5.1)-(5.3)
+  rear_diff_efficiency: 1.0
   gear_ratios: [4.70, 2.99, 2.15, 1.77, 1.52, 1.28, 1.00, 0.85]  # assumed 8-speed automatic
 
 tires:
@@ -80,6 +88,8 @@ tires:
   nominal_pressure_rear_kpa: 240
   longitudinal_stiffness_front_n: 2.5e5  # C_f, Table 4.1
   longitudinal_stiffness_rear_n: 2.5e5   # C_r, Table 4.1
+  speed_stiffness_front_n: 2.5e5         # C_f, C_r of the speed (4.10)-(4.11); the pair above when
+  speed_stiffness_rear_n: 2.5e5          # absent (tcestd calibrate fits them: docs/torque.md)
 
 actuator:
   motor_inertia_kgm2: 7.0e-5         # J_m, Table 3.1
@@ -104,6 +114,7 @@ actuator:
   ball_orbit_radius_m: 0.05          # r_b, assumed
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
+  clutch_spring_progression_per_m: 0.0  # k_c2 of F_N = k_c e (1 + k_c2 e), e = x_b - x_ct; 0: (2.11)
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
   load_stiffness_nm_per_rad: 0.0398   # K at operating_cam_rad (tcestd calibrate-actuator on actuator-bench seeds 11, 12; docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed
@@ -112,6 +123,7 @@ actuator:
 estimators:
   vehicle_speed:
     min_tire_speed_mps: 0.2
+    wheel_speed_lag_s: 0.0           # the ABS speeds' delay; the published speed is predicted over it
   clutch_state:
     slip_threshold_rpm: 5.0          # Delta_0 of (4.21)
     hysteresis_rpm: 1.0              # assumed

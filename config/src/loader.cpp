@@ -354,6 +354,8 @@ config::Dimension role_dimension(Role r) {
     case Role::kWheelSpeedRl:
     case Role::kWheelSpeedRr:
     case Role::kYawRate:
+    case Role::kEngineSpeed:
+    case Role::kTurbineSpeed:
       return Dimension::kAngularVelocity;
     case Role::kAccelX:
       return Dimension::kAcceleration;
@@ -641,6 +643,77 @@ void check_overlaps(const Ctx& ctx, Config& c) {
   }
 }
 
+template <typename E, std::size_t N>
+bool choice(MapView& m, const std::string& key,
+            const std::array<std::pair<const char*, E>, N>& words, E& out);
+
+// vehicle.converter (docs/configuration.md): the converter's TR against SR as its maker
+// draws it, 2 to 16 points, SR strictly increasing in [0, 1], TR in [1, 10]; each refusal at
+// the key or at the point it concerns.
+void parse_converter(MapView& v, est::ConverterParams& out) {
+  const YAML::Node node = v.take("converter");
+  if (!node) return;
+  MapView c(v.ctx(), node, "vehicle.converter");
+  const YAML::Node sr = c.take("speed_ratio");
+  const YAML::Node tr = c.take("torque_ratio");
+  c.finish();
+  const std::string n_max = std::to_string(est::kMaxConverterPoints);
+  const auto list = [&](const YAML::Node& n, const char* key) {
+    if (!n) {
+      c.ctx().error(c.mark(), std::string("missing required key 'vehicle.converter.") + key + "'");
+      return false;
+    }
+    if (!n.IsSequence() || n.size() < 2 || n.size() > est::kMaxConverterPoints) {
+      c.ctx().error(n.Mark(), "expected a list of 2 to " + n_max + " numbers for "
+                              "'vehicle.converter." + key + "'");
+      return false;
+    }
+    return true;
+  };
+  const bool sr_ok = list(sr, "speed_ratio");
+  const bool tr_ok = list(tr, "torque_ratio");
+  if (!sr_ok || !tr_ok) return;
+  if (sr.size() != tr.size()) {
+    c.ctx().error(tr.Mark(), "expected as many torque ratios as speed ratios (" +
+                                 std::to_string(sr.size()) + ") in 'vehicle.converter', got " +
+                                 std::to_string(tr.size()));
+    return;
+  }
+  est::ConverterParams p = out;
+  bool ok = true;
+  const auto value = [&](const YAML::Node& n, double& x) {
+    try {
+      x = n.as<double>();
+      return n.IsScalar() && std::isfinite(x);
+    } catch (const YAML::Exception&) {
+      return false;
+    }
+  };
+  for (std::size_t i = 0; i < sr.size(); ++i) {
+    double x = 0.0, y = 0.0;
+    if (!value(sr[i], x) || x < 0.0 || x > 1.0) {
+      c.ctx().error(sr[i].Mark(), "expected a speed ratio (turbine / engine speed) in [0, 1] "
+                                  "for 'vehicle.converter.speed_ratio'");
+      ok = false;
+    } else if (i > 0 && !(x > p.speed_ratio[i - 1])) {
+      c.ctx().error(sr[i].Mark(), "expected 'vehicle.converter.speed_ratio' strictly "
+                                  "increasing: " + format_bound(x) + " follows " +
+                                  format_bound(p.speed_ratio[i - 1]));
+      ok = false;
+    }
+    if (!value(tr[i], y) || y < 1.0 || y > 10.0) {
+      c.ctx().error(tr[i].Mark(), "expected a torque ratio (turbine / pump torque) in [1, 10] "
+                                  "for 'vehicle.converter.torque_ratio'");
+      ok = false;
+    }
+    p.speed_ratio[i] = x;
+    p.torque_ratio[i] = y;
+  }
+  if (!ok) return;
+  p.points = static_cast<std::uint8_t>(sr.size());
+  out = p;
+}
+
 void parse_vehicle(MapView& v, Config& c) {
   est::PipelineParams& p = c.pipeline;
   string(v, "name", c.vehicle_name);
@@ -659,6 +732,12 @@ void parse_vehicle(MapView& v, Config& c) {
   number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, non_negative(100.0));
   number(v, "rolling_a", p.speed.rolling_a, non_negative(1.0));
   number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, non_negative(1.0));
+  constexpr Range kEfficiency = closed(0.5, 1.0);
+  number(v, "front_diff_efficiency", p.driveline.front_diff_efficiency, kEfficiency);
+  number(v, "rear_diff_efficiency", p.driveline.rear_diff_efficiency, kEfficiency);
+  choice(v, "rolling_resistance",
+         std::array<std::pair<const char*, bool>, 2>{{{"body", false}, {"wheels", true}}},
+         p.driveline.rolling_at_wheels);
   double g = p.speed.gravity_mps2;
   number(v, "gravity_mps2", g, positive(100.0));
   p.speed.gravity_mps2 = p.tire.gravity_mps2 = g;
@@ -688,6 +767,7 @@ void parse_vehicle(MapView& v, Config& c) {
       p.driveline.gear_count = n;
     }
   }
+  parse_converter(v, p.driveline.converter);
   v.finish();
 }
 
@@ -706,10 +786,18 @@ void parse_tires(MapView& t, est::PipelineParams& p) {
   kpa = p.tire.nominal_pressure_rear_pa * 1e-3;
   if (number(t, "nominal_pressure_rear_kpa", kpa, positive(10'000.0)))
     p.tire.nominal_pressure_rear_pa = kpa * 1e3;
-  double cf = p.speed.stiffness_front_n;
+  // C_f, C_r of the torque models (4.2), (5.1) and the EKF-UI; the speed (4.10)-(4.11) takes
+  // the same pair unless the speed pair is given (docs/torque.md "Two stiffness pairs").
+  double cf = p.ctm1.stiffness_front_n;
+  double cr = p.ekf.model.stiffness_rear_n;
   number(t, "longitudinal_stiffness_front_n", cf, positive(1e8));
-  p.speed.stiffness_front_n = p.ctm1.stiffness_front_n = cf;
-  number(t, "longitudinal_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
+  number(t, "longitudinal_stiffness_rear_n", cr, positive(1e8));
+  p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = cf;
+  p.ekf.model.stiffness_rear_n = cr;
+  p.speed.stiffness_front_n = cf;
+  p.speed.stiffness_rear_n = cr;
+  number(t, "speed_stiffness_front_n", p.speed.stiffness_front_n, positive(1e8));
+  number(t, "speed_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
   t.finish();
 }
 
@@ -738,6 +826,9 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
     p.ramp_angle_rad = deg * std::numbers::pi / 180.0;
   }
   number(a, "clutch_stiffness_n_per_m", p.clutch_stiffness_n_per_m, positive(1e10));
+  // Up to +100 % stiffer per mm of compression: beyond, a spring is a stop.
+  number(a, "clutch_spring_progression_per_m", p.clutch_spring_progression_per_m,
+         non_negative(1e3));
   number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, kTravelM);
   number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, non_negative(1e6));
   const YAML::Node poly = a.take("cam_poly_m");
@@ -988,6 +1079,7 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
 void parse_estimators(MapView& e, est::PipelineParams& p) {
   MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
   number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, kSpeedMps);
+  number(speed, "wheel_speed_lag_s", p.speed.wheel_speed_lag_s, non_negative(0.2));
   speed.finish();
   MapView cs(e.ctx(), e.take("clutch_state"), "estimators.clutch_state");
   number(cs, "slip_threshold_rpm", p.clutch.slip_threshold_rpm, positive(100'000.0));
@@ -1098,13 +1190,26 @@ void share_parameters(Config& c) {
   m.front_inertia_kgm2 = p.ctm1.front_inertia_kgm2;
   m.front_diff_ratio = p.clutch.front_diff_ratio;
   m.rear_diff_ratio = p.clutch.rear_diff_ratio;
-  m.stiffness_front_n = p.speed.stiffness_front_n;
-  m.stiffness_rear_n = p.speed.stiffness_rear_n;
   m.mass_kg = p.speed.mass_kg;
   m.drag_product_kg_per_m = p.speed.drag_product_kg_per_m;
   m.rolling_a = p.speed.rolling_a;
   m.rolling_b_s2_per_m2 = p.speed.rolling_b_s2_per_m2;
   m.gravity_mps2 = p.speed.gravity_mps2;
+  m.front_diff_efficiency = p.ctm1.front_diff_efficiency = p.driveline.front_diff_efficiency;
+  m.rear_diff_efficiency = p.driveline.rear_diff_efficiency;
+  if (p.driveline.rolling_at_wheels) {
+    // (4.7) per axle at the static loads, as moments at the wheels; none on the body.
+    const double l = p.tire.cg_to_front_axle_m + p.tire.cg_to_rear_axle_m;
+    const double weight = p.speed.mass_kg * p.speed.gravity_mps2;
+    const double fz_f = weight * p.tire.cg_to_rear_axle_m / l, fz_r = weight - fz_f;
+    m.front_rolling_a_n = p.ctm1.front_rolling_a_n = p.speed.rolling_a * fz_f;
+    m.front_rolling_b_n_s2_per_m2 = p.ctm1.front_rolling_b_n_s2_per_m2 =
+        p.speed.rolling_b_s2_per_m2 * fz_f;
+    m.rear_rolling_a_n = p.speed.rolling_a * fz_r;
+    m.rear_rolling_b_n_s2_per_m2 = p.speed.rolling_b_s2_per_m2 * fz_r;
+    m.rolling_a = m.rolling_b_s2_per_m2 = 0.0;
+    p.speed.rolling_a = p.speed.rolling_b_s2_per_m2 = 0.0;
+  }
   m.slip_speed_factor = p.slip_comp.slip_speed_factor;
   p.slip_comp.front_diff_ratio = p.clutch.front_diff_ratio;
   p.ekf.sample_time_s = static_cast<double>(c.tick.period_ns) * 1e-9;

@@ -76,26 +76,43 @@ bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
   return true;
 }
 
-double Pipeline::transmission_output_torque(const Snapshot& s, bool& valid) const {
+double Pipeline::transmission_output_torque(const Snapshot& s, double w_r, bool rear_wheels,
+                                            bool& valid, bool& from_converter) const {
   valid = false;
+  from_converter = false;
   const Sample& te = s[Role::kEngineTorque];
   if (!te.valid) return kNan;
-  // Prefer a reported torque ratio; otherwise the engaged gear through the configured table.
+  const DrivelineParams& d = p_.driveline;
+  // Prefer a reported torque ratio; otherwise the engaged gear through the configured table,
+  // times the converter's TR(SR) where the characteristic is configured and SR is known.
   const Sample& ratio = s[Role::kTorqueRatio];
   if (ratio.valid) {
     valid = true;
-    return p_.driveline.engine_torque_scale * te.value * ratio.value;
+    return d.engine_torque_scale * te.value * ratio.value;
   }
   const Sample& gear = s[Role::kGear];
-  if (gear.valid) {
-    const long g = std::lround(gear.value);
-    if (g >= 1 && g <= p_.driveline.gear_count) {
-      valid = true;
-      return p_.driveline.engine_torque_scale * te.value *
-             p_.driveline.gear_ratios[static_cast<std::size_t>(g)];
+  if (!gear.valid) return kNan;
+  const long g = std::lround(gear.value);
+  if (g < 1 || g > d.gear_count) return kNan;
+  const double gear_ratio = d.gear_ratios[static_cast<std::size_t>(g)];
+  valid = true;
+  double tr = 1.0;
+  if (d.converter.points > 0) {
+    const Sample& locked = s[Role::kConverterLocked];
+    const Sample& engine = s[Role::kEngineSpeed];
+    const Sample& turbine = s[Role::kTurbineSpeed];
+    // The turbine speed from the bus, else from the transmission output: the rear propeller
+    // shaft (w_r i_rd) times the gear's ratio.
+    const bool turbine_known = turbine.valid || rear_wheels;
+    const double w_t = turbine.valid ? turbine.value : w_r * p_.clutch.rear_diff_ratio * gear_ratio;
+    if (locked.valid && locked.value > 0.5) {
+      from_converter = true;
+    } else if (engine.valid && turbine_known) {
+      tr = converter_torque_ratio(d.converter, engine.value, w_t, false);
+      from_converter = true;
     }
   }
-  return kNan;
+  return d.engine_torque_scale * te.value * tr * gear_ratio;
 }
 
 // One axle's tire pressure for (4.16): the mean of its two wheels' sensors when both are
@@ -186,7 +203,7 @@ Outputs Pipeline::step(const Snapshot& s) {
       VehicleSpeedInput{rc.r_efc_m * w_f + slip.delta_v_f_mps, rc.r_erc_m * w_r, ax.value,
                         wheels && radius_ok && ax.valid});
   if (speed.valid) {
-    out.v_mps = speed.v_mps;
+    out.v_mps = speed.v_current_mps;
     out.valid_bits |= valid::kVehicleSpeed;
   } else if (wheels && ax.valid) {
     out.status_bits |= status::kBelowMinSpeed;
@@ -196,7 +213,11 @@ Outputs Pipeline::step(const Snapshot& s) {
   const bool engaged =
       clutch.state == ClutchState::kOvertaken || clutch.state == ClutchState::kSlip;
   bool t_to_valid = false;
-  const double t_to = transmission_output_torque(s, t_to_valid);
+  bool tr_from_converter = false;
+  const bool rear_wheels = s[Role::kWheelSpeedRl].valid && s[Role::kWheelSpeedRr].valid;
+  const double t_to =
+      transmission_output_torque(s, w_r, rear_wheels, t_to_valid, tr_from_converter);
+  if (tr_from_converter) out.status_bits |= status::kConverterFromCharacteristic;
   bool t_f_valid = false;
   double t_f = kNan;
   double t_f_sd = kNan;
@@ -320,12 +341,15 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
 void Pipeline::friction_stage(Outputs& out) {
   const ClutchFrictionParams& fp = p_.friction;
   if (!fp.enabled) return;
-  // F_N = k_c (x_b - x_ct), eq. (2.11); zero while the ball is short of the touchpoint.
+  // F_N = k_c e (1 + k_c2 e), e = x_b - x_ct: (2.11) with a progressive spring's k_c2 (0 in
+  // the text); zero while the ball is short of the touchpoint.
   const bool tp_valid = (out.valid_bits & valid::kTouchpoint) != 0;
   const double kc = p_.touchpoint.actuator.clutch_stiffness_n_per_m;
+  const double kc2 = p_.touchpoint.actuator.clutch_spring_progression_per_m;
   double f_n = kNan;
   if (tp_valid && ball_valid_) {
-    f_n = std::max(0.0, kc * (ball_m_ - out.x_ct_m));
+    const double e = std::max(0.0, ball_m_ - out.x_ct_m);
+    f_n = kc * e * (1.0 + kc2 * e);
     out.f_n_n = f_n;
     out.valid_bits |= valid::kNormalForce;
   }

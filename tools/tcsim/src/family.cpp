@@ -33,6 +33,10 @@ enum Purpose : std::uint64_t {
   kDesign,
   kCamSensor,
   kSensorStructure,
+  kDesignSpring,  // the design spring's progression: a stream of its own, so the other design
+                  // values keep their draws
+  kTransSpeedsBus,
+  kConverterDesign,
   kIntegrity,
 };
 Rng vstream(std::uint64_t n, Purpose p) {
@@ -646,6 +650,37 @@ BusLayout draw_bus(std::uint64_t n, const PlantParams& p) {
     place(m);
   }
   if (vary) draw_integrity(n, bus);
+
+  // The engine and turbine speeds and the lock-up bit (vehicle.converter's inputs) in a
+  // message of their own from their own stream, so the messages above keep their draws.
+  Rng rt = vstream(n, kTransSpeedsBus);
+  BusMessage ts = message("TRANS_SPEEDS", "TCM");
+  ts.id = 420;
+  if (vary) {
+    const auto taken = [&bus](const BusMessage& x) {
+      return std::any_of(bus.messages.begin(), bus.messages.end(), [&x](const BusMessage& m) {
+        return m.id == x.id && m.extended == x.extended;
+      });
+    };
+    do {
+      ts.extended = rt.uniform() < 0.3;
+      ts.id = ts.extended ? 0x18000000u + static_cast<std::uint32_t>(rt.next() % 0x00FFFFFFu)
+                          : 0x180u + static_cast<std::uint32_t>(rt.next() % 0x100u);
+    } while (taken(ts));
+    ts.motorola = rt.uniform() < 0.5;
+  }
+  const std::initializer_list<Encoding> speeds = {
+      {"rpm", 16, false, 0.25, 0.0}, {"rpm", 16, false, 0.5, 0.0}, {"rad/s", 16, false, 0.025, 0.0}};
+  const Encoding se = *(speeds.begin() + (vary ? rt.next() % speeds.size() : 0));
+  ts.period_ms = vary ? (rt.uniform() < 0.5 ? 20 : 10) : 20;
+  ts.signals = {make_signal("ENG_SPEED", "engine_speed", se),
+                make_signal("TURBINE_SPEED", "turbine_speed", se),
+                make_signal("TCC_LOCKED", "converter_locked", {"", 1, false, 1.0, 0.0})};
+  if (vary)
+    for (std::size_t k = ts.signals.size(); k > 1; --k)
+      std::swap(ts.signals[k - 1], ts.signals[rt.next() % k]);
+  place(ts);
+  bus.messages.push_back(ts);
   return bus;
 }
 
@@ -656,7 +691,7 @@ std::string write_dbc(std::uint64_t n, const BusLayout& bus) {
                 static_cast<unsigned long long>(n));
   out += line;
   out += "NS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\nBS_:\n\n";
-  out += "BU_: ABS ECM TCCM TPMS TCESTD TQSENS GNSS\n";
+  out += "BU_: ABS ECM TCM TCCM TPMS TCESTD TQSENS GNSS\n";
   const auto dbc_id = [](const BusMessage& m) {
     return static_cast<unsigned long long>(m.extended ? (m.id | 0x80000000u) : m.id);
   };
@@ -792,11 +827,15 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   Rng r = vstream(n, kDesign);
   root["dbc"] = dbc_file;
 
-  // Inputs: every role by the DBC's message and signal (period from GenMsgCycleTime).
+  // Inputs: every role by the DBC's message and signal (period from GenMsgCycleTime), but
+  // TRANS_SPEEDS's: the bus has a torque ratio, and the drive's frames stay those of a bus
+  // without them (docs/tcsim.md, "The vehicle family").
   YAML::Node inputs(YAML::NodeType::Map);
   for (const BusMessage& m : bus.messages)
     for (const BusSignal& s : m.signals) {
-      if (s.role.rfind("ref:", 0) == 0 || s.role.rfind("integrity:", 0) == 0) continue;
+      if (s.role.rfind("ref:", 0) == 0 || s.role.rfind("integrity:", 0) == 0 ||
+          m.name == "TRANS_SPEEDS")
+        continue;
       YAML::Node e(YAML::NodeType::Map);
       e.SetStyle(YAML::EmitterStyle::Flow);
       e["message"] = m.name;
@@ -830,11 +869,29 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   set(v, "drag_product_kg_per_m", num(tol(r, tb.drag_product_kg_per_m, 0.05)), "vehicle");
   set(v, "rolling_a", num(tol(r, tb.rolling_f0, 0.10)), "vehicle");
   set(v, "rolling_b_s2_per_m2", num(tol(r, tb.rolling_f2_s2_per_m2, 0.10)), "vehicle");
+  // A tire's rolling resistance is a moment at its wheel (the plant's M_y): physics the maker
+  // states, not a value with a tolerance. The differentials are lossless in the plant, so
+  // their efficiencies stay the example's 1.
+  set(v, "rolling_resistance", "wheels", "vehicle");
   YAML::Node gears(YAML::NodeType::Sequence);
   gears.SetStyle(YAML::EmitterStyle::Flow);
   for (int k = 1; k <= p.powertrain.gear_count; ++k)
     gears.push_back(num(p.powertrain.gear_ratios[k]));
   v["gear_ratios"] = gears;
+  // The converter's characteristic as its maker draws it: the speed ratios exact, TR - 1
+  // within 5 % of the plant's (one factor for the whole curve), from a stream of its own.
+  Rng rc = vstream(n, kConverterDesign);
+  const double tr_scale = tol(rc, 1.0, 0.05);
+  YAML::Node conv(YAML::NodeType::Map), sr(YAML::NodeType::Sequence), tr(YAML::NodeType::Sequence);
+  sr.SetStyle(YAML::EmitterStyle::Flow);
+  tr.SetStyle(YAML::EmitterStyle::Flow);
+  for (std::size_t k = 0; k < p.powertrain.tc_sr.size(); ++k) {
+    sr.push_back(num(p.powertrain.tc_sr[k]));
+    tr.push_back(num(1.0 + (p.powertrain.tc_ratio[k] - 1.0) * tr_scale));
+  }
+  conv["speed_ratio"] = sr;
+  conv["torque_ratio"] = tr;
+  v["converter"] = conv;
 
   // Tires: the size's radius (unworn), (4.16)'s coefficients, the placard pressure.
   YAML::Node t = root["tires"];
@@ -861,6 +918,9 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
       "tires");
   set(t, "longitudinal_stiffness_rear_n", num(tol(r, tb.slip_stiffness_per_load * fz_r, 0.15)),
       "tires");
+  // The maker gives one stiffness per axle: the speed (4.11) takes it (no pair of its own).
+  t.remove("speed_stiffness_front_n");
+  t.remove("speed_stiffness_rear_n");
 
   // Actuator: the motor's datasheet (within its tolerance of the unit), the cam drawing, the
   // nominal spring rate, the pack's coordinate; no wear, no drift.
@@ -902,6 +962,10 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   set(ac, "operating_cam_rad", num(th_c0), "actuator");
   const double k_c = tol(r, a.clutch_stiffness_n_per_m, 0.10);
   set(ac, "clutch_stiffness_n_per_m", num(k_c), "actuator");
+  // The spring drawing's progression k_c2 of F_N = k_c e (1 + k_c2 e), +-10 % like its rate.
+  Rng rsp = vstream(n, kDesignSpring);
+  set(ac, "clutch_spring_progression_per_m", num(tol(rsp, a.spring_progression_per_m, 0.10)),
+      "actuator");
   set(ac, "nominal_touchpoint_m", num(x_c0), "actuator");
   // (2.15) with r_b tan(beta) / i_s = k_br k_cam, so it equals the load stiffness by virtual
   // work, K = k_c (k_br g')^2 / (i_r^2 eta), at the operating angle.
