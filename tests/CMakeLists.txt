@@ -21,6 +21,7 @@ tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tce
 tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_bus_state SOURCES can/test_bus_state.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_integrity SOURCES can/test_integrity.cpp LIBS tcestd::can)
 tcestd_add_test(test_config SOURCES config/test_config.cpp LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 
@@ -28,6 +29,9 @@ tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS
 add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# Counters and checksums on the demo drive: frozen sender, flipped bits, dropped frames.
+add_test(NAME integrity_replay COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/integrity_replay.py
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME nothing_lost COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/nothing_lost.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

@@ -264,10 +264,13 @@ bool Live::start(int sigfd, std::string& why) {
     return false;
   }
 
-  // Filters: every identifier an input uses, and the trigger.
+  // Filters: every identifier an input uses, every message checked for integrity, and the
+  // trigger.
   std::vector<std::uint32_t> keys;
   for (const config::InputRole& r : cfg_.inputs)
     if (r.configured) keys.push_back(can::frame_key(r.source.id, r.source.extended));
+  for (const config::MessageIntegrity& m : cfg_.integrity)
+    keys.push_back(can::frame_key(m.id, m.extended));
   if (cfg_.tick.triggered)
     keys.push_back(can::frame_key(cfg_.tick.trigger_id, cfg_.tick.trigger_extended));
   std::sort(keys.begin(), keys.end());
@@ -792,6 +795,18 @@ void Live::summary() const {
         ch.bus.error_frames, ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
         static_cast<unsigned long long>(ch.tx_frames), static_cast<unsigned long long>(ch.tx_drops),
         ch.events, ch.reopens, can::bus_state_name(ch.bus.state));
+  for (const MessageStatus& m : engine_.inputs().messages()) {
+    const MessageCounters& n = m.counters;
+    log_line(kInfo,
+             "summary integrity %s: checked=%llu failed_checksum=%llu bad_counter=%llu "
+             "wrong_length=%llu repeated=%llu jumped=%llu lost=%llu",
+             m.name.c_str(), static_cast<unsigned long long>(n.checked),
+             static_cast<unsigned long long>(n.failed_checksum),
+             static_cast<unsigned long long>(n.bad_counter),
+             static_cast<unsigned long long>(n.wrong_length),
+             static_cast<unsigned long long>(n.repeated), static_cast<unsigned long long>(n.jumped),
+             static_cast<unsigned long long>(n.lost));
+  }
   if (store_.enabled()) {
     const LearnedStateStore::Report r = store_.report();
     log_line(kInfo,
