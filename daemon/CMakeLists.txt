@@ -12,7 +12,8 @@ add_library(tcestd_daemon_core
   src/replay.cpp
   src/learned_state.cpp
   src/state_store.cpp
-  src/live.cpp)
+  src/live.cpp
+  src/tick_latency.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -20,9 +20,11 @@ endfunction()
 tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_decimal_text SOURCES can/test_decimal_text.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_bus_state SOURCES can/test_bus_state.cpp LIBS tcestd::can)
 tcestd_add_test(test_config SOURCES config/test_config.cpp LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
+tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
 
 # Whole-program tests of the tcestd binary.
 add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh

@@ -3,15 +3,26 @@
 #include <cstring>
 #include <limits>
 
+#include "tcestd/can/decimal_text.hpp"
+
 namespace tcestd::can {
 namespace {
 
-// Hex digit value, or 0xFF for anything else.
+// Hex digit value of each character, 0xFF for anything else: one load per digit.
+struct NibbleTable {
+  std::uint8_t value[256];
+  constexpr NibbleTable() : value{} {
+    for (int c = 0; c < 256; ++c)
+      value[c] = c >= '0' && c <= '9'   ? static_cast<std::uint8_t>(c - '0')
+                 : c >= 'A' && c <= 'F' ? static_cast<std::uint8_t>(c - 'A' + 10)
+                 : c >= 'a' && c <= 'f' ? static_cast<std::uint8_t>(c - 'a' + 10)
+                                        : 0xFF;
+  }
+};
+constexpr NibbleTable kNibbles;
+
 constexpr std::uint8_t nibble(char c) {
-  if (c >= '0' && c <= '9') return static_cast<std::uint8_t>(c - '0');
-  if (c >= 'A' && c <= 'F') return static_cast<std::uint8_t>(c - 'A' + 10);
-  if (c >= 'a' && c <= 'f') return static_cast<std::uint8_t>(c - 'a' + 10);
-  return 0xFF;
+  return kNibbles.value[static_cast<unsigned char>(c)];
 }
 
 constexpr bool is_space(char c) {
@@ -30,27 +41,68 @@ LineResult fail(const Cursor& c, const char* reason) {
   return LineResult{LineStatus::kError, reason, c.column()};
 }
 
+// The decimal digits at the cursor into `value`; false (the cursor on the first digit too
+// many) when there are more than `limit`. `count` is the number read.
+bool read_digits(Cursor& c, std::size_t limit, std::int64_t& value, std::size_t& count) {
+  const char* s = c.s.data();
+  const std::size_t n = c.s.size();
+  const std::size_t start = c.i;
+  std::size_t i = start;
+  std::int64_t v = 0;
+  for (; i < n; ++i) {
+    const unsigned d = static_cast<unsigned char>(s[i]) - unsigned{'0'};
+    if (d > 9) break;
+    if (i - start == limit) {
+      c.i = i;
+      return false;
+    }
+    v = v * 10 + d;
+  }
+  c.i = i;
+  value = v;
+  count = i - start;
+  return true;
+}
+
 // Hex data bytes up to `max` with optional '.' separators, until the end of the token.
 // Returns nullptr on success.
 const char* parse_data(Cursor& c, std::size_t end, std::uint8_t max, Frame& f) {
+  // The position in a local: stores into f.data (bytes) could alias the cursor otherwise,
+  // which would reload it after every byte. Written back before every return.
+  const char* s = c.s.data();
+  std::size_t i = c.i;
   std::uint8_t n = 0;
-  while (c.i < end) {
-    if (c.s[c.i] == '.') {
-      ++c.i;
+  const char* why = nullptr;
+  while (i < end) {
+    if (s[i] == '.') {
+      ++i;
       continue;
     }
-    if (c.s[c.i] == '_') break;  // raw DLC suffix, handled by the caller
-    const std::uint8_t hi = nibble(c.s[c.i]);
-    if (hi > 0xF) return "expected a hex data digit";
-    if (c.i + 1 >= end) return "expected an even number of hex data digits";
-    const std::uint8_t lo = nibble(c.s[c.i + 1]);
-    if (lo > 0xF) return "expected a hex data digit";
-    if (n >= max)
-      return max == kClassicMaxLen ? "more than 8 data bytes in a classic frame"
-                                   : "more than 64 data bytes in a CAN FD frame";
+    if (s[i] == '_') break;  // raw DLC suffix, handled by the caller
+    const std::uint8_t hi = nibble(s[i]);
+    if (hi > 0xF) {
+      why = "expected a hex data digit";
+      break;
+    }
+    if (i + 1 >= end) {
+      why = "expected an even number of hex data digits";
+      break;
+    }
+    const std::uint8_t lo = nibble(s[i + 1]);
+    if (lo > 0xF) {
+      why = "expected a hex data digit";
+      break;
+    }
+    if (n >= max) {
+      why = max == kClassicMaxLen ? "more than 8 data bytes in a classic frame"
+                                  : "more than 64 data bytes in a CAN FD frame";
+      break;
+    }
     f.data[n++] = static_cast<std::uint8_t>(hi << 4 | lo);
-    c.i += 2;
+    i += 2;
   }
+  c.i = i;
+  if (why) return why;
   f.len = n;
   return nullptr;
 }
@@ -77,13 +129,9 @@ LineResult parse_log_line(std::string_view line, LogRecord& rec) {
 
   // (SECONDS.FRACTION): both decimal; the fraction keeps its digit count so it is exact.
   std::int64_t sec = 0;
-  const std::size_t sec_start = c.i;
-  while (!c.done() && c.peek() >= '0' && c.peek() <= '9') {
-    if (c.i - sec_start >= 11) return fail(c, "timestamp seconds too long");
-    sec = sec * 10 + (c.peek() - '0');
-    ++c.i;
-  }
-  if (c.i == sec_start) return fail(c, "expected timestamp seconds after '('");
+  std::size_t sec_digits = 0;
+  if (!read_digits(c, 11, sec, sec_digits)) return fail(c, "timestamp seconds too long");
+  if (sec_digits == 0) return fail(c, "expected timestamp seconds after '('");
   // Integer nanoseconds in 64 bits reach year 2262; 11 digits could overflow (found by
   // tests/fuzz/fuzz_log_line).
   if (sec > std::numeric_limits<std::int64_t>::max() / 1'000'000'000 - 1)
@@ -91,13 +139,10 @@ LineResult parse_log_line(std::string_view line, LogRecord& rec) {
   if (c.peek() != '.') return fail(c, "expected '.' in timestamp");
   ++c.i;
   std::int64_t frac = 0;
-  const std::size_t frac_start = c.i;
-  while (!c.done() && c.peek() >= '0' && c.peek() <= '9') {
-    if (c.i - frac_start >= 9) return fail(c, "more than 9 fraction digits in timestamp");
-    frac = frac * 10 + (c.peek() - '0');
-    ++c.i;
-  }
-  const auto digits = static_cast<int>(c.i - frac_start);
+  std::size_t frac_digits = 0;
+  if (!read_digits(c, 9, frac, frac_digits))
+    return fail(c, "more than 9 fraction digits in timestamp");
+  const auto digits = static_cast<int>(frac_digits);
   if (digits == 0) return fail(c, "expected timestamp fraction digits after '.'");
   if (c.peek() != ')') return fail(c, "expected ')' after timestamp");
   ++c.i;
@@ -126,8 +171,12 @@ LineResult parse_log_line(std::string_view line, LogRecord& rec) {
 
   // The frame token runs to the next space.
   const std::size_t tok = c.i;
-  std::size_t end = tok;
-  while (end < line.size() && !is_space(line[end])) ++end;
+  // Up to the first space or tab (memchr: the token is most of the line).
+  std::size_t end = line.size();
+  if (const void* sp = std::memchr(line.data() + tok, ' ', end - tok))
+    end = static_cast<std::size_t>(static_cast<const char*>(sp) - line.data());
+  if (const void* tab = std::memchr(line.data() + tok, '\t', end - tok))
+    end = static_cast<std::size_t>(static_cast<const char*>(tab) - line.data());
   std::size_t hash = tok;
   while (hash < end && line[hash] != '#') ++hash;
   if (hash == end) return fail(c, "expected '#' after the CAN identifier");
@@ -208,20 +257,21 @@ namespace {
 
 constexpr char kHex[] = "0123456789ABCDEF";
 
+// Upper-case hex text of each byte value: one copy per data byte instead of two lookups.
+struct HexPairs {
+  char text[256][2];
+  constexpr HexPairs() : text{} {
+    for (int b = 0; b < 256; ++b) {
+      text[b][0] = kHex[b >> 4];
+      text[b][1] = kHex[b & 0xF];
+    }
+  }
+  const char* operator[](std::uint8_t b) const { return text[b]; }
+};
+constexpr HexPairs kHexPairs;
+
 char* put_hex(char* p, std::uint32_t v, int digits) {
   for (int k = digits - 1; k >= 0; --k) *p++ = kHex[(v >> (4 * k)) & 0xF];
-  return p;
-}
-
-char* put_dec(char* p, std::int64_t v, int width) {
-  char tmp[20];
-  int n = 0;
-  do {
-    tmp[n++] = static_cast<char>('0' + v % 10);
-    v /= 10;
-  } while (v > 0 && n < 20);
-  for (int k = n; k < width; ++k) *p++ = '0';
-  while (n > 0) *p++ = tmp[--n];
   return p;
 }
 
@@ -237,9 +287,9 @@ std::size_t format_log_prefix(char* buf, std::int64_t time_ns, std::string_view 
   char* p = buf;
   if (time_ns < 0) time_ns = 0;
   *p++ = '(';
-  p = put_dec(p, time_ns / 1'000'000'000, 10);
+  p = put_uint(p, static_cast<std::uint64_t>(time_ns / 1'000'000'000), 10);
   *p++ = '.';
-  p = put_dec(p, (time_ns % 1'000'000'000) / 1000, 6);
+  p = put_uint(p, static_cast<std::uint64_t>((time_ns % 1'000'000'000) / 1000), 6);
   *p++ = ')';
   *p++ = ' ';
   const std::size_t n = iface.size() < 15 ? iface.size() : 15;
@@ -275,10 +325,7 @@ std::size_t format_log_frame(char* buf, const Frame& f) {
       *p++ = '#';
       *p++ = kHex[f.fd_flags & 0xF];
     }
-    for (std::uint8_t k = 0; k < len; ++k) {
-      *p++ = kHex[f.data[k] >> 4];
-      *p++ = kHex[f.data[k] & 0xF];
-    }
+    for (std::uint8_t k = 0; k < len; ++k, p += 2) std::memcpy(p, kHexPairs[f.data[k]], 2);
     if (!f.fd && len == kClassicMaxLen && f.raw_dlc > 8 && f.raw_dlc <= 15) {
       *p++ = '_';
       *p++ = kHex[f.raw_dlc];

@@ -14,23 +14,52 @@ constexpr std::uint64_t low_mask(unsigned bits) {
 }
 
 // Bit position (byte * 8 + bit-in-byte) of the bit in the highest-numbered byte: for Intel the
-// MSB; for Motorola the LSB, reached by the sawtooth walk from the MSB (down a byte, then bit 7
-// of the next byte).
+// MSB; for Motorola the LSB, where the sawtooth walk from the MSB (down a byte, then bit 7 of
+// the next byte) ends: the bits below the MSB in its byte, then whole bytes of 8.
 unsigned last_bit_position(const SignalLayout& s) {
   if (s.order == ByteOrder::kIntel) return s.start_bit + s.length - 1u;
-  unsigned byte = s.start_bit / 8u;
-  unsigned bit = s.start_bit % 8u;
-  unsigned remaining = s.length - 1u;
-  while (remaining > 0) {
-    if (bit == 0) {
-      ++byte;
-      bit = 7;
-    } else {
-      --bit;
-    }
-    --remaining;
+  const unsigned byte = s.start_bit / 8u;
+  const unsigned bit = s.start_bit % 8u;
+  if (s.length <= bit + 1u) return byte * 8u + bit + 1u - s.length;
+  const unsigned below = s.length - (bit + 1u);  // bits in the bytes after the MSB's
+  const unsigned bytes = (below + 7u) / 8u;
+  return (byte + bytes) * 8u + (8u * bytes - below);
+}
+
+// The bytes a signal touches as one integer, when they are at most 8: Intel reads them
+// little-endian (the signal's LSB at bit `shift` of the word), Motorola big-endian (the
+// signal's LSB, in its last byte, at bit `shift`). Signals of 9 bytes (64 bits not on a
+// byte boundary) take the bit walk below instead.
+struct Span {
+  unsigned first = 0;   ///< first byte
+  unsigned count = 0;   ///< bytes, 1..9
+  unsigned shift = 0;   ///< bit of the signal's LSB in the word
+};
+
+Span span_of(const SignalLayout& s) {
+  Span w;
+  w.first = s.start_bit / 8u;
+  const unsigned last = last_bit_position(s);
+  w.count = last / 8u - w.first + 1u;
+  w.shift = s.order == ByteOrder::kIntel ? s.start_bit % 8u : last % 8u;
+  return w;
+}
+
+std::uint64_t load_word(const SignalLayout& s, const Span& w, const std::uint8_t* data) {
+  std::uint64_t v = 0;
+  if (s.order == ByteOrder::kIntel)
+    for (unsigned k = w.count; k-- > 0;) v = v << 8 | data[w.first + k];
+  else
+    for (unsigned k = 0; k < w.count; ++k) v = v << 8 | data[w.first + k];
+  return v;
+}
+
+void store_word(const SignalLayout& s, const Span& w, std::uint8_t* data, std::uint64_t v) {
+  if (s.order == ByteOrder::kIntel) {
+    for (unsigned k = 0; k < w.count; ++k, v >>= 8) data[w.first + k] = static_cast<std::uint8_t>(v);
+  } else {
+    for (unsigned k = w.count; k-- > 0; v >>= 8) data[w.first + k] = static_cast<std::uint8_t>(v);
   }
-  return byte * 8u + bit;
 }
 
 }  // namespace
@@ -68,6 +97,8 @@ bool covers_bit(const SignalLayout& s, unsigned bit) {
 }
 
 std::uint64_t extract_raw(const SignalLayout& s, const std::uint8_t* data) {
+  const Span w = span_of(s);
+  if (w.count <= 8u) return load_word(s, w, data) >> w.shift & low_mask(s.length);
   std::uint64_t raw = 0;
   unsigned remaining = s.length;
   if (s.order == ByteOrder::kIntel) {
@@ -101,6 +132,12 @@ std::uint64_t extract_raw(const SignalLayout& s, const std::uint8_t* data) {
 
 void insert_raw(const SignalLayout& s, std::uint8_t* data, std::uint64_t raw) {
   raw &= low_mask(s.length);
+  const Span w = span_of(s);
+  if (w.count <= 8u) {
+    const std::uint64_t mask = low_mask(s.length) << w.shift;
+    store_word(s, w, data, (load_word(s, w, data) & ~mask) | raw << w.shift);
+    return;
+  }
   unsigned remaining = s.length;
   if (s.order == ByteOrder::kIntel) {
     unsigned pos = s.start_bit;
@@ -154,8 +191,10 @@ double raw_hi(const SignalLayout& s) {
 }  // namespace
 
 std::optional<double> decode(const SignalLayout& s, const std::uint8_t* data, std::uint8_t len) {
-  if (bytes_needed(s) > len) return std::nullopt;
-  const std::uint64_t raw = extract_raw(s, data);
+  const Span w = span_of(s);
+  if (w.first + w.count > len) return std::nullopt;  // bytes_needed(s) > len
+  const std::uint64_t raw =
+      w.count <= 8u ? load_word(s, w, data) >> w.shift & low_mask(s.length) : extract_raw(s, data);
   double value;
   if (s.value_type == ValueType::kFloat32) {
     const auto bits = static_cast<std::uint32_t>(raw);
@@ -215,6 +254,33 @@ bool encode(const SignalLayout& s, std::uint8_t* data, std::uint8_t len, double 
   }
   insert_raw(s, data, raw);
   return true;
+}
+
+PreparedSignal::PreparedSignal(const SignalLayout& s) : layout_(s) {
+  needed_ = bytes_needed(s);
+  const unsigned last = last_bit_position(s);
+  motorola_ = s.order == ByteOrder::kMotorola;
+  word_ = s.value_type == ValueType::kInteger && needed_ <= 8u && s.length <= 64u;
+  // Intel: byte k at bits 8k.. of the word; Motorola: byte k at bits 8(7-k).., so the LSB
+  // (bit last % 8 of byte last / 8) sits at 8 (7 - last / 8) + last % 8.
+  shift_ = static_cast<std::uint8_t>(motorola_ ? 8u * (7u - last / 8u) + last % 8u : s.start_bit);
+  mask_ = low_mask(s.length);
+  sign_ = s.is_signed ? std::uint64_t{1} << (s.length - 1u) : 0;
+}
+
+std::optional<double> PreparedSignal::decode(const std::uint8_t* data, std::uint8_t len) const {
+  if (!word_) return can::decode(layout_, data, len);
+  if (needed_ > len) return std::nullopt;
+  std::uint64_t w = 0;
+  if (motorola_)
+    for (unsigned k = 0; k < needed_; ++k) w |= std::uint64_t{data[k]} << (8u * (7u - k));
+  else
+    for (unsigned k = 0; k < needed_; ++k) w |= std::uint64_t{data[k]} << (8u * k);
+  const std::uint64_t raw = w >> shift_ & mask_;
+  // As decode(): sign-extended from `length` bits, then scaled.
+  const double value = sign_ ? static_cast<double>(static_cast<std::int64_t>((raw ^ sign_) - sign_))
+                             : static_cast<double>(raw);
+  return value * layout_.factor + layout_.offset;
 }
 
 double raw_min_physical(const SignalLayout& s) {

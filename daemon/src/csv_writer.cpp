@@ -4,10 +4,14 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+
+#include "tcestd/can/decimal_text.hpp"
 
 namespace tcestd::daemon {
 
 namespace valid = est::valid;
+using can::put_uint;
 
 std::string CsvWriter::header() {
   return "t_s,x_ct_mm,x_0_mm,t_f_nm,t_f_sd_nm,t_r_nm,t_to_nm,mu_c,v_mps,r_ef_m,r_er_m,"
@@ -18,41 +22,15 @@ std::string CsvWriter::header() {
 
 namespace {
 
-constexpr std::int64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
-
-char* put_uint(char* p, std::uint64_t v, int min_digits) {
-  char tmp[24];
-  int n = 0;
-  do {
-    tmp[n++] = static_cast<char>('0' + v % 10);
-    v /= 10;
-  } while (v > 0);
-  for (int k = n; k < min_digits; ++k) *p++ = '0';
-  while (n > 0) *p++ = tmp[--n];
-  return p;
-}
-
-// ",<value>" with a fixed number of decimals, rounded half away from zero, or ",nan" when
-// the validity bit is clear or the value is not finite. Written by hand rather than with
-// printf or fmt: the CSV is the larger part of a replay's output and this is several times
-// faster, and it is just as deterministic (no locale, no float-to-decimal library choice).
+// ",<value>" with a fixed number of decimals (decimal_text.hpp), or ",nan" when the validity
+// bit is clear or the value is not finite.
 char* put(char* p, double v, bool ok, int decimals) {
   *p++ = ',';
   if (!ok || !std::isfinite(v) || std::fabs(v) >= 1e12) {
-    *p++ = 'n';
-    *p++ = 'a';
-    *p++ = 'n';
-    return p;
+    std::memcpy(p, "nan", 3);
+    return p + 3;
   }
-  const std::int64_t scaled = std::llround(v * static_cast<double>(kPow10[decimals]));
-  if (scaled < 0) *p++ = '-';
-  const auto mag = static_cast<std::uint64_t>(scaled < 0 ? -scaled : scaled);
-  p = put_uint(p, mag / static_cast<std::uint64_t>(kPow10[decimals]), 1);
-  if (decimals > 0) {
-    *p++ = '.';
-    p = put_uint(p, mag % static_cast<std::uint64_t>(kPow10[decimals]), decimals);
-  }
-  return p;
+  return can::put_fixed(p, v, decimals);
 }
 
 }  // namespace

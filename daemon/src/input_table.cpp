@@ -11,6 +11,7 @@ InputTable::InputTable(const config::Config& c) : roles_(c.inputs) {
   for (std::size_t r = 0; r < est::kRoleCount; ++r) {
     const config::InputRole& role = roles_[r];
     if (!role.configured) continue;
+    readers_[r] = can::PreparedSignal(role.source.layout);
     const std::uint32_t key = can::frame_key(role.source.id, role.source.extended);
     auto it = std::find_if(frames_.begin(), frames_.end(),
                            [key](const FrameRoles& f) { return f.key == key; });
@@ -47,7 +48,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   for (std::uint8_t k = 0; k < it->count; ++k) {
     const std::uint8_t r = it->roles[k];
     const config::SignalSource& src = roles_[r].source;
-    const auto phys = can::decode(src.layout, f.data.data(), f.len);
+    const auto phys = readers_[r].decode(f.data.data(), f.len);
     Slot& slot = slots_[r];
     slot.received = true;
     slot.time_ns = time_ns;

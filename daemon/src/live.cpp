@@ -30,6 +30,7 @@
 #include "tcestd/can/socketcan.hpp"
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/state_store.hpp"
+#include "tcestd/daemon/tick_latency.hpp"
 #include "tcestd/daemon/time_base.hpp"
 
 // Defined only in the allocation-counting build (alloc_count.cpp): the number of heap
@@ -145,7 +146,11 @@ class Live final : public TickSink {
   enum class Outcome { kStop, kReload };
 
   Live(const config::Config& c, const LiveOptions& o, LearnedStateStore& store)
-      : cfg_(c), opt_(o), engine_(cfg_, *this), store_(store) {}
+      : cfg_(c),
+        opt_(o),
+        engine_(cfg_, *this),
+        store_(store),
+        latency_(static_cast<std::uint32_t>(std::max<std::int64_t>(1, kSec / c.tick.period_ns))) {}
   ~Live() override { close_all(); }
   Live(const Live&) = delete;
   Live& operator=(const Live&) = delete;
@@ -197,6 +202,10 @@ class Live final : public TickSink {
   // Figures.
   std::uint64_t timer_wakes_ = 0, overruns_ = 0, ticks_sent_ = 0;
   std::int64_t jitter_max_ = 0, jitter_sum_ = 0;
+  // Tick latency: from tick_start_ns_ (the timer's expiry, or the trigger frame's stamp) to
+  // the tick's last frame handed to the socket.
+  TickLatency latency_;
+  std::int64_t tick_start_ns_ = 0;
   std::uint64_t watchdog_usec_ = 0;
   std::int64_t next_ping_ = 0, next_status_ = 0, next_link_check_ = 0, next_reopen_ = 0,
                next_ctrl_ = 0;
@@ -526,6 +535,7 @@ void Live::handle_frame(Channel& ch) {
   if (!ch.inputs) return;
   ++ch.rx_frames;
   refresh_health();
+  tick_start_ns_ = t;  // the trigger frame's kernel timestamp, if this frame ticks
   if (cfg_.tick.triggered)
     engine_.on_frame(frame_, t);
   else
@@ -552,6 +562,7 @@ void Live::on_timer() {
   jitter_sum_ += late;
   jitter_max_ = std::max(jitter_max_, late);
 
+  tick_start_ns_ = deadline;  // the timer's expiry
   if (!cfg_.tick.triggered) {
     refresh_health();
     engine_.tick_at(deadline);
@@ -660,12 +671,14 @@ void Live::notify_status() {
   const HealthCounters& h = engine_.health();
   const std::uint64_t wakes = timer_wakes_ ? timer_wakes_ : 1;
   std::snprintf(buf, sizeof buf,
-                "STATUS=%llu ticks, %llu overruns, jitter mean %lld us max %lld us, bus %s, "
-                "drops rx %u tx %u, learned state %s%s",
+                "STATUS=%llu ticks, %llu overruns, jitter mean %lld us max %lld us, latency p99 "
+                "%lld us max %lld us, bus %s, drops rx %u tx %u, learned state %s%s",
                 static_cast<unsigned long long>(engine_.counters().ticks),
                 static_cast<unsigned long long>(overruns_),
                 static_cast<long long>(jitter_sum_ / static_cast<std::int64_t>(wakes) / 1000),
                 static_cast<long long>(jitter_max_ / 1000),
+                static_cast<long long>(latency_.window().p99_ns / 1000),
+                static_cast<long long>(latency_.window().max_ns / 1000),
                 can::bus_state_name(static_cast<can::BusState>(h.bus_state)), h.rx_drops,
                 h.tx_drops, kLearnedNames[static_cast<int>(h.learned)],
                 h.learned_save_failed ? ", last save FAILED" : "");
@@ -716,6 +729,8 @@ void Live::refresh_health() {
   h.tx_drops = sat32(tx);
   h.bus_events = sat32(ev);
   h.overruns = sat32(overruns_);
+  h.latency_max_ns = latency_.window().max_ns;
+  h.latency_p99_ns = latency_.window().p99_ns;
 }
 
 void Live::on_tick(const est::Outputs&, const OutputFrameSet& frames) {
@@ -761,6 +776,7 @@ void Live::on_tick(const est::Outputs&, const OutputFrameSet& frames) {
         break;
     }
   }
+  latency_.record(clock_ns(CLOCK_MONOTONIC) - tick_start_ns_);
 }
 
 void Live::summary() const {
@@ -781,6 +797,28 @@ void Live::summary() const {
            ru.ru_utime.tv_sec * 1000 + ru.ru_utime.tv_usec / 1000,
            ru.ru_stime.tv_sec * 1000 + ru.ru_stime.tv_usec / 1000,
            ru.ru_maxrss);  // peak resident set in KiB (getrusage(2) on Linux)
+  {
+    // The histogram's bins by their upper edge in µs; the last is open.
+    const TickLatency::Figures t = latency_.total();
+    const auto bins = latency_.summary_histogram();
+    char hist[512];
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < bins.size() && n < sizeof hist; ++k) {
+      const int w =
+          k < TickLatency::kSummaryEdgesUs.size()
+              ? std::snprintf(hist + n, sizeof hist - n, "%s<%u:%llu", k ? "," : "",
+                              TickLatency::kSummaryEdgesUs[k],
+                              static_cast<unsigned long long>(bins[k]))
+              : std::snprintf(hist + n, sizeof hist - n, ",>=%u:%llu",
+                              TickLatency::kSummaryEdgesUs.back(),
+                              static_cast<unsigned long long>(bins[k]));
+      if (w < 0) break;
+      n += static_cast<std::size_t>(w);
+    }
+    log_line(kInfo, "summary latency: ticks=%llu max_us=%lld p99_us=%lld histogram_us=%s",
+             static_cast<unsigned long long>(t.count), static_cast<long long>(t.max_ns / 1000),
+             static_cast<long long>(t.p99_ns / 1000), hist);
+  }
   for (const Channel& ch : channels_)
     log_line(
         kInfo,

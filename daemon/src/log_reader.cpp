@@ -75,7 +75,8 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
     ++r.frames;
     r.last_ns = rec.time_ns;
     bool ours = false;
-    for (const std::string& i : opt.interfaces) ours |= (i == rec.iface);
+    const std::string_view iface(rec.iface);
+    for (const std::string& i : opt.interfaces) ours |= (i == iface);
     if (!ours) {
       ++r.other_interface;
     } else if (rec.frame.kind == can::FrameKind::kError) {

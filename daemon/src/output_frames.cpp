@@ -1,7 +1,11 @@
 #include "tcestd/daemon/output_frames.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstring>
+#include <iterator>
 #include <limits>
+#include <stdexcept>
 
 #include "tcestd/can/signal_codec.hpp"
 
@@ -101,12 +105,18 @@ const OutputSignal kSignals[] = {
     {"TcRxDrops", 4, intel(16, 16, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.rx_drops); }, 0, false,
      "Received frames dropped (socket queue and controller), saturating"},
-    {"TcTxDrops", 4, intel(32, 16, false, 1.0), "",
+    {"TcTxDrops", 4, intel(32, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.tx_drops); }, 0, false,
-     "Output frames dropped (transmit queue full or bus away), saturating"},
-    {"TcOverruns", 4, intel(48, 16, false, 1.0), "",
+     "Output frames dropped (transmit queue full or bus away), saturating at 255"},
+    {"TcLatencyMax", 4, intel(40, 8, false, 20.0), "us",
+     [](const Outputs&, const HealthCounters& h) { return double(h.latency_max_ns) * 1e-3; }, 0,
+     false, "Tick latency, maximum over the last second's ticks (docs/live.md), saturating"},
+    {"TcOverruns", 4, intel(48, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.overruns); }, 0, false,
-     "Tick periods missed by the loop, saturating"},
+     "Tick periods missed by the loop, saturating at 255"},
+    {"TcLatencyP99", 4, intel(56, 8, false, 20.0), "us",
+     [](const Outputs&, const HealthCounters& h) { return double(h.latency_p99_ns) * 1e-3; }, 0,
+     false, "Tick latency, 99th percentile over the last second's ticks, saturating"},
     // FRICTION (base_id + 5): the adaptive table of Ch. 6 (docs/friction.md).
     {"TcMuTable", 5, intel(0, 16, false, 1e-5), "",
      [](const Outputs& o, const HealthCounters&) { return o.mu_table; }, valid::kMuTable, true,
@@ -139,6 +149,8 @@ const OutputSignal kSignals[] = {
      true, "Touchpoint x_ct of the estimate the law uses"},
 };
 
+static_assert(std::size(kSignals) == kOutputSignalCount, "kOutputSignalCount in output_frames.hpp");
+
 /// Identifier offset of each frame from base_id.
 constexpr std::uint32_t kFrameIdOffset[kOutputFrameCount] = {0, 1, 2, 3, 4, 5};
 
@@ -154,6 +166,7 @@ std::uint64_t na_raw(const can::SignalLayout& l) {
 }  // namespace
 
 OutputFrames::OutputFrames(const config::OutputConfig& c) {
+  for (std::size_t i = 0; i < std::size(kSignals); ++i) encoders_[i] = encoder_of(kSignals[i].layout);
   db_.version = "tcestd output frames";
   db_.nodes = {"TCESTD"};
   const std::size_t count = c.command ? kMaxOutputFrames : kOutputFrameCount;
@@ -191,30 +204,64 @@ OutputFrames::OutputFrames(const config::OutputConfig& c) {
   }
 }
 
+OutputFrames::Encoder OutputFrames::encoder_of(const can::SignalLayout& l) {
+  // What can::encode and can::insert_raw do for an Intel integer signal inside 8 bytes,
+  // taken apart so that a tick's frames are built as one 64-bit word each.
+  if (l.order != can::ByteOrder::kIntel || l.value_type != can::ValueType::kInteger ||
+      l.start_bit + l.length > 64)
+    throw std::logic_error("output signal outside the 64-bit Intel word encode() builds");
+  Encoder e;
+  e.start = static_cast<std::uint8_t>(l.start_bit);
+  e.mask = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
+  e.factor = l.factor;
+  // A power-of-two factor has an exact reciprocal: multiplying by it is the same division.
+  int exp = 0;
+  if (std::frexp(l.factor, &exp) == 0.5 || std::frexp(l.factor, &exp) == -0.5)
+    e.inverse = 1.0 / l.factor;
+  e.offset = l.offset;
+  e.is_signed = l.is_signed;
+  e.raw_lo = l.is_signed ? -std::ldexp(1.0, l.length - 1) : 0.0;
+  e.raw_hi = l.is_signed ? std::ldexp(1.0, l.length - 1) - 1.0 : std::ldexp(1.0, l.length) - 1.0;
+  e.lowest = l.is_signed ? 1ull << (l.length - 1) : 0;
+  e.highest = l.is_signed ? e.mask >> 1 : e.mask;
+  e.na = na_raw(l);
+  return e;
+}
+
 void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
                           OutputFrameSet& frames) const {
   frames.count = db_.messages.size();
+  std::array<std::uint64_t, kMaxOutputFrames> words{};
+  for (std::size_t i = 0; i < std::size(kSignals); ++i) {
+    const OutputSignal& s = kSignals[i];
+    if (s.frame >= frames.count) continue;
+    const Encoder& e = encoders_[i];
+    const double v = s.get(out, health);
+    const bool ok = std::isfinite(v) && (s.valid_mask == 0 || (out.valid_bits & s.valid_mask));
+    std::uint64_t raw = e.na;
+    if (ok) {
+      // Rounded to the nearest step, saturated at the raw range (can::encode).
+      const double q = e.inverse != 0.0 ? (v - e.offset) * e.inverse : (v - e.offset) / e.factor;
+      const double r = std::nearbyint(q);
+      raw = r <= e.raw_lo   ? e.lowest
+            : r >= e.raw_hi ? e.highest
+                            : static_cast<std::uint64_t>(static_cast<std::int64_t>(r)) & e.mask;
+      // Saturated valid values stay one step inside the range: never read as not-available.
+      if (s.has_na && raw == e.na) raw = e.is_signed ? e.na + 1 : e.na - 1;
+    }
+    words[s.frame] |= raw << e.start;
+  }
   for (std::size_t k = 0; k < frames.count; ++k) {
     can::Frame& f = frames[k];
     f = can::Frame{};
     f.id = db_.messages[k].id;
     f.extended = db_.messages[k].extended;
     f.len = 8;
-  }
-  for (const OutputSignal& s : kSignals) {
-    if (s.frame >= frames.count) continue;
-    std::uint8_t* data = frames[s.frame].data.data();
-    double v = s.get(out, health);
-    const bool ok = std::isfinite(v) && (s.valid_mask == 0 || (out.valid_bits & s.valid_mask));
-    if (!ok) {
-      can::insert_raw(s.layout, data, na_raw(s.layout));
-      continue;
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(f.data.data(), &words[k], 8);
+    } else {
+      for (std::size_t b = 0; b < 8; ++b) f.data[b] = static_cast<std::uint8_t>(words[k] >> (8 * b));
     }
-    can::encode(s.layout, data, 8, v);
-    // Saturated valid values stay one step inside the range: never read as not-available.
-    if (s.has_na && can::extract_raw(s.layout, data) == na_raw(s.layout))
-      can::insert_raw(s.layout, data,
-                      s.layout.is_signed ? na_raw(s.layout) + 1 : na_raw(s.layout) - 1);
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <random>
 
 #include "tcestd/can/signal_codec.hpp"
@@ -149,4 +150,71 @@ TEST_CASE("covers_bit counts exactly length bits", "[codec][property]") {
     for (unsigned bit = 0; bit < 512; ++bit) n += covers_bit(s, bit) ? 1u : 0u;
     REQUIRE(n == s.length);
   }
+}
+
+namespace {
+
+// The signal's bits walked one at a time by their DBC numbering, independent of the codec:
+// Intel upward from the LSB, Motorola from the MSB down the sawtooth (bit 0 of a byte is
+// followed by bit 7 of the next).
+std::uint64_t bitwise_raw(const SignalLayout& s, const std::uint8_t* d) {
+  std::uint64_t raw = 0;
+  unsigned pos = s.start_bit;
+  for (unsigned k = 0; k < s.length; ++k) {
+    const std::uint64_t bit = d[pos / 8] >> (pos % 8) & 1u;
+    if (s.order == ByteOrder::kIntel) {
+      raw |= bit << k;
+      ++pos;
+    } else {
+      raw = raw << 1 | bit;
+      pos = pos % 8 == 0 ? pos + 15 : pos - 1;
+    }
+  }
+  return raw;
+}
+
+}  // namespace
+
+TEST_CASE("extract, insert and prepared decode agree with a bit-by-bit walk for every layout",
+          "[codec]") {
+  std::mt19937_64 rng(11);
+  int layouts = 0;
+  for (ByteOrder order : {ByteOrder::kIntel, ByteOrder::kMotorola}) {
+    for (unsigned start = 0; start < 80; ++start) {
+      for (unsigned length = 1; length <= 64; ++length) {
+        for (bool is_signed : {false, true}) {
+          SignalLayout s{static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(length),
+                         order, is_signed, 0.5, -3.0};
+          if (layout_error(s, 16) != nullptr) continue;
+          ++layouts;
+          const PreparedSignal prepared(s);
+          for (int trial = 0; trial < 4; ++trial) {
+            std::uint8_t d[16];
+            for (std::uint8_t& b : d) b = static_cast<std::uint8_t>(rng());
+            const std::uint64_t raw = bitwise_raw(s, d);
+            REQUIRE(extract_raw(s, d) == raw);
+            for (std::uint8_t len : {std::uint8_t(8), std::uint8_t(16), bytes_needed(s)}) {
+              const auto a = decode(s, d, len);
+              const auto b = prepared.decode(d, len);
+              REQUIRE(a.has_value() == b.has_value());
+              if (a) REQUIRE(*a == *b);
+            }
+            // Insert writes exactly the signal's bits.
+            std::uint8_t e[16];
+            std::memcpy(e, d, sizeof e);
+            const std::uint64_t v = rng();
+            insert_raw(s, e, v);
+            const std::uint64_t mask = length == 64 ? ~0ull : (1ull << length) - 1;
+            REQUIRE(bitwise_raw(s, e) == (v & mask));
+            bool others_kept = true;
+            for (unsigned bit = 0; bit < 128; ++bit)
+              if (!covers_bit(s, bit) && (e[bit / 8] >> (bit % 8) & 1) != (d[bit / 8] >> (bit % 8) & 1))
+                others_kept = false;
+            REQUIRE(others_kept);
+          }
+        }
+      }
+    }
+  }
+  CHECK(layouts > 9000);
 }

@@ -198,20 +198,28 @@ TEST_CASE("the BUS frame carries the live health, zero in replay") {
   REQUIRE(r.ticks.size() == 1);
   CHECK(r.ticks[0][4].id == c.outputs.base_id + 4);
   for (const char* s :
-       {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops", "TcOverruns"})
+       {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops", "TcOverruns",
+        "TcLatencyMax", "TcLatencyP99"})
     CHECK(of.decode(r.ticks[0], s) == 0.0);
   daemon::HealthCounters& h = e.health();
   h.bus_state = static_cast<std::uint8_t>(can::BusState::kBusOff);
   h.bus_events = 300;  // saturates at 255
   h.rx_drops = 1234;
-  h.tx_drops = 70000;  // saturates at 65535
+  h.tx_drops = 70000;  // saturates at 255
   h.overruns = 7;
+  h.latency_max_ns = 9'000'000;  // saturates at 255 steps of 20 µs, 5.1 ms
+  h.latency_p99_ns = 80'000;
   e.tick_at(1'010'000'000);
   CHECK(of.decode(r.ticks[1], "TcBusState") == 3.0);
   CHECK(of.decode(r.ticks[1], "TcBusEvents") == 255.0);
   CHECK(of.decode(r.ticks[1], "TcRxDrops") == 1234.0);
-  CHECK(of.decode(r.ticks[1], "TcTxDrops") == 65535.0);
+  CHECK(of.decode(r.ticks[1], "TcTxDrops") == 255.0);
   CHECK(of.decode(r.ticks[1], "TcOverruns") == 7.0);
+  CHECK(of.decode(r.ticks[1], "TcLatencyMax") == 5100.0);
+  CHECK(of.decode(r.ticks[1], "TcLatencyP99") == 80.0);
+  h.latency_max_ns = 123'000;  // to the nearest 20 µs step
+  e.tick_at(1'020'000'000);
+  CHECK(of.decode(r.ticks[2], "TcLatencyMax") == 120.0);
   CHECK(of.decode(r.ticks[1], "TcLearnedState") == 0.0);
 }
 

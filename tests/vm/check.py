@@ -43,8 +43,8 @@ def health(d):
 
 def bus(d):
     return {"state": d[0] & 15, "learned": d[0] >> 4, "events": d[1],
-            "rx_drops": d[2] | d[3] << 8, "tx_drops": d[4] | d[5] << 8,
-            "overruns": d[6] | d[7] << 8}
+            "rx_drops": d[2] | d[3] << 8, "tx_drops": d[4], "latency_max_us": d[5] * 20,
+            "overruns": d[6], "latency_p99_us": d[7] * 20}
 
 
 def marks(run):
@@ -96,22 +96,25 @@ def equals_replay(run, build, src, drive=None, per_tick=6, state=None, mask_lear
     check("DROPCOUNT" not in text(run, "live.log"), "candump recorded every frame (no DROPCOUNT)")
     check(len(live) == len(ref), "same number of output frames live and in replay")
 
-    # One field cannot be equal: TcOverruns (BUS frame bytes 6-7) counts the periods the
-    # live loop's timer missed, a measurement of the loop that replay does not have (it
-    # publishes 0). Every other byte of every frame must be equal.
+    # Three fields cannot be equal: TcLatencyMax, TcOverruns and TcLatencyP99 (BUS frame
+    # bytes 5, 6 and 7) measure the live loop (its tick latency, the periods its timer
+    # missed), which replay does not have (it publishes 0). Every other byte of every frame
+    # must be equal.
     def masked(f):
         if not f.startswith("6A4#"):
             return f
-        return ("?" + f[5:4 + 12] if mask_learned else f[4:4 + 12]).join(["6A4#", "????"])
+        return ("?" + f[5:4 + 10] if mask_learned else f[4:4 + 10]).join(["6A4#", "??????"])
 
-    overruns = [int(f[4 + 14:4 + 16] + f[4 + 12:4 + 14], 16) for f in live if f.startswith("6A4#")]
-    print(f"TcOverruns live: up to {max(overruns) if overruns else 0} (replay: 0); not compared")
+    buses = [bus(bytes.fromhex(f[4:4 + 16])) for f in live if f.startswith("6A4#")]
+    print(f"TcOverruns live: up to {max((b['overruns'] for b in buses), default=0)}, "
+          f"TcLatencyMax up to {max((b['latency_max_us'] for b in buses), default=0)} us "
+          "(replay: 0); not compared")
     diff = [i for i in range(min(len(live), len(ref))) if masked(live[i]) != masked(ref[i])]
     if diff:
         i = diff[0]
         print(f"first difference at frame {i}: live {live[i]} replay {ref[i]}; {len(diff)} differ")
     check(not diff, "every output frame's identifier and payload bytes equal the replay's "
-          "(TcOverruns excepted)")
+          "(TcLatencyMax, TcOverruns, TcLatencyP99 excepted)")
     check("rx_drops=0 " in err, "no frame dropped by the socket during the drive")
     return live
 

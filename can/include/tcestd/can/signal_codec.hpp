@@ -57,6 +57,26 @@ std::optional<double> decode(const SignalLayout& s, const std::uint8_t* data, st
 /// Returns false when the payload is too short or the value is not finite (nothing written).
 bool encode(const SignalLayout& s, std::uint8_t* data, std::uint8_t len, double value);
 
+/// A layout taken apart once, for decoding in the loop. An integer signal whose bits lie in
+/// the payload's first 8 bytes is one shift and mask of those bytes read as a 64-bit word
+/// (little-endian for Intel, big-endian for Motorola); any other layout takes decode().
+/// Same values as decode() in every case.
+class PreparedSignal {
+ public:
+  PreparedSignal() = default;
+  explicit PreparedSignal(const SignalLayout& s);
+  std::optional<double> decode(const std::uint8_t* data, std::uint8_t len) const;
+
+ private:
+  SignalLayout layout_{};
+  bool word_ = false;       ///< the one-word path applies
+  bool motorola_ = false;
+  std::uint8_t needed_ = 1;  ///< bytes_needed(layout_)
+  std::uint8_t shift_ = 0;   ///< the signal's LSB in the word
+  std::uint64_t mask_ = 1;   ///< low `length` bits
+  std::uint64_t sign_ = 0;   ///< the sign bit of a signed signal, else 0
+};
+
 /// Smallest and largest physical value the raw range can carry.
 double raw_min_physical(const SignalLayout& s);
 double raw_max_physical(const SignalLayout& s);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tcestd/can/frame.hpp"
+#include "tcestd/can/signal_codec.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/estimators/inputs.hpp"
 
@@ -49,6 +50,7 @@ class InputTable {
   };
 
   std::array<config::InputRole, est::kRoleCount> roles_;
+  std::array<can::PreparedSignal, est::kRoleCount> readers_{};  ///< roles_[r].source.layout
   std::array<Slot, est::kRoleCount> slots_{};
   std::array<RoleCounters, est::kRoleCount> counters_{};
   std::vector<FrameRoles> frames_;  ///< sorted by key, filled at construction only

@@ -52,7 +52,12 @@ struct HealthCounters {
   std::uint32_t rx_drops = 0;    ///< socket queue (SO_RXQ_OVFL) + controller overflows
   std::uint32_t tx_drops = 0;    ///< output frames dropped: queue full or bus away
   std::uint32_t overruns = 0;    ///< timer periods missed (skipped, never burst)
+  std::int64_t latency_max_ns = 0;  ///< tick latency over the last window (TickLatency)
+  std::int64_t latency_p99_ns = 0;
 };
+
+/// Signals in the output frames (output_frames.cpp's table).
+inline constexpr std::size_t kOutputSignalCount = 35;
 
 class OutputFrames {
  public:
@@ -74,7 +79,21 @@ class OutputFrames {
                 const std::string& signal) const;
 
  private:
+  /// One signal's encoding, precomputed from its layout (Intel, integer, inside 8 bytes).
+  struct Encoder {
+    std::uint8_t start = 0;
+    bool is_signed = false;
+    std::uint64_t mask = 0;              ///< low `length` bits
+    double factor = 1.0, offset = 0.0;
+    double inverse = 0.0;                ///< 1 / factor when that is exact, else 0
+    double raw_lo = 0.0, raw_hi = 0.0;   ///< raw range as doubles
+    std::uint64_t lowest = 0, highest = 0;  ///< raw bits at the ends of the range
+    std::uint64_t na = 0;                ///< the not-available raw value
+  };
+  static Encoder encoder_of(const can::SignalLayout& l);
+
   can::DbcDatabase db_;
+  std::array<Encoder, kOutputSignalCount> encoders_{};
 };
 
 }  // namespace tcestd::daemon
