@@ -2,6 +2,7 @@
 
 #include "tcestd/can/frame.hpp"
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -272,10 +273,15 @@ std::optional<double> PreparedSignal::decode(const std::uint8_t* data, std::uint
   if (!word_) return can::decode(layout_, data, len);
   if (needed_ > len) return std::nullopt;
   std::uint64_t w = 0;
-  if (motorola_)
+  if (len >= 8 && std::endian::native == std::endian::little) {
+    // A full classic payload: one load (bits beyond the signal are masked off below).
+    std::memcpy(&w, data, 8);
+    if (motorola_) w = __builtin_bswap64(w);
+  } else if (motorola_) {
     for (unsigned k = 0; k < needed_; ++k) w |= std::uint64_t{data[k]} << (8u * (7u - k));
-  else
+  } else {
     for (unsigned k = 0; k < needed_; ++k) w |= std::uint64_t{data[k]} << (8u * k);
+  }
   const std::uint64_t raw = w >> shift_ & mask_;
   // As decode(): sign-extended from `length` bits, then scaled.
   const double value = sign_ ? static_cast<double>(static_cast<std::int64_t>((raw ^ sign_) - sign_))

@@ -1,5 +1,6 @@
 #include "tcestd/daemon/engine.hpp"
 
+#include <bit>
 #include <cmath>
 
 namespace tcestd::daemon {
@@ -106,8 +107,7 @@ void Engine::tick(std::int64_t time_ns) {
   sink_.on_snapshot(snapshot_);
   const est::Outputs out = pipeline_.step(snapshot_);
 
-  std::uint64_t bad = 0;
-  for (const RoleCounters& rc : table_.counters()) bad += rc.wrong_length + rc.out_of_range;
+  const std::uint64_t bad = table_.bad_frames();
   counters_.bad_input_frames = bad;
   health_.bad_input_frames = static_cast<std::uint32_t>(bad > 0xFFFFFFFFu ? 0xFFFFFFFFu : bad);
   frames_.encode(out, health_, encoded_);
@@ -115,8 +115,8 @@ void Engine::tick(std::int64_t time_ns) {
 
   ++counters_.ticks;
   counters_.clutch_state_ticks[static_cast<std::size_t>(out.clutch_state) & 3u]++;
-  for (std::size_t b = 0; b < counters_.valid_ticks.size(); ++b)
-    if (out.valid_bits >> b & 1u) ++counters_.valid_ticks[b];
+  for (unsigned bits = out.valid_bits; bits != 0; bits &= bits - 1)
+    ++counters_.valid_ticks[static_cast<std::size_t>(std::countr_zero(bits))];
   if (out.valid_bits & est::valid::kFrontTorque) {
     counters_.t_f_sum += out.t_f_nm;
     if (std::fabs(out.t_f_nm) > std::fabs(counters_.t_f_max)) counters_.t_f_max = out.t_f_nm;

@@ -28,6 +28,7 @@ InputTable::InputTable(const config::Config& c) : roles_(c.inputs) {
 void InputTable::reset() {
   slots_ = {};
   counters_ = {};
+  bad_frames_ = 0;
 }
 
 void InputTable::invalidate() {
@@ -43,6 +44,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   if (f.len != it->len) {
     // A frame that fails its check updates nothing (opendbc's rule): no partial updates.
     for (std::uint8_t k = 0; k < it->count; ++k) ++counters_[it->roles[k]].wrong_length;
+    bad_frames_ += it->count;
     return true;
   }
   for (std::uint8_t k = 0; k < it->count; ++k) {
@@ -56,6 +58,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
       // Out of the signal's declared range: the role is invalid until a good value comes.
       slot.in_range = false;
       ++counters_[r].out_of_range;
+      ++bad_frames_;
       continue;
     }
     slot.in_range = true;

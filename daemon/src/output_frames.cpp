@@ -158,6 +158,15 @@ constexpr const char* kMessageNames[kMaxOutputFrames] = {
     "TCESTD_TORQUE", "TCESTD_SPEED",    "TCESTD_CLUTCH", "TCESTD_HEALTH",
     "TCESTD_BUS",    "TCESTD_FRICTION", "TCESTD_COMMAND"};
 
+// std::nearbyint in the default rounding mode, inline: below 2^51 in magnitude, adding and
+// subtracting 1.5 * 2^52 rounds to the nearest integer, ties to even. Larger values are left
+// as they are: they saturate every output signal (at most 32 bits, encoder_of) either way.
+double round_to_even(double q) {
+  constexpr double kShifter = 6755399441055744.0;  // 1.5 * 2^52
+  if (!(std::fabs(q) < 2251799813685248.0)) return q;  // 2^51
+  return (q + kShifter) - kShifter;  // not folded to q: IEEE arithmetic (no -ffast-math)
+}
+
 std::uint64_t na_raw(const can::SignalLayout& l) {
   const std::uint64_t all = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
   return l.is_signed ? (1ull << (l.length - 1)) : all;
@@ -208,7 +217,7 @@ OutputFrames::Encoder OutputFrames::encoder_of(const can::SignalLayout& l) {
   // What can::encode and can::insert_raw do for an Intel integer signal inside 8 bytes,
   // taken apart so that a tick's frames are built as one 64-bit word each.
   if (l.order != can::ByteOrder::kIntel || l.value_type != can::ValueType::kInteger ||
-      l.start_bit + l.length > 64)
+      l.start_bit + l.length > 64 || l.length > 32)
     throw std::logic_error("output signal outside the 64-bit Intel word encode() builds");
   Encoder e;
   e.start = static_cast<std::uint8_t>(l.start_bit);
@@ -242,7 +251,7 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
     if (ok) {
       // Rounded to the nearest step, saturated at the raw range (can::encode).
       const double q = e.inverse != 0.0 ? (v - e.offset) * e.inverse : (v - e.offset) / e.factor;
-      const double r = std::nearbyint(q);
+      const double r = round_to_even(q);
       raw = r <= e.raw_lo   ? e.lowest
             : r >= e.raw_hi ? e.highest
                             : static_cast<std::uint64_t>(static_cast<std::int64_t>(r)) & e.mask;

@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <thread>
+#include <vector>
 
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/daemon/csv_writer.hpp"
@@ -15,41 +18,112 @@
 namespace tcestd::daemon {
 namespace {
 
-// Writes each tick to the requested files. Buffers are large so that writing costs little
-// beside parsing; write errors are remembered (with their errno) and reported at commit.
+// Writes each tick to the requested files on a second thread, so that formatting and
+// writing (about as much work as the estimation) run beside it: the replay thread copies
+// each tick into a ring of kSlots records allocated at construction and goes on; the writer
+// formats and writes them in order. When the ring is full the replay thread waits, when it
+// is empty the writer does (futex waits through std::atomic, no spinning). Write errors are
+// remembered (with their errno) and reported at commit, after finish().
 class FileSink final : public TickSink {
  public:
   FileSink(OutputFile& log, OutputFile& csv, std::string iface, ReplayReport& r)
       : log_(log.is_open() ? &log : nullptr),
         csv_(csv.is_open() ? &csv : nullptr),
         iface_(std::move(iface)),
-        r_(r) {}
-  void on_tick(const est::Outputs& out,
-               const OutputFrameSet& frames) override {
+        r_(r),
+        slots_(log_ || csv_ ? kSlots : 0) {
+    if (log_ || csv_) writer_ = std::thread([this] { write_all(); });
+  }
+  ~FileSink() override { finish(); }
+  FileSink(const FileSink&) = delete;
+  FileSink& operator=(const FileSink&) = delete;
+
+  void on_tick(const est::Outputs& out, const OutputFrameSet& frames) override {
+    if (!writer_.joinable()) return;
+    const std::uint32_t h = head_.load(std::memory_order_relaxed);
+    std::uint32_t t = tail_.load(std::memory_order_acquire);
+    while (h - t >= kSlots) {  // full: wait for the writer to take some
+      producer_waiting_.store(true);
+      t = tail_.load();
+      if (h - t >= kSlots) tail_.wait(t);
+      producer_waiting_.store(false);
+      t = tail_.load(std::memory_order_acquire);
+    }
+    Slot& s = slots_[h % kSlots];
+    s.out = out;
+    s.frames = frames;
+    head_.store(h + 1);
+    if (consumer_waiting_.load()) wake();
+  }
+
+  /// Everything written; the writer thread joined. Called before the files are committed.
+  void finish() {
+    if (!writer_.joinable()) return;
+    done_.store(true);
+    wake();
+    writer_.join();
+  }
+
+ private:
+  static constexpr std::uint32_t kSlots = 1024;  ///< a power of two: indices wrap with it
+  struct Slot {
+    est::Outputs out;
+    OutputFrameSet frames;
+  };
+
+  void wake() {
+    wake_.fetch_add(1);
+    wake_.notify_one();
+  }
+
+  void write_all() {
+    std::uint32_t t = tail_.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::uint32_t seen = wake_.load();
+      const std::uint32_t h = head_.load(std::memory_order_acquire);
+      if (h == t) {
+        if (done_.load() && head_.load() == t) return;
+        consumer_waiting_.store(true);
+        if (head_.load() == t && !done_.load()) wake_.wait(seen);
+        consumer_waiting_.store(false);
+        continue;
+      }
+      for (; t != h; ++t) write_tick(slots_[t % kSlots]);
+      tail_.store(t);
+      if (producer_waiting_.load()) tail_.notify_one();
+    }
+  }
+
+  void write_tick(const Slot& s) {
     if (log_) {
       // One timestamp and interface for all frames of a tick: format the prefix once.
       char buf[kMaxOutputFrames * can::kMaxLogLine];
-      const std::size_t prefix = can::format_log_prefix(buf, out.time_ns, iface_);
+      const std::size_t prefix = can::format_log_prefix(buf, s.out.time_ns, iface_);
       std::size_t n = 0;
-      for (const can::Frame& f : frames) {
+      for (const can::Frame& f : s.frames) {
         if (n > 0) std::memcpy(buf + n, buf, prefix);
         n += prefix;
         n += can::format_log_frame(buf + n, f);
       }
       if (std::fwrite(buf, 1, n, log_->get()) != n) log_->note_write_error(errno);
-      r_.output_frames += frames.size();
+      r_.output_frames += s.frames.size();
     }
     if (csv_) {
-      if (!CsvWriter::write_row(csv_->get(), out)) csv_->note_write_error(errno);
+      if (!CsvWriter::write_row(csv_->get(), s.out)) csv_->note_write_error(errno);
       ++r_.csv_rows;
     }
   }
 
- private:
   OutputFile* log_;
   OutputFile* csv_;
   std::string iface_;
-  ReplayReport& r_;
+  ReplayReport& r_;  ///< output_frames and csv_rows: the writer's until finish()
+  std::vector<Slot> slots_;
+  std::atomic<std::uint32_t> head_{0};  ///< ticks handed over (wrapping)
+  std::atomic<std::uint32_t> tail_{0};  ///< ticks written (wrapping)
+  std::atomic<std::uint32_t> wake_{0};  ///< bumped to wake the writer
+  std::atomic<bool> consumer_waiting_{false}, producer_waiting_{false}, done_{false};
+  std::thread writer_;
 };
 
 }  // namespace
@@ -111,6 +185,7 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
       save();  // after each completed engagement
     }
   });
+  sink.finish();
   // And at the end of a replay that read its whole log; a failed one keeps the state of its
   // last completed engagement.
   if (rc == 0) save();

@@ -34,6 +34,8 @@ class InputTable {
   void invalidate();
 
   const std::array<RoleCounters, est::kRoleCount>& counters() const { return counters_; }
+  /// Sum of wrong_length and out_of_range over the roles.
+  std::uint64_t bad_frames() const { return bad_frames_; }
 
  private:
   struct Slot {
@@ -53,6 +55,7 @@ class InputTable {
   std::array<can::PreparedSignal, est::kRoleCount> readers_{};  ///< roles_[r].source.layout
   std::array<Slot, est::kRoleCount> slots_{};
   std::array<RoleCounters, est::kRoleCount> counters_{};
+  std::uint64_t bad_frames_ = 0;
   std::vector<FrameRoles> frames_;  ///< sorted by key, filled at construction only
 };
 
