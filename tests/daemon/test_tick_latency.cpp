@@ -73,12 +73,15 @@ TEST_CASE("the p99 is never below the exact one, at most one step above, never a
   CHECK(bins[0] + bins[1] + bins[2] + bins[3] == below_100us);
 }
 
-TEST_CASE("latencies beyond the histogram saturate, and the p99 stays at the max") {
+TEST_CASE("latencies beyond the histograms saturate, and the p99 stays at the max") {
   TickLatency t(10);
-  for (int k = 0; k < 10; ++k) t.record(40'000'000);  // 40 ms, past the last bin
+  for (int k = 0; k < 10; ++k) t.record(40'000'000);  // 40 ms: past a window's last bin
   CHECK(t.window().max_ns == 40'000'000);
   CHECK(t.window().p99_ns == 40'000'000);
+  CHECK(t.total().p99_ns == 40'000'000);  // in the run's 100 ms: its bin's edge, capped at the max
   CHECK(t.summary_histogram().back() == 10);
+  for (int k = 0; k < 1000; ++k) t.record(150'000'000);  // past the run's last bin too
+  CHECK(t.total().p99_ns == 150'000'000);
   t.record(-5);  // a stamp after the send counts as zero
   CHECK(t.summary_histogram().front() == 1);
 }

@@ -254,6 +254,23 @@ def flood(run, build, src):
               "BUS frame's TcRxDrops equals the daemon's drop count")
     a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
     check(bool(a) and int(a.group(1)) == 0, "no allocation in the loop under the flood")
+    latency(err, [bus(f[2]) for f in fs if f[1] == BUS])
+
+
+def latency(err, buses):
+    """The tick latency's fields exist and agree (values are emulated time: not asserted)."""
+    lat = re.search(r"summary latency: ticks=(\d+) max_us=(\d+) p99_us=(\d+) histogram_us=(\S+)", err)
+    tick = re.search(r"summary: ticks=(\d+)", err)
+    check(bool(lat), "stop summary with the tick latency and its histogram")
+    if not lat:
+        return
+    counts = [int(kv.split(":")[1]) for kv in lat.group(4).split(",")]
+    check(sum(counts) == int(lat.group(1)), f"latency histogram holds every tick ({sum(counts)} of {lat.group(1)})")
+    check(bool(tick) and int(lat.group(1)) == int(tick.group(1)), "a latency per tick the loop ran")
+    check(int(lat.group(3)) <= int(lat.group(2)), "latency p99 <= max over the run")
+    published = [b for b in buses if b["latency_max_us"] > 0]
+    check(bool(published), "BUS frames publish TcLatencyMax once a window has completed")
+    check(all(b["latency_p99_us"] <= b["latency_max_us"] for b in buses), "TcLatencyP99 <= TcLatencyMax in every BUS frame")
 
 
 def lifecycle(run, build, src):

@@ -19,7 +19,6 @@ inline constexpr char kDigitPairs[] =
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
 inline constexpr double kPow10[] = {1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6};
-inline constexpr std::uint64_t kPow10Int[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
 }  // namespace decimal_detail
 
 /// Largest `decimals` put_fixed accepts.
@@ -63,13 +62,13 @@ inline char* put_fixed(char* p, double v, int decimals) {
   const std::int64_t scaled = round_half_away(v * decimal_detail::kPow10[decimals]);
   if (scaled < 0) *p++ = '-';
   const auto mag = static_cast<std::uint64_t>(scaled < 0 ? -scaled : scaled);
-  const std::uint64_t unit = decimal_detail::kPow10Int[decimals];
-  p = put_uint(p, mag / unit, 1);
-  if (decimals > 0) {
-    *p++ = '.';
-    p = put_uint(p, mag % unit, decimals);
-  }
-  return p;
+  // The digits of mag / 10^d, then '.', then mag % 10^d padded to d digits: mag's digits
+  // padded to d + 1, with the point put in before the last d.
+  char* const end = put_uint(p, mag, decimals + 1);
+  if (decimals == 0) return end;
+  std::memmove(end - decimals + 1, end - decimals, static_cast<std::size_t>(decimals));
+  end[-decimals] = '.';
+  return end + 1;
 }
 
 }  // namespace tcestd::can

@@ -22,7 +22,9 @@ namespace tcestd::daemon {
 class TickLatency {
  public:
   static constexpr std::int64_t kStepNs = 20'000;  ///< histogram bin and BUS-frame step (20 µs)
-  static constexpr std::size_t kBins = 256;        ///< the last bin holds >= 255 steps
+  static constexpr std::size_t kBins = 256;        ///< a window's bins; the last is open
+  /// The run's bins, up to 100 ms (an emulated guest's ticks reach tens of ms); last open.
+  static constexpr std::size_t kTotalBins = 5000;
   /// Upper edges (µs, exclusive) of the stop summary's histogram; the last bin is open.
   static constexpr std::array<std::uint32_t, 11> kSummaryEdgesUs = {
       10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000, 20000};
@@ -49,9 +51,10 @@ class TickLatency {
   }
 
   /// Upper edge (ns) of the bin holding the q-quantile (0 < q <= 1, nearest rank) of a
-  /// histogram, capped at its samples' maximum (which the open last bin gives).
-  static std::int64_t quantile_ns(const std::array<std::uint64_t, kBins>& bins,
-                                  std::uint64_t count, double q, std::int64_t max_ns);
+  /// histogram of `n` bins of kStepNs, capped at its samples' maximum (which the open last
+  /// bin gives).
+  static std::int64_t quantile_ns(const std::uint64_t* bins, std::size_t n, std::uint64_t count,
+                                  double q, std::int64_t max_ns);
 
  private:
   std::uint32_t window_ticks_;
@@ -59,7 +62,7 @@ class TickLatency {
   std::uint64_t window_count_ = 0;
   std::int64_t window_max_ = 0;
   Figures published_{};
-  std::array<std::uint64_t, kBins> total_bins_{};
+  std::array<std::uint64_t, kTotalBins> total_bins_{};
   std::uint64_t total_count_ = 0;
   std::int64_t total_max_ = 0;
   std::array<std::uint64_t, kSummaryEdgesUs.size() + 1> summary_{};
