@@ -223,10 +223,10 @@ OutputFrames::Encoder OutputFrames::encoder_of(const can::SignalLayout& l) {
   e.start = static_cast<std::uint8_t>(l.start_bit);
   e.mask = l.length >= 64 ? ~0ull : ((1ull << l.length) - 1);
   e.factor = l.factor;
-  // A power-of-two factor has an exact reciprocal: multiplying by it is the same division.
+  e.inverse = 1.0 / l.factor;
+  // A power-of-two factor has an exact reciprocal: multiplying by it is the division.
   int exp = 0;
-  if (std::frexp(l.factor, &exp) == 0.5 || std::frexp(l.factor, &exp) == -0.5)
-    e.inverse = 1.0 / l.factor;
+  e.exact_inverse = std::fabs(std::frexp(l.factor, &exp)) == 0.5;
   e.offset = l.offset;
   e.is_signed = l.is_signed;
   e.raw_lo = l.is_signed ? -std::ldexp(1.0, l.length - 1) : 0.0;
@@ -235,6 +235,21 @@ OutputFrames::Encoder OutputFrames::encoder_of(const can::SignalLayout& l) {
   e.highest = l.is_signed ? e.mask >> 1 : e.mask;
   e.na = na_raw(l);
   return e;
+}
+
+std::uint64_t OutputFrames::Encoder::raw(double v) const {
+  // Rounded to the nearest step, saturated at the raw range: the integer can::encode takes,
+  // nearbyint((v - offset) / factor). The product with the reciprocal is within a few ulps of
+  // the quotient, so it rounds to the same integer unless it lies that close to a half; only
+  // then is the division done.
+  const double x = v - offset;
+  const double q = x * inverse;
+  double r = round_to_even(q);
+  if (!exact_inverse && std::fabs(std::fabs(q - r) - 0.5) <= 1e-12 * (1.0 + std::fabs(q)))
+    r = round_to_even(x / factor);
+  return r <= raw_lo   ? lowest
+         : r >= raw_hi ? highest
+                       : static_cast<std::uint64_t>(static_cast<std::int64_t>(r)) & mask;
 }
 
 void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
@@ -249,12 +264,7 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
     const bool ok = std::isfinite(v) && (s.valid_mask == 0 || (out.valid_bits & s.valid_mask));
     std::uint64_t raw = e.na;
     if (ok) {
-      // Rounded to the nearest step, saturated at the raw range (can::encode).
-      const double q = e.inverse != 0.0 ? (v - e.offset) * e.inverse : (v - e.offset) / e.factor;
-      const double r = round_to_even(q);
-      raw = r <= e.raw_lo   ? e.lowest
-            : r >= e.raw_hi ? e.highest
-                            : static_cast<std::uint64_t>(static_cast<std::int64_t>(r)) & e.mask;
+      raw = e.raw(v);
       // Saturated valid values stay one step inside the range: never read as not-available.
       if (s.has_na && raw == e.na) raw = e.is_signed ? e.na + 1 : e.na - 1;
     }

@@ -1,6 +1,6 @@
-// The hand-written decimal text (decimal_text.hpp) against the printing it replaces: integers
-// against printf's %0*llu, fixed-point values against llround(v * 10^d) written digit by
-// digit (the CSV writer's printing, kept here as the reference), over many values.
+// The hand-written decimal text (decimal_text.hpp) against independent printing: integers
+// against printf's %0*llu, fixed-point values against llround(v * 10^d) written one division
+// per digit (the rule the golden CSV files hold, docs/outputs.md), over many values.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -21,8 +21,8 @@ std::string reference_uint(std::uint64_t v, int min_digits) {
   return buf;
 }
 
-// The CSV's fixed-point printing as it was written before decimal_text.hpp: llround, then
-// the digits one division at a time.
+// The CSV's fixed-point rule spelled out plainly: llround, then the integer part and the
+// zero-padded fraction, one division per digit.
 std::string reference_fixed(double v, int decimals) {
   static constexpr std::int64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
   auto put_uint = [](std::string& out, std::uint64_t x, int min_digits) {

@@ -12,6 +12,7 @@
 
 #include "tcestd/can/bus_state.hpp"
 #include "tcestd/can/candump_log.hpp"
+#include "tcestd/can/signal_codec.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/time_base.hpp"
@@ -250,4 +251,32 @@ TEST_CASE("frame stamps: a realtime clock step never makes time run backwards or
     CHECK(t <= wake);
     prev = t;
   }
+}
+
+TEST_CASE("the output encoder writes can::encode's raw value for every output signal") {
+  // Random values over each signal's range and beyond, and values on and one ulp either side
+  // of every kind of rounding half: the reciprocal shortcut must never change a raw value.
+  const config::Config c = example(false);
+  const daemon::OutputFrames of(c.outputs);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int compared = 0;
+  for (const can::DbcMessage& m : of.dbc().messages) {
+    for (const can::DbcSignal& s : m.signals) {
+      const auto e = daemon::OutputFrames::encoder_of(s.layout);
+      const double span = can::raw_max_physical(s.layout) - can::raw_min_physical(s.layout);
+      for (int k = 0; k < 20000; ++k) {
+        const double base = can::raw_min_physical(s.layout) + (unit(rng) * 0.6 + 0.5) * span;
+        const double half = (std::round((base - s.layout.offset) / s.layout.factor) + 0.5) *
+                                s.layout.factor + s.layout.offset;
+        for (double v : {base, half, std::nextafter(half, -1e300), std::nextafter(half, 1e300)}) {
+          std::uint8_t d[8] = {};
+          REQUIRE(can::encode(s.layout, d, 8, v));
+          REQUIRE(e.raw(v) == can::extract_raw(s.layout, d));
+          ++compared;
+        }
+      }
+    }
+  }
+  CHECK(compared > 1000000);
 }

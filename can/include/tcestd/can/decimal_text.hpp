@@ -1,11 +1,11 @@
-// Decimal text of the numbers tcestd writes (candump log timestamps, CSV rows): integers with a
-// minimum width, and fixed-point values rounded half away from zero. Written by hand rather
-// than with printf, fmt or std::to_chars: it runs for every column of every tick, and its
-// rounding is the one the CSV files have always had, llround(v * 10^decimals), which is not
-// the correctly rounded decimal of the binary value that std::to_chars(fixed, precision)
-// gives (the two differ where v * 10^decimals is rounded up to a half: docs/outputs.md).
-// No locale, nothing allocated; tests/daemon/test_decimal_text.cpp holds it against the
-// digit-by-digit and llround() printing over many values.
+// Decimal text of the numbers tcestd writes (candump log timestamps, CSV rows): integers
+// with a minimum width, and fixed-point values rounded half away from zero. Written by hand
+// rather than with printf, fmt or std::to_chars: it runs for every column of every tick, and
+// its rounding is the one the CSV files hold, llround(v * 10^decimals), which is not the
+// correctly rounded decimal of the binary value that std::to_chars(fixed, precision) gives
+// (exact halves, and products rounded up to a half, differ: docs/outputs.md, "CSV columns").
+// No locale, nothing allocated; tests/can/test_decimal_text.cpp holds it against llround
+// and printf over many values.
 #pragma once
 
 #include <cstdint>

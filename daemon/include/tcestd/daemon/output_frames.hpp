@@ -78,19 +78,24 @@ class OutputFrames {
   double decode(const OutputFrameSet& frames,
                 const std::string& signal) const;
 
- private:
-  /// One signal's encoding, precomputed from its layout (Intel, integer, inside 8 bytes).
+ /// One signal's encoding, precomputed from its layout (Intel, integer, at most 32 bits,
+  /// inside 8 bytes): raw() is the raw value can::encode writes for a finite value.
   struct Encoder {
     std::uint8_t start = 0;
     bool is_signed = false;
     std::uint64_t mask = 0;              ///< low `length` bits
     double factor = 1.0, offset = 0.0;
-    double inverse = 0.0;                ///< 1 / factor when that is exact, else 0
+    double inverse = 1.0;                ///< 1 / factor, rounded
+    bool exact_inverse = true;           ///< factor a power of two: inverse is exact
     double raw_lo = 0.0, raw_hi = 0.0;   ///< raw range as doubles
     std::uint64_t lowest = 0, highest = 0;  ///< raw bits at the ends of the range
     std::uint64_t na = 0;                ///< the not-available raw value
+    std::uint64_t raw(double v) const;
   };
+  /// Throws std::logic_error for a layout the encoder does not cover.
   static Encoder encoder_of(const can::SignalLayout& l);
+
+ private:
 
   can::DbcDatabase db_;
   std::array<Encoder, kOutputSignalCount> encoders_{};
