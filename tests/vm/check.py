@@ -201,8 +201,14 @@ def faults(run, build, src):
                         f"tick counter +{jump}): the loop did not block")
     bq = [bus(f[2])["tx_drops"] for f in between(f2, BUS, m["txfree"], m["end"])]
     bb = [bus(f[2])["tx_drops"] for f in between(f2, BUS, m["restarted"], m["txfull"])]
-    check(bool(bq) and bool(bb) and bq[-1] > bb[-1],
+    # TcTxDrops saturates at 255 (docs/live.md): it grows across the full queue unless the
+    # earlier faults saturated it already, and its last value is the daemon's own count.
+    check(bool(bq) and bool(bb) and (bq[-1] > bb[-1] or bb[-1] == 255),
           f"BUS frame counts the dropped output frames ({bb[-1] if bb else '?'} -> {bq[-1] if bq else '?'})")
+    txd = re.search(r"summary vcan0: .*tx_drops=(\d+)", text(run, "daemon.err"))
+    check(bool(txd) and bool(bq) and bq[-1] == min(int(txd.group(1)), 255),
+          f"last TcTxDrops {bq[-1] if bq else '?'} = the daemon's tx_drops "
+          f"{txd.group(1) if txd else '?'}, saturated at 255")
     check(any(health(f[2])["valid"] & V_OK for f in between(f2, HEALTH, m["txfree"], m["end"])),
           "valid outputs after the queue drained")
     a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
