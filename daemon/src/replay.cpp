@@ -22,7 +22,8 @@ namespace {
 // writing (about as much work as the estimation) run beside it: the replay thread copies
 // each tick into a ring of kSlots records allocated at construction and goes on; the writer
 // formats and writes them in order. When the ring is full the replay thread waits, when it
-// is empty the writer does (futex waits through std::atomic, no spinning). Write errors are
+// is empty the writer does until kWakeBatch more ticks are there or the replay ends (futex
+// waits through std::atomic, no spinning). Write errors are
 // remembered (with their errno) and reported at commit, after finish().
 class FileSink final : public TickSink {
  public:
@@ -53,7 +54,9 @@ class FileSink final : public TickSink {
     s.out = out;
     s.frames = frames;
     head_.store(h + 1);
-    if (consumer_waiting_.load()) wake();
+    // The writer, once idle, is woken for a batch of ticks, not for each: one futex call
+    // per kWakeBatch ticks at most.
+    if ((h + 1) % kWakeBatch == 0 && consumer_waiting_.load()) wake();
   }
 
   /// Everything written; the writer thread joined. Called before the files are committed.
@@ -66,6 +69,7 @@ class FileSink final : public TickSink {
 
  private:
   static constexpr std::uint32_t kSlots = 1024;  ///< a power of two: indices wrap with it
+  static constexpr std::uint32_t kWakeBatch = 64;
   struct Slot {
     est::Outputs out;
     OutputFrameSet frames;
