@@ -68,8 +68,8 @@ class FileSink final : public TickSink {
   }
 
  private:
-  static constexpr std::uint32_t kSlots = 1024;  ///< a power of two: indices wrap with it
-  static constexpr std::uint32_t kWakeBatch = 64;
+  static constexpr std::uint32_t kSlots = 128;  ///< a power of two: indices wrap with it
+  static constexpr std::uint32_t kWakeBatch = 32;
   struct Slot {
     est::Outputs out;
     OutputFrameSet frames;
