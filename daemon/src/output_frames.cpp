@@ -149,8 +149,6 @@ const OutputSignal kSignals[] = {
      true, "Touchpoint x_ct of the estimate the law uses"},
 };
 
-static_assert(std::size(kSignals) == kOutputSignalCount, "kOutputSignalCount in output_frames.hpp");
-
 /// Identifier offset of each frame from base_id.
 constexpr std::uint32_t kFrameIdOffset[kOutputFrameCount] = {0, 1, 2, 3, 4, 5};
 
@@ -175,7 +173,7 @@ std::uint64_t na_raw(const can::SignalLayout& l) {
 }  // namespace
 
 OutputFrames::OutputFrames(const config::OutputConfig& c) {
-  for (std::size_t i = 0; i < std::size(kSignals); ++i) encoders_[i] = encoder_of(kSignals[i].layout);
+  for (const OutputSignal& s : kSignals) encoders_.push_back(encoder_of(s.layout));
   db_.version = "tcestd output frames";
   db_.nodes = {"TCESTD"};
   const std::size_t count = c.command ? kMaxOutputFrames : kOutputFrameCount;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/can/frame.hpp"
@@ -56,9 +57,6 @@ struct HealthCounters {
   std::int64_t latency_p99_ns = 0;
 };
 
-/// Signals in the output frames (output_frames.cpp's table).
-inline constexpr std::size_t kOutputSignalCount = 35;
-
 class OutputFrames {
  public:
   explicit OutputFrames(const config::OutputConfig& c);
@@ -98,7 +96,7 @@ class OutputFrames {
  private:
 
   can::DbcDatabase db_;
-  std::array<Encoder, kOutputSignalCount> encoders_{};
+  std::vector<Encoder> encoders_;  ///< one per signal of output_frames.cpp's table, in order
 };
 
 }  // namespace tcestd::daemon
