@@ -18,6 +18,7 @@ InputTable::InputTable(const config::Config& c) : roles_(c.inputs) {
   for (std::size_t r = 0; r < est::kRoleCount; ++r) {
     const config::InputRole& role = roles_[r];
     if (!role.configured) continue;
+    readers_[r] = can::PreparedSignal(role.source.layout);
     const auto it = entry(can::frame_key(role.source.id, role.source.extended), role.source.frame_len);
     it->roles[it->count++] = static_cast<std::uint8_t>(r);
   }
@@ -37,6 +38,7 @@ void InputTable::reset() {
   for (MessageStatus& m : messages_) m.counters = {};
   for (FrameRoles& fr : frames_) fr.counter = {};
   integrity_faults_ = 0;
+  bad_frames_ = 0;
 }
 
 void InputTable::invalidate() {
@@ -79,6 +81,7 @@ bool InputTable::check_integrity(FrameRoles& fr, const can::Frame& f) {
   const bool ok = can::accepted(r.verdict);
   mark_integrity(fr, ok);
   for (std::uint8_t k = 0; k < fr.count && !ok; ++k) ++counters_[fr.roles[k]].failed_integrity;
+  if (!ok) bad_frames_ += fr.count;
   return ok;
 }
 
@@ -98,6 +101,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   if (f.len != it->len) {
     // A frame that fails its check updates nothing (opendbc's rule): no partial updates.
     for (std::uint8_t k = 0; k < it->count; ++k) ++counters_[it->roles[k]].wrong_length;
+    bad_frames_ += it->count;
     if (it->integrity >= 0) {
       MessageCounters& n = messages_[static_cast<std::size_t>(it->integrity)].counters;
       ++n.checked;
@@ -112,7 +116,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
   for (std::uint8_t k = 0; k < it->count; ++k) {
     const std::uint8_t r = it->roles[k];
     const config::SignalSource& src = roles_[r].source;
-    const auto phys = can::decode(src.layout, f.data.data(), f.len);
+    const auto phys = readers_[r].decode(f.data.data(), f.len);
     Slot& slot = slots_[r];
     slot.received = true;
     slot.time_ns = time_ns;
@@ -120,6 +124,7 @@ bool InputTable::apply(const can::Frame& f, std::int64_t time_ns) {
       // Out of the signal's declared range: the role is invalid until a good value comes.
       slot.in_range = false;
       ++counters_[r].out_of_range;
+      ++bad_frames_;
       continue;
     }
     slot.in_range = true;

@@ -12,6 +12,7 @@
 
 #include "tcestd/can/bus_state.hpp"
 #include "tcestd/can/candump_log.hpp"
+#include "tcestd/can/signal_codec.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/time_base.hpp"
@@ -198,20 +199,28 @@ TEST_CASE("the BUS frame carries the live health, zero in replay") {
   REQUIRE(r.ticks.size() == 1);
   CHECK(r.ticks[0][4].id == c.outputs.base_id + 4);
   for (const char* s :
-       {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops", "TcOverruns"})
+       {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops", "TcOverruns",
+        "TcLatencyMax", "TcLatencyP99"})
     CHECK(of.decode(r.ticks[0], s) == 0.0);
   daemon::HealthCounters& h = e.health();
   h.bus_state = static_cast<std::uint8_t>(can::BusState::kBusOff);
   h.bus_events = 300;  // saturates at 255
   h.rx_drops = 1234;
-  h.tx_drops = 70000;  // saturates at 65535
+  h.tx_drops = 70000;  // saturates at 255
   h.overruns = 7;
+  h.latency_max_ns = 9'000'000;  // saturates at 255 steps of 20 µs, 5.1 ms
+  h.latency_p99_ns = 80'000;
   e.tick_at(1'010'000'000);
   CHECK(of.decode(r.ticks[1], "TcBusState") == 3.0);
   CHECK(of.decode(r.ticks[1], "TcBusEvents") == 255.0);
   CHECK(of.decode(r.ticks[1], "TcRxDrops") == 1234.0);
-  CHECK(of.decode(r.ticks[1], "TcTxDrops") == 65535.0);
+  CHECK(of.decode(r.ticks[1], "TcTxDrops") == 255.0);
   CHECK(of.decode(r.ticks[1], "TcOverruns") == 7.0);
+  CHECK(of.decode(r.ticks[1], "TcLatencyMax") == 5100.0);
+  CHECK(of.decode(r.ticks[1], "TcLatencyP99") == 80.0);
+  h.latency_max_ns = 123'000;  // to the nearest 20 µs step
+  e.tick_at(1'020'000'000);
+  CHECK(of.decode(r.ticks[2], "TcLatencyMax") == 120.0);
   CHECK(of.decode(r.ticks[1], "TcLearnedState") == 0.0);
 }
 
@@ -242,4 +251,32 @@ TEST_CASE("frame stamps: a realtime clock step never makes time run backwards or
     CHECK(t <= wake);
     prev = t;
   }
+}
+
+TEST_CASE("the output encoder writes can::encode's raw value for every output signal") {
+  // Random values over each signal's range and beyond, and values on and one ulp either side
+  // of every kind of rounding half: the reciprocal shortcut must never change a raw value.
+  const config::Config c = example(false);
+  const daemon::OutputFrames of(c.outputs);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int compared = 0;
+  for (const can::DbcMessage& m : of.dbc().messages) {
+    for (const can::DbcSignal& s : m.signals) {
+      const auto e = daemon::OutputFrames::encoder_of(s.layout);
+      const double span = can::raw_max_physical(s.layout) - can::raw_min_physical(s.layout);
+      for (int k = 0; k < 20000; ++k) {
+        const double base = can::raw_min_physical(s.layout) + (unit(rng) * 0.6 + 0.5) * span;
+        const double half = (std::round((base - s.layout.offset) / s.layout.factor) + 0.5) *
+                                s.layout.factor + s.layout.offset;
+        for (double v : {base, half, std::nextafter(half, -1e300), std::nextafter(half, 1e300)}) {
+          std::uint8_t d[8] = {};
+          REQUIRE(can::encode(s.layout, d, 8, v));
+          REQUIRE(e.raw(v) == can::extract_raw(s.layout, d));
+          ++compared;
+        }
+      }
+    }
+  }
+  CHECK(compared > 1000000);
 }

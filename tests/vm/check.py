@@ -54,8 +54,8 @@ def health(d):
 
 def bus(d):
     return {"state": d[0] & 15, "learned": d[0] >> 4, "events": d[1],
-            "rx_drops": d[2] | d[3] << 8, "tx_drops": d[4] | d[5] << 8,
-            "overruns": d[6] | d[7] << 8}
+            "rx_drops": d[2] | d[3] << 8, "tx_drops": d[4], "latency_max_us": d[5] * 20,
+            "overruns": d[6], "latency_p99_us": d[7] * 20}
 
 
 def marks(run):
@@ -107,22 +107,25 @@ def equals_replay(run, build, src, drive=None, per_tick=6, state=None, mask_lear
     check("DROPCOUNT" not in text(run, "live.log"), "candump recorded every frame (no DROPCOUNT)")
     check(len(live) == len(ref), "same number of output frames live and in replay")
 
-    # One field cannot be equal: TcOverruns (BUS frame bytes 6-7) counts the periods the
-    # live loop's timer missed, a measurement of the loop that replay does not have (it
-    # publishes 0). Every other byte of every frame must be equal.
+    # Three fields cannot be equal: TcLatencyMax, TcOverruns and TcLatencyP99 (BUS frame
+    # bytes 5, 6 and 7) measure the live loop (its tick latency, the periods its timer
+    # missed), which replay does not have (it publishes 0). Every other byte of every frame
+    # must be equal.
     def masked(f):
         if not f.startswith("6A4#"):
             return f
-        return ("?" + f[5:4 + 12] if mask_learned else f[4:4 + 12]).join(["6A4#", "????"])
+        return ("?" + f[5:4 + 10] if mask_learned else f[4:4 + 10]).join(["6A4#", "??????"])
 
-    overruns = [int(f[4 + 14:4 + 16] + f[4 + 12:4 + 14], 16) for f in live if f.startswith("6A4#")]
-    print(f"TcOverruns live: up to {max(overruns) if overruns else 0} (replay: 0); not compared")
+    buses = [bus(bytes.fromhex(f[4:4 + 16])) for f in live if f.startswith("6A4#")]
+    print(f"TcOverruns live: up to {max((b['overruns'] for b in buses), default=0)}, "
+          f"TcLatencyMax up to {max((b['latency_max_us'] for b in buses), default=0)} us "
+          "(replay: 0); not compared")
     diff = [i for i in range(min(len(live), len(ref))) if masked(live[i]) != masked(ref[i])]
     if diff:
         i = diff[0]
         print(f"first difference at frame {i}: live {live[i]} replay {ref[i]}; {len(diff)} differ")
     check(not diff, "every output frame's identifier and payload bytes equal the replay's "
-          "(TcOverruns excepted)")
+          "(TcLatencyMax, TcOverruns, TcLatencyP99 excepted)")
     check("rx_drops=0 " in err, "no frame dropped by the socket during the drive")
     return live
 
@@ -222,8 +225,14 @@ def faults(run, build, src):
                         f"tick counter +{jump}): the loop did not block")
     bq = [bus(f[2])["tx_drops"] for f in between(f2, BUS, m["txfree"], m["end"])]
     bb = [bus(f[2])["tx_drops"] for f in between(f2, BUS, m["restarted"], m["txfull"])]
-    check(bool(bq) and bool(bb) and bq[-1] > bb[-1],
+    # TcTxDrops saturates at 255 (docs/live.md): it grows across the full queue unless the
+    # earlier faults saturated it already, and its last value is the daemon's own count.
+    check(bool(bq) and bool(bb) and (bq[-1] > bb[-1] or bb[-1] == 255),
           f"BUS frame counts the dropped output frames ({bb[-1] if bb else '?'} -> {bq[-1] if bq else '?'})")
+    txd = re.search(r"summary vcan0: .*tx_drops=(\d+)", text(run, "daemon.err"))
+    check(bool(txd) and bool(bq) and bq[-1] == min(int(txd.group(1)), 255),
+          f"last TcTxDrops {bq[-1] if bq else '?'} = the daemon's tx_drops "
+          f"{txd.group(1) if txd else '?'}, saturated at 255")
     check(any(health(f[2])["valid"] & V_OK for f in between(f2, HEALTH, m["txfree"], m["end"])),
           "valid outputs after the queue drained")
     a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
@@ -275,6 +284,23 @@ def flood(run, build, src):
               "BUS frame's TcRxDrops equals the daemon's drop count")
     a = re.search(r"allocations in the loop after warm-up: (\d+) over (\d+) ticks", err)
     check(bool(a) and int(a.group(1)) == 0, "no allocation in the loop under the flood")
+    latency(err, [bus(f[2]) for f in fs if f[1] == BUS])
+
+
+def latency(err, buses):
+    """The tick latency's fields exist and agree (values are emulated time: not asserted)."""
+    lat = re.search(r"summary latency: ticks=(\d+) max_us=(\d+) p99_us=(\d+) histogram_us=(\S+)", err)
+    tick = re.search(r"summary: ticks=(\d+)", err)
+    check(bool(lat), "stop summary with the tick latency and its histogram")
+    if not lat:
+        return
+    counts = [int(kv.split(":")[1]) for kv in lat.group(4).split(",")]
+    check(sum(counts) == int(lat.group(1)), f"latency histogram holds every tick ({sum(counts)} of {lat.group(1)})")
+    check(bool(tick) and int(lat.group(1)) == int(tick.group(1)), "a latency per tick the loop ran")
+    check(int(lat.group(3)) <= int(lat.group(2)), "latency p99 <= max over the run")
+    published = [b for b in buses if b["latency_max_us"] > 0]
+    check(bool(published), "BUS frames publish TcLatencyMax once a window has completed")
+    check(all(b["latency_p99_us"] <= b["latency_max_us"] for b in buses), "TcLatencyP99 <= TcLatencyMax in every BUS frame")
 
 
 def lifecycle(run, build, src):

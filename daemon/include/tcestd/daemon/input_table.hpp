@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tcestd/can/frame.hpp"
+#include "tcestd/can/signal_codec.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/estimators/inputs.hpp"
 
@@ -61,6 +62,8 @@ class InputTable {
   /// Bit per input role whose checked message refused its last frame (counter, checksum or
   /// length; cleared by the next accepted frame), in the order of est::Role.
   std::uint32_t integrity_faults() const { return integrity_faults_; }
+  /// Sum of wrong_length, out_of_range and failed_integrity over the roles.
+  std::uint64_t bad_frames() const { return bad_frames_; }
 
  private:
   struct Slot {
@@ -84,8 +87,10 @@ class InputTable {
   void mark_integrity(const FrameRoles& fr, bool ok);
 
   std::array<config::InputRole, est::kRoleCount> roles_;
+  std::array<can::PreparedSignal, est::kRoleCount> readers_{};  ///< roles_[r].source.layout
   std::array<Slot, est::kRoleCount> slots_{};
   std::array<RoleCounters, est::kRoleCount> counters_{};
+  std::uint64_t bad_frames_ = 0;
   std::vector<FrameRoles> frames_;  ///< sorted by key, filled at construction only
   std::vector<MessageStatus> messages_;  ///< filled at construction only
   std::uint32_t integrity_faults_ = 0;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/can/frame.hpp"
@@ -60,6 +61,8 @@ struct HealthCounters {
   std::uint32_t counter_repeats = 0;     ///< frames refused for a repeated counter
   std::uint32_t counter_jumps = 0;       ///< counter jumps (accepted frames after lost ones)
   std::uint32_t lost_frames = 0;         ///< frames missing by the counters
+  std::int64_t latency_max_ns = 0;  ///< tick latency over the last window (TickLatency)
+  std::int64_t latency_p99_ns = 0;
 };
 
 class OutputFrames {
@@ -82,10 +85,29 @@ class OutputFrames {
   double decode(const OutputFrameSet& frames,
                 const std::string& signal) const;
 
+ /// One signal's encoding, precomputed from its layout (Intel, integer, at most 32 bits,
+  /// inside 8 bytes): raw() is the raw value can::encode writes for a finite value.
+  struct Encoder {
+    std::uint8_t start = 0;
+    bool is_signed = false;
+    std::uint64_t mask = 0;              ///< low `length` bits
+    double factor = 1.0, offset = 0.0;
+    double inverse = 1.0;                ///< 1 / factor, rounded
+    bool exact_inverse = true;           ///< factor a power of two: inverse is exact
+    double raw_lo = 0.0, raw_hi = 0.0;   ///< raw range as doubles
+    std::uint64_t lowest = 0, highest = 0;  ///< raw bits at the ends of the range
+    std::uint64_t na = 0;                ///< the not-available raw value
+    std::uint64_t raw(double v) const;
+  };
+  /// Throws std::logic_error for a layout the encoder does not cover.
+  static Encoder encoder_of(const can::SignalLayout& l);
+
  private:
+
   can::DbcDatabase db_;
   /// Position in the frame set of each frame of the signal table (-1: not sent).
   std::array<int, kMaxOutputFrames> slot_{};
+  std::vector<Encoder> encoders_;  ///< one per signal of output_frames.cpp's table, in order
 };
 
 }  // namespace tcestd::daemon
