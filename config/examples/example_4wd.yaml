@@ -88,8 +88,8 @@ tires:
   nominal_pressure_rear_kpa: 240
   longitudinal_stiffness_front_n: 2.5e5  # C_f, Table 4.1
   longitudinal_stiffness_rear_n: 2.5e5   # C_r, Table 4.1
-  speed_stiffness_front_n: 2.5e5         # C_f, C_r of the speed (4.10)-(4.11); the pair above when
-  speed_stiffness_rear_n: 2.5e5          # absent (tcestd calibrate fits them: docs/torque.md)
+  # speed_stiffness_front_n / _rear_n: a pair of the speed (4.10)-(4.11)'s own; absent, the speed
+  # takes the pair above (tcestd calibrate fits it: docs/torque.md "The speed pair")
 
 actuator:
   motor_inertia_kgm2: 7.0e-5         # J_m, Table 3.1

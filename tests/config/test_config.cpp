@@ -909,8 +909,9 @@ TEST_CASE("a calibration over its base takes its values and keeps the rest") {
   CHECK(c.pipeline.clutch.hysteresis_rpm == base.config.pipeline.clutch.hysteresis_rpm);
   CHECK(c.pipeline.ekf.model.stiffness_rear_n == base.config.pipeline.ekf.model.stiffness_rear_n);
   CHECK(c.pipeline.ctm1.stiffness_front_n != base.config.pipeline.ctm1.stiffness_front_n);
-  // The base names the speed's own pair (4.10)-(4.11): the torque pair leaves it alone.
-  CHECK(c.pipeline.speed.stiffness_front_n == base.config.pipeline.speed.stiffness_front_n);
+  // The base names no pair of the speed's own (4.10)-(4.11): the speed follows the torque pair.
+  CHECK(c.pipeline.speed.stiffness_front_n == 1.9e5);
+  CHECK(c.pipeline.speed.stiffness_rear_n == base.config.pipeline.speed.stiffness_rear_n);
   CHECK(c.role(Role::kCamPosition).configured);
   REQUIRE(c.layers.size() == 2);
   CHECK(c.layers[0].path == cal);
@@ -960,16 +961,13 @@ TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its ow
     REQUIRE(res.ok());
     return res.config.pipeline;
   };
-  const std::string speed_pair =
-      "  speed_stiffness_front_n: 2.5e5         # C_f, C_r of the speed (4.10)-(4.11); the pair "
-      "above when\n  speed_stiffness_rear_n: 2.5e5          # absent (tcestd calibrate fits them: "
-      "docs/torque.md)\n";
   std::string text = replace_in(example_text(), "longitudinal_stiffness_front_n: 2.5e5",
                                 "longitudinal_stiffness_front_n: 1.1e5");
   text = replace_in(text, "longitudinal_stiffness_rear_n: 2.5e5",
                     "longitudinal_stiffness_rear_n: 1.2e5");
   text = replace_in(text, "wheel_speed_lag_s: 0.0", "wheel_speed_lag_s: 0.02");
-  const auto own = load_text(replace_in(text, speed_pair,
+  const auto own = load_text(replace_in(text, "longitudinal_stiffness_rear_n: 1.2e5",
+                                        "longitudinal_stiffness_rear_n: 1.2e5\n"
                                         "  speed_stiffness_front_n: 2.1e5\n"
                                         "  speed_stiffness_rear_n: 2.2e5\n"));
   CHECK(own.speed.stiffness_front_n == 2.1e5);
@@ -978,7 +976,7 @@ TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its ow
   CHECK(own.ekf.model.stiffness_front_n == 1.1e5);
   CHECK(own.ekf.model.stiffness_rear_n == 1.2e5);
   CHECK(own.speed.wheel_speed_lag_s == 0.02);
-  const auto shared = load_text(replace_in(text, speed_pair, ""));
+  const auto shared = load_text(text);
   CHECK(shared.speed.stiffness_front_n == 1.1e5);
   CHECK(shared.speed.stiffness_rear_n == 1.2e5);
   CHECK(shared.ekf.model.stiffness_rear_n == 1.2e5);

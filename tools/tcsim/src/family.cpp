@@ -918,9 +918,6 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
       "tires");
   set(t, "longitudinal_stiffness_rear_n", num(tol(r, tb.slip_stiffness_per_load * fz_r, 0.15)),
       "tires");
-  // The maker gives one stiffness per axle: the speed (4.11) takes it (no pair of its own).
-  t.remove("speed_stiffness_front_n");
-  t.remove("speed_stiffness_rear_n");
 
   // Actuator: the motor's datasheet (within its tolerance of the unit), the cam drawing, the
   // nominal spring rate, the pack's coordinate; no wear, no drift.
