@@ -458,13 +458,20 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
   auto use = [&](const Row& a, const Row& b) {
     return a.inputs_ok && a.v_ok && a.v_est_ok && b.v_est_ok && a.v_ref >= opt.min_speed_mps;
   };
+  // A (the speed at zero force) and B (its slip correction) of a tick from its two replays.
+  struct AB {
+    double a, b;
+  };
+  auto ab = [](const Row& v_1, const Row& v_2) {
+    return AB{2.0 * v_2.v_est - v_1.v_est, 2.0 * (v_2.v_est - v_1.v_est)};
+  };
   Ls<2> ls;
   Ls<1> at_bound;  // the delay held at its bound 0
   double b_lo = 0.0, b_hi = 0.0;
   for (std::size_t k = 0; k < v1.size(); ++k) {
     const Row &a = v1[k], &b = v2[k];
     if (a.held || !use(a, b)) continue;
-    const double bb = 2.0 * (b.v_est - a.v_est), aa = 2.0 * b.v_est - a.v_est;
+    const auto [aa, bb] = ab(a, b);
     ls.add(Eigen::Vector2d(-bb, a.a), a.v_ref - aa);
     at_bound.add(Eigen::Matrix<double, 1, 1>(-bb), a.v_ref - aa);
     b_lo = std::min(b_lo, bb);
@@ -507,7 +514,7 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
   for (std::size_t k = 0; k < v1.size(); ++k) {
     const Row &a = v1[k], &b = v2[k];
     if (!use(a, b)) continue;
-    const double bb = 2.0 * (b.v_est - a.v_est), aa = 2.0 * b.v_est - a.v_est;
+    const auto [aa, bb] = ab(a, b);
     const double e = aa - bb * mu + delta * a.a - a.v_ref;
     if (!a.held) {
       e_in += e * e;
