@@ -2,6 +2,7 @@
 add_library(tcestd_daemon_core
   src/input_table.cpp
   src/output_frames.cpp
+  src/output_schedule.cpp
   src/engine.cpp
   src/csv_writer.cpp
   src/log_reader.cpp

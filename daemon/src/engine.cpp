@@ -11,6 +11,7 @@ Engine::Engine(const config::Config& c, TickSink& sink)
       table_(c),
       pipeline_(c.pipeline),
       frames_(c.outputs),
+      schedule_(c.outputs, frames_.dbc()),
       sink_(sink) {}
 
 namespace {
@@ -132,7 +133,8 @@ void Engine::tick(std::int64_t time_ns) {
   counters_.bad_input_frames = bad;
   health_.bad_input_frames = saturate32(bad);
   fill_integrity_health();
-  frames_.encode(out, health_, encoded_);
+  frames_.encode(out, health_, all_);
+  schedule_.select(all_, encoded_);
   ++health_.tick_counter;
 
   ++counters_.ticks;

@@ -29,6 +29,7 @@
 #include "tcestd/can/bus_state.hpp"
 #include "tcestd/can/socketcan.hpp"
 #include "tcestd/daemon/engine.hpp"
+#include "tcestd/daemon/output_schedule.hpp"
 #include "tcestd/daemon/state_store.hpp"
 #include "tcestd/daemon/tick_latency.hpp"
 #include "tcestd/daemon/time_base.hpp"
@@ -291,7 +292,9 @@ bool Live::start(int sigfd, std::string& why) {
                r.source.frame_len);
 
   std::vector<std::string> names = cfg_.interfaces;
+  // Listen-only opens no channel for the outputs and sends nothing on any (out_ stays null).
   const bool out_separate =
+      !cfg_.outputs.listen_only &&
       std::find(names.begin(), names.end(), cfg_.outputs.interface) == names.end();
   if (out_separate) names.push_back(cfg_.outputs.interface);
   channels_.resize(names.size());
@@ -302,7 +305,7 @@ bool Live::start(int sigfd, std::string& why) {
     if (ch.inputs) ch.opts.filter_keys = keys;
     ch.opts.fd = cfg_.can_fd;
     if (ch.inputs) ch.opts.receive_buffer = static_cast<int>(cfg_.live.rx_buffer_bytes);
-    if (names[i] == cfg_.outputs.interface) out_ = &ch;
+    if (!cfg_.outputs.listen_only && names[i] == cfg_.outputs.interface) out_ = &ch;
     std::string err;
     int code = 0;
     if (!open_channel(ch, &err, &code)) {
@@ -453,6 +456,11 @@ Live::Outcome Live::run(config::Config& next) {
       // steady state (docs/live.md). The old one keeps running if the new one is invalid.
       log_line(kInfo, "SIGHUP: reloading %s", opt_.config_path.c_str());
       config::LoadResult r = config::load_config(opt_.config_path, {opt_.strict_dbc});
+      if (r.ok()) {
+        if (opt_.listen_only) r.config.outputs.listen_only = true;
+        for (config::ConfigError& e : check_outputs(r.config.outputs))
+          r.errors.push_back(std::move(e));
+      }
       if (!r.ok()) {
         log_line(kErr, "reload refused, keeping the running configuration: %zu error(s)",
                  r.errors.size());
@@ -897,8 +905,12 @@ int run_live(config::Config c, const LiveOptions& opt) {
   if (opt.state_dir.empty())
     log_line(kWarn, "no state directory (--state-dir, or StateDirectory= in the unit): learned "
                     "state is not kept across restarts");
+  if (opt.listen_only) c.outputs.listen_only = true;
   int rc = 0;
   for (;;) {
+    if (c.outputs.listen_only)
+      log_line(kInfo, "listen-only: estimating without transmitting (no socket sends on %s)",
+               c.outputs.interface.c_str());
     // Ordered start: learned state, then the sockets and the loop; reverse on the way out.
     // The store (and its writer thread) lives as long as one configuration: a reload may
     // change the vehicle or the table's axis, hence the file's identity.

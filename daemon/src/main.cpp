@@ -30,6 +30,7 @@
 #include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/calibrate_actuator.hpp"
 #include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/daemon/output_schedule.hpp"
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/provenance.hpp"
 #include "tcestd/daemon/replay.hpp"
@@ -46,9 +47,10 @@ constexpr const char* kUsage =
     "usage: tcestd <command> [options]\n"
     "\n"
     "commands:\n"
-    "  run -c CONFIG [--state-dir DIR]\n"
+    "  run -c CONFIG [--state-dir DIR] [--listen-only]\n"
     "        the live daemon: read the configured SocketCAN interfaces, estimate, publish\n"
     "        the output frames; SIGTERM/SIGINT stop, SIGHUP reloads CONFIG (docs/live.md).\n"
+    "        --listen-only (or outputs.listen_only) estimates but never transmits.\n"
     "        Learned state lives in DIR/learned.state (default $STATE_DIRECTORY, else none).\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]\n"
@@ -137,6 +139,11 @@ bool load(const std::string& path, tcestd::config::Config& out,
   tcestd::config::LoadResult res = tcestd::config::load_config(path, {g_strict_dbc});
   for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
   if (!res.ok()) return false;
+  // What the outputs ask of their frames and their bus (docs/outputs.md).
+  const std::vector<tcestd::config::ConfigError> bad =
+      tcestd::daemon::check_outputs(res.config.outputs);
+  for (const auto& e : bad) std::fprintf(stderr, "%s\n", e.to_string().c_str());
+  if (!bad.empty()) return false;
   if (warnings) *warnings = std::move(res.warnings);
   out = std::move(res.config);
   return true;
@@ -222,6 +229,36 @@ int cmd_check_config(const std::vector<std::string>& args) {
       std::printf("%s: provenance: %s\n", layer.path.c_str(), line.c_str());
   std::printf("%s: valid (%zu input roles, tick %s)\n", args[0].c_str(), roles,
               c.tick.triggered ? "on a trigger frame" : "at a fixed period");
+  // The outputs: their messages and the load they put on their bus.
+  {
+    const tcestd::daemon::OutputFrames frames(c.outputs);
+    if (c.outputs.listen_only)
+      std::printf("%s: outputs: listen-only, nothing is sent on %s\n", args[0].c_str(),
+                  c.outputs.interface.c_str());
+    else
+      std::printf("%s: outputs: %zu messages on %s (%s), bus load %.1f %% of %.0f bit/s "
+                  "(limit %g %%)\n",
+                  args[0].c_str(), frames.count(), c.outputs.interface.c_str(),
+                  c.outputs.mapped.empty() ? "tcestd's own layout"
+                                           : ("DBC " + c.outputs.mapped_dbc).c_str(),
+                  tcestd::daemon::output_bus_load_percent(c.outputs, frames.dbc()),
+                  c.outputs.bitrate_bps, c.outputs.bus_load_limit_percent);
+    for (const tcestd::config::OutputMessage& m : c.outputs.mapped)
+      for (const tcestd::can::DbcSignal& sig : m.message.signals) {
+        const bool placed = std::any_of(m.signals.begin(), m.signals.end(), [&](const auto& x) {
+          return x.signal.name == sig.name;
+        });
+        const bool sealed =
+            (m.integrity.counter.present && m.integrity.counter.field.start_bit == sig.layout.start_bit &&
+             m.integrity.counter.field.length == sig.layout.length) ||
+            (m.integrity.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone &&
+             m.integrity.checksum.field.start_bit == sig.layout.start_bit &&
+             m.integrity.checksum.field.length == sig.layout.length);
+        if (!placed && !sealed)
+          std::printf("%s: outputs: %s.%s carries no quantity: sent as raw 0\n", args[0].c_str(),
+                      m.message.name.c_str(), sig.name.c_str());
+      }
+  }
   // What each checked message carries (docs/configuration.md "Message integrity").
   for (const tcestd::config::MessageIntegrity& m : c.integrity)
     std::printf("%s: integrity of %s (0x%X): %s%s%s\n", args[0].c_str(), m.name.c_str(), m.id,
@@ -258,6 +295,8 @@ int cmd_run(const std::vector<std::string>& args) {
       opt.config_path = args[++i];
     else if (args[i] == "--state-dir" && i + 1 < args.size())
       opt.state_dir = args[++i];
+    else if (args[i] == "--listen-only")
+      opt.listen_only = true;
     else
       return usage_error("unknown option for run: " + args[i]);
   }

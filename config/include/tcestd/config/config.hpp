@@ -85,6 +85,28 @@ struct LiveConfig {
   std::uint32_t rx_buffer_bytes = 0;
 };
 
+/// One quantity placed in a signal of an output message (`outputs.messages[].signals`).
+struct OutputSignalMap {
+  std::string quantity;     ///< a signal name of tcestd's own layout (TcTorqueFront, ...)
+  bool validity = false;    ///< `QUANTITY.valid`: 1 when the quantity is valid, else 0
+  can::DbcSignal signal;    ///< the integrator's signal
+  std::string file;         ///< where the mapping is written
+  int line = 0, column = 0;
+};
+
+/// An output message's schedule and, for the integrator's DBC, its signals and protection.
+struct OutputMessage {
+  can::DbcMessage message;  ///< as the DBC declares it (tcestd's own: name only)
+  std::int64_t period_ticks = 1;  ///< sent every N ticks (on change: at least every N ticks)
+  double period_ms = 10.0;        ///< period_ticks in ms of the tick period
+  bool on_change = false;         ///< sent when its content changes
+  std::int64_t min_interval_ticks = 1;  ///< on change: not more often than every N ticks
+  std::vector<OutputSignalMap> signals;
+  can::IntegritySpec integrity;  ///< counter and checksum tcestd writes into each frame
+  std::string file;
+  int line = 0, column = 0;
+};
+
 struct OutputConfig {
   std::string interface = "can0";
   std::uint32_t base_id = 0x6A0;  ///< kOutputFrameCount consecutive identifiers from here
@@ -96,6 +118,21 @@ struct OutputConfig {
   /// base_id + kOutputFrameCount + 1.
   std::uint32_t integrity_id = 0x6A0 + 7;
   bool integrity = false;  ///< send TCESTD_INTEGRITY (set from a non-empty `integrity`)
+
+  /// Messages of the integrator's DBC (`outputs.dbc`) that carry the outputs; empty: tcestd's
+  /// own frames (docs/outputs.md "Outputs on the integrator's DBC").
+  std::vector<OutputMessage> mapped;
+  std::string mapped_dbc;  ///< the `dbc` name of their file, empty for tcestd's own frames
+  /// Period and mode per frame of tcestd's own layout, by message name (`outputs.messages`
+  /// without `outputs.dbc`); a frame not listed is sent every tick.
+  std::vector<OutputMessage> own_schedule;
+  bool listen_only = false;        ///< estimate but never transmit (`tcestd run`)
+  double bitrate_bps = 500'000.0;  ///< nominal (arbitration) bit rate of the output bus
+  double data_bitrate_bps = 0.0;   ///< CAN FD data phase; 0: the nominal bit rate
+  double bus_load_limit_percent = 30.0;  ///< the configured load above this is refused
+  double tick_period_ms = 10.0;          ///< tick.period_ms (the period of an unlisted frame)
+  std::string file;                      ///< where `outputs` is written (for errors)
+  int line = 0, column = 0;
 };
 
 /// What the tolerant DBC reader stepped over in one file (docs/dbc.md): problems in statements

@@ -17,6 +17,7 @@
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/input_table.hpp"
 #include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/daemon/output_schedule.hpp"
 #include "tcestd/estimators/pipeline.hpp"
 
 namespace tcestd::daemon {
@@ -90,6 +91,7 @@ class Engine {
   InputTable table_;
   est::Pipeline pipeline_;
   OutputFrames frames_;
+  OutputSchedule schedule_;
   TickSink& sink_;
   bool started_ = false;
   std::int64_t next_tick_ns_ = 0;
@@ -98,7 +100,8 @@ class Engine {
   std::int64_t clock_ns_ = 0;            ///< estimator time of the last tick
   std::int64_t last_tick_measured_ = 0;  ///< measured time of the last tick
   est::Snapshot snapshot_{};
-  OutputFrameSet encoded_{};
+  OutputFrameSet all_{};      ///< every message's frame of the tick
+  OutputFrameSet encoded_{};  ///< the frames due at the tick (schedule_), for the sink
   HealthCounters health_{};
   EngineCounters counters_{};
 };

@@ -17,13 +17,16 @@
 namespace tcestd::daemon {
 
 inline constexpr std::size_t kOutputFrameCount = config::kOutputFrameCount;
-/// The estimate frames plus TCESTD_COMMAND, which only control mode sends, and
-/// TCESTD_INTEGRITY, which only a configuration with message integrity sends.
-inline constexpr std::size_t kMaxOutputFrames = kOutputFrameCount + 2;
+/// tcestd's own layout: the estimate frames plus TCESTD_COMMAND, which only control mode
+/// sends, and TCESTD_INTEGRITY, which only a configuration with message integrity sends.
+inline constexpr std::size_t kOwnOutputFrames = kOutputFrameCount + 2;
+/// Messages of the integrator's DBC one configuration may send (`outputs.messages`).
+inline constexpr std::size_t kMaxOutputFrames = 32;
 
-/// One tick's frames: the kOutputFrameCount estimate frames, then TCESTD_COMMAND in control
-/// mode, then TCESTD_INTEGRITY with message integrity. Iterates over the frames sent (count),
-/// so sinks need not know the mode.
+/// One tick's frames. From OutputFrames::encode: one per message, in the order of dbc()
+/// (tcestd's own layout: the kOutputFrameCount estimate frames, then TCESTD_COMMAND in control
+/// mode, then TCESTD_INTEGRITY with message integrity). From OutputSchedule: the frames due
+/// at the tick. Iterates over the frames held (count), so sinks need not know the mode.
 struct OutputFrameSet {
   std::array<can::Frame, kMaxOutputFrames> frames{};
   std::size_t count = kOutputFrameCount;
@@ -67,21 +70,28 @@ struct HealthCounters {
 
 class OutputFrames {
  public:
+  /// Precondition: check(c) found nothing (else std::invalid_argument).
   explicit OutputFrames(const config::OutputConfig& c);
+
+  /// What the configuration's output mapping asks that the frames cannot do, each at the
+  /// `file:line:col` of its entry: an unknown quantity, a signal that cannot carry its
+  /// quantity's range or resolution (docs/outputs.md), a float signal, too many messages.
+  static std::vector<config::ConfigError> check(const config::OutputConfig& c);
 
   /// Encode one tick; allocates nothing.
   void encode(const est::Outputs& out, const HealthCounters& health,
               OutputFrameSet& frames) const;
 
-  /// Frames per tick: kOutputFrameCount, plus TCESTD_COMMAND in control mode, plus
-  /// TCESTD_INTEGRITY with message integrity.
+  /// Frames per tick before scheduling: one per message of dbc() (tcestd's own layout:
+  /// kOutputFrameCount, plus TCESTD_COMMAND in control mode, plus TCESTD_INTEGRITY with
+  /// message integrity).
   std::size_t count() const { return db_.messages.size(); }
 
   /// The layout as a DBC database (messages in frame order).
   const can::DbcDatabase& dbc() const { return db_; }
 
-  /// Physical value of a signal decoded back from encoded frames (tests, tools), NaN when
-  /// it carries the not-available value.
+  /// Physical value of a signal decoded back from the frame of its message in `frames`
+  /// (tests, tools), NaN when it carries the not-available value or the set lacks the frame.
   double decode(const OutputFrameSet& frames,
                 const std::string& signal) const;
 
@@ -104,10 +114,23 @@ class OutputFrames {
 
  private:
 
+  /// A quantity in a signal of the integrator's DBC.
+  struct MappedSignal {
+    std::uint16_t quantity = 0;  ///< index into output_frames.cpp's table
+    std::uint8_t frame = 0;      ///< index into dbc().messages
+    bool validity = false;       ///< 1 when valid, else 0
+    bool has_na = false;         ///< a not-available raw value is reserved
+    std::uint64_t na = 0;
+    can::SignalLayout layout;
+  };
+  void encode_mapped(const est::Outputs& out, const HealthCounters& health,
+                     OutputFrameSet& frames) const;
+
   can::DbcDatabase db_;
   /// Position in the frame set of each frame of the signal table (-1: not sent).
-  std::array<int, kMaxOutputFrames> slot_{};
+  std::array<int, kOwnOutputFrames> slot_{};
   std::vector<Encoder> encoders_;  ///< one per signal of output_frames.cpp's table, in order
+  std::vector<MappedSignal> mapped_;  ///< the integrator's signals; empty: tcestd's own layout
 };
 
 }  // namespace tcestd::daemon
