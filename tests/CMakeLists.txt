@@ -35,6 +35,9 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
 # Counters and checksums on the demo drive: frozen sender, flipped bits, dropped frames.
 add_test(NAME integrity_replay COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/integrity_replay.py
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# Outputs on an integrator's DBC, read back by python3-can and python3-canmatrix.
+add_test(NAME output_mapping COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/output_mapping.py
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME nothing_lost COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/nothing_lost.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 # Every signal layout of the DBC corpus and the real data, tcestd dbc-dump against Debian's

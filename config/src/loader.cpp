@@ -1573,11 +1573,9 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
                      [&](const LoadedDbc& d) { return d.name == out.mapped_dbc; }))
       ctx.error(o.node()["dbc"].Mark(),
                 "DBC file '" + out.mapped_dbc + "' of 'outputs.dbc' is not in the 'dbc' list");
-    for (const char* k : {"base_id", "command_id", "integrity_id"})
-      if (o.take(k))
-        ctx.error(o.node()[k].Mark(), std::string("'outputs.") + k +
-                                          "' cannot be combined with 'outputs.dbc': the DBC's "
-                                          "messages give the identifiers");
+    // The DBC's messages give the identifiers: tcestd's own are not used (a base file may
+    // still name them).
+    o.take("integrity_id");
   }
   const YAML::Node list = o.take("messages");
   if (mapped && (!list || !list.IsSequence() || list.size() == 0)) {
@@ -1765,6 +1763,12 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
   boolean(o, "listen_only", c.outputs.listen_only);
   number(o, "bitrate", c.outputs.bitrate_bps, closed(5'000.0, 1'000'000.0));
   number(o, "data_bitrate", c.outputs.data_bitrate_bps, closed(5'000.0, 15'000'000.0));
+  if (o.has("bus_load_limit_percent")) {  // a load above it is refused at the limit's key
+    const YAML::Mark at = o.node()["bus_load_limit_percent"].Mark();
+    c.outputs.file = o.ctx().file_of(at);
+    c.outputs.line = o.ctx().line_in_file(at) + 1;
+    c.outputs.column = at.column + 1;
+  }
   number(o, "bus_load_limit_percent", c.outputs.bus_load_limit_percent, positive(100.0));
   o.finish();
   const bool own = c.outputs.mapped.empty();  // else the DBC's identifiers, checked per message

@@ -1,5 +1,6 @@
 #include "tcestd/daemon/output_frames.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cctype>
 #include <cstdio>
@@ -297,6 +298,39 @@ std::string cannot_carry(const OutputSignal& q, bool validity, const can::DbcSig
   return {};
 }
 
+// How tcestd fills a counter or checksum field, as the DBC comment of its signal.
+std::string seal_comment(const can::IntegritySpec& s, bool counter) {
+  char buf[320];
+  if (counter) {
+    std::snprintf(buf, sizeof buf,
+                  "Rolling counter written by tcestd: 0 in the first frame, +%u per frame, "
+                  "0 after %u",
+                  unsigned{s.counter.step}, unsigned{s.counter.wrap});
+    return buf;
+  }
+  const can::ChecksumSpec& k = s.checksum;
+  int first = -1, last = -1;
+  for (int b = 0; b < 64; ++b)
+    if (k.covered_bytes >> b & 1u) {
+      if (first < 0) first = b;
+      last = b;
+    }
+  std::string data_id;
+  if (k.has_data_id) data_id += ", data ID 0x" + [&] {
+    char h[8];
+    std::snprintf(h, sizeof h, "%X", unsigned{k.data_id});
+    return std::string(h);
+  }() + " first (low byte first)";
+  if (k.data_id_by_counter) data_id += ", the data-ID list's entry of the counter last";
+  std::snprintf(buf, sizeof buf,
+                "%s written by tcestd over payload bytes %d-%d%s%s%s, init 0x%X, xor-out 0x%X",
+                can::checksum_algorithm_name(k.algorithm), first, last,
+                k.include_id ? ", the identifier (low byte first)" : "",
+                k.include_length ? ", the length" : "", data_id.c_str(), unsigned{k.init},
+                unsigned{k.xor_out});
+  return buf;
+}
+
 }  // namespace
 
 std::vector<config::ConfigError> OutputFrames::check(const config::OutputConfig& c) {
@@ -345,6 +379,23 @@ OutputFrames::OutputFrames(const config::OutputConfig& c) {
       can::DbcMessage msg = m.message;
       msg.transmitter = "TCESTD";
       msg.cycle_time_ms = static_cast<int>(std::lround(m.period_ms));
+      // The counter and checksum say in their comments how tcestd fills them, so that a
+      // receiver can check them from the printed DBC alone.
+      for (can::DbcSignal& sig : msg.signals) {
+        for (const std::string& r : sig.receivers)
+          if (std::find(db_.nodes.begin(), db_.nodes.end(), r) == db_.nodes.end() &&
+              r != "Vector__XXX")
+            db_.nodes.push_back(r);
+        const auto is = [&](const can::SignalLayout& f) {
+          return f.start_bit == sig.layout.start_bit && f.length == sig.layout.length &&
+                 f.order == sig.layout.order;
+        };
+        if (m.integrity.counter.present && is(m.integrity.counter.field))
+          sig.comment = seal_comment(m.integrity, true);
+        else if (m.integrity.checksum.algorithm != can::ChecksumAlgorithm::kNone &&
+                 is(m.integrity.checksum.field))
+          sig.comment = seal_comment(m.integrity, false);
+      }
       const auto frame = static_cast<std::uint8_t>(db_.messages.size());
       for (const config::OutputSignalMap& sm : m.signals) {
         std::size_t index = 0;

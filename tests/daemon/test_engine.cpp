@@ -10,6 +10,7 @@
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/input_table.hpp"
 #include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/daemon/output_schedule.hpp"
 
 using namespace tcestd;
 using est::Role;
@@ -317,4 +318,78 @@ TEST_CASE("TCESTD_INTEGRITY carries the counts and is declared only with an inte
   of.encode(o, daemon::HealthCounters{}, b);
   REQUIRE(a.size() == daemon::kOutputFrameCount);
   for (std::size_t k = 0; k < a.size(); ++k) CHECK(a[k].data == b[k].data);
+}
+
+TEST_CASE("frame bit times at the worst case of stuffing", "[output_schedule]") {
+  // ISO 11898-1's worst cases with the 3-bit intermission: 135 bits for a standard frame of
+  // 8 bytes, 160 extended; 55 and 80 without data.
+  REQUIRE(daemon::frame_bit_times(false, 8, false, 5e5, 5e5) == 135.0);
+  REQUIRE(daemon::frame_bit_times(true, 8, false, 5e5, 5e5) == 160.0);
+  REQUIRE(daemon::frame_bit_times(false, 0, false, 5e5, 5e5) == 55.0);
+  REQUIRE(daemon::frame_bit_times(true, 0, false, 5e5, 5e5) == 80.0);
+  // A faster data phase shortens an FD frame; 64 bytes take longer than 8.
+  REQUIRE(daemon::frame_bit_times(false, 64, true, 5e5, 2e6) <
+          daemon::frame_bit_times(false, 64, true, 5e5, 5e5));
+  REQUIRE(daemon::frame_bit_times(false, 8, true, 5e5, 2e6) <
+          daemon::frame_bit_times(false, 64, true, 5e5, 2e6));
+}
+
+TEST_CASE("the example's own frames load a 500 kbit/s bus as their bits say", "[output_schedule]") {
+  const config::Config c = example();
+  const daemon::OutputFrames of(c.outputs);
+  // Six standard 8-byte frames every 10 ms: 6 * 135 bits * 100 / s of 500 kbit/s.
+  REQUIRE(daemon::output_bus_load_percent(c.outputs, of.dbc()) ==
+          Approx(100.0 * 6 * 135 * 100 / 5e5));
+  config::OutputConfig slow = c.outputs;
+  slow.bitrate_bps = 125'000;  // a bench bus: four times the load, above the default limit
+  REQUIRE(daemon::output_bus_load_percent(slow, of.dbc()) == Approx(4 * 16.2));
+  REQUIRE(!daemon::check_outputs(slow).empty());
+  slow.listen_only = true;  // sends nothing: no load to refuse
+  REQUIRE(daemon::check_outputs(slow).empty());
+}
+
+TEST_CASE("the schedule sends at periods, on change, and seals counter and CRC", "[output_schedule]") {
+  config::OutputConfig c;
+  c.mapped.resize(2);
+  can::DbcDatabase layout;
+  layout.messages.resize(2);
+  layout.messages[0].name = c.mapped[0].message.name = "PERIODIC";
+  layout.messages[1].name = c.mapped[1].message.name = "CHANGING";
+  c.mapped[0].period_ticks = 3;
+  c.mapped[0].integrity.counter = {true, can::SignalLayout{48, 4}, 1, 14};
+  c.mapped[0].integrity.checksum.algorithm = can::ChecksumAlgorithm::kCrc8SaeJ1850;
+  c.mapped[0].integrity.checksum.field = can::SignalLayout{56, 8};
+  c.mapped[0].integrity.checksum.covered_bytes = 0x7F;
+  c.mapped[0].integrity.checksum.init = 0xFF;
+  c.mapped[0].integrity.checksum.xor_out = 0xFF;
+  c.mapped[1].on_change = true;
+  c.mapped[1].min_interval_ticks = 2;
+  c.mapped[1].period_ticks = 5;
+  daemon::OutputSchedule s(c, layout);
+  daemon::OutputFrameSet all, due;
+  all.count = 2;
+  all[0].id = 1;
+  all[1].id = 2;
+  all[0].len = all[1].len = 8;
+  std::vector<int> sent0, sent1;
+  can::CounterState rx;
+  const int changes[] = {3, 4, 9};  // ticks at which frame 2's content changes
+  for (int t = 0; t < 15; ++t) {
+    for (int ch : changes)
+      if (t == ch) ++all[1].data[0];
+    s.select(all, due);
+    for (const can::Frame& f : due) {
+      if (f.id == 1) {
+        sent0.push_back(t);
+        // What a receiver with the same specification makes of it: fresh, counted.
+        REQUIRE(can::check_frame(c.mapped[0].integrity, f, rx).verdict == can::IntegrityVerdict::kOk);
+      } else {
+        sent1.push_back(t);
+      }
+    }
+  }
+  REQUIRE(sent0 == std::vector<int>{0, 3, 6, 9, 12});
+  // At 0 (the first), 3 (changed, 3 >= 2 ticks after 0), 5 (4's change waits out the minimum
+  // interval), 9 (changed), 14 (nothing changed: the period of 5 ticks as the heartbeat).
+  REQUIRE(sent1 == std::vector<int>{0, 3, 5, 9, 14});
 }

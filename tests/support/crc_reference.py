@@ -10,3 +10,13 @@ def crc8_sae_j1850(data):
         for _ in range(8):
             reg = ((reg << 1) ^ 0x1D) & 0xFF if reg & 0x80 else (reg << 1) & 0xFF
     return reg ^ 0xFF
+
+
+def crc8_h2f(data):
+    """CRC-8H2F (AUTOSAR E2E profile 2): poly 0x2F, init 0xFF, xor-out 0xFF, MSB first."""
+    reg = 0xFF
+    for b in data:
+        reg ^= b
+        for _ in range(8):
+            reg = ((reg << 1) ^ 0x2F) & 0xFF if reg & 0x80 else (reg << 1) & 0xFF
+    return reg ^ 0xFF

@@ -506,9 +506,29 @@ def unit(run, build, src):
     check(not missing, "every call the daemon made (real time off and on) is in the unit's filter")
 
 
+def listen_only(run, build, src):
+    """With --listen-only, every frame on the bus is one the drive played: none from tcestd."""
+    drive = os.path.join(src, "tests/data/golden/short.log")
+    played = [int(line.split()[2].split("#")[0], 16) for line in open(drive)
+              if line.startswith("(")]
+    seen = frames(os.path.join(run, "listen.log"))
+    err = text(run, "listen.err")
+    ticks = re.search(r"summary latency: ticks=(\d+)", err)
+    sent = re.search(r"summary vcan0: .*tx_frames=(\d+)", err)
+    print(f"listen-only: {len(seen)} frames on vcan0, the drive has {len(played)}; "
+          f"{ticks.group(1) if ticks else '?'} ticks, tx_frames={sent.group(1) if sent else '?'}")
+    check("listen-only: estimating without transmitting" in err, "the daemon says it listens only")
+    check(ticks is not None and int(ticks.group(1)) > 1000, "listen-only: the daemon ticked")
+    check(sent is not None and int(sent.group(1)) == 0, "listen-only: tx_frames=0")
+    check("DROPCOUNT" not in text(run, "listen.log"), "candump recorded every frame")
+    check(len(seen) == len(played) and [f[1] for f in seen] == played,
+          "listen-only: the bus carried exactly the drive's frames, in order: none from tcestd")
+
+
 def main():
     name, run, build, src = (sys.argv[1], *map(os.path.abspath, sys.argv[2:5]))
-    {"equals_replay": equals_replay, "faults": faults, "flood": flood,
+    {"equals_replay": lambda r, b, s: (equals_replay(r, b, s), listen_only(r, b, s)),
+     "faults": faults, "flood": flood,
      "lifecycle": lifecycle, "state": state, "control": control, "unit": unit}[name](run, build, src)
     if failures:
         print(f"{name}: {len(failures)} check(s) failed")

@@ -5,3 +5,16 @@ build=$1 src=$2
 make_config /tmp/cfg trigger vcan0
 cp /tmp/cfg/cfg.yaml "$out/cfg.yaml"
 drive_once /tmp/cfg/cfg.yaml "$drive"
+
+# Listen-only: the same drive again with --listen-only, and candump records everything on
+# vcan0: the daemon estimates (its summary counts the ticks) and not one frame leaves it.
+candump -D -d -r 8388608 -L vcan0 >"$out/listen.log" 2>/dev/null &
+recorder=$!
+sleep 0.3
+DAEMON_ARGS=--listen-only start_daemon /tmp/cfg/cfg.yaml "$out/listen.err"
+canplayer -I "$drive" vcan0=can0
+sleep 0.3
+alive "listen-only, after the drive"
+stop_daemon
+stop_recorder "$out/listen.log"
+grep -E "summary|listen-only" "$out/listen.err"

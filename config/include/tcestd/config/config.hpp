@@ -129,7 +129,7 @@ struct OutputConfig {
   bool listen_only = false;        ///< estimate but never transmit (`tcestd run`)
   double bitrate_bps = 500'000.0;  ///< nominal (arbitration) bit rate of the output bus
   double data_bitrate_bps = 0.0;   ///< CAN FD data phase; 0: the nominal bit rate
-  double bus_load_limit_percent = 30.0;  ///< the configured load above this is refused
+  double bus_load_limit_percent = 50.0;  ///< the configured load above this is refused
   double tick_period_ms = 10.0;          ///< tick.period_ms (the period of an unlisted frame)
   std::string file;                      ///< where `outputs` is written (for errors)
   int line = 0, column = 0;
