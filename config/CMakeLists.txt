@@ -4,7 +4,8 @@ add_library(tcestd_config
   src/units.cpp
   src/yaml_map.cpp
   src/layers.cpp
-  src/loader.cpp)
+  src/loader.cpp
+  src/protected_layout.cpp)
 add_library(tcestd::config ALIAS tcestd_config)
 target_include_directories(tcestd_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -19,6 +19,7 @@
 #include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/config/layers.hpp"
+#include "tcestd/config/protected_layout.hpp"
 #include "tcestd/config/units.hpp"
 #include "tcestd/config/yaml_map.hpp"
 
@@ -1732,6 +1733,112 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
   }
 }
 
+// `outputs.protection`: the checksum (and counter wrap) of tcestd's protected frames
+// (config/protected_layout.hpp). False, with an error, when it cannot be used.
+bool parse_protection(MapView& p, can::ChecksumSpec& k, std::uint16_t& wrap) {
+  using can::ChecksumAlgorithm;
+  const bool chose = choice(p, "algorithm",
+                            std::array<std::pair<const char*, ChecksumAlgorithm>, 4>{
+                                {{"sum", ChecksumAlgorithm::kSum},
+                                 {"xor", ChecksumAlgorithm::kXor},
+                                 {"crc8_sae_j1850", ChecksumAlgorithm::kCrc8SaeJ1850},
+                                 {"crc8_h2f", ChecksumAlgorithm::kCrc8H2f}}},
+                            k.algorithm);
+  if (!chose && !p.has("algorithm"))
+    p.ctx().error(p.mark(), "missing required key '" + key_path(p, "algorithm") +
+                                "' (sum, xor, crc8_sae_j1850, crc8_h2f: the protected frames "
+                                "have 8 bits for it)");
+  k.field = can::SignalLayout{56, 8};
+  k.covered_bytes = 0x7F;  // bytes 0-6
+  k.init = can::default_init(k.algorithm);
+  k.xor_out = can::default_xor_out(k.algorithm);
+  std::uint64_t v = 0;
+  if (integer(p, "init", v, 0xFF)) k.init = static_cast<std::uint16_t>(v);
+  if (integer(p, "xor_out", v, 0xFF)) k.xor_out = static_cast<std::uint16_t>(v);
+  boolean(p, "include_id", k.include_id);
+  boolean(p, "include_length", k.include_length);
+  if (integer(p, "data_id", v, 0xFFFF - 7)) {
+    k.has_data_id = true;
+    k.data_id = static_cast<std::uint16_t>(v);
+  }
+  const std::string list_where = key_path(p, "data_id_list");
+  if (const YAML::Node list = p.take("data_id_list")) {
+    if (!list.IsSequence() || list.size() != can::kDataIdListSize) {
+      p.ctx().error(list.Mark(), "expected a list of " + std::to_string(can::kDataIdListSize) +
+                                     " data IDs (one per counter value) for '" + list_where + "'");
+    } else {
+      k.data_id_by_counter = true;
+      for (std::size_t i = 0; i < can::kDataIdListSize; ++i)
+        if (list_integer(p.ctx(), list[i], list_where, 0xFF, v))
+          k.data_id_list[i] = static_cast<std::uint8_t>(v);
+    }
+  }
+  wrap = 15;
+  if (integer(p, "wrap", v, 15)) {
+    if (v == 0)
+      p.ctx().error(p.node()["wrap"].Mark(), "expected a counter wrap of 1..15 for '" +
+                                                 key_path(p, "wrap") + "'");
+    else
+      wrap = static_cast<std::uint16_t>(v);
+  }
+  p.finish();
+  return chose;
+}
+
+// The protected frames as messages of `outputs.mapped`: tcestd's own identifiers, every
+// signal carrying the quantity it is named after, the counter and the checksum sealed in,
+// periods and modes from `outputs.messages` by name.
+void protect_own_frames(const Ctx& ctx, const YAML::Mark& at, const can::ChecksumSpec& k,
+                        std::uint16_t wrap, Config& c) {
+  OutputConfig& out = c.outputs;
+  const can::DbcDatabase& layout = protected_layout();
+  for (std::size_t i = 0; i < layout.messages.size(); ++i) {
+    const bool command = i == kOutputFrameCount, integrity = i == kOutputFrameCount + 1;
+    if ((command && !out.command) || (integrity && !out.integrity)) continue;
+    OutputMessage om;
+    om.message = layout.messages[i];
+    om.message.id = command     ? out.command_id
+                    : integrity ? out.integrity_id
+                                : out.base_id + static_cast<std::uint32_t>(i);
+    om.message.extended = out.extended;
+    om.file = ctx.file_of(at);
+    om.line = ctx.line_in_file(at) + 1;
+    om.column = at.column + 1;
+    for (const can::DbcSignal& sig : om.message.signals) {
+      if (sig.name == kFrameCounterSignal) {
+        om.integrity.counter = {true, sig.layout, 1, wrap};
+        om.integrity.counter.field.factor = 1.0;
+      } else if (sig.name == kFrameCrcSignal) {
+        om.integrity.checksum = k;
+        if (k.has_data_id) om.integrity.checksum.data_id = static_cast<std::uint16_t>(k.data_id + i);
+      } else {
+        OutputSignalMap m;
+        m.quantity = sig.name;
+        m.signal = sig;
+        m.file = om.file;
+        m.line = om.line;
+        m.column = om.column;
+        om.signals.push_back(std::move(m));
+      }
+    }
+    om.period_ms = out.tick_period_ms;
+    for (const OutputMessage& s : out.own_schedule)
+      if (s.message.name == om.message.name) {
+        om.period_ticks = s.period_ticks;
+        om.period_ms = s.period_ms;
+        om.on_change = s.on_change;
+        om.min_interval_ticks = s.min_interval_ticks;
+      }
+    if (const char* why = can::integrity_error(om.integrity, om.message.length)) {
+      ctx.error(at, std::string("'outputs.protection': ") + why);
+      return;
+    }
+    out.mapped.push_back(std::move(om));
+  }
+  out.mapped_dbc = "tcestd's protected layout";
+  out.own_schedule.clear();
+}
+
 void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
   if (const YAML::Node n = o.take("interface"))
     interface_name(o.ctx(), n, "outputs.interface", c.outputs.interface);
@@ -1770,6 +1877,17 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
     c.outputs.column = at.column + 1;
   }
   number(o, "bus_load_limit_percent", c.outputs.bus_load_limit_percent, positive(100.0));
+  const bool has_protection = o.has("protection");
+  const YAML::Mark protection_at = has_protection ? o.node()["protection"].Mark() : o.mark();
+  can::ChecksumSpec protection;
+  std::uint16_t protection_wrap = 15;
+  MapView pv(o.ctx(), o.take("protection"), "outputs.protection");
+  bool protect = has_protection && parse_protection(pv, protection, protection_wrap);
+  if (has_protection && o.has("dbc")) {
+    o.ctx().error(protection_at, "'outputs.protection' protects tcestd's own frames; with "
+                                 "'outputs.dbc' give each message its counter and checksum");
+    protect = false;
+  }
   o.finish();
   const bool own = c.outputs.mapped.empty();  // else the DBC's identifiers, checked per message
   // The first input whose frame an output identifier would collide with, for each check.
@@ -1808,6 +1926,7 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
                                 std::to_string(kOutputFrameCount - 1) +
                                 " collide with the frame of input '" +
                                 std::string(est::kRoleNames[block_role]) + "'");
+  if (protect) protect_own_frames(o.ctx(), protection_at, protection, protection_wrap, c);
 }
 
 void parse_live(MapView& l, LiveConfig& live) {

@@ -288,7 +288,107 @@ outputs:
     if 'BA_ "GenMsgCycleTime" BO_ 1701 100;' not in r.stdout:
         fail("tcestd dbc does not give TCESTD_FRICTION's 100 ms")
 
-print(f"output_mapping: {len(frames)} frames of {len(by_id)} messages over {ticks} ticks, "
+    # tcestd's own frames protected (outputs.protection): the same identifiers, every
+    # quantity in 52 bits, a counter in bits 52-55 and a CRC-8 SAE J1850 over the frame's own
+    # data ID (0x6A0 + k) and bytes 0-6 in byte 7. Decoded by canmatrix from `tcestd dbc`'s
+    # print, as a receiver would; the CSV is unchanged by the layout.
+    prot = os.path.join(tmp, "prot.yaml")
+    with open(prot, "w") as f:
+        f.write(f"""schema_version: 1
+base: {SRC}/config/examples/example_4wd.yaml
+outputs:
+  protection: {{algorithm: crc8_sae_j1850, data_id: 0x6A0, wrap: 14}}
+  messages:
+    - {{message: TCESTD_FRICTION, period_ms: 100}}
+""")
+    prot_log, prot_csv = os.path.join(tmp, "prot.log"), os.path.join(tmp, "prot.csv")
+    r = subprocess.run([TCESTD, "replay", DEMO, "-c", prot, "--out", prot_log, "--csv",
+                        prot_csv, "--quiet"], capture_output=True, text=True)
+    prot_checked = 0
+    if r.returncode != 0:
+        fail(f"replay with protection: {r.stderr}")
+    else:
+        if open(prot_csv).read() != open(out_csv).read():
+            fail("the protected layout changed the CSV")
+        printed = os.path.join(tmp, "prot.dbc")
+        with open(printed, "w") as f:
+            f.write(subprocess.run([TCESTD, "dbc", "-c", prot], capture_output=True,
+                                   text=True).stdout)
+        pdb = load_db(printed)
+        column = {"TcTorqueFront": "t_f_nm", "TcTorqueFrontSd": "t_f_sd_nm",
+                  "TcTorqueRear": "t_r_nm", "TcTorqueTransOut": "t_to_nm",
+                  "TcVehicleSpeed": "v_mps", "TcRadiusFront": "r_ef_m", "TcRadiusRear": "r_er_m",
+                  "TcSlipSpeed": "slip_rpm", "TcTouchpoint": "x_ct_mm",
+                  "TcTouchpointOffset": "x_0_mm", "TcFrictionCoeff": "mu_c",
+                  "TcClutchState": "clutch_state", "TcTouchpointFlags": "tp_flags",
+                  "TcValidBits": "valid_bits", "TcStatusBits": "status_bits",
+                  "TcStaleInputs": "stale_inputs", "TcMuTable": "mu_table",
+                  "TcMuTableSd": "mu_table_sd", "TcTorqueTable": "t_c_table_nm",
+                  "TcTorqueFused": "t_c_fused_nm"}
+        counters, seen_ids = {}, {}
+        for m in can.CanutilsLogReader(prot_log):
+            fr = frame_of(pdb, m.arbitration_id, False)
+            row = rows.get(tick_of(m))
+            if fr is None or row is None:
+                fail(f"protected: frame {m} has no message or no CSV row")
+                continue
+            seen_ids[m.arbitration_id] = seen_ids.get(m.arbitration_id, 0) + 1
+            data = bytes(m.data)
+            dec = fr.decode(data)
+            c = dec["TcFrameCounter"].raw_value
+            want = counters.get(m.arbitration_id, 0)
+            if c != want:
+                fail(f"protected {m.arbitration_id:X} at {m.timestamp}: counter {c} != {want}")
+            counters[m.arbitration_id] = 0 if c == 14 else c + 1
+            did = m.arbitration_id  # data ID 0x6A0 + k: the identifier here
+            crc = crc8_sae_j1850(bytes([did & 0xFF, did >> 8]) + data[0:7])
+            if dec["TcFrameCrc"].raw_value != crc:
+                fail(f"protected {m.arbitration_id:X} at {m.timestamp}: CRC mismatch")
+            for sig in fr.signals:
+                col = column.get(sig.name)
+                if col is None:
+                    continue
+                phys = float(dec[sig.name].phys_value)
+                # T_to shares T_r's validity bit (5) in the frames (docs/outputs.md).
+                invalid = row[col] == "nan" or (sig.name == "TcTorqueTransOut" and
+                                                not int(row["valid_bits"]) >> 5 & 1)
+                if invalid:
+                    na = -(1 << (sig.size - 1)) if sig.is_signed else (1 << sig.size) - 1
+                    if dec[sig.name].raw_value != na:
+                        fail(f"protected {fr.name}.{sig.name}: raw {dec[sig.name].raw_value} "
+                             f"for nan")
+                else:
+                    v = float(row[col])
+                    if sig.name == "TcStaleInputs":
+                        v = float(int(v) & 0xFFFF)
+                    target = min(max(v, float(sig.min)), float(sig.max))
+                    dec_places = len(row[col].split(".")[1]) if "." in row[col] else 0
+                    tol = float(sig.factor) / 2 + 10 ** -dec_places + 1e-9
+                    if abs(phys - target) > tol:
+                        fail(f"protected {fr.name}.{sig.name} at {m.timestamp}: {phys} vs "
+                             f"CSV {row[col]}")
+                prot_checked += 1
+        if {k: v for k, v in seen_ids.items() if k != 0x6A5} != {k: ticks for k in
+                                                                  (0x6A0, 0x6A1, 0x6A2, 0x6A3,
+                                                                   0x6A4)}:
+            fail(f"protected: frames per id {seen_ids}, expected {ticks} each")
+        if abs(seen_ids.get(0x6A5, 0) - ticks / 10) > 1:
+            fail(f"protected: TCESTD_FRICTION {seen_ids.get(0x6A5)} frames, expected every 10")
+        if prot_checked < 10 * ticks:
+            fail(f"protected: only {prot_checked} values checked")
+
+    # A 16-bit CRC has no room in the protected frames: refused at its value.
+    with open(prot, "w") as f:
+        f.write(f"""schema_version: 1
+base: {SRC}/config/examples/example_4wd.yaml
+outputs:
+  protection: {{algorithm: crc16_ccitt}}
+""")
+    r = subprocess.run([TCESTD, "check-config", prot], capture_output=True, text=True)
+    if r.returncode != 2 or f"{prot}:4:27: " not in r.stderr:
+        fail(f"protection with crc16_ccitt: rc {r.returncode}, {r.stderr.strip()!r}")
+
+print(f"output_mapping: {prot_checked} protected values, {len(frames)} frames of {len(by_id)} messages over {ticks} ticks, "
       f"{sum(checked.values())} values and {nan_checked} not-available values checked, "
       f"{len(cases)} refusals")
 if failures:
