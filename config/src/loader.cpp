@@ -1285,6 +1285,34 @@ void parse_counter(MapView& m, const can::DbcMessage* msg, can::CounterSpec& c) 
   m.finish();
 }
 
+// A checksum's start value, final XOR, what enters it besides the covered bytes, and its
+// data ID or E2E profile 2 data-ID list (init and xor_out up to `max_value`, data_id up to
+// `max_data_id`).
+void checksum_parameters(MapView& m, std::uint64_t max_value, std::uint64_t max_data_id,
+                         can::ChecksumSpec& k) {
+  std::uint64_t v = 0;
+  if (integer(m, "init", v, max_value)) k.init = static_cast<std::uint16_t>(v);
+  if (integer(m, "xor_out", v, max_value)) k.xor_out = static_cast<std::uint16_t>(v);
+  boolean(m, "include_id", k.include_id);
+  boolean(m, "include_length", k.include_length);
+  if (integer(m, "data_id", v, max_data_id)) {
+    k.has_data_id = true;
+    k.data_id = static_cast<std::uint16_t>(v);
+  }
+  const std::string list_where = key_path(m, "data_id_list");
+  if (const YAML::Node list = m.take("data_id_list")) {
+    if (!list.IsSequence() || list.size() != can::kDataIdListSize) {
+      m.ctx().error(list.Mark(), "expected a list of " + std::to_string(can::kDataIdListSize) +
+                                     " data IDs (one per counter value) for '" + list_where + "'");
+    } else {
+      k.data_id_by_counter = true;
+      for (std::size_t i = 0; i < can::kDataIdListSize; ++i)
+        if (list_integer(m.ctx(), list[i], list_where, 0xFF, v))
+          k.data_id_list[i] = static_cast<std::uint8_t>(v);
+    }
+  }
+}
+
 void parse_checksum(MapView& m, const can::DbcMessage* msg, std::uint8_t frame_len,
                     can::ChecksumSpec& k) {
   using can::ChecksumAlgorithm;
@@ -1301,27 +1329,8 @@ void parse_checksum(MapView& m, const can::DbcMessage* msg, std::uint8_t frame_l
   const bool field_ok = integrity_field(m, msg, k.field);
   k.init = can::default_init(k.algorithm);
   k.xor_out = can::default_xor_out(k.algorithm);
+  checksum_parameters(m, 0xFFFF, 0xFFFF, k);
   std::uint64_t v = 0;
-  if (integer(m, "init", v, 0xFFFF)) k.init = static_cast<std::uint16_t>(v);
-  if (integer(m, "xor_out", v, 0xFFFF)) k.xor_out = static_cast<std::uint16_t>(v);
-  boolean(m, "include_id", k.include_id);
-  boolean(m, "include_length", k.include_length);
-  if (integer(m, "data_id", v, 0xFFFF)) {
-    k.has_data_id = true;
-    k.data_id = static_cast<std::uint16_t>(v);
-  }
-  const std::string list_where = key_path(m, "data_id_list");
-  if (const YAML::Node list = m.take("data_id_list")) {
-    if (!list.IsSequence() || list.size() != can::kDataIdListSize) {
-      m.ctx().error(list.Mark(), "expected a list of " + std::to_string(can::kDataIdListSize) +
-                                     " data IDs (one per counter value) for '" + list_where + "'");
-    } else {
-      k.data_id_by_counter = true;
-      for (std::size_t i = 0; i < can::kDataIdListSize; ++i)
-        if (list_integer(m.ctx(), list[i], list_where, 0xFF, v))
-          k.data_id_list[i] = static_cast<std::uint8_t>(v);
-    }
-  }
   if (field_ok) k.covered_bytes = can::default_covered_bytes(k.field, frame_len);
   const std::string bytes_where = key_path(m, "bytes");
   if (const YAML::Node bytes = m.take("bytes")) {
@@ -1752,27 +1761,8 @@ bool parse_protection(MapView& p, can::ChecksumSpec& k, std::uint16_t& wrap) {
   k.covered_bytes = 0x7F;  // bytes 0-6
   k.init = can::default_init(k.algorithm);
   k.xor_out = can::default_xor_out(k.algorithm);
+  checksum_parameters(p, 0xFF, 0xFFFF - 7, k);  // frame k adds k to the data ID
   std::uint64_t v = 0;
-  if (integer(p, "init", v, 0xFF)) k.init = static_cast<std::uint16_t>(v);
-  if (integer(p, "xor_out", v, 0xFF)) k.xor_out = static_cast<std::uint16_t>(v);
-  boolean(p, "include_id", k.include_id);
-  boolean(p, "include_length", k.include_length);
-  if (integer(p, "data_id", v, 0xFFFF - 7)) {
-    k.has_data_id = true;
-    k.data_id = static_cast<std::uint16_t>(v);
-  }
-  const std::string list_where = key_path(p, "data_id_list");
-  if (const YAML::Node list = p.take("data_id_list")) {
-    if (!list.IsSequence() || list.size() != can::kDataIdListSize) {
-      p.ctx().error(list.Mark(), "expected a list of " + std::to_string(can::kDataIdListSize) +
-                                     " data IDs (one per counter value) for '" + list_where + "'");
-    } else {
-      k.data_id_by_counter = true;
-      for (std::size_t i = 0; i < can::kDataIdListSize; ++i)
-        if (list_integer(p.ctx(), list[i], list_where, 0xFF, v))
-          k.data_id_list[i] = static_cast<std::uint8_t>(v);
-    }
-  }
   wrap = 15;
   if (integer(p, "wrap", v, 15)) {
     if (v == 0)
