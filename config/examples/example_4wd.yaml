@@ -188,6 +188,7 @@ estimators:
       static_velocity_mps: 2.0e-5    # v_0 of (2.33): below the slow release's ball speeds
                                      # (seed-notes 14); the text's 5e-4 makes every sample static
     trigger:                         # Table 2.1: every condition must hold
+      mode: table                    # table: the rows as written; release_slip: the ball moving back (docs/touchpoint.md)
       min_vehicle_speed_mps: 0.2     # v > v_0: rolling (launches engage at standstill)
       motor_voltage_min_v: -12.0     # u in [u_0, u_max]; the text's u_max is 0
       motor_voltage_max_v: 12.0      # the text's 0 fits a release by reversed voltage; a controller
@@ -199,11 +200,14 @@ estimators:
       slip_min_rpm: -5               # Delta_l < Delta rpm < Delta_u; -Delta_0 of (4.21): overtaken or slipping
       slip_max_rpm: 300
       min_dwell_s: 0.05              # added: all of the above this long first
+      min_release_speed_mps: 2.0e-5  # release_slip: v_b <= -this (the ball moving back, not still)
+      ball_beyond_estimate_m: 0.0    # release_slip: x_p > x_ct_hat + this (the current estimate)
     adaptive:                        # normalized gradient (2.23)-(2.24)
       gamma: 0.05                    # Gamma in (0, 2)
       tau_rad2_per_nm2: 1.0          # tau of m^2 = tau + phi^2
       min_regressor_rad_per_nm: 1.0  # no update while |phi| is smaller
       converged_sd_m: 5.0e-6         # health: converged when SD(x_ct) is below
+      settle_tau_s: 0.0              # settling filter of y' (2.22), s; 0: the text's (docs/touchpoint.md)
       min_samples: 50
     backstepping:                    # normalized least squares (3.13)-(3.14)
       kappa_rad2: 0.04

@@ -923,6 +923,11 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
 
   MapView g(t.ctx(), t.take("trigger"), "estimators.touchpoint.trigger");
   est::TriggerParams& tr = p.trigger;
+  choice(g, "mode",
+         std::array<std::pair<const char*, est::TriggerMode>, 2>{
+             {{"table", est::TriggerMode::kTable},
+              {"release_slip", est::TriggerMode::kReleaseSlip}}},
+         tr.mode);
   number(g, "min_vehicle_speed_mps", tr.min_vehicle_speed_mps, non_negative(100.0));
   number(g, "motor_voltage_min_v", tr.motor_voltage_min_v, kVoltageV);
   number(g, "motor_voltage_max_v", tr.motor_voltage_max_v, kVoltageV);
@@ -944,6 +949,8 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
     t.ctx().error(at(g, "slip_max_rpm"),
                   "'estimators.touchpoint.trigger.slip_min_rpm' must be below 'slip_max_rpm'");
   number(g, "min_dwell_s", tr.min_dwell_s, kTimeConstantS);
+  number(g, "min_release_speed_mps", tr.min_release_speed_mps, non_negative(1.0));
+  number(g, "ball_beyond_estimate_m", tr.ball_beyond_estimate_m, closed(-5.0e-3, 5.0e-3));
   g.finish();
 
   MapView a(t.ctx(), t.take("adaptive"), "estimators.touchpoint.adaptive");
@@ -954,6 +961,7 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   number(a, "tau_rad2_per_nm2", ap.tau, positive(1e6));
   number(a, "min_regressor_rad_per_nm", ap.min_regressor_rad_per_nm, non_negative(1e6));
   number(a, "converged_sd_m", ap.converged_sd_m, kTravelM);
+  number(a, "settle_tau_s", ap.settle_tau_s, kTimeConstantS);
   std::uint64_t n = 0;
   if (integer(a, "min_samples", n, 1u << 30)) ap.min_samples = static_cast<std::uint32_t>(n);
   a.finish();

@@ -1,8 +1,10 @@
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <complex>
 
 namespace tcestd::est {
 
@@ -19,7 +21,64 @@ AdaptiveTouchpoint::AdaptiveTouchpoint(const Params& p)
   prior_sd_nm_ = (d_max_ - d_min_) / std::sqrt(12.0);  // uniform between the bounds
   const ActuatorParams& a = p.actuator;
   current_pole_ = std::exp(-a.motor_resistance_ohm * p.period_s / a.motor_inductance_h);
+  if (p.settle_tau_s > 0.0) init_settling(p.period_s);
   reset();
+}
+
+void AdaptiveTouchpoint::init_settling(double period_s) {
+  // docs/touchpoint.md "Settling within a release": D(z) annihilates every free response of
+  // x(k+1) = A_d x(k) (Cayley-Hamilton, D(A_d) = 0), so D(z) y' holds d alone after three
+  // samples whatever the filters' states were; Lambda(z) keeps D's fast poles and moves the
+  // slow ones to radius e^{-T/settle_tau_s}, so F = D/Lambda is a lead on those modes only.
+  using Complex = std::complex<double>;
+  const Eigen::EigenSolver<ActuatorMatrix> es(disc_.a_d, false);
+  const double radius = std::exp(-period_s / p_.settle_tau_s);
+  std::array<Complex, 3> pd{}, pl{};
+  for (int i = 0; i < 3; ++i) {
+    pd[i] = es.eigenvalues()(i);
+    pl[i] = std::abs(pd[i]) > radius ? pd[i] * (radius / std::abs(pd[i])) : pd[i];
+  }
+  // (1 - a z^-1)(1 - b z^-1)(1 - c z^-1): real for conjugate pairs.
+  const auto coefficients = [](const std::array<Complex, 3>& r) {
+    return std::array<double, 3>{-(r[0] + r[1] + r[2]).real(),
+                                 (r[0] * r[1] + r[1] * r[2] + r[0] * r[2]).real(),
+                                 -(r[0] * r[1] * r[2]).real()};
+  };
+  d_coef_ = coefficients(pd);
+  l_coef_ = coefficients(pl);
+  const double d1 = 1.0 + d_coef_[0] + d_coef_[1] + d_coef_[2];
+  const double l1 = 1.0 + l_coef_[0] + l_coef_[1] + l_coef_[2];
+  if (!(std::fabs(d1) > 1e-12) || !std::isfinite(l1 / d1)) return;  // a pole at 1: no DC gain
+  settle_gain_ = l1 / d1;
+  // White-noise power gain of F, from its impulse response (Lambda is stable: radius < 1).
+  std::array<double, 3> in{}, outh{};
+  double power = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    const double x = k == 0 ? 1.0 : 0.0;
+    const double y = settle_gain_ * (x + d_coef_[0] * in[0] + d_coef_[1] * in[1] +
+                                     d_coef_[2] * in[2]) -
+                     (l_coef_[0] * outh[0] + l_coef_[1] * outh[1] + l_coef_[2] * outh[2]);
+    in = {x, in[0], in[1]};
+    outh = {y, outh[0], outh[1]};
+    power += y * y;
+  }
+  settle_noise_gain_ = power;
+  settling_ = true;
+}
+
+double AdaptiveTouchpoint::settle(double y_prime) {
+  if (settle_fresh_) {
+    // Started from the first sample, as if y' had been there for ever (F(1) = 1).
+    y_hist_ = {y_prime, y_prime, y_prime};
+    yf_hist_ = y_hist_;
+    settle_fresh_ = false;
+  }
+  const double yf = settle_gain_ * (y_prime + d_coef_[0] * y_hist_[0] + d_coef_[1] * y_hist_[1] +
+                                    d_coef_[2] * y_hist_[2]) -
+                    (l_coef_[0] * yf_hist_[0] + l_coef_[1] * yf_hist_[1] + l_coef_[2] * yf_hist_[2]);
+  y_hist_ = {y_prime, y_hist_[0], y_hist_[1]};
+  yf_hist_ = {yf, yf_hist_[0], yf_hist_[1]};
+  return yf;
 }
 
 void AdaptiveTouchpoint::reset() {
@@ -47,6 +106,7 @@ void AdaptiveTouchpoint::init_filters(double y) {
   x_f_.setZero();
   x_f_(s::kPosition) = y - theta_ * phi_ss_(s::kPosition);
   filters_ready_ = true;
+  settle_fresh_ = true;
 }
 
 AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
@@ -91,7 +151,9 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
     }
 
     // eq. (2.22): y' = y - G_u u (and the known load through G_d), phi = G_d 1.
-    const double y_prime = in.motor_angle_rad - x_u_(s::kPosition) - x_f_(s::kPosition);
+    // With the settling filter, y' is F(z) y' and phi its steady value (F(1) = 1).
+    const double y_out_err = in.motor_angle_rad - x_u_(s::kPosition) - x_f_(s::kPosition);
+    const double y_prime = settling_ ? settle(y_out_err) : y_out_err;
     const double phi = x_phi_(s::kPosition);
     out.x_ct_uncorrected_m = std::fabs(phi) > 0.0
                                  ? model_.touchpoint_from_d(y_prime / phi) + out.f_f_n / kc
@@ -112,7 +174,9 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       const double r = eps / phi;
       ++samples_;
       const double g_var = std::max(gain_, 1.0 / samples_);
-      resid_var_ += g_var * (r * r - resid_var_);
+      // F passes white noise with power settle_noise_gain_ at lag 0 but 1 at DC, where the
+      // slow update averages: the variance of the unfiltered one-sample estimates is kept.
+      resid_var_ += g_var * (r * r / settle_noise_gain_ - resid_var_);
       decay_ *= 1.0 - gain_;
     }
 

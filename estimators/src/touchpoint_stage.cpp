@@ -26,10 +26,14 @@ BacksteppingParams TouchpointStage::backstepping_params(const Params& p) {
   return b;
 }
 
+double TouchpointStage::start_touchpoint_m(const Params& p) {
+  return std::isfinite(p.initial_touchpoint_m) ? p.initial_touchpoint_m
+                                               : p.actuator.nominal_touchpoint_m;
+}
+
 DirectParams TouchpointStage::direct_params(const Params& p) {
   DirectParams d = p.direct;
-  d.nominal_touchpoint_m = std::isfinite(p.initial_touchpoint_m) ? p.initial_touchpoint_m
-                                                                 : p.actuator.nominal_touchpoint_m;
+  d.nominal_touchpoint_m = start_touchpoint_m(p);
   d.period_s = p.period_s;
   return d;
 }
@@ -41,6 +45,7 @@ TouchpointStage::TouchpointStage(const Params& p)
       adaptive_(adaptive_params(p)),
       backstepping_(backstepping_params(p)),
       direct_(direct_params(p)) {
+  estimate_m_ = start_touchpoint_m(p);
   vel_alpha_ = p.velocity_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.velocity_filter_tau_s)
                                              : 1.0;
 }
@@ -52,6 +57,7 @@ void TouchpointStage::reset() {
   direct_.reset();
   have_prev_ = false;
   ball_vel_ = 0.0;
+  estimate_m_ = start_touchpoint_m(p_);
 }
 
 void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1, bool inputs_ok,
@@ -130,6 +136,7 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   ti.ball_m = ball;
   ti.actuator_valid = inputs_ok;
   ti.nominal_touchpoint_m = p_.actuator.nominal_touchpoint_m;
+  ti.touchpoint_estimate_m = estimate_m_;
   // A role the vehicle does not provide drops its condition; one provided but stale fails it.
   ti.motor_brake = in.motor_brake_configured && in.motor_brake.value > 0.5;
   ti.motor_brake_known = !in.motor_brake_configured || in.motor_brake.valid;
@@ -197,6 +204,7 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
     valid = true;
   }
   out.valid = valid;
+  if (std::isfinite(x_ct)) estimate_m_ = x_ct;
   if (valid) {
     out.x_ct_m = x_ct;
     out.x_0_m = x_ct - p_.actuator.nominal_touchpoint_m;  // eq. (2.8)

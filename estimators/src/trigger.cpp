@@ -8,6 +8,7 @@ namespace tcestd::est {
 TriggerOutput TouchpointTrigger::step(const TriggerInput& in) {
   namespace b = trigger_bit;
   std::uint16_t c = 0;
+  const bool release = p_.mode == TriggerMode::kReleaseSlip;
   // Table 2.1, row by row. A NaN compares false, so a bad value never enables estimation.
   if (in.vehicle_speed_valid && in.vehicle_speed_mps > p_.min_vehicle_speed_mps)
     c |= b::kVehicleSpeed;
@@ -15,10 +16,15 @@ TriggerOutput TouchpointTrigger::step(const TriggerInput& in) {
       in.motor_voltage_v <= p_.motor_voltage_max_v)
     c |= b::kMotorVoltage;
   if (in.actuator_valid && in.ball_velocity_mps >= p_.ball_velocity_min_mps &&
-      in.ball_velocity_mps <= p_.ball_velocity_max_mps)
+      in.ball_velocity_mps <= p_.ball_velocity_max_mps &&
+      (!release || in.ball_velocity_mps <= -p_.min_release_speed_mps))
     c |= b::kBallVelocity;
-  if (in.actuator_valid && in.ball_m > in.nominal_touchpoint_m + p_.ball_beyond_nominal_m)
-    c |= b::kBallPosition;
+  // The release slip tests the ball against the touchpoint the scheme holds now: x_c0 can lie
+  // on either side of the real touchpoint, and a ball between the two is not on the spring.
+  const bool against_estimate = release && std::isfinite(in.touchpoint_estimate_m);
+  const double touchpoint = against_estimate ? in.touchpoint_estimate_m : in.nominal_touchpoint_m;
+  const double beyond = release ? p_.ball_beyond_estimate_m : p_.ball_beyond_nominal_m;
+  if (in.actuator_valid && in.ball_m > touchpoint + beyond) c |= b::kBallPosition;
   if (in.motor_brake_known && !in.motor_brake) c |= b::kMotorBrake;
   if (in.steering_known &&
       std::fabs(in.steering_angle_rad) * 180.0 / std::numbers::pi < p_.max_steering_angle_deg)

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -953,6 +954,125 @@ TEST_CASE("trigger: every Table 2.1 condition gates estimation", "[touchpoint][t
   for (int k = 0; k < 10; ++k)
     if (d.step(in).active && first < 0) first = k;
   CHECK(first == 4);  // five samples held: 0.05 s
+}
+
+TEST_CASE("trigger: the release slip takes the release, not the hold or the open clutch",
+          "[touchpoint][trigger]") {
+  // A hand-made end of an engagement as the stage sees it (x_c0 1.5 mm, the scheme's estimate
+  // 1.6 mm), every other row true: a hold with the cam still and +4 V against the spring; the
+  // release, the ball moving back at 0.1 mm/s with 0.5 V; the ball between x_c0 and the
+  // estimate (open by the estimate), still moving back; the ball short of x_c0.
+  struct Tick {
+    int phase;  // 0 hold, 1 release, 2 between x_c0 and the estimate, 3 short of x_c0
+    double ball_m, vel_mps, u_v;
+  };
+  std::vector<Tick> ticks;
+  for (int k = 0; k < 10; ++k) ticks.push_back({0, 2.0e-3, 0.0, 4.0});
+  for (int k = 0; k < 10; ++k) ticks.push_back({1, 1.90e-3 - 2.0e-5 * k, -1.0e-4, 0.5});
+  for (int k = 0; k < 10; ++k) ticks.push_back({2, 1.59e-3 - 1.0e-6 * k, -1.0e-4, 0.5});
+  for (int k = 0; k < 5; ++k) ticks.push_back({3, 1.40e-3, -1.0e-4, 0.5});
+  const auto active_per_phase = [&](TriggerMode mode, double estimate_m) {
+    TriggerParams p;  // the example vehicle's band and signs (docs/touchpoint.md)
+    p.mode = mode;
+    p.motor_voltage_min_v = -12.0;
+    p.motor_voltage_max_v = 12.0;
+    p.ball_velocity_min_mps = -1.0e-3;
+    p.ball_velocity_max_mps = 0.0;
+    p.slip_min_rpm = -5.0;
+    p.min_dwell_s = 0.0;
+    TouchpointTrigger t(p);
+    std::array<int, 4> n{};
+    for (const Tick& k : ticks) {
+      TriggerInput in;
+      in.vehicle_speed_mps = 5.0;
+      in.vehicle_speed_valid = true;
+      in.motor_voltage_v = k.u_v;
+      in.ball_velocity_mps = k.vel_mps;
+      in.ball_m = k.ball_m;
+      in.actuator_valid = true;
+      in.nominal_touchpoint_m = 1.5e-3;
+      in.touchpoint_estimate_m = estimate_m;
+      in.slip_rpm = 0.0;
+      in.slip_valid = true;
+      if (t.step(in).active) ++n[static_cast<std::size_t>(k.phase)];
+    }
+    return n;
+  };
+  // The table as written admits the still cam and the ball short of the real touchpoint.
+  CHECK(active_per_phase(TriggerMode::kTable, 1.6e-3) == std::array<int, 4>{10, 10, 10, 0});
+  // The release slip takes the release only.
+  CHECK(active_per_phase(TriggerMode::kReleaseSlip, 1.6e-3) == std::array<int, 4>{0, 10, 0, 0});
+  // Without an estimate it tests against x_c0.
+  CHECK(active_per_phase(TriggerMode::kReleaseSlip, std::nan("")) ==
+        std::array<int, 4>{0, 10, 10, 0});
+  // The speed threshold: a ball creeping back slower than it is a hold.
+  TriggerParams p;
+  p.mode = TriggerMode::kReleaseSlip;
+  p.motor_voltage_max_v = 12.0;
+  p.min_dwell_s = 0.0;
+  p.slip_min_rpm = -5.0;
+  TouchpointTrigger t(p);
+  TriggerInput in;
+  in.vehicle_speed_mps = 5.0;
+  in.vehicle_speed_valid = true;
+  in.ball_m = 2.0e-3;
+  in.actuator_valid = true;
+  in.nominal_touchpoint_m = 1.5e-3;
+  in.touchpoint_estimate_m = 1.6e-3;
+  in.slip_valid = true;
+  in.ball_velocity_mps = -0.5 * p.min_release_speed_mps;
+  CHECK_FALSE(t.step(in).active);
+  in.ball_velocity_mps = -2.0 * p.min_release_speed_mps;
+  CHECK(t.step(in).active);
+}
+
+TEST_CASE("settling filter: the one-sample estimate settles within 12 ticks of engaging",
+          "[touchpoint][adaptive]") {
+  // A synthetic engagement on the simulated actuator (RK4, spring 2.11, no friction): the ball
+  // off the clutch at rest for 1 s, a voltage step that pushes it to about 0.3 mm beyond the
+  // true touchpoint (1.6 mm), then a release back towards it. The estimate is held at the
+  // nominal 1.5 mm (no adaptation), so the one-sample estimate x_ct_uncorrected_m shows what
+  // (2.22) gives at each tick. Off the clutch the filters carry the estimate's load, so on
+  // engaging the text's y' reaches the truth with the actuator's slow mode (b_eff/K, about
+  // 0.15 s); through F = D/Lambda it does within three ticks plus Lambda's settling.
+  const double x_true = 1.6e-3;
+  const auto ticks_to_settle = [&](double settle_tau_s, double& err_at_release_end) {
+    AdaptiveParams p = adaptive_params();
+    p.settle_tau_s = settle_tau_s;
+    p.initial_touchpoint_m = 1.5e-3;
+    AdaptiveTouchpoint est(p);
+    SimActuator sim(p.actuator, x_true);
+    const ActuatorModel& m = est.model();
+    sim.th = m.motor_angle_rad(m.cam_angle_at_ball_rad(1.3e-3));
+    const ActuatorParams& a = p.actuator;
+    const double load = m.d_per_touchpoint_nm_per_m() * 0.3e-3;
+    const double u_hold = a.motor_resistance_ohm / a.torque_constant_nm_per_a * load;
+    int engaged_at = -1, settled_at = -1;
+    for (int k = 0; k < 200; ++k) {
+      // 1 s at rest, 0.3 s engaging, then the voltage falls linearly to a third over 0.7 s.
+      const double u = k < 100 ? 0.0 : k < 130 ? u_hold : u_hold * (1.0 - (k - 130) / 105.0);
+      const AdaptiveInput in{u, sim.th, 0.0, sim.ball(), 0.0, false, true};
+      const AdaptiveOutput o = est.step(in);
+      if (engaged_at < 0 && sim.ball() > x_true + 20e-6) engaged_at = k;
+      const double err = std::fabs(o.x_ct_uncorrected_m - x_true);
+      if (engaged_at >= 0) {
+        if (err < 1e-6 && settled_at < 0) settled_at = k;
+        if (err >= 1e-6) settled_at = -1;
+      }
+      err_at_release_end = err;
+      sim.advance(u, kT);
+    }
+    REQUIRE(engaged_at > 100);
+    INFO("engaged at tick " << engaged_at << ", settled at " << settled_at);
+    return settled_at < 0 ? 1000 : settled_at - engaged_at;
+  };
+  double err_text = 0.0, err_settled = 0.0;
+  const int text = ticks_to_settle(0.0, err_text);
+  const int settled = ticks_to_settle(0.02, err_settled);
+  INFO("ticks to 1 um: text " << text << ", settling filter " << settled);
+  CHECK(settled <= 12);
+  CHECK(text > 2 * settled);
+  CHECK(err_settled < 1e-6);
 }
 
 namespace {

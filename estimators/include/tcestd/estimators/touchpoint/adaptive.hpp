@@ -10,6 +10,7 @@
 // not smear friction into the averaged estimate. docs/touchpoint.md derives it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
@@ -30,6 +31,11 @@ struct AdaptiveParams {
   double min_regressor_rad_per_nm = 1.0;     ///< (rad/(N m)) no update while |phi| is below
   double converged_sd_m = 5.0e-6;            ///< (m) converged when the estimate's SD is below
   std::uint32_t min_samples = 50;            ///< (1) and at least this many updates were made
+  /// (s) the settling filter of (2.22): the output error y' passes through F(z) = c D(z)/Lambda(z),
+  /// D the characteristic polynomial of A_d, Lambda the same with every pole slower than
+  /// e^{-T/this} moved to that radius (docs/touchpoint.md "Settling within a release").
+  /// 0: the text's (2.22), y' as the filters give it.
+  double settle_tau_s = 0.0;
 };
 
 struct AdaptiveInput {
@@ -88,6 +94,8 @@ class AdaptiveTouchpoint {
 
  private:
   void init_filters(double y);
+  void init_settling(double period_s);
+  double settle(double y_prime);
 
   Params p_;
   ActuatorModel model_;
@@ -103,6 +111,15 @@ class AdaptiveTouchpoint {
   ActuatorVector x_f_ = ActuatorVector::Zero();
   ActuatorVector x_phi_ = ActuatorVector::Zero();
   bool filters_ready_ = false;
+  // Settling filter F(z) = gain D(z)/Lambda(z) on y' (settle_tau_s > 0): coefficients of z^-1..z^-3.
+  bool settling_ = false;
+  std::array<double, 3> d_coef_{};    ///< D(z) = 1 + d_1 z^-1 + d_2 z^-2 + d_3 z^-3
+  std::array<double, 3> l_coef_{};    ///< Lambda(z), likewise
+  double settle_gain_ = 1.0;          ///< Lambda(1)/D(1): F(1) = 1
+  double settle_noise_gain_ = 1.0;    ///< sum of F's squared impulse response (white-noise power)
+  std::array<double, 3> y_hist_{};    ///< y'(k-1..k-3)
+  std::array<double, 3> yf_hist_{};   ///< F y'(k-1..k-3)
+  bool settle_fresh_ = true;          ///< histories start from the next sample
   double theta_ = 0.0;
   double current_a_ = 0.0;    ///< observed motor current (A), eq. (2.1)
   double resid_var_ = 0.0;    ///< EW variance of the one-sample estimate about theta ((N m)^2)

@@ -115,6 +115,8 @@ class TouchpointStage {
   static AdaptiveParams adaptive_params(const Params& p);
   static BacksteppingParams backstepping_params(const Params& p);
   static DirectParams direct_params(const Params& p);
+  /// (m) where the schemes start: initial_touchpoint_m, else x_c0.
+  static double start_touchpoint_m(const Params& p);
 
  private:
   void control_step(const TouchpointStageInput& in, double theta1, bool inputs_ok,
@@ -132,6 +134,7 @@ class TouchpointStage {
   double theta1_prev_ = 0.0;   ///< motor angle of the last tick (control mode's x_2)
   std::int64_t last_ns_ = 0;
   bool have_prev_ = false;
+  double estimate_m_ = 0.0;    ///< (m) the scheme's x_ct of the last tick (release-slip trigger)
 };
 
 }  // namespace tcestd::est
