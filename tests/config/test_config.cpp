@@ -718,6 +718,31 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
             "expected four finite numbers");
   one_error(mutate("      stribeck_exponent: 2", "      stribeck_exponet: 2"),
             "unknown key 'stribeck_exponet' in 'estimators.touchpoint.friction'");
+  t = mutate("      mode: table ", "      mode: release ");
+  e = one_error(t, "expected one of table | release_slip for 'estimators.touchpoint.trigger.mode'");
+  CHECK(e.line == line_of(t, "      mode: release "));
+  one_error(mutate("      min_release_speed_mps: 2.0e-5", "      min_release_speed_mps: -2.0e-5"),
+            "'estimators.touchpoint.trigger.min_release_speed_mps'");
+  one_error(mutate("      ball_beyond_estimate_m: 0.0", "      ball_beyond_estimate_m: 0.01"),
+            "'estimators.touchpoint.trigger.ball_beyond_estimate_m'");
+  one_error(mutate("      settle_tau_s: 0.0 ", "      settle_tau_s: -0.02 "),
+            "'estimators.touchpoint.adaptive.settle_tau_s'");
+}
+
+TEST_CASE("the release-slip trigger and the settling filter load from their keys",
+          "[config][touchpoint]") {
+  const auto base = load_config(kExample);
+  REQUIRE(base.ok());
+  CHECK(base.config.pipeline.touchpoint.trigger.mode == tcestd::est::TriggerMode::kTable);
+  CHECK(base.config.pipeline.touchpoint.adaptive.settle_tau_s == 0.0);
+  const std::string t = replace_in(mutate("      mode: table ", "      mode: release_slip "),
+                                   "      settle_tau_s: 0.0 ", "      settle_tau_s: 0.02 ");
+  const auto res = load_config_text(t, kExample);
+  REQUIRE(res.ok());
+  const auto& tp = res.config.pipeline.touchpoint;
+  CHECK(tp.trigger.mode == tcestd::est::TriggerMode::kReleaseSlip);
+  CHECK(tp.trigger.min_release_speed_mps == Approx(2e-5));
+  CHECK(tp.adaptive.settle_tau_s == Approx(0.02));
 }
 
 // ---- tolerant DBC reading with a strict core (docs/dbc.md) ---------------------------------------
