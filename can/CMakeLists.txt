@@ -1,16 +1,21 @@
-# tcestd::can — frames, signal codec, DBC reader, candump log format, error-frame decoding.
-# No I/O, no logging: tests and fuzzers link it on machines without kernel CAN.
+# tcestd::can — frames, signal codec, DBC reader, log formats (candump, Vector ASC and BLF),
+# error-frame decoding. No I/O, no logging: tests and fuzzers link it on machines without
+# kernel CAN.
 add_library(tcestd_can
   src/signal_codec.cpp
   src/dbc.cpp
   src/dbc_dump.cpp
   src/candump_log.cpp
+  src/asc_log.cpp
+  src/blf_log.cpp
+  src/log_format.cpp
   src/bus_state.cpp
   src/integrity.cpp)
 add_library(tcestd::can ALIAS tcestd_can)
 # Boost.CRC (header-only, libboost-dev) for the CRCs of src/integrity.cpp.
 find_package(Boost 1.74 REQUIRED)
-target_link_libraries(tcestd_can PRIVATE Boost::headers)
+# zlib (zlib1g-dev, found at the top level) inflates BLF log containers (src/blf_log.cpp).
+target_link_libraries(tcestd_can PRIVATE Boost::headers ZLIB::ZLIB)
 target_include_directories(tcestd_can PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -20,6 +20,8 @@ endfunction()
 tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_asc_log SOURCES can/test_asc_log.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_blf_log SOURCES can/test_blf_log.cpp LIBS tcestd::can ZLIB::ZLIB)
 tcestd_add_test(test_can_decimal_text SOURCES can/test_decimal_text.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_bus_state SOURCES can/test_bus_state.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_integrity SOURCES can/test_integrity.cpp LIBS tcestd::can)
@@ -36,6 +38,10 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
 add_test(NAME integrity_replay COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/integrity_replay.py
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME nothing_lost COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/nothing_lost.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# Vector ASC and BLF in: python-can's conversions of the demo drive and a real car's log
+# replay to the candump replay's CSV; bad lines and objects named and counted.
+add_test(NAME vector_logs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/vector_logs.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 # Every signal layout of the DBC corpus and the real data, tcestd dbc-dump against Debian's
 # python3-canmatrix (docs/dbc.md); /usr/bin/python3 has Debian's modules.

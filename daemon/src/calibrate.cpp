@@ -1082,7 +1082,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   double span = 0.0;
   for (std::size_t k = 0; k < paths.size(); ++k) {
     LogReadCounts counts;
-    const LogReadOptions ro{paths[k], c.interfaces, false, false};
+    const LogReadOptions ro{paths[k], c.interfaces, false, false, {}};
     std::vector<TimedFrame>& frames = logs[k].frames;
     if (read_log(ro, counts, error, [&](const can::Frame& f, std::int64_t t) {
           frames.push_back({f, t});

@@ -52,7 +52,7 @@ int identify(const config::Config& c, const std::vector<std::string>& logs, std:
     feeder.restart();
     Engine engine(c, feeder);
     LogReadCounts counts;
-    const LogReadOptions ro{log, c.interfaces, false, false};
+    const LogReadOptions ro{log, c.interfaces, false, false, {}};
     if (read_log(ro, counts, error, [&](const can::Frame& f, std::int64_t t) {
           engine.on_frame(f, t);
         }) != 0)

@@ -1,7 +1,8 @@
 // tcestd: transfer-case clutch estimation daemon. Subcommands:
 //   run -c CONFIG [--state-dir DIR]
 //   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]
-//   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines] [--quiet]
+//   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]
+//          [--channel-map N=IFACE,...] [--quiet]
 //   check-config FILE
 //   dbc [-c CONFIG]
 //   dbc-dump FILE [--json]
@@ -52,10 +53,13 @@ constexpr const char* kUsage =
     "        Learned state lives in DIR/learned.state (default $STATE_DIRECTORY, else none).\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]\n"
-    "         [--quiet]\n"
-    "        run the estimators over a candump log (candump -l format) as fast as possible;\n"
+    "         [--channel-map N=IFACE,...] [--quiet]\n"
+    "        run the estimators over a log as fast as possible: a candump log (candump -l\n"
+    "        format), a Vector ASC or BLF file, told apart by their content. ASC and BLF\n"
+    "        channel N is interface can<N-1> unless --channel-map names it (1=can0,2=vcan1).\n"
     "        --out writes the output frames as a candump log, --csv one row per tick.\n"
-    "        A malformed log line stops the replay unless --skip-bad-lines is given.\n"
+    "        A malformed log line (BLF object) stops the replay unless --skip-bad-lines is\n"
+    "        given.\n"
     "        --state loads the learned state from FILE at the start (a bad file is moved\n"
     "        aside) and saves it after each engagement and at the end.\n"
     "  check-config FILE\n"
@@ -290,6 +294,11 @@ int cmd_replay(const std::vector<std::string>& args) {
       if (!value(opt.state_path)) return usage_error("--state needs a file");
     } else if (a == "--skip-bad-lines") {
       opt.skip_bad_lines = true;
+    } else if (a == "--channel-map") {
+      std::string map;
+      if (!value(map)) return usage_error("--channel-map needs CHANNEL=INTERFACE[,...]");
+      const std::string bad = tcestd::daemon::parse_channel_map(map, opt.channels);
+      if (!bad.empty()) return usage_error(bad);
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (a.size() > 1 && a[0] == '-') {
@@ -350,8 +359,9 @@ int cmd_replay(const std::vector<std::string>& args) {
     return kExitFailure;
   }
   if (report.log.bad_lines > 0)
-    std::fprintf(stderr, "tcestd: %llu bad log lines skipped\n",
-                 static_cast<unsigned long long>(report.log.bad_lines));
+    std::fprintf(stderr, "tcestd: %llu bad log %s skipped\n",
+                 static_cast<unsigned long long>(report.log.bad_lines),
+                 report.log.format == tcestd::can::LogFormat::kBlf ? "objects" : "lines");
   return kExitOk;
 }
 

@@ -181,7 +181,8 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
     }
   };
   std::uint64_t engagements = engine.pipeline().engagements();
-  const LogReadOptions read_opt{opt.log_path, c.interfaces, opt.skip_bad_lines, opt.progress};
+  const LogReadOptions read_opt{opt.log_path, c.interfaces, opt.skip_bad_lines, opt.progress,
+                                opt.channels};
   int rc = read_log(read_opt, r.log, r.error, [&](const can::Frame& f, std::int64_t t) {
     engine.on_frame(f, t);
     if (may_save && engine.pipeline().engagements() != engagements) {
@@ -225,12 +226,18 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
   const auto& e = r.engine;
   fmt::format_to(out, "tcestd replay of {} ({})\n", opt.log_path,
                  c.vehicle_name.empty() ? c.path : c.vehicle_name);
-  fmt::format_to(out, "  log       {} lines, {} frames over {:.2f} s; {} lines without a frame",
-                 r.log.lines, r.log.frames, span, r.log.skipped_lines);
+  // Records are lines, or the objects of a BLF file.
+  const bool blf = r.log.format == can::LogFormat::kBlf;
+  const char* records = blf ? "objects" : "lines";
+  fmt::format_to(out, "  log       {}{} {}, {} frames over {:.2f} s; {} {} without a frame",
+                 r.log.format == can::LogFormat::kCandump
+                     ? ""
+                     : fmt::format("{}, ", can::log_format_name(r.log.format)),
+                 r.log.lines, records, r.log.frames, span, r.log.skipped_lines, records);
   if (r.log.bad_lines && opt.skip_bad_lines)
-    fmt::format_to(out, "; {} BAD LINES skipped", r.log.bad_lines);
+    fmt::format_to(out, "; {} BAD {} skipped", r.log.bad_lines, blf ? "OBJECTS" : "LINES");
   else if (r.log.bad_lines)
-    fmt::format_to(out, "; STOPPED at bad line {}", r.log.lines);
+    fmt::format_to(out, "; STOPPED at bad {} {}", blf ? "object" : "line", r.log.lines);
   fmt::format_to(out, "\n");
   for (const auto& m : r.log.first_bad) fmt::format_to(out, "            {}\n", m);
   fmt::format_to(out,

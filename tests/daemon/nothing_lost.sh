@@ -271,7 +271,7 @@ expect 1 "empty log"
 grep -q "empty.log: empty, expected a candump log" err.txt || fail "empty log: $(cat err.txt)"
 run "$tcestd" replay /dev/zero -c $cfg
 expect 1 "a character device as the log"
-grep -q "/dev/zero: a character device, expected a candump log" err.txt || fail "/dev/zero log: $(cat err.txt)"
+grep -q "/dev/zero: a character device, expected a candump, ASC or BLF log" err.txt || fail "/dev/zero log: $(cat err.txt)"
 # A pipe is a log ("-" is standard input).
 set +e
 "$tcestd" replay - -c $cfg --quiet --csv pipe.csv <demo.log

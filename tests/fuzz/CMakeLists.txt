@@ -25,3 +25,6 @@ tcestd_fuzzer(config 3000 tcestd::config)
 tcestd_fuzzer(frame_decode 200000 tcestd::can)
 tcestd_fuzzer(learned_state 200000 tcestd::daemon_core)
 tcestd_fuzzer(integrity 200000 tcestd::can)
+# Vector logs: seeds written by python-can (make_vector_seeds.py).
+tcestd_fuzzer(asc_log 200000 tcestd::can)
+tcestd_fuzzer(blf_log 20000 tcestd::can)

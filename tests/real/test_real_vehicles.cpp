@@ -89,7 +89,7 @@ Run replay(const config::Config& c, const std::string& log, const std::string& s
   if (!torque_ref.empty()) ts = split(torque_ref);
   std::string error;
   const auto t0 = std::chrono::steady_clock::now();
-  const int rc = daemon::read_log(daemon::LogReadOptions{log, c.interfaces, false, false},
+  const int rc = daemon::read_log(daemon::LogReadOptions{log, c.interfaces, false, false, {}},
                                   run.counts, error, [&](const can::Frame& f, std::int64_t t) {
                                     engine.on_frame(f, t);
                                     auto take = [&](const config::SignalSource& src, double& dst) {

@@ -45,6 +45,13 @@ struct Frame {
   std::array<std::uint8_t, kFdMaxLen> data{};
 };
 
+/// The payload length of a CAN FD frame's DLC 0..15 (ISO 11898-1: 0-8, 12, 16, 20, 24, 32,
+/// 48, 64); 0xFF for a DLC above 15.
+constexpr std::uint8_t fd_dlc_to_len(std::uint8_t dlc) {
+  constexpr std::uint8_t kLen[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+  return dlc < 16 ? kLen[dlc] : 0xFF;
+}
+
 /// Key that tells frames apart by identifier: the extended bit is part of the identity.
 constexpr std::uint32_t frame_key(std::uint32_t id, bool extended) {
   return extended ? (id | 0x80000000u) : id;

@@ -1,4 +1,4 @@
-// `tcestd replay`: a candump log through the engine as fast as the machine allows, the
+// `tcestd replay`: a log (candump, Vector ASC or BLF) through the engine as fast as the machine allows, the
 // outputs written as a candump log and/or CSV. Same log and configuration, same bytes.
 #pragma once
 
@@ -21,6 +21,7 @@ struct ReplayOptions {
   /// Learned-state file ("" = none): loaded at start, saved after each completed engagement
   /// and at the end (docs/friction.md).
   std::string state_path;
+  ChannelMap channels;  ///< names of ASC and BLF channels (`--channel-map`)
 };
 
 struct ReplayReport {
