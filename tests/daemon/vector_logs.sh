@@ -4,7 +4,8 @@
 # the CSV of the candump replay byte for byte; the format comes from the content (the
 # converted files are named .log); bad lines and objects are named by file:line:col or
 # file:offset, stop the replay or are counted with --skip-bad-lines; --channel-map names
-# channels. usage: vector_logs.sh TCESTD SOURCE_DIR
+# channels; every kind of frame reads as from the candump log, from python-can's files and
+# from can-utils' log2asc. usage: vector_logs.sh TCESTD SOURCE_DIR
 set -euo pipefail
 tcestd=$1 src=$2
 work=$(mktemp -d)
@@ -104,7 +105,40 @@ run "$tcestd" replay demo-asc.log -c "$cfg" --channel-map 1=can0,1=can1
 run "$tcestd" replay demo-asc.log -c "$cfg" --channel-map 0=can0
 [ "$rc" -eq 2 ] && grep -q "channel 1-65535" err.txt || fail "--channel-map 0: $rc $(cat err.txt)"
 
-# 6. Standard input is read by content too.
+# 6. Every kind of frame (extended, remote with and without a DLC, CAN FD with BRS and ESI,
+# a bus error, another interface) is read from python-can's ASC and BLF and from can-utils'
+# log2asc as from the candump log: the same counts of frames used, unknown, on other
+# interfaces, error and remote. log2asc -f writes classic frames as CANFD lines (EDL clear)
+# and its error frame as a data frame; log2asc's date is the first frame's second, so its
+# times are not the log's and only the frames are compared.
+cat >kinds.log <<'KINDS'
+(1765000000.000100) can0 123#1122334455667788
+(1765000000.000200) can0 12345678#AABB
+(1765000000.000300) can0 123#R
+(1765000000.000400) can0 123#R4
+(1765000000.000500) can0 456##1000102030405060708090A0B
+(1765000000.000600) can0 456##3000102030405060708090A0B0C0D0E0F101112131415161718191A1B1C1D1E1F
+(1765000000.000700) can0 20000080#0000000000000000
+(1765000000.000800) can1 7FF#
+KINDS
+frames_line() { "$tcestd" replay "$1" -c "$cfg" | sed -n 's/^  frames    //p'; }
+want=$(frames_line kinds.log)
+[ "$want" = "0 used, 4 with IDs no input uses, 1 on other interfaces, 1 error, 2 remote, 0 out of order" ] ||
+  fail "kinds.log: $want"
+/usr/bin/python3 "$convert" asc kinds.log kinds-asc.log >/dev/null
+/usr/bin/python3 "$convert" blf kinds.log kinds-blf.log >/dev/null
+log2asc -I kinds.log -O kinds-log2asc.asc can0 can1
+for f in kinds-asc.log kinds-blf.log kinds-log2asc.asc; do
+  [ "$(frames_line $f)" = "$want" ] || fail "$f: $(frames_line $f), the candump log: $want"
+done
+log2asc -f -I kinds.log -O kinds-log2asc-f.asc can0 can1
+[ "$(frames_line kinds-log2asc-f.asc)" = "0 used, 5 with IDs no input uses, 1 on other interfaces, 0 error, 2 remote, 0 out of order" ] ||
+  fail "log2asc -f: $(frames_line kinds-log2asc-f.asc)"
+log2asc -I "$src/data/drives/demo.log" -O demo-log2asc.asc can0
+[ "$(frames_line demo-log2asc.asc)" = "$(frames_line "$src/data/drives/demo.log")" ] ||
+  fail "log2asc's demo drive: $(frames_line demo-log2asc.asc)"
+
+# 7. Standard input is read by content too.
 "$tcestd" replay - -c "$cfg" --quiet --csv stdin.csv <demo-blf.log
 cmp demo.csv stdin.csv || fail "BLF on standard input"
-echo "vector logs: bad lines and objects named and counted, channels mapped, standard input read"
+echo "vector logs: bad lines and objects named and counted, channels mapped, every kind of frame read (python-can, log2asc), standard input read"
