@@ -70,9 +70,9 @@ bool local_time_ns(int year, int month, int day, int hour, int minute, int secon
   tm.tm_min = minute;
   tm.tm_sec = second;
   tm.tm_isdst = -1;
+  errno = 0;
   const std::time_t t = std::mktime(&tm);
-  if (t == static_cast<std::time_t>(-1) && !(year == 1969 && month == 12 && day == 31))
-    return false;
+  if (t == static_cast<std::time_t>(-1) && errno != 0) return false;
   out = static_cast<std::int64_t>(t) * 1'000'000'000 + ns;
   return true;
 }
@@ -137,7 +137,7 @@ class FrameCounter {
 class ChunkReader {
  public:
   ChunkReader(int fd, const LogReadOptions& opt, const LogReadCounts& r, std::int64_t total)
-      : buf_(kChunk), fd_(fd), opt_(opt), r_(r), total_(total) {
+      : buf(kChunk), fd_(fd), opt_(opt), r_(r), total_(total) {
     last_progress_ = start_ = std::chrono::steady_clock::now();
   }
   ~ChunkReader() {
@@ -146,21 +146,21 @@ class ChunkReader {
   }
 
   static constexpr std::size_t kChunk = 1 << 20;
-  std::vector<char> buf_;
-  std::size_t have_ = 0;
-  bool eof_ = false;
+  std::vector<char> buf;  ///< the bytes read and not yet consumed are its first `have`
+  std::size_t have = 0;
+  bool eof = false;       ///< the file's end is read
 
-  /// Fills the buffer after its first `have_` bytes (one read); false on a read error.
+  /// Fills the buffer after its first `have` bytes (one read); false on a read error.
   bool fill(std::string& error) {
-    while (!eof_ && have_ < buf_.size()) {
-      const ssize_t n = ::read(fd_, buf_.data() + have_, buf_.size() - have_);
+    while (!eof && have < buf.size()) {
+      const ssize_t n = ::read(fd_, buf.data() + have, buf.size() - have);
       if (n < 0) {
         if (errno == EINTR) continue;
         error = opt_.path + ": read error: " + std::strerror(errno);
         return false;
       }
-      if (n == 0) eof_ = true;
-      have_ += static_cast<std::size_t>(n);
+      if (n == 0) eof = true;
+      have += static_cast<std::size_t>(n);
       break;
     }
     return true;
@@ -169,8 +169,8 @@ class ChunkReader {
   /// `n` bytes of the buffer's start are read: dropped, the rest moved to the front.
   void consume(std::size_t n) {
     consumed_ += static_cast<std::int64_t>(n);
-    std::memmove(buf_.data(), buf_.data() + n, have_ - n);
-    have_ -= n;
+    std::memmove(buf.data(), buf.data() + n, have - n);
+    have -= n;
     show_progress();
   }
 
@@ -201,26 +201,26 @@ int read_lines(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std
                LineHandler&& handle_line) {
   for (;;) {
     std::size_t pos = 0;
-    while (pos < in.have_) {
-      const void* nl = std::memchr(in.buf_.data() + pos, '\n', in.have_ - pos);
+    while (pos < in.have) {
+      const void* nl = std::memchr(in.buf.data() + pos, '\n', in.have - pos);
       if (!nl) break;
-      const auto end = static_cast<std::size_t>(static_cast<const char*>(nl) - in.buf_.data());
+      const auto end = static_cast<std::size_t>(static_cast<const char*>(nl) - in.buf.data());
       ++r.lines;
-      if (!handle_line(std::string_view(in.buf_.data() + pos, end - pos))) return 1;
+      if (!handle_line(std::string_view(in.buf.data() + pos, end - pos))) return 1;
       pos = end + 1;
     }
-    if (in.eof_ && pos < in.have_) {  // last line without a newline
+    if (in.eof && pos < in.have) {  // last line without a newline
       ++r.lines;
-      if (!handle_line(std::string_view(in.buf_.data() + pos, in.have_ - pos))) return 1;
-      pos = in.have_;
+      if (!handle_line(std::string_view(in.buf.data() + pos, in.have - pos))) return 1;
+      pos = in.have;
     }
-    if (pos == 0 && in.have_ == in.buf_.size()) {
+    if (pos == 0 && in.have == in.buf.size()) {
       error = fmt::format("{}:{}: line longer than {} bytes", opt.path, r.lines + 1,
                           ChunkReader::kChunk);
       return 1;
     }
     in.consume(pos);
-    if (in.eof_ && in.have_ == 0) return 0;
+    if (in.eof && in.have == 0) return 0;
     if (!in.fill(error)) return 1;
   }
 }
@@ -281,8 +281,8 @@ int read_blf(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std::
   std::int64_t start_ns = 0;
   bool started = false;
   for (;;) {
-    blf.feed(reinterpret_cast<const std::uint8_t*>(in.buf_.data()), in.have_);
-    if (in.eof_) blf.finish();
+    blf.feed(reinterpret_cast<const std::uint8_t*>(in.buf.data()), in.have);
+    if (in.eof) blf.finish();
     for (;;) {
       const can::BlfStatus st = blf.next(rec);
       if (st == can::BlfStatus::kNeedInput) break;
@@ -317,8 +317,8 @@ int read_blf(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std::
       }
       out.frame(start_ns + rec.time_ns, out.channel_ours(rec.channel), rec.frame);
     }
-    in.consume(in.have_);
-    if (in.eof_) continue;  // finish() given above: the next round reads to kEnd
+    in.consume(in.have);
+    if (in.eof) continue;  // finish() given above: the next round reads to kEnd
     if (!in.fill(error)) return 1;
   }
 }
@@ -354,10 +354,10 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
   }
   ChunkReader in(fd, opt, r, S_ISREG(st.st_mode) ? st.st_size : 0);
   // The format from the first bytes: read until there are enough of them or the file ends.
-  while (!in.eof_ && in.have_ < can::kLogFormatProbe)
+  while (!in.eof && in.have < can::kLogFormatProbe)
     if (!in.fill(error)) return 1;
   r.format = can::detect_log_format(
-      std::string_view(in.buf_.data(), std::min(in.have_, can::kLogFormatProbe)));
+      std::string_view(in.buf.data(), std::min(in.have, can::kLogFormatProbe)));
   FrameCounter out(opt, r, on_data_frame);
   int rc = 0;
   switch (r.format) {

@@ -163,8 +163,12 @@ struct Event {
 };
 
 // Everything the reader gives for `file`, handed over in pieces of at most `piece` bytes.
+struct Totals {
+  std::uint64_t containers = 0, objects = 0;
+};
+
 std::vector<Event> read_all(const Bytes& file, std::size_t piece = 1 << 20,
-                            BlfSystemTime* start = nullptr) {
+                            BlfSystemTime* start = nullptr, Totals* totals = nullptr) {
   BlfReader reader;
   std::vector<Event> events;
   std::size_t pos = 0;
@@ -195,6 +199,7 @@ std::vector<Event> read_all(const Bytes& file, std::size_t piece = 1 << 20,
   }
   REQUIRE(ended);
   if (start) *start = reader.start_time();
+  if (totals) *totals = Totals{reader.containers(), reader.objects()};
   return events;
 }
 
@@ -279,8 +284,12 @@ TEST_CASE("the same objects whatever the pieces the file comes in", "[blf]") {
   const Bytes file = cat({file_header(), container(Bytes(inner.begin(), inner.begin() + cut)),
                           container(Bytes(inner.begin() + cut, inner.end() - 80), 0),
                           container(Bytes(inner.end() - 80, inner.end()))});
-  for (std::size_t piece : {std::size_t{1}, std::size_t{3}, std::size_t{64}, std::size_t{1} << 20})
-    check_some_objects(read_all(file, piece));
+  for (std::size_t piece : {std::size_t{1}, std::size_t{3}, std::size_t{64}, std::size_t{1} << 20}) {
+    Totals totals;
+    check_some_objects(read_all(file, piece, nullptr, &totals));
+    REQUIRE(totals.containers == 3);
+    REQUIRE(totals.objects == 6);
+  }
   const Bytes top = cat({file_header(),
                          object(blf::kCanMessage, can_message(1, 0, 1, 0x10, {9}), 5)});
   const std::vector<Event> ev = read_all(top, 7);

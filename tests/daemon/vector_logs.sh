@@ -138,7 +138,16 @@ log2asc -I "$src/data/drives/demo.log" -O demo-log2asc.asc can0
 [ "$(frames_line demo-log2asc.asc)" = "$(frames_line "$src/data/drives/demo.log")" ] ||
   fail "log2asc's demo drive: $(frames_line demo-log2asc.asc)"
 
-# 7. Standard input is read by content too.
+# 7. Local time (tzdata, priority required in Debian): a BLF written in Berlin's winter
+# time reads back there to the candump replay's CSV, and read as UTC an hour late.
+TZ=Europe/Berlin /usr/bin/python3 "$convert" blf "$src/data/drives/demo.log" berlin.blf >/dev/null
+TZ=Europe/Berlin "$tcestd" replay berlin.blf -c "$cfg" --quiet --csv berlin.csv
+cmp demo.csv berlin.csv || fail "a BLF written and read in Berlin's time"
+"$tcestd" replay berlin.blf -c "$cfg" --quiet --csv berlin-as-utc.csv
+late=$(paste -d, <(sed -n 2p berlin-as-utc.csv) <(sed -n 2p demo.csv) | awk -F, '{ print $1 - $(NF / 2 + 1) }')
+[ "$late" = 3600 ] || fail "Berlin's BLF read as UTC: $late s late, expected 3600"
+
+# 8. Standard input is read by content too.
 "$tcestd" replay - -c "$cfg" --quiet --csv stdin.csv <demo-blf.log
 cmp demo.csv stdin.csv || fail "BLF on standard input"
 echo "vector logs: bad lines and objects named and counted, channels mapped, every kind of frame read (python-can, log2asc), standard input read"
