@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -82,9 +81,7 @@ bool local_time_ns(int year, int month, int day, int hour, int minute, int secon
 class FrameCounter {
  public:
   FrameCounter(const LogReadOptions& opt, LogReadCounts& r, const DataFrameHandler& on_data)
-      : opt_(opt), r_(r), on_data_(on_data) {
-    ours_by_channel_.fill(-1);
-  }
+      : opt_(opt), r_(r), on_data_(on_data), ours_by_channel_(65536, -1) {}
 
   void frame(std::int64_t t, bool ours, const can::Frame& f) {
     if (r_.frames == 0) r_.first_ns = t;
@@ -107,9 +104,8 @@ class FrameCounter {
     return false;
   }
 
-  // A channel's interface looked up once (channels below 256), not per frame.
+  // A channel's interface looked up (and its name made) once, not per frame.
   bool channel_ours(std::uint16_t channel) {
-    if (channel >= ours_by_channel_.size()) return ours(opt_.channels.interface_of(channel));
     std::int8_t& known = ours_by_channel_[channel];
     if (known < 0) known = ours(opt_.channels.interface_of(channel)) ? 1 : 0;
     return known == 1;
@@ -130,7 +126,7 @@ class FrameCounter {
   const LogReadOptions& opt_;
   LogReadCounts& r_;
   const DataFrameHandler& on_data_;
-  std::array<std::int8_t, 256> ours_by_channel_{};
+  std::vector<std::int8_t> ours_by_channel_;  ///< per channel: -1 not looked up, 0 or 1
 };
 
 // The log's bytes, a chunk at a time, with the progress line.
