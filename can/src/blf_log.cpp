@@ -10,10 +10,10 @@ namespace tcestd::can {
 namespace {
 
 constexpr std::uint8_t kSignature[4] = {'L', 'O', 'B', 'J'};
-constexpr std::size_t kBaseHeader = 16;       ///< signature, header size, version, size, type
-constexpr std::size_t kContainerInfo = 16;    ///< compression, reserved, uncompressed size
+constexpr std::size_t kBaseHeader = 16;        ///< signature, header size, version, size, type
+constexpr std::size_t kContainerInfo = 16;     ///< compression, reserved, uncompressed size
 constexpr std::size_t kInnerBuffer = 1 << 16;  ///< inflated bytes read at a time
-constexpr std::size_t kMaxObject = 256;       ///< bytes kept of an object tcestd decodes
+constexpr std::size_t kMaxObject = 256;        ///< bytes kept of an object tcestd decodes
 
 std::uint16_t u16(const std::uint8_t* p) {
   return static_cast<std::uint16_t>(p[0] | p[1] << 8);
@@ -83,7 +83,8 @@ const char* decode_frame(std::uint32_t type, const std::uint8_t* b, std::size_t 
       set_classic_dlc(f, dlc);
       if (flags & 0x10) f.kind = FrameKind::kRemote;
     }
-    if (f.kind == FrameKind::kData && valid < f.len) return "fewer valid data bytes than the DLC gives";
+    if (f.kind == FrameKind::kData && valid < f.len)
+      return "fewer valid data bytes than the DLC gives";
     if (f.kind == FrameKind::kData) std::memcpy(f.data.data(), b + 40, f.len);
     return nullptr;
   }
@@ -108,8 +109,8 @@ const char* decode_frame(std::uint32_t type, const std::uint8_t* b, std::size_t 
     const std::uint8_t valid = b[14];
     f.fd = true;
     f.len = fd_dlc_to_len(dlc);
-    f.fd_flags = static_cast<std::uint8_t>(((b[13] & 0x02) ? kFdBrs : 0) |
-                                           ((b[13] & 0x04) ? kFdEsi : 0));
+    f.fd_flags =
+        static_cast<std::uint8_t>(((b[13] & 0x02) ? kFdBrs : 0) | ((b[13] & 0x04) ? kFdEsi : 0));
     if (valid > kFdMaxLen) return "more than 64 valid data bytes";
     if (valid < f.len) return "fewer valid data bytes than the DLC gives";
     std::memcpy(f.data.data(), b + 20, f.len);
@@ -129,8 +130,16 @@ const char* decode_frame(std::uint32_t type, const std::uint8_t* b, std::size_t 
 struct BlfReader::State {
   // Where the file's bytes are: the file header, an object's header, a container's
   // description, its compressed or stored data, or bytes to pass over.
-  enum class Outer : std::uint8_t { kFileHeader, kObjectHeader, kContainerInfo, kInflate,
-                                    kStored, kRaw, kSkip, kDone };
+  enum class Outer : std::uint8_t {
+    kFileHeader,
+    kObjectHeader,
+    kContainerInfo,
+    kInflate,
+    kStored,
+    kRaw,
+    kSkip,
+    kDone
+  };
   // Where the objects' bytes (from containers, or at the top level) are.
   enum class Inner : std::uint8_t { kHeader, kBody, kSkip };
 
@@ -150,10 +159,10 @@ struct BlfReader::State {
   std::uint64_t object_offset = 0;  ///< file offset of the current top-level object
   std::uint32_t header_size = 0;
   std::uint32_t object_size = 0;
-  std::uint64_t left = 0;       ///< bytes left of the current outer part (data or skip)
-  std::uint32_t padding = 0;    ///< after the current top-level object's data
+  std::uint64_t left = 0;     ///< bytes left of the current outer part (data or skip)
+  std::uint32_t padding = 0;  ///< after the current top-level object's data
   std::uint32_t expected_inflated = 0;
-  std::uint64_t inflated = 0;   ///< bytes the current container gave so far
+  std::uint64_t inflated = 0;  ///< bytes the current container gave so far
   bool stream_end = false;
   z_stream z{};
   bool z_ready = false;
@@ -173,7 +182,7 @@ struct BlfReader::State {
   std::size_t obj_want = 0;
   std::uint64_t iskip = 0;
   bool inner_resync = false;
-  bool obj_signed = false;  ///< obj starts with "LOBJ"
+  bool obj_signed = false;          ///< obj starts with "LOBJ"
   std::uint64_t obj_container = 0;  ///< where the current object starts
   std::int64_t obj_inner = -1;
 
@@ -559,7 +568,8 @@ BlfStatus BlfReader::State::step_inner(BlfRecord& r, bool& produced) {
         istate = Inner::kSkip;
         iskip = size - kBaseHeader + size % 4;
         produced = true;
-        if (type == blf::kLogContainer) return inner_error("a log container inside a log container");
+        if (type == blf::kLogContainer)
+          return inner_error("a log container inside a log container");
         return BlfStatus::kSkipped;
       }
       obj_want = std::min<std::size_t>(size, kMaxObject);
@@ -584,9 +594,12 @@ BlfStatus BlfReader::State::step_inner(BlfRecord& r, bool& produced) {
       const std::uint32_t flags = u32(obj + 16);
       const std::uint64_t t = u64(obj + 24);
       std::uint64_t scale = 0;
-      if (flags == 1) scale = 10'000;
-      else if (flags == 2) scale = 1;
-      else return inner_error("unknown time unit flags (1: 10 us, 2: 1 ns)");
+      if (flags == 1)
+        scale = 10'000;
+      else if (flags == 2)
+        scale = 1;
+      else
+        return inner_error("unknown time unit flags (1: 10 us, 2: 1 ns)");
       if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()) / scale)
         return inner_error("object time beyond 292 years");
       r.time_ns = static_cast<std::int64_t>(t * scale);

@@ -39,9 +39,10 @@ std::string parse_channel_map(std::string_view text, ChannelMap& map) {
       ch = ch * 10 + static_cast<unsigned long>(c - '0');
     }
     if (eq == std::string_view::npos || !digits || ch < 1 || ch > 65535)
-      return fmt::format("--channel-map: expected CHANNEL=INTERFACE with a channel 1-65535, "
-                         "got '{}'",
-                         item);
+      return fmt::format(
+          "--channel-map: expected CHANNEL=INTERFACE with a channel 1-65535, "
+          "got '{}'",
+          item);
     const std::string_view name = item.substr(eq + 1);
     if (name.empty() || name.size() > 15)
       return fmt::format("--channel-map: expected an interface name of 1-15 characters in '{}'",
@@ -59,8 +60,8 @@ std::string parse_channel_map(std::string_view text, ChannelMap& map) {
 namespace {
 
 // A date and time as the file writes it, local time, as an instant (mktime: the TZ zone).
-bool local_time_ns(int year, int month, int day, int hour, int minute, int second,
-                   std::int64_t ns, std::int64_t& out) {
+bool local_time_ns(int year, int month, int day, int hour, int minute, int second, std::int64_t ns,
+                   std::int64_t& out) {
   std::tm tm{};
   tm.tm_year = year - 1900;
   tm.tm_mon = month - 1;
@@ -144,7 +145,7 @@ class ChunkReader {
   static constexpr std::size_t kChunk = 1 << 20;
   std::vector<char> buf;  ///< the bytes read and not yet consumed are its first `have`
   std::size_t have = 0;
-  bool eof = false;       ///< the file's end is read
+  bool eof = false;  ///< the file's end is read
 
   /// Fills the buffer after its first `have` bytes (one read); false on a read error.
   bool fill(std::string& error) {
@@ -221,8 +222,8 @@ int read_lines(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std
   }
 }
 
-int read_candump(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r,
-                 std::string& error, FrameCounter& out) {
+int read_candump(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std::string& error,
+                 FrameCounter& out) {
   can::LogRecord rec;
   return read_lines(in, opt, r, error, [&](std::string_view line) {
     const can::LineResult res = can::parse_log_line(line, rec);
@@ -231,8 +232,7 @@ int read_candump(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r,
       return true;
     }
     if (res.status == can::LineStatus::kError)
-      return out.bad(fmt::format("{}:{}:{}: {}", opt.path, r.lines, res.column, res.reason),
-                     error);
+      return out.bad(fmt::format("{}:{}:{}: {}", opt.path, r.lines, res.column, res.reason), error);
     out.frame(rec.time_ns, out.ours(rec.iface), rec.frame);
     return true;
   });
@@ -257,9 +257,9 @@ int read_asc(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std::
         const can::CivilTime& c = rec.start;
         if (!local_time_ns(c.year, c.month, c.day, c.hour, c.minute, c.second, c.nanosecond,
                            start_ns))
-          return out.bad(fmt::format("{}:{}: a date the local time zone cannot place", opt.path,
-                                     r.lines),
-                         error);
+          return out.bad(
+              fmt::format("{}:{}: a date the local time zone cannot place", opt.path, r.lines),
+              error);
         return true;
       }
       case can::AscStatus::kFrame:
@@ -288,22 +288,22 @@ int read_blf(ChunkReader& in, const LogReadOptions& opt, LogReadCounts& r, std::
         const std::int64_t inner = blf.error_inner_offset();
         std::string msg =
             inner < 0 ? fmt::format("{}:{}: {}", opt.path, blf.error_offset(), blf.error_reason())
-                      : fmt::format("{}:{}: in the log container at this offset, byte {} of its "
-                                    "data: {}",
-                                    opt.path, blf.error_offset(), inner, blf.error_reason());
+                      : fmt::format(
+                            "{}:{}: in the log container at this offset, byte {} of its "
+                            "data: {}",
+                            opt.path, blf.error_offset(), inner, blf.error_reason());
         if (!out.bad(std::move(msg), error)) return 1;
         continue;
       }
       if (!started) {  // the header's start time, read before the first object
         started = true;
         const can::BlfSystemTime& t = blf.start_time();
-        if (t.year != 0 &&
-            !local_time_ns(t.year, t.month, t.day, t.hour, t.minute, t.second,
-                           std::int64_t{t.milliseconds} * 1'000'000, start_ns)) {
+        if (t.year != 0 && !local_time_ns(t.year, t.month, t.day, t.hour, t.minute, t.second,
+                                          std::int64_t{t.milliseconds} * 1'000'000, start_ns)) {
           start_ns = 0;
-          if (!out.bad(fmt::format("{}:40: a start time the local time zone cannot place",
-                                   opt.path),
-                       error))
+          if (!out.bad(
+                  fmt::format("{}:40: a start time the local time zone cannot place", opt.path),
+                  error))
             return 1;
         }
       }
@@ -343,8 +343,7 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
     return 1;
   }
   if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
-    error = (from_stdin ? std::string("standard input") : opt.path) + ": " +
-            file_kind(st.st_mode) +
+    error = (from_stdin ? std::string("standard input") : opt.path) + ": " + file_kind(st.st_mode) +
             ", expected a candump, ASC or BLF log (a regular file, or a pipe)";
     return 1;
   }
@@ -373,9 +372,10 @@ int read_log(const LogReadOptions& opt, LogReadCounts& r, std::string& error,
     if (r.lines == 0 && r.format != can::LogFormat::kBlf)
       error = opt.path + ": empty, expected a candump log";
     else if (r.format == can::LogFormat::kCandump)
-      error = fmt::format("{}: no CAN frame in {} lines, expected a candump log (lines like "
-                          "'(1700000000.000000) can0 123#11223344')",
-                          opt.path, r.lines);
+      error = fmt::format(
+          "{}: no CAN frame in {} lines, expected a candump log (lines like "
+          "'(1700000000.000000) can0 123#11223344')",
+          opt.path, r.lines);
     else
       error = fmt::format("{}: no CAN frame in {} {} of a {} file", opt.path, r.lines,
                           r.format == can::LogFormat::kBlf ? "objects" : "lines",

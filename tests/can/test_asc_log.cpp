@@ -160,8 +160,9 @@ TEST_CASE("lines without a frame are skipped", "[asc]") {
   AscParser p;
   for (const char* line :
        {"", "   ", "// version 9.0.0", "internal events logged", "no internal events logged",
-        "End TriggerBlock", "   0.000000 Start of measurement", "1.0 CAN 1 Status:chip status error active",
-        "1.5 1 Statistic: D 0 R 0", "2.0 J1939TP FEEBp 6 0 0 - Rx d 23", "2.5 Li 1 Rx 12"})
+        "End TriggerBlock", "   0.000000 Start of measurement",
+        "1.0 CAN 1 Status:chip status error active", "1.5 1 Statistic: D 0 R 0",
+        "2.0 J1939TP FEEBp 6 0 0 - Rx d 23", "2.5 Li 1 Rx 12"})
     REQUIRE(status(p, line) == AscStatus::kSkip);
 }
 
@@ -195,7 +196,8 @@ TEST_CASE("each malformed ASC line names what was expected and where", "[asc]") 
       {"1.0 CANFD 1 Rx 123 1 2 0 0", "ESI", 22},
       {"1.0 CANFD 1 Rx 123 1 0 G 0", "DLC", 24},
       {"1.0 CANFD 1 Rx 123 1 0 9 65", "data length", 26},
-      {"1.0 CANFD 1 Rx 123 1 0 9 11 00 01 02 03 04 05 06 07 08 09 0A 0 0 3000", "length of the DLC", 0},
+      {"1.0 CANFD 1 Rx 123 1 0 9 11 00 01 02 03 04 05 06 07 08 09 0A 0 0 3000", "length of the DLC",
+       0},
       {"1.0 CANFD 1 Rx 123 1 0 2 2 00 01 0 0 zz", "flags", 0},
       {"1.0 CANFD 1 Rx 123 1 0 2 3 00 01", "fewer data bytes", 0},
       {"base oct", "'hex' or 'dec'", 6},
@@ -229,8 +231,9 @@ TEST_CASE("relative times that add up beyond 64 bits are an error", "[asc]") {
 
 TEST_CASE("the format is told from the content", "[asc][log-format]") {
   REQUIRE(detect_log_format("LOGG\x90\0\0\0") == LogFormat::kBlf);
-  REQUIRE(detect_log_format("date Thu Dec 24 03:56:01.000 pm 2026\nbase hex  timestamps absolute\n") ==
-          LogFormat::kAsc);
+  REQUIRE(
+      detect_log_format("date Thu Dec 24 03:56:01.000 pm 2026\nbase hex  timestamps absolute\n") ==
+      LogFormat::kAsc);
   REQUIRE(detect_log_format("\xEF\xBB\xBF// a comment\r\n\r\n  BASE hex timestamps relative\r\n") ==
           LogFormat::kAsc);
   REQUIRE(detect_log_format("(1700000000.000000) can0 123#11\n") == LogFormat::kCandump);

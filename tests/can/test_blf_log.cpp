@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <zlib.h>
+#include <catch2/catch.hpp>
 
 #include <cstring>
 #include <random>
@@ -63,7 +63,7 @@ Bytes can_fd_message(std::uint16_t channel, std::uint8_t fd_flags, std::uint8_t 
   b.push_back(0);
   b.push_back(dlc);
   put(b, id, 4);
-  put(b, 0, 4);  // frame length
+  put(b, 0, 4);    // frame length
   b.push_back(0);  // bit count
   b.push_back(fd_flags);
   b.push_back(static_cast<std::uint8_t>(data.size()));
@@ -84,8 +84,8 @@ Bytes can_fd_message64(std::uint8_t channel, std::uint32_t flags, std::uint8_t d
   put(b, id, 4);
   put(b, 0, 4);  // frame length
   put(b, flags, 4);
-  put(b, 0, 20);  // bit timing and offsets
-  put(b, 0, 2);   // bit count
+  put(b, 0, 20);   // bit timing and offsets
+  put(b, 0, 2);    // bit count
   b.push_back(0);  // direction
   b.push_back(0);  // extended data offset
   put(b, 0, 4);    // CRC
@@ -142,8 +142,9 @@ Bytes file_header() {
   put(h, 0, 8);           // uncompressed size
   put(h, 0, 4);           // objects
   put(h, 0, 4);           // objects read
-  for (int v : {2026, 12, 4, 24, 15, 56, 1, 123}) put(h, static_cast<std::uint64_t>(v), 2);  // start
-  for (int v : {2026, 12, 4, 24, 15, 57, 1, 0}) put(h, static_cast<std::uint64_t>(v), 2);    // stop
+  for (int v : {2026, 12, 4, 24, 15, 56, 1, 123})
+    put(h, static_cast<std::uint64_t>(v), 2);                                              // start
+  for (int v : {2026, 12, 4, 24, 15, 57, 1, 0}) put(h, static_cast<std::uint64_t>(v), 2);  // stop
   h.resize(blf::kFileHeaderSize);
   return h;
 }
@@ -217,12 +218,16 @@ std::size_t count(const std::vector<Event>& ev, BlfStatus s) {
 }
 
 Bytes some_objects() {
-  return cat({object(blf::kCanMessage, can_message(1, 0, 8, 0x1A0, {1, 2, 3, 4, 5, 6, 7, 8}), 660'000),
-              object(blf::kCanMessage2, can_message(2, 0x80, 4, 0x123, {}), 1'000'000),
-              object(blf::kCanFdMessage, can_fd_message(1, 0x3, 9, 0x80001234, Bytes(12, 0xAB)), 2'000'000),
-              object(96, Bytes(40, 0), 2'500'000),  // a global marker: skipped
-              object(blf::kCanFdMessage64, can_fd_message64(3, 0x5000, 15, 0x7FF, Bytes(64, 0x5A)), 300, 2, 1),
-              object(blf::kCanErrorExt, can_error_ext(1, 8, 0x20000004, {0, 4, 0, 0, 0, 0, 0, 0}), 4'000'000)});
+  return cat(
+      {object(blf::kCanMessage, can_message(1, 0, 8, 0x1A0, {1, 2, 3, 4, 5, 6, 7, 8}), 660'000),
+       object(blf::kCanMessage2, can_message(2, 0x80, 4, 0x123, {}), 1'000'000),
+       object(blf::kCanFdMessage, can_fd_message(1, 0x3, 9, 0x80001234, Bytes(12, 0xAB)),
+              2'000'000),
+       object(96, Bytes(40, 0), 2'500'000),  // a global marker: skipped
+       object(blf::kCanFdMessage64, can_fd_message64(3, 0x5000, 15, 0x7FF, Bytes(64, 0x5A)), 300, 2,
+              1),
+       object(blf::kCanErrorExt, can_error_ext(1, 8, 0x20000004, {0, 4, 0, 0, 0, 0, 0, 0}),
+              4'000'000)});
 }
 
 void check_some_objects(const std::vector<Event>& ev) {
@@ -266,7 +271,8 @@ void check_some_objects(const std::vector<Event>& ev) {
 
 TEST_CASE("every decoded object type, in a zlib container", "[blf]") {
   BlfSystemTime start;
-  const std::vector<Event> ev = read_all(cat({file_header(), container(some_objects())}), 1 << 20, &start);
+  const std::vector<Event> ev =
+      read_all(cat({file_header(), container(some_objects())}), 1 << 20, &start);
   check_some_objects(ev);
   REQUIRE(start.year == 2026);
   REQUIRE(start.month == 12);
@@ -284,14 +290,15 @@ TEST_CASE("the same objects whatever the pieces the file comes in", "[blf]") {
   const Bytes file = cat({file_header(), container(Bytes(inner.begin(), inner.begin() + cut)),
                           container(Bytes(inner.begin() + cut, inner.end() - 80), 0),
                           container(Bytes(inner.end() - 80, inner.end()))});
-  for (std::size_t piece : {std::size_t{1}, std::size_t{3}, std::size_t{64}, std::size_t{1} << 20}) {
+  for (std::size_t piece :
+       {std::size_t{1}, std::size_t{3}, std::size_t{64}, std::size_t{1} << 20}) {
     Totals totals;
     check_some_objects(read_all(file, piece, nullptr, &totals));
     REQUIRE(totals.containers == 3);
     REQUIRE(totals.objects == 6);
   }
-  const Bytes top = cat({file_header(),
-                         object(blf::kCanMessage, can_message(1, 0, 1, 0x10, {9}), 5)});
+  const Bytes top =
+      cat({file_header(), object(blf::kCanMessage, can_message(1, 0, 1, 0x10, {9}), 5)});
   const std::vector<Event> ev = read_all(top, 7);
   REQUIRE(ev.size() == 1);
   REQUIRE(ev[0].record.frame.id == 0x10);
@@ -336,7 +343,8 @@ TEST_CASE("each malformed object is reported where it is, and the reading goes o
        "cannot be a remote"},
       {"FD too few bytes", object(blf::kCanFdMessage, can_fd_message(1, 1, 9, 1, Bytes(8, 0)), 1),
        "fewer valid data bytes"},
-      {"FD64 too few bytes", object(blf::kCanFdMessage64, can_fd_message64(1, 0x1000, 9, 1, Bytes(8, 0)), 1),
+      {"FD64 too few bytes",
+       object(blf::kCanFdMessage64, can_fd_message64(1, 0x1000, 9, 1, Bytes(8, 0)), 1),
        "fewer valid data bytes"},
       {"too short for type", object(blf::kCanFdMessage, Bytes(20, 0), 1), "too short for its type"},
       {"nested container", container(Bytes{}), "inside a log container"},

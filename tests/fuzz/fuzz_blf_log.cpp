@@ -72,8 +72,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<Seen> pieces = read(file, piece);
   if (whole.size() != pieces.size()) std::abort();
   for (std::size_t k = 0; k < whole.size(); ++k)
-    if (whole[k].status != pieces[k].status || whole[k].time_or_offset != pieces[k].time_or_offset ||
-        whole[k].id != pieces[k].id || whole[k].len != pieces[k].len)
+    if (whole[k].status != pieces[k].status ||
+        whole[k].time_or_offset != pieces[k].time_or_offset || whole[k].id != pieces[k].id ||
+        whole[k].len != pieces[k].len)
       std::abort();
   return 0;
 }

@@ -32,11 +32,11 @@ namespace tcestd::can {
 /// A date and time as the file writes it (local time of the machine that wrote it).
 struct CivilTime {
   int year = 1970;
-  int month = 1;            ///< 1..12
-  int day = 1;              ///< 1..31
-  int hour = 0;             ///< 0..23 (12-hour text with am/pm converted)
-  int minute = 0;           ///< 0..59
-  int second = 0;           ///< 0..60
+  int month = 1;                ///< 1..12
+  int day = 1;                  ///< 1..31
+  int hour = 0;                 ///< 0..23 (12-hour text with am/pm converted)
+  int minute = 0;               ///< 0..59
+  int second = 0;               ///< 0..60
   std::int32_t nanosecond = 0;  ///< fraction of the second as written (milliseconds in practice)
 };
 

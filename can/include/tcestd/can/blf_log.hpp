@@ -65,8 +65,8 @@ struct BlfSystemTime {
 };
 
 struct BlfRecord {
-  std::int64_t time_ns = 0;      ///< since the file's start time
-  std::uint16_t channel = 0;     ///< 1-based, as Vector numbers channels
+  std::int64_t time_ns = 0;       ///< since the file's start time
+  std::uint16_t channel = 0;      ///< 1-based, as Vector numbers channels
   std::uint32_t object_type = 0;  ///< kFrame and kSkipped: the object's type
   Frame frame;
 };
