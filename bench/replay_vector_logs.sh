@@ -18,18 +18,8 @@ for fmt in asc blf; do
 done
 frames=$(grep -c '^(' "$work/drive.log")
 runs=${RUNS:-3}
-best() {  # best wall time in ns of $runs runs of "$@"
-  local b=0
-  for _ in $(seq "$runs"); do
-    local t0 t1
-    t0=$(date +%s%N)
-    "$@" >/dev/null 2>&1
-    t1=$(date +%s%N)
-    local d=$((t1 - t0))
-    if [ $b -eq 0 ] || [ $d -lt $b ]; then b=$d; fi
-  done
-  echo $b
-}
+# shellcheck source=bench/best_of.sh
+. "$root/bench/best_of.sh"
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores"
 echo "drive: $frames frames, $seconds s (tcestd-gendrive --seed 3)"
 for f in drive.log drive.asc drive.blf; do

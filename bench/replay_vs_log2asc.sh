@@ -16,18 +16,8 @@ frames=$(grep -c '^(' "$work/drive.log")
 bytes=$(stat -c %s "$work/drive.log")
 
 runs=${RUNS:-3}
-best() {  # best wall time in ns of $runs runs of "$@"
-  local b=0
-  for _ in $(seq "$runs"); do
-    local t0 t1
-    t0=$(date +%s%N)
-    "$@" >/dev/null 2>&1
-    t1=$(date +%s%N)
-    local d=$((t1 - t0))
-    if [ $b -eq 0 ] || [ $d -lt $b ]; then b=$d; fi
-  done
-  echo $b
-}
+# shellcheck source=bench/best_of.sh
+. "$root/bench/best_of.sh"
 
 cat "$work/drive.log" >/dev/null  # page cache warm for both
 t_replay=$(best "$build/daemon/tcestd" replay "$work/drive.log" -c "$cfg" --quiet \
