@@ -12,6 +12,8 @@ add_library(tcestd_daemon_core
   src/replay.cpp
   src/learned_state.cpp
   src/state_store.cpp
+  src/state_json.cpp
+  src/state_command.cpp
   src/live.cpp
   src/tick_latency.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
@@ -24,6 +26,8 @@ target_link_libraries(tcestd_daemon_core PUBLIC tcestd::config tcestd::estimator
                                           tcestd::can_socket fmt::fmt spdlog::spdlog
                                           Threads::Threads PRIVATE PkgConfig::LIBSYSTEMD
                                           PkgConfig::NETTLE)
+# The version the learned-state file records (provenance.cpp).
+target_compile_definitions(tcestd_daemon_core PRIVATE TCESTD_VERSION="${PROJECT_VERSION}")
 tcestd_warnings(tcestd_daemon_core)
 
 add_executable(tcestd src/main.cpp)

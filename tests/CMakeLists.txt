@@ -102,6 +102,9 @@ tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state.cpp LIBS tc
 if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+  # tcestd state show/reset/export/import on files replay writes (docs/files.md).
+  add_test(NAME state_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_commands.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
   add_test(NAME control_mode COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_mode.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
   add_test(NAME friction_guard COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_guard.sh

@@ -1,11 +1,14 @@
 #include "tcestd/daemon/learned_state.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
 #include <cerrno>
+#include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -270,11 +273,62 @@ LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
   return id;
 }
 
-std::size_t encode_learned_state(const est::PipelineLearnedState& s,
-                                 const LearnedStateIdentity& id, std::uint64_t sequence,
-                                 std::uint8_t* out, std::size_t capacity) {
-  Writer w(out, capacity, kLearnedStateHeaderSize);
+std::uint8_t learned_parts(const est::PipelineLearnedState& s) {
+  return static_cast<std::uint8_t>((s.has_touchpoint ? learned_part::kTouchpoint : 0) |
+                                   (s.has_table ? learned_part::kTable : 0) |
+                                   (std::isnan(s.fusion_mean_square_nm2) ? 0 : learned_part::kTorque));
+}
+
+void clear_learned_parts(est::PipelineLearnedState& s, std::uint8_t mask) {
+  if (mask & learned_part::kTouchpoint) {
+    s.touchpoint = {};
+    s.backstepping = {};
+    s.has_backstepping = false;
+    s.has_touchpoint = false;
+  }
+  if (mask & learned_part::kTable) {
+    est::AdaptiveTableState t;  // the axis stays: it is the file's identity
+    t.node_count = s.table.node_count;
+    t.nodes_rpm = s.table.nodes_rpm;
+    s.table = t;
+    s.engagements = 0;
+    s.has_table = false;
+  }
+  if (mask & learned_part::kTorque) s.fusion_mean_square_nm2 = std::numeric_limits<double>::quiet_NaN();
+}
+
+const char* state_writer_name(StateWriter w) {
+  switch (w) {
+    case StateWriter::kRun:
+      return "run";
+    case StateWriter::kReplay:
+      return "replay";
+    case StateWriter::kReset:
+      return "reset";
+    case StateWriter::kUnknown:
+      break;
+  }
+  return "unknown";
+}
+
+void set_provenance_version(LearnedStateProvenance& p, const char* version) {
+  p.tcestd_version.fill('\0');
+  for (std::size_t k = 0; k + 1 < p.tcestd_version.size() && version[k] != '\0'; ++k)
+    p.tcestd_version[k] = version[k];
+}
+
+std::size_t encode_learned_state_file(const LearnedStateFile& f, std::uint8_t* out,
+                                      std::size_t capacity) {
   if (capacity < kLearnedStateHeaderSize) return 0;
+  if (f.version < kLearnedStateOldestVersion || f.version > kLearnedStateVersion) return 0;
+  const std::uint8_t parts = learned_parts(f.state);
+  // Before schema 5 a file holds every part but m (NaN in schema 1, which has no m).
+  if (f.version < 5 && (parts | learned_part::kTorque) != learned_part::kAll) return 0;
+  // An absent part is written in its cleared form, so that a file is one byte string per
+  // state and `state export` / `import` give the same bytes back.
+  est::PipelineLearnedState s = f.state;
+  clear_learned_parts(s, static_cast<std::uint8_t>(learned_part::kAll & ~parts));
+  Writer w(out, capacity, kLearnedStateHeaderSize);
   // Touchpoint (Ch. 2) adaptation state.
   w.f64(s.touchpoint.theta_nm);
   w.f64(s.touchpoint.resid_var);
@@ -294,46 +348,75 @@ std::size_t encode_learned_state(const est::PipelineLearnedState& s,
   w.f64(t.residual_var);
   w.u64(t.updates);
   w.u64(s.engagements);
-  w.f64(s.fusion_mean_square_nm2);  // schema 2
-  // Schema 3: the backstepping scheme's estimate, covariance and health sums.
-  const est::DeadbeatBackstepping::LearnedState& b = s.backstepping;
-  w.u8(s.has_backstepping ? 1 : 0);
-  w.f64(b.theta_nm);
-  w.f64(b.p_cov);
-  w.f64(b.prior_gain);
-  w.f64(b.last_a);
-  for (double v : b.coef_sum) w.f64(v);
-  for (double v : b.resid_cov) w.f64(v);
-  w.u32(b.samples);
-  w.u8(b.valid ? 1 : 0);
+  if (f.version >= 2) w.f64(s.fusion_mean_square_nm2);
+  if (f.version >= 3) {
+    // Schema 3: the backstepping scheme's estimate, covariance and health sums.
+    const est::DeadbeatBackstepping::LearnedState& b = s.backstepping;
+    w.u8(s.has_backstepping ? 1 : 0);
+    w.f64(b.theta_nm);
+    w.f64(b.p_cov);
+    w.f64(b.prior_gain);
+    w.f64(b.last_a);
+    for (double v : b.coef_sum) w.f64(v);
+    for (double v : b.resid_cov) w.f64(v);
+    w.u32(b.samples);
+    w.u8(b.valid ? 1 : 0);
+  }
+  if (f.version >= 5) {
+    // Schema 5: the parts and the provenance.
+    const LearnedStateProvenance& p = f.provenance;
+    w.u8(parts);
+    w.u8(static_cast<std::uint8_t>(p.writer));
+    w.u64(static_cast<std::uint64_t>(p.learned_until_unix_ns));
+    for (std::uint8_t b : p.config_sha256) w.u8(b);
+    for (char ch : p.tcestd_version) w.u8(static_cast<std::uint8_t>(ch));
+  }
   if (!w.ok()) return 0;
   const std::size_t size = w.size();
   // Header.
   const std::size_t payload = size - kLearnedStateHeaderSize;
   Writer hw(out, kLearnedStateHeaderSize);
   for (char ch : kMagic) hw.u8(static_cast<std::uint8_t>(ch));
-  hw.u32(kLearnedStateVersion);
+  hw.u32(f.version);
   hw.u32(static_cast<std::uint32_t>(payload));
-  hw.u64(sequence);
-  hw.u64(id.vehicle);
-  hw.u64(id.axis);
+  hw.u64(f.sequence);
+  hw.u64(f.id.vehicle);
+  hw.u64(f.id.axis);
   hw.u32(0);  // the CRC's place, zero while it is computed
   hw.u32(0);  // reserved
-  const std::uint32_t crc = learned_state_crc(out, size, kLearnedStateVersion);
+  const std::uint32_t crc = learned_state_crc(out, size, f.version);
   for (int k = 0; k < 4; ++k) out[40 + k] = static_cast<std::uint8_t>(crc >> (8 * k));
   return size;
 }
 
-std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
-                                               const LearnedStateIdentity& id,
-                                               std::uint64_t sequence) {
+std::vector<std::uint8_t> encode_learned_state_file(const LearnedStateFile& f) {
   std::vector<std::uint8_t> b(kLearnedStateMaxSize);
-  b.resize(encode_learned_state(s, id, sequence, b.data(), b.size()));
+  b.resize(encode_learned_state_file(f, b.data(), b.size()));
   return b;
 }
 
-DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n,
-                                         const LearnedStateIdentity& id) {
+std::size_t encode_learned_state(const est::PipelineLearnedState& s,
+                                 const LearnedStateIdentity& id, std::uint64_t sequence,
+                                 std::uint8_t* out, std::size_t capacity,
+                                 const LearnedStateProvenance& prov) {
+  LearnedStateFile f;
+  f.sequence = sequence;
+  f.id = id;
+  f.provenance = prov;
+  f.state = s;
+  return encode_learned_state_file(f, out, capacity);
+}
+
+std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
+                                               const LearnedStateIdentity& id,
+                                               std::uint64_t sequence,
+                                               const LearnedStateProvenance& prov) {
+  std::vector<std::uint8_t> b(kLearnedStateMaxSize);
+  b.resize(encode_learned_state(s, id, sequence, b.data(), b.size(), prov));
+  return b;
+}
+
+DecodedLearnedState decode_learned_state_file(const std::uint8_t* data, std::size_t n) {
   DecodedLearnedState d;
   if (n < kLearnedStateHeaderSize) {
     d.why = "truncated (" + std::to_string(n) + " bytes, header is 48)";
@@ -371,14 +454,9 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
     d.why = "CRC-32 mismatch";
     return d;
   }
-  if (vehicle != id.vehicle) {
-    d.why = "written for another vehicle";
-    return d;
-  }
-  if (axis != id.axis) {
-    d.why = "written for another node axis of the friction table";
-    return d;
-  }
+  d.file.version = version;
+  d.file.sequence = d.sequence;
+  d.file.id = LearnedStateIdentity{vehicle, axis};
   Reader r(data + kLearnedStateHeaderSize, payload);
   est::PipelineLearnedState& s = d.state;
   s.touchpoint.theta_nm = r.f64();
@@ -415,19 +493,74 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
     b.samples = r.u32();
     b.valid = r.u8() != 0;
   }
+  if (version >= 5) {
+    const std::uint8_t parts = r.u8();
+    LearnedStateProvenance& p = d.file.provenance;
+    p.writer = static_cast<StateWriter>(r.u8());
+    p.learned_until_unix_ns = static_cast<std::int64_t>(r.u64());
+    for (std::uint8_t& b : p.config_sha256) b = r.u8();
+    for (char& ch : p.tcestd_version) ch = static_cast<char>(r.u8());
+    if (r.ok() && (parts & ~learned_part::kAll) != 0) {
+      d.why = "unknown bits in the parts byte";
+      return d;
+    }
+    if (r.ok() && static_cast<std::uint8_t>(p.writer) > static_cast<std::uint8_t>(StateWriter::kReset)) {
+      d.why = "unknown writer " + std::to_string(static_cast<unsigned>(p.writer));
+      return d;
+    }
+    s.has_touchpoint = (parts & learned_part::kTouchpoint) != 0;
+    s.has_table = (parts & learned_part::kTable) != 0;
+    // A file without m says so in its parts byte; one with m must hold a number there.
+    if (r.ok() && ((parts & learned_part::kTorque) != 0) == std::isnan(s.fusion_mean_square_nm2)) {
+      d.why = "the parts byte and the fused torque's m disagree";
+      return d;
+    }
+  }
   if (!r.ok() || r.left() != 0) {
     d.why = "payload does not match its layout";
     return d;
+  }
+  d.file.state = s;
+  if (version >= 5) {
+    // One byte string per state: flags 0 or 1, absent parts in their cleared form.
+    std::array<std::uint8_t, kLearnedStateMaxSize> again{};
+    const std::size_t m = encode_learned_state_file(d.file, again.data(), again.size());
+    if (m != n || std::memcmp(again.data(), data, n) != 0) {
+      d.why = "not in its one encoding (a flag byte other than 0 or 1, or values in a part the "
+              "parts byte says is absent)";
+      return d;
+    }
   }
   d.ok = true;
   return d;
 }
 
+DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n,
+                                         const LearnedStateIdentity& id) {
+  DecodedLearnedState d = decode_learned_state_file(data, n);
+  if (!d.ok) return d;
+  if (d.file.id.vehicle != id.vehicle) {
+    d.ok = false;
+    d.why = "written for another vehicle";
+  } else if (d.file.id.axis != id.axis) {
+    d.ok = false;
+    d.why = "written for another node axis of the friction table";
+  }
+  return d;
+}
+
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
-                              const std::uint8_t* bytes, std::size_t n, SaveError& e) {
+                              const std::uint8_t* bytes, std::size_t n, SaveError& e,
+                              const FileOwner* owner) {
   e = SaveError{};
   const int fd = open_temporary(tmp, e);
   if (fd < 0) return false;
+  if (owner && ::fchown(fd, owner->uid, owner->gid) != 0) {
+    e = SaveError{"fchown", errno};
+    ::close(fd);
+    ::unlink(tmp);
+    return false;
+  }
   // Without the fsync before the rename, ext4 may commit the rename before the data and a
   // crash leaves a zero-length file (daemon-notes, "Learned state").
   if (!write_all(fd, bytes, n)) {
@@ -458,8 +591,13 @@ bool write_learned_state_file(const char* path, const char* tmp, const char* dir
 
 bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
                         const LearnedStateIdentity& id, std::uint64_t sequence,
-                        std::string& error) {
-  const std::vector<std::uint8_t> bytes = encode_learned_state(s, id, sequence);
+                        std::string& error, const LearnedStateProvenance& prov) {
+  const std::vector<std::uint8_t> bytes = encode_learned_state(s, id, sequence, prov);
+  return save_learned_state_bytes(path, bytes, error);
+}
+
+bool save_learned_state_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
+                              std::string& error) {
   if (bytes.empty()) {
     error = path + ": state does not fit its layout";
     return false;
@@ -484,6 +622,23 @@ std::string save_error_message(const SaveError& e, const std::string& path,
                             : std::strcmp(step, "fsync(directory)") == 0 ? dir
                                                                          : tmp;
   return what + ": " + step + ": " + std::strerror(e.err);
+}
+
+StateDirLock::~StateDirLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string StateDirLock::acquire(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return dir + ": " + std::strerror(errno);
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return err == EWOULDBLOCK ? kStateDirLockHeld : dir + ": flock: " + std::strerror(err);
+  }
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = fd;
+  return {};
 }
 
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,

@@ -871,8 +871,15 @@ void Live::summary() const {
 int run_live(config::Config c, const LiveOptions& opt) {
   // Refused before anything opens, with the usage errors' exit code 2: a folder others may
   // write lets them plant links at the learned state's names (check_state_dir()).
+  // The folder's lock, held until the daemon exits: one writer of the file at a time, and
+  // `tcestd state reset` refuses while it is held.
+  StateDirLock state_lock;
   if (!opt.state_dir.empty()) {
-    const std::string bad = check_state_dir(opt.state_dir);
+    std::string bad = check_state_dir(opt.state_dir);
+    if (bad.empty()) bad = state_lock.acquire(opt.state_dir);
+    if (bad == kStateDirLockHeld)
+      bad = opt.state_dir + ": locked by another process (a tcestd run on the same folder, or "
+                            "a tcestd state reset or import writing it)";
     if (!bad.empty()) {
       log_line(kErr, "state directory %s", bad.c_str());
       return 2;

@@ -5,6 +5,7 @@
 //   check-config FILE
 //   dbc [-c CONFIG]
 //   dbc-dump FILE [--json]
+//   state show|reset|export|import ...
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,6 +34,7 @@
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/provenance.hpp"
 #include "tcestd/daemon/replay.hpp"
+#include "tcestd/daemon/state_command.hpp"
 
 namespace {
 
@@ -78,6 +80,18 @@ constexpr const char* kUsage =
     "        the actuator's spring K (2.16) and ball-ramp friction levels (2.32)-(2.33),\n"
     "        fitted apart from the engaging and back-driven samples of a bench drive;\n"
     "        --no-friction: K from the back-driven samples alone (docs/touchpoint.md)\n"
+    "  state show FILE|--instance NAME [--state-root DIR] [--json] [-c CONFIG]\n"
+    "        every learned value with its sigma, the file's age and what wrote it;\n"
+    "        -c CONFIG adds x_ct in mm (its actuator model); --instance NAME is\n"
+    "        DIR/NAME/learned.state, DIR /var/lib/tcestd (the unit's StateDirectory=)\n"
+    "  state reset FILE|--instance NAME [--part touchpoint|table|torque]\n"
+    "        after a clutch pack or sensor replacement: the old file is kept as\n"
+    "        FILE.reset-<UTC time>; a whole reset removes FILE, --part rewrites it with that\n"
+    "        part cleared. Refused while a tcestd run holds the folder (docs/files.md)\n"
+    "  state export FILE|--instance NAME [-o OUT.json]\n"
+    "  state import IN.json FILE|--instance NAME\n"
+    "        the file as versioned JSON and back (the same bytes); import checks every key,\n"
+    "        type and range (file:line:col) and keeps an old FILE as FILE.import-<UTC time>\n"
     "  version\n"
     "\n"
     "LOG may be '-' (standard input); --out, --csv and -o may be '-' (standard output).\n"
@@ -525,8 +539,9 @@ int dispatch(int argc, char** argv) {
   if (cmd == "dbc-dump") return cmd_dbc_dump(args);
   if (cmd == "run") return cmd_run(args);
   // The commands that write files remove their temporaries when interrupted.
-  if (cmd == "replay" || cmd == "calibrate" || cmd == "calibrate-actuator")
+  if (cmd == "replay" || cmd == "calibrate" || cmd == "calibrate-actuator" || cmd == "state")
     tcestd::daemon::remove_outputs_on_interrupt();
+  if (cmd == "state") return tcestd::daemon::run_state_command(args, kUsage);
   if (cmd == "replay") return cmd_replay(args);
   if (cmd == "check-config") return cmd_check_config(args);
   if (cmd == "dbc") return cmd_dbc(args);

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 namespace tcestd::daemon {
 namespace {
@@ -111,6 +113,34 @@ std::string calibration_header(const CalibrationOrigin& o) {
          ", sha256: " + yaml_quoted(file_sha256(l)) + "}\n";
   }
   return h;
+}
+
+std::array<std::uint8_t, 32> config_sha256(const config::Config& c) {
+  std::vector<std::string> files{c.path};
+  for (std::size_t i = 1; i < c.layers.size(); ++i) files.push_back(c.layers[i].path);
+  files.insert(files.end(), c.dbc_paths.begin(), c.dbc_paths.end());
+  sha256_ctx ctx;
+  sha256_init(&ctx);
+  std::array<std::uint8_t, 32> digest{};
+  for (const std::string& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in && !in.eof()) return digest;  // unreadable: unknown (zero)
+    std::uint8_t len[8];
+    for (int k = 0; k < 8; ++k) len[k] = static_cast<std::uint8_t>(std::uint64_t(bytes.size()) >> (8 * k));
+    sha256_update(&ctx, sizeof len, len);
+    sha256_update(&ctx, bytes.size(), reinterpret_cast<const std::uint8_t*>(bytes.data()));
+  }
+  sha256_digest(&ctx, digest.size(), digest.data());
+  return digest;
+}
+
+LearnedStateProvenance learned_state_provenance(StateWriter writer, const config::Config& c) {
+  LearnedStateProvenance p;
+  p.writer = writer;
+  p.config_sha256 = config_sha256(c);
+  set_provenance_version(p, TCESTD_VERSION);
+  return p;
 }
 
 }  // namespace tcestd::daemon

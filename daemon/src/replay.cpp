@@ -12,6 +12,7 @@
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/daemon/csv_writer.hpp"
 #include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/provenance.hpp"
 #include "tcestd/daemon/log_reader.hpp"
 #include "tcestd/daemon/output_file.hpp"
 
@@ -172,10 +173,15 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
     may_save = loaded.status != LearnedStateStatus::kUnreadable;
   }
   std::string save_error;
+  // The state has learned up to the log's time of the last frame read.
+  LearnedStateProvenance prov;
+  if (may_save) prov = learned_state_provenance(StateWriter::kReplay, c);
+  std::int64_t last_frame_ns = 0;
   auto save = [&]() {
     if (!may_save) return;
+    prov.learned_until_unix_ns = last_frame_ns;
     if (save_learned_state(opt.state_path, engine.pipeline().learned_state(), id, ++sequence,
-                           save_error)) {
+                           save_error, prov)) {
       ++r.state_saves;
       r.state_sequence = sequence;
     }
@@ -184,6 +190,7 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
   const LogReadOptions read_opt{opt.log_path, c.interfaces, opt.skip_bad_lines, opt.progress};
   int rc = read_log(read_opt, r.log, r.error, [&](const can::Frame& f, std::int64_t t) {
     engine.on_frame(f, t);
+    last_frame_ns = t;
     if (may_save && engine.pipeline().engagements() != engagements) {
       engagements = engine.pipeline().engagements();
       save();  // after each completed engagement

@@ -1,6 +1,20 @@
 #include "tcestd/daemon/state_store.hpp"
 
+#include <ctime>
+
+#include "tcestd/daemon/provenance.hpp"
+
 namespace tcestd::daemon {
+namespace {
+
+// The wall clock, the time the state has learned up to (a vDSO call: no allocation).
+std::int64_t realtime_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+}  // namespace
 
 std::string live_state_dir(const std::string& option, const char* env) {
   if (!option.empty()) return option;
@@ -13,6 +27,7 @@ LearnedStateStore::LearnedStateStore(const std::string& dir, const config::Confi
     : enabled_(!dir.empty()),
       id_(learned_state_identity(c.vehicle_name, c.pipeline.friction.table)) {
   if (!enabled_) return;
+  prov_ = learned_state_provenance(StateWriter::kRun, c);
   path_ = dir + "/" + kLearnedStateFileName;
   tmp_ = path_ + ".tmp";
   dir_ = dir;
@@ -62,8 +77,9 @@ bool LearnedStateStore::request(const est::Pipeline& p) {
   if (!enabled_ || busy_.load(std::memory_order_acquire)) return false;
   // The slot is ours until busy_ is set: encode in place (a PipelineLearnedState on the
   // stack, the bytes into the slot), then hand it over.
-  const std::size_t n =
-      encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(), slot_.size());
+  prov_.learned_until_unix_ns = realtime_ns();
+  const std::size_t n = encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(),
+                                             slot_.size(), prov_);
   if (n == 0) return false;
   ++sequence_;
   slot_n_ = n;
@@ -129,8 +145,9 @@ bool LearnedStateStore::save_now(const est::Pipeline& p, std::string& message) {
     cv_.notify_one();
     writer_.join();
   }
-  const std::size_t n =
-      encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(), slot_.size());
+  prov_.learned_until_unix_ns = realtime_ns();
+  const std::size_t n = encode_learned_state(p.learned_state(), id_, sequence_ + 1, slot_.data(),
+                                             slot_.size(), prov_);
   if (n == 0) {
     message = path_ + ": state does not fit its layout";
     return false;

@@ -54,25 +54,30 @@ PipelineLearnedState Pipeline::learned_state() const {
 bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
   // Check everything before changing anything: never a partial restore.
   AdaptiveTable probe(p_.friction.table);
-  if (!probe.set_state(s.table)) return false;
+  if (s.has_table && !probe.set_state(s.table)) return false;
   const bool fusion_saved = !std::isnan(s.fusion_mean_square_nm2);  // NaN: a schema-1 file
   TorqueFusion fusion_probe(fusion_.params());
   if (fusion_saved && !fusion_probe.set_mean_square_disagreement(s.fusion_mean_square_nm2))
     return false;
-  if (p_.touchpoint.scheme == TouchpointScheme::kAdaptive && !touchpoint_.set_learned_state(s.touchpoint))
+  const bool backstepping_saved = s.has_touchpoint && s.has_backstepping;
+  if (p_.touchpoint.scheme == TouchpointScheme::kAdaptive && s.has_touchpoint &&
+      !touchpoint_.set_learned_state(s.touchpoint))
     return false;
-  if (p_.touchpoint.scheme == TouchpointScheme::kBackstepping && s.has_backstepping) {
+  if (p_.touchpoint.scheme == TouchpointScheme::kBackstepping && backstepping_saved) {
     DeadbeatBackstepping probe_bs(TouchpointStage::backstepping_params(p_.touchpoint));
     if (!probe_bs.set_learned_state(s.backstepping)) return false;
   }
-  table_.set_state(s.table);
-  if (p_.touchpoint.scheme == TouchpointScheme::kBackstepping && s.has_backstepping)
+  if (s.has_table)
+    table_.set_state(s.table);
+  else
+    table_.reset();  // the configured prior
+  if (p_.touchpoint.scheme == TouchpointScheme::kBackstepping && backstepping_saved)
     touchpoint_.set_backstepping_learned_state(s.backstepping);
   if (fusion_saved)
     fusion_.set_mean_square_disagreement(s.fusion_mean_square_nm2);
   else
     fusion_.reset();  // the fusion's configured prior
-  engagements_ = s.engagements;
+  engagements_ = s.has_table ? s.engagements : 0;
   return true;
 }
 

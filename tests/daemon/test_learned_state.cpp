@@ -134,9 +134,10 @@ TEST_CASE("a saved state loads back exactly", "[state]") {
 }
 
 namespace {
-// An older schema rebuilt from a current encoding: schema 3 is schema 4's payload under a CRC
-// over bytes 0..39 and the payload, schema 2 is schema 3 without the backstepping block,
-// schema 1 is schema 2 without the fusion's m (the last f64).
+// An older schema rebuilt from a current encoding: schema 4 is schema 5 without its
+// provenance block, schema 3 is schema 4's payload under a CRC over bytes 0..39 and the
+// payload, schema 2 is schema 3 without the backstepping block, schema 1 is schema 2 without
+// the fusion's m (the last f64).
 std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t version,
                                     std::size_t drop) {
   REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + drop);
@@ -152,11 +153,11 @@ std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t v
 }
 }  // namespace
 
-TEST_CASE("every single flipped bit of a file fails to load, in schema 4 and schema 3",
+TEST_CASE("every single flipped bit of a file fails to load, in schema 5 and schema 3",
           "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
-  const std::vector<std::uint8_t> schema3 = as_schema(now, 3, 0);
+  const std::vector<std::uint8_t> schema3 = as_schema(now, 3, daemon::kProvenanceBlockSize);
   for (const auto* file : {&now, &schema3}) {
     const std::uint32_t version = (*file)[8];
     INFO("schema " << version);
@@ -178,7 +179,8 @@ TEST_CASE("every single flipped bit of a file fails to load, in schema 4 and sch
 
 TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
-  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3, 0);
+  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3,
+                           daemon::kProvenanceBlockSize);
   const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
   INFO(d.why);
   REQUIRE(d.ok);
@@ -194,7 +196,7 @@ TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", 
 TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
-  const std::size_t block = daemon::kBacksteppingBlockSize;
+  const std::size_t block = daemon::kBacksteppingBlockSize + daemon::kProvenanceBlockSize;
   // Schema 2: everything but the backstepping's state, which then starts from its prior.
   {
     const auto b = as_schema(now, 2, block);
@@ -219,6 +221,87 @@ TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
                                            now.size() - block, id).ok);
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 4, block).data(),
                                            now.size() - block, id).ok);
+  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 5, daemon::kProvenanceBlockSize).data(),
+                                           now.size() - daemon::kProvenanceBlockSize, id).ok);
+}
+
+TEST_CASE("the encoder writes each older schema as the files of that schema are", "[state]") {
+  // `tcestd state import` rewrites a file in the schema it was exported from.
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::size_t bs = daemon::kBacksteppingBlockSize, pv = daemon::kProvenanceBlockSize;
+  const std::pair<std::uint32_t, std::size_t> schemas[] = {{1, bs + pv + 8}, {2, bs + pv}, {3, pv}, {4, pv}};
+  for (const auto& [version, drop] : schemas) {
+    INFO("schema " << version);
+    const auto old = as_schema(now, version, drop);
+    const daemon::DecodedLearnedState d = daemon::decode_learned_state_file(old.data(), old.size());
+    REQUIRE(d.ok);
+    CHECK(daemon::encode_learned_state_file(d.file) == old);
+  }
+  // A part cleared by `state reset` exists only in schema 5.
+  daemon::LearnedStateFile f;
+  f.version = 4;
+  f.id = id;
+  f.state = state_for(5);
+  daemon::clear_learned_parts(f.state, daemon::learned_part::kTable);
+  CHECK(daemon::encode_learned_state_file(f).empty());
+}
+
+TEST_CASE("schema 5: parts cleared, provenance kept, one encoding per state", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  daemon::LearnedStateProvenance prov;
+  prov.writer = daemon::StateWriter::kReplay;
+  prov.learned_until_unix_ns = 1700000000123456789;
+  prov.config_sha256[0] = 0xAB;
+  prov.config_sha256[31] = 0xCD;
+  daemon::set_provenance_version(prov, "0.1.0-this-is-cut-here");
+  for (std::uint8_t mask = 0; mask <= daemon::learned_part::kAll; ++mask) {
+    INFO("cleared parts " << int(mask));
+    est::PipelineLearnedState s = state_for(7);
+    daemon::clear_learned_parts(s, mask);
+    const auto b = daemon::encode_learned_state(s, id, 7, prov);
+    const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+    INFO(d.why);
+    REQUIRE(d.ok);
+    CHECK(daemon::learned_parts(d.state) == (daemon::learned_part::kAll & ~mask));
+    CHECK(d.state.has_touchpoint == !(mask & daemon::learned_part::kTouchpoint));
+    CHECK(d.state.has_table == !(mask & daemon::learned_part::kTable));
+    CHECK(d.state.table.nodes_rpm == state_for(7).table.nodes_rpm);  // the axis stays
+    if (!(mask & daemon::learned_part::kTable)) CHECK(d.state.table.theta == state_for(7).table.theta);
+    CHECK(d.file.provenance.writer == daemon::StateWriter::kReplay);
+    CHECK(d.file.provenance.learned_until_unix_ns == prov.learned_until_unix_ns);
+    CHECK(d.file.provenance.config_sha256 == prov.config_sha256);
+    CHECK(std::string(d.file.provenance.tcestd_version.data()) == "0.1.0-this-is-c");
+    CHECK(daemon::encode_learned_state_file(d.file) == b);
+  }
+  // Values left in a part the parts byte calls absent: refused (not its one encoding).
+  est::PipelineLearnedState s = state_for(7);
+  daemon::clear_learned_parts(s, daemon::learned_part::kTouchpoint);
+  auto b = daemon::encode_learned_state(s, id, 7, prov);
+  b[daemon::kLearnedStateHeaderSize] = 1;  // theta's lowest byte
+  auto put_crc = [&b] {
+    for (int i = 0; i < 4; ++i) b[40 + i] = 0;
+    const std::uint32_t crc = daemon::learned_state_crc(b.data(), b.size(), 5);
+    for (int i = 0; i < 4; ++i) b[40 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  };
+  put_crc();
+  auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+  CHECK_FALSE(d.ok);
+  CHECK(d.why.find("one encoding") != std::string::npos);
+  // An unknown part bit or writer: refused.
+  b = daemon::encode_learned_state(state_for(7), id, 7, prov);
+  const std::size_t parts_at = b.size() - daemon::kProvenanceBlockSize;
+  b[parts_at] |= 8;
+  put_crc();
+  d = daemon::decode_learned_state(b.data(), b.size(), id);
+  CHECK_FALSE(d.ok);
+  CHECK(d.why.find("parts byte") != std::string::npos);
+  b = daemon::encode_learned_state(state_for(7), id, 7, prov);
+  b[parts_at + 1] = 9;
+  put_crc();
+  d = daemon::decode_learned_state(b.data(), b.size(), id);
+  CHECK_FALSE(d.ok);
+  CHECK(d.why.find("writer") != std::string::npos);
 }
 
 TEST_CASE("the fuzz corpus holds a valid file of each schema, as this build writes them",
@@ -227,16 +310,27 @@ TEST_CASE("the fuzz corpus holds a valid file of each schema, as this build writ
   // TCESTD_WRITE_STATE_SEEDS=DIR set this test writes them into DIR; otherwise it checks the
   // committed ones byte for byte, so an encoding that changes shows here first.
   const auto id = daemon::learned_state_identity("car", axis4());
-  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
-  const std::size_t block = daemon::kBacksteppingBlockSize;
+  daemon::LearnedStateProvenance prov;
+  prov.writer = daemon::StateWriter::kRun;
+  prov.learned_until_unix_ns = 1700000000000000000;
+  prov.config_sha256.fill(0x5A);
+  daemon::set_provenance_version(prov, "0.1.0");
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5, prov);
+  const std::size_t pv = daemon::kProvenanceBlockSize;
+  const std::size_t block = daemon::kBacksteppingBlockSize + pv;
+  est::PipelineLearnedState cleared = state_for(5);
+  daemon::clear_learned_parts(cleared, daemon::learned_part::kTouchpoint);
   const std::pair<const char*, std::vector<std::uint8_t>> seeds[] = {
       {"schema-1", as_schema(now, 1, block + 8)},
       {"schema-2", as_schema(now, 2, block)},
-      {"schema-3", as_schema(now, 3, 0)},
-      {"schema-4", now},
+      {"schema-3", as_schema(now, 3, pv)},
+      {"schema-4", as_schema(now, 4, pv)},
       {"schema-4-64-nodes",
-       daemon::encode_learned_state(state_for(9, est::kMaxTableNodes),
-                                    daemon::learned_state_identity("van", {}), 9)},
+       as_schema(daemon::encode_learned_state(state_for(9, est::kMaxTableNodes),
+                                              daemon::learned_state_identity("van", {}), 9),
+                 4, pv)},
+      {"schema-5", now},
+      {"schema-5-touchpoint-cleared", daemon::encode_learned_state(cleared, id, 5, prov)},
   };
   const char* out = std::getenv("TCESTD_WRITE_STATE_SEEDS");
   const std::string dir = out ? out : TCESTD_SOURCE_DIR "/tests/fuzz/corpus/learned_state";

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,14 +28,60 @@ namespace tcestd::daemon {
 /// Schema 2 adds the fused torque's m of (F.2) after the engagement count; schema 1 files
 /// (without it) still load, the fusion starting from its prior. Schema 3 adds the
 /// backstepping block; schema 4 has schema 3's payload under a CRC over the whole file.
-inline constexpr std::uint32_t kLearnedStateVersion = 4;
+/// Schema 5 is schema 4 with the provenance block at the end of the payload: which parts the
+/// file holds (a part cleared by `tcestd state reset` starts from the configuration) and
+/// what wrote it.
+inline constexpr std::uint32_t kLearnedStateVersion = 5;
 inline constexpr std::uint32_t kLearnedStateOldestVersion = 1;
 inline constexpr std::size_t kLearnedStateHeaderSize = 48;
 /// Schema 3's backstepping block: u8 present, 14 f64, u32 samples, u8 valid.
 inline constexpr std::size_t kBacksteppingBlockSize = 1 + 14 * 8 + 4 + 1;
+/// Schema 5's provenance block: u8 parts, u8 writer, i64 learned-until time, the
+/// configuration's SHA-256 (32 bytes), the tcestd version (16 bytes, NUL-padded ASCII).
+inline constexpr std::size_t kProvenanceBlockSize = 1 + 1 + 8 + 32 + 16;
 /// The largest file: 64 nodes. The live daemon's buffer has this size.
-inline constexpr std::size_t kLearnedStateMaxSize =
-    kLearnedStateHeaderSize + 37 + 4 + est::kMaxTableNodes * 36 + 32 + kBacksteppingBlockSize;
+inline constexpr std::size_t kLearnedStateMaxSize = kLearnedStateHeaderSize + 37 + 4 +
+                                                    est::kMaxTableNodes * 36 + 32 +
+                                                    kBacksteppingBlockSize + kProvenanceBlockSize;
+
+/// The parts of a learned state, as `tcestd state reset --part` names them (schema 5's parts
+/// byte): the touchpoint (the adaptive scheme's and the backstepping scheme's state, Ch. 2-3),
+/// the friction table with its engagement count (Ch. 6), the fused torque's m of (F.2).
+namespace learned_part {
+inline constexpr std::uint8_t kTouchpoint = 1;
+inline constexpr std::uint8_t kTable = 2;
+inline constexpr std::uint8_t kTorque = 4;
+inline constexpr std::uint8_t kAll = kTouchpoint | kTable | kTorque;
+}  // namespace learned_part
+/// The parts `s` holds: the touchpoint and table flags, the torque when m is not NaN.
+std::uint8_t learned_parts(const est::PipelineLearnedState& s);
+/// Clears the parts in `mask` to the form a file holds for an absent part (the structs'
+/// defaults, the table's node axis kept, m NaN); the estimators start them from the
+/// configuration.
+void clear_learned_parts(est::PipelineLearnedState& s, std::uint8_t mask);
+
+/// Which command wrote a file (schema 5).
+enum class StateWriter : std::uint8_t {
+  kUnknown = 0,  ///< schemas 1-4 do not say
+  kRun = 1,      ///< `tcestd run`
+  kReplay = 2,   ///< `tcestd replay --state`
+  kReset = 3,    ///< `tcestd state reset --part`
+};
+const char* state_writer_name(StateWriter w);
+
+/// What wrote a file (schema 5; all zero in older files).
+struct LearnedStateProvenance {
+  StateWriter writer = StateWriter::kUnknown;
+  /// (ns since 1970, UTC) the time of the newest data the state learned from: the wall clock
+  /// at the save for `run`, the log's time of the last frame for `replay`, kept by `reset`.
+  std::int64_t learned_until_unix_ns = 0;
+  /// SHA-256 of the configuration's files (config_sha256(), provenance.hpp); zero: unknown.
+  std::array<std::uint8_t, 32> config_sha256{};
+  /// The writing tcestd's version, NUL-padded.
+  std::array<char, 16> tcestd_version{};
+};
+/// `version` copied into a provenance's field (cut at 15 characters).
+void set_provenance_version(LearnedStateProvenance& p, const char* version);
 
 /// What the start-up load found (also published as TcLearnedState).
 enum class LearnedStateStatus : std::uint8_t {
@@ -59,13 +106,31 @@ std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
 /// the payload.
 std::uint32_t learned_state_crc(const std::uint8_t* file, std::size_t n, std::uint32_t version);
 
+/// Everything a file holds, header and payload.
+struct LearnedStateFile {
+  std::uint32_t version = kLearnedStateVersion;
+  std::uint64_t sequence = 0;
+  LearnedStateIdentity id;
+  LearnedStateProvenance provenance;  ///< schema 5
+  est::PipelineLearnedState state;
+};
+/// Encodes `f` in its schema `f.version` (1..5) into `out` (allocates nothing); returns the
+/// size, 0 when it does not fit or when a schema before 5 is asked to carry an absent part.
+/// An absent part is written in its cleared form (clear_learned_parts), NaN as the quiet NaN.
+std::size_t encode_learned_state_file(const LearnedStateFile& f, std::uint8_t* out,
+                                      std::size_t capacity);
+std::vector<std::uint8_t> encode_learned_state_file(const LearnedStateFile& f);
+
+/// The current schema with the provenance `prov`.
 std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& s,
                                                const LearnedStateIdentity& id,
-                                               std::uint64_t sequence);
+                                               std::uint64_t sequence,
+                                               const LearnedStateProvenance& prov = {});
 /// The same into `out` (allocates nothing); returns the size, 0 when it does not fit.
 std::size_t encode_learned_state(const est::PipelineLearnedState& s,
                                  const LearnedStateIdentity& id, std::uint64_t sequence,
-                                 std::uint8_t* out, std::size_t capacity);
+                                 std::uint8_t* out, std::size_t capacity,
+                                 const LearnedStateProvenance& prov = {});
 
 /// Where a save failed: the system call and its errno, or one of the two refusals below.
 struct SaveError {
@@ -84,8 +149,14 @@ inline constexpr char kSaveStepTmpNotFile[] =
 /// regular file fails the save with kSaveStepTmpLink or kSaveStepTmpNotFile. Allocates
 /// nothing (the live daemon's writer thread runs it). On failure the old file at `path` is
 /// unchanged and a `tmp` this call created removed.
+/// `owner`, when given, is who the new file belongs to (fchown before the rename): `tcestd
+/// state` run by root keeps a file the daemon's user can read.
+struct FileOwner {
+  unsigned uid = 0, gid = 0;
+};
 bool write_learned_state_file(const char* path, const char* tmp, const char* dir,
-                              const std::uint8_t* bytes, std::size_t n, SaveError& e);
+                              const std::uint8_t* bytes, std::size_t n, SaveError& e,
+                              const FileOwner* owner = nullptr);
 /// One line for the log: the file concerned (`tmp`, `path` or `dir`), the step, the error.
 std::string save_error_message(const SaveError& e, const std::string& path,
                                const std::string& tmp, const std::string& dir);
@@ -95,14 +166,23 @@ struct DecodedLearnedState {
   std::string why;  ///< the first failed check
   est::PipelineLearnedState state;
   std::uint64_t sequence = 0;
+  LearnedStateFile file;  ///< the whole file (its state and sequence as above)
 };
+/// A file checked against its own header (magic, schema, length, CRC, layout; in schema 5
+/// also that the parts byte names known parts, an absent part is in its cleared form and a
+/// flag byte is 0 or 1), whoever's vehicle and axis it is.
+DecodedLearnedState decode_learned_state_file(const std::uint8_t* data, std::size_t n);
+/// The same, and written for the vehicle and node axis `id`.
 DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n,
                                          const LearnedStateIdentity& id);
 
 /// Atomic save: `path`.tmp, write, fsync, rename over `path`, fsync the directory.
 bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
                         const LearnedStateIdentity& id, std::uint64_t sequence,
-                        std::string& error);
+                        std::string& error, const LearnedStateProvenance& prov = {});
+/// Atomic save of encoded bytes (as above).
+bool save_learned_state_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
+                              std::string& error);
 
 /// Whether `dir` may hold learned state: "" when it may, else one line naming it and what is
 /// expected. It must be a folder (a symbolic link to one is followed: systemd's
@@ -120,6 +200,25 @@ std::string check_state_dir(const std::string& dir);
 /// device, a fifo or a socket; and its folder must pass check_state_dir(), so that a save
 /// at the end of a replay cannot fail for want of a folder.
 std::string check_state_path(const std::string& path);
+
+/// An exclusive flock(2) on a state folder, held by `tcestd run` for as long as it runs and
+/// by `tcestd state reset` / `import` while they write: a file is changed by one of them at
+/// a time, and a reset refuses while the daemon runs (docs/files.md, "Learned state
+/// commands"). The kernel drops the lock when its holder exits, SIGKILL included.
+class StateDirLock {
+ public:
+  StateDirLock() = default;
+  ~StateDirLock();
+  StateDirLock(const StateDirLock&) = delete;
+  StateDirLock& operator=(const StateDirLock&) = delete;
+  /// Takes the lock without waiting: "" on success; "held" when another process holds it;
+  /// else the folder and the error.
+  std::string acquire(const std::string& dir);
+
+ private:
+  int fd_ = -1;
+};
+inline constexpr char kStateDirLockHeld[] = "held";
 
 struct LoadedLearnedState {
   LearnedStateStatus status = LearnedStateStatus::kNone;

@@ -69,6 +69,7 @@ class LearnedStateStore {
   bool enabled_ = false;
   std::string path_, tmp_, dir_;
   LearnedStateIdentity id_;
+  LearnedStateProvenance prov_;  ///< writer `run`, the configuration's hash, this version
   std::uint64_t sequence_ = 0;
 
   std::array<std::uint8_t, kLearnedStateMaxSize> slot_{};

@@ -83,6 +83,12 @@ struct PipelineLearnedState {
   /// scheme. has_backstepping false: the file predates it, the scheme starts from its prior.
   DeadbeatBackstepping::LearnedState backstepping;
   bool has_backstepping = false;
+  /// false: the file holds no touchpoint (cleared by `tcestd state reset --part touchpoint`):
+  /// the adaptive and backstepping schemes start from their configured priors.
+  bool has_touchpoint = true;
+  /// false: the file holds no table (`--part table`): the table and the engagement count
+  /// start from the configuration.
+  bool has_table = true;
 };
 
 struct PipelineParams {
