@@ -77,16 +77,6 @@ std::string age(std::int64_t then_ns, std::int64_t now) {
   return b;
 }
 
-std::string hex(const std::uint8_t* b, std::size_t n) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (std::size_t k = 0; k < n; ++k) {
-    s += d[b[k] >> 4];
-    s += d[b[k] & 15];
-  }
-  return s;
-}
-
 std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6g", v);
@@ -115,6 +105,7 @@ struct ReadState {
   std::string why;
   std::vector<std::uint8_t> bytes;
   struct stat st {};
+  std::int64_t mtime_ns = 0;  ///< its modification time
   DecodedLearnedState d;
 };
 
@@ -126,6 +117,7 @@ ReadState read_state(const std::string& path) {
     return r;
   }
   ::stat(path.c_str(), &r.st);
+  r.mtime_ns = static_cast<std::int64_t>(r.st.st_mtim.tv_sec) * 1000000000 + r.st.st_mtim.tv_nsec;
   r.bytes.assign(f.text.begin(), f.text.end());
   r.d = decode_learned_state_file(r.bytes.data(), r.bytes.size());
   if (!r.d.ok) {
@@ -186,7 +178,7 @@ std::string provenance_line(const LearnedStateFile& f, std::int64_t now) {
   const std::string version(p.tcestd_version.data(), strnlen(p.tcestd_version.data(), 16));
   std::string s = std::string("tcestd ") + state_writer_name(p.writer) + ", version " +
                   (version.empty() ? "unknown" : version) + ", configuration sha256 " +
-                  hex(p.config_sha256.data(), 32);
+                  hex_string(p.config_sha256.data(), 32);
   s += "\n          learned up to " +
        (p.learned_until_unix_ns > 0 ? utc(p.learned_until_unix_ns) + " (" +
                                           age(p.learned_until_unix_ns, now) + ")"
@@ -198,8 +190,7 @@ void print_text(const std::string& path, const ReadState& r, const config::Confi
   const LearnedStateFile& f = r.d.file;
   const est::PipelineLearnedState& s = f.state;
   const std::int64_t now = now_ns();
-  const std::int64_t mtime =
-      static_cast<std::int64_t>(r.st.st_mtim.tv_sec) * 1000000000 + r.st.st_mtim.tv_nsec;
+  const std::int64_t mtime = r.mtime_ns;
   std::printf("file      %s\n", path.c_str());
   std::printf("          %zu bytes, written %s (%s)\n", r.bytes.size(), utc(mtime).c_str(),
               age(mtime, now).c_str());
@@ -273,31 +264,13 @@ std::string json_num(double v) {
   return b;
 }
 
-std::string json_quoted(const std::string& s) {
-  std::string o = "\"";
-  for (const unsigned char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      o += '\\';
-      o += static_cast<char>(ch);
-    } else if (ch < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", ch);
-      o += b;
-    } else {
-      o += static_cast<char>(ch);
-    }
-  }
-  return o + "\"";
-}
-
 void print_json(const std::string& path, const ReadState& r, const config::Config* c) {
   const LearnedStateFile& f = r.d.file;
   const est::PipelineLearnedState& s = f.state;
   const std::int64_t now = now_ns();
-  const std::int64_t mtime =
-      static_cast<std::int64_t>(r.st.st_mtim.tv_sec) * 1000000000 + r.st.st_mtim.tv_nsec;
+  const std::int64_t mtime = r.mtime_ns;
   std::string o = "{\n";
-  o += "  \"path\": " + json_quoted(path) + ",\n";
+  o += "  \"path\": " + json_string(path) + ",\n";
   o += "  \"bytes\": " + std::to_string(r.bytes.size()) + ",\n";
   o += "  \"written_utc\": \"" + utc(mtime) + "\",\n";
   o += "  \"written_age_s\": " + std::to_string((now - mtime) / 1000000000) + ",\n";
@@ -335,7 +308,7 @@ void print_json(const std::string& path, const ReadState& r, const config::Confi
     }
     o += "  \"state\": " + indented + "\n}\n";
   } else {
-    o += "  \"state\": null,\n  \"state_error\": " + json_quoted(why) + "\n}\n";
+    o += "  \"state\": null,\n  \"state_error\": " + json_string(why) + "\n}\n";
   }
   std::fputs(o.c_str(), stdout);
 }
@@ -367,9 +340,12 @@ int prepare_write(const Args& a, const std::string& path, StateDirLock& lock, bo
                   FileOwner& owner, bool& chown_needed) {
   const std::string dir = dir_of(path);
   struct stat st{};
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-    std::fprintf(stderr, "tcestd: %s: %s\n", dir.c_str(),
-                 errno ? std::strerror(errno) : "not a folder");
+  if (::stat(dir.c_str(), &st) != 0) {
+    std::fprintf(stderr, "tcestd: %s: %s\n", dir.c_str(), std::strerror(errno));
+    return kFailed;
+  }
+  if (!S_ISDIR(st.st_mode)) {
+    std::fprintf(stderr, "tcestd: %s: %s, not a folder\n", dir.c_str(), file_kind(st.st_mode));
     return kFailed;
   }
   if ((st.st_mode & 022) != 0) {

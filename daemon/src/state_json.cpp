@@ -8,6 +8,7 @@
 #include "tcestd/daemon/state_json.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -16,6 +17,34 @@
 #include "tcestd/estimators/friction/adaptive_table.hpp"
 
 namespace tcestd::daemon {
+
+std::string hex_string(const std::uint8_t* b, std::size_t n) {
+  static const char* digits = "0123456789abcdef";
+  std::string s;
+  for (std::size_t k = 0; k < n; ++k) {
+    s += digits[b[k] >> 4];
+    s += digits[b[k] & 15];
+  }
+  return s;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const unsigned char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += static_cast<char>(ch);
+    } else if (ch < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", ch);
+      out += b;
+    } else {
+      out += static_cast<char>(ch);
+    }
+  }
+  return out + "\"";
+}
+
 namespace {
 
 // ---------------------------------------------------------------------------------------
@@ -439,37 +468,10 @@ class Layout {
 // ---------------------------------------------------------------------------------------
 // Writing.
 
-std::string hex_of(const std::uint8_t* b, std::size_t n) {
-  static const char* digits = "0123456789abcdef";
-  std::string s;
-  for (std::size_t k = 0; k < n; ++k) {
-    s += digits[b[k] >> 4];
-    s += digits[b[k] & 15];
-  }
-  return s;
-}
-
 std::string hex64(std::uint64_t v) {
   std::uint8_t b[8];
   for (int k = 0; k < 8; ++k) b[k] = static_cast<std::uint8_t>(v >> (8 * (7 - k)));
-  return hex_of(b, 8);
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const unsigned char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += static_cast<char>(ch);
-    } else if (ch < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", ch);
-      out += b;
-    } else {
-      out += static_cast<char>(ch);
-    }
-  }
-  return out + "\"";
+  return hex_string(b, 8);
 }
 
 class Writer {
@@ -522,7 +524,7 @@ bool learned_state_to_json(const LearnedStateFile& f, std::string& out, std::str
     o += "  \"provenance\": {\n";
     o += std::string("    \"writer\": \"") + (wi < 4 ? writer_names[wi] : "unknown") + "\",\n";
     o += "    \"learned_until_unix_ns\": " + std::to_string(p.learned_until_unix_ns) + ",\n";
-    o += "    \"config_sha256\": \"" + hex_of(p.config_sha256.data(), 32) + "\",\n";
+    o += "    \"config_sha256\": \"" + hex_string(p.config_sha256.data(), 32) + "\",\n";
     o += "    \"tcestd_version\": " +
          json_string(std::string(p.tcestd_version.data(),
                                  strnlen(p.tcestd_version.data(), p.tcestd_version.size()))) +

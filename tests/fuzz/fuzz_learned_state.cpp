@@ -3,8 +3,8 @@
 // input is decoded with the identity its own header names (bytes 24-39) and with a fixed one;
 // then a copy whose CRC field is set to the CRC of its bytes (for the schema it claims), so
 // that mutated payloads reach the layout's checks instead of stopping at the CRC. A file that
-// decodes re-encodes (schema 4) into one that decodes to the same state: the same bytes again
-// when encoded once more.
+// decodes re-encodes (the current schema) into one that decodes to the same state: the same
+// bytes again when encoded once more; a schema-5 file that decodes is its own one encoding.
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -42,6 +42,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const daemon::DecodedLearnedState d = daemon::decode_learned_state(data, size, own);
   if (d.ok) round_trip(d, own);
+  if (d.ok && d.file.version == 5 &&
+      daemon::encode_learned_state_file(d.file) != std::vector<std::uint8_t>(data, data + size))
+    std::abort();
   if (!d.ok && d.why.empty()) std::abort();  // every refusal names its check
 
   daemon::LearnedStateIdentity fixed;

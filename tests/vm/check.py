@@ -409,6 +409,25 @@ def state(run, build, src):
     check(".tmp" not in text(run, "state-dir-after-stop") and
           ".bad-" not in text(run, "state-dir-after-stop"),
           "no temporary or moved-aside file left in the state directory")
+    # 4. `tcestd state` beside the running daemon and on the file it wrote.
+    refusal = text(run, "reset-running.err")
+    print(f"state reset while running: exit {text(run, 'reset-running.rc').strip()}: {refusal.strip()}")
+    check(text(run, "reset-running.rc").strip() == "1" and
+          "refused: a running tcestd holds this state folder's lock" in refusal,
+          "state reset refused while the daemon runs (the folder's lock)")
+    check(text(run, "state-dir-after-refusal").split() == ["learned.state"],
+          "the refused reset changed nothing in the folder")
+    show = text(run, "show-run.txt")
+    print("state show of the file run wrote:\n" + show)
+    check("written by tcestd run, version " in show and f"sequence {s_seq} " in show,
+          f"state show: written by run, sequence {s_seq}")
+    check(re.search(r"^table     mu_c over slip .* (\d+) updates", show, re.M) is not None and
+          "x_ct " in show, "state show: the table and x_ct of the run's file")
+    check(text(run, "roundtrip-run").strip() == "identical",
+          "export then import of the run's file: byte-identical")
+    check(text(run, "reset-stopped.rc").strip() == "0" and
+          re.search(r"^table     cleared", text(run, "show-reset.txt"), re.M),
+          "once stopped, state reset --part table clears the table")
 
 
 def props(run, name):

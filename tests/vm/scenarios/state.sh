@@ -43,6 +43,11 @@ sleep 0.3
 "$tcestd" run -c /tmp/cfg/cfg.yaml --state-dir /tmp/state 2>"$out/second.err" &
 daemon=$!
 wait_for "$out/second.err" "ready: " 20
+# While it runs, `tcestd state reset` refuses: the daemon holds the state folder's lock.
+rc=0
+"$tcestd" state reset /tmp/state/learned.state >"$out/reset-running.out" 2>"$out/reset-running.err" || rc=$?
+echo "$rc" >"$out/reset-running.rc"
+ls /tmp/state >"$out/state-dir-after-refusal"
 # Triggered ticks: a few frames of the drive make the daemon publish BUS frames.
 head -400 /tmp/drive.log >/tmp/few.log
 canplayer -I /tmp/few.log vcan0=can0
@@ -55,3 +60,15 @@ stop_recorder "$out/restart.log"
 cp /tmp/state/learned.state "$out/stopped.state"
 ls -l /tmp/state >"$out/state-dir-after-stop"
 grep -E "learned state|summary" "$out/first.err" "$out/second.err"
+
+# 3. The state commands on the file `run` wrote, the daemon stopped: show, the JSON round
+# trip, a reset of the table that the daemon's folder lock no longer refuses.
+"$tcestd" state show /tmp/state/learned.state -c /tmp/cfg/cfg.yaml >"$out/show-run.txt" 2>&1 || true
+mkdir -m 0700 /tmp/copy
+"$tcestd" state export /tmp/state/learned.state -o /tmp/copy/run.json
+"$tcestd" state import /tmp/copy/run.json /tmp/copy/learned.state >/dev/null
+cmp /tmp/state/learned.state /tmp/copy/learned.state && echo identical >"$out/roundtrip-run"
+rc=0
+"$tcestd" state reset /tmp/state/learned.state --part table >"$out/reset-stopped.out" 2>&1 || rc=$?
+echo "$rc" >"$out/reset-stopped.rc"
+"$tcestd" state show /tmp/state/learned.state >"$out/show-reset.txt" 2>&1 || true

@@ -24,4 +24,9 @@ bool learned_state_to_json(const LearnedStateFile& f, std::string& out, std::str
 bool learned_state_from_json(const std::string& text, const std::string& name,
                              LearnedStateFile& out, std::string& error);
 
+/// `s` as a JSON string, quotes included (control characters as \uXXXX).
+std::string json_string(const std::string& s);
+/// `n` bytes as lower-case hex digits, the first byte first.
+std::string hex_string(const std::uint8_t* b, std::size_t n);
+
 }  // namespace tcestd::daemon
