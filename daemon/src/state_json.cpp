@@ -143,7 +143,7 @@ class Parser {
   bool value(JValue& v, int depth, JsonError& e) {
     v.line = line_;
     v.col = col_;
-    if (depth > kMaxDepth) return fail(e, "at most 16 levels of nesting");
+    if (depth >= kMaxDepth) return fail(e, "at most 16 levels of nesting");
     if (at_ >= t_.size()) return fail(e, "a value");
     const char ch = t_[at_];
     if (ch == '{') return object(v, depth, e);

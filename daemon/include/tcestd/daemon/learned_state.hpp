@@ -16,10 +16,10 @@ namespace tcestd::daemon {
 //   0  magic "TCESTDLS"        8  u32 schema version     12 u32 payload length
 //   16 u64 sequence            24 u64 vehicle identity   32 u64 node-axis identity
 //   40 u32 CRC-32              44 u32 reserved, zero
-// Schema 4's CRC-32 (IEEE) covers every byte of the file, its own four taken as zero, so any
-// single flipped bit fails it. Schemas 1-3 (still read) leave bytes 40-47 outside theirs
-// (bytes 0..39 and the payload): their reserved word must read zero, so every bit of those
-// files is checked too.
+// The CRC-32 (IEEE) of schemas 4 and 5 covers every byte of the file, its own four taken as
+// zero, so any single flipped bit fails it. Schemas 1-3 (still read) leave bytes 40-47
+// outside theirs (bytes 0..39 and the payload): their reserved word must read zero, so every
+// bit of those files is checked too.
 // Saved by temp file + fsync + rename + fsync(directory): a crash at any point leaves either
 // the old file or the new one. A file that fails any check is moved aside with a timestamped
 // name (never overwritten) and the estimators start from the configuration's defaults.
