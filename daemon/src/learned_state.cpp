@@ -328,6 +328,7 @@ std::size_t encode_learned_state_file(const LearnedStateFile& f, std::uint8_t* o
   // state and `state export` / `import` give the same bytes back.
   est::PipelineLearnedState s = f.state;
   clear_learned_parts(s, static_cast<std::uint8_t>(learned_part::kAll & ~parts));
+  if (f.version >= 5 && !s.has_backstepping) s.backstepping = {};  // none saved: its defaults
   Writer w(out, capacity, kLearnedStateHeaderSize);
   // Touchpoint (Ch. 2) adaptation state.
   w.f64(s.touchpoint.theta_nm);

@@ -276,6 +276,16 @@ TEST_CASE("schema 5: parts cleared, provenance kept, one encoding per state", "[
     CHECK(std::string(d.file.provenance.tcestd_version.data()) == "0.1.0-this-is-c");
     CHECK(daemon::encode_learned_state_file(d.file) == b);
   }
+  // No backstepping state saved: the block holds its defaults, whatever the struct held.
+  {
+    est::PipelineLearnedState s = state_for(7);
+    s.has_backstepping = false;
+    const auto b = daemon::encode_learned_state(s, id, 7, prov);
+    const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+    REQUIRE(d.ok);
+    CHECK_FALSE(d.state.has_backstepping);
+    CHECK(d.state.backstepping.theta_nm == 0.0);
+  }
   // Values left in a part the parts byte calls absent: refused (not its one encoding).
   est::PipelineLearnedState s = state_for(7);
   daemon::clear_learned_parts(s, daemon::learned_part::kTouchpoint);

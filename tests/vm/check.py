@@ -499,6 +499,24 @@ def unit(run, build, src):
               f"{name}: the stop saved the learned state in the StateDirectory")
     check("learned state: restored" in text(os.path.join(run, "rt-on"), "daemon.err"),
           "rt-on: the state rt-off saved is restored")
+    # tcestd state --instance against the unit: refused while it runs, a part reset by root
+    # once stopped (the dynamic user's file keeps its owner), which rt-on restores.
+    off = os.path.join(run, "rt-off")
+    print(f"state reset while the unit runs: exit {text(off, 'reset-running.rc').strip()}: "
+          f"{text(off, 'reset-running.err').strip()}")
+    check(text(off, "reset-running.rc").strip() == "1" and
+          "refused: a running tcestd holds this state folder's lock" in text(off, "reset-running.err") and
+          "systemctl stop tcestd@vcan0" in text(off, "reset-running.err"),
+          "rt-off: state reset --instance vcan0 refused while the unit runs")
+    before, after = text(off, "owner-before").strip(), text(off, "owner-after").strip()
+    print(f"state reset --part torque once stopped: {text(off, 'reset-stopped.txt').strip()}; "
+          f"owner and mode {before} -> {after}")
+    check(text(off, "reset-stopped.rc").strip() == "0" and before == after and before.endswith(" 600") and
+          not before.startswith("0:"),
+          "rt-off: root's part reset keeps the dynamic user's file (owner, mode 0600)")
+    show = text(off, "show-instance.txt")
+    check("file      /var/lib/tcestd/vcan0/learned.state" in show and "written by tcestd reset" in show and
+          "torque    none (cleared" in show, "state show --instance vcan0: the reset file")
     for name, call in (("deny-mlockall", "mlockall"), ("deny-sched", "sched_setscheduler")):
         d = os.path.join(run, name)
         res = props(d, "after-start.txt")

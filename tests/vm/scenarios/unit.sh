@@ -77,6 +77,12 @@ under_unit() {
   sleep 0.3
   systemctl show "$unit" -p ActiveState -p SubState -p MemoryCurrent -p TasksCurrent -p NRestarts \
     >"$d/after-drive.txt"
+  # `tcestd state reset --instance` refuses while the unit runs (the folder's lock).
+  if [ "$1" = rt-off ]; then
+    rc=0
+    "$tcestd" state reset --instance vcan0 >"$d/reset-running.err" 2>&1 || rc=$?
+    echo "$rc" >"$d/reset-running.rc"
+  fi
   # ExecReload= (kill -HUP) runs under the same filter; the loop restarts with READY again and,
   # with no trigger frame, publishes nothing until the stop (well inside the 10 s timeout).
   systemctl reload "$unit" || fail "$1: systemctl reload"
@@ -88,6 +94,18 @@ under_unit() {
     >"$d/after-stop.txt"
   journal "$1"
   ls -l /var/lib/private/tcestd/vcan0/ >"$d/state-dir" 2>&1 || true
+  # Stopped: root resets a part of the dynamic user's file through the unit's folder
+  # (/var/lib/tcestd/vcan0, a link into /var/lib/private); the file keeps its owner, and
+  # rt-on's start must restore it.
+  if [ "$1" = rt-off ]; then
+    local f=/var/lib/private/tcestd/vcan0/learned.state
+    stat -c '%u:%g %a' "$f" >"$d/owner-before" 2>&1 || true
+    rc=0
+    "$tcestd" state reset --instance vcan0 --part torque >"$d/reset-stopped.txt" 2>&1 || rc=$?
+    echo "$rc" >"$d/reset-stopped.rc"
+    stat -c '%u:%g %a' "$f" >"$d/owner-after" 2>&1 || true
+    "$tcestd" state show --instance vcan0 >"$d/show-instance.txt" 2>&1 || true
+  fi
   cp /var/lib/private/tcestd/vcan0/learned.state "$d/learned.state" 2>/dev/null || true
 }
 
