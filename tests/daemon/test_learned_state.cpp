@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -25,6 +26,7 @@
 #include <utility>
 
 #include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/state_json.hpp"
 #include "tcestd/daemon/state_store.hpp"
 
 using namespace tcestd;
@@ -134,9 +136,10 @@ TEST_CASE("a saved state loads back exactly", "[state]") {
 }
 
 namespace {
-// An older schema rebuilt from a current encoding: schema 3 is schema 4's payload under a CRC
-// over bytes 0..39 and the payload, schema 2 is schema 3 without the backstepping block,
-// schema 1 is schema 2 without the fusion's m (the last f64).
+// An older schema rebuilt from a current encoding: schema 4 is schema 5 without its
+// provenance block, schema 3 is schema 4's payload under a CRC over bytes 0..39 and the
+// payload, schema 2 is schema 3 without the backstepping block, schema 1 is schema 2 without
+// the fusion's m (the last f64).
 std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t version,
                                     std::size_t drop) {
   REQUIRE(b.size() > daemon::kLearnedStateHeaderSize + drop);
@@ -152,11 +155,11 @@ std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t v
 }
 }  // namespace
 
-TEST_CASE("every single flipped bit of a file fails to load, in schema 4 and schema 3",
+TEST_CASE("every single flipped bit of a file fails to load, in schema 5 and schema 3",
           "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
-  const std::vector<std::uint8_t> schema3 = as_schema(now, 3, 0);
+  const std::vector<std::uint8_t> schema3 = as_schema(now, 3, daemon::kProvenanceBlockSize);
   for (const auto* file : {&now, &schema3}) {
     const std::uint32_t version = (*file)[8];
     INFO("schema " << version);
@@ -178,7 +181,8 @@ TEST_CASE("every single flipped bit of a file fails to load, in schema 4 and sch
 
 TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
-  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3, 0);
+  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3,
+                           daemon::kProvenanceBlockSize);
   const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
   INFO(d.why);
   REQUIRE(d.ok);
@@ -194,7 +198,7 @@ TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", 
 TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
-  const std::size_t block = daemon::kBacksteppingBlockSize;
+  const std::size_t block = daemon::kBacksteppingBlockSize + daemon::kProvenanceBlockSize;
   // Schema 2: everything but the backstepping's state, which then starts from its prior.
   {
     const auto b = as_schema(now, 2, block);
@@ -219,6 +223,97 @@ TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
                                            now.size() - block, id).ok);
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 4, block).data(),
                                            now.size() - block, id).ok);
+  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 5, daemon::kProvenanceBlockSize).data(),
+                                           now.size() - daemon::kProvenanceBlockSize, id).ok);
+}
+
+TEST_CASE("the encoder writes each older schema as the files of that schema are", "[state]") {
+  // `tcestd state import` rewrites a file in the schema it was exported from.
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
+  const std::size_t bs = daemon::kBacksteppingBlockSize, pv = daemon::kProvenanceBlockSize;
+  const std::pair<std::uint32_t, std::size_t> schemas[] = {{1, bs + pv + 8}, {2, bs + pv}, {3, pv}, {4, pv}};
+  for (const auto& [version, drop] : schemas) {
+    INFO("schema " << version);
+    const auto old = as_schema(now, version, drop);
+    const daemon::DecodedLearnedState d = daemon::decode_learned_state_file(old.data(), old.size());
+    REQUIRE(d.ok);
+    CHECK(daemon::encode_learned_state_file(d.file) == old);
+  }
+  // A part cleared by `state reset` exists only in schema 5.
+  daemon::LearnedStateFile f;
+  f.version = 4;
+  f.id = id;
+  f.state = state_for(5);
+  daemon::clear_learned_parts(f.state, daemon::learned_part::kTable);
+  CHECK(daemon::encode_learned_state_file(f).empty());
+}
+
+TEST_CASE("schema 5: parts cleared, provenance kept, one encoding per state", "[state]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  daemon::LearnedStateProvenance prov;
+  prov.writer = daemon::StateWriter::kReplay;
+  prov.learned_until_unix_ns = 1700000000123456789;
+  prov.config_sha256[0] = 0xAB;
+  prov.config_sha256[31] = 0xCD;
+  daemon::set_provenance_version(prov, "0.1.0-this-is-cut-here");
+  for (std::uint8_t mask = 0; mask <= daemon::learned_part::kAll; ++mask) {
+    INFO("cleared parts " << int(mask));
+    est::PipelineLearnedState s = state_for(7);
+    daemon::clear_learned_parts(s, mask);
+    const auto b = daemon::encode_learned_state(s, id, 7, prov);
+    const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+    INFO(d.why);
+    REQUIRE(d.ok);
+    CHECK(daemon::learned_parts(d.state) == (daemon::learned_part::kAll & ~mask));
+    CHECK(d.state.has_touchpoint == !(mask & daemon::learned_part::kTouchpoint));
+    CHECK(d.state.has_table == !(mask & daemon::learned_part::kTable));
+    CHECK(d.state.table.nodes_rpm == state_for(7).table.nodes_rpm);  // the axis stays
+    if (!(mask & daemon::learned_part::kTable)) CHECK(d.state.table.theta == state_for(7).table.theta);
+    CHECK(d.file.provenance.writer == daemon::StateWriter::kReplay);
+    CHECK(d.file.provenance.learned_until_unix_ns == prov.learned_until_unix_ns);
+    CHECK(d.file.provenance.config_sha256 == prov.config_sha256);
+    CHECK(std::string(d.file.provenance.tcestd_version.data()) == "0.1.0-this-is-c");
+    CHECK(daemon::encode_learned_state_file(d.file) == b);
+  }
+  // No backstepping state saved: the block holds its defaults, whatever the struct held.
+  {
+    est::PipelineLearnedState s = state_for(7);
+    s.has_backstepping = false;
+    const auto b = daemon::encode_learned_state(s, id, 7, prov);
+    const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+    REQUIRE(d.ok);
+    CHECK_FALSE(d.state.has_backstepping);
+    CHECK(d.state.backstepping.theta_nm == 0.0);
+  }
+  // Values left in a part the parts byte calls absent: refused (not its one encoding).
+  est::PipelineLearnedState s = state_for(7);
+  daemon::clear_learned_parts(s, daemon::learned_part::kTouchpoint);
+  auto b = daemon::encode_learned_state(s, id, 7, prov);
+  b[daemon::kLearnedStateHeaderSize] = 1;  // theta's lowest byte
+  auto put_crc = [&b] {
+    for (int i = 0; i < 4; ++i) b[40 + i] = 0;
+    const std::uint32_t crc = daemon::learned_state_crc(b.data(), b.size(), 5);
+    for (int i = 0; i < 4; ++i) b[40 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  };
+  put_crc();
+  auto d = daemon::decode_learned_state(b.data(), b.size(), id);
+  CHECK_FALSE(d.ok);
+  CHECK(d.why.find("one encoding") != std::string::npos);
+  // An unknown part bit or writer: refused.
+  b = daemon::encode_learned_state(state_for(7), id, 7, prov);
+  const std::size_t parts_at = b.size() - daemon::kProvenanceBlockSize;
+  b[parts_at] |= 8;
+  put_crc();
+  d = daemon::decode_learned_state(b.data(), b.size(), id);
+  CHECK_FALSE(d.ok);
+  CHECK(d.why.find("parts byte") != std::string::npos);
+  b = daemon::encode_learned_state(state_for(7), id, 7, prov);
+  b[parts_at + 1] = 9;
+  put_crc();
+  d = daemon::decode_learned_state(b.data(), b.size(), id);
+  CHECK_FALSE(d.ok);
+  CHECK(d.why.find("writer") != std::string::npos);
 }
 
 TEST_CASE("the fuzz corpus holds a valid file of each schema, as this build writes them",
@@ -227,16 +322,27 @@ TEST_CASE("the fuzz corpus holds a valid file of each schema, as this build writ
   // TCESTD_WRITE_STATE_SEEDS=DIR set this test writes them into DIR; otherwise it checks the
   // committed ones byte for byte, so an encoding that changes shows here first.
   const auto id = daemon::learned_state_identity("car", axis4());
-  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
-  const std::size_t block = daemon::kBacksteppingBlockSize;
+  daemon::LearnedStateProvenance prov;
+  prov.writer = daemon::StateWriter::kRun;
+  prov.learned_until_unix_ns = 1700000000000000000;
+  prov.config_sha256.fill(0x5A);
+  daemon::set_provenance_version(prov, "0.1.0");
+  const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5, prov);
+  const std::size_t pv = daemon::kProvenanceBlockSize;
+  const std::size_t block = daemon::kBacksteppingBlockSize + pv;
+  est::PipelineLearnedState cleared = state_for(5);
+  daemon::clear_learned_parts(cleared, daemon::learned_part::kTouchpoint);
   const std::pair<const char*, std::vector<std::uint8_t>> seeds[] = {
       {"schema-1", as_schema(now, 1, block + 8)},
       {"schema-2", as_schema(now, 2, block)},
-      {"schema-3", as_schema(now, 3, 0)},
-      {"schema-4", now},
+      {"schema-3", as_schema(now, 3, pv)},
+      {"schema-4", as_schema(now, 4, pv)},
       {"schema-4-64-nodes",
-       daemon::encode_learned_state(state_for(9, est::kMaxTableNodes),
-                                    daemon::learned_state_identity("van", {}), 9)},
+       as_schema(daemon::encode_learned_state(state_for(9, est::kMaxTableNodes),
+                                              daemon::learned_state_identity("van", {}), 9),
+                 4, pv)},
+      {"schema-5", now},
+      {"schema-5-touchpoint-cleared", daemon::encode_learned_state(cleared, id, 5, prov)},
   };
   const char* out = std::getenv("TCESTD_WRITE_STATE_SEEDS");
   const std::string dir = out ? out : TCESTD_SOURCE_DIR "/tests/fuzz/corpus/learned_state";
@@ -691,4 +797,86 @@ TEST_CASE("the pipeline restores the backstepping's state only when it is the sc
   est::Pipeline e(pa);
   REQUIRE(e.set_learned_state(s));
   CHECK(e.learned_state().backstepping.samples == 0);
+}
+
+TEST_CASE("JSON export and import give the same bytes, every schema and cleared part", "[state][json]") {
+  const auto id = daemon::learned_state_identity("car", axis4());
+  daemon::LearnedStateProvenance prov;
+  prov.writer = daemon::StateWriter::kRun;
+  prov.learned_until_unix_ns = -5;  // before 1970: the field is signed
+  prov.config_sha256.fill(0xFE);
+  daemon::set_provenance_version(prov, "v\"1\\");  // quote and backslash escaped
+  auto round_trip = [](const std::vector<std::uint8_t>& bytes) {
+    const auto d = daemon::decode_learned_state_file(bytes.data(), bytes.size());
+    REQUIRE(d.ok);
+    std::string doc, why;
+    REQUIRE(daemon::learned_state_to_json(d.file, doc, why));
+    daemon::LearnedStateFile back;
+    std::string error;
+    INFO(doc);
+    REQUIRE(daemon::learned_state_from_json(doc, "x.json", back, error));
+    CHECK(daemon::encode_learned_state_file(back) == bytes);
+  };
+  for (std::uint8_t mask = 0; mask <= daemon::learned_part::kAll; ++mask) {
+    est::PipelineLearnedState s = state_for(3, 7);
+    s.table.theta[1] = -0.0;  // the sign of zero survives
+    s.touchpoint.theta_nm = 0.1 + 0.2;  // a double whose shortest form has 17 digits
+    daemon::clear_learned_parts(s, mask);
+    round_trip(daemon::encode_learned_state(s, id, 3, prov));
+  }
+  const auto now = daemon::encode_learned_state(state_for(5), id, 5, prov);
+  const std::size_t bs = daemon::kBacksteppingBlockSize, pv = daemon::kProvenanceBlockSize;
+  round_trip(as_schema(now, 4, pv));
+  round_trip(as_schema(now, 3, pv));
+  round_trip(as_schema(now, 2, bs + pv));
+  round_trip(as_schema(now, 1, bs + pv + 8));
+  // A value without a JSON number is not exported.
+  daemon::LearnedStateFile f;
+  f.id = id;
+  f.state = state_for(5);
+  f.state.table.theta[2] = std::numeric_limits<double>::infinity();
+  std::string doc, why;
+  CHECK_FALSE(daemon::learned_state_to_json(f, doc, why));
+  CHECK(why == "table.mu is not finite: JSON has no number for it");
+}
+
+TEST_CASE("JSON import: each failure at its line and column, nothing else accepted", "[state][json]") {
+  auto error_of = [](const std::string& text) {
+    daemon::LearnedStateFile f;
+    std::string error;
+    CHECK_FALSE(daemon::learned_state_from_json(text, "x.json", f, error));
+    return error;
+  };
+  CHECK(error_of("") == "x.json:1:1: expected a value, got the end of the file");
+  CHECK(error_of("{\n  \"format\": 1\n}") ==
+        "x.json:1:1: the document: missing key \"format_version\"");
+  CHECK(error_of("{\"bogus\": 1}").rfind("x.json:1:2: the document: unknown key \"bogus\"", 0) == 0);
+  CHECK(error_of("[01]") == "x.json:1:3: expected no leading zero (JSON numbers are decimal), got '1'");
+  CHECK(error_of("{} x") == "x.json:1:4: expected the end of the document after its one value, got 'x'");
+  CHECK(error_of("\"\\ud800\"") ==
+        "x.json:1:8: expected the low surrogate (\\uDC00-\\uDFFF) of the pair, got '\"'");
+  CHECK(error_of("\"a\tb\"").find("control character") != std::string::npos);
+  CHECK(error_of(std::string(17, '[') + std::string(17, ']')) ==
+        "x.json:1:17: expected at most 16 levels of nesting, got '['");
+  // A whole document with one value changed: its place and what was expected.
+  const auto id = daemon::learned_state_identity("car", axis4());
+  const auto b = daemon::encode_learned_state(state_for(5), id, 5);
+  const auto d = daemon::decode_learned_state_file(b.data(), b.size());
+  REQUIRE(d.ok);
+  std::string doc, why;
+  REQUIRE(daemon::learned_state_to_json(d.file, doc, why));
+  auto changed = [&doc](const std::string& from, const std::string& to) {
+    std::string t = doc;
+    const auto at = t.find(from);
+    REQUIRE(at != std::string::npos);
+    return t.replace(at, from.size(), to);
+  };
+  CHECK(error_of(changed("\"valid\": true", "\"valid\": 1")).find(
+            "touchpoint.adaptive.valid: expected true or false, got a number") != std::string::npos);
+  CHECK(error_of(changed("\"writer\": \"unknown\"", "\"writer\": \"me\"")).find(
+            "provenance.writer: expected one of") != std::string::npos);
+  CHECK(error_of(changed("\"schema\": 5", "\"schema\": 4")).find(
+            "provenance: expected null: schema 4 records none") != std::string::npos);
+  CHECK(error_of(changed("\"tcestd_version\": \"\"", "\"tcestd_version\": \"\\u00e9\"")).find(
+            "expected at most 15 printable ASCII characters") != std::string::npos);
 }

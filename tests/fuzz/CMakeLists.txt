@@ -24,6 +24,7 @@ tcestd_fuzzer(dbc 50000 tcestd::can)
 tcestd_fuzzer(config 3000 tcestd::config)
 tcestd_fuzzer(frame_decode 200000 tcestd::can)
 tcestd_fuzzer(learned_state 200000 tcestd::daemon_core)
+tcestd_fuzzer(state_json 100000 tcestd::daemon_core)
 tcestd_fuzzer(integrity 200000 tcestd::can)
 # Vector logs: seeds written by python-can (make_vector_seeds.py).
 tcestd_fuzzer(asc_log 200000 tcestd::can)

@@ -409,6 +409,25 @@ def state(run, build, src):
     check(".tmp" not in text(run, "state-dir-after-stop") and
           ".bad-" not in text(run, "state-dir-after-stop"),
           "no temporary or moved-aside file left in the state directory")
+    # 4. `tcestd state` beside the running daemon and on the file it wrote.
+    refusal = text(run, "reset-running.err")
+    print(f"state reset while running: exit {text(run, 'reset-running.rc').strip()}: {refusal.strip()}")
+    check(text(run, "reset-running.rc").strip() == "1" and
+          "refused: a running tcestd holds this state folder's lock" in refusal,
+          "state reset refused while the daemon runs (the folder's lock)")
+    check(text(run, "state-dir-after-refusal").split() == ["learned.state"],
+          "the refused reset changed nothing in the folder")
+    show = text(run, "show-run.txt")
+    print("state show of the file run wrote:\n" + show)
+    check("written by tcestd run, version " in show and f"sequence {s_seq} " in show,
+          f"state show: written by run, sequence {s_seq}")
+    check(re.search(r"^table     mu_c over slip .* (\d+) updates", show, re.M) is not None and
+          "x_ct " in show, "state show: the table and x_ct of the run's file")
+    check(text(run, "roundtrip-run").strip() == "identical",
+          "export then import of the run's file: byte-identical")
+    check(text(run, "reset-stopped.rc").strip() == "0" and
+          re.search(r"^table     cleared", text(run, "show-reset.txt"), re.M),
+          "once stopped, state reset --part table clears the table")
 
 
 def props(run, name):
@@ -480,6 +499,24 @@ def unit(run, build, src):
               f"{name}: the stop saved the learned state in the StateDirectory")
     check("learned state: restored" in text(os.path.join(run, "rt-on"), "daemon.err"),
           "rt-on: the state rt-off saved is restored")
+    # tcestd state --instance against the unit: refused while it runs, a part reset by root
+    # once stopped (the dynamic user's file keeps its owner), which rt-on restores.
+    off = os.path.join(run, "rt-off")
+    print(f"state reset while the unit runs: exit {text(off, 'reset-running.rc').strip()}: "
+          f"{text(off, 'reset-running.err').strip()}")
+    check(text(off, "reset-running.rc").strip() == "1" and
+          "refused: a running tcestd holds this state folder's lock" in text(off, "reset-running.err") and
+          "systemctl stop tcestd@vcan0" in text(off, "reset-running.err"),
+          "rt-off: state reset --instance vcan0 refused while the unit runs")
+    before, after = text(off, "owner-before").strip(), text(off, "owner-after").strip()
+    print(f"state reset --part torque once stopped: {text(off, 'reset-stopped.txt').strip()}; "
+          f"owner and mode {before} -> {after}")
+    check(text(off, "reset-stopped.rc").strip() == "0" and before == after and before.endswith(" 600") and
+          not before.startswith("0:"),
+          "rt-off: root's part reset keeps the dynamic user's file (owner, mode 0600)")
+    show = text(off, "show-instance.txt")
+    check("file      /var/lib/tcestd/vcan0/learned.state" in show and "written by tcestd reset" in show and
+          "torque    none (cleared" in show, "state show --instance vcan0: the reset file")
     for name, call in (("deny-mlockall", "mlockall"), ("deny-sched", "sched_setscheduler")):
         d = os.path.join(run, name)
         res = props(d, "after-start.txt")
