@@ -1622,6 +1622,10 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
       msg = find_message(ctx, dbcs, item["message"], out.mapped_dbc, name);
       if (!msg || !receivable(ctx, item["message"], *msg)) continue;
       om.message = *msg;
+      if (msg->length > can::kClassicMaxLen && !c.can_fd)
+        ctx.error(item["message"].Mark(),
+                  "message " + name + " has " + std::to_string(msg->length) +
+                      " bytes: sending it needs 'can.fd: true'");
     } else if (std::find_if(std::begin(kOwnOutputMessages), std::end(kOwnOutputMessages),
                             [&](const char* n) { return name == n; }) ==
                std::end(kOwnOutputMessages)) {
@@ -1633,6 +1637,12 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
       continue;
     } else {
       om.message.name = name;
+      if ((name == "TCESTD_COMMAND" && !out.command) ||
+          (name == "TCESTD_INTEGRITY" && !out.integrity))
+        ctx.error(item["message"].Mark(),
+                  "message " + name + " is not sent by this configuration (" +
+                      (name == "TCESTD_COMMAND" ? "control mode is off" : "no 'integrity' list") +
+                      ")");
     }
     // The period: given, else the DBC's GenMsgCycleTime, else every tick.
     double ms = 0.0;
@@ -1649,7 +1659,7 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
     // On change without a period: at least once a second.
     if (om.on_change && !has_period && !(msg && msg->cycle_time_ms > 0))
       om.period_ticks = std::max<std::int64_t>(1, 1'000'000'000 / tick_ns);
-    om.period_ms = static_cast<double>(om.period_ticks * tick_ns) * 1e-6;
+
     if (e.has("min_interval_ms")) {
       if (!om.on_change)
         ctx.error(item["min_interval_ms"].Mark(),
@@ -1658,6 +1668,17 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
         ticks_of(ctx, item["min_interval_ms"].Mark(), "'" + e.where() + ".min_interval_ms'", ms,
                  tick_ns, om.min_interval_ticks);
     }
+    // On change, the period is the heartbeat: never shorter than the minimum interval, or
+    // the message would go out more often than that interval allows.
+    if (om.on_change && om.period_ticks < om.min_interval_ticks) {
+      if (has_period)
+        ctx.error(item["period_ms"].Mark(),
+                  "'" + e.where() + ".period_ms' (the heartbeat of a message sent on change) "
+                  "must not be below its 'min_interval_ms'");
+      else
+        om.period_ticks = om.min_interval_ticks;
+    }
+    om.period_ms = static_cast<double>(om.period_ticks * tick_ns) * 1e-6;
     if (!mapped) {
       for (const char* k : {"signals", "counter", "checksum"})
         if (e.take(k))
@@ -1868,12 +1889,21 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
   boolean(o, "listen_only", c.outputs.listen_only);
   number(o, "bitrate", c.outputs.bitrate_bps, closed(5'000.0, 1'000'000.0));
   number(o, "data_bitrate", c.outputs.data_bitrate_bps, closed(5'000.0, 15'000'000.0));
-  if (o.has("bus_load_limit_percent")) {  // a load above it is refused at the limit's key
-    const YAML::Mark at = o.node()["bus_load_limit_percent"].Mark();
-    c.outputs.file = o.ctx().file_of(at);
-    c.outputs.line = o.ctx().line_in_file(at) + 1;
-    c.outputs.column = at.column + 1;
-  }
+  // A load above the limit is refused at the first of the keys that set it (a layer may give
+  // only one of them), else at `outputs`.
+  for (const char* k : {"bitrate", "data_bitrate", "bus_load_limit_percent", "messages",
+                        "protection"})
+    if (o.has(k)) {
+      const YAML::Mark at = o.node()[k].Mark();
+      c.outputs.file = o.ctx().file_of(at);
+      c.outputs.line = o.ctx().line_in_file(at) + 1;
+      c.outputs.column = at.column + 1;
+      break;
+    }
+  if (o.has("data_bitrate") && c.outputs.data_bitrate_bps > 0.0 &&
+      c.outputs.data_bitrate_bps < c.outputs.bitrate_bps)
+    o.ctx().error(o.node()["data_bitrate"].Mark(),
+                  "expected 'outputs.data_bitrate' not below 'outputs.bitrate'");
   number(o, "bus_load_limit_percent", c.outputs.bus_load_limit_percent, positive(100.0));
   const bool has_protection = o.has("protection");
   const YAML::Mark protection_at = has_protection ? o.node()["protection"].Mark() : o.mark();

@@ -152,11 +152,15 @@ std::vector<std::string> take_strict_dbc(std::vector<std::string> args) {
 }
 
 // Loads a configuration, printing each error as one `file:line:col: message` line.
+// `listen_only`: as `outputs.listen_only: true` (run --listen-only), before the outputs'
+// checks, so that a bus load a listening daemon never makes is not refused.
 bool load(const std::string& path, tcestd::config::Config& out,
-          std::vector<tcestd::config::ConfigError>* warnings = nullptr) {
+          std::vector<tcestd::config::ConfigError>* warnings = nullptr,
+          bool listen_only = false) {
   tcestd::config::LoadResult res = tcestd::config::load_config(path, {g_strict_dbc});
   for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
   if (!res.ok()) return false;
+  if (listen_only) res.config.outputs.listen_only = true;
   // What the outputs ask of their frames and their bus (docs/outputs.md).
   const std::vector<tcestd::config::ConfigError> bad =
       tcestd::daemon::check_outputs(res.config.outputs);
@@ -322,7 +326,7 @@ int cmd_run(const std::vector<std::string>& args) {
   opt.strict_dbc = g_strict_dbc;
   opt.state_dir = tcestd::daemon::live_state_dir(opt.state_dir, std::getenv("STATE_DIRECTORY"));
   tcestd::config::Config c;
-  if (!load(opt.config_path, c)) return kExitUsage;
+  if (!load(opt.config_path, c, nullptr, opt.listen_only)) return kExitUsage;
   return tcestd::daemon::run_live(std::move(c), opt);
 }
 

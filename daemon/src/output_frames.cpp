@@ -23,7 +23,7 @@ namespace valid = est::valid;
 enum class NeedKind : std::uint8_t {
   kValue,    ///< a physical value: [lo, hi] representable, a step of at most `step`
   kBits,     ///< a bit field of `bits` bits: an unsigned integer, factor 1, offset 0
-  kRolling,  ///< a rolling counter: unsigned, factor 1, offset 0, any width (taken modulo)
+  kRolling,  ///< a rolling counter: unsigned, factor 1, offset 0, 1 to 8 bits (taken modulo)
   kCount,    ///< a saturating count: unsigned, factor 1, offset 0, any width (saturates)
 };
 
@@ -303,9 +303,9 @@ std::string seal_comment(const can::IntegritySpec& s, bool counter) {
   char buf[320];
   if (counter) {
     std::snprintf(buf, sizeof buf,
-                  "Rolling counter written by tcestd: 0 in the first frame, +%u per frame, "
-                  "0 after %u",
-                  unsigned{s.counter.step}, unsigned{s.counter.wrap});
+                  "Rolling counter written by tcestd: 0 in the first frame, +%u per frame "
+                  "modulo %u",
+                  unsigned{s.counter.step}, unsigned{s.counter.wrap} + 1u);
     return buf;
   }
   const can::ChecksumSpec& k = s.checksum;
@@ -371,6 +371,7 @@ OutputFrames::OutputFrames(const config::OutputConfig& c) {
   slot_.fill(-1);
   if (!c.mapped.empty()) {
     if (!check(c).empty()) throw std::invalid_argument("output mapping refused by check()");
+    brs_ = c.data_bitrate_bps > 0.0;
     db_.version = "tcestd outputs on " + c.mapped_dbc;
     db_.nodes = {"TCESTD"};
     for (const config::OutputMessage& m : c.mapped) {
@@ -503,6 +504,7 @@ void OutputFrames::encode_mapped(const est::Outputs& out, const HealthCounters& 
     f.extended = db_.messages[k].extended;
     f.len = db_.messages[k].length;
     f.fd = f.len > can::kClassicMaxLen;
+    if (f.fd) f.fd_flags = brs_ ? can::kFdBrs : 0;  // the data phase at data_bitrate
   }
   for (const MappedSignal& m : mapped_) {
     const OutputSignal& s = kSignals[m.quantity];
@@ -576,10 +578,19 @@ double OutputFrames::decode(const OutputFrameSet& frames,
         if (g.id == m.id && g.extended == m.extended) f = &g;
       if (!f) return kNaN;
       const std::uint8_t* data = f->data.data();
-      const bool na = !s.value_descriptions.empty() && can::extract_raw(s.layout, data) ==
-                                                           (mapped_.empty() ? na_raw(s.layout)
-                                                                            : mapped_na(s));
-      if (na) return kNaN;
+      // tcestd's own signals reserve their not-available value where the DBC describes it;
+      // an integrator's signal wherever its quantity has one.
+      bool reserves = !s.value_descriptions.empty();
+      std::uint64_t na = na_raw(s.layout);
+      if (!mapped_.empty()) {
+        const auto frame = static_cast<std::size_t>(&m - db_.messages.data());
+        reserves = std::any_of(mapped_.begin(), mapped_.end(), [&](const MappedSignal& x) {
+          return x.frame == frame && x.has_na && x.layout.start_bit == s.layout.start_bit &&
+                 x.layout.length == s.layout.length;
+        });
+        na = mapped_na(s);
+      }
+      if (reserves && can::extract_raw(s.layout, data) == na) return kNaN;
       return can::decode(s.layout, data, f->len).value_or(kNaN);
     }
   }

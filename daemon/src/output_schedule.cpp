@@ -23,14 +23,6 @@ OutputSchedule::OutputSchedule(const config::OutputConfig& c, const can::DbcData
   }
 }
 
-void OutputSchedule::reset() {
-  for (Slot& s : slots_) {
-    s.sent = false;
-    s.age = 0;
-    s.counter = 0;
-  }
-}
-
 void OutputSchedule::select(const OutputFrameSet& all, OutputFrameSet& due) {
   due.count = 0;
   for (std::size_t k = 0; k < all.count && k < slots_.size(); ++k) {
@@ -66,11 +58,15 @@ double frame_bit_times(bool extended, std::uint8_t len, bool fd, double nominal_
   // CAN FD: arbitration (SOF, identifier, control up to BRS) at the nominal rate, then ESI,
   // DLC, data, stuff count and CRC (17 bits up to 16 bytes, 21 above) at the data rate, the
   // end at the nominal rate; stuff bits at the worst case of one per four.
-  const double arbitration = extended ? 33.0 : 14.0;
-  const double crc = len > 16 ? 21.0 + 6.0 : 17.0 + 5.0;  // fixed stuff bits of the CRC field
-  const double data_phase = 1.0 + 4.0 + n + 4.0 + crc;
+  // Arbitration: SOF, identifier (11, or 29 with SRR and IDE), RRS, IDE, FDF, res, BRS
+  // (17 standard, 36 extended), dynamically stuffed; the data phase: ESI, DLC, the data
+  // (dynamically stuffed), the stuff count (4) and the CRC (17 bits up to 16 bytes, 21 above)
+  // with their fixed stuff bits (one per four: 6 and 7).
+  const double arbitration = extended ? 36.0 : 17.0;
+  const double crc_field = len > 16 ? 4.0 + 21.0 + 7.0 : 4.0 + 17.0 + 6.0;
+  const double data_phase = (1.0 + 4.0 + n) * 1.25 + crc_field;
   const double ratio = data_bps > 0.0 ? nominal_bps / data_bps : 1.0;
-  return arbitration * 1.25 + data_phase * 1.25 * ratio + 13.0;
+  return arbitration * 1.25 + data_phase * ratio + 13.0;
 }
 
 double output_bus_load_percent(const config::OutputConfig& c, const can::DbcDatabase& layout) {
@@ -79,9 +75,13 @@ double output_bus_load_percent(const config::OutputConfig& c, const can::DbcData
   for (const can::DbcMessage& m : layout.messages) {
     double period_ms = c.tick_period_ms;
     const std::vector<config::OutputMessage>& list = c.mapped.empty() ? c.own_schedule : c.mapped;
+    // An on-change message at its minimum interval, the most it can send (its heartbeat is
+    // never shorter: the loader sees to it).
     for (const config::OutputMessage& o : list)
       if (o.message.name == m.name)
-        period_ms = o.on_change ? static_cast<double>(o.min_interval_ticks) * c.tick_period_ms
+        period_ms = o.on_change ? static_cast<double>(std::min(o.min_interval_ticks,
+                                                               o.period_ticks)) *
+                                      c.tick_period_ms
                                 : o.period_ms;
     const bool fd = m.length > can::kClassicMaxLen;
     bits_per_s += frame_bit_times(m.extended, m.length, fd, c.bitrate_bps, data_bps) /

@@ -232,9 +232,12 @@ with tempfile.TemporaryDirectory() as tmp:
         ("counter: {signal: GwTorqueCounter, wrap: 14}", "counter: {signal: GwRearTorque}",
          "{signal: GwRearTorque}", "overlaps signal 'GwRearTorque'"),
         ("period_ms: 40 ", "period_ms: 45 ", "45", "whole number of ticks"),
-        ("bus_load_limit_percent: 10", "bus_load_limit_percent: 1", "1", "bus_load_limit_percent"),
+        ("      period_ms: 500", "      period_ms: 30", "30", "must not be below its 'min_interval_ms'"),
+        # At the first of the keys that set the load: the fixture's bitrate.
+        ("bus_load_limit_percent: 10", "bus_load_limit_percent: 1", "500000",
+         "bus_load_limit_percent", "bitrate: 500000"),
     ]
-    for old, new, at, want in cases:
+    for old, new, at, want, *anchor in cases:
         if old not in base_text:
             fail(f"fixture lacks {old!r}")
             continue
@@ -246,9 +249,10 @@ with tempfile.TemporaryDirectory() as tmp:
         if r.returncode != 2 or want not in r.stderr:
             fail(f"{new!r}: rc {r.returncode}, stderr {r.stderr.strip()!r}, expected {want!r}")
             continue
-        line_no = next(i + 1 for i, ln in enumerate(text.splitlines()) if new in ln)
+        where = anchor[0] if anchor else new
+        line_no = next(i + 1 for i, ln in enumerate(text.splitlines()) if where in ln)
         line = text.splitlines()[line_no - 1]
-        col = line.index(at, line.index(new)) + 1
+        col = line.index(at, line.index(where)) + 1
         if f"{path}:{line_no}:{col}: " not in r.stderr:
             fail(f"{new!r}: expected at {path}:{line_no}:{col}, got {r.stderr.strip()!r}")
         r2 = subprocess.run([TCESTD, "replay", DEMO, "-c", path, "--quiet"], capture_output=True)

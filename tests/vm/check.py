@@ -554,6 +554,9 @@ def listen_only(run, build, src):
     sent = re.search(r"summary vcan0: .*tx_frames=(\d+)", err)
     print(f"listen-only: {len(seen)} frames on vcan0, the drive has {len(played)}; "
           f"{ticks.group(1) if ticks else '?'} ticks, tx_frames={sent.group(1) if sent else '?'}")
+    refused = text(run, "listen-check.txt")
+    check("rc=2" in refused and "bus_load_limit_percent" in refused,
+          "the 125 kbit/s configuration is refused for sending (bus load above the limit)")
     check("listen-only: estimating without transmitting" in err, "the daemon says it listens only")
     check(ticks is not None and int(ticks.group(1)) > 1000, "listen-only: the daemon ticked")
     check(sent is not None and int(sent.group(1)) == 0, "listen-only: tx_frames=0")

@@ -7,11 +7,17 @@ cp /tmp/cfg/cfg.yaml "$out/cfg.yaml"
 drive_once /tmp/cfg/cfg.yaml "$drive"
 
 # Listen-only: the same drive again with --listen-only, and candump records everything on
-# vcan0: the daemon estimates (its summary counts the ticks) and not one frame leaves it.
+# vcan0: the daemon estimates (its summary counts the ticks) and not one frame leaves it. The
+# configuration says the bus runs at 125 kbit/s, where the six frames every 10 ms are 64.8 %:
+# refused for sending, accepted for listening.
+sed 's/^  interface: vcan0/  interface: vcan0\n  bitrate: 125000/' /tmp/cfg/cfg.yaml >/tmp/cfg/listen.yaml
+rc=0
+"$tcestd" check-config /tmp/cfg/listen.yaml >"$out/listen-check.txt" 2>&1 || rc=$?
+echo "rc=$rc" >>"$out/listen-check.txt"
 candump -D -d -r 8388608 -L vcan0 >"$out/listen.log" 2>/dev/null &
 recorder=$!
 sleep 0.3
-DAEMON_ARGS=--listen-only start_daemon /tmp/cfg/cfg.yaml "$out/listen.err"
+DAEMON_ARGS=--listen-only start_daemon /tmp/cfg/listen.yaml "$out/listen.err"
 canplayer -I "$drive" vcan0=can0
 sleep 0.3
 alive "listen-only, after the drive"

@@ -131,6 +131,7 @@ class OutputFrames {
   std::array<int, kOwnOutputFrames> slot_{};
   std::vector<Encoder> encoders_;  ///< one per signal of output_frames.cpp's table, in order
   std::vector<MappedSignal> mapped_;  ///< the integrator's signals; empty: tcestd's own layout
+  bool brs_ = false;  ///< CAN FD messages switch to `outputs.data_bitrate` (BRS)
 };
 
 }  // namespace tcestd::daemon

@@ -25,9 +25,6 @@ class OutputSchedule {
   /// tick, with their counter and checksum, into `due`. Allocates nothing.
   void select(const OutputFrameSet& all, OutputFrameSet& due);
 
-  /// Forget what was sent: every message goes out at the next tick, counters restart at 0.
-  void reset();
-
  private:
   struct Slot {
     std::int64_t period = 1;        ///< ticks
