@@ -46,8 +46,7 @@ struct Drive {
 struct CollectSink : tcestd::daemon::TickSink {
   std::vector<est::Snapshot>* out = nullptr;
   std::uint64_t ticks = 0;
-  void on_tick(const est::Outputs& o,
-               const tcestd::daemon::OutputFrameSet&) override {
+  void on_tick(const est::Outputs& o, const tcestd::daemon::OutputFrameSet&) override {
     ++ticks;
     benchmark::DoNotOptimize(o.t_f_nm);
   }
@@ -77,9 +76,9 @@ void load_drive() {
   opt.interfaces = d.config.interfaces;
   tcestd::daemon::LogReadCounts counts;
   std::string error;
-  if (tcestd::daemon::read_log(opt, counts, error, [&](const tcestd::can::Frame& f, std::int64_t t) {
-        d.frames.emplace_back(f, t);
-      }) != 0) {
+  if (tcestd::daemon::read_log(
+          opt, counts, error,
+          [&](const tcestd::can::Frame& f, std::int64_t t) { d.frames.emplace_back(f, t); }) != 0) {
     std::fprintf(stderr, "bench_pipeline: %s\n", error.c_str());
     std::exit(2);
   }
@@ -169,13 +168,13 @@ int count_allocations() {
   for (const auto& [f, t] : d.frames) e.on_frame(f, t + d.span_ns);
   const unsigned long long engine_allocs = tcestd_allocations() - a1;
   const std::uint64_t engine_ticks = sink.ticks - t0;
-  std::printf("allocations after warm-up: pipeline %llu in %llu ticks (%.6f per tick); "
-              "engine %llu in %llu ticks (%.6f per tick)\n",
-              pipe_allocs, static_cast<unsigned long long>(n),
-              static_cast<double>(pipe_allocs) / static_cast<double>(n), engine_allocs,
-              static_cast<unsigned long long>(engine_ticks),
-              engine_ticks ? static_cast<double>(engine_allocs) / static_cast<double>(engine_ticks)
-                           : 0.0);
+  std::printf(
+      "allocations after warm-up: pipeline %llu in %llu ticks (%.6f per tick); "
+      "engine %llu in %llu ticks (%.6f per tick)\n",
+      pipe_allocs, static_cast<unsigned long long>(n),
+      static_cast<double>(pipe_allocs) / static_cast<double>(n), engine_allocs,
+      static_cast<unsigned long long>(engine_ticks),
+      engine_ticks ? static_cast<double>(engine_allocs) / static_cast<double>(engine_ticks) : 0.0);
   return 0;
 }
 

@@ -218,8 +218,8 @@ IntegrityResult check_frame(const IntegritySpec& s, const Frame& f, CounterState
       return r;
     }
   }
-  if (has_checksum && extract_raw(s.checksum.field, f.data.data()) !=
-                          compute_checksum(s.checksum, f, counter)) {
+  if (has_checksum &&
+      extract_raw(s.checksum.field, f.data.data()) != compute_checksum(s.checksum, f, counter)) {
     r.verdict = IntegrityVerdict::kBadChecksum;
     return r;
   }

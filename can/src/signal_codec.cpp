@@ -32,9 +32,9 @@ unsigned last_bit_position(const SignalLayout& s) {
 // signal's LSB, in its last byte, at bit `shift`). Signals of 9 bytes (64 bits not on a
 // byte boundary) take the bit walk below instead.
 struct Span {
-  unsigned first = 0;   ///< first byte
-  unsigned count = 0;   ///< bytes, 1..9
-  unsigned shift = 0;   ///< bit of the signal's LSB in the word
+  unsigned first = 0;  ///< first byte
+  unsigned count = 0;  ///< bytes, 1..9
+  unsigned shift = 0;  ///< bit of the signal's LSB in the word
 };
 
 Span span_of(const SignalLayout& s) {
@@ -57,7 +57,8 @@ std::uint64_t load_word(const SignalLayout& s, const Span& w, const std::uint8_t
 
 void store_word(const SignalLayout& s, const Span& w, std::uint8_t* data, std::uint64_t v) {
   if (s.order == ByteOrder::kIntel) {
-    for (unsigned k = 0; k < w.count; ++k, v >>= 8) data[w.first + k] = static_cast<std::uint8_t>(v);
+    for (unsigned k = 0; k < w.count; ++k, v >>= 8)
+      data[w.first + k] = static_cast<std::uint8_t>(v);
   } else {
     for (unsigned k = w.count; k-- > 0; v >>= 8) data[w.first + k] = static_cast<std::uint8_t>(v);
   }

@@ -61,12 +61,12 @@ FileText read_regular_file(const std::string& path, std::size_t max_bytes) {
     struct stat st {};
     if (::fstat(fd.get(), &st) != 0) return failed(Outcome::kCannotRead, std::strerror(errno));
     if (!S_ISREG(st.st_mode))
-      return failed(Outcome::kNotRegular, std::string(kind_of(st.st_mode)) +
-                                              ", expected a regular file");
+      return failed(Outcome::kNotRegular,
+                    std::string(kind_of(st.st_mode)) + ", expected a regular file");
     const std::string limit = format_byte_limit(max_bytes);
     if (st.st_size < 0 || static_cast<std::uintmax_t>(st.st_size) > max_bytes)
-      return failed(Outcome::kTooLarge, "is " + std::to_string(st.st_size) +
-                                            " bytes, above the " + limit + " limit");
+      return failed(Outcome::kTooLarge,
+                    "is " + std::to_string(st.st_size) + " bytes, above the " + limit + " limit");
     FileText f;
     f.text.reserve(static_cast<std::size_t>(st.st_size));
     // st_size is a hint only: files of /proc report 0, and a file may grow while it is read.

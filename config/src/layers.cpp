@@ -35,7 +35,8 @@ void flatten(const YAML::Node& n, const std::string& prefix, std::vector<std::st
     }
   } else if (n.IsSequence()) {
     std::size_t i = 0;
-    for (const auto& item : n) flatten(item, prefix + "[" + std::to_string(i++) + "]", out, depth + 1);
+    for (const auto& item : n)
+      flatten(item, prefix + "[" + std::to_string(i++) + "]", out, depth + 1);
   } else if (n.IsScalar()) {
     out.push_back(prefix + ": " + n.Scalar());
   } else {

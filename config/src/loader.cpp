@@ -67,15 +67,17 @@ constexpr Range non_negative(double hi = kInf) {
   return {0.0, false, hi, !(hi < kInf), "a number >= 0"};
 }
 /// [lo, hi]
-constexpr Range closed(double lo, double hi) { return {lo, false, hi, false, nullptr}; }
+constexpr Range closed(double lo, double hi) {
+  return {lo, false, hi, false, nullptr};
+}
 
-constexpr Range kAny{};  // any finite number
+constexpr Range kAny{};                                         // any finite number
 constexpr Range kUnitInterval{0.0, true, 1.0, false, nullptr};  // (0, 1]
 
 // Families of bounds (docs/configuration.md "Value ranges"): loose enough for any road vehicle
 // and actuator, tight enough that a slip of the keyboard (1e12 for 10) is refused at start-up
 // instead of turning into 0 ticks or a filter that trusts nothing.
-constexpr Range kTickPeriodMs = closed(0.5, 1000.0);  // a fixed-period CAN loop: 2 kHz to 1 Hz
+constexpr Range kTickPeriodMs = closed(0.5, 1000.0);   // a fixed-period CAN loop: 2 kHz to 1 Hz
 constexpr Range kFramePeriodMs = positive(600'000.0);  // periods and timeouts: up to 10 min
 constexpr Range kTimeConstantS = non_negative(3600.0);
 constexpr Range kPositiveTimeS = positive(3600.0);
@@ -148,8 +150,8 @@ bool number(MapView& m, const std::string& key, double& out, const Range& range,
   else if (!range.contains(v))
     why = range.below && !range.above(v) ? std::string(range.below) : describe(range);
   if (!why.empty()) {
-    m.ctx().error(n.Mark(), "expected " + why + " for '" + key_path(m, key) + "', got " +
-                                n.Scalar());
+    m.ctx().error(n.Mark(),
+                  "expected " + why + " for '" + key_path(m, key) + "', got " + n.Scalar());
     return false;
   }
   out = v;
@@ -259,9 +261,10 @@ std::string printable(const std::string& name) {
 bool interface_name(const Ctx& ctx, const YAML::Node& n, const std::string& where,
                     std::string& out) {
   if (!n.IsScalar() || !valid_interface_name(n.Scalar())) {
-    ctx.error(n.Mark(), "expected an interface name of 1 to 15 bytes, not '.' or '..', without "
-                        "'/', ':' or whitespace, for '" +
-                            where + "'" + (n.IsScalar() ? ", got '" + printable(n.Scalar()) + "'" : ""));
+    ctx.error(n.Mark(),
+              "expected an interface name of 1 to 15 bytes, not '.' or '..', without "
+              "'/', ':' or whitespace, for '" +
+                  where + "'" + (n.IsScalar() ? ", got '" + printable(n.Scalar()) + "'" : ""));
     return false;
   }
   out = n.Scalar();
@@ -315,8 +318,8 @@ std::vector<LoadedDbc> load_dbcs(const Ctx& ctx, const YAML::Node& node, bool st
     }
     can::DbcParseResult parsed = can::parse_dbc(file.text);
     if (!strict) {
-      out.push_back(LoadedDbc{name, p.string(), std::move(parsed.db), false,
-                              std::move(parsed.errors), {}});
+      out.push_back(
+          LoadedDbc{name, p.string(), std::move(parsed.db), false, std::move(parsed.errors), {}});
       continue;
     }
     for (const auto& e : parsed.errors)
@@ -336,9 +339,9 @@ void sort_dbc_problems(const Ctx& ctx, const std::vector<LoadedDbc>& dbcs, LoadR
       const auto used = std::find_if(e.messages.begin(), e.messages.end(),
                                      [&](const std::string& m) { return d.used.count(m) > 0; });
       if (used != e.messages.end()) {
-        ctx.errors->push_back({d.path, e.line, e.column,
-                               e.message + " (in message '" + *used +
-                                   "', which the configuration uses)"});
+        ctx.errors->push_back(
+            {d.path, e.line, e.column,
+             e.message + " (in message '" + *used + "', which the configuration uses)"});
       } else {
         res.warnings.push_back({d.path, e.line, e.column, e.message});
         w.warnings.push_back(e);
@@ -632,11 +635,10 @@ void check_overlaps(const Ctx& ctx, Config& c) {
       const int line = b_later ? rb.source.line : ra.source.line;
       for (unsigned bit = 0; bit < 8u * ra.source.frame_len; ++bit) {
         if (can::covers_bit(ra.source.layout, bit) && can::covers_bit(rb.source.layout, bit)) {
-          ctx.errors->push_back({ctx.file_of(line_mark(line)),
-                                 ctx.line_in_file(line_mark(line)) + 1, 1,
-                                 "input '" + later + "' overlaps input '" + earlier +
-                                     "' in frame " + std::string(idbuf) + " at bit " +
-                                     std::to_string(bit)});
+          ctx.errors->push_back(
+              {ctx.file_of(line_mark(line)), ctx.line_in_file(line_mark(line)) + 1, 1,
+               "input '" + later + "' overlaps input '" + earlier + "' in frame " +
+                   std::string(idbuf) + " at bit " + std::to_string(bit)});
           break;
         }
       }
@@ -665,8 +667,10 @@ void parse_converter(MapView& v, est::ConverterParams& out) {
       return false;
     }
     if (!n.IsSequence() || n.size() < 2 || n.size() > est::kMaxConverterPoints) {
-      c.ctx().error(n.Mark(), "expected a list of 2 to " + n_max + " numbers for "
-                              "'vehicle.converter." + key + "'");
+      c.ctx().error(n.Mark(), "expected a list of 2 to " + n_max +
+                                  " numbers for "
+                                  "'vehicle.converter." +
+                                  key + "'");
       return false;
     }
     return true;
@@ -693,18 +697,21 @@ void parse_converter(MapView& v, est::ConverterParams& out) {
   for (std::size_t i = 0; i < sr.size(); ++i) {
     double x = 0.0, y = 0.0;
     if (!value(sr[i], x) || x < 0.0 || x > 1.0) {
-      c.ctx().error(sr[i].Mark(), "expected a speed ratio (turbine / engine speed) in [0, 1] "
-                                  "for 'vehicle.converter.speed_ratio'");
+      c.ctx().error(sr[i].Mark(),
+                    "expected a speed ratio (turbine / engine speed) in [0, 1] "
+                    "for 'vehicle.converter.speed_ratio'");
       ok = false;
     } else if (i > 0 && !(x > p.speed_ratio[i - 1])) {
-      c.ctx().error(sr[i].Mark(), "expected 'vehicle.converter.speed_ratio' strictly "
-                                  "increasing: " + format_bound(x) + " follows " +
-                                  format_bound(p.speed_ratio[i - 1]));
+      c.ctx().error(sr[i].Mark(),
+                    "expected 'vehicle.converter.speed_ratio' strictly "
+                    "increasing: " +
+                        format_bound(x) + " follows " + format_bound(p.speed_ratio[i - 1]));
       ok = false;
     }
     if (!value(tr[i], y) || y < 1.0 || y > 10.0) {
-      c.ctx().error(tr[i].Mark(), "expected a torque ratio (turbine / pump torque) in [1, 10] "
-                                  "for 'vehicle.converter.torque_ratio'");
+      c.ctx().error(tr[i].Mark(),
+                    "expected a torque ratio (turbine / pump torque) in [1, 10] "
+                    "for 'vehicle.converter.torque_ratio'");
       ok = false;
     }
     p.speed_ratio[i] = x;
@@ -924,11 +931,11 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
 
   MapView g(t.ctx(), t.take("trigger"), "estimators.touchpoint.trigger");
   est::TriggerParams& tr = p.trigger;
-  choice(g, "mode",
-         std::array<std::pair<const char*, est::TriggerMode>, 2>{
-             {{"table", est::TriggerMode::kTable},
-              {"release_slip", est::TriggerMode::kReleaseSlip}}},
-         tr.mode);
+  choice(
+      g, "mode",
+      std::array<std::pair<const char*, est::TriggerMode>, 2>{
+          {{"table", est::TriggerMode::kTable}, {"release_slip", est::TriggerMode::kReleaseSlip}}},
+      tr.mode);
   number(g, "min_vehicle_speed_mps", tr.min_vehicle_speed_mps, non_negative(100.0));
   number(g, "motor_voltage_min_v", tr.motor_voltage_min_v, kVoltageV);
   number(g, "motor_voltage_max_v", tr.motor_voltage_max_v, kVoltageV);
@@ -1061,8 +1068,9 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
       }
     }
     if (!ok) {
-      t.ctx().error(nodes.Mark(), "expected 2 to 64 strictly increasing numbers in [0, 100000] "
-                                  "(rpm) for 'estimators.friction.table.nodes_rpm'");
+      t.ctx().error(nodes.Mark(),
+                    "expected 2 to 64 strictly increasing numbers in [0, 100000] "
+                    "(rpm) for 'estimators.friction.table.nodes_rpm'");
     } else {
       tp.nodes_rpm = xs;
       tp.node_count = nodes.size();
@@ -1076,8 +1084,7 @@ void parse_friction(MapView& f, est::ClutchFrictionParams& p) {
   number(t, "initial_information", tp.initial_information, positive(1e12));
   number(t, "floor_information", tp.floor_information, non_negative(1e12));
   number(t, "initial_residual_sd", tp.initial_residual_sd, positive(1000.0));
-  number(t, "residual_time_constant_samples", tp.residual_time_constant_samples,
-         kSamples);
+  number(t, "residual_time_constant_samples", tp.residual_time_constant_samples, kSamples);
   if (tp.residual_time_constant_samples < 1.0)
     t.ctx().error(at(t, "residual_time_constant_samples"),
                   "'estimators.friction.table.residual_time_constant_samples' must be at least 1");
@@ -1228,8 +1235,8 @@ void share_parameters(Config& c) {
 // a checksum, each a DBC signal of the message or bits given by hand.
 
 // A scalar of a list as an integer 0..max (decimal or 0x-hex); false with an error if not.
-bool list_integer(const Ctx& ctx, const YAML::Node& n, const std::string& where,
-                  std::uint64_t max, std::uint64_t& out) {
+bool list_integer(const Ctx& ctx, const YAML::Node& n, const std::string& where, std::uint64_t max,
+                  std::uint64_t& out) {
   const std::string s = n.IsScalar() ? n.Scalar() : std::string();
   const bool hex = s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
   std::uint64_t v = 0;
@@ -1252,8 +1259,9 @@ bool integrity_field(MapView& m, const can::DbcMessage* msg, can::SignalLayout& 
     string(m, "signal", name);
     for (const char* k : {"start_bit", "length", "byte_order"})
       if (m.take(k))
-        m.ctx().error(m.node()[k].Mark(), std::string("'") + k +
-                                              "' cannot be combined with 'signal': the DBC gives it");
+        m.ctx().error(
+            m.node()[k].Mark(),
+            std::string("'") + k + "' cannot be combined with 'signal': the DBC gives it");
     if (!msg) {
       m.ctx().error(m.node()["signal"].Mark(),
                     "'" + key_path(m, "signal") + "' needs the entry to name a DBC 'message'");
@@ -1344,13 +1352,12 @@ void parse_checksum(MapView& m, const can::DbcMessage* msg, std::uint8_t frame_l
   if (const YAML::Node bytes = m.take("bytes")) {
     std::uint64_t first = 0, last = 0;
     if (!bytes.IsSequence() || bytes.size() != 2) {
-      m.ctx().error(bytes.Mark(),
-                    "expected [first, last] payload bytes for '" + bytes_where + "'");
+      m.ctx().error(bytes.Mark(), "expected [first, last] payload bytes for '" + bytes_where + "'");
     } else if (list_integer(m.ctx(), bytes[0], bytes_where, can::kFdMaxLen - 1u, first) &&
                list_integer(m.ctx(), bytes[1], bytes_where, can::kFdMaxLen - 1u, last)) {
       if (first > last)
-        m.ctx().error(bytes.Mark(), "expected the first byte not after the last in '" +
-                                        bytes_where + "'");
+        m.ctx().error(bytes.Mark(),
+                      "expected the first byte not after the last in '" + bytes_where + "'");
       k.covered_bytes = 0;
       for (std::uint64_t b = first; b <= last; ++b) k.covered_bytes |= std::uint64_t{1} << b;
     }
@@ -1451,8 +1458,8 @@ void parse_integrity(const Ctx& ctx, const YAML::Node& node, const std::vector<L
       const bool about_counter = std::string(why).find("counter") != std::string::npos &&
                                  std::string(why).find("data-ID") == std::string::npos;
       const YAML::Node at = about_counter && has_counter ? item["counter"]
-                            : has_checksum              ? item["checksum"]
-                                                        : item;
+                            : has_checksum               ? item["checksum"]
+                                                         : item;
       ctx.error(at.Mark(), "'" + e.where() + "' of " + mi.name + ": " + why + " (" +
                                std::to_string(mi.frame_len) + " bytes)");
       continue;
@@ -1461,7 +1468,8 @@ void parse_integrity(const Ctx& ctx, const YAML::Node& node, const std::vector<L
       return o.id == mi.id && o.extended == mi.extended;
     });
     if (twice != c.integrity.end()) {
-      ctx.error(item.Mark(), "frame " + mi.name + " is listed twice in 'integrity' (first at line " +
+      ctx.error(item.Mark(), "frame " + mi.name +
+                                 " is listed twice in 'integrity' (first at line " +
                                  std::to_string(twice->line) + ")");
       continue;
     }
@@ -1476,8 +1484,7 @@ void parse_tick(MapView& t, const std::vector<LoadedDbc>& dbcs, TickConfig& tick
   double gap = 5.0;
   if (number(t, "max_gap_s", gap, kLongTimeS)) tick.max_gap_ns = ms_to_ns(gap * 1e3);
   double tmo = 0.0;
-  if (number(t, "trigger_timeout_ms", tmo, kFramePeriodMs))
-    tick.trigger_timeout_ns = ms_to_ns(tmo);
+  if (number(t, "trigger_timeout_ms", tmo, kFramePeriodMs)) tick.trigger_timeout_ns = ms_to_ns(tmo);
   const YAML::Node trig = t.take("trigger");
   if (trig) {
     MapView tr(t.ctx(), trig, "tick.trigger");
@@ -1523,8 +1530,8 @@ void check_integrity_id(MapView& o, Config& c) {
   if (!c.outputs.integrity) return;
   const YAML::Mark at = given ? o.node()["integrity_id"].Mark() : o.mark();
   const std::uint32_t iid = c.outputs.integrity_id;
-  const std::string what = "'outputs.integrity_id' (default base_id + " +
-                           std::to_string(kOutputFrameCount + 1) + ")";
+  const std::string what =
+      "'outputs.integrity_id' (default base_id + " + std::to_string(kOutputFrameCount + 1) + ")";
   if (!c.outputs.extended && iid > can::kSffMask) {
     o.ctx().error(at, what + " must fit in 11 bits, or set 'extended: true'");
     return;
@@ -1536,8 +1543,8 @@ void check_integrity_id(MapView& o, Config& c) {
   for (std::size_t r = 0; r < est::kRoleCount; ++r) {
     const InputRole& in = c.inputs[r];
     if (in.configured && in.source.extended == c.outputs.extended && in.source.id == iid) {
-      o.ctx().error(at, what + " collides with the frame of input '" +
-                            std::string(est::kRoleNames[r]) + "'");
+      o.ctx().error(
+          at, what + " collides with the frame of input '" + std::string(est::kRoleNames[r]) + "'");
       return;
     }
   }
@@ -1547,10 +1554,9 @@ void check_integrity_id(MapView& o, Config& c) {
 }
 
 // Names of tcestd's own output frames, for `outputs.messages` without `outputs.dbc`.
-constexpr const char* kOwnOutputMessages[] = {"TCESTD_TORQUE",   "TCESTD_SPEED",
-                                              "TCESTD_CLUTCH",   "TCESTD_HEALTH",
-                                              "TCESTD_BUS",      "TCESTD_FRICTION",
-                                              "TCESTD_COMMAND",  "TCESTD_INTEGRITY"};
+constexpr const char* kOwnOutputMessages[] = {
+    "TCESTD_TORQUE", "TCESTD_SPEED",    "TCESTD_CLUTCH",  "TCESTD_HEALTH",
+    "TCESTD_BUS",    "TCESTD_FRICTION", "TCESTD_COMMAND", "TCESTD_INTEGRITY"};
 
 // A period in ms as a whole number of ticks (>= 1); false with an error otherwise.
 bool ticks_of(const Ctx& ctx, const YAML::Mark& at, const std::string& what, double ms,
@@ -1623,16 +1629,17 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
       if (!msg || !receivable(ctx, item["message"], *msg)) continue;
       om.message = *msg;
       if (msg->length > can::kClassicMaxLen && !c.can_fd)
-        ctx.error(item["message"].Mark(),
-                  "message " + name + " has " + std::to_string(msg->length) +
-                      " bytes: sending it needs 'can.fd: true'");
+        ctx.error(item["message"].Mark(), "message " + name + " has " +
+                                              std::to_string(msg->length) +
+                                              " bytes: sending it needs 'can.fd: true'");
     } else if (std::find_if(std::begin(kOwnOutputMessages), std::end(kOwnOutputMessages),
                             [&](const char* n) { return name == n; }) ==
                std::end(kOwnOutputMessages)) {
       std::string names;
       for (const char* n : kOwnOutputMessages) names += std::string(names.empty() ? "" : ", ") + n;
       ctx.error(item["message"].Mark(), "message '" + name + "' is not one of tcestd's own (" +
-                                            names + "); name the integrator's DBC with "
+                                            names +
+                                            "); name the integrator's DBC with "
                                             "'outputs.dbc' to send its messages");
       continue;
     } else {
@@ -1673,8 +1680,9 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
     if (om.on_change && om.period_ticks < om.min_interval_ticks) {
       if (has_period)
         ctx.error(item["period_ms"].Mark(),
-                  "'" + e.where() + ".period_ms' (the heartbeat of a message sent on change) "
-                  "must not be below its 'min_interval_ms'");
+                  "'" + e.where() +
+                      ".period_ms' (the heartbeat of a message sent on change) "
+                      "must not be below its 'min_interval_ms'");
       else
         om.period_ticks = om.min_interval_ticks;
     }
@@ -1689,8 +1697,9 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
       const YAML::Node sigs = e.take("signals");
       if (!sigs || !sigs.IsMap() || sigs.size() == 0) {
         ctx.error(sigs ? sigs.Mark() : item.Mark(),
-                  "expected '" + e.where() + ".signals' as a mapping of the message's signals "
-                  "to quantities (TcTorqueFront, TcTorqueFront.valid, ...)");
+                  "expected '" + e.where() +
+                      ".signals' as a mapping of the message's signals "
+                      "to quantities (TcTorqueFront, TcTorqueFront.valid, ...)");
       } else {
         for (const auto& kv : sigs) {
           const std::string sname = kv.first.Scalar();
@@ -1749,8 +1758,10 @@ void parse_output_messages(MapView& o, const std::vector<LoadedDbc>& dbcs, Confi
              (mapped && m.message.id == om.message.id && m.message.extended == om.message.extended);
     });
     if (twice != into.end()) {
-      ctx.error(item.Mark(), "message " + name + " is listed twice in 'outputs.messages' (first at "
-                             "line " + std::to_string(twice->line) + ")");
+      ctx.error(item.Mark(), "message " + name +
+                                 " is listed twice in 'outputs.messages' (first at "
+                                 "line " +
+                                 std::to_string(twice->line) + ")");
       continue;
     }
     if (mapped) {
@@ -1795,8 +1806,8 @@ bool parse_protection(MapView& p, can::ChecksumSpec& k, std::uint16_t& wrap) {
   wrap = 15;
   if (integer(p, "wrap", v, 15)) {
     if (v == 0)
-      p.ctx().error(p.node()["wrap"].Mark(), "expected a counter wrap of 1..15 for '" +
-                                                 key_path(p, "wrap") + "'");
+      p.ctx().error(p.node()["wrap"].Mark(),
+                    "expected a counter wrap of 1..15 for '" + key_path(p, "wrap") + "'");
     else
       wrap = static_cast<std::uint16_t>(v);
   }
@@ -1829,7 +1840,8 @@ void protect_own_frames(const Ctx& ctx, const YAML::Mark& at, const can::Checksu
         om.integrity.counter.field.factor = 1.0;
       } else if (sig.name == kFrameCrcSignal) {
         om.integrity.checksum = k;
-        if (k.has_data_id) om.integrity.checksum.data_id = static_cast<std::uint16_t>(k.data_id + i);
+        if (k.has_data_id)
+          om.integrity.checksum.data_id = static_cast<std::uint16_t>(k.data_id + i);
       } else {
         OutputSignalMap m;
         m.quantity = sig.name;
@@ -1891,8 +1903,8 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
   number(o, "data_bitrate", c.outputs.data_bitrate_bps, closed(5'000.0, 15'000'000.0));
   // A load above the limit is refused at the first of the keys that set it (a layer may give
   // only one of them), else at `outputs`.
-  for (const char* k : {"bitrate", "data_bitrate", "bus_load_limit_percent", "messages",
-                        "protection"})
+  for (const char* k :
+       {"bitrate", "data_bitrate", "bus_load_limit_percent", "messages", "protection"})
     if (o.has(k)) {
       const YAML::Mark at = o.node()[k].Mark();
       c.outputs.file = o.ctx().file_of(at);
@@ -1912,8 +1924,9 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
   MapView pv(o.ctx(), o.take("protection"), "outputs.protection");
   bool protect = has_protection && parse_protection(pv, protection, protection_wrap);
   if (has_protection && o.has("dbc")) {
-    o.ctx().error(protection_at, "'outputs.protection' protects tcestd's own frames; with "
-                                 "'outputs.dbc' give each message its counter and checksum");
+    o.ctx().error(protection_at,
+                  "'outputs.protection' protects tcestd's own frames; with "
+                  "'outputs.dbc' give each message its counter and checksum");
     protect = false;
   }
   o.finish();
@@ -1932,19 +1945,20 @@ void parse_outputs(MapView& o, const std::vector<LoadedDbc>& dbcs, Config& c) {
     // Control mode publishes TCESTD_COMMAND; it needs what the law reads (docs/touchpoint.md).
     for (Role need : {Role::kMotorVoltage, Role::kCamPosition, Role::kClutchPositionRequest})
       if (!c.inputs[static_cast<std::size_t>(need)].configured)
-        o.ctx().error(o.mark(), "control mode ('estimators.touchpoint.backstepping.control') "
-                                "needs input '" +
-                                    std::string(est::kRoleNames[static_cast<std::size_t>(need)]) +
-                                    "'");
+        o.ctx().error(o.mark(),
+                      "control mode ('estimators.touchpoint.backstepping.control') "
+                      "needs input '" +
+                          std::string(est::kRoleNames[static_cast<std::size_t>(need)]) + "'");
     if (own && !c.outputs.extended && c.outputs.command_id > can::kSffMask)
       o.ctx().error(command_mark, "'outputs.command_id' (default base_id + " +
                                       std::to_string(kOutputFrameCount) +
                                       ") must fit in 11 bits, or set 'extended: true'");
     if (own && c.outputs.command_id >= c.outputs.base_id &&
         c.outputs.command_id < c.outputs.base_id + kOutputFrameCount)
-      o.ctx().error(command_mark, "'outputs.command_id' lies inside the estimate frames "
-                                  "'outputs.base_id'..+" +
-                                      std::to_string(kOutputFrameCount - 1));
+      o.ctx().error(command_mark,
+                    "'outputs.command_id' lies inside the estimate frames "
+                    "'outputs.base_id'..+" +
+                        std::to_string(kOutputFrameCount - 1));
     if (command_role < est::kRoleCount)
       o.ctx().error(command_mark, "'outputs.command_id' collides with the frame of input '" +
                                       std::string(est::kRoleNames[command_role]) + "'");
@@ -1964,7 +1978,8 @@ void parse_live(MapView& l, LiveConfig& live) {
   boolean(l, "restart_bus_off", live.restart_bus_off);
   number(l, "state_save_period_s", live.state_save_period_s, kLongTimeS);
   std::uint64_t rx = 0;
-  if (integer(l, "rx_buffer_bytes", rx, 256u << 20)) live.rx_buffer_bytes = static_cast<std::uint32_t>(rx);
+  if (integer(l, "rx_buffer_bytes", rx, 256u << 20))
+    live.rx_buffer_bytes = static_cast<std::uint32_t>(rx);
   l.finish();
 }
 
@@ -2008,8 +2023,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
           const YAML::Mark& m = marks[static_cast<std::size_t>(first - c.interfaces.begin())];
           ctx.error(n.Mark(), "interface '" + name + "' is listed twice in 'can.interfaces' " +
                                   "(first at line " + std::to_string(ctx.line_in_file(m) + 1) +
-                                  ", column " +
-                                  std::to_string(m.column + 1) + ")");
+                                  ", column " + std::to_string(m.column + 1) + ")");
           continue;
         }
         c.interfaces.push_back(name);
@@ -2161,12 +2175,11 @@ LoadResult load_config(const std::string& path, const LoadOptions& options) {
         file.outcome == Outcome::kCannotOpen || file.outcome == Outcome::kCannotRead;
     LoadResult res;
     res.config.path = path;
-    res.errors.push_back(
-        {path, 0, 0,
-         system_reason ? "cannot read configuration: " + file.why
-                       : file.why + (file.outcome == Outcome::kTooLarge
-                                         ? " for a configuration file"
-                                         : std::string())});
+    res.errors.push_back({path, 0, 0,
+                          system_reason ? "cannot read configuration: " + file.why
+                                        : file.why + (file.outcome == Outcome::kTooLarge
+                                                          ? " for a configuration file"
+                                                          : std::string())});
     return res;
   }
   return load_config_text(file.text, path, options);

@@ -117,15 +117,14 @@ void check_duplicate_keys(const YAML::Node& root, const std::string& where, cons
   });
   for (std::size_t i = 0; i < found.size() && i < max_reported; ++i) {
     const Duplicate& d = found[i];
-    sink.error(d.at, "duplicate key " + quoted_key(d.key) + " in '" + d.where + "' (first at line " +
-                         std::to_string(sink.line_in_file(d.first) + 1) + ", column " +
-                         std::to_string(d.first.column + 1) + ")");
+    sink.error(d.at, "duplicate key " + quoted_key(d.key) + " in '" + d.where +
+                         "' (first at line " + std::to_string(sink.line_in_file(d.first) + 1) +
+                         ", column " + std::to_string(d.first.column + 1) + ")");
   }
   if (found.size() > max_reported)
-    sink.error(found[max_reported].at,
-               "and " + std::to_string(found.size() - max_reported) +
-                   " more duplicate keys from here on (the first " +
-                   std::to_string(max_reported) + " are listed)");
+    sink.error(found[max_reported].at, "and " + std::to_string(found.size() - max_reported) +
+                                           " more duplicate keys from here on (the first " +
+                                           std::to_string(max_reported) + " are listed)");
 }
 
 MapView::MapView(const ErrorSink& sink, const YAML::Node& node, std::string where)

@@ -113,8 +113,8 @@ class Collector final : public TickSink {
     r.t_f_ok = std::isfinite(o.t_f_nm);
     r.t_f = r.t_f_ok ? o.t_f_nm : 0.0;
     r.t_f_sd = r.t_f_ok && std::isfinite(o.t_f_sd_nm) ? o.t_f_sd_nm : 0.0;
-    const bool engaged = o.clutch_state == est::ClutchState::kOvertaken ||
-                         o.clutch_state == est::ClutchState::kSlip;
+    const bool engaged =
+        o.clutch_state == est::ClutchState::kOvertaken || o.clutch_state == est::ClutchState::kSlip;
     r.scored = o.accelerating && engaged && r.v_est_ok && o.v_mps >= 1.0;
   }
   void set_log(std::size_t k) {
@@ -215,7 +215,9 @@ struct Ls {
   }
 };
 
-std::string fmt_value(double v) { return fmt::format("{:.6g}", v); }
+std::string fmt_value(double v) {
+  return fmt::format("{:.6g}", v);
+}
 
 // Key suffixes of (4.19)'s coefficients with their units, as the loader names them.
 constexpr const char* kSuffix[3] = {"1_s4_per_m", "2_s2", "3_m"};
@@ -237,7 +239,9 @@ std::pair<double, std::size_t> noise_sd(const std::vector<Row>& rows, Get get, U
   return {n ? std::sqrt(s2 / (6.0 * double(n))) : 0.0, n};
 }
 
-bool determined(double v, double se) { return v > 0.0 && se < 0.2 * v; }
+bool determined(double v, double se) {
+  return v > 0.0 && se < 0.2 * v;
+}
 
 // ---- Plausibility (docs/torque.md, calibration: why each range) ----
 
@@ -254,8 +258,10 @@ std::optional<Plausible> plausible(const config::Config& c, const std::string& k
   auto rel = [](double d, double lo, double hi) { return Plausible{d, lo * d, hi * d}; };
   // A tire's rolling radius: manufacturing tolerance and the inflation range about 1.5 %,
   // tread wear up to 2 %; 4 % either way is a different tire size.
-  if (key == "tires.undeformed_radius_front_m") return rel(p.tire.undeformed_radius_front_m, 0.96, 1.04);
-  if (key == "tires.undeformed_radius_rear_m") return rel(p.tire.undeformed_radius_rear_m, 0.96, 1.04);
+  if (key == "tires.undeformed_radius_front_m")
+    return rel(p.tire.undeformed_radius_front_m, 0.96, 1.04);
+  if (key == "tires.undeformed_radius_rear_m")
+    return rel(p.tire.undeformed_radius_rear_m, 0.96, 1.04);
   // Slip stiffness follows load, pressure, wear, temperature and surface; for one tire size
   // it stays within a factor of two of its nominal value.
   if (key == "tires.longitudinal_stiffness_front_n") return rel(p.ctm1.stiffness_front_n, 0.5, 2.0);
@@ -282,10 +288,13 @@ std::optional<Plausible> plausible(const config::Config& c, const std::string& k
   // broken, one below 1e-4 rad/s is below any CAN scaling; a speed noise outside 1 mm/s..0.5
   // m/s likewise; a process noise above 5 rad/s per step is a wheel the model does not
   // describe at all.
-  if (key == "estimators.ekf_ui.meas_sd_w_f_radps") return Plausible{p.ekf.meas_sd_w_f_radps, 1e-4, 0.5};
+  if (key == "estimators.ekf_ui.meas_sd_w_f_radps")
+    return Plausible{p.ekf.meas_sd_w_f_radps, 1e-4, 0.5};
   if (key == "estimators.ekf_ui.meas_sd_v_mps") return Plausible{p.ekf.meas_sd_v_mps, 1e-3, 0.5};
-  if (key == "estimators.ekf_ui.process_sd_w_f_radps") return Plausible{p.ekf.process_sd_w_f_radps, 1e-4, 5.0};
-  if (key == "estimators.ekf_ui.process_sd_w_r_radps") return Plausible{p.ekf.process_sd_w_r_radps, 1e-4, 5.0};
+  if (key == "estimators.ekf_ui.process_sd_w_f_radps")
+    return Plausible{p.ekf.process_sd_w_f_radps, 1e-4, 5.0};
+  if (key == "estimators.ekf_ui.process_sd_w_r_radps")
+    return Plausible{p.ekf.process_sd_w_r_radps, 1e-4, 5.0};
   return std::nullopt;
 }
 
@@ -336,19 +345,21 @@ std::string compensation_why(const config::Config& c, char axle, const double (&
   }
   const double bound = max_radius_change_m(c, axle);
   if (std::fabs(worst) <= bound) return {};
-  return fmt::format("the fitted (4.19) changes the radius by {:.2f} mm at a_x {:.2f} m/s^2 "
-                     "(design {:.2f} mm), plausible -{:.2f}..{:.2f} mm (the static deflection's "
-                     "z_0/3, 4.12)",
-                     worst * 1e3, at, (dn[0] * at * at + dn[1] * at + dn[2]) * 1e3, bound * 1e3,
-                     bound * 1e3);
+  return fmt::format(
+      "the fitted (4.19) changes the radius by {:.2f} mm at a_x {:.2f} m/s^2 "
+      "(design {:.2f} mm), plausible -{:.2f}..{:.2f} mm (the static deflection's "
+      "z_0/3, 4.12)",
+      worst * 1e3, at, (dn[0] * at * at + dn[1] * at + dn[2]) * 1e3, bound * 1e3, bound * 1e3);
 }
 
 // Set a fitted key in a configuration, with every copy the loader makes of it
 // (config/src/loader.cpp, share_parameters), so that a replay runs with it.
 void apply(config::Config& c, const std::string& key, double v) {
   est::PipelineParams& p = c.pipeline;
-  if (key == "tires.undeformed_radius_front_m") p.tire.undeformed_radius_front_m = v;
-  else if (key == "tires.undeformed_radius_rear_m") p.tire.undeformed_radius_rear_m = v;
+  if (key == "tires.undeformed_radius_front_m")
+    p.tire.undeformed_radius_front_m = v;
+  else if (key == "tires.undeformed_radius_rear_m")
+    p.tire.undeformed_radius_rear_m = v;
   // The speed (4.11) follows the torque pair unless it has a pair of its own, as the loader
   // reads them (a pair of its own differs from the torque pair, or is applied after it).
   else if (key == "tires.longitudinal_stiffness_front_n") {
@@ -357,31 +368,52 @@ void apply(config::Config& c, const std::string& key, double v) {
   } else if (key == "tires.longitudinal_stiffness_rear_n") {
     if (p.speed.stiffness_rear_n == p.ekf.model.stiffness_rear_n) p.speed.stiffness_rear_n = v;
     p.ekf.model.stiffness_rear_n = v;
-  } else if (key == "tires.speed_stiffness_front_n") p.speed.stiffness_front_n = v;
-  else if (key == "tires.speed_stiffness_rear_n") p.speed.stiffness_rear_n = v;
-  else if (key == "estimators.vehicle_speed.wheel_speed_lag_s") p.speed.wheel_speed_lag_s = v;
+  } else if (key == "tires.speed_stiffness_front_n")
+    p.speed.stiffness_front_n = v;
+  else if (key == "tires.speed_stiffness_rear_n")
+    p.speed.stiffness_rear_n = v;
+  else if (key == "estimators.vehicle_speed.wheel_speed_lag_s")
+    p.speed.wheel_speed_lag_s = v;
   else if (key == "vehicle.front_inertia_kgm2")
     p.ctm1.front_inertia_kgm2 = p.ekf.model.front_inertia_kgm2 = v;
-  else if (key == "vehicle.rear_inertia_kgm2") p.ekf.model.rear_inertia_kgm2 = v;
-  else if (key == "vehicle.engine_torque_scale") p.driveline.engine_torque_scale = v;
-  else if (key == "estimators.radius_compensation.n_f1_s4_per_m") p.radius_comp.n_f1_s4_per_m = v;
-  else if (key == "estimators.radius_compensation.n_f2_s2") p.radius_comp.n_f2_s2 = v;
-  else if (key == "estimators.radius_compensation.n_f3_m") p.radius_comp.n_f3_m = v;
-  else if (key == "estimators.radius_compensation.n_r1_s4_per_m") p.radius_comp.n_r1_s4_per_m = v;
-  else if (key == "estimators.radius_compensation.n_r2_s2") p.radius_comp.n_r2_s2 = v;
-  else if (key == "estimators.radius_compensation.n_r3_m") p.radius_comp.n_r3_m = v;
-  else if (key == "estimators.ekf_ui.meas_sd_w_f_radps") p.ekf.meas_sd_w_f_radps = v;
-  else if (key == "estimators.ekf_ui.meas_sd_v_mps") p.ekf.meas_sd_v_mps = v;
-  else if (key == "estimators.ekf_ui.process_sd_w_f_radps") p.ekf.process_sd_w_f_radps = v;
-  else if (key == "estimators.ekf_ui.process_sd_w_r_radps") p.ekf.process_sd_w_r_radps = v;
-  else if (key == "estimators.ekf_ui.process_sd_t_f_nm") p.ekf.process_sd_t_f_nm = v;
-  else if (key == "estimators.ekf_ui.process_sd_v_mps") p.ekf.process_sd_v_mps = v;
-  else if (key == "estimators.ekf_ui.sd_model_error_rel") p.ekf.sd_model_error_rel = v;
+  else if (key == "vehicle.rear_inertia_kgm2")
+    p.ekf.model.rear_inertia_kgm2 = v;
+  else if (key == "vehicle.engine_torque_scale")
+    p.driveline.engine_torque_scale = v;
+  else if (key == "estimators.radius_compensation.n_f1_s4_per_m")
+    p.radius_comp.n_f1_s4_per_m = v;
+  else if (key == "estimators.radius_compensation.n_f2_s2")
+    p.radius_comp.n_f2_s2 = v;
+  else if (key == "estimators.radius_compensation.n_f3_m")
+    p.radius_comp.n_f3_m = v;
+  else if (key == "estimators.radius_compensation.n_r1_s4_per_m")
+    p.radius_comp.n_r1_s4_per_m = v;
+  else if (key == "estimators.radius_compensation.n_r2_s2")
+    p.radius_comp.n_r2_s2 = v;
+  else if (key == "estimators.radius_compensation.n_r3_m")
+    p.radius_comp.n_r3_m = v;
+  else if (key == "estimators.ekf_ui.meas_sd_w_f_radps")
+    p.ekf.meas_sd_w_f_radps = v;
+  else if (key == "estimators.ekf_ui.meas_sd_v_mps")
+    p.ekf.meas_sd_v_mps = v;
+  else if (key == "estimators.ekf_ui.process_sd_w_f_radps")
+    p.ekf.process_sd_w_f_radps = v;
+  else if (key == "estimators.ekf_ui.process_sd_w_r_radps")
+    p.ekf.process_sd_w_r_radps = v;
+  else if (key == "estimators.ekf_ui.process_sd_t_f_nm")
+    p.ekf.process_sd_t_f_nm = v;
+  else if (key == "estimators.ekf_ui.process_sd_v_mps")
+    p.ekf.process_sd_v_mps = v;
+  else if (key == "estimators.ekf_ui.sd_model_error_rel")
+    p.ekf.sd_model_error_rel = v;
   else if (key == "estimators.ekf_ui.input_model")
-    p.ekf.input_model = v > 0.5 ? est::EkfInputModel::kRandomWalk : est::EkfInputModel::kUnknownInput;
+    p.ekf.input_model =
+        v > 0.5 ? est::EkfInputModel::kRandomWalk : est::EkfInputModel::kUnknownInput;
 }
 
-bool speed_pair_key(const std::string& key) { return key.rfind("tires.speed_stiffness", 0) == 0; }
+bool speed_pair_key(const std::string& key) {
+  return key.rfind("tires.speed_stiffness", 0) == 0;
+}
 
 config::Config with_fits(const config::Config& c, const std::vector<FitResult>& fits) {
   config::Config out = c;
@@ -494,17 +526,19 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
     fits.push_back({kl, 0, false, why});
   };
   if (ls.n < opt.min_ticks || !sol) {
-    refuse(fmt::format("the speed pair needs {} ticks above {} m/s with the reference speed; "
-                       "the data have {}{}",
-                       opt.min_ticks, opt.min_speed_mps, ls.n, sol ? "" : " (singular)"));
+    refuse(
+        fmt::format("the speed pair needs {} ticks above {} m/s with the reference speed; "
+                    "the data have {}{}",
+                    opt.min_ticks, opt.min_speed_mps, ls.n, sol ? "" : " (singular)"));
     return;
   }
   const double mu = sol->theta(0), se_mu = sol->se(0);
   const double delta = sol->theta(1), se_delta = sol->se(1);
   if (!(mu > 0.0) || !determined(mu, se_mu)) {
-    refuse(fmt::format("not determined: 1/lambda {:.4g}, {} (slip corrections {:.3f}..{:.3f} "
-                       "m/s)",
-                       mu, se_text(se_mu), b_lo, b_hi));
+    refuse(
+        fmt::format("not determined: 1/lambda {:.4g}, {} (slip corrections {:.3f}..{:.3f} "
+                    "m/s)",
+                    mu, se_text(se_mu), b_lo, b_hi));
     return;
   }
   const double lambda = 1.0 / mu, se_lambda = se_mu / (mu * mu);
@@ -525,10 +559,10 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
     ++n_held;
   }
   const std::string held =
-      n_held ? fmt::format("; held back: speed error {:.4f} m/s RMS with it, {:.4f} with the "
-                           "design values, on {} ticks",
-                           std::sqrt(e_fit / double(n_held)), std::sqrt(e_design / double(n_held)),
-                           n_held)
+      n_held ? fmt::format(
+                   "; held back: speed error {:.4f} m/s RMS with it, {:.4f} with the "
+                   "design values, on {} ticks",
+                   std::sqrt(e_fit / double(n_held)), std::sqrt(e_design / double(n_held)), n_held)
              : std::string("; nothing held back");
   const std::string how = fmt::format(
       "(4.11) against the reference speed on {} ticks: lambda {:.4f} ({}) on the pair {} / {} N "
@@ -537,7 +571,8 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
       fmt_value(sp.stiffness_rear_n), delta * 1e3, se_text(se_delta),
       std::sqrt(e_in / double(ls.n)), held);
   if (n_held && e_fit > e_design) {
-    refuse("fitted " + how + ", refused: the held-back speed error is above the design "
+    refuse("fitted " + how +
+           ", refused: the held-back speed error is above the design "
            "values'");
     return;
   }
@@ -627,16 +662,20 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   // The inertia check: held, with the free fit's estimate against the range.
   auto inertia_note = [&](const std::string& key, const char* with, const auto& sol, int idx) {
     const Plausible r = *plausible(c, key);
-    if (!sol) return fmt::format("held at the design value {} kg m^2; the fit with it free is "
-                                 "singular", fmt_value(r.design));
+    if (!sol)
+      return fmt::format(
+          "held at the design value {} kg m^2; the fit with it free is "
+          "singular",
+          fmt_value(r.design));
     const double j = sol->theta(idx), se = sol->se(idx);
     const bool in = j >= r.lo && j <= r.hi;
-    return fmt::format("held at the design value {} kg m^2; with it free jointly with {} the "
-                       "fit gives {:.3g} kg m^2, {}, plausible {}..{}{}",
-                       fmt_value(r.design), with, j, se_text(se), fmt_value(r.lo),
-                       fmt_value(r.hi),
-                       in ? "" : ": outside it, so a free inertia would absorb what (4.2) "
-                                 "lacks at the design value (a sensor lag is one such term)");
+    return fmt::format(
+        "held at the design value {} kg m^2; with it free jointly with {} the "
+        "fit gives {:.3g} kg m^2, {}, plausible {}..{}{}",
+        fmt_value(r.design), with, j, se_text(se), fmt_value(r.lo), fmt_value(r.hi),
+        in ? ""
+           : ": outside it, so a free inertia would absorb what (4.2) "
+             "lacks at the design value (a sensor lag is one such term)");
   };
   // Accept a fitted stiffness: determined and plausible; else the reason.
   auto stiffness_why = [&](const std::string& key, double v, double se) -> std::string {
@@ -689,8 +728,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
       for (int k = 0; k < 3; ++k)
         out.fits.push_back({std::string("estimators.radius_compensation.n_f") + kSuffix[k],
                             s4->theta(k + 1) / cf, true,
-                            fmt::format("(4.19) jointly with C_f, {}", span),
-                            s4->se(k + 1) / cf});
+                            fmt::format("(4.19) jointly with C_f, {}", span), s4->se(k + 1) / cf});
     } else {
       const std::string why2 =
           s2 ? stiffness_why(ckey, s2->theta(0), s2->se(0)) : std::string("singular");
@@ -706,10 +744,10 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                             true, "radius offset while accelerating, jointly with C_f",
                             s2->se(1) / s2->theta(0)});
       } else {
-        out.fits.push_back({ckey, 0, false,
-                            fmt::format("with (4.19): {}; with a radius offset only: {}", why4,
-                                        why2),
-                            s2 ? s2->se(0) : -1.0});
+        out.fits.push_back(
+            {ckey, 0, false,
+             fmt::format("with (4.19): {}; with a radius offset only: {}", why4, why2),
+             s2 ? s2->se(0) : -1.0});
       }
     }
   }
@@ -748,8 +786,8 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
       return implausible(c, "vehicle.engine_torque_scale", v, se);
     };
     auto push_rear = [&](double scale, double scale_se, double cr, double cr_se,
-                         const double (&nn)[3], const double (&nn_se)[3], double rms,
-                         std::size_t n, bool all_n) {
+                         const double(&nn)[3], const double(&nn_se)[3], double rms, std::size_t n,
+                         bool all_n) {
       rear.resid_nm = rms;
       out.fits.push_back({"vehicle.engine_torque_scale", scale, true,
                           fmt::format("T_r = s T_to - T_f through the rear tires, {} "
@@ -764,13 +802,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                                       span, rms, cr_se),
                           cr_se});
       for (int k = all_n ? 0 : 2; k < 3; ++k)
-        out.fits.push_back({std::string("estimators.radius_compensation.n_r") + kSuffix[k],
-                            nn[k], true, fmt::format("(4.19) jointly with C_r, {}", span),
-                            nn_se[k]});
+        out.fits.push_back({std::string("estimators.radius_compensation.n_r") + kSuffix[k], nn[k],
+                            true, fmt::format("(4.19) jointly with C_r, {}", span), nn_se[k]});
     };
     const auto s5 = fixed_j.solve();
-    std::string why5 = !a_excited ? std::string("the accelerations do not excite (4.19)")
-                                  : scale_why(s5);
+    std::string why5 =
+        !a_excited ? std::string("the accelerations do not excite (4.19)") : scale_why(s5);
     if (why5.empty()) why5 = stiffness_why(ckey, s5->theta(1), s5->se(1));
     if (why5.empty()) {
       const double n[3] = {s5->theta(2) / s5->theta(1), s5->theta(3) / s5->theta(1),
@@ -809,13 +846,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                            "at the wheels, standard error {:.2g} N",
                            s0, span, s2->rms, s2->se(0)),
                s2->se(0)});
-          out.fits.push_back({"estimators.radius_compensation.n_r3_m",
-                              s2->theta(1) / s2->theta(0), true,
-                              "radius offset while accelerating, jointly with C_r",
+          out.fits.push_back({"estimators.radius_compensation.n_r3_m", s2->theta(1) / s2->theta(0),
+                              true, "radius offset while accelerating, jointly with C_r",
                               s2->se(1) / s2->theta(0)});
         } else {
-          out.fits.push_back({ckey, 0, false, "with the scale held: " + why2,
-                              s2 ? s2->se(0) : -1.0});
+          out.fits.push_back(
+              {ckey, 0, false, "with the scale held: " + why2, s2 ? s2->se(0) : -1.0});
         }
       }
     }
@@ -829,8 +865,10 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   auto moving = [&](const Row& r) {
     return !r.held && r.inputs_ok && r.v_ok && r.v_ref > opt.min_speed_mps;
   };
-  const auto [sd_w, n_w] = noise_sd(raw, [](const Row& r) { return r.w_f; }, moving);
-  const auto [sd_g, n_g] = noise_sd(raw, [](const Row& r) { return r.v_ref; }, moving);
+  const auto [sd_w, n_w] = noise_sd(
+      raw, [](const Row& r) { return r.w_f; }, moving);
+  const auto [sd_g, n_g] = noise_sd(
+      raw, [](const Row& r) { return r.v_ref; }, moving);
   double ev2 = 0.0;
   std::size_t n_v = 0;
   for (std::size_t k : use) {
@@ -852,13 +890,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                         sd_v / std::sqrt(2.0 * double(n_v))});
   }
   if (front.resid_nm > 0.0)
-    out.fits.push_back({"estimators.ekf_ui.process_sd_w_f_radps",
-                        ts * front.resid_nm / front.j_cfg, true,
+    out.fits.push_back({"estimators.ekf_ui.process_sd_w_f_radps", ts * front.resid_nm / front.j_cfg,
+                        true,
                         fmt::format("T_s x {:.1f} N*m front residual / J_f", front.resid_nm)});
   if (rear.resid_nm > 0.0)
     out.fits.push_back({"estimators.ekf_ui.process_sd_w_r_radps", ts * rear.resid_nm / rear.j_cfg,
-                        true,
-                        fmt::format("T_s x {:.1f} N*m rear residual / J_r", rear.resid_nm)});
+                        true, fmt::format("T_s x {:.1f} N*m rear residual / J_r", rear.resid_nm)});
 }
 
 // The published T_f against the torque reference over the (4.30) window: every scored tick
@@ -915,9 +952,8 @@ void vet(const config::Config& c, double a_ref, std::vector<FitResult>& fits) {
   const auto joint = [](const std::string& k) {
     return speed_pair_key(k) || k == "estimators.vehicle_speed.wheel_speed_lag_s";
   };
-  const auto refused = std::find_if(fits.begin(), fits.end(), [&](const FitResult& f) {
-    return joint(f.key) && !f.fitted;
-  });
+  const auto refused = std::find_if(fits.begin(), fits.end(),
+                                    [&](const FitResult& f) { return joint(f.key) && !f.fitted; });
   if (refused != fits.end()) {
     const std::string why = "fitted jointly with " + refused->key + ", which is refused";
     for (FitResult& f : fits)
@@ -928,8 +964,8 @@ void vet(const config::Config& c, double a_ref, std::vector<FitResult>& fits) {
   }
   for (const char axle : {'f', 'r'}) {
     const std::string prefix = std::string("estimators.radius_compensation.n_") + axle;
-    const std::string ckey = std::string("tires.longitudinal_stiffness_") +
-                             (axle == 'f' ? "front" : "rear") + "_n";
+    const std::string ckey =
+        std::string("tires.longitudinal_stiffness_") + (axle == 'f' ? "front" : "rear") + "_n";
     double n[3] = {0, 0, 0};
     bool any = false, c_refused = false;
     for (const FitResult& f : fits) {
@@ -972,8 +1008,8 @@ bool choose_ekf_noise(const config::Config& cc, Replay replay, std::vector<FitRe
     std::size_t n = 0;
   };
   const est::EkfUiParams& e = cc.pipeline.ekf;
-  std::vector<Candidate> cands{{e.input_model, e.process_sd_t_f_nm, e.process_sd_v_mps,
-                                e.process_sd_w_f_radps}};
+  std::vector<Candidate> cands{
+      {e.input_model, e.process_sd_t_f_nm, e.process_sd_v_mps, e.process_sd_w_f_radps}};
   for (double q : {1.0, 2.0, 5.0, 10.0, 20.0})
     for (double sv : {0.0005, 0.002, 0.005})
       for (double sw : {0.003, 0.03, e.process_sd_w_f_radps})
@@ -1034,10 +1070,13 @@ bool choose_ekf_noise(const config::Config& cc, Replay replay, std::vector<FitRe
       best->n, cands.size(), best->rms, 100.0 * best->cover, cands[0].rms, 100.0 * cands[0].cover);
   auto put = [&](const std::string& key, double v, const std::string& note,
                  const std::string& text = "") {
-    auto f = std::find_if(fits.begin(), fits.end(), [&](const FitResult& x) { return x.key == key; });
+    auto f =
+        std::find_if(fits.begin(), fits.end(), [&](const FitResult& x) { return x.key == key; });
     FitResult r{key, v, true, note, -1.0, text};
-    if (f != fits.end()) *f = r;
-    else fits.push_back(r);
+    if (f != fits.end())
+      *f = r;
+    else
+      fits.push_back(r);
   };
   put("estimators.ekf_ui.input_model", walk ? 1.0 : 0.0, how,
       walk ? "random_walk" : "unknown_input");
@@ -1052,7 +1091,8 @@ bool choose_ekf_noise(const config::Config& cc, Replay replay, std::vector<FitRe
           : std::string("with the input model");
   put("estimators.ekf_ui.process_sd_w_f_radps", best->sd_w, w_note);
   put("estimators.ekf_ui.sd_model_error_rel", rel,
-      fmt::format("{:.0f} % of the fitted ticks' errors within the published sigma", 100.0 * cover));
+      fmt::format("{:.0f} % of the fitted ticks' errors within the published sigma",
+                  100.0 * cover));
   return true;
 }
 
@@ -1101,8 +1141,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
       std::count_if(rows.begin(), rows.end(), [&](const Row& r) { return r.log < n_fit_logs; }));
   const bool hold = opt.four_wheel && !validate_log && opt.hold_back > 0.0;
   const std::size_t split =
-      hold ? n_fit_rows - static_cast<std::size_t>(opt.hold_back * double(n_fit_rows))
-           : n_fit_rows;
+      hold ? n_fit_rows - static_cast<std::size_t>(opt.hold_back * double(n_fit_rows)) : n_fit_rows;
   // Every replay of the same logs has the same ticks (the tick clock does not depend on the
   // estimator parameters), so the held-back ticks are the same indices in each.
   auto mark = [&](std::vector<Row>& rs) {
@@ -1217,8 +1256,8 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
 
   if (opt.four_wheel) {
     if (!have_radius) {
-      out.fits.push_back({"tires.longitudinal_stiffness_front_n", 0, false,
-                          "needs the rolling radius first"});
+      out.fits.push_back(
+          {"tires.longitudinal_stiffness_front_n", 0, false, "needs the rolling radius first"});
     } else {
       // The torque fits run on the replay's own signal chain: a replay with the fitted radii
       // gives v (4.11) and the compensated radii, the fit on it; a second replay with that
@@ -1284,12 +1323,13 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
             t0 = r.t_s;
             break;
           }
-        v.what = validate_log ? "the drive " + opt.validation_log
-                              : fmt::format("the last {:.0f} % of the ticks (t >= {:.1f} s of "
-                                            "{})",
-                                            100.0 * opt.hold_back,
-                                            split < rows.size() ? rows[split].t_s - t0 : 0.0,
-                                            opt.logs.back());
+        v.what = validate_log
+                     ? "the drive " + opt.validation_log
+                     : fmt::format(
+                           "the last {:.0f} % of the ticks (t >= {:.1f} s of "
+                           "{})",
+                           100.0 * opt.hold_back, split < rows.size() ? rows[split].t_s - t0 : 0.0,
+                           opt.logs.back());
         v.fitted = score(chain, false);
         v.held_back = score(chain, true);
         v.held_back_design = score(rows, true);
@@ -1301,23 +1341,27 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
           const bool far = v.held_back.rms_nm > opt.max_held_back_ratio * v.fitted.rms_nm;
           const bool worse = v.held_back.rms_nm > v.held_back_design.rms_nm;
           v.refused = far || worse;
-          v.note = fmt::format("T_f held back on {}: {} with the fitted values, {} with the "
-                               "design values; on the fitted ticks {}",
-                               v.what, score_text(v.held_back), score_text(v.held_back_design),
-                               score_text(v.fitted));
-          v.note += fmt::format("; a_x 95th percentile of the scored ticks {:.2f} m/s^2 held "
-                                "back, {:.2f} m/s^2 fitted",
-                                scored_accel_p95(chain, true), scored_accel_p95(chain, false));
+          v.note = fmt::format(
+              "T_f held back on {}: {} with the fitted values, {} with the "
+              "design values; on the fitted ticks {}",
+              v.what, score_text(v.held_back), score_text(v.held_back_design),
+              score_text(v.fitted));
+          v.note += fmt::format(
+              "; a_x 95th percentile of the scored ticks {:.2f} m/s^2 held "
+              "back, {:.2f} m/s^2 fitted",
+              scored_accel_p95(chain, true), scored_accel_p95(chain, false));
           if (v.refused) {
             // Worse than the design values is the reason named first: it says the calibration
             // would do harm, where far above the fitted ticks says only that it does not carry.
             const std::string why =
-                worse ? fmt::format("held-back T_f error {:.1f} N*m RMS with the fitted values is "
-                                    "above the design values' {:.1f} N*m",
-                                    v.held_back.rms_nm, v.held_back_design.rms_nm)
-                      : fmt::format("held-back T_f error {:.1f} N*m RMS is more than {} times the "
-                                    "fitted ticks' {:.1f} N*m",
-                                    v.held_back.rms_nm, opt.max_held_back_ratio, v.fitted.rms_nm);
+                worse ? fmt::format(
+                            "held-back T_f error {:.1f} N*m RMS with the fitted values is "
+                            "above the design values' {:.1f} N*m",
+                            v.held_back.rms_nm, v.held_back_design.rms_nm)
+                      : fmt::format(
+                            "held-back T_f error {:.1f} N*m RMS is more than {} times the "
+                            "fitted ticks' {:.1f} N*m",
+                            v.held_back.rms_nm, opt.max_held_back_ratio, v.fitted.rms_nm);
             v.note += "; refused: " + why;
             // The torque calibration goes; the radii (from the reference speed) and the
             // measurement noise stay.
@@ -1338,113 +1382,113 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
       }
     }
   } else {
-  // 2. Undriven-axle compensation (4.19), (4.31): a free-rolling axle's apparent radius
-  // v_ref / w changes with acceleration only through its load, so dr = r - v_ref / w.
-  const std::string ukey = std::string("estimators.radius_compensation.n_") + un[0];
-  if (have_radius && a_excited) {
-    Ls<3> ls;
-    for (const Row* r : acc) {
-      const double dr = r_u - r->v_ref / w_undriven(*r);
-      ls.add(Eigen::Vector3d(r->a * r->a, r->a, 1.0), dr);
+    // 2. Undriven-axle compensation (4.19), (4.31): a free-rolling axle's apparent radius
+    // v_ref / w changes with acceleration only through its load, so dr = r - v_ref / w.
+    const std::string ukey = std::string("estimators.radius_compensation.n_") + un[0];
+    if (have_radius && a_excited) {
+      Ls<3> ls;
+      for (const Row* r : acc) {
+        const double dr = r_u - r->v_ref / w_undriven(*r);
+        ls.add(Eigen::Vector3d(r->a * r->a, r->a, 1.0), dr);
+      }
+      if (const auto sol = ls.solve()) {
+        for (int k = 0; k < 3; ++k)
+          out.fits.push_back({ukey + kSuffix[k], sol->theta(k), true,
+                              fmt::format("(4.19) on {} accelerating ticks, a_x {:.2f}..{:.2f} "
+                                          "m/s^2, residual {:.3f} mm RMS, standard error {:.2g}",
+                                          ls.n, a_lo, a_hi, sol->rms * 1e3, sol->se(k))});
+      }
+    } else {
+      out.fits.push_back({ukey + "1..3", 0, false,
+                          have_radius ? "the data do not excite them: " + a_why
+                                      : "needs the rolling radius first"});
     }
-    if (const auto sol = ls.solve()) {
-      for (int k = 0; k < 3; ++k)
-        out.fits.push_back({ukey + kSuffix[k], sol->theta(k), true,
-                            fmt::format("(4.19) on {} accelerating ticks, a_x {:.2f}..{:.2f} "
-                                        "m/s^2, residual {:.3f} mm RMS, standard error {:.2g}",
-                                        ls.n, a_lo, a_hi, sol->rms * 1e3, sol->se(k))});
-    }
-  } else {
-    out.fits.push_back(
-        {ukey + "1..3", 0, false,
-         have_radius ? "the data do not excite them: " + a_why : "needs the rolling radius first"});
-  }
 
-  // 3. Driven-axle tire stiffness C and compensation: from the torque reference through
-  // (4.2)-(4.4), T_w - J w-dot = C (r - v / w) - C dr(a), with v from the free-rolling axle;
-  // without one, from the force balance (4.9).
-  const std::string ckey = "tires.longitudinal_stiffness_" + dn + "_n";
-  const std::string dkey = std::string("estimators.radius_compensation.n_") + dn[0];
-  if (!have_radius) {
-    out.fits.push_back({ckey, 0, false, "needs the rolling radius first"});
-  } else if (tref) {
-    const double j = c.pipeline.ctm1.front_inertia_kgm2;
-    const double ratio =
-        front_driven ? c.pipeline.clutch.front_diff_ratio : c.pipeline.clutch.rear_diff_ratio;
-    Ls<4> full;
-    Ls<1> conly;
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      const Row& r = rows[k];
-      if (!r.inputs_ok || !r.v_ok || !r.t_ok || r.v_ref < opt.min_speed_mps ||
-          r.a <= opt.accel_threshold_mps2 || k < 3 || k + 3 >= rows.size())
-        continue;
-      const Row& p = rows[k - 3];
-      const Row& q = rows[k + 3];
-      if (p.log != r.log || q.log != r.log || !p.inputs_ok || !q.inputs_ok) continue;
-      const double wdot = (w_driven(q) - w_driven(p)) / (q.t_s - p.t_s);
-      const double t_w = opt.torque_at_wheels ? r.t_ref : r.t_ref * ratio;
-      const double y = t_w - j * wdot;  // (4.2) at the wheels: J_f w-dot + F r
-      const double v = r_u * w_undriven(r);
-      const double x0 = r_d - v / w_driven(r);
-      full.add(Eigen::Vector4d(x0, -r.a * r.a, -r.a, -1.0), y);
-      conly.add(Eigen::Matrix<double, 1, 1>(x0), y);
-    }
-    // The (4.19) compensation and the stiffness trade against each other (a radius offset
-    // looks like a stiffness change), so they are fitted jointly; when acceleration does not
-    // excite the compensation, C is fitted alone and the compensation refused.
-    const auto sol = full.solve();
-    const auto sol_c = conly.solve();
-    const bool joint_ok =
-        a_excited && sol && sol->theta(0) > 0.0 && sol->se(0) < 0.2 * sol->theta(0);
-    if (joint_ok) {
-      out.fits.push_back({ckey, sol->theta(0), true,
-                          fmt::format("jointly with (4.19) from (4.2)-(4.4) against {} on {} "
-                                      "accelerating ticks, residual {:.1f} N*m RMS (C alone: "
-                                      "{:.4g} N, {:.1f} N*m)",
-                                      opt.torque_ref, full.n, sol->rms,
-                                      sol_c ? sol_c->theta(0) : 0.0, sol_c ? sol_c->rms : 0.0)});
-      for (int k = 0; k < 3; ++k)
-        out.fits.push_back({dkey + kSuffix[k], sol->theta(k + 1) / sol->theta(0), true,
-                            fmt::format("(4.19) jointly with C, a_x {:.2f}..{:.2f} m/s^2", a_lo,
-                                        a_hi)});
-    } else if (sol_c && sol_c->theta(0) > 0.0 && sol_c->se(0) < 0.2 * sol_c->theta(0)) {
-      out.fits.push_back({ckey, sol_c->theta(0), true,
-                          fmt::format("from (4.2)-(4.4) against {} on {} accelerating ticks, "
-                                      "residual {:.1f} N*m RMS, standard error {:.2g} N",
-                                      opt.torque_ref, conly.n, sol_c->rms, sol_c->se(0))});
-      out.fits.push_back({dkey + "1..3", 0, false,
-                          a_excited ? "C is not determined jointly with them"
-                                    : "the data do not excite them: " + a_why});
+    // 3. Driven-axle tire stiffness C and compensation: from the torque reference through
+    // (4.2)-(4.4), T_w - J w-dot = C (r - v / w) - C dr(a), with v from the free-rolling axle;
+    // without one, from the force balance (4.9).
+    const std::string ckey = "tires.longitudinal_stiffness_" + dn + "_n";
+    const std::string dkey = std::string("estimators.radius_compensation.n_") + dn[0];
+    if (!have_radius) {
+      out.fits.push_back({ckey, 0, false, "needs the rolling radius first"});
+    } else if (tref) {
+      const double j = c.pipeline.ctm1.front_inertia_kgm2;
+      const double ratio =
+          front_driven ? c.pipeline.clutch.front_diff_ratio : c.pipeline.clutch.rear_diff_ratio;
+      Ls<4> full;
+      Ls<1> conly;
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const Row& r = rows[k];
+        if (!r.inputs_ok || !r.v_ok || !r.t_ok || r.v_ref < opt.min_speed_mps ||
+            r.a <= opt.accel_threshold_mps2 || k < 3 || k + 3 >= rows.size())
+          continue;
+        const Row& p = rows[k - 3];
+        const Row& q = rows[k + 3];
+        if (p.log != r.log || q.log != r.log || !p.inputs_ok || !q.inputs_ok) continue;
+        const double wdot = (w_driven(q) - w_driven(p)) / (q.t_s - p.t_s);
+        const double t_w = opt.torque_at_wheels ? r.t_ref : r.t_ref * ratio;
+        const double y = t_w - j * wdot;  // (4.2) at the wheels: J_f w-dot + F r
+        const double v = r_u * w_undriven(r);
+        const double x0 = r_d - v / w_driven(r);
+        full.add(Eigen::Vector4d(x0, -r.a * r.a, -r.a, -1.0), y);
+        conly.add(Eigen::Matrix<double, 1, 1>(x0), y);
+      }
+      // The (4.19) compensation and the stiffness trade against each other (a radius offset
+      // looks like a stiffness change), so they are fitted jointly; when acceleration does not
+      // excite the compensation, C is fitted alone and the compensation refused.
+      const auto sol = full.solve();
+      const auto sol_c = conly.solve();
+      const bool joint_ok =
+          a_excited && sol && sol->theta(0) > 0.0 && sol->se(0) < 0.2 * sol->theta(0);
+      if (joint_ok) {
+        out.fits.push_back({ckey, sol->theta(0), true,
+                            fmt::format("jointly with (4.19) from (4.2)-(4.4) against {} on {} "
+                                        "accelerating ticks, residual {:.1f} N*m RMS (C alone: "
+                                        "{:.4g} N, {:.1f} N*m)",
+                                        opt.torque_ref, full.n, sol->rms,
+                                        sol_c ? sol_c->theta(0) : 0.0, sol_c ? sol_c->rms : 0.0)});
+        for (int k = 0; k < 3; ++k)
+          out.fits.push_back(
+              {dkey + kSuffix[k], sol->theta(k + 1) / sol->theta(0), true,
+               fmt::format("(4.19) jointly with C, a_x {:.2f}..{:.2f} m/s^2", a_lo, a_hi)});
+      } else if (sol_c && sol_c->theta(0) > 0.0 && sol_c->se(0) < 0.2 * sol_c->theta(0)) {
+        out.fits.push_back({ckey, sol_c->theta(0), true,
+                            fmt::format("from (4.2)-(4.4) against {} on {} accelerating ticks, "
+                                        "residual {:.1f} N*m RMS, standard error {:.2g} N",
+                                        opt.torque_ref, conly.n, sol_c->rms, sol_c->se(0))});
+        out.fits.push_back({dkey + "1..3", 0, false,
+                            a_excited ? "C is not determined jointly with them"
+                                      : "the data do not excite them: " + a_why});
+      } else {
+        out.fits.push_back({ckey, 0, false,
+                            sol_c ? fmt::format("the data do not excite C: estimate {:.3g} N with "
+                                                "standard error {:.2g} N over {} ticks",
+                                                sol_c->theta(0), sol_c->se(0), conly.n)
+                                  : fmt::format("too few accelerating ticks with the torque "
+                                                "reference ({})",
+                                                conly.n)});
+        out.fits.push_back({dkey + "1..3", 0, false, "needs C"});
+      }
     } else {
-      out.fits.push_back({ckey, 0, false,
-                          sol_c ? fmt::format("the data do not excite C: estimate {:.3g} N with "
-                                              "standard error {:.2g} N over {} ticks",
-                                              sol_c->theta(0), sol_c->se(0), conly.n)
-                                : fmt::format("too few accelerating ticks with the torque "
-                                              "reference ({})",
-                                              conly.n)});
-      out.fits.push_back({dkey + "1..3", 0, false, "needs C"});
+      const auto& sp = c.pipeline.speed;
+      Ls<1> ls;
+      for (const Row* r : acc) {
+        const double v = r_u * w_undriven(*r);
+        const double force =
+            sp.mass_kg * r->a + 0.5 * sp.drag_product_kg_per_m * v * v +
+            (sp.rolling_a + sp.rolling_b_s2_per_m2 * v * v) * sp.mass_kg * sp.gravity_mps2;
+        ls.add(Eigen::Matrix<double, 1, 1>((r_d - v / w_driven(*r)) / r_d), force);
+      }
+      const auto sol = ls.solve();
+      if (sol && sol->theta(0) > 0.0 && sol->se(0) < 0.2 * sol->theta(0) && a_excited) {
+        out.fits.push_back({ckey, sol->theta(0), true,
+                            fmt::format("from the force balance (4.9) on {} accelerating ticks, "
+                                        "residual {:.0f} N RMS",
+                                        ls.n, sol->rms)});
+      } else {
+        out.fits.push_back({ckey, 0, false, "the data do not excite C: " + a_why});
+      }
     }
-  } else {
-    const auto& sp = c.pipeline.speed;
-    Ls<1> ls;
-    for (const Row* r : acc) {
-      const double v = r_u * w_undriven(*r);
-      const double force =
-          sp.mass_kg * r->a + 0.5 * sp.drag_product_kg_per_m * v * v +
-          (sp.rolling_a + sp.rolling_b_s2_per_m2 * v * v) * sp.mass_kg * sp.gravity_mps2;
-      ls.add(Eigen::Matrix<double, 1, 1>((r_d - v / w_driven(*r)) / r_d), force);
-    }
-    const auto sol = ls.solve();
-    if (sol && sol->theta(0) > 0.0 && sol->se(0) < 0.2 * sol->theta(0) && a_excited) {
-      out.fits.push_back({ckey, sol->theta(0), true,
-                          fmt::format("from the force balance (4.9) on {} accelerating ticks, "
-                                      "residual {:.0f} N RMS",
-                                      ls.n, sol->rms)});
-    } else {
-      out.fits.push_back({ckey, 0, false, "the data do not excite C: " + a_why});
-    }
-  }
     std::vector<double> accels;
     for (const Row* r : acc) accels.push_back(r->a);
     std::sort(accels.begin(), accels.end());
@@ -1457,8 +1501,7 @@ int run_calibrate(const config::Config& c, const CalibrateOptions& opt, Calibrat
   if (out.speed_ref_over_wheel_speed > 0.0)
     frag += fmt::format("# {} reads {:+.2f} % against the mean wheel speed the car sends\n",
                         opt.speed_ref, 100.0 * (out.speed_ref_over_wheel_speed - 1.0));
-  if (!out.validation.note.empty())
-    frag += "# held-back validation: " + out.validation.note + "\n";
+  if (!out.validation.note.empty()) frag += "# held-back validation: " + out.validation.note + "\n";
   std::map<std::string, std::vector<const FitResult*>> sections;
   for (const FitResult& f : out.fits) {
     if (!f.fitted) continue;

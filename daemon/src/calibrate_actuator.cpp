@@ -22,10 +22,11 @@ class Feeder final : public TickSink {
     const est::Sample& cam = s[Role::kCamPosition];
     const est::Sample& brake = s[Role::kMotorBrake];
     // A gap longer than 1.5 periods restarts the identifier's filters, as in the stage.
-    const bool contiguous = have_ && s.time_ns - last_ > 0 && s.time_ns - last_ < period_ns_ * 3 / 2;
+    const bool contiguous =
+        have_ && s.time_ns - last_ > 0 && s.time_ns - last_ < period_ns_ * 3 / 2;
     const bool valid = u.valid && cam.valid && contiguous;
-    id_.step(est::ActuatorIdentifyInput{u.value, cam.value, brake.valid && brake.value > 0.5,
-                                        valid});
+    id_.step(
+        est::ActuatorIdentifyInput{u.value, cam.value, brake.valid && brake.value > 0.5, valid});
     last_ = s.time_ns;
     have_ = true;
   }
@@ -53,9 +54,8 @@ int identify(const config::Config& c, const std::vector<std::string>& logs, std:
     Engine engine(c, feeder);
     LogReadCounts counts;
     const LogReadOptions ro{log, c.interfaces, false, false, {}};
-    if (read_log(ro, counts, error, [&](const can::Frame& f, std::int64_t t) {
-          engine.on_frame(f, t);
-        }) != 0)
+    if (read_log(ro, counts, error,
+                 [&](const can::Frame& f, std::int64_t t) { engine.on_frame(f, t); }) != 0)
       return 1;
   }
   ticks = feeder.ticks;

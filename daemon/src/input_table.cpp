@@ -19,7 +19,8 @@ InputTable::InputTable(const config::Config& c) : roles_(c.inputs) {
     const config::InputRole& role = roles_[r];
     if (!role.configured) continue;
     readers_[r] = can::PreparedSignal(role.source.layout);
-    const auto it = entry(can::frame_key(role.source.id, role.source.extended), role.source.frame_len);
+    const auto it =
+        entry(can::frame_key(role.source.id, role.source.extended), role.source.frame_len);
     it->roles[it->count++] = static_cast<std::uint8_t>(r);
   }
   // A checked message no role reads is still checked and counted.

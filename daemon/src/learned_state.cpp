@@ -8,10 +8,10 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <limits>
 
 #include "tcestd/daemon/output_file.hpp"
 
@@ -147,7 +147,7 @@ int open_temporary(const char* tmp, SaveError& e) {
     const int fd = ::open(tmp, kFlags, 0600);
     if (fd >= 0) return fd;
     if (errno != EEXIST && errno != ELOOP) break;
-    struct stat st{};
+    struct stat st {};
     if (::lstat(tmp, &st) != 0) {
       if (errno == ENOENT) continue;  // gone in between: create it again
       e = SaveError{"lstat", errno};
@@ -184,7 +184,7 @@ std::string move_aside(const std::string& path, std::string& error) {
   const std::string base = path + ".bad-" + stamp;
   for (int k = 0; k < 1000; ++k) {
     const std::string to = k == 0 ? base : base + "-" + std::to_string(k);
-    struct stat st{};
+    struct stat st {};
     if (::lstat(to.c_str(), &st) == 0) continue;
     if (::rename(path.c_str(), to.c_str()) != 0) {
       error = std::strerror(errno);
@@ -197,7 +197,6 @@ std::string move_aside(const std::string& path, std::string& error) {
   return {};
 }
 
-
 std::string octal_mode(mode_t m) {
   char b[8];
   std::snprintf(b, sizeof b, "%04o", static_cast<unsigned>(m & 07777));
@@ -207,7 +206,7 @@ std::string octal_mode(mode_t m) {
 }  // namespace
 
 std::string check_state_dir(const std::string& dir) {
-  struct stat st{};
+  struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) {
     const int err = errno;
     return dir + ": " + std::strerror(err) +
@@ -231,7 +230,7 @@ std::string check_state_dir(const std::string& dir) {
 
 std::string check_state_path(const std::string& path) {
   if (path.empty()) return "an empty learned-state path";
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) == 0) {
     if (!S_ISREG(st.st_mode))
       return path + ": " + file_kind(st.st_mode) +
@@ -274,9 +273,10 @@ LearnedStateIdentity learned_state_identity(const std::string& vehicle_name,
 }
 
 std::uint8_t learned_parts(const est::PipelineLearnedState& s) {
-  return static_cast<std::uint8_t>((s.has_touchpoint ? learned_part::kTouchpoint : 0) |
-                                   (s.has_table ? learned_part::kTable : 0) |
-                                   (std::isnan(s.fusion_mean_square_nm2) ? 0 : learned_part::kTorque));
+  return static_cast<std::uint8_t>(
+      (s.has_touchpoint ? learned_part::kTouchpoint : 0) |
+      (s.has_table ? learned_part::kTable : 0) |
+      (std::isnan(s.fusion_mean_square_nm2) ? 0 : learned_part::kTorque));
 }
 
 void clear_learned_parts(est::PipelineLearnedState& s, std::uint8_t mask) {
@@ -294,7 +294,8 @@ void clear_learned_parts(est::PipelineLearnedState& s, std::uint8_t mask) {
     s.engagements = 0;
     s.has_table = false;
   }
-  if (mask & learned_part::kTorque) s.fusion_mean_square_nm2 = std::numeric_limits<double>::quiet_NaN();
+  if (mask & learned_part::kTorque)
+    s.fusion_mean_square_nm2 = std::numeric_limits<double>::quiet_NaN();
 }
 
 const char* state_writer_name(StateWriter w) {
@@ -396,9 +397,8 @@ std::vector<std::uint8_t> encode_learned_state_file(const LearnedStateFile& f) {
   return b;
 }
 
-std::size_t encode_learned_state(const est::PipelineLearnedState& s,
-                                 const LearnedStateIdentity& id, std::uint64_t sequence,
-                                 std::uint8_t* out, std::size_t capacity,
+std::size_t encode_learned_state(const est::PipelineLearnedState& s, const LearnedStateIdentity& id,
+                                 std::uint64_t sequence, std::uint8_t* out, std::size_t capacity,
                                  const LearnedStateProvenance& prov) {
   LearnedStateFile f;
   f.sequence = sequence;
@@ -505,7 +505,8 @@ DecodedLearnedState decode_learned_state_file(const std::uint8_t* data, std::siz
       d.why = "unknown bits in the parts byte";
       return d;
     }
-    if (r.ok() && static_cast<std::uint8_t>(p.writer) > static_cast<std::uint8_t>(StateWriter::kReset)) {
+    if (r.ok() &&
+        static_cast<std::uint8_t>(p.writer) > static_cast<std::uint8_t>(StateWriter::kReset)) {
       d.why = "unknown writer " + std::to_string(static_cast<unsigned>(p.writer));
       return d;
     }
@@ -527,8 +528,9 @@ DecodedLearnedState decode_learned_state_file(const std::uint8_t* data, std::siz
     std::array<std::uint8_t, kLearnedStateMaxSize> again{};
     const std::size_t m = encode_learned_state_file(d.file, again.data(), again.size());
     if (m != n || std::memcmp(again.data(), data, n) != 0) {
-      d.why = "not in its one encoding (a flag byte other than 0 or 1, or values in a part the "
-              "parts byte says is absent)";
+      d.why =
+          "not in its one encoding (a flag byte other than 0 or 1, or values in a part the "
+          "parts byte says is absent)";
       return d;
     }
   }
@@ -591,8 +593,8 @@ bool write_learned_state_file(const char* path, const char* tmp, const char* dir
 }
 
 bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
-                        const LearnedStateIdentity& id, std::uint64_t sequence,
-                        std::string& error, const LearnedStateProvenance& prov) {
+                        const LearnedStateIdentity& id, std::uint64_t sequence, std::string& error,
+                        const LearnedStateProvenance& prov) {
   const std::vector<std::uint8_t> bytes = encode_learned_state(s, id, sequence, prov);
   return save_learned_state_bytes(path, bytes, error);
 }
@@ -614,8 +616,8 @@ bool save_learned_state_bytes(const std::string& path, const std::vector<std::ui
   return true;
 }
 
-std::string save_error_message(const SaveError& e, const std::string& path,
-                               const std::string& tmp, const std::string& dir) {
+std::string save_error_message(const SaveError& e, const std::string& path, const std::string& tmp,
+                               const std::string& dir) {
   const char* step = e.step ? e.step : "?";
   if (std::strcmp(step, kSaveStepTmpLink) == 0 || std::strcmp(step, kSaveStepTmpNotFile) == 0)
     return tmp + ": " + step;
@@ -649,7 +651,7 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
   // Only a regular file is opened (opening a device can act on it); O_NOFOLLOW, O_NONBLOCK
   // and the fstat cover a name replaced between the lstat and the open: a link is not
   // followed, a fifo does not block, and what opened is checked again.
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     out.status = LearnedStateStatus::kUnreadable;
     out.message = path + ": " + file_kind(st.st_mode) +

@@ -163,8 +163,7 @@ class Live final : public TickSink {
   void close_all();
   void summary() const;
 
-  void on_tick(const est::Outputs& out,
-               const OutputFrameSet& frames) override;
+  void on_tick(const est::Outputs& out, const OutputFrameSet& frames) override;
 
  private:
   bool open_channel(Channel& ch, std::string* why, int* err_out = nullptr);
@@ -815,14 +814,13 @@ void Live::summary() const {
     char hist[512];
     std::size_t n = 0;
     for (std::size_t k = 0; k < bins.size() && n < sizeof hist; ++k) {
-      const int w =
-          k < TickLatency::kSummaryEdgesUs.size()
-              ? std::snprintf(hist + n, sizeof hist - n, "%s<%u:%llu", k ? "," : "",
-                              TickLatency::kSummaryEdgesUs[k],
-                              static_cast<unsigned long long>(bins[k]))
-              : std::snprintf(hist + n, sizeof hist - n, ",>=%u:%llu",
-                              TickLatency::kSummaryEdgesUs.back(),
-                              static_cast<unsigned long long>(bins[k]));
+      const int w = k < TickLatency::kSummaryEdgesUs.size()
+                        ? std::snprintf(hist + n, sizeof hist - n, "%s<%u:%llu", k ? "," : "",
+                                        TickLatency::kSummaryEdgesUs[k],
+                                        static_cast<unsigned long long>(bins[k]))
+                        : std::snprintf(hist + n, sizeof hist - n, ",>=%u:%llu",
+                                        TickLatency::kSummaryEdgesUs.back(),
+                                        static_cast<unsigned long long>(bins[k]));
       if (w < 0) break;
       n += static_cast<std::size_t>(w);
     }
@@ -886,8 +884,9 @@ int run_live(config::Config c, const LiveOptions& opt) {
     std::string bad = check_state_dir(opt.state_dir);
     if (bad.empty()) bad = state_lock.acquire(opt.state_dir);
     if (bad == kStateDirLockHeld)
-      bad = opt.state_dir + ": locked by another process (a tcestd run on the same folder, or "
-                            "a tcestd state reset or import writing it)";
+      bad = opt.state_dir +
+            ": locked by another process (a tcestd run on the same folder, or "
+            "a tcestd state reset or import writing it)";
     if (!bad.empty()) {
       log_line(kErr, "state directory %s", bad.c_str());
       return 2;
@@ -910,8 +909,9 @@ int run_live(config::Config c, const LiveOptions& opt) {
     return 1;
   }
   if (opt.state_dir.empty())
-    log_line(kWarn, "no state directory (--state-dir, or StateDirectory= in the unit): learned "
-                    "state is not kept across restarts");
+    log_line(kWarn,
+             "no state directory (--state-dir, or StateDirectory= in the unit): learned "
+             "state is not kept across restarts");
   if (opt.listen_only) c.outputs.listen_only = true;
   int rc = 0;
   for (;;) {

@@ -14,10 +14,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <stdexcept>
-#include <cstring>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,24 +27,24 @@
 #include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/calibrate.hpp"
-#include "tcestd/daemon/learned_state.hpp"
-#include "tcestd/daemon/state_store.hpp"
-#include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/calibrate_actuator.hpp"
+#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/live.hpp"
+#include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/output_frames.hpp"
 #include "tcestd/daemon/output_schedule.hpp"
-#include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/provenance.hpp"
 #include "tcestd/daemon/replay.hpp"
 #include "tcestd/daemon/state_command.hpp"
+#include "tcestd/daemon/state_store.hpp"
 
 namespace {
 
 // Exit codes, the same for every command (README, "Exit codes").
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;    ///< failed at run time (a log, a file, the bus)
-constexpr int kExitUsage = 2;      ///< the command line or the configuration is invalid
-constexpr int kExitNoFit = 3;      ///< calibrate: ran, but fitted nothing
+constexpr int kExitFailure = 1;  ///< failed at run time (a log, a file, the bus)
+constexpr int kExitUsage = 2;    ///< the command line or the configuration is invalid
+constexpr int kExitNoFit = 3;    ///< calibrate: ran, but fitted nothing
 
 constexpr const char* kUsage =
     "usage: tcestd <command> [options]\n"
@@ -122,10 +122,9 @@ int usage_error(const std::string& msg) {
 // two `-c` would otherwise win silently, and `--out ''` would write nothing without a word.
 std::string repeated_or_empty(const std::vector<std::string>& args) {
   static const std::vector<std::vector<std::string>> kValueOptions = {
-      {"-c", "--config"}, {"--out"},       {"--csv"},       {"--state"},
-      {"-o"},             {"--speed-ref"}, {"--torque-ref"}, {"--torque-at"},
-      {"--driven"},       {"--at-cam-rad"}, {"--state-dir"}, {"--hold-back"},
-      {"--validate"}};
+      {"-c", "--config"}, {"--out"},        {"--csv"},       {"--state"},  {"-o"},
+      {"--speed-ref"},    {"--torque-ref"}, {"--torque-at"}, {"--driven"}, {"--at-cam-rad"},
+      {"--state-dir"},    {"--hold-back"},  {"--validate"}};
   std::vector<bool> seen(kValueOptions.size(), false);
   for (std::size_t i = 0; i < args.size(); ++i) {
     for (std::size_t g = 0; g < kValueOptions.size(); ++g) {
@@ -155,8 +154,7 @@ std::vector<std::string> take_strict_dbc(std::vector<std::string> args) {
 // `listen_only`: as `outputs.listen_only: true` (run --listen-only), before the outputs'
 // checks, so that a bus load a listening daemon never makes is not refused.
 bool load(const std::string& path, tcestd::config::Config& out,
-          std::vector<tcestd::config::ConfigError>* warnings = nullptr,
-          bool listen_only = false) {
+          std::vector<tcestd::config::ConfigError>* warnings = nullptr, bool listen_only = false) {
   tcestd::config::LoadResult res = tcestd::config::load_config(path, {g_strict_dbc});
   for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
   if (!res.ok()) return false;
@@ -201,12 +199,12 @@ void print_dbc_warnings(const std::vector<tcestd::config::ConfigError>& warnings
   for (std::size_t i = 0; i < warnings.size() && i < kListed; ++i)
     std::printf("%s:%d:%d: warning: %s\n", warnings[i].file.c_str(), warnings[i].line,
                 warnings[i].column, warnings[i].message.c_str());
-  if (warnings.size() > kListed)
-    std::printf("... and %zu more\n", warnings.size() - kListed);
+  if (warnings.size() > kListed) std::printf("... and %zu more\n", warnings.size() - kListed);
   if (!warnings.empty())
-    std::printf("%zu DBC warnings in statements the configuration does not use "
-                "(--strict-dbc makes them errors)\n",
-                warnings.size());
+    std::printf(
+        "%zu DBC warnings in statements the configuration does not use "
+        "(--strict-dbc makes them errors)\n",
+        warnings.size());
 }
 
 int cmd_dbc_dump(const std::vector<std::string>& args) {
@@ -258,20 +256,21 @@ int cmd_check_config(const std::vector<std::string>& args) {
       std::printf("%s: outputs: listen-only, nothing is sent on %s\n", args[0].c_str(),
                   c.outputs.interface.c_str());
     else
-      std::printf("%s: outputs: %zu messages on %s (%s), bus load %.1f %% of %.0f bit/s "
-                  "(limit %g %%)\n",
-                  args[0].c_str(), frames.count(), c.outputs.interface.c_str(),
-                  c.outputs.mapped.empty() ? "tcestd's own layout"
-                                           : ("DBC " + c.outputs.mapped_dbc).c_str(),
-                  tcestd::daemon::output_bus_load_percent(c.outputs, frames.dbc()),
-                  c.outputs.bitrate_bps, c.outputs.bus_load_limit_percent);
+      std::printf(
+          "%s: outputs: %zu messages on %s (%s), bus load %.1f %% of %.0f bit/s "
+          "(limit %g %%)\n",
+          args[0].c_str(), frames.count(), c.outputs.interface.c_str(),
+          c.outputs.mapped.empty() ? "tcestd's own layout"
+                                   : ("DBC " + c.outputs.mapped_dbc).c_str(),
+          tcestd::daemon::output_bus_load_percent(c.outputs, frames.dbc()), c.outputs.bitrate_bps,
+          c.outputs.bus_load_limit_percent);
     for (const tcestd::config::OutputMessage& m : c.outputs.mapped)
       for (const tcestd::can::DbcSignal& sig : m.message.signals) {
-        const bool placed = std::any_of(m.signals.begin(), m.signals.end(), [&](const auto& x) {
-          return x.signal.name == sig.name;
-        });
+        const bool placed = std::any_of(m.signals.begin(), m.signals.end(),
+                                        [&](const auto& x) { return x.signal.name == sig.name; });
         const bool sealed =
-            (m.integrity.counter.present && m.integrity.counter.field.start_bit == sig.layout.start_bit &&
+            (m.integrity.counter.present &&
+             m.integrity.counter.field.start_bit == sig.layout.start_bit &&
              m.integrity.counter.field.length == sig.layout.length) ||
             (m.integrity.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone &&
              m.integrity.checksum.field.start_bit == sig.layout.start_bit &&
@@ -283,14 +282,15 @@ int cmd_check_config(const std::vector<std::string>& args) {
   }
   // What each checked message carries (docs/configuration.md "Message integrity").
   for (const tcestd::config::MessageIntegrity& m : c.integrity)
-    std::printf("%s: integrity of %s (0x%X): %s%s%s\n", args[0].c_str(), m.name.c_str(), m.id,
-                m.spec.counter.present ? "counter" : "",
-                m.spec.counter.present && m.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone
-                    ? " and "
-                    : "",
-                m.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone
-                    ? tcestd::can::checksum_algorithm_name(m.spec.checksum.algorithm)
-                    : "");
+    std::printf(
+        "%s: integrity of %s (0x%X): %s%s%s\n", args[0].c_str(), m.name.c_str(), m.id,
+        m.spec.counter.present ? "counter" : "",
+        m.spec.counter.present && m.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone
+            ? " and "
+            : "",
+        m.spec.checksum.algorithm != tcestd::can::ChecksumAlgorithm::kNone
+            ? tcestd::can::checksum_algorithm_name(m.spec.checksum.algorithm)
+            : "");
   return kExitOk;
 }
 
@@ -521,8 +521,9 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   bool any = false;
   for (const auto& f : report.fits) {
     any |= f.fitted;
-    if (!f.fitted) std::fprintf(stderr, "tcestd: calibrate: not fitted: %s: %s\n", f.key.c_str(),
-                                f.note.c_str());
+    if (!f.fitted)
+      std::fprintf(stderr, "tcestd: calibrate: not fitted: %s: %s\n", f.key.c_str(),
+                   f.note.c_str());
   }
   if (!report.validation.note.empty())
     std::fprintf(stderr, "tcestd: calibrate: held-back validation: %s\n",

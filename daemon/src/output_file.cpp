@@ -94,7 +94,6 @@ void fsync_dir(const std::string& dir) {
   ::close(fd);
 }
 
-
 // Async-signal-safe output of a few strings to standard error.
 void say(const char* s) {
   std::size_t n = 0;
@@ -139,7 +138,9 @@ const char* file_kind(mode_t m) {
   return "not a regular file";
 }
 
-OutputFile::~OutputFile() { discard(); }
+OutputFile::~OutputFile() {
+  discard();
+}
 
 bool OutputFile::open(const std::string& path, std::string& error, std::size_t buffer_bytes) {
   discard();
@@ -339,13 +340,13 @@ std::string check_distinct_files(const std::vector<NamedPath>& inputs,
   };
   auto same = [](const Key& a, const Key& b) {
     if (a.exists != b.exists) return false;
-    if (a.device || b.device) return a.device && b.device && a.resolved == b.resolved &&
-                                      a.resolved == "-out";
+    if (a.device || b.device)
+      return a.device && b.device && a.resolved == b.resolved && a.resolved == "-out";
     return a.exists ? (a.dev == b.dev && a.ino == b.ino) : a.resolved == b.resolved;
   };
   auto name = [](const NamedPath& p) {
     return p.what.rfind("--", 0) == 0 || p.what.rfind("-o", 0) == 0 ? p.what + " " + p.path
-                                                                     : p.what + " (" + p.path + ")";
+                                                                    : p.what + " (" + p.path + ")";
   };
   std::vector<Key> in_keys, out_keys;
   for (const NamedPath& p : inputs) in_keys.push_back(key_of(p.path, STDIN_FILENO));

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <bit>
 #include <cctype>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iterator>
 #include <limits>
@@ -33,8 +33,12 @@ struct Need {
   unsigned bits = 0;
 };
 
-constexpr Need value(double lo, double hi, double step) { return {NeedKind::kValue, lo, hi, step, 0}; }
-constexpr Need bits(unsigned n) { return {NeedKind::kBits, 0, 0, 0, n}; }
+constexpr Need value(double lo, double hi, double step) {
+  return {NeedKind::kValue, lo, hi, step, 0};
+}
+constexpr Need bits(unsigned n) {
+  return {NeedKind::kBits, 0, 0, 0, n};
+}
 constexpr Need kRollingNeed{NeedKind::kRolling, 0, 0, 0, 0};
 constexpr Need kCountNeed{NeedKind::kCount, 0, 0, 0, 0};
 
@@ -47,7 +51,7 @@ struct OutputSignal {
   std::uint16_t valid_mask;  ///< 0: always valid (bit fields, counters)
   bool has_na;               ///< reserves the not-available raw value
   const char* comment;
-  Need need;                 ///< what an integrator's signal must carry for it
+  Need need;  ///< what an integrator's signal must carry for it
 };
 
 constexpr can::SignalLayout intel(std::uint16_t start, std::uint8_t len, bool is_signed,
@@ -97,7 +101,8 @@ const OutputSignal kSignals[] = {
     {"TcTouchpointFlags", 2, intel(52, 8, false, 1.0), "",
      [](const Outputs& o, const HealthCounters&) { return double(o.tp_flags); }, 0, false,
      "Touchpoint: 1 estimating, 2 held, 4 converged, 8 at bound, 16 inputs rejected, "
-     "32 prior (not converged yet: TcTouchpoint is the prior)", bits(6)},
+     "32 prior (not converged yet: TcTouchpoint is the prior)",
+     bits(6)},
     {"TcValidBits", 3, intel(0, 16, false, 1.0), "",
      [](const Outputs& o, const HealthCounters&) { return double(o.valid_bits); }, 0, false,
      "Validity bit per estimate (docs/outputs.md)", bits(12)},
@@ -105,14 +110,14 @@ const OutputSignal kSignals[] = {
      [](const Outputs& o, const HealthCounters&) { return double(o.status_bits); }, 0, false,
      "Estimator status bits (docs/outputs.md)", bits(15)},
     {"TcStaleInputs", 3, intel(32, 16, false, 1.0), "",
-     [](const Outputs& o, const HealthCounters&) { return double(o.stale_inputs & 0xFFFFu); }, 0, false,
-     "Bit per input role configured but not valid", bits(16)},
+     [](const Outputs& o, const HealthCounters&) { return double(o.stale_inputs & 0xFFFFu); }, 0,
+     false, "Bit per input role configured but not valid", bits(16)},
     {"TcTickCounter", 3, intel(48, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.tick_counter); }, 0, false,
      "Rolling tick counter", kRollingNeed},
     {"TcBadInputFrames", 3, intel(56, 8, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0,
-     false, "Input frames rejected (wrong length or out of range), saturating at 255", kCountNeed},
+     [](const Outputs&, const HealthCounters& h) { return double(h.bad_input_frames); }, 0, false,
+     "Input frames rejected (wrong length or out of range), saturating at 255", kCountNeed},
     // BUS (base_id + 4): live health of the interfaces and the loop; zero in replay.
     {"TcBusState", 4, intel(0, 4, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.bus_state); }, 0, false,
@@ -122,7 +127,8 @@ const OutputSignal kSignals[] = {
        return double(h.learned) + (h.learned_save_failed ? 4.0 : 0.0);
      },
      0, false,
-     "0 none, 1 restored, 2 defaulted, 3 corrupt file kept aside; +4 while the last save failed", bits(3)},
+     "0 none, 1 restored, 2 defaulted, 3 corrupt file kept aside; +4 while the last save failed",
+     bits(3)},
     {"TcBusEvents", 4, intel(8, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.bus_events); }, 0, false,
      "Bus-off, interface down or removed events, saturating at 255", kCountNeed},
@@ -134,26 +140,28 @@ const OutputSignal kSignals[] = {
      "Output frames dropped (transmit queue full or bus away), saturating at 255", kCountNeed},
     {"TcLatencyMax", 4, intel(40, 8, false, 20.0), "us",
      [](const Outputs&, const HealthCounters& h) { return double(h.latency_max_ns) * 1e-3; }, 0,
-     false, "Tick latency, maximum over the last second's ticks (docs/live.md), saturating", value(0, 5000, 20.0)},
+     false, "Tick latency, maximum over the last second's ticks (docs/live.md), saturating",
+     value(0, 5000, 20.0)},
     {"TcOverruns", 4, intel(48, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.overruns); }, 0, false,
      "Tick periods missed by the loop, saturating at 255", kCountNeed},
     {"TcLatencyP99", 4, intel(56, 8, false, 20.0), "us",
      [](const Outputs&, const HealthCounters& h) { return double(h.latency_p99_ns) * 1e-3; }, 0,
-     false, "Tick latency, 99th percentile over the last second's ticks, saturating", value(0, 5000, 20.0)},
+     false, "Tick latency, 99th percentile over the last second's ticks, saturating",
+     value(0, 5000, 20.0)},
     // FRICTION (base_id + 5): the adaptive table of Ch. 6 (docs/friction.md).
     {"TcMuTable", 5, intel(0, 16, false, 1e-5), "",
      [](const Outputs& o, const HealthCounters&) { return o.mu_table; }, valid::kMuTable, true,
      "Table friction coefficient at the current slip speed (6.5)", value(0, 1, 1e-3)},
     {"TcMuTableSd", 5, intel(16, 16, false, 1e-6), "",
-     [](const Outputs& o, const HealthCounters&) { return o.mu_table_sd; }, valid::kMuTable,
-     true, "Standard deviation of TcMuTable from the table's information matrix", value(0, 0.5, 1e-4)},
+     [](const Outputs& o, const HealthCounters&) { return o.mu_table_sd; }, valid::kMuTable, true,
+     "Standard deviation of TcMuTable from the table's information matrix", value(0, 0.5, 1e-4)},
     {"TcTorqueTable", 5, intel(32, 16, true, 0.25), "Nm",
-     [](const Outputs& o, const HealthCounters&) { return o.t_c_table_nm; },
-     valid::kTableTorque, true, "Clutch torque n_c mu_table F_N R_ceff (6.1)", value(-4000, 4000, 1.0)},
+     [](const Outputs& o, const HealthCounters&) { return o.t_c_table_nm; }, valid::kTableTorque,
+     true, "Clutch torque n_c mu_table F_N R_ceff (6.1)", value(-4000, 4000, 1.0)},
     {"TcTorqueFused", 5, intel(48, 16, true, 0.25), "Nm",
-     [](const Outputs& o, const HealthCounters&) { return o.t_c_fused_nm; },
-     valid::kFusedTorque, true, "TcTorqueFront and TcTorqueTable combined by their variances", value(-4000, 4000, 1.0)},
+     [](const Outputs& o, const HealthCounters&) { return o.t_c_fused_nm; }, valid::kFusedTorque,
+     true, "TcTorqueFront and TcTorqueTable combined by their variances", value(-4000, 4000, 1.0)},
     // COMMAND (outputs.command_id, control mode only): the backstepping law's voltage (3.16).
     {"TcCmdVoltage", 6, intel(0, 16, true, 0.001), "V",
      [](const Outputs& o, const HealthCounters&) { return o.command_v; }, 0, true,
@@ -161,7 +169,8 @@ const OutputSignal kSignals[] = {
     {"TcCmdFlags", 6, intel(16, 8, false, 1.0), "",
      [](const Outputs& o, const HealthCounters&) { return double(o.command_flags); }, 0, false,
      "1 issued, 2 saturated, 4 refused: actuator inputs stale, 8 refused: no fresh position "
-     "request, 16 refused: not finite, 32 the estimate adapted", bits(6)},
+     "request, 16 refused: not finite, 32 the estimate adapted",
+     bits(6)},
     {"TcCmdCounter", 6, intel(24, 8, false, 1.0), "",
      [](const Outputs&, const HealthCounters& h) { return double(h.tick_counter); }, 0, false,
      "Rolling tick counter, as TcTickCounter", kRollingNeed},
@@ -173,34 +182,34 @@ const OutputSignal kSignals[] = {
      true, "Touchpoint x_ct of the estimate the law uses", value(0, 10, 0.002)},
     // INTEGRITY (outputs.integrity_id, with message integrity only): docs/outputs.md.
     {"TcIntegrityFaults", 7, intel(0, 24, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.integrity_faults); }, 0,
-     false, "Bit per input role whose message refused its last frame (counter or checksum)", bits(24)},
+     [](const Outputs&, const HealthCounters& h) { return double(h.integrity_faults); }, 0, false,
+     "Bit per input role whose message refused its last frame (counter or checksum)", bits(24)},
     {"TcIntegrityFailures", 7, intel(24, 16, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.integrity_failures); }, 0,
-     false, "Frames refused for checksum, counter value or length, saturating", kCountNeed},
+     [](const Outputs&, const HealthCounters& h) { return double(h.integrity_failures); }, 0, false,
+     "Frames refused for checksum, counter value or length, saturating", kCountNeed},
     {"TcCounterRepeats", 7, intel(40, 8, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.counter_repeats); }, 0,
-     false, "Frames refused for a repeated counter (a frozen sender), saturating at 255", kCountNeed},
+     [](const Outputs&, const HealthCounters& h) { return double(h.counter_repeats); }, 0, false,
+     "Frames refused for a repeated counter (a frozen sender), saturating at 255", kCountNeed},
     {"TcCounterJumps", 7, intel(48, 8, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.counter_jumps); }, 0,
-     false, "Counter jumps (frames lost before an accepted one), saturating at 255", kCountNeed},
+     [](const Outputs&, const HealthCounters& h) { return double(h.counter_jumps); }, 0, false,
+     "Counter jumps (frames lost before an accepted one), saturating at 255", kCountNeed},
     {"TcLostFrames", 7, intel(56, 8, false, 1.0), "",
-     [](const Outputs&, const HealthCounters& h) { return double(h.lost_frames); }, 0,
-     false, "Frames missing by the counters, saturating at 255", kCountNeed},
+     [](const Outputs&, const HealthCounters& h) { return double(h.lost_frames); }, 0, false,
+     "Frames missing by the counters, saturating at 255", kCountNeed},
 };
 
 /// Identifier offset of each frame from base_id.
 constexpr std::uint32_t kFrameIdOffset[kOutputFrameCount] = {0, 1, 2, 3, 4, 5};
 
 constexpr const char* kMessageNames[kOwnOutputFrames] = {
-    "TCESTD_TORQUE", "TCESTD_SPEED",    "TCESTD_CLUTCH", "TCESTD_HEALTH",
+    "TCESTD_TORQUE", "TCESTD_SPEED",    "TCESTD_CLUTCH",  "TCESTD_HEALTH",
     "TCESTD_BUS",    "TCESTD_FRICTION", "TCESTD_COMMAND", "TCESTD_INTEGRITY"};
 
 // std::nearbyint in the default rounding mode, inline: below 2^51 in magnitude, adding and
 // subtracting 1.5 * 2^52 rounds to the nearest integer, ties to even. Larger values are left
 // as they are: they saturate every output signal (at most 32 bits, encoder_of) either way.
 double round_to_even(double q) {
-  constexpr double kShifter = 6755399441055744.0;  // 1.5 * 2^52
+  constexpr double kShifter = 6755399441055744.0;      // 1.5 * 2^52
   if (!(std::fabs(q) < 2251799813685248.0)) return q;  // 2^51
   return (q + kShifter) - kShifter;  // not folded to q: IEEE arithmetic (no -ffast-math)
 }
@@ -258,8 +267,9 @@ std::string cannot_carry(const OutputSignal& q, bool validity, const can::DbcSig
   if (l.value_type != can::ValueType::kInteger) return "a float signal (expected an integer)";
   const bool plain = !l.is_signed && l.factor == 1.0 && l.offset == 0.0;
   if (validity)
-    return plain ? std::string() : "expected an unsigned integer with factor 1 and offset 0 "
-                                   "for a validity (0 or 1)";
+    return plain ? std::string()
+                 : "expected an unsigned integer with factor 1 and offset 0 "
+                   "for a validity (0 or 1)";
   const Need& n = q.need;
   switch (n.kind) {
     case NeedKind::kBits:
@@ -291,8 +301,8 @@ std::string cannot_carry(const OutputSignal& q, bool validity, const can::DbcSig
     return buf;
   }
   if (std::fabs(l.factor) > n.step * (1 + 1e-9)) {
-    std::snprintf(buf, sizeof buf, "has a step of %g, expected at most %g %s",
-                  std::fabs(l.factor), n.step, q.unit);
+    std::snprintf(buf, sizeof buf, "has a step of %g, expected at most %g %s", std::fabs(l.factor),
+                  n.step, q.unit);
     return buf;
   }
   return {};
@@ -316,11 +326,12 @@ std::string seal_comment(const can::IntegritySpec& s, bool counter) {
       last = b;
     }
   std::string data_id;
-  if (k.has_data_id) data_id += ", data ID 0x" + [&] {
-    char h[8];
-    std::snprintf(h, sizeof h, "%X", unsigned{k.data_id});
-    return std::string(h);
-  }() + " first (low byte first)";
+  if (k.has_data_id)
+    data_id += ", data ID 0x" + [&] {
+      char h[8];
+      std::snprintf(h, sizeof h, "%X", unsigned{k.data_id});
+      return std::string(h);
+    }() + " first (low byte first)";
   if (k.data_id_by_counter) data_id += ", the data-ID list's entry of the counter last";
   std::snprintf(buf, sizeof buf,
                 "%s written by tcestd over payload bytes %d-%d%s%s%s, init 0x%X, xor-out 0x%X",
@@ -337,16 +348,17 @@ std::vector<config::ConfigError> OutputFrames::check(const config::OutputConfig&
   std::vector<config::ConfigError> errors;
   if (c.mapped.size() > kMaxOutputFrames) {
     const config::OutputMessage& m = c.mapped[kMaxOutputFrames];
-    errors.push_back({m.file, m.line, m.column,
-                      "more than " + std::to_string(kMaxOutputFrames) +
-                          " messages in 'outputs.messages'"});
+    errors.push_back(
+        {m.file, m.line, m.column,
+         "more than " + std::to_string(kMaxOutputFrames) + " messages in 'outputs.messages'"});
   }
   for (const config::OutputMessage& m : c.mapped)
     for (const config::OutputSignalMap& sm : m.signals) {
       const OutputSignal* q = find_quantity(sm.quantity);
       if (!q) {
         std::string names;
-        for (const OutputSignal& k : kSignals) names += std::string(names.empty() ? "" : ", ") + k.name;
+        for (const OutputSignal& k : kSignals)
+          names += std::string(names.empty() ? "" : ", ") + k.name;
         errors.push_back({sm.file, sm.line, sm.column,
                           "unknown quantity '" + sm.quantity + "' for signal " + sm.signal.name +
                               " (expected one of " + names + ", or one of them with .valid)"});
@@ -562,13 +574,13 @@ void OutputFrames::encode(const est::Outputs& out, const HealthCounters& health,
     if constexpr (std::endian::native == std::endian::little) {
       std::memcpy(f.data.data(), &words[k], 8);
     } else {
-      for (std::size_t b = 0; b < 8; ++b) f.data[b] = static_cast<std::uint8_t>(words[k] >> (8 * b));
+      for (std::size_t b = 0; b < 8; ++b)
+        f.data[b] = static_cast<std::uint8_t>(words[k] >> (8 * b));
     }
   }
 }
 
-double OutputFrames::decode(const OutputFrameSet& frames,
-                            const std::string& signal) const {
+double OutputFrames::decode(const OutputFrameSet& frames, const std::string& signal) const {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   for (const can::DbcMessage& m : db_.messages) {
     for (const can::DbcSignal& s : m.signals) {

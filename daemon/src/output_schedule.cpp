@@ -79,13 +79,13 @@ double output_bus_load_percent(const config::OutputConfig& c, const can::DbcData
     // never shorter: the loader sees to it).
     for (const config::OutputMessage& o : list)
       if (o.message.name == m.name)
-        period_ms = o.on_change ? static_cast<double>(std::min(o.min_interval_ticks,
-                                                               o.period_ticks)) *
-                                      c.tick_period_ms
-                                : o.period_ms;
+        period_ms = o.on_change
+                        ? static_cast<double>(std::min(o.min_interval_ticks, o.period_ticks)) *
+                              c.tick_period_ms
+                        : o.period_ms;
     const bool fd = m.length > can::kClassicMaxLen;
-    bits_per_s += frame_bit_times(m.extended, m.length, fd, c.bitrate_bps, data_bps) /
-                  (period_ms * 1e-3);
+    bits_per_s +=
+        frame_bit_times(m.extended, m.length, fd, c.bitrate_bps, data_bps) / (period_ms * 1e-3);
   }
   return 100.0 * bits_per_s / c.bitrate_bps;
 }

@@ -51,7 +51,7 @@ std::string file_sha256(const std::string& path) {
   if (path == "-") return "not hashed: standard input";
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) return std::string("not hashed: cannot read: ") + std::strerror(errno);
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
     return "not hashed: not a regular file";  // a pipe's data went to the calibration
@@ -106,7 +106,7 @@ std::string calibration_header(const CalibrationOrigin& o) {
   h += "  written_utc: " + yaml_quoted(utc_now()) + "\n";
   h += "  logs:\n";
   for (const std::string& l : o.logs) {
-    struct stat st{};
+    struct stat st {};
     const bool sized = l != "-" && ::stat(l.c_str(), &st) == 0 && S_ISREG(st.st_mode);
     h += "    - {path: " + yaml_quoted(l) +
          (sized ? ", bytes: " + yaml_quoted(std::to_string(st.st_size)) : std::string()) +
@@ -127,7 +127,8 @@ std::array<std::uint8_t, 32> config_sha256(const config::Config& c) {
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (!in && !in.eof()) return digest;  // unreadable: unknown (zero)
     std::uint8_t len[8];
-    for (int k = 0; k < 8; ++k) len[k] = static_cast<std::uint8_t>(std::uint64_t(bytes.size()) >> (8 * k));
+    for (int k = 0; k < 8; ++k)
+      len[k] = static_cast<std::uint8_t>(std::uint64_t(bytes.size()) >> (8 * k));
     sha256_update(&ctx, sizeof len, len);
     sha256_update(&ctx, bytes.size(), reinterpret_cast<const std::uint8_t*>(bytes.data()));
   }

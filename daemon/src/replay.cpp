@@ -12,9 +12,9 @@
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/daemon/csv_writer.hpp"
 #include "tcestd/daemon/learned_state.hpp"
-#include "tcestd/daemon/provenance.hpp"
 #include "tcestd/daemon/log_reader.hpp"
 #include "tcestd/daemon/output_file.hpp"
+#include "tcestd/daemon/provenance.hpp"
 
 namespace tcestd::daemon {
 namespace {
@@ -141,8 +141,7 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
   // An output that cannot be written is refused before the replay starts.
   if (!opt.out_log.empty() && !out_log.open(opt.out_log, r.error, 1 << 20)) return 2;
   if (!opt.csv_path.empty() && !out_csv.open(opt.csv_path, r.error, 1 << 20)) return 2;
-  if (out_csv.is_open() &&
-      std::fprintf(out_csv.get(), "%s\n", CsvWriter::header().c_str()) < 0)
+  if (out_csv.is_open() && std::fprintf(out_csv.get(), "%s\n", CsvWriter::header().c_str()) < 0)
     out_csv.note_write_error(errno);
 
   FileSink sink(out_log, out_csv, c.outputs.interface, r);
@@ -266,14 +265,13 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
                    rc.frames, rc.wrong_length, rc.out_of_range, rc.stale_ticks);
   }
   if (!r.messages.empty()) {
-    fmt::format_to(out, "  integrity {:<20} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8}\n",
-                   "message", "checked", "checksum", "counter", "bad len", "repeated", "jumped",
-                   "lost");
+    fmt::format_to(out, "  integrity {:<20} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8}\n", "message",
+                   "checked", "checksum", "counter", "bad len", "repeated", "jumped", "lost");
     for (const MessageStatus& m : r.messages) {
       const MessageCounters& n = m.counters;
-      fmt::format_to(out, "            {:<20} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8}\n",
-                     m.name, n.checked, n.failed_checksum, n.bad_counter, n.wrong_length,
-                     n.repeated, n.jumped, n.lost);
+      fmt::format_to(out, "            {:<20} {:>9} {:>9} {:>8} {:>8} {:>9} {:>8} {:>8}\n", m.name,
+                     n.checked, n.failed_checksum, n.bad_counter, n.wrong_length, n.repeated,
+                     n.jumped, n.lost);
     }
   }
   const double ticks = e.ticks ? double(e.ticks) : 1.0;

@@ -95,8 +95,7 @@ std::string dir_of(const std::string& path) {
 
 // The file named on the command line or the instance's.
 std::string target(const Args& a, std::size_t positional) {
-  if (!a.instance.empty())
-    return a.state_root + "/" + a.instance + "/" + kLearnedStateFileName;
+  if (!a.instance.empty()) return a.state_root + "/" + a.instance + "/" + kLearnedStateFileName;
   return a.files.size() > positional ? a.files[positional] : std::string();
 }
 
@@ -121,8 +120,9 @@ ReadState read_state(const std::string& path) {
   r.bytes.assign(f.text.begin(), f.text.end());
   r.d = decode_learned_state_file(r.bytes.data(), r.bytes.size());
   if (!r.d.ok) {
-    r.why = path + ": " + r.d.why + " (the daemon moves such a file aside and starts from the "
-                                    "configuration)";
+    r.why = path + ": " + r.d.why +
+            " (the daemon moves such a file aside and starts from the "
+            "configuration)";
     return r;
   }
   r.ok = true;
@@ -145,7 +145,8 @@ std::vector<double> node_sd(const est::AdaptiveTableState& t) {
 
 // Noise part of the touchpoint's SD in N m, as AdaptiveTouchpoint::step computes it.
 double touchpoint_noise_sd_nm(const est::AdaptiveTouchpoint::LearnedState& a) {
-  const double v = a.gain > 0.0 && a.gain < 2.0 ? a.resid_var * a.gain / (2.0 - a.gain) : a.resid_var;
+  const double v =
+      a.gain > 0.0 && a.gain < 2.0 ? a.resid_var * a.gain / (2.0 - a.gain) : a.resid_var;
   return std::sqrt(v);
 }
 
@@ -173,16 +174,17 @@ Touchpoint touchpoint_in_metres(const est::AdaptiveTouchpoint::LearnedState& a,
 
 std::string provenance_line(const LearnedStateFile& f, std::int64_t now) {
   if (f.version < 5)
-    return "not recorded (schema " + std::to_string(f.version) + " files do not say what wrote them)";
+    return "not recorded (schema " + std::to_string(f.version) +
+           " files do not say what wrote them)";
   const LearnedStateProvenance& p = f.provenance;
   const std::string version(p.tcestd_version.data(), strnlen(p.tcestd_version.data(), 16));
   std::string s = std::string("tcestd ") + state_writer_name(p.writer) + ", version " +
                   (version.empty() ? "unknown" : version) + ", configuration sha256 " +
                   hex_string(p.config_sha256.data(), 32);
   s += "\n          learned up to " +
-       (p.learned_until_unix_ns > 0 ? utc(p.learned_until_unix_ns) + " (" +
-                                          age(p.learned_until_unix_ns, now) + ")"
-                                    : std::string("an unknown time"));
+       (p.learned_until_unix_ns > 0
+            ? utc(p.learned_until_unix_ns) + " (" + age(p.learned_until_unix_ns, now) + ")"
+            : std::string("an unknown time"));
   return s;
 }
 
@@ -196,10 +198,12 @@ void print_text(const std::string& path, const ReadState& r, const config::Confi
               age(mtime, now).c_str());
   std::printf("schema    %u, sequence %llu (saves since the file was first written)\n", f.version,
               static_cast<unsigned long long>(f.sequence));
-  std::printf("identity  vehicle %016llx, node axis %016llx", static_cast<unsigned long long>(f.id.vehicle),
+  std::printf("identity  vehicle %016llx, node axis %016llx",
+              static_cast<unsigned long long>(f.id.vehicle),
               static_cast<unsigned long long>(f.id.axis));
   if (c) {
-    const LearnedStateIdentity own = learned_state_identity(c->vehicle_name, c->pipeline.friction.table);
+    const LearnedStateIdentity own =
+        learned_state_identity(c->vehicle_name, c->pipeline.friction.table);
     std::printf(own.vehicle == f.id.vehicle && own.axis == f.id.axis
                     ? " (those of %s)\n"
                     : " (NOT those of %s: the daemon moves this file aside)\n",
@@ -209,7 +213,8 @@ void print_text(const std::string& path, const ReadState& r, const config::Confi
   }
   std::printf("written by %s\n", provenance_line(f, now).c_str());
   if (!s.has_touchpoint) {
-    std::printf("touchpoint cleared (tcestd state reset): the schemes start from the configuration\n");
+    std::printf(
+        "touchpoint cleared (tcestd state reset): the schemes start from the configuration\n");
   } else {
     const auto& a = s.touchpoint;
     std::printf("touchpoint adaptive (2.24): theta %s N·m, sigma %s N·m from the residual",
@@ -221,29 +226,32 @@ void print_text(const std::string& path, const ReadState& r, const config::Confi
       std::printf("          x_ct %.4f mm, sigma %.4f mm (with the prior's share; %s's actuator)\n",
                   t.x_ct_m * 1e3, t.sd_m * 1e3, c->path.c_str());
     else
-      std::printf("          x_ct and its sigma in mm: give -c CONFIG (the actuator model, 2.16)\n");
+      std::printf(
+          "          x_ct and its sigma in mm: give -c CONFIG (the actuator model, 2.16)\n");
     if (s.has_backstepping) {
       const auto& b = s.backstepping;
-      std::printf("          backstepping (3.13): theta %s N·m, P %s, prior share left %s, %u "
-                  "samples, %s\n",
-                  num(b.theta_nm).c_str(), num(b.p_cov).c_str(), num(b.prior_gain).c_str(),
-                  b.samples, b.valid ? "converged" : "not converged yet");
+      std::printf(
+          "          backstepping (3.13): theta %s N·m, P %s, prior share left %s, %u "
+          "samples, %s\n",
+          num(b.theta_nm).c_str(), num(b.p_cov).c_str(), num(b.prior_gain).c_str(), b.samples,
+          b.valid ? "converged" : "not converged yet");
     } else {
       std::printf("          backstepping: none in the file (starts from its prior)\n");
     }
   }
   if (!s.has_table) {
     std::printf("table     cleared (tcestd state reset): starts from the configuration; axis");
-    for (std::size_t k = 0; k < s.table.node_count; ++k) std::printf(" %s", num(s.table.nodes_rpm[k]).c_str());
+    for (std::size_t k = 0; k < s.table.node_count; ++k)
+      std::printf(" %s", num(s.table.nodes_rpm[k]).c_str());
     std::printf(" rpm\n");
   } else {
     const est::AdaptiveTableState& t = s.table;
     const std::vector<double> sd = node_sd(t);
-    std::printf("table     mu_c over slip (6.4), %zu nodes, %llu updates, %llu engagements, "
-                "residual SD %s\n",
-                t.node_count, static_cast<unsigned long long>(t.updates),
-                static_cast<unsigned long long>(s.engagements),
-                num(std::sqrt(t.residual_var)).c_str());
+    std::printf(
+        "table     mu_c over slip (6.4), %zu nodes, %llu updates, %llu engagements, "
+        "residual SD %s\n",
+        t.node_count, static_cast<unsigned long long>(t.updates),
+        static_cast<unsigned long long>(s.engagements), num(std::sqrt(t.residual_var)).c_str());
     std::printf("          %10s %10s %10s %8s\n", "slip rpm", "mu", "sigma", "samples");
     for (std::size_t k = 0; k < t.node_count; ++k)
       std::printf("          %10s %10.5f %10.5f %8u\n", num(t.nodes_rpm[k]).c_str(), t.theta[k],
@@ -254,7 +262,8 @@ void print_text(const std::string& path, const ReadState& r, const config::Confi
                 f.version < 2 ? "schema 1 has no m" : "cleared by tcestd state reset");
   else
     std::printf("torque    fused (F.2): m %s N²·m², RMS disagreement %s N·m\n",
-                num(s.fusion_mean_square_nm2).c_str(), num(std::sqrt(s.fusion_mean_square_nm2)).c_str());
+                num(s.fusion_mean_square_nm2).c_str(),
+                num(std::sqrt(s.fusion_mean_square_nm2)).c_str());
 }
 
 std::string json_num(double v) {
@@ -275,12 +284,15 @@ void print_json(const std::string& path, const ReadState& r, const config::Confi
   o += "  \"written_utc\": \"" + utc(mtime) + "\",\n";
   o += "  \"written_age_s\": " + std::to_string((now - mtime) / 1000000000) + ",\n";
   const std::int64_t learned = f.version >= 5 ? f.provenance.learned_until_unix_ns : 0;
-  o += "  \"learned_until_utc\": " + (learned > 0 ? "\"" + utc(learned) + "\"" : std::string("null")) + ",\n";
-  o += "  \"learned_age_s\": " + (learned > 0 ? std::to_string((now - learned) / 1000000000) : std::string("null")) + ",\n";
+  o += "  \"learned_until_utc\": " +
+       (learned > 0 ? "\"" + utc(learned) + "\"" : std::string("null")) + ",\n";
+  o += "  \"learned_age_s\": " +
+       (learned > 0 ? std::to_string((now - learned) / 1000000000) : std::string("null")) + ",\n";
   o += "  \"sigma\": {\n";
   if (s.has_touchpoint) {
     const Touchpoint t = touchpoint_in_metres(s.touchpoint, c);
-    o += "    \"touchpoint_theta_residual_nm\": " + json_num(touchpoint_noise_sd_nm(s.touchpoint)) + ",\n";
+    o += "    \"touchpoint_theta_residual_nm\": " + json_num(touchpoint_noise_sd_nm(s.touchpoint)) +
+         ",\n";
     o += "    \"touchpoint_x_ct_m\": " + (t.known ? json_num(t.x_ct_m) : "null") + ",\n";
     o += "    \"touchpoint_x_ct_sd_m\": " + (t.known ? json_num(t.sd_m) : "null") + ",\n";
   } else {
@@ -296,7 +308,8 @@ void print_json(const std::string& path, const ReadState& r, const config::Confi
     o += "    \"table_mu\": null,\n";
   }
   o += "    \"torque_fusion_rms_nm\": " +
-       (std::isnan(s.fusion_mean_square_nm2) ? std::string("null") : json_num(std::sqrt(s.fusion_mean_square_nm2))) +
+       (std::isnan(s.fusion_mean_square_nm2) ? std::string("null")
+                                             : json_num(std::sqrt(s.fusion_mean_square_nm2))) +
        "\n  },\n";
   std::string doc, why;
   if (learned_state_to_json(f, doc, why)) {
@@ -339,7 +352,7 @@ std::string keep_aside(const std::string& path, const char* what, std::string& e
 int prepare_write(const Args& a, const std::string& path, StateDirLock& lock, bool& exists,
                   FileOwner& owner, bool& chown_needed) {
   const std::string dir = dir_of(path);
-  struct stat st{};
+  struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) {
     std::fprintf(stderr, "tcestd: %s: %s\n", dir.c_str(), std::strerror(errno));
     return kFailed;
@@ -349,8 +362,10 @@ int prepare_write(const Args& a, const std::string& path, StateDirLock& lock, bo
     return kFailed;
   }
   if ((st.st_mode & 022) != 0) {
-    std::fprintf(stderr, "tcestd: %s: group- or world-writable: a learned-state folder must be "
-                         "writable by its owner only (docs/live.md)\n", dir.c_str());
+    std::fprintf(stderr,
+                 "tcestd: %s: group- or world-writable: a learned-state folder must be "
+                 "writable by its owner only (docs/live.md)\n",
+                 dir.c_str());
     return kFailed;
   }
   owner = FileOwner{st.st_uid, st.st_gid};
@@ -396,8 +411,8 @@ int write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
   SaveError e;
   if (!write_learned_state_file(path.c_str(), tmp.c_str(), dir.c_str(), bytes.data(), bytes.size(),
                                 e, chown_needed ? &owner : nullptr)) {
-    std::fprintf(stderr, "tcestd: %s; %s is as it was\n", save_error_message(e, path, tmp, dir).c_str(),
-                 path.c_str());
+    std::fprintf(stderr, "tcestd: %s; %s is as it was\n",
+                 save_error_message(e, path, tmp, dir).c_str(), path.c_str());
     return kFailed;
   }
   return kOk;
@@ -406,7 +421,8 @@ int write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
 int cmd_show(const Args& a, const char* text) {
   const std::string path = target(a, 0);
   if (path.empty()) return usage(text, "state show needs FILE or --instance NAME");
-  if (a.files.size() > (a.instance.empty() ? 1u : 0u)) return usage(text, "state show takes one file");
+  if (a.files.size() > (a.instance.empty() ? 1u : 0u))
+    return usage(text, "state show takes one file");
   config::Config cfg;
   const config::Config* c = nullptr;
   if (!a.config.empty()) {
@@ -431,7 +447,8 @@ int cmd_show(const Args& a, const char* text) {
 int cmd_export(const Args& a, const char* text) {
   const std::string path = target(a, 0);
   if (path.empty()) return usage(text, "state export needs FILE or --instance NAME");
-  if (a.files.size() > (a.instance.empty() ? 1u : 0u)) return usage(text, "state export takes one file");
+  if (a.files.size() > (a.instance.empty() ? 1u : 0u))
+    return usage(text, "state export takes one file");
   const std::string out_path = a.out.empty() ? "-" : a.out;
   {
     const std::string same =
@@ -470,7 +487,8 @@ int cmd_import(const Args& a, const char* text) {
   const std::string in = a.files[0];
   const std::string path = target(a, 1);
   if (path.empty()) return usage(text, "state import needs FILE or --instance NAME after IN.json");
-  if (a.files.size() > (a.instance.empty() ? 2u : 1u)) return usage(text, "state import takes IN.json and one file");
+  if (a.files.size() > (a.instance.empty() ? 2u : 1u))
+    return usage(text, "state import takes IN.json and one file");
   const config::FileText f = config::read_regular_file(in, kMaxStateBytes);
   if (!f.ok()) {
     std::fprintf(stderr, "tcestd: %s\n", f.failure("'" + in + "'").c_str());
@@ -486,7 +504,8 @@ int cmd_import(const Args& a, const char* text) {
   StateDirLock lock;
   bool exists = false, chown_needed = false;
   FileOwner owner;
-  if (const int rc = prepare_write(a, path, lock, exists, owner, chown_needed); rc != kOk) return rc;
+  if (const int rc = prepare_write(a, path, lock, exists, owner, chown_needed); rc != kOk)
+    return rc;
   std::string aside;
   if (exists) {
     aside = keep_aside(path, "import", error);
@@ -497,15 +516,16 @@ int cmd_import(const Args& a, const char* text) {
   }
   if (const int rc = write_bytes(path, bytes, owner, chown_needed); rc != kOk) return rc;
   std::printf("%s: imported from %s (schema %u, sequence %llu, %zu bytes)%s%s\n", path.c_str(),
-              in.c_str(), file.version, static_cast<unsigned long long>(file.sequence), bytes.size(),
-              aside.empty() ? "" : "; the old file is kept as ", aside.c_str());
+              in.c_str(), file.version, static_cast<unsigned long long>(file.sequence),
+              bytes.size(), aside.empty() ? "" : "; the old file is kept as ", aside.c_str());
   return kOk;
 }
 
 int cmd_reset(const Args& a, const char* text) {
   const std::string path = target(a, 0);
   if (path.empty()) return usage(text, "state reset needs FILE or --instance NAME");
-  if (a.files.size() > (a.instance.empty() ? 1u : 0u)) return usage(text, "state reset takes one file");
+  if (a.files.size() > (a.instance.empty() ? 1u : 0u))
+    return usage(text, "state reset takes one file");
   std::uint8_t mask = learned_part::kAll;
   if (!a.part.empty()) {
     if (a.part == "touchpoint")
@@ -520,10 +540,13 @@ int cmd_reset(const Args& a, const char* text) {
   StateDirLock lock;
   bool exists = false, chown_needed = false;
   FileOwner owner;
-  if (const int rc = prepare_write(a, path, lock, exists, owner, chown_needed); rc != kOk) return rc;
+  if (const int rc = prepare_write(a, path, lock, exists, owner, chown_needed); rc != kOk)
+    return rc;
   if (!exists) {
-    std::fprintf(stderr, "tcestd: %s: no learned-state file: nothing to reset (the daemon starts "
-                         "from the configuration)\n", path.c_str());
+    std::fprintf(stderr,
+                 "tcestd: %s: no learned-state file: nothing to reset (the daemon starts "
+                 "from the configuration)\n",
+                 path.c_str());
     return kFailed;
   }
   std::string error;
@@ -541,14 +564,18 @@ int cmd_reset(const Args& a, const char* text) {
       ::fsync(dfd);
       ::close(dfd);
     }
-    std::printf("%s: reset: the whole learned state is kept as %s and the file removed; the "
-                "daemon starts from the configuration\n", path.c_str(), aside.c_str());
+    std::printf(
+        "%s: reset: the whole learned state is kept as %s and the file removed; the "
+        "daemon starts from the configuration\n",
+        path.c_str(), aside.c_str());
     return kOk;
   }
   const ReadState r = read_state(path);
   if (!r.ok) {
-    std::fprintf(stderr, "tcestd: %s; a part cannot be reset in it: reset it whole (without "
-                         "--part)\n", r.why.c_str());
+    std::fprintf(stderr,
+                 "tcestd: %s; a part cannot be reset in it: reset it whole (without "
+                 "--part)\n",
+                 r.why.c_str());
     return kFailed;
   }
   LearnedStateFile f = r.d.file;
@@ -567,9 +594,10 @@ int cmd_reset(const Args& a, const char* text) {
     return kFailed;
   }
   if (const int rc = write_bytes(path, bytes, owner, chown_needed); rc != kOk) return rc;
-  std::printf("%s: reset the %s part (kept: the other parts; sequence %llu); the old file is kept "
-              "as %s\n", path.c_str(), a.part.c_str(), static_cast<unsigned long long>(f.sequence),
-              aside.c_str());
+  std::printf(
+      "%s: reset the %s part (kept: the other parts; sequence %llu); the old file is kept "
+      "as %s\n",
+      path.c_str(), a.part.c_str(), static_cast<unsigned long long>(f.sequence), aside.c_str());
   return kOk;
 }
 

@@ -8,8 +8,8 @@
 #include "tcestd/daemon/state_json.hpp"
 
 #include <charconv>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -272,7 +272,8 @@ class Parser {
         advance();
         return true;
       }
-      if (ch < 0x20) return fail(e, "a character of a string (a control character is written \\uXXXX)");
+      if (ch < 0x20)
+        return fail(e, "a character of a string (a control character is written \\uXXXX)");
       if (ch != '\\') {
         out += static_cast<char>(ch);
         advance();
@@ -352,7 +353,8 @@ class Layout {
   /// The object's members are exactly `keys` (in any order): an unknown one is reported at
   /// its key, a missing one at the object.
   bool keys(const JValue& v, const std::string& path, std::initializer_list<const char*> keys) {
-    if (v.kind != JValue::kObject) return fail(v, path, std::string("expected an object, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kObject)
+      return fail(v, path, std::string("expected an object, got ") + kind_name(v.kind));
     std::string all;
     for (const char* k : keys) all += std::string(all.empty() ? "" : ", ") + k;
     for (const JMember& m : v.members) {
@@ -378,25 +380,30 @@ class Layout {
 
   bool f64(const JValue& v, const std::string& path, double& out, double lo = -HUGE_VAL,
            double hi = HUGE_VAL, const char* range = nullptr) {
-    if (v.kind != JValue::kNumber) return fail(v, path, std::string("expected a number, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kNumber)
+      return fail(v, path, std::string("expected a number, got ") + kind_name(v.kind));
     const char* b = v.text.data();
     const char* end = b + v.text.size();
     const auto r = std::from_chars(b, end, out);
     if (r.ec == std::errc::result_out_of_range || !std::isfinite(out))
       return fail(v, path, "expected a finite number, " + v.text + " is out of a double's range");
-    if (r.ec != std::errc() || r.ptr != end) return fail(v, path, "expected a number, got " + v.text);
-    if (out < lo || out > hi) return fail(v, path, std::string("expected ") + range + ", got " + v.text);
+    if (r.ec != std::errc() || r.ptr != end)
+      return fail(v, path, "expected a number, got " + v.text);
+    if (out < lo || out > hi)
+      return fail(v, path, std::string("expected ") + range + ", got " + v.text);
     return true;
   }
 
   bool u64(const JValue& v, const std::string& path, std::uint64_t& out,
            std::uint64_t hi = std::numeric_limits<std::uint64_t>::max()) {
-    if (v.kind != JValue::kNumber) return fail(v, path, std::string("expected an integer, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kNumber)
+      return fail(v, path, std::string("expected an integer, got ") + kind_name(v.kind));
     const char* b = v.text.data();
     const char* end = b + v.text.size();
     const auto r = std::from_chars(b, end, out);
     if (r.ec != std::errc() || r.ptr != end || v.text[0] == '-' || out > hi)
-      return fail(v, path, "expected an integer from 0 to " + std::to_string(hi) + ", got " + v.text);
+      return fail(v, path,
+                  "expected an integer from 0 to " + std::to_string(hi) + ", got " + v.text);
     return true;
   }
   bool u32(const JValue& v, const std::string& path, std::uint32_t& out) {
@@ -406,7 +413,8 @@ class Layout {
     return true;
   }
   bool i64(const JValue& v, const std::string& path, std::int64_t& out) {
-    if (v.kind != JValue::kNumber) return fail(v, path, std::string("expected an integer, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kNumber)
+      return fail(v, path, std::string("expected an integer, got ") + kind_name(v.kind));
     const char* b = v.text.data();
     const char* end = b + v.text.size();
     const auto r = std::from_chars(b, end, out);
@@ -415,12 +423,14 @@ class Layout {
     return true;
   }
   bool boolean(const JValue& v, const std::string& path, bool& out) {
-    if (v.kind != JValue::kBool) return fail(v, path, std::string("expected true or false, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kBool)
+      return fail(v, path, std::string("expected true or false, got ") + kind_name(v.kind));
     out = v.boolean;
     return true;
   }
   bool str(const JValue& v, const std::string& path, std::string& out) {
-    if (v.kind != JValue::kString) return fail(v, path, std::string("expected a string, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kString)
+      return fail(v, path, std::string("expected a string, got ") + kind_name(v.kind));
     out = v.text;
     return true;
   }
@@ -432,10 +442,13 @@ class Layout {
     for (std::size_t k = 0; ok && k < s.size(); ++k)
       ok = (s[k] >= '0' && s[k] <= '9') || (s[k] >= 'a' && s[k] <= 'f');
     if (!ok)
-      return fail(v, path, "expected " + std::to_string(2 * bytes) +
-                               " lower-case hex digits, got \"" + s + "\"");
+      return fail(
+          v, path,
+          "expected " + std::to_string(2 * bytes) + " lower-case hex digits, got \"" + s + "\"");
     for (std::size_t k = 0; k < bytes; ++k) {
-      auto nib = [](char c) { return static_cast<std::uint8_t>(c <= '9' ? c - '0' : c - 'a' + 10); };
+      auto nib = [](char c) {
+        return static_cast<std::uint8_t>(c <= '9' ? c - '0' : c - 'a' + 10);
+      };
       out[k] = static_cast<std::uint8_t>(nib(s[2 * k]) << 4 | nib(s[2 * k + 1]));
     }
     return true;
@@ -449,14 +462,16 @@ class Layout {
   }
   /// An array of exactly `n` items (n 0: any length from 2 to 64, returned in n).
   bool array(const JValue& v, const std::string& path, std::size_t& n) {
-    if (v.kind != JValue::kArray) return fail(v, path, std::string("expected an array, got ") + kind_name(v.kind));
+    if (v.kind != JValue::kArray)
+      return fail(v, path, std::string("expected an array, got ") + kind_name(v.kind));
     if (n == 0) {
       if (v.items.size() < 2 || v.items.size() > est::kMaxTableNodes)
         return fail(v, path, "expected 2 to 64 nodes, got " + std::to_string(v.items.size()));
       n = v.items.size();
     } else if (v.items.size() != n) {
-      return fail(v, path, "expected " + std::to_string(n) + " items (one per node of axis_rpm), got " +
-                               std::to_string(v.items.size()));
+      return fail(v, path,
+                  "expected " + std::to_string(n) + " items (one per node of axis_rpm), got " +
+                      std::to_string(v.items.size()));
     }
     return true;
   }
@@ -545,12 +560,15 @@ bool learned_state_to_json(const LearnedStateFile& f, std::string& out, std::str
          ", \"valid\": " + (a.valid ? "true" : "false") + "},\n";
     if (s.has_backstepping) {
       const auto& b = s.backstepping;
-      o += "    \"backstepping\": {\"theta_nm\": " + w.num(b.theta_nm, "touchpoint.backstepping.theta_nm") +
+      o += "    \"backstepping\": {\"theta_nm\": " +
+           w.num(b.theta_nm, "touchpoint.backstepping.theta_nm") +
            ", \"p_cov\": " + w.num(b.p_cov, "touchpoint.backstepping.p_cov") +
            ", \"prior_gain\": " + w.num(b.prior_gain, "touchpoint.backstepping.prior_gain") +
            ", \"last_a\": " + w.num(b.last_a, "touchpoint.backstepping.last_a") +
-           ",\n      \"coef_sum\": " + w.doubles(b.coef_sum.data(), 5, "touchpoint.backstepping.coef_sum") +
-           ",\n      \"resid_cov\": " + w.doubles(b.resid_cov.data(), 5, "touchpoint.backstepping.resid_cov") +
+           ",\n      \"coef_sum\": " +
+           w.doubles(b.coef_sum.data(), 5, "touchpoint.backstepping.coef_sum") +
+           ",\n      \"resid_cov\": " +
+           w.doubles(b.resid_cov.data(), 5, "touchpoint.backstepping.resid_cov") +
            ",\n      \"samples\": " + std::to_string(b.samples) +
            ", \"valid\": " + (b.valid ? "true" : "false") + "}\n";
     } else {
@@ -594,8 +612,9 @@ bool learned_state_to_json(const LearnedStateFile& f, std::string& out, std::str
     return false;
   }
   if (encode_learned_state_file(back) != encode_learned_state_file(f)) {
-    why = "the state would not import to the same bytes (a value outside what the layout "
-          "names, e.g. backstepping values in a file that says it has none)";
+    why =
+        "the state would not import to the same bytes (a value outside what the layout "
+        "names, e.g. backstepping values in a file that says it has none)";
     return false;
   }
   out = std::move(o);
@@ -620,15 +639,16 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
   std::string format;
   if (!L.str(L.at(root, "format"), "format", format)) return failed();
   if (format != "tcestd learned state") {
-    L.fail(L.at(root, "format"), "format", "expected \"tcestd learned state\", got " + json_string(format));
+    L.fail(L.at(root, "format"), "format",
+           "expected \"tcestd learned state\", got " + json_string(format));
     return failed();
   }
   std::uint64_t fv = 0;
   if (!L.u64(L.at(root, "format_version"), "format_version", fv)) return failed();
   if (fv != kStateJsonVersion) {
     L.fail(L.at(root, "format_version"), "format_version",
-           "expected " + std::to_string(kStateJsonVersion) + " (this build reads that version), got " +
-               std::to_string(fv));
+           "expected " + std::to_string(kStateJsonVersion) +
+               " (this build reads that version), got " + std::to_string(fv));
     return failed();
   }
   std::uint64_t schema = 0;
@@ -649,11 +669,13 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
   const JValue& pv = L.at(root, "provenance");
   if (f.version < 5) {
     if (pv.kind != JValue::kNull) {
-      L.fail(pv, "provenance", "expected null: schema " + std::to_string(f.version) + " records none");
+      L.fail(pv, "provenance",
+             "expected null: schema " + std::to_string(f.version) + " records none");
       return failed();
     }
   } else {
-    if (!L.keys(pv, "provenance", {"writer", "learned_until_unix_ns", "config_sha256", "tcestd_version"}))
+    if (!L.keys(pv, "provenance",
+                {"writer", "learned_until_unix_ns", "config_sha256", "tcestd_version"}))
       return failed();
     LearnedStateProvenance& p = f.provenance;
     std::string wname, version;
@@ -665,8 +687,9 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
         known = true;
       }
     if (!known) {
-      L.fail(L.at(pv, "writer"), "provenance.writer",
-             "expected one of \"unknown\", \"run\", \"replay\", \"reset\", got " + json_string(wname));
+      L.fail(
+          L.at(pv, "writer"), "provenance.writer",
+          "expected one of \"unknown\", \"run\", \"replay\", \"reset\", got " + json_string(wname));
       return failed();
     }
     if (!L.i64(L.at(pv, "learned_until_unix_ns"), "provenance.learned_until_unix_ns",
@@ -711,9 +734,11 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
     const JValue& a = L.at(tp, "adaptive");
     auto& ad = s.touchpoint;
     const std::string pa = "touchpoint.adaptive.";
-    if (!L.keys(a, "touchpoint.adaptive", {"theta_nm", "resid_var_nm2", "decay", "gain", "samples", "valid"}) ||
+    if (!L.keys(a, "touchpoint.adaptive",
+                {"theta_nm", "resid_var_nm2", "decay", "gain", "samples", "valid"}) ||
         !L.f64(L.at(a, "theta_nm"), pa + "theta_nm", ad.theta_nm) ||
-        !L.f64(L.at(a, "resid_var_nm2"), pa + "resid_var_nm2", ad.resid_var, 0.0, HUGE_VAL, "a variance, >= 0") ||
+        !L.f64(L.at(a, "resid_var_nm2"), pa + "resid_var_nm2", ad.resid_var, 0.0, HUGE_VAL,
+               "a variance, >= 0") ||
         !L.f64(L.at(a, "decay"), pa + "decay", ad.decay, 0.0, 1.0, "a share from 0 to 1") ||
         !L.f64(L.at(a, "gain"), pa + "gain", ad.gain) ||
         !L.u32(L.at(a, "samples"), pa + "samples", ad.samples) ||
@@ -722,18 +747,21 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
     const JValue& b = L.at(tp, "backstepping");
     s.has_backstepping = b.kind != JValue::kNull;
     if (s.has_backstepping && f.version < 3) {
-      L.fail(b, "touchpoint.backstepping", "expected null: schema " + std::to_string(f.version) + " has no backstepping block");
+      L.fail(b, "touchpoint.backstepping",
+             "expected null: schema " + std::to_string(f.version) + " has no backstepping block");
       return failed();
     }
     if (s.has_backstepping) {
       auto& bs = s.backstepping;
       const std::string pb = "touchpoint.backstepping.";
       if (!L.keys(b, "touchpoint.backstepping",
-                  {"theta_nm", "p_cov", "prior_gain", "last_a", "coef_sum", "resid_cov", "samples", "valid"}) ||
+                  {"theta_nm", "p_cov", "prior_gain", "last_a", "coef_sum", "resid_cov", "samples",
+                   "valid"}) ||
           !L.f64(L.at(b, "theta_nm"), pb + "theta_nm", bs.theta_nm) ||
-          !L.f64(L.at(b, "p_cov"), pb + "p_cov", bs.p_cov, std::numeric_limits<double>::denorm_min(),
-                 HUGE_VAL, "a covariance, > 0") ||
-          !L.f64(L.at(b, "prior_gain"), pb + "prior_gain", bs.prior_gain, 0.0, 1.0, "a share from 0 to 1") ||
+          !L.f64(L.at(b, "p_cov"), pb + "p_cov", bs.p_cov,
+                 std::numeric_limits<double>::denorm_min(), HUGE_VAL, "a covariance, > 0") ||
+          !L.f64(L.at(b, "prior_gain"), pb + "prior_gain", bs.prior_gain, 0.0, 1.0,
+                 "a share from 0 to 1") ||
           !L.f64(L.at(b, "last_a"), pb + "last_a", bs.last_a, 0.0, 1.0, "a from 0 to 1") ||
           !L.u32(L.at(b, "samples"), pb + "samples", bs.samples) ||
           !L.boolean(L.at(b, "valid"), pb + "valid", bs.valid))
@@ -759,7 +787,8 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
     return failed();
   }
   if (s.has_table) {
-    if (!L.keys(tb, "table", {"mu", "r_diag", "r_off", "counts", "residual_var", "updates", "engagements"}))
+    if (!L.keys(tb, "table",
+                {"mu", "r_diag", "r_off", "counts", "residual_var", "updates", "engagements"}))
       return failed();
     for (const char* key : {"mu", "r_diag", "r_off"}) {
       const JValue& arr = L.at(tb, key);
@@ -769,14 +798,16 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
                     : std::strcmp(key, "r_diag") == 0 ? t.r_diag.data()
                                                       : t.r_off.data();
       for (std::size_t k = 0; k < n; ++k)
-        if (!L.f64(arr.items[k], std::string("table.") + key + "[" + std::to_string(k) + "]", dst[k]))
+        if (!L.f64(arr.items[k], std::string("table.") + key + "[" + std::to_string(k) + "]",
+                   dst[k]))
           return failed();
     }
     const JValue& counts = L.at(tb, "counts");
     std::size_t m = n;
     if (!L.array(counts, "table.counts", m)) return failed();
     for (std::size_t k = 0; k < n; ++k)
-      if (!L.u32(counts.items[k], "table.counts[" + std::to_string(k) + "]", t.counts[k])) return failed();
+      if (!L.u32(counts.items[k], "table.counts[" + std::to_string(k) + "]", t.counts[k]))
+        return failed();
     if (!L.f64(L.at(tb, "residual_var"), "table.residual_var", t.residual_var, 0.0, HUGE_VAL,
                "a variance, >= 0") ||
         !L.u64(L.at(tb, "updates"), "table.updates", t.updates) ||
@@ -785,8 +816,10 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
     // R (6.11) positive definite, as the table's own check on load.
     std::array<double, est::kMaxTableNodes> ones{}, z{};
     ones.fill(1.0);
-    if (!est::AdaptiveTable::solve_tridiagonal(n, t.r_diag.data(), t.r_off.data(), ones.data(), z.data())) {
-      L.fail(L.at(tb, "r_diag"), "table.r_diag", "expected R (r_diag, r_off) positive definite, it is not");
+    if (!est::AdaptiveTable::solve_tridiagonal(n, t.r_diag.data(), t.r_off.data(), ones.data(),
+                                               z.data())) {
+      L.fail(L.at(tb, "r_diag"), "table.r_diag",
+             "expected R (r_diag, r_off) positive definite, it is not");
       return failed();
     }
   }
@@ -795,7 +828,9 @@ bool learned_state_from_json(const std::string& text, const std::string& name,
   const JValue& tq = L.at(root, "torque");
   if (tq.kind == JValue::kNull) {
     if (f.version >= 2 && f.version < 5) {
-      L.fail(tq, "torque", "expected an object: schema " + std::to_string(f.version) + " holds the fused torque's m");
+      L.fail(tq, "torque",
+             "expected an object: schema " + std::to_string(f.version) +
+                 " holds the fused torque's m");
       return failed();
     }
   } else {

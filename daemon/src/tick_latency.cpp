@@ -37,8 +37,8 @@ TickLatency::Figures TickLatency::total() const {
   return f;
 }
 
-std::int64_t TickLatency::quantile_ns(const std::uint64_t* bins, std::size_t n,
-                                      std::uint64_t count, double q, std::int64_t max_ns) {
+std::int64_t TickLatency::quantile_ns(const std::uint64_t* bins, std::size_t n, std::uint64_t count,
+                                      double q, std::int64_t max_ns) {
   if (count == 0) return 0;
   // The sample of rank ceil(q n) (1-based), as the nearest-rank percentile defines it.
   auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count)));

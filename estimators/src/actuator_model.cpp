@@ -39,9 +39,9 @@ ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
   const double j = p.motor_inertia_kgm2;
   const double l = p.motor_inductance_h;
   // eq. (2.19) with x_3 = (K_t/J_m) i.
-  a_ << 0.0, 1.0, 0.0,                                                     //
-      -k_ / j, -p.motor_damping_nms / j, 1.0,                              //
-      0.0, -p.back_emf_v_s_per_rad * p.torque_constant_nm_per_a / (j * l), //
+  a_ << 0.0, 1.0, 0.0,                                                      //
+      -k_ / j, -p.motor_damping_nms / j, 1.0,                               //
+      0.0, -p.back_emf_v_s_per_rad * p.torque_constant_nm_per_a / (j * l),  //
       -p.motor_resistance_ohm / l;
   b_u_ << 0.0, 0.0, p.torque_constant_nm_per_a / (j * l);  // seed-notes item 3: K_t, not K_e
   b_d_ << 0.0, -1.0 / j, 0.0;

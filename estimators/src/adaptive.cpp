@@ -55,9 +55,9 @@ void AdaptiveTouchpoint::init_settling(double period_s) {
   double power = 0.0;
   for (int k = 0; k < 10000; ++k) {
     const double x = k == 0 ? 1.0 : 0.0;
-    const double y = settle_gain_ * (x + d_coef_[0] * in[0] + d_coef_[1] * in[1] +
-                                     d_coef_[2] * in[2]) -
-                     (l_coef_[0] * outh[0] + l_coef_[1] * outh[1] + l_coef_[2] * outh[2]);
+    const double y =
+        settle_gain_ * (x + d_coef_[0] * in[0] + d_coef_[1] * in[1] + d_coef_[2] * in[2]) -
+        (l_coef_[0] * outh[0] + l_coef_[1] * outh[1] + l_coef_[2] * outh[2]);
     in = {x, in[0], in[1]};
     outh = {y, outh[0], outh[1]};
     power += y * y;
@@ -73,9 +73,10 @@ double AdaptiveTouchpoint::settle(double y_prime) {
     yf_hist_ = y_hist_;
     settle_fresh_ = false;
   }
-  const double yf = settle_gain_ * (y_prime + d_coef_[0] * y_hist_[0] + d_coef_[1] * y_hist_[1] +
-                                    d_coef_[2] * y_hist_[2]) -
-                    (l_coef_[0] * yf_hist_[0] + l_coef_[1] * yf_hist_[1] + l_coef_[2] * yf_hist_[2]);
+  const double yf =
+      settle_gain_ *
+          (y_prime + d_coef_[0] * y_hist_[0] + d_coef_[1] * y_hist_[1] + d_coef_[2] * y_hist_[2]) -
+      (l_coef_[0] * yf_hist_[0] + l_coef_[1] * yf_hist_[1] + l_coef_[2] * yf_hist_[2]);
   y_hist_ = {y_prime, y_hist_[0], y_hist_[1]};
   yf_hist_ = {yf, yf_hist_[0], yf_hist_[1]};
   return yf;
@@ -155,9 +156,8 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
     const double y_out_err = in.motor_angle_rad - x_u_(s::kPosition) - x_f_(s::kPosition);
     const double y_prime = settling_ ? settle(y_out_err) : y_out_err;
     const double phi = x_phi_(s::kPosition);
-    out.x_ct_uncorrected_m = std::fabs(phi) > 0.0
-                                 ? model_.touchpoint_from_d(y_prime / phi) + out.f_f_n / kc
-                                 : x_ct_hat;
+    out.x_ct_uncorrected_m =
+        std::fabs(phi) > 0.0 ? model_.touchpoint_from_d(y_prime / phi) + out.f_f_n / kc : x_ct_hat;
     if (in.adapt && std::fabs(phi) >= p_.min_regressor_rad_per_nm) {
       const double eps = theta_ * phi - y_prime;  // eq. (2.23)
       const double m2 = p_.tau + phi * phi;       // m^2 of (2.24)

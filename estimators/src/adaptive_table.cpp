@@ -4,14 +4,16 @@
 
 namespace tcestd::est {
 
-AdaptiveTable::AdaptiveTable(const Params& p) : p_(p) { reset(); }
+AdaptiveTable::AdaptiveTable(const Params& p) : p_(p) {
+  reset();
+}
 
 void AdaptiveTable::reset() {
   s_ = AdaptiveTableState{};
   s_.node_count = p_.node_count;
   for (std::size_t k = 0; k < p_.node_count; ++k) {
     s_.nodes_rpm[k] = p_.nodes_rpm[k];
-    s_.theta[k] = p_.initial_value;  // the prior Theta(0)
+    s_.theta[k] = p_.initial_value;         // the prior Theta(0)
     s_.r_diag[k] = p_.initial_information;  // R(0) = lambda_init I, P(0) of (6.11) its inverse
   }
   s_.residual_var = p_.initial_residual_sd * p_.initial_residual_sd;

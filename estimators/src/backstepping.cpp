@@ -22,8 +22,8 @@ DeadbeatBackstepping::DeadbeatBackstepping(const Params& p)
   d_max_ = model_.d_from_touchpoint(p.touchpoint_min_m);
   prior_sd_nm_ = (d_max_ - d_min_) / std::sqrt(12.0);
   current_pole_ = std::exp(-a.motor_resistance_ohm * p.period_s / a.motor_inductance_h);
-  ref_alpha_ = p.reference_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.reference_filter_tau_s)
-                                              : 1.0;
+  ref_alpha_ =
+      p.reference_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.reference_filter_tau_s) : 1.0;
   reset();
 }
 
@@ -132,8 +132,8 @@ void DeadbeatBackstepping::update(double eps, double phi, Output* out) {
   const double gain = p_cov_ * phi / den;
   const double updated = theta_ + gain * eps;
   theta_ = std::clamp(updated, d_min_, d_max_);
-  p_cov_ = std::min((p_cov_ - p_cov_ * phi * phi * p_cov_ / den) / p_.forgetting,
-                    p_.initial_covariance);
+  p_cov_ =
+      std::min((p_cov_ - p_cov_ * phi * phi * p_cov_ / den) / p_.forgetting, p_.initial_covariance);
   ++samples_;
 
   // Health. With epsilon = -theta~ phi + v (3.12), (3.13) is theta~ <- a theta~ + K v with
@@ -147,8 +147,7 @@ void DeadbeatBackstepping::update(double eps, double phi, Output* out) {
   const double a = p_.kappa / den;
   prior_gain_ = prior_gain_ > 1e-100 ? prior_gain_ * a : 0.0;  // no denormals on long runs
   last_a_ = a;
-  for (int l = kLags; l >= 1; --l)
-    coef_sum_[l] = a * a * coef_sum_[l] + gain * a * coef_[l - 1];
+  for (int l = kLags; l >= 1; --l) coef_sum_[l] = a * a * coef_sum_[l] + gain * a * coef_[l - 1];
   coef_sum_[0] = a * a * coef_sum_[0] + gain * gain;
   for (int l = kLags - 1; l >= 1; --l) coef_[l] = a * coef_[l - 1];
   coef_[0] = gain;
@@ -226,9 +225,9 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
       const double x2 = (x1_[1] - x1_[2]) / t;
       const double fric = friction_nm(x1_[2], x2, x3_[2], &out);
       const double z2_next = x1_[0];
-      const double z3 = x1_[2] + 2.0 * t * x2 +
-                        t * t * (x3_[2] + g2(x1_[2], x2, fric) + theta_ * f2_);  // (3.11)
-      const double phi = t * t * f2_;  // (3.12)
+      const double z3 =
+          x1_[2] + 2.0 * t * x2 + t * t * (x3_[2] + g2(x1_[2], x2, fric) + theta_ * f2_);  // (3.11)
+      const double phi = t * t * f2_;                                                      // (3.12)
       update(z2_next - z3, phi, &out);
     } else {
       break_lags();
@@ -306,8 +305,8 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
   const double u = (r3 - rest) / (t * t * t * beta_);
   out.u_unsaturated_v = u;
   const double limit = std::isfinite(p_.command_limit_v)
-                          ? std::min(p_.command_limit_v, a.supply_voltage_v)
-                          : a.supply_voltage_v;
+                           ? std::min(p_.command_limit_v, a.supply_voltage_v)
+                           : a.supply_voltage_v;
   out.u_v = std::clamp(u, -limit, limit);
   out.saturated = out.u_v != u;
   out.d_nm = theta_;

@@ -28,7 +28,8 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   // Resistances (5.6): F_a + F_ro = (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g.
   const double res = 0.5 * m.drag_product_kg_per_m * v * v +
                      (m.rolling_a + m.rolling_b_s2_per_m2 * v * v) * mass * m.gravity_mps2;
-  const double dres_dv = m.drag_product_kg_per_m * v + 2.0 * m.rolling_b_s2_per_m2 * mass * m.gravity_mps2 * v;
+  const double dres_dv =
+      m.drag_product_kg_per_m * v + 2.0 * m.rolling_b_s2_per_m2 * mass * m.gravity_mps2 * v;
   // Rolling moments at the wheels when (4.7) acts there instead (docs/torque.md), and the
   // differentials' efficiencies: eta i_d T reaches the wheels.
   const double m_f = (m.front_rolling_a_n + m.front_rolling_b_n_s2_per_m2 * v * v) * rf;
@@ -40,7 +41,7 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   Vec3 xdot;
   xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;
   xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
-  xdot[kVc] = (f_fc + f_r - res) / mass;                      // (5.6)-(5.7), grade in W
+  xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7), grade in W
 
   // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
   Mat3 j = Mat3::Zero();
@@ -86,11 +87,11 @@ Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
   const MatR rt = c * p_pred * c.transpose() + v;
   const Eigen::LDLT<MatR> ldlt(rt);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
-  const VecR f = c * g;                          // F = C B_k
-  const VecR rinv_f = ldlt.solve(f);             // R~^-1 F
-  const double ftrf = f.dot(rinv_f);             // F^T R~^-1 F: the rank condition r >= q
+  const VecR f = c * g;               // F = C B_k
+  const VecR rinv_f = ldlt.solve(f);  // R~^-1 F
+  const double ftrf = f.dot(rinv_f);  // F^T R~^-1 F: the rank condition r >= q
   if (!(ftrf > 0.0) || !std::isfinite(ftrf)) return out;
-  const VecR nu = y - c * x_pred;                // innovation against the predicted output (5.29)
+  const VecR nu = y - c * x_pred;  // innovation against the predicted output (5.29)
   // eq. (5.28) third line, (5.30): U = (F^T R~^-1 F)^-1 (with V^-1 (I - C K) = R~^-1), and
   // d = d_old + U F^T R~^-1 nu: the "+ C B u_k" of (5.30) undoes the d_old in x_p.
   const Eigen::Matrix<double, 1, R> m = rinv_f.transpose() / ftrf;  // M
@@ -122,8 +123,8 @@ Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
     out.x = x_star + k * nu_star;  // (5.29), corrected
     // eq. (5.31), corrected: P = P* - K V*^T - V* K^T + K R~* K^T (equal to P* - K V*^T for
     // this gain, written so that rounding keeps it symmetric).
-    const Mat3 p_new = p_star - k * v_star.transpose() - v_star * k.transpose() +
-                       k * rt_star * k.transpose();
+    const Mat3 p_new =
+        p_star - k * v_star.transpose() - v_star * k.transpose() + k * rt_star * k.transpose();
     out.p = 0.5 * (p_new + p_new.transpose());
   }
   out.ok = out.x.allFinite() && out.p.allFinite() && std::isfinite(out.d);
@@ -172,13 +173,14 @@ EkfUi::EkfUi(const Params& p) : p_(p) {
       0.0, 0.0, 1.0;
   v_ = Vec2(p.meas_sd_w_f_radps * p.meas_sd_w_f_radps, p.meas_sd_v_mps * p.meas_sd_v_mps)
            .asDiagonal();
-  w_ = Vec3(p.process_sd_w_f_radps * p.process_sd_w_f_radps,
-            p.process_sd_w_r_radps * p.process_sd_w_r_radps, p.process_sd_v_mps * p.process_sd_v_mps)
-           .asDiagonal();
-  p0_ = Vec3(p.initial_sd_w_f_radps * p.initial_sd_w_f_radps,
-             p.initial_sd_w_r_radps * p.initial_sd_w_r_radps,
-             p.initial_sd_v_mps * p.initial_sd_v_mps)
-            .asDiagonal();
+  w_ =
+      Vec3(p.process_sd_w_f_radps * p.process_sd_w_f_radps,
+           p.process_sd_w_r_radps * p.process_sd_w_r_radps, p.process_sd_v_mps * p.process_sd_v_mps)
+          .asDiagonal();
+  p0_ =
+      Vec3(p.initial_sd_w_f_radps * p.initial_sd_w_f_radps,
+           p.initial_sd_w_r_radps * p.initial_sd_w_r_radps, p.initial_sd_v_mps * p.initial_sd_v_mps)
+          .asDiagonal();
   reset();
 }
 

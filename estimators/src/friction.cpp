@@ -5,7 +5,9 @@
 namespace tcestd::est {
 
 namespace {
-double sgn(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }  // eq. (2.31)
+double sgn(double x) {
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}  // eq. (2.31)
 }  // namespace
 
 double Friction::coulomb_level(double f_n) const {
@@ -27,11 +29,13 @@ double Friction::kinetic(double v, double f_n) const {
 
 FrictionResult Friction::force(double v, double f_n, double f_e) const {
   switch (p_.model) {
-    case FrictionModel::kNone: return {0.0, FrictionBranch::kNone};
+    case FrictionModel::kNone:
+      return {0.0, FrictionBranch::kNone};
     case FrictionModel::kCoulomb:  // eq. (2.30)
       return {coulomb_level(f_n) * sgn(v), FrictionBranch::kKinetic};
     case FrictionModel::kGkf:
-    case FrictionModel::kMgkf: break;
+    case FrictionModel::kMgkf:
+      break;
   }
   // GKF (2.32) tests v against exactly zero; MGKF (2.33) against the threshold v_0.
   const double v0 = p_.model == FrictionModel::kMgkf ? p_.static_velocity_mps : 0.0;

@@ -148,9 +148,9 @@ void ActuatorIdentifier::take(const Tick& t, double w_period, double omega, doub
   // the cam and the ball ramp (2.12)-(2.15): T_l1 / (dx_b/dtheta_1).
   const double lever = model_.ball_per_motor_rad_at_m(theta2);
   if (!(lever > 0.0)) return;
-  const double y =
-      (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * omega - a.motor_inertia_kgm2 * omega_dot) /
-      lever;
+  const double y = (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * omega -
+                    a.motor_inertia_kgm2 * omega_dot) /
+                   lever;
   // x_b about the nominal touchpoint, in mm, for conditioning.
   const double b = (ball - a.nominal_touchpoint_m) * 1e3;
   const FrictionParams& f = p_.friction;

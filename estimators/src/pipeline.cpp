@@ -46,9 +46,12 @@ void Pipeline::reset() {
 }
 
 PipelineLearnedState Pipeline::learned_state() const {
-  return PipelineLearnedState{touchpoint_.learned_state(), table_.state(), engagements_,
+  return PipelineLearnedState{touchpoint_.learned_state(),
+                              table_.state(),
+                              engagements_,
                               fusion_.mean_square_disagreement(),
-                              touchpoint_.backstepping_learned_state(), true};
+                              touchpoint_.backstepping_learned_state(),
+                              true};
 }
 
 bool Pipeline::set_learned_state(const PipelineLearnedState& s) {
@@ -147,10 +150,10 @@ Outputs Pipeline::step(const Snapshot& s) {
 
   // Stage 1: effective tire radii from pressure, eqs. (4.12)-(4.17), an axle's pressure from
   // its wheels' TPMS sensors where the bus has them.
-  const Sample p_front = axle_pressure(s, Role::kTirePressureFl, Role::kTirePressureFr,
-                                       Role::kTirePressureFront);
-  const Sample p_rear = axle_pressure(s, Role::kTirePressureRl, Role::kTirePressureRr,
-                                      Role::kTirePressureRear);
+  const Sample p_front =
+      axle_pressure(s, Role::kTirePressureFl, Role::kTirePressureFr, Role::kTirePressureFront);
+  const Sample p_rear =
+      axle_pressure(s, Role::kTirePressureRl, Role::kTirePressureRr, Role::kTirePressureRear);
   const TireRadiusOutput radius =
       tire_.step(TireRadiusInput{p_front.value, p_front.valid, p_rear.value, p_rear.valid});
   if (radius.front_from_nominal || radius.rear_from_nominal)
@@ -198,15 +201,15 @@ Outputs Pipeline::step(const Snapshot& s) {
   constexpr double kRpmToRadps = 2.0 * std::numbers::pi / 60.0;
   SlipCompensationOutput slip{};
   if ((model == TorqueModel::kCtm3 || model == TorqueModel::kEkfUi) && wheels)
-    slip = slip_comp_.step(SlipCompensationInput{s.time_ns, clutch.slip_rpm * kRpmToRadps,
-                                                 rc.r_efc_m, clutch.state});
+    slip = slip_comp_.step(
+        SlipCompensationInput{s.time_ns, clutch.slip_rpm * kRpmToRadps, rc.r_efc_m, clutch.state});
   else
     slip_comp_.reset();
 
   // Stage 6: vehicle speed, (4.11), or (4.24) with v_fc = r_efc w_f + Delta v_f (4.23).
-  const VehicleSpeedOutput speed = speed_.step(
-      VehicleSpeedInput{rc.r_efc_m * w_f + slip.delta_v_f_mps, rc.r_erc_m * w_r, ax.value,
-                        wheels && radius_ok && ax.valid});
+  const VehicleSpeedOutput speed =
+      speed_.step(VehicleSpeedInput{rc.r_efc_m * w_f + slip.delta_v_f_mps, rc.r_erc_m * w_r,
+                                    ax.value, wheels && radius_ok && ax.valid});
   if (speed.valid) {
     out.v_mps = speed.v_current_mps;
     out.valid_bits |= valid::kVehicleSpeed;
@@ -235,8 +238,8 @@ Outputs Pipeline::step(const Snapshot& s) {
     in.known = ekf_ui::KnownInputs{t_to, slip.slip_radps, rc.r_efc_m, rc.r_erc_m};
     in.measurements_valid = wheels && radius_ok && speed.valid;
     in.t_to_valid = t_to_valid;
-    in.active = engaged && phase.accelerating && speed.valid &&
-                speed.v_mps >= p_.torque.ekf_min_speed_mps;
+    in.active =
+        engaged && phase.accelerating && speed.valid && speed.v_mps >= p_.torque.ekf_min_speed_mps;
     in.reinit = engaged && last_clutch_ == ClutchState::kOpen;
     if (clutch.state == ClutchState::kOpen && wheels) {
       // Fig. 4.3 step 1: an open clutch transmits nothing; the filter restarts on engagement.
@@ -263,10 +266,9 @@ Outputs Pipeline::step(const Snapshot& s) {
     }
   } else {
     // CTM-1 (4.2)-(4.4); CTM-2 with the radius of (4.18); CTM-3 with (4.22)-(4.26).
-    const Ctm1Output torque = ctm1_.step(Ctm1Input{s.time_ns, w_f, rc.r_efc_m, speed.v_mps,
-                                                   slip.delta_v_f_mps,
-                                                   wheels && radius_ok && speed.valid,
-                                                   clutch.state});
+    const Ctm1Output torque =
+        ctm1_.step(Ctm1Input{s.time_ns, w_f, rc.r_efc_m, speed.v_mps, slip.delta_v_f_mps,
+                             wheels && radius_ok && speed.valid, clutch.state});
     if (torque.valid) {
       t_f = torque.t_f_nm;
       t_f_valid = true;
@@ -364,8 +366,8 @@ void Pipeline::friction_stage(Outputs& out) {
   // (6.3) from the estimated T_f (the EKF-UI's or a CTM's), never from the fused or table
   // torque: the table must not learn from a torque that it produced itself.
   const bool t_f_valid = (out.valid_bits & valid::kFrontTorque) != 0;
-  const MuDirectOutput mu = mu_.step(MuDirectInput{out.time_ns, out.t_f_nm, t_f_valid, f_n,
-                                                   f_n_valid, out.slip_rpm, slipping});
+  const MuDirectOutput mu = mu_.step(
+      MuDirectInput{out.time_ns, out.t_f_nm, t_f_valid, f_n, f_n_valid, out.slip_rpm, slipping});
   out.mu_flags = mu.flags;
   if (mu.valid) {
     out.mu_c = mu.mu;
@@ -383,8 +385,8 @@ void Pipeline::friction_stage(Outputs& out) {
   // Nor from a mu_c whose T_f a shift or traction control disturbs (status::kTorqueDisturbed):
   // its error is the transmission torque's, not the clutch's.
   const bool disturbed = (out.status_bits & status::kTorqueDisturbed) != 0;
-  const AdaptiveTableOutput t =
-      table_.step(AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh && !tp_prior && !disturbed});
+  const AdaptiveTableOutput t = table_.step(
+      AdaptiveTableInput{std::fabs(out.slip_rpm), mu.mu, mu.fresh && !tp_prior && !disturbed});
   out.table_flags = t.flags;
   if (t.flags & table_flag::kUpdated) learned_this_phase_ = true;
   if (!slipping && learned_this_phase_) {
@@ -409,9 +411,9 @@ void Pipeline::friction_stage(Outputs& out) {
   // A table torque on the prior touchpoint is not given to it: its F_N bias would enter the
   // mean square disagreement of (F.2), which outlives the prior (and the learned state keeps).
   if (!fp.fuse) return;
-  const TorqueFusionOutput fu = fusion_.step(TorqueFusionInput{
-      out.time_ns, out.t_f_nm, out.t_f_sd_nm, t_f_valid, out.t_c_table_nm,
-      out.t_c_table_sd_nm, !tp_prior && !disturbed, f_n, out.slip_rpm});
+  const TorqueFusionOutput fu = fusion_.step(
+      TorqueFusionInput{out.time_ns, out.t_f_nm, out.t_f_sd_nm, t_f_valid, out.t_c_table_nm,
+                        out.t_c_table_sd_nm, !tp_prior && !disturbed, f_n, out.slip_rpm});
   if (!fu.valid) return;
   if (!tp_prior) out.t_c_table_sd_nm = fu.table_sd_nm;  // with the bias term: the fusion's SD
   out.t_c_fused_nm = fu.value_nm;

@@ -46,8 +46,8 @@ TouchpointStage::TouchpointStage(const Params& p)
       backstepping_(backstepping_params(p)),
       direct_(direct_params(p)) {
   estimate_m_ = start_touchpoint_m(p);
-  vel_alpha_ = p.velocity_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.velocity_filter_tau_s)
-                                             : 1.0;
+  vel_alpha_ =
+      p.velocity_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.velocity_filter_tau_s) : 1.0;
 }
 
 void TouchpointStage::reset() {
@@ -82,10 +82,9 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
     backstepping_.control(refuse);
     return;
   }
-  const double r =
-      model_.motor_angle_rad(model_.cam_angle_at_ball_rad(in.position_request.value));
-  const BacksteppingControlOutput c = backstepping_.control(BacksteppingControlInput{
-      theta1, x2, backstepping_.x3_at_last_step(), r, false, false, true});
+  const double r = model_.motor_angle_rad(model_.cam_angle_at_ball_rad(in.position_request.value));
+  const BacksteppingControlOutput c = backstepping_.control(
+      BacksteppingControlInput{theta1, x2, backstepping_.x3_at_last_step(), r, false, false, true});
   if (c.refused || !std::isfinite(c.u_v)) {
     out.command_flags |= command_flag::kNotFinite;
     return;
@@ -151,7 +150,8 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   out.trigger = trig.conditions;
 
   bool valid = false, converged = false, at_bound = false;
-  double x_ct = std::numeric_limits<double>::quiet_NaN(), sd = std::numeric_limits<double>::quiet_NaN();
+  double x_ct = std::numeric_limits<double>::quiet_NaN(),
+         sd = std::numeric_limits<double>::quiet_NaN();
   const double motor_speed = ball_vel_ / model_.ball_per_motor_rad_at_m(theta2);
   switch (p_.scheme) {
     case TouchpointScheme::kAdaptive: {
@@ -176,15 +176,16 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
       break;
     }
     case TouchpointScheme::kDirect: {
-      const DirectOutput d = direct_.step(DirectInput{ball, ball_vel_, inputs_ok, in.slip_rpm,
-                                                      in.slip_valid, in.vehicle_speed_mps,
-                                                      in.vehicle_speed_valid});
+      const DirectOutput d =
+          direct_.step(DirectInput{ball, ball_vel_, inputs_ok, in.slip_rpm, in.slip_valid,
+                                   in.vehicle_speed_mps, in.vehicle_speed_valid});
       valid = d.valid;
       converged = d.valid;
       x_ct = d.x_ct_m;
       break;
     }
-    case TouchpointScheme::kOff: break;
+    case TouchpointScheme::kOff:
+      break;
   }
   // The direct method has its own window instead of Table 2.1: "active" is its search.
   const bool active = p_.scheme == TouchpointScheme::kDirect ? false : trig.active;

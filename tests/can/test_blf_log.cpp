@@ -15,7 +15,8 @@ namespace {
 using Bytes = std::vector<std::uint8_t>;
 
 void put(Bytes& b, std::uint64_t v, int n) {
-  for (int k = 0; k < n; ++k) b.push_back(k < 8 ? static_cast<std::uint8_t>(v >> (8 * k)) : std::uint8_t{0});
+  for (int k = 0; k < n; ++k)
+    b.push_back(k < 8 ? static_cast<std::uint8_t>(v >> (8 * k)) : std::uint8_t{0});
 }
 
 // Objects laid out as python-can's BLFWriter and Vector's tools write them (blf_log.hpp).

@@ -463,18 +463,18 @@ TEST_CASE("duplicate signal names and message ids are errors", "[dbc]") {
 TEST_CASE("an extended BO_ id carries 29 bits, and VECTOR__INDEPENDENT_SIG_MSG is skipped",
           "[dbc]") {
   const std::string text =
-      "BO_ 3221225477 Bits29and30: 8 ECU\n"                              // 1: 0xC0000005
-      " SG_ A : 0|8@1+ (1,0) [0|0] \"\" X\n"                                // 2
-      "BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"       // 3: 0xC0000000
-      " SG_ Orphan : 0|8@1+ (1,0) [0|0] \"\" X\n"                           // 4
-      "BO_ 2684354559 LastExtended: 8 ECU\n"                             // 5: 0x9FFFFFFF
-      "BO_ 2684354560 Bit29: 8 ECU\n"                                    // 6: 0xA0000000
-      " SG_ B : 0|8@1+ (1,0) [0|0] \"\" X\n"                                // 7
-      "BO_ 2147483648 FirstExtended: 8 ECU\n"                            // 8: 0x80000000
-      "BO_ 2047 LastStandard: 8 ECU\n"                                   // 9
-      "CM_ BO_ 3221225477 \"about the refused message\";\n"               // 10
-      "BA_ \"GenMsgCycleTime\" BO_ 2684354560 10;\n"                      // 11
-      "CM_ SG_ 3221225472 Orphan \"independent\";\n";                     // 12
+      "BO_ 3221225477 Bits29and30: 8 ECU\n"                          // 1: 0xC0000005
+      " SG_ A : 0|8@1+ (1,0) [0|0] \"\" X\n"                         // 2
+      "BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"  // 3: 0xC0000000
+      " SG_ Orphan : 0|8@1+ (1,0) [0|0] \"\" X\n"                    // 4
+      "BO_ 2684354559 LastExtended: 8 ECU\n"                         // 5: 0x9FFFFFFF
+      "BO_ 2684354560 Bit29: 8 ECU\n"                                // 6: 0xA0000000
+      " SG_ B : 0|8@1+ (1,0) [0|0] \"\" X\n"                         // 7
+      "BO_ 2147483648 FirstExtended: 8 ECU\n"                        // 8: 0x80000000
+      "BO_ 2047 LastStandard: 8 ECU\n"                               // 9
+      "CM_ BO_ 3221225477 \"about the refused message\";\n"          // 10
+      "BA_ \"GenMsgCycleTime\" BO_ 2684354560 10;\n"                 // 11
+      "CM_ SG_ 3221225472 Orphan \"independent\";\n";                // 12
   check_errors(text, {{1, 5,
                        "expected an extended message id (bit 31 set) of 2147483648 to 2684354559, "
                        "a 29-bit identifier of at most 0x1FFFFFFF, got 3221225477 (0xC0000005)"},
@@ -772,15 +772,14 @@ TEST_CASE("a problem names the messages it concerns", "[dbc][tolerant]") {
       "FOO_ bar;\n");
   INFO(describe(r.errors));
   REQUIRE(r.errors.size() == 5);
-  CHECK(r.errors[0].messages == std::vector<std::string>{"M"});  // Out outside the frame
+  CHECK(r.errors[0].messages == std::vector<std::string>{"M"});           // Out outside the frame
   CHECK(r.errors[1].messages == std::vector<std::string>{"Again", "M"});  // the same id twice
-  CHECK(r.errors[2].messages == std::vector<std::string>{"M"});  // no signal B
-  CHECK(r.errors[3].messages.empty());                          // no message 498
-  CHECK(r.errors[4].messages.empty());                          // an unknown statement
+  CHECK(r.errors[2].messages == std::vector<std::string>{"M"});           // no signal B
+  CHECK(r.errors[3].messages.empty());                                    // no message 498
+  CHECK(r.errors[4].messages.empty());                                    // an unknown statement
 }
 
-TEST_CASE("names that begin with a digit are read as written, with a warning",
-          "[dbc][tolerant]") {
+TEST_CASE("names that begin with a digit are read as written, with a warning", "[dbc][tolerant]") {
   // mazda_2017.dbc `BO_ 1275 2017_5`, `SG_ 5_SEC_DISABLE_TIMER`; psa_aee2010_r3.dbc `0_COUNTER`.
   const DbcParseResult r = parse_dbc(
       "BO_ 1275 2017_5: 8 XXX\n"
@@ -804,8 +803,7 @@ TEST_CASE("names that begin with a digit are read as written, with a warning",
   CHECK(m.signals.size() == 2);
 }
 
-TEST_CASE("a signal whose bits leave its frame is dropped with its warning",
-          "[dbc][tolerant]") {
+TEST_CASE("a signal whose bits leave its frame is dropped with its warning", "[dbc][tolerant]") {
   // mazda_2017.dbc `SG_ NEW_SIGNAL_4 : 56|5@0+` in an 8-byte message: the Motorola walk from
   // bit 56 down five bits ends in byte 8.
   const std::string text =
@@ -814,16 +812,16 @@ TEST_CASE("a signal whose bits leave its frame is dropped with its warning",
       " SG_ B : 0|8@1+ (1,0) [0|0] \"\" XXX\n"
       "CM_ SG_ 100 NEW_SIGNAL_4 \"about the dropped signal\";\n"
       "VAL_ 100 NEW_SIGNAL_4 0 \"x\" ;\n";
-  check_errors(text, {{2, 21, "-byte message: signal bits outside the frame; 'NEW_SIGNAL_4' is "
-                              "dropped"}});
+  check_errors(text, {{2, 21,
+                       "-byte message: signal bits outside the frame; 'NEW_SIGNAL_4' is "
+                       "dropped"}});
   const DbcParseResult r = parse_dbc(text);
   const DbcMessage& m = message_named(r, "M");
   REQUIRE(m.signals.size() == 1);
   CHECK(m.signals[0].name == "B");
   // No signal of a kept message reads past the payload.
   const std::vector<std::uint8_t> payload(m.length, 0xFF);
-  for (const DbcSignal& s : m.signals)
-    CHECK(tcestd::can::bytes_needed(s.layout) <= payload.size());
+  for (const DbcSignal& s : m.signals) CHECK(tcestd::can::bytes_needed(s.layout) <= payload.size());
   CHECK(tcestd::can::decode_signal(m, m.signals[0], payload.data(), m.length) == 255.0);
 }
 
@@ -982,8 +980,7 @@ TEST_CASE("SG_MUL_VAL_ is read: a multiplexed signal is present only in its rang
         wide.multiplex_ranges);
 }
 
-TEST_CASE("a bad SG_MUL_VAL_ is a warning and leaves the signal as m<k> says",
-          "[dbc][tolerant]") {
+TEST_CASE("a bad SG_MUL_VAL_ is a warning and leaves the signal as m<k> says", "[dbc][tolerant]") {
   check_errors(
       "BO_ 416 B: 8 ABS\n"
       " SG_ Mode M : 0|2@1+ (1,0) [0|3] \"\" X\n"
@@ -1012,8 +1009,9 @@ TEST_CASE("SIG_VALTYPE_ signals decode as IEEE floats", "[dbc][tolerant]") {
       "SIG_VALTYPE_ 100 Scaled : 1;\n"
       "SIG_VALTYPE_ 101 Double : 2;\n"
       "SIG_VALTYPE_ 102 Short : 1;\n";
-  check_errors(text, {{12, 26, "expected a 32-bit signal for value type 1: 'Short' has 16 bits "
-                               "and is dropped"}});
+  check_errors(text, {{12, 26,
+                       "expected a 32-bit signal for value type 1: 'Short' has 16 bits "
+                       "and is dropped"}});
   const DbcParseResult r = parse_dbc(text);
   using tcestd::can::ValueType;
   const DbcMessage& f = message_named(r, "F");
@@ -1040,8 +1038,7 @@ TEST_CASE("SIG_VALTYPE_ signals decode as IEEE floats", "[dbc][tolerant]") {
   CHECK(std::memcmp(out + 4, &b, 4) == 0);
   const DbcParseResult again = parse_dbc(format_dbc(r.db));
   REQUIRE(again.ok());
-  CHECK(signal_named(message_named(again, "D"), "Double").layout.value_type ==
-        ValueType::kFloat64);
+  CHECK(signal_named(message_named(again, "D"), "Double").layout.value_type == ValueType::kFloat64);
 }
 
 TEST_CASE("BA_DEF_REL_, BA_REL_ and signal groups are skipped cleanly", "[dbc][tolerant]") {
@@ -1078,8 +1075,8 @@ TEST_CASE("every DBC of the corpus and of the real data loads with its counted w
     expected[file] = count;
   }
   std::size_t corpus_files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(TCESTD_SHARED_DIR) +
-                                                               "/data/dbc-corpus")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(TCESTD_SHARED_DIR) + "/data/dbc-corpus")) {
     if (entry.path().extension() != ".dbc") continue;
     ++corpus_files;
     CHECK(expected.count("dbc-corpus/" + entry.path().filename().string()) == 1);

@@ -62,8 +62,8 @@ std::string uint_text(std::uint64_t v, int min_digits) {
 TEST_CASE("put_uint writes what printf's %0*llu writes", "[decimal]") {
   std::mt19937_64 rng(1);
   for (int w : {1, 6, 10}) {
-    for (std::uint64_t v : {0ull, 9ull, 10ull, 99ull, 100ull, 999999ull, 1000000ull,
-                            9999999999ull, 10000000000ull, 18446744073709551615ull})
+    for (std::uint64_t v : {0ull, 9ull, 10ull, 99ull, 100ull, 999999ull, 1000000ull, 9999999999ull,
+                            10000000000ull, 18446744073709551615ull})
       CHECK(uint_text(v, w) == reference_uint(v, w));
     for (int k = 0; k < 200000; ++k) {
       // Every digit count: a random value shifted down to a random width.
@@ -76,9 +76,9 @@ TEST_CASE("put_uint writes what printf's %0*llu writes", "[decimal]") {
 TEST_CASE("round_half_away is llround wherever the CSV uses it", "[decimal]") {
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> frac(-1.0, 1.0);
-  for (double x : {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994,
-                   -0.49999999999999994, 4503599627370495.5, -4503599627370495.5,
-                   4503599627370497.0, 1e18, -1e18})
+  for (double x :
+       {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, -0.49999999999999994,
+        4503599627370495.5, -4503599627370495.5, 4503599627370497.0, 1e18, -1e18})
     CHECK(round_half_away(x) == std::llround(x));
   for (int k = 0; k < 1000000; ++k) {
     // Halves exactly, and values one ulp either side of them, at every magnitude up to 1e18.
@@ -101,8 +101,7 @@ TEST_CASE("put_fixed prints every value as the CSV printed it", "[decimal]") {
       // Magnitudes from 1e-8 to 1e12, and values on the rounding boundary of the last digit.
       const double v = unit(rng) * std::pow(10.0, static_cast<double>(rng() % 21) - 8.0);
       REQUIRE(fixed(v, d) == reference_fixed(v, d));
-      const double boundary =
-          (std::round(v * std::pow(10.0, d)) + 0.5) / std::pow(10.0, d);
+      const double boundary = (std::round(v * std::pow(10.0, d)) + 0.5) / std::pow(10.0, d);
       if (std::fabs(boundary) < 1e12) REQUIRE(fixed(boundary, d) == reference_fixed(boundary, d));
     }
   }

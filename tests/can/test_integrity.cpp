@@ -98,15 +98,15 @@ TEST_CASE("the CRCs agree with a bit-by-bit division on random payloads and init
     unsigned width;
     std::uint16_t poly;
   };
-  for (const Case c : {Case{ChecksumAlgorithm::kCrc8SaeJ1850, 8, 0x1D},
-                       Case{ChecksumAlgorithm::kCrc8H2f, 8, 0x2F},
-                       Case{ChecksumAlgorithm::kCrc16Ccitt, 16, 0x1021}}) {
+  for (const Case c :
+       {Case{ChecksumAlgorithm::kCrc8SaeJ1850, 8, 0x1D}, Case{ChecksumAlgorithm::kCrc8H2f, 8, 0x2F},
+        Case{ChecksumAlgorithm::kCrc16Ccitt, 16, 0x1021}}) {
     for (int trial = 0; trial < 200; ++trial) {
       std::uint8_t data[64];
       const std::size_t len = static_cast<std::size_t>(trial % 65);
       for (std::size_t i = 0; i < len; ++i) data[i] = static_cast<std::uint8_t>(byte(rng));
-      const auto init = static_cast<std::uint16_t>(
-          c.width == 8 ? byte(rng) : (byte(rng) << 8 | byte(rng)));
+      const auto init =
+          static_cast<std::uint16_t>(c.width == 8 ? byte(rng) : (byte(rng) << 8 | byte(rng)));
       INFO(checksum_algorithm_name(c.a) << " len " << len << " init " << init);
       CHECK(crc_bytes(c.a, data, len, init) == crc_reference(c.width, c.poly, init, 0, data, len));
     }
@@ -194,7 +194,7 @@ TEST_CASE("a counter that jumps again and again is refused until it follows (ope
   CHECK(r.lost == 1);
   CHECK_FALSE(accepted(r.verdict));
   CHECK(st.last == 10);  // the next frame is judged against it
-  f.data[0] = 11;  // follows: accepted, and one jump repaid
+  f.data[0] = 11;        // follows: accepted, and one jump repaid
   CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kOk);
   f.data[0] = 13;
   CHECK(check_frame(s, f, st).verdict == IntegrityVerdict::kJumpedAgain);

@@ -183,8 +183,12 @@ TEST_CASE("extract, insert and prepared decode agree with a bit-by-bit walk for 
     for (unsigned start = 0; start < 80; ++start) {
       for (unsigned length = 1; length <= 64; ++length) {
         for (bool is_signed : {false, true}) {
-          SignalLayout s{static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(length),
-                         order, is_signed, 0.5, -3.0};
+          SignalLayout s{static_cast<std::uint16_t>(start),
+                         static_cast<std::uint8_t>(length),
+                         order,
+                         is_signed,
+                         0.5,
+                         -3.0};
           if (layout_error(s, 16) != nullptr) continue;
           ++layouts;
           const PreparedSignal prepared(s);
@@ -208,7 +212,8 @@ TEST_CASE("extract, insert and prepared decode agree with a bit-by-bit walk for 
             REQUIRE(bitwise_raw(s, e) == (v & mask));
             bool others_kept = true;
             for (unsigned bit = 0; bit < 128; ++bit)
-              if (!covers_bit(s, bit) && (e[bit / 8] >> (bit % 8) & 1) != (d[bit / 8] >> (bit % 8) & 1))
+              if (!covers_bit(s, bit) &&
+                  (e[bit / 8] >> (bit % 8) & 1) != (d[bit / 8] >> (bit % 8) & 1))
                 others_kept = false;
             REQUIRE(others_kept);
           }

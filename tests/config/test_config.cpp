@@ -213,13 +213,14 @@ TEST_CASE("numbers have upper bounds as well as lower ones", "[config]") {
   one_error(mutate(tick, "  period_ms: 0.4                 #"),
             "expected a number in [0.5, 1000] for 'tick.period_ms', got 0.4");
   for (const char* edge : {"0.5", "1000"}) {
-    const auto res = load_config_text(mutate(tick, std::string("  period_ms: ") + edge + " #"),
-                                      kExample);
+    const auto res =
+        load_config_text(mutate(tick, std::string("  period_ms: ") + edge + " #"), kExample);
     for (const auto& err : res.errors) UNSCOPED_INFO(err.to_string());
     CHECK(res.ok());
   }
-  one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: 1e308"),
-            "expected a number in [1e-06, 100] for 'estimators.ekf_ui.process_sd_v_mps', got 1e308");
+  one_error(
+      mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: 1e308"),
+      "expected a number in [1e-06, 100] for 'estimators.ekf_ui.process_sd_v_mps', got 1e308");
   // Below the lower end the words say what the number is; a denormal SD is refused too.
   one_error(mutate("    process_sd_v_mps: 3.1623", "    process_sd_v_mps: -1"),
             "expected a standard deviation of at least 1e-06 for "
@@ -297,8 +298,8 @@ TEST_CASE("YAML syntax errors carry their position", "[config]") {
 }
 
 TEST_CASE("nesting too deep for the parser is one error at its position", "[config]") {
-  const std::string t = example_text() + "deep: " + std::string(3000, '[') +
-                        std::string(3000, ']') + "\n";
+  const std::string t =
+      example_text() + "deep: " + std::string(3000, '[') + std::string(3000, ']') + "\n";
   const auto e = one_error(t, "expected valid YAML: nested too deeply");
   CHECK(e.line == line_of(t, "deep: "));
   // Nesting within the parser's limit reaches the loader, which names the key.
@@ -464,9 +465,10 @@ TEST_CASE("an input or trigger naming a DBC message above 0x7FF without the flag
   CHECK(res.errors[0].line == line_of(t, "  trigger: {message: WHEEL_SPEEDS}"));
   CHECK(res.errors[1].line == line_of(t, "  wheel_speed_fl:"));
   for (const auto& e : res.errors)
-    CHECK(e.message == "message 'WHEEL_SPEEDS' (DBC line 13) has id 1073741999 (0x400000AF) "
-                       "without the extended flag (bit 31): expected at most 0x7FF for a "
-                       "standard frame");
+    CHECK(e.message ==
+          "message 'WHEEL_SPEEDS' (DBC line 13) has id 1073741999 (0x400000AF) "
+          "without the extended flag (bit 31): expected at most 0x7FF for a "
+          "standard frame");
 }
 
 TEST_CASE("interface names follow the kernel's rule and are listed once", "[config]") {
@@ -485,11 +487,12 @@ TEST_CASE("interface names follow the kernel's rule and are listed once", "[conf
   }
   one_error(mutate("  interfaces: [can0]", "  interfaces: [can0, [can1]]"),
             rule + "'can.interfaces[1]'");
-  CHECK(one_error(mutate("  interfaces: [can0]", "  interfaces: [../etc]"), "got '../etc'")
-            .column == 16);
+  CHECK(
+      one_error(mutate("  interfaces: [can0]", "  interfaces: [../etc]"), "got '../etc'").column ==
+      16);
   // A control byte or a NUL is shown as \xHH: the message keeps its closing quote.
-  const auto nul = one_error(mutate("  interfaces: [can0]", "  interfaces: [\"can\\0x\"]"),
-                             "got 'can\\x00x'");
+  const auto nul =
+      one_error(mutate("  interfaces: [can0]", "  interfaces: [\"can\\0x\"]"), "got 'can\\x00x'");
   CHECK(nul.message.find('\0') == std::string::npos);
   one_error(mutate("  interfaces: [can0]", "  interfaces: [\"can\\t0\"]"), "got 'can\\x090'");
   // 15 bytes, and every other byte the kernel allows.
@@ -501,9 +504,10 @@ TEST_CASE("interface names follow the kernel's rule and are listed once", "[conf
   CHECK(ok.config.interfaces ==
         std::vector<std::string>{"can0", "can0123456789ab", "vcan-x_1.2", "c@n#"});
   const std::string t = mutate("  interfaces: [can0]", "  interfaces: [can0, can1, can0]");
-  const auto e = one_error(t, "interface 'can0' is listed twice in 'can.interfaces' (first at "
-                              "line " +
-                                  std::to_string(line_of(t, "  interfaces:")) + ", column 16)");
+  const auto e = one_error(t,
+                           "interface 'can0' is listed twice in 'can.interfaces' (first at "
+                           "line " +
+                               std::to_string(line_of(t, "  interfaces:")) + ", column 16)");
   CHECK(e.column == 28);
 }
 
@@ -584,18 +588,18 @@ TEST_CASE("the torque model and its parameters load and are checked", "[config][
   REQUIRE(p.radius_comp.n_f1_s4_per_m == Approx(3.0e-4));
   REQUIRE(p.slip_comp.slip_speed_factor == Approx(0.5));
   REQUIRE(p.ekf.model.slip_speed_factor == Approx(0.5));  // shared with the EKF-UI's (5.10)
-  REQUIRE(p.ekf.model.mass_kg == 2949.0);                // shared from 'vehicle'
+  REQUIRE(p.ekf.model.mass_kg == 2949.0);                 // shared from 'vehicle'
   REQUIRE(p.ekf.model.rear_inertia_kgm2 == Approx(1.6));
-  REQUIRE(p.ekf.sample_time_s == Approx(0.01));          // from the tick period
+  REQUIRE(p.ekf.sample_time_s == Approx(0.01));  // from the tick period
   for (const char* m : {"ctm1", "ctm2", "ctm3"}) {
-    const auto r = load_config_text(mutate("    model: ekf_ui ", std::string("    model: ") + m + " "),
-                                    kExample);
+    const auto r = load_config_text(
+        mutate("    model: ekf_ui ", std::string("    model: ") + m + " "), kExample);
     REQUIRE(r.ok());
     REQUIRE(r.config.pipeline.torque.model != tcestd::est::TorqueModel::kEkfUi);
   }
   // Coefficients of (4.19) are free in sign (seed-notes 13).
-  const auto neg = load_config_text(mutate("    n_f1_s4_per_m: 3.0e-4", "    n_f1_s4_per_m: -2.0e-4"),
-                                    kExample);
+  const auto neg =
+      load_config_text(mutate("    n_f1_s4_per_m: 3.0e-4", "    n_f1_s4_per_m: -2.0e-4"), kExample);
   REQUIRE(neg.ok());
   REQUIRE(neg.config.pipeline.radius_comp.n_f1_s4_per_m == Approx(-2.0e-4));
   // The EKF-UI's input model: the published recursion by default, the random walk on request.
@@ -611,18 +615,21 @@ TEST_CASE("the torque model and its parameters load and are checked", "[config][
 
 TEST_CASE("torque configuration mistakes are errors at their position", "[config][torque]") {
   const std::string t = mutate("    model: ekf_ui ", "    model: ekf ");
-  const auto e = one_error(t, "unknown torque model 'ekf' for 'estimators.torque.model' "
-                              "(expected ctm1 | ctm2 | ctm3 | ekf_ui)");
+  const auto e = one_error(t,
+                           "unknown torque model 'ekf' for 'estimators.torque.model' "
+                           "(expected ctm1 | ctm2 | ctm3 | ekf_ui)");
   REQUIRE(e.line == line_of(t, "model: ekf "));
   one_error(mutate("    off_mps2: 0.05", "    off_mps2: 0.5"), "must not exceed 'on_mps2'");
-  one_error(mutate("    meas_sd_v_mps: 1.0e-3", "    meas_sd_v_mps: 0"),
-            "expected a standard deviation of at least 1e-06 for 'estimators.ekf_ui.meas_sd_v_mps'");
+  one_error(
+      mutate("    meas_sd_v_mps: 1.0e-3", "    meas_sd_v_mps: 0"),
+      "expected a standard deviation of at least 1e-06 for 'estimators.ekf_ui.meas_sd_v_mps'");
   one_error(mutate("    max_consecutive_rejections: 10", "    max_consecutive_rejections: 2.5"),
             "expected a whole number");
   one_error(mutate("    input_model: unknown_input ", "    input_model: randomwalk "),
             "expected one of unknown_input | random_walk for 'estimators.ekf_ui.input_model'");
-  one_error(mutate("    process_sd_t_f_nm: 20.0", "    process_sd_t_f_nm: 0"),
-            "expected a standard deviation of at least 1e-06 for 'estimators.ekf_ui.process_sd_t_f_nm'");
+  one_error(
+      mutate("    process_sd_t_f_nm: 20.0", "    process_sd_t_f_nm: 0"),
+      "expected a standard deviation of at least 1e-06 for 'estimators.ekf_ui.process_sd_t_f_nm'");
   one_error(mutate("    sd_model_error_rel: 0.0", "    sd_model_error_rel: -0.1"),
             "expected a number >= 0 for 'estimators.ekf_ui.sd_model_error_rel'");
   one_error(mutate("    slip_speed_factor: 0.5", "    slip_speed_factor: -1"),
@@ -642,16 +649,18 @@ TEST_CASE("the fused torque's parameters load and are checked", "[config][fricti
   CHECK(f.fusion.initial_bias_sd_nm == Approx(200.0));
   CHECK(f.fusion.min_bias_sd_nm == Approx(5.0));
   CHECK(f.fusion.bias_time_constant_samples == Approx(2000.0));
-  const auto m = load_config_text(
-      mutate("      min_bias_sd_nm: 5 ", "      min_bias_sd_nm: 12 "), kExample);
+  const auto m =
+      load_config_text(mutate("      min_bias_sd_nm: 5 ", "      min_bias_sd_nm: 12 "), kExample);
   REQUIRE(m.ok());
   CHECK(m.config.pipeline.friction.fusion.min_bias_sd_nm == Approx(12.0));
   const std::string t = mutate("      initial_bias_sd_nm: 200 ", "      initial_bias_sd_nm: -3 ");
-  const auto e = one_error(t, "expected a number >= 0 for "
-                              "'estimators.friction.fusion.initial_bias_sd_nm'");
+  const auto e = one_error(t,
+                           "expected a number >= 0 for "
+                           "'estimators.friction.fusion.initial_bias_sd_nm'");
   REQUIRE(e.line == line_of(t, "initial_bias_sd_nm: -3"));
-  one_error(mutate("      bias_time_constant_samples: 2000 ", "      bias_time_constant_samples: 0.5 "),
-            "'estimators.friction.fusion.bias_time_constant_samples' must be at least 1");
+  one_error(
+      mutate("      bias_time_constant_samples: 2000 ", "      bias_time_constant_samples: 0.5 "),
+      "'estimators.friction.fusion.bias_time_constant_samples' must be at least 1");
 }
 
 TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config][touchpoint]") {
@@ -673,23 +682,26 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
   CHECK(tp.period_s == Approx(0.01));
   // The actuator section reaches the stage.
   CHECK(tp.actuator.cam_sensor_gain_v_per_rad == Approx(3.0));
-  const auto bs = load_config_text(mutate("    scheme: adaptive ", "    scheme: backstepping "), kExample);
+  const auto bs =
+      load_config_text(mutate("    scheme: adaptive ", "    scheme: backstepping "), kExample);
   REQUIRE(bs.ok());
   CHECK(bs.config.pipeline.touchpoint.scheme == tcestd::est::TouchpointScheme::kBackstepping);
-  const auto poly = load_config_text(
-      mutate("      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]", "      cam_poly_m: [0.0, 0.01, 1.0e-4, 0.0]"),
-      kExample);
+  const auto poly = load_config_text(mutate("      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]",
+                                            "      cam_poly_m: [0.0, 0.01, 1.0e-4, 0.0]"),
+                                     kExample);
   REQUIRE(poly.ok());
   CHECK(poly.config.pipeline.touchpoint.backstepping.cam_poly[2] == Approx(1e-4));
 }
 
 TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpoint]") {
   std::string t = mutate("    scheme: adaptive ", "    scheme: adaptiv ");
-  auto e = one_error(t, "expected one of adaptive | backstepping | direct | off for "
-                        "'estimators.touchpoint.scheme', got 'adaptiv'");
+  auto e = one_error(t,
+                     "expected one of adaptive | backstepping | direct | off for "
+                     "'estimators.touchpoint.scheme', got 'adaptiv'");
   CHECK(e.line == line_of(t, "    scheme: adaptiv "));
-  one_error(mutate("      model: mgkf", "      model: stribeck"),
-            "expected one of none | coulomb | gkf | mgkf for 'estimators.touchpoint.friction.model'");
+  one_error(
+      mutate("      model: mgkf", "      model: stribeck"),
+      "expected one of none | coulomb | gkf | mgkf for 'estimators.touchpoint.friction.model'");
   t = mutate("      gamma: 0.05", "      gamma: 2.0");
   e = one_error(t, "'estimators.touchpoint.adaptive.gamma' in (0, 2)");
   CHECK(e.line == line_of(t, "      gamma: 2.0"));
@@ -699,7 +711,8 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
   CHECK(e.line == line_of(t, "      slip_max_rpm: -6"));
   one_error(mutate("  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]", "  cam_poly_m: [0.0, 0.016]"),
             "expected four finite numbers [h0 (m), h1 (m/rad) > 0");
-  one_error(mutate("  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]", "  cam_poly_m: [0.0, -0.016, 0, 0]"),
+  one_error(mutate("  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]",
+                   "  cam_poly_m: [0.0, -0.016, 0, 0]"),
             "for 'actuator.cam_poly_m'");
   one_error(mutate("  operating_cam_rad: 0.6795", "  operating_cam_rad: -1"),
             "expected a positive number for 'actuator.operating_cam_rad'");
@@ -745,7 +758,8 @@ TEST_CASE("the release-slip trigger and the settling filter load from their keys
   CHECK(tp.adaptive.settle_tau_s == Approx(0.02));
 }
 
-// ---- tolerant DBC reading with a strict core (docs/dbc.md) ---------------------------------------
+// ---- tolerant DBC reading with a strict core (docs/dbc.md)
+// ---------------------------------------
 
 namespace {
 
@@ -826,9 +840,8 @@ TEST_CASE("a DBC problem no input uses is a warning; strict mode keeps it an err
     CHECK(keyed.errors.size() == k.problems);
     CHECK(keyed.config.strict_dbc);
   }
-  const auto clean = load_config_text(mutate("dbc: example_4wd.dbc",
-                                             "strict_dbc: false\ndbc: example_4wd.dbc"),
-                                      kExample);
+  const auto clean = load_config_text(
+      mutate("dbc: example_4wd.dbc", "strict_dbc: false\ndbc: example_4wd.dbc"), kExample);
   CHECK(clean.ok());
   CHECK(clean.warnings.empty());
   CHECK(tcestd::config::dbc_warning_summary(clean.config).empty());
@@ -836,15 +849,15 @@ TEST_CASE("a DBC problem no input uses is a warning; strict mode keeps it an err
             "strict_dbc");
 }
 
-TEST_CASE("a DBC problem in a message an input or the trigger uses is an error",
-          "[config][dbc]") {
+TEST_CASE("a DBC problem in a message an input or the trigger uses is an error", "[config][dbc]") {
   const TempDir tmp;
   // A dropped signal beside the one the input reads: the message is read strictly.
   std::string dbc = replace_in(example_dbc_text(), " SG_ WHL_SPD_FL :",
                                " SG_ OUTSIDE : 60|8@1+ (1,0) [0|0] \"\" TCESTD\n SG_ WHL_SPD_FL :");
   // A digit name in a message nothing uses: a warning.
-  dbc = replace_in(dbc, " SG_ GNSS_SPEED :", " SG_ 9LIVES : 16|8@1+ (1,0) [0|0] \"\" X\n"
-                                             " SG_ GNSS_SPEED :");
+  dbc = replace_in(dbc, " SG_ GNSS_SPEED :",
+                   " SG_ 9LIVES : 16|8@1+ (1,0) [0|0] \"\" X\n"
+                   " SG_ GNSS_SPEED :");
   const std::string path = tmp.write("used.dbc", dbc);
   std::string t = mutate("dbc: example_4wd.dbc", "dbc: " + path);
   auto res = load_config_text(t, kExample);
@@ -866,8 +879,7 @@ TEST_CASE("a DBC problem in a message an input or the trigger uses is an error",
   CHECK(res.warnings.empty());
 }
 
-TEST_CASE("a calibration reference into a message with a DBC problem is refused",
-          "[config][dbc]") {
+TEST_CASE("a calibration reference into a message with a DBC problem is refused", "[config][dbc]") {
   const TempDir tmp;
   const std::string dbc = replace_in(example_dbc_text(), " SG_ GNSS_SPEED :",
                                      " SG_ 9LIVES : 16|8@1+ (1,0) [0|0] \"\" X\n SG_ GNSS_SPEED :");
@@ -948,7 +960,6 @@ TEST_CASE("a calibration over its base takes its values and keeps the rest") {
   CHECK(base.config.layers.size() == 1);
 }
 
-
 TEST_CASE("rolling resistance at the wheels and the differentials' efficiencies") {
   const auto body = load_config(kExample);
   REQUIRE(body.ok());
@@ -956,7 +967,8 @@ TEST_CASE("rolling resistance at the wheels and the differentials' efficiencies"
   CHECK(!pb.driveline.rolling_at_wheels);
   CHECK(pb.speed.rolling_a == 0.0136);
   CHECK(pb.ekf.model.front_rolling_a_n == 0.0);
-  std::string text = replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: wheels");
+  std::string text =
+      replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: wheels");
   text = replace_in(text, "front_diff_efficiency: 1.0", "front_diff_efficiency: 0.97");
   const auto res = load_config_text(text, kExample);
   for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
@@ -1009,7 +1021,8 @@ TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its ow
 TEST_CASE("an error in a layer names that layer's file and its own line") {
   const TempDir tmp;
   // The base is the example with a bad value; the overlay has its own bad value further down.
-  const std::string bad_base = replace_in(example_text(), "  rolling_a: 0.0136 ", "  rolling_a: -1 ");
+  const std::string bad_base =
+      replace_in(example_text(), "  rolling_a: 0.0136 ", "  rolling_a: -1 ");
   const std::string base = tmp.write("design.yaml", bad_base);
   std::filesystem::copy_file(TCESTD_SOURCE_DIR "/config/examples/example_4wd.dbc",
                              tmp.path() + "/example_4wd.dbc");
@@ -1040,8 +1053,8 @@ TEST_CASE("an unknown or duplicate key in a layer is reported in that layer") {
   CHECK(res.errors[0].line == 3);
   CHECK(res.errors[0].message.find("unknown key 'longitudinal_stifness_front_n'") !=
         std::string::npos);
-  const std::string dup = tmp.write(
-      "dup.yaml", "base: " + kExample + "\ntires:\n  rolling_x: 1\n  rolling_x: 2\n");
+  const std::string dup =
+      tmp.write("dup.yaml", "base: " + kExample + "\ntires:\n  rolling_x: 1\n  rolling_x: 2\n");
   const auto r2 = load_config(dup);
   REQUIRE(!r2.ok());
   CHECK(r2.errors[0].file == dup);
@@ -1117,7 +1130,8 @@ TEST_CASE("a base's DBC file is found beside the base, wherever the overlay lies
   REQUIRE(res.config.dbc_paths.size() == 1);
   CHECK(res.config.dbc_paths[0] == tmp.path() + "/vehicle/example_4wd.dbc");
   // An overlay that names a DBC names it beside itself.
-  const std::string cal2 = tmp.write("cal2.yaml", "base: vehicle/design.yaml\ndbc: example_4wd.dbc\n");
+  const std::string cal2 =
+      tmp.write("cal2.yaml", "base: vehicle/design.yaml\ndbc: example_4wd.dbc\n");
   const auto r2 = load_config(cal2);
   REQUIRE(!r2.ok());
   CHECK(r2.errors[0].file == cal2);
@@ -1130,7 +1144,8 @@ TEST_CASE("per-wheel TPMS roles load as pressures in kPa") {
       " factor: 0.1, offset: 0, unit: kPa, period_ms: 1000}\n"
       "  tire_pressure_rr: {id: 0x3E1, start_bit: 16, length: 16, byte_order: intel, signed: false,"
       " factor: 0.1, offset: 0, unit: kPa, period_ms: 1000}\n";
-  const auto res = load_config_text(mutate("  brake_switch:\n", roles + "  brake_switch:\n"), kExample);
+  const auto res =
+      load_config_text(mutate("  brake_switch:\n", roles + "  brake_switch:\n"), kExample);
   for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
   REQUIRE(res.ok());
   const auto& fl = res.config.role(Role::kTirePressureFl);
@@ -1198,8 +1213,9 @@ TEST_CASE("bad message integrity stops at file:line:col", "[config]") {
   {
     const std::string t = with_integrity(
         "  - message: ENGINE\n    checksum: {algorithm: crc32, start_bit: 56, length: 8}\n");
-    const auto e = one_error(t, "expected one of sum | xor | crc8_sae_j1850 | crc8_h2f | "
-                                "crc16_ccitt for 'integrity[0].checksum.algorithm', got 'crc32'");
+    const auto e = one_error(t,
+                             "expected one of sum | xor | crc8_sae_j1850 | crc8_h2f | "
+                             "crc16_ccitt for 'integrity[0].checksum.algorithm', got 'crc32'");
     CHECK(e.line == line_of(t, "algorithm: crc32"));
   }
   one_error(with_integrity("  - message: ENGINE\n"
@@ -1209,14 +1225,16 @@ TEST_CASE("bad message integrity stops at file:line:col", "[config]") {
                            "    counter: {start_bit: 40, length: 4, wrap: 16}\n"),
             "the counter's wrap does not fit its width");
   {
-    const std::string t = with_integrity("  - message: ENGINE\n"
-                                         "    counter: {start_bit: 32, length: 4}\n");
+    const std::string t = with_integrity(
+        "  - message: ENGINE\n"
+        "    counter: {start_bit: 32, length: 4}\n");
     const auto e = one_error(t, "the counter of ENGINE overlaps input 'gear' at bit 32");
     CHECK(e.line == line_of(t, "    counter: {start_bit: 32"));
   }
-  one_error(with_integrity("  - message: ENGINE\n"
-                           "    checksum: {algorithm: sum, start_bit: 56, length: 8, bytes: [0, 7]}\n"),
-            "the covered bytes hold the checksum's own bits");
+  one_error(
+      with_integrity("  - message: ENGINE\n"
+                     "    checksum: {algorithm: sum, start_bit: 56, length: 8, bytes: [0, 7]}\n"),
+      "the covered bytes hold the checksum's own bits");
   one_error(with_integrity("  - message: ENGINE\n"
                            "    counter: {start_bit: 40, length: 4}\n"
                            "    checksum: {algorithm: crc8_h2f, start_bit: 56, length: 8,\n"
@@ -1235,9 +1253,9 @@ TEST_CASE("bad message integrity stops at file:line:col", "[config]") {
   one_error(with_integrity("  - message: ENGINE\n"
                            "    counter: {start_bit: 40, length: 4, colour: red}\n"),
             "colour");
-  one_error(mutate("outputs:\n", "outputs:\n  integrity_id: 0x6A2\n") + "\nintegrity:\n" +
-                kEngineEntry,
-            "'outputs.integrity_id' (default base_id + 7) lies inside the estimate frames");
+  one_error(
+      mutate("outputs:\n", "outputs:\n  integrity_id: 0x6A2\n") + "\nintegrity:\n" + kEngineEntry,
+      "'outputs.integrity_id' (default base_id + 7) lies inside the estimate frames");
 }
 
 namespace {
@@ -1270,17 +1288,18 @@ TEST_CASE("the converter characteristic and its input roles load", "[config]") {
   REQUIRE(res.config.role(Role::kTurbineSpeed).source.layout.start_bit == 16);
   REQUIRE(res.config.role(Role::kConverterLocked).source.layout.length == 1);
   // An engine speed in volts is not an angular velocity.
-  one_error(replace_in(example_text(), "  brake_switch:\n",
-                       "  engine_speed: {id: 0x1A8, start_bit: 0, length: 16, byte_order: intel, "
-                       "signed: false, factor: 1, offset: 0, unit: V, period_ms: 20}\n  brake_switch:\n"),
-            "unit 'V' of input 'engine_speed' is not angular velocity");
+  one_error(
+      replace_in(example_text(), "  brake_switch:\n",
+                 "  engine_speed: {id: 0x1A8, start_bit: 0, length: 16, byte_order: intel, "
+                 "signed: false, factor: 1, offset: 0, unit: V, period_ms: 20}\n  brake_switch:\n"),
+      "unit 'V' of input 'engine_speed' is not angular velocity");
 }
 
 TEST_CASE("a bad converter characteristic is refused where it is", "[config]") {
   const auto refused = [](const std::string& sr, const std::string& tr, const std::string& what,
                           const std::string& at) {
-    const std::string t = with_converter("    speed_ratio: " + sr + "\n    torque_ratio: " + tr +
-                                         "\n");
+    const std::string t =
+        with_converter("    speed_ratio: " + sr + "\n    torque_ratio: " + tr + "\n");
     const auto e = one_error(t, what);
     REQUIRE(e.line == line_of(t, at));
     return e;

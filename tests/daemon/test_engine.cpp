@@ -37,8 +37,7 @@ can::Frame frame_for(const config::Config& c, Role r, double value) {
 struct Recorder final : daemon::TickSink {
   std::vector<est::Outputs> ticks;
   std::vector<daemon::OutputFrameSet> frames;
-  void on_tick(const est::Outputs& o,
-               const daemon::OutputFrameSet& f) override {
+  void on_tick(const est::Outputs& o, const daemon::OutputFrameSet& f) override {
     ticks.push_back(o);
     frames.push_back(f);
   }
@@ -348,7 +347,8 @@ TEST_CASE("the example's own frames load a 500 kbit/s bus as their bits say", "[
   REQUIRE(daemon::check_outputs(slow).empty());
 }
 
-TEST_CASE("the schedule sends at periods, on change, and seals counter and CRC", "[output_schedule]") {
+TEST_CASE("the schedule sends at periods, on change, and seals counter and CRC",
+          "[output_schedule]") {
   config::OutputConfig c;
   c.mapped.resize(2);
   can::DbcDatabase layout;
@@ -382,7 +382,8 @@ TEST_CASE("the schedule sends at periods, on change, and seals counter and CRC",
       if (f.id == 1) {
         sent0.push_back(t);
         // What a receiver with the same specification makes of it: fresh, counted.
-        REQUIRE(can::check_frame(c.mapped[0].integrity, f, rx).verdict == can::IntegrityVerdict::kOk);
+        REQUIRE(can::check_frame(c.mapped[0].integrity, f, rx).verdict ==
+                can::IntegrityVerdict::kOk);
       } else {
         sent1.push_back(t);
       }

@@ -55,8 +55,7 @@ std::vector<Timed> drive() {
 struct Recorder final : daemon::TickSink {
   std::vector<daemon::OutputFrameSet> ticks;
   std::vector<est::Outputs> outs;
-  void on_tick(const est::Outputs& o,
-               const daemon::OutputFrameSet& f) override {
+  void on_tick(const est::Outputs& o, const daemon::OutputFrameSet& f) override {
     ticks.push_back(f);
     outs.push_back(o);
   }
@@ -198,9 +197,8 @@ TEST_CASE("the BUS frame carries the live health, zero in replay") {
   const daemon::OutputFrames& of = e.output_frames();
   REQUIRE(r.ticks.size() == 1);
   CHECK(r.ticks[0][4].id == c.outputs.base_id + 4);
-  for (const char* s :
-       {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops", "TcOverruns",
-        "TcLatencyMax", "TcLatencyP99"})
+  for (const char* s : {"TcBusState", "TcLearnedState", "TcBusEvents", "TcRxDrops", "TcTxDrops",
+                        "TcOverruns", "TcLatencyMax", "TcLatencyP99"})
     CHECK(of.decode(r.ticks[0], s) == 0.0);
   daemon::HealthCounters& h = e.health();
   h.bus_state = static_cast<std::uint8_t>(can::BusState::kBusOff);
@@ -244,9 +242,10 @@ TEST_CASE("frame stamps: a realtime clock step never makes time run backwards or
   std::int64_t prev = 0, off = offset;
   for (int k = 1; k <= 200; ++k) {
     const std::int64_t wake = k * 10'000'000;
-    if (k % 37 == 0) off += (k % 2 ? 1 : -1) * 7200 * kS;  // a step
+    if (k % 37 == 0) off += (k % 2 ? 1 : -1) * 7200 * kS;                    // a step
     const std::int64_t real = wake - off - 1'000'000 + (k % 5) * 3'000'000;  // jittered stamp
-    const std::int64_t t = monotonic_stamp(true, real, off - (k % 37 == 0 ? 5 * kS : 0), prev, wake);
+    const std::int64_t t =
+        monotonic_stamp(true, real, off - (k % 37 == 0 ? 5 * kS : 0), prev, wake);
     CHECK(t >= prev);
     CHECK(t <= wake);
     prev = t;
@@ -267,8 +266,9 @@ TEST_CASE("the output encoder writes can::encode's raw value for every output si
       const double span = can::raw_max_physical(s.layout) - can::raw_min_physical(s.layout);
       for (int k = 0; k < 20000; ++k) {
         const double base = can::raw_min_physical(s.layout) + (unit(rng) * 0.6 + 0.5) * span;
-        const double half = (std::round((base - s.layout.offset) / s.layout.factor) + 0.5) *
-                                s.layout.factor + s.layout.offset;
+        const double half =
+            (std::round((base - s.layout.offset) / s.layout.factor) + 0.5) * s.layout.factor +
+            s.layout.offset;
         for (double v : {base, half, std::nextafter(half, -1e300), std::nextafter(half, 1e300)}) {
           std::uint8_t d[8] = {};
           REQUIRE(can::encode(s.layout, d, 8, v));

@@ -1,7 +1,7 @@
 // The learned-state file: round trip, corruption (truncated, any single flipped bit, wrong
-// version, other node axis, other vehicle) moved aside and never overwritten, and the killer test: a child
-// process saving in a loop is SIGKILLed at random points hundreds of times; afterwards the file
-// always loads and holds either the old or a newer complete state.
+// version, other node axis, other vehicle) moved aside and never overwritten, and the killer test:
+// a child process saving in a loop is SIGKILLed at random points hundreds of times; afterwards the
+// file always loads and holds either the old or a newer complete state.
 #include <catch2/catch.hpp>
 
 #include <dirent.h>
@@ -155,8 +155,7 @@ std::vector<std::uint8_t> as_schema(std::vector<std::uint8_t> b, std::uint32_t v
 }
 }  // namespace
 
-TEST_CASE("every single flipped bit of a file fails to load, in schema 5 and schema 3",
-          "[state]") {
+TEST_CASE("every single flipped bit of a file fails to load, in schema 5 and schema 3", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
   const std::vector<std::uint8_t> schema3 = as_schema(now, 3, daemon::kProvenanceBlockSize);
@@ -181,8 +180,8 @@ TEST_CASE("every single flipped bit of a file fails to load, in schema 5 and sch
 
 TEST_CASE("a schema-3 file (CRC over bytes 0..39 and the payload) loads whole", "[state]") {
   const auto id = daemon::learned_state_identity("car", axis4());
-  const auto b = as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3,
-                           daemon::kProvenanceBlockSize);
+  const auto b =
+      as_schema(daemon::encode_learned_state(state_for(5), id, 5), 3, daemon::kProvenanceBlockSize);
   const auto d = daemon::decode_learned_state(b.data(), b.size(), id);
   INFO(d.why);
   REQUIRE(d.ok);
@@ -217,14 +216,16 @@ TEST_CASE("schema-1 and schema-2 files still load", "[state]") {
   CHECK(std::isnan(d.state.fusion_mean_square_nm2));  // the fusion starts from its prior
   CHECK_FALSE(d.state.has_backstepping);
   // The same bytes claiming a newer schema are short: refused.
-  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 2, block + 8).data(),
-                                           now.size() - block - 8, id).ok);
-  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 3, block).data(),
-                                           now.size() - block, id).ok);
-  CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 4, block).data(),
-                                           now.size() - block, id).ok);
+  CHECK_FALSE(
+      daemon::decode_learned_state(as_schema(now, 2, block + 8).data(), now.size() - block - 8, id)
+          .ok);
+  CHECK_FALSE(
+      daemon::decode_learned_state(as_schema(now, 3, block).data(), now.size() - block, id).ok);
+  CHECK_FALSE(
+      daemon::decode_learned_state(as_schema(now, 4, block).data(), now.size() - block, id).ok);
   CHECK_FALSE(daemon::decode_learned_state(as_schema(now, 5, daemon::kProvenanceBlockSize).data(),
-                                           now.size() - daemon::kProvenanceBlockSize, id).ok);
+                                           now.size() - daemon::kProvenanceBlockSize, id)
+                  .ok);
 }
 
 TEST_CASE("the encoder writes each older schema as the files of that schema are", "[state]") {
@@ -232,7 +233,8 @@ TEST_CASE("the encoder writes each older schema as the files of that schema are"
   const auto id = daemon::learned_state_identity("car", axis4());
   const std::vector<std::uint8_t> now = daemon::encode_learned_state(state_for(5), id, 5);
   const std::size_t bs = daemon::kBacksteppingBlockSize, pv = daemon::kProvenanceBlockSize;
-  const std::pair<std::uint32_t, std::size_t> schemas[] = {{1, bs + pv + 8}, {2, bs + pv}, {3, pv}, {4, pv}};
+  const std::pair<std::uint32_t, std::size_t> schemas[] = {
+      {1, bs + pv + 8}, {2, bs + pv}, {3, pv}, {4, pv}};
   for (const auto& [version, drop] : schemas) {
     INFO("schema " << version);
     const auto old = as_schema(now, version, drop);
@@ -269,7 +271,8 @@ TEST_CASE("schema 5: parts cleared, provenance kept, one encoding per state", "[
     CHECK(d.state.has_touchpoint == !(mask & daemon::learned_part::kTouchpoint));
     CHECK(d.state.has_table == !(mask & daemon::learned_part::kTable));
     CHECK(d.state.table.nodes_rpm == state_for(7).table.nodes_rpm);  // the axis stays
-    if (!(mask & daemon::learned_part::kTable)) CHECK(d.state.table.theta == state_for(7).table.theta);
+    if (!(mask & daemon::learned_part::kTable))
+      CHECK(d.state.table.theta == state_for(7).table.theta);
     CHECK(d.file.provenance.writer == daemon::StateWriter::kReplay);
     CHECK(d.file.provenance.learned_until_unix_ns == prov.learned_until_unix_ns);
     CHECK(d.file.provenance.config_sha256 == prov.config_sha256);
@@ -408,9 +411,10 @@ TEST_CASE("corrupt, incompatible or foreign files are moved aside, defaults used
   }
 }
 
-TEST_CASE("the temporary file never follows a link: a planted symbolic link is refused, the "
-          "decoy and the old file unchanged",
-          "[state]") {
+TEST_CASE(
+    "the temporary file never follows a link: a planted symbolic link is refused, the "
+    "decoy and the old file unchanged",
+    "[state]") {
   const std::string dir = temp_dir();
   const std::string path = dir + "/learned.state";
   const std::string decoy = dir + "/decoy";
@@ -428,7 +432,7 @@ TEST_CASE("the temporary file never follows a link: a planted symbolic link is r
   CHECK(err.find("remove it") != std::string::npos);
   CHECK(read_file(decoy) == decoy_bytes);
   CHECK(read_file(path) == old);
-  struct stat st{};
+  struct stat st {};
   REQUIRE(::lstat((path + ".tmp").c_str(), &st) == 0);
   CHECK(S_ISLNK(st.st_mode));  // not ours to remove
   // A dangling link is refused as well: the exclusive open would otherwise create its target.
@@ -440,9 +444,10 @@ TEST_CASE("the temporary file never follows a link: a planted symbolic link is r
   remove_dir(dir);
 }
 
-TEST_CASE("a leftover temporary file is removed and the save proceeds; a hard link there "
-          "leaves its other name untouched",
-          "[state]") {
+TEST_CASE(
+    "a leftover temporary file is removed and the save proceeds; a hard link there "
+    "leaves its other name untouched",
+    "[state]") {
   const std::string dir = temp_dir();
   const std::string path = dir + "/learned.state";
   const auto id = daemon::learned_state_identity("car", axis4());
@@ -499,7 +504,7 @@ TEST_CASE("check_state_dir: an existing folder writable by its owner only", "[st
         dir + "/file: a regular file, not a folder: learned state needs a folder");
   CHECK(daemon::check_state_dir(dir + "/absent").find(dir + "/absent: No such file") == 0);
   CHECK(daemon::check_state_dir("/dev/null").find("/dev/null: a character device") == 0);
-  struct stat tmp{};
+  struct stat tmp {};
   if (::stat("/tmp", &tmp) == 0 && (tmp.st_mode & 022) != 0)
     CHECK(daemon::check_state_dir("/tmp").find("/tmp: group- or world-writable") == 0);
   if (::geteuid() == 0) {
@@ -559,7 +564,7 @@ TEST_CASE("load_learned_state reads and moves aside regular files only", "[state
   CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
   CHECK(l.moved_to.empty());
   CHECK(l.message.find("a symbolic link") != std::string::npos);
-  struct stat st{};
+  struct stat st {};
   REQUIRE(::lstat(link.c_str(), &st) == 0);
   CHECK(S_ISLNK(st.st_mode));
   CHECK(read_file(target) == std::vector<char>{'b', 'a', 'd'});
@@ -627,7 +632,8 @@ TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[sta
     if (child == 0) {
       // The writer: the real save path, as fast as it goes, until killed.
       std::string e;
-      for (std::uint64_t s = old_seq + 1;; ++s) daemon::save_learned_state(path, state_for(s), id, s, e);
+      for (std::uint64_t s = old_seq + 1;; ++s)
+        daemon::save_learned_state(path, state_for(s), id, s, e);
     }
     ::usleep(static_cast<useconds_t>(delay_us(rng)));
     ::kill(child, SIGKILL);
@@ -637,7 +643,7 @@ TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[sta
     const auto l = daemon::load_learned_state(path, id);
     INFO("round " << round << ": " << l.message);
     REQUIRE(l.status == daemon::LearnedStateStatus::kRestored);
-    REQUIRE(l.sequence >= old_seq);      // the old state or a newer one, never older
+    REQUIRE(l.sequence >= old_seq);            // the old state or a newer one, never older
     REQUIRE(consistent(l.state, l.sequence));  // and whole: never a mix of two
     if (l.sequence > old_seq) ++advanced;
     old_seq = l.sequence;
@@ -651,7 +657,8 @@ TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[sta
 
 #include "tcestd/daemon/output_frames.hpp"
 
-TEST_CASE("the friction frame sits at base_id + 5 and carries the table's outputs", "[state][can]") {
+TEST_CASE("the friction frame sits at base_id + 5 and carries the table's outputs",
+          "[state][can]") {
   config::OutputConfig oc;
   daemon::OutputFrames frames(oc);
   est::Outputs o;
@@ -674,9 +681,10 @@ TEST_CASE("the friction frame sits at base_id + 5 and carries the table's output
   CHECK(frames.decode(f, "TcLearnedState") == 3.0);
 }
 
-TEST_CASE("the live store: the writer thread saves the slot and a failed save is counted and the "
-          "old file stays",
-          "[state][store]") {
+TEST_CASE(
+    "the live store: the writer thread saves the slot and a failed save is counted and the "
+    "old file stays",
+    "[state][store]") {
   config::Config c;
   c.vehicle_name = "car";
   c.pipeline.friction.table = axis4();
@@ -758,7 +766,8 @@ TEST_CASE("the live store: the writer thread saves the slot and a failed save is
     CHECK(none.load(p, msg) == daemon::LearnedStatus::kNone);
     CHECK_FALSE(none.request(p));
   }
-  CHECK(daemon::live_state_dir("", "/var/lib/tcestd/can0:/var/lib/other") == "/var/lib/tcestd/can0");
+  CHECK(daemon::live_state_dir("", "/var/lib/tcestd/can0:/var/lib/other") ==
+        "/var/lib/tcestd/can0");
   CHECK(daemon::live_state_dir("/x", "/var/lib/tcestd/can0") == "/x");
   CHECK(daemon::live_state_dir("", nullptr).empty());
   remove_dir(dir);
@@ -799,7 +808,8 @@ TEST_CASE("the pipeline restores the backstepping's state only when it is the sc
   CHECK(e.learned_state().backstepping.samples == 0);
 }
 
-TEST_CASE("JSON export and import give the same bytes, every schema and cleared part", "[state][json]") {
+TEST_CASE("JSON export and import give the same bytes, every schema and cleared part",
+          "[state][json]") {
   const auto id = daemon::learned_state_identity("car", axis4());
   daemon::LearnedStateProvenance prov;
   prov.writer = daemon::StateWriter::kRun;
@@ -819,7 +829,7 @@ TEST_CASE("JSON export and import give the same bytes, every schema and cleared 
   };
   for (std::uint8_t mask = 0; mask <= daemon::learned_part::kAll; ++mask) {
     est::PipelineLearnedState s = state_for(3, 7);
-    s.table.theta[1] = -0.0;  // the sign of zero survives
+    s.table.theta[1] = -0.0;            // the sign of zero survives
     s.touchpoint.theta_nm = 0.1 + 0.2;  // a double whose shortest form has 17 digits
     daemon::clear_learned_parts(s, mask);
     round_trip(daemon::encode_learned_state(s, id, 3, prov));
@@ -840,7 +850,8 @@ TEST_CASE("JSON export and import give the same bytes, every schema and cleared 
   CHECK(why == "table.mu is not finite: JSON has no number for it");
 }
 
-TEST_CASE("JSON import: each failure at its line and column, nothing else accepted", "[state][json]") {
+TEST_CASE("JSON import: each failure at its line and column, nothing else accepted",
+          "[state][json]") {
   auto error_of = [](const std::string& text) {
     daemon::LearnedStateFile f;
     std::string error;
@@ -850,9 +861,12 @@ TEST_CASE("JSON import: each failure at its line and column, nothing else accept
   CHECK(error_of("") == "x.json:1:1: expected a value, got the end of the file");
   CHECK(error_of("{\n  \"format\": 1\n}") ==
         "x.json:1:1: the document: missing key \"format_version\"");
-  CHECK(error_of("{\"bogus\": 1}").rfind("x.json:1:2: the document: unknown key \"bogus\"", 0) == 0);
-  CHECK(error_of("[01]") == "x.json:1:3: expected no leading zero (JSON numbers are decimal), got '1'");
-  CHECK(error_of("{} x") == "x.json:1:4: expected the end of the document after its one value, got 'x'");
+  CHECK(error_of("{\"bogus\": 1}").rfind("x.json:1:2: the document: unknown key \"bogus\"", 0) ==
+        0);
+  CHECK(error_of("[01]") ==
+        "x.json:1:3: expected no leading zero (JSON numbers are decimal), got '1'");
+  CHECK(error_of("{} x") ==
+        "x.json:1:4: expected the end of the document after its one value, got 'x'");
   CHECK(error_of("\"\\ud800\"") ==
         "x.json:1:8: expected the low surrogate (\\uDC00-\\uDFFF) of the pair, got '\"'");
   CHECK(error_of("\"a\tb\"").find("control character") != std::string::npos);
@@ -871,12 +885,13 @@ TEST_CASE("JSON import: each failure at its line and column, nothing else accept
     REQUIRE(at != std::string::npos);
     return t.replace(at, from.size(), to);
   };
-  CHECK(error_of(changed("\"valid\": true", "\"valid\": 1")).find(
-            "touchpoint.adaptive.valid: expected true or false, got a number") != std::string::npos);
-  CHECK(error_of(changed("\"writer\": \"unknown\"", "\"writer\": \"me\"")).find(
-            "provenance.writer: expected one of") != std::string::npos);
-  CHECK(error_of(changed("\"schema\": 5", "\"schema\": 4")).find(
-            "provenance: expected null: schema 4 records none") != std::string::npos);
-  CHECK(error_of(changed("\"tcestd_version\": \"\"", "\"tcestd_version\": \"\\u00e9\"")).find(
-            "expected at most 15 printable ASCII characters") != std::string::npos);
+  CHECK(error_of(changed("\"valid\": true", "\"valid\": 1"))
+            .find("touchpoint.adaptive.valid: expected true or false, got a number") !=
+        std::string::npos);
+  CHECK(error_of(changed("\"writer\": \"unknown\"", "\"writer\": \"me\""))
+            .find("provenance.writer: expected one of") != std::string::npos);
+  CHECK(error_of(changed("\"schema\": 5", "\"schema\": 4"))
+            .find("provenance: expected null: schema 4 records none") != std::string::npos);
+  CHECK(error_of(changed("\"tcestd_version\": \"\"", "\"tcestd_version\": \"\\u00e9\""))
+            .find("expected at most 15 printable ASCII characters") != std::string::npos);
 }

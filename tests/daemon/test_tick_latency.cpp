@@ -66,10 +66,8 @@ TEST_CASE("the p99 is never below the exact one, at most one step above, never a
   // The summary histogram holds every sample once, each in the bin of its edges.
   const auto bins = t.summary_histogram();
   CHECK(std::accumulate(bins.begin(), bins.end(), std::uint64_t{0}) == all.size());
-  const auto below_100us =
-      static_cast<std::uint64_t>(std::count_if(all.begin(), all.end(), [](std::int64_t v) {
-        return v < 100'000;
-      }));
+  const auto below_100us = static_cast<std::uint64_t>(
+      std::count_if(all.begin(), all.end(), [](std::int64_t v) { return v < 100'000; }));
   CHECK(bins[0] + bins[1] + bins[2] + bins[3] == below_100us);
 }
 

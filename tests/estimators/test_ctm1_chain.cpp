@@ -106,8 +106,8 @@ TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
     double w = 0.0;
     for (int k = 0; k < 200; ++k) {
       w = 50.0 + slope * k * 0.01;
-      out = t.step(
-          Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), 0.0, true, ClutchState::kOvertaken});
+      out = t.step(Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), 0.0, true,
+                             ClutchState::kOvertaken});
     }
     REQUIRE(out.w_f_dot_radps2 == Approx(slope).epsilon(1e-6));
     REQUIRE(out.t_f_nm == Approx((1.6 * slope + 2.5e5 * 0.004 * r) / 3.09).epsilon(1e-6));
@@ -123,7 +123,8 @@ TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
   }
   SECTION("a gap in time restarts the derivative instead of differentiating across it") {
     t.step(Ctm1Input{0, 50.0, r, v, 0.0, true, ClutchState::kOvertaken});
-    const auto out = t.step(Ctm1Input{1'000'000'000, 80.0, r, v, 0.0, true, ClutchState::kOvertaken});
+    const auto out =
+        t.step(Ctm1Input{1'000'000'000, 80.0, r, v, 0.0, true, ClutchState::kOvertaken});
     REQUIRE(out.w_f_dot_radps2 == 0.0);
   }
 }
@@ -210,8 +211,8 @@ TEST_CASE("an axle's pressure from its wheels' TPMS sensors, a missing wheel tol
   const auto run = [&](auto set) {
     Pipeline pl{p};
     Snapshot s;
-    for (Role r : {Role::kWheelSpeedFl, Role::kWheelSpeedFr, Role::kWheelSpeedRl,
-                   Role::kWheelSpeedRr})
+    for (Role r :
+         {Role::kWheelSpeedFl, Role::kWheelSpeedFr, Role::kWheelSpeedRl, Role::kWheelSpeedRr})
       s[r] = {20.0, true};
     s[Role::kAccelX] = {0.0, true};
     set(s);

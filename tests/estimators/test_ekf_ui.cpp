@@ -17,7 +17,6 @@
 #include "tcestd/estimators/pipeline.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 
-
 using namespace tcestd;
 using namespace tcestd::est;
 using namespace tcestd::est::ekf_ui;
@@ -111,7 +110,8 @@ EkfUiParams random_walk(double sd_t_f_nm) {
   return p;
 }
 
-TEST_CASE("random-walk input model: constant and ramped T_f from a linear-tire plant", "[ekf][rw]") {
+TEST_CASE("random-walk input model: constant and ramped T_f from a linear-tire plant",
+          "[ekf][rw]") {
   const RunStats c = run_plant([](double) { return 350.0; }, 11, random_walk(5.0));
   WARN("constant: mean error " << c.mean_err << " rms " << c.rms_err << " mean sd " << c.mean_sd);
   REQUIRE(std::fabs(c.mean_err) < 0.01 * 350.0);
@@ -170,7 +170,8 @@ TEST_CASE("the relative model error widens only the published sigma", "[ekf][rw]
   }
 }
 
-TEST_CASE("random-walk input model: sigma agrees with its error over many seeds", "[ekf][rw][statistics]") {
+TEST_CASE("random-walk input model: sigma agrees with its error over many seeds",
+          "[ekf][rw][statistics]") {
   // Data from the filter's own model: x from (A.3) with W, T_f a random walk with q_T.
   const EkfUiParams p = random_walk(10.0);
   const ModelParams m = p.model;
@@ -261,26 +262,27 @@ struct GdmFilter {
   Eigen::Vector3d g, b;
   Eigen::Matrix<double, 2, 3> c;
   Eigen::Matrix2d r;
-  Eigen::Vector3d x;   // x_{k|k}
-  Eigen::Matrix3d p;   // P_{k|k}
+  Eigen::Vector3d x;  // x_{k|k}
+  Eigen::Matrix3d p;  // P_{k|k}
   double d = 0.0, pd = 0.0;
 
   void step(const Eigen::Vector2d& y) {
     const Eigen::Vector3d xp = a * x + b;  // time update, no input
     const Eigen::Matrix3d pp = a * p * a.transpose() + q;
-    const Eigen::Matrix2d rt = c * pp * c.transpose() + r;   // R~ (12)
-    const Eigen::Vector2d f = c * g;                          // F = C G
+    const Eigen::Matrix2d rt = c * pp * c.transpose() + r;  // R~ (12)
+    const Eigen::Vector2d f = c * g;                        // F = C G
     const Eigen::Matrix2d rti = rt.inverse();
     const double ftrf = f.transpose() * rti * f;
     const Eigen::RowVector2d m = (f.transpose() * rti) / ftrf;  // M (13)
-    d = m * (y - c * xp);                                        // (4)
+    d = m * (y - c * xp);                                       // (4)
     pd = 1.0 / ftrf;
-    const Eigen::Vector3d xs = xp + g * d;                       // (5)
+    const Eigen::Vector3d xs = xp + g * d;  // (5)
     const Eigen::Matrix3d igmc = Eigen::Matrix3d::Identity() - g * m * c;
-    const Eigen::Matrix3d ps = igmc * pp * igmc.transpose() + g * m * r * m.transpose() * g.transpose();
-    const Eigen::Matrix<double, 3, 2> ss = -g * m * r;           // S*
+    const Eigen::Matrix3d ps =
+        igmc * pp * igmc.transpose() + g * m * r * m.transpose() * g.transpose();
+    const Eigen::Matrix<double, 3, 2> ss = -g * m * r;  // S*
     const Eigen::Matrix2d icgm = Eigen::Matrix2d::Identity() - f * m;
-    const Eigen::Matrix2d rts = icgm * rt * icgm.transpose();     // R~*
+    const Eigen::Matrix2d rts = icgm * rt * icgm.transpose();  // R~*
     // Theorem 8: alpha from the left singular vectors of R~^-1/2 F.
     const Eigen::Matrix2d l = rt.llt().matrixL();
     const Eigen::Matrix2d l_inv = l.inverse();
@@ -289,7 +291,7 @@ struct GdmFilter {
     const Eigen::Matrix<double, 3, 2> vs = ps * c.transpose() + ss;
     const double ara = alpha * rts * alpha.transpose();
     const Eigen::Matrix<double, 3, 2> k = vs * alpha.transpose() * alpha / ara;  // (32)
-    x = xs + k * (y - c * xs);                                   // (6)
+    x = xs + k * (y - c * xs);                                                   // (6)
     p = ps - k * vs.transpose();
   }
 };
@@ -341,15 +343,17 @@ TEST_CASE("the EKF-UI correction is the Gillijns-De Moor filter on a linear mode
   }
 }
 
-TEST_CASE("the nonlinear EKF-UI agrees with Gillijns-De Moor on the linearised model", "[ekf][gdm]") {
+TEST_CASE("the nonlinear EKF-UI agrees with Gillijns-De Moor on the linearised model",
+          "[ekf][gdm]") {
   // Data from the linearised model near an equilibrium (steady 8 m/s, the tire forces
   // balancing the resistances): the EKF-UI (nonlinear model, Jacobians at its estimate) and
   // the linear GDM filter must agree to a small part of sigma.
   const EkfUiParams p = tuned();
   const ModelParams& mp = p.model;
   const double v0 = 8.0;
-  const double res = 0.5 * mp.drag_product_kg_per_m * v0 * v0 +
-                     (mp.rolling_a + mp.rolling_b_s2_per_m2 * v0 * v0) * mp.mass_kg * mp.gravity_mps2;
+  const double res =
+      0.5 * mp.drag_product_kg_per_m * v0 * v0 +
+      (mp.rolling_a + mp.rolling_b_s2_per_m2 * v0 * v0) * mp.mass_kg * mp.gravity_mps2;
   const double t_f0 = 0.5 * res * 0.4 / mp.front_diff_ratio;
   const double t_to = 2.0 * t_f0;
   test::LinearTirePlant pl;

@@ -141,7 +141,9 @@ TEST_CASE("EKF-UI model with the differentials' efficiencies and the rolling mom
   REQUIRE(d.g[kWf] / dt == Approx(0.96 * 3.09 / 1.6).epsilon(1e-3));
   REQUIRE(d.g[kWr] / dt == Approx(-0.94 * 3.09 / 1.6).epsilon(1e-3));
   // The Jacobian still matches finite differences (the moments depend on v).
-  auto rate = [&](const Vec3& xx) { return ((discretise(m, xx, 300.0, k, dt, 0.5).f - xx) / dt).eval(); };
+  auto rate = [&](const Vec3& xx) {
+    return ((discretise(m, xx, 300.0, k, dt, 0.5).f - xx) / dt).eval();
+  };
   const Mat3 jac = (d.a - Mat3::Identity()) / dt;
   Vec3 h = Vec3::Zero();
   h[kVc] = 1e-4;
@@ -213,7 +215,7 @@ TEST_CASE("acceleration phase: hysteresis on the filtered a_x, brake ends it", "
   };
   REQUIRE_FALSE(step(0.1));
   REQUIRE(step(0.3));
-  REQUIRE(step(0.1));   // between off and on: holds
+  REQUIRE(step(0.1));  // between off and on: holds
   REQUIRE_FALSE(step(0.3, true));
   REQUIRE(step(0.3));
   REQUIRE_FALSE(step(0.0));
@@ -259,7 +261,9 @@ TEST_CASE("EKF-UI Jacobian (A.4)-(A.7) matches finite differences", "[torque][ek
   const Vec3 x(24.0, 24.6, 9.5);
   // The continuous Jacobian: (A - I) / dt as dt -> 0, against central differences of the rates.
   const double dt = 1e-8;
-  auto rate = [&](const Vec3& xx) { return ((discretise(m, xx, 350.0, k, dt, 0.5).f - xx) / dt).eval(); };
+  auto rate = [&](const Vec3& xx) {
+    return ((discretise(m, xx, 350.0, k, dt, 0.5).f - xx) / dt).eval();
+  };
   const Discrete d = discretise(m, x, 350.0, k, dt, 0.5);
   const Mat3 jac = (d.a - Mat3::Identity()) / dt;
   for (int j = 0; j < kNx; ++j) {

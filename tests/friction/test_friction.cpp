@@ -10,12 +10,11 @@
 #include <new>
 #include <random>
 
+#include "../support/counting_new.hpp"
 #include "tcestd/estimators/friction/adaptive_table.hpp"
 #include "tcestd/estimators/friction/mu_direct.hpp"
 #include "tcestd/estimators/friction/torque_fusion.hpp"
 #include "tcestd/estimators/pipeline.hpp"
-#include "../support/counting_new.hpp"
-
 
 using namespace tcestd::est;
 
@@ -108,12 +107,14 @@ TEST_CASE("with the floor the table matches a dense information-form solve", "[f
     const double x = xs(rng), y = true_mu(x);
     const Eigen::VectorXd phi = phi_of(table, x);
     // eq. (6.10'): R = beta R + (1 - beta) lambda_0 I + phi phi^T; Theta += R^-1 phi e.
-    R = p.forgetting * R + (1.0 - p.forgetting) * p.floor_information * Eigen::MatrixXd::Identity(n, n) +
+    R = p.forgetting * R +
+        (1.0 - p.forgetting) * p.floor_information * Eigen::MatrixXd::Identity(n, n) +
         phi * phi.transpose();
     th += R.ldlt().solve(phi) * (y - phi.dot(th));
     table.step(AdaptiveTableInput{x, y, true});
   }
-  for (long k = 0; k < n; ++k) CHECK(table.state().theta[std::size_t(k)] == Approx(th[k]).margin(1e-9));
+  for (long k = 0; k < n; ++k)
+    CHECK(table.state().theta[std::size_t(k)] == Approx(th[k]).margin(1e-9));
 }
 
 TEST_CASE("the table converges to a synthetic mu curve at its nodes", "[friction][table]") {
@@ -204,7 +205,8 @@ TEST_CASE("unexcited nodes neither wind up nor drift over a long run", "[frictio
   CHECK(s.theta[1] == Approx(true_mu(5.0)).margin(3e-3));
 }
 
-TEST_CASE("direct mu (6.3) only while slipping above the force floor, else held", "[friction][mu]") {
+TEST_CASE("direct mu (6.3) only while slipping above the force floor, else held",
+          "[friction][mu]") {
   MuDirect mu{MuDirectParams{}};
   const double arm = 12.0 * 0.062;  // n_c R_ceff, (6.2): (0.054 + 0.070)/2
   MuDirectOutput o = mu.step(MuDirectInput{0, 0.11 * arm * 4000.0, true, 4000.0, true, 8.0, true});
@@ -243,8 +245,10 @@ TEST_CASE("no allocation in the table step", "[friction][alloc]") {
   }
   TorqueFusion fusion{TorqueFusionParams{}};
   for (int k = 0; k < 5000; ++k)
-    sum += fusion.step(TorqueFusionInput{k, 300.0 + k % 7, 40.0, true, 310.0, 5.0, true, 4000.0,
-                                         double(k % 9)}).value_nm;
+    sum += fusion
+               .step(TorqueFusionInput{k, 300.0 + k % 7, 40.0, true, 310.0, 5.0, true, 4000.0,
+                                       double(k % 9)})
+               .value_nm;
   CHECK(allocations.count() == 0);
   CHECK(std::isfinite(sum));
 }
@@ -287,12 +291,17 @@ FusionRun run_fusion(unsigned seed, double sd_f, double sd_t, double bias, int s
 }
 }  // namespace
 
-TEST_CASE("fusing two unbiased sources beats either, and its SD is consistent", "[friction][fusion]") {
+TEST_CASE("fusing two unbiased sources beats either, and its SD is consistent",
+          "[friction][fusion]") {
   FusionRun all;
   for (unsigned seed = 1; seed <= 50; ++seed) {
     const FusionRun r = run_fusion(seed, 60.0, 40.0, 0.0, 6000);
-    all.rms_f += r.rms_f; all.rms_t += r.rms_t; all.rms_fused += r.rms_fused;
-    all.z2 += r.z2; all.within += r.within; all.n += r.n;
+    all.rms_f += r.rms_f;
+    all.rms_t += r.rms_t;
+    all.rms_fused += r.rms_fused;
+    all.z2 += r.z2;
+    all.within += r.within;
+    all.n += r.n;
   }
   const double rf = std::sqrt(all.rms_f / all.n), rt = std::sqrt(all.rms_t / all.n);
   const double ru = std::sqrt(all.rms_fused / all.n);
@@ -304,12 +313,18 @@ TEST_CASE("fusing two unbiased sources beats either, and its SD is consistent", 
   CHECK(all.within / all.n == Approx(0.683).margin(0.04));
 }
 
-TEST_CASE("a biased table is down-weighted by the learned bias, SD stays consistent", "[friction][fusion]") {
+TEST_CASE("a biased table is down-weighted by the learned bias, SD stays consistent",
+          "[friction][fusion]") {
   FusionRun all;
   for (unsigned seed = 1; seed <= 50; ++seed) {
     const FusionRun r = run_fusion(seed, 60.0, 5.0, 80.0, 6000);
-    all.rms_f += r.rms_f; all.rms_t += r.rms_t; all.rms_fused += r.rms_fused;
-    all.z2 += r.z2; all.within += r.within; all.bias_sd += r.bias_sd / 50.0; all.n += r.n;
+    all.rms_f += r.rms_f;
+    all.rms_t += r.rms_t;
+    all.rms_fused += r.rms_fused;
+    all.z2 += r.z2;
+    all.within += r.within;
+    all.bias_sd += r.bias_sd / 50.0;
+    all.n += r.n;
   }
   const double rf = std::sqrt(all.rms_f / all.n), rt = std::sqrt(all.rms_t / all.n);
   const double ru = std::sqrt(all.rms_fused / all.n);
@@ -364,10 +379,12 @@ TEST_CASE("an error both sides share (F.3): same fused value, SD widened to stay
   CHECK(within_without < 0.6 * n);  // independent errors assumed: the SD is too small
 }
 
-TEST_CASE("the fusion runs only in kinetic slip above the force floor, rejects non-finite", "[friction][fusion]") {
+TEST_CASE("the fusion runs only in kinetic slip above the force floor, rejects non-finite",
+          "[friction][fusion]") {
   TorqueFusion fu{TorqueFusionParams{}};
   // Locked (|slip| below min_slip_rpm): the fused value is T_f with its SD.
-  TorqueFusionOutput o = fu.step(TorqueFusionInput{0, 300.0, 30.0, true, 500.0, 5.0, true, 4000.0, 0.5});
+  TorqueFusionOutput o =
+      fu.step(TorqueFusionInput{0, 300.0, 30.0, true, 500.0, 5.0, true, 4000.0, 0.5});
   CHECK(o.value_nm == 300.0);
   CHECK(o.sd_nm == 30.0);
   CHECK((o.flags & fusion_flag::kNotSlipping) != 0);

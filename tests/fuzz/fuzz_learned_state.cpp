@@ -58,9 +58,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto* copy = static_cast<std::uint8_t*>(std::malloc(size));
   std::memcpy(copy, data, size);
   std::memset(copy + 40, 0, 4);
-  const std::uint32_t version =
-      std::uint32_t(copy[8]) | std::uint32_t(copy[9]) << 8 | std::uint32_t(copy[10]) << 16 |
-      std::uint32_t(copy[11]) << 24;
+  const std::uint32_t version = std::uint32_t(copy[8]) | std::uint32_t(copy[9]) << 8 |
+                                std::uint32_t(copy[10]) << 16 | std::uint32_t(copy[11]) << 24;
   const std::uint32_t crc = daemon::learned_state_crc(copy, size, version);
   for (int k = 0; k < 4; ++k) copy[40 + k] = static_cast<std::uint8_t>(crc >> (8 * k));
   const daemon::DecodedLearnedState c = daemon::decode_learned_state(copy, size, own);

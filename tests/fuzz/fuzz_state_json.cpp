@@ -22,7 +22,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const std::vector<std::uint8_t> bytes = daemon::encode_learned_state_file(f);
   if (bytes.empty()) std::abort();
-  const daemon::DecodedLearnedState d = daemon::decode_learned_state_file(bytes.data(), bytes.size());
+  const daemon::DecodedLearnedState d =
+      daemon::decode_learned_state_file(bytes.data(), bytes.size());
   if (!d.ok) std::abort();
   std::string doc, why;
   if (!daemon::learned_state_to_json(d.file, doc, why)) std::abort();

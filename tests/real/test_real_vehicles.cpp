@@ -60,8 +60,7 @@ class Recorder final : public daemon::TickSink {
  public:
   explicit Recorder(Run& r) : r_(r) {}
   void on_snapshot(const est::Snapshot& s) override { a_ = s[est::Role::kAccelX].value; }
-  void on_tick(const est::Outputs& o,
-               const daemon::OutputFrameSet&) override {
+  void on_tick(const est::Outputs& o, const daemon::OutputFrameSet&) override {
     r_.ticks.push_back(Tick{o, a_, speed, torque});
   }
   double speed = NAN, torque = NAN;
@@ -299,6 +298,7 @@ TEST_CASE("a steady-speed log cannot identify the acceleration terms", "[real][f
   }
   REQUIRE(refused_n);
   REQUIRE(fitted_radius);
-  REQUIRE(rep.fragment.find("not fitted: estimators.radius_compensation.n_r1..3: the data do not excite") !=
+  REQUIRE(rep.fragment.find(
+              "not fitted: estimators.radius_compensation.n_r1..3: the data do not excite") !=
           std::string::npos);
 }

@@ -14,8 +14,8 @@ namespace tcestd::test {
 struct SimActuator {
   est::ActuatorParams p;
   est::ActuatorModel m;
-  double x_ct;            ///< true touchpoint (m)
-  bool linear = false;    ///< true: load K theta + d everywhere (the linear model of 2.19)
+  double x_ct;          ///< true touchpoint (m)
+  bool linear = false;  ///< true: load K theta + d everywhere (the linear model of 2.19)
   const est::Friction* friction = nullptr;  ///< kinetic ball-ramp friction (2.32), if set
   /// Direction-dependent efficiency, as a loss that opposes motion: engaging the motor
   /// supplies the spring's load / engage_efficiency, back-driven the spring delivers
@@ -46,14 +46,17 @@ struct SimActuator {
                           motor_friction_nm * sg;  // constant at the motor
     if (!friction || spring0 <= 0.0) return spring;
     const double f_n = spring0 / m.torque_per_force_m();
-    return spring + m.torque_per_force_m() *
-                        friction->kinetic(omega1 * m.ball_per_motor_rad_at_m(theta1 / p.reduction_ratio), f_n);  // (2.28)
+    return spring +
+           m.torque_per_force_m() *
+               friction->kinetic(omega1 * m.ball_per_motor_rad_at_m(theta1 / p.reduction_ratio),
+                                 f_n);  // (2.28)
   }
   void deriv(double t1, double w, double i, double u, double& dt1, double& dw, double& di) const {
     dt1 = w;
     dw = (p.torque_constant_nm_per_a * i - p.motor_damping_nms * w - load(t1, w)) /
-         p.motor_inertia_kgm2;                                                       // (2.18)
-    di = (u - p.motor_resistance_ohm * i - p.back_emf_v_s_per_rad * w) / p.motor_inductance_h;  // (2.17)
+         p.motor_inertia_kgm2;  // (2.18)
+    di = (u - p.motor_resistance_ohm * i - p.back_emf_v_s_per_rad * w) /
+         p.motor_inductance_h;  // (2.17)
   }
   void advance(double u, double period, int sub = 400) {
     const double h = period / sub;

@@ -11,14 +11,14 @@
 #include <vector>
 
 #include "sim_actuator.hpp"
+#include "tcestd/estimators/median_histogram.hpp"
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 #include "tcestd/estimators/touchpoint/direct.hpp"
 #include "tcestd/estimators/touchpoint/friction.hpp"
-#include "tcestd/estimators/median_histogram.hpp"
 #include "tcestd/estimators/touchpoint/identify.hpp"
-#include "tcestd/estimators/touchpoint/trigger.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
+#include "tcestd/estimators/touchpoint/trigger.hpp"
 
 using namespace tcestd::est;
 using tcestd::test::SimActuator;
@@ -35,13 +35,20 @@ AdaptiveParams adaptive_params(FrictionModel fm = FrictionModel::kNone) {
 }
 
 // A voltage that holds the actuator beyond the touchpoint and keeps it moving a little.
-double drive_voltage(int k) { return 8.0 + 1.5 * std::sin(0.7 * k * kT) + 0.8 * std::sin(5.3 * k * kT); }
+double drive_voltage(int k) {
+  return 8.0 + 1.5 * std::sin(0.7 * k * kT) + 0.8 * std::sin(5.3 * k * kT);
+}
 
 AdaptiveInput adaptive_input(const ActuatorModel& m, double u, double cam_v, double vel_mps,
                              bool adapt) {
   const double th2 = m.cam_angle_rad(cam_v);
-  return AdaptiveInput{u, m.motor_angle_rad(th2), vel_mps / m.ball_per_motor_rad_m(), m.ball_m(th2),
-                       vel_mps, adapt, true};
+  return AdaptiveInput{u,
+                       m.motor_angle_rad(th2),
+                       vel_mps / m.ball_per_motor_rad_m(),
+                       m.ball_m(th2),
+                       vel_mps,
+                       adapt,
+                       true};
 }
 
 }  // namespace
@@ -57,8 +64,11 @@ TEST_CASE("ZOH discretization by the augmented exponential matches a fine integr
     const int n = 20000;
     const double h = kT / n;
     for (int k = 0; k < n; ++k) {
-      auto f = [&](const ActuatorVector& s) { return ActuatorVector(m.a() * s + m.b_u() * u + m.b_d() * dd); };
-      const ActuatorVector k1 = f(x), k2 = f(x + h / 2 * k1), k3 = f(x + h / 2 * k2), k4 = f(x + h * k3);
+      auto f = [&](const ActuatorVector& s) {
+        return ActuatorVector(m.a() * s + m.b_u() * u + m.b_d() * dd);
+      };
+      const ActuatorVector k1 = f(x), k2 = f(x + h / 2 * k1), k3 = f(x + h / 2 * k2),
+                           k4 = f(x + h * k3);
       x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
     }
     return x;
@@ -157,7 +167,8 @@ TEST_CASE("cubic cam: the tangent (2.16) plus the cam's departure through G_d re
   }
   // The inverse of the cubic.
   const ActuatorModel m(cubic_cam(0.705));
-  for (const double t : {0.3, 0.7, 1.1}) CHECK(m.cam_angle_at_ball_rad(m.ball_m(t)) == Approx(t).epsilon(1e-12));
+  for (const double t : {0.3, 0.7, 1.1})
+    CHECK(m.cam_angle_at_ball_rad(m.ball_m(t)) == Approx(t).epsilon(1e-12));
   // The affine cam (the default) has no departure from its tangent.
   const ActuatorModel lin{ActuatorParams{}};
   CHECK(lin.cam_is_affine());
@@ -273,7 +284,8 @@ TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][ad
   CHECK(std::isfinite(o.x_ct_m));
 }
 
-TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0", "[touchpoint][friction]") {
+TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0",
+          "[touchpoint][friction]") {
   FrictionParams p;
   const Friction f(p);
   const double fn = 1.0e4;
@@ -294,12 +306,13 @@ TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0", "[tou
   const FrictionResult br = f.force(-1e-4, fn, 2.0 * fs);
   CHECK(br.branch == FrictionBranch::kBreakaway);
   CHECK(br.f_f_n == Approx(-fs));
-  CHECK(f.force(0.0, fn, fs * (1 - 1e-12)).f_f_n == Approx(f.force(0.0, fn, fs * (1 + 1e-12)).f_f_n));
+  CHECK(f.force(0.0, fn, fs * (1 - 1e-12)).f_f_n ==
+        Approx(f.force(0.0, fn, fs * (1 + 1e-12)).f_f_n));
   CHECK(f.force(0.0, fn, -fs * (1 - 1e-12)).f_f_n == Approx(fs));
   // At v_0: the breakaway value F_s and the kinetic F_g(v_0) differ only by what the Stribeck
   // curve and the viscous term have shed by v_0; it vanishes as v_0/v_s -> 0.
   const double v0 = p.static_velocity_mps;
-  const double inside = f.force(v0, fn, -2.0 * fs).f_f_n;           // |v| <= v_0: breakaway
+  const double inside = f.force(v0, fn, -2.0 * fs).f_f_n;                // |v| <= v_0: breakaway
   const double outside = f.force(v0 * (1 + 1e-9), fn, -2.0 * fs).f_f_n;  // kinetic
   CHECK(inside == Approx(fs));
   const double jump = (fs - fc) * (1 - std::exp(-std::pow(v0 / p.stribeck_velocity_mps, 2.0))) +
@@ -349,7 +362,8 @@ TEST_CASE("the friction correction recovers the touchpoint under kinetic frictio
       const double fn = p.actuator.clutch_stiffness_n_per_m * std::max(sim.ball() - x_true, 0.0);
       fric_force = truth.kinetic(vb, fn);
       const double tl = m.torque_per_force_m() * (fn + fric_force);
-      const double i = (tl + p.actuator.motor_damping_nms * w) / p.actuator.torque_constant_nm_per_a;
+      const double i =
+          (tl + p.actuator.motor_damping_nms * w) / p.actuator.torque_constant_nm_per_a;
       const double u = p.actuator.motor_resistance_ohm * i + p.actuator.back_emf_v_s_per_rad * w;
       if (k == 0) sim.cur = i;
       const double v_actual = sim.om * m.ball_per_motor_rad_m();
@@ -359,9 +373,11 @@ TEST_CASE("the friction correction recovers the touchpoint under kinetic frictio
     }
     INFO("friction " << fric_force << " N, error " << (o.x_ct_m - x_true) * 1e6 << " um");
     if (fm == FrictionModel::kMgkf)
-      CHECK(std::fabs(o.x_ct_m - x_true) < 0.02 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
+      CHECK(std::fabs(o.x_ct_m - x_true) <
+            0.02 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
     else
-      CHECK(std::fabs(o.x_ct_m - x_true) > 0.5 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
+      CHECK(std::fabs(o.x_ct_m - x_true) >
+            0.5 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
   }
 }
 
@@ -391,7 +407,8 @@ struct SdTally {
 };
 }  // namespace
 
-TEST_CASE("reported SD agrees with the actual error over many seeds", "[touchpoint][adaptive][stats]") {
+TEST_CASE("reported SD agrees with the actual error over many seeds",
+          "[touchpoint][adaptive][stats]") {
   AdaptiveParams p = adaptive_params();
   p.gamma = 0.05;
   const ActuatorModel m(p.actuator);
@@ -419,7 +436,8 @@ TEST_CASE("reported SD agrees with the actual error over many seeds", "[touchpoi
   tally.check();
 }
 
-TEST_CASE("a 0.12 V cam offset moves the estimate by the geometry's amount", "[touchpoint][drift]") {
+TEST_CASE("a 0.12 V cam offset moves the estimate by the geometry's amount",
+          "[touchpoint][drift]") {
   AdaptiveParams p = adaptive_params();
   p.gamma = 0.5;
   const ActuatorModel m(p.actuator);
@@ -475,7 +493,8 @@ TEST_CASE("canonical vs deadbeat closed loops (3.31)-(3.32), Fig. 3.3 pole sets"
   CHECK(y03 == Approx(1.0 / std::pow(0.7, 3)).epsilon(1e-9));
   // ... and slower: distance from their final value after 3 and 10 steps.
   int dummy;
-  CHECK(std::fabs(run(m06, 10, dummy) - y06) > std::fabs(run(canonical_closed_loop(0.3), 10, dummy) - y03));
+  CHECK(std::fabs(run(m06, 10, dummy) - y06) >
+        std::fabs(run(canonical_closed_loop(0.3), 10, dummy) - y03));
   CHECK(std::fabs(run(canonical_closed_loop(0.3), 3, dummy) - y03) > 0.1);
   // With all poles at 0 the canonical loop is the deadbeat one.
   CHECK(canonical_closed_loop(0.0).isApprox(deadbeat_closed_loop()));
@@ -556,9 +575,9 @@ TEST_CASE("backstepping estimation-only recovers d from cam position and voltage
 TEST_CASE("backstepping: reported SD agrees with the actual error over many seeds",
           "[touchpoint][backstepping][stats]") {
   // The plant is the estimator's own discrete model: the Euler recursion (3.6) for x_1 and x_2
-  // (x_2(k) = (x_1(k+1) - x_1(k))/T, so x_1(k+2) = 2 x_1(k+1) - x_1(k) + T^2 (x_3(k) + g_2 + d f_2)),
-  // with x_3 = (K_t/J_m) i from the same exact current observer of (2.1) the estimator runs, fed
-  // by the true voltage and the true Euler speed. Without noise the regression (3.10)-(3.12) is
+  // (x_2(k) = (x_1(k+1) - x_1(k))/T, so x_1(k+2) = 2 x_1(k+1) - x_1(k) + T^2 (x_3(k) + g_2 + d
+  // f_2)), with x_3 = (K_t/J_m) i from the same exact current observer of (2.1) the estimator runs,
+  // fed by the true voltage and the true Euler speed. Without noise the regression (3.10)-(3.12) is
   // exact on it, so the error is the noise's alone (the continuous plant adds a ~1 % bias).
   // Noise: white on the measured cam angle (through x_1) and on the measured voltage (the real
   // car's 100 Hz snapshot of a 1 kHz PID voltage), three mixes across the seeds. Here: 136/210
@@ -570,7 +589,9 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
   p.converged_sd_m = 1.5e-6;
   const ActuatorParams& a = p.actuator;
   const double pole = std::exp(-a.motor_resistance_ohm * kT / a.motor_inductance_h);
-  struct Mix { double cam_v, volt_v; };
+  struct Mix {
+    double cam_v, volt_v;
+  };
   const Mix mixes[3] = {{0.5e-3, 0.5}, {2.0e-3, 0.3}, {5.0e-3, 0.1}};
   SdTally tally;
   int mix_n[3] = {0, 0, 0}, mix_in1[3] = {0, 0, 0}, mix_in2[3] = {0, 0, 0};
@@ -588,7 +609,7 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
     const double sd_x1 = mix.cam_v * a.reduction_ratio / a.cam_sensor_gain_v_per_rad;
     const int steps = 300 + static_cast<int>(seed % 7) * 100;
     double x1p = m.motor_angle_rad(m.cam_angle_at_ball_rad(1.8e-3));  // x_1(k-1)
-    double x1 = x1p, x1n = x1p;                                        // x_1(k), x_1(k+1)
+    double x1 = x1p, x1n = x1p;                                       // x_1(k), x_1(k+1)
     double cur = 0.0;
     BacksteppingOutput o;
     double x1m_prev = x1;
@@ -604,8 +625,8 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
       const double x3 = a.torque_constant_nm_per_a / a.motor_inertia_kgm2 * cur;
       const double x2 = (x1n - x1) / kT;
       const double x1nn = 2.0 * x1n - x1 + kT * kT * (x3 + bs.g2(x1, x2, 0.0) + d * bs.f2());
-      cur = pole * cur + (1.0 - pole) * (u - a.back_emf_v_s_per_rad * (x1 - x1p) / kT) /
-                             a.motor_resistance_ohm;
+      cur = pole * cur +
+            (1.0 - pole) * (u - a.back_emf_v_s_per_rad * (x1 - x1p) / kT) / a.motor_resistance_ohm;
       x1p = x1, x1 = x1n, x1n = x1nn;
     }
     REQUIRE(std::isfinite(o.x_ct_m));
@@ -650,7 +671,8 @@ TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpo
   CHECK(o.x_ct_m == Approx(x_true + 8.0 / 2e4).margin(2.1e-5));
 }
 
-TEST_CASE("direct detection on release, and nothing from a standstill launch", "[touchpoint][direct]") {
+TEST_CASE("direct detection on release, and nothing from a standstill launch",
+          "[touchpoint][direct]") {
   DirectParams p;  // the defaults: window 0.3 mm, |slip - baseline| > 1 rpm
   p.average_gain = 1.0;
   const double x_true = 1.56e-3;

@@ -8,9 +8,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "tcestd/estimators/pipeline.hpp"
 #include "../support/counting_new.hpp"
-
+#include "tcestd/estimators/pipeline.hpp"
 
 using namespace tcestd::est;
 

@@ -75,9 +75,10 @@ TEST_CASE("stage: the prior is the configured initial touchpoint when there is o
   }
 }
 
-TEST_CASE("stage: an unconverged learned state is published as the prior with its own SD; a "
-          "converged one is an estimate",
-          "[touchpoint][stage][prior]") {
+TEST_CASE(
+    "stage: an unconverged learned state is published as the prior with its own SD; a "
+    "converged one is an estimate",
+    "[touchpoint][stage][prior]") {
   TouchpointParams p;
   TouchpointStage st(p);
   const ActuatorModel m(p.actuator);

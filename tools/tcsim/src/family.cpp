@@ -669,8 +669,9 @@ BusLayout draw_bus(std::uint64_t n, const PlantParams& p) {
     } while (taken(ts));
     ts.motorola = rt.uniform() < 0.5;
   }
-  const std::initializer_list<Encoding> speeds = {
-      {"rpm", 16, false, 0.25, 0.0}, {"rpm", 16, false, 0.5, 0.0}, {"rad/s", 16, false, 0.025, 0.0}};
+  const std::initializer_list<Encoding> speeds = {{"rpm", 16, false, 0.25, 0.0},
+                                                  {"rpm", 16, false, 0.5, 0.0},
+                                                  {"rad/s", 16, false, 0.025, 0.0}};
   const Encoding se = *(speeds.begin() + (vary ? rt.next() % speeds.size() : 0));
   ts.period_ms = vary ? (rt.uniform() < 0.5 ? 20 : 10) : 20;
   ts.signals = {make_signal("ENG_SPEED", "engine_speed", se),

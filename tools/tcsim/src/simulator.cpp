@@ -135,7 +135,7 @@ struct TxMessage {
   double next_s = 0.0;
   double drift = 1.0;  ///< the sending ECU's clock
   std::vector<std::size_t> roles;
-  std::vector<std::size_t> refs;  ///< reference instruments in this message
+  std::vector<std::size_t> refs;                  ///< reference instruments in this message
   const can::IntegritySpec* integrity = nullptr;  ///< the configuration's counter and checksum
   std::uint16_t counter = 0;                      ///< the next frame's counter value
 };

@@ -51,8 +51,10 @@ inline char* put_uint(char* p, std::uint64_t v, int min_digits) {
 inline std::int64_t round_half_away(double x) {
   auto t = static_cast<std::int64_t>(x);
   const double f = x - static_cast<double>(t);
-  if (f >= 0.5) ++t;
-  else if (f <= -0.5) --t;
+  if (f >= 0.5)
+    ++t;
+  else if (f <= -0.5)
+    --t;
   return t;
 }
 

@@ -54,13 +54,13 @@ struct CounterSpec {
 
 struct ChecksumSpec {
   ChecksumAlgorithm algorithm = ChecksumAlgorithm::kNone;
-  SignalLayout field;              ///< its bits: 8 for the CRC-8s, 16 for CRC-16, 1..16 sum/XOR
-  std::uint64_t covered_bytes = 0; ///< bit k set: payload byte k enters the checksum
-  std::uint16_t init = 0;          ///< start value (a sum's or XOR's constant)
-  std::uint16_t xor_out = 0;       ///< applied to the result
-  bool include_id = false;         ///< the identifier enters, low byte first
-  bool include_length = false;     ///< the payload length enters, as one byte
-  bool has_data_id = false;        ///< `data_id` enters first, low byte first (E2E profile 1)
+  SignalLayout field;               ///< its bits: 8 for the CRC-8s, 16 for CRC-16, 1..16 sum/XOR
+  std::uint64_t covered_bytes = 0;  ///< bit k set: payload byte k enters the checksum
+  std::uint16_t init = 0;           ///< start value (a sum's or XOR's constant)
+  std::uint16_t xor_out = 0;        ///< applied to the result
+  bool include_id = false;          ///< the identifier enters, low byte first
+  bool include_length = false;      ///< the payload length enters, as one byte
+  bool has_data_id = false;         ///< `data_id` enters first, low byte first (E2E profile 1)
   std::uint16_t data_id = 0;
   /// E2E profile 2: data_id_list[counter] enters last; needs a counter with wrap < 16.
   bool data_id_by_counter = false;

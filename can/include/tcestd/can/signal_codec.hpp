@@ -69,7 +69,7 @@ class PreparedSignal {
 
  private:
   SignalLayout layout_{};
-  bool word_ = false;       ///< the one-word path applies
+  bool word_ = false;  ///< the one-word path applies
   bool motorola_ = false;
   std::uint8_t needed_ = 1;  ///< bytes_needed(layout_)
   std::uint8_t shift_ = 0;   ///< the signal's LSB in the word

@@ -15,11 +15,11 @@ inline constexpr std::size_t kMaxDbcBytes = std::size_t{32} << 20;
 
 struct FileText {
   enum class Outcome {
-    kRead,         ///< `text` holds the whole file
-    kCannotOpen,   ///< `why` is the system's reason (strerror)
-    kNotRegular,   ///< `why` names the kind of file, e.g. "is a directory, expected a regular file"
-    kTooLarge,     ///< `why` states the limit
-    kCannotRead,   ///< `why` is the system's reason (strerror) or "out of memory"
+    kRead,        ///< `text` holds the whole file
+    kCannotOpen,  ///< `why` is the system's reason (strerror)
+    kNotRegular,  ///< `why` names the kind of file, e.g. "is a directory, expected a regular file"
+    kTooLarge,    ///< `why` states the limit
+    kCannotRead,  ///< `why` is the system's reason (strerror) or "out of memory"
   };
   Outcome outcome = Outcome::kCannotOpen;
   std::string text;

@@ -18,7 +18,8 @@
 namespace tcestd::config {
 
 /// Frames published from outputs.base_id: TORQUE, SPEED, CLUTCH, HEALTH, BUS.
-inline constexpr std::uint32_t kOutputFrameCount = 6;  // torque, speed, clutch, health, bus, friction
+inline constexpr std::uint32_t kOutputFrameCount =
+    6;  // torque, speed, clutch, health, bus, friction
 
 /// Where an input role's value lives on the bus, and how to turn it into SI.
 struct SignalSource {
@@ -30,7 +31,7 @@ struct SignalSource {
   double si_scale = 1.0;  ///< si = physical * si_scale + si_offset
   double si_offset = 0.0;
   double speed_radius_m = 0.0;  ///< > 0: a wheel speed sent as a linear speed at this radius
-  bool has_range = false;  ///< physical [minimum, maximum] checked per frame
+  bool has_range = false;       ///< physical [minimum, maximum] checked per frame
   double minimum = 0.0;
   double maximum = 0.0;
   std::int64_t period_ns = 0;   ///< expected period
@@ -87,19 +88,19 @@ struct LiveConfig {
 
 /// One quantity placed in a signal of an output message (`outputs.messages[].signals`).
 struct OutputSignalMap {
-  std::string quantity;     ///< a signal name of tcestd's own layout (TcTorqueFront, ...)
-  bool validity = false;    ///< `QUANTITY.valid`: 1 when the quantity is valid, else 0
-  can::DbcSignal signal;    ///< the integrator's signal
-  std::string file;         ///< where the mapping is written
+  std::string quantity;   ///< a signal name of tcestd's own layout (TcTorqueFront, ...)
+  bool validity = false;  ///< `QUANTITY.valid`: 1 when the quantity is valid, else 0
+  can::DbcSignal signal;  ///< the integrator's signal
+  std::string file;       ///< where the mapping is written
   int line = 0, column = 0;
 };
 
 /// An output message's schedule and, for the integrator's DBC, its signals and protection.
 struct OutputMessage {
-  can::DbcMessage message;  ///< as the DBC declares it (tcestd's own: name only)
-  std::int64_t period_ticks = 1;  ///< sent every N ticks (on change: at least every N ticks)
-  double period_ms = 10.0;        ///< period_ticks in ms of the tick period
-  bool on_change = false;         ///< sent when its content changes
+  can::DbcMessage message;              ///< as the DBC declares it (tcestd's own: name only)
+  std::int64_t period_ticks = 1;        ///< sent every N ticks (on change: at least every N ticks)
+  double period_ms = 10.0;              ///< period_ticks in ms of the tick period
+  bool on_change = false;               ///< sent when its content changes
   std::int64_t min_interval_ticks = 1;  ///< on change: not more often than every N ticks
   std::vector<OutputSignalMap> signals;
   can::IntegritySpec integrity;  ///< counter and checksum tcestd writes into each frame
@@ -126,9 +127,9 @@ struct OutputConfig {
   /// Period and mode per frame of tcestd's own layout, by message name (`outputs.messages`
   /// without `outputs.dbc`); a frame not listed is sent every tick.
   std::vector<OutputMessage> own_schedule;
-  bool listen_only = false;        ///< estimate but never transmit (`tcestd run`)
-  double bitrate_bps = 500'000.0;  ///< nominal (arbitration) bit rate of the output bus
-  double data_bitrate_bps = 0.0;   ///< CAN FD data phase; 0: the nominal bit rate
+  bool listen_only = false;              ///< estimate but never transmit (`tcestd run`)
+  double bitrate_bps = 500'000.0;        ///< nominal (arbitration) bit rate of the output bus
+  double data_bitrate_bps = 0.0;         ///< CAN FD data phase; 0: the nominal bit rate
   double bus_load_limit_percent = 50.0;  ///< the configured load above this is refused
   double tick_period_ms = 10.0;          ///< tick.period_ms (the period of an unlisted frame)
   std::string file;                      ///< where `outputs` is written (for errors)

@@ -22,7 +22,7 @@ struct CalibrateOptions {
   /// Both axles driven through the transfer case (--driven both): torque_ref is the front
   /// propeller-shaft torque, the rear torque T_to - T_f (docs/torque.md, calibration).
   bool four_wheel = false;
-  double free_rolling_torque_nm = 10.0;  ///< (N m) |T_f| below this: the front rolls free
+  double free_rolling_torque_nm = 10.0;   ///< (N m) |T_f| below this: the front rolls free
   std::size_t smoothing_half_ticks = 15;  ///< zero-phase moving average +-this (4WD fits)
   // Selection of the data (defaults as docs/real-vehicles.md explains).
   double min_speed_mps = 3.0;         ///< below this the slip ratio (4.3) is meaningless
@@ -47,7 +47,8 @@ struct FitResult {
   bool fitted = false;
   std::string note;  ///< what it was fitted from and how well, or why it was refused
   double se = -1.0;  ///< standard error of the estimate (negative: not estimated)
-  std::string text = {};  ///< a choice rather than a number (an input model): written in place of value
+  std::string text =
+      {};  ///< a choice rather than a number (an input model): written in place of value
 };
 
 /// The published T_f scored against the torque reference over the ticks the pipeline calls

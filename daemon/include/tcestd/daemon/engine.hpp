@@ -26,8 +26,7 @@ namespace tcestd::daemon {
 class TickSink {
  public:
   virtual ~TickSink() = default;
-  virtual void on_tick(const est::Outputs& out,
-                       const OutputFrameSet& frames) = 0;
+  virtual void on_tick(const est::Outputs& out, const OutputFrameSet& frames) = 0;
   /// The inputs the tick's outputs were computed from (tools that fit parameters need them).
   virtual void on_snapshot(const est::Snapshot& /*snapshot*/) {}
 };

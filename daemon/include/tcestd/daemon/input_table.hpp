@@ -16,10 +16,10 @@
 namespace tcestd::daemon {
 
 struct RoleCounters {
-  std::uint64_t frames = 0;        ///< frames that updated the role
-  std::uint64_t wrong_length = 0;  ///< frames of the role's ID with another payload length
-  std::uint64_t out_of_range = 0;  ///< decoded outside the signal's [min, max]
-  std::uint64_t stale_ticks = 0;   ///< ticks at which the role was configured but invalid
+  std::uint64_t frames = 0;            ///< frames that updated the role
+  std::uint64_t wrong_length = 0;      ///< frames of the role's ID with another payload length
+  std::uint64_t out_of_range = 0;      ///< decoded outside the signal's [min, max]
+  std::uint64_t stale_ticks = 0;       ///< ticks at which the role was configured but invalid
   std::uint64_t failed_integrity = 0;  ///< frames refused by its message's counter or checksum
 };
 
@@ -91,7 +91,7 @@ class InputTable {
   std::array<Slot, est::kRoleCount> slots_{};
   std::array<RoleCounters, est::kRoleCount> counters_{};
   std::uint64_t bad_frames_ = 0;
-  std::vector<FrameRoles> frames_;  ///< sorted by key, filled at construction only
+  std::vector<FrameRoles> frames_;       ///< sorted by key, filled at construction only
   std::vector<MessageStatus> messages_;  ///< filled at construction only
   std::uint32_t integrity_faults_ = 0;
 };

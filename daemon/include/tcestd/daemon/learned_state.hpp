@@ -24,7 +24,6 @@ namespace tcestd::daemon {
 // the old file or the new one. A file that fails any check is moved aside with a timestamped
 // name (never overwritten) and the estimators start from the configuration's defaults.
 
-
 /// Schema 2 adds the fused torque's m of (F.2) after the engagement count; schema 1 files
 /// (without it) still load, the fusion starting from its prior. Schema 3 adds the
 /// backstepping block; schema 4 has schema 3's payload under a CRC over the whole file.
@@ -127,9 +126,8 @@ std::vector<std::uint8_t> encode_learned_state(const est::PipelineLearnedState& 
                                                std::uint64_t sequence,
                                                const LearnedStateProvenance& prov = {});
 /// The same into `out` (allocates nothing); returns the size, 0 when it does not fit.
-std::size_t encode_learned_state(const est::PipelineLearnedState& s,
-                                 const LearnedStateIdentity& id, std::uint64_t sequence,
-                                 std::uint8_t* out, std::size_t capacity,
+std::size_t encode_learned_state(const est::PipelineLearnedState& s, const LearnedStateIdentity& id,
+                                 std::uint64_t sequence, std::uint8_t* out, std::size_t capacity,
                                  const LearnedStateProvenance& prov = {});
 
 /// Where a save failed: the system call and its errno, or one of the two refusals below.
@@ -158,8 +156,8 @@ bool write_learned_state_file(const char* path, const char* tmp, const char* dir
                               const std::uint8_t* bytes, std::size_t n, SaveError& e,
                               const FileOwner* owner = nullptr);
 /// One line for the log: the file concerned (`tmp`, `path` or `dir`), the step, the error.
-std::string save_error_message(const SaveError& e, const std::string& path,
-                               const std::string& tmp, const std::string& dir);
+std::string save_error_message(const SaveError& e, const std::string& path, const std::string& tmp,
+                               const std::string& dir);
 
 struct DecodedLearnedState {
   bool ok = false;
@@ -178,8 +176,8 @@ DecodedLearnedState decode_learned_state(const std::uint8_t* data, std::size_t n
 
 /// Atomic save: `path`.tmp, write, fsync, rename over `path`, fsync the directory.
 bool save_learned_state(const std::string& path, const est::PipelineLearnedState& s,
-                        const LearnedStateIdentity& id, std::uint64_t sequence,
-                        std::string& error, const LearnedStateProvenance& prov = {});
+                        const LearnedStateIdentity& id, std::uint64_t sequence, std::string& error,
+                        const LearnedStateProvenance& prov = {});
 /// Atomic save of encoded bytes (as above).
 bool save_learned_state_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
                               std::string& error);
@@ -222,8 +220,8 @@ inline constexpr char kStateDirLockHeld[] = "held";
 
 struct LoadedLearnedState {
   LearnedStateStatus status = LearnedStateStatus::kNone;
-  std::string message;     ///< for the log: what was found and done
-  std::string moved_to;    ///< where a bad file went
+  std::string message;   ///< for the log: what was found and done
+  std::string moved_to;  ///< where a bad file went
   est::PipelineLearnedState state;
   std::uint64_t sequence = 0;
 };
@@ -233,8 +231,8 @@ struct LoadedLearnedState {
 /// folder, a device, a fifo or a socket at `path` is left where it is (kUnreadable, which
 /// the callers never save over).
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
-                                      bool (*accept)(const est::PipelineLearnedState&, void*) =
-                                          nullptr,
+                                      bool (*accept)(const est::PipelineLearnedState&,
+                                                     void*) = nullptr,
                                       void* accept_ctx = nullptr);
 
 }  // namespace tcestd::daemon

@@ -53,7 +53,7 @@ class OutputFile {
   std::string tmp_;    ///< the temporary beside final_
   std::FILE* f_ = nullptr;
   bool is_stdout_ = false;
-  int slot_ = -1;       ///< in the table of pending temporaries (interrupt handling)
+  int slot_ = -1;  ///< in the table of pending temporaries (interrupt handling)
   int write_errno_ = 0;
   std::vector<char> buf_;
 
@@ -82,8 +82,8 @@ std::string check_distinct_files(const std::vector<NamedPath>& inputs,
 
 /// For replay and calibrate: on SIGINT, SIGTERM, SIGHUP or SIGPIPE (a reader of standard
 /// output gone), the pending temporaries are removed, one line names the outputs not
-/// written, and the process exits 128 + the signal number (130, 143, 129, 141). SIGXFSZ is ignored so that a file-size limit is a write
-/// error with its file name, not a silent kill.
+/// written, and the process exits 128 + the signal number (130, 143, 129, 141). SIGXFSZ is ignored
+/// so that a file-size limit is a write error with its file name, not a silent kill.
 void remove_outputs_on_interrupt();
 
 }  // namespace tcestd::daemon

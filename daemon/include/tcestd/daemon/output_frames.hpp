@@ -48,23 +48,23 @@ enum class LearnedStatus : std::uint8_t {
 /// Extra counters published in the HEALTH and BUS frames, beside the estimator's own bits.
 /// Replay leaves the live fields zero; the live loop fills them before each tick.
 struct HealthCounters {
-  std::uint8_t tick_counter = 0;      ///< rolling, +1 per tick
-  std::uint32_t bad_input_frames = 0; ///< wrong length or out of range, saturating in the frame
+  std::uint8_t tick_counter = 0;       ///< rolling, +1 per tick
+  std::uint32_t bad_input_frames = 0;  ///< wrong length or out of range, saturating in the frame
   // Live only (BUS frame).
   std::uint8_t bus_state = 0;  ///< can::BusState, worst over the interfaces
   LearnedStatus learned = LearnedStatus::kNone;
   bool learned_save_failed = false;  ///< the last save failed (previous file kept): +4
-  std::uint32_t bus_events = 0;  ///< bus-off, down, removed: each counts once
-  std::uint32_t rx_drops = 0;    ///< socket queue (SO_RXQ_OVFL) + controller overflows
-  std::uint32_t tx_drops = 0;    ///< output frames dropped: queue full or bus away
-  std::uint32_t overruns = 0;    ///< timer periods missed (skipped, never burst)
+  std::uint32_t bus_events = 0;      ///< bus-off, down, removed: each counts once
+  std::uint32_t rx_drops = 0;        ///< socket queue (SO_RXQ_OVFL) + controller overflows
+  std::uint32_t tx_drops = 0;        ///< output frames dropped: queue full or bus away
+  std::uint32_t overruns = 0;        ///< timer periods missed (skipped, never burst)
   // Message integrity (TCESTD_INTEGRITY), summed over the configuration's `integrity`.
   std::uint32_t integrity_faults = 0;    ///< bit per role whose message refused its last frame
   std::uint32_t integrity_failures = 0;  ///< frames refused: checksum, counter value, length
   std::uint32_t counter_repeats = 0;     ///< frames refused for a repeated counter
   std::uint32_t counter_jumps = 0;       ///< counter jumps (accepted frames after lost ones)
   std::uint32_t lost_frames = 0;         ///< frames missing by the counters
-  std::int64_t latency_max_ns = 0;  ///< tick latency over the last window (TickLatency)
+  std::int64_t latency_max_ns = 0;       ///< tick latency over the last window (TickLatency)
   std::int64_t latency_p99_ns = 0;
 };
 
@@ -79,8 +79,7 @@ class OutputFrames {
   static std::vector<config::ConfigError> check(const config::OutputConfig& c);
 
   /// Encode one tick; allocates nothing.
-  void encode(const est::Outputs& out, const HealthCounters& health,
-              OutputFrameSet& frames) const;
+  void encode(const est::Outputs& out, const HealthCounters& health, OutputFrameSet& frames) const;
 
   /// Frames per tick before scheduling: one per message of dbc() (tcestd's own layout:
   /// kOutputFrameCount, plus TCESTD_COMMAND in control mode, plus TCESTD_INTEGRITY with
@@ -92,28 +91,26 @@ class OutputFrames {
 
   /// Physical value of a signal decoded back from the frame of its message in `frames`
   /// (tests, tools), NaN when it carries the not-available value or the set lacks the frame.
-  double decode(const OutputFrameSet& frames,
-                const std::string& signal) const;
+  double decode(const OutputFrameSet& frames, const std::string& signal) const;
 
- /// One signal's encoding, precomputed from its layout (Intel, integer, at most 32 bits,
+  /// One signal's encoding, precomputed from its layout (Intel, integer, at most 32 bits,
   /// inside 8 bytes): raw() is the raw value can::encode writes for a finite value.
   struct Encoder {
     std::uint8_t start = 0;
     bool is_signed = false;
-    std::uint64_t mask = 0;              ///< low `length` bits
+    std::uint64_t mask = 0;  ///< low `length` bits
     double factor = 1.0, offset = 0.0;
-    double inverse = 1.0;                ///< 1 / factor, rounded
-    bool exact_inverse = true;           ///< factor a power of two: inverse is exact
-    double raw_lo = 0.0, raw_hi = 0.0;   ///< raw range as doubles
+    double inverse = 1.0;                   ///< 1 / factor, rounded
+    bool exact_inverse = true;              ///< factor a power of two: inverse is exact
+    double raw_lo = 0.0, raw_hi = 0.0;      ///< raw range as doubles
     std::uint64_t lowest = 0, highest = 0;  ///< raw bits at the ends of the range
-    std::uint64_t na = 0;                ///< the not-available raw value
+    std::uint64_t na = 0;                   ///< the not-available raw value
     std::uint64_t raw(double v) const;
   };
   /// Throws std::logic_error for a layout the encoder does not cover.
   static Encoder encoder_of(const can::SignalLayout& l);
 
  private:
-
   /// A quantity in a signal of the integrator's DBC.
   struct MappedSignal {
     std::uint16_t quantity = 0;  ///< index into output_frames.cpp's table
@@ -129,9 +126,9 @@ class OutputFrames {
   can::DbcDatabase db_;
   /// Position in the frame set of each frame of the signal table (-1: not sent).
   std::array<int, kOwnOutputFrames> slot_{};
-  std::vector<Encoder> encoders_;  ///< one per signal of output_frames.cpp's table, in order
+  std::vector<Encoder> encoders_;     ///< one per signal of output_frames.cpp's table, in order
   std::vector<MappedSignal> mapped_;  ///< the integrator's signals; empty: tcestd's own layout
-  bool brs_ = false;  ///< CAN FD messages switch to `outputs.data_bitrate` (BRS)
+  bool brs_ = false;                  ///< CAN FD messages switch to `outputs.data_bitrate` (BRS)
 };
 
 }  // namespace tcestd::daemon

@@ -30,10 +30,10 @@ class OutputSchedule {
     std::int64_t period = 1;        ///< ticks
     std::int64_t min_interval = 1;  ///< ticks, on change only
     bool on_change = false;
-    can::IntegritySpec seal;        ///< counter and checksum written into each frame sent
-    bool sent = false;              ///< sent at least once
-    std::int64_t age = 0;           ///< ticks since it was last sent
-    std::uint16_t counter = 0;      ///< the counter of the next frame
+    can::IntegritySpec seal;    ///< counter and checksum written into each frame sent
+    bool sent = false;          ///< sent at least once
+    std::int64_t age = 0;       ///< ticks since it was last sent
+    std::uint16_t counter = 0;  ///< the counter of the next frame
     std::uint8_t last_len = 0;
     std::array<std::uint8_t, can::kFdMaxLen> last{};  ///< payload last sent, before sealing
   };

@@ -1,5 +1,5 @@
-// `tcestd replay`: a log (candump, Vector ASC or BLF) through the engine as fast as the machine allows, the
-// outputs written as a candump log and/or CSV. Same log and configuration, same bytes.
+// `tcestd replay`: a log (candump, Vector ASC or BLF) through the engine as fast as the machine
+// allows, the outputs written as a candump log and/or CSV. Same log and configuration, same bytes.
 #pragma once
 
 #include <cstdint>
@@ -32,9 +32,9 @@ struct ReplayReport {
   EngineCounters engine;
   std::array<RoleCounters, est::kRoleCount> roles{};
   std::vector<MessageStatus> messages;  ///< per entry of the configuration's `integrity`
-  std::string error;  ///< set when the replay stopped (bad line, I/O error)
-  std::uint8_t learned_status = 0;  ///< LearnedStateStatus of the load
-  std::string learned_message;      ///< what the load found and did
+  std::string error;                    ///< set when the replay stopped (bad line, I/O error)
+  std::uint8_t learned_status = 0;      ///< LearnedStateStatus of the load
+  std::string learned_message;          ///< what the load found and did
   std::uint64_t state_saves = 0;
   std::uint64_t state_sequence = 0;  ///< of the last save
   est::AdaptiveTableState table;     ///< the table at the end

@@ -30,9 +30,9 @@ class TickLatency {
       10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000, 20000};
 
   struct Figures {
-    std::uint64_t count = 0;   ///< samples
-    std::int64_t max_ns = 0;   ///< exact
-    std::int64_t p99_ns = 0;   ///< upper edge of the 99th percentile's bin (kStepNs steps)
+    std::uint64_t count = 0;  ///< samples
+    std::int64_t max_ns = 0;  ///< exact
+    std::int64_t p99_ns = 0;  ///< upper edge of the 99th percentile's bin (kStepNs steps)
   };
 
   /// window_ticks: samples per published window (at least 1).

@@ -51,13 +51,32 @@ enum class Role : std::uint8_t {
 inline constexpr std::size_t kRoleCount = static_cast<std::size_t>(Role::kCount);
 
 /// Configuration and CSV name of each role, in Role order.
-inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
-    "wheel_speed_fl",      "wheel_speed_fr",     "wheel_speed_rl", "wheel_speed_rr", "accel_x",
-    "motor_voltage",       "cam_position",       "engine_torque",  "torque_ratio",   "gear",
-    "tire_pressure_front", "tire_pressure_rear", "brake_switch",   "steering_angle", "yaw_rate",
-    "motor_brake",         "clutch_position_request", "tire_pressure_fl", "tire_pressure_fr",
-    "tire_pressure_rl",    "tire_pressure_rr",        "shift_in_progress", "traction_control_active",
-    "engine_speed",        "turbine_speed",           "converter_locked"};
+inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {"wheel_speed_fl",
+                                                                        "wheel_speed_fr",
+                                                                        "wheel_speed_rl",
+                                                                        "wheel_speed_rr",
+                                                                        "accel_x",
+                                                                        "motor_voltage",
+                                                                        "cam_position",
+                                                                        "engine_torque",
+                                                                        "torque_ratio",
+                                                                        "gear",
+                                                                        "tire_pressure_front",
+                                                                        "tire_pressure_rear",
+                                                                        "brake_switch",
+                                                                        "steering_angle",
+                                                                        "yaw_rate",
+                                                                        "motor_brake",
+                                                                        "clutch_position_request",
+                                                                        "tire_pressure_fl",
+                                                                        "tire_pressure_fr",
+                                                                        "tire_pressure_rl",
+                                                                        "tire_pressure_rr",
+                                                                        "shift_in_progress",
+                                                                        "traction_control_active",
+                                                                        "engine_speed",
+                                                                        "turbine_speed",
+                                                                        "converter_locked"};
 
 struct Sample {
   double value = 0.0;  ///< SI unit of the role

@@ -36,8 +36,9 @@ inline constexpr std::uint16_t kRadiusFromNominalPressure = 1u << 2;
 inline constexpr std::uint16_t kBelowMinSpeed = 1u << 3;
 inline constexpr std::uint16_t kTransmissionTorqueMissing = 1u << 4;
 inline constexpr std::uint16_t kActuatorSignalMissing = 1u << 5;
-inline constexpr std::uint16_t kTouchpointNotEstimated = 1u << 6;  ///< no valid touchpoint estimate (yet)
-inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;          ///< no mu_c (6.3) yet (none since start)
+inline constexpr std::uint16_t kTouchpointNotEstimated =
+    1u << 6;                                               ///< no valid touchpoint estimate (yet)
+inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;  ///< no mu_c (6.3) yet (none since start)
 /// Clutch engaged but outside the torque estimator's window (not accelerating, braking, below
 /// its minimum speed): T_f is withheld (EKF-UI; the CTMs compute wherever engaged and moving).
 inline constexpr std::uint16_t kTorqueInactive = 1u << 8;
@@ -62,10 +63,10 @@ inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 struct Outputs {
   std::int64_t time_ns = 0;
-  double x_ct_m = kNan;      ///< clutch touchpoint
-  double x_0_m = kNan;       ///< touchpoint offset from nominal
-  double x_ct_v = kNan;      ///< touchpoint in cam-sensor volts (as Table 2.2 reports it)
-  double x_ct_sd_m = kNan;   ///< standard deviation of x_ct the estimator reports
+  double x_ct_m = kNan;          ///< clutch touchpoint
+  double x_0_m = kNan;           ///< touchpoint offset from nominal
+  double x_ct_v = kNan;          ///< touchpoint in cam-sensor volts (as Table 2.2 reports it)
+  double x_ct_sd_m = kNan;       ///< standard deviation of x_ct the estimator reports
   std::uint16_t tp_trigger = 0;  ///< Table 2.1 conditions that hold (est::trigger_bit)
   std::uint8_t tp_flags = 0;     ///< touchpoint health (est::touchpoint_flag)
   /// (V) control mode: the motor voltage command for the next period (3.16), NaN when
@@ -73,24 +74,24 @@ struct Outputs {
   double command_v = kNan;
   double command_request_m = kNan;  ///< (m) the position request it tracks, NaN when stale
   std::uint8_t command_flags = 0;
-  double t_f_nm = kNan;      ///< front propeller-shaft torque (clutch torque, eq. 4.1)
-  double t_f_sd_nm = kNan;   ///< its standard deviation, when the estimator provides one
-  double t_r_nm = kNan;      ///< rear propeller-shaft torque T_to - T_f
-  double t_to_nm = kNan;     ///< transmission output torque
-  double mu_c = kNan;        ///< clutch friction coefficient (6.3), fresh or held (mu_flags)
-  double f_n_n = kNan;       ///< clutch normal force k_c (x_b - x_ct), (2.11)
-  double mu_table = kNan;    ///< table mu at the current slip speed (6.5)
-  double mu_table_sd = kNan; ///< its SD from the information matrix
+  double t_f_nm = kNan;           ///< front propeller-shaft torque (clutch torque, eq. 4.1)
+  double t_f_sd_nm = kNan;        ///< its standard deviation, when the estimator provides one
+  double t_r_nm = kNan;           ///< rear propeller-shaft torque T_to - T_f
+  double t_to_nm = kNan;          ///< transmission output torque
+  double mu_c = kNan;             ///< clutch friction coefficient (6.3), fresh or held (mu_flags)
+  double f_n_n = kNan;            ///< clutch normal force k_c (x_b - x_ct), (2.11)
+  double mu_table = kNan;         ///< table mu at the current slip speed (6.5)
+  double mu_table_sd = kNan;      ///< its SD from the information matrix
   double t_c_table_nm = kNan;     ///< n_c mu_table F_N R_ceff (6.1)
   double t_c_table_sd_nm = kNan;  ///< its SD
   double t_c_fused_nm = kNan;     ///< T_f and the table torque fused by their variances
   double t_c_fused_sd_nm = kNan;  ///< its SD
   std::uint8_t mu_flags = 0;      ///< est::mu_flag
   std::uint8_t table_flags = 0;   ///< est::table_flag
-  double v_mps = kNan;       ///< vehicle speed (4.11)
-  double r_ef_m = kNan;      ///< effective front tire radius
-  double r_er_m = kNan;      ///< effective rear tire radius
-  double slip_rpm = kNan;    ///< propeller-shaft slip speed (4.20)
+  double v_mps = kNan;            ///< vehicle speed (4.11)
+  double r_ef_m = kNan;           ///< effective front tire radius
+  double r_er_m = kNan;           ///< effective rear tire radius
+  double slip_rpm = kNan;         ///< propeller-shaft slip speed (4.20)
   ClutchState clutch_state = ClutchState::kUnknown;
   std::uint16_t valid_bits = 0;
   std::uint16_t status_bits = 0;

@@ -16,7 +16,6 @@
 #include "tcestd/estimators/friction/torque_fusion.hpp"
 #include "tcestd/estimators/inputs.hpp"
 #include "tcestd/estimators/outputs.hpp"
-#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "tcestd/estimators/torque/clutch_state.hpp"
 #include "tcestd/estimators/torque/compensation.hpp"
 #include "tcestd/estimators/torque/converter.hpp"
@@ -24,6 +23,7 @@
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
+#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 
 namespace tcestd::est {
 
@@ -63,9 +63,9 @@ struct TorqueParams {
 /// fused clutch torque (docs/friction.md).
 struct ClutchFrictionParams {
   bool enabled = true;
-  MuDirectParams direct;       ///< geometry n_c, R_ci, R_co and the (6.3) window
-  AdaptiveTableParams table;   ///< nodes, forgetting, floor
-  bool fuse = true;            ///< publish T_f fused with the table torque, (F.1)-(F.2)
+  MuDirectParams direct;      ///< geometry n_c, R_ci, R_co and the (6.3) window
+  AdaptiveTableParams table;  ///< nodes, forgetting, floor
+  bool fuse = true;           ///< publish T_f fused with the table torque, (F.1)-(F.2)
   /// (F.1)-(F.2); its min_normal_force_n is taken from direct's (the (6.3) floor).
   TorqueFusionParams fusion;
   double normal_force_sd_floor_n = 50.0;  ///< (N) added to k_c SD(x_ct) in the table torque's SD
@@ -102,8 +102,8 @@ struct PipelineParams {
   EkfUiParams ekf;
   TorqueParams torque;
   DrivelineParams driveline;
-  TouchpointParams touchpoint;  ///< Ch. 2-3 stage (scheme, trigger, friction, actuator)
-  ClutchFrictionParams friction;  ///< Ch. 6 stage
+  TouchpointParams touchpoint;          ///< Ch. 2-3 stage (scheme, trigger, friction, actuator)
+  ClutchFrictionParams friction;        ///< Ch. 6 stage
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
 };
 

@@ -25,14 +25,14 @@ inline constexpr std::size_t kMaxTableNodes = 64;
 struct AdaptiveTableParams {
   /// (rpm) the horizontal axis, strictly increasing; (6.4)'s nodes, default 0/5/10/15 rpm.
   std::array<double, kMaxTableNodes> nodes_rpm{0.0, 5.0, 10.0, 15.0};
-  std::size_t node_count = 4;                         ///< (1) 2..64
-  double initial_value = 0.11;                        ///< (1) Theta(0) at every node, the prior
-  double forgetting = 0.999;                          ///< (1) beta of (6.10), per used sample
-  double initial_information = 1.0;                   ///< (1) R(0) = this I; P(0) = R(0)^-1
+  std::size_t node_count = 4;        ///< (1) 2..64
+  double initial_value = 0.11;       ///< (1) Theta(0) at every node, the prior
+  double forgetting = 0.999;         ///< (1) beta of (6.10), per used sample
+  double initial_information = 1.0;  ///< (1) R(0) = this I; P(0) = R(0)^-1
   /// (1) lambda_0 of the floor leak (6.10'); 0 gives the text's (6.10) exactly.
   double floor_information = 1.0;
-  double initial_residual_sd = 0.01;                  ///< (1) SD of y - phi Theta before data
-  double residual_time_constant_samples = 500.0;      ///< (samples) EW window of that SD
+  double initial_residual_sd = 0.01;              ///< (1) SD of y - phi Theta before data
+  double residual_time_constant_samples = 500.0;  ///< (samples) EW window of that SD
 };
 
 /// Bits of AdaptiveTableOutput::flags.
@@ -41,19 +41,19 @@ inline constexpr std::uint8_t kUpdated = 1u << 0;      ///< learned from a sampl
 inline constexpr std::uint8_t kClampedLow = 1u << 1;   ///< the sample lay below the first node
 inline constexpr std::uint8_t kClampedHigh = 1u << 2;  ///< the sample lay above the last node
 inline constexpr std::uint8_t kRejected = 1u << 3;     ///< non-finite sample rejected at the door
-inline constexpr std::uint8_t kUnexcited = 1u << 4;    ///< a node of the queried segment has no data
+inline constexpr std::uint8_t kUnexcited = 1u << 4;  ///< a node of the queried segment has no data
 inline constexpr std::uint8_t kSolveFailed = 1u << 5;  ///< a pivot was not positive: no update
 }  // namespace table_flag
 
 struct AdaptiveTableInput {
-  double x_rpm = 0.0;    ///< |Delta rpm| of the sample / the query
-  double y = 0.0;        ///< the measured mu_c (6.3)
-  bool learn = false;    ///< use (x, y) as a sample of (6.10)
+  double x_rpm = 0.0;  ///< |Delta rpm| of the sample / the query
+  double y = 0.0;      ///< the measured mu_c (6.3)
+  bool learn = false;  ///< use (x, y) as a sample of (6.10)
 };
 
 struct AdaptiveTableOutput {
   double value = std::numeric_limits<double>::quiet_NaN();  ///< (1) table mu at x (6.5)
-  double sd = std::numeric_limits<double>::quiet_NaN();     ///< (1) its SD, sigma_e sqrt(phi R^-1 phi)
+  double sd = std::numeric_limits<double>::quiet_NaN();  ///< (1) its SD, sigma_e sqrt(phi R^-1 phi)
   double residual = std::numeric_limits<double>::quiet_NaN();  ///< a-priori y - phi Theta(t-1)
   std::uint8_t flags = 0;
   bool valid = false;
@@ -62,12 +62,12 @@ struct AdaptiveTableOutput {
 /// Everything the table has learned, as plain numbers (the daemon serializes it).
 struct AdaptiveTableState {
   std::size_t node_count = 0;
-  std::array<double, kMaxTableNodes> nodes_rpm{};  ///< the axis the state was learned on
-  std::array<double, kMaxTableNodes> theta{};      ///< node values
-  std::array<double, kMaxTableNodes> r_diag{};     ///< R(t) diagonal
-  std::array<double, kMaxTableNodes> r_off{};      ///< R(t)(i, i+1), i < n-1
+  std::array<double, kMaxTableNodes> nodes_rpm{};      ///< the axis the state was learned on
+  std::array<double, kMaxTableNodes> theta{};          ///< node values
+  std::array<double, kMaxTableNodes> r_diag{};         ///< R(t) diagonal
+  std::array<double, kMaxTableNodes> r_off{};          ///< R(t)(i, i+1), i < n-1
   std::array<std::uint32_t, kMaxTableNodes> counts{};  ///< samples whose nearer node is i
-  double residual_var = 0.0;                       ///< EW variance of the a-priori residual
+  double residual_var = 0.0;                           ///< EW variance of the a-priori residual
   std::uint64_t updates = 0;
 };
 

@@ -11,9 +11,9 @@ namespace tcestd::est {
 
 /// Clutch geometry of (6.1)-(6.2). tcsim's plant: n_c = 12, R_ci = 54 mm, R_co = 70 mm.
 struct ClutchGeometry {
-  double surfaces = 12.0;        ///< (1) n_c, engaged friction surfaces
-  double inner_radius_m = 0.054; ///< (m) R_ci
-  double outer_radius_m = 0.070; ///< (m) R_co
+  double surfaces = 12.0;         ///< (1) n_c, engaged friction surfaces
+  double inner_radius_m = 0.054;  ///< (m) R_ci
+  double outer_radius_m = 0.070;  ///< (m) R_co
   /// (m) R_ceff of (6.2).
   double effective_radius_m() const { return 0.5 * (inner_radius_m + outer_radius_m); }
   /// (m) n_c R_ceff: torque per newton of normal force per unit mu, (6.1).
@@ -40,18 +40,18 @@ inline constexpr std::uint8_t kImplausible = 1u << 5;  ///< (6.3) outside [min_m
 
 struct MuDirectInput {
   std::int64_t time_ns = 0;
-  double t_c_nm = 0.0;     ///< clutch torque (T_f of Ch. 4-5)
+  double t_c_nm = 0.0;  ///< clutch torque (T_f of Ch. 4-5)
   bool t_c_valid = false;
-  double f_n_n = 0.0;      ///< clutch normal force k_c (x_b - x_ct)
+  double f_n_n = 0.0;  ///< clutch normal force k_c (x_b - x_ct)
   bool f_n_valid = false;
-  double slip_rpm = 0.0;   ///< clutch slip speed
-  bool slipping = false;   ///< the clutch-state detector says "slip"
+  double slip_rpm = 0.0;  ///< clutch slip speed
+  bool slipping = false;  ///< the clutch-state detector says "slip"
 };
 
 struct MuDirectOutput {
   double mu = std::numeric_limits<double>::quiet_NaN();  ///< (1) fresh or held mu_c
-  bool fresh = false;   ///< (6.3) evaluated at this tick: a sample the table may learn from
-  bool valid = false;   ///< a value (fresh or held) is available
+  bool fresh = false;  ///< (6.3) evaluated at this tick: a sample the table may learn from
+  bool valid = false;  ///< a value (fresh or held) is available
   std::uint8_t flags = 0;
 };
 

@@ -36,8 +36,8 @@ struct ClutchStateInput {
 
 struct ClutchStateOutput {
   ClutchState state = ClutchState::kUnknown;
-  double slip_rpm = 0.0;  ///< Delta rpm of (4.20), propeller-shaft side, rear minus front
-  double open_below_cam_v = 0.0;  ///< (V) the open threshold used at this tick
+  double slip_rpm = 0.0;            ///< Delta rpm of (4.20), propeller-shaft side, rear minus front
+  double open_below_cam_v = 0.0;    ///< (V) the open threshold used at this tick
   bool follows_touchpoint = false;  ///< that threshold came from the estimated touchpoint
 };
 

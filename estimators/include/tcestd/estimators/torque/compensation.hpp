@@ -12,10 +12,10 @@ namespace tcestd::est {
 /// estimators run (4.4, 5.5.2). On when the low-passed a_x exceeds `on_mps2`, off when it falls
 /// below `off_mps2` or the brake is applied (docs/torque.md, "The acceleration-phase gate").
 struct AccelPhaseParams {
-  double on_mps2 = 0.15;      ///< (m/s^2) filtered a_x above this starts a phase
-  double off_mps2 = 0.05;     ///< (m/s^2) filtered a_x below this ends it
+  double on_mps2 = 0.15;       ///< (m/s^2) filtered a_x above this starts a phase
+  double off_mps2 = 0.05;      ///< (m/s^2) filtered a_x below this ends it
   double filter_tau_s = 0.05;  ///< (s) first-order low-pass on a_x for the decision only
-  double max_dt_s = 0.1;      ///< (s) a longer gap restarts the filter
+  double max_dt_s = 0.1;       ///< (s) a longer gap restarts the filter
 };
 
 struct AccelPhaseInput {
@@ -98,9 +98,9 @@ struct SlipCompensationInput {
 };
 
 struct SlipCompensationOutput {
-  double weight = 0.0;          ///< 0 overtaken .. 1 slip
-  double slip_radps = 0.0;      ///< weight * Delta_omega: the known input u_3 of the slip variant
-  double delta_v_f_mps = 0.0;   ///< (4.22) with the weight
+  double weight = 0.0;         ///< 0 overtaken .. 1 slip
+  double slip_radps = 0.0;     ///< weight * Delta_omega: the known input u_3 of the slip variant
+  double delta_v_f_mps = 0.0;  ///< (4.22) with the weight
 };
 
 class SlipCompensation {

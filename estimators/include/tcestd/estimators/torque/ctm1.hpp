@@ -11,15 +11,15 @@
 namespace tcestd::est {
 
 struct Ctm1Params {
-  double front_inertia_kgm2 = 1.6;   ///< (kg m^2) J_f, Table 4.1
-  double front_diff_ratio = 3.09;    ///< (1) i_fd, Table 4.1
-  double stiffness_front_n = 2.5e5;  ///< (N) C_f, Table 4.1
+  double front_inertia_kgm2 = 1.6;     ///< (kg m^2) J_f, Table 4.1
+  double front_diff_ratio = 3.09;      ///< (1) i_fd, Table 4.1
+  double stiffness_front_n = 2.5e5;    ///< (N) C_f, Table 4.1
   double front_diff_efficiency = 1.0;  ///< (1) eta_fd: the wheels get eta_fd i_fd T_f
   /// (N, N s^2/m^2) the front axle's rolling resistance (a_r + b_r v^2) F_zf as a moment at the
   /// wheels, times r_ef; 0 when (4.7) acts on the body (the text's).
   double front_rolling_a_n = 0.0;
   double front_rolling_b_n_s2_per_m2 = 0.0;
-  double min_speed_mps = 1.0;        ///< (m/s) below this T_f is not computed (slip ratio singular)
+  double min_speed_mps = 1.0;  ///< (m/s) below this T_f is not computed (slip ratio singular)
   /// (s) time constant of the first-order filter on the wheel-speed difference that gives
   /// w_f-dot; assumed, see docs/equations.md.
   double accel_filter_tau_s = 0.04;
@@ -32,7 +32,7 @@ struct Ctm1Input {
   double r_ef_m = 0.0;
   double v_mps = 0.0;
   double delta_v_f_mps = 0.0;  ///< Delta v_f of (4.22); 0 for CTM-1 and CTM-2
-  bool inputs_valid = false;  ///< wheel speeds, radius and speed all valid
+  bool inputs_valid = false;   ///< wheel speeds, radius and speed all valid
   ClutchState clutch = ClutchState::kUnknown;
 };
 

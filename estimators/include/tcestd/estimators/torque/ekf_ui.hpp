@@ -41,25 +41,25 @@ using Mat4 = Eigen::Matrix<double, kNz, kNz>;
 
 /// Physical parameters of the propulsion model of Section 5.2.
 struct ModelParams {
-  double front_inertia_kgm2 = 1.6;      ///< (kg m^2) J_f, Table 4.1
-  double rear_inertia_kgm2 = 1.6;       ///< (kg m^2) J_r; assumed equal to J_f (not in the text)
-  double front_diff_ratio = 3.09;       ///< (1) i_fd, Table 4.1
-  double rear_diff_ratio = 3.09;        ///< (1) i_rd, Table 4.1
-  double stiffness_front_n = 2.5e5;     ///< (N) C_f, Table 4.1
-  double stiffness_rear_n = 2.5e5;      ///< (N) C_r, Table 4.1
-  double mass_kg = 2949.0;              ///< (kg) m, Table 4.1
+  double front_inertia_kgm2 = 1.6;        ///< (kg m^2) J_f, Table 4.1
+  double rear_inertia_kgm2 = 1.6;         ///< (kg m^2) J_r; assumed equal to J_f (not in the text)
+  double front_diff_ratio = 3.09;         ///< (1) i_fd, Table 4.1
+  double rear_diff_ratio = 3.09;          ///< (1) i_rd, Table 4.1
+  double stiffness_front_n = 2.5e5;       ///< (N) C_f, Table 4.1
+  double stiffness_rear_n = 2.5e5;        ///< (N) C_r, Table 4.1
+  double mass_kg = 2949.0;                ///< (kg) m, Table 4.1
   double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a, Table 4.1
-  double rolling_a = 0.0136;            ///< (1) a_r of (4.7)
-  double rolling_b_s2_per_m2 = 5.18e-7;  ///< (s^2/m^2) b_r of (4.7), on the body (5.6)
-  double front_diff_efficiency = 1.0;   ///< (1) eta_fd: the front wheels get eta_fd i_fd T_f
-  double rear_diff_efficiency = 1.0;    ///< (1) eta_rd
+  double rolling_a = 0.0136;              ///< (1) a_r of (4.7)
+  double rolling_b_s2_per_m2 = 5.18e-7;   ///< (s^2/m^2) b_r of (4.7), on the body (5.6)
+  double front_diff_efficiency = 1.0;     ///< (1) eta_fd: the front wheels get eta_fd i_fd T_f
+  double rear_diff_efficiency = 1.0;      ///< (1) eta_rd
   /// (N, N s^2/m^2) rolling resistance (a_r + b_r v^2) F_z per axle as a moment at its wheels
   /// (times the radius); 0 when (4.7) acts on the body, the text's (5.6).
   double front_rolling_a_n = 0.0;
   double front_rolling_b_n_s2_per_m2 = 0.0;
   double rear_rolling_a_n = 0.0;
   double rear_rolling_b_n_s2_per_m2 = 0.0;
-  double gravity_mps2 = 9.80665;        ///< (m/s^2) g
+  double gravity_mps2 = 9.80665;  ///< (m/s^2) g
   /// (1) the factor 1/2 of (5.10): Delta v_f = k r_fef Delta_rpm / i_fd (seed-notes 7).
   double slip_speed_factor = 0.5;
 };
@@ -73,10 +73,11 @@ struct Discrete {
 
 /// Known quantities of one step: the known inputs and the radii of (5.13).
 struct KnownInputs {
-  double t_to_nm = 0.0;      ///< u_2, transmission output torque
-  double slip_radps = 0.0;   ///< u_3, propeller-shaft slip speed w_r i_rd - w_f i_fd (rad/s), 0 overtaken
-  double r_ef_m = 0.4;       ///< r_fef, compensated front effective radius (5.13)
-  double r_er_m = 0.4;       ///< r_ref, rear effective radius
+  double t_to_nm = 0.0;  ///< u_2, transmission output torque
+  double slip_radps =
+      0.0;  ///< u_3, propeller-shaft slip speed w_r i_rd - w_f i_fd (rad/s), 0 overtaken
+  double r_ef_m = 0.4;  ///< r_fef, compensated front effective radius (5.13)
+  double r_er_m = 0.4;  ///< r_ref, rear effective radius
 };
 
 /// Continuous model (A.1) with its third-row slip corrected and the slip variant, then the
@@ -86,17 +87,17 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
 
 /// Result of one correction.
 struct Correction {
-  Vec3 x;          ///< corrected state
-  Mat3 p;          ///< its covariance
-  double d = 0.0;  ///< unknown-input estimate (of the step that ends at this measurement)
+  Vec3 x;              ///< corrected state
+  Mat3 p;              ///< its covariance
+  double d = 0.0;      ///< unknown-input estimate (of the step that ends at this measurement)
   double d_var = 0.0;  ///< its variance (F^T R~^-1 F)^-1
-  Vec2 innov = Vec2::Zero();      ///< y - C x_p
-  Vec2 innov_var = Vec2::Zero();  ///< diag of R~ = C P C^T + V
+  Vec2 innov = Vec2::Zero();        ///< y - C x_p
+  Vec2 innov_var = Vec2::Zero();    ///< diag of R~ = C P C^T + V
   double speed_residual = 0.0;      ///< the innovation's part the input cannot explain (unit alpha)
   double speed_residual_var = 0.0;  ///< its variance
   double speed_test_ratio = 0.0;    ///< residual^2 / (gate^2 variance)
   bool speed_fused = false;         ///< false: the speed failed its gate and was not fused
-  bool ok = false;                ///< false: R~ or F^T R~^-1 F not positive (nothing changed)
+  bool ok = false;                  ///< false: R~ or F^T R~^-1 F not positive (nothing changed)
 };
 
 /// The correction step (5.28)-(5.31), corrected (docs/torque.md): with x_p = f(x, d_old) (5.27),
@@ -113,15 +114,15 @@ Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const 
 
 /// Bits of EkfUiOutput::status.
 namespace ekf_status {
-inline constexpr std::uint16_t kInactive = 1u << 0;        ///< outside the trigger window: holding
+inline constexpr std::uint16_t kInactive = 1u << 0;  ///< outside the trigger window: holding
 inline constexpr std::uint16_t kMeasurementInvalid = 1u << 1;  ///< w_f or v_c missing or stale
-inline constexpr std::uint16_t kNonFiniteInput = 1u << 2;  ///< NaN/Inf at the door: rejected
-inline constexpr std::uint16_t kInitialized = 1u << 3;     ///< (re)initialised at this step
-inline constexpr std::uint16_t kSpeedRejected = 1u << 4;   ///< speed innovation failed its gate
-inline constexpr std::uint16_t kCovarianceClamped = 1u << 5;  ///< a variance hit a floor/ceiling
-inline constexpr std::uint16_t kStateFloored = 1u << 6;    ///< a state was kept off a model zero
-inline constexpr std::uint16_t kNumericalReset = 1u << 7;  ///< a solve failed: reset next step
-inline constexpr std::uint16_t kDtClamped = 1u << 8;       ///< step length outside [0.5, 2] T_s
+inline constexpr std::uint16_t kNonFiniteInput = 1u << 2;      ///< NaN/Inf at the door: rejected
+inline constexpr std::uint16_t kInitialized = 1u << 3;         ///< (re)initialised at this step
+inline constexpr std::uint16_t kSpeedRejected = 1u << 4;       ///< speed innovation failed its gate
+inline constexpr std::uint16_t kCovarianceClamped = 1u << 5;   ///< a variance hit a floor/ceiling
+inline constexpr std::uint16_t kStateFloored = 1u << 6;     ///< a state was kept off a model zero
+inline constexpr std::uint16_t kNumericalReset = 1u << 7;   ///< a solve failed: reset next step
+inline constexpr std::uint16_t kDtClamped = 1u << 8;        ///< step length outside [0.5, 2] T_s
 inline constexpr std::uint16_t kTransOutMissing = 1u << 9;  ///< T_to not valid
 }  // namespace ekf_status
 
@@ -140,7 +141,7 @@ enum class EkfInputModel {
 struct EkfUiParams {
   ekf_ui::ModelParams model;
   EkfInputModel input_model = EkfInputModel::kUnknownInput;
-  double process_sd_t_f_nm = 20.0;  ///< (N m per step) random-walk input model only
+  double process_sd_t_f_nm = 20.0;   ///< (N m per step) random-walk input model only
   double initial_sd_t_f_nm = 500.0;  ///< (N m) random-walk input model: prior of T_f at a start
   /// (1) relative model error added to the published sigma only: sd = sqrt(var + (e T_f)^2).
   /// The filter's noise is white; the tire law's error on a real (or tcsim) tire is not, and
@@ -175,14 +176,14 @@ struct EkfUiParams {
 
 struct EkfUiInput {
   std::int64_t time_ns = 0;
-  double w_f_radps = 0.0;   ///< measured front axle speed (y_1)
-  double w_r_radps = 0.0;   ///< measured rear axle speed (initialisation only)
-  double v_mps = 0.0;       ///< v_c from the speed estimator (5.8) (y_2)
+  double w_f_radps = 0.0;  ///< measured front axle speed (y_1)
+  double w_r_radps = 0.0;  ///< measured rear axle speed (initialisation only)
+  double v_mps = 0.0;      ///< v_c from the speed estimator (5.8) (y_2)
   ekf_ui::KnownInputs known;
   bool measurements_valid = false;  ///< w_f, w_r and v_c valid at this tick
   bool t_to_valid = false;
-  bool active = false;   ///< inside the trigger window (accelerating, clutch engaged)
-  bool reinit = false;   ///< re-initialise (clutch engaged again after being open)
+  bool active = false;  ///< inside the trigger window (accelerating, clutch engaged)
+  bool reinit = false;  ///< re-initialise (clutch engaged again after being open)
 };
 
 /// Per-measurement diagnostics (PX4 habit): innovation, its variance, the test ratio
@@ -196,13 +197,13 @@ struct MeasurementDiag {
 };
 
 struct EkfUiOutput {
-  double t_f_nm = 0.0;      ///< u_1 estimate
-  double t_f_sd_nm = 0.0;   ///< its standard deviation, sqrt((F^T R~^-1 F)^-1)
-  ekf_ui::Vec3 x = ekf_ui::Vec3::Zero();  ///< state estimate [w_f, w_r, v_c]
+  double t_f_nm = 0.0;                     ///< u_1 estimate
+  double t_f_sd_nm = 0.0;                  ///< its standard deviation, sqrt((F^T R~^-1 F)^-1)
+  ekf_ui::Vec3 x = ekf_ui::Vec3::Zero();   ///< state estimate [w_f, w_r, v_c]
   ekf_ui::Vec3 sd = ekf_ui::Vec3::Zero();  ///< state standard deviations
   std::array<MeasurementDiag, ekf_ui::kNy> meas{};  ///< per output: w_f, v_c
-  std::uint16_t status = 0;  ///< ekf_status bits
-  bool valid = false;        ///< t_f_nm is an estimate of this step
+  std::uint16_t status = 0;                         ///< ekf_status bits
+  bool valid = false;                               ///< t_f_nm is an estimate of this step
 };
 
 class EkfUi {
@@ -229,7 +230,7 @@ class EkfUi {
   ekf_ui::Vec3 x_ = ekf_ui::Vec3::Zero();
   ekf_ui::Mat3 p_cov_ = ekf_ui::Mat3::Identity();
   ekf_ui::Mat4 p_aug_ = ekf_ui::Mat4::Identity();  ///< covariance of [x, T_f] (random walk)
-  double d_ = 0.0;  ///< last input estimate (u_1,k of (5.27))
+  double d_ = 0.0;                                 ///< last input estimate (u_1,k of (5.27))
   bool initialized_ = false;
   bool reset_pending_ = false;
   int rejections_ = 0;

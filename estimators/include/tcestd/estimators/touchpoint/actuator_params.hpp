@@ -19,13 +19,13 @@ struct ActuatorParams {
   double back_emf_v_s_per_rad = 0.036;      ///< (V s/rad) K_e
   double supply_voltage_v = 12.0;           ///< (V) saturation of the motor voltage; assumed
   // Mechanism, eqs. (2.3)-(2.16); all assumed.
-  double reduction_ratio = 50.0;          ///< (1) i_r, motor to cam shaft
-  double reduction_efficiency = 0.9;      ///< (1) eta_r
-  double lever_ratio = 1.0;               ///< (1) i_s, shaft 2 to shaft 3 equivalent ratio
-  double lever_efficiency = 0.9;          ///< (1) eta_s
-  double ramp_efficiency = 0.95;          ///< (1) eta_p
-  double cam_slope_m_per_rad = 0.01;      ///< (m/rad) k_cam of (2.6)
-  double cam_intercept_m = 0.0;           ///< (m) b_cam of (2.6)
+  double reduction_ratio = 50.0;      ///< (1) i_r, motor to cam shaft
+  double reduction_efficiency = 0.9;  ///< (1) eta_r
+  double lever_ratio = 1.0;           ///< (1) i_s, shaft 2 to shaft 3 equivalent ratio
+  double lever_efficiency = 0.9;      ///< (1) eta_s
+  double ramp_efficiency = 0.95;      ///< (1) eta_p
+  double cam_slope_m_per_rad = 0.01;  ///< (m/rad) k_cam of (2.6)
+  double cam_intercept_m = 0.0;       ///< (m) b_cam of (2.6)
   /// (m, m/rad, m/rad^2, m/rad^3) the cam profile g(theta_2) = h_0 + h_1 p + h_2 p^2 + h_3 p^3
   /// of (3.3), the nonlinear (2.5) of Fig. 2.4. NaN h_0 (the default): the affine (2.6),
   /// h_0 = b_cam, h_1 = k_cam. Used by both schemes: the adaptive one keeps the linear (2.19)
@@ -43,8 +43,9 @@ struct ActuatorParams {
   /// (1/m) progression k_c2 of a progressive spring, F_N = k_c e (1 + k_c2 e) with e = x_b - x_ct;
   /// 0 is (2.11). The friction stage's F_N takes it; the touchpoint schemes keep (2.11).
   double clutch_spring_progression_per_m = 0.0;
-  double nominal_touchpoint_m = 1.5e-3;   ///< (m) x_c0 of (2.8)
-  /// (N m/rad) load stiffness K at the motor (at operating_cam_rad), identified from the actuator's own signals
+  double nominal_touchpoint_m = 1.5e-3;  ///< (m) x_c0 of (2.8)
+  /// (N m/rad) load stiffness K at the motor (at operating_cam_rad), identified from the actuator's
+  /// own signals
   /// (`tcestd calibrate-actuator`, docs/touchpoint.md); 0 = K from the geometry by (2.15).
   /// When set, the force-to-torque factor c_f of (2.15) follows as K / (k_c dx_b/dtheta_1), so
   /// (2.16) and the friction torque stay consistent with it.

@@ -28,59 +28,60 @@ struct BacksteppingParams {
   /// (m, m/rad, m/rad^2, m/rad^3) cam stroke g(p) = h_0 + h_1 p + h_2 p^2 + h_3 p^3 (3.3),
   /// p = theta_2. NaN h_0 (the default): the affine cam of the actuator (h_0 = b_cam, h_1 = k_cam).
   std::array<double, 4> cam_poly{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0};
-  double kappa = 0.04;                  ///< (rad^2) kappa of (3.13)-(3.14): epsilon noise variance
-  double initial_covariance = 1.0;      ///< ((N m)^2) P(0) of (3.14): prior variance of d
-  double forgetting = 0.998;            ///< (1) lambda in (0, 1]; 1 is the text's (3.14)
-  double touchpoint_min_m = 1.0e-3;     ///< (m) projection bound; assumed
-  double touchpoint_max_m = 2.5e-3;     ///< (m) projection bound; assumed
+  double kappa = 0.04;               ///< (rad^2) kappa of (3.13)-(3.14): epsilon noise variance
+  double initial_covariance = 1.0;   ///< ((N m)^2) P(0) of (3.14): prior variance of d
+  double forgetting = 0.998;         ///< (1) lambda in (0, 1]; 1 is the text's (3.14)
+  double touchpoint_min_m = 1.0e-3;  ///< (m) projection bound; assumed
+  double touchpoint_max_m = 2.5e-3;  ///< (m) projection bound; assumed
   double initial_touchpoint_m = std::numeric_limits<double>::quiet_NaN();  ///< (m) NaN: x_c0
-  double converged_sd_m = 5.0e-6;       ///< (m) converged when the estimate's SD is below
-  std::uint32_t min_samples = 50;       ///< (1) and at least this many updates were made
-  double reference_filter_tau_s = 0.05; ///< (s) low-pass on a slow reference, 3.4.1; 0: none
+  double converged_sd_m = 5.0e-6;        ///< (m) converged when the estimate's SD is below
+  std::uint32_t min_samples = 50;        ///< (1) and at least this many updates were made
+  double reference_filter_tau_s = 0.05;  ///< (s) low-pass on a slow reference, 3.4.1; 0: none
   /// (V) |u| limit of the control law's command; NaN: the actuator's supply_voltage_v.
   double command_limit_v = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct BacksteppingInput {
-  double motor_voltage_v = 0.0;   ///< u(k) applied by the vehicle's controller
-  double motor_angle_rad = 0.0;   ///< x_1(k) from the cam sensor
-  double ball_m = 0.0;            ///< x_b(k)
-  bool adapt = false;             ///< trigger active
+  double motor_voltage_v = 0.0;  ///< u(k) applied by the vehicle's controller
+  double motor_angle_rad = 0.0;  ///< x_1(k) from the cam sensor
+  double ball_m = 0.0;           ///< x_b(k)
+  bool adapt = false;            ///< trigger active
   bool valid = false;
 };
 
 struct BacksteppingOutput {
-  double x_ct_m = 0.0;        ///< touchpoint from theta-hat through (2.16)
-  double d_nm = 0.0;          ///< theta-hat, the estimate of d
-  double sd_m = 0.0;          ///< SD of x_ct: the gains of (3.13)-(3.14) and the residual's long-run variance
-  double epsilon_rad = 0.0;   ///< epsilon of (3.12)
-  double f_f_n = 0.0;         ///< friction used in g_2
+  double x_ct_m = 0.0;  ///< touchpoint from theta-hat through (2.16)
+  double d_nm = 0.0;    ///< theta-hat, the estimate of d
+  double sd_m =
+      0.0;  ///< SD of x_ct: the gains of (3.13)-(3.14) and the residual's long-run variance
+  double epsilon_rad = 0.0;  ///< epsilon of (3.12)
+  double f_f_n = 0.0;        ///< friction used in g_2
   FrictionBranch branch = FrictionBranch::kNone;
   std::uint32_t samples = 0;
   bool adapted = false;
   bool at_bound = false;
   bool converged = false;
-  bool valid = false;         ///< converged at least once since reset
+  bool valid = false;  ///< converged at least once since reset
   bool rejected = false;
 };
 
 struct BacksteppingControlInput {
-  double x1_rad = 0.0;          ///< theta_1
-  double x2_radps = 0.0;        ///< d theta_1/dt
-  double x3 = 0.0;              ///< (K_t/J_m) i (rad/s^2)
-  double reference_rad = 0.0;   ///< r: motor-angle reference (three steps ahead if preview)
+  double x1_rad = 0.0;               ///< theta_1
+  double x2_radps = 0.0;             ///< d theta_1/dt
+  double x3 = 0.0;                   ///< (K_t/J_m) i (rad/s^2)
+  double reference_rad = 0.0;        ///< r: motor-angle reference (three steps ahead if preview)
   bool reference_is_preview = true;  ///< r is r(k+3); false: filter it (3.4.1), track delayed
   bool adapt = true;
-  bool valid = false;           ///< inputs fresh
+  bool valid = false;  ///< inputs fresh
 };
 
 struct BacksteppingControlOutput {
   double u_v = std::numeric_limits<double>::quiet_NaN();  ///< command; NaN when refused
   double u_unsaturated_v = std::numeric_limits<double>::quiet_NaN();
   double d_nm = 0.0;
-  double z3 = 0.0;              ///< z_3(k) of (3.11)
+  double z3 = 0.0;  ///< z_3(k) of (3.11)
   bool saturated = false;
-  bool refused = false;         ///< inputs stale or not finite: no command
+  bool refused = false;  ///< inputs stale or not finite: no command
 };
 
 class DeadbeatBackstepping {
@@ -110,10 +111,10 @@ class DeadbeatBackstepping {
   /// covariance and the health sums. The short histories (the last samples, the residual lags)
   /// restart as after a gap.
   struct LearnedState {
-    double theta_nm = 0.0;     ///< (N m) theta-hat of (3.13)
-    double p_cov = 0.0;        ///< P of (3.14)
-    double prior_gain = 1.0;   ///< prod a: what is left of the initial error
-    double last_a = 0.0;       ///< a of the latest update
+    double theta_nm = 0.0;              ///< (N m) theta-hat of (3.13)
+    double p_cov = 0.0;                 ///< P of (3.14)
+    double prior_gain = 1.0;            ///< prod a: what is left of the initial error
+    double last_a = 0.0;                ///< a of the latest update
     std::array<double, 5> coef_sum{};   ///< S_l, l = 0..4 (docs/touchpoint.md, "Health")
     std::array<double, 5> resid_cov{};  ///< the residual's autocovariances, lags 0..4
     std::uint32_t samples = 0;
@@ -128,8 +129,8 @@ class DeadbeatBackstepping {
 
  private:
   void update(double eps, double phi, Output* out);  // (3.13)-(3.14)
-  double noise_variance_nm2() const;                  // Var(theta-hat) from the noise in (3.12)
-  void break_lags();                                  // no update this sample
+  double noise_variance_nm2() const;                 // Var(theta-hat) from the noise in (3.12)
+  void break_lags();                                 // no update this sample
   double friction_nm(double x1, double x2, double x3, Output* out) const;
 
   Params p_;
@@ -149,19 +150,19 @@ class DeadbeatBackstepping {
   // a = kappa/(kappa + phi P phi), K = P phi/(kappa + phi P phi). The noise in epsilon spans
   // x_1(k)..x_1(k-4) (see step), so it is MA(kLags): its autocovariances past lag kLags vanish.
   static constexpr int kLags = 4;
-  double prior_gain_ = 1.0;                  ///< prod a: what is left of theta~(0)
-  double last_a_ = 0.0;                      ///< a of the latest update
-  std::array<double, kLags + 1> coef_sum_{}; ///< sum_i c_i c_{i+l}, l = 0..kLags
-  std::array<double, kLags> coef_{};         ///< the newest c_i, newest first
-  std::array<double, kLags + 1> resid_cov_{};///< autocovariances of epsilon, l = 0..kLags
-  std::array<double, kLags> resid_hist_{};   ///< epsilon of the previous updates, newest first
-  std::uint32_t resid_n_ = 0;                ///< residuals in the history (0..kLags)
+  double prior_gain_ = 1.0;                    ///< prod a: what is left of theta~(0)
+  double last_a_ = 0.0;                        ///< a of the latest update
+  std::array<double, kLags + 1> coef_sum_{};   ///< sum_i c_i c_{i+l}, l = 0..kLags
+  std::array<double, kLags> coef_{};           ///< the newest c_i, newest first
+  std::array<double, kLags + 1> resid_cov_{};  ///< autocovariances of epsilon, l = 0..kLags
+  std::array<double, kLags> resid_hist_{};     ///< epsilon of the previous updates, newest first
+  std::uint32_t resid_n_ = 0;                  ///< residuals in the history (0..kLags)
   bool valid_ = false;
 
   // Estimation-only history: x_1 and the model terms two samples back.
-  int hist_ = 0;               ///< valid samples in the history (0..3)
-  double x1_[3] = {0, 0, 0};   ///< x_1(k), x_1(k-1), x_1(k-2)
-  double x3_[3] = {0, 0, 0};   ///< x_3 at the same instants
+  int hist_ = 0;              ///< valid samples in the history (0..3)
+  double x1_[3] = {0, 0, 0};  ///< x_1(k), x_1(k-1), x_1(k-2)
+  double x3_[3] = {0, 0, 0};  ///< x_3 at the same instants
   double xb_[3] = {0, 0, 0};
   bool adapt_[3] = {false, false, false};
   double current_a_ = 0.0;

@@ -48,9 +48,9 @@ struct DirectOutput {
   double last_detection_m = std::numeric_limits<double>::quiet_NaN();
   DirectState state = DirectState::kIdle;
   std::uint32_t detections = 0;
-  std::uint32_t misses = 0;      ///< engagements that passed the window without a detection
-  bool detected = false;         ///< a detection this tick
-  bool valid = false;            ///< at least one detection since reset
+  std::uint32_t misses = 0;  ///< engagements that passed the window without a detection
+  bool detected = false;     ///< a detection this tick
+  bool valid = false;        ///< at least one detection since reset
 };
 
 class DirectDetection {

@@ -25,14 +25,14 @@ enum class FrictionBranch : std::uint8_t {
 
 struct FrictionParams {
   FrictionModel model = FrictionModel::kMgkf;
-  double coulomb_n = 20.0;               ///< (N) constant part of F_c; assumed
-  double coulomb_per_load = 0.01;        ///< (1) F_c per newton of F_N; assumed
-  double stiction_n = 30.0;              ///< (N) constant part of F_s; assumed
-  double stiction_per_load = 0.015;      ///< (1) F_s per newton of F_N; assumed
-  double viscous_n_s_per_m = 2.0e3;      ///< (N s/m) F_v; assumed
-  double stribeck_velocity_mps = 1.0e-3; ///< (m/s) v_s; assumed
-  double stribeck_exponent = 2.0;        ///< (1) delta, typically 1 or 2
-  double static_velocity_mps = 5.0e-4;   ///< (m/s) v_0 of (2.33), the text's value
+  double coulomb_n = 20.0;                ///< (N) constant part of F_c; assumed
+  double coulomb_per_load = 0.01;         ///< (1) F_c per newton of F_N; assumed
+  double stiction_n = 30.0;               ///< (N) constant part of F_s; assumed
+  double stiction_per_load = 0.015;       ///< (1) F_s per newton of F_N; assumed
+  double viscous_n_s_per_m = 2.0e3;       ///< (N s/m) F_v; assumed
+  double stribeck_velocity_mps = 1.0e-3;  ///< (m/s) v_s; assumed
+  double stribeck_exponent = 2.0;         ///< (1) delta, typically 1 or 2
+  double static_velocity_mps = 5.0e-4;    ///< (m/s) v_0 of (2.33), the text's value
 };
 
 struct FrictionResult {

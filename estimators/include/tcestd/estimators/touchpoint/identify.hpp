@@ -9,9 +9,9 @@
 // equation (2.2) reads K_t i - b_1 w - J_m w' = T_l1: the current i comes from the exact-ZOH
 // observer of (2.1) driven by u and the period's mean speed, w and w' from the cam position;
 // every speed is a centred difference over +-speed_half_window_s, so each tick is taken that
-// long after it arrives (no lag, and the sensor's noise and steps averaged over the window). The load is the model of (2.28) with (2.11) and the MGKF's kinetic branch
-// (2.32)-(2.33), taken to the ball by virtual work through the cam's local slope
-// l = dx_b/dtheta_1 (2.12)-(2.15):
+// long after it arrives (no lag, and the sensor's noise and steps averaged over the window). The
+// load is the model of (2.28) with (2.11) and the MGKF's kinetic branch (2.32)-(2.33), taken to the
+// ball by virtual work through the cam's local slope l = dx_b/dtheta_1 (2.12)-(2.15):
 //   T_l1 / l = (kappa / k_c) (F_N + F_f(v)),  F_N = k_c (x_b - x_ct),
 //   F_f = sgn(v) [F_c + (F_s - F_c) e^{-|v/v_s|^delta}] + F_v v,
 //   F_c = coulomb_n + coulomb_per_load F_N,  F_s likewise (seed-notes 14),
@@ -41,16 +41,16 @@ namespace tcestd::est {
 
 struct ActuatorIdentifyParams {
   ActuatorParams actuator;
-  double period_s = 0.01;                 ///< (s) tick period
+  double period_s = 0.01;  ///< (s) tick period
   /// (s) half-width of the centred differences that give the speeds and the acceleration (a
   /// tick is taken this long after it arrives; rounded to ticks, 1 to kMaxHalfWindow)
   double speed_half_window_s = 0.05;
-  double ball_velocity_min_mps = -1.0e-3; ///< (m/s) v_b0: faster returns are inertia-dominated
-  double ball_velocity_max_mps = -2.0e-6; ///< (m/s) moving back, not stuck
+  double ball_velocity_min_mps = -1.0e-3;   ///< (m/s) v_b0: faster returns are inertia-dominated
+  double ball_velocity_max_mps = -2.0e-6;   ///< (m/s) moving back, not stuck
   double engage_velocity_min_mps = 2.0e-6;  ///< (m/s) moving forward, not stuck
   double engage_velocity_max_mps = 1.0e-3;  ///< (m/s) v_b1: faster steps are inertia-dominated
-  double ball_beyond_nominal_m = 0.05e-3; ///< (m) the ball this far beyond x_c0 (engaged)
-  double min_dwell_s = 0.05;              ///< (s) all conditions this long first
+  double ball_beyond_nominal_m = 0.05e-3;   ///< (m) the ball this far beyond x_c0 (engaged)
+  double min_dwell_s = 0.05;                ///< (s) all conditions this long first
   /// The Stribeck shape (v_s, delta) and F_v of the friction model, fixed in the fit; its
   /// levels are the design values the fitted ones are compared with, and its ratio
   /// coulomb_per_load / stiction_per_load ties F_c to F_s when the split is not excited.
@@ -72,24 +72,25 @@ struct FittedLevel {
 };
 
 struct ActuatorIdentifyResult {
-  bool ok = false;                ///< enough samples and a spread of theta_1
-  std::uint64_t samples = 0;      ///< samples of the fit (both directions, or back-driven only)
+  bool ok = false;                   ///< enough samples and a spread of theta_1
+  std::uint64_t samples = 0;         ///< samples of the fit (both directions, or back-driven only)
   std::uint64_t back_samples = 0;    ///< back-driven samples
   std::uint64_t engage_samples = 0;  ///< engaging samples
   bool two_directions = false;       ///< spring and friction fitted apart (both directions)
   double k_nm_per_rad = 0.0;         ///< K: the spring's tangent (2.16) at the operating angle
-  double d_nm = 0.0;              ///< d, in the configuration's frame
-  double k_se = 0.0;              ///< standard errors
+  double d_nm = 0.0;                 ///< d, in the configuration's frame
+  double k_se = 0.0;                 ///< standard errors
   double d_se = 0.0;
   double touchpoint_se_m = 0.0;
-  double rms_nm = 0.0;            ///< residual RMS of the fit
-  double theta2_min_rad = 0.0;    ///< spread of the cam angle over the samples
+  double rms_nm = 0.0;          ///< residual RMS of the fit
+  double theta2_min_rad = 0.0;  ///< spread of the cam angle over the samples
   double theta2_max_rad = 0.0;
-  double touchpoint_m = 0.0;      ///< x_ct by (2.16) from d and K
+  double touchpoint_m = 0.0;  ///< x_ct by (2.16) from d and K
   /// (N m/m) C = k_c c_f: the spring's slope against the ball position x_b(theta_2) of the cam
   /// (3.3); K = this times dx_b/dtheta_1 at the operating angle.
   double load_per_ball_nm_per_m = 0.0;
-  double median_theta2_rad = 0.0; ///< median cam angle of the samples (to 1 mrad within 1 rad of the first)
+  double median_theta2_rad =
+      0.0;  ///< median cam angle of the samples (to 1 mrad within 1 rad of the first)
   double operating_theta2_rad = 0.0;  ///< the angle K and d are given at
   /// Friction levels of (2.32)-(2.33) in the configuration's units (F_N = k_c (x_b - x_ct)
   /// with the configured k_c, c_f = C / k_c): fitted, or tied to F_s by the configured ratio.

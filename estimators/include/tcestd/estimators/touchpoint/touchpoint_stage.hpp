@@ -31,27 +31,27 @@ inline constexpr std::uint8_t kPrior = 1u << 5;
 
 /// Bits of TouchpointStageOutput::command_flags (control mode, docs/touchpoint.md).
 namespace command_flag {
-inline constexpr std::uint8_t kIssued = 1u << 0;      ///< a voltage command was computed
-inline constexpr std::uint8_t kSaturated = 1u << 1;   ///< clipped to the supply voltage
-inline constexpr std::uint8_t kActuatorStale = 1u << 2;   ///< refused: cam or voltage stale
-inline constexpr std::uint8_t kRequestStale = 1u << 3;    ///< refused: no fresh position request
-inline constexpr std::uint8_t kNotFinite = 1u << 4;   ///< refused: the law gave no finite value
-inline constexpr std::uint8_t kAdapting = 1u << 5;    ///< the estimate adapted this tick
+inline constexpr std::uint8_t kIssued = 1u << 0;         ///< a voltage command was computed
+inline constexpr std::uint8_t kSaturated = 1u << 1;      ///< clipped to the supply voltage
+inline constexpr std::uint8_t kActuatorStale = 1u << 2;  ///< refused: cam or voltage stale
+inline constexpr std::uint8_t kRequestStale = 1u << 3;   ///< refused: no fresh position request
+inline constexpr std::uint8_t kNotFinite = 1u << 4;      ///< refused: the law gave no finite value
+inline constexpr std::uint8_t kAdapting = 1u << 5;       ///< the estimate adapted this tick
 }  // namespace command_flag
 
 struct TouchpointParams {
   TouchpointScheme scheme = TouchpointScheme::kAdaptive;
-  ActuatorParams actuator;       ///< from the `actuator:` section
-  FrictionParams friction;       ///< used by the adaptive and backstepping schemes
-  TriggerParams trigger;         ///< Table 2.1
-  AdaptiveParams adaptive;       ///< its actuator, friction, period and bounds are set from here
+  ActuatorParams actuator;  ///< from the `actuator:` section
+  FrictionParams friction;  ///< used by the adaptive and backstepping schemes
+  TriggerParams trigger;    ///< Table 2.1
+  AdaptiveParams adaptive;  ///< its actuator, friction, period and bounds are set from here
   BacksteppingParams backstepping;
   DirectParams direct;
-  double period_s = 0.01;                   ///< (s) tick period
-  double touchpoint_min_m = 1.0e-3;         ///< (m) projection bounds of both schemes; assumed
-  double touchpoint_max_m = 2.5e-3;         ///< (m)
+  double period_s = 0.01;            ///< (s) tick period
+  double touchpoint_min_m = 1.0e-3;  ///< (m) projection bounds of both schemes; assumed
+  double touchpoint_max_m = 2.5e-3;  ///< (m)
   double initial_touchpoint_m = std::numeric_limits<double>::quiet_NaN();  ///< (m) NaN: x_c0
-  double velocity_filter_tau_s = 0.05;      ///< (s) low-pass of the ball velocity derivative
+  double velocity_filter_tau_s = 0.05;  ///< (s) low-pass of the ball velocity derivative
   /// Control mode (bench/HIL, Ch. 3): the backstepping scheme also computes the motor voltage
   /// command of (3.15)-(3.16) that tracks the clutch position request. Off: estimation only,
   /// beside the vehicle's own controller.
@@ -61,7 +61,7 @@ struct TouchpointParams {
 struct TouchpointStageInput {
   std::int64_t time_ns = 0;
   Sample motor_voltage;
-  Sample cam_position;          ///< volts
+  Sample cam_position;  ///< volts
   Sample motor_brake;
   bool motor_brake_configured = false;
   Sample steering_angle;
@@ -72,19 +72,19 @@ struct TouchpointStageInput {
   bool vehicle_speed_valid = false;
   double slip_rpm = 0.0;
   bool slip_valid = false;
-  Sample position_request;      ///< (m) desired ball position; control mode only
+  Sample position_request;  ///< (m) desired ball position; control mode only
 };
 
 struct TouchpointStageOutput {
   double x_ct_m = std::numeric_limits<double>::quiet_NaN();
   double x_0_m = std::numeric_limits<double>::quiet_NaN();
-  double x_ct_v = std::numeric_limits<double>::quiet_NaN();   ///< in cam-sensor volts
-  double sd_m = std::numeric_limits<double>::quiet_NaN();   ///< SD of x_ct_m (NaN: direct)
+  double x_ct_v = std::numeric_limits<double>::quiet_NaN();  ///< in cam-sensor volts
+  double sd_m = std::numeric_limits<double>::quiet_NaN();    ///< SD of x_ct_m (NaN: direct)
   double ball_m = std::numeric_limits<double>::quiet_NaN();
   double ball_velocity_mps = std::numeric_limits<double>::quiet_NaN();
-  std::uint16_t trigger = 0;    ///< trigger_bit conditions
-  std::uint8_t flags = 0;       ///< touchpoint_flag
-  bool valid = false;           ///< x_ct is published: an estimate, or the prior (kPrior)
+  std::uint16_t trigger = 0;  ///< trigger_bit conditions
+  std::uint8_t flags = 0;     ///< touchpoint_flag
+  bool valid = false;         ///< x_ct is published: an estimate, or the prior (kPrior)
   // Control mode: the command for the next period, NaN when refused or off.
   double command_v = std::numeric_limits<double>::quiet_NaN();
   std::uint8_t command_flags = 0;  ///< command_flag
@@ -119,8 +119,8 @@ class TouchpointStage {
   static double start_touchpoint_m(const Params& p);
 
  private:
-  void control_step(const TouchpointStageInput& in, double theta1, bool inputs_ok,
-                    bool adapted, TouchpointStageOutput& out);
+  void control_step(const TouchpointStageInput& in, double theta1, bool inputs_ok, bool adapted,
+                    TouchpointStageOutput& out);
 
   Params p_;
   ActuatorModel model_;
@@ -131,10 +131,10 @@ class TouchpointStage {
   double vel_alpha_ = 1.0;
   double ball_prev_ = 0.0;
   double ball_vel_ = 0.0;
-  double theta1_prev_ = 0.0;   ///< motor angle of the last tick (control mode's x_2)
+  double theta1_prev_ = 0.0;  ///< motor angle of the last tick (control mode's x_2)
   std::int64_t last_ns_ = 0;
   bool have_prev_ = false;
-  double estimate_m_ = 0.0;    ///< (m) the scheme's x_ct of the last tick (release-slip trigger)
+  double estimate_m_ = 0.0;  ///< (m) the scheme's x_ct of the last tick (release-slip trigger)
 };
 
 }  // namespace tcestd::est

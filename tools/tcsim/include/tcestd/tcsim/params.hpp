@@ -234,11 +234,11 @@ struct SensorTruth {
   // Reference instruments of a calibration car (docs/tcsim.md): sent only when the DBC has
   // their messages; no input role reads them, they are for calibration and evaluation.
   /// Front propeller-shaft torque sensor (strain-gauge telemetry, as 4.4's measured T_f).
-  double torque_sensor_noise_nm = 2.0;       ///< (N m) white noise per sample
-  double torque_sensor_gain_error = 0.005;   ///< (1) gain error of the calibrated sensor
-  double torque_sensor_tau_s = 0.005;        ///< (s) anti-alias low-pass of the telemetry
+  double torque_sensor_noise_nm = 2.0;      ///< (N m) white noise per sample
+  double torque_sensor_gain_error = 0.005;  ///< (1) gain error of the calibrated sensor
+  double torque_sensor_tau_s = 0.005;       ///< (s) anti-alias low-pass of the telemetry
   /// GNSS (Doppler) ground speed, a VBOX-like reference at 100 Hz.
-  double gnss_speed_noise_mps = 0.03;        ///< (m/s) white noise per sample (0.1 km/h)
+  double gnss_speed_noise_mps = 0.03;  ///< (m/s) white noise per sample (0.1 km/h)
   // CAN timing.
   double bitrate_bps = 500e3;
   double tx_jitter_s = 0.3e-3;
