@@ -204,7 +204,8 @@ set -e
 # --- --instance, and the refusal while the folder is locked -------------------------------
 mkdir -m 0700 -p root/car1
 cp st/learned.state root/car1/learned.state
-"$tcestd" state show --instance car1 --state-root root | grep -q "^file      root/car1/learned.state" || fail "--instance"
+shown=$("$tcestd" state show --instance car1 --state-root root)  # whole: no SIGPIPE at grep -q
+grep -q "^file      root/car1/learned.state" <<<"$shown" || fail "--instance"
 # Another process holds the folder's lock, as `tcestd run` does while it runs (flock(2) on
 # the folder, one process, so that killing it frees the lock).
 $py -c 'import fcntl, os, sys, time

@@ -90,5 +90,8 @@ set +e
 set -e
 [ $rc -eq 1 ] || fail "dbc-dump of a missing file exit $rc, expected 1"
 [ $rc2 -eq 2 ] || fail "dbc-dump without a file exit $rc2, expected 2"
-"$tcestd" --help | grep -q 'dbc-dump FILE \[--json\]' || fail "--help names dbc-dump"
+# The help captured first: grep -q leaves at its match, and tcestd writing the rest of the help
+# into the closed pipe would fail the pipeline (SIGPIPE under pipefail).
+help=$("$tcestd" --help)
+grep -q 'dbc-dump FILE \[--json\]' <<<"$help" || fail "--help names dbc-dump"
 echo "cli_dbc: ok"
