@@ -25,7 +25,11 @@ tcestd_add_test(test_can_blf_log SOURCES can/test_blf_log.cpp LIBS tcestd::can Z
 tcestd_add_test(test_can_decimal_text SOURCES can/test_decimal_text.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_bus_state SOURCES can/test_bus_state.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_integrity SOURCES can/test_integrity.cpp LIBS tcestd::can)
-tcestd_add_test(test_config SOURCES config/test_config.cpp LIBS tcestd::config)
+tcestd_add_test(test_config
+  SOURCES config/test_values.cpp config/test_files.cpp config/test_inputs.cpp
+          config/test_bus_and_live.cpp config/test_estimators.cpp config/test_dbc_problems.cpp
+          config/test_layers.cpp config/test_vehicle.cpp config/test_integrity.cpp
+  LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
 
