@@ -148,7 +148,7 @@ estimators:
     n_r2_s2: 0.0
     n_r3_m: 0.0
   slip_compensation:                 # CTM-3 (4.22)-(4.23) as (5.10)
-    slip_speed_factor: 0.5           # the text's 1/2, unexplained (seed-notes 7)
+    slip_speed_factor: 0.5           # the text's 1/2, unexplained (docs/torque.md)
     blend_time_s: 0.1                # overtaken <-> slip ramp, so T_f does not jump
   ekf_ui:                            # Ch. 5; W, V, P_0 as standard deviations per step
     input_model: unknown_input       # unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
@@ -186,7 +186,7 @@ estimators:
       stribeck_velocity_mps: 1.0e-3  # v_s; assumed
       stribeck_exponent: 2           # delta
       static_velocity_mps: 2.0e-5    # v_0 of (2.33): below the slow release's ball speeds
-                                     # (seed-notes 14); the text's 5e-4 makes every sample static
+                                     # (docs/touchpoint.md); the text's 5e-4 makes every sample static
     trigger:                         # Table 2.1: every condition must hold
       mode: table                    # table: the rows as written; release_slip: the ball moving back (docs/touchpoint.md)
       min_vehicle_speed_mps: 0.2     # v > v_0: rolling (launches engage at standstill)

@@ -134,7 +134,7 @@ estimators:
     n_r2_s2: 0.0
     n_r3_m: -0.000545733   # calibrated
   slip_compensation:                 # CTM-3 (4.22)-(4.23) as (5.10)
-    slip_speed_factor: 0.5           # the text's 1/2, unexplained (seed-notes 7)
+    slip_speed_factor: 0.5           # the text's 1/2, unexplained (docs/torque.md)
     blend_time_s: 0.1                # overtaken <-> slip ramp, so T_f does not jump
   ekf_ui:                            # Ch. 5; W, V, P_0 as standard deviations per step
     input_model: random_walk   # tools/tune-ekf-noise; unknown_input (5.26)-(5.31) | random_walk (T_f a state, docs/torque.md)
@@ -172,7 +172,7 @@ estimators:
       stribeck_velocity_mps: 1.0e-3  # v_s; assumed
       stribeck_exponent: 2           # delta
       static_velocity_mps: 2.0e-5    # v_0 of (2.33): below the slow release's ball speeds
-                                     # (seed-notes 14); the text's 5e-4 makes every sample static
+                                     # (docs/touchpoint.md); the text's 5e-4 makes every sample static
     trigger:                         # Table 2.1: every condition must hold
       min_vehicle_speed_mps: 0.2     # v > v_0: rolling (launches engage at standstill)
       motor_voltage_min_v: -12.0     # u in [u_0, u_max]; the text's u_max is 0
