@@ -1,0 +1,56 @@
+"""The torque score of the dissertation, shared by the tools that score T_f against the truth:
+AMSE (5.32), the RMS error in N*m, and RMSE % (4.30)/(5.33) of the relative error, over the
+accelerating ticks with the clutch engaged."""
+import math
+
+from .common import num
+
+REL_MIN_NM = 20.0  # ticks whose true torque is below this are left out of the relative error
+
+
+def scored_tick(truth_row):
+    """A tick the torque is scored on: the clutch engaged (state 2 overtaken or 3 slip), the
+    true acceleration above 0.2 m/s^2 and the true speed at least 1 m/s."""
+    a, v = num(truth_row["a_mps2"]), num(truth_row["v_mps"])
+    return int(truth_row["clutch_state"]) in (2, 3) and a is not None and a > 0.2 and (v or 0.0) >= 1.0
+
+
+class TorqueErrors:
+    """The errors of one torque estimate against the truth, accumulated tick by tick."""
+
+    def __init__(self):
+        self.abs2 = self.rel2 = 0.0
+        self.n = self.nrel = self.missing = 0
+        self.z1 = self.nz = 0  # errors within the published sigma, ticks with a sigma
+
+    def add(self, t_est, t_true, sd=None):
+        """One tick: the estimate (None where it is not valid), the truth and the estimate's
+        published sigma (None where it has none)."""
+        if t_est is None:
+            self.missing += 1
+            return
+        self.abs2 += (t_est - t_true) ** 2
+        self.n += 1
+        if abs(t_true) >= REL_MIN_NM:
+            self.rel2 += ((t_est - t_true) / t_true) ** 2
+            self.nrel += 1
+        if sd is not None and sd > 0:
+            self.nz += 1
+            self.z1 += abs(t_est - t_true) <= sd
+
+    def amse(self):
+        return math.sqrt(self.abs2 / self.n) if self.n else float("nan")
+
+    def rmse_pct(self):
+        return 100.0 * math.sqrt(self.rel2 / self.nrel) if self.nrel else float("nan")
+
+    def within_sd(self):
+        return self.z1 / self.nz if self.nz else None
+
+
+def err_stats(pairs):
+    """AMSE (N*m), RMSE % and the count over (estimate, truth) pairs."""
+    acc = TorqueErrors()
+    for e, t in pairs:
+        acc.add(e, t)
+    return acc.amse(), acc.rmse_pct(), acc.n
