@@ -64,7 +64,7 @@ def table_setup(text):
     arm = f(("surfaces",), 12) * 0.5 * (f(("inner_radius_m",), 0.054) + f(("outer_radius_m",), 0.070))
     nodes = [float(v) for v in yaml_keys.lookup(cfg, FRICTION + ("table", "nodes_rpm"))]
     table = dict(theta0=f(("table", "initial_value"), 0.11),
-                 beta=float(yaml_keys.lookup(cfg, ("estimators", "touchpoint", "backstepping", "forgetting"), 0.999)),
+                 beta=f(("table", "forgetting"), 0.999),
                  r0=f(("table", "initial_information"), 1.0),
                  floor=f(("table", "floor_information"), 1.0),
                  sd0=f(("table", "initial_residual_sd"), 0.01),
