@@ -10,7 +10,7 @@ add_executable(tcestd_touchpoint_bench touchpoint_bench.cpp)
 target_link_libraries(tcestd_touchpoint_bench PRIVATE tcestd::estimators benchmark::benchmark)
 tcestd_warnings(tcestd_touchpoint_bench)
 
-# tcsim: simulated time per wall-clock time (issue 3: an hour of driving in well under a minute).
+# tcsim: simulated time per wall-clock time (the aim: an hour of driving in well under a minute).
 add_executable(bench_tcsim bench_tcsim.cpp)
 target_link_libraries(bench_tcsim PRIVATE tcestd::tcsim benchmark::benchmark)
 target_compile_definitions(bench_tcsim PRIVATE TCESTD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,5 @@
 // tcsim speed: simulated seconds per wall-clock second, on the shipped scenarios, with every
-// frame formatted as a candump line (the file write itself left out). The target,
+// frame formatted as a candump line (the file write itself left out). The aim,
 // an hour of driving in well under a minute, is printed here and never asserted in a test.
 #include <benchmark/benchmark.h>
 
