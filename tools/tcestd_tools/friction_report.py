@@ -144,6 +144,39 @@ def true_mu(s, temp_c):
     return (0.095 + 0.027 * (1.0 - math.exp(-s / 6.0)) + 1e-4 * s) * (1.0 - 1.5e-3 * (temp_c - 60.0))
 
 
+def replay_tables(rows, tr, nodes, tp, arm):
+    """Two tables learned over a replay: from the pipeline's fresh mu_c samples (the estimates'
+    rows) and from the truth's T_c / (arm F_N). Returns both, their nodes after each engagement
+    and at the end, the truly slipping ticks with F_N > 300 N as (estimate row, truth row),
+    their clutch temperatures and the number of engagements."""
+    t_est = Table(nodes, **tp)
+    t_true = Table(nodes, **tp)
+    snaps_est, snaps_true = [], []
+    last_eng = 0
+    slip_rows = []
+    temps = []
+    for e in rows:
+        t = tr.get(e["t_s"])
+        if t is None:
+            continue
+        if int(e["mu_flags"] or 0) & 1 and num(e["mu_c"]) is not None and num(e["slip_rpm"]) is not None:
+            t_est.learn(num(e["slip_rpm"]), num(e["mu_c"]))
+        tc, fn, st = num(t["t_c_nm"]), num(t["f_n_n"]), int(t["clutch_state"])
+        s_true = num(t["slip_rpm"])
+        if st == 3 and tc is not None and fn is not None and fn > 300.0 and s_true is not None:
+            t_true.learn(s_true, tc / (arm * fn))
+            temps.append(num(t["clutch_temp_c"]) or 60.0)
+            slip_rows.append((e, t))
+        eng = int(t["engagements"])
+        if eng != last_eng:
+            snaps_est.append(list(t_est.th))
+            snaps_true.append(list(t_true.th))
+            last_eng = eng
+    snaps_est.append(list(t_est.th))
+    snaps_true.append(list(t_true.th))
+    return t_est, t_true, snaps_est, snaps_true, slip_rows, temps, last_eng
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tcsim", default=binary("tcsim"))
@@ -184,32 +217,7 @@ def main():
     with open(est, newline="") as f:
         rows = list(csv.DictReader(f))
 
-    # Tables: from the pipeline's fresh mu_c samples, and from the truth's T_c / (arm F_N).
-    t_est = Table(nodes, **tp)
-    t_true = Table(nodes, **tp)
-    snaps_est, snaps_true = [], []
-    last_eng = 0
-    slip_rows = []
-    temps = []
-    for e in rows:
-        t = tr.get(e["t_s"])
-        if t is None:
-            continue
-        if int(e["mu_flags"] or 0) & 1 and num(e["mu_c"]) is not None and num(e["slip_rpm"]) is not None:
-            t_est.learn(num(e["slip_rpm"]), num(e["mu_c"]))
-        tc, fn, st = num(t["t_c_nm"]), num(t["f_n_n"]), int(t["clutch_state"])
-        s_true = num(t["slip_rpm"])
-        if st == 3 and tc is not None and fn is not None and fn > 300.0 and s_true is not None:
-            t_true.learn(s_true, tc / (arm * fn))
-            temps.append(num(t["clutch_temp_c"]) or 60.0)
-            slip_rows.append((e, t))
-        eng = int(t["engagements"])
-        if eng != last_eng:
-            snaps_est.append(list(t_est.th))
-            snaps_true.append(list(t_true.th))
-            last_eng = eng
-    snaps_est.append(list(t_est.th))
-    snaps_true.append(list(t_true.th))
+    t_est, t_true, snaps_est, snaps_true, slip_rows, temps, last_eng = replay_tables(rows, tr, nodes, tp, arm)
 
     print("torque calibration: " + (f"{len(cal)} keys from {a.torque_config}" if cal else "none"))
     print(f"friction-report: {a.scenario} seed {a.seed}, {len(rows)} ticks, "

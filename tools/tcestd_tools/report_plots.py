@@ -9,6 +9,15 @@ from .report_common import read_csv
 from .scoring import scored_tick
 
 
+def save(plt, fig, img, name):
+    """Lay the figure out, write it as img/NAME and close it; its path."""
+    fig.tight_layout()
+    p = os.path.join(img, name)
+    fig.savefig(p)
+    plt.close(fig)
+    return p
+
+
 def plots(a, img, tq, tpr, fr, tools):
     import matplotlib
     matplotlib.use("Agg")
@@ -38,11 +47,7 @@ def plots(a, img, tq, tpr, fr, tools):
     ax.set_ylim(-300, 1500)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8, ncol=3)
-    fig.tight_layout()
-    p = os.path.join(img, "results-torque.png")
-    fig.savefig(p)
-    plt.close(fig)
-    made.append(p)
+    made.append(save(plt, fig, img, "results-torque.png"))
 
     # 2. Touchpoint over engagements (Fig. 2.22).
     tpm = touchpoint_report
@@ -62,39 +67,18 @@ def plots(a, img, tq, tpr, fr, tools):
     ax.set_title("Touchpoint at the end of each engagement, wear-50 (as Fig. 2.22)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    p = os.path.join(img, "results-touchpoint.png")
-    fig.savefig(p)
-    plt.close(fig)
-    made.append(p)
+    made.append(save(plt, fig, img, "results-touchpoint.png"))
 
     # 3. Table node convergence (Fig. 6.7) and the final table against the true mu curve: the
     # table re-run with friction-report's own replica of adaptive_table.cpp.
     frm = friction_report
     arm, nodes, tp = frm.table_setup(open(os.path.join(fr["dir"], "vehicle.yaml")).read())
     tr = {r["t_s"]: r for r in read_csv(os.path.join(fr["dir"], "truth.csv"))}
-    t_est, t_true = frm.Table(nodes, **tp), frm.Table(nodes, **tp)
-    snaps_e, snaps_t = [list(t_est.th)], [list(t_true.th)]
-    last = 0
-    errs_table = []
-    for e in read_csv(os.path.join(fr["dir"], "est.csv")):
-        t = tr.get(e["t_s"])
-        if t is None:
-            continue
-        if int(e["mu_flags"] or 0) & 1 and fnum(e["mu_c"]) is not None and fnum(e["slip_rpm"]) is not None:
-            t_est.learn(fnum(e["slip_rpm"]), fnum(e["mu_c"]))
-        tc, fn, s = fnum(t["t_c_nm"]), fnum(t["f_n_n"]), fnum(t["slip_rpm"])
-        if int(t["clutch_state"]) == 3 and tc is not None and fn is not None and fn > 300.0 and s is not None:
-            t_true.learn(s, tc / (arm * fn))
-            tt_ = fnum(e["t_c_table_nm"])
-            if tt_ is not None:
-                errs_table.append(tt_ - tc)
-        if int(t["engagements"]) != last:
-            snaps_e.append(list(t_est.th))
-            snaps_t.append(list(t_true.th))
-            last = int(t["engagements"])
-    snaps_e.append(list(t_est.th))
-    snaps_t.append(list(t_true.th))
+    est_rows = read_csv(os.path.join(fr["dir"], "est.csv"))
+    t_est, t_true, snaps_e, snaps_t, slip_rows, _, _ = frm.replay_tables(est_rows, tr, nodes, tp, arm)
+    snaps_e, snaps_t = [[tp["theta0"]] * len(nodes)] + snaps_e, [[tp["theta0"]] * len(nodes)] + snaps_t
+    errs_table = [fnum(e["t_c_table_nm"]) - fnum(t["t_c_nm"]) for e, t in slip_rows
+                  if fnum(e["t_c_table_nm"]) is not None]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4), dpi=dpi)
     colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
     temp = fr.get("temp_c", 60.0)
@@ -119,11 +103,7 @@ def plots(a, img, tq, tpr, fr, tools):
     ax2.set_title("Final table against the true μ curve")
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=8)
-    fig.tight_layout()
-    p = os.path.join(img, "results-friction-table.png")
-    fig.savefig(p)
-    plt.close(fig)
-    made.append(p)
+    made.append(save(plt, fig, img, "results-friction-table.png"))
 
     # 4. Error histograms: T_f per model (the torque-report window), table torque, touchpoint.
     fig, axs = plt.subplots(1, 3, figsize=(12, 3.6), dpi=dpi)
@@ -157,9 +137,5 @@ def plots(a, img, tq, tpr, fr, tools):
     axs[2].legend(fontsize=8)
     for ax in axs:
         ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = os.path.join(img, "results-errors.png")
-    fig.savefig(p)
-    plt.close(fig)
-    made.append(p)
+    made.append(save(plt, fig, img, "results-errors.png"))
     return made
