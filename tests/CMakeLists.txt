@@ -134,6 +134,11 @@ endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 
+# tools/apply-fragment writes each value at its section path, keys that occur in several
+# sections included, and leaves every other line of the base as it is.
+add_test(NAME apply_fragment_paths COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/tools/apply_fragment_paths.py ${PROJECT_SOURCE_DIR})
+
 # tools/report in quick mode on short drives: every table present with finite figures. It
 # needs bench_pipeline (the performance table), so it exists where the benchmarks are built.
 if(TCESTD_BUILD_BENCH AND NOT TCESTD_SANITIZE)
