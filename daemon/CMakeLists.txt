@@ -7,6 +7,16 @@ add_library(tcestd_daemon_core
   src/csv_writer.cpp
   src/log_reader.cpp
   src/calibrate.cpp
+  src/calibration/drives.cpp
+  src/calibration/ekf_noise_choice.cpp
+  src/calibration/fitted_config.cpp
+  src/calibration/four_wheel_fit.cpp
+  src/calibration/fragment.cpp
+  src/calibration/plausibility.cpp
+  src/calibration/radius_fit.cpp
+  src/calibration/single_axle_fits.cpp
+  src/calibration/speed_pair_fit.cpp
+  src/calibration/validation.cpp
   src/calibrate_actuator.cpp
   src/output_file.cpp
   src/provenance.cpp

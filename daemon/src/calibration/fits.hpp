@@ -1,0 +1,39 @@
+// The fits of `tcestd calibrate`, each adding its fitted and refused values to the report.
+#pragma once
+
+#include <vector>
+
+#include "drives.hpp"
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/calibrate.hpp"
+
+namespace tcestd::daemon::calibration {
+
+/// The rolling radii from the reference speed over near-steady ticks (radius_fit.cpp).
+/// Returns whether both are fitted and plausible.
+bool fit_radii(const config::Config& c, const CalibrateOptions& opt, const std::vector<Row>& rows,
+               CalibrateReport& out);
+
+/// One driven axle: the undriven axle's (4.19) compensation and the driven axle's stiffness
+/// with its compensation (single_axle_fits.cpp).
+void fit_single_axle(const config::Config& c, const CalibrateOptions& opt,
+                     const std::vector<Row>& rows, bool have_radius, bool have_torque_ref,
+                     CalibrateReport& out);
+
+/// The speed's stiffness pair of (4.10)-(4.11) and the wheel speeds' delay, from two replays:
+/// `v1` at the configuration's pair, `v2` at twice it (speed_pair_fit.cpp).
+void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
+                    const std::vector<Row>& v1, const std::vector<Row>& v2,
+                    std::vector<FitResult>& fits);
+
+/// Both axles driven through the transfer case: the stiffnesses, (4.19), the torque scale and
+/// the EKF-UI noise from what the fits leave (four_wheel_fit.cpp). `a_ref_out` is the
+/// acceleration (4.19) is checked at.
+void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
+                    const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out);
+
+/// The EKF-UI's noise chosen on the replays of the drives with configuration `cc` against the
+/// torque reference (ekf_noise_choice.cpp). False when a replay's ticks differ.
+bool choose_ekf_noise(const config::Config& cc, Drives& d, std::vector<FitResult>& fits);
+
+}  // namespace tcestd::daemon::calibration

@@ -1,0 +1,132 @@
+#include "validation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plausibility.hpp"
+
+namespace tcestd::daemon::calibration {
+namespace {
+
+// The published T_f against the torque reference over the (4.30) window: every scored tick
+// for the RMS error, those with |T_ref| >= 20 N m for the relative one (a near-zero
+// denominator), as tools/compare-truth scores it.
+TorqueScore score(const std::vector<Row>& rows, bool held) {
+  TorqueScore s;
+  double e2 = 0.0, rel2 = 0.0;
+  std::size_t n_rel = 0;
+  for (const Row& r : rows) {
+    if (r.held != held || !r.scored || !r.t_ok || !r.t_f_ok) continue;
+    const double e = r.t_f - r.t_ref;
+    e2 += e * e;
+    ++s.ticks;
+    if (std::fabs(r.t_ref) >= 20.0) {
+      rel2 += (e / r.t_ref) * (e / r.t_ref);
+      ++n_rel;
+    }
+  }
+  if (s.ticks) s.rms_nm = std::sqrt(e2 / double(s.ticks));
+  if (n_rel) s.rmse_pct = 100.0 * std::sqrt(rel2 / double(n_rel));
+  return s;
+}
+
+// The 95th percentile of a_x over the ticks score() scores (held back or fitted): how far the
+// held-back ticks reach beyond the accelerations the fits saw ((4.19) is a quadratic in a_x,
+// extrapolated there).
+double scored_accel_p95(const std::vector<Row>& rows, bool held) {
+  std::vector<double> a;
+  for (const Row& r : rows)
+    if (r.held == held && r.scored && r.t_ok && r.t_f_ok) a.push_back(r.a);
+  if (a.empty()) return 0.0;
+  std::sort(a.begin(), a.end());
+  return a[a.size() * 95 / 100];
+}
+
+std::string score_text(const TorqueScore& s) {
+  return fmt::format("{:.1f} N*m RMS, {:.2f} % (4.30) on {} ticks", s.rms_nm, s.rmse_pct, s.ticks);
+}
+
+// Which ticks were held back: the validation drive, or the end of the last calibration log.
+std::string held_back_ticks(const CalibrateOptions& opt, const Drives& d) {
+  const std::vector<Row>& rows = d.rows;
+  const std::size_t split = d.split;
+  double t0 = 0.0;  // the start of the log the held-back ticks are in
+  for (const Row& r : rows)
+    if (split < rows.size() && r.log == rows[split].log) {
+      t0 = r.t_s;
+      break;
+    }
+  return d.validate_log ? "the drive " + opt.validation_log
+                        : fmt::format(
+                              "the last {:.0f} % of the ticks (t >= {:.1f} s of "
+                              "{})",
+                              100.0 * opt.hold_back,
+                              split < rows.size() ? rows[split].t_s - t0 : 0.0, opt.logs.back());
+}
+
+// The torque calibration goes; the radii (from the reference speed) and the measurement noise
+// stay.
+void refuse_torque_fits(std::vector<FitResult>& fits, const std::string& why) {
+  for (FitResult& f : fits) {
+    if (!f.fitted) continue;
+    const bool torque = f.key.rfind("tires.longitudinal_stiffness", 0) == 0 ||
+                        f.key.rfind("estimators.radius_compensation", 0) == 0 ||
+                        f.key == "vehicle.engine_torque_scale" ||
+                        (f.key.rfind("estimators.ekf_ui.", 0) == 0 &&
+                         f.key.rfind("estimators.ekf_ui.meas_sd", 0) != 0);
+    if (!torque) continue;
+    withdraw(f, why, ", refused by the held-back validation: ");
+  }
+}
+
+}  // namespace
+
+bool validate_held_back(const config::Config& cc, const CalibrateOptions& opt, Drives& d,
+                        CalibrateReport& out) {
+  Validation& v = out.validation;
+  if (!d.hold && !d.validate_log) {
+    v.note = "none (--hold-back 0)";
+    return true;
+  }
+  std::vector<Row> chain;
+  if (!d.replay(cc, chain)) return false;
+  v.what = held_back_ticks(opt, d);
+  v.fitted = score(chain, false);
+  v.held_back = score(chain, true);
+  v.held_back_design = score(d.rows, true);
+  if (v.held_back.ticks < opt.min_ticks || v.fitted.ticks < opt.min_ticks) {
+    v.note = fmt::format("not possible: {} scored ticks held back, {} fitted, {} needed",
+                         v.held_back.ticks, v.fitted.ticks, opt.min_ticks);
+    return true;
+  }
+  v.done = true;
+  const bool far = v.held_back.rms_nm > opt.max_held_back_ratio * v.fitted.rms_nm;
+  const bool worse = v.held_back.rms_nm > v.held_back_design.rms_nm;
+  v.refused = far || worse;
+  v.note = fmt::format(
+      "T_f held back on {}: {} with the fitted values, {} with the "
+      "design values; on the fitted ticks {}",
+      v.what, score_text(v.held_back), score_text(v.held_back_design), score_text(v.fitted));
+  v.note += fmt::format(
+      "; a_x 95th percentile of the scored ticks {:.2f} m/s^2 held "
+      "back, {:.2f} m/s^2 fitted",
+      scored_accel_p95(chain, true), scored_accel_p95(chain, false));
+  if (!v.refused) return true;
+  // Worse than the design values is the reason named first: it says the calibration would do
+  // harm, where far above the fitted ticks says only that it does not carry.
+  const std::string why = worse ? fmt::format(
+                                      "held-back T_f error {:.1f} N*m RMS with the fitted values "
+                                      "is above the design values' {:.1f} N*m",
+                                      v.held_back.rms_nm, v.held_back_design.rms_nm)
+                                : fmt::format(
+                                      "held-back T_f error {:.1f} N*m RMS is more than {} times "
+                                      "the fitted ticks' {:.1f} N*m",
+                                      v.held_back.rms_nm, opt.max_held_back_ratio, v.fitted.rms_nm);
+  v.note += "; refused: " + why;
+  refuse_torque_fits(out.fits, why);
+  return true;
+}
+
+}  // namespace tcestd::daemon::calibration
