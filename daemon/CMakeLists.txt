@@ -26,6 +26,12 @@ add_library(tcestd_daemon_core
   src/state_json.cpp
   src/state_command.cpp
   src/live.cpp
+  src/live/channels.cpp
+  src/live/loop.cpp
+  src/live/loop_log.cpp
+  src/live/save_schedule.cpp
+  src/live/stop_summary.cpp
+  src/live/systemd_notify.cpp
   src/tick_latency.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
