@@ -81,6 +81,16 @@ std::string stiffness_refusal(const config::Config& c, const std::string& key, d
   return implausible(c, key, v, se);
 }
 
+// (4.19)'s coefficients of a fit [..., C, C n1, C n2, C n3] (C at `ci`) against the radius
+// change they make (compensation_why); empty when plausible.
+template <class Solution>
+std::string compensation_refusal(const config::Config& c, char axle, const Solution& s, int ci,
+                                 double a_ref) {
+  const double n[3] = {s.theta(ci + 1) / s.theta(ci), s.theta(ci + 2) / s.theta(ci),
+                       s.theta(ci + 3) / s.theta(ci)};
+  return compensation_why(c, axle, n, a_ref);
+}
+
 // A stiffness with a radius offset, [C, C n3], fitted with the axle's inertia held: C and the
 // offset n3 written when C is accepted (its wheel-torque residual RMS in `resid_nm`, `note`
 // of the solution its note); else nothing written and the reason returned.
@@ -223,11 +233,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     std::string why4 = !a_excited ? std::string("the accelerations do not excite (4.19)")
                        : !s4      ? std::string("the normal matrix is singular")
                                   : stiffness_why(ckey, s4->theta(0), s4->se(0));
-    if (why4.empty()) {
-      const double n[3] = {s4->theta(1) / s4->theta(0), s4->theta(2) / s4->theta(0),
-                           s4->theta(3) / s4->theta(0)};
-      why4 = compensation_why(c, 'f', n, a_ref);
-    }
+    if (why4.empty()) why4 = compensation_refusal(c, 'f', *s4, 0, a_ref);
     if (why4.empty()) {
       const double cf = s4->theta(0);
       front.resid_nm = s4->rms;
@@ -318,11 +324,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     std::string why5 =
         !a_excited ? std::string("the accelerations do not excite (4.19)") : scale_why(s5);
     if (why5.empty()) why5 = stiffness_why(ckey, s5->theta(1), s5->se(1));
-    if (why5.empty()) {
-      const double n[3] = {s5->theta(2) / s5->theta(1), s5->theta(3) / s5->theta(1),
-                           s5->theta(4) / s5->theta(1)};
-      why5 = compensation_why(c, 'r', n, a_ref);
-    }
+    if (why5.empty()) why5 = compensation_refusal(c, 'r', *s5, 1, a_ref);
     if (why5.empty()) {
       const double cr = s5->theta(1);
       push_rear(s5->theta(0), s5->se(0), cr, s5->se(1),
