@@ -1,4 +1,4 @@
-// How `tcestd calibrate` writes a fitted value in the notes and the fragment.
+// How `tcestd calibrate` writes a fitted value in a fit's note and in the fragment.
 #pragma once
 
 #include <fmt/format.h>
