@@ -7,6 +7,16 @@ add_library(tcestd_daemon_core
   src/csv_writer.cpp
   src/log_reader.cpp
   src/calibrate.cpp
+  src/calibration/drives.cpp
+  src/calibration/ekf_noise_choice.cpp
+  src/calibration/fitted_config.cpp
+  src/calibration/four_wheel_fit.cpp
+  src/calibration/fragment.cpp
+  src/calibration/plausibility.cpp
+  src/calibration/radius_fit.cpp
+  src/calibration/single_axle_fits.cpp
+  src/calibration/speed_pair_fit.cpp
+  src/calibration/validation.cpp
   src/calibrate_actuator.cpp
   src/output_file.cpp
   src/provenance.cpp
@@ -16,6 +26,12 @@ add_library(tcestd_daemon_core
   src/state_json.cpp
   src/state_command.cpp
   src/live.cpp
+  src/live/channels.cpp
+  src/live/loop.cpp
+  src/live/loop_log.cpp
+  src/live/save_schedule.cpp
+  src/live/stop_summary.cpp
+  src/live/systemd_notify.cpp
   src/tick_latency.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
