@@ -4,7 +4,7 @@ namespace tcestd::daemon::calibration {
 namespace {
 
 // Set a fitted key in a configuration, with every copy the loader makes of it
-// (config/src/loader.cpp, share_parameters), so that a replay runs with it.
+// (config/src/shared_parameters.cpp), so that a replay runs with it.
 void apply(config::Config& c, const std::string& key, double v) {
   est::PipelineParams& p = c.pipeline;
   if (key == "tires.undeformed_radius_front_m")
