@@ -3,7 +3,10 @@
 # kernel CAN.
 add_library(tcestd_can
   src/signal_codec.cpp
-  src/dbc.cpp
+  src/dbc_database.cpp
+  src/dbc_parser.cpp
+  src/dbc_references.cpp
+  src/dbc_writer.cpp
   src/dbc_dump.cpp
   src/candump_log.cpp
   src/asc_log.cpp
