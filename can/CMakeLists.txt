@@ -11,6 +11,7 @@ add_library(tcestd_can
   src/candump_log.cpp
   src/asc_log.cpp
   src/blf_log.cpp
+  src/blf_object.cpp
   src/log_format.cpp
   src/bus_state.cpp
   src/integrity.cpp)
