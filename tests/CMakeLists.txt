@@ -18,7 +18,8 @@ function(tcestd_add_test name)
 endfunction()
 
 tcestd_add_test(test_can_signal_codec SOURCES can/test_signal_codec.cpp LIBS tcestd::can)
-tcestd_add_test(test_can_dbc SOURCES can/test_dbc.cpp LIBS tcestd::can)
+tcestd_add_test(test_can_dbc SOURCES can/test_dbc_statements.cpp can/test_dbc_errors.cpp
+  can/test_dbc_writer.cpp can/test_dbc_tolerant.cpp can/test_dbc_real.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_candump_log SOURCES can/test_candump_log.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_asc_log SOURCES can/test_asc_log.cpp LIBS tcestd::can)
 tcestd_add_test(test_can_blf_log SOURCES can/test_blf_log.cpp LIBS tcestd::can ZLIB::ZLIB)
