@@ -1,4 +1,4 @@
-# tcsim: the plant simulator (issue 3), the project's test track. The plant is a library so
+# tcsim: the plant simulator (docs/tcsim.md), the project's test track. The plant is a library so
 # the tests can drive it; it shares the CAN codec and the configuration loader (for layouts
 # and nominal values), never the estimators' code.
 add_library(tcestd_tcsim
@@ -6,7 +6,11 @@ add_library(tcestd_tcsim
   src/vehicle.cpp
   src/family.cpp
   src/scenario.cpp
-  src/simulator.cpp)
+  src/simulator.cpp
+  src/driver.cpp
+  src/ecu_sensors.cpp
+  src/can_bus.cpp
+  src/truth_row.cpp)
 add_library(tcestd::tcsim ALIAS tcestd_tcsim)
 target_include_directories(tcestd_tcsim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tcestd_tcsim PUBLIC tcestd::can tcestd::config Eigen3::Eigen PRIVATE yaml-cpp)

@@ -7,7 +7,7 @@
 // joints. The differentials are always-on joints; the lock-up clutch, the gearbox's shifting
 // clutch, the transfer-case clutch and the four brakes are friction joints, each either locked
 // (the torque that holds zero slip is within its capacity) or slipping at its kinetic torque:
-// the stick/slip logic the issue asks for, solved together each step so that a locked clutch
+// the stick/slip logic of docs/tcsim.md, solved together each step so that a locked clutch
 // keeps exactly zero slip.
 #pragma once
 
