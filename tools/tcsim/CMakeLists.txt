@@ -4,7 +4,11 @@
 add_library(tcestd_tcsim
   src/actuator.cpp
   src/vehicle.cpp
-  src/family.cpp
+  src/family_plant.cpp
+  src/family_bus.cpp
+  src/family_dbc.cpp
+  src/family_description.cpp
+  src/family_design.cpp
   src/scenario.cpp
   src/simulator.cpp
   src/driver.cpp
