@@ -91,7 +91,7 @@ CanSocket CanSocket::open(const SocketOptions& o, int& err, const char*& step) {
   s.ifindex_ = ifr.ifr_ifindex;
 
   // Exact-ID filters: the mask includes EFF and RTR so that 0x123 does not also accept
-  // the extended 0x00000123 or a remote request (can-notes.md).
+  // the extended 0x00000123 or a remote request (docs/live.md "Start and stop", step 3).
   // On the stack: the loop re-opens sockets when an interface returns, and must not
   // allocate doing so.
   if (o.filter_keys.size() > kMaxFilters) {

@@ -82,7 +82,8 @@ void ClutchActuator::step(double dt, double u_cmd, bool brake) {
   const double f_ret = p_.return_spring_preload_n +
                        p_.return_spring_rate_n_per_m * std::max(0.0, xb - ball_position_at(0.0));
   const double t_ideal = (fn + f_ret) * lever;  // >= 0, resists engaging
-  // Dry friction levels grow with the load the balls carry (seed-notes item 14).
+  // Dry friction levels grow with the load the balls carry (docs/tcsim.md, "Choices where the
+  // dissertation is silent").
   const double f_s = p_.friction_stiction_n + p_.friction_stiction_per_load * fn;
   const double f_c = p_.friction_coulomb_n + p_.friction_coulomb_per_load * fn;
   const double v = lever * s_.omega1_radps;  // ball speed

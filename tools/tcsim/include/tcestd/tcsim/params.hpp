@@ -57,7 +57,7 @@ struct ActuatorTruth {
   double return_spring_rate_n_per_m = 3.0e4;  ///< (N/m)
   // Ball-ramp friction, axial-equivalent (2.28), GKF (2.32) with load-dependent levels.
   double friction_coulomb_n = 40.0;           ///< (N) F_c at zero clutch load
-  double friction_coulomb_per_load = 0.015;   ///< (1) F_c grows with F_N (seed-notes item 14)
+  double friction_coulomb_per_load = 0.015;   ///< (1) F_c grows with F_N (docs/tcsim.md, Choices)
   double friction_stiction_n = 60.0;          ///< (N) F_s at zero load
   double friction_stiction_per_load = 0.022;  ///< (1)
   double stribeck_velocity_mps = 1.0e-3;      ///< (m/s) v_s
