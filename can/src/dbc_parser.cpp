@@ -502,15 +502,9 @@ bool Parser::skip_statement(std::string_view keyword) {
       if (!read_string(ignored)) return false;
       continue;
     }
-    if (c == '\n') {
-      std::size_t p = cur_.pos + 1;
-      while (p < text_.size() && is_blank(text_[p])) ++p;
-      std::size_t e = p;
-      while (e < text_.size() && is_ident_char(text_[e])) ++e;
-      if (e > p && is_keyword(text_.substr(p, e - p))) {
-        mark_end();  // resync then starts at that keyword line
-        return fail(here(), message);
-      }
+    if (c == '\n' && next_line_is_keyword()) {
+      mark_end();  // resync then starts at that keyword line
+      return fail(here(), message);
     }
     bump();
   }

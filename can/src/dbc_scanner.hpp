@@ -158,12 +158,9 @@ class Scanner {
     cur_ = last_end_;
     skip_to_eol();
     while (!eof()) {
+      const bool keyword_line = next_line_is_keyword();
       bump();  // the '\n'
-      std::size_t p = cur_.pos;
-      while (p < text_.size() && is_blank(text_[p])) ++p;
-      std::size_t e = p;
-      while (e < text_.size() && is_ident_char(text_[e])) ++e;
-      if (e > p && is_keyword(text_.substr(p, e - p))) return;
+      if (keyword_line) return;
       skip_to_eol();
     }
   }
