@@ -72,7 +72,7 @@ tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.c
 tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)
 
 
-# tcsim, the plant simulator (issue 3).
+# tcsim, the plant simulator.
 tcestd_add_test(test_tcsim_actuator SOURCES tcsim/test_tcsim_actuator.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_vehicle SOURCES tcsim/test_tcsim_vehicle.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS tcestd::tcsim)
