@@ -653,7 +653,7 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
   // followed, a fifo does not block, and what opened is checked again.
   struct stat st {};
   if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    out.status = LearnedStateStatus::kUnreadable;
+    out.status = LearnedStateStatus::kDefaulted;
     out.message = path + ": " + file_kind(st.st_mode) +
                   ", not a learned-state file: left in place, using defaults";
     return out;
@@ -665,7 +665,7 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
       return out;
     }
     const int err = errno;
-    out.status = LearnedStateStatus::kUnreadable;
+    out.status = LearnedStateStatus::kDefaulted;
     if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
       out.message = path + ": " + file_kind(st.st_mode) +
                     ", not a learned-state file: left in place, using defaults";
@@ -676,7 +676,7 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
   }
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    out.status = LearnedStateStatus::kUnreadable;
+    out.status = LearnedStateStatus::kDefaulted;
     out.message = path + ": " + file_kind(st.st_mode) +
                   ", not a learned-state file: left in place, using defaults";
     return out;
@@ -697,7 +697,7 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
   }
   ::close(fd);
   if (!read_ok) {
-    out.status = LearnedStateStatus::kUnreadable;
+    out.status = LearnedStateStatus::kDefaulted;
     out.message = path + ": read error, using defaults";
     return out;
   }
@@ -720,7 +720,7 @@ LoadedLearnedState load_learned_state(const std::string& path, const LearnedStat
                 (out.moved_to.empty() ? "could not move it aside (" + err + ")"
                                       : "moved aside to " + out.moved_to) +
                 ", using defaults";
-  if (out.moved_to.empty()) out.status = LearnedStateStatus::kUnreadable;
+  if (out.moved_to.empty()) out.status = LearnedStateStatus::kDefaulted;
   return out;
 }
 

@@ -250,11 +250,11 @@ bool Live::open_channel(Channel& ch, std::string* why, int* err_out) {
 
 void Live::load_state() {
   std::string message;
-  const LearnedStatus st = store_.load(engine_.pipeline(), message);
+  const LearnedStateStatus st = store_.load(engine_.pipeline(), message);
   engine_.health().learned = st;
   static constexpr const char* kNames[] = {"none", "restored", "defaulted",
                                            "corrupt file kept aside"};
-  log_line(st == LearnedStatus::kCorrupt ? kWarn : kInfo, "learned state: %s (%s)",
+  log_line(st == LearnedStateStatus::kMovedAside ? kWarn : kInfo, "learned state: %s (%s)",
            kNames[static_cast<int>(st)], message.c_str());
   engagements_seen_ = engine_.pipeline().engagements();
 }

@@ -409,7 +409,7 @@ int cmd_replay(const std::vector<std::string>& args) {
     std::fputs(summary.c_str(), stdout);
   }
   // A learned-state file moved aside or unreadable is reported even with --quiet.
-  if (report.learned_status >= 2)
+  if (tcestd::daemon::learned_file_refused(report.learned_status))
     std::fprintf(stderr, "tcestd: %s\n", report.learned_message.c_str());
   if (rc != 0) {
     std::fprintf(stderr, "%s\n", report.error.c_str());

@@ -157,19 +157,12 @@ int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& 
     };
     const LoadedLearnedState loaded =
         load_learned_state(opt.state_path, id, accept, &engine.pipeline());
-    r.learned_status = static_cast<std::uint8_t>(loaded.status);
+    r.learned_status = loaded.status;
     r.learned_message = loaded.message;
-    // The file's status in the health frame's terms: a file moved aside is a corrupt one kept
-    // aside; an unreadable one leaves the defaults in use.
-    const auto st = static_cast<LearnedStateStatus>(r.learned_status);
-    engine.set_learned_state_status(static_cast<std::uint8_t>(
-        st == LearnedStateStatus::kRestored     ? LearnedStatus::kRestored
-        : st == LearnedStateStatus::kMovedAside ? LearnedStatus::kCorrupt
-        : st == LearnedStateStatus::kUnreadable ? LearnedStatus::kDefaulted
-                                                : LearnedStatus::kNone));
+    engine.set_learned_state_status(loaded.status);
     sequence = loaded.sequence;
     // An unreadable file that could not be moved aside stays as it is: not saved over.
-    may_save = loaded.status != LearnedStateStatus::kUnreadable;
+    may_save = loaded.status != LearnedStateStatus::kDefaulted;
   }
   std::string save_error;
   // The state has learned up to the log's time of the last frame read.

@@ -44,12 +44,12 @@ LearnedStateStore::~LearnedStateStore() {
   writer_.join();
 }
 
-LearnedStatus LearnedStateStore::load(est::Pipeline& p, std::string& message) {
+LearnedStateStatus LearnedStateStore::load(est::Pipeline& p, std::string& message) {
   if (!enabled_) {
     message =
         "no state directory (--state-dir or systemd's StateDirectory=): learned state "
         "is neither loaded nor saved";
-    return LearnedStatus::kNone;
+    return LearnedStateStatus::kNone;
   }
   auto accept = [](const est::PipelineLearnedState& s, void* ctx) {
     return static_cast<est::Pipeline*>(ctx)->set_learned_state(s);
@@ -57,20 +57,13 @@ LearnedStatus LearnedStateStore::load(est::Pipeline& p, std::string& message) {
   const LoadedLearnedState l = load_learned_state(path_, id_, accept, &p);
   message = l.message;
   sequence_ = l.sequence;
-  switch (l.status) {
-    case LearnedStateStatus::kRestored:
-      return LearnedStatus::kRestored;
-    case LearnedStateStatus::kMovedAside:
-      return LearnedStatus::kCorrupt;
-    case LearnedStateStatus::kUnreadable:
-      // Neither read nor moved aside: saving over it would destroy what may still be good.
-      enabled_ = false;
-      message += "; learned state will not be saved over it";
-      return LearnedStatus::kDefaulted;
-    case LearnedStateStatus::kNone:
-      break;
+  if (l.status == LearnedStateStatus::kDefaulted) {
+    // Neither read nor moved aside: saving over it would destroy what may still be good.
+    enabled_ = false;
+    message += "; learned state will not be saved over it";
   }
-  return LearnedStatus::kDefaulted;
+  // A state directory without a file yet: defaults in use.
+  return l.status == LearnedStateStatus::kNone ? LearnedStateStatus::kDefaulted : l.status;
 }
 
 bool LearnedStateStore::request(const est::Pipeline& p) {

@@ -561,7 +561,7 @@ TEST_CASE("load_learned_state reads and moves aside regular files only", "[state
   REQUIRE(::symlink(target.c_str(), link.c_str()) == 0);
   auto l = daemon::load_learned_state(link, id);
   INFO(l.message);
-  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.status == daemon::LearnedStateStatus::kDefaulted);
   CHECK(l.moved_to.empty());
   CHECK(l.message.find("a symbolic link") != std::string::npos);
   struct stat st {};
@@ -572,12 +572,12 @@ TEST_CASE("load_learned_state reads and moves aside regular files only", "[state
   const std::string sub = dir + "/sub.state";
   REQUIRE(::mkdir(sub.c_str(), 0700) == 0);
   l = daemon::load_learned_state(sub, id);
-  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.status == daemon::LearnedStateStatus::kDefaulted);
   CHECK(l.message.find("a folder") != std::string::npos);
   const std::string fifo = dir + "/fifo.state";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   l = daemon::load_learned_state(fifo, id);
-  CHECK(l.status == daemon::LearnedStateStatus::kUnreadable);
+  CHECK(l.status == daemon::LearnedStateStatus::kDefaulted);
   CHECK(l.message.find("a fifo") != std::string::npos);
   CHECK(list_dir(dir).size() == 4);  // nothing moved aside
   ::rmdir(sub.c_str());
@@ -668,7 +668,7 @@ TEST_CASE("the friction frame sits at base_id + 5 and carries the table's output
   o.t_c_fused_nm = -20.25;
   o.valid_bits = est::valid::kMuTable | est::valid::kTableTorque;  // fused not valid
   daemon::HealthCounters h;
-  h.learned = daemon::LearnedStatus::kCorrupt;  // a file moved aside
+  h.learned = daemon::LearnedStateStatus::kMovedAside;  // a file moved aside
   daemon::OutputFrameSet f{};
   frames.encode(o, h, f);
   CHECK(f[4].id == oc.base_id + 4);
@@ -702,7 +702,7 @@ TEST_CASE(
   {
     daemon::LearnedStateStore store(dir, c);
     std::string msg;
-    CHECK(store.load(p, msg) == daemon::LearnedStatus::kDefaulted);  // no file yet
+    CHECK(store.load(p, msg) == daemon::LearnedStateStatus::kDefaulted);  // no file yet
     REQUIRE(store.request(p));
     const auto r = wait_idle(store, 1);
     CHECK(r.saves == 1);
@@ -719,7 +719,7 @@ TEST_CASE(
     REQUIRE(::mkdir((path + ".tmp").c_str(), 0700) == 0);
     daemon::LearnedStateStore store(dir, c);
     std::string msg;
-    CHECK(store.load(p, msg) == daemon::LearnedStatus::kRestored);
+    CHECK(store.load(p, msg) == daemon::LearnedStateStatus::kRestored);
     for (;;)
       if (store.request(p)) break;
     const auto r = wait_idle(store, 1);
@@ -744,7 +744,7 @@ TEST_CASE(
     REQUIRE(::symlink(decoy.c_str(), (path + ".tmp").c_str()) == 0);
     daemon::LearnedStateStore store(dir, c);
     std::string msg;
-    CHECK(store.load(p, msg) == daemon::LearnedStatus::kRestored);
+    CHECK(store.load(p, msg) == daemon::LearnedStateStatus::kRestored);
     for (;;)
       if (store.request(p)) break;
     const auto r = wait_idle(store, 1);
@@ -763,7 +763,7 @@ TEST_CASE(
   {
     daemon::LearnedStateStore none("", c);
     std::string msg;
-    CHECK(none.load(p, msg) == daemon::LearnedStatus::kNone);
+    CHECK(none.load(p, msg) == daemon::LearnedStateStatus::kNone);
     CHECK_FALSE(none.request(p));
   }
   CHECK(daemon::live_state_dir("", "/var/lib/tcestd/can0:/var/lib/other") ==

@@ -75,8 +75,8 @@ class Engine {
   const OutputFrames& output_frames() const { return frames_; }
   /// The pipeline, for the learned state (get/set between ticks only).
   est::Pipeline& pipeline() { return pipeline_; }
-  /// Reported in the frames from the next tick on (daemon::LearnedStateStatus).
-  void set_learned_state_status(std::uint8_t s) { health_.learned = static_cast<LearnedStatus>(s); }
+  /// Reported in the frames from the next tick on.
+  void set_learned_state_status(LearnedStateStatus s) { health_.learned = s; }
 
  private:
   void tick(std::int64_t time_ns);

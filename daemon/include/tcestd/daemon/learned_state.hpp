@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "tcestd/daemon/output_frames.hpp"
+#include "tcestd/daemon/learned_state_status.hpp"
 #include "tcestd/estimators/pipeline.hpp"
 
 namespace tcestd::daemon {
@@ -81,14 +81,6 @@ struct LearnedStateProvenance {
 };
 /// `version` copied into a provenance's field (cut at 15 characters).
 void set_provenance_version(LearnedStateProvenance& p, const char* version);
-
-/// What the start-up load found (also published as TcLearnedState).
-enum class LearnedStateStatus : std::uint8_t {
-  kNone = 0,        ///< no file: defaults
-  kRestored = 1,    ///< loaded and adopted
-  kMovedAside = 2,  ///< corrupt, incompatible, other vehicle or axis: moved aside, defaults
-  kUnreadable = 3,  ///< an I/O error (permissions...): defaults, file left in place
-};
 
 /// Whose state it is: the vehicle (by name) and the table's node axis.
 struct LearnedStateIdentity {
@@ -228,7 +220,7 @@ struct LoadedLearnedState {
 /// Load `path`; a file that fails a check is renamed to `path`.bad-YYYYMMDDTHHMMSSZ[-k].
 /// `accept` runs the estimators' own check (axis, finite, positive definite); a rejected
 /// state is moved aside as well. Only a regular file is read or moved: a symbolic link, a
-/// folder, a device, a fifo or a socket at `path` is left where it is (kUnreadable, which
+/// folder, a device, a fifo or a socket at `path` is left where it is (kDefaulted, which
 /// the callers never save over).
 LoadedLearnedState load_learned_state(const std::string& path, const LearnedStateIdentity& id,
                                       bool (*accept)(const est::PipelineLearnedState&,

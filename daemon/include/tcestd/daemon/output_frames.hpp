@@ -12,6 +12,7 @@
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/can/frame.hpp"
 #include "tcestd/config/config.hpp"
+#include "tcestd/daemon/learned_state_status.hpp"
 #include "tcestd/estimators/outputs.hpp"
 
 namespace tcestd::daemon {
@@ -37,14 +38,6 @@ struct OutputFrameSet {
   can::Frame& operator[](std::size_t k) { return frames[k]; }
 };
 
-/// Learned-state status published in the BUS frame (TcLearnedState).
-enum class LearnedStatus : std::uint8_t {
-  kNone = 0,       ///< no state file (replay without --state, run without a state directory)
-  kRestored = 1,   ///< loaded from the state file at start
-  kDefaulted = 2,  ///< no usable file: defaults in use
-  kCorrupt = 3,    ///< the file was corrupt, kept aside, defaults in use
-};
-
 /// Extra counters published in the HEALTH and BUS frames, beside the estimator's own bits.
 /// Replay leaves the live fields zero; the live loop fills them before each tick.
 struct HealthCounters {
@@ -52,7 +45,7 @@ struct HealthCounters {
   std::uint32_t bad_input_frames = 0;  ///< wrong length or out of range, saturating in the frame
   // Live only (BUS frame).
   std::uint8_t bus_state = 0;  ///< can::BusState, worst over the interfaces
-  LearnedStatus learned = LearnedStatus::kNone;
+  LearnedStateStatus learned = LearnedStateStatus::kNone;
   bool learned_save_failed = false;  ///< the last save failed (previous file kept): +4
   std::uint32_t bus_events = 0;      ///< bus-off, down, removed: each counts once
   std::uint32_t rx_drops = 0;        ///< socket queue (SO_RXQ_OVFL) + controller overflows

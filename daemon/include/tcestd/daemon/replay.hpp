@@ -33,8 +33,8 @@ struct ReplayReport {
   std::array<RoleCounters, est::kRoleCount> roles{};
   std::vector<MessageStatus> messages;  ///< per entry of the configuration's `integrity`
   std::string error;                    ///< set when the replay stopped (bad line, I/O error)
-  std::uint8_t learned_status = 0;      ///< LearnedStateStatus of the load
-  std::string learned_message;          ///< what the load found and did
+  LearnedStateStatus learned_status = LearnedStateStatus::kNone;  ///< what the load found
+  std::string learned_message;                                    ///< what the load found and did
   std::uint64_t state_saves = 0;
   std::uint64_t state_sequence = 0;  ///< of the last save
   est::AdaptiveTableState table;     ///< the table at the end

@@ -44,7 +44,7 @@ class LearnedStateStore {
 
   /// Start-up: load the file into `p` (a bad file is moved aside); `message` for the log.
   /// Returns the status the BUS frame publishes.
-  LearnedStatus load(est::Pipeline& p, std::string& message);
+  LearnedStateStatus load(est::Pipeline& p, std::string& message);
 
   /// In the loop: hand the current state to the writer. Allocates nothing and never waits
   /// for I/O; false when the writer is still busy with the previous save (try again later).
