@@ -12,6 +12,7 @@ add_library(tcestd_daemon_core
   src/provenance.cpp
   src/replay.cpp
   src/learned_state.cpp
+  src/learned_state_file.cpp
   src/state_store.cpp
   src/state_json.cpp
   src/state_command.cpp

@@ -28,7 +28,7 @@
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/calibrate.hpp"
 #include "tcestd/daemon/calibrate_actuator.hpp"
-#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/learned_state_file.hpp"
 #include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/output_frames.hpp"

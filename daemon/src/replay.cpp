@@ -11,7 +11,7 @@
 
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/daemon/csv_writer.hpp"
-#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/learned_state_file.hpp"
 #include "tcestd/daemon/log_reader.hpp"
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/provenance.hpp"

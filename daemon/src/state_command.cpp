@@ -18,7 +18,7 @@
 
 #include "tcestd/config/bounded_file.hpp"
 #include "tcestd/config/config.hpp"
-#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/learned_state_file.hpp"
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/state_json.hpp"
 #include "tcestd/daemon/state_store.hpp"

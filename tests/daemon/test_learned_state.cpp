@@ -25,7 +25,7 @@
 #include <array>
 #include <utility>
 
-#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/learned_state_file.hpp"
 #include "tcestd/daemon/state_json.hpp"
 #include "tcestd/daemon/state_store.hpp"
 

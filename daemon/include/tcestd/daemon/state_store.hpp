@@ -18,7 +18,7 @@
 #include <thread>
 
 #include "tcestd/config/config.hpp"
-#include "tcestd/daemon/learned_state.hpp"
+#include "tcestd/daemon/learned_state_file.hpp"
 #include "tcestd/daemon/output_frames.hpp"
 #include "tcestd/estimators/pipeline.hpp"
 
