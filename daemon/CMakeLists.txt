@@ -14,8 +14,15 @@ add_library(tcestd_daemon_core
   src/learned_state.cpp
   src/learned_state_file.cpp
   src/state_store.cpp
-  src/state_json.cpp
+  src/json_parser.cpp
+  src/state_json_reader.cpp
+  src/state_json_writer.cpp
   src/state_command.cpp
+  src/state_read.cpp
+  src/state_show.cpp
+  src/state_export.cpp
+  src/state_reset.cpp
+  src/state_replace.cpp
   src/live.cpp
   src/tick_latency.cpp)
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
@@ -32,7 +39,16 @@ target_link_libraries(tcestd_daemon_core PUBLIC tcestd::config tcestd::estimator
 target_compile_definitions(tcestd_daemon_core PRIVATE TCESTD_VERSION="${PROJECT_VERSION}")
 tcestd_warnings(tcestd_daemon_core)
 
-add_executable(tcestd src/main.cpp)
+# The tcestd binary: main.cpp dispatches to the commands in src/cli/.
+set(TCESTD_CLI_SOURCES
+  src/main.cpp
+  src/cli/options.cpp
+  src/cli/cmd_dbc.cpp
+  src/cli/cmd_check_config.cpp
+  src/cli/cmd_run.cpp
+  src/cli/cmd_replay.cpp
+  src/cli/cmd_calibrate.cpp)
+add_executable(tcestd ${TCESTD_CLI_SOURCES})
 target_link_libraries(tcestd PRIVATE tcestd::daemon_core)
 target_compile_definitions(tcestd PRIVATE TCESTD_VERSION="${PROJECT_VERSION}")
 tcestd_warnings(tcestd)
@@ -42,7 +58,7 @@ install(TARGETS tcestd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # the vm test that asserts the loop allocates nothing after warm-up. Not in sanitizer
 # builds: ASan owns malloc there.
 if(NOT TCESTD_SANITIZE)
-  add_executable(tcestd-alloccount src/main.cpp src/alloc_count.cpp)
+  add_executable(tcestd-alloccount ${TCESTD_CLI_SOURCES} src/alloc_count.cpp)
   target_link_libraries(tcestd-alloccount PRIVATE tcestd::daemon_core)
   target_compile_definitions(tcestd-alloccount PRIVATE TCESTD_VERSION="${PROJECT_VERSION}")
   tcestd_warnings(tcestd-alloccount)
