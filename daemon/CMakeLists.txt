@@ -1,6 +1,7 @@
 # The daemon: input table, tick engine, output encoding, replay; `tcestd` links them.
 add_library(tcestd_daemon_core
   src/input_table.cpp
+  src/output_signals.cpp
   src/output_frames.cpp
   src/output_schedule.cpp
   src/engine.cpp

@@ -107,7 +107,9 @@ endif()
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})
 # Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
 tcestd_add_test(test_friction SOURCES friction/test_friction.cpp support/counting_new.cpp LIBS tcestd::estimators)
-tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state.cpp LIBS tcestd::daemon_core)
+tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state_format.cpp
+                daemon/test_learned_state_file.cpp daemon/test_state_store.cpp
+                daemon/test_state_json.cpp LIBS tcestd::daemon_core)
 if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})

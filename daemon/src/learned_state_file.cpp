@@ -146,7 +146,7 @@ std::string check_state_path(const std::string& path) {
     return path + ": " + std::strerror(errno);
   }
   // A link or anything but a leftover regular file at the temporary's name would make every
-  // save fail: refused now rather than at the end of the replay.
+  // save fail: refused here rather than at the end of the replay.
   const std::string tmp = path + ".tmp";
   if (::lstat(tmp.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
     return tmp + ": " + file_kind(st.st_mode) +

@@ -106,7 +106,7 @@ class OutputFrames {
  private:
   /// A quantity in a signal of the integrator's DBC.
   struct MappedSignal {
-    std::uint16_t quantity = 0;  ///< index into output_frames.cpp's table
+    std::uint16_t quantity = 0;  ///< index into output_signals.cpp's table
     std::uint8_t frame = 0;      ///< index into dbc().messages
     bool validity = false;       ///< 1 when valid, else 0
     bool has_na = false;         ///< a not-available raw value is reserved
@@ -119,7 +119,7 @@ class OutputFrames {
   can::DbcDatabase db_;
   /// Position in the frame set of each frame of the signal table (-1: not sent).
   std::array<int, kOwnOutputFrames> slot_{};
-  std::vector<Encoder> encoders_;     ///< one per signal of output_frames.cpp's table, in order
+  std::vector<Encoder> encoders_;     ///< one per signal of output_signals.cpp's table, in order
   std::vector<MappedSignal> mapped_;  ///< the integrator's signals; empty: tcestd's own layout
   bool brs_ = false;                  ///< CAN FD messages switch to `outputs.data_bitrate` (BRS)
 };
