@@ -32,8 +32,6 @@ void Live::ping_watchdog() {
 }
 
 void Live::notify_status() {
-  static constexpr const char* kLearnedNames[] = {"none", "restored", "defaulted",
-                                                  "corrupt file kept aside"};
   char buf[256];
   const HealthCounters& h = engine_.health();
   const std::uint64_t wakes = timer_wakes_ ? timer_wakes_ : 1;
@@ -47,7 +45,7 @@ void Live::notify_status() {
                 static_cast<long long>(latency_.window().p99_ns / 1000),
                 static_cast<long long>(latency_.window().max_ns / 1000),
                 can::bus_state_name(static_cast<can::BusState>(h.bus_state)), h.rx_drops,
-                h.tx_drops, kLearnedNames[static_cast<int>(h.learned)],
+                h.tx_drops, learned_state_status_name(h.learned),
                 h.learned_save_failed ? ", last save FAILED" : "");
   ::sd_notify(0, buf);
 }

@@ -12,6 +12,7 @@
 #include "tcestd/can/dbc.hpp"
 #include "tcestd/can/frame.hpp"
 #include "tcestd/config/config.hpp"
+#include "tcestd/daemon/learned_state_status.hpp"
 #include "tcestd/estimators/outputs.hpp"
 
 namespace tcestd::daemon {
@@ -37,14 +38,6 @@ struct OutputFrameSet {
   can::Frame& operator[](std::size_t k) { return frames[k]; }
 };
 
-/// Learned-state status published in the BUS frame (TcLearnedState).
-enum class LearnedStatus : std::uint8_t {
-  kNone = 0,       ///< no state file (replay without --state, run without a state directory)
-  kRestored = 1,   ///< loaded from the state file at start
-  kDefaulted = 2,  ///< no usable file: defaults in use
-  kCorrupt = 3,    ///< the file was corrupt, kept aside, defaults in use
-};
-
 /// Extra counters published in the HEALTH and BUS frames, beside the estimator's own bits.
 /// Replay leaves the live fields zero; the live loop fills them before each tick.
 struct HealthCounters {
@@ -52,7 +45,7 @@ struct HealthCounters {
   std::uint32_t bad_input_frames = 0;  ///< wrong length or out of range, saturating in the frame
   // Live only (BUS frame).
   std::uint8_t bus_state = 0;  ///< can::BusState, worst over the interfaces
-  LearnedStatus learned = LearnedStatus::kNone;
+  LearnedStateStatus learned = LearnedStateStatus::kNone;
   bool learned_save_failed = false;  ///< the last save failed (previous file kept): +4
   std::uint32_t bus_events = 0;      ///< bus-off, down, removed: each counts once
   std::uint32_t rx_drops = 0;        ///< socket queue (SO_RXQ_OVFL) + controller overflows
@@ -113,7 +106,7 @@ class OutputFrames {
  private:
   /// A quantity in a signal of the integrator's DBC.
   struct MappedSignal {
-    std::uint16_t quantity = 0;  ///< index into output_frames.cpp's table
+    std::uint16_t quantity = 0;  ///< index into output_signals.cpp's table
     std::uint8_t frame = 0;      ///< index into dbc().messages
     bool validity = false;       ///< 1 when valid, else 0
     bool has_na = false;         ///< a not-available raw value is reserved
@@ -126,7 +119,7 @@ class OutputFrames {
   can::DbcDatabase db_;
   /// Position in the frame set of each frame of the signal table (-1: not sent).
   std::array<int, kOwnOutputFrames> slot_{};
-  std::vector<Encoder> encoders_;     ///< one per signal of output_frames.cpp's table, in order
+  std::vector<Encoder> encoders_;     ///< one per signal of output_signals.cpp's table, in order
   std::vector<MappedSignal> mapped_;  ///< the integrator's signals; empty: tcestd's own layout
   bool brs_ = false;                  ///< CAN FD messages switch to `outputs.data_bitrate` (BRS)
 };
