@@ -1,24 +1,28 @@
 # tcestd::estimators — the algorithms of Chapters 2-6. Eigen only: no I/O, no logging.
 add_library(tcestd_estimators
-  src/tire_radius.cpp
-  src/vehicle_speed.cpp
-  src/clutch_state.cpp
-  src/ctm1.cpp
-  src/compensation.cpp
-  src/converter.cpp
-  src/ekf_ui.cpp
-  src/pipeline.cpp
-  src/actuator_model.cpp
-  src/friction.cpp
-  src/trigger.cpp
-  src/adaptive.cpp
-  src/backstepping.cpp
-  src/direct.cpp
-  src/touchpoint_stage.cpp
-  src/identify.cpp
-  src/mu_direct.cpp
-  src/adaptive_table.cpp
-  src/torque_fusion.cpp)
+  # Chapters 4-5: the driveline and the clutch torque
+  src/torque/tire_radius.cpp
+  src/torque/vehicle_speed.cpp
+  src/torque/clutch_state.cpp
+  src/torque/ctm1.cpp
+  src/torque/compensation.cpp
+  src/torque/converter.cpp
+  src/torque/ekf_ui.cpp
+  # Chapters 2-3: the touchpoint
+  src/touchpoint/actuator_model.cpp
+  src/touchpoint/friction.cpp
+  src/touchpoint/trigger.cpp
+  src/touchpoint/adaptive.cpp
+  src/touchpoint/backstepping.cpp
+  src/touchpoint/direct.cpp
+  src/touchpoint/touchpoint_stage.cpp
+  src/touchpoint/identify.cpp
+  # Chapter 6: the friction coefficient, its table, the fused torque
+  src/friction/mu_direct.cpp
+  src/friction/adaptive_table.cpp
+  src/friction/torque_fusion.cpp
+  # The pipeline that runs them in order
+  src/pipeline/pipeline.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

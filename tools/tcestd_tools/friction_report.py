@@ -13,7 +13,7 @@ Generates the drive with tcsim, replays it with `tcestd replay --state`, and pri
 and the same table fed with tcsim's TRUE T_c and F_N (from the truth CSV), so that the
 table's own quality is visible apart from its inputs'. The table is re-run here in Python
 from the replay's CSV (fresh mu_c samples at |slip|) with the same algorithm (6.10') as
-estimators/src/adaptive_table.cpp; its final nodes are checked against the daemon's.
+estimators/src/friction/adaptive_table.cpp; its final nodes are checked against the daemon's.
 --torque-config CAL.yaml (default config/examples/example_4wd_calibrated.yaml): the torque
 calibration of docs/torque.md is applied to --config: every key whose comment in CAL.yaml says
 "calibrated" or "tune-ekf-noise" (radii, slip stiffnesses, (4.19), the EKF-UI's input model
