@@ -22,7 +22,9 @@ add_library(tcestd_estimators
   src/friction/adaptive_table.cpp
   src/friction/torque_fusion.cpp
   # The pipeline that runs them in order
-  src/pipeline/pipeline.cpp)
+  src/pipeline/pipeline.cpp
+  src/pipeline/driveline_stages.cpp
+  src/pipeline/clutch_stages.cpp)
 add_library(tcestd::estimators ALIAS tcestd_estimators)
 target_include_directories(tcestd_estimators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

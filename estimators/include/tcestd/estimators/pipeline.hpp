@@ -123,11 +123,62 @@ class Pipeline {
   std::uint64_t engagements() const { return engagements_; }
 
  private:
+  /// What the driveline stages of one tick hand on to the later ones; nothing in it outlives
+  /// the tick.
+  struct DrivelineTick {
+    TireRadiusOutput radius;
+    AccelPhaseOutput phase;
+    RadiusCompensationOutput rc;
+    bool radius_ok = false;  ///< the radii and their compensation valid
+    bool wheels = false;     ///< all four wheel speeds valid
+    double w_f = 0.0;        ///< (rad/s) mean front wheel speed
+    double w_r = 0.0;        ///< (rad/s) mean rear wheel speed
+    ClutchStateOutput clutch{};
+    SlipCompensationOutput slip{};
+    VehicleSpeedOutput speed;
+    double t_to = kNan;  ///< (N m) T_to of (1)
+    bool t_to_valid = false;
+    double t_f = kNan;     ///< (N m) T_f from the selected model
+    double t_f_sd = kNan;  ///< (N m) its SD (the EKF-UI's; NaN from a CTM)
+    bool t_f_valid = false;
+  };
+
+  // The stages of step(), declared in the order it calls them; each reads what the earlier
+  // ones published (in `out`, or in the tick's DrivelineTick).
+  /// Stale configured inputs, the not-yet-estimated bits, a shift or traction intervention.
+  void input_status_stage(const Snapshot& s, Outputs& out) const;
+  /// Stage 1: effective tire radii from pressure, (4.12)-(4.17).
+  void tire_radius_stage(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  /// Stage 2: the acceleration phase, the "accelerating" of (4.18) and the estimators' window.
+  void acceleration_phase_stage(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  /// Stage 3: compensated radii (4.18)-(4.19) for CTM-2, CTM-3 and the EKF-UI's (5.13).
+  void radius_compensation_stage(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  /// Stage 4: axle speeds (bicycle model) and the clutch state, (4.20)-(4.21).
+  void clutch_state_stage(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  /// Stage 5: slip compensation (4.22)-(4.23) for CTM-3 and the EKF-UI's slip variant.
+  void slip_compensation_stage(const Snapshot& s, DrivelineTick& d);
+  /// Stage 6: vehicle speed, (4.11), or (4.24) with v_fc = r_efc w_f + Delta v_f (4.23).
+  void vehicle_speed_stage(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  /// Stage 7: the transmission output torque T_to (1) the torque models are driven by.
+  void transmission_torque_stage(const Snapshot& s, DrivelineTick& d, Outputs& out) const;
+  /// Stage 8: front propeller-shaft torque T_f from the selected model.
+  void front_torque_stage(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  /// Stage 9: rear propeller-shaft torque from the known transmission output torque, (5.1).
+  static void rear_torque_stage(const DrivelineTick& d, Outputs& out);
+  /// Stage 10 (Ch. 2-3): the touchpoint, from the actuator's signals and stages 4 and 6.
+  void touchpoint_stage(const Snapshot& s, Outputs& out);
+  /// Stage 11 (Ch. 6): F_N, mu_c, the table and the fused torque.
+  void friction_stage(Outputs& out);
+
+  /// Stage 8 by the EKF-UI (Ch. 5); by CTM-1, -2 or -3 (Ch. 4).
+  void ekf_ui_torque(const Snapshot& s, DrivelineTick& d, Outputs& out);
+  void ctm_torque(const Snapshot& s, DrivelineTick& d);
   /// T_to (1) from the engine torque and the torque_ratio role, else the gear's ratio times
   /// the converter's TR; w_r: the mean rear wheel speed (rad/s), for the turbine speed where
   /// the bus has none. from_converter: TR came from the converter characteristic or lock-up.
   double transmission_output_torque(const Snapshot& s, double w_r, bool rear_wheels, bool& valid,
                                     bool& from_converter) const;
+  static Sample axle_pressure(const Snapshot& s, Role left, Role right, Role axle);
 
   Params p_;
   TireRadius tire_;
@@ -151,10 +202,6 @@ class Pipeline {
   bool learned_this_phase_ = false;
   double ball_m_ = 0.0;
   bool ball_valid_ = false;
-
-  static Sample axle_pressure(const Snapshot& s, Role left, Role right, Role axle);
-  void touchpoint_stage(const Snapshot& s, Outputs& out);
-  void friction_stage(Outputs& out);
 };
 
 }  // namespace tcestd::est
