@@ -66,7 +66,10 @@ tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tces
 tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_converter SOURCES estimators/test_converter.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
-tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
+                touchpoint/test_touchpoint_backstepping.cpp touchpoint/test_touchpoint_identify.cpp
+                touchpoint/test_touchpoint_direct.cpp touchpoint/test_touchpoint_trigger.cpp
+                LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)
 
