@@ -23,7 +23,8 @@ TEST_CASE("radius compensation (4.18)-(4.19) only while accelerating", "[torque]
   REQUIRE(o.r_erc_m == Approx(0.401));
   o = rc.step(0.400, 0.401, 2.0, false);  // coasting down: (4.18) second branch
   REQUIRE(o.r_efc_m == Approx(0.400));
-  // Free in sign (seed-notes 13): dr_f = 3e-4*4 - 2e-4*2 + 1e-4 = 9e-4; rear (4.31) with -2e-4.
+  // Free in sign (docs/torque.md, "(4.19) coefficients"):
+  // dr_f = 3e-4*4 - 2e-4*2 + 1e-4 = 9e-4; rear (4.31) with -2e-4.
   p.n_f2_s2 = -2e-4;
   p.n_f3_m = 1e-4;
   p.n_r1_s4_per_m = -2e-4;

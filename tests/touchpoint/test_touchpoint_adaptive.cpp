@@ -227,7 +227,8 @@ TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0",
   const double fn = 1.0e4;
   const double fs = p.stiction_n + p.stiction_per_load * fn;
   const double fc = p.coulomb_n + p.coulomb_per_load * fn;
-  // Kinetic above v_0, with the sign of v (2.33, Stribeck decaying: seed-notes item 1).
+  // Kinetic above v_0, with the sign of v; the Stribeck term of (2.33) decays
+  // (docs/equations.md "Slips in the text").
   const FrictionResult kin = f.force(2e-3, fn, 0.0);
   CHECK(kin.branch == FrictionBranch::kKinetic);
   CHECK(kin.f_f_n == Approx(fc + (fs - fc) * std::exp(-4.0) + p.viscous_n_s_per_m * 2e-3));

@@ -60,7 +60,8 @@ void AdaptiveTable::locate(double x, std::size_t& i, double& r, std::uint8_t& fl
     (xs[mid] <= x ? lo : hi) = mid;
   }
   i = lo;
-  // eq. (6.4) as seed-notes 10 corrects it: r = (x - x_i) / (x_{i+1} - x_i).
+  // eq. (6.4) with its denominator corrected, r = (x - x_i) / (x_{i+1} - x_i) (docs/equations.md
+  // "Slips in the text").
   r = (x - xs[i]) / (xs[i + 1] - xs[i]);
 }
 

@@ -37,7 +37,8 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   const double ef = m.front_diff_efficiency * ifd, er = m.rear_diff_efficiency * ird;
 
   // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
-  // the radii as (A.7) does (seed-notes 8). Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
+  // the radii as (A.7) does (docs/equations.md "Slips in the text").
+  // Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
   Vec3 xdot;
   xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;
   xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
@@ -82,8 +83,8 @@ Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
   Correction out;
   out.x = x_pred;
   out.p = p_pred;
-  // Innovation covariance from the predicted covariance, R~ = C P_xp C^T + V (seed-notes 9:
-  // (5.28) prints P_x,k+1 here).
+  // Innovation covariance from the predicted covariance, R~ = C P_xp C^T + V, where
+  // (5.28) prints P_x,k+1 (docs/equations.md "Slips in the text").
   const MatR rt = c * p_pred * c.transpose() + v;
   const Eigen::LDLT<MatR> ldlt(rt);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;

@@ -43,7 +43,8 @@ ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
       -k_ / j, -p.motor_damping_nms / j, 1.0,                               //
       0.0, -p.back_emf_v_s_per_rad * p.torque_constant_nm_per_a / (j * l),  //
       -p.motor_resistance_ohm / l;
-  b_u_ << 0.0, 0.0, p.torque_constant_nm_per_a / (j * l);  // seed-notes item 3: K_t, not K_e
+  // The input gain has K_t where (2.19) prints K_e (docs/equations.md "Slips in the text").
+  b_u_ << 0.0, 0.0, p.torque_constant_nm_per_a / (j * l);
   b_d_ << 0.0, -1.0 / j, 0.0;
 }
 

@@ -163,7 +163,7 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       const double m2 = p_.tau + phi * phi;       // m^2 of (2.24)
       const double updated = theta_ - p_.gamma * phi * eps / m2;
       // eq. (2.24) with a projection: the update is clipped into the bounds rather than frozen
-      // once a bound is reached (seed-notes item 5).
+      // once a bound is reached (docs/touchpoint.md "Choices where the text is wrong or silent").
       theta_ = std::clamp(updated, d_min_, d_max_);
       out.at_bound = updated != theta_;
       out.adapted = true;

@@ -293,9 +293,9 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
     r3 = ref_f_;
   }
   // Step 2, control: u from (3.15) so that z_3(k+1) = r(k+3) - theta~(2 - bT/J)T^2 f_2 (3.17)
-  // (seed-notes item 6). theta-hat(k+1) of (3.15) is not known at k (it needs x(k+1)); the
-  // law uses theta-hat(k), which leaves (theta-hat(k+1) - theta-hat(k)) T^2 f_2 in z_3(k+1):
-  // zero once the estimate has converged.
+  // (docs/equations.md "Slips in the text"). theta-hat(k+1) of (3.15) is not known at k (it needs
+  // x(k+1)); the law uses theta-hat(k), which leaves (theta-hat(k+1) - theta-hat(k)) T^2 f_2 in
+  // z_3(k+1): zero once the estimate has converged.
   const double bj = a.motor_damping_nms / a.motor_inertia_kgm2;
   const double x2_next = t * x3 + x2 + t * acc;
   const double x1_next = x1 + t * x2;

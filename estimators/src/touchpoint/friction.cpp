@@ -21,7 +21,8 @@ double Friction::stiction_level(double f_n) const {
 double Friction::kinetic(double v, double f_n) const {
   const double f_c = coulomb_level(f_n);
   const double f_s = stiction_level(f_n);
-  // eq. (2.32), second line; the Stribeck term decays with speed (seed-notes item 1, 2.33).
+  // eq. (2.32), second line; the Stribeck term decays with speed, in (2.33) too
+  // (docs/equations.md "Slips in the text").
   const double stribeck =
       std::exp(-std::pow(std::fabs(v / p_.stribeck_velocity_mps), p_.stribeck_exponent));
   return (f_c + (f_s - f_c) * stribeck) * sgn(v) + p_.viscous_n_s_per_m * v;

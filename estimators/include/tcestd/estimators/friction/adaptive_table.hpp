@@ -5,7 +5,7 @@
 // gain R^{-1} phi is solved by the Thomas algorithm in O(n). The dense-covariance form (6.11)
 // is the reference in tests/friction.
 //
-// Conditioning for a table that runs for years (seed-notes 11): the forgetting of (6.10) is
+// Conditioning for a table that runs for years: the forgetting of (6.10) is
 // applied with a leak towards a floor, R(t) = beta R(t-1) + (1 - beta) lambda_0 I + phi phi^T
 // (docs/friction.md, eq. (6.10')). Started from R(0) = lambda_0 I this keeps R >= lambda_0 I
 // forever (no wind-up of an unexcited node's gain), and because the estimate moves only

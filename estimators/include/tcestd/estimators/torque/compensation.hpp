@@ -48,8 +48,8 @@ class AccelerationPhase {
 
 /// CTM-2: the quadratic acceleration compensation of the effective radii, (4.18)-(4.19),
 /// dr_i = n_i1 a_x^2 + n_i2 a_x + n_i3 while accelerating. The coefficients are free in sign
-/// (seed-notes 13); the defaults are the text's (4.27): n_f1 = 3e-4, all others 0, and (4.31)
-/// is the rear n_r1.
+/// (docs/torque.md "Choices where the text is wrong or silent"); the defaults are the text's
+/// (4.27): n_f1 = 3e-4, all others 0, and (4.31) is the rear n_r1.
 struct RadiusCompensationParams {
   double n_f1_s4_per_m = 3e-4;  ///< (s^4/m) front quadratic coefficient, (4.27)
   double n_f2_s2 = 0.0;         ///< (s^2) front linear coefficient
@@ -80,9 +80,9 @@ class RadiusCompensation {
 
 /// CTM-3: the slip-speed compensation of the front tire speed, (4.22)-(4.23) read as (5.10):
 /// Delta v_f = k r_efc Delta_omega / i_fd, with Delta_omega the propeller-shaft slip speed of
-/// (4.20) in rad/s and k the text's 1/2 (seed-notes 7). So that one filter moves between
-/// overtaken and slip without a jump, the compensation enters through a weight that ramps
-/// between 0 (overtaken) and 1 (slip) over `blend_time_s` (docs/torque.md).
+/// (4.20) in rad/s and k the text's 1/2 (docs/equations.md "Slips in the text"). So that one filter
+/// moves between overtaken and slip without a jump, the compensation enters through a weight that
+/// ramps between 0 (overtaken) and 1 (slip) over `blend_time_s` (docs/torque.md).
 struct SlipCompensationParams {
   double slip_speed_factor = 0.5;  ///< (1) the 1/2 of (4.22)/(5.10)
   double front_diff_ratio = 3.09;  ///< (1) i_fd

@@ -60,7 +60,8 @@ struct ModelParams {
   double rear_rolling_a_n = 0.0;
   double rear_rolling_b_n_s2_per_m2 = 0.0;
   double gravity_mps2 = 9.80665;  ///< (m/s^2) g
-  /// (1) the factor 1/2 of (5.10): Delta v_f = k r_fef Delta_rpm / i_fd (seed-notes 7).
+  /// (1) the factor 1/2 of (5.10): Delta v_f = k r_fef Delta_rpm / i_fd
+  /// (docs/equations.md "Slips in the text").
   double slip_speed_factor = 0.5;
 };
 

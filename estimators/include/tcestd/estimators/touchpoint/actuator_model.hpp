@@ -93,7 +93,8 @@ class ActuatorModel {
   double d_from_touchpoint(double x_ct_m) const { return k_c_c_f_ * (intercept_op_ - x_ct_m); }
   double touchpoint_from_d(double d_nm) const { return intercept_op_ - d_nm / k_c_c_f_; }
 
-  /// Continuous-time matrices of (2.19), with the input gain K_t/(J_m L) (seed-notes item 3).
+  /// Continuous-time matrices of (2.19), with the input gain K_t/(J_m L)
+  /// (docs/equations.md "Slips in the text").
   const ActuatorMatrix& a() const { return a_; }
   const ActuatorVector& b_u() const { return b_u_; }
   const ActuatorVector& b_d() const { return b_d_; }

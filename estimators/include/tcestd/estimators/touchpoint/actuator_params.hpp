@@ -10,7 +10,7 @@ namespace tcestd::est {
 
 struct ActuatorParams {
   // DC motor, eqs. (2.1)-(2.2), Table 3.1. The table swaps the labels of the torque and
-  // back-EMF constants; both are 0.036 in SI units (seed-notes item 3).
+  // back-EMF constants; both are 0.036 in SI units (docs/equations.md "Slips in the text").
   double motor_inertia_kgm2 = 7e-5;         ///< (kg m^2) J_m
   double motor_damping_nms = 1.17e-3;       ///< (N m s) b_1
   double motor_resistance_ohm = 0.25;       ///< (ohm) R

@@ -1,7 +1,8 @@
 // Adaptive touchpoint estimator of Chapter 2: the exactly discretized actuator (2.19)-(2.21)
 // as state-space filters G_u(z), G_d(z); the parametric model (2.22); the normalized-gradient
-// law (2.23)-(2.24) with a projection into calibrated bounds (seed-notes item 5); d to x_ct
-// through (2.16); the friction correction (2.28)-(2.29) with a selectable friction model.
+// law (2.23)-(2.24) with a projection into calibrated bounds (docs/touchpoint.md "Choices
+// where the text is wrong or silent"); d to x_ct through (2.16); the friction correction
+// (2.28)-(2.29) with a selectable friction model.
 //
 // The friction correction is applied on the input side: the friction torque c_f F_f (2.28) is
 // a known part of the load, fed through G_d(z) beside u, so that theta estimates the

@@ -103,7 +103,7 @@ class DeadbeatBackstepping {
   double g2(double x1_rad, double x2_radps, double friction_nm) const;
   /// g_3(x_2, x_3) of (3.4).
   double g3(double x2_radps, double x3) const;
-  /// beta of (3.4): K_t / (J_m L) (seed-notes item 3).
+  /// beta of (3.4): K_t / (J_m L) (docs/equations.md "Slips in the text").
   double beta() const { return beta_; }
   /// f_2 of (3.4): -1/J_m.
   double f2() const { return f2_; }

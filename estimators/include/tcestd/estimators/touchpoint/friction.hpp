@@ -1,6 +1,7 @@
 // Ball-ramp friction of Section 2.5: Coulomb (2.30), GKF (2.32) and MGKF (2.33), with the
-// Stribeck term decaying (seed-notes item 1) and the Coulomb and stiction levels proportional
-// to the load the ramp carries plus a constant (seed-notes item 14).
+// Stribeck term decaying (docs/equations.md "Slips in the text") and the Coulomb and stiction
+// levels proportional to the load the ramp carries plus a constant (docs/touchpoint.md "Choices
+// where the text is wrong or silent").
 //
 // Sign convention (that of 2.28): F_f is the friction force as it adds to the clutch normal
 // force in the load the actuator feels, T_l1 = c_f (F_N + F_f); it has the sign of the ball
@@ -46,7 +47,8 @@ class Friction {
   explicit Friction(const Params& p) : p_(p) {}
   const Params& params() const { return p_; }
 
-  /// (N) Coulomb level F_c and stiction level F_s at normal force F_N (seed-notes item 14).
+  /// (N) Coulomb level F_c and stiction level F_s at normal force F_N, each a constant plus a
+  /// part proportional to F_N (docs/touchpoint.md "Choices where the text is wrong or silent").
   double coulomb_level(double f_n) const;
   double stiction_level(double f_n) const;
   /// (N) F_g of (2.32)/(2.33): the kinetic friction at ball velocity v.

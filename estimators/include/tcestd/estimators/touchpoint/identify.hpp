@@ -14,7 +14,8 @@
 // ball by virtual work through the cam's local slope l = dx_b/dtheta_1 (2.12)-(2.15):
 //   T_l1 / l = (kappa / k_c) (F_N + F_f(v)),  F_N = k_c (x_b - x_ct),
 //   F_f = sgn(v) [F_c + (F_s - F_c) e^{-|v/v_s|^delta}] + F_v v,
-//   F_c = coulomb_n + coulomb_per_load F_N,  F_s likewise (seed-notes 14),
+//   F_c = coulomb_n + coulomb_per_load F_N,  F_s likewise (docs/touchpoint.md, "Choices
+//   where the text is wrong or silent", (2.32)-(2.33) levels),
 // with C = k_c c_f = kappa l and K = kappa l^2 at the operating angle (2.16),
 // which is linear in x_b (3.3 for the cam) on each side of v = 0: the spring is the mean of the
 // two directions, the friction half their difference, and the constant friction level is what

@@ -10,7 +10,8 @@
 
 namespace tcestd::est {
 
-/// Bits of TriggerOutput::conditions: one per row of Table 2.1, set while it holds.
+/// Bits of TriggerOutput::conditions: one per row of Table 2.1, set while it holds, and two
+/// conditions beyond the table (kActuatorInputs, kDwell).
 namespace trigger_bit {
 inline constexpr std::uint16_t kVehicleSpeed = 1u << 0;    ///< v > v_0
 inline constexpr std::uint16_t kMotorVoltage = 1u << 1;    ///< u in [u_0, 0]
@@ -20,8 +21,8 @@ inline constexpr std::uint16_t kMotorBrake = 1u << 4;      ///< B_m = 0
 inline constexpr std::uint16_t kCornering = 1u << 5;       ///< C_v < w_0
 inline constexpr std::uint16_t kVehicleBrake = 1u << 6;    ///< B_v = 0
 inline constexpr std::uint16_t kSlipSpeed = 1u << 7;       ///< Delta_l < Delta rpm < Delta_u
-inline constexpr std::uint16_t kActuatorInputs = 1u << 8;  ///< motor voltage and cam valid (added)
-inline constexpr std::uint16_t kDwell = 1u << 9;  ///< all of the above for min_dwell_s (added)
+inline constexpr std::uint16_t kActuatorInputs = 1u << 8;  ///< motor voltage and cam valid
+inline constexpr std::uint16_t kDwell = 1u << 9;           ///< all of the above for min_dwell_s
 inline constexpr std::uint16_t kAll = (1u << 10) - 1u;
 }  // namespace trigger_bit
 
@@ -42,7 +43,7 @@ struct TriggerParams {
   double max_steering_angle_deg = 10.0;    ///< (deg) w_0 of Table 2.1; assumed
   double slip_min_rpm = 5.0;               ///< (rpm) Delta_l of Table 2.1; assumed
   double slip_max_rpm = 300.0;             ///< (rpm) Delta_u of Table 2.1; assumed
-  double min_dwell_s = 0.05;               ///< (s) all conditions held this long first; added
+  double min_dwell_s = 0.05;  ///< (s) all conditions held this long first; not in Table 2.1
   /// (m/s) release slip: the ball moves back faster than this (v_b <= -this); below it the
   /// cam is still and the load says nothing about x_ct (a hold under stiction). Assumed.
   double min_release_speed_mps = 2.0e-5;
