@@ -39,14 +39,7 @@ bool number(MapView& m, const std::string& key, double& out, const Range& range,
     return false;
   }
   double v = 0.0;
-  bool ok = n.IsScalar();
-  if (ok) {
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      ok = false;
-    }
-  }
+  const bool ok = yaml::scalar_number(n, v);
   if (!ok) {
     m.ctx().error(n.Mark(), "expected a number for '" + key_path(m, key) + "'");
     return false;

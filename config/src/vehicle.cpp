@@ -42,13 +42,8 @@ void parse_converter(MapView& v, est::ConverterParams& out) {
   }
   est::ConverterParams p = out;
   bool ok = true;
-  const auto value = [&](const YAML::Node& n, double& x) {
-    try {
-      x = n.as<double>();
-      return n.IsScalar() && std::isfinite(x);
-    } catch (const YAML::Exception&) {
-      return false;
-    }
+  const auto value = [](const YAML::Node& n, double& x) {
+    return yaml::scalar_number(n, x) && std::isfinite(x);
   };
   for (std::size_t i = 0; i < sr.size(); ++i) {
     double x = 0.0, y = 0.0;
@@ -116,14 +111,7 @@ void parse_vehicle(MapView& v, Config& c) {
       std::uint8_t n = 0;
       for (const auto& gn : gears) {
         double r = 0.0;
-        bool ok = gn.IsScalar();
-        if (ok) {
-          try {
-            r = gn.as<double>();
-          } catch (const YAML::Exception&) {
-            ok = false;
-          }
-        }
+        const bool ok = yaml::scalar_number(gn, r);
         if (!ok || !std::isfinite(r) || !kRatio.contains(r)) {
           v.ctx().error(gn.Mark(), "expected a gear ratio in (0, 100]");
           continue;

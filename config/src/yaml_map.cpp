@@ -22,6 +22,16 @@ const SourceLayer* layer_of(const std::vector<SourceLayer>& layers, const YAML::
 
 }  // namespace
 
+bool scalar_number(const YAML::Node& n, double& out) {
+  if (!n.IsScalar()) return false;
+  try {
+    out = n.as<double>();
+    return true;
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
 const std::string& ErrorSink::file_of(const YAML::Mark& m) const {
   if (m.is_null()) return file;
   const SourceLayer* l = layer_of(layers, m);

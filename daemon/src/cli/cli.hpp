@@ -2,6 +2,7 @@
 // exit codes, the usage text, the option checks and the configuration's load.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ extern const char* const kUsage;
 
 /// `msg` and the usage text on standard error; returns kExitUsage.
 int usage_error(const std::string& msg);
+/// The value of the option at `args[i]`: the next argument, into `dst`, with `i` moved onto
+/// it; false when the option is the last argument.
+bool take_value(const std::vector<std::string>& args, std::size_t& i, std::string& dst);
 /// Why `args` give an option that takes a value twice or with an empty value ("" when not).
 std::string repeated_or_empty(const std::vector<std::string>& args);
 /// --strict-dbc, as take_strict_dbc found it.

@@ -74,11 +74,7 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   std::string config_path, out_path;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    auto value = [&](std::string& dst) {
-      if (i + 1 >= args.size()) return false;
-      dst = args[++i];
-      return true;
-    };
+    auto value = [&](std::string& dst) { return take_value(args, i, dst); };
     std::string v;
     if (a == "-c" || a == "--config") {
       if (!value(config_path)) return usage_error("-c needs a configuration file");
@@ -153,11 +149,7 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   double& operating = opt.operating_theta2_rad;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    auto value = [&](std::string& dst) {
-      if (i + 1 >= args.size()) return false;
-      dst = args[++i];
-      return true;
-    };
+    auto value = [&](std::string& dst) { return take_value(args, i, dst); };
     if (a == "-c" || a == "--config") {
       if (!value(config_path)) return usage_error("-c needs a configuration file");
     } else if (a == "-o") {

@@ -19,11 +19,7 @@ int cmd_replay(const std::vector<std::string>& args) {
   bool quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    auto value = [&](std::string& dst) {
-      if (i + 1 >= args.size()) return false;
-      dst = args[++i];
-      return true;
-    };
+    auto value = [&](std::string& dst) { return take_value(args, i, dst); };
     if (a == "-c" || a == "--config") {
       if (!value(config_path)) return usage_error("-c needs a configuration file");
     } else if (a == "--out") {

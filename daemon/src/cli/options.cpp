@@ -19,6 +19,12 @@ int usage_error(const std::string& msg) {
 
 // Options that take a value may be given once, with a value that is not empty: the last of
 // two `-c` would otherwise win silently, and `--out ''` would write nothing without a word.
+bool take_value(const std::vector<std::string>& args, std::size_t& i, std::string& dst) {
+  if (i + 1 >= args.size()) return false;
+  dst = args[++i];
+  return true;
+}
+
 std::string repeated_or_empty(const std::vector<std::string>& args) {
   static const std::vector<std::vector<std::string>> kValueOptions = {
       {"-c", "--config"}, {"--out"},        {"--csv"},       {"--state"},  {"-o"},

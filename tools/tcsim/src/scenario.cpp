@@ -21,14 +21,7 @@ std::optional<double> number(Map& m, const char* key, double lo, double hi) {
   const YAML::Node n = m.take(key);
   if (!n) return std::nullopt;
   double v = 0.0;
-  bool ok = n.IsScalar();
-  if (ok) {
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      ok = false;
-    }
-  }
+  const bool ok = config::yaml::scalar_number(n, v);
   if (!ok || !std::isfinite(v) || v < lo || v > hi) {
     std::ostringstream s;
     s << "expected a number in [" << lo << ", " << hi << "] for '" << m.where() << "." << key

@@ -46,6 +46,10 @@ YAML::Node parse(const std::string& text, const ErrorSink& sink);
 void check_duplicate_keys(const YAML::Node& root, const std::string& where, const ErrorSink& sink,
                           std::size_t max_reported = 20);
 
+/// Whether `n` is a scalar that reads as a number; its value into `out` then (`out` is left
+/// as it was otherwise). Range and finiteness are the caller's to check.
+bool scalar_number(const YAML::Node& n, double& out);
+
 class MapView {
  public:
   /// `where` names the mapping in messages, e.g. "vehicle" or "segments[3]". A node that is
