@@ -4,7 +4,7 @@ add_library(tcestd_estimators
   src/torque/tire_radius.cpp
   src/torque/vehicle_speed.cpp
   src/torque/clutch_state.cpp
-  src/torque/ctm1.cpp
+  src/torque/ctm.cpp
   src/torque/compensation.cpp
   src/torque/converter.cpp
   src/torque/ekf_ui.cpp

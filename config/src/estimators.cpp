@@ -21,9 +21,9 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
                   "'slip_threshold_rpm'");
   cs.finish();
   MapView c1(e.ctx(), e.take("ctm1"), "estimators.ctm1");
-  number(c1, "min_speed_mps", p.ctm1.min_speed_mps, kSpeedMps);
-  number(c1, "accel_filter_tau_s", p.ctm1.accel_filter_tau_s, kTimeConstantS);
-  number(c1, "max_dt_s", p.ctm1.max_dt_s, kPositiveTimeS);
+  number(c1, "min_speed_mps", p.ctm.min_speed_mps, kSpeedMps);
+  number(c1, "accel_filter_tau_s", p.ctm.accel_filter_tau_s, kTimeConstantS);
+  number(c1, "max_dt_s", p.ctm.max_dt_s, kPositiveTimeS);
   c1.finish();
 
   MapView tq(e.ctx(), e.take("torque"), "estimators.torque");

@@ -90,9 +90,9 @@ void parse_vehicle(MapView& v, Config& c) {
   number(v, "cg_to_rear_axle_m", p.tire.cg_to_rear_axle_m, kVehicleLengthM);
   double ifd = p.clutch.front_diff_ratio;
   number(v, "front_diff_ratio", ifd, kRatio);
-  p.clutch.front_diff_ratio = p.ctm1.front_diff_ratio = ifd;
+  p.clutch.front_diff_ratio = p.ctm.front_diff_ratio = ifd;
   number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, kRatio);
-  number(v, "front_inertia_kgm2", p.ctm1.front_inertia_kgm2, kInertiaKgm2);
+  number(v, "front_inertia_kgm2", p.ctm.front_inertia_kgm2, kInertiaKgm2);
   number(v, "rear_inertia_kgm2", p.ekf.model.rear_inertia_kgm2, kInertiaKgm2);
   number(v, "engine_torque_scale", p.driveline.engine_torque_scale, kRatio);
   number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, non_negative(100.0));
@@ -154,11 +154,11 @@ void parse_tires(MapView& t, est::PipelineParams& p) {
     p.tire.nominal_pressure_rear_pa = kpa * 1e3;
   // C_f, C_r of the torque models (4.2), (5.1) and the EKF-UI; the speed (4.10)-(4.11) takes
   // the same pair unless the speed pair is given (docs/torque.md "The speed pair").
-  double cf = p.ctm1.stiffness_front_n;
+  double cf = p.ctm.stiffness_front_n;
   double cr = p.ekf.model.stiffness_rear_n;
   number(t, "longitudinal_stiffness_front_n", cf, positive(1e8));
   number(t, "longitudinal_stiffness_rear_n", cr, positive(1e8));
-  p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = cf;
+  p.ctm.stiffness_front_n = p.ekf.model.stiffness_front_n = cf;
   p.ekf.model.stiffness_rear_n = cr;
   p.speed.stiffness_front_n = cf;
   p.speed.stiffness_rear_n = cr;

@@ -21,10 +21,10 @@ TEST_CASE("rolling resistance at the wheels and the differentials' efficiencies"
   CHECK(p.speed.rolling_a == 0.0);
   CHECK(p.ekf.model.rolling_a == 0.0);
   CHECK(p.ekf.model.front_rolling_a_n == Approx(0.0136 * fz_f));
-  CHECK(p.ctm1.front_rolling_a_n == Approx(0.0136 * fz_f));
+  CHECK(p.ctm.front_rolling_a_n == Approx(0.0136 * fz_f));
   CHECK(p.ekf.model.rear_rolling_a_n == Approx(0.0136 * fz_r));
   CHECK(p.ekf.model.rear_rolling_b_n_s2_per_m2 == Approx(5.18e-7 * fz_r));
-  CHECK(p.ctm1.front_diff_efficiency == 0.97);
+  CHECK(p.ctm.front_diff_efficiency == 0.97);
   CHECK(p.ekf.model.front_diff_efficiency == 0.97);
   CHECK(p.ekf.model.rear_diff_efficiency == 1.0);
   one_error(replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: axle"),
@@ -51,7 +51,7 @@ TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its ow
                                         "  speed_stiffness_rear_n: 2.2e5\n"));
   CHECK(own.speed.stiffness_front_n == 2.1e5);
   CHECK(own.speed.stiffness_rear_n == 2.2e5);
-  CHECK(own.ctm1.stiffness_front_n == 1.1e5);
+  CHECK(own.ctm.stiffness_front_n == 1.1e5);
   CHECK(own.ekf.model.stiffness_front_n == 1.1e5);
   CHECK(own.ekf.model.stiffness_rear_n == 1.2e5);
   CHECK(own.speed.wheel_speed_lag_s == 0.02);

@@ -87,14 +87,14 @@ TEST_CASE("clutch state from slip speed with hysteresis, (4.20)-(4.21)", "[clutc
 }
 
 TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
-  Ctm1Params p;
-  Ctm1Torque t{p};
+  CtmParams p;
+  CtmTorque t{p};
   const double r = 0.40, v = 20.0;
   SECTION("steady wheel speed: T_f = C_f lambda_f r_ef / i_fd") {
     const double w = v / (r * (1.0 - 0.004));  // slip ratio 0.4 %
-    Ctm1Output out;
+    CtmOutput out;
     for (int k = 0; k < 100; ++k)
-      out = t.step(Ctm1Input{k * 10'000'000LL, w, r, v, 0.0, true, ClutchState::kOvertaken});
+      out = t.step(CtmInput{k * 10'000'000LL, w, r, v, 0.0, true, ClutchState::kOvertaken});
     REQUIRE(out.valid);
     REQUIRE(out.slip_ratio_front == Approx(0.004).epsilon(1e-9));
     REQUIRE(out.w_f_dot_radps2 == Approx(0.0).margin(1e-9));
@@ -102,29 +102,29 @@ TEST_CASE("CTM-1 torque from the tire dynamics (4.2)", "[ctm1]") {
   }
   SECTION("a ramp in wheel speed adds J_f w_f-dot / i_fd once the filter settles") {
     const double slope = 5.0;  // rad/s^2
-    Ctm1Output out;
+    CtmOutput out;
     double w = 0.0;
     for (int k = 0; k < 200; ++k) {
       w = 50.0 + slope * k * 0.01;
-      out = t.step(Ctm1Input{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), 0.0, true,
-                             ClutchState::kOvertaken});
+      out = t.step(CtmInput{k * 10'000'000LL, w, r, r * w * (1.0 - 0.004), 0.0, true,
+                            ClutchState::kOvertaken});
     }
     REQUIRE(out.w_f_dot_radps2 == Approx(slope).epsilon(1e-6));
     REQUIRE(out.t_f_nm == Approx((1.6 * slope + 2.5e5 * 0.004 * r) / 3.09).epsilon(1e-6));
   }
   SECTION("open clutch: zero torque, valid (Fig. 4.3 step 1)") {
-    const auto out = t.step(Ctm1Input{0, 50.0, r, v, 0.0, true, ClutchState::kOpen});
+    const auto out = t.step(CtmInput{0, 50.0, r, v, 0.0, true, ClutchState::kOpen});
     REQUIRE(out.valid);
     REQUIRE(out.t_f_nm == 0.0);
   }
   SECTION("below the minimum speed and with invalid inputs: no torque") {
-    REQUIRE_FALSE(t.step(Ctm1Input{0, 1.0, r, 0.4, 0.0, true, ClutchState::kOvertaken}).valid);
-    REQUIRE_FALSE(t.step(Ctm1Input{0, 50.0, r, v, 0.0, false, ClutchState::kOvertaken}).valid);
+    REQUIRE_FALSE(t.step(CtmInput{0, 1.0, r, 0.4, 0.0, true, ClutchState::kOvertaken}).valid);
+    REQUIRE_FALSE(t.step(CtmInput{0, 50.0, r, v, 0.0, false, ClutchState::kOvertaken}).valid);
   }
   SECTION("a gap in time restarts the derivative instead of differentiating across it") {
-    t.step(Ctm1Input{0, 50.0, r, v, 0.0, true, ClutchState::kOvertaken});
+    t.step(CtmInput{0, 50.0, r, v, 0.0, true, ClutchState::kOvertaken});
     const auto out =
-        t.step(Ctm1Input{1'000'000'000, 80.0, r, v, 0.0, true, ClutchState::kOvertaken});
+        t.step(CtmInput{1'000'000'000, 80.0, r, v, 0.0, true, ClutchState::kOvertaken});
     REQUIRE(out.w_f_dot_radps2 == 0.0);
   }
 }

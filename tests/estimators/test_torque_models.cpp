@@ -8,7 +8,7 @@
 
 #include "tcestd/estimators/torque/clutch_state.hpp"
 #include "tcestd/estimators/torque/compensation.hpp"
-#include "tcestd/estimators/torque/ctm1.hpp"
+#include "tcestd/estimators/torque/ctm.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
 
@@ -75,7 +75,7 @@ TEST_CASE("vehicle speed (4.11) and its slip form (4.24)", "[torque]") {
 }
 
 TEST_CASE("torque (4.2), (4.25)-(4.26) on a hand-computed case", "[torque]") {
-  Ctm1Torque t(Ctm1Params{});
+  CtmTorque t(CtmParams{});
   // w_f = 25 rad/s, r = 0.4 m, Delta v_f = 0.05: v_fc = 10.05; v = 9.95:
   // lambda = 0.1 / 10.05, F = 2.5e5 * lambda = 2487.56 N, T = F r / i_fd = 322.01 N m
   // (the first step has no derivative yet).
@@ -92,24 +92,24 @@ TEST_CASE("CTM torque with the differential's efficiency and the rolling moment"
   // A free-rolling front axle carries a braking slip force equal to its rolling resistance:
   // with (4.7) at the wheels the two cancel and T_f is 0, where the text's (4.2) reads the
   // slip force alone as a (negative) shaft torque.
-  Ctm1Params p;
+  CtmParams p;
   p.front_rolling_a_n = 150.0;
   p.front_rolling_b_n_s2_per_m2 = 0.02;
   const double v = 10.0, f_roll = 150.0 + 0.02 * v * v;  // 152 N
   // F_f = C_f lambda = -f_roll: lambda = -f_roll / C_f, v_fc = v / (1 - lambda)
   const double lambda = -f_roll / p.stiffness_front_n;
   const double w_f = v / (1.0 - lambda) / 0.4;
-  Ctm1Torque rolling(p);
+  CtmTorque rolling(p);
   REQUIRE(rolling.step({0, w_f, 0.4, v, 0.0, true, ClutchState::kOvertaken}).t_f_nm ==
           Approx(0.0).margin(1e-9));
-  Ctm1Torque text(Ctm1Params{});
+  CtmTorque text(CtmParams{});
   REQUIRE(text.step({0, w_f, 0.4, v, 0.0, true, ClutchState::kOvertaken}).t_f_nm ==
           Approx(-f_roll * 0.4 / 3.09).epsilon(1e-6));
   // eta_fd: the shaft gives i_fd T_f, the wheels get eta_fd i_fd T_f, so the same wheel
   // torque needs 1/eta_fd more shaft torque.
-  Ctm1Params e;
+  CtmParams e;
   e.front_diff_efficiency = 0.95;
-  Ctm1Torque lossy(e), lossless(Ctm1Params{});
+  CtmTorque lossy(e), lossless(CtmParams{});
   const auto a = lossy.step({0, 25.0, 0.4, 9.95, 0.05, true, ClutchState::kSlip});
   const auto b = lossless.step({0, 25.0, 0.4, 9.95, 0.05, true, ClutchState::kSlip});
   REQUIRE(a.t_f_nm == Approx(b.t_f_nm / 0.95));
@@ -153,9 +153,9 @@ TEST_CASE("EKF-UI model with the differentials' efficiencies and the rolling mom
 }
 
 TEST_CASE("the derivative of w_f enters through J_f", "[torque]") {
-  Ctm1Params p;
+  CtmParams p;
   p.accel_filter_tau_s = 0.0;  // raw difference
-  Ctm1Torque t(p);
+  CtmTorque t(p);
   t.step({0, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
   const auto o = t.step({10'000'000, 25.1, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
   // w_f-dot = 0.1 / 0.01 = 10 rad/s^2; T = (1.6*10 + 2.5e5*(1 - 9.9/10.04)*0.4) / 3.09

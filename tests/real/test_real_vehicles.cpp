@@ -142,7 +142,7 @@ config::Config uncalibrated_ford() {
   c.pipeline.radius_comp = est::RadiusCompensationParams{};  // the text's n_f1 = 3e-4 only
   c.pipeline.tire.undeformed_radius_front_m = c.pipeline.tire.undeformed_radius_rear_m = 0.3334;
   c.pipeline.speed.stiffness_front_n = c.pipeline.speed.stiffness_rear_n = 2.5e5;
-  c.pipeline.ctm1.stiffness_front_n = 2.5e5;
+  c.pipeline.ctm.stiffness_front_n = 2.5e5;
   return c;
 }
 
@@ -161,7 +161,7 @@ void apply(config::Config& c, const daemon::CalibrateReport& rep) {
     if (f.key == "tires.undeformed_radius_rear_m")
       c.pipeline.tire.undeformed_radius_rear_m = f.value;
     if (f.key == "tires.longitudinal_stiffness_front_n")
-      c.pipeline.speed.stiffness_front_n = c.pipeline.ctm1.stiffness_front_n = f.value;
+      c.pipeline.speed.stiffness_front_n = c.pipeline.ctm.stiffness_front_n = f.value;
   }
 }
 

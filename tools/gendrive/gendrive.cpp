@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
   const double m = sp.mass_kg, g = sp.gravity_mps2;
   const double cf = sp.stiffness_front_n, cr = sp.stiffness_rear_n;
   const double ifd = c.pipeline.clutch.front_diff_ratio, ird = c.pipeline.clutch.rear_diff_ratio;
-  const double jf = c.pipeline.ctm1.front_inertia_kgm2, jr = jf;
+  const double jf = c.pipeline.ctm.front_inertia_kgm2, jr = jf;
   const double wheelbase = tp.cg_to_front_axle_m + tp.cg_to_rear_axle_m;
   constexpr double kCgHeight = 0.85;  // m, for load transfer
 

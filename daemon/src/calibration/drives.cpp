@@ -5,7 +5,7 @@
 
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/log_reader.hpp"
-#include "tcestd/estimators/torque/ctm1.hpp"
+#include "tcestd/estimators/torque/ctm.hpp"
 
 namespace tcestd::daemon::calibration {
 namespace {
@@ -31,7 +31,7 @@ std::optional<Reference> resolve(const config::Config& c, const std::string& spe
 class Collector final : public TickSink {
  public:
   Collector(std::vector<Row>& rows, const Reference* v, const Reference* t,
-            const est::Ctm1Params& filter)
+            const est::CtmParams& filter)
       : rows_(rows), v_(v), t_(t), accel_f_(filter), accel_r_(filter) {}
   void on_snapshot(const est::Snapshot& s) override {
     Row r;
@@ -88,7 +88,7 @@ class Collector final : public TickSink {
   std::vector<Row>& rows_;
   const Reference* v_;
   const Reference* t_;
-  est::Ctm1Torque accel_f_, accel_r_;
+  est::CtmTorque accel_f_, accel_r_;
   std::size_t log_ = 0;
   double scale_ = 1.0;
   double lag_s_ = 0.0;
@@ -108,7 +108,7 @@ void feed(Reference* ref, const can::Frame& f, std::int64_t t) {
 void collect(const config::Config& cc, const std::vector<LogData>& logs, Reference* vref,
              Reference* tref, std::vector<Row>& rows) {
   rows.clear();
-  Collector sink(rows, vref, tref, cc.pipeline.ctm1);
+  Collector sink(rows, vref, tref, cc.pipeline.ctm);
   sink.set_torque_scale(cc.pipeline.driveline.engine_torque_scale);
   sink.set_wheel_speed_lag(cc.pipeline.speed.wheel_speed_lag_s);
   for (std::size_t k = 0; k < logs.size(); ++k) {

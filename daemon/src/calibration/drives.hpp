@@ -29,7 +29,7 @@ struct Row {
   double v_est = 0.0;  ///< the pipeline's vehicle speed (4.11)
   bool v_est_ok = false;
   /// Axle accelerations as the replay filters them: CTM-1's w-dot of (4.2) (backward
-  /// difference through its first-order low-pass, ctm1.accel_filter_tau_s), per axle.
+  /// difference through its first-order low-pass, estimators.ctm1.accel_filter_tau_s), per axle.
   double wd_f = 0.0, wd_r = 0.0;
   double t_f = 0.0;  ///< the T_f the pipeline publishes
   bool t_f_ok = false;

@@ -14,8 +14,8 @@ void apply(config::Config& c, const std::string& key, double v) {
   // The speed (4.11) follows the torque pair unless it has a pair of its own, as the loader
   // reads them (a pair of its own differs from the torque pair, or is applied after it).
   else if (key == "tires.longitudinal_stiffness_front_n") {
-    if (p.speed.stiffness_front_n == p.ctm1.stiffness_front_n) p.speed.stiffness_front_n = v;
-    p.ctm1.stiffness_front_n = p.ekf.model.stiffness_front_n = v;
+    if (p.speed.stiffness_front_n == p.ctm.stiffness_front_n) p.speed.stiffness_front_n = v;
+    p.ctm.stiffness_front_n = p.ekf.model.stiffness_front_n = v;
   } else if (key == "tires.longitudinal_stiffness_rear_n") {
     if (p.speed.stiffness_rear_n == p.ekf.model.stiffness_rear_n) p.speed.stiffness_rear_n = v;
     p.ekf.model.stiffness_rear_n = v;
@@ -26,7 +26,7 @@ void apply(config::Config& c, const std::string& key, double v) {
   else if (key == "estimators.vehicle_speed.wheel_speed_lag_s")
     p.speed.wheel_speed_lag_s = v;
   else if (key == "vehicle.front_inertia_kgm2")
-    p.ctm1.front_inertia_kgm2 = p.ekf.model.front_inertia_kgm2 = v;
+    p.ctm.front_inertia_kgm2 = p.ekf.model.front_inertia_kgm2 = v;
   else if (key == "vehicle.rear_inertia_kgm2")
     p.ekf.model.rear_inertia_kgm2 = v;
   else if (key == "vehicle.engine_torque_scale")

@@ -183,7 +183,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     double j_cfg;
     double resid_nm = 0.0;  // wheel-torque residual RMS of the accepted fit
   };
-  Axle front{c.pipeline.ctm1.front_inertia_kgm2};
+  Axle front{c.pipeline.ctm.front_inertia_kgm2};
   Axle rear{c.pipeline.ekf.model.rear_inertia_kgm2};
   // The inertia check: held, with the free fit's estimate against the range.
   auto inertia_note = [&](const std::string& key, const char* with, const auto& sol, int idx) {

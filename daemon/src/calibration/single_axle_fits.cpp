@@ -74,7 +74,7 @@ void fit_single_axle(const config::Config& c, const CalibrateOptions& opt,
   if (!have_radius) {
     out.fits.push_back({ckey, 0, false, "needs the rolling radius first"});
   } else if (have_torque_ref) {
-    const double j = c.pipeline.ctm1.front_inertia_kgm2;
+    const double j = c.pipeline.ctm.front_inertia_kgm2;
     const double ratio =
         front_driven ? c.pipeline.clutch.front_diff_ratio : c.pipeline.clutch.rear_diff_ratio;
     Ls<4> full;

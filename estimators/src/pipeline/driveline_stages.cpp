@@ -198,9 +198,9 @@ void Pipeline::ekf_ui_torque(const Snapshot& s, DrivelineTick& d, Outputs& out) 
 
 // CTM-1 (4.2)-(4.4); CTM-2 with the radius of (4.18); CTM-3 with (4.22)-(4.26).
 void Pipeline::ctm_torque(const Snapshot& s, DrivelineTick& d) {
-  const Ctm1Output torque =
-      ctm1_.step(Ctm1Input{s.time_ns, d.w_f, d.rc.r_efc_m, d.speed.v_mps, d.slip.delta_v_f_mps,
-                           d.wheels && d.radius_ok && d.speed.valid, d.clutch.state});
+  const CtmOutput torque =
+      ctm_.step(CtmInput{s.time_ns, d.w_f, d.rc.r_efc_m, d.speed.v_mps, d.slip.delta_v_f_mps,
+                         d.wheels && d.radius_ok && d.speed.valid, d.clutch.state});
   if (torque.valid) {
     d.t_f = torque.t_f_nm;
     d.t_f_valid = true;

@@ -15,7 +15,7 @@ Pipeline::Pipeline(const Params& p)
       speed_(p.speed),
       clutch_(p.clutch),
       slip_comp_(p.slip_comp),
-      ctm1_(p.ctm1),
+      ctm_(p.ctm),
       ekf_(p.ekf),
       touchpoint_(p.touchpoint),
       mu_(p.friction.direct),
@@ -33,7 +33,7 @@ void Pipeline::reset() {
   speed_.reset();
   clutch_.reset();
   slip_comp_.reset();
-  ctm1_.reset();
+  ctm_.reset();
   ekf_.reset();
   last_clutch_ = ClutchState::kUnknown;
   touchpoint_cam_v_ = kNan;

@@ -19,7 +19,7 @@
 #include "tcestd/estimators/torque/clutch_state.hpp"
 #include "tcestd/estimators/torque/compensation.hpp"
 #include "tcestd/estimators/torque/converter.hpp"
-#include "tcestd/estimators/torque/ctm1.hpp"
+#include "tcestd/estimators/torque/ctm.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
@@ -95,7 +95,7 @@ struct PipelineParams {
   TireRadiusParams tire;
   VehicleSpeedParams speed;
   ClutchStateParams clutch;
-  Ctm1Params ctm1;
+  CtmParams ctm;
   AccelPhaseParams accel;
   RadiusCompensationParams radius_comp;
   SlipCompensationParams slip_comp;
@@ -187,7 +187,7 @@ class Pipeline {
   VehicleSpeed speed_;
   ClutchStateDetector clutch_;
   SlipCompensation slip_comp_;
-  Ctm1Torque ctm1_;
+  CtmTorque ctm_;
   EkfUi ekf_;
   ClutchState last_clutch_ = ClutchState::kUnknown;
   /// (V) the last tick's estimated touchpoint in cam volts (NaN: none, or only the prior):

@@ -1,18 +1,18 @@
-#include "tcestd/estimators/torque/ctm1.hpp"
+#include "tcestd/estimators/torque/ctm.hpp"
 
 #include <cmath>
 
 namespace tcestd::est {
 
-void Ctm1Torque::reset() {
+void CtmTorque::reset() {
   have_prev_ = false;
   prev_time_ns_ = 0;
   prev_w_f_ = 0.0;
   w_f_dot_ = 0.0;
 }
 
-Ctm1Output Ctm1Torque::step(const Ctm1Input& in) {
-  Ctm1Output out;
+CtmOutput CtmTorque::step(const CtmInput& in) {
+  CtmOutput out;
   if (!in.inputs_valid || !std::isfinite(in.w_f_radps)) {
     reset();
     return out;

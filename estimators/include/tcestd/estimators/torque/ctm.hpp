@@ -10,7 +10,7 @@
 
 namespace tcestd::est {
 
-struct Ctm1Params {
+struct CtmParams {
   double front_inertia_kgm2 = 1.6;     ///< (kg m^2) J_f, Table 4.1
   double front_diff_ratio = 3.09;      ///< (1) i_fd, Table 4.1
   double stiffness_front_n = 2.5e5;    ///< (N) C_f, Table 4.1
@@ -26,7 +26,7 @@ struct Ctm1Params {
   double max_dt_s = 0.1;  ///< (s) a longer gap between steps restarts the derivative
 };
 
-struct Ctm1Input {
+struct CtmInput {
   std::int64_t time_ns = 0;
   double w_f_radps = 0.0;
   double r_ef_m = 0.0;
@@ -36,18 +36,18 @@ struct Ctm1Input {
   ClutchState clutch = ClutchState::kUnknown;
 };
 
-struct Ctm1Output {
+struct CtmOutput {
   double t_f_nm = 0.0;
   double slip_ratio_front = 0.0;  ///< lambda_f of (4.3)
   double w_f_dot_radps2 = 0.0;
   bool valid = false;
 };
 
-class Ctm1Torque {
+class CtmTorque {
  public:
-  using Params = Ctm1Params;
-  explicit Ctm1Torque(const Params& p) : p_(p) {}
-  Ctm1Output step(const Ctm1Input& in);
+  using Params = CtmParams;
+  explicit CtmTorque(const Params& p) : p_(p) {}
+  CtmOutput step(const CtmInput& in);
   void reset();
   const Params& params() const { return p_; }
 
