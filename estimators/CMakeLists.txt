@@ -10,7 +10,7 @@ add_library(tcestd_estimators
   src/torque/ekf_ui.cpp
   # Chapters 2-3: the touchpoint
   src/touchpoint/actuator_model.cpp
-  src/touchpoint/friction.cpp
+  src/touchpoint/ball_ramp_friction.cpp
   src/touchpoint/trigger.cpp
   src/touchpoint/adaptive.cpp
   src/touchpoint/backstepping.cpp

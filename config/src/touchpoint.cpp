@@ -8,7 +8,7 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   const auto at = [](const MapView& m, const char* key) {
     return m.has(key) ? m.node()[key].Mark() : m.mark();
   };
-  using est::FrictionModel;
+  using est::BallRampFrictionModel;
   using est::TouchpointScheme;
   choice(t, "scheme",
          std::array<std::pair<const char*, TouchpointScheme>, 4>{
@@ -31,12 +31,13 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
   number(t, "velocity_filter_tau_s", p.velocity_filter_tau_s, kTimeConstantS);
 
   MapView f(t.ctx(), t.take("friction"), "estimators.touchpoint.friction");
-  est::FrictionParams& fp = p.friction;
+  est::BallRampFrictionParams& fp = p.friction;
   choice(f, "model",
-         std::array<std::pair<const char*, FrictionModel>, 4>{{{"none", FrictionModel::kNone},
-                                                               {"coulomb", FrictionModel::kCoulomb},
-                                                               {"gkf", FrictionModel::kGkf},
-                                                               {"mgkf", FrictionModel::kMgkf}}},
+         std::array<std::pair<const char*, BallRampFrictionModel>, 4>{
+             {{"none", BallRampFrictionModel::kNone},
+              {"coulomb", BallRampFrictionModel::kCoulomb},
+              {"gkf", BallRampFrictionModel::kGkf},
+              {"mgkf", BallRampFrictionModel::kMgkf}}},
          fp.model);
   number(f, "coulomb_n", fp.coulomb_n, non_negative(1e6));
   number(f, "coulomb_per_load", fp.coulomb_per_load, kRelative);

@@ -87,7 +87,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
   ip.period_s = tp.period_s;
   ip.min_dwell_s = tp.trigger.min_dwell_s;
   ip.friction = tp.friction;
-  if (tp.friction.model == est::FrictionModel::kMgkf) {
+  if (tp.friction.model == est::BallRampFrictionModel::kMgkf) {
     // Only where the road's MGKF (2.33) is in its kinetic branch: below v_0 it holds the
     // estimate (the stuck branch) and the sample says nothing about the kinetic friction.
     ip.ball_velocity_max_mps = std::min(ip.ball_velocity_max_mps, -tp.friction.static_velocity_mps);
@@ -218,7 +218,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
         f.d_se, touch);
     return 0;
   }
-  const est::FrictionParams& cfg = tp.friction;
+  const est::BallRampFrictionParams& cfg = tp.friction;
   const double rho =
       cfg.stiction_per_load > 0.0 ? cfg.coulomb_per_load / cfg.stiction_per_load : 1.0;
   auto level = [&](const char* key, const est::FittedLevel& l, double design, const char* unit) {

@@ -89,7 +89,7 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
   REQUIRE(res.ok());
   const auto& tp = res.config.pipeline.touchpoint;
   CHECK(tp.scheme == tcestd::est::TouchpointScheme::kAdaptive);
-  CHECK(tp.friction.model == tcestd::est::FrictionModel::kMgkf);
+  CHECK(tp.friction.model == tcestd::est::BallRampFrictionModel::kMgkf);
   CHECK(tp.friction.static_velocity_mps == Approx(2e-5));
   // K identified by calibrate-actuator overrides (2.15) (docs/touchpoint.md).
   CHECK(tp.actuator.load_stiffness_nm_per_rad == Approx(0.0398));

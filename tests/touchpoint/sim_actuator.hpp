@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
-#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 
 namespace tcestd::test {
 
@@ -16,7 +16,7 @@ struct SimActuator {
   est::ActuatorModel m;
   double x_ct;          ///< true touchpoint (m)
   bool linear = false;  ///< true: load K theta + d everywhere (the linear model of 2.19)
-  const est::Friction* friction = nullptr;  ///< kinetic ball-ramp friction (2.32), if set
+  const est::BallRampFriction* friction = nullptr;  ///< kinetic ball-ramp friction (2.32), if set
   /// Direction-dependent efficiency, as a loss that opposes motion: engaging the motor
   /// supplies the spring's load / engage_efficiency, back-driven the spring delivers
   /// load * release_efficiency (1, 1: none).

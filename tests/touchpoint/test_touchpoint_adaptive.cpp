@@ -6,7 +6,7 @@
 
 #include "sim_actuator.hpp"
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
-#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "touchpoint_cases.hpp"
 
@@ -15,7 +15,7 @@ using namespace tcestd::test;
 
 namespace {
 
-AdaptiveParams adaptive_params(FrictionModel fm = FrictionModel::kNone) {
+AdaptiveParams adaptive_params(BallRampFrictionModel fm = BallRampFrictionModel::kNone) {
   AdaptiveParams p;
   p.friction.model = fm;
   p.period_s = kT;
@@ -222,26 +222,26 @@ TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][ad
 
 TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0",
           "[touchpoint][friction]") {
-  FrictionParams p;
-  const Friction f(p);
+  BallRampFrictionParams p;
+  const BallRampFriction f(p);
   const double fn = 1.0e4;
   const double fs = p.stiction_n + p.stiction_per_load * fn;
   const double fc = p.coulomb_n + p.coulomb_per_load * fn;
   // Kinetic above v_0, with the sign of v; the Stribeck term of (2.33) decays
   // (docs/equations.md "Slips in the text").
-  const FrictionResult kin = f.force(2e-3, fn, 0.0);
-  CHECK(kin.branch == FrictionBranch::kKinetic);
+  const BallRampFrictionResult kin = f.force(2e-3, fn, 0.0);
+  CHECK(kin.branch == BallRampFrictionBranch::kKinetic);
   CHECK(kin.f_f_n == Approx(fc + (fs - fc) * std::exp(-4.0) + p.viscous_n_s_per_m * 2e-3));
   CHECK(f.force(-2e-3, fn, 0.0).f_f_n == Approx(-kin.f_f_n));
   // Far above v_s the level approaches the Coulomb level plus viscous.
   CHECK(f.kinetic(0.05, fn) == Approx(fc + p.viscous_n_s_per_m * 0.05).epsilon(1e-9));
   // Static inside the band: F_f = -F_e.
-  const FrictionResult st = f.force(1e-4, fn, 0.3 * fs);
-  CHECK(st.branch == FrictionBranch::kStatic);
+  const BallRampFrictionResult st = f.force(1e-4, fn, 0.3 * fs);
+  CHECK(st.branch == BallRampFrictionBranch::kStatic);
   CHECK(st.f_f_n == Approx(-0.3 * fs));
   // At the stiction limit: -F_s sign(F_e), continuous with -F_e at |F_e| = F_s.
-  const FrictionResult br = f.force(-1e-4, fn, 2.0 * fs);
-  CHECK(br.branch == FrictionBranch::kBreakaway);
+  const BallRampFrictionResult br = f.force(-1e-4, fn, 2.0 * fs);
+  CHECK(br.branch == BallRampFrictionBranch::kBreakaway);
   CHECK(br.f_f_n == Approx(-fs));
   CHECK(f.force(0.0, fn, fs * (1 - 1e-12)).f_f_n ==
         Approx(f.force(0.0, fn, fs * (1 + 1e-12)).f_f_n));
@@ -255,32 +255,32 @@ TEST_CASE("MGKF branches, continuity at |F_e| = F_s, and the jump at v_0",
   const double jump = (fs - fc) * (1 - std::exp(-std::pow(v0 / p.stribeck_velocity_mps, 2.0))) +
                       -p.viscous_n_s_per_m * v0;
   CHECK(inside - outside == Approx(jump).epsilon(1e-6));
-  FrictionParams q = p;
+  BallRampFrictionParams q = p;
   q.static_velocity_mps = 1e-6;
   q.viscous_n_s_per_m = 0.0;
-  const Friction g(q);
+  const BallRampFriction g(q);
   CHECK(g.force(1e-6, fn, -2 * fs).f_f_n - g.force(1e-6 * (1 + 1e-9), fn, -2 * fs).f_f_n ==
         Approx(0.0).margin(1e-3 * fs));
   // GKF: static only at exactly zero; Coulomb: constant level with the sign of v.
-  p.model = FrictionModel::kGkf;
-  CHECK(Friction(p).force(1e-6, fn, 0.0).branch == FrictionBranch::kKinetic);
-  CHECK(Friction(p).force(0.0, fn, 0.0).branch == FrictionBranch::kStatic);
-  p.model = FrictionModel::kCoulomb;
-  CHECK(Friction(p).force(-1e-6, fn, 0.0).f_f_n == Approx(-fc));
-  CHECK(Friction(p).force(0.0, fn, 0.0).f_f_n == 0.0);
+  p.model = BallRampFrictionModel::kGkf;
+  CHECK(BallRampFriction(p).force(1e-6, fn, 0.0).branch == BallRampFrictionBranch::kKinetic);
+  CHECK(BallRampFriction(p).force(0.0, fn, 0.0).branch == BallRampFrictionBranch::kStatic);
+  p.model = BallRampFrictionModel::kCoulomb;
+  CHECK(BallRampFriction(p).force(-1e-6, fn, 0.0).f_f_n == Approx(-fc));
+  CHECK(BallRampFriction(p).force(0.0, fn, 0.0).f_f_n == 0.0);
 }
 
 TEST_CASE("the friction correction recovers the touchpoint under kinetic friction",
           "[touchpoint][adaptive][friction]") {
   // The plant carries MGKF friction on a slow release; the estimator with the same model
   // (fed through G_d, the (2.28)-(2.29) correction) recovers x_ct, the one without does not.
-  for (FrictionModel fm : {FrictionModel::kMgkf, FrictionModel::kNone}) {
+  for (BallRampFrictionModel fm : {BallRampFrictionModel::kMgkf, BallRampFrictionModel::kNone}) {
     AdaptiveParams p = adaptive_params(fm);
     p.gamma = 0.2;
     AdaptiveTouchpoint est(p);
     const double x_true = 1.6e-3;
     const ActuatorModel& m = est.model();
-    const Friction truth(FrictionParams{});
+    const BallRampFriction truth(BallRampFrictionParams{});
     // Quasi-static release at -2 mm/s from 0.6 mm beyond the touchpoint: per sample, the
     // actuator state that (2.18) balances with the friction-laden load, and the ZOH voltage
     // that holds it (the simulated controller).
@@ -309,7 +309,7 @@ TEST_CASE("the friction correction recovers the touchpoint under kinetic frictio
       sim.advance(u, kT, 100);
     }
     INFO("friction " << fric_force << " N, error " << (o.x_ct_m - x_true) * 1e6 << " um");
-    if (fm == FrictionModel::kMgkf)
+    if (fm == BallRampFrictionModel::kMgkf)
       CHECK(std::fabs(o.x_ct_m - x_true) <
             0.02 * std::fabs(fric_force) / p.actuator.clutch_stiffness_n_per_m);
     else

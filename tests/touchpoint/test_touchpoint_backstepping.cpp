@@ -60,7 +60,7 @@ TEST_CASE("canonical vs deadbeat closed loops (3.31)-(3.32), Fig. 3.3 pole sets"
 TEST_CASE("deadbeat backstepping tracks exactly within three steps of the estimate converging",
           "[touchpoint][backstepping]") {
   BacksteppingParams p;
-  p.friction.model = FrictionModel::kNone;
+  p.friction.model = BallRampFrictionModel::kNone;
   p.forgetting = 1.0;
   p.initial_covariance = 1e6;
   p.kappa = 1e-12;
@@ -120,7 +120,7 @@ BacksteppingOutput run_estimation_only(DeadbeatBackstepping& bs, double x_true, 
 TEST_CASE("backstepping estimation-only recovers d from cam position and voltage",
           "[touchpoint][backstepping]") {
   BacksteppingParams p;
-  p.friction.model = FrictionModel::kNone;
+  p.friction.model = BallRampFrictionModel::kNone;
   DeadbeatBackstepping bs(p);
   const double x_true = 1.65e-3;
   const BacksteppingOutput o = run_estimation_only(bs, x_true, 1500);
@@ -141,7 +141,7 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
   // within 1 SD, 194/210 within 2 SD (seeds +1000, +2000, +3000: 150/200, 150/202, 150/200);
   // the old SD (lag-0 residual variance times P/kappa) gave 200/210 and 210/210, none converged.
   BacksteppingParams p;
-  p.friction.model = FrictionModel::kNone;
+  p.friction.model = BallRampFrictionModel::kNone;
   p.forgetting = 0.99;
   p.converged_sd_m = 1.5e-6;
   const ActuatorParams& a = p.actuator;
@@ -216,7 +216,7 @@ struct ControlLoop {
   explicit ControlLoop(double x_true) {
     p.scheme = TouchpointScheme::kBackstepping;
     p.control = true;
-    p.friction.model = FrictionModel::kNone;
+    p.friction.model = BallRampFrictionModel::kNone;
     p.trigger.min_vehicle_speed_mps = 0.0;
     p.trigger.motor_voltage_min_v = -100.0;
     p.trigger.motor_voltage_max_v = 100.0;
@@ -360,7 +360,7 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
 TEST_CASE("backstepping learned state: restored exactly, bad states refused",
           "[touchpoint][backstepping][state]") {
   BacksteppingParams p;
-  p.friction.model = FrictionModel::kNone;
+  p.friction.model = BallRampFrictionModel::kNone;
   DeadbeatBackstepping bs(p);
   const BacksteppingOutput o = run_estimation_only(bs, 1.65e-3, 800);
   REQUIRE(o.samples > 100);

@@ -9,7 +9,7 @@
 
 #include "sim_actuator.hpp"
 #include "tcestd/estimators/median_histogram.hpp"
-#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 #include "tcestd/estimators/touchpoint/identify.hpp"
 #include "touchpoint_cases.hpp"
 

@@ -136,7 +136,7 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       const double f_a =
           (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * in.motor_speed_radps) /
           c_f;
-      const FrictionResult fr = friction_.force(in.ball_velocity_mps, f_n, f_n - f_a);
+      const BallRampFrictionResult fr = friction_.force(in.ball_velocity_mps, f_n, f_n - f_a);
       out.f_f_n = fr.f_f_n;
       out.f_n_n = f_n;
       out.branch = fr.branch;

@@ -113,10 +113,10 @@ double DeadbeatBackstepping::friction_nm(double x1, double x2, double x3, Output
   const double c_f = model_.torque_per_force_m();
   const double x_b = model_.ball_m(x1 / a.reduction_ratio);
   const double x_ct = model_.touchpoint_from_d(theta_);
-  if (x_b <= x_ct || p_.friction.model == FrictionModel::kNone) return 0.0;
+  if (x_b <= x_ct || p_.friction.model == BallRampFrictionModel::kNone) return 0.0;
   const double f_n = a.clutch_stiffness_n_per_m * (x_b - x_ct);
   const double f_a = (a.motor_inertia_kgm2 * x3 - a.motor_damping_nms * x2) / c_f;
-  const FrictionResult fr =
+  const BallRampFrictionResult fr =
       friction_.force(x2 * model_.ball_per_motor_rad_at_m(x1 / a.reduction_ratio), f_n, f_n - f_a);
   if (out) {
     out->f_f_n = fr.f_f_n;

@@ -153,7 +153,7 @@ void ActuatorIdentifier::take(const Tick& t, double w_period, double omega, doub
                    lever;
   // x_b about the nominal touchpoint, in mm, for conditioning.
   const double b = (ball - a.nominal_touchpoint_m) * 1e3;
-  const FrictionParams& f = p_.friction;
+  const BallRampFrictionParams& f = p_.friction;
   const double w =
       f.stribeck_velocity_mps > 0.0
           ? std::exp(-std::pow(std::fabs(v_b / f.stribeck_velocity_mps), f.stribeck_exponent))
@@ -213,7 +213,7 @@ ActuatorIdentifyResult ActuatorIdentifier::result(std::uint64_t min_samples, dou
 
   // The model's regressors as combinations of the accumulated ones: spring 1, b, (b^2), then
   // the friction columns: four (Coulomb and stiction apart) or two (F_c = rho F_s).
-  const FrictionParams& fp = p_.friction;
+  const BallRampFrictionParams& fp = p_.friction;
   const double rho = fp.stiction_per_load > 0.0 ? fp.coulomb_per_load / fp.stiction_per_load : 1.0;
   const int ns = quadratic ? 3 : 2;
   Eigen::Matrix<double, 7, 8> t = Eigen::Matrix<double, 7, 8>::Zero();

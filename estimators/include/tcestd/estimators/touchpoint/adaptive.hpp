@@ -16,13 +16,13 @@
 #include <limits>
 
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
-#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 
 namespace tcestd::est {
 
 struct AdaptiveParams {
   ActuatorParams actuator;
-  FrictionParams friction;
+  BallRampFrictionParams friction;
   double period_s = 0.01;            ///< (s) T of the exact discretization (2.21)
   double gamma = 0.05;               ///< (1) Gamma of (2.24), in (0, 2)
   double tau = 1.0;                  ///< ((rad/(N m))^2) tau of m^2 = tau + phi^2
@@ -57,7 +57,7 @@ struct AdaptiveOutput {
   double f_f_n = 0.0;               ///< friction force used this tick (2.28)
   double f_n_n = 0.0;               ///< clutch normal force implied by the estimate (2.11)
   double epsilon_rad = 0.0;         ///< epsilon of (2.23) (0 when not adapting)
-  FrictionBranch branch = FrictionBranch::kNone;
+  BallRampFrictionBranch branch = BallRampFrictionBranch::kNone;
   std::uint32_t samples = 0;  ///< updates made since reset
   bool adapted = false;       ///< theta updated this tick
   bool at_bound = false;      ///< the projection clipped theta
@@ -101,7 +101,7 @@ class AdaptiveTouchpoint {
   Params p_;
   ActuatorModel model_;
   DiscreteActuator disc_;
-  Friction friction_;
+  BallRampFriction friction_;
   ActuatorVector phi_ss_ = ActuatorVector::Zero();  ///< steady state of G_d's filter for d = 1
   double d_min_ = 0.0, d_max_ = 0.0;                ///< projection bounds on theta
   double prior_sd_nm_ = 0.0;                        ///< SD of theta before any update

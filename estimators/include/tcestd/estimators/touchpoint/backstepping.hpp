@@ -17,13 +17,13 @@
 #include <limits>
 
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
-#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 
 namespace tcestd::est {
 
 struct BacksteppingParams {
   ActuatorParams actuator;
-  FrictionParams friction;
+  BallRampFrictionParams friction;
   double period_s = 0.01;  ///< (s) T of the Euler discretization (3.5)
   /// (m, m/rad, m/rad^2, m/rad^3) cam stroke g(p) = h_0 + h_1 p + h_2 p^2 + h_3 p^3 (3.3),
   /// p = theta_2. NaN h_0 (the default): the affine cam of the actuator (h_0 = b_cam, h_1 = k_cam).
@@ -56,7 +56,7 @@ struct BacksteppingOutput {
       0.0;  ///< SD of x_ct: the gains of (3.13)-(3.14) and the residual's long-run variance
   double epsilon_rad = 0.0;  ///< epsilon of (3.12)
   double f_f_n = 0.0;        ///< friction used in g_2
-  FrictionBranch branch = FrictionBranch::kNone;
+  BallRampFrictionBranch branch = BallRampFrictionBranch::kNone;
   std::uint32_t samples = 0;
   bool adapted = false;
   bool at_bound = false;
@@ -135,7 +135,7 @@ class DeadbeatBackstepping {
 
   Params p_;
   ActuatorModel model_;
-  Friction friction_;
+  BallRampFriction friction_;
   std::array<double, 4> poly_{};
   double beta_ = 0.0, f2_ = 0.0;
   double d_min_ = 0.0, d_max_ = 0.0, prior_sd_nm_ = 0.0, current_pole_ = 0.0;

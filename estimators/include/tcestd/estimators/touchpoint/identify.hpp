@@ -36,7 +36,7 @@
 
 #include "tcestd/estimators/median_histogram.hpp"
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
-#include "tcestd/estimators/touchpoint/friction.hpp"
+#include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 
 namespace tcestd::est {
 
@@ -55,7 +55,7 @@ struct ActuatorIdentifyParams {
   /// The Stribeck shape (v_s, delta) and F_v of the friction model, fixed in the fit; its
   /// levels are the design values the fitted ones are compared with, and its ratio
   /// coulomb_per_load / stiction_per_load ties F_c to F_s when the split is not excited.
-  FrictionParams friction;
+  BallRampFrictionParams friction;
 };
 
 struct ActuatorIdentifyInput {

@@ -41,10 +41,10 @@ inline constexpr std::uint8_t kAdapting = 1u << 5;       ///< the estimate adapt
 
 struct TouchpointParams {
   TouchpointScheme scheme = TouchpointScheme::kAdaptive;
-  ActuatorParams actuator;  ///< from the `actuator:` section
-  FrictionParams friction;  ///< used by the adaptive and backstepping schemes
-  TriggerParams trigger;    ///< Table 2.1
-  AdaptiveParams adaptive;  ///< its actuator, friction, period and bounds are set from here
+  ActuatorParams actuator;          ///< from the `actuator:` section
+  BallRampFrictionParams friction;  ///< used by the adaptive and backstepping schemes
+  TriggerParams trigger;            ///< Table 2.1
+  AdaptiveParams adaptive;          ///< its actuator, friction, period and bounds are set from here
   BacksteppingParams backstepping;
   DirectParams direct;
   double period_s = 0.01;            ///< (s) tick period

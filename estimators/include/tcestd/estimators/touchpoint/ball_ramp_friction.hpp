@@ -14,18 +14,18 @@
 
 namespace tcestd::est {
 
-enum class FrictionModel : std::uint8_t { kNone, kCoulomb, kGkf, kMgkf };
+enum class BallRampFrictionModel : std::uint8_t { kNone, kCoulomb, kGkf, kMgkf };
 
 /// Which branch of the model produced F_f.
-enum class FrictionBranch : std::uint8_t {
+enum class BallRampFrictionBranch : std::uint8_t {
   kNone,      ///< no friction model
   kKinetic,   ///< F_g (or F_c sgn(v) for Coulomb)
   kStatic,    ///< stuck: F_f = -F_e
   kBreakaway  ///< at the stiction limit: |F_e| >= F_s
 };
 
-struct FrictionParams {
-  FrictionModel model = FrictionModel::kMgkf;
+struct BallRampFrictionParams {
+  BallRampFrictionModel model = BallRampFrictionModel::kMgkf;
   double coulomb_n = 20.0;                ///< (N) constant part of F_c; assumed
   double coulomb_per_load = 0.01;         ///< (1) F_c per newton of F_N; assumed
   double stiction_n = 30.0;               ///< (N) constant part of F_s; assumed
@@ -36,15 +36,15 @@ struct FrictionParams {
   double static_velocity_mps = 5.0e-4;    ///< (m/s) v_0 of (2.33), the text's value
 };
 
-struct FrictionResult {
+struct BallRampFrictionResult {
   double f_f_n = 0.0;  ///< (N) F_f
-  FrictionBranch branch = FrictionBranch::kNone;
+  BallRampFrictionBranch branch = BallRampFrictionBranch::kNone;
 };
 
-class Friction {
+class BallRampFriction {
  public:
-  using Params = FrictionParams;
-  explicit Friction(const Params& p) : p_(p) {}
+  using Params = BallRampFrictionParams;
+  explicit BallRampFriction(const Params& p) : p_(p) {}
   const Params& params() const { return p_; }
 
   /// (N) Coulomb level F_c and stiction level F_s at normal force F_N, each a constant plus a
@@ -55,7 +55,7 @@ class Friction {
   double kinetic(double v_mps, double f_n) const;
 
   /// F_f for ball velocity v, clutch normal force F_N and external force F_e.
-  FrictionResult force(double v_mps, double f_n, double f_e) const;
+  BallRampFrictionResult force(double v_mps, double f_n, double f_e) const;
 
  private:
   Params p_;
