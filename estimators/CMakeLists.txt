@@ -4,13 +4,13 @@ add_library(tcestd_estimators
   src/torque/tire_radius.cpp
   src/torque/vehicle_speed.cpp
   src/torque/clutch_state.cpp
-  src/torque/ctm1.cpp
+  src/torque/ctm.cpp
   src/torque/compensation.cpp
   src/torque/converter.cpp
   src/torque/ekf_ui.cpp
   # Chapters 2-3: the touchpoint
   src/touchpoint/actuator_model.cpp
-  src/touchpoint/friction.cpp
+  src/touchpoint/ball_ramp_friction.cpp
   src/touchpoint/trigger.cpp
   src/touchpoint/adaptive.cpp
   src/touchpoint/backstepping.cpp
