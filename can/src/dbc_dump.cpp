@@ -1,29 +1,24 @@
 #include "tcestd/can/dbc_dump.hpp"
 
-#include <charconv>
+#include "number_text.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <system_error>
 
 namespace tcestd::can {
 namespace {
 
-// Shortest text that reads back to the same double; JSON has no NaN or infinity.
+// JSON has no NaN or infinity: those are null.
 void append_number(std::string& out, double value) {
-  if (!std::isfinite(value)) {
+  if (!std::isfinite(value))
     out += "null";
-    return;
-  }
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  if (ec == std::errc()) out.append(buffer, ptr);
+  else
+    chars::append_shortest(out, value);
 }
 
 void append_uint(std::string& out, std::uint64_t value) {
-  char buffer[24];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  if (ec == std::errc()) out.append(buffer, ptr);
+  chars::append_int(out, value);
 }
 
 // Length of the well-formed UTF-8 sequence at text[i], 0 when there is none.

@@ -1,11 +1,10 @@
 // The DBC writer: a database back as DBC text, as CANdb++ lays it out (dbc.hpp format_dbc).
 #include <algorithm>
-#include <charconv>
 #include <string>
 #include <string_view>
-#include <system_error>
 
 #include "dbc_syntax.hpp"
+#include "number_text.hpp"
 #include "tcestd/can/dbc.hpp"
 
 namespace tcestd::can {
@@ -24,19 +23,8 @@ constexpr std::string_view kNewSymbols[] = {
     "SG_MUL_VAL_"};
 // clang-format on
 
-// Shortest text that reads back to the same double, independent of the locale.
-void append_number(std::string& out, double value) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  if (ec == std::errc()) out.append(buffer, ptr);
-}
-
-template <typename Int>
-void append_int(std::string& out, Int value) {
-  char buffer[24];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  if (ec == std::errc()) out.append(buffer, ptr);
-}
+using chars::append_int;
+using chars::append_shortest;
 
 void append_quoted(std::string& out, std::string_view text) {
   out.push_back('"');
@@ -97,13 +85,13 @@ std::string format_dbc(const DbcDatabase& db) {
       append_int(out, static_cast<unsigned>(s.layout.length));
       out += s.layout.order == ByteOrder::kIntel ? "@1" : "@0";
       out += s.layout.is_signed ? "- (" : "+ (";
-      append_number(out, s.layout.factor);
+      append_shortest(out, s.layout.factor);
       out += ',';
-      append_number(out, s.layout.offset);
+      append_shortest(out, s.layout.offset);
       out += ") [";
-      append_number(out, s.minimum);
+      append_shortest(out, s.minimum);
       out += '|';
-      append_number(out, s.maximum);
+      append_shortest(out, s.maximum);
       out += "] ";
       append_quoted(out, s.unit);
       out += ' ';
