@@ -10,7 +10,7 @@
 
 namespace tcestd::daemon {
 
-namespace valid = est::valid;
+namespace valid = est::output_valid;
 using can::put_uint;
 
 std::string CsvWriter::header() {
@@ -59,16 +59,16 @@ bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
   *p++ = ',';
   p = put_uint(p, o.valid_bits, 1);
   *p++ = ',';
-  p = put_uint(p, o.status_bits, 1);
+  p = put_uint(p, o.health, 1);
   *p++ = ',';
   p = put_uint(p, o.stale_inputs, 1);
   // Touchpoint columns, appended after the foundation's (docs/touchpoint.md).
   p = put(p, o.x_ct_v, vb & valid::kTouchpoint, 4);
   p = put(p, o.x_ct_sd_m * 1e3, vb & valid::kTouchpoint, 6);
   *p++ = ',';
-  p = put_uint(p, o.tp_trigger, 1);
+  p = put_uint(p, o.trigger_conditions, 1);
   *p++ = ',';
-  p = put_uint(p, o.tp_flags, 1);
+  p = put_uint(p, o.touchpoint_health, 1);
   // Friction columns (Ch. 6), appended after the touchpoint's (docs/friction.md).
   p = put(p, o.f_n_n, vb & valid::kNormalForce, 1);
   p = put(p, o.mu_table, vb & valid::kMuTable, 5);
@@ -78,13 +78,13 @@ bool CsvWriter::write_row(std::FILE* file, const est::Outputs& o) {
   p = put(p, o.t_c_fused_nm, vb & valid::kFusedTorque, 2);
   p = put(p, o.t_c_fused_sd_nm, vb & valid::kFusedTorque, 2);
   *p++ = ',';
-  p = put_uint(p, o.mu_flags, 1);
+  p = put_uint(p, o.mu_direct_health, 1);
   *p++ = ',';
-  p = put_uint(p, o.table_flags, 1);
+  p = put_uint(p, o.adaptive_table_health, 1);
   // Control mode (docs/touchpoint.md): the voltage command and its health.
-  p = put(p, o.command_v, o.command_flags & est::command_flag::kIssued, 3);
+  p = put(p, o.command_v, o.command_health & est::command_health::kIssued, 3);
   *p++ = ',';
-  p = put_uint(p, o.command_flags, 1);
+  p = put_uint(p, o.command_health, 1);
   *p++ = '\n';
   const auto n = static_cast<std::size_t>(p - buf);
   return std::fwrite(buf, 1, n, file) == n;

@@ -141,11 +141,11 @@ void Engine::tick(std::int64_t time_ns) {
   counters_.clutch_state_ticks[static_cast<std::size_t>(out.clutch_state) & 3u]++;
   for (unsigned bits = out.valid_bits; bits != 0; bits &= bits - 1)
     ++counters_.valid_ticks[static_cast<std::size_t>(std::countr_zero(bits))];
-  if (out.valid_bits & est::valid::kFrontTorque) {
+  if (out.valid_bits & est::output_valid::kFrontTorque) {
     counters_.t_f_sum += out.t_f_nm;
     if (std::fabs(out.t_f_nm) > std::fabs(counters_.t_f_max)) counters_.t_f_max = out.t_f_nm;
   }
-  if ((out.valid_bits & est::valid::kVehicleSpeed) && out.v_mps > counters_.v_max)
+  if ((out.valid_bits & est::output_valid::kVehicleSpeed) && out.v_mps > counters_.v_max)
     counters_.v_max = out.v_mps;
   sink_.on_tick(out, encoded_);
 }

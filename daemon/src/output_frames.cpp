@@ -18,7 +18,7 @@ namespace {
 
 using namespace signal_table;
 using est::Outputs;
-namespace valid = est::valid;
+namespace valid = est::output_valid;
 
 // std::nearbyint in the default rounding mode, inline: below 2^51 in magnitude, adding and
 // subtracting 1.5 * 2^52 rounds to the nearest integer, ties to even. Larger values are left

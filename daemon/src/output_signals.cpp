@@ -6,7 +6,7 @@ namespace tcestd::daemon::signal_table {
 namespace {
 
 using est::Outputs;
-namespace valid = est::valid;
+namespace valid = est::output_valid;
 
 constexpr Need value(double lo, double hi, double step) {
   return {NeedKind::kValue, lo, hi, step, 0};
@@ -62,7 +62,7 @@ const OutputSignal kSignalTable[] = {
      [](const Outputs& o, const HealthCounters&) { return double(o.clutch_state); }, 0, false,
      "0 unknown, 1 open, 2 overtaken, 3 slip", bits(2)},
     {"TcTouchpointFlags", 2, intel(52, 8, false, 1.0), "",
-     [](const Outputs& o, const HealthCounters&) { return double(o.tp_flags); }, 0, false,
+     [](const Outputs& o, const HealthCounters&) { return double(o.touchpoint_health); }, 0, false,
      "Touchpoint: 1 estimating, 2 held, 4 converged, 8 at bound, 16 inputs rejected, "
      "32 prior (not converged yet: TcTouchpoint is the prior)",
      bits(6)},
@@ -70,7 +70,7 @@ const OutputSignal kSignalTable[] = {
      [](const Outputs& o, const HealthCounters&) { return double(o.valid_bits); }, 0, false,
      "Validity bit per estimate (docs/outputs.md)", bits(12)},
     {"TcStatusBits", 3, intel(16, 16, false, 1.0), "",
-     [](const Outputs& o, const HealthCounters&) { return double(o.status_bits); }, 0, false,
+     [](const Outputs& o, const HealthCounters&) { return double(o.health); }, 0, false,
      "Estimator status bits (docs/outputs.md)", bits(15)},
     {"TcStaleInputs", 3, intel(32, 16, false, 1.0), "",
      [](const Outputs& o, const HealthCounters&) { return double(o.stale_inputs & 0xFFFFu); }, 0,
@@ -130,7 +130,7 @@ const OutputSignal kSignalTable[] = {
      [](const Outputs& o, const HealthCounters&) { return o.command_v; }, 0, true,
      "Motor voltage command for the next period; not available when refused", value(-30, 30, 0.01)},
     {"TcCmdFlags", 6, intel(16, 8, false, 1.0), "",
-     [](const Outputs& o, const HealthCounters&) { return double(o.command_flags); }, 0, false,
+     [](const Outputs& o, const HealthCounters&) { return double(o.command_health); }, 0, false,
      "1 issued, 2 saturated, 4 refused: actuator inputs stale, 8 refused: no fresh position "
      "request, 16 refused: not finite, 32 the estimate adapted",
      bits(6)},

@@ -273,7 +273,7 @@ std::string format_summary(const config::Config& c, const ReplayOptions& opt,
     while ((1u << i) != bit) ++i;
     return 100.0 * double(e.valid_ticks[i]) / ticks;
   };
-  namespace v = est::valid;
+  namespace v = est::output_valid;
   fmt::format_to(out,
                  "  valid     v {:.1f} %, T_f {:.1f} %, T_r {:.1f} %, clutch state {:.1f} %, "
                  "x_ct {:.1f} %, mu_c {:.1f} % of ticks\n",

@@ -158,8 +158,9 @@ TEST_CASE("output frames carry values, and not-available for invalid ones", "[ou
   o.r_ef_m = 0.40237;
   o.slip_rpm = -3.2;
   o.clutch_state = est::ClutchState::kSlip;
-  o.valid_bits = est::valid::kFrontTorque | est::valid::kVehicleSpeed | est::valid::kSlipSpeed;
-  o.status_bits = 0x1234;
+  o.valid_bits = est::output_valid::kFrontTorque | est::output_valid::kVehicleSpeed |
+                 est::output_valid::kSlipSpeed;
+  o.health = 0x1234;
   daemon::OutputFrameSet f;
   of.encode(o, daemon::HealthCounters{7, 300}, f);
   REQUIRE(f[0].id == 0x6A0);

@@ -102,7 +102,7 @@ TEST_CASE("triggered ticks: outputs depend on the order of frames, not on their 
   // And something was estimated (the comparison is not between two empty runs).
   std::size_t valid = 0;
   for (const est::Outputs& o : exact.outs)
-    valid += (o.valid_bits & est::valid::kVehicleSpeed) ? 1 : 0;
+    valid += (o.valid_bits & est::output_valid::kVehicleSpeed) ? 1 : 0;
   CHECK(valid > 1000);
 }
 
@@ -177,16 +177,17 @@ TEST_CASE("an outage invalidates every input until fresh frames arrive") {
   for (; i < 2000; ++i) e.apply_frame(frames[i].f, frames[i].t);
   const std::int64_t t = frames[i - 1].t;
   e.tick_at(t + 1);
-  REQUIRE((r.outs.back().valid_bits & est::valid::kVehicleSpeed) != 0);
+  REQUIRE((r.outs.back().valid_bits & est::output_valid::kVehicleSpeed) != 0);
   e.invalidate_inputs();
   e.tick_at(t + 2);
   // Only the tire radius and the touchpoint stay valid: the radius falls back to the nominal
   // pressure by design, and the touchpoint is held (here its prior, docs/touchpoint.md).
-  CHECK(r.outs.back().valid_bits == (est::valid::kTireRadius | est::valid::kTouchpoint));
+  CHECK(r.outs.back().valid_bits ==
+        (est::output_valid::kTireRadius | est::output_valid::kTouchpoint));
   CHECK(r.outs.back().stale_inputs == c.pipeline.configured_inputs);
   for (std::size_t k = 0; k < 20; ++k, ++i) e.apply_frame(frames[i].f, frames[i].t);
   e.tick_at(frames[i - 1].t + 1);
-  CHECK((r.outs.back().valid_bits & est::valid::kVehicleSpeed) != 0);
+  CHECK((r.outs.back().valid_bits & est::output_valid::kVehicleSpeed) != 0);
 }
 
 TEST_CASE("the BUS frame carries the live health, zero in replay") {

@@ -43,7 +43,7 @@ TEST_CASE("the friction frame sits at base_id + 5 and carries the table's output
   o.mu_table_sd = 0.000321;
   o.t_c_table_nm = 412.5;
   o.t_c_fused_nm = -20.25;
-  o.valid_bits = est::valid::kMuTable | est::valid::kTableTorque;  // fused not valid
+  o.valid_bits = est::output_valid::kMuTable | est::output_valid::kTableTorque;  // fused not valid
   daemon::HealthCounters h;
   h.learned = daemon::LearnedStateStatus::kMovedAside;  // a file moved aside
   daemon::OutputFrameSet f{};

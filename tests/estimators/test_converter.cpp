@@ -73,7 +73,7 @@ struct Rig {
   }
 };
 
-constexpr std::uint16_t kBit = status::kConverterFromCharacteristic;
+constexpr std::uint16_t kBit = output_health::kConverterFromCharacteristic;
 
 }  // namespace
 
@@ -86,14 +86,14 @@ TEST_CASE("the pipeline's T_to takes TR(SR) where the bus has no torque ratio", 
     Pipeline pipe(rig.params);
     const Outputs o = pipe.step(s);
     REQUIRE(o.t_to_nm == Approx(300.0 * 1.5 * 4.0));
-    REQUIRE(o.status_bits & kBit);
+    REQUIRE(o.health & kBit);
   }
   SECTION("the turbine speed from the rear wheels through i_rd and the gear") {
     s[Role::kEngineSpeed] = Sample{240.0, true};  // w_t = 5 * 3 * 4 = 60: SR 0.25, TR 1.75
     Pipeline pipe(rig.params);
     const Outputs o = pipe.step(s);
     REQUIRE(o.t_to_nm == Approx(300.0 * 1.75 * 4.0));
-    REQUIRE(o.status_bits & kBit);
+    REQUIRE(o.health & kBit);
   }
   SECTION("the lock-up clutch engaged: TR 1 without any speed") {
     s[Role::kConverterLocked] = Sample{1.0, true};
@@ -101,7 +101,7 @@ TEST_CASE("the pipeline's T_to takes TR(SR) where the bus has no torque ratio", 
     Pipeline pipe(rig.params);
     const Outputs o = pipe.step(s);
     REQUIRE(o.t_to_nm == Approx(300.0 * 2.5));
-    REQUIRE(o.status_bits & kBit);
+    REQUIRE(o.health & kBit);
   }
   SECTION("a valid torque_ratio wins; no engine speed: the gear alone, bit clear") {
     s[Role::kEngineSpeed] = Sample{200.0, true};
@@ -110,12 +110,12 @@ TEST_CASE("the pipeline's T_to takes TR(SR) where the bus has no torque ratio", 
     Pipeline pipe(rig.params);
     Outputs o = pipe.step(s);
     REQUIRE(o.t_to_nm == Approx(300.0 * 7.0));
-    REQUIRE_FALSE(o.status_bits & kBit);
+    REQUIRE_FALSE(o.health & kBit);
     s[Role::kTorqueRatio].valid = false;
     s[Role::kEngineSpeed].valid = false;
     o = pipe.step(s);
     REQUIRE(o.t_to_nm == Approx(300.0 * 4.0));
-    REQUIRE_FALSE(o.status_bits & kBit);
+    REQUIRE_FALSE(o.health & kBit);
   }
   SECTION("no characteristic configured: the gear alone") {
     rig.params.driveline.converter.points = 0;
@@ -124,7 +124,7 @@ TEST_CASE("the pipeline's T_to takes TR(SR) where the bus has no torque ratio", 
     Pipeline pipe(rig.params);
     const Outputs o = pipe.step(s);
     REQUIRE(o.t_to_nm == Approx(300.0 * 4.0));
-    REQUIRE_FALSE(o.status_bits & kBit);
+    REQUIRE_FALSE(o.health & kBit);
   }
 }
 

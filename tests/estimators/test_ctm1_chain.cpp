@@ -157,34 +157,34 @@ TEST_CASE("the pipeline joins the stages and reports validity", "[pipeline]") {
   Pipeline pipe{p};
   Outputs out;
   for (int k = 0; k < 10; ++k) out = pipe.step(driving_snapshot(k * 10'000'000LL));
-  REQUIRE((out.valid_bits & valid::kVehicleSpeed));
-  REQUIRE((out.valid_bits & valid::kFrontTorque));
-  REQUIRE((out.valid_bits & valid::kRearTorque));
+  REQUIRE((out.valid_bits & output_valid::kVehicleSpeed));
+  REQUIRE((out.valid_bits & output_valid::kFrontTorque));
+  REQUIRE((out.valid_bits & output_valid::kRearTorque));
   REQUIRE(out.t_to_nm == Approx(600.0));
   REQUIRE(out.t_r_nm == Approx(600.0 - out.t_f_nm));
   REQUIRE(out.stale_inputs == 0);
   // Not converged: the touchpoint is the prior, published and flagged (docs/touchpoint.md).
-  REQUIRE((out.status_bits & status::kTouchpointNotEstimated));
-  REQUIRE((out.valid_bits & valid::kTouchpoint));
-  REQUIRE((out.tp_flags & touchpoint_flag::kPrior));
+  REQUIRE((out.health & output_health::kTouchpointNotEstimated));
+  REQUIRE((out.valid_bits & output_valid::kTouchpoint));
+  REQUIRE((out.touchpoint_health & touchpoint_health::kPrior));
   REQUIRE(out.x_ct_m == Approx(p.touchpoint.actuator.nominal_touchpoint_m));
 
   SECTION("a stale wheel speed invalidates speed and torque at once") {
     Snapshot s = driving_snapshot(10 * 10'000'000LL);
     s[Role::kWheelSpeedRl].valid = false;
     out = pipe.step(s);
-    REQUIRE_FALSE((out.valid_bits & valid::kVehicleSpeed));
-    REQUIRE_FALSE((out.valid_bits & valid::kFrontTorque));
-    REQUIRE_FALSE((out.valid_bits & valid::kRearTorque));
-    REQUIRE((out.status_bits & status::kWheelSpeedMissing));
+    REQUIRE_FALSE((out.valid_bits & output_valid::kVehicleSpeed));
+    REQUIRE_FALSE((out.valid_bits & output_valid::kFrontTorque));
+    REQUIRE_FALSE((out.valid_bits & output_valid::kRearTorque));
+    REQUIRE((out.health & output_health::kWheelSpeedMissing));
     REQUIRE(out.stale_inputs == 1u << static_cast<unsigned>(Role::kWheelSpeedRl));
   }
   SECTION("without a tire pressure the nominal one is used and flagged") {
     Snapshot s = driving_snapshot(10 * 10'000'000LL);
     s[Role::kTirePressureFront].valid = false;
     out = pipe.step(s);
-    REQUIRE((out.status_bits & status::kRadiusFromNominalPressure));
-    REQUIRE((out.valid_bits & valid::kTireRadius));
+    REQUIRE((out.health & output_health::kRadiusFromNominalPressure));
+    REQUIRE((out.valid_bits & output_valid::kTireRadius));
   }
   SECTION("the gear table gives T_to when no ratio is reported") {
     PipelineParams q = p;
@@ -229,7 +229,7 @@ TEST_CASE("an axle's pressure from its wheels' TPMS sensors, a missing wheel tol
     const auto want = radii(240e3, true, 265e3, true);
     CHECK(o.r_ef_m == Approx(want.r_ef_m).epsilon(1e-12));
     CHECK(o.r_er_m == Approx(want.r_er_m).epsilon(1e-12));
-    CHECK((o.status_bits & status::kRadiusFromNominalPressure) == 0);
+    CHECK((o.health & output_health::kRadiusFromNominalPressure) == 0);
   }
   SECTION("one wheel missing: the other stands for its axle") {
     const auto o = run([](Snapshot& s) {
@@ -241,14 +241,14 @@ TEST_CASE("an axle's pressure from its wheels' TPMS sensors, a missing wheel tol
     const auto want = radii(280e3, true, 250e3, true);
     CHECK(o.r_ef_m == Approx(want.r_ef_m).epsilon(1e-12));
     CHECK(o.r_er_m == Approx(want.r_er_m).epsilon(1e-12));
-    CHECK((o.status_bits & status::kRadiusFromNominalPressure) == 0);
+    CHECK((o.health & output_health::kRadiusFromNominalPressure) == 0);
   }
   SECTION("no wheel sensor: the axle role, then the nominal pressure, flagged") {
     const auto o = run([](Snapshot& s) { s[Role::kTirePressureFront] = {220e3, true}; });
     const auto want = radii(220e3, true, 0.0, false);
     CHECK(o.r_ef_m == Approx(want.r_ef_m).epsilon(1e-12));
     CHECK(o.r_er_m == Approx(want.r_er_m).epsilon(1e-12));
-    CHECK((o.status_bits & status::kRadiusFromNominalPressure) != 0);
+    CHECK((o.health & output_health::kRadiusFromNominalPressure) != 0);
     // Different pressures give different radii: the cases above could tell them apart.
     CHECK(radii(280e3, true, 0, false).r_ef_m != Approx(radii(240e3, true, 0, false).r_ef_m));
   }

@@ -436,21 +436,21 @@ TEST_CASE("a stale wheel speed invalidates T_f within one tick", "[ekf][pipeline
   Pipeline pipe(rig.params);
   Outputs o;
   for (int i = 0; i < 30; ++i) o = pipe.step(rig.next());
-  REQUIRE((o.valid_bits & valid::kFrontTorque));
+  REQUIRE((o.valid_bits & output_valid::kFrontTorque));
   REQUIRE(std::isfinite(o.t_f_nm));
   REQUIRE(o.t_f_sd_nm > 0.0);
   Snapshot& s = rig.next();
   s[Role::kWheelSpeedFl].valid = false;  // the input table marks it stale
   o = pipe.step(s);
-  REQUIRE_FALSE((o.valid_bits & valid::kFrontTorque));
-  REQUIRE_FALSE((o.valid_bits & valid::kRearTorque));
-  REQUIRE((o.status_bits & status::kWheelSpeedMissing));
+  REQUIRE_FALSE((o.valid_bits & output_valid::kFrontTorque));
+  REQUIRE_FALSE((o.valid_bits & output_valid::kRearTorque));
+  REQUIRE((o.health & output_health::kWheelSpeedMissing));
   REQUIRE(std::isnan(o.t_f_nm));
   // It comes back (re-initialised, then estimating) once the signal does.
   o = pipe.step(rig.next());
-  REQUIRE((o.status_bits & status::kTorqueReinitialized));
+  REQUIRE((o.health & output_health::kTorqueReinitialized));
   o = pipe.step(rig.next());
-  REQUIRE((o.valid_bits & valid::kFrontTorque));
+  REQUIRE((o.valid_bits & output_valid::kFrontTorque));
 }
 
 TEST_CASE("non-finite inputs are rejected at the door", "[ekf]") {
@@ -460,11 +460,11 @@ TEST_CASE("non-finite inputs are rejected at the door", "[ekf]") {
   auto in = input(2, std::nan(""), 20.5, 8.02, 900.0);
   auto o = f.step(in);
   REQUIRE_FALSE(o.valid);
-  REQUIRE((o.status & ekf_status::kNonFiniteInput));
+  REQUIRE((o.health & ekf_ui_health::kRejectedInput));
   in = input(3, 20.02, 20.5, 8.03, 900.0);
   in.known.t_to_nm = INFINITY;
   REQUIRE_FALSE(f.step(in).valid);
-  REQUIRE(f.step(input(4, 20.03, 20.5, 8.04, 900.0)).status & ekf_status::kInitialized);
+  REQUIRE(f.step(input(4, 20.03, 20.5, 8.04, 900.0)).health & ekf_ui_health::kInitialized);
 }
 
 TEST_CASE("an outlying speed fails the gate and T_f still comes from w_f", "[ekf]") {
@@ -479,7 +479,7 @@ TEST_CASE("an outlying speed fails the gate and T_f still comes from w_f", "[ekf
   REQUIRE(o.valid);
   REQUIRE(o.meas[kYVc].rejected);
   REQUIRE(o.meas[kYVc].test_ratio > 1.0);
-  REQUIRE((o.status & ekf_status::kSpeedRejected));
+  REQUIRE((o.health & ekf_ui_health::kSpeedRejected));
   REQUIRE(o.t_f_nm == Approx(300.0).margin(30.0));
 }
 

@@ -149,12 +149,12 @@ TEST_CASE("samples outside the axis are clamped to the end segments", "[friction
   table.locate(40.0, i, r, f);
   CHECK(i == 2);
   CHECK(r == 1.0);
-  CHECK((f & table_flag::kClampedHigh) != 0);
+  CHECK((f & adaptive_table_health::kClampedHigh) != 0);
   f = 0;
   table.locate(-3.0, i, r, f);
   CHECK(i == 0);
   CHECK(r == 0.0);
-  CHECK((f & table_flag::kClampedLow) != 0);
+  CHECK((f & adaptive_table_health::kClampedLow) != 0);
   table.locate(7.5, i, r, f);  // eq. (6.4) as corrected: (x - x_i)/(x_{i+1} - x_i)
   CHECK(i == 1);
   CHECK(r == Approx(0.5));
@@ -168,7 +168,7 @@ TEST_CASE("samples outside the axis are clamped to the end segments", "[friction
   CHECK(q.value == Approx(0.13).margin(1e-4));
   // NaN is rejected at the door.
   const AdaptiveTableOutput bad = table.step(AdaptiveTableInput{std::nan(""), 0.1, true});
-  CHECK((bad.flags & table_flag::kRejected) != 0);
+  CHECK((bad.health & adaptive_table_health::kRejectedInput) != 0);
   CHECK(table.state().updates == 500);
 }
 
@@ -214,19 +214,19 @@ TEST_CASE("direct mu (6.3) only while slipping above the force floor, else held"
   CHECK(o.mu == Approx(0.11));
   o = mu.step(MuDirectInput{1, 200.0, true, 100.0, true, 8.0, true});  // F_N below the floor
   CHECK_FALSE(o.fresh);
-  CHECK((o.flags & mu_flag::kLowForce) != 0);
-  CHECK((o.flags & mu_flag::kHeld) != 0);
+  CHECK((o.health & mu_direct_health::kLowForce) != 0);
+  CHECK((o.health & mu_direct_health::kHeld) != 0);
   CHECK(o.mu == Approx(0.11));
   o = mu.step(MuDirectInput{2, 400.0, true, 4000.0, true, 0.0, false});  // locked
-  CHECK((o.flags & mu_flag::kNotSlipping) != 0);
+  CHECK((o.health & mu_direct_health::kNotSlipping) != 0);
   CHECK(o.valid);
   o = mu.step(MuDirectInput{3, 4000.0, true, 4000.0, true, 8.0, true});  // mu 1.3: implausible
-  CHECK((o.flags & mu_flag::kImplausible) != 0);
+  CHECK((o.health & mu_direct_health::kImplausible) != 0);
   CHECK(o.mu == Approx(0.11));
   mu.reset();
   o = mu.step(MuDirectInput{4, 400.0, false, 4000.0, true, 8.0, true});
   CHECK_FALSE(o.valid);
-  CHECK((o.flags & mu_flag::kNoTorque) != 0);
+  CHECK((o.health & mu_direct_health::kNoTorque) != 0);
 }
 
 TEST_CASE("no allocation in the table step", "[friction][alloc]") {
@@ -276,7 +276,7 @@ FusionRun run_fusion(unsigned seed, double sd_f, double sd_t, double bias, int s
     const TorqueFusionOutput o =
         fu.step(TorqueFusionInput{k, tf, sd_f, true, tt, sd_t, true, 4000.0, 8.0});
     REQUIRE(o.valid);
-    REQUIRE((o.flags & fusion_flag::kFused) != 0);
+    REQUIRE((o.health & torque_fusion_health::kFused) != 0);
     r.bias_sd = o.bias_sd_nm;
     if (k < steps / 2) continue;  // (F.2) forgets its start b_0 = 200 N m over a few tau
     const double e = o.value_nm - truth;
@@ -362,7 +362,7 @@ TEST_CASE("an error both sides share (F.3): same fused value, SD widened to stay
       const double tt = truth + a + 40.0 * n01(rng);
       const TorqueFusionInput in{k, tf, 60.0, true, tt, 40.0, true, 4000.0, 8.0};
       const TorqueFusionOutput o = fu.step(in), os = fu_shared.step(in);
-      REQUIRE((os.flags & fusion_flag::kFused) != 0);
+      REQUIRE((os.health & torque_fusion_health::kFused) != 0);
       max_value_diff = std::max(max_value_diff, std::fabs(o.value_nm - os.value_nm));
       if (k < 1500 || k % 100 != 0) continue;  // after (F.2) settled; thinned, a is per drive
       const double e = os.value_nm - truth;
@@ -387,13 +387,13 @@ TEST_CASE("the fusion runs only in kinetic slip above the force floor, rejects n
       fu.step(TorqueFusionInput{0, 300.0, 30.0, true, 500.0, 5.0, true, 4000.0, 0.5});
   CHECK(o.value_nm == 300.0);
   CHECK(o.sd_nm == 30.0);
-  CHECK((o.flags & fusion_flag::kNotSlipping) != 0);
+  CHECK((o.health & torque_fusion_health::kNotSlipping) != 0);
   // F_N below the (6.3) floor.
   o = fu.step(TorqueFusionInput{1, 300.0, 30.0, true, 500.0, 5.0, true, 100.0, 8.0});
   CHECK(o.value_nm == 300.0);
   // Slipping: between the two, nearer T_f while b is the initial 200 N m.
   o = fu.step(TorqueFusionInput{2, 300.0, 30.0, true, 500.0, 5.0, true, 4000.0, -8.0});
-  CHECK((o.flags & fusion_flag::kFused) != 0);
+  CHECK((o.health & torque_fusion_health::kFused) != 0);
   CHECK(o.value_nm > 300.0);
   CHECK(o.value_nm < 400.0);
   CHECK(o.sd_nm < 30.0);
@@ -403,7 +403,7 @@ TEST_CASE("the fusion runs only in kinetic slip above the force floor, rejects n
   CHECK(std::isnan(o.sd_nm));
   // Non-finite torque refused, table alone used while slipping.
   o = fu.step(TorqueFusionInput{4, INFINITY, 30.0, true, 500.0, 5.0, true, 4000.0, 8.0});
-  CHECK((o.flags & fusion_flag::kRejected) != 0);
+  CHECK((o.health & torque_fusion_health::kRejectedInput) != 0);
   CHECK(o.value_nm == 500.0);
   const double m = fu.mean_square_disagreement();
   o = fu.step(TorqueFusionInput{5, 300.0, 30.0, true, NAN, 5.0, true, 4000.0, 8.0});

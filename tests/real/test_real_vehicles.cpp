@@ -109,7 +109,7 @@ double speed_rmse_pct(const Run& r) {
   double e2 = 0;
   std::size_t n = 0;
   for (const Tick& t : r.ticks) {
-    if (!(t.out.valid_bits & est::valid::kVehicleSpeed) || !(t.speed_ref > 3.0)) continue;
+    if (!(t.out.valid_bits & est::output_valid::kVehicleSpeed) || !(t.speed_ref > 3.0)) continue;
     const double e = (t.out.v_mps - t.speed_ref) / t.speed_ref;
     e2 += e * e;
     ++n;
@@ -126,7 +126,8 @@ double torque_rmse_pct(const Run& r, double ifd, std::size_t& n) {
   double e2 = 0;
   n = 0;
   for (const Tick& t : r.ticks) {
-    if (!(t.out.valid_bits & est::valid::kFrontTorque) || t.a <= -0.1 || !(t.torque_ref > 50.0))
+    if (!(t.out.valid_bits & est::output_valid::kFrontTorque) || t.a <= -0.1 ||
+        !(t.torque_ref > 50.0))
       continue;
     const double e = (ifd * t.out.t_f_nm - t.torque_ref) / t.torque_ref;
     e2 += e * e;

@@ -25,10 +25,10 @@ import csv
 import math
 import sys
 
-PRIOR = 32  # touchpoint_flag::kPrior
+PRIOR = 32  # touchpoint_health::kPrior
 VALID_NORMAL_FORCE = 1 << 8
-FRESH = 1  # mu_flag::kFresh
-LEARNED = 1  # table_flag::kUpdated
+FRESH = 1  # mu_direct_health::kFresh
+LEARNED = 1  # adaptive_table_health::kUpdated
 MIN_F_N = 300.0  # estimators.friction.min_normal_force_n of the example
 
 

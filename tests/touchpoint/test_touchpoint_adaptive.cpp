@@ -212,11 +212,11 @@ TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][ad
   CHECK(o.valid);
   AdaptiveInput bad = adaptive_input(est.model(), std::nan(""), sim.cam_volts(), 0.0, true);
   o = est.step(bad);
-  CHECK(o.rejected);
+  CHECK((o.health & adaptive_touchpoint_health::kRejectedInput) != 0);
   CHECK(o.x_ct_m == held);
   bad = adaptive_input(est.model(), 1.0, INFINITY, 0.0, true);
   o = est.step(bad);
-  CHECK(o.rejected);
+  CHECK((o.health & adaptive_touchpoint_health::kRejectedInput) != 0);
   CHECK(std::isfinite(o.x_ct_m));
 }
 

@@ -127,6 +127,17 @@ TEST_CASE("backstepping estimation-only recovers d from cam position and voltage
   INFO("x_ct " << o.x_ct_m << " sd " << o.sd_m);
   // Euler (3.5) on a plant whose electrical pole is faster than T: close, not exact.
   CHECK(std::fabs(o.x_ct_m - x_true) < 0.01 * x_true);
+  // A refused input (not finite, or not valid) is the kRejectedInput bit of its health.
+  CHECK((o.health & backstepping_health::kRejectedInput) == 0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const BacksteppingOutput bad = bs.step(BacksteppingInput{nan, 0.0, 1.0, true, true});
+  CHECK((bad.health & backstepping_health::kRejectedInput) != 0);
+  CHECK_FALSE(bad.adapted);
+  CHECK(bad.x_ct_m == o.x_ct_m);
+  const BacksteppingOutput stale = bs.step(BacksteppingInput{0.0, 0.0, 1.0, true, false});
+  CHECK((stale.health & backstepping_health::kRejectedInput) != 0);
+  const BacksteppingOutput idle = bs.step(BacksteppingInput{0.0, 0.0, 1.0, false, true});
+  CHECK((idle.health & backstepping_health::kRejectedInput) == 0);
 }
 
 TEST_CASE("backstepping: reported SD agrees with the actual error over many seeds",
@@ -258,11 +269,11 @@ TEST_CASE("control mode: the stage's command tracks the position request and est
   // The first tick has no previous one to difference: refused (actuator inputs not yet
   // contiguous), as after any gap.
   TouchpointStageOutput o = loop.step(requests[0]);
-  CHECK((o.command_flags & command_flag::kActuatorStale) != 0);
+  CHECK((o.command_health & command_health::kActuatorStale) != 0);
   for (double r : requests) {
     for (int k = 0; k < 300; ++k) {
       o = loop.step(r);
-      REQUIRE((o.command_flags & command_flag::kIssued) != 0);
+      REQUIRE((o.command_health & command_health::kIssued) != 0);
       REQUIRE(std::fabs(o.command_v) <= loop.p.actuator.supply_voltage_v);
       if (k >= 150) worst = std::max(worst, std::fabs(loop.sim->ball() - r));
     }
@@ -283,7 +294,7 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
   bool saturated = false;
   for (int k = 0; k < 20; ++k) {
     const TouchpointStageOutput o = loop.step(2.4e-3);
-    if (o.command_flags & command_flag::kSaturated) {
+    if (o.command_health & command_health::kSaturated) {
       saturated = true;
       CHECK(std::fabs(o.command_v) == Approx(loop.p.actuator.supply_voltage_v));
     }
@@ -302,16 +313,16 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
   // No fresh request: no command.
   TouchpointStageOutput o = loop.step(2.0e-3, false);
   CHECK(std::isnan(o.command_v));
-  CHECK((o.command_flags & command_flag::kIssued) == 0);
-  CHECK((o.command_flags & command_flag::kRequestStale) != 0);
+  CHECK((o.command_health & command_health::kIssued) == 0);
+  CHECK((o.command_health & command_health::kRequestStale) != 0);
   // Stale cam position: no command either.
   o = loop.step(2.0e-3, true, false);
   CHECK(std::isnan(o.command_v));
-  CHECK((o.command_flags & command_flag::kActuatorStale) != 0);
+  CHECK((o.command_health & command_health::kActuatorStale) != 0);
   // The first tick back has no motor-angle difference yet (the gap restarts it): refused too;
   // then commands resume.
   for (int k = 0; k < 3; ++k) o = loop.step(2.0e-3);
-  CHECK((o.command_flags & command_flag::kIssued) != 0);
+  CHECK((o.command_health & command_health::kIssued) != 0);
   CHECK(std::isfinite(o.command_v));
   // Control mode leaves the estimation alone: two stages fed the same signals, one computing
   // commands (with refusals in between), report the same x_ct and SD on every tick.
@@ -354,7 +365,7 @@ TEST_CASE("control mode: saturation, and a clear refusal on stale inputs",
   in.position_request = Sample{2.0e-3, true};
   const TouchpointStageOutput e = st.step(in);
   CHECK(std::isnan(e.command_v));
-  CHECK(e.command_flags == 0);
+  CHECK(e.command_health == 0);
 }
 
 TEST_CASE("backstepping learned state: restored exactly, bad states refused",

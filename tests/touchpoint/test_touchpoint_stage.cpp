@@ -41,9 +41,9 @@ TEST_CASE("stage: the prior is published from the first tick, flagged, with its 
     // The first tick, even with the cam stale: a value, the design touchpoint x_c0.
     TouchpointStageOutput o = tick(st, 1, 1.0e-3, false);
     REQUIRE(o.valid);
-    CHECK((o.flags & touchpoint_flag::kPrior) != 0);
-    CHECK((o.flags & touchpoint_flag::kConverged) == 0);
-    CHECK((o.flags & touchpoint_flag::kHeld) == 0);  // held is for estimates
+    CHECK((o.health & touchpoint_health::kPrior) != 0);
+    CHECK((o.health & touchpoint_health::kConverged) == 0);
+    CHECK((o.health & touchpoint_health::kHeld) == 0);  // held is for estimates
     CHECK(o.x_ct_m == Approx(p.actuator.nominal_touchpoint_m).epsilon(1e-12));
     CHECK(o.x_0_m == Approx(0.0).margin(1e-15));
     CHECK(o.x_ct_v == Approx(m.cam_volts(m.cam_angle_at_ball_rad(o.x_ct_m))));
@@ -52,7 +52,7 @@ TEST_CASE("stage: the prior is published from the first tick, flagged, with its 
     // Ticks at rest make no update: the same prior.
     for (int k = 2; k < 50; ++k) o = tick(st, k, 1.0e-3);
     REQUIRE(o.valid);
-    CHECK((o.flags & touchpoint_flag::kPrior) != 0);
+    CHECK((o.health & touchpoint_health::kPrior) != 0);
     CHECK(o.x_ct_m == Approx(p.actuator.nominal_touchpoint_m).epsilon(1e-12));
     CHECK(o.sd_m == Approx(bound_range_sd(p)).epsilon(1e-9));
   }
@@ -69,7 +69,7 @@ TEST_CASE("stage: the prior is the configured initial touchpoint when there is o
     TouchpointStage st(p);
     const TouchpointStageOutput o = tick(st, 1, 1.0e-3);
     REQUIRE(o.valid);
-    CHECK((o.flags & touchpoint_flag::kPrior) != 0);
+    CHECK((o.health & touchpoint_health::kPrior) != 0);
     CHECK(o.x_ct_m == Approx(1.8e-3).epsilon(1e-9));
     CHECK(o.x_0_m == Approx(1.8e-3 - p.actuator.nominal_touchpoint_m).epsilon(1e-9));
   }
@@ -90,7 +90,7 @@ TEST_CASE(
   REQUIRE(st.set_learned_state(s));
   TouchpointStageOutput o = tick(st, 1, 1.0e-3);
   REQUIRE(o.valid);
-  CHECK((o.flags & touchpoint_flag::kPrior) != 0);
+  CHECK((o.health & touchpoint_health::kPrior) != 0);
   CHECK(o.x_ct_m == Approx(1.62e-3).epsilon(1e-9));
   CHECK(o.sd_m == Approx(0.25 * bound_range_sd(p)).epsilon(1e-9));  // no residual yet
 
@@ -99,8 +99,8 @@ TEST_CASE(
   REQUIRE(st2.set_learned_state(s));
   o = tick(st2, 1, 1.0e-3);
   REQUIRE(o.valid);
-  CHECK((o.flags & touchpoint_flag::kPrior) == 0);
-  CHECK((o.flags & touchpoint_flag::kHeld) != 0);
+  CHECK((o.health & touchpoint_health::kPrior) == 0);
+  CHECK((o.health & touchpoint_health::kHeld) != 0);
   CHECK(o.x_ct_m == Approx(1.62e-3).epsilon(1e-9));
 }
 
@@ -110,6 +110,6 @@ TEST_CASE("stage: scheme off publishes nothing", "[touchpoint][stage][prior]") {
   TouchpointStage st(p);
   const TouchpointStageOutput o = tick(st, 1, 1.0e-3);
   CHECK_FALSE(o.valid);
-  CHECK(o.flags == 0);
+  CHECK(o.health == 0);
   CHECK(std::isnan(o.x_ct_m));
 }

@@ -17,7 +17,7 @@ from crc_reference import crc8_sae_j1850  # noqa: E402
 BASE = 0x6A0
 HEALTH, BUS, SPEED = BASE + 3, BASE + 4, BASE + 1
 INTEGRITY = BASE + 7  # TCESTD_INTEGRITY, with an integrity list (faults.sh)
-# est::valid::kSlipSpeed: needs the four wheel speeds, and is valid from the first second
+# est::output_valid::kSlipSpeed: needs the four wheel speeds, and is valid from the first second
 # of the drive (the vehicle speed only once the drive is under way: canplayer restarts the
 # drive from its beginning after each fault).
 V_OK = 1 << 3

@@ -37,19 +37,19 @@ bool AdaptiveTable::set_state(const AdaptiveTableState& s) {
   return true;
 }
 
-void AdaptiveTable::locate(double x, std::size_t& i, double& r, std::uint8_t& flags) const {
+void AdaptiveTable::locate(double x, std::size_t& i, double& r, std::uint8_t& health) const {
   const std::size_t n = p_.node_count;
   const double* xs = p_.nodes_rpm.data();
   // Samples outside the axis are clamped to the end segments (r = 0 or 1 there), never
   // extrapolated: a slip speed beyond the last node teaches the last node only.
   if (x <= xs[0]) {
-    if (x < xs[0]) flags |= table_flag::kClampedLow;
+    if (x < xs[0]) health |= adaptive_table_health::kClampedLow;
     i = 0;
     r = 0.0;
     return;
   }
   if (x >= xs[n - 1]) {
-    if (x > xs[n - 1]) flags |= table_flag::kClampedHigh;
+    if (x > xs[n - 1]) health |= adaptive_table_health::kClampedHigh;
     i = n - 2;
     r = 1.0;
     return;
@@ -87,12 +87,12 @@ bool AdaptiveTable::solve_tridiagonal(std::size_t n, const double* diag, const d
 AdaptiveTableOutput AdaptiveTable::query(double x_rpm) const {
   AdaptiveTableOutput out;
   if (!std::isfinite(x_rpm)) {
-    out.flags |= table_flag::kRejected;
+    out.health |= adaptive_table_health::kRejectedInput;
     return out;
   }
   std::size_t i = 0;
   double r = 0.0;
-  locate(std::fabs(x_rpm), i, r, out.flags);
+  locate(std::fabs(x_rpm), i, r, out.health);
   // eq. (6.5): z = [1 - r, r] [Theta_i, Theta_{i+1}]^T.
   out.value = (1.0 - r) * s_.theta[i] + r * s_.theta[i + 1];
   // SD from the information matrix: var(phi Theta) = sigma_e^2 phi^T R^{-1} phi, with
@@ -103,28 +103,29 @@ AdaptiveTableOutput AdaptiveTable::query(double x_rpm) const {
   phi[i + 1] = r;
   std::array<double, kMaxTableNodes> g{};
   if (!solve_tridiagonal(n, s_.r_diag.data(), s_.r_off.data(), phi.data(), g.data())) {
-    out.flags |= table_flag::kSolveFailed;
+    out.health |= adaptive_table_health::kSolveFailed;
     return out;
   }
   const double q = phi[i] * g[i] + phi[i + 1] * g[i + 1];
   out.sd = std::sqrt(s_.residual_var * (q > 0.0 ? q : 0.0));
   if ((phi[i] > 0.0 && s_.counts[i] == 0) || (phi[i + 1] > 0.0 && s_.counts[i + 1] == 0))
-    out.flags |= table_flag::kUnexcited;
+    out.health |= adaptive_table_health::kUnexcited;
   out.valid = std::isfinite(out.value) && std::isfinite(out.sd);
   return out;
 }
 
 AdaptiveTableOutput AdaptiveTable::step(const AdaptiveTableInput& in) {
-  std::uint8_t flags = 0;
+  std::uint8_t health = 0;
   double residual = std::numeric_limits<double>::quiet_NaN();
   if (in.learn) {
     if (!std::isfinite(in.x_rpm) || !std::isfinite(in.y)) {
-      flags |= table_flag::kRejected;  // NaN/Inf rejected at the door, never learned
+      health |=
+          adaptive_table_health::kRejectedInput;  // NaN/Inf rejected at the door, never learned
     } else {
       const std::size_t n = s_.node_count;
       std::size_t i = 0;
       double r = 0.0;
-      locate(std::fabs(in.x_rpm), i, r, flags);
+      locate(std::fabs(in.x_rpm), i, r, health);
       const double p0 = 1.0 - r, p1 = r;  // phi of (6.7)
       residual = in.y - (p0 * s_.theta[i] + p1 * s_.theta[i + 1]);
       // R(t) = beta R(t-1) + (1 - beta) lambda_0 I + phi phi^T: (6.10) with the floor leak
@@ -145,7 +146,7 @@ AdaptiveTableOutput AdaptiveTable::step(const AdaptiveTableInput& in) {
       phi[i + 1] = p1;
       std::array<double, kMaxTableNodes> g{};
       if (!solve_tridiagonal(n, d.data(), o.data(), phi.data(), g.data())) {
-        flags |= table_flag::kSolveFailed;  // nothing updated: never a partial update
+        health |= adaptive_table_health::kSolveFailed;  // nothing updated: never a partial update
       } else {
         s_.r_diag = d;
         s_.r_off = o;
@@ -154,12 +155,12 @@ AdaptiveTableOutput AdaptiveTable::step(const AdaptiveTableInput& in) {
         s_.residual_var += a * (residual * residual - s_.residual_var);
         ++s_.counts[r < 0.5 ? i : i + 1];
         ++s_.updates;
-        flags |= table_flag::kUpdated;
+        health |= adaptive_table_health::kUpdated;
       }
     }
   }
   AdaptiveTableOutput out = query(in.x_rpm);
-  out.flags |= flags;
+  out.health |= health;
   out.residual = residual;
   return out;
 }

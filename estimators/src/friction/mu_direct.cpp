@@ -9,23 +9,23 @@ MuDirectOutput MuDirect::step(const MuDirectInput& in) {
   // The window of (6.3): the clutch slips, so T_c = n_c mu F_N R_ceff (6.1) holds with the
   // kinetic mu; a locked clutch transmits less than its capacity and says nothing about mu.
   if (!in.slipping || !std::isfinite(in.slip_rpm) || std::fabs(in.slip_rpm) < p_.min_slip_rpm)
-    out.flags |= mu_flag::kNotSlipping;
+    out.health |= mu_direct_health::kNotSlipping;
   if (!in.f_n_valid || !std::isfinite(in.f_n_n) || in.f_n_n < p_.min_normal_force_n)
-    out.flags |= mu_flag::kLowForce;
-  if (!in.t_c_valid || !std::isfinite(in.t_c_nm)) out.flags |= mu_flag::kNoTorque;
-  if (out.flags == 0) {
+    out.health |= mu_direct_health::kLowForce;
+  if (!in.t_c_valid || !std::isfinite(in.t_c_nm)) out.health |= mu_direct_health::kNoTorque;
+  if (out.health == 0) {
     const double mu = in.t_c_nm / (p_.geometry.torque_arm_m() * in.f_n_n);  // eq. (6.3)
     if (std::isfinite(mu) && mu >= p_.min_mu && mu <= p_.max_mu) {
       held_ = mu;
       out.fresh = true;
-      out.flags |= mu_flag::kFresh;
+      out.health |= mu_direct_health::kFresh;
     } else {
-      out.flags |= mu_flag::kImplausible;
+      out.health |= mu_direct_health::kImplausible;
     }
   }
   out.mu = held_;
   out.valid = std::isfinite(held_);
-  if (out.valid && !out.fresh) out.flags |= mu_flag::kHeld;
+  if (out.valid && !out.fresh) out.health |= mu_direct_health::kHeld;
   return out;
 }
 

@@ -26,15 +26,15 @@ TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
                      std::isfinite(in.t_table_sd_nm) && in.t_table_sd_nm >= 0.0 &&
                      std::isfinite(in.f_n_n);
   if ((in.t_f_valid && !tire_value) || (in.t_table_valid && !table))
-    o.flags |= fusion_flag::kRejected;
+    o.health |= torque_fusion_health::kRejectedInput;
   const bool kinetic = std::isfinite(in.slip_rpm) && std::fabs(in.slip_rpm) >= p_.min_slip_rpm &&
                        table && in.f_n_n >= p_.min_normal_force_n;
   const double var_tab_own = table ? in.t_table_sd_nm * in.t_table_sd_nm : 0.0;
   const double b_min2 = p_.min_bias_sd_nm * p_.min_bias_sd_nm;
 
-  if (!table) o.flags |= fusion_flag::kNoTable;
-  if (!kinetic) o.flags |= fusion_flag::kNotSlipping;
-  if (!tire) o.flags |= fusion_flag::kNoTireSide;
+  if (!table) o.health |= torque_fusion_health::kNoTable;
+  if (!kinetic) o.health |= torque_fusion_health::kNotSlipping;
+  if (!tire) o.health |= torque_fusion_health::kNoTireSide;
 
   // Bias variance of the table torque, (F.2), learned only where both sides measure it.
   const double var_f = tire ? in.t_f_sd_nm * in.t_f_sd_nm : 0.0;
@@ -59,7 +59,7 @@ TorqueFusionOutput TorqueFusion::step(const TorqueFusionInput& in) {
     const double s = p_.shared_error_rel * o.value_nm;
     o.sd_nm = std::sqrt((1.0 - k) * var_f + s * s);  // (F.1) with (F.3)
     o.gain = k;
-    o.flags |= fusion_flag::kFused;
+    o.health |= torque_fusion_health::kFused;
     o.valid = true;
   } else if (tire) {
     o.value_nm = in.t_f_nm;

@@ -68,12 +68,12 @@ void Pipeline::tire_radius_stage(const Snapshot& s, DrivelineTick& d, Outputs& o
       axle_pressure(s, Role::kTirePressureRl, Role::kTirePressureRr, Role::kTirePressureRear);
   d.radius = tire_.step(TireRadiusInput{p_front.value, p_front.valid, p_rear.value, p_rear.valid});
   if (d.radius.front_from_nominal || d.radius.rear_from_nominal)
-    out.status_bits |= status::kRadiusFromNominalPressure;
+    out.health |= output_health::kRadiusFromNominalPressure;
 }
 
 void Pipeline::acceleration_phase_stage(const Snapshot& s, DrivelineTick& d, Outputs& out) {
   const Sample& ax = s[Role::kAccelX];
-  if (!ax.valid) out.status_bits |= status::kAccelMissing;
+  if (!ax.valid) out.health |= output_health::kAccelMissing;
   const Sample& brake = s[Role::kBrakeSwitch];
   d.phase =
       accel_.step(AccelPhaseInput{s.time_ns, ax.value, ax.valid, brake.valid && brake.value > 0.5});
@@ -90,25 +90,25 @@ void Pipeline::radius_compensation_stage(const Snapshot& s, DrivelineTick& d, Ou
   if (d.radius_ok) {
     out.r_ef_m = d.rc.r_efc_m;
     out.r_er_m = d.rc.r_erc_m;
-    out.valid_bits |= valid::kTireRadius;
+    out.valid_bits |= output_valid::kTireRadius;
   }
 }
 
 void Pipeline::clutch_state_stage(const Snapshot& s, DrivelineTick& d, Outputs& out) {
   d.wheels = s[Role::kWheelSpeedFl].valid && s[Role::kWheelSpeedFr].valid &&
              s[Role::kWheelSpeedRl].valid && s[Role::kWheelSpeedRr].valid;
-  if (!d.wheels) out.status_bits |= status::kWheelSpeedMissing;
+  if (!d.wheels) out.health |= output_health::kWheelSpeedMissing;
   d.w_f = 0.5 * (s[Role::kWheelSpeedFl].value + s[Role::kWheelSpeedFr].value);
   d.w_r = 0.5 * (s[Role::kWheelSpeedRl].value + s[Role::kWheelSpeedRr].value);
   const Sample& cam = s[Role::kCamPosition];
-  if (!cam.valid) out.status_bits |= status::kActuatorSignalMissing;
+  if (!cam.valid) out.health |= output_health::kActuatorSignalMissing;
   if (d.wheels) {
     d.clutch =
         clutch_.step(ClutchStateInput{d.w_f, d.w_r, cam.value, cam.valid, touchpoint_cam_v_});
     out.slip_rpm = d.clutch.slip_rpm;
     out.clutch_state = d.clutch.state;
-    if (std::isfinite(d.clutch.slip_rpm)) out.valid_bits |= valid::kSlipSpeed;
-    if (d.clutch.state != ClutchState::kUnknown) out.valid_bits |= valid::kClutchState;
+    if (std::isfinite(d.clutch.slip_rpm)) out.valid_bits |= output_valid::kSlipSpeed;
+    if (d.clutch.state != ClutchState::kUnknown) out.valid_bits |= output_valid::kClutchState;
   } else {
     clutch_.reset();
   }
@@ -131,9 +131,9 @@ void Pipeline::vehicle_speed_stage(const Snapshot& s, DrivelineTick& d, Outputs&
                                           d.wheels && d.radius_ok && ax.valid});
   if (d.speed.valid) {
     out.v_mps = d.speed.v_current_mps;
-    out.valid_bits |= valid::kVehicleSpeed;
+    out.valid_bits |= output_valid::kVehicleSpeed;
   } else if (d.wheels && ax.valid) {
-    out.status_bits |= status::kBelowMinSpeed;
+    out.health |= output_health::kBelowMinSpeed;
   }
 }
 
@@ -141,7 +141,7 @@ void Pipeline::transmission_torque_stage(const Snapshot& s, DrivelineTick& d, Ou
   bool tr_from_converter = false;
   const bool rear_wheels = s[Role::kWheelSpeedRl].valid && s[Role::kWheelSpeedRr].valid;
   d.t_to = transmission_output_torque(s, d.w_r, rear_wheels, d.t_to_valid, tr_from_converter);
-  if (tr_from_converter) out.status_bits |= status::kConverterFromCharacteristic;
+  if (tr_from_converter) out.health |= output_health::kConverterFromCharacteristic;
 }
 
 void Pipeline::front_torque_stage(const Snapshot& s, DrivelineTick& d, Outputs& out) {
@@ -152,7 +152,7 @@ void Pipeline::front_torque_stage(const Snapshot& s, DrivelineTick& d, Outputs& 
   if (d.t_f_valid) {
     out.t_f_nm = d.t_f;
     out.t_f_sd_nm = d.t_f_sd;
-    out.valid_bits |= valid::kFrontTorque;
+    out.valid_bits |= output_valid::kFrontTorque;
   }
   last_clutch_ = d.wheels ? d.clutch.state : ClutchState::kUnknown;
 }
@@ -180,20 +180,20 @@ void Pipeline::ekf_ui_torque(const Snapshot& s, DrivelineTick& d, Outputs& out) 
     return;
   }
   const EkfUiOutput e = ekf_.step(in);
-  out.torque_filter_status = e.status;
+  out.ekf_ui_health = e.health;
   out.torque_meas = e.meas;
   if (e.valid) {
     d.t_f = e.t_f_nm;
     d.t_f_sd = e.t_f_sd_nm;
     d.t_f_valid = true;
   }
-  if (e.status & ekf_status::kInactive) out.status_bits |= status::kTorqueInactive;
-  if (e.status & ekf_status::kSpeedRejected) out.status_bits |= status::kTorqueSpeedRejected;
-  if (e.status & ekf_status::kInitialized) out.status_bits |= status::kTorqueReinitialized;
-  if (e.status & (ekf_status::kCovarianceClamped | ekf_status::kStateFloored |
-                  ekf_status::kNumericalReset | ekf_status::kDtClamped))
-    out.status_bits |= status::kTorqueNumericalGuard;
-  if (e.status & ekf_status::kNonFiniteInput) out.status_bits |= status::kTorqueNonFiniteInput;
+  if (e.health & ekf_ui_health::kInactive) out.health |= output_health::kTorqueInactive;
+  if (e.health & ekf_ui_health::kSpeedRejected) out.health |= output_health::kTorqueSpeedRejected;
+  if (e.health & ekf_ui_health::kInitialized) out.health |= output_health::kTorqueReinitialized;
+  if (e.health & (ekf_ui_health::kCovarianceClamped | ekf_ui_health::kStateFloored |
+                  ekf_ui_health::kNumericalReset | ekf_ui_health::kDtClamped))
+    out.health |= output_health::kTorqueNumericalGuard;
+  if (e.health & ekf_ui_health::kRejectedInput) out.health |= output_health::kTorqueRejectedInput;
 }
 
 // CTM-1 (4.2)-(4.4); CTM-2 with the radius of (4.18); CTM-3 with (4.22)-(4.26).
@@ -212,10 +212,10 @@ void Pipeline::rear_torque_stage(const DrivelineTick& d, Outputs& out) {
     out.t_to_nm = d.t_to;
     if (d.t_f_valid) {
       out.t_r_nm = d.t_to - d.t_f;
-      out.valid_bits |= valid::kRearTorque;
+      out.valid_bits |= output_valid::kRearTorque;
     }
   } else {
-    out.status_bits |= status::kTransmissionTorqueMissing;
+    out.health |= output_health::kTransmissionTorqueMissing;
   }
 }
 

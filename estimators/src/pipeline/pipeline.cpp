@@ -107,11 +107,11 @@ Outputs Pipeline::step(const Snapshot& s) {
 void Pipeline::input_status_stage(const Snapshot& s, Outputs& out) const {
   for (std::size_t r = 0; r < kRoleCount; ++r)
     if ((p_.configured_inputs >> r & 1u) && !s.in[r].valid) out.stale_inputs |= 1u << r;
-  out.status_bits |= status::kTouchpointNotEstimated | status::kMuNotEstimated;
+  out.health |= output_health::kTouchpointNotEstimated | output_health::kMuNotEstimated;
   // A shift or a traction-control intervention, where the bus says so.
   const auto active = [&s](Role r) { return s[r].valid && s[r].value > 0.5; };
   if (active(Role::kShiftInProgress) || active(Role::kTractionControl))
-    out.status_bits |= status::kTorqueDisturbed;
+    out.health |= output_health::kTorqueDisturbed;
 }
 
 }  // namespace tcestd::est

@@ -229,7 +229,7 @@ void EkfUi::initialize(const EkfUiInput& in) {
 void EkfUi::count_speed_rejection(bool fused, EkfUiOutput& out) {
   // The speed gate: too many rejections in a row and the filter restarts at the next tick.
   if (!fused) {
-    out.status |= ekf_status::kSpeedRejected;
+    out.health |= ekf_ui_health::kSpeedRejected;
     if (++rejections_ >= p_.max_consecutive_rejections) reset_pending_ = true;
   } else {
     rejections_ = 0;
@@ -243,34 +243,34 @@ void EkfUi::floor_states(EkfUiOutput& out) {
     x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
     x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
     x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
-    out.status |= ekf_status::kStateFloored;
+    out.health |= ekf_ui_health::kStateFloored;
   }
 }
 
 EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   EkfUiOutput out;
   // Stage 1: the door. Nothing non-finite enters; a missing measurement invalidates at once.
-  if (!in.t_to_valid) out.status |= ekf_status::kTransOutMissing;
+  if (!in.t_to_valid) out.health |= ekf_ui_health::kTransOutMissing;
   if (!in.measurements_valid || !in.t_to_valid) {
-    out.status |= ekf_status::kMeasurementInvalid;
+    out.health |= ekf_ui_health::kMeasurementInvalid;
     initialized_ = false;  // the state is stale once a measurement is missed
     return out;
   }
   if (!inputs_finite(in)) {
-    out.status |= ekf_status::kNonFiniteInput;
+    out.health |= ekf_ui_health::kRejectedInput;
     initialized_ = false;
     return out;
   }
   // Stage 2: the trigger window. Outside it the filter holds and the output is flagged.
   if (!in.active) {
-    out.status |= ekf_status::kInactive;
+    out.health |= ekf_ui_health::kInactive;
     initialized_ = false;  // re-initialise when the window opens again
     return out;
   }
   const double dt_raw = static_cast<double>(in.time_ns - last_time_ns_) * 1e-9;
   if (!initialized_ || reset_pending_ || in.reinit || !(dt_raw > 0.0) || dt_raw > p_.max_gap_s) {
     initialize(in);
-    out.status |= ekf_status::kInitialized;
+    out.health |= ekf_ui_health::kInitialized;
     out.x = x_;
     out.sd = p_cov_.diagonal().cwiseSqrt();
     return out;  // the first input estimate needs the next measurement (one-step lag)
@@ -279,7 +279,7 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   const double ts = p_.sample_time_s;
   if (dt < 0.5 * ts || dt > 2.0 * ts) {
     dt = std::clamp(dt, 0.5 * ts, 2.0 * ts);
-    out.status |= ekf_status::kDtClamped;
+    out.health |= ekf_ui_health::kDtClamped;
   }
   if (p_.input_model == EkfInputModel::kRandomWalk) return step_random_walk(in, dt, out);
 
@@ -293,7 +293,7 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   const Vec2 y(in.w_f_radps, in.v_mps);
   const Correction c = correct(m.f, p_pred, m.g, c_, v_, d_, y, p_.innovation_gate_sd);
   if (!c.ok) {
-    out.status |= ekf_status::kNumericalReset;
+    out.health |= ekf_ui_health::kNumericalReset;
     reset_pending_ = true;
     return out;
   }
@@ -324,7 +324,7 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
       const double sc = std::sqrt(clamped / std::max(var, 1e-300));
       p_cov_.row(i) *= sc;
       p_cov_.col(i) *= sc;
-      out.status |= ekf_status::kCovarianceClamped;
+      out.health |= ekf_ui_health::kCovarianceClamped;
     }
   }
   d_ = c.d;
@@ -390,7 +390,7 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
   Mat4 p_new = i_kc * p_pred * i_kc.transpose() + k * v_ * k.transpose();  // Joseph form
   p_new = 0.5 * (p_new + p_new.transpose());
   if (!ok || !z.allFinite() || !p_new.allFinite()) {
-    out.status |= ekf_status::kNumericalReset;
+    out.health |= ekf_ui_health::kNumericalReset;
     reset_pending_ = true;
     return out;
   }
@@ -413,7 +413,7 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
       const double sc = std::sqrt(std::clamp(v, p_.min_variance, hi) / std::max(v, 1e-300));
       p_new.row(i) *= sc;
       p_new.col(i) *= sc;
-      out.status |= ekf_status::kCovarianceClamped;
+      out.health |= ekf_ui_health::kCovarianceClamped;
     }
   }
   p_aug_ = p_new;

@@ -120,7 +120,7 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
   if (!finite || !in.valid) {
     // Rejected at the door: nothing is updated, and the filters restart when inputs return.
     filters_ready_ = false;
-    out.rejected = true;
+    out.health |= adaptive_touchpoint_health::kRejectedInput;
   } else {
     if (!filters_ready_) init_filters(in.motor_angle_rad);
     const double x_ct_hat = model_.touchpoint_from_d(theta_);

@@ -203,7 +203,7 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
   if (!finite || !in.valid) {
     hist_ = 0;
     break_lags();
-    out.rejected = true;
+    out.health |= backstepping_health::kRejectedInput;
   } else {
     // Shift the history: index 0 is now.
     for (int i = 2; i > 0; --i) {

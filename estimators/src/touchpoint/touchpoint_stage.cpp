@@ -68,10 +68,10 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
   // through the inverse cam (2.7) and the reduction, low-pass filtered (3.4.1) because it is
   // the present request, not a three-step preview. theta-hat is the one step() just adapted
   // (under Table 2.1), so the law itself does not adapt a second time.
-  if (!inputs_ok) out.command_flags |= command_flag::kActuatorStale;
+  if (!inputs_ok) out.command_health |= command_health::kActuatorStale;
   const bool request_ok = in.position_request.valid && std::isfinite(in.position_request.value);
-  if (!request_ok) out.command_flags |= command_flag::kRequestStale;
-  if (adapted) out.command_flags |= command_flag::kAdapting;
+  if (!request_ok) out.command_health |= command_health::kRequestStale;
+  if (adapted) out.command_health |= command_health::kAdapting;
   // inputs_ok includes "contiguous": then theta1_prev_ is the previous tick's angle.
   const double x2 = (theta1 - theta1_prev_) / p_.period_s;
   theta1_prev_ = theta1;
@@ -86,12 +86,12 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
   const BacksteppingControlOutput c = backstepping_.control(
       BacksteppingControlInput{theta1, x2, backstepping_.x3_at_last_step(), r, false, false, true});
   if (c.refused || !std::isfinite(c.u_v)) {
-    out.command_flags |= command_flag::kNotFinite;
+    out.command_health |= command_health::kNotFinite;
     return;
   }
   out.command_v = c.u_v;
-  out.command_flags |= command_flag::kIssued;
-  if (c.saturated) out.command_flags |= command_flag::kSaturated;
+  out.command_health |= command_health::kIssued;
+  if (c.saturated) out.command_health |= command_health::kSaturated;
 }
 
 TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
@@ -147,7 +147,7 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   ti.slip_valid = in.slip_valid;
   ti.dt_s = p_.period_s;
   const TriggerOutput trig = trigger_.step(ti);
-  out.trigger = trig.conditions;
+  out.trigger_conditions = trig.conditions;
 
   bool valid = false, converged = false, at_bound = false;
   double x_ct = std::numeric_limits<double>::quiet_NaN(),
@@ -189,18 +189,18 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   }
   // The direct method has its own window instead of Table 2.1: "active" is its search.
   const bool active = p_.scheme == TouchpointScheme::kDirect ? false : trig.active;
-  if (active) out.flags |= touchpoint_flag::kActive;
-  if (valid && !active) out.flags |= touchpoint_flag::kHeld;
-  if (converged) out.flags |= touchpoint_flag::kConverged;
-  if (at_bound) out.flags |= touchpoint_flag::kAtBound;
-  if (!inputs_ok) out.flags |= touchpoint_flag::kRejected;
+  if (active) out.health |= touchpoint_health::kActive;
+  if (valid && !active) out.health |= touchpoint_health::kHeld;
+  if (converged) out.health |= touchpoint_health::kConverged;
+  if (at_bound) out.health |= touchpoint_health::kAtBound;
+  if (!inputs_ok) out.health |= touchpoint_health::kRejectedInput;
   if (!valid && std::isfinite(x_ct)) {
     // No convergence yet: the scheme's own value is published as the prior, flagged. It is the
     // start value (initial_touchpoint_m, x_c0, or the learned state's) moved by whatever
     // updates were made, with the SD the scheme reports for it: the bound range / sqrt(12)
     // shrinking with the updates (docs/touchpoint.md "Health"). The direct method reports no
     // SD; its prior, x_c0 until the first detection, gets the same bound range / sqrt(12).
-    out.flags |= touchpoint_flag::kPrior;
+    out.health |= touchpoint_health::kPrior;
     if (!std::isfinite(sd)) sd = (p_.touchpoint_max_m - p_.touchpoint_min_m) / std::sqrt(12.0);
     valid = true;
   }

@@ -6,7 +6,7 @@
 namespace tcestd::est {
 
 TriggerOutput TouchpointTrigger::step(const TriggerInput& in) {
-  namespace b = trigger_bit;
+  namespace b = trigger_condition;
   std::uint16_t c = 0;
   const bool release = p_.mode == TriggerMode::kReleaseSlip;
   // Table 2.1, row by row. A NaN compares false, so a bad value never enables estimation.

@@ -35,15 +35,15 @@ struct AdaptiveTableParams {
   double residual_time_constant_samples = 500.0;  ///< (samples) EW window of that SD
 };
 
-/// Bits of AdaptiveTableOutput::flags.
-namespace table_flag {
-inline constexpr std::uint8_t kUpdated = 1u << 0;      ///< learned from a sample this tick
-inline constexpr std::uint8_t kClampedLow = 1u << 1;   ///< the sample lay below the first node
-inline constexpr std::uint8_t kClampedHigh = 1u << 2;  ///< the sample lay above the last node
-inline constexpr std::uint8_t kRejected = 1u << 3;     ///< non-finite sample rejected at the door
+/// Bits of AdaptiveTableOutput::health.
+namespace adaptive_table_health {
+inline constexpr std::uint8_t kUpdated = 1u << 0;        ///< learned from a sample this tick
+inline constexpr std::uint8_t kClampedLow = 1u << 1;     ///< the sample lay below the first node
+inline constexpr std::uint8_t kClampedHigh = 1u << 2;    ///< the sample lay above the last node
+inline constexpr std::uint8_t kRejectedInput = 1u << 3;  ///< non-finite sample rejected at the door
 inline constexpr std::uint8_t kUnexcited = 1u << 4;  ///< a node of the queried segment has no data
 inline constexpr std::uint8_t kSolveFailed = 1u << 5;  ///< a pivot was not positive: no update
-}  // namespace table_flag
+}  // namespace adaptive_table_health
 
 struct AdaptiveTableInput {
   double x_rpm = 0.0;  ///< |Delta rpm| of the sample / the query
@@ -55,7 +55,7 @@ struct AdaptiveTableOutput {
   double value = std::numeric_limits<double>::quiet_NaN();  ///< (1) table mu at x (6.5)
   double sd = std::numeric_limits<double>::quiet_NaN();  ///< (1) its SD, sigma_e sqrt(phi R^-1 phi)
   double residual = std::numeric_limits<double>::quiet_NaN();  ///< a-priori y - phi Theta(t-1)
-  std::uint8_t flags = 0;
+  std::uint8_t health = 0;
   bool valid = false;
 };
 
@@ -88,7 +88,7 @@ class AdaptiveTable {
   bool set_state(const AdaptiveTableState& s);
 
   /// Segment and ratio of x, clamped to the end segments: phi = [1 - r, r] at (i, i+1).
-  void locate(double x, std::size_t& i, double& r, std::uint8_t& flags) const;
+  void locate(double x, std::size_t& i, double& r, std::uint8_t& health) const;
   /// Solve R z = rhs (tridiagonal R of the state) by the Thomas algorithm; false if a pivot
   /// is not positive. z and rhs may alias.
   static bool solve_tridiagonal(std::size_t n, const double* diag, const double* off,

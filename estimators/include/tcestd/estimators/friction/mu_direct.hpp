@@ -28,15 +28,15 @@ struct MuDirectParams {
   double max_mu = 0.5;                ///< (1)
 };
 
-/// Bits of MuDirectOutput::flags.
-namespace mu_flag {
+/// Bits of MuDirectOutput::health.
+namespace mu_direct_health {
 inline constexpr std::uint8_t kFresh = 1u << 0;        ///< computed at this tick from (6.3)
 inline constexpr std::uint8_t kHeld = 1u << 1;         ///< value held from an earlier tick
 inline constexpr std::uint8_t kNotSlipping = 1u << 2;  ///< outside the slip window
 inline constexpr std::uint8_t kLowForce = 1u << 3;     ///< F_N below the floor (or invalid)
 inline constexpr std::uint8_t kNoTorque = 1u << 4;     ///< no valid T_c (or it is the table's own)
 inline constexpr std::uint8_t kImplausible = 1u << 5;  ///< (6.3) outside [min_mu, max_mu]
-}  // namespace mu_flag
+}  // namespace mu_direct_health
 
 struct MuDirectInput {
   std::int64_t time_ns = 0;
@@ -52,7 +52,7 @@ struct MuDirectOutput {
   double mu = std::numeric_limits<double>::quiet_NaN();  ///< (1) fresh or held mu_c
   bool fresh = false;  ///< (6.3) evaluated at this tick: a sample the table may learn from
   bool valid = false;  ///< a value (fresh or held) is available
-  std::uint8_t flags = 0;
+  std::uint8_t health = 0;
 };
 
 class MuDirect {

@@ -42,14 +42,14 @@ struct TorqueFusionParams {
   double shared_error_rel = 0.0;
 };
 
-/// Bits of TorqueFusionOutput::flags.
-namespace fusion_flag {
-inline constexpr std::uint8_t kFused = 1u << 0;        ///< (F.1) ran this tick
-inline constexpr std::uint8_t kNotSlipping = 1u << 1;  ///< outside the kinetic-slip window
-inline constexpr std::uint8_t kNoTable = 1u << 2;      ///< no valid table torque / F_N
-inline constexpr std::uint8_t kNoTireSide = 1u << 3;   ///< no valid T_f or sigma: table only
-inline constexpr std::uint8_t kRejected = 1u << 4;     ///< a non-finite input refused
-}  // namespace fusion_flag
+/// Bits of TorqueFusionOutput::health.
+namespace torque_fusion_health {
+inline constexpr std::uint8_t kFused = 1u << 0;          ///< (F.1) ran this tick
+inline constexpr std::uint8_t kNotSlipping = 1u << 1;    ///< outside the kinetic-slip window
+inline constexpr std::uint8_t kNoTable = 1u << 2;        ///< no valid table torque / F_N
+inline constexpr std::uint8_t kNoTireSide = 1u << 3;     ///< no valid T_f or sigma: table only
+inline constexpr std::uint8_t kRejectedInput = 1u << 4;  ///< a non-finite input refused
+}  // namespace torque_fusion_health
 
 struct TorqueFusionInput {
   std::int64_t time_ns = 0;
@@ -71,7 +71,7 @@ struct TorqueFusionOutput {
   double bias_sd_nm = std::numeric_limits<double>::quiet_NaN();  ///< (N m) b of (F.2)
   double gain = 0.0;                                             ///< K of (F.1), the table's weight
   double innovation_nm = std::numeric_limits<double>::quiet_NaN();  ///< d = T_table - T_f
-  std::uint8_t flags = 0;
+  std::uint8_t health = 0;
   bool valid = false;
 };
 

@@ -113,11 +113,11 @@ Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const 
 
 }  // namespace ekf_ui
 
-/// Bits of EkfUiOutput::status.
-namespace ekf_status {
+/// Bits of EkfUiOutput::health.
+namespace ekf_ui_health {
 inline constexpr std::uint16_t kInactive = 1u << 0;  ///< outside the trigger window: holding
 inline constexpr std::uint16_t kMeasurementInvalid = 1u << 1;  ///< w_f or v_c missing or stale
-inline constexpr std::uint16_t kNonFiniteInput = 1u << 2;      ///< NaN/Inf at the door: rejected
+inline constexpr std::uint16_t kRejectedInput = 1u << 2;       ///< NaN/Inf at the door: rejected
 inline constexpr std::uint16_t kInitialized = 1u << 3;         ///< (re)initialised at this step
 inline constexpr std::uint16_t kSpeedRejected = 1u << 4;       ///< speed innovation failed its gate
 inline constexpr std::uint16_t kCovarianceClamped = 1u << 5;   ///< a variance hit a floor/ceiling
@@ -125,7 +125,7 @@ inline constexpr std::uint16_t kStateFloored = 1u << 6;     ///< a state was kep
 inline constexpr std::uint16_t kNumericalReset = 1u << 7;   ///< a solve failed: reset next step
 inline constexpr std::uint16_t kDtClamped = 1u << 8;        ///< step length outside [0.5, 2] T_s
 inline constexpr std::uint16_t kTransOutMissing = 1u << 9;  ///< T_to not valid
-}  // namespace ekf_status
+}  // namespace ekf_ui_health
 
 /// How the filter treats the input T_f.
 enum class EkfInputModel {
@@ -203,7 +203,7 @@ struct EkfUiOutput {
   ekf_ui::Vec3 x = ekf_ui::Vec3::Zero();   ///< state estimate [w_f, w_r, v_c]
   ekf_ui::Vec3 sd = ekf_ui::Vec3::Zero();  ///< state standard deviations
   std::array<MeasurementDiag, ekf_ui::kNy> meas{};  ///< per output: w_f, v_c
-  std::uint16_t status = 0;                         ///< ekf_status bits
+  std::uint16_t health = 0;                         ///< ekf_ui_health bits
   bool valid = false;                               ///< t_f_nm is an estimate of this step
 };
 

@@ -49,6 +49,11 @@ struct AdaptiveInput {
   bool valid = false;              ///< all of the above valid this tick
 };
 
+/// Bits of AdaptiveOutput::health.
+namespace adaptive_touchpoint_health {
+inline constexpr std::uint8_t kRejectedInput = 1u << 0;  ///< not finite or not valid: no update
+}  // namespace adaptive_touchpoint_health
+
 struct AdaptiveOutput {
   double x_ct_m = 0.0;              ///< touchpoint from theta through (2.16)
   double x_ct_uncorrected_m = 0.0;  ///< x'_ct of (2.29): what the load alone implies this tick
@@ -63,7 +68,7 @@ struct AdaptiveOutput {
   bool at_bound = false;      ///< the projection clipped theta
   bool converged = false;     ///< samples >= min_samples and sd_m < converged_sd_m
   bool valid = false;         ///< converged at least once since reset
-  bool rejected = false;      ///< input not finite or not valid: nothing updated
+  std::uint8_t health = 0;    ///< adaptive_touchpoint_health
 };
 
 class AdaptiveTouchpoint {

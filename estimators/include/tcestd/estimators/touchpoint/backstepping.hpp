@@ -49,6 +49,11 @@ struct BacksteppingInput {
   bool valid = false;
 };
 
+/// Bits of BacksteppingOutput::health.
+namespace backstepping_health {
+inline constexpr std::uint8_t kRejectedInput = 1u << 0;  ///< not finite or not valid: no update
+}  // namespace backstepping_health
+
 struct BacksteppingOutput {
   double x_ct_m = 0.0;  ///< touchpoint from theta-hat through (2.16)
   double d_nm = 0.0;    ///< theta-hat, the estimate of d
@@ -61,8 +66,8 @@ struct BacksteppingOutput {
   bool adapted = false;
   bool at_bound = false;
   bool converged = false;
-  bool valid = false;  ///< converged at least once since reset
-  bool rejected = false;
+  bool valid = false;       ///< converged at least once since reset
+  std::uint8_t health = 0;  ///< backstepping_health
 };
 
 struct BacksteppingControlInput {

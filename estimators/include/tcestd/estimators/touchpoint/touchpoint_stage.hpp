@@ -17,27 +17,27 @@ namespace tcestd::est {
 
 enum class TouchpointScheme : std::uint8_t { kAdaptive, kBackstepping, kDirect, kOff };
 
-/// Bits of TouchpointStageOutput::flags (and Outputs::tp_flags).
-namespace touchpoint_flag {
-inline constexpr std::uint8_t kActive = 1u << 0;     ///< trigger active: estimating now
-inline constexpr std::uint8_t kHeld = 1u << 1;       ///< valid estimate, held (not estimating)
-inline constexpr std::uint8_t kConverged = 1u << 2;  ///< the estimator reports convergence
-inline constexpr std::uint8_t kAtBound = 1u << 3;    ///< the projection clipped the estimate
-inline constexpr std::uint8_t kRejected = 1u << 4;   ///< actuator inputs invalid this tick
+/// Bits of TouchpointStageOutput::health (and Outputs::touchpoint_health).
+namespace touchpoint_health {
+inline constexpr std::uint8_t kActive = 1u << 0;         ///< trigger active: estimating now
+inline constexpr std::uint8_t kHeld = 1u << 1;           ///< valid estimate, held (not estimating)
+inline constexpr std::uint8_t kConverged = 1u << 2;      ///< the estimator reports convergence
+inline constexpr std::uint8_t kAtBound = 1u << 3;        ///< the projection clipped the estimate
+inline constexpr std::uint8_t kRejectedInput = 1u << 4;  ///< actuator inputs invalid this tick
 /// No convergence since reset: x_ct is the prior (docs/touchpoint.md "Outputs"), the
 /// scheme's value until it first converges, with the scheme's SD.
 inline constexpr std::uint8_t kPrior = 1u << 5;
-}  // namespace touchpoint_flag
+}  // namespace touchpoint_health
 
-/// Bits of TouchpointStageOutput::command_flags (control mode, docs/touchpoint.md).
-namespace command_flag {
+/// Bits of TouchpointStageOutput::command_health (control mode, docs/touchpoint.md).
+namespace command_health {
 inline constexpr std::uint8_t kIssued = 1u << 0;         ///< a voltage command was computed
 inline constexpr std::uint8_t kSaturated = 1u << 1;      ///< clipped to the supply voltage
 inline constexpr std::uint8_t kActuatorStale = 1u << 2;  ///< refused: cam or voltage stale
 inline constexpr std::uint8_t kRequestStale = 1u << 3;   ///< refused: no fresh position request
 inline constexpr std::uint8_t kNotFinite = 1u << 4;      ///< refused: the law gave no finite value
 inline constexpr std::uint8_t kAdapting = 1u << 5;       ///< the estimate adapted this tick
-}  // namespace command_flag
+}  // namespace command_health
 
 struct TouchpointParams {
   TouchpointScheme scheme = TouchpointScheme::kAdaptive;
@@ -82,12 +82,12 @@ struct TouchpointStageOutput {
   double sd_m = std::numeric_limits<double>::quiet_NaN();    ///< SD of x_ct_m (NaN: direct)
   double ball_m = std::numeric_limits<double>::quiet_NaN();
   double ball_velocity_mps = std::numeric_limits<double>::quiet_NaN();
-  std::uint16_t trigger = 0;  ///< trigger_bit conditions
-  std::uint8_t flags = 0;     ///< touchpoint_flag
-  bool valid = false;         ///< x_ct is published: an estimate, or the prior (kPrior)
+  std::uint16_t trigger_conditions = 0;  ///< trigger_condition bits that hold
+  std::uint8_t health = 0;               ///< touchpoint_health
+  bool valid = false;                    ///< x_ct is published: an estimate, or the prior (kPrior)
   // Control mode: the command for the next period, NaN when refused or off.
   double command_v = std::numeric_limits<double>::quiet_NaN();
-  std::uint8_t command_flags = 0;  ///< command_flag
+  std::uint8_t command_health = 0;  ///< command_health
 };
 
 class TouchpointStage {

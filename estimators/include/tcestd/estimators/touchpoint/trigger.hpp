@@ -10,9 +10,9 @@
 
 namespace tcestd::est {
 
-/// Bits of TriggerOutput::conditions: one per row of Table 2.1, set while it holds, and two
-/// conditions beyond the table (kActuatorInputs, kDwell).
-namespace trigger_bit {
+/// Bits of TriggerOutput::conditions, a state rather than health: one per row of Table 2.1,
+/// set while it holds, and two conditions beyond the table (kActuatorInputs, kDwell).
+namespace trigger_condition {
 inline constexpr std::uint16_t kVehicleSpeed = 1u << 0;    ///< v > v_0
 inline constexpr std::uint16_t kMotorVoltage = 1u << 1;    ///< u in [u_0, 0]
 inline constexpr std::uint16_t kBallVelocity = 1u << 2;    ///< v_b in [v_b0, 0] (release: < -v_r)
@@ -24,7 +24,7 @@ inline constexpr std::uint16_t kSlipSpeed = 1u << 7;       ///< Delta_l < Delta 
 inline constexpr std::uint16_t kActuatorInputs = 1u << 8;  ///< motor voltage and cam valid
 inline constexpr std::uint16_t kDwell = 1u << 9;           ///< all of the above for min_dwell_s
 inline constexpr std::uint16_t kAll = (1u << 10) - 1u;
-}  // namespace trigger_bit
+}  // namespace trigger_condition
 
 /// Which reading of Table 2.1 the trigger applies.
 enum class TriggerMode : std::uint8_t {
@@ -73,7 +73,7 @@ struct TriggerInput {
 };
 
 struct TriggerOutput {
-  std::uint16_t conditions = 0;  ///< trigger_bit set for each condition that holds
+  std::uint16_t conditions = 0;  ///< trigger_condition set for each that holds
   bool active = false;           ///< every condition holds (estimation enabled)
 };
 
