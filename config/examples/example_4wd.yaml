@@ -115,6 +115,7 @@ actuator:
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed
   clutch_spring_progression_per_m: 0.0  # k_c2 of F_N = k_c e (1 + k_c2 e), e = x_b - x_ct; 0: (2.11)
+  clutch_spring_knee_m: 0.0          # e_k of the pack's soft first contact (docs/touchpoint.md "The physical touchpoint"); 0: (2.11)
   nominal_touchpoint_m: 1.5e-3       # x_c0, assumed
   load_stiffness_nm_per_rad: 0.0398   # K at operating_cam_rad (tcestd calibrate-actuator on actuator-bench seeds 11, 12; docs/touchpoint.md); (2.15) gives 0.114
   cam_sensor_offset_v: 0.5           # assumed

@@ -33,6 +33,8 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
   // Up to +100 % stiffer per mm of compression: beyond, a spring is a stop.
   number(a, "clutch_spring_progression_per_m", p.clutch_spring_progression_per_m,
          non_negative(1e3));
+  // A knee beyond 1 mm is not a soft first contact but a second spring.
+  number(a, "clutch_spring_knee_m", p.clutch_spring_knee_m, non_negative(1e-3));
   number(a, "nominal_touchpoint_m", p.nominal_touchpoint_m, kTravelM);
   number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, non_negative(1e6));
   const YAML::Node poly = a.take("cam_poly_m");

@@ -1,6 +1,6 @@
 // A simulated clutch actuator for the touchpoint tests: the continuous model (2.17)-(2.18)
-// with the piecewise-linear spring (2.11), integrated by RK4 with many substeps per sample so
-// that it is independent of the estimators' matrix exponential.
+// with the piecewise-linear spring (2.11) (or one with a knee), integrated by RK4 with many
+// substeps per sample so that it is independent of the estimators' matrix exponential.
 #pragma once
 
 #include <algorithm>
@@ -28,6 +28,9 @@ struct SimActuator {
   /// operating_cam_rad scaled by the cam's local slope (dx_b/dtheta_1 there / at the tangent),
   /// as a real cam transmits it; false: k_c c_f constant (the estimators' model).
   bool virtual_work = false;
+  /// (m) knee e_k of a soft first contact, F_N = k_c (e - e_k (1 - e^{-e/e_k})) for
+  /// e = x_b - x_ct > 0 (0: the straight 2.11); not with `linear`.
+  double knee_m = 0.0;
   double th = 0, om = 0, cur = 0;  ///< theta_1, omega_1, i
 
   SimActuator(const est::ActuatorParams& pp, double touchpoint) : p(pp), m(pp), x_ct(touchpoint) {}
@@ -38,8 +41,12 @@ struct SimActuator {
     const double th2 = theta1 / p.reduction_ratio;
     const double lever =
         virtual_work ? m.ball_per_motor_rad_at_m(th2) / m.ball_per_motor_rad_m() : 1.0;
-    const double lin = lever * m.d_per_touchpoint_nm_per_m() * (m.ball_m(th2) - x_ct);
-    const double spring0 = linear ? lin : std::max(lin, 0.0);  // eq. (2.11)
+    const double e = m.ball_m(th2) - x_ct;
+    const double lin = lever * m.d_per_touchpoint_nm_per_m() * e;
+    double spring0 = linear ? lin : std::max(lin, 0.0);  // eq. (2.11)
+    if (!linear && knee_m > 0.0 && e > 0.0)
+      spring0 =
+          lever * m.d_per_touchpoint_nm_per_m() * (e - knee_m * (1.0 - std::exp(-e / knee_m)));
     const double sg = std::tanh(omega1 / sign_width_radps);
     const double up = 1.0 / engage_efficiency, down = release_efficiency;
     const double spring = spring0 * (0.5 * (up + down) + 0.5 * (up - down) * sg) +

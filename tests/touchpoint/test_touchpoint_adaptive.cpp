@@ -7,6 +7,7 @@
 #include "sim_actuator.hpp"
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 #include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
+#include "tcestd/estimators/touchpoint/clutch_spring.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "touchpoint_cases.hpp"
 
@@ -419,4 +420,77 @@ TEST_CASE("settling filter: the one-sample estimate settles within 12 ticks of e
   CHECK(settled <= 12);
   CHECK(text > 2 * settled);
   CHECK(err_settled < 1e-6);
+}
+
+TEST_CASE("the spring's knee: (2.11) without it, slope 0 at contact, k_c (e - e_k) beyond",
+          "[touchpoint][spring]") {
+  ActuatorParams a;
+  a.clutch_stiffness_n_per_m = 2e7;
+  for (const double e : {-1e-4, 0.0, 1e-6, 5e-5, 1e-3}) {
+    CHECK(clutch_knee_departure_m(a, e) == 0.0);
+    CHECK(clutch_normal_force_n(a, e) == (e > 0.0 ? 2e7 * e : 0.0));
+  }
+  a.clutch_spring_knee_m = 40e-6;
+  CHECK(clutch_normal_force_n(a, 0.0) == 0.0);
+  CHECK(clutch_normal_force_n(a, -1e-5) == 0.0);
+  // Slope at contact: F(h)/h -> 0 (it is k_c h / (2 e_k) for small h).
+  const double h = 1e-9;
+  CHECK(clutch_normal_force_n(a, h) / h == Approx(2e7 * h / (2.0 * 40e-6)).epsilon(1e-3));
+  // Far beyond the knee: a straight spring from x_ct + e_k.
+  CHECK(clutch_normal_force_n(a, 1e-3) == Approx(2e7 * (1e-3 - 40e-6)).epsilon(1e-9));
+  // Monotone and below (2.11) everywhere.
+  double last = 0.0;
+  for (int k = 1; k <= 200; ++k) {
+    const double e = k * 2e-6, f = clutch_normal_force_n(a, e);
+    CHECK(f > last);
+    CHECK(f < 2e7 * e);
+    last = f;
+  }
+  // The progression multiplies.
+  a.clutch_spring_progression_per_m = 100.0;
+  CHECK(clutch_normal_force_n(a, 1e-3) == Approx(2e7 * (1e-3 - 40e-6) * 1.1).epsilon(1e-9));
+}
+
+TEST_CASE("the knee as a known load: x_ct is where F_N starts, not where (2.11) would",
+          "[touchpoint][adaptive][spring]") {
+  // A slow release through the last millimetre on a plant whose pack has a 50 um knee: the
+  // scheme told the knee recovers the touchpoint where F_N starts; with the straight (2.11)
+  // it reports about x_ct + e_k, the start of the spring's straight part.
+  const double x_true = 1.6e-3, knee = 50e-6;
+  double err_with = 0.0, err_without = 0.0;
+  for (const bool told : {true, false}) {
+    AdaptiveParams p = adaptive_params();
+    p.gamma = 0.2;
+    if (told) p.actuator.clutch_spring_knee_m = knee;
+    AdaptiveTouchpoint est(p);
+    const ActuatorModel& m = est.model();
+    SimActuator sim(p.actuator, x_true);
+    sim.knee_m = knee;
+    const double vb = -1e-3;
+    sim.th = (x_true + 1.0e-3 - m.ball_m(0.0)) / m.ball_per_motor_rad_m();
+    sim.om = vb / m.ball_per_motor_rad_m();
+    AdaptiveOutput o;
+    for (int k = 0; k < 92; ++k) {
+      // The voltage that holds the release quasi-statically on the knee's spring.
+      const double w = vb / m.ball_per_motor_rad_m();
+      const double e = sim.ball() - x_true;
+      const double fn =
+          e > 0.0 ? p.actuator.clutch_stiffness_n_per_m * (e - knee * (1.0 - std::exp(-e / knee)))
+                  : 0.0;
+      const double i = (m.torque_per_force_m() * fn + p.actuator.motor_damping_nms * w) /
+                       p.actuator.torque_constant_nm_per_a;
+      const double u = p.actuator.motor_resistance_ohm * i + p.actuator.back_emf_v_s_per_rad * w;
+      if (k == 0) sim.cur = i;
+      AdaptiveInput in =
+          adaptive_input(m, u, sim.cam_volts(), sim.om * m.ball_per_motor_rad_m(), k > 40);
+      o = est.step(in);
+      sim.advance(u, kT, 100);
+    }
+    INFO("knee told " << told << ": ball " << (sim.ball() - x_true) * 1e6
+                      << " um beyond x_ct, error " << (o.x_ct_m - x_true) * 1e6 << " um");
+    CHECK(sim.ball() > x_true);
+    (told ? err_with : err_without) = o.x_ct_m - x_true;
+  }
+  CHECK(std::fabs(err_with) < 0.1 * knee);
+  CHECK(err_without > 0.5 * knee);
 }

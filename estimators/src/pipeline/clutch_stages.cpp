@@ -1,6 +1,7 @@
 // The clutch's own stages of the Pipeline: the touchpoint (Ch. 2-3) and the friction
 // coefficient, its table and the fused torque (Ch. 6).
 #include "tcestd/estimators/pipeline.hpp"
+#include "tcestd/estimators/touchpoint/clutch_spring.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -58,15 +59,12 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
 void Pipeline::friction_stage(Outputs& out) {
   const ClutchFrictionParams& fp = p_.friction;
   if (!fp.enabled) return;
-  // F_N = k_c e (1 + k_c2 e), e = x_b - x_ct: (2.11) with a progressive spring's k_c2 (0 in
-  // the text); zero while the ball is short of the touchpoint.
+  // F_N of the pack's spring at e = x_b - x_ct: (2.11) with the knee and the progression
+  // (clutch_spring.hpp; both 0 in the text); zero while the ball is short of the touchpoint.
   const bool tp_valid = (out.valid_bits & valid::kTouchpoint) != 0;
-  const double kc = p_.touchpoint.actuator.clutch_stiffness_n_per_m;
-  const double kc2 = p_.touchpoint.actuator.clutch_spring_progression_per_m;
   double f_n = kNan;
   if (tp_valid && ball_valid_) {
-    const double e = std::max(0.0, ball_m_ - out.x_ct_m);
-    f_n = kc * e * (1.0 + kc2 * e);
+    f_n = clutch_normal_force_n(p_.touchpoint.actuator, ball_m_ - out.x_ct_m);
     out.f_n_n = f_n;
     out.valid_bits |= valid::kNormalForce;
   }
@@ -109,7 +107,9 @@ void Pipeline::friction_stage(Outputs& out) {
   out.valid_bits |= valid::kMuTable;
   if (!f_n_valid) return;
   // Table torque n_c mu F_N R_ceff (6.1); its SD from the table's and from F_N's
-  // (k_c SD(x_ct), with a floor for the unmodelled ball-position error).
+  // (k_c SD(x_ct), the spring's slope beyond its knee, with a floor for the unmodelled
+  // ball-position error).
+  const double kc = p_.touchpoint.actuator.clutch_stiffness_n_per_m;
   const double arm = fp.direct.geometry.torque_arm_m();
   const double sd_f = std::hypot(kc * (std::isfinite(out.x_ct_sd_m) ? out.x_ct_sd_m : 0.0),
                                  fp.normal_force_sd_floor_n);

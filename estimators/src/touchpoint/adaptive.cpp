@@ -1,5 +1,7 @@
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 
+#include "tcestd/estimators/touchpoint/clutch_spring.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -130,9 +132,11 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
     double load_nm = 0.0;
     const bool engaged = in.ball_m > x_ct_hat;
     if (engaged) {
-      // eq. (2.11) with the current estimate; the actuator's drive force from its own
-      // signals, eqs. (2.1)-(2.2) without the inertia term (F_e is only used when stuck).
-      const double f_n = kc * (in.ball_m - x_ct_hat);
+      // eq. (2.11) with the current estimate, and the knee's departure from it
+      // (clutch_spring.hpp); the actuator's drive force from its own signals, eqs. (2.1)-(2.2)
+      // without the inertia term (F_e is only used when stuck).
+      const double knee_m = clutch_knee_departure_m(a, in.ball_m - x_ct_hat);
+      const double f_n = kc * (in.ball_m - x_ct_hat + knee_m);
       const double f_a =
           (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * in.motor_speed_radps) /
           c_f;
@@ -146,6 +150,10 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       // misses is a known function of theta_1, fed through G_d like the friction.
       load_nm += model_.d_per_touchpoint_nm_per_m() *
                  model_.ball_off_tangent_m(in.motor_angle_rad / a.reduction_ratio);
+      // The knee likewise: with it the spring's load is k_c c_f (x_b - x_ct + departure), and
+      // the departure at the current estimate is a known load, so theta-hat is the d of the
+      // touchpoint where F_N starts (docs/touchpoint.md, "The physical touchpoint").
+      if (knee_m != 0.0) load_nm += model_.d_per_touchpoint_nm_per_m() * knee_m;
     } else {
       // Ball off the clutch: no load at all, where the model (2.16) would say K theta_1 + d.
       load_nm = -(model_.stiffness_nm_per_rad() * in.motor_angle_rad + theta_);

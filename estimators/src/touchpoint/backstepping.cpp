@@ -1,5 +1,7 @@
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 
+#include "tcestd/estimators/touchpoint/clutch_spring.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -106,15 +108,20 @@ double DeadbeatBackstepping::g3(double x2, double x3) const {
          a.motor_resistance_ohm / a.motor_inductance_h * x3;  // (3.4)
 }
 
-double DeadbeatBackstepping::friction_nm(double x1, double x2, double x3, Output* out) const {
+double DeadbeatBackstepping::known_load_nm(double x1, double x2, double x3, Output* out) const {
   // The text's Chapter 3 has no friction; the ball-ramp friction of 2.5 enters g_2 as a known
   // load torque c_f F_f (2.28), with F_N and F_e as in the adaptive estimator.
   const ActuatorParams& a = p_.actuator;
   const double c_f = model_.torque_per_force_m();
   const double x_b = model_.ball_m(x1 / a.reduction_ratio);
   const double x_ct = model_.touchpoint_from_d(theta_);
-  if (x_b <= x_ct || p_.friction.model == BallRampFrictionModel::kNone) return 0.0;
-  const double f_n = a.clutch_stiffness_n_per_m * (x_b - x_ct);
+  if (x_b <= x_ct) return 0.0;
+  // The knee's departure from (2.11) at the current estimate is a known load, as in the
+  // adaptive scheme (clutch_spring.hpp, docs/touchpoint.md "The physical touchpoint").
+  const double knee_m = clutch_knee_departure_m(a, x_b - x_ct);
+  const double knee_nm = model_.d_per_touchpoint_nm_per_m() * knee_m;
+  if (p_.friction.model == BallRampFrictionModel::kNone) return knee_nm;
+  const double f_n = a.clutch_stiffness_n_per_m * (x_b - x_ct + knee_m);
   const double f_a = (a.motor_inertia_kgm2 * x3 - a.motor_damping_nms * x2) / c_f;
   const BallRampFrictionResult fr =
       friction_.force(x2 * model_.ball_per_motor_rad_at_m(x1 / a.reduction_ratio), f_n, f_n - f_a);
@@ -122,7 +129,7 @@ double DeadbeatBackstepping::friction_nm(double x1, double x2, double x3, Output
     out->f_f_n = fr.f_f_n;
     out->branch = fr.branch;
   }
-  return c_f * fr.f_f_n;
+  return c_f * fr.f_f_n + knee_nm;
 }
 
 void DeadbeatBackstepping::update(double eps, double phi, Output* out) {
@@ -223,7 +230,7 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
       // x_2(k-2) = (x_1(k-1) - x_1(k-2))/T and z_2(k-1) = x_1(k):
       // epsilon = z_2(k-1) - z_3(k-2) = -theta~ T^2 f_2.
       const double x2 = (x1_[1] - x1_[2]) / t;
-      const double fric = friction_nm(x1_[2], x2, x3_[2], &out);
+      const double fric = known_load_nm(x1_[2], x2, x3_[2], &out);
       const double z2_next = x1_[0];
       const double z3 =
           x1_[2] + 2.0 * t * x2 + t * t * (x3_[2] + g2(x1_[2], x2, fric) + theta_ * f2_);  // (3.11)
@@ -267,7 +274,7 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
     return out;
   }
   const double x1 = in.x1_rad, x2 = in.x2_radps, x3 = in.x3;
-  const double fric = friction_nm(x1, x2, x3, nullptr);
+  const double fric = known_load_nm(x1, x2, x3, nullptr);
   const double z2 = x1 + t * x2;  // (3.8)
   // Step 1, estimation: epsilon(k-1) = z_2(k) - z_3(k-1), eq. (3.12); update (3.13)-(3.14).
   if (have_z3_ && in.adapt)

@@ -210,6 +210,9 @@ std::string write_design_yaml(std::uint64_t n, const PlantParams& p, const BusLa
   Rng rsp = vstream(n, kDesignSpring);
   set(ac, "clutch_spring_progression_per_m", num(tol(rsp, a.spring_progression_per_m, 0.10)),
       "actuator");
+  // The drawing's knee e_k of the soft first contact, +-20 %: a knee is less sharp a figure
+  // than a rate. Drawn last on the spring's stream, so no other design value moves.
+  set(ac, "clutch_spring_knee_m", num(tol(rsp, a.spring_knee_m, 0.20)), "actuator");
   set(ac, "nominal_touchpoint_m", num(x_c0), "actuator");
   // (2.15) with r_b tan(beta) / i_s = k_br k_cam, so it equals the load stiffness by virtual
   // work, K = k_c (k_br g')^2 / (i_r^2 eta), at the operating angle.

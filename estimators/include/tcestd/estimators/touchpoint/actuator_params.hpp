@@ -41,8 +41,13 @@ struct ActuatorParams {
   double ramp_angle_rad = 0.0873;         ///< (rad) beta of (2.12), 5 degrees
   double clutch_stiffness_n_per_m = 2e7;  ///< (N/m) k_c of (2.11)
   /// (1/m) progression k_c2 of a progressive spring, F_N = k_c e (1 + k_c2 e) with e = x_b - x_ct;
-  /// 0 is (2.11). The friction stage's F_N takes it; the touchpoint schemes keep (2.11).
+  /// 0 is (2.11). The friction stage's F_N takes it; the touchpoint schemes keep the straight
+  /// (2.11) beyond the knee, whose slope the identified K carries (clutch_spring.hpp).
   double clutch_spring_progression_per_m = 0.0;
+  /// (m) knee e_k of the pack's soft first contact: F_N = k_c (e - e_k (1 - e^{-e/e_k})) times
+  /// the progression (clutch_spring.hpp). 0 is (2.11); with a knee x_ct is where F_N starts,
+  /// e_k below where a straight spring fitted beyond the knee would start.
+  double clutch_spring_knee_m = 0.0;
   double nominal_touchpoint_m = 1.5e-3;  ///< (m) x_c0 of (2.8)
   /// (N m/rad) load stiffness K at the motor (at operating_cam_rad), identified from the actuator's
   /// own signals

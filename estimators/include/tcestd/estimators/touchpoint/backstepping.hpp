@@ -131,7 +131,7 @@ class DeadbeatBackstepping {
   void update(double eps, double phi, Output* out);  // (3.13)-(3.14)
   double noise_variance_nm2() const;                 // Var(theta-hat) from the noise in (3.12)
   void break_lags();                                 // no update this sample
-  double friction_nm(double x1, double x2, double x3, Output* out) const;
+  double known_load_nm(double x1, double x2, double x3, Output* out) const;
 
   Params p_;
   ActuatorModel model_;
