@@ -80,6 +80,7 @@ tcestd_add_test(test_tcsim_actuator SOURCES tcsim/test_tcsim_actuator.cpp LIBS t
 tcestd_add_test(test_tcsim_vehicle SOURCES tcsim/test_tcsim_vehicle.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_family SOURCES tcsim/test_tcsim_family.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_homing SOURCES tcsim/test_tcsim_homing.cpp LIBS tcestd::tcsim)
 # tcestd calibrate --driven both on tcsim's calibration drive (torque sensor, GNSS reference).
 add_test(NAME calibrate_4wd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_4wd.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

@@ -20,25 +20,14 @@
 #include "tcestd/config/config.hpp"
 #include "tcestd/tcsim/family.hpp"
 #include "tcestd/tcsim/simulator.hpp"
+#include "tcsim_test_support.hpp"
 
 using namespace tcestd::sim;
 using tcestd::est::Role;
+using tcsim_test::config;
+using tcsim_test::inline_scenario;
 
 namespace {
-
-const tcestd::config::Config& config() {
-  static const auto cfg =
-      tcestd::config::load_config(TCESTD_SOURCE_DIR "/config/examples/example_4wd.yaml");
-  REQUIRE(cfg.ok());
-  return cfg.config;
-}
-
-Scenario inline_scenario(const std::string& yaml) {
-  const auto s = load_scenario_text(yaml, "test.yaml");
-  for (const auto& e : s.errors) INFO(e.to_string());
-  REQUIRE(s.ok());
-  return s.scenario;
-}
 
 struct Collect : Sink {
   std::vector<TruthRow> rows;

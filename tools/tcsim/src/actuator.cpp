@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace tcestd::sim {
 
@@ -176,7 +177,49 @@ double ActuatorController::target_for(ClutchRequest req, double torque_nm) const
                     c_.standby_theta2_rad, c_.max_theta2_rad);
 }
 
+void ActuatorController::start_homing() {
+  homing_ = Homing::kDriving;
+  home_timer_ = home_still_timer_ = 0.0;
+  home_still_at_ = home_lp_ = std::numeric_limits<double>::quiet_NaN();
+  brake_ = false;
+}
+
+double ActuatorController::homing_update(double dt, double meas) {
+  // End-stop learn: a modest voltage towards the 0 stop. The reading, low-passed (20 ms), stays
+  // within a sixth of the brake's hold band (5 mV of the sensor) for home_stall_s: the stall
+  // (while the cam moves, or its reading jumps, the band is left every few ms). Then held against
+  // the stop for home_hold_s, and the position loop starts from the stop with the reference there.
+  home_timer_ += dt;
+  if (homing_ == Homing::kDriving) {
+    home_lp_ =
+        std::isfinite(home_lp_) ? home_lp_ + (meas - home_lp_) * std::min(1.0, dt / 0.02) : meas;
+    if (!(std::fabs(home_lp_ - home_still_at_) < c_.brake_hold_band_rad / 6.0)) {
+      home_still_at_ = home_lp_;
+      home_still_timer_ = 0.0;
+    } else {
+      home_still_timer_ += dt;
+    }
+    if (home_still_timer_ >= c_.home_stall_s) {
+      homing_ = Homing::kHolding;
+      home_timer_ = 0.0;
+    } else if (home_timer_ > c_.home_timeout_s) {
+      homing_ = Homing::kHolding;  // no stall seen: the learn ends as if it had
+      home_timer_ = c_.home_hold_s;
+    }
+  } else if (home_timer_ >= c_.home_hold_s) {
+    homing_ = Homing::kOff;
+    const double keep_target = target_;
+    reset(meas);
+    target_ = keep_target;
+    request_timer_ = 0.0;  // the next period takes the 4WD logic's request
+    return 0.0;
+  }
+  return -c_.home_voltage_v;
+}
+
 double ActuatorController::update(double dt, double cam_v, ClutchRequest req, double torque_nm) {
+  if (homing_ != Homing::kOff)
+    return homing_update(dt, (cam_v - sensor_offset_v_) / sensor_gain_v_per_rad_);
   // The 4WD logic publishes its request at 10 Hz; the reference follows it through a low-pass.
   request_timer_ -= dt;
   if (request_timer_ <= 0.0) {

@@ -337,6 +337,7 @@ void draw_controller(std::uint64_t n, PlantParams& p) {
     c.profile = ReferenceProfile::kLowPass;
     c.reference_tau_s = pick(r, 0.03, 0.08);
   }
+  c.home_at_start = true;  // the end-stop learn at key-on (not drawn: no draw moves)
   if (pick_int(rs, 0, 2) == 0) {
     c.release = ReleaseStrategy::kSpringReturn;
     c.spring_return_band_rad = 0.5 * (t_tp - c.standby_theta2_rad);

@@ -42,6 +42,15 @@ std::optional<std::string> text(Map& m, const char* key) {
   return n.Scalar();
 }
 
+std::optional<bool> flag(Map& m, const char* key) {
+  const YAML::Node n = m.take(key);
+  if (!n) return std::nullopt;
+  if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
+  m.ctx().error(n.Mark(),
+                std::string("expected true or false for '") + m.where() + "." + key + "'");
+  return std::nullopt;
+}
+
 void read_segment(const Ctx& ctx, const YAML::Node& n, std::size_t idx, Scenario& s) {
   Map m(ctx, n, "segments[" + std::to_string(idx) + "]");
   Segment seg;
@@ -147,6 +156,7 @@ ScenarioLoad load_scenario_text(const std::string& text_in, const std::string& p
   if (const YAML::Node n = top.take("plant")) {
     Map m(ctx, n, "plant");
     s.wear_per_engagement_um = number(m, "wear_per_engagement_um", 0.0, 100.0);
+    s.home_at_start = flag(m, "home_at_start");
     m.finish();
   }
   const YAML::Node segs = top.take("segments");

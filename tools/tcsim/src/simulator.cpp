@@ -36,12 +36,15 @@ Simulator::Impl::Impl(const PlantParams& pp, const Scenario& s, std::uint64_t se
   if (sc.wear_per_engagement_um)
     p.actuator.wear_per_engagement_m = *sc.wear_per_engagement_um * 1e-6;
   if (sc.initial_clutch_temp_c) p.clutch.initial_temp_c = *sc.initial_clutch_temp_c;
+  if (sc.home_at_start) p.controller.home_at_start = *sc.home_at_start;
+  ctl = ActuatorController(p.controller, p.actuator);
   act = ClutchActuator(p.actuator);
   veh = Vehicle(p);
   veh.reset(sc.initial_speed_mps, sc.initial_gear);
   act.set_theta2(p.controller.standby_theta2_rad);
   act.set_clutch_temperature(veh.clutch_temperature());
   ctl.reset(p.controller.standby_theta2_rad);
+  if (p.controller.home_at_start) ctl.start_homing();
   Rng rng_fixed = stream(seed, 4);
   for (int k = 0; k < 4; ++k) abs.emplace_back(p.sensors, rng_fixed);
   accel_bias = p.sensors.accel_bias_mps2 * (0.5 + rng_fixed.uniform());

@@ -86,9 +86,19 @@ class ActuatorController {
   /// The cam angle the 4WD logic last requested (before the reference low-pass).
   double target_theta2() const { return target_; }
   void reset(double theta2);
+  /// Start the end-stop learn (ControllerTruth::home_at_start): requests are ignored until
+  /// the cam has stalled at its 0 end stop and been held there.
+  void start_homing();
+  bool homing() const { return homing_ != Homing::kOff; }
 
  private:
   double target_for(ClutchRequest req, double torque_nm) const;
+  /// One controller period of the end-stop learn; the voltage command.
+  double homing_update(double dt, double meas);
+
+  enum class Homing : std::uint8_t { kOff, kDriving, kHolding };
+  Homing homing_ = Homing::kOff;
+  double home_timer_ = 0.0, home_still_timer_ = 0.0, home_still_at_ = 0.0, home_lp_ = 0.0;
 
   ControllerTruth c_;
   double sensor_offset_v_, sensor_gain_v_per_rad_;

@@ -290,6 +290,13 @@ struct ControllerTruth {
   double release_rate_rad_per_s = 0.0;  ///< (rad/s) kRateLimited only
   ReleaseStrategy release = ReleaseStrategy::kPositionControl;
   double spring_return_band_rad = 0.0;  ///< (rad) kSpringReturn only
+  /// End-stop learn at key-on: the motor drives theta_2 towards its 0 end stop at
+  /// home_voltage_v until the cam stalls, holds there home_hold_s, then goes to standby.
+  bool home_at_start = false;
+  double home_voltage_v = 2.0;   ///< (V) magnitude of the homing voltage
+  double home_stall_s = 0.2;     ///< (s) the cam still this long is a stall
+  double home_hold_s = 0.3;      ///< (s) held against the stop after the stall
+  double home_timeout_s = 10.0;  ///< (s) homing gives up after this
   friend bool operator==(const ControllerTruth&, const ControllerTruth&) = default;
 };
 

@@ -13,7 +13,7 @@
 //   events:
 //     - {at_s: 12.5, pothole: fl}
 //   sensors: {cam_drift_v: 0.12, cam_drift_start_s: 60, cam_drift_ramp_s: 600}
-//   plant: {wear_per_engagement_um: 2.0}
+//   plant: {wear_per_engagement_um: 2.0, home_at_start: true}
 #pragma once
 
 #include "tcestd/config/config.hpp"
@@ -66,6 +66,9 @@ struct Scenario {
   double cam_drift_ramp_s = 1.0;
   std::optional<double> wear_per_engagement_um;
   std::optional<double> initial_clutch_temp_c;
+  /// The controller's end-stop learn at key-on (ControllerTruth::home_at_start); unset: the
+  /// vehicle's own (off for vehicle 0, on for the family's).
+  std::optional<bool> home_at_start;
   double max_duration_s = 4.0 * 3600.0;  ///< a guard: `until` conditions that never fire
 };
 
