@@ -17,6 +17,7 @@ add_library(tcestd_config
   src/estimators.cpp
   src/touchpoint.cpp
   src/friction.cpp
+  src/cam_reference.cpp
   src/outputs.cpp
   src/output_messages.cpp
   src/output_protection.cpp

@@ -17,6 +17,7 @@ add_library(tcestd_estimators
   src/touchpoint/direct.cpp
   src/touchpoint/touchpoint_stage.cpp
   src/touchpoint/identify.cpp
+  src/touchpoint/cam_reference.cpp
   # Chapter 6: the friction coefficient, its table, the fused torque
   src/friction/mu_direct.cpp
   src/friction/adaptive_table.cpp

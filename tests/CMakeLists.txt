@@ -30,6 +30,7 @@ tcestd_add_test(test_config
   SOURCES config/test_values.cpp config/test_files.cpp config/test_inputs.cpp
           config/test_bus_and_live.cpp config/test_estimators.cpp config/test_dbc_problems.cpp
           config/test_layers.cpp config/test_vehicle.cpp config/test_integrity.cpp
+          config/test_cam_reference.cpp
   LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
@@ -73,6 +74,7 @@ tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
                 LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_cam_reference SOURCES touchpoint/test_cam_reference.cpp LIBS tcestd::estimators)
 
 
 # tcsim, the plant simulator.

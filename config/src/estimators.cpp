@@ -107,6 +107,8 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   parse_touchpoint(tp, p.touchpoint);
   MapView fr(e.ctx(), e.take("friction"), "estimators.friction");
   parse_friction(fr, p.friction);
+  MapView cr(e.ctx(), e.take("cam_reference"), "estimators.cam_reference");
+  parse_cam_reference(cr, p.cam_reference);
   e.finish();
 }
 

@@ -33,6 +33,7 @@ void bind_touchpoint(const Ctx& ctx, const MapView& actuator, Config& c) {
   est::TouchpointParams& tpp = c.pipeline.touchpoint;
   tpp.actuator = c.actuator;
   tpp.period_s = static_cast<double>(c.tick.period_ns) * 1e-9;
+  c.pipeline.cam_reference.period_s = tpp.period_s;
   if (!std::isfinite(tpp.initial_touchpoint_m) && tpp.touchpoint_min_m < tpp.touchpoint_max_m &&
       (c.actuator.nominal_touchpoint_m < tpp.touchpoint_min_m ||
        c.actuator.nominal_touchpoint_m > tpp.touchpoint_max_m))

@@ -49,6 +49,8 @@ void parse_actuator(MapView& a, est::ActuatorParams& p);
 void parse_estimators(MapView& e, est::PipelineParams& p);
 void parse_touchpoint(MapView& t, est::TouchpointParams& p);
 void parse_friction(MapView& f, est::ClutchFrictionParams& p);
+/// `estimators.cam_reference` (cam_reference.cpp): the cam sensor checked at the home stop.
+void parse_cam_reference(MapView& c, est::CamReferenceParams& p);
 
 /// `outputs` (outputs.cpp): identifiers, bitrates and the bus-load limit, control mode's
 /// command; `outputs.messages` (output_messages.cpp) and `outputs.protection`

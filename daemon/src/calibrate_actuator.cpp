@@ -15,7 +15,8 @@ using est::Role;
 
 class Feeder final : public TickSink {
  public:
-  Feeder(est::ActuatorIdentifier& id, std::int64_t period_ns) : id_(id), period_ns_(period_ns) {}
+  Feeder(est::ActuatorIdentifier& id, est::CamReference& home, std::int64_t period_ns)
+      : id_(id), home_(home), period_ns_(period_ns) {}
   void on_snapshot(const est::Snapshot& s) override {
     ++ticks;
     const est::Sample& u = s[Role::kMotorVoltage];
@@ -27,15 +28,19 @@ class Feeder final : public TickSink {
     const bool valid = u.valid && cam.valid && contiguous;
     id_.step(
         est::ActuatorIdentifyInput{u.value, cam.value, brake.valid && brake.value > 0.5, valid});
+    home_out =
+        home_.step(est::CamReferenceInput{s.time_ns, cam.value, u.value, u.valid && cam.valid});
     last_ = s.time_ns;
     have_ = true;
   }
   void on_tick(const est::Outputs&, const OutputFrameSet&) override {}
   void restart() { have_ = false; }
   std::uint64_t ticks = 0;
+  est::CamReferenceOutput home_out;
 
  private:
   est::ActuatorIdentifier& id_;
+  est::CamReference& home_;
   std::int64_t period_ns_;
   std::int64_t last_ = 0;
   bool have_ = false;
@@ -47,8 +52,9 @@ namespace {
 
 // One pass over the logs into a fresh identifier.
 int identify(const config::Config& c, const std::vector<std::string>& logs, std::int64_t period_ns,
-             est::ActuatorIdentifier& id, std::uint64_t& ticks, std::string& error) {
-  Feeder feeder(id, period_ns);
+             est::ActuatorIdentifier& id, est::CamReference& home, std::uint64_t& ticks,
+             est::CamReferenceOutput& home_out, std::string& error) {
+  Feeder feeder(id, home, period_ns);
   for (const std::string& log : logs) {
     feeder.restart();
     Engine engine(c, feeder);
@@ -59,12 +65,28 @@ int identify(const config::Config& c, const std::vector<std::string>& logs, std:
       return 1;
   }
   ticks = feeder.ticks;
+  home_out = feeder.home_out;
   return 0;
 }
 
 }  // namespace
 
 namespace {
+
+// The home stop's keys into the fragment's `estimators` block (a new one when it has none),
+// or the note that the bench never stalled there.
+void add_home(std::string& fragment, const std::string& keys, const std::string& note) {
+  if (keys.empty()) {
+    fragment += note;
+    return;
+  }
+  const std::string block = "estimators:\n";
+  const std::size_t at = fragment.find(block);
+  if (at == std::string::npos)
+    fragment += block + keys;
+  else
+    fragment.insert(at + block.size(), keys);
+}
 
 // A value as a multiple of its design value.
 std::string versus(double value, double design) {
@@ -96,7 +118,28 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
   }
   const auto period_ns = static_cast<std::int64_t>(tp.period_s * 1e9 + 0.5);
   est::ActuatorIdentifier id(ip);
-  if (identify(c, logs, period_ns, id, out.ticks, error) != 0) return 1;
+  // The home stop: stalls captured around the configured stop voltage, else the cam sensor's
+  // configured reading at theta_2 = 0; the mean reading there is the reference the drives'
+  // check compares with (docs/touchpoint.md "Cam sensor drift").
+  est::CamReferenceParams hp = c.pipeline.cam_reference;
+  if (!std::isfinite(hp.home_stop_v)) hp.home_stop_v = tp.actuator.cam_sensor_offset_v;
+  hp.period_s = tp.period_s;
+  est::CamReference home(hp);
+  est::CamReferenceOutput home_out;
+  if (identify(c, logs, period_ns, id, home, out.ticks, home_out, error) != 0) return 1;
+  out.home_stops = home_out.stops;
+  out.home_stop_v = home_out.stop_v;
+  const std::string home_keys =
+      home_out.stops > 0
+          ? fmt::format(
+                "  cam_reference:\n    home_stop_v: {:.4f}  # cam reading at the home stop, "
+                "mean of {} end-stop learn{} of the bench\n",
+                home_out.stop_v, home_out.stops, home_out.stops == 1 ? "" : "s")
+          : std::string();
+  const std::string no_home = home_out.stops > 0
+                                  ? std::string()
+                                  : "# no end-stop learn in the bench run: "
+                                    "estimators.cam_reference.home_stop_v not measured\n";
   const bool two = opt.with_friction;
   out.fit = id.result(100, 0.05, opt.operating_theta2_rad, opt.quadratic, two);
   out.one_direction = id.result(100, 0.05, out.fit.operating_theta2_rad, opt.quadratic, false);
@@ -203,6 +246,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
         fmt::format("# actuator.load_stiffness_nm_per_rad refused: {}{}\n{}", why,
                     two ? "; the friction levels with it" : "", r.ok ? touch : std::string());
     out.fit.ok = false;
+    add_home(out.fragment, home_keys, no_home);
     return 0;
   }
   const est::ActuatorIdentifyResult& f = out.fit;
@@ -216,6 +260,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
         angle, f.k_nm_per_rad, f.samples, f.theta2_min_rad, f.theta2_max_rad, shape, f.k_se,
         f.rms_nm, design_k, versus(f.k_nm_per_rad, design_k), f.load_per_ball_nm_per_m, f.d_nm,
         f.d_se, touch);
+    add_home(out.fragment, home_keys, no_home);
     return 0;
   }
   const est::BallRampFrictionParams& cfg = tp.friction;
@@ -266,6 +311,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
       level("stiction_per_load", f.stiction_per_load, cfg.stiction_per_load, ""),
       f.load_per_ball_nm_per_m, f.d_nm, f.d_se, touch, out.one_direction.k_nm_per_rad,
       versus(out.one_direction.k_nm_per_rad, f.k_nm_per_rad), out.one_direction.touchpoint_m * 1e3);
+  add_home(out.fragment, home_keys, no_home);
   return 0;
 }
 

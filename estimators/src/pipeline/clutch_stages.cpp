@@ -28,6 +28,7 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
   in.slip_rpm = out.slip_rpm;
   in.slip_valid = (out.valid_bits & valid::kSlipSpeed) != 0;
   in.position_request = s[Role::kClutchPositionRequest];
+  cam_reference_stage(in, out);
   const TouchpointStageOutput tp = touchpoint_.step(in);
   out.command_v = tp.command_v;
   out.command_flags = tp.command_flags;
@@ -51,6 +52,18 @@ void Pipeline::touchpoint_stage(const Snapshot& s, Outputs& out) {
   // The clutch state's open threshold at the next tick follows an estimate, not the prior:
   // until convergence the configured open_below_cam_v is the better-founded value.
   touchpoint_cam_v_ = tp.valid && !prior ? tp.x_ct_v : kNan;
+}
+
+// The cam sensor at the home stop (docs/touchpoint.md "Cam sensor drift"): its offset flagged
+// in the health bits and, when configured, taken off the reading the touchpoint stage sees.
+void Pipeline::cam_reference_stage(TouchpointStageInput& in, Outputs& out) {
+  const CamReferenceOutput c =
+      cam_ref_.step(CamReferenceInput{in.time_ns, in.cam_position.value, in.motor_voltage.value,
+                                      in.cam_position.valid && in.motor_voltage.valid});
+  out.cam_offset_v = c.offset_v;
+  out.cam_reference_flags = c.flags;
+  if (c.flags & cam_reference_flag::kDrift) out.status_bits |= status::kCamSensorDrift;
+  in.cam_position.value -= c.correction_v;
 }
 
 // Friction stage (Ch. 6): F_N from the touchpoint side, T_c from the torque side, mu_c by

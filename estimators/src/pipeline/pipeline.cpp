@@ -24,7 +24,8 @@ Pipeline::Pipeline(const Params& p)
         TorqueFusionParams f = p.friction.fusion;
         f.min_normal_force_n = p.friction.direct.min_normal_force_n;
         return f;
-      }()) {}
+      }()),
+      cam_ref_(p.cam_reference) {}
 
 void Pipeline::reset() {
   tire_.reset();
@@ -44,6 +45,7 @@ void Pipeline::reset() {
   engagements_ = 0;
   learned_this_phase_ = false;
   ball_valid_ = false;
+  cam_ref_.reset();
 }
 
 PipelineLearnedState Pipeline::learned_state() const {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "tcestd/config/config.hpp"
+#include "tcestd/estimators/touchpoint/cam_reference.hpp"
 #include "tcestd/estimators/touchpoint/identify.hpp"
 
 namespace tcestd::daemon {
@@ -25,7 +26,11 @@ struct CalibrateActuatorReport {
   /// cam, ball ramp and reduction (2.12)-(2.16), mean of the two directions with the configured
   /// efficiency (docs/touchpoint.md)
   double design_k_nm_per_rad = 0.0;
-  std::string refused;   ///< why the fit was refused (empty: accepted)
+  /// (V) the cam reading at the home (0) end stop, averaged over the bench's end-stop learns
+  /// (est::CamReference); NaN when the bench run never stalls there.
+  double home_stop_v = std::numeric_limits<double>::quiet_NaN();
+  std::uint32_t home_stops = 0;  ///< stalls at the home stop measured
+  std::string refused;           ///< why the fit was refused (empty: accepted)
   std::string fragment;  ///< the fitted keys as a configuration fragment (YAML), or a refusal
 };
 

@@ -57,6 +57,9 @@ inline constexpr std::uint16_t kTorqueDisturbed = 1u << 13;
 /// T_to's converter torque ratio comes from the configured characteristic TR(SR) (or is 1 for
 /// an engaged lock-up clutch), not from a torque_ratio signal (docs/torque.md).
 inline constexpr std::uint16_t kConverterFromCharacteristic = 1u << 14;
+/// The cam sensor read the home stop further from estimators.cam_reference.home_stop_v than
+/// its tolerance this drive: its frame has shifted (docs/touchpoint.md "Cam sensor drift").
+inline constexpr std::uint16_t kCamSensorDrift = 1u << 15;
 }  // namespace status
 
 inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
@@ -101,6 +104,10 @@ struct Outputs {
   std::uint16_t torque_filter_status = 0;
   std::array<MeasurementDiag, ekf_ui::kNy> torque_meas{};
   bool accelerating = false;  ///< the acceleration-phase decision of this tick
+  /// (V) the cam sensor's offset measured at the home stop this drive (NaN: not yet, or no
+  /// reference configured); est::cam_reference_flag in cam_reference_flags.
+  double cam_offset_v = kNan;
+  std::uint8_t cam_reference_flags = 0;
 };
 
 }  // namespace tcestd::est

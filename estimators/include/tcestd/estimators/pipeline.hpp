@@ -23,6 +23,7 @@
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
+#include "tcestd/estimators/touchpoint/cam_reference.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 
 namespace tcestd::est {
@@ -105,6 +106,7 @@ struct PipelineParams {
   TouchpointParams touchpoint;          ///< Ch. 2-3 stage (scheme, trigger, friction, actuator)
   ClutchFrictionParams friction;        ///< Ch. 6 stage
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
+  CamReferenceParams cam_reference;     ///< the cam sensor checked at the home stop
 };
 
 class Pipeline {
@@ -167,6 +169,8 @@ class Pipeline {
   static void rear_torque_stage(const DrivelineTick& d, Outputs& out);
   /// Stage 10 (Ch. 2-3): the touchpoint, from the actuator's signals and stages 4 and 6.
   void touchpoint_stage(const Snapshot& s, Outputs& out);
+  /// Stage 10's cam reading checked at the home stop, and corrected when configured.
+  void cam_reference_stage(TouchpointStageInput& in, Outputs& out);
   /// Stage 11 (Ch. 6): F_N, mu_c, the table and the fused torque.
   void friction_stage(Outputs& out);
 
@@ -202,6 +206,7 @@ class Pipeline {
   bool learned_this_phase_ = false;
   double ball_m_ = 0.0;
   bool ball_valid_ = false;
+  CamReference cam_ref_;
 };
 
 }  // namespace tcestd::est
