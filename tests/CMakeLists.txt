@@ -143,6 +143,9 @@ if(TARGET tcsim)
   # calibrate-actuator accepts the bench of a drawn vehicle with a high reduction.
   add_test(NAME family_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/family_bench.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim>)
+  # A 0.12 V cam-sensor drift flagged at the home stop on a drawn vehicle; none without it.
+  add_test(NAME cam_drift_flag COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/cam_drift_flag.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})

@@ -41,9 +41,11 @@ double ball_at(const ActuatorTruth& a, double t) {
          a.ball_ramp_offset_m;
 }
 
-// A short drive with one engagement: standing, a locked launch, a slipping pull, stop.
+// A short drive with one engagement: standing, a locked launch, a slipping pull, stop; without
+// the key-on end-stop learn, which takes longer than the drive on a slow actuator.
 const char* kOneEngagement = R"(
 name: family-short
+plant: {home_at_start: false}
 segments:
   - {duration_s: 0.5, brake: 0.4, clutch: open}
   - {duration_s: 3.0, pedal: 0.45, clutch: lock}

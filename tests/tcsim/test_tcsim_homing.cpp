@@ -28,7 +28,7 @@ const char* kStandstill = R"(
 name: keyon
 %s
 segments:
-  - {duration_s: 3, brake: 0.4, clutch: open}
+  - {duration_s: 8, brake: 0.4, clutch: open}
 )";
 
 Scenario standstill(const std::string& plant) {
