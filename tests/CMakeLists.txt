@@ -30,6 +30,7 @@ tcestd_add_test(test_config
   SOURCES config/test_values.cpp config/test_files.cpp config/test_inputs.cpp
           config/test_bus_and_live.cpp config/test_estimators.cpp config/test_dbc_problems.cpp
           config/test_layers.cpp config/test_vehicle.cpp config/test_integrity.cpp
+          config/test_cam_reference.cpp
   LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
@@ -73,6 +74,7 @@ tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
                 LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_cam_reference SOURCES touchpoint/test_cam_reference.cpp LIBS tcestd::estimators)
 
 
 # tcsim, the plant simulator.
@@ -80,6 +82,7 @@ tcestd_add_test(test_tcsim_actuator SOURCES tcsim/test_tcsim_actuator.cpp LIBS t
 tcestd_add_test(test_tcsim_vehicle SOURCES tcsim/test_tcsim_vehicle.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_scenario SOURCES tcsim/test_tcsim_scenario.cpp LIBS tcestd::tcsim)
 tcestd_add_test(test_tcsim_family SOURCES tcsim/test_tcsim_family.cpp LIBS tcestd::tcsim)
+tcestd_add_test(test_tcsim_homing SOURCES tcsim/test_tcsim_homing.cpp LIBS tcestd::tcsim)
 # tcestd calibrate --driven both on tcsim's calibration drive (torque sensor, GNSS reference).
 add_test(NAME calibrate_4wd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_4wd.sh
          $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
@@ -140,6 +143,9 @@ if(TARGET tcsim)
   # calibrate-actuator accepts the bench of a drawn vehicle with a high reduction.
   add_test(NAME family_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/family_bench.sh
            $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim>)
+  # A 0.12 V cam-sensor drift flagged at the home stop on a drawn vehicle; none without it.
+  add_test(NAME cam_drift_flag COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/cam_drift_flag.sh
+           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
