@@ -17,8 +17,8 @@ void BM_AdaptiveStep(benchmark::State& st) {
   int k = 0;
   for (auto _ : st) {
     const double u = 2.0 + std::sin(0.01 * k);
-    const AdaptiveOutput o = est.step(
-        AdaptiveInput{u, 36.0 + 0.1 * std::sin(0.003 * k), -3.0, 1.8e-3, -1e-4, true, true});
+    const AdaptiveOutput o = est.step(AdaptiveInput{
+        k * 10'000'000LL, u, 36.0 + 0.1 * std::sin(0.003 * k), -3.0, 1.8e-3, -1e-4, true, true});
     benchmark::DoNotOptimize(o.x_ct_m);
     ++k;
   }
@@ -30,8 +30,8 @@ void BM_BacksteppingStep(benchmark::State& st) {
   int k = 0;
   for (auto _ : st) {
     const double u = 2.0 + std::sin(0.01 * k);
-    const BacksteppingOutput o =
-        est.step(BacksteppingInput{u, 36.0 + 0.1 * std::sin(0.003 * k), 1.8e-3, true, true});
+    const BacksteppingOutput o = est.step(BacksteppingInput{
+        k * 10'000'000LL, u, 36.0 + 0.1 * std::sin(0.003 * k), 1.8e-3, true, true});
     benchmark::DoNotOptimize(o.x_ct_m);
     ++k;
   }

@@ -70,6 +70,7 @@ tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
                 touchpoint/test_touchpoint_backstepping.cpp touchpoint/test_touchpoint_identify.cpp
                 touchpoint/test_touchpoint_direct.cpp touchpoint/test_touchpoint_trigger.cpp
+                touchpoint/test_touchpoint_gaps.cpp
                 LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)

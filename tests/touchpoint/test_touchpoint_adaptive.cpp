@@ -22,10 +22,11 @@ AdaptiveParams adaptive_params(BallRampFrictionModel fm = BallRampFrictionModel:
   return p;
 }
 
-AdaptiveInput adaptive_input(const ActuatorModel& m, double u, double cam_v, double vel_mps,
+AdaptiveInput adaptive_input(int k, const ActuatorModel& m, double u, double cam_v, double vel_mps,
                              bool adapt) {
   const double th2 = m.cam_angle_rad(cam_v);
-  return AdaptiveInput{u,
+  return AdaptiveInput{tick_ns(k),
+                       u,
                        m.motor_angle_rad(th2),
                        vel_mps / m.ball_per_motor_rad_m(),
                        m.ball_m(th2),
@@ -85,7 +86,7 @@ TEST_CASE("a constant d is recovered from a simulated linear actuator to 1e-6 re
   AdaptiveOutput o;
   for (int k = 0; k < 400; ++k) {
     const double u = drive_voltage(k);
-    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    AdaptiveInput in = adaptive_input(k, est.model(), u, sim.cam_volts(), 0.0, true);
     in.ball_m = 1.0;  // linear plant: always "engaged"
     o = est.step(in);
     sim.advance(u, kT);
@@ -116,7 +117,7 @@ TEST_CASE("cubic cam: the tangent (2.16) plus the cam's departure through G_d re
     AdaptiveOutput o;
     for (int k = 0; k < 1500; ++k) {
       const double u = 9.0 + 0.5 * std::sin(0.3 * k * kT);
-      AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+      AdaptiveInput in = adaptive_input(k, est.model(), u, sim.cam_volts(), 0.0, true);
       in.ball_m = 1.0;
       o = est.step(in);
       sim.advance(u, kT);
@@ -161,7 +162,7 @@ TEST_CASE("the projection clips at the bounds and leaves them again", "[touchpoi
   int at_bound = 0;
   for (int k = 0; k < 300; ++k) {
     const double u = drive_voltage(k);
-    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    AdaptiveInput in = adaptive_input(k, est.model(), u, sim.cam_volts(), 0.0, true);
     in.ball_m = 1.0;
     o = est.step(in);
     at_bound += o.at_bound;
@@ -174,7 +175,7 @@ TEST_CASE("the projection clips at the bounds and leaves them again", "[touchpoi
   sim.x_ct = 1.5e-3;
   for (int k = 300; k < 700; ++k) {
     const double u = drive_voltage(k);
-    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    AdaptiveInput in = adaptive_input(k, est.model(), u, sim.cam_volts(), 0.0, true);
     in.ball_m = 1.0;
     o = est.step(in);
     sim.advance(u, kT);
@@ -192,7 +193,7 @@ TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][ad
   AdaptiveOutput o;
   for (int k = 0; k < 300; ++k) {
     const double u = drive_voltage(k);
-    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, true);
+    AdaptiveInput in = adaptive_input(k, est.model(), u, sim.cam_volts(), 0.0, true);
     in.ball_m = 1.0;
     o = est.step(in);
     sim.advance(u, kT);
@@ -202,7 +203,7 @@ TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][ad
   sim.x_ct = 1.4e-3;  // the touchpoint moves while the trigger is off: the estimate holds
   for (int k = 300; k < 400; ++k) {
     const double u = drive_voltage(k);
-    AdaptiveInput in = adaptive_input(est.model(), u, sim.cam_volts(), 0.0, false);
+    AdaptiveInput in = adaptive_input(k, est.model(), u, sim.cam_volts(), 0.0, false);
     in.ball_m = 1.0;
     o = est.step(in);
     CHECK_FALSE(o.adapted);
@@ -210,11 +211,11 @@ TEST_CASE("held outside the trigger, NaN rejected at the door", "[touchpoint][ad
   }
   CHECK(o.x_ct_m == held);
   CHECK(o.valid);
-  AdaptiveInput bad = adaptive_input(est.model(), std::nan(""), sim.cam_volts(), 0.0, true);
+  AdaptiveInput bad = adaptive_input(400, est.model(), std::nan(""), sim.cam_volts(), 0.0, true);
   o = est.step(bad);
   CHECK(o.rejected);
   CHECK(o.x_ct_m == held);
-  bad = adaptive_input(est.model(), 1.0, INFINITY, 0.0, true);
+  bad = adaptive_input(401, est.model(), 1.0, INFINITY, 0.0, true);
   o = est.step(bad);
   CHECK(o.rejected);
   CHECK(std::isfinite(o.x_ct_m));
@@ -304,7 +305,7 @@ TEST_CASE("the friction correction recovers the touchpoint under kinetic frictio
       const double u = p.actuator.motor_resistance_ohm * i + p.actuator.back_emf_v_s_per_rad * w;
       if (k == 0) sim.cur = i;
       const double v_actual = sim.om * m.ball_per_motor_rad_m();
-      AdaptiveInput in = adaptive_input(m, u, sim.cam_volts(), v_actual, k > 40);
+      AdaptiveInput in = adaptive_input(k, m, u, sim.cam_volts(), v_actual, k > 40);
       o = est.step(in);
       sim.advance(u, kT, 100);
     }
@@ -337,7 +338,7 @@ TEST_CASE("reported SD agrees with the actual error over many seeds",
     AdaptiveOutput o;
     for (int k = 0; k < steps; ++k) {
       const double u = drive_voltage(k);
-      AdaptiveInput in = adaptive_input(m, u, sim.cam_volts() + noise_v * nd(rng), 0.0, k > 30);
+      AdaptiveInput in = adaptive_input(k, m, u, sim.cam_volts() + noise_v * nd(rng), 0.0, k > 30);
       in.ball_m = 1.0;
       o = est.step(in);
       sim.advance(u, kT, 40);
@@ -362,7 +363,7 @@ TEST_CASE("a 0.12 V cam offset moves the estimate by the geometry's amount",
     AdaptiveOutput o;
     for (int k = 0; k < 400; ++k) {
       const double u = drive_voltage(k);
-      AdaptiveInput in = adaptive_input(m, u, sim.cam_volts() + 0.12 * c, 0.0, true);
+      AdaptiveInput in = adaptive_input(k, m, u, sim.cam_volts() + 0.12 * c, 0.0, true);
       in.ball_m = 1.0;
       o = est.step(in);
       sim.advance(u, kT);
@@ -397,7 +398,7 @@ TEST_CASE("settling filter: the one-sample estimate settles within 12 ticks of e
     for (int k = 0; k < 200; ++k) {
       // 1 s at rest, 0.3 s engaging, then the voltage falls linearly to a third over 0.7 s.
       const double u = k < 100 ? 0.0 : k < 130 ? u_hold : u_hold * (1.0 - (k - 130) / 105.0);
-      const AdaptiveInput in{u, sim.th, 0.0, sim.ball(), 0.0, false, true};
+      const AdaptiveInput in{tick_ns(k), u, sim.th, 0.0, sim.ball(), 0.0, false, true};
       const AdaptiveOutput o = est.step(in);
       if (engaged_at < 0 && sim.ball() > x_true + 20e-6) engaged_at = k;
       const double err = std::fabs(o.x_ct_uncorrected_m - x_true);

@@ -76,7 +76,7 @@ TEST_CASE("deadbeat backstepping tracks exactly within three steps of the estima
   int converged_at = -1;
   double max_err_after = 0.0;
   for (int k = 0; k < 300; ++k) {
-    BacksteppingControlInput in{x1, x2, x3, ref(k + 3), true, true, true};
+    BacksteppingControlInput in{tick_ns(k), x1, x2, x3, ref(k + 3), true, true, true};
     const BacksteppingControlOutput o = bs.control(in);
     REQUIRE_FALSE(o.refused);
     if (converged_at < 0 && std::fabs(o.d_nm - d) < 1e-9 * std::fabs(d)) converged_at = k;
@@ -94,7 +94,7 @@ TEST_CASE("deadbeat backstepping tracks exactly within three steps of the estima
   CHECK(converged_at < 5);
   CHECK(max_err_after < 1e-6);
   // Stale inputs: a clear refusal, no command.
-  BacksteppingControlInput stale{x1, x2, x3, 40.0, true, true, false};
+  BacksteppingControlInput stale{tick_ns(300), x1, x2, x3, 40.0, true, true, false};
   const BacksteppingControlOutput r = bs.control(stale);
   CHECK(r.refused);
   CHECK(std::isnan(r.u_v));
@@ -110,7 +110,7 @@ BacksteppingOutput run_estimation_only(DeadbeatBackstepping& bs, double x_true, 
   for (int k = 0; k < steps; ++k) {
     const double u = drive_voltage(k);
     const double th2 = bs.model().cam_angle_rad(sim.cam_volts());
-    o = bs.step(BacksteppingInput{u, bs.model().motor_angle_rad(th2), 1.0, true, true});
+    o = bs.step(BacksteppingInput{tick_ns(k), u, bs.model().motor_angle_rad(th2), 1.0, true, true});
     sim.advance(u, kT);
   }
   return o;
@@ -177,7 +177,7 @@ TEST_CASE("backstepping: reported SD agrees with the actual error over many seed
       const double x1m = x1 + sd_x1 * nd(rng);
       const double u = drive_voltage(k) + 0.025 * (x1m - x1m_prev) / kT;
       x1m_prev = x1m;
-      o = bs.step(BacksteppingInput{u + mix.volt_v * nd(rng), x1m, 1.0, k > 30, true});
+      o = bs.step(BacksteppingInput{tick_ns(k), u + mix.volt_v * nd(rng), x1m, 1.0, k > 30, true});
       // Plant, one step: x_3(k) from i(k); x_1(k+2) by (3.6); i(k+1) by the observer.
       const double x3 = a.torque_constant_nm_per_a / a.motor_inertia_kgm2 * cur;
       const double x2 = (x1n - x1) / kT;
@@ -375,7 +375,7 @@ TEST_CASE("backstepping learned state: restored exactly, bad states refused",
   CHECK(r.samples == s.samples);
   CHECK(r.valid == s.valid);
   // Both report the same estimate and SD at the next (non-adapting) step.
-  const BacksteppingInput idle{0.0, 0.0, 1.0, false, false};
+  const BacksteppingInput idle{0, 0.0, 0.0, 1.0, false, false};
   const BacksteppingOutput a = bs.step(idle), b = restored.step(idle);
   CHECK(a.x_ct_m == b.x_ct_m);
   CHECK(a.sd_m == b.sd_m);

@@ -19,13 +19,14 @@ TEST_CASE("direct detection takes the ball position at the slip drop", "[touchpo
   DirectDetection dd(p);
   const double x_true = 1.55e-3;
   DirectOutput o;
+  int t = 0;
   for (int e = 0; e < 3; ++e) {
     double xb = 0.5e-3;
     for (int k = 0; k < 400; ++k) {
       const double vb = k < 100 ? 0.0 : 2e-3;
       xb += vb * 0.01;
       const double slip = 20.0 - (xb > x_true ? 2e4 * (xb - x_true) * 1e3 / 1e3 : 0.0);
-      o = dd.step(DirectInput{xb, vb, true, slip, true, 10.0, true});
+      o = dd.step(DirectInput{tick_ns(t++), xb, vb, true, slip, true, 10.0, true});
       if (xb > 2.5e-3) break;
     }
   }
@@ -49,7 +50,7 @@ TEST_CASE("direct detection on release, and nothing from a standstill launch",
     for (int k = 0; k < 300; ++k) {
       const double vb = k < 100 ? 0.0 : 4e-3;
       xb = std::min(xb + vb * 0.01, 1.8e-3);
-      o = dd.step(DirectInput{xb, vb, true, 0.0, true, k * 0.005, true});
+      o = dd.step(DirectInput{tick_ns(k), xb, vb, true, 0.0, true, k * 0.005, true});
     }
     CHECK_FALSE(o.valid);
     CHECK(o.detections == 0);
@@ -59,15 +60,17 @@ TEST_CASE("direct detection on release, and nothing from a standstill launch",
   // past it, which the fast release (4 mm/s, 40 um per tick) puts within one tick's travel.
   DirectDetection dd(p);
   DirectOutput o;
+  int t = 0;
   for (int e = 0; e < 3; ++e) {
     double xb = 1.85e-3;
     for (int k = 0; k < 200; ++k) {
       const double vb = k < 100 ? 0.0 : -4e-3;
       xb = std::max(xb + vb * 0.01, 1.1e-3);
       const double slip = xb < x_true ? 2.5 : 0.0;
-      o = dd.step(DirectInput{xb, vb, true, slip, true, 12.0, true});
+      o = dd.step(DirectInput{tick_ns(t++), xb, vb, true, slip, true, 12.0, true});
     }
-    for (int k = 0; k < 50; ++k) o = dd.step(DirectInput{1.1e-3, 0.0, true, 2.5, true, 12.0, true});
+    for (int k = 0; k < 50; ++k)
+      o = dd.step(DirectInput{tick_ns(t++), 1.1e-3, 0.0, true, 2.5, true, 12.0, true});
   }
   CHECK(o.valid);
   CHECK(o.detections == 3);

@@ -5,12 +5,18 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 
 #include "tcestd/estimators/touchpoint/actuator_params.hpp"
 
 namespace tcestd::test {
 
 inline constexpr double kT = 0.01;
+
+/// (ns) the time of tick k, ticks kT apart.
+inline std::int64_t tick_ns(int k) {
+  return static_cast<std::int64_t>(k) * 10'000'000;
+}
 
 // A voltage that holds the actuator beyond the touchpoint and keeps it moving a little.
 inline double drive_voltage(int k) {

@@ -11,7 +11,11 @@ namespace tcestd::est {
 namespace s = actuator_state;
 
 AdaptiveTouchpoint::AdaptiveTouchpoint(const Params& p)
-    : p_(p), model_(p.actuator), disc_(model_.discretize(p.period_s)), friction_(p.friction) {
+    : p_(p),
+      model_(p.actuator),
+      disc_(model_.discretize(p.period_s)),
+      friction_(p.friction),
+      clock_(p.period_s) {
   // Steady state of the unit-step regressor filter: (I - A_d) x = B_dd (K > 0 keeps it
   // regular). Solved once, here, never in step().
   phi_ss_ = (ActuatorMatrix::Identity() - disc_.a_d).partialPivLu().solve(disc_.b_dd);
@@ -90,6 +94,7 @@ void AdaptiveTouchpoint::reset() {
   x_f_.setZero();
   x_phi_.setZero();
   filters_ready_ = false;
+  clock_.reset();
   current_a_ = 0.0;
   resid_var_ = 0.0;
   decay_ = 1.0;
@@ -120,8 +125,13 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
   if (!finite || !in.valid) {
     // Rejected at the door: nothing is updated, and the filters restart when inputs return.
     filters_ready_ = false;
+    clock_.reset();
     out.rejected = true;
   } else {
+    // (2.21) holds for steps one period apart: after a gap the filters restart from this
+    // sample, as after a rejected one, and theta waits for the next sample.
+    out.gap = clock_.step(in.time_ns) == TickSpacing::kGap;
+    if (out.gap) filters_ready_ = false;
     if (!filters_ready_) init_filters(in.motor_angle_rad);
     const double x_ct_hat = model_.touchpoint_from_d(theta_);
     const ActuatorParams& a = p_.actuator;
@@ -158,7 +168,7 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
     const double phi = x_phi_(s::kPosition);
     out.x_ct_uncorrected_m =
         std::fabs(phi) > 0.0 ? model_.touchpoint_from_d(y_prime / phi) + out.f_f_n / kc : x_ct_hat;
-    if (in.adapt && std::fabs(phi) >= p_.min_regressor_rad_per_nm) {
+    if (in.adapt && !out.gap && std::fabs(phi) >= p_.min_regressor_rad_per_nm) {
       const double eps = theta_ * phi - y_prime;  // eq. (2.23)
       const double m2 = p_.tau + phi * phi;       // m^2 of (2.24)
       const double updated = theta_ - p_.gamma * phi * eps / m2;

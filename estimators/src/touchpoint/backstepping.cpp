@@ -6,7 +6,11 @@
 namespace tcestd::est {
 
 DeadbeatBackstepping::DeadbeatBackstepping(const Params& p)
-    : p_(p), model_(p.actuator), friction_(p.friction) {
+    : p_(p),
+      model_(p.actuator),
+      friction_(p.friction),
+      clock_(p.period_s),
+      control_clock_(p.period_s) {
   const ActuatorParams& a = p.actuator;
   poly_ = p.cam_poly;
   if (!std::isfinite(poly_[0]) || !std::isfinite(poly_[1])) {
@@ -44,8 +48,10 @@ void DeadbeatBackstepping::reset() {
   valid_ = false;
   hist_ = 0;
   current_a_ = 0.0;
+  clock_.reset();
   have_z3_ = false;
   ref_init_ = false;
+  control_clock_.reset();
 }
 
 DeadbeatBackstepping::LearnedState DeadbeatBackstepping::learned_state() const {
@@ -203,8 +209,13 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
   if (!finite || !in.valid) {
     hist_ = 0;
     break_lags();
+    clock_.reset();
     out.rejected = true;
   } else {
+    // (3.5)-(3.6) hold for samples one period apart: after a gap the history restarts from
+    // this sample, as after a rejected one.
+    out.gap = clock_.step(in.time_ns) == TickSpacing::kGap;
+    if (out.gap) hist_ = 0;
     // Shift the history: index 0 is now.
     for (int i = 2; i > 0; --i) {
       x1_[i] = x1_[i - 1];
@@ -262,9 +273,17 @@ BacksteppingControlOutput DeadbeatBackstepping::control(const BacksteppingContro
     // not the law's to break.
     have_z3_ = false;
     if (in.adapt) break_lags();
+    control_clock_.reset();
     out.refused = true;
     out.d_nm = theta_;
     return out;
+  }
+  // epsilon of (3.12) pairs z_2(k) with z_3(k-1) one period before, and the reference filter
+  // is discretized for the period: after a gap neither carries over.
+  out.gap = control_clock_.step(in.time_ns) == TickSpacing::kGap;
+  if (out.gap) {
+    have_z3_ = false;
+    ref_init_ = false;
   }
   const double x1 = in.x1_rad, x2 = in.x2_radps, x3 = in.x3;
   const double fric = friction_nm(x1, x2, x3, nullptr);

@@ -13,6 +13,7 @@ void DirectDetection::reset() {
   last_ = std::numeric_limits<double>::quiet_NaN();
   detections_ = 0;
   misses_ = 0;
+  clock_.reset();
 }
 
 DirectOutput DirectDetection::step(const DirectInput& in) {
@@ -29,6 +30,14 @@ DirectOutput DirectDetection::step(const DirectInput& in) {
   // give no wheel-speed signature (the wheels do not turn before the clutch catches, and the
   // ABS reads 0 at a crawl), so the release, at speed, is where such a drive shows it.
   const int side = in.ball_m < lo ? 1 : (in.ball_m > hi ? -1 : 0);
+  // The baseline's filter and its time are discretized for the period: after a gap the
+  // baseline (and a search that rests on it) restarts from this sample.
+  if (usable) {
+    out.gap = clock_.step(in.time_ns) == TickSpacing::kGap;
+    if (out.gap) state_ = DirectState::kIdle;
+  } else {
+    clock_.reset();
+  }
   if (!usable) {
     state_ = DirectState::kIdle;
   } else if (side != 0) {

@@ -44,7 +44,8 @@ TouchpointStage::TouchpointStage(const Params& p)
       trigger_(p.trigger),
       adaptive_(adaptive_params(p)),
       backstepping_(backstepping_params(p)),
-      direct_(direct_params(p)) {
+      direct_(direct_params(p)),
+      clock_(p.period_s) {
   estimate_m_ = start_touchpoint_m(p);
   vel_alpha_ =
       p.velocity_filter_tau_s > 0.0 ? 1.0 - std::exp(-p.period_s / p.velocity_filter_tau_s) : 1.0;
@@ -55,7 +56,7 @@ void TouchpointStage::reset() {
   adaptive_.reset();
   backstepping_.reset();
   direct_.reset();
-  have_prev_ = false;
+  clock_.reset();
   ball_vel_ = 0.0;
   estimate_m_ = start_touchpoint_m(p_);
 }
@@ -83,8 +84,8 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
     return;
   }
   const double r = model_.motor_angle_rad(model_.cam_angle_at_ball_rad(in.position_request.value));
-  const BacksteppingControlOutput c = backstepping_.control(
-      BacksteppingControlInput{theta1, x2, backstepping_.x3_at_last_step(), r, false, false, true});
+  const BacksteppingControlOutput c = backstepping_.control(BacksteppingControlInput{
+      in.time_ns, theta1, x2, backstepping_.x3_at_last_step(), r, false, false, true});
   if (c.refused || !std::isfinite(c.u_v)) {
     out.command_flags |= command_flag::kNotFinite;
     return;
@@ -97,7 +98,6 @@ void TouchpointStage::control_step(const TouchpointStageInput& in, double theta1
 TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   TouchpointStageOutput out;
   if (p_.scheme == TouchpointScheme::kOff) return out;
-  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(p_.period_s * 1e9));
 
   // Cam volts to angles and ball position, eqs. (2.3), (2.6)-(2.7); the calibration is
   // configuration (actuator.cam_sensor_*).
@@ -107,21 +107,23 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   const double theta2 = model_.cam_angle_rad(in.cam_position.value);
   const double theta1 = model_.motor_angle_rad(theta2);
   const double ball = model_.ball_m(theta2);
-  // A gap longer than 1.5 periods restarts the velocity filter (and the estimators' filters).
-  const bool contiguous =
-      have_prev_ && in.time_ns - last_ns_ > 0 && in.time_ns - last_ns_ < period_ns * 3 / 2;
+  // A tick not one period after the last valid one (a gap, an early tick, the first) restarts
+  // the velocity filter, and the schemes' filters at the next tick (docs/touchpoint.md
+  // "Ticks and gaps").
+  TickSpacing spacing = TickSpacing::kFirst;
   if (actuator_ok) {
-    if (contiguous) {
+    spacing = clock_.step(in.time_ns);
+    if (spacing == TickSpacing::kPeriod) {
       ball_vel_ += vel_alpha_ * ((ball - ball_prev_) / p_.period_s - ball_vel_);
     } else {
       ball_vel_ = 0.0;
     }
     ball_prev_ = ball;
-    last_ns_ = in.time_ns;
-    have_prev_ = true;
   } else {
-    have_prev_ = false;
+    clock_.reset();
   }
+  const bool contiguous = spacing == TickSpacing::kPeriod;
+  if (spacing == TickSpacing::kGap) out.flags |= touchpoint_flag::kGap;
   const bool inputs_ok = actuator_ok && contiguous;
   out.ball_m = actuator_ok ? ball : out.ball_m;
   out.ball_velocity_mps = inputs_ok ? ball_vel_ : out.ball_velocity_mps;
@@ -155,8 +157,9 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
   const double motor_speed = ball_vel_ / model_.ball_per_motor_rad_at_m(theta2);
   switch (p_.scheme) {
     case TouchpointScheme::kAdaptive: {
-      const AdaptiveOutput a = adaptive_.step(AdaptiveInput{
-          in.motor_voltage.value, theta1, motor_speed, ball, ball_vel_, trig.active, inputs_ok});
+      const AdaptiveOutput a =
+          adaptive_.step(AdaptiveInput{in.time_ns, in.motor_voltage.value, theta1, motor_speed,
+                                       ball, ball_vel_, trig.active, inputs_ok});
       valid = a.valid;
       converged = a.converged;
       at_bound = a.at_bound;
@@ -165,8 +168,8 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
       break;
     }
     case TouchpointScheme::kBackstepping: {
-      const BacksteppingOutput b = backstepping_.step(
-          BacksteppingInput{in.motor_voltage.value, theta1, ball, trig.active, inputs_ok});
+      const BacksteppingOutput b = backstepping_.step(BacksteppingInput{
+          in.time_ns, in.motor_voltage.value, theta1, ball, trig.active, inputs_ok});
       valid = b.valid;
       converged = b.converged;
       at_bound = b.at_bound;
@@ -177,8 +180,8 @@ TouchpointStageOutput TouchpointStage::step(const TouchpointStageInput& in) {
     }
     case TouchpointScheme::kDirect: {
       const DirectOutput d =
-          direct_.step(DirectInput{ball, ball_vel_, inputs_ok, in.slip_rpm, in.slip_valid,
-                                   in.vehicle_speed_mps, in.vehicle_speed_valid});
+          direct_.step(DirectInput{in.time_ns, ball, ball_vel_, inputs_ok, in.slip_rpm,
+                                   in.slip_valid, in.vehicle_speed_mps, in.vehicle_speed_valid});
       valid = d.valid;
       converged = d.valid;
       x_ct = d.x_ct_m;

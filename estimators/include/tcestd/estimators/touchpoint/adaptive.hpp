@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "tcestd/estimators/tick_clock.hpp"
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
 #include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 
@@ -40,6 +41,7 @@ struct AdaptiveParams {
 };
 
 struct AdaptiveInput {
+  std::int64_t time_ns = 0;        ///< tick time: the filters need one period between steps
   double motor_voltage_v = 0.0;    ///< u(k), held over the coming period (ZOH)
   double motor_angle_rad = 0.0;    ///< y(k) = theta_1 from the cam sensor
   double motor_speed_radps = 0.0;  ///< filtered d theta_1/dt (friction's drive force)
@@ -64,6 +66,9 @@ struct AdaptiveOutput {
   bool converged = false;     ///< samples >= min_samples and sd_m < converged_sd_m
   bool valid = false;         ///< converged at least once since reset
   bool rejected = false;      ///< input not finite or not valid: nothing updated
+  /// Not one period since the last step (docs/touchpoint.md "Ticks and gaps"): the filters
+  /// restarted from this sample, theta not updated.
+  bool gap = false;
 };
 
 class AdaptiveTouchpoint {
@@ -112,6 +117,7 @@ class AdaptiveTouchpoint {
   ActuatorVector x_f_ = ActuatorVector::Zero();
   ActuatorVector x_phi_ = ActuatorVector::Zero();
   bool filters_ready_ = false;
+  TickClock clock_;  ///< the last accepted step's time, against period_s
   // Settling filter F(z) = gain D(z)/Lambda(z) on y' (settle_tau_s > 0): coefficients of
   // z^-1..z^-3.
   bool settling_ = false;

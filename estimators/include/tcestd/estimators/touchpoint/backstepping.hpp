@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "tcestd/estimators/tick_clock.hpp"
 #include "tcestd/estimators/touchpoint/actuator_model.hpp"
 #include "tcestd/estimators/touchpoint/ball_ramp_friction.hpp"
 
@@ -42,6 +43,7 @@ struct BacksteppingParams {
 };
 
 struct BacksteppingInput {
+  std::int64_t time_ns = 0;      ///< tick time: (3.5) needs one period between steps
   double motor_voltage_v = 0.0;  ///< u(k) applied by the vehicle's controller
   double motor_angle_rad = 0.0;  ///< x_1(k) from the cam sensor
   double ball_m = 0.0;           ///< x_b(k)
@@ -63,9 +65,13 @@ struct BacksteppingOutput {
   bool converged = false;
   bool valid = false;  ///< converged at least once since reset
   bool rejected = false;
+  /// Not one period since the last step (docs/touchpoint.md "Ticks and gaps"): the history
+  /// restarted from this sample, no update.
+  bool gap = false;
 };
 
 struct BacksteppingControlInput {
+  std::int64_t time_ns = 0;          ///< tick time: (3.12) pairs steps one period apart
   double x1_rad = 0.0;               ///< theta_1
   double x2_radps = 0.0;             ///< d theta_1/dt
   double x3 = 0.0;                   ///< (K_t/J_m) i (rad/s^2)
@@ -82,6 +88,9 @@ struct BacksteppingControlOutput {
   double z3 = 0.0;  ///< z_3(k) of (3.11)
   bool saturated = false;
   bool refused = false;  ///< inputs stale or not finite: no command
+  /// Not one period since the last command (docs/touchpoint.md "Ticks and gaps"): no update,
+  /// the reference filter restarted; the command is computed from this tick's state.
+  bool gap = false;
 };
 
 class DeadbeatBackstepping {
@@ -166,12 +175,14 @@ class DeadbeatBackstepping {
   double xb_[3] = {0, 0, 0};
   bool adapt_[3] = {false, false, false};
   double current_a_ = 0.0;
+  TickClock clock_;  ///< the last accepted step's time, against period_s
 
   // Control history.
   bool have_z3_ = false;
   double z3_prev_ = 0.0;
   double ref_f_ = 0.0;
   bool ref_init_ = false;
+  TickClock control_clock_;  ///< the last command's time
 };
 
 /// The closed loops compared in 3.3.2: the deadbeat A_z of (3.19), and the controller

@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "tcestd/estimators/tick_clock.hpp"
+
 namespace tcestd::est {
 
 struct DirectParams {
@@ -32,6 +34,7 @@ struct DirectParams {
 };
 
 struct DirectInput {
+  std::int64_t time_ns = 0;  ///< tick time: the baseline filter needs one period between steps
   double ball_m = 0.0;
   double ball_velocity_mps = 0.0;
   bool ball_valid = false;
@@ -51,12 +54,15 @@ struct DirectOutput {
   std::uint32_t misses = 0;  ///< engagements that passed the window without a detection
   bool detected = false;     ///< a detection this tick
   bool valid = false;        ///< at least one detection since reset
+  /// Not one period since the last usable step (docs/touchpoint.md "Ticks and gaps"): the
+  /// baseline and a search restarted from this sample.
+  bool gap = false;
 };
 
 class DirectDetection {
  public:
   using Params = DirectParams;
-  explicit DirectDetection(const Params& p) : p_(p) { reset(); }
+  explicit DirectDetection(const Params& p) : p_(p), clock_(p.period_s) { reset(); }
   DirectOutput step(const DirectInput& in);
   void reset();
   const Params& params() const { return p_; }
@@ -71,6 +77,7 @@ class DirectDetection {
   double last_ = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t detections_ = 0;
   std::uint32_t misses_ = 0;
+  TickClock clock_;  ///< the last usable step's time, against period_s
 };
 
 }  // namespace tcestd::est

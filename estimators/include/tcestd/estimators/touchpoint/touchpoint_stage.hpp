@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "tcestd/estimators/inputs.hpp"
+#include "tcestd/estimators/tick_clock.hpp"
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 #include "tcestd/estimators/touchpoint/direct.hpp"
@@ -27,6 +28,10 @@ inline constexpr std::uint8_t kRejected = 1u << 4;   ///< actuator inputs invali
 /// No convergence since reset: x_ct is the prior (docs/touchpoint.md "Outputs"), the
 /// scheme's value until it first converges, with the scheme's SD.
 inline constexpr std::uint8_t kPrior = 1u << 5;
+/// The actuator's signals are valid but this tick is not one period after the last valid one
+/// (docs/touchpoint.md "Ticks and gaps"): nothing is estimated from it (kRejected too), the
+/// filters restart at the next tick.
+inline constexpr std::uint8_t kGap = 1u << 6;
 }  // namespace touchpoint_flag
 
 /// Bits of TouchpointStageOutput::command_flags (control mode, docs/touchpoint.md).
@@ -132,8 +137,8 @@ class TouchpointStage {
   double ball_prev_ = 0.0;
   double ball_vel_ = 0.0;
   double theta1_prev_ = 0.0;  ///< motor angle of the last tick (control mode's x_2)
-  std::int64_t last_ns_ = 0;
-  bool have_prev_ = false;
+  TickClock clock_;           ///< the last tick with valid actuator signals
+
   double estimate_m_ = 0.0;  ///< (m) the scheme's x_ct of the last tick (release-slip trigger)
 };
 
