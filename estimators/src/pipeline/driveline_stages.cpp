@@ -85,7 +85,7 @@ void Pipeline::radius_compensation_stage(const Snapshot& s, DrivelineTick& d, Ou
   d.rc = RadiusCompensationOutput{d.radius.r_ef_m, d.radius.r_er_m, d.radius.valid};
   if (p_.torque.model != TorqueModel::kCtm1 && d.radius.valid)
     d.rc = radius_comp_.step(d.radius.r_ef_m, d.radius.r_er_m, ax.value,
-                             d.phase.accelerating && ax.valid);
+                             d.phase.accelerating && d.phase.valid);
   d.radius_ok = d.radius.valid && d.rc.valid;
   if (d.radius_ok) {
     out.r_ef_m = d.rc.r_efc_m;
@@ -107,8 +107,7 @@ void Pipeline::clutch_state_stage(const Snapshot& s, DrivelineTick& d, Outputs& 
         clutch_.step(ClutchStateInput{d.w_f, d.w_r, cam.value, cam.valid, touchpoint_cam_v_});
     out.slip_rpm = d.clutch.slip_rpm;
     out.clutch_state = d.clutch.state;
-    if (std::isfinite(d.clutch.slip_rpm)) out.valid_bits |= valid::kSlipSpeed;
-    if (d.clutch.state != ClutchState::kUnknown) out.valid_bits |= valid::kClutchState;
+    if (d.clutch.valid) out.valid_bits |= valid::kSlipSpeed | valid::kClutchState;
   } else {
     clutch_.reset();
   }
@@ -190,8 +189,8 @@ void Pipeline::ekf_ui_torque(const Snapshot& s, DrivelineTick& d, Outputs& out) 
   if (e.status & ekf_status::kInactive) out.status_bits |= status::kTorqueInactive;
   if (e.status & ekf_status::kSpeedRejected) out.status_bits |= status::kTorqueSpeedRejected;
   if (e.status & ekf_status::kInitialized) out.status_bits |= status::kTorqueReinitialized;
-  if (e.status & (ekf_status::kCovarianceClamped | ekf_status::kStateFloored |
-                  ekf_status::kNumericalReset | ekf_status::kDtClamped))
+  if (e.status &
+      (ekf_status::kCovarianceClamped | ekf_status::kStateFloored | ekf_status::kNumericalReset))
     out.status_bits |= status::kTorqueNumericalGuard;
   if (e.status & ekf_status::kNonFiniteInput) out.status_bits |= status::kTorqueNonFiniteInput;
 }

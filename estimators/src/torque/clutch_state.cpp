@@ -22,6 +22,7 @@ ClutchStateOutput ClutchStateDetector::step(const ClutchStateInput& in) {
     return out;
   }
   // Fig. 4.3 step 1: an actuator below the touchpoint cannot transmit torque.
+  out.valid = true;
   if (in.cam_valid && in.cam_v < out.open_below_cam_v) {
     slipping_ = false;
     out.state = ClutchState::kOpen;

@@ -33,6 +33,7 @@ AccelPhaseOutput AccelerationPhase::step(const AccelPhaseInput& in) {
     on_ = true;
   out.accelerating = on_;
   out.a_x_filtered_mps2 = a_f_;
+  out.valid = true;
   return out;
 }
 
@@ -73,6 +74,7 @@ SlipCompensationOutput SlipCompensation::step(const SlipCompensationInput& in) {
   out.slip_radps = weight_ * in.slip_radps;
   // eq. (4.22) as (5.10): the propeller-shaft speed is turned into a wheel-side speed by 1/i_fd.
   out.delta_v_f_mps = p_.slip_speed_factor * in.r_efc_m * out.slip_radps / p_.front_diff_ratio;
+  out.valid = true;
   return out;
 }
 

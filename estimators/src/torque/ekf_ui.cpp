@@ -267,19 +267,20 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
     initialized_ = false;  // re-initialise when the window opens again
     return out;
   }
-  const double dt_raw = static_cast<double>(in.time_ns - last_time_ns_) * 1e-9;
-  if (!initialized_ || reset_pending_ || in.reinit || !(dt_raw > 0.0) || dt_raw > p_.max_gap_s) {
+  // (5.27)-(5.28) are discretised over the measured dt, with W per step of T_s: a step of
+  // 0.5 to 2 T_s is predicted over as it is. One outside that (two or more ticks missed, an
+  // early or repeated time) is a gap: not predicted over, the filter restarts on this
+  // measurement (docs/torque.md "Ticks and gaps").
+  const double dt = static_cast<double>(in.time_ns - last_time_ns_) * 1e-9;
+  const double ts = p_.sample_time_s;
+  const bool gap = initialized_ && !(dt >= 0.5 * ts && dt <= 2.0 * ts);
+  if (!initialized_ || reset_pending_ || in.reinit || gap || !(dt > 0.0) || dt > p_.max_gap_s) {
     initialize(in);
     out.status |= ekf_status::kInitialized;
+    if (gap) out.status |= ekf_status::kGap;
     out.x = x_;
     out.sd = p_cov_.diagonal().cwiseSqrt();
     return out;  // the first input estimate needs the next measurement (one-step lag)
-  }
-  double dt = dt_raw;
-  const double ts = p_.sample_time_s;
-  if (dt < 0.5 * ts || dt > 2.0 * ts) {
-    dt = std::clamp(dt, 0.5 * ts, 2.0 * ts);
-    out.status |= ekf_status::kDtClamped;
   }
   if (p_.input_model == EkfInputModel::kRandomWalk) return step_random_walk(in, dt, out);
 

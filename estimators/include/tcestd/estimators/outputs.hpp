@@ -44,9 +44,10 @@ inline constexpr std::uint16_t kMuNotEstimated = 1u << 7;  ///< no mu_c (6.3) ye
 inline constexpr std::uint16_t kTorqueInactive = 1u << 8;
 /// EKF-UI: the speed measurement failed its innovation gate at this tick (T_f from w_f alone).
 inline constexpr std::uint16_t kTorqueSpeedRejected = 1u << 9;
-/// EKF-UI: (re)initialised at this tick (first tick of a window, engagement after open, reset).
+/// EKF-UI: (re)initialised at this tick (first tick of a window, engagement after open, reset,
+/// a gap in the ticks).
 inline constexpr std::uint16_t kTorqueReinitialized = 1u << 10;
-/// EKF-UI: a numerical guard acted (variance clamped, state floored, failed solve, dt clamped).
+/// EKF-UI: a numerical guard acted (variance clamped, state floored, failed solve).
 inline constexpr std::uint16_t kTorqueNumericalGuard = 1u << 11;
 /// A torque-model input was non-finite and was rejected at the door.
 inline constexpr std::uint16_t kTorqueNonFiniteInput = 1u << 12;

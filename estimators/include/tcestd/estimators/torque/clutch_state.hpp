@@ -39,6 +39,7 @@ struct ClutchStateOutput {
   double slip_rpm = 0.0;            ///< Delta rpm of (4.20), propeller-shaft side, rear minus front
   double open_below_cam_v = 0.0;    ///< (V) the open threshold used at this tick
   bool follows_touchpoint = false;  ///< that threshold came from the estimated touchpoint
+  bool valid = false;               ///< slip_rpm finite and the state known (not kUnknown)
 };
 
 class ClutchStateDetector {

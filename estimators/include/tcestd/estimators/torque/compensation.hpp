@@ -28,6 +28,7 @@ struct AccelPhaseInput {
 struct AccelPhaseOutput {
   bool accelerating = false;
   double a_x_filtered_mps2 = 0.0;
+  bool valid = false;  ///< a_x valid and finite: the decision and the filtered a_x are made
 };
 
 class AccelerationPhase {
@@ -101,6 +102,7 @@ struct SlipCompensationOutput {
   double weight = 0.0;         ///< 0 overtaken .. 1 slip
   double slip_radps = 0.0;     ///< weight * Delta_omega: the known input u_3 of the slip variant
   double delta_v_f_mps = 0.0;  ///< (4.22) with the weight
+  bool valid = false;          ///< the slip speed was finite: slip_radps and delta_v_f_mps made
 };
 
 class SlipCompensation {

@@ -121,10 +121,14 @@ inline constexpr std::uint16_t kNonFiniteInput = 1u << 2;      ///< NaN/Inf at t
 inline constexpr std::uint16_t kInitialized = 1u << 3;         ///< (re)initialised at this step
 inline constexpr std::uint16_t kSpeedRejected = 1u << 4;       ///< speed innovation failed its gate
 inline constexpr std::uint16_t kCovarianceClamped = 1u << 5;   ///< a variance hit a floor/ceiling
-inline constexpr std::uint16_t kStateFloored = 1u << 6;     ///< a state was kept off a model zero
-inline constexpr std::uint16_t kNumericalReset = 1u << 7;   ///< a solve failed: reset next step
-inline constexpr std::uint16_t kDtClamped = 1u << 8;        ///< step length outside [0.5, 2] T_s
+inline constexpr std::uint16_t kStateFloored = 1u << 6;    ///< a state was kept off a model zero
+inline constexpr std::uint16_t kNumericalReset = 1u << 7;  ///< a solve failed: reset next step
+/// Not set: a step length outside [0.5, 2] T_s is a gap (kGap), not clamped.
+inline constexpr std::uint16_t kDtClamped = 1u << 8;
 inline constexpr std::uint16_t kTransOutMissing = 1u << 9;  ///< T_to not valid
+/// A step length outside [0.5, 2] T_s (docs/torque.md "Ticks and gaps"): re-initialised on
+/// this measurement (with kInitialized) instead of predicting over the gap.
+inline constexpr std::uint16_t kGap = 1u << 10;
 }  // namespace ekf_status
 
 /// How the filter treats the input T_f.
@@ -148,7 +152,7 @@ struct EkfUiParams {
   /// The filter's noise is white; the tire law's error on a real (or tcsim) tire is not, and
   /// scales with the torque (docs/torque.md). 0 publishes the filter's own variance.
   double sd_model_error_rel = 0.0;
-  double sample_time_s = 0.01;  ///< (s) nominal T_s (5.5); dt is clamped to [0.5, 2] T_s
+  double sample_time_s = 0.01;  ///< (s) nominal T_s (5.5); a dt outside [0.5, 2] T_s is a gap
   double max_gap_s = 0.1;       ///< (s) a longer pause between active steps re-initialises
   /// Process noise W = diag(sd^2), per step (5.15); defaults W = diag[1, 1, 10] of 5.5.1.
   double process_sd_w_f_radps = 1.0;             ///< (rad/s)
