@@ -1,6 +1,6 @@
 // The touchpoint schemes at a gap in the ticks (docs/touchpoint.md "Ticks and gaps"): a run
 // with a tick skipped is the same run with that tick rejected, restarted at the next sample,
-// and the gap is reported.
+// and the gap is reported (the stage's flag: test_touchpoint_stage.cpp).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -12,7 +12,6 @@
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 #include "tcestd/estimators/touchpoint/direct.hpp"
-#include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 #include "touchpoint_cases.hpp"
 
 using namespace tcestd::est;
@@ -66,6 +65,23 @@ std::vector<BacksteppingOutput> backstepping_run(Hole hole) {
   return out;
 }
 
+// The gap is reported at the sample after the hole only, and never without a hole; from that
+// sample on the gapped run is the rejected one, to the bit.
+template <class Output>
+void check_gap_is_rejection(const std::vector<Output>& full, const std::vector<Output>& gap,
+                            const std::vector<Output>& rejected) {
+  for (int k = 0; k < kTicks; ++k) {
+    CAPTURE(k);
+    CHECK(gap[k].gap == (k == kSkipped + 1));
+    CHECK_FALSE(full[k].gap);
+    CHECK_FALSE(rejected[k].gap);
+    if (k <= kSkipped) continue;
+    CHECK(gap[k].d_nm == rejected[k].d_nm);
+    CHECK(gap[k].sd_m == rejected[k].sd_m);
+    CHECK(gap[k].samples == rejected[k].samples);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("tick clock: one period within half a period, else a gap", "[touchpoint][gap]") {
@@ -92,21 +108,9 @@ TEST_CASE("adaptive: a skipped tick restarts the filters, as a rejected one",
   const auto full = adaptive_run(Hole::kNone);
   const auto gap = adaptive_run(Hole::kGap);
   const auto rejected = adaptive_run(Hole::kRejected);
-  for (int k = 0; k < kTicks; ++k) {
-    CAPTURE(k);
-    CHECK(gap[k].gap == (k == kSkipped + 1));
-    CHECK_FALSE(full[k].gap);
-    CHECK_FALSE(rejected[k].gap);
-  }
+  check_gap_is_rejection(full, gap, rejected);
   CHECK_FALSE(gap[kSkipped + 1].adapted);
   CHECK(full[kSkipped + 1].adapted);
-  // From the sample after the hole on, the gapped run is the rejected one, to the bit.
-  for (int k = kSkipped + 1; k < kTicks; ++k) {
-    CAPTURE(k);
-    CHECK(gap[k].d_nm == rejected[k].d_nm);
-    CHECK(gap[k].sd_m == rejected[k].sd_m);
-    CHECK(gap[k].samples == rejected[k].samples);
-  }
   // Two updates fewer than the run without the hole (the missing tick's and the restart's),
   // and it still lands on the truth.
   CHECK(gap.back().samples + 2 == full.back().samples);
@@ -119,22 +123,12 @@ TEST_CASE("backstepping: a skipped tick restarts the history, as a rejected one"
   const auto full = backstepping_run(Hole::kNone);
   const auto gap = backstepping_run(Hole::kGap);
   const auto rejected = backstepping_run(Hole::kRejected);
-  for (int k = 0; k < kTicks; ++k) {
-    CAPTURE(k);
-    CHECK(gap[k].gap == (k == kSkipped + 1));
-    CHECK_FALSE(full[k].gap);
-  }
+  check_gap_is_rejection(full, gap, rejected);
   // The regression needs three contiguous samples: none across the hole.
   CHECK_FALSE(gap[kSkipped + 1].adapted);
   CHECK_FALSE(gap[kSkipped + 2].adapted);
   CHECK(gap[kSkipped + 3].adapted);
   CHECK(full[kSkipped + 1].adapted);
-  for (int k = kSkipped + 1; k < kTicks; ++k) {
-    CAPTURE(k);
-    CHECK(gap[k].d_nm == rejected[k].d_nm);
-    CHECK(gap[k].sd_m == rejected[k].sd_m);
-    CHECK(gap[k].samples == rejected[k].samples);
-  }
   CHECK(gap.back().samples + 3 == full.back().samples);
 }
 
@@ -212,36 +206,4 @@ TEST_CASE("direct detection: a skipped tick restarts the baseline", "[touchpoint
   REQUIRE(entered > 100);
   CHECK(full.back().detections == 1);
   CHECK(run(Hole::kGap, entered - 2).back().detections == 0);
-}
-
-TEST_CASE("stage: a skipped or early tick is flagged and rejected; regular ticks are not",
-          "[touchpoint][stage][gap]") {
-  for (const TouchpointScheme scheme :
-       {TouchpointScheme::kAdaptive, TouchpointScheme::kBackstepping, TouchpointScheme::kDirect}) {
-    CAPTURE(static_cast<int>(scheme));
-    TouchpointParams p;
-    p.scheme = scheme;
-    TouchpointStage st(p);
-    const ActuatorModel m(p.actuator);
-    const auto tick = [&](std::int64_t t_ns) {
-      TouchpointStageInput in;
-      in.time_ns = t_ns;
-      in.motor_voltage = Sample{0.0, true};
-      in.cam_position = Sample{m.cam_volts(m.cam_angle_at_ball_rad(1.0e-3)), true};
-      return st.step(in);
-    };
-    TouchpointStageOutput o = tick(tick_ns(1));
-    CHECK((o.flags & touchpoint_flag::kGap) == 0);  // the first tick is no gap
-    for (int k = 2; k < 10; ++k) {
-      o = tick(tick_ns(k));
-      CHECK((o.flags & (touchpoint_flag::kGap | touchpoint_flag::kRejected)) == 0);
-    }
-    o = tick(tick_ns(11));  // tick 10 skipped
-    CHECK((o.flags & touchpoint_flag::kGap) != 0);
-    CHECK((o.flags & touchpoint_flag::kRejected) != 0);
-    o = tick(tick_ns(12));
-    CHECK((o.flags & (touchpoint_flag::kGap | touchpoint_flag::kRejected)) == 0);
-    o = tick(tick_ns(12) + tick_ns(1) / 2 - 1);  // early by more than half a period
-    CHECK((o.flags & touchpoint_flag::kGap) != 0);
-  }
 }

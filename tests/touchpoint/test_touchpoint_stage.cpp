@@ -13,14 +13,20 @@ using namespace tcestd::est;
 namespace {
 
 // One tick at rest with the cam at the ball position x_b (the trigger does not hold: no
-// vehicle speed), time k periods.
-TouchpointStageOutput tick(TouchpointStage& st, int k, double x_b_m, bool cam_valid = true) {
+// vehicle speed), at time_ns.
+TouchpointStageOutput tick_at(TouchpointStage& st, std::int64_t time_ns, double x_b_m,
+                              bool cam_valid = true) {
   const ActuatorModel m(st.params().actuator);
   TouchpointStageInput in;
-  in.time_ns = static_cast<std::int64_t>(k) * 10'000'000;
+  in.time_ns = time_ns;
   in.motor_voltage = Sample{0.0, true};
   in.cam_position = Sample{m.cam_volts(m.cam_angle_at_ball_rad(x_b_m)), cam_valid};
   return st.step(in);
+}
+
+// The same at time k periods.
+TouchpointStageOutput tick(TouchpointStage& st, int k, double x_b_m, bool cam_valid = true) {
+  return tick_at(st, static_cast<std::int64_t>(k) * 10'000'000, x_b_m, cam_valid);
 }
 
 double bound_range_sd(const TouchpointParams& p) {
@@ -112,4 +118,28 @@ TEST_CASE("stage: scheme off publishes nothing", "[touchpoint][stage][prior]") {
   CHECK_FALSE(o.valid);
   CHECK(o.flags == 0);
   CHECK(std::isnan(o.x_ct_m));
+}
+
+TEST_CASE("stage: a skipped or early tick is flagged and rejected; regular ticks are not",
+          "[touchpoint][stage][gap]") {
+  for (const TouchpointScheme scheme :
+       {TouchpointScheme::kAdaptive, TouchpointScheme::kBackstepping, TouchpointScheme::kDirect}) {
+    CAPTURE(static_cast<int>(scheme));
+    TouchpointParams p;
+    p.scheme = scheme;
+    TouchpointStage st(p);
+    TouchpointStageOutput o = tick(st, 1, 1.0e-3);
+    CHECK((o.flags & touchpoint_flag::kGap) == 0);  // the first tick is no gap
+    for (int k = 2; k < 10; ++k) {
+      o = tick(st, k, 1.0e-3);
+      CHECK((o.flags & (touchpoint_flag::kGap | touchpoint_flag::kRejected)) == 0);
+    }
+    o = tick(st, 11, 1.0e-3);  // tick 10 skipped
+    CHECK((o.flags & touchpoint_flag::kGap) != 0);
+    CHECK((o.flags & touchpoint_flag::kRejected) != 0);
+    o = tick(st, 12, 1.0e-3);
+    CHECK((o.flags & (touchpoint_flag::kGap | touchpoint_flag::kRejected)) == 0);
+    o = tick_at(st, 125'000'000 - 1, 1.0e-3);  // early by more than half a period
+    CHECK((o.flags & touchpoint_flag::kGap) != 0);
+  }
 }
