@@ -116,7 +116,8 @@ endif()
 # cmake --install into a staging root: files where Debian expects them; the unit verified.
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})
 # Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
-tcestd_add_test(test_friction SOURCES friction/test_friction.cpp support/counting_new.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_friction SOURCES friction/test_friction.cpp friction/test_friction_timing.cpp
+                support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state_format.cpp
                 daemon/test_learned_state_file.cpp daemon/test_state_store.cpp
                 daemon/test_state_json.cpp LIBS tcestd::daemon_core)
