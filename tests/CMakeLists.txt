@@ -66,11 +66,13 @@ tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tces
 
 # Estimators (Ch. 4-5): the torque models and the EKF with unknown input.
 tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_torque_timing SOURCES estimators/test_torque_timing.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_converter SOURCES estimators/test_converter.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
                 touchpoint/test_touchpoint_backstepping.cpp touchpoint/test_touchpoint_identify.cpp
                 touchpoint/test_touchpoint_direct.cpp touchpoint/test_touchpoint_trigger.cpp
+                touchpoint/test_touchpoint_gaps.cpp
                 LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_alloc SOURCES touchpoint/test_touchpoint_alloc.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint_stage SOURCES touchpoint/test_touchpoint_stage.cpp LIBS tcestd::estimators)
@@ -117,7 +119,8 @@ endif()
 # cmake --install into a staging root: files where Debian expects them; the unit verified.
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})
 # Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
-tcestd_add_test(test_friction SOURCES friction/test_friction.cpp support/counting_new.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_friction SOURCES friction/test_friction.cpp friction/test_friction_timing.cpp
+                support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state_format.cpp
                 daemon/test_learned_state_file.cpp daemon/test_state_store.cpp
                 daemon/test_state_json.cpp LIBS tcestd::daemon_core)
