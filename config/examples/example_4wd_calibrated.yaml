@@ -200,7 +200,6 @@ estimators:
       reference_filter_tau_s: 0.05   # 3.4.1, control mode
       control: false                 # true: bench/HIL control mode, TCESTD_COMMAND at outputs.command_id (docs/touchpoint.md)
       # command_limit_v: 12          # |u| limit of the command; default actuator.supply_voltage_v
-      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]  # g(p) of (3.3) [m, m/rad, m/rad^2, m/rad^3]; default the affine cam
     direct:                          # production direct detection, baseline
       window_m: 0.3e-3               # search x_c0 +- window; below the open pre-position gap
       baseline_tau_s: 0.2            # slip baseline filter below the window

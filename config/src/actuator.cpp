@@ -5,6 +5,15 @@
 
 namespace tcestd::config::detail {
 
+bool cam_polynomial(const YAML::Node& n, std::array<double, 4>& h) {
+  if (!n.IsSequence() || n.size() != 4) return false;
+  std::array<double, 4> read{};
+  for (std::size_t i = 0; i < 4; ++i)
+    if (!yaml::scalar_number(n[i], read[i]) || !std::isfinite(read[i])) return false;
+  h = read;
+  return true;
+}
+
 void parse_actuator(MapView& a, est::ActuatorParams& p) {
   number(a, "motor_inertia_kgm2", p.motor_inertia_kgm2, kInertiaKgm2);
   number(a, "motor_damping_nms", p.motor_damping_nms, non_negative(100.0));
@@ -37,16 +46,7 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
   number(a, "load_stiffness_nm_per_rad", p.load_stiffness_nm_per_rad, non_negative(1e6));
   const YAML::Node poly = a.take("cam_poly_m");
   if (poly) {
-    bool ok = poly.IsSequence() && poly.size() == 4;
-    for (std::size_t i = 0; ok && i < 4; ++i) {
-      try {
-        p.cam_poly_m[i] = poly[i].as<double>();
-        ok = std::isfinite(p.cam_poly_m[i]);
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (ok && !(p.cam_poly_m[1] > 0.0)) ok = false;
+    const bool ok = cam_polynomial(poly, p.cam_poly_m) && p.cam_poly_m[1] > 0.0;
     if (!ok)
       a.ctx().error(poly.Mark(),
                     "expected four finite numbers [h0 (m), h1 (m/rad) > 0, h2 (m/rad^2), "

@@ -4,7 +4,7 @@
 
 namespace tcestd::config::detail {
 
-void parse_estimators(MapView& e, est::PipelineParams& p) {
+void parse_estimators(MapView& e, const est::ActuatorParams& actuator, est::PipelineParams& p) {
   MapView speed(e.ctx(), e.take("vehicle_speed"), "estimators.vehicle_speed");
   number(speed, "min_tire_speed_mps", p.speed.min_tire_speed_mps, kSpeedMps);
   number(speed, "wheel_speed_lag_s", p.speed.wheel_speed_lag_s, non_negative(0.2));
@@ -104,7 +104,7 @@ void parse_estimators(MapView& e, est::PipelineParams& p) {
   number(ek, "max_gap_s", f.max_gap_s, kLongTimeS);
   ek.finish();
   MapView tp(e.ctx(), e.take("touchpoint"), "estimators.touchpoint");
-  parse_touchpoint(tp, p.touchpoint);
+  parse_touchpoint(tp, actuator, p.touchpoint);
   MapView fr(e.ctx(), e.take("friction"), "estimators.friction");
   parse_friction(fr, p.friction);
   e.finish();

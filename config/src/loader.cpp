@@ -48,7 +48,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
                             const LoadOptions& options) {
   LoadResult res;
   res.config.path = path;
-  Ctx ctx{path, &res.errors};
+  Ctx ctx{path, &res.errors, {}, &res.key_warnings};
   res.errors.reserve(1);
   if (text.size() > kMaxConfigBytes) {
     ctx.error(YAML::Mark::null_mark(), "is " + std::to_string(text.size()) + " bytes, above the " +
@@ -82,7 +82,7 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
     MapView actuator(ctx, top.take("actuator"), "actuator");
     detail::parse_actuator(actuator, c.actuator);
     MapView estimators(ctx, top.take("estimators"), "estimators");
-    detail::parse_estimators(estimators, c.pipeline);
+    detail::parse_estimators(estimators, c.actuator, c.pipeline);
     MapView outputs(ctx, top.take("outputs"), "outputs");
     detail::parse_outputs(outputs, dbcs, c);
     MapView live(ctx, top.take("live"), "live");

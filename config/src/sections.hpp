@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -43,11 +44,15 @@ void parse_tires(MapView& t, est::PipelineParams& p);
 
 /// `actuator` (actuator.cpp): motor, reduction, cam and ball ramp, clutch spring.
 void parse_actuator(MapView& a, est::ActuatorParams& p);
+/// A cam profile g(theta_2) of (3.3), four finite numbers h_0..h_3 (actuator.cpp); false with
+/// `h` unchanged otherwise.
+bool cam_polynomial(const YAML::Node& n, std::array<double, 4>& h);
 
 /// `estimators` (estimators.cpp), with `estimators.touchpoint` (touchpoint.cpp) and
-/// `estimators.friction` (friction.cpp).
-void parse_estimators(MapView& e, est::PipelineParams& p);
-void parse_touchpoint(MapView& t, est::TouchpointParams& p);
+/// `estimators.friction` (friction.cpp). `actuator`: the `actuator` section as read, whose cam
+/// the touchpoint's old key `backstepping.cam_poly_m` is checked against.
+void parse_estimators(MapView& e, const est::ActuatorParams& actuator, est::PipelineParams& p);
+void parse_touchpoint(MapView& t, const est::ActuatorParams& actuator, est::TouchpointParams& p);
 void parse_friction(MapView& f, est::ClutchFrictionParams& p);
 
 /// `outputs` (outputs.cpp): identifiers, bitrates and the bus-load limit, control mode's

@@ -1,10 +1,50 @@
+#include <array>
+#include <cmath>
+#include <string>
+
 #include "sections.hpp"
 
 namespace tcestd::config::detail {
 
+namespace {
+
+std::string cam_text(const std::array<double, 4>& h) {
+  return "[" + format_bound(h[0]) + ", " + format_bound(h[1]) + ", " + format_bound(h[2]) + ", " +
+         format_bound(h[3]) + "]";
+}
+
+// `estimators.touchpoint.backstepping.cam_poly_m`: the backstepping scheme's g of (3.3) is the
+// actuator's cam, configured once in `actuator` (docs/configuration.md "Old keys"). The old key
+// is read as an alias while it states that same cam (a warning), and refused otherwise.
+void old_backstepping_cam(const Ctx& ctx, const YAML::Node& poly,
+                          const est::ActuatorParams& actuator) {
+  std::array<double, 4> h{};
+  if (!cam_polynomial(poly, h)) {
+    ctx.error(poly.Mark(),
+              "expected four finite numbers [h0 (m), h1 (m/rad), h2 (m/rad^2), "
+              "h3 (m/rad^3)] for 'estimators.touchpoint.backstepping.cam_poly_m'");
+    return;
+  }
+  const std::array<double, 4> g = est::cam_polynomial(actuator);
+  const std::string cam = std::isfinite(actuator.cam_poly_m[0])
+                              ? "'actuator.cam_poly_m' " + cam_text(g)
+                              : "'actuator.cam_poly_m' (absent: the affine cam " + cam_text(g) +
+                                    " of 'actuator.cam_intercept_m' and 'cam_slope_m_per_rad')";
+  if (h == g)
+    ctx.warning(poly.Mark(),
+                "'estimators.touchpoint.backstepping.cam_poly_m' is an old name of the cam of " +
+                    cam + "; remove it");
+  else
+    ctx.error(poly.Mark(), "'estimators.touchpoint.backstepping.cam_poly_m' " + cam_text(h) +
+                               " is the cam of " + cam +
+                               ", which the backstepping scheme uses; set it there");
+}
+
+}  // namespace
+
 // Touchpoint estimation, Ch. 2-3 (docs/touchpoint.md): scheme, friction, Table 2.1 trigger,
 // and the parameters of each scheme.
-void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
+void parse_touchpoint(MapView& t, const est::ActuatorParams& actuator, est::TouchpointParams& p) {
   const auto at = [](const MapView& m, const char* key) {
     return m.has(key) ? m.node()[key].Mark() : m.mark();
   };
@@ -108,21 +148,7 @@ void parse_touchpoint(MapView& t, est::TouchpointParams& p) {
                   "'estimators.touchpoint.backstepping.control: true' needs "
                   "'estimators.touchpoint.scheme: backstepping'");
   const YAML::Node poly = b.take("cam_poly_m");
-  if (poly) {
-    bool ok = poly.IsSequence() && poly.size() == 4;
-    for (std::size_t i = 0; ok && i < 4; ++i) {
-      try {
-        bp.cam_poly[i] = poly[i].as<double>();
-        ok = std::isfinite(bp.cam_poly[i]);
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok)
-      t.ctx().error(poly.Mark(),
-                    "expected four finite numbers [h0 (m), h1 (m/rad), h2 (m/rad^2), "
-                    "h3 (m/rad^3)] for 'estimators.touchpoint.backstepping.cam_poly_m'");
-  }
+  if (poly) old_backstepping_cam(t.ctx(), poly, actuator);
   b.finish();
 
   MapView d(t.ctx(), t.take("direct"), "estimators.touchpoint.direct");

@@ -43,11 +43,24 @@ int ErrorSink::line_in_file(const YAML::Mark& m) const {
   return l ? m.line - l->first_line : m.line;
 }
 
-void ErrorSink::error(const YAML::Mark& m, const std::string& msg) const {
+namespace {
+
+void report(const ErrorSink& sink, std::vector<ConfigError>& to, const YAML::Mark& m,
+            const std::string& msg) {
   if (m.is_null())
-    errors->push_back({file, 0, 0, msg});
+    to.push_back({sink.file, 0, 0, msg});
   else
-    errors->push_back({file_of(m), line_in_file(m) + 1, m.column + 1, msg});
+    to.push_back({sink.file_of(m), sink.line_in_file(m) + 1, m.column + 1, msg});
+}
+
+}  // namespace
+
+void ErrorSink::error(const YAML::Mark& m, const std::string& msg) const {
+  report(*this, *errors, m, msg);
+}
+
+void ErrorSink::warning(const YAML::Mark& m, const std::string& msg) const {
+  if (warnings) report(*this, *warnings, m, msg);
 }
 
 YAML::Node parse(const std::string& text, const ErrorSink& sink) {

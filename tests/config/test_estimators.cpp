@@ -107,11 +107,53 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
       load_config_text(mutate("    scheme: adaptive ", "    scheme: backstepping "), kExample);
   REQUIRE(bs.ok());
   CHECK(bs.config.pipeline.touchpoint.scheme == tcestd::est::TouchpointScheme::kBackstepping);
-  const auto poly = load_config_text(mutate("      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]",
-                                            "      cam_poly_m: [0.0, 0.01, 1.0e-4, 0.0]"),
-                                     kExample);
-  REQUIRE(poly.ok());
-  CHECK(poly.config.pipeline.touchpoint.backstepping.cam_poly[2] == Approx(1e-4));
+  CHECK(res.key_warnings.empty());
+}
+
+namespace {
+
+const std::string kControlLine = "      control: false ";
+// The example with the old key `estimators.touchpoint.backstepping.cam_poly_m` set to `value`.
+std::string with_backstepping_cam(const std::string& text, const std::string& value) {
+  return replace_in(text, kControlLine, "      cam_poly_m: " + value + "\n" + kControlLine);
+}
+
+}  // namespace
+
+TEST_CASE("the backstepping scheme's old cam key is the actuator's cam or refused",
+          "[config][touchpoint]") {
+  // The same cam as 'actuator.cam_poly_m': read, with a warning at the key.
+  std::string t = with_backstepping_cam(example_text(), "[0.0, 0.016, -0.006917, 0.002315]");
+  auto res = load_config_text(t, kExample);
+  REQUIRE(res.ok());
+  REQUIRE(res.key_warnings.size() == 1);
+  CHECK(res.key_warnings[0].line == line_of(t, "      cam_poly_m: "));
+  CHECK(res.key_warnings[0].column == 19);
+  CHECK_THAT(res.key_warnings[0].message,
+             Catch::Contains("'estimators.touchpoint.backstepping.cam_poly_m' is an old name of "
+                             "the cam of 'actuator.cam_poly_m'") &&
+                 Catch::Contains("remove it"));
+  // Without 'actuator.cam_poly_m' the actuator's cam is the affine (2.6): the same holds.
+  const std::string affine =
+      replace_in(example_text(), "  cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]", "");
+  res = load_config_text(with_backstepping_cam(affine, "[0.0, 0.01, 0.0, 0.0]"), kExample);
+  REQUIRE(res.ok());
+  REQUIRE(res.key_warnings.size() == 1);
+  CHECK_THAT(res.key_warnings[0].message,
+             Catch::Contains("absent: the affine cam [0, 0.01, 0, 0]"));
+  // Another cam: refused at the key, saying where the cam is set.
+  t = with_backstepping_cam(example_text(), "[0.0, 0.01, 1.0e-4, 0.0]");
+  auto e = one_error(t,
+                     "'estimators.touchpoint.backstepping.cam_poly_m' [0, 0.01, 0.0001, 0] is "
+                     "the cam of 'actuator.cam_poly_m' [0, 0.016, -0.006917, 0.002315], which the "
+                     "backstepping scheme uses; set it there");
+  CHECK(e.line == line_of(t, "      cam_poly_m: "));
+  e = one_error(with_backstepping_cam(affine, "[0.0, 0.016, -0.006917, 0.002315]"),
+                "is the cam of 'actuator.cam_poly_m' (absent: the affine cam [0, 0.01, 0, 0] of "
+                "'actuator.cam_intercept_m' and 'cam_slope_m_per_rad'), which");
+  one_error(with_backstepping_cam(example_text(), "[0.0, 0.01]"),
+            "expected four finite numbers [h0 (m), h1 (m/rad), h2 (m/rad^2), h3 (m/rad^3)] for "
+            "'estimators.touchpoint.backstepping.cam_poly_m'");
 }
 
 TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpoint]") {
@@ -148,8 +190,6 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
             "'actuator.nominal_touchpoint_m' lies outside");
   one_error(mutate("    # initial_touchpoint_m: 1.5e-3", "    initial_touchpoint_m: 3.0e-3"),
             "must lie within");
-  one_error(mutate("      # cam_poly_m: [0.0, 0.01, 0.0, 0.0]", "      cam_poly_m: [0.0, 0.01]"),
-            "expected four finite numbers");
   one_error(mutate("      stribeck_exponent: 2", "      stribeck_exponet: 2"),
             "unknown key 'stribeck_exponet' in 'estimators.touchpoint.friction'");
   t = mutate("      mode: table ", "      mode: release ");

@@ -394,3 +394,18 @@ TEST_CASE("backstepping learned state: restored exactly, bad states refused",
     CHECK(fresh.learned_state().samples == before.samples);
   }
 }
+
+TEST_CASE("the cam g of (3.3) is the actuator's: its cubic, else the affine (2.6)",
+          "[touchpoint][backstepping]") {
+  ActuatorParams a;
+  a.cam_slope_m_per_rad = 0.012;
+  a.cam_intercept_m = 1e-4;
+  CHECK(cam_polynomial(a) == std::array<double, 4>{1e-4, 0.012, 0.0, 0.0});
+  a.cam_poly_m = {0.0, 0.016, -0.006917, 0.002315};
+  CHECK(cam_polynomial(a) == a.cam_poly_m);
+  a.cam_poly_m[3] = std::numeric_limits<double>::quiet_NaN();  // not all four: the affine cam
+  CHECK(cam_polynomial(a) == std::array<double, 4>{1e-4, 0.012, 0.0, 0.0});
+  // The actuator model, and with it the backstepping scheme's h(x_1) (3.2), strokes along it.
+  const ActuatorModel m(cubic_cam(0.7));
+  CHECK(m.cam_stroke_m(0.5) == Approx(0.016 * 0.5 - 0.006917 * 0.25 + 0.002315 * 0.125));
+}

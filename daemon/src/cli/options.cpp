@@ -55,13 +55,17 @@ std::vector<std::string> take_strict_dbc(std::vector<std::string> args) {
   return args;
 }
 
-// Loads a configuration, printing each error as one `file:line:col: message` line.
+// Loads a configuration, printing each error as one `file:line:col: message` line and each
+// warning of an old key as `file:line:col: warning: message`.
 // `listen_only`: as `outputs.listen_only: true` (run --listen-only), before the outputs'
 // checks, so that a bus load a listening daemon never makes is not refused.
 bool load(const std::string& path, tcestd::config::Config& out,
           std::vector<tcestd::config::ConfigError>* warnings, bool listen_only) {
   tcestd::config::LoadResult res = tcestd::config::load_config(path, {g_strict_dbc});
   for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
+  for (const auto& w : res.key_warnings)
+    std::fprintf(stderr, "%s:%d:%d: warning: %s\n", w.file.c_str(), w.line, w.column,
+                 w.message.c_str());
   if (!res.ok()) return false;
   if (listen_only) res.config.outputs.listen_only = true;
   // What the outputs ask of their frames and their bus (docs/outputs.md).

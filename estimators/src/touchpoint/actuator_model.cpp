@@ -8,10 +8,7 @@ namespace tcestd::est {
 namespace s = actuator_state;
 
 ActuatorModel::ActuatorModel(const ActuatorParams& p) : p_(p) {
-  poly_ = p.cam_poly_m;
-  if (!std::isfinite(poly_[0]) || !std::isfinite(poly_[1]) || !std::isfinite(poly_[2]) ||
-      !std::isfinite(poly_[3]))
-    poly_ = {p.cam_intercept_m, p.cam_slope_m_per_rad, 0.0, 0.0};  // the affine (2.6)
+  poly_ = cam_polynomial(p);
   // The tangent of the cam at the operating angle: (2.16) is linear in theta_1 there.
   theta_op_ = 0.0;  // ball_m() needs no tangent
   slope_op_ = ball_per_motor_rad_at_m(0.0);

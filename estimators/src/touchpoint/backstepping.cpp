@@ -8,14 +8,6 @@ namespace tcestd::est {
 DeadbeatBackstepping::DeadbeatBackstepping(const Params& p)
     : p_(p), model_(p.actuator), friction_(p.friction) {
   const ActuatorParams& a = p.actuator;
-  poly_ = p.cam_poly;
-  if (!std::isfinite(poly_[0]) || !std::isfinite(poly_[1])) {
-    // Default: the actuator's cam, the cubic (3.3) when configured, else the affine (2.6).
-    const auto& c = a.cam_poly_m;
-    poly_ = std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]) && std::isfinite(c[3])
-                ? c
-                : std::array<double, 4>{a.cam_intercept_m, a.cam_slope_m_per_rad, 0.0, 0.0};
-  }
   beta_ = a.torque_constant_nm_per_a / (a.motor_inertia_kgm2 * a.motor_inductance_h);
   f2_ = -1.0 / a.motor_inertia_kgm2;
   d_min_ = model_.d_from_touchpoint(p.touchpoint_max_m);
@@ -89,9 +81,8 @@ double DeadbeatBackstepping::h(double x1) const {
   // k_c c_f (x_b(x_1) - x_ct) when d = k_c c_f (intercept - x_ct).
   const ActuatorParams& a = p_.actuator;
   const double p = x1 / a.reduction_ratio;
-  const double g = poly_[0] + p * (poly_[1] + p * (poly_[2] + p * poly_[3]));
-  return model_.d_per_touchpoint_nm_per_m() *
-         (a.ball_ramp_gain * g + a.ball_ramp_offset_m - model_.tangent_intercept_m());
+  return model_.d_per_touchpoint_nm_per_m() * (a.ball_ramp_gain * model_.cam_stroke_m(p) +
+                                               a.ball_ramp_offset_m - model_.tangent_intercept_m());
 }
 
 double DeadbeatBackstepping::g2(double x1, double x2, double friction_nm) const {

@@ -200,6 +200,9 @@ struct LoadResult {
   std::vector<ConfigError> errors;
   /// Problems of the DBC files in statements the configuration does not use, in file order.
   std::vector<ConfigError> warnings;
+  /// Keys accepted under an old name (docs/configuration.md "Old keys"), each at its position
+  /// and saying what to write instead.
+  std::vector<ConfigError> key_warnings;
   bool ok() const { return errors.empty(); }
 };
 

@@ -26,8 +26,11 @@ struct ErrorSink {
   std::vector<ConfigError>* errors;
   /// Empty for a single file; else every file of the document, by first_line ascending.
   std::vector<SourceLayer> layers{};
+  /// Where warnings go (a key read under an old name); nullptr: they are dropped.
+  std::vector<ConfigError>* warnings = nullptr;
 
   void error(const YAML::Mark& m, const std::string& msg) const;
+  void warning(const YAML::Mark& m, const std::string& msg) const;
   /// The file a position lies in (`file` for a null position or a single file).
   const std::string& file_of(const YAML::Mark& m) const;
   /// The 0-based line of a position within its own file.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <limits>
 
 namespace tcestd::est {
@@ -28,9 +29,9 @@ struct ActuatorParams {
   double cam_intercept_m = 0.0;       ///< (m) b_cam of (2.6)
   /// (m, m/rad, m/rad^2, m/rad^3) the cam profile g(theta_2) = h_0 + h_1 p + h_2 p^2 + h_3 p^3
   /// of (3.3), the nonlinear (2.5) of Fig. 2.4. NaN h_0 (the default): the affine (2.6),
-  /// h_0 = b_cam, h_1 = k_cam. Used by both schemes: the adaptive one keeps the linear (2.19)
-  /// for the dynamics (the tangent at operating_cam_rad) and feeds the cam's departure from
-  /// that tangent through G_d(z) as a known load (docs/touchpoint.md).
+  /// h_0 = b_cam, h_1 = k_cam (cam_polynomial resolves it). Used by both schemes: the adaptive one
+  /// keeps the linear (2.19) for the dynamics (the tangent at operating_cam_rad) and feeds the
+  /// cam's departure from that tangent through G_d(z) as a known load (docs/touchpoint.md).
   std::array<double, 4> cam_poly_m{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0};
   /// (rad) theta_2 at which (2.16) is the tangent of the cam: K and d are the load's slope and
   /// intercept there. Only matters with a nonlinear cam; NaN: the angle of x_c0.
@@ -54,5 +55,14 @@ struct ActuatorParams {
   double cam_sensor_offset_v = 0.5;        ///< (V) output at theta_2 = 0
   double cam_sensor_gain_v_per_rad = 3.0;  ///< (V/rad)
 };
+
+/// The cam profile g(theta_2) of (3.3) the actuator model and both schemes use, h_0..h_3:
+/// cam_poly_m when all four are finite, else the affine (2.6), h_0 = b_cam, h_1 = k_cam.
+inline std::array<double, 4> cam_polynomial(const ActuatorParams& p) {
+  const auto& c = p.cam_poly_m;
+  if (std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]) && std::isfinite(c[3]))
+    return c;
+  return {p.cam_intercept_m, p.cam_slope_m_per_rad, 0.0, 0.0};
+}
 
 }  // namespace tcestd::est

@@ -22,12 +22,9 @@
 namespace tcestd::est {
 
 struct BacksteppingParams {
-  ActuatorParams actuator;
+  ActuatorParams actuator;  ///< its cam_polynomial is the g of (3.3) in h(x_1) (3.2)
   BallRampFrictionParams friction;
-  double period_s = 0.01;  ///< (s) T of the Euler discretization (3.5)
-  /// (m, m/rad, m/rad^2, m/rad^3) cam stroke g(p) = h_0 + h_1 p + h_2 p^2 + h_3 p^3 (3.3),
-  /// p = theta_2. NaN h_0 (the default): the affine cam of the actuator (h_0 = b_cam, h_1 = k_cam).
-  std::array<double, 4> cam_poly{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 0.0};
+  double period_s = 0.01;            ///< (s) T of the Euler discretization (3.5)
   double kappa = 0.04;               ///< (rad^2) kappa of (3.13)-(3.14): epsilon noise variance
   double initial_covariance = 1.0;   ///< ((N m)^2) P(0) of (3.14): prior variance of d
   double forgetting = 0.998;         ///< (1) lambda in (0, 1]; 1 is the text's (3.14)
@@ -136,7 +133,6 @@ class DeadbeatBackstepping {
   Params p_;
   ActuatorModel model_;
   BallRampFriction friction_;
-  std::array<double, 4> poly_{};
   double beta_ = 0.0, f2_ = 0.0;
   double d_min_ = 0.0, d_max_ = 0.0, prior_sd_nm_ = 0.0, current_pole_ = 0.0;
   double ref_alpha_ = 1.0;
