@@ -78,30 +78,24 @@ void parse_converter(MapView& v, est::ConverterParams& out) {
 void parse_vehicle(MapView& v, Config& c) {
   est::PipelineParams& p = c.pipeline;
   string(v, "name", c.vehicle_name);
-  double mass = p.tire.mass_kg;
-  number(v, "mass_kg", mass, kMassKg);
-  p.tire.mass_kg = p.speed.mass_kg = mass;
+  number(v, "mass_kg", p.vehicle.mass_kg, kMassKg);
   number(v, "cg_to_front_axle_m", p.tire.cg_to_front_axle_m, kVehicleLengthM);
   number(v, "cg_to_rear_axle_m", p.tire.cg_to_rear_axle_m, kVehicleLengthM);
-  double ifd = p.clutch.front_diff_ratio;
-  number(v, "front_diff_ratio", ifd, kRatio);
-  p.clutch.front_diff_ratio = p.ctm.front_diff_ratio = ifd;
-  number(v, "rear_diff_ratio", p.clutch.rear_diff_ratio, kRatio);
-  number(v, "front_inertia_kgm2", p.ctm.front_inertia_kgm2, kInertiaKgm2);
-  number(v, "rear_inertia_kgm2", p.ekf.model.rear_inertia_kgm2, kInertiaKgm2);
+  number(v, "front_diff_ratio", p.vehicle.front_diff_ratio, kRatio);
+  number(v, "rear_diff_ratio", p.vehicle.rear_diff_ratio, kRatio);
+  number(v, "front_inertia_kgm2", p.vehicle.front_inertia_kgm2, kInertiaKgm2);
+  number(v, "rear_inertia_kgm2", p.vehicle.rear_inertia_kgm2, kInertiaKgm2);
   number(v, "engine_torque_scale", p.driveline.engine_torque_scale, kRatio);
-  number(v, "drag_product_kg_per_m", p.speed.drag_product_kg_per_m, non_negative(100.0));
-  number(v, "rolling_a", p.speed.rolling_a, non_negative(1.0));
-  number(v, "rolling_b_s2_per_m2", p.speed.rolling_b_s2_per_m2, non_negative(1.0));
+  number(v, "drag_product_kg_per_m", p.vehicle.drag_product_kg_per_m, non_negative(100.0));
+  number(v, "rolling_a", p.vehicle.rolling_a, non_negative(1.0));
+  number(v, "rolling_b_s2_per_m2", p.vehicle.rolling_b_s2_per_m2, non_negative(1.0));
   constexpr Range kEfficiency = closed(0.5, 1.0);
-  number(v, "front_diff_efficiency", p.driveline.front_diff_efficiency, kEfficiency);
-  number(v, "rear_diff_efficiency", p.driveline.rear_diff_efficiency, kEfficiency);
+  number(v, "front_diff_efficiency", p.vehicle.front_diff_efficiency, kEfficiency);
+  number(v, "rear_diff_efficiency", p.vehicle.rear_diff_efficiency, kEfficiency);
   choice(v, "rolling_resistance",
          std::array<std::pair<const char*, bool>, 2>{{{"body", false}, {"wheels", true}}},
-         p.driveline.rolling_at_wheels);
-  double g = p.speed.gravity_mps2;
-  number(v, "gravity_mps2", g, positive(100.0));
-  p.speed.gravity_mps2 = p.tire.gravity_mps2 = g;
+         p.vehicle.rolling_at_wheels);
+  number(v, "gravity_mps2", p.vehicle.gravity_mps2, positive(100.0));
   const YAML::Node gears = v.take("gear_ratios");
   if (gears) {
     if (!gears.IsSequence() || gears.size() > est::kMaxGears) {
@@ -142,14 +136,10 @@ void parse_tires(MapView& t, est::PipelineParams& p) {
     p.tire.nominal_pressure_rear_pa = kpa * 1e3;
   // C_f, C_r of the torque models (4.2), (5.1) and the EKF-UI; the speed (4.10)-(4.11) takes
   // the same pair unless the speed pair is given (docs/torque.md "The speed pair").
-  double cf = p.ctm.stiffness_front_n;
-  double cr = p.ekf.model.stiffness_rear_n;
-  number(t, "longitudinal_stiffness_front_n", cf, positive(1e8));
-  number(t, "longitudinal_stiffness_rear_n", cr, positive(1e8));
-  p.ctm.stiffness_front_n = p.ekf.model.stiffness_front_n = cf;
-  p.ekf.model.stiffness_rear_n = cr;
-  p.speed.stiffness_front_n = cf;
-  p.speed.stiffness_rear_n = cr;
+  number(t, "longitudinal_stiffness_front_n", p.vehicle.stiffness_front_n, positive(1e8));
+  number(t, "longitudinal_stiffness_rear_n", p.vehicle.stiffness_rear_n, positive(1e8));
+  p.speed.stiffness_front_n = p.vehicle.stiffness_front_n;
+  p.speed.stiffness_rear_n = p.vehicle.stiffness_rear_n;
   number(t, "speed_stiffness_front_n", p.speed.stiffness_front_n, positive(1e8));
   number(t, "speed_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
   t.finish();

@@ -9,8 +9,8 @@ TEST_CASE("the torque model and its parameters load and are checked", "[config][
   REQUIRE(p.radius_comp.n_f1_s4_per_m == Approx(3.0e-4));
   REQUIRE(p.slip_comp.slip_speed_factor == Approx(0.5));
   REQUIRE(p.ekf.model.slip_speed_factor == Approx(0.5));  // shared with the EKF-UI's (5.10)
-  REQUIRE(p.ekf.model.mass_kg == 2949.0);                 // shared from 'vehicle'
-  REQUIRE(p.ekf.model.rear_inertia_kgm2 == Approx(1.6));
+  REQUIRE(p.ekf.model.vehicle.mass_kg == 2949.0);         // shared from 'vehicle'
+  REQUIRE(p.ekf.model.vehicle.rear_inertia_kgm2 == Approx(1.6));
   REQUIRE(p.ekf.sample_time_s == Approx(0.01));  // from the tick period
   for (const char* m : {"ctm1", "ctm2", "ctm3"}) {
     const auto r = load_config_text(

@@ -12,15 +12,17 @@ TEST_CASE("a calibration over its base takes its values and keeps the rest") {
   for (const auto& e : res.errors) UNSCOPED_INFO(e.to_string());
   REQUIRE(res.ok());
   const auto& c = res.config;
-  CHECK(c.pipeline.ctm.stiffness_front_n == 1.9e5);
-  CHECK(c.pipeline.ekf.model.stiffness_front_n == 1.9e5);
+  CHECK(c.pipeline.ctm.vehicle.stiffness_front_n == 1.9e5);
+  CHECK(c.pipeline.ekf.model.vehicle.stiffness_front_n == 1.9e5);
   CHECK(c.pipeline.clutch.slip_threshold_rpm == 7.5);
   // The rest from the base: its other clutch-state key, its rear stiffness, its DBC.
   const auto base = load_config(kExample);
   REQUIRE(base.ok());
   CHECK(c.pipeline.clutch.hysteresis_rpm == base.config.pipeline.clutch.hysteresis_rpm);
-  CHECK(c.pipeline.ekf.model.stiffness_rear_n == base.config.pipeline.ekf.model.stiffness_rear_n);
-  CHECK(c.pipeline.ctm.stiffness_front_n != base.config.pipeline.ctm.stiffness_front_n);
+  CHECK(c.pipeline.ekf.model.vehicle.stiffness_rear_n ==
+        base.config.pipeline.ekf.model.vehicle.stiffness_rear_n);
+  CHECK(c.pipeline.ctm.vehicle.stiffness_front_n !=
+        base.config.pipeline.ctm.vehicle.stiffness_front_n);
   // The base names no pair of the speed's own (4.10)-(4.11): the speed follows the torque pair.
   CHECK(c.pipeline.speed.stiffness_front_n == 1.9e5);
   CHECK(c.pipeline.speed.stiffness_rear_n == base.config.pipeline.speed.stiffness_rear_n);

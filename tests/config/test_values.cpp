@@ -21,8 +21,8 @@ TEST_CASE("the example configuration loads with its DBC", "[config]") {
   const auto& tp = c.role(Role::kTirePressureFront);
   REQUIRE(tp.source.si_scale == Approx(1000.0));  // kPa -> Pa
   REQUIRE(c.role(Role::kBrakeSwitch).source.layout.start_bit == 48);
-  REQUIRE(c.pipeline.speed.mass_kg == 2949.0);
-  REQUIRE(c.pipeline.tire.mass_kg == 2949.0);
+  REQUIRE(c.pipeline.speed.vehicle.mass_kg == 2949.0);
+  REQUIRE(c.pipeline.tire.vehicle.mass_kg == 2949.0);
   REQUIRE(c.pipeline.driveline.gear_count == 8);
   REQUIRE(c.actuator.ramp_angle_rad == Approx(5.0 * 3.14159265358979 / 180.0));
   REQUIRE(c.tick.period_ns == 10'000'000);

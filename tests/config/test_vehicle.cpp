@@ -6,9 +6,9 @@ TEST_CASE("rolling resistance at the wheels and the differentials' efficiencies"
   const auto body = load_config(kExample);
   REQUIRE(body.ok());
   const auto& pb = body.config.pipeline;
-  CHECK(!pb.driveline.rolling_at_wheels);
-  CHECK(pb.speed.rolling_a == 0.0136);
-  CHECK(pb.ekf.model.front_rolling_a_n == 0.0);
+  CHECK(!pb.vehicle.rolling_at_wheels);
+  CHECK(pb.speed.vehicle.rolling_a == 0.0136);
+  CHECK(pb.ekf.model.vehicle.front_rolling_a_n == 0.0);
   std::string text =
       replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: wheels");
   text = replace_in(text, "front_diff_efficiency: 1.0", "front_diff_efficiency: 0.97");
@@ -18,15 +18,15 @@ TEST_CASE("rolling resistance at the wheels and the differentials' efficiencies"
   const auto& p = res.config.pipeline;
   // (4.7) per axle at the static loads (L_f 1.60, L_r 1.95 m), none on the body.
   const double fz_f = 2949.0 * 9.80665 * 1.95 / 3.55, fz_r = 2949.0 * 9.80665 - fz_f;
-  CHECK(p.speed.rolling_a == 0.0);
-  CHECK(p.ekf.model.rolling_a == 0.0);
-  CHECK(p.ekf.model.front_rolling_a_n == Approx(0.0136 * fz_f));
-  CHECK(p.ctm.front_rolling_a_n == Approx(0.0136 * fz_f));
-  CHECK(p.ekf.model.rear_rolling_a_n == Approx(0.0136 * fz_r));
-  CHECK(p.ekf.model.rear_rolling_b_n_s2_per_m2 == Approx(5.18e-7 * fz_r));
-  CHECK(p.ctm.front_diff_efficiency == 0.97);
-  CHECK(p.ekf.model.front_diff_efficiency == 0.97);
-  CHECK(p.ekf.model.rear_diff_efficiency == 1.0);
+  CHECK(p.speed.vehicle.rolling_a == 0.0);
+  CHECK(p.ekf.model.vehicle.rolling_a == 0.0);
+  CHECK(p.ekf.model.vehicle.front_rolling_a_n == Approx(0.0136 * fz_f));
+  CHECK(p.ctm.vehicle.front_rolling_a_n == Approx(0.0136 * fz_f));
+  CHECK(p.ekf.model.vehicle.rear_rolling_a_n == Approx(0.0136 * fz_r));
+  CHECK(p.ekf.model.vehicle.rear_rolling_b_n_s2_per_m2 == Approx(5.18e-7 * fz_r));
+  CHECK(p.ctm.vehicle.front_diff_efficiency == 0.97);
+  CHECK(p.ekf.model.vehicle.front_diff_efficiency == 0.97);
+  CHECK(p.ekf.model.vehicle.rear_diff_efficiency == 1.0);
   one_error(replace_in(example_text(), "rolling_resistance: body", "rolling_resistance: axle"),
             "expected one of body | wheels for 'vehicle.rolling_resistance', got 'axle'");
   one_error(replace_in(example_text(), "rear_diff_efficiency: 1.0", "rear_diff_efficiency: 1.2"),
@@ -51,14 +51,14 @@ TEST_CASE("the speed (4.11) takes the torque pair unless it has a pair of its ow
                                         "  speed_stiffness_rear_n: 2.2e5\n"));
   CHECK(own.speed.stiffness_front_n == 2.1e5);
   CHECK(own.speed.stiffness_rear_n == 2.2e5);
-  CHECK(own.ctm.stiffness_front_n == 1.1e5);
-  CHECK(own.ekf.model.stiffness_front_n == 1.1e5);
-  CHECK(own.ekf.model.stiffness_rear_n == 1.2e5);
+  CHECK(own.ctm.vehicle.stiffness_front_n == 1.1e5);
+  CHECK(own.ekf.model.vehicle.stiffness_front_n == 1.1e5);
+  CHECK(own.ekf.model.vehicle.stiffness_rear_n == 1.2e5);
   CHECK(own.speed.wheel_speed_lag_s == 0.02);
   const auto shared = load_text(text);
   CHECK(shared.speed.stiffness_front_n == 1.1e5);
   CHECK(shared.speed.stiffness_rear_n == 1.2e5);
-  CHECK(shared.ekf.model.stiffness_rear_n == 1.2e5);
+  CHECK(shared.ekf.model.vehicle.stiffness_rear_n == 1.2e5);
 }
 
 namespace {

@@ -18,23 +18,26 @@ struct LinearTirePlant {
   void start(double v0, double t_f, double t_to) {
     // Start at the quasi-static slip the torques demand, so no wheel transient.
     v = v0;
-    const double f_f = t_f * m.front_diff_ratio / r_f;
-    const double f_r = (t_to - t_f) * m.rear_diff_ratio / r_r;
-    w_f = v / (r_f * (1.0 - f_f / m.stiffness_front_n));
-    w_r = v / (r_r * (1.0 - f_r / m.stiffness_rear_n));
+    const double f_f = t_f * m.vehicle.front_diff_ratio / r_f;
+    const double f_r = (t_to - t_f) * m.vehicle.rear_diff_ratio / r_r;
+    w_f = v / (r_f * (1.0 - f_f / m.vehicle.stiffness_front_n));
+    w_r = v / (r_r * (1.0 - f_r / m.vehicle.stiffness_rear_n));
   }
   // Integrate dt with n substeps of semi-implicit Euler on the stiff wheel modes (the tire
   // slip time constant is a fraction of a millisecond).
   void advance(double dt, double t_f, double t_to, int n = 200) {
     const double h = dt / n;
     for (int i = 0; i < n; ++i) {
-      const double f_f = m.stiffness_front_n * (1.0 - v / (r_f * w_f));
-      const double f_r = m.stiffness_rear_n * (1.0 - v / (r_r * w_r));
-      const double res = 0.5 * m.drag_product_kg_per_m * v * v +
-                         (m.rolling_a + m.rolling_b_s2_per_m2 * v * v) * m.mass_kg * m.gravity_mps2;
-      const double dwf = (t_f * m.front_diff_ratio - f_f * r_f) / m.front_inertia_kgm2;
-      const double dwr = ((t_to - t_f) * m.rear_diff_ratio - f_r * r_r) / m.rear_inertia_kgm2;
-      const double dv = (f_f + f_r - res) / m.mass_kg;
+      const double f_f = m.vehicle.stiffness_front_n * (1.0 - v / (r_f * w_f));
+      const double f_r = m.vehicle.stiffness_rear_n * (1.0 - v / (r_r * w_r));
+      const double res = 0.5 * m.vehicle.drag_product_kg_per_m * v * v +
+                         (m.vehicle.rolling_a + m.vehicle.rolling_b_s2_per_m2 * v * v) *
+                             m.vehicle.mass_kg * m.vehicle.gravity_mps2;
+      const double dwf =
+          (t_f * m.vehicle.front_diff_ratio - f_f * r_f) / m.vehicle.front_inertia_kgm2;
+      const double dwr =
+          ((t_to - t_f) * m.vehicle.rear_diff_ratio - f_r * r_r) / m.vehicle.rear_inertia_kgm2;
+      const double dv = (f_f + f_r - res) / m.vehicle.mass_kg;
       w_f += h * dwf;
       w_r += h * dwr;
       v += h * dv;

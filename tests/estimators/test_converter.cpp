@@ -64,7 +64,8 @@ struct Rig {
     params.driveline.gear_ratios[1] = 4.0;
     params.driveline.gear_ratios[2] = 2.5;
     params.driveline.converter = characteristic();
-    params.clutch.rear_diff_ratio = 3.0;
+    params.vehicle.rear_diff_ratio = 3.0;
+    share_vehicle(params);
     s[Role::kEngineTorque] = Sample{300.0, true};
     s[Role::kGear] = Sample{1.0, true};
     s[Role::kWheelSpeedFl] = s[Role::kWheelSpeedFr] = Sample{5.0, true};

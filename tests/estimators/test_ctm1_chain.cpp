@@ -33,9 +33,9 @@ TEST_CASE("tire radius from pressure, eqs. (4.12)-(4.16)", "[tire_radius]") {
 TEST_CASE("vehicle speed solves (4.9)-(4.11) exactly", "[vehicle_speed]") {
   VehicleSpeedParams p;
   SECTION("without drag and rolling resistance it is (4.11) itself") {
-    p.drag_product_kg_per_m = 0.0;
-    p.rolling_a = 0.0;
-    p.rolling_b_s2_per_m2 = 0.0;
+    p.vehicle.drag_product_kg_per_m = 0.0;
+    p.vehicle.rolling_a = 0.0;
+    p.vehicle.rolling_b_s2_per_m2 = 0.0;
     VehicleSpeed vs{p};
     const auto out = vs.step(VehicleSpeedInput{20.0, 20.1, 1.0, true});
     REQUIRE(out.valid);
@@ -47,9 +47,10 @@ TEST_CASE("vehicle speed solves (4.9)-(4.11) exactly", "[vehicle_speed]") {
     const auto out = vs.step(VehicleSpeedInput{vf, vr, ax, true});
     REQUIRE(out.valid);
     const double v = out.v_mps;
-    const double m = p.mass_kg, g = p.gravity_mps2;
-    const double force = m * ax + 0.5 * p.drag_product_kg_per_m * v * v +
-                         (p.rolling_a + p.rolling_b_s2_per_m2 * v * v) * m * g;  // (4.9)
+    const double m = p.vehicle.mass_kg, g = p.vehicle.gravity_mps2;
+    const double force =
+        m * ax + 0.5 * p.vehicle.drag_product_kg_per_m * v * v +
+        (p.vehicle.rolling_a + p.vehicle.rolling_b_s2_per_m2 * v * v) * m * g;  // (4.9)
     const double tires = p.stiffness_front_n * (vf - v) / vf + p.stiffness_rear_n * (vr - v) / vr;
     REQUIRE(tires == Approx(force).epsilon(1e-10));  // (4.10)
     REQUIRE(out.total_force_n == Approx(force));

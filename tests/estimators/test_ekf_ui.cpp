@@ -351,10 +351,10 @@ TEST_CASE("the nonlinear EKF-UI agrees with Gillijns-De Moor on the linearised m
   const EkfUiParams p = tuned();
   const ModelParams& mp = p.model;
   const double v0 = 8.0;
-  const double res =
-      0.5 * mp.drag_product_kg_per_m * v0 * v0 +
-      (mp.rolling_a + mp.rolling_b_s2_per_m2 * v0 * v0) * mp.mass_kg * mp.gravity_mps2;
-  const double t_f0 = 0.5 * res * 0.4 / mp.front_diff_ratio;
+  const double res = 0.5 * mp.vehicle.drag_product_kg_per_m * v0 * v0 +
+                     (mp.vehicle.rolling_a + mp.vehicle.rolling_b_s2_per_m2 * v0 * v0) *
+                         mp.vehicle.mass_kg * mp.vehicle.gravity_mps2;
+  const double t_f0 = 0.5 * res * 0.4 / mp.vehicle.front_diff_ratio;
   const double t_to = 2.0 * t_f0;
   test::LinearTirePlant pl;
   pl.start(v0, t_f0, t_to);

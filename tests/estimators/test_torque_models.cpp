@@ -58,9 +58,9 @@ TEST_CASE("slip compensation (4.22) divides the shaft slip by i_fd and ramps", "
 
 TEST_CASE("vehicle speed (4.11) and its slip form (4.24)", "[torque]") {
   VehicleSpeedParams p;
-  p.drag_product_kg_per_m = 0.0;
-  p.rolling_a = 0.0;
-  p.rolling_b_s2_per_m2 = 0.0;
+  p.vehicle.drag_product_kg_per_m = 0.0;
+  p.vehicle.rolling_a = 0.0;
+  p.vehicle.rolling_b_s2_per_m2 = 0.0;
   VehicleSpeed vs(p);
   // F = 0: v = (C_f + C_r) v_f v_r / (C_f v_r + C_r v_f) = 2*10*10.2/20.2 = 10.09901 m/s.
   auto o = vs.step({10.0, 10.2, 0.0, true});
@@ -93,11 +93,11 @@ TEST_CASE("CTM torque with the differential's efficiency and the rolling moment"
   // with (4.7) at the wheels the two cancel and T_f is 0, where the text's (4.2) reads the
   // slip force alone as a (negative) shaft torque.
   CtmParams p;
-  p.front_rolling_a_n = 150.0;
-  p.front_rolling_b_n_s2_per_m2 = 0.02;
+  p.vehicle.front_rolling_a_n = 150.0;
+  p.vehicle.front_rolling_b_n_s2_per_m2 = 0.02;
   const double v = 10.0, f_roll = 150.0 + 0.02 * v * v;  // 152 N
   // F_f = C_f lambda = -f_roll: lambda = -f_roll / C_f, v_fc = v / (1 - lambda)
-  const double lambda = -f_roll / p.stiffness_front_n;
+  const double lambda = -f_roll / p.vehicle.stiffness_front_n;
   const double w_f = v / (1.0 - lambda) / 0.4;
   CtmTorque rolling(p);
   REQUIRE(rolling.step({0, w_f, 0.4, v, 0.0, true, ClutchState::kOvertaken}).t_f_nm ==
@@ -108,7 +108,7 @@ TEST_CASE("CTM torque with the differential's efficiency and the rolling moment"
   // eta_fd: the shaft gives i_fd T_f, the wheels get eta_fd i_fd T_f, so the same wheel
   // torque needs 1/eta_fd more shaft torque.
   CtmParams e;
-  e.front_diff_efficiency = 0.95;
+  e.vehicle.front_diff_efficiency = 0.95;
   CtmTorque lossy(e), lossless(CtmParams{});
   const auto a = lossy.step({0, 25.0, 0.4, 9.95, 0.05, true, ClutchState::kSlip});
   const auto b = lossless.step({0, 25.0, 0.4, 9.95, 0.05, true, ClutchState::kSlip});
@@ -119,14 +119,15 @@ TEST_CASE("EKF-UI model with the differentials' efficiencies and the rolling mom
           "[torque][ekf]") {
   using namespace ekf_ui;
   ModelParams m;
-  m.drag_product_kg_per_m = 0.0;
-  m.rolling_a = m.rolling_b_s2_per_m2 = 0.0;  // (4.7) at the wheels: none on the body
-  m.front_diff_efficiency = 0.96;
-  m.rear_diff_efficiency = 0.94;
-  m.front_rolling_a_n = 160.0;
-  m.rear_rolling_a_n = 180.0;
-  m.front_rolling_b_n_s2_per_m2 = 0.01;
-  m.rear_rolling_b_n_s2_per_m2 = 0.012;
+  m.vehicle.drag_product_kg_per_m = 0.0;
+  m.vehicle.rolling_a = m.vehicle.rolling_b_s2_per_m2 =
+      0.0;  // (4.7) at the wheels: none on the body
+  m.vehicle.front_diff_efficiency = 0.96;
+  m.vehicle.rear_diff_efficiency = 0.94;
+  m.vehicle.front_rolling_a_n = 160.0;
+  m.vehicle.rear_rolling_a_n = 180.0;
+  m.vehicle.front_rolling_b_n_s2_per_m2 = 0.01;
+  m.vehicle.rear_rolling_b_n_s2_per_m2 = 0.012;
   const Vec3 x(25.0, 25.5, 9.9);
   const KnownInputs k{700.0, 0.0, 0.4, 0.4};
   const double v2 = 9.9 * 9.9;
@@ -225,9 +226,9 @@ TEST_CASE("acceleration phase: hysteresis on the filtered a_x, brake ends it", "
 TEST_CASE("EKF-UI model: (A.1) corrected and the slip variant on a hand case", "[torque][ekf]") {
   using namespace ekf_ui;
   ModelParams m;
-  m.drag_product_kg_per_m = 0.0;
-  m.rolling_a = 0.0;
-  m.rolling_b_s2_per_m2 = 0.0;
+  m.vehicle.drag_product_kg_per_m = 0.0;
+  m.vehicle.rolling_a = 0.0;
+  m.vehicle.rolling_b_s2_per_m2 = 0.0;
   const Vec3 x(25.0, 25.5, 9.9);
   KnownInputs k{700.0, 0.0, 0.4, 0.4};
   // Continuous rates, by hand: F_fc = 2.5e5 (1 - 9.9/10) = 2500 N, F_r = 2.5e5 (1 - 9.9/10.2)

@@ -142,7 +142,7 @@ config::Config uncalibrated_ford() {
   c.pipeline.radius_comp = est::RadiusCompensationParams{};  // the text's n_f1 = 3e-4 only
   c.pipeline.tire.undeformed_radius_front_m = c.pipeline.tire.undeformed_radius_rear_m = 0.3334;
   c.pipeline.speed.stiffness_front_n = c.pipeline.speed.stiffness_rear_n = 2.5e5;
-  c.pipeline.ctm.stiffness_front_n = 2.5e5;
+  c.pipeline.ctm.vehicle.stiffness_front_n = 2.5e5;
   return c;
 }
 
@@ -161,7 +161,7 @@ void apply(config::Config& c, const daemon::CalibrateReport& rep) {
     if (f.key == "tires.undeformed_radius_rear_m")
       c.pipeline.tire.undeformed_radius_rear_m = f.value;
     if (f.key == "tires.longitudinal_stiffness_front_n")
-      c.pipeline.speed.stiffness_front_n = c.pipeline.ctm.stiffness_front_n = f.value;
+      c.pipeline.speed.stiffness_front_n = c.pipeline.ctm.vehicle.stiffness_front_n = f.value;
   }
 }
 
@@ -242,7 +242,7 @@ TEST_CASE("Ford: tire-force wheel torque against PrplWhlTot2_Tq_Actl", "[real][f
     for (std::size_t k = 0; k < lines.size(); ++k) (k < cut ? a : b) << lines[k] << '\n';
   }
   config::Config c = uncalibrated_ford();
-  const double ifd = c.pipeline.clutch.front_diff_ratio;
+  const double ifd = c.pipeline.vehicle.front_diff_ratio;
   daemon::CalibrateOptions opt;
   opt.logs = {first};
   opt.speed_ref = kSpeedRef;

@@ -351,7 +351,7 @@ TEST_CASE(
     const auto within = [](double design, double truth, double rel) {
       return design != truth && std::fabs(design / truth - 1.0) <= rel + 1e-6;
     };
-    CHECK(within(c.pipeline.speed.mass_kg, p.tire.mass_kg, 0.03));
+    CHECK(within(c.pipeline.vehicle.mass_kg, p.tire.mass_kg, 0.03));
     CHECK(within(c.actuator.clutch_stiffness_n_per_m, p.actuator.clutch_stiffness_n_per_m, 0.10));
     CHECK(within(c.actuator.torque_constant_nm_per_a, p.actuator.torque_constant_nm_per_a, 0.05));
     CHECK(within(c.actuator.motor_resistance_ohm, p.actuator.motor_resistance_ohm, 0.07));

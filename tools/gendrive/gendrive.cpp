@@ -148,10 +148,10 @@ int main(int argc, char** argv) {
   const tcestd::config::Config& c = cfg.config;
   const auto& tp = c.pipeline.tire;
   const auto& sp = c.pipeline.speed;
-  const double m = sp.mass_kg, g = sp.gravity_mps2;
+  const double m = sp.vehicle.mass_kg, g = sp.vehicle.gravity_mps2;
   const double cf = sp.stiffness_front_n, cr = sp.stiffness_rear_n;
-  const double ifd = c.pipeline.clutch.front_diff_ratio, ird = c.pipeline.clutch.rear_diff_ratio;
-  const double jf = c.pipeline.ctm.front_inertia_kgm2, jr = jf;
+  const double ifd = c.pipeline.vehicle.front_diff_ratio, ird = c.pipeline.vehicle.rear_diff_ratio;
+  const double jf = c.pipeline.vehicle.front_inertia_kgm2, jr = jf;
   const double wheelbase = tp.cg_to_front_axle_m + tp.cg_to_rear_axle_m;
   constexpr double kCgHeight = 0.85;  // m, for load transfer
 
@@ -226,9 +226,10 @@ int main(int argc, char** argv) {
         radius(tp, tp.undeformed_radius_rear_m, tp.stiffness_a_rear, tp.stiffness_b_rear, fz_r);
 
     // Force the tires must deliver: (4.9) with drag and rolling resistance.
-    const double drag = 0.5 * sp.drag_product_kg_per_m * t.v * t.v;
+    const double drag = 0.5 * sp.vehicle.drag_product_kg_per_m * t.v * t.v;
     const double roll =
-        t.v > 0.01 ? (sp.rolling_a + sp.rolling_b_s2_per_m2 * t.v * t.v) * m * g : 0.0;
+        t.v > 0.01 ? (sp.vehicle.rolling_a + sp.vehicle.rolling_b_s2_per_m2 * t.v * t.v) * m * g
+                   : 0.0;
     const double force = t.v > 0.01 ? m * a + drag + roll : 0.0;
     double lf = 0.0, lr = 0.0;  // slip ratios, (4.3)
     t.cam_v = 1.0;

@@ -4,7 +4,7 @@ namespace tcestd::daemon::calibration {
 namespace {
 
 // Set a fitted key in a configuration, with every copy the loader makes of it
-// (config/src/shared_parameters.cpp), so that a replay runs with it.
+// (config/src/shared_parameters.cpp, est::share_vehicle), so that a replay runs with it.
 void apply(config::Config& c, const std::string& key, double v) {
   est::PipelineParams& p = c.pipeline;
   if (key == "tires.undeformed_radius_front_m")
@@ -14,11 +14,11 @@ void apply(config::Config& c, const std::string& key, double v) {
   // The speed (4.11) follows the torque pair unless it has a pair of its own, as the loader
   // reads them (a pair of its own differs from the torque pair, or is applied after it).
   else if (key == "tires.longitudinal_stiffness_front_n") {
-    if (p.speed.stiffness_front_n == p.ctm.stiffness_front_n) p.speed.stiffness_front_n = v;
-    p.ctm.stiffness_front_n = p.ekf.model.stiffness_front_n = v;
+    if (p.speed.stiffness_front_n == p.vehicle.stiffness_front_n) p.speed.stiffness_front_n = v;
+    p.vehicle.stiffness_front_n = v;
   } else if (key == "tires.longitudinal_stiffness_rear_n") {
-    if (p.speed.stiffness_rear_n == p.ekf.model.stiffness_rear_n) p.speed.stiffness_rear_n = v;
-    p.ekf.model.stiffness_rear_n = v;
+    if (p.speed.stiffness_rear_n == p.vehicle.stiffness_rear_n) p.speed.stiffness_rear_n = v;
+    p.vehicle.stiffness_rear_n = v;
   } else if (key == "tires.speed_stiffness_front_n")
     p.speed.stiffness_front_n = v;
   else if (key == "tires.speed_stiffness_rear_n")
@@ -26,9 +26,9 @@ void apply(config::Config& c, const std::string& key, double v) {
   else if (key == "estimators.vehicle_speed.wheel_speed_lag_s")
     p.speed.wheel_speed_lag_s = v;
   else if (key == "vehicle.front_inertia_kgm2")
-    p.ctm.front_inertia_kgm2 = p.ekf.model.front_inertia_kgm2 = v;
+    p.vehicle.front_inertia_kgm2 = v;
   else if (key == "vehicle.rear_inertia_kgm2")
-    p.ekf.model.rear_inertia_kgm2 = v;
+    p.vehicle.rear_inertia_kgm2 = v;
   else if (key == "vehicle.engine_torque_scale")
     p.driveline.engine_torque_scale = v;
   else if (key == "estimators.radius_compensation.n_f1_s4_per_m")
@@ -60,6 +60,7 @@ void apply(config::Config& c, const std::string& key, double v) {
   else if (key == "estimators.ekf_ui.input_model")
     p.ekf.input_model =
         v > 0.5 ? est::EkfInputModel::kRandomWalk : est::EkfInputModel::kUnknownInput;
+  est::share_vehicle(p);
 }
 
 }  // namespace

@@ -132,14 +132,18 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   // The wheels get eta i_d T of a shaft torque T, and carry the rolling moments when (4.7)
   // acts at the wheels (docs/torque.md "Losses at the wheels"); both 1 and 0 in the text.
   const est::ekf_ui::ModelParams& mp = c.pipeline.ekf.model;
-  const double ifd = c.pipeline.clutch.front_diff_ratio * mp.front_diff_efficiency;
-  const double ird = c.pipeline.clutch.rear_diff_ratio * mp.rear_diff_efficiency;
+  const double ifd = c.pipeline.vehicle.front_diff_ratio * mp.vehicle.front_diff_efficiency;
+  const double ird = c.pipeline.vehicle.rear_diff_ratio * mp.vehicle.rear_diff_efficiency;
   const double rf = out.rolling_radius_front_m, rr = out.rolling_radius_rear_m;
   auto roll_f = [&](const Row& r) {
-    return (mp.front_rolling_a_n + mp.front_rolling_b_n_s2_per_m2 * r.v_est * r.v_est) * rf;
+    return (mp.vehicle.front_rolling_a_n +
+            mp.vehicle.front_rolling_b_n_s2_per_m2 * r.v_est * r.v_est) *
+           rf;
   };
   auto roll_r = [&](const Row& r) {
-    return (mp.rear_rolling_a_n + mp.rear_rolling_b_n_s2_per_m2 * r.v_est * r.v_est) * rr;
+    return (mp.vehicle.rear_rolling_a_n +
+            mp.vehicle.rear_rolling_b_n_s2_per_m2 * r.v_est * r.v_est) *
+           rr;
   };
   std::vector<std::size_t> use;
   double a_lo = 1e9, a_hi = -1e9;
@@ -183,8 +187,8 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     double j_cfg;
     double resid_nm = 0.0;  // wheel-torque residual RMS of the accepted fit
   };
-  Axle front{c.pipeline.ctm.front_inertia_kgm2};
-  Axle rear{c.pipeline.ekf.model.rear_inertia_kgm2};
+  Axle front{c.pipeline.vehicle.front_inertia_kgm2};
+  Axle rear{c.pipeline.vehicle.rear_inertia_kgm2};
   // The inertia check: held, with the free fit's estimate against the range.
   auto inertia_note = [&](const std::string& key, const char* with, const auto& sol, int idx) {
     const Plausible r = *plausible(c, key);

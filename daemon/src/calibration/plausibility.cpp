@@ -44,9 +44,10 @@ std::optional<Plausible> plausible(const config::Config& c, const std::string& k
     return rel(p.tire.undeformed_radius_rear_m, 0.96, 1.04);
   // Slip stiffness follows load, pressure, wear, temperature and surface; for one tire size
   // it stays within a factor of two of its nominal value.
-  if (key == "tires.longitudinal_stiffness_front_n") return rel(p.ctm.stiffness_front_n, 0.5, 2.0);
+  if (key == "tires.longitudinal_stiffness_front_n")
+    return rel(p.vehicle.stiffness_front_n, 0.5, 2.0);
   if (key == "tires.longitudinal_stiffness_rear_n")
-    return rel(p.ekf.model.stiffness_rear_n, 0.5, 2.0);
+    return rel(p.vehicle.stiffness_rear_n, 0.5, 2.0);
   if (key == "tires.speed_stiffness_front_n") return rel(p.speed.stiffness_front_n, 0.5, 2.0);
   if (key == "tires.speed_stiffness_rear_n") return rel(p.speed.stiffness_rear_n, 0.5, 2.0);
   // An ABS speed's delay: half its measuring window (10-40 ms), its filter and the bus; a
@@ -56,8 +57,8 @@ std::optional<Plausible> plausible(const config::Config& c, const std::string& k
   // An axle's inertia is the sum of drawn parts (wheels, tires, discs, shafts, differential
   // referred to the wheel); a tire or wheel size change moves it by tens of percent, never
   // by a factor of two.
-  if (key == "vehicle.front_inertia_kgm2") return rel(p.ctm.front_inertia_kgm2, 0.5, 2.0);
-  if (key == "vehicle.rear_inertia_kgm2") return rel(p.ekf.model.rear_inertia_kgm2, 0.5, 2.0);
+  if (key == "vehicle.front_inertia_kgm2") return rel(p.vehicle.front_inertia_kgm2, 0.5, 2.0);
+  if (key == "vehicle.rear_inertia_kgm2") return rel(p.vehicle.rear_inertia_kgm2, 0.5, 2.0);
   // An ECM torque model more than 15 % off is a fault to report, not a scale to calibrate: a
   // fit outside says the rear balance misses something (the converter's and the engine's
   // inertia in launches, shift torque cuts), not that the ECM is that far off.

@@ -74,9 +74,9 @@ void fit_single_axle(const config::Config& c, const CalibrateOptions& opt,
   if (!have_radius) {
     out.fits.push_back({ckey, 0, false, "needs the rolling radius first"});
   } else if (have_torque_ref) {
-    const double j = c.pipeline.ctm.front_inertia_kgm2;
+    const double j = c.pipeline.vehicle.front_inertia_kgm2;
     const double ratio =
-        front_driven ? c.pipeline.clutch.front_diff_ratio : c.pipeline.clutch.rear_diff_ratio;
+        front_driven ? c.pipeline.vehicle.front_diff_ratio : c.pipeline.vehicle.rear_diff_ratio;
     Ls<4> full;
     Ls<1> conly;
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -135,9 +135,10 @@ void fit_single_axle(const config::Config& c, const CalibrateOptions& opt,
     Ls<1> ls;
     for (const Row* r : acc) {
       const double v = r_u * w_undriven(*r);
-      const double force =
-          sp.mass_kg * r->a + 0.5 * sp.drag_product_kg_per_m * v * v +
-          (sp.rolling_a + sp.rolling_b_s2_per_m2 * v * v) * sp.mass_kg * sp.gravity_mps2;
+      const double force = sp.vehicle.mass_kg * r->a +
+                           0.5 * sp.vehicle.drag_product_kg_per_m * v * v +
+                           (sp.vehicle.rolling_a + sp.vehicle.rolling_b_s2_per_m2 * v * v) *
+                               sp.vehicle.mass_kg * sp.vehicle.gravity_mps2;
       ls.add(Eigen::Matrix<double, 1, 1>((r_d - v / w_driven(*r)) / r_d), force);
     }
     const auto sol = ls.solve();

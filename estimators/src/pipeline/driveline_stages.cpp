@@ -36,7 +36,8 @@ double Pipeline::transmission_output_torque(const Snapshot& s, double w_r, bool 
     // The turbine speed from the bus, else from the transmission output: the rear propeller
     // shaft (w_r i_rd) times the gear's ratio.
     const bool turbine_known = turbine.valid || rear_wheels;
-    const double w_t = turbine.valid ? turbine.value : w_r * p_.clutch.rear_diff_ratio * gear_ratio;
+    const double w_t =
+        turbine.valid ? turbine.value : w_r * p_.vehicle.rear_diff_ratio * gear_ratio;
     if (locked.valid && locked.value > 0.5) {
       from_converter = true;
     } else if (engine.valid && turbine_known) {

@@ -7,6 +7,11 @@
 
 namespace tcestd::est {
 
+void share_vehicle(PipelineParams& p) {
+  p.tire.vehicle = p.speed.vehicle = p.clutch.vehicle = p.ctm.vehicle = p.slip_comp.vehicle =
+      p.ekf.model.vehicle = p.vehicle;
+}
+
 Pipeline::Pipeline(const Params& p)
     : p_(p),
       tire_(p.tire),

@@ -16,7 +16,8 @@ ClutchStateOutput ClutchStateDetector::step(const ClutchStateInput& in) {
   // eq. (4.20): propeller-shaft speed difference, converted from rad/s to rpm.
   constexpr double kRadpsToRpm = 60.0 / (2.0 * std::numbers::pi);
   out.slip_rpm =
-      (in.w_r_radps * p_.rear_diff_ratio - in.w_f_radps * p_.front_diff_ratio) * kRadpsToRpm;
+      (in.w_r_radps * p_.vehicle.rear_diff_ratio - in.w_f_radps * p_.vehicle.front_diff_ratio) *
+      kRadpsToRpm;
   if (!std::isfinite(out.slip_rpm)) {
     out.state = ClutchState::kUnknown;
     return out;

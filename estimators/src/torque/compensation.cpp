@@ -72,7 +72,8 @@ SlipCompensationOutput SlipCompensation::step(const SlipCompensationInput& in) {
   if (!std::isfinite(in.slip_radps)) return out;
   out.slip_radps = weight_ * in.slip_radps;
   // eq. (4.22) as (5.10): the propeller-shaft speed is turned into a wheel-side speed by 1/i_fd.
-  out.delta_v_f_mps = p_.slip_speed_factor * in.r_efc_m * out.slip_radps / p_.front_diff_ratio;
+  out.delta_v_f_mps =
+      p_.slip_speed_factor * in.r_efc_m * out.slip_radps / p_.vehicle.front_diff_ratio;
   return out;
 }
 

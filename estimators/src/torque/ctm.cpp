@@ -48,12 +48,13 @@ CtmOutput CtmTorque::step(const CtmInput& in) {
   // eqs. (4.3)-(4.4), acceleration branch, and (4.25): lambda_f = (v_fc - v) / v_fc,
   // F_f = C_f lambda_f.
   out.slip_ratio_front = (front_tire_speed - in.v_mps) / front_tire_speed;
-  const double f_f = p_.stiffness_front_n * out.slip_ratio_front;
+  const double f_f = p_.vehicle.stiffness_front_n * out.slip_ratio_front;
   // eq. (4.2), (4.26): T_f i_fd = J_f w_f-dot + F_f r_ef, with the differential's efficiency
   // and the rolling moment when configured: eta T_f i_fd = J_f w_f-dot + (F_f + F_roll) r_ef.
-  const double f_roll = p_.front_rolling_a_n + p_.front_rolling_b_n_s2_per_m2 * in.v_mps * in.v_mps;
-  out.t_f_nm = (p_.front_inertia_kgm2 * w_f_dot_ + (f_f + f_roll) * in.r_ef_m) /
-               (p_.front_diff_ratio * p_.front_diff_efficiency);
+  const double f_roll =
+      p_.vehicle.front_rolling_a_n + p_.vehicle.front_rolling_b_n_s2_per_m2 * in.v_mps * in.v_mps;
+  out.t_f_nm = (p_.vehicle.front_inertia_kgm2 * w_f_dot_ + (f_f + f_roll) * in.r_ef_m) /
+               (p_.vehicle.front_diff_ratio * p_.vehicle.front_diff_efficiency);
   out.valid = std::isfinite(out.t_f_nm);
   return out;
 }

@@ -11,10 +11,10 @@ namespace ekf_ui {
 
 Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
                     double dt_s, double floor_wheel_radps) {
-  const double jf = m.front_inertia_kgm2, jr = m.rear_inertia_kgm2;
-  const double ifd = m.front_diff_ratio, ird = m.rear_diff_ratio;
-  const double cf = m.stiffness_front_n, cr = m.stiffness_rear_n;
-  const double mass = m.mass_kg;
+  const double jf = m.vehicle.front_inertia_kgm2, jr = m.vehicle.rear_inertia_kgm2;
+  const double ifd = m.vehicle.front_diff_ratio, ird = m.vehicle.rear_diff_ratio;
+  const double cf = m.vehicle.stiffness_front_n, cr = m.vehicle.stiffness_rear_n;
+  const double mass = m.vehicle.mass_kg;
   const double rf = k.r_ef_m, rr = k.r_er_m;
   // Slip variant (5.9)-(5.11): v_fc = r_fef w_f + k r_fef u_3 / i_fd = r_fef (w_f + s), so the
   // overtaken model (A.1) is the case s = 0. `wf_s` is the front tire's compensated angular speed.
@@ -26,15 +26,19 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   const double f_fc = cf * (1.0 - v / (rf * wf_s));
   const double f_r = cr * (1.0 - v / (rr * wr));
   // Resistances (5.6): F_a + F_ro = (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g.
-  const double res = 0.5 * m.drag_product_kg_per_m * v * v +
-                     (m.rolling_a + m.rolling_b_s2_per_m2 * v * v) * mass * m.gravity_mps2;
-  const double dres_dv =
-      m.drag_product_kg_per_m * v + 2.0 * m.rolling_b_s2_per_m2 * mass * m.gravity_mps2 * v;
+  const double res =
+      0.5 * m.vehicle.drag_product_kg_per_m * v * v +
+      (m.vehicle.rolling_a + m.vehicle.rolling_b_s2_per_m2 * v * v) * mass * m.vehicle.gravity_mps2;
+  const double dres_dv = m.vehicle.drag_product_kg_per_m * v +
+                         2.0 * m.vehicle.rolling_b_s2_per_m2 * mass * m.vehicle.gravity_mps2 * v;
   // Rolling moments at the wheels when (4.7) acts there instead (docs/torque.md), and the
   // differentials' efficiencies: eta i_d T reaches the wheels.
-  const double m_f = (m.front_rolling_a_n + m.front_rolling_b_n_s2_per_m2 * v * v) * rf;
-  const double m_r = (m.rear_rolling_a_n + m.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
-  const double ef = m.front_diff_efficiency * ifd, er = m.rear_diff_efficiency * ird;
+  const double m_f =
+      (m.vehicle.front_rolling_a_n + m.vehicle.front_rolling_b_n_s2_per_m2 * v * v) * rf;
+  const double m_r =
+      (m.vehicle.rear_rolling_a_n + m.vehicle.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
+  const double ef = m.vehicle.front_diff_efficiency * ifd,
+               er = m.vehicle.rear_diff_efficiency * ird;
 
   // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
   // the radii as (A.7) does (docs/equations.md "Slips in the text").
@@ -47,9 +51,9 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
   Mat3 j = Mat3::Zero();
   j(kWf, kWf) = -cf * v / (jf * wf_s * wf_s);
-  j(kWf, kVc) = cf / (jf * wf_s) - 2.0 * m.front_rolling_b_n_s2_per_m2 * v * rf / jf;
+  j(kWf, kVc) = cf / (jf * wf_s) - 2.0 * m.vehicle.front_rolling_b_n_s2_per_m2 * v * rf / jf;
   j(kWr, kWr) = -cr * v / (jr * wr * wr);
-  j(kWr, kVc) = cr / (jr * wr) - 2.0 * m.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
+  j(kWr, kVc) = cr / (jr * wr) - 2.0 * m.vehicle.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
   j(kVc, kWf) = cf * v / (mass * rf * wf_s * wf_s);
   j(kVc, kWr) = cr * v / (mass * rr * wr * wr);
   j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - dres_dv / mass;

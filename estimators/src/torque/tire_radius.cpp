@@ -15,7 +15,7 @@ TireRadiusOutput TireRadius::step(const TireRadiusInput& in) const {
   // Static axle loads, eqs. (4.14)-(4.15); pitch is neglected in CTM-1. Each axle carries
   // two tires, and (4.13) is a per-tire relation.
   const double wheelbase = p_.cg_to_front_axle_m + p_.cg_to_rear_axle_m;
-  const double weight = p_.mass_kg * p_.gravity_mps2;
+  const double weight = p_.vehicle.mass_kg * p_.vehicle.gravity_mps2;
   const double fz_front_tire = 0.5 * weight * p_.cg_to_rear_axle_m / wheelbase;
   const double fz_rear_tire = 0.5 * weight * p_.cg_to_front_axle_m / wheelbase;
 

@@ -12,13 +12,13 @@ VehicleSpeedOutput VehicleSpeed::step(const VehicleSpeedInput& in) const {
     return out;
   if (vf < p_.min_tire_speed_mps || vr < p_.min_tire_speed_mps) return out;
 
-  const double m = p_.mass_kg;
-  const double g = p_.gravity_mps2;
+  const double m = p_.vehicle.mass_kg;
+  const double g = p_.vehicle.gravity_mps2;
   const double cf = p_.stiffness_front_n;
   const double cr = p_.stiffness_rear_n;
   // (4.9) with (4.6)-(4.7): F(v) = m a_x + a_r m g + q v^2, q = C_a rho_a A_a / 2 + b_r m g.
-  const double q = 0.5 * p_.drag_product_kg_per_m + p_.rolling_b_s2_per_m2 * m * g;
-  const double b = cf + cr - m * in.a_x_mps2 - p_.rolling_a * m * g;
+  const double q = 0.5 * p_.vehicle.drag_product_kg_per_m + p_.vehicle.rolling_b_s2_per_m2 * m * g;
+  const double b = cf + cr - m * in.a_x_mps2 - p_.vehicle.rolling_a * m * g;
   // (4.11) reads v = K (C_f + C_r - F) with K = v_f v_r / (C_f v_r + C_r v_f). F depends on v
   // through drag and rolling resistance, so instead of lagging F by a step we solve
   // K q v^2 + v - K b = 0 for its positive root, written without cancellation:
@@ -30,7 +30,7 @@ VehicleSpeedOutput VehicleSpeed::step(const VehicleSpeedInput& in) const {
   if (!(v > 0.0) || !std::isfinite(v)) return out;
   out.v_mps = v;
   out.v_current_mps = v + p_.wheel_speed_lag_s * in.a_x_mps2;
-  out.total_force_n = m * in.a_x_mps2 + p_.rolling_a * m * g + q * v * v;
+  out.total_force_n = m * in.a_x_mps2 + p_.vehicle.rolling_a * m * g + q * v * v;
   out.valid = true;
   return out;
 }

@@ -22,6 +22,7 @@
 #include "tcestd/estimators/torque/ctm.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 #include "tcestd/estimators/torque/tire_radius.hpp"
+#include "tcestd/estimators/torque/vehicle_params.hpp"
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
 #include "tcestd/estimators/touchpoint/touchpoint_stage.hpp"
 
@@ -36,14 +37,6 @@ struct DrivelineParams {
   /// (1) the engine torque the ECM reports times this is the torque T_to is built from; an
   /// ECM's torque model is a calibration, not a measurement (`tcestd calibrate` fits it).
   double engine_torque_scale = 1.0;
-  /// (1) differential efficiencies while driving: the wheels get eta i_d T of the shaft
-  /// torque T. 1 is the text's (4.2), (5.1)-(5.3); docs/torque.md "Losses at the wheels".
-  double front_diff_efficiency = 1.0;
-  double rear_diff_efficiency = 1.0;
-  /// Rolling resistance (4.7) as a moment at each wheel, (a_r + b_r v^2) F_z r per wheel with
-  /// the static axle loads, in place of the text's force on the body in (4.9) and (5.6): a
-  /// free-rolling wheel then carries no slip force and a driven one carries the moment too.
-  bool rolling_at_wheels = false;
   /// The converter's TR(SR) (vehicle.converter): multiplies the gear's ratio where the bus
   /// has no valid torque_ratio (docs/torque.md, "The converter characteristic").
   ConverterParams converter;
@@ -92,6 +85,9 @@ struct PipelineLearnedState {
 };
 
 struct PipelineParams {
+  /// The vehicle's values the stages share: share_vehicle copies them into each stage's
+  /// Params that holds them (tire, speed, clutch, ctm, slip_comp, ekf.model).
+  VehicleParams vehicle;
   TireRadiusParams tire;
   VehicleSpeedParams speed;
   ClutchStateParams clutch;
@@ -106,6 +102,10 @@ struct PipelineParams {
   ClutchFrictionParams friction;        ///< Ch. 6 stage
   std::uint32_t configured_inputs = 0;  ///< bit per Role the configuration provides
 };
+
+/// Copies p.vehicle into the Params of each stage that holds it: after the vehicle's values
+/// change, before a Pipeline or a stage is built from p.
+void share_vehicle(PipelineParams& p);
 
 class Pipeline {
  public:

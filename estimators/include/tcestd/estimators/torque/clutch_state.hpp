@@ -4,13 +4,14 @@
 #include <cstdint>
 #include <limits>
 
+#include "tcestd/estimators/torque/vehicle_params.hpp"
+
 namespace tcestd::est {
 
 enum class ClutchState : std::uint8_t { kUnknown = 0, kOpen = 1, kOvertaken = 2, kSlip = 3 };
 
 struct ClutchStateParams {
-  double front_diff_ratio = 3.09;   ///< (1) i_fd, Table 4.1
-  double rear_diff_ratio = 3.09;    ///< (1) i_rd, Table 4.1
+  VehicleParams vehicle;            ///< i_fd, i_rd of (4.20)
   double slip_threshold_rpm = 5.0;  ///< (rpm) Delta_0 of (4.21)
   double hysteresis_rpm = 1.0;      ///< (rpm) half-width of the band around Delta_0; assumed
   /// (V) cam sensor voltage at the touchpoint; below it the clutch is open (Fig. 4.3 step 1)

@@ -85,7 +85,7 @@ class RadiusCompensation {
 /// ramps between 0 (overtaken) and 1 (slip) over `blend_time_s` (docs/torque.md).
 struct SlipCompensationParams {
   double slip_speed_factor = 0.5;  ///< (1) the 1/2 of (4.22)/(5.10)
-  double front_diff_ratio = 3.09;  ///< (1) i_fd
+  VehicleParams vehicle;           ///< i_fd of (4.22)
   double blend_time_s = 0.1;       ///< (s) time for the weight to move from 0 to 1; 0: switch
   double max_dt_s = 0.1;           ///< (s) a longer gap sets the weight to its target
 };

@@ -7,18 +7,14 @@
 #include <cstdint>
 
 #include "tcestd/estimators/torque/clutch_state.hpp"
+#include "tcestd/estimators/torque/vehicle_params.hpp"
 
 namespace tcestd::est {
 
 struct CtmParams {
-  double front_inertia_kgm2 = 1.6;     ///< (kg m^2) J_f, Table 4.1
-  double front_diff_ratio = 3.09;      ///< (1) i_fd, Table 4.1
-  double stiffness_front_n = 2.5e5;    ///< (N) C_f, Table 4.1
-  double front_diff_efficiency = 1.0;  ///< (1) eta_fd: the wheels get eta_fd i_fd T_f
-  /// (N, N s^2/m^2) the front axle's rolling resistance (a_r + b_r v^2) F_zf as a moment at the
-  /// wheels, times r_ef; 0 when (4.7) acts on the body (the text's).
-  double front_rolling_a_n = 0.0;
-  double front_rolling_b_n_s2_per_m2 = 0.0;
+  /// J_f, i_fd, C_f, eta_fd (the wheels get eta_fd i_fd T_f) and the front axle's rolling
+  /// moment (times r_ef) of the vehicle.
+  VehicleParams vehicle;
   double min_speed_mps = 1.0;  ///< (m/s) below this T_f is not computed (slip ratio singular)
   /// (s) time constant of the first-order filter on the wheel-speed difference that gives
   /// w_f-dot; assumed, see docs/equations.md.

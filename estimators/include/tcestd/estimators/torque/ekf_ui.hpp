@@ -14,6 +14,8 @@
 #include <array>
 #include <cstdint>
 
+#include "tcestd/estimators/torque/vehicle_params.hpp"
+
 namespace tcestd::est {
 
 namespace ekf_ui {
@@ -41,25 +43,9 @@ using Mat4 = Eigen::Matrix<double, kNz, kNz>;
 
 /// Physical parameters of the propulsion model of Section 5.2.
 struct ModelParams {
-  double front_inertia_kgm2 = 1.6;        ///< (kg m^2) J_f, Table 4.1
-  double rear_inertia_kgm2 = 1.6;         ///< (kg m^2) J_r; assumed equal to J_f (not in the text)
-  double front_diff_ratio = 3.09;         ///< (1) i_fd, Table 4.1
-  double rear_diff_ratio = 3.09;          ///< (1) i_rd, Table 4.1
-  double stiffness_front_n = 2.5e5;       ///< (N) C_f, Table 4.1
-  double stiffness_rear_n = 2.5e5;        ///< (N) C_r, Table 4.1
-  double mass_kg = 2949.0;                ///< (kg) m, Table 4.1
-  double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a, Table 4.1
-  double rolling_a = 0.0136;              ///< (1) a_r of (4.7)
-  double rolling_b_s2_per_m2 = 5.18e-7;   ///< (s^2/m^2) b_r of (4.7), on the body (5.6)
-  double front_diff_efficiency = 1.0;     ///< (1) eta_fd: the front wheels get eta_fd i_fd T_f
-  double rear_diff_efficiency = 1.0;      ///< (1) eta_rd
-  /// (N, N s^2/m^2) rolling resistance (a_r + b_r v^2) F_z per axle as a moment at its wheels
-  /// (times the radius); 0 when (4.7) acts on the body, the text's (5.6).
-  double front_rolling_a_n = 0.0;
-  double front_rolling_b_n_s2_per_m2 = 0.0;
-  double rear_rolling_a_n = 0.0;
-  double rear_rolling_b_n_s2_per_m2 = 0.0;
-  double gravity_mps2 = 9.80665;  ///< (m/s^2) g
+  /// J_f, J_r, i_fd, i_rd, C_f, C_r, m, drag, rolling resistance (on the body (5.6) or at the
+  /// wheels), the differentials' efficiencies and g.
+  VehicleParams vehicle;
   /// (1) the factor 1/2 of (5.10): Delta v_f = k r_fef Delta_rpm / i_fd
   /// (docs/equations.md "Slips in the text").
   double slip_speed_factor = 0.5;

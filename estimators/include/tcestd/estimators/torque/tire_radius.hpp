@@ -3,6 +3,8 @@
 
 #include <cstdint>
 
+#include "tcestd/estimators/torque/vehicle_params.hpp"
+
 namespace tcestd::est {
 
 struct TireRadiusParams {
@@ -19,10 +21,9 @@ struct TireRadiusParams {
   double nominal_pressure_front_pa =
       240e3;                                ///< (Pa) used when no pressure signal is valid; assumed
   double nominal_pressure_rear_pa = 240e3;  ///< (Pa) assumed
-  double mass_kg = 2949.0;                  ///< (kg) m, Table 4.1
+  VehicleParams vehicle;                    ///< m and g of the static loads (4.14)-(4.15)
   double cg_to_front_axle_m = 1.60;         ///< (m) L_f; assumed
   double cg_to_rear_axle_m = 1.95;          ///< (m) L_r; assumed
-  double gravity_mps2 = 9.80665;            ///< (m/s^2) g
 };
 
 struct TireRadiusInput {

@@ -1,17 +1,17 @@
 // Vehicle speed from the longitudinal force balance, eqs. (4.5)-(4.11).
 #pragma once
 
+#include "tcestd/estimators/torque/vehicle_params.hpp"
+
 namespace tcestd::est {
 
 struct VehicleSpeedParams {
-  double mass_kg = 2949.0;           ///< (kg) m, Table 4.1
-  double stiffness_front_n = 2.5e5;  ///< (N) C_f, linear longitudinal stiffness per axle, Table 4.1
-  double stiffness_rear_n = 2.5e5;   ///< (N) C_r, Table 4.1
-  double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a of (4.6), Table 4.1
-  double rolling_a = 0.0136;              ///< (1) a_r of (4.7) (Table 4.1's a_v)
-  double rolling_b_s2_per_m2 = 5.18e-7;   ///< (s^2/m^2) b_r of (4.7) (Table 4.1's b_v)
-  double gravity_mps2 = 9.80665;          ///< (m/s^2) g
-  double min_tire_speed_mps = 0.2;        ///< (m/s) below this the slip ratio (4.3) is singular
+  VehicleParams vehicle;  ///< m, C_a rho_a A_a of (4.6), a_r and b_r of (4.7), g
+  /// (N) C_f, C_r of (4.10)-(4.11), linear longitudinal stiffness per axle, Table 4.1: the
+  /// speed pair, the torque models' (vehicle) unless configured (docs/torque.md "The speed pair").
+  double stiffness_front_n = 2.5e5;
+  double stiffness_rear_n = 2.5e5;
+  double min_tire_speed_mps = 0.2;  ///< (m/s) below this the slip ratio (4.3) is singular
   /// (s) delay of the wheel speeds behind the vehicle (the ABS speed's window, filter and bus
   /// latency). The published speed is predicted over it, v + lag a_x; the torque models take
   /// (4.11) as it is, at the wheel speeds' own time (docs/torque.md "The speed pair").
