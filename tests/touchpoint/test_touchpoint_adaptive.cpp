@@ -483,7 +483,7 @@ TEST_CASE("the knee as a known load: x_ct is where F_N starts, not where (2.11) 
       const double u = p.actuator.motor_resistance_ohm * i + p.actuator.back_emf_v_s_per_rad * w;
       if (k == 0) sim.cur = i;
       AdaptiveInput in =
-          adaptive_input(m, u, sim.cam_volts(), sim.om * m.ball_per_motor_rad_m(), k > 40);
+          adaptive_input(k, m, u, sim.cam_volts(), sim.om * m.ball_per_motor_rad_m(), k > 40);
       o = est.step(in);
       sim.advance(u, kT, 100);
     }
