@@ -130,13 +130,16 @@ TEST_CASE("backstepping estimation-only recovers d from cam position and voltage
   // A refused input (not finite, or not valid) is the kRejectedInput bit of its health.
   CHECK((o.health & backstepping_health::kRejectedInput) == 0);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const BacksteppingOutput bad = bs.step(BacksteppingInput{tick_ns(1500), nan, 0.0, 1.0, true, true});
+  const BacksteppingOutput bad =
+      bs.step(BacksteppingInput{tick_ns(1500), nan, 0.0, 1.0, true, true});
   CHECK((bad.health & backstepping_health::kRejectedInput) != 0);
   CHECK_FALSE(bad.adapted);
   CHECK(bad.x_ct_m == o.x_ct_m);
-  const BacksteppingOutput stale = bs.step(BacksteppingInput{tick_ns(1501), 0.0, 0.0, 1.0, true, false});
+  const BacksteppingOutput stale =
+      bs.step(BacksteppingInput{tick_ns(1501), 0.0, 0.0, 1.0, true, false});
   CHECK((stale.health & backstepping_health::kRejectedInput) != 0);
-  const BacksteppingOutput idle = bs.step(BacksteppingInput{tick_ns(1502), 0.0, 0.0, 1.0, false, true});
+  const BacksteppingOutput idle =
+      bs.step(BacksteppingInput{tick_ns(1502), 0.0, 0.0, 1.0, false, true});
   CHECK((idle.health & backstepping_health::kRejectedInput) == 0);
 }
 

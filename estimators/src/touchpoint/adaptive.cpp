@@ -1,5 +1,6 @@
 #include "tcestd/estimators/touchpoint/adaptive.hpp"
 
+#include "scheme_estimate.hpp"
 #include "tcestd/estimators/touchpoint/clutch_spring.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -213,13 +214,7 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
   const double noise_var =
       gain_ > 0.0 && gain_ < 2.0 ? resid_var_ * gain_ / (2.0 - gain_) : resid_var_;
   const double sd_nm = std::sqrt(noise_var + (decay_ * prior_sd_nm_) * (decay_ * prior_sd_nm_));
-  out.d_nm = theta_;
-  out.x_ct_m = model_.touchpoint_from_d(theta_);
-  out.sd_m = sd_nm / model_.d_per_touchpoint_nm_per_m();
-  out.samples = samples_;
-  out.converged = samples_ >= p_.min_samples && out.sd_m < p_.converged_sd_m;
-  valid_ = valid_ || out.converged;
-  out.valid = valid_;
+  detail::publish_estimate(out, model_, p_, theta_, sd_nm, samples_, valid_);
   return out;
 }
 

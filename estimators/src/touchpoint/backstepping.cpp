@@ -1,5 +1,6 @@
 #include "tcestd/estimators/touchpoint/backstepping.hpp"
 
+#include "scheme_estimate.hpp"
 #include "tcestd/estimators/touchpoint/clutch_spring.hpp"
 
 #include <algorithm>
@@ -251,13 +252,7 @@ BacksteppingOutput DeadbeatBackstepping::step(const Input& in) {
   // initial error, taken as the prior SD (bound range / sqrt 12) times prod a (3.13).
   const double prior = prior_sd_nm_ * prior_gain_;
   const double sd_nm = std::sqrt(noise_variance_nm2() + prior * prior);
-  out.d_nm = theta_;
-  out.x_ct_m = model_.touchpoint_from_d(theta_);
-  out.sd_m = sd_nm / model_.d_per_touchpoint_nm_per_m();
-  out.samples = samples_;
-  out.converged = samples_ >= p_.min_samples && out.sd_m < p_.converged_sd_m;
-  valid_ = valid_ || out.converged;
-  out.valid = valid_;
+  detail::publish_estimate(out, model_, p_, theta_, sd_nm, samples_, valid_);
   return out;
 }
 

@@ -4,26 +4,29 @@
 
 namespace tcestd::est {
 
+namespace {
+
+// The values both schemes take from the stage's Params, configured once (the actuator, its
+// friction, the period and the touchpoint's bounds and start).
+template <class SchemeParams>
+SchemeParams with_stage_values(SchemeParams s, const TouchpointParams& p) {
+  s.actuator = p.actuator;
+  s.friction = p.friction;
+  s.period_s = p.period_s;
+  s.touchpoint_min_m = p.touchpoint_min_m;
+  s.touchpoint_max_m = p.touchpoint_max_m;
+  s.initial_touchpoint_m = p.initial_touchpoint_m;
+  return s;
+}
+
+}  // namespace
+
 AdaptiveParams TouchpointStage::adaptive_params(const Params& p) {
-  AdaptiveParams a = p.adaptive;
-  a.actuator = p.actuator;
-  a.friction = p.friction;
-  a.period_s = p.period_s;
-  a.touchpoint_min_m = p.touchpoint_min_m;
-  a.touchpoint_max_m = p.touchpoint_max_m;
-  a.initial_touchpoint_m = p.initial_touchpoint_m;
-  return a;
+  return with_stage_values(p.adaptive, p);
 }
 
 BacksteppingParams TouchpointStage::backstepping_params(const Params& p) {
-  BacksteppingParams b = p.backstepping;
-  b.actuator = p.actuator;
-  b.friction = p.friction;
-  b.period_s = p.period_s;
-  b.touchpoint_min_m = p.touchpoint_min_m;
-  b.touchpoint_max_m = p.touchpoint_max_m;
-  b.initial_touchpoint_m = p.initial_touchpoint_m;
-  return b;
+  return with_stage_values(p.backstepping, p);
 }
 
 double TouchpointStage::start_touchpoint_m(const Params& p) {
