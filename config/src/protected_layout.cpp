@@ -33,15 +33,15 @@ BO_ 2 TCESTD_CLUTCH: 8 TCESTD
  SG_ TcTouchpointOffset : 14|13@1- (0.002,0) [-8.19|8.19] "mm" Vector__XXX
  SG_ TcFrictionCoeff : 27|11@1+ (0.0005,0) [0|1.023] "" Vector__XXX
  SG_ TcClutchState : 38|2@1+ (1,0) [0|3] "" Vector__XXX
- SG_ TcTouchpointFlags : 40|6@1+ (1,0) [0|63] "" Vector__XXX
+ SG_ TcTouchpointFlags : 40|7@1+ (1,0) [0|127] "" Vector__XXX
  SG_ TcFrameCounter : 52|4@1+ (1,0) [0|15] "" Vector__XXX
  SG_ TcFrameCrc : 56|8@1+ (1,0) [0|255] "" Vector__XXX
 
 BO_ 3 TCESTD_HEALTH: 8 TCESTD
  SG_ TcValidBits : 0|12@1+ (1,0) [0|4095] "" Vector__XXX
- SG_ TcStatusBits : 12|15@1+ (1,0) [0|32767] "" Vector__XXX
- SG_ TcStaleInputs : 27|16@1+ (1,0) [0|65535] "" Vector__XXX
- SG_ TcBadInputFrames : 43|8@1+ (1,0) [0|255] "" Vector__XXX
+ SG_ TcStatusBits : 12|16@1+ (1,0) [0|65535] "" Vector__XXX
+ SG_ TcStaleInputs : 28|16@1+ (1,0) [0|65535] "" Vector__XXX
+ SG_ TcBadInputFrames : 44|8@1+ (1,0) [0|255] "" Vector__XXX
  SG_ TcFrameCounter : 52|4@1+ (1,0) [0|15] "" Vector__XXX
  SG_ TcFrameCrc : 56|8@1+ (1,0) [0|255] "" Vector__XXX
 

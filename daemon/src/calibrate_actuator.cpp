@@ -130,13 +130,13 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
   out.home_stops = home_out.stops;
   out.home_stop_v = home_out.stop_v;
   const std::string home_keys =
-      home_out.stops > 0
+      home_out.valid
           ? fmt::format(
                 "  cam_reference:\n    home_stop_v: {:.4f}  # cam reading at the home stop, "
                 "mean of {} end-stop learn{} of the bench\n",
                 home_out.stop_v, home_out.stops, home_out.stops == 1 ? "" : "s")
           : std::string();
-  const std::string no_home = home_out.stops > 0
+  const std::string no_home = home_out.valid
                                   ? std::string()
                                   : "# no end-stop learn in the bench run: "
                                     "estimators.cam_reference.home_stop_v not measured\n";

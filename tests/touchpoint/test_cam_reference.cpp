@@ -50,6 +50,7 @@ TEST_CASE("a 0.12 V offset at the home stop is measured and flagged as drift") {
   CHECK(std::isnan(d.last.offset_v));
   d.home(0.62, 0.35);
   CHECK(d.last.stops == 1);
+  CHECK(d.last.valid);
   CHECK(d.last.offset_v == Approx(0.12).margin(0.005));
   CHECK((d.last.health & cam_reference_health::kDrift) != 0);
   CHECK((d.last.health & cam_reference_health::kCompensating) == 0);
@@ -83,11 +84,14 @@ TEST_CASE("a stall too short, away from the stop, or not driven towards it is no
   Drive d{cr};
   d.home(0.62, 0.10);  // 0.1 s: 0.05 s settling leaves half the minimum
   CHECK(d.last.stops == 0);
+  CHECK_FALSE(d.last.valid);
   d.home(0.95, 0.5);  // outside the capture window (0.3 V)
   CHECK(d.last.stops == 0);
+  CHECK_FALSE(d.last.valid);
   for (int k = 0; k < 60; ++k) d.tick(0.6, -0.5);  // held, but not driven (|u| < 1 V)
   for (int k = 0; k < 60; ++k) d.tick(0.6, 3.0);   // driven away from the stop
   CHECK(d.last.stops == 0);
+  CHECK_FALSE(d.last.valid);
   CHECK((d.last.health & cam_reference_health::kMeasured) == 0);
 }
 
@@ -96,11 +100,14 @@ TEST_CASE("a gap or an invalid reading ends the stall; reset forgets the stop") 
   Drive d{cr};
   for (int k = 0; k < 40; ++k) d.tick(0.62, -2.0, k != 20);
   CHECK(d.last.stops == 1);  // 19 stalled ticks before the gap: 0.14 s averaged
+  CHECK(d.last.valid);
   d.tick(1.0, 0.0);
   CHECK(d.last.stops == 2);
+  CHECK(d.last.valid);
   cr.reset();
   d.tick(1.0, 0.0);
   CHECK(d.last.stops == 0);
+  CHECK_FALSE(d.last.valid);
   CHECK((d.last.health & cam_reference_health::kMeasured) == 0);
 }
 
@@ -110,6 +117,7 @@ TEST_CASE("several stalls are averaged; no reference switches the check off") {
   d.home(0.60, 0.35);
   d.home(0.64, 0.35);
   CHECK(d.last.stops == 2);
+  CHECK(d.last.valid);
   CHECK(d.last.offset_v == Approx(0.12).margin(0.005));
   CamReference off(CamReferenceParams{});
   Drive e{off};

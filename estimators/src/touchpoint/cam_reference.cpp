@@ -63,6 +63,7 @@ CamReferenceOutput CamReference::step(const CamReferenceInput& in) {
   have_prev_ = ok;
 
   if (stops_ > 0) {
+    out.valid = true;
     out.stops = stops_;
     out.stop_v = stop_sum_v_ / static_cast<double>(stops_);
     out.offset_v = out.stop_v - p_.home_stop_v;

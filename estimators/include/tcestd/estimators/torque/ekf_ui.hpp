@@ -109,8 +109,7 @@ inline constexpr std::uint16_t kSpeedRejected = 1u << 4;       ///< speed innova
 inline constexpr std::uint16_t kCovarianceClamped = 1u << 5;   ///< a variance hit a floor/ceiling
 inline constexpr std::uint16_t kStateFloored = 1u << 6;    ///< a state was kept off a model zero
 inline constexpr std::uint16_t kNumericalReset = 1u << 7;  ///< a solve failed: reset next step
-/// Not set: a step length outside [0.5, 2] T_s is a gap (kGap), not clamped.
-inline constexpr std::uint16_t kDtClamped = 1u << 8;
+/// Bit 8 is free: a step length outside [0.5, 2] T_s is a gap (kGap), never clamped.
 inline constexpr std::uint16_t kTransOutMissing = 1u << 9;  ///< T_to not valid
 /// A step length outside [0.5, 2] T_s (docs/torque.md "Ticks and gaps"): re-initialised on
 /// this measurement (with kInitialized) instead of predicting over the gap.

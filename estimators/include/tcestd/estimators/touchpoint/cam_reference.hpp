@@ -48,6 +48,7 @@ struct CamReferenceInput {
 };
 
 struct CamReferenceOutput {
+  bool valid = false;  ///< offset_v and stop_v measured: at least one stall at the stop counted
   /// (V) estimated sensor offset: the stop's reading minus home_stop_v; NaN until measured.
   double offset_v = std::numeric_limits<double>::quiet_NaN();
   double stop_v = std::numeric_limits<double>::quiet_NaN();  ///< (V) mean reading at the stop
