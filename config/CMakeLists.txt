@@ -22,6 +22,7 @@ add_library(tcestd_config
   src/output_messages.cpp
   src/output_protection.cpp
   src/live.cpp
+  src/logging.cpp
   src/shared_parameters.cpp
   src/loader.cpp)
 add_library(tcestd::config ALIAS tcestd_config)

@@ -34,6 +34,11 @@ add_library(tcestd_daemon_core
   src/state_export.cpp
   src/state_reset.cpp
   src/state_replace.cpp
+  src/log/journal_sink.cpp
+  src/log/journal_stream.cpp
+  src/log/log_queue.cpp
+  src/log/logger.cpp
+  src/log/stderr_sink.cpp
   src/live.cpp
   src/live/channels.cpp
   src/live/loop.cpp
@@ -45,6 +50,8 @@ add_library(tcestd_daemon_core
 add_library(tcestd::daemon_core ALIAS tcestd_daemon_core)
 target_include_directories(tcestd_daemon_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# The daemon's own parts name each other by folder ("log/log_queue.hpp").
+target_include_directories(tcestd_daemon_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # SHA-256 of the logs a calibration came from (provenance.cpp): GnuTLS's nettle.
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)

@@ -34,11 +34,24 @@ tcestd_add_test(test_config
   LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
+# The log: levels, sinks, the journal entry, the run's queue and the loop's lines; the
+# allocation test counts malloc itself (daemon/src/alloc_count.cpp), so not under ASan.
+tcestd_add_test(test_daemon_log SOURCES daemon/test_log.cpp daemon/test_log_queue.cpp
+                LIBS tcestd::daemon_core)
+target_include_directories(test_daemon_log PRIVATE ${PROJECT_SOURCE_DIR}/daemon/src)
+if(NOT TCESTD_SANITIZE)
+  tcestd_add_test(test_daemon_log_alloc SOURCES daemon/test_log_alloc.cpp
+                  ${PROJECT_SOURCE_DIR}/daemon/src/alloc_count.cpp LIBS tcestd::daemon_core)
+  target_include_directories(test_daemon_log_alloc PRIVATE ${PROJECT_SOURCE_DIR}/daemon/src)
+endif()
 
 # Whole-program tests of the tcestd binary.
 add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
+         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+# --log-level and logging.level: the level's effect, the command line's over the file's.
+add_test(NAME log_level COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/log_level.sh
          $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
 # Counters and checksums on the demo drive: frozen sender, flipped bits, dropped frames.
 add_test(NAME integrity_replay COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/integrity_replay.py

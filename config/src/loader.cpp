@@ -88,6 +88,8 @@ LoadResult load_config_text(const std::string& text, const std::string& path,
     detail::parse_outputs(outputs, dbcs, c);
     MapView live(ctx, top.take("live"), "live");
     detail::parse_live(live, c.live);
+    MapView logging(ctx, top.take("logging"), "logging");
+    detail::parse_logging(logging, c.logging);
     top.finish();
 
     for (std::size_t r = 0; r < est::kRoleCount; ++r)

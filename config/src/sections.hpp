@@ -69,6 +69,9 @@ void protect_own_frames(const Ctx& ctx, const YAML::Mark& at, const can::Checksu
 /// `live` (live.cpp): memory locking, priority, bus-off restart, state saving, buffers.
 void parse_live(MapView& l, LiveConfig& live);
 
+/// `logging` (logging.cpp): the log level of every command that loads the file.
+void parse_logging(MapView& l, LoggingConfig& logging);
+
 /// The values several estimators share, copied into each one's Params (shared_parameters.cpp).
 void share_parameters(Config& c);
 

@@ -10,9 +10,12 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "live/live_loop.hpp"
 #include "live/loop_log.hpp"
+#include "log/log_queue.hpp"
 #include "tcestd/daemon/state_store.hpp"
 
 namespace tcestd::daemon {
@@ -24,6 +27,9 @@ using live::Live;
 using live::log_line;
 
 int run_live(config::Config c, const LiveOptions& opt) {
+  // The run's lines, the loop's and the rest, go through one queue in their order (the
+  // queue's thread writes them); destroyed last, it writes what is left.
+  log::LoopQueue log_queue;
   // Refused before anything opens, with the usage errors' exit code 2: a folder others may
   // write lets them plant links at the learned state's names (check_state_dir()).
   // The folder's lock, held until the daemon exits: one writer of the file at a time, and
@@ -64,6 +70,11 @@ int run_live(config::Config c, const LiveOptions& opt) {
   if (opt.listen_only) c.outputs.listen_only = true;
   int rc = 0;
   for (;;) {
+    // The journal's fields and the level of this configuration (a reload may change them).
+    std::vector<std::string> interfaces = c.interfaces;
+    if (!c.outputs.listen_only) interfaces.push_back(c.outputs.interface);
+    log::set_context(c.path, interfaces);
+    log::set_level_from(c.logging);
     if (c.outputs.listen_only)
       log_line(kInfo, "listen-only: estimating without transmitting (no socket sends on %s)",
                c.outputs.interface.c_str());

@@ -7,6 +7,7 @@
 //   dbc [-c CONFIG]
 //   dbc-dump FILE [--json]
 //   state show|reset|export|import ...
+// Every command takes --log-level LEVEL (log.hpp).
 
 #include <cerrno>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "tcestd/daemon/log.hpp"
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/state_command.hpp"
 
@@ -88,7 +90,13 @@ const char* const kUsage =
     "\n"
     "run, replay, check-config, calibrate and calibrate-actuator take --strict-dbc: every\n"
     "departure of a DBC file from the format is an error, not only in the messages the\n"
-    "configuration uses (docs/dbc.md).\n";
+    "configuration uses (docs/dbc.md).\n"
+    "\n"
+    "every command takes --log-level trace|debug|info|warning|error|off: log lines below\n"
+    "the level are not written (default info, or the configuration's logging.level; the\n"
+    "command line wins). Log lines go to standard error, or to the journal with fields\n"
+    "INTERFACE=, TCESTD_TICKS= and TCESTD_CONFIG_FILE= when standard error is the\n"
+    "journal's stream (a systemd service; docs/live.md).\n";
 
 }  // namespace cli
 
@@ -104,6 +112,9 @@ int dispatch(int argc, char** argv) {
       cmd == "calibrate-actuator")
     args = take_strict_dbc(std::move(args));
   if (const std::string bad = repeated_or_empty(args); !bad.empty()) return usage_error(bad);
+  std::string bad_level;
+  args = take_log_level(std::move(args), bad_level);
+  if (!bad_level.empty()) return usage_error(bad_level);
   if (cmd == "dbc-dump") return cmd_dbc_dump(args);
   if (cmd == "run") return cmd_run(args);
   // The commands that write files remove their temporaries when interrupted.
@@ -131,14 +142,16 @@ int dispatch(int argc, char** argv) {
 // Standard output is checked at the end as every file is: `tcestd dbc > /dev/full` fails
 // with the reason. No exception leaves a command: each failure is a message and an exit code.
 int main(int argc, char** argv) {
+  namespace log = tcestd::daemon::log;
+  log::init();
   int rc = kExitFailure;
   try {
     rc = dispatch(argc, argv);
   } catch (const std::bad_alloc&) {
-    std::fputs("tcestd: out of memory\n", stderr);
+    log::write(log::Level::kError, "out of memory");
     return kExitFailure;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "tcestd: %s\n", e.what());
+    log::error("{}", e.what());
     return kExitFailure;
   }
   if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
@@ -146,10 +159,8 @@ int main(int argc, char** argv) {
     // and only what it printed is lost: say so.
     if (rc != kExitOk && rc != kExitNoFit) return rc;
     const int err = errno != 0 ? errno : EIO;
-    std::fprintf(stderr,
-                 "tcestd: standard output: write error: %s (the command's own files, if any, "
-                 "are written)\n",
-                 std::strerror(err));
+    log::error("standard output: write error: {} (the command's own files, if any, are written)",
+               std::strerror(err));
     return kExitFailure;
   }
   return rc;

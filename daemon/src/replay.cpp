@@ -12,6 +12,7 @@
 #include "tcestd/can/candump_log.hpp"
 #include "tcestd/daemon/csv_writer.hpp"
 #include "tcestd/daemon/learned_state_file.hpp"
+#include "tcestd/daemon/log.hpp"
 #include "tcestd/daemon/log_reader.hpp"
 #include "tcestd/daemon/output_file.hpp"
 #include "tcestd/daemon/provenance.hpp"
@@ -135,7 +136,7 @@ class FileSink final : public TickSink {
 
 int run_replay(const config::Config& c, const ReplayOptions& opt, ReplayReport& r) {
   for (const std::string& line : config::dbc_warning_summary(c))
-    std::fprintf(stderr, "%s\n", line.c_str());
+    log::located(log::Level::kWarning, line);
   // The outputs are temporaries until the replay has succeeded (output_file.hpp).
   OutputFile out_log, out_csv;
   // An output that cannot be written is refused before the replay starts.

@@ -19,29 +19,29 @@ int cmd_export(const Args& a, const char* text) {
     const std::string same =
         check_distinct_files({{"the learned-state file", path}}, {{"-o", out_path}});
     if (!same.empty()) {
-      std::fprintf(stderr, "tcestd: %s\n", same.c_str());
+      log::error("{}", same);
       return kUsage;
     }
   }
   const ReadState r = read_state(path);
   if (!r.ok) {
-    std::fprintf(stderr, "tcestd: %s\n", r.why.c_str());
+    log::error("{}", r.why);
     return kFailed;
   }
   std::string doc, why;
   if (!learned_state_to_json(r.d.file, doc, why)) {
-    std::fprintf(stderr, "tcestd: %s: not exported: %s\n", path.c_str(), why.c_str());
+    log::error("{}: not exported: {}", path, why);
     return kFailed;
   }
   OutputFile out;
   std::string error;
   if (!out.open(out_path, error, 0)) {
-    std::fprintf(stderr, "tcestd: %s\n", error.c_str());
+    log::error("{}", error);
     return kUsage;
   }
   if (std::fputs(doc.c_str(), out.get()) < 0) out.note_write_error(errno);
   if (!out.commit(error)) {
-    std::fprintf(stderr, "tcestd: %s\n", error.c_str());
+    log::error("{}", error);
     return kFailed;
   }
   return kOk;
@@ -56,13 +56,13 @@ int cmd_import(const Args& a, const char* text) {
     return usage(text, "state import takes IN.json and one file");
   const config::FileText f = config::read_regular_file(in, kMaxStateBytes);
   if (!f.ok()) {
-    std::fprintf(stderr, "tcestd: %s\n", f.failure("'" + in + "'").c_str());
+    log::error("{}", f.failure("'" + in + "'"));
     return kFailed;
   }
   LearnedStateFile file;
   std::string error;
   if (!learned_state_from_json(f.text, in, file, error)) {
-    std::fprintf(stderr, "%s\nnothing written\n", error.c_str());
+    log::located(log::Level::kError, error + "\nnothing written");
     return kFailed;
   }
   const std::vector<std::uint8_t> bytes = encode_learned_state_file(file);
@@ -75,7 +75,7 @@ int cmd_import(const Args& a, const char* text) {
   if (exists) {
     aside = keep_aside(path, "import", error);
     if (aside.empty()) {
-      std::fprintf(stderr, "tcestd: %s; nothing written\n", error.c_str());
+      log::error("{}; nothing written", error);
       return kFailed;
     }
   }

@@ -41,32 +41,32 @@ int prepare_write(const Args& a, const std::string& path, StateDirLock& lock, bo
   const std::string dir = dir_of(path);
   struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) {
-    std::fprintf(stderr, "tcestd: %s: %s\n", dir.c_str(), std::strerror(errno));
+    log::error("{}: {}", dir, std::strerror(errno));
     return kFailed;
   }
   if (!S_ISDIR(st.st_mode)) {
-    std::fprintf(stderr, "tcestd: %s: %s, not a folder\n", dir.c_str(), file_kind(st.st_mode));
+    log::error("{}: {}, not a folder", dir, file_kind(st.st_mode));
     return kFailed;
   }
   if ((st.st_mode & 022) != 0) {
-    std::fprintf(stderr,
-                 "tcestd: %s: group- or world-writable: a learned-state folder must be "
-                 "writable by its owner only (docs/live.md)\n",
-                 dir.c_str());
+    log::error(
+        "{}: group- or world-writable: a learned-state folder must be writable by its owner "
+        "only (docs/live.md)",
+        dir);
     return kFailed;
   }
   owner = FileOwner{st.st_uid, st.st_gid};
   exists = false;
   if (::lstat(path.c_str(), &st) == 0) {
     if (!S_ISREG(st.st_mode)) {
-      std::fprintf(stderr, "tcestd: %s: %s: a learned-state file must be a regular file\n",
-                   path.c_str(), file_kind(st.st_mode));
+      log::error("{}: {}: a learned-state file must be a regular file", path,
+                 file_kind(st.st_mode));
       return kFailed;
     }
     exists = true;
     owner = FileOwner{st.st_uid, st.st_gid};
   } else if (errno != ENOENT) {
-    std::fprintf(stderr, "tcestd: %s: %s\n", path.c_str(), std::strerror(errno));
+    log::error("{}: {}", path, std::strerror(errno));
     return kFailed;
   }
   // Root writes for the daemon's user: the new file keeps the old one's owner (or the
@@ -77,15 +77,14 @@ int prepare_write(const Args& a, const std::string& path, StateDirLock& lock, bo
     std::string how = a.instance.empty()
                           ? std::string("stop it first")
                           : "stop it first (systemctl stop tcestd@" + a.instance + ")";
-    std::fprintf(stderr,
-                 "tcestd: %s: refused: a running tcestd holds this state folder's lock (tcestd run "
-                 "on it); %s, then run this again: the daemon loads the file when it starts. "
-                 "Nothing was changed.\n",
-                 dir.c_str(), how.c_str());
+    log::error(
+        "{}: refused: a running tcestd holds this state folder's lock (tcestd run on it); {}, "
+        "then run this again: the daemon loads the file when it starts. Nothing was changed.",
+        dir, how);
     return kFailed;
   }
   if (!held.empty()) {
-    std::fprintf(stderr, "tcestd: %s\n", held.c_str());
+    log::error("{}", held);
     return kFailed;
   }
   return kOk;
@@ -98,8 +97,7 @@ int write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
   SaveError e;
   if (!write_learned_state_file(path.c_str(), tmp.c_str(), dir.c_str(), bytes.data(), bytes.size(),
                                 e, chown_needed ? &owner : nullptr)) {
-    std::fprintf(stderr, "tcestd: %s; %s is as it was\n",
-                 save_error_message(e, path, tmp, dir).c_str(), path.c_str());
+    log::error("{}; {} is as it was", save_error_message(e, path, tmp, dir), path);
     return kFailed;
   }
   return kOk;

@@ -32,10 +32,9 @@ int cmd_reset(const Args& a, const char* text) {
   if (const int rc = prepare_write(a, path, lock, exists, owner, chown_needed); rc != kOk)
     return rc;
   if (!exists) {
-    std::fprintf(stderr,
-                 "tcestd: %s: no learned-state file: nothing to reset (the daemon starts "
-                 "from the configuration)\n",
-                 path.c_str());
+    log::error(
+        "{}: no learned-state file: nothing to reset (the daemon starts from the configuration)",
+        path);
     return kFailed;
   }
   std::string error;
@@ -44,8 +43,7 @@ int cmd_reset(const Args& a, const char* text) {
     // daemon starts from the configuration (TcLearnedState 2, as with no file).
     const std::string aside = keep_aside(path, "reset", error);
     if (aside.empty() || ::unlink(path.c_str()) != 0) {
-      std::fprintf(stderr, "tcestd: %s; nothing changed\n",
-                   aside.empty() ? error.c_str() : std::strerror(errno));
+      log::error("{}; nothing changed", aside.empty() ? error : std::strerror(errno));
       return kFailed;
     }
     const int dfd = ::open(dir_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -61,10 +59,7 @@ int cmd_reset(const Args& a, const char* text) {
   }
   const ReadState r = read_state(path);
   if (!r.ok) {
-    std::fprintf(stderr,
-                 "tcestd: %s; a part cannot be reset in it: reset it whole (without "
-                 "--part)\n",
-                 r.why.c_str());
+    log::error("{}; a part cannot be reset in it: reset it whole (without --part)", r.why);
     return kFailed;
   }
   LearnedStateFile f = r.d.file;
@@ -79,7 +74,7 @@ int cmd_reset(const Args& a, const char* text) {
   const std::vector<std::uint8_t> bytes = encode_learned_state_file(f);
   const std::string aside = keep_aside(path, "reset", error);
   if (aside.empty()) {
-    std::fprintf(stderr, "tcestd: %s; nothing changed\n", error.c_str());
+    log::error("{}; nothing changed", error);
     return kFailed;
   }
   if (const int rc = write_bytes(path, bytes, owner, chown_needed); rc != kOk) return rc;

@@ -260,14 +260,14 @@ int cmd_show(const Args& a, const char* text) {
   const config::Config* c = nullptr;
   if (!a.config.empty()) {
     config::LoadResult res = config::load_config(a.config);
-    for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
+    for (const auto& e : res.errors) log::located(log::Level::kError, e.to_string());
     if (!res.ok()) return kUsage;
     cfg = std::move(res.config);
     c = &cfg;
   }
   const ReadState r = read_state(path);
   if (!r.ok) {
-    std::fprintf(stderr, "tcestd: %s\n", r.why.c_str());
+    log::error("{}", r.why);
     return kFailed;
   }
   if (a.json)

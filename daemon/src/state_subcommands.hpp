@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tcestd/daemon/learned_state_file.hpp"
+#include "tcestd/daemon/log.hpp"
 #include "tcestd/daemon/state_command.hpp"
 
 namespace tcestd::daemon::state_cli {

@@ -97,3 +97,23 @@ TEST_CASE("a trigger frame is named by message or id", "[config]") {
       mutate("  # trigger: {message: WHEEL_SPEEDS}", "  trigger: {message: WHEEL_SPEEDS, id: 3}"),
       "exactly one of 'message' or 'id'");
 }
+
+TEST_CASE("logging.level: a level name, refused at its place otherwise", "[config]") {
+  const auto def = load_config(kExample);
+  REQUIRE(def.ok());
+  CHECK_FALSE(def.config.logging.level_given);
+  CHECK(def.config.logging.level == tcestd::config::LogLevel::kInfo);
+  const auto res = load_config_text(example_text() + "\nlogging:\n  level: off\n", kExample);
+  REQUIRE(res.ok());
+  CHECK(res.config.logging.level_given);
+  CHECK(res.config.logging.level == tcestd::config::LogLevel::kOff);
+  const std::string loud = example_text() + "\nlogging:\n  level: loud\n";
+  const auto e = one_error(loud,
+                           "expected one of trace | debug | info | warning | error | off "
+                           "for 'logging.level', got 'loud'");
+  CHECK(e.line == line_of(loud, "  level: loud"));
+  CHECK(e.column == 10);
+  one_error(example_text() + "\nlogging:\n  levle: info\n", "unknown key 'levle'");
+  one_error(example_text() + "\nlogging:\n  level: [info]\n",
+            "expected a string for 'logging.level'");
+}

@@ -7,9 +7,12 @@
 #include <vector>
 
 #include "tcestd/config/config.hpp"
+#include "tcestd/daemon/log.hpp"
 #include "tcestd/daemon/output_file.hpp"
 
 namespace cli {
+
+namespace log = tcestd::daemon::log;
 
 // Exit codes, the same for every command (README, "Exit codes").
 constexpr int kExitOk = 0;
@@ -31,8 +34,12 @@ std::string repeated_or_empty(const std::vector<std::string>& args);
 extern bool g_strict_dbc;
 /// `args` without --strict-dbc (g_strict_dbc says whether it was there).
 std::vector<std::string> take_strict_dbc(std::vector<std::string> args);
-/// Loads a configuration and checks its outputs, printing each error as one
-/// `file:line:col: message` line; `listen_only` as `run --listen-only`.
+/// `args` without `--log-level LEVEL`, whose level is set as the command line's (it wins over
+/// the configuration's); `error` says why the option is refused, "" when it is not.
+std::vector<std::string> take_log_level(std::vector<std::string> args, std::string& error);
+/// Loads a configuration and checks its outputs, logging each error as one
+/// `file:line:col: message` line; applies its `logging.level`; `listen_only` as
+/// `run --listen-only`.
 bool load(const std::string& path, tcestd::config::Config& out,
           std::vector<tcestd::config::ConfigError>* warnings = nullptr, bool listen_only = false);
 /// The files a configuration was read from, for the same-file checks.

@@ -22,12 +22,12 @@ namespace {
 int write_fragment(tcestd::daemon::OutputFile& f, const std::string& text) {
   std::string error;
   if (!f.is_open() && !f.open("-", error, 0)) {
-    std::fprintf(stderr, "tcestd: %s\n", error.c_str());
+    log::error("{}", error);
     return kExitFailure;
   }
   if (std::fputs(text.c_str(), f.get()) < 0) f.note_write_error(errno);
   if (!f.commit(error)) {
-    std::fprintf(stderr, "tcestd: %s\n", error.c_str());
+    log::error("{}", error);
     return kExitFailure;
   }
   return kExitOk;
@@ -44,7 +44,7 @@ int check_calibrate_files(const tcestd::config::Config& c, const std::vector<std
   const std::string same = tcestd::daemon::check_distinct_files(inputs, {{"-o", out_path}});
   std::string error;
   if (!same.empty() || !out.open(out_path, error, 0)) {
-    std::fprintf(stderr, "tcestd: %s\n", same.empty() ? error.c_str() : same.c_str());
+    log::error("{}", same.empty() ? error.c_str() : same);
     return kExitUsage;
   }
   return kExitOk;
@@ -59,7 +59,7 @@ int finish_calibration(tcestd::daemon::OutputFile& out, const std::string& fragm
       if (write_fragment(out, fragment) != kExitOk) return kExitFailure;
     } else {
       std::fputs(fragment.c_str(), stderr);
-      std::fprintf(stderr, "tcestd: nothing fitted: %s not written\n", out.path().c_str());
+      log::error("nothing fitted: {} not written", out.path());
       out.discard();
     }
     return kExitNoFit;
@@ -120,7 +120,7 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   tcestd::daemon::CalibrateReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate(c, opt, report, error) != 0) {
-    std::fprintf(stderr, "%s\n", error.c_str());
+    log::located(log::Level::kError, error);
     return error.rfind("reference", 0) == 0 || error.rfind("calibrate needs", 0) == 0
                ? kExitUsage
                : kExitFailure;
@@ -130,13 +130,10 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   bool any = false;
   for (const auto& f : report.fits) {
     any |= f.fitted;
-    if (!f.fitted)
-      std::fprintf(stderr, "tcestd: calibrate: not fitted: %s: %s\n", f.key.c_str(),
-                   f.note.c_str());
+    if (!f.fitted) log::warning("calibrate: not fitted: {}: {}", f.key, f.note);
   }
   if (!report.validation.note.empty())
-    std::fprintf(stderr, "tcestd: calibrate: held-back validation: %s\n",
-                 report.validation.note.c_str());
+    log::info("calibrate: held-back validation: {}", report.validation.note);
   const std::string head = tcestd::daemon::calibration_header(
       {"calibrate", TCESTD_VERSION, config_path, out_path, opt.logs});
   return finish_calibration(out, head + report.fragment, any);
@@ -179,7 +176,7 @@ int cmd_calibrate_actuator(const std::vector<std::string>& args) {
   tcestd::daemon::CalibrateActuatorReport report;
   std::string error;
   if (tcestd::daemon::run_calibrate_actuator(c, logs, opt, report, error) != 0) {
-    std::fprintf(stderr, "%s\n", error.c_str());
+    log::located(log::Level::kError, error);
     return kExitFailure;
   }
   const std::string head = tcestd::daemon::calibration_header(

@@ -29,7 +29,7 @@ int cmd_dbc_dump(const std::vector<std::string>& args) {
   const tcestd::config::FileText file =
       tcestd::config::read_regular_file(path, tcestd::config::kMaxDbcBytes);
   if (!file.ok()) {
-    std::fprintf(stderr, "%s: %s\n", path.c_str(), file.why.c_str());
+    log::located(log::Level::kError, path + ": " + file.why);
     return kExitFailure;
   }
   const tcestd::can::DbcParseResult r = tcestd::can::parse_dbc(file.text);

@@ -60,7 +60,7 @@ int cmd_replay(const std::vector<std::string>& args) {
     if (opt.state_path == "-") return usage_error("--state needs a file, not '-'");
     const std::string same = tcestd::daemon::check_distinct_files(inputs, outputs);
     if (!same.empty()) {
-      std::fprintf(stderr, "tcestd: %s\n", same.c_str());
+      log::error("{}", same);
       return kExitUsage;
     }
     // The state file: a regular file or a free name in a folder of the user's own, checked
@@ -68,7 +68,7 @@ int cmd_replay(const std::vector<std::string>& args) {
     if (!opt.state_path.empty()) {
       const std::string bad = tcestd::daemon::check_state_path(opt.state_path);
       if (!bad.empty()) {
-        std::fprintf(stderr, "tcestd: %s\n", bad.c_str());
+        log::error("{}", bad);
         return kExitUsage;
       }
     }
@@ -80,7 +80,7 @@ int cmd_replay(const std::vector<std::string>& args) {
   tcestd::daemon::ReplayReport report;
   const int rc = tcestd::daemon::run_replay(c, opt, report);
   if (rc == 2) {  // an output that cannot be written: nothing ran
-    std::fprintf(stderr, "tcestd: %s\n", report.error.c_str());
+    log::error("{}", report.error);
     return kExitUsage;
   }
   if (!quiet) {
@@ -89,14 +89,13 @@ int cmd_replay(const std::vector<std::string>& args) {
   }
   // A learned-state file moved aside or unreadable is reported even with --quiet.
   if (tcestd::daemon::learned_file_refused(report.learned_status))
-    std::fprintf(stderr, "tcestd: %s\n", report.learned_message.c_str());
+    log::warning("{}", report.learned_message);
   if (rc != 0) {
-    std::fprintf(stderr, "%s\n", report.error.c_str());
+    log::located(log::Level::kError, report.error);
     return kExitFailure;
   }
   if (report.log.bad_lines > 0)
-    std::fprintf(stderr, "tcestd: %llu bad log %s skipped\n",
-                 static_cast<unsigned long long>(report.log.bad_lines),
+    log::warning("{} bad log {} skipped", report.log.bad_lines,
                  report.log.format == tcestd::can::LogFormat::kBlf ? "objects" : "lines");
   return kExitOk;
 }

@@ -27,9 +27,9 @@ bool take_value(const std::vector<std::string>& args, std::size_t& i, std::strin
 
 std::string repeated_or_empty(const std::vector<std::string>& args) {
   static const std::vector<std::vector<std::string>> kValueOptions = {
-      {"-c", "--config"}, {"--out"},        {"--csv"},       {"--state"},  {"-o"},
-      {"--speed-ref"},    {"--torque-ref"}, {"--torque-at"}, {"--driven"}, {"--at-cam-rad"},
-      {"--state-dir"},    {"--hold-back"},  {"--validate"}};
+      {"-c", "--config"}, {"--out"},        {"--csv"},       {"--state"},    {"-o"},
+      {"--speed-ref"},    {"--torque-ref"}, {"--torque-at"}, {"--driven"},   {"--at-cam-rad"},
+      {"--state-dir"},    {"--hold-back"},  {"--validate"},  {"--log-level"}};
   std::vector<bool> seen(kValueOptions.size(), false);
   for (std::size_t i = 0; i < args.size(); ++i) {
     for (std::size_t g = 0; g < kValueOptions.size(); ++g) {
@@ -55,23 +55,41 @@ std::vector<std::string> take_strict_dbc(std::vector<std::string> args) {
   return args;
 }
 
-// Loads a configuration, printing each error as one `file:line:col: message` line and each
-// warning of an old key as `file:line:col: warning: message`.
+std::vector<std::string> take_log_level(std::vector<std::string> args, std::string& error) {
+  const auto at = std::find(args.begin(), args.end(), std::string("--log-level"));
+  if (at == args.end()) return args;
+  log::Level level = log::Level::kInfo;
+  if (at + 1 == args.end()) {
+    error = "--log-level needs a level (" + tcestd::config::log_level_list() + ")";
+  } else if (!tcestd::config::parse_log_level(*(at + 1), level)) {
+    error = "--log-level: expected one of " + tcestd::config::log_level_list() + ", got '" +
+            *(at + 1) + "'";
+  } else {
+    log::set_level(level, log::LevelSource::kCommandLine);
+    args.erase(at, at + 2);
+  }
+  return args;
+}
+
+// Loads a configuration, logging each error as one `file:line:col: message` line and each
+// warning of an old key as `file:line:col: warning: message`, after the configuration's
+// `logging.level` is applied (the command line's --log-level wins).
 // `listen_only`: as `outputs.listen_only: true` (run --listen-only), before the outputs'
 // checks, so that a bus load a listening daemon never makes is not refused.
 bool load(const std::string& path, tcestd::config::Config& out,
           std::vector<tcestd::config::ConfigError>* warnings, bool listen_only) {
   tcestd::config::LoadResult res = tcestd::config::load_config(path, {g_strict_dbc});
-  for (const auto& e : res.errors) std::fprintf(stderr, "%s\n", e.to_string().c_str());
+  if (res.ok()) log::set_level_from(res.config.logging);
+  for (const auto& e : res.errors) log::located(log::Level::kError, e.to_string());
   for (const auto& w : res.key_warnings)
-    std::fprintf(stderr, "%s:%d:%d: warning: %s\n", w.file.c_str(), w.line, w.column,
-                 w.message.c_str());
+    log::located(log::Level::kWarning,
+                 fmt::format("{}:{}:{}: warning: {}", w.file, w.line, w.column, w.message));
   if (!res.ok()) return false;
   if (listen_only) res.config.outputs.listen_only = true;
   // What the outputs ask of their frames and their bus (docs/outputs.md).
   const std::vector<tcestd::config::ConfigError> bad =
       tcestd::daemon::check_outputs(res.config.outputs);
-  for (const auto& e : bad) std::fprintf(stderr, "%s\n", e.to_string().c_str());
+  for (const auto& e : bad) log::located(log::Level::kError, e.to_string());
   if (!bad.empty()) return false;
   if (warnings) *warnings = std::move(res.warnings);
   out = std::move(res.config);

@@ -63,7 +63,7 @@ void Live::drain(Channel& ch) {
       case can::IoStatus::kNoBuffer:
       case can::IoStatus::kError:
         ++ch.rx_errors;
-        log_.log(LogKind::kRx, now_, kWarn, "%s: receive: %s", ch.opts.interface,
+        log_.log(LogKind::kRx, now_, kWarn, ch.opts.interface, "%s: receive: %s", ch.opts.interface,
                  std::strerror(ch.sock.last_errno()));
         return;
     }
@@ -85,7 +85,7 @@ void Live::handle_frame(Channel& ch) {
     const can::BusState before = ch.bus.state;
     if (can::apply_error_frame(frame_, ch.bus)) {
       log_.log(LogKind::kBus, now_, ch.bus.state == can::BusState::kErrorActive ? kInfo : kWarn,
-               "%s: bus %s -> %s (error frame class 0x%03X)", ch.opts.interface,
+               ch.opts.interface, "%s: bus %s -> %s (error frame class 0x%03X)", ch.opts.interface,
                can::bus_state_name(before), can::bus_state_name(ch.bus.state), frame_.id);
       if (ch.bus.state == can::BusState::kBusOff) {
         ++ch.events;
@@ -93,8 +93,8 @@ void Live::handle_frame(Channel& ch) {
         if (ch.inputs) engine_.invalidate_inputs();
         if (cfg_.live.restart_bus_off && ch.controller && ch.ctrl.restart_ms == 0 &&
             !can::restart_controller(ch.opts.interface))
-          log_.log(LogKind::kBus, now_, kWarn, "%s: bus-off restart refused: %s", ch.opts.interface,
-                   std::strerror(errno));
+          log_.log(LogKind::kBus, now_, kWarn, ch.opts.interface, "%s: bus-off restart refused: %s",
+                   ch.opts.interface, std::strerror(errno));
       }
     }
     return;
@@ -118,8 +118,9 @@ void Live::set_phase(Channel& ch, Phase p, const char* why) {
   const Phase before = ch.phase;
   ch.phase = p;
   static constexpr const char* kNames[] = {"up", "down", "absent"};
-  log_.log(LogKind::kLink, now_, p == Phase::kUp ? kInfo : kWarn, "%s: %s -> %s: %s",
-           ch.opts.interface, kNames[static_cast<int>(before)], kNames[static_cast<int>(p)], why);
+  log_.log(LogKind::kLink, now_, p == Phase::kUp ? kInfo : kWarn, ch.opts.interface,
+           "%s: %s -> %s: %s", ch.opts.interface, kNames[static_cast<int>(before)],
+           kNames[static_cast<int>(p)], why);
   if (p != Phase::kUp) {
     ++ch.events;
     // Outputs computed from a bus that went away must not look current: every input is
@@ -175,8 +176,9 @@ void Live::reopen_absent() {
     if (ch.phase != Phase::kAbsent) continue;
     if (open_channel(ch, nullptr)) {
       ++ch.reopens;
-      log_.log(LogKind::kLink, now_, kInfo, "%s: interface back: socket re-created and re-bound%s",
-               ch.opts.interface, ch.phase == Phase::kDown ? " (still down)" : "");
+      log_.log(LogKind::kLink, now_, kInfo, ch.opts.interface,
+               "%s: interface back: socket re-created and re-bound%s", ch.opts.interface,
+               ch.phase == Phase::kDown ? " (still down)" : "");
     }
   }
 }
@@ -188,9 +190,10 @@ void Live::poll_controllers() {
     const can::BusState before = ch.ctrl.state;
     can::query_controller(ch.opts.interface, ch.ctrl);
     if (ch.ctrl.state != before)
-      log_.log(LogKind::kBus, now_, kWarn, "%s: controller %s -> %s (tx/rx errors %u/%u)",
-               ch.opts.interface, can::bus_state_name(before), can::bus_state_name(ch.ctrl.state),
-               ch.ctrl.tx_errors, ch.ctrl.rx_errors);
+      log_.log(LogKind::kBus, now_, kWarn, ch.opts.interface,
+               "%s: controller %s -> %s (tx/rx errors %u/%u)", ch.opts.interface,
+               can::bus_state_name(before), can::bus_state_name(ch.ctrl.state), ch.ctrl.tx_errors,
+               ch.ctrl.rx_errors);
     if (ch.ctrl.state == can::BusState::kBusOff && cfg_.live.restart_bus_off &&
         ch.ctrl.restart_ms == 0)
       can::restart_controller(ch.opts.interface);
@@ -213,8 +216,8 @@ void Live::transmit(const OutputFrameSet& frames) {
       case can::IoStatus::kNoBuffer:
       case can::IoStatus::kWouldBlock:
         ++ch->tx_drops;
-        log_.log(LogKind::kTx, now_, kWarn, "%s: transmit queue full: output frame dropped",
-                 ch->opts.interface);
+        log_.log(LogKind::kTx, now_, kWarn, ch->opts.interface,
+                 "%s: transmit queue full: output frame dropped", ch->opts.interface);
         break;
       case can::IoStatus::kDown:
         ++ch->tx_drops;
@@ -226,7 +229,7 @@ void Live::transmit(const OutputFrameSet& frames) {
         break;
       case can::IoStatus::kError:
         ++ch->tx_drops;
-        log_.log(LogKind::kTx, now_, kWarn, "%s: send: %s", ch->opts.interface,
+        log_.log(LogKind::kTx, now_, kWarn, ch->opts.interface, "%s: send: %s", ch->opts.interface,
                  std::strerror(ch->sock.last_errno()));
         break;
     }

@@ -1,8 +1,9 @@
 // The live loop's state: the CAN channels, the engine, the timer and the signals, and what the
 // loop counts. Start-up (constructor and start()) may allocate, log freely and fail; once
 // run() is entered the loop only reads, decodes, ticks and sends into memory set up before:
-// errors become counters and bus states, and log lines are rate-limited and written with
-// write(2) from a stack buffer (LoopLog), so nothing in the loop touches the heap.
+// errors become counters and bus states, and log lines are rate-limited and formatted into a
+// stack buffer, then copied into the run's log queue (LoopLog), so nothing in the loop
+// touches the heap or waits on a log sink.
 //
 // Its member functions are defined by job: loop.cpp (start, the loop, the timer and the
 // signals, shut-down), channels.cpp (the per-interface state machine, receive and send),
@@ -64,6 +65,7 @@ class Live final : public TickSink {
         opt_(o),
         engine_(cfg_, *this),
         store_(store),
+        log_(&engine_.counters().ticks),
         latency_(static_cast<std::uint32_t>(std::max<std::int64_t>(1, kSec / c.tick.period_ns))) {}
   ~Live() override { close_all(); }
   Live(const Live&) = delete;

@@ -271,7 +271,7 @@ void Live::on_timer() {
   const std::int64_t deadline = next_deadline_ + static_cast<std::int64_t>(expirations - 1) * p;
   if (expirations > 1) {
     overruns_ += expirations - 1;
-    log_.log(LogKind::kTimer, now_, kWarn, "overrun: %llu tick period(s) missed",
+    log_.log(LogKind::kTimer, now_, kWarn, nullptr, "overrun: %llu tick period(s) missed",
              static_cast<unsigned long long>(expirations - 1));
   }
   next_deadline_ = deadline + p;

@@ -1,49 +1,64 @@
 #include "loop_log.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
+#include <string_view>
+
+#include "log/logger.hpp"
 
 namespace tcestd::daemon::live {
 namespace {
 
-bool journal_prefix() {
-  return std::getenv("JOURNAL_STREAM") != nullptr;
-}
-
 constexpr const char* kLogKindNames[] = {"link",    "bus",     "transmit",
                                          "receive", "overrun", "learned-state"};
 
-}  // namespace
-
-// vsnprintf into a stack buffer and one write(2).
-void vlog_line(int level, const char* fmt, va_list ap) {
-  static const bool prefix = journal_prefix();
-  char buf[512];
-  int n = prefix ? std::snprintf(buf, sizeof buf, "<%d>tcestd: ", level)
-                 : std::snprintf(buf, sizeof buf, "tcestd: ");
-  const int m = std::vsnprintf(buf + n, sizeof buf - static_cast<std::size_t>(n) - 1, fmt, ap);
-  n += m < 0 ? 0 : std::min<int>(m, static_cast<int>(sizeof buf) - n - 2);
-  buf[n++] = '\n';
-  const ssize_t w = ::write(STDERR_FILENO, buf, static_cast<std::size_t>(n));
-  (void)w;  // nowhere left to report a failed log write
+// vsnprintf into `buf` (512 bytes): the line, cut at 502 characters.
+std::string_view format(char (&buf)[512], const char* fmt, va_list ap) {
+  const int m = std::vsnprintf(buf, sizeof buf - 9, fmt, ap);
+  return {buf, m < 0 ? 0 : std::min<std::size_t>(static_cast<std::size_t>(m), sizeof buf - 10)};
 }
 
-void log_line(int level, const char* fmt, ...) {
+}  // namespace
+
+void vlog_line(Level level, const char* fmt, va_list ap) {
+  if (!log::enabled(level)) return;
+  char buf[512];
+  log::write(level, format(buf, fmt, ap));
+}
+
+void log_line(Level level, const char* fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
   vlog_line(level, fmt, ap);
   va_end(ap);
 }
 
-void LoopLog::log(LogKind k, std::int64_t now, int level, const char* fmt, ...) {
+void LoopLog::write(Level level, const char* interface, const char* fmt, va_list ap) {
+  char buf[512];
+  const std::string_view text = format(buf, fmt, ap);
+  log::Fields f;
+  f.interface = interface;
+  f.has_ticks = ticks_ != nullptr;
+  f.ticks = ticks_ ? *ticks_ : 0;
+  log::detail::write_nowait(level, text, &f);
+}
+
+void LoopLog::note(Level level, const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  write(level, nullptr, fmt, ap);
+  va_end(ap);
+}
+
+// A line of a kind beyond its budget is counted, not formatted.
+void LoopLog::log(LogKind k, std::int64_t now, Level level, const char* interface, const char* fmt,
+                  ...) {
+  if (!log::enabled(level)) return;
   Bucket& b = buckets_[static_cast<std::size_t>(k)];
   if (now - b.window_start >= kWindow) {
     if (b.suppressed > 0)
-      log_line(kWarn, "(%u more %s lines suppressed)", b.suppressed,
-               kLogKindNames[static_cast<std::size_t>(k)]);
+      note(kWarn, "(%u more %s lines suppressed)", b.suppressed,
+           kLogKindNames[static_cast<std::size_t>(k)]);
     b = Bucket{now, 0, 0};
   }
   if (b.count >= kBurst) {
@@ -53,7 +68,7 @@ void LoopLog::log(LogKind k, std::int64_t now, int level, const char* fmt, ...) 
   ++b.count;
   va_list ap;
   va_start(ap, fmt);
-  vlog_line(level, fmt, ap);
+  write(level, interface, fmt, ap);
   va_end(ap);
 }
 

@@ -1,5 +1,7 @@
-// The live daemon's log: one line to stderr per call, written with write(2) from a stack buffer
-// (no heap, no stdio lock, no partial lines), and in the loop rate-limited per kind of fault.
+// The live daemon's log lines (docs/live.md "Logs"): printf-style, formatted into a stack
+// buffer (no heap), then written through the logger (tcestd/daemon/log.hpp); while the run
+// holds a LoopQueue (log/log_queue.hpp) they go through it, so the loop never waits on a
+// sink. In the loop, LoopLog rate-limits them per kind of fault and never waits for room.
 #pragma once
 
 #include <array>
@@ -7,25 +9,36 @@
 #include <cstdint>
 
 #include "clock.hpp"
+#include "tcestd/daemon/log.hpp"
 
 namespace tcestd::daemon::live {
 
-constexpr int kErr = 3, kWarn = 4, kInfo = 6;
+using Level = log::Level;
+constexpr Level kErr = Level::kError, kWarn = Level::kWarning, kInfo = Level::kInfo;
 
-/// One line to stderr: `<level>tcestd: message`, the syslog prefix only under journald.
-void vlog_line(int level, const char* fmt, va_list ap);
-__attribute__((format(printf, 2, 3))) void log_line(int level, const char* fmt, ...);
+/// One line, `tcestd: message` on standard error; cut at 502 characters.
+void vlog_line(Level level, const char* fmt, va_list ap);
+__attribute__((format(printf, 2, 3))) void log_line(Level level, const char* fmt, ...);
 
 enum class LogKind : std::uint8_t { kLink, kBus, kTx, kRx, kTimer, kState, kCount };
 
 // Per-kind budget of lines: a flooding fault (a bus-off storm, a full transmit queue at
 // 100 Hz) costs at most kBurst lines per window, and the next window says how many it hid.
+// Each line carries the ticks so far (TCESTD_TICKS=) and the interface it is about, if any
+// (INTERFACE=).
 class LoopLog {
  public:
-  __attribute__((format(printf, 5, 6))) void log(LogKind k, std::int64_t now, int level,
-                                                 const char* fmt, ...);
+  /// `ticks`: the engine's tick counter, read at each line (nullptr: none).
+  explicit LoopLog(const std::uint64_t* ticks = nullptr) : ticks_(ticks) {}
+
+  /// `interface`: the CAN interface the line is about; nullptr: the daemon's.
+  __attribute__((format(printf, 6, 7))) void log(LogKind k, std::int64_t now, Level level,
+                                                 const char* interface, const char* fmt, ...);
 
  private:
+  void write(Level level, const char* interface, const char* fmt, va_list ap);
+  __attribute__((format(printf, 3, 4))) void note(Level level, const char* fmt, ...);
+
   static constexpr std::int64_t kWindow = 10 * kSec;
   static constexpr int kBurst = 5;
   struct Bucket {
@@ -34,6 +47,7 @@ class LoopLog {
     std::uint32_t suppressed = 0;
   };
   std::array<Bucket, static_cast<std::size_t>(LogKind::kCount)> buckets_{};
+  const std::uint64_t* ticks_;
 };
 
 }  // namespace tcestd::daemon::live

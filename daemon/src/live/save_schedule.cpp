@@ -49,7 +49,7 @@ void Live::state_housekeeping() {
   engine_.health().learned_save_failed = r.last_failed;
   if (r.failures != state_failures_seen_) {
     state_failures_seen_ = r.failures;
-    log_.log(LogKind::kState, now_, kErr,
+    log_.log(LogKind::kState, now_, kErr, nullptr,
              "learned state: save failed at %s: %s (%llu failed so far); the previous file is kept",
              r.last_error.step ? r.last_error.step : "?", std::strerror(r.last_error.err),
              static_cast<unsigned long long>(r.failures));

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tcestd/can/dbc.hpp"
@@ -70,6 +71,22 @@ struct TickConfig {
   std::int64_t trigger_timeout() const {
     return trigger_timeout_ns > 0 ? trigger_timeout_ns : 10 * period_ns;
   }
+};
+
+/// A log level (`logging.level`, `--log-level`): lines below it are not written; kOff writes
+/// none (docs/live.md "Logs").
+enum class LogLevel : std::uint8_t { kTrace, kDebug, kInfo, kWarning, kError, kOff };
+/// The level's name as the configuration and the command line write it ("warning").
+const char* log_level_name(LogLevel level);
+/// The level named `word`; false (and `out` unchanged) when no level has that name.
+bool parse_log_level(std::string_view word, LogLevel& out);
+/// "trace | debug | info | warning | error | off", for messages.
+const std::string& log_level_list();
+
+/// `logging`: the log of every command that loads this file (docs/configuration.md).
+struct LoggingConfig {
+  bool level_given = false;          ///< `logging.level` is in the file
+  LogLevel level = LogLevel::kInfo;  ///< the command line's --log-level wins over it
 };
 
 /// `tcestd run` only: how the process runs (docs/live.md).
@@ -173,6 +190,7 @@ struct Config {
   TickConfig tick;
   OutputConfig outputs;
   LiveConfig live;
+  LoggingConfig logging;
   est::PipelineParams pipeline;
   est::ActuatorParams actuator;
   /// The DBC files it names, kept for tools that decode further signals (calibrate).
