@@ -39,6 +39,9 @@ add_library(tcestd_daemon_core
   src/live/loop.cpp
   src/live/loop_log.cpp
   src/live/save_schedule.cpp
+  src/live/status_format.cpp
+  src/live/status_publish.cpp
+  src/live/status_server.cpp
   src/live/stop_summary.cpp
   src/live/systemd_notify.cpp
   src/tick_latency.cpp)
@@ -63,6 +66,7 @@ set(TCESTD_CLI_SOURCES
   src/cli/cmd_dbc.cpp
   src/cli/cmd_check_config.cpp
   src/cli/cmd_run.cpp
+  src/cli/cmd_status.cpp
   src/cli/cmd_replay.cpp
   src/cli/cmd_calibrate.cpp)
 add_executable(tcestd ${TCESTD_CLI_SOURCES})

@@ -34,6 +34,9 @@ tcestd_add_test(test_config
   LIBS tcestd::config)
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
+# `tcestd status`: the snapshot's hand-over and replies, and the socket on the host.
+tcestd_add_test(test_daemon_status SOURCES daemon/test_status_format.cpp
+                daemon/test_status_server.cpp LIBS tcestd::daemon_core)
 
 # Whole-program tests of the tcestd binary.
 add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh
@@ -108,7 +111,7 @@ add_test(NAME tcsim_readback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/readback.
 # build tree visible through 9p (tests/vm/vm-run). Serialised among themselves: each guest
 # takes a whole host core. Not in sanitizer builds (scripts/test runs them once, plainly).
 if(NOT TCESTD_SANITIZE)
-  foreach(scenario equals_replay faults flood lifecycle state control unit)
+  foreach(scenario equals_replay faults flood lifecycle state control unit status)
     add_test(NAME vm_${scenario}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm/scenario ${scenario} ${PROJECT_BINARY_DIR}
                      ${PROJECT_SOURCE_DIR})

@@ -14,6 +14,7 @@
 #include "live/live_loop.hpp"
 #include "live/loop_log.hpp"
 #include "tcestd/daemon/state_store.hpp"
+#include "tcestd/daemon/status_server.hpp"
 
 namespace tcestd::daemon {
 
@@ -62,6 +63,24 @@ int run_live(config::Config c, const LiveOptions& opt) {
              "no state directory (--state-dir, or StateDirectory= in the unit): learned "
              "state is not kept across restarts");
   if (opt.listen_only) c.outputs.listen_only = true;
+  // The status socket (docs/live.md, "Status"): its thread is started with the signals
+  // blocked, so that they reach the loop's signalfd only. It lives across reloads; a socket
+  // that cannot be opened is logged and the daemon runs on without it.
+  const std::int64_t started_ns = live::clock_ns(CLOCK_MONOTONIC);
+  auto board = std::make_unique<StatusBoard>();
+  std::unique_ptr<StatusServer> status;
+  if (!opt.status_socket.empty()) {
+    status = std::make_unique<StatusServer>(*board);
+    const std::string bad = status->start(opt.status_socket);
+    if (bad.empty()) {
+      log_line(kInfo, "status: answering on %s", opt.status_socket.c_str());
+    } else {
+      log_line(kWarn, "status socket %s: %s; running without it", opt.status_socket.c_str(),
+               bad.c_str());
+      status.reset();
+    }
+  }
+  std::uint32_t reloads = 0;
   int rc = 0;
   for (;;) {
     if (c.outputs.listen_only)
@@ -72,6 +91,7 @@ int run_live(config::Config c, const LiveOptions& opt) {
     // change the vehicle or the table's axis, hence the file's identity.
     auto store = std::make_unique<LearnedStateStore>(opt.state_dir, c);
     auto live = std::make_unique<Live>(c, opt, *store);
+    if (status) live->report_status(board.get(), started_ns, reloads);
     live->load_state();
     std::string why;
     if (!live->start(sigfd, why)) {
@@ -91,6 +111,7 @@ int run_live(config::Config c, const LiveOptions& opt) {
     store.reset();
     if (out == Live::Outcome::kStop) break;
     c = std::move(next);
+    ++reloads;
   }
   ::close(sigfd);
   return rc;

@@ -1,5 +1,6 @@
 // tcestd: transfer-case clutch estimation daemon. Subcommands:
-//   run -c CONFIG [--state-dir DIR]
+//   run -c CONFIG [--state-dir DIR] [--status-socket PATH]
+//   status [--json] [--socket PATH] [INSTANCE]
 //   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]
 //   replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]
 //          [--channel-map N=IFACE,...] [--quiet]
@@ -27,11 +28,18 @@ const char* const kUsage =
     "usage: tcestd <command> [options]\n"
     "\n"
     "commands:\n"
-    "  run -c CONFIG [--state-dir DIR] [--listen-only]\n"
+    "  run -c CONFIG [--state-dir DIR] [--listen-only] [--status-socket PATH]\n"
     "        the live daemon: read the configured SocketCAN interfaces, estimate, publish\n"
     "        the output frames; SIGTERM/SIGINT stop, SIGHUP reloads CONFIG (docs/live.md).\n"
     "        --listen-only (or outputs.listen_only) estimates but never transmits.\n"
     "        Learned state lives in DIR/learned.state (default $STATE_DIRECTORY, else none).\n"
+    "        `tcestd status` asks it on PATH (default $RUNTIME_DIRECTORY/status.sock, else\n"
+    "        none).\n"
+    "  status [--json] [--socket PATH] [INSTANCE]\n"
+    "        what a running `tcestd run` is doing: estimates with validity and sd, health,\n"
+    "        stale inputs, bus counters, overruns, learned state, configuration and its hash,\n"
+    "        uptime; --json as one object. INSTANCE NAME asks /run/tcestd/NAME/status.sock\n"
+    "        (the unit tcestd@NAME); with neither, the only instance running (docs/live.md)\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--skip-bad-lines] [--quiet]\n"
     "  replay LOG -c CONFIG [--out FILE] [--csv FILE] [--state FILE] [--skip-bad-lines]\n"
     "         [--channel-map N=IFACE,...] [--quiet]\n"
@@ -106,6 +114,7 @@ int dispatch(int argc, char** argv) {
   if (const std::string bad = repeated_or_empty(args); !bad.empty()) return usage_error(bad);
   if (cmd == "dbc-dump") return cmd_dbc_dump(args);
   if (cmd == "run") return cmd_run(args);
+  if (cmd == "status") return cmd_status(args);
   // The commands that write files remove their temporaries when interrupted.
   if (cmd == "replay" || cmd == "calibrate" || cmd == "calibrate-actuator" || cmd == "state")
     tcestd::daemon::remove_outputs_on_interrupt();

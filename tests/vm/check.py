@@ -13,6 +13,7 @@ import sys
 sys.dont_write_bytecode = True  # nothing written into the source tree
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from crc_reference import crc8_sae_j1850  # noqa: E402
+import check_status  # noqa: E402
 
 BASE = 0x6A0
 HEALTH, BUS, SPEED = BASE + 3, BASE + 4, BASE + 1
@@ -541,6 +542,7 @@ def unit(run, build, src):
     missing = sorted((seen["strace-off"] | seen["strace-on"]) - allowed)
     print(f"called but not in the unit's filter: {' '.join(missing) or 'none'}")
     check(not missing, "every call the daemon made (real time off and on) is in the unit's filter")
+    check_status.unit_status(run, check, text)
 
 
 def listen_only(run, build, src):
@@ -569,7 +571,8 @@ def main():
     name, run, build, src = (sys.argv[1], *map(os.path.abspath, sys.argv[2:5]))
     {"equals_replay": lambda r, b, s: (equals_replay(r, b, s), listen_only(r, b, s)),
      "faults": faults, "flood": flood,
-     "lifecycle": lifecycle, "state": state, "control": control, "unit": unit}[name](run, build, src)
+     "lifecycle": lifecycle, "state": state, "control": control, "unit": unit,
+     "status": lambda r, b, s: check_status.status(r, check, text)}[name](run, build, src)
     if failures:
         print(f"{name}: {len(failures)} check(s) failed")
         sys.exit(1)

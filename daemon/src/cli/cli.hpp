@@ -42,6 +42,7 @@ int cmd_dbc_dump(const std::vector<std::string>& args);
 int cmd_dbc(const std::vector<std::string>& args);
 int cmd_check_config(const std::vector<std::string>& args);
 int cmd_run(const std::vector<std::string>& args);
+int cmd_status(const std::vector<std::string>& args);
 int cmd_replay(const std::vector<std::string>& args);
 int cmd_calibrate(const std::vector<std::string>& args);
 int cmd_calibrate_actuator(const std::vector<std::string>& args);

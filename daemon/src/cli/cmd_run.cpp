@@ -8,6 +8,7 @@
 #include "tcestd/config/config.hpp"
 #include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/state_store.hpp"
+#include "tcestd/daemon/status_server.hpp"
 
 namespace cli {
 
@@ -18,6 +19,8 @@ int cmd_run(const std::vector<std::string>& args) {
       opt.config_path = args[++i];
     else if (args[i] == "--state-dir" && i + 1 < args.size())
       opt.state_dir = args[++i];
+    else if (args[i] == "--status-socket" && i + 1 < args.size())
+      opt.status_socket = args[++i];
     else if (args[i] == "--listen-only")
       opt.listen_only = true;
     else
@@ -26,6 +29,8 @@ int cmd_run(const std::vector<std::string>& args) {
   if (opt.config_path.empty()) return usage_error("run needs -c CONFIG");
   opt.strict_dbc = g_strict_dbc;
   opt.state_dir = tcestd::daemon::live_state_dir(opt.state_dir, std::getenv("STATE_DIRECTORY"));
+  opt.status_socket =
+      tcestd::daemon::status_socket_path(opt.status_socket, std::getenv("RUNTIME_DIRECTORY"));
   tcestd::config::Config c;
   if (!load(opt.config_path, c, nullptr, opt.listen_only)) return kExitUsage;
   return tcestd::daemon::run_live(std::move(c), opt);

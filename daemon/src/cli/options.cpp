@@ -27,9 +27,9 @@ bool take_value(const std::vector<std::string>& args, std::size_t& i, std::strin
 
 std::string repeated_or_empty(const std::vector<std::string>& args) {
   static const std::vector<std::vector<std::string>> kValueOptions = {
-      {"-c", "--config"}, {"--out"},        {"--csv"},       {"--state"},  {"-o"},
-      {"--speed-ref"},    {"--torque-ref"}, {"--torque-at"}, {"--driven"}, {"--at-cam-rad"},
-      {"--state-dir"},    {"--hold-back"},  {"--validate"}};
+      {"-c", "--config"}, {"--out"},        {"--csv"},       {"--state"},         {"-o"},
+      {"--speed-ref"},    {"--torque-ref"}, {"--torque-at"}, {"--driven"},        {"--at-cam-rad"},
+      {"--state-dir"},    {"--hold-back"},  {"--validate"},  {"--status-socket"}, {"--socket"}};
   std::vector<bool> seen(kValueOptions.size(), false);
   for (std::size_t i = 0; i < args.size(); ++i) {
     for (std::size_t g = 0; g < kValueOptions.size(); ++g) {

@@ -6,7 +6,8 @@
 //
 // Its member functions are defined by job: loop.cpp (start, the loop, the timer and the
 // signals, shut-down), channels.cpp (the per-interface state machine, receive and send),
-// save_schedule.cpp (the learned state), systemd_notify.cpp (sd_notify), stop_summary.cpp.
+// save_schedule.cpp (the learned state), systemd_notify.cpp (sd_notify), stop_summary.cpp,
+// status_publish.cpp (the snapshot `tcestd status` reads).
 #pragma once
 
 #include <sys/epoll.h>
@@ -24,6 +25,7 @@
 #include "tcestd/daemon/engine.hpp"
 #include "tcestd/daemon/live.hpp"
 #include "tcestd/daemon/state_store.hpp"
+#include "tcestd/daemon/status_board.hpp"
 #include "tcestd/daemon/tick_latency.hpp"
 
 // Defined only in the allocation-counting build (alloc_count.cpp): the number of heap
@@ -75,6 +77,9 @@ class Live final : public TickSink {
   Outcome run(config::Config& next);
   void close_all();
   void summary() const;
+  /// Publish a status snapshot to `board` once per timer period (status_publish.cpp), with
+  /// the process's start (CLOCK_MONOTONIC) and the reloads so far.
+  void report_status(StatusBoard* board, std::int64_t started_ns, std::uint32_t reloads);
 
   void on_tick(const est::Outputs& out, const OutputFrameSet& frames) override;
 
@@ -111,6 +116,10 @@ class Live final : public TickSink {
   void became_ready();
   void ping_watchdog();
   void notify_status();
+  // The status snapshot (status_publish.cpp).
+  void status_start();
+  void status_tick(const est::Outputs& out);
+  void publish_status();
 
   config::Config cfg_;
   LiveOptions opt_;
@@ -153,6 +162,9 @@ class Live final : public TickSink {
   bool alloc_window_ = false;
   unsigned long long alloc_start_ = 0, alloc_end_ = 0;
   std::uint64_t alloc_ticks_ = 0;
+  // `tcestd status`: where the snapshot goes (none without a status socket), and the loop's own.
+  StatusBoard* status_ = nullptr;
+  StatusSnapshot snap_{};
 };
 
 }  // namespace tcestd::daemon::live

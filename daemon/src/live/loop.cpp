@@ -31,6 +31,7 @@ bool Live::start(int sigfd, std::string& why) {
     return false;
   apply_realtime();
   start_schedules(now);
+  status_start();
   return true;
 }
 
@@ -302,13 +303,15 @@ void Live::housekeeping() {
     next_status_ = now_ + 5 * kSec;
     notify_status();
   }
+  publish_status();
 }
 
-void Live::on_tick(const est::Outputs&, const OutputFrameSet& frames) {
+void Live::on_tick(const est::Outputs& out, const OutputFrameSet& frames) {
   ++ticks_sent_;
   count_allocations();
   transmit(frames);
   latency_.record(clock_ns(CLOCK_MONOTONIC) - tick_start_ns_);
+  status_tick(out);
 }
 
 // The allocation-counting build's window: from kWarmupTicks after READY to the loop's end.

@@ -55,6 +55,21 @@ wait_for_journal() {
   fail "$1: timed out waiting for '$2' in the journal"
 }
 
+# unit_status NAME: `tcestd status vcan0` as root, and with rt-on's Group=tcestd-status as a
+# uid in that group; the runtime folder's and the socket's owner and mode.
+unit_status() {
+  local d=$out/$1 rc=0
+  "$tcestd" status vcan0 >"$d/status.txt" 2>&1 || rc=$?
+  echo "$rc" >"$d/status.rc"
+  stat -c '%n %G %a' /run/tcestd/vcan0 /run/tcestd/vcan0/status.sock >"$d/status-stat.txt" 2>&1 || true
+  if [ "$1" = rt-on ]; then
+    rc=0
+    setpriv --reuid 1000 --regid 1000 --groups "$(getent group tcestd-status | cut -d: -f3)" \
+      "$tcestd" status vcan0 >"$d/status-member.txt" 2>&1 || rc=$?
+    echo "$rc" >"$d/status-member.rc"
+  fi
+}
+
 # under_unit NAME off|on: one drive through the started unit, recorded; what systemd and the
 # kernel say about the process; a reload; a stop; the saved state.
 under_unit() {
@@ -75,6 +90,7 @@ under_unit() {
   } >"$d/proc.txt"
   canplayer -I "$drive" vcan0=can0
   sleep 0.3
+  unit_status "$1"
   systemctl show "$unit" -p ActiveState -p SubState -p MemoryCurrent -p TasksCurrent -p NRestarts \
     >"$d/after-drive.txt"
   # `tcestd state reset --instance` refuses while the unit runs (the folder's lock).
@@ -133,14 +149,19 @@ traced() {
   local d=$out/$1 tracer pid
   config "$1" "$2"
   mkdir -p /tmp/strace-state
+  mkdir -p /tmp/strace-run
   NOTIFY_SOCKET=/run/tcestd-trace.notify WATCHDOG_USEC=2000000 STATE_DIRECTORY=/tmp/strace-state \
-    strace -f -qq -c -o "$d/strace.txt" /usr/bin/tcestd run -c /etc/tcestd/vcan0.yaml \
+    RUNTIME_DIRECTORY=/tmp/strace-run strace -f -qq -c -o "$d/strace.txt" /usr/bin/tcestd run -c /etc/tcestd/vcan0.yaml \
     2>"$d/daemon.err" &
   tracer=$!
   wait_for "$d/daemon.err" "ready: " 60
   pid=$(pgrep -P "$tracer" -x tcestd)
   canplayer -I "$drive" vcan0=can0
   sleep 0.3
+  # The status server's calls: a reply, and a client dropped at its deadline.
+  "$tcestd" status --socket /tmp/strace-run/status.sock >"$d/status.txt" 2>&1 || true
+  python3 -c 'import socket,sys,time; s=socket.socket(socket.AF_UNIX); s.connect(sys.argv[1]); time.sleep(2.5)' \
+    /tmp/strace-run/status.sock || true
   kill -HUP "$pid"
   wait_for "$d/daemon.err" "reloading: restarting the loop" 20
   sleep 1
@@ -151,6 +172,12 @@ traced() {
 traced strace-off off
 traced strace-on on
 under_unit rt-off off
+# rt-on's daemon runs with a static group (a drop-in, docs/live.md "Status"): its socket's.
+groupadd --system tcestd-status
+printf '[Service]\nGroup=tcestd-status\n' >"/run/systemd/system/$unit.d/group.conf"
+systemctl daemon-reload
 under_unit rt-on on
+rm "/run/systemd/system/$unit.d/group.conf"
+systemctl daemon-reload
 denied deny-mlockall mlockall
 denied deny-sched sched_setscheduler
