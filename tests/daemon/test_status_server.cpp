@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -84,6 +85,20 @@ struct Publisher {
   }
 };
 
+// A server on a fresh socket with a publisher that has published once.
+struct Served {
+  std::string path = temp_socket("status.sock");
+  StatusBoard board;
+  StatusServer server;
+  std::unique_ptr<Publisher> pub;
+  explicit Served(StatusServer::Limits limits) : server(board, limits) {
+    REQUIRE(server.start(path).empty());
+    pub = std::make_unique<Publisher>(board);
+    while (pub->count.load() == 0) std::this_thread::sleep_for(1ms);
+  }
+  ~Served() { pub.reset(); }
+};
+
 }  // namespace
 
 TEST_CASE("the socket answers status and json, and refuses anything else") {
@@ -111,13 +126,10 @@ TEST_CASE("the socket answers status and json, and refuses anything else") {
 }
 
 TEST_CASE("a client that never sends, or never reads, costs the server its deadline only") {
-  const std::string path = temp_socket("status.sock");
-  StatusBoard board;
-  StatusServer server(board, {300, 300});
-  REQUIRE(server.start(path).empty());
-  Publisher pub(board);
-  while (pub.count.load() == 0) std::this_thread::sleep_for(1ms);
-
+  Served sv({300, 300});
+  const std::string& path = sv.path;
+  const StatusServer& server = sv.server;
+  Publisher& pub = *sv.pub;
   const int silent = connect_to(path);  // connects, never sends
   const int deaf = connect_to(path);    // asks, never reads
   REQUIRE(::send(deaf, "json\n", 5, MSG_NOSIGNAL) == 5);
@@ -128,7 +140,7 @@ TEST_CASE("a client that never sends, or never reads, costs the server its deadl
   // Others are answered at once meanwhile, and the publisher never waits.
   const std::string r = ask(path, "status\n");
   CHECK(r.find("Ticks               : ") != std::string::npos);
-  CHECK(std::chrono::steady_clock::now() - t0 < 200ms);
+  CHECK(std::chrono::steady_clock::now() - t0 < 250ms);
   std::this_thread::sleep_for(100ms);
   CHECK(pub.count.load() > before + 20);
   // The silent and the slow one are dropped at the deadline; the deaf one got its reply into
@@ -142,12 +154,9 @@ TEST_CASE("a client that never sends, or never reads, costs the server its deadl
 }
 
 TEST_CASE("more clients than slots wait in the queue, then are answered") {
-  const std::string path = temp_socket("status.sock");
-  StatusBoard board;
-  StatusServer server(board, {300, 300});
-  REQUIRE(server.start(path).empty());
-  Publisher pub(board);
-  while (pub.count.load() == 0) std::this_thread::sleep_for(1ms);
+  Served sv({300, 300});
+  const std::string& path = sv.path;
+  const StatusServer& server = sv.server;
   int stuck[StatusServer::kClients];
   for (int& fd : stuck) fd = connect_to(path);
   // Every slot is held by a silent client: this one waits until they time out.

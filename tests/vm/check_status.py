@@ -67,15 +67,18 @@ def status(run, check, text):
     h = json.loads(text(run, "hostile.json") or "{}")
     polls = h.get("polls", [])
     print("hostile: " + ", ".join(f"{p['t']:.2f}s:{p['ticks']}({p['reply_s']:.2f}s)" for p in polls))
-    check(len(polls) >= 4 and all(p["rc"] == 0 for p in polls),
-          "with a silent, a deaf and a garbage client connected, status is answered each time")
-    check(all(p["reply_s"] < 1.0 for p in polls), "... each reply within 1 s")
+    # A reply held behind a stuck client would wait for its 2 s deadline.
+    check(len(polls) >= 6 and all(p["reply_s"] < 0.5 for p in polls),
+          "with a silent, a deaf and a garbage client connected, each JSON request is answered "
+          "within 0.5 s")
     ticks = [p["ticks"] for p in polls if p["ticks"] is not None]
     check(len(ticks) >= 4 and all(b > a for a, b in zip(ticks, ticks[1:])),
           "... and the loop ticks on between every two replies")
     check(h.get("silent_closed") and h.get("silent_got") == "" and
           h.get("silent_closed_after_s", 99) < 5, "the silent client is dropped at its deadline")
-    check(h.get("garbage_closed") and h.get("garbage_got", "").startswith("error: "),
+    # Closed with its garbage unread, the server's end resets the connection after the reply.
+    check(h.get("garbage_got", "").startswith("error: request longer than 63 bytes\n") and
+          (h.get("garbage_closed") or "Connection reset" in h.get("garbage_got", "")),
           "the garbage client gets an error and is closed")
     check(h.get("deaf_closed") and h.get("deaf_got_json"), "the deaf client's reply waited in its socket")
 

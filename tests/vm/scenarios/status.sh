@@ -35,10 +35,10 @@ ask json --json --socket "$sock"
 ask only --json
 ask bad-instance nosuch
 
-# Hostile clients, and `tcestd status --json` every 0.25 s meanwhile (ticks and reply times).
-python3 - "$sock" "$tcestd" "$out/hostile.json" <<'PY'
-import json, os, socket, subprocess, sys, time
-sock, tcestd, result = sys.argv[1:4]
+# Hostile clients, and a JSON request every 0.25 s meanwhile (ticks and reply times).
+python3 - "$sock" "$out/hostile.json" <<'PY'
+import json, os, socket, sys, time
+sock, result = sys.argv[1:3]
 def connect():
     s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     s.connect(sock)
@@ -50,10 +50,14 @@ t0 = time.monotonic()
 polls = []
 while time.monotonic() - t0 < 3.0:
     a = time.monotonic()
-    p = subprocess.run([tcestd, "status", "--json", "--socket", sock], capture_output=True, text=True)
+    c = connect()
+    c.sendall(b"json\n")
+    reply = b""
+    while k := c.recv(65536):
+        reply += k
+    c.close()
     b = time.monotonic()
-    ticks = json.loads(p.stdout)["tick"]["ticks"] if p.returncode == 0 else None
-    polls.append({"t": a - t0, "reply_s": b - a, "rc": p.returncode, "ticks": ticks})
+    polls.append({"t": a - t0, "reply_s": b - a, "ticks": json.loads(reply)["tick"]["ticks"]})
     time.sleep(0.25)
 def closed(s, wait):
     s.settimeout(wait)
