@@ -118,7 +118,7 @@ TEST_CASE("the socket answers status and json, and refuses anything else") {
   CHECK(ask(path, std::string(200, 'x')).rfind("error: request longer than 63 bytes", 0) == 0);
   CHECK(server.refused() == 2);
   // The socket: owner and group only.
-  struct stat st{};
+  struct stat st {};
   REQUIRE(::stat(path.c_str(), &st) == 0);
   CHECK(S_ISSOCK(st.st_mode));
   CHECK((st.st_mode & 0777) == 0660);

@@ -44,27 +44,45 @@ class Out {
   std::size_t len_ = 0;
 };
 
-constexpr const char* kHealthNames[16] = {
-    "wheel_speed_missing",        "accel_missing",          "radius_from_nominal_pressure",
-    "below_min_speed",            "transmission_torque_missing",
-    "actuator_signal_missing",    "touchpoint_not_estimated",
-    "mu_not_estimated",           "torque_inactive",        "torque_speed_rejected",
-    "torque_reinitialized",       "torque_numerical_guard", "torque_rejected_input",
-    "torque_disturbed",           "converter_from_characteristic",
-    "cam_sensor_drift"};
+constexpr const char* kHealthNames[16] = {"wheel_speed_missing",
+                                          "accel_missing",
+                                          "radius_from_nominal_pressure",
+                                          "below_min_speed",
+                                          "transmission_torque_missing",
+                                          "actuator_signal_missing",
+                                          "touchpoint_not_estimated",
+                                          "mu_not_estimated",
+                                          "torque_inactive",
+                                          "torque_speed_rejected",
+                                          "torque_reinitialized",
+                                          "torque_numerical_guard",
+                                          "torque_rejected_input",
+                                          "torque_disturbed",
+                                          "converter_from_characteristic",
+                                          "cam_sensor_drift"};
 constexpr const char* kPhaseNames[] = {"up", "down", "absent"};
 constexpr const char* kClutchNames[] = {"unknown", "open", "overtaken", "slip"};
 
-const char* phase_name(std::uint8_t p) { return p < 3 ? kPhaseNames[p] : "?"; }
-const char* clutch_name(std::uint8_t c) { return c < 4 ? kClutchNames[c] : "?"; }
-const char* bus_name(std::uint8_t b) { return can::bus_state_name(static_cast<can::BusState>(b)); }
+const char* phase_name(std::uint8_t p) {
+  return p < 3 ? kPhaseNames[p] : "?";
+}
+const char* clutch_name(std::uint8_t c) {
+  return c < 4 ? kClutchNames[c] : "?";
+}
+const char* bus_name(std::uint8_t b) {
+  return can::bus_state_name(static_cast<can::BusState>(b));
+}
 const char* learned_name(std::uint8_t s) {
   return learned_state_status_name(static_cast<LearnedStateStatus>(s));
 }
 
-double seconds(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
+double seconds(std::int64_t ns) {
+  return static_cast<double>(ns) / 1e9;
+}
 /// Seconds from `then` to `now`; NaN when `then` is 0 (never).
-double age(std::int64_t now, std::int64_t then) { return then ? seconds(now - then) : est::kNan; }
+double age(std::int64_t now, std::int64_t then) {
+  return then ? seconds(now - then) : est::kNan;
+}
 
 constexpr int kLabel = 19;  ///< the label column's width
 
@@ -126,8 +144,8 @@ void json_channels(Out& o, const StatusSnapshot& s) {
   o.f("\"interfaces\":[");
   for (std::uint32_t i = 0; i < s.channel_count && i < kStatusMaxChannels; ++i) {
     const StatusChannel& c = s.channels[i];
-    o.f("%s{\"name\":%s,\"phase\":\"%s\",\"bus\":\"%s\",\"inputs\":%s,", i ? "," : "",
-        c.name_json, phase_name(c.phase), bus_name(c.bus_state), c.inputs ? "true" : "false");
+    o.f("%s{\"name\":%s,\"phase\":\"%s\",\"bus\":\"%s\",\"inputs\":%s,", i ? "," : "", c.name_json,
+        phase_name(c.phase), bus_name(c.bus_state), c.inputs ? "true" : "false");
     o.f("\"rx_frames\":%llu,\"rx_drops\":%llu,\"rx_errors\":%llu,\"rx_remote\":%llu,",
         static_cast<unsigned long long>(c.rx_frames), static_cast<unsigned long long>(c.rx_drops),
         static_cast<unsigned long long>(c.rx_errors), static_cast<unsigned long long>(c.rx_remote));
@@ -140,14 +158,15 @@ void json_channels(Out& o, const StatusSnapshot& s) {
 
 }  // namespace
 
-const char* status_health_name(unsigned bit) { return bit < 16 ? kHealthNames[bit] : "?"; }
+const char* status_health_name(unsigned bit) {
+  return bit < 16 ? kHealthNames[bit] : "?";
+}
 
 std::size_t format_status_text(const StatusSnapshot& s, std::int64_t now_ns, char* buf,
                                std::size_t n) {
   Out o(buf, n);
   using ull = unsigned long long;
-  o.f("%-*s : tcestd %s (pid %lld)\n", kLabel, "Version", s.version,
-      static_cast<long long>(s.pid));
+  o.f("%-*s : tcestd %s (pid %lld)\n", kLabel, "Version", s.version, static_cast<long long>(s.pid));
   o.f("%-*s : %.1f s (%u reload(s))\n", kLabel, "Uptime", seconds(now_ns - s.started_ns),
       s.reloads);
   o.f("%-*s : %s\n", kLabel, "Configuration", s.config_path);
@@ -207,8 +226,8 @@ std::size_t format_status_json(const StatusSnapshot& s, std::int64_t now_ns, cha
   using ull = unsigned long long;
   o.f("{\"version\":\"%s\",\"pid\":%lld,\"uptime_s\":", s.version, static_cast<long long>(s.pid));
   o.num(seconds(now_ns - s.started_ns));
-  o.f(",\"reloads\":%u,\"config\":{\"path\":%s,\"sha256\":\"%s\"},", s.reloads,
-      s.config_path_json, s.config_sha256);
+  o.f(",\"reloads\":%u,\"config\":{\"path\":%s,\"sha256\":\"%s\"},", s.reloads, s.config_path_json,
+      s.config_sha256);
   o.f("\"tick\":{\"period_ns\":%lld,\"triggered\":%s,\"listen_only\":%s,\"ticks\":%llu,",
       static_cast<long long>(s.period_ns), s.triggered ? "true" : "false",
       s.listen_only ? "true" : "false", ull(s.ticks));
@@ -226,11 +245,10 @@ std::size_t format_status_json(const StatusSnapshot& s, std::int64_t now_ns, cha
   json_estimate(o, "mu_c", s.mu_c);
   o.f(",");
   json_estimate(o, "mu_table", s.mu_table);
-  o.f(",\"clutch_state\":\"%s\",\"valid_bits\":%u},", clutch_name(s.clutch_state),
-      s.valid_bits);
+  o.f(",\"clutch_state\":\"%s\",\"valid_bits\":%u},", clutch_name(s.clutch_state), s.valid_bits);
   json_bits(o, s);
-  o.f("\"bus\":{\"state\":\"%s\",\"frames_used\":%llu,\"frames_unknown\":%llu,", bus_name(s.bus_state),
-      ull(s.frames_used), ull(s.frames_unknown));
+  o.f("\"bus\":{\"state\":\"%s\",\"frames_used\":%llu,\"frames_unknown\":%llu,",
+      bus_name(s.bus_state), ull(s.frames_used), ull(s.frames_unknown));
   o.f("\"bad_input_frames\":%llu,\"integrity_faults\":%u,\"integrity_failures\":%u,"
       "\"lost_frames\":%u,",
       ull(s.bad_input_frames), s.integrity_faults, s.integrity_failures, s.lost_frames);

@@ -40,7 +40,7 @@ bool socket_address(const std::string& path, sockaddr_un& a) {
 // A socket at `path` that no process answers on any more (a daemon killed before it removed
 // it) is removed; one that answers, or a name that is not a socket, is left alone.
 std::string clear_stale(const std::string& path, const sockaddr_un& a) {
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) return errno == ENOENT ? "" : std::strerror(errno);
   if (!S_ISSOCK(st.st_mode)) return "exists and is not a socket";
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -138,8 +138,8 @@ void StatusServer::serve() {
     }
     nfds_t n = 0;
     fds[n++] = {wake_, POLLIN, 0};
-    const bool room = std::any_of(clients_.begin(), clients_.end(),
-                                  [](const Client& c) { return c.fd < 0; });
+    const bool room =
+        std::any_of(clients_.begin(), clients_.end(), [](const Client& c) { return c.fd < 0; });
     // While every slot is taken, new connections wait in the listen queue.
     if (room) fds[n++] = {listen_, POLLIN, 0};
     for (Client& c : clients_) {
@@ -148,7 +148,8 @@ void StatusServer::serve() {
       fds[n++] = {c.fd, static_cast<short>(c.replying ? POLLOUT : POLLIN), 0};
     }
     const int timeout =
-        next < 0 ? -1 : static_cast<int>(std::max<std::int64_t>(1, (next - now + kMsNs - 1) / kMsNs));
+        next < 0 ? -1
+                 : static_cast<int>(std::max<std::int64_t>(1, (next - now + kMsNs - 1) / kMsNs));
     const int r = ::poll(fds.data(), n, timeout);
     if (r < 0 && errno != EINTR) return;
     if (r <= 0) continue;
@@ -183,8 +184,8 @@ void StatusServer::accept_one(std::int64_t now) {
 }
 
 void StatusServer::on_readable(Client& c, std::int64_t now) {
-  const ssize_t k = ::recv(c.fd, c.request.data() + c.request_n,
-                           c.request.size() - c.request_n, MSG_DONTWAIT);
+  const ssize_t k =
+      ::recv(c.fd, c.request.data() + c.request_n, c.request.size() - c.request_n, MSG_DONTWAIT);
   if (k < 0) {
     if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) drop(c);
     return;
@@ -211,8 +212,8 @@ void StatusServer::answer(Client& c, std::int64_t now) {
         out, kStatusReplyMax, "error: request longer than %zu bytes\n", kRequestMax - 1));
   } else if (!text && !is("json")) {
     ++refused_;
-    c.reply_n = static_cast<std::size_t>(std::snprintf(
-        out, kStatusReplyMax, "error: unknown request (send 'status' or 'json')\n"));
+    c.reply_n = static_cast<std::size_t>(
+        std::snprintf(out, kStatusReplyMax, "error: unknown request (send 'status' or 'json')\n"));
   } else if (!board_.read(snap_)) {
     c.reply_n = static_cast<std::size_t>(
         std::snprintf(out, kStatusReplyMax, "error: the loop has not started yet\n"));

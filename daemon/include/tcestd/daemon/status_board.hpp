@@ -17,8 +17,8 @@ class StatusBoard {
   /// The writer's side: `s` becomes the latest snapshot. One writer thread at a time.
   void publish(const StatusSnapshot& s) {
     slots_[back_] = s;
-    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh),
-                                              std::memory_order_acq_rel);
+    const std::uint8_t old =
+        middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = old & kIndex;
   }
 
@@ -40,10 +40,10 @@ class StatusBoard {
   static constexpr std::uint8_t kFresh = 4;
 
   StatusSnapshot slots_[3];
-  std::uint8_t back_ = 0;                 ///< the writer's
-  std::atomic<std::uint8_t> middle_{1};   ///< index, and kFresh when not read yet
-  std::uint8_t front_ = 2;                ///< the reader's
-  bool any_ = false;                      ///< the reader's: a snapshot was published
+  std::uint8_t back_ = 0;                ///< the writer's
+  std::atomic<std::uint8_t> middle_{1};  ///< index, and kFresh when not read yet
+  std::uint8_t front_ = 2;               ///< the reader's
+  bool any_ = false;                     ///< the reader's: a snapshot was published
 };
 
 }  // namespace tcestd::daemon

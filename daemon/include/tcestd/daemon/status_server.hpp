@@ -51,8 +51,8 @@ class StatusServer {
   /// why not.
   std::string start(const std::string& path);
 
-  std::uint64_t served() const { return served_.load(); }       ///< replies sent in full
-  std::uint64_t refused() const { return refused_.load(); }     ///< bad or too long requests
+  std::uint64_t served() const { return served_.load(); }        ///< replies sent in full
+  std::uint64_t refused() const { return refused_.load(); }      ///< bad or too long requests
   std::uint64_t timed_out() const { return timed_out_.load(); }  ///< deadlines missed
 
  private:

@@ -24,9 +24,9 @@ struct StatusEstimate {
 
 /// One CAN interface as the loop counts it (live/live_loop.hpp, Channel).
 struct StatusChannel {
-  char name[24] = {};       ///< the interface's name
-  char name_json[56] = {};  ///< the same as a JSON string, quotes included
-  std::uint8_t phase = 0;   ///< 0 up, 1 down, 2 absent
+  char name[24] = {};          ///< the interface's name
+  char name_json[56] = {};     ///< the same as a JSON string, quotes included
+  std::uint8_t phase = 0;      ///< 0 up, 1 down, 2 absent
   std::uint8_t bus_state = 0;  ///< can::BusState from the error frames (and the controller)
   bool inputs = false;         ///< frames from here feed the engine
   std::uint64_t rx_frames = 0, rx_drops = 0, rx_errors = 0, rx_remote = 0;
@@ -69,7 +69,7 @@ struct StatusSnapshot {
   StatusChannel channels[kStatusMaxChannels] = {};
 
   // The learned state.
-  bool learned_enabled = false;  ///< a state directory is kept
+  bool learned_enabled = false;     ///< a state directory is kept
   std::uint8_t learned_status = 0;  ///< LearnedStateStatus of the start-up load
   bool learned_save_failed = false;
   std::uint64_t learned_saves = 0, learned_failures = 0;
