@@ -140,7 +140,7 @@ TEST_CASE("every health bit has a name") {
   for (unsigned b = 0; b < 16; ++b) CHECK(std::strlen(status_health_name(b)) > 3);
 }
 
-TEST_CASE("the board gives the reader the latest snapshot, none before the first") {
+TEST_CASE("the board gives the reader the latest snapshot, none until the first") {
   StatusBoard board;
   StatusSnapshot out;
   CHECK(!board.read(out));
@@ -178,7 +178,7 @@ TEST_CASE("a reader never sees a snapshot half written") {
     REQUIRE(out.timer_wakes == out.ticks);
     REQUIRE(out.overruns == out.ticks);
     REQUIRE(out.channels[kStatusMaxChannels - 1].rx_frames == out.ticks);
-    REQUIRE(out.ticks >= last);  // never older than what was read before
+    REQUIRE(out.ticks >= last);  // never older than the last one read
     last = out.ticks;
   }
   stop = true;

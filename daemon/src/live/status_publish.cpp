@@ -52,7 +52,7 @@ void Live::status_start() {
     copy_text(c.name_json, json_string(ch.opts.interface));
     c.inputs = ch.inputs;
   }
-  publish_status();  // the server answers from the start, before the first tick
+  publish_status();  // the server answers from the start, the first tick not yet come
 }
 
 void Live::status_tick(const est::Outputs& out) {

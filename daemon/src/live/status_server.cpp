@@ -37,8 +37,8 @@ bool socket_address(const std::string& path, sockaddr_un& a) {
   return true;
 }
 
-// A socket at `path` that no process answers on any more (a daemon killed before it removed
-// it) is removed; one that answers, or a name that is not a socket, is left alone.
+// A socket at `path` that no process answers on (what a killed daemon leaves) is removed; one
+// that answers, or a name that is not a socket, is left alone.
 std::string clear_stale(const std::string& path, const sockaddr_un& a) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) return errno == ENOENT ? "" : std::strerror(errno);
@@ -140,7 +140,7 @@ void StatusServer::serve() {
     fds[n++] = {wake_, POLLIN, 0};
     const bool room =
         std::any_of(clients_.begin(), clients_.end(), [](const Client& c) { return c.fd < 0; });
-    // While every slot is taken, new connections wait in the listen queue.
+    // While every slot is taken, further connections wait in the listen queue.
     if (room) fds[n++] = {listen_, POLLIN, 0};
     for (Client& c : clients_) {
       if (c.fd < 0) continue;
