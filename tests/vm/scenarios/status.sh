@@ -45,7 +45,7 @@ def connect():
     return s
 silent = connect()                      # never sends
 deaf = connect(); deaf.sendall(b"json\n")  # never reads
-garbage = connect(); garbage.sendall(os.urandom(4096))
+garbage = connect(); garbage.sendall(os.urandom(4096).replace(b"\n", b"."))  # no line end
 t0 = time.monotonic()
 polls = []
 while time.monotonic() - t0 < 3.0:
