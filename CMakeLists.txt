@@ -51,6 +51,8 @@ add_subdirectory(config)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(man)
+include(TcestdPackage)
 
 if(TCESTD_BUILD_TESTS)
   enable_testing()

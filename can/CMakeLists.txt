@@ -19,12 +19,19 @@ add_library(tcestd::can ALIAS tcestd_can)
 # Boost.CRC (header-only, libboost-dev) for the CRCs of src/integrity.cpp.
 find_package(Boost 1.74 REQUIRED)
 # zlib (zlib1g-dev, found at the top level) inflates BLF log containers (src/blf_log.cpp).
-target_link_libraries(tcestd_can PRIVATE Boost::headers ZLIB::ZLIB)
+# Boost's headers are needed to build only, zlib to link too: a consumer of the installed static
+# library links it (find_dependency in cmake/tcestdConfig.cmake.in).
+target_link_libraries(tcestd_can PRIVATE $<BUILD_INTERFACE:Boost::headers> ZLIB::ZLIB)
 target_include_directories(tcestd_can PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(tcestd_can PUBLIC cxx_std_20)
 tcestd_warnings(tcestd_can)
+# Installed as tcestd::can (cmake/TcestdPackage.cmake): the static library and its headers,
+# all but the socket's, whose library is not installed.
+set_target_properties(tcestd_can PROPERTIES EXPORT_NAME can)
+install(TARGETS tcestd_can EXPORT tcestdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN socketcan.hpp EXCLUDE)
 
 # tcestd::can_socket — the SocketCAN CAN_RAW socket and libsocketcan's controller queries:
 # the only part of can/ that does I/O, kept in its own target so the pure one stays pure.

@@ -33,3 +33,7 @@ target_include_directories(tcestd_estimators PUBLIC
 target_link_libraries(tcestd_estimators PUBLIC Eigen3::Eigen)
 target_compile_features(tcestd_estimators PUBLIC cxx_std_20)
 tcestd_warnings(tcestd_estimators)
+# Installed as tcestd::estimators (cmake/TcestdPackage.cmake): the static library, its headers.
+set_target_properties(tcestd_estimators PROPERTIES EXPORT_NAME estimators)
+install(TARGETS tcestd_estimators EXPORT tcestdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

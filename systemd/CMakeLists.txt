@@ -22,5 +22,6 @@ install(FILES 80-tcestd-can.network 80-tcestd-vcan.netdev
 install(FILES ${PROJECT_SOURCE_DIR}/config/examples/example_4wd.yaml
               ${PROJECT_SOURCE_DIR}/config/examples/example_4wd.dbc
         DESTINATION ${TCESTD_CONF_DIR})
-install(FILES ${PROJECT_SOURCE_DIR}/docs/live.md ${PROJECT_SOURCE_DIR}/README.md
+install(FILES ${PROJECT_SOURCE_DIR}/docs/live.md ${PROJECT_SOURCE_DIR}/docs/configuration.md
+              ${PROJECT_SOURCE_DIR}/docs/files.md ${PROJECT_SOURCE_DIR}/README.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})

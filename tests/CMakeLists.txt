@@ -118,6 +118,8 @@ endif()
 
 # cmake --install into a staging root: files where Debian expects them; the unit verified.
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})
+# The installed libraries used by another project; the package's version (tests/package).
+add_subdirectory(package)
 # Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
 tcestd_add_test(test_friction SOURCES friction/test_friction.cpp friction/test_friction_timing.cpp
                 support/counting_new.cpp LIBS tcestd::estimators)
