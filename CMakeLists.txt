@@ -26,6 +26,13 @@ include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(TcestdWarnings)
 
+# No fused multiply-add contraction, no fast-math: GCC contracts a*b+c into one FMA
+# instruction on aarch64 by default, which rounds once where amd64 rounds twice, and the
+# replay's output would differ between the two. With contraction off both round as the source
+# says, and the replay of the bundled drive is byte-identical on amd64 and arm64
+# (docs/building.md, "arm64").
+add_compile_options(-ffp-contract=off)
+
 if(TCESTD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
