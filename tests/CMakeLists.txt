@@ -35,30 +35,37 @@ tcestd_add_test(test_config
 tcestd_add_test(test_daemon_engine_live SOURCES daemon/test_engine_live.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_daemon_tick_latency SOURCES daemon/test_tick_latency.cpp LIBS tcestd::daemon_core)
 
+# The programs the whole-program tests hand to their scripts (tests/arm64/emulated_programs.cmake:
+# in a cross build, wrappers that run them under the emulator).
+include(${CMAKE_CURRENT_SOURCE_DIR}/arm64/emulated_programs.cmake)
+tcestd_test_program(tcestd_exe tcestd)
+tcestd_test_program(tcsim_exe tcsim)
+tcestd_test_program(tcsim_logdump_exe tcsim_logdump)
+
 # Whole-program tests of the tcestd binary.
 add_test(NAME golden_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/golden_replay.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/cli.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # Counters and checksums on the demo drive: frozen sender, flipped bits, dropped frames.
 add_test(NAME integrity_replay COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/integrity_replay.py
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # Outputs on an integrator's DBC, read back by python3-can and python3-canmatrix.
 add_test(NAME output_mapping COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/output_mapping.py
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 add_test(NAME nothing_lost COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/nothing_lost.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # Vector ASC and BLF in: python-can's conversions of the demo drive and a real car's log
 # replay to the candump replay's CSV; bad lines and objects named and counted.
 add_test(NAME vector_logs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/vector_logs.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # Every signal layout of the DBC corpus and the real data, tcestd dbc-dump against Debian's
 # python3-canmatrix (docs/dbc.md); /usr/bin/python3 has Debian's modules.
 add_test(NAME dbc_canmatrix COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dbc/compare_canmatrix.py
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR}/../shared/data/dbc-corpus
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR}/../shared/data/dbc-corpus
          ${PROJECT_SOURCE_DIR}/../shared/data/real/dbc)
 add_test(NAME dbc_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc/cli_dbc.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 tcestd_add_test(test_estimators_ctm1_chain SOURCES estimators/test_ctm1_chain.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_daemon_engine SOURCES daemon/test_engine.cpp LIBS tcestd::daemon_core)
 # Real-vehicle logs from ../shared/data/real (used in place).
@@ -87,22 +94,22 @@ tcestd_add_test(test_tcsim_family SOURCES tcsim/test_tcsim_family.cpp LIBS tcest
 tcestd_add_test(test_tcsim_homing SOURCES tcsim/test_tcsim_homing.cpp LIBS tcestd::tcsim)
 # tcestd calibrate --driven both on tcsim's calibration drive (torque sensor, GNSS reference).
 add_test(NAME calibrate_4wd COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_4wd.sh
-         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcsim_exe} ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # A calibration as a layer over the design file: the bench's, then the drive's (docs/configuration.md).
 add_test(NAME calibration_layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibration_layers.sh
-         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcsim_exe} ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # The vehicle family's maker data loads, decodes and replays (docs/tcsim.md "The vehicle family").
 add_test(NAME tcsim_family COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/family.sh
-         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcsim_exe} ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # calibrate --driven both with the ABS wheel speeds 30 ms late: the lag stays in the replay's
 # signal chain, J_f is held, every value plausible; held-back validation and range refusals.
 add_test(NAME calibrate_lag COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/calibrate_lag.sh
-         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcsim_exe} ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 add_executable(tcsim_logdump tcsim/logdump.cpp)
 target_link_libraries(tcsim_logdump PRIVATE tcestd::can)
 tcestd_warnings(tcsim_logdump)
 add_test(NAME tcsim_readback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/readback.sh
-         $<TARGET_FILE:tcsim> $<TARGET_FILE:tcsim_logdump> $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcsim_exe} ${tcsim_logdump_exe} ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 
 # Real-kernel SocketCAN scenarios (label vm): each boots Debian's kernel under qemu with the
 # build tree visible through 9p (tests/vm/vm-run). Serialised among themselves: each guest
@@ -118,6 +125,8 @@ endif()
 
 # cmake --install into a staging root: files where Debian expects them; the unit verified.
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR})
+# Label native: it runs the installed binary itself, so a cross build skips it (ctest -LE).
+set_tests_properties(install PROPERTIES LABELS native)
 # Friction coefficient and the RLS adaptive table (Ch. 6); the learned-state file.
 tcestd_add_test(test_friction SOURCES friction/test_friction.cpp friction/test_friction_timing.cpp
                 support/counting_new.cpp LIBS tcestd::estimators)
@@ -126,32 +135,32 @@ tcestd_add_test(test_learned_state SOURCES daemon/test_learned_state_format.cpp
                 daemon/test_state_json.cpp LIBS tcestd::daemon_core)
 if(TARGET tcsim)
   add_test(NAME state_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_resume.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   # tcestd state show/reset/export/import on files replay writes (docs/files.md).
   add_test(NAME state_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/state_commands.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   add_test(NAME control_mode COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/control_mode.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   add_test(NAME friction_guard COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_guard.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   # scripts/demo's second part: the touchpoint and the table learn and are scored.
   add_test(NAME demo_launches COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tcsim/demo_launches.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   # The touchpoint's prior on a short drive without learned state.
   add_test(NAME prior_short_drive COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/prior_short_drive.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   # The clutch state's open threshold that follows the touchpoint, against the fixed one.
   add_test(NAME open_threshold COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/open_threshold.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
   # calibrate-actuator accepts the bench of a drawn vehicle with a high reduction.
   add_test(NAME family_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/family_bench.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim>)
+           ${tcestd_exe} ${tcsim_exe})
   # A 0.12 V cam-sensor drift flagged at the home stop on a drawn vehicle; none without it.
   add_test(NAME cam_drift_flag COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/cam_drift_flag.sh
-           $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+           ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/friction_config.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 
 # tools/apply-fragment writes each value at its section path, keys that occur in several
 # sections included, and leaves every other line of the base as it is.
@@ -167,13 +176,28 @@ if(TCESTD_BUILD_BENCH AND NOT TCESTD_SANITIZE)
 endif()
 # shift_in_progress: status bit 13 on the shift's ticks, the mu table learns nothing there.
 add_test(NAME shift_gate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/shift_gate.sh
-         $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
 # A progressive clutch spring: the friction stage's F_N = k_c e (1 + k_c2 e).
 add_test(NAME progressive_spring COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/progressive_spring.sh
-         $<TARGET_FILE:tcestd> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${PROJECT_SOURCE_DIR})
 # vehicle.converter: T_to from the converter characteristic where the bus has no torque ratio.
 add_test(NAME converter_torque COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/converter_torque.sh
-         $<TARGET_FILE:tcestd> $<TARGET_FILE:tcsim> ${PROJECT_SOURCE_DIR})
+         ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
 # tools/family-report's smoke run: one drawn vehicle through the calibration workflow.
 add_test(NAME family_report_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/family_quick.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# Label native: the tool runs the build tree's programs itself (no emulator in a cross build).
+set_tests_properties(family_report_quick PROPERTIES LABELS native)
+
+# Multiply-adds rounded twice on every architecture (-ffp-contract=off, docs/building.md).
+tcestd_add_test(test_fp_contract SOURCES arm64/test_fp_contract.cpp)
+# The cross build (docs/building.md, "arm64"): the bundled drive replays on arm64, under the
+# emulator, to the bytes the native build's binary writes.
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  set(TCESTD_NATIVE_TCESTD ${PROJECT_SOURCE_DIR}/build/daemon/tcestd CACHE FILEPATH
+      "The native build's tcestd, whose replay the arm64 one must match byte for byte")
+  add_test(NAME arm64_replay_identity
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/arm64/replay_identity.sh ${TCESTD_NATIVE_TCESTD}
+                   ${tcestd_exe} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(arm64_replay_identity PROPERTIES LABELS arm64)
+endif()
