@@ -6,4 +6,6 @@ add_test(NAME package_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer.sh $
 add_test(NAME package_man_pages COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/man_pages.sh ${PROJECT_BINARY_DIR}
          ${PROJECT_SOURCE_DIR})
 add_test(NAME package_version COMMAND ${PROJECT_SOURCE_DIR}/scripts/package --check-version)
-set_tests_properties(package_consumer package_man_pages package_version PROPERTIES LABELS package)
+set_tests_properties(package_version PROPERTIES LABELS package)
+# Native: they build against or run the installed tree on this machine (a cross build skips them).
+set_tests_properties(package_consumer package_man_pages PROPERTIES LABELS "package;native")
