@@ -13,6 +13,10 @@ DESTDIR=$work/stage cmake --install "$build" >/dev/null
 prefix=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$build/CMakeCache.txt")
 libdir=$(sed -n 's/^CMAKE_INSTALL_LIBDIR:PATH=//p' "$build/CMakeCache.txt")
 root=$work/stage$prefix
+# The libraries of a sanitizer build (TCESTD_SANITIZE) are instrumented: a program that links
+# them links the sanitizers' runtimes too, as a user of such a build would.
+san=()
+grep -q '^TCESTD_SANITIZE:BOOL=ON' "$build/CMakeCache.txt" && san=(-fsanitize=address,undefined)
 for f in "$libdir/libtcestd_can.a" "$libdir/libtcestd_estimators.a" "$libdir/cmake/tcestd/tcestdConfig.cmake" \
          "$libdir/pkgconfig/tcestd.pc" include/tcestd/can/dbc.hpp include/tcestd/estimators/pipeline.hpp; do
   [ -e "$root/$f" ] || fail "not installed: $prefix/$f"
@@ -20,7 +24,8 @@ done
 # The socket's header goes with tcestd::can_socket, which is not installed.
 [ ! -e "$root/include/tcestd/can/socketcan.hpp" ] || fail "socketcan.hpp installed without its library"
 
-cmake -S "$here/consumer" -B "$work/cmake" -DCMAKE_PREFIX_PATH="$root" >"$work/configure.log" 2>&1 ||
+cmake -S "$here/consumer" -B "$work/cmake" -DCMAKE_PREFIX_PATH="$root" \
+  -DCMAKE_EXE_LINKER_FLAGS="${san[*]}" >"$work/configure.log" 2>&1 ||
   { cat "$work/configure.log"; fail "find_package(tcestd) against the staging root"; }
 grep -q "$root" "$work/cmake/CMakeCache.txt" || fail "tcestd not found under the staging root"
 cmake --build "$work/cmake" >"$work/build.log" 2>&1 || { cat "$work/build.log"; fail "CMake consumer build"; }
@@ -35,7 +40,7 @@ cmake -S "$work" -B "$work/cmake-9" -DCMAKE_PREFIX_PATH="$root" >/dev/null 2>&1 
 export PKG_CONFIG_PATH=$root/$libdir/pkgconfig
 pkg-config --exists tcestd || fail "pkg-config finds no tcestd"
 # shellcheck disable=SC2046
-${CXX:-c++} -std=c++20 -o "$work/pc-consumer" "$here/consumer/main.cpp" $(pkg-config --cflags --libs tcestd) ||
+${CXX:-c++} -std=c++20 "${san[@]}" -o "$work/pc-consumer" "$here/consumer/main.cpp" $(pkg-config --cflags --libs tcestd) ||
   fail "pkg-config consumer build"
 "$work/pc-consumer" || fail "pkg-config consumer run"
 echo "consumer: find_package(tcestd) and pkg-config tcestd build and run against the installed tree"
