@@ -135,6 +135,10 @@ TEST_CASE("the header: dates, base, relative times", "[asc]") {
           AscStatus::kStart);
   REQUIRE(r.start.nanosecond == 500'000'000);
   REQUIRE(status(p, "Begin Triggerblock") == AscStatus::kSkip);
+  // python-can 4.1's ASCWriter writes `01.143143` as `01.` (its str.replace cuts both halves).
+  REQUIRE(p.parse_line("date Fri Dec 25 03:16:01. AM 2026", r).status == AscStatus::kStart);
+  REQUIRE(r.start.second == 1);
+  REQUIRE(r.start.nanosecond == 0);
 
   REQUIRE(status(p, "base dec  timestamps relative") == AscStatus::kSkip);
   REQUIRE(p.decimal());
@@ -207,6 +211,7 @@ TEST_CASE("each malformed ASC line names what was expected and where", "[asc]") 
       {"date Thu Dec 32 03:56:01.000 pm 2026", "day of the month", 14},
       {"date Thu Dec 24 3:56:01 2026", "time of day", 17},
       {"date Thu Dec 24 03:56:01,000 2026", "fraction of a second", 17},
+      {"date Thu Dec 24 03:56:01.1x3 2026", "fraction of a second", 17},
       {"date Thu Dec 24 13:56:01 pm 2026", "1-12 with am/pm", 26},
       {"date Thu Dec 24 13:56:01 26", "four-digit year", 26},
       {"date Thu Dec 24 13:56:01 2026 extra", "after the date", 31},

@@ -13,11 +13,27 @@ python-can's BLFWriter takes each offset as int((time - start) * 1e9) from float
 of today's epoch are 238 ns apart: so the script hands it each frame's time as the offset in
 microseconds (the candump log's resolution) from a start of 0, a tenth of a nanosecond late so
 that int() does not truncate it to the nanosecond below, and puts the real start and stop in
-the writer before it writes the file header."""
+the writer before it writes the file header.
+
+ASCWriter writes the file's creation time in its `date` line; the script sets that clock to
+the measurement start, so the same log always gives the same file."""
+import datetime
 import math
 import sys
 
 import can
+import can.io.asc
+
+
+def pin_asc_clock(start):
+    """ASCWriter reads datetime.now() from its module for the `date` line."""
+
+    class Clock(datetime.datetime):
+        @classmethod
+        def now(cls, tz=None):
+            return datetime.datetime.fromtimestamp(start, tz)
+
+    can.io.asc.datetime = Clock
 
 
 def main():
@@ -27,6 +43,7 @@ def main():
         raise SystemExit(f"{src}: no frames")
     start = math.floor(frames[0].timestamp * 1000) / 1000
     if kind == "asc":
+        pin_asc_clock(start)
         with can.ASCWriter(dst) as w:
             # The first event sets the writer's measurement start (its Triggerblock date).
             w.log_event("tcestd cross-check: measurement start", start)

@@ -110,7 +110,9 @@ run "$tcestd" replay demo-asc.log -c "$cfg" --channel-map 0=can0
 # log2asc as from the candump log: the same counts of frames used, unknown, on other
 # interfaces, error and remote. log2asc -f writes classic frames as CANFD lines (EDL clear)
 # and its error frame as a data frame; log2asc's date is the first frame's second, so its
-# times are not the log's and only the frames are compared.
+# times are not the log's and only the frames are compared. vector_convert.py sets python-can's
+# clock to the log's first millisecond, so its `date` line is `Sat Dec 06 05:46:40. AM 2025`
+# (python-can 4.1 drops the fraction's digits when they are 000000), read as a whole second.
 cat >kinds.log <<'KINDS'
 (1765000000.000100) can0 123#1122334455667788
 (1765000000.000200) can0 12345678#AABB
