@@ -129,7 +129,8 @@ const char* parse_date(Words& w, CivilTime& t) {
     // A dot with no digits is a whole second: python-can 4.1's ASCWriter cuts its `date`
     // line's microseconds to three digits with str.replace, which also removes the three it
     // keeps when they repeat the three it cuts (12:00:01.143143 becomes 12:00:01.).
-    if (clock[8] != '.' || frac.size() > 9 || (!frac.empty() && !parse_uint(frac, 10, 999'999'999, f)))
+    if (clock[8] != '.' || frac.size() > 9 ||
+        (!frac.empty() && !parse_uint(frac, 10, 999'999'999, f)))
       return "expected the fraction of a second after '.' in the time of day";
     for (std::size_t d = frac.size(); d < 9; ++d) f *= 10;
     t.nanosecond = static_cast<std::int32_t>(f);

@@ -60,6 +60,9 @@ files() {
 files >"$work/before"
 
 cp "$deb" "$root/tmp/"
+# The cached root's package lists are as old as the cache: the archive drops the versions they
+# name at its next point release, so every run reads the lists again.
+chroot "$root" apt-get update -qq >"$work/update.log" 2>&1 || { cat "$work/update.log"; fail "apt-get update in the root"; }
 DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get install -y -qq --no-install-recommends \
   "/tmp/$(basename "$deb")" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt-get install"; }
 for f in /usr/bin/tcestd /lib/systemd/system/tcestd@.service /etc/tcestd/example_4wd.yaml \
