@@ -44,6 +44,7 @@ add_library(tcestd_daemon_core
   src/live/loop.cpp
   src/live/loop_log.cpp
   src/live/save_schedule.cpp
+  src/live/status_client.cpp
   src/live/status_format.cpp
   src/live/status_publish.cpp
   src/live/status_server.cpp

@@ -46,7 +46,8 @@ if(NOT TCESTD_SANITIZE)
 endif()
 # `tcestd status`: the snapshot's hand-over and replies, and the socket on the host.
 tcestd_add_test(test_daemon_status SOURCES daemon/test_status_format.cpp
-                daemon/test_status_server.cpp LIBS tcestd::daemon_core)
+                daemon/test_status_server.cpp daemon/test_status_client.cpp
+                LIBS tcestd::daemon_core)
 
 # The programs the whole-program tests hand to their scripts (tests/arm64/emulated_programs.cmake:
 # in a cross build, wrappers that run them under the emulator).

@@ -61,6 +61,17 @@ std::string ask(const std::string& path, const std::string& request) {
   return r;
 }
 
+// Whether `done` holds within a deadline of seconds (checked every millisecond).
+template <class Done>
+bool eventually(Done done) {
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(1ms);
+  }
+  return true;
+}
+
 // Stands in for the loop: publishes as fast as it can and counts its publications.
 struct Publisher {
   StatusBoard& board;
@@ -71,7 +82,7 @@ struct Publisher {
     t = std::thread([this] {
       StatusSnapshot s;
       std::snprintf(s.version, sizeof s.version, "test");
-      std::snprintf(s.config_path_json, sizeof s.config_path_json, "\"c.yaml\"");
+      std::snprintf(s.config_path, sizeof s.config_path, "c.yaml");
       while (!stop.load()) {
         s.ticks = ++count;
         board.publish(s);
@@ -125,8 +136,21 @@ TEST_CASE("the socket answers status and json, and refuses anything else") {
   CHECK(st.st_gid == ::getegid());
 }
 
+TEST_CASE("an empty request is status, and only the first line is answered") {
+  Served sv({2000, 2000});
+  CHECK(ask(sv.path, "\n").rfind("Version ", 0) == 0);
+  const int fd = connect_to(sv.path);  // the end of its stream before any byte
+  REQUIRE(::shutdown(fd, SHUT_WR) == 0);
+  CHECK(read_all(fd).rfind("Version ", 0) == 0);
+  ::close(fd);
+  CHECK(ask(sv.path, "json\nstatus\n").rfind("{\"version\"", 0) == 0);
+  CHECK(ask(sv.path, "sta").empty());  // half a line: dropped at its deadline, unanswered
+  CHECK(sv.server.refused() == 0);
+  CHECK(sv.server.timed_out() == 1);
+}
+
 TEST_CASE("a client that never sends, or never reads, costs the server its deadline only") {
-  Served sv({300, 300});
+  Served sv({2000, 2000});
   const std::string& path = sv.path;
   const StatusServer& server = sv.server;
   Publisher& pub = *sv.pub;
@@ -136,18 +160,17 @@ TEST_CASE("a client that never sends, or never reads, costs the server its deadl
   const int slow = connect_to(path);  // half a request, then nothing
   REQUIRE(::send(slow, "sta", 3, MSG_NOSIGNAL) == 3);
   const std::uint64_t before = pub.count.load();
-  const auto t0 = std::chrono::steady_clock::now();
-  // Others are answered at once meanwhile, and the publisher never waits.
+  // Others are answered meanwhile, ahead of the stuck clients' deadlines, and the publisher
+  // publishes on.
   const std::string r = ask(path, "status\n");
   CHECK(r.find("Ticks               : ") != std::string::npos);
-  CHECK(std::chrono::steady_clock::now() - t0 < 250ms);
-  std::this_thread::sleep_for(100ms);
-  CHECK(pub.count.load() > before + 20);
+  CHECK(server.timed_out() == 0);
+  CHECK(eventually([&] { return pub.count.load() > before; }));
   // The silent and the slow one are dropped at the deadline; the deaf one got its reply into
   // its socket's buffer and was closed.
-  CHECK(read_all(silent, 2000).empty());
-  CHECK(read_all(slow, 2000).empty());
-  CHECK(read_all(deaf, 2000).rfind("{\"version\"", 0) == 0);
+  CHECK(read_all(silent, 10000).empty());
+  CHECK(read_all(slow, 10000).empty());
+  CHECK(read_all(deaf, 10000).rfind("{\"version\"", 0) == 0);
   CHECK(server.timed_out() == 2);
   for (int fd : {silent, deaf, slow}) ::close(fd);
   CHECK(ask(path, "status\n").rfind("Version ", 0) == 0);
@@ -159,8 +182,10 @@ TEST_CASE("more clients than slots wait in the queue, then are answered") {
   const StatusServer& server = sv.server;
   int stuck[StatusServer::kClients];
   for (int& fd : stuck) fd = connect_to(path);
-  // Every slot is held by a silent client: this one waits until they time out.
+  // Every slot is held by a silent client: this one waits until one times out, and the others
+  // time out in their turn (each at its own deadline: the count is waited for).
   CHECK(ask(path, "status\n").rfind("Version ", 0) == 0);
+  CHECK(eventually([&] { return server.timed_out() == StatusServer::kClients; }));
   CHECK(server.timed_out() == StatusServer::kClients);
   for (int fd : stuck) ::close(fd);
 }

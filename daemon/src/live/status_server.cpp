@@ -29,14 +29,6 @@ std::int64_t monotonic_ns() {
   return std::int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-bool socket_address(const std::string& path, sockaddr_un& a) {
-  a = {};
-  a.sun_family = AF_UNIX;
-  if (path.empty() || path.size() >= sizeof a.sun_path) return false;
-  std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
-  return true;
-}
-
 // A socket at `path` that no process answers on (what a killed daemon leaves) is removed; one
 // that answers, or a name that is not a socket, is left alone.
 std::string clear_stale(const std::string& path, const sockaddr_un& a) {
@@ -63,7 +55,15 @@ std::string status_socket_path(const std::string& option, const char* runtime_di
 }
 
 std::string status_socket_of_instance(const std::string& name) {
-  return "/run/tcestd/" + name + "/" + kStatusSocketName;
+  return std::string(kStatusRuntimeRoot) + "/" + name + "/" + kStatusSocketName;
+}
+
+bool status_socket_address(const std::string& path, sockaddr_un& a) {
+  a = {};
+  a.sun_family = AF_UNIX;
+  if (path.empty() || path.size() >= sizeof a.sun_path) return false;
+  std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
+  return true;
 }
 
 StatusServer::StatusServer(StatusBoard& board, Limits limits) : board_(board), limits_(limits) {
@@ -72,9 +72,16 @@ StatusServer::StatusServer(StatusBoard& board, Limits limits) : board_(board), l
 
 StatusServer::~StatusServer() {
   if (running_) {
+    stop_.store(true);
+    // EINTR and EAGAIN (a full counter) are tried again, a few times; a write that still fails
+    // leaves the stop to the flag, which the thread reads within kStopPollMs.
     const std::uint64_t one = 1;
-    if (::write(wake_, &one, sizeof one) == static_cast<ssize_t>(sizeof one))
-      ::pthread_join(thread_, nullptr);
+    for (int tries = 0; tries < 100; ++tries) {
+      const ssize_t w = ::write(wake_, &one, sizeof one);
+      if (w == static_cast<ssize_t>(sizeof one) || (w < 0 && errno != EINTR && errno != EAGAIN))
+        break;
+    }
+    ::pthread_join(thread_, nullptr);
   }
   for (Client& c : clients_) drop(c);
   if (listen_ >= 0) {
@@ -86,7 +93,7 @@ StatusServer::~StatusServer() {
 
 std::string StatusServer::start(const std::string& path) {
   sockaddr_un a{};
-  if (!socket_address(path, a))
+  if (!status_socket_address(path, a))
     return "the path is empty or longer than " + std::to_string(sizeof a.sun_path - 1) + " bytes";
   if (std::string bad = clear_stale(path, a); !bad.empty()) return bad;
   listen_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
@@ -124,7 +131,7 @@ void* StatusServer::thread_main(void* self) {
 void StatusServer::serve() {
   std::array<pollfd, 2 + kClients> fds{};
   std::array<Client*, 2 + kClients> owner{};
-  for (;;) {
+  while (!stop_.load()) {
     const std::int64_t now = monotonic_ns();
     std::int64_t next = -1;
     for (Client& c : clients_) {
@@ -147,9 +154,9 @@ void StatusServer::serve() {
       owner[n] = &c;
       fds[n++] = {c.fd, static_cast<short>(c.replying ? POLLOUT : POLLIN), 0};
     }
-    const int timeout =
-        next < 0 ? -1
-                 : static_cast<int>(std::max<std::int64_t>(1, (next - now + kMsNs - 1) / kMsNs));
+    const int timeout = next < 0 ? kStopPollMs
+                                 : static_cast<int>(std::clamp<std::int64_t>(
+                                       (next - now + kMsNs - 1) / kMsNs, 1, kStopPollMs));
     const int r = ::poll(fds.data(), n, timeout);
     if (r < 0 && errno != EINTR) return;
     if (r <= 0) continue;

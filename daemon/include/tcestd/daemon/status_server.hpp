@@ -7,6 +7,7 @@
 #pragma once
 
 #include <pthread.h>
+#include <sys/un.h>
 
 #include <array>
 #include <atomic>
@@ -22,12 +23,16 @@ namespace tcestd::daemon {
 
 /// The socket's name inside the unit's RuntimeDirectory=.
 inline constexpr const char* kStatusSocketName = "status.sock";
+/// The folder of the units' runtime folders (RuntimeDirectory=tcestd/%i).
+inline constexpr const char* kStatusRuntimeRoot = "/run/tcestd";
 
 /// Where `tcestd run` listens: `--status-socket`, else status.sock in the first folder of
 /// systemd's $RUNTIME_DIRECTORY, else "" (no socket).
 std::string status_socket_path(const std::string& option, const char* runtime_directory_env);
 /// The socket of the unit's instance `name` (tcestd@NAME): /run/tcestd/NAME/status.sock.
 std::string status_socket_of_instance(const std::string& name);
+/// `path` as a Unix socket's address; false when it is empty or does not fit sun_path.
+bool status_socket_address(const std::string& path, sockaddr_un& a);
 
 class StatusServer {
  public:
@@ -37,10 +42,12 @@ class StatusServer {
   };
   static constexpr std::size_t kRequestMax = 64;  ///< a longer line is refused
   static constexpr std::size_t kClients = 4;      ///< connections served at once
+  static constexpr int kStopPollMs = 200;         ///< the longest poll(2): the stop flag's delay
 
   explicit StatusServer(StatusBoard& board, Limits limits);
   explicit StatusServer(StatusBoard& board) : StatusServer(board, Limits{}) {}
-  /// Stops the thread, closes the socket and removes its name.
+  /// Stops the thread and joins it (always: the eventfd wakes it at once, the stop flag within
+  /// kStopPollMs should the eventfd refuse the write), closes the socket and removes its name.
   ~StatusServer();
   StatusServer(const StatusServer&) = delete;
   StatusServer& operator=(const StatusServer&) = delete;
@@ -81,6 +88,7 @@ class StatusServer {
   int wake_ = -1;  ///< eventfd: the destructor's stop
   pthread_t thread_{};
   bool running_ = false;
+  std::atomic<bool> stop_{false};  ///< the destructor's stop, read at each wake-up
   std::array<Client, kClients> clients_;
   StatusSnapshot snap_{};
   std::atomic<std::uint64_t> served_{0}, refused_{0}, timed_out_{0};
