@@ -3,12 +3,15 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "../../daemon/src/json_tree.hpp"
+#include "tcestd/daemon/state_json.hpp"
 #include "tcestd/daemon/status_board.hpp"
 #include "tcestd/daemon/status_format.hpp"
 #include "tcestd/estimators/outputs.hpp"
@@ -21,7 +24,6 @@ StatusSnapshot sample() {
   StatusSnapshot s;
   std::snprintf(s.version, sizeof s.version, "9.9.9");
   std::snprintf(s.config_path, sizeof s.config_path, "/etc/tcestd/a\"b.yaml");
-  std::snprintf(s.config_path_json, sizeof s.config_path_json, "\"/etc/tcestd/a\\\"b.yaml\"");
   std::snprintf(s.config_sha256, sizeof s.config_sha256, "%064d", 7);
   s.pid = 42;
   s.started_ns = 1'000'000'000;
@@ -39,7 +41,6 @@ StatusSnapshot sample() {
   s.stale_inputs = 1u << 0 | 1u << 4;
   s.channel_count = 1;
   std::snprintf(s.channels[0].name, sizeof s.channels[0].name, "vcan0");
-  std::snprintf(s.channels[0].name_json, sizeof s.channels[0].name_json, "\"vcan0\"");
   s.channels[0].rx_frames = 500;
   s.channels[0].tx_drops = 2;
   s.learned_enabled = true;
@@ -136,8 +137,68 @@ TEST_CASE("a reply cut short by a small buffer stays terminated") {
   CHECK(buf[40] == 'x');
 }
 
-TEST_CASE("every health bit has a name") {
-  for (unsigned b = 0; b < 16; ++b) CHECK(std::strlen(status_health_name(b)) > 3);
+TEST_CASE("a name and a path full of quotes, backslashes and control characters stay JSON") {
+  StatusSnapshot s = sample();
+  // The worst case of the escapes: every byte a control character (6 bytes each), a quote or
+  // a backslash (2 each), at the longest the fields hold.
+  std::string path;
+  for (std::size_t k = 0; k + 1 < sizeof s.config_path; ++k) path += "\"\\\x01\x1f\n"[k % 5];
+  std::snprintf(s.config_path, sizeof s.config_path, "%s", path.c_str());
+  std::string name;
+  for (std::size_t k = 0; k + 1 < sizeof s.channels[0].name; ++k)
+    name += static_cast<char>(1 + k % 31);
+  name[3] = '"';
+  name[4] = '\\';
+  s.channel_count = kStatusMaxChannels;
+  for (StatusChannel& c : s.channels) std::snprintf(c.name, sizeof c.name, "%s", name.c_str());
+  char buf[kStatusReplyMax];
+  const std::size_t n = format_status_json(s, 12'000'000'000, buf, sizeof buf);
+  REQUIRE(n + 1 < sizeof buf);  // not cut short
+  json::JValue v;
+  json::JsonError e;
+  REQUIRE(parse_document(buf, v, e));
+  CHECK(member(*member(v, "config"), "path")->text == path);
+  const json::JValue& ifs = *member(*member(v, "bus"), "interfaces");
+  REQUIRE(ifs.items.size() == kStatusMaxChannels);
+  for (const json::JValue& c : ifs.items) CHECK(member(c, "name")->text == name);
+  // Escaped as the learned-state file's strings are.
+  CHECK(std::string(buf).find("\"path\":" + json_string(path) + ",") != std::string::npos);
+}
+
+TEST_CASE("each health bit is named for its output_health constant") {
+  namespace h = tcestd::est::output_health;
+  const std::pair<std::uint16_t, const char*> names[] = {
+      {h::kWheelSpeedMissing, "wheel_speed_missing"},
+      {h::kAccelMissing, "accel_missing"},
+      {h::kRadiusFromNominalPressure, "radius_from_nominal_pressure"},
+      {h::kBelowMinSpeed, "below_min_speed"},
+      {h::kTransmissionTorqueMissing, "transmission_torque_missing"},
+      {h::kActuatorSignalMissing, "actuator_signal_missing"},
+      {h::kTouchpointNotEstimated, "touchpoint_not_estimated"},
+      {h::kMuNotEstimated, "mu_not_estimated"},
+      {h::kTorqueInactive, "torque_inactive"},
+      {h::kTorqueSpeedRejected, "torque_speed_rejected"},
+      {h::kTorqueReinitialized, "torque_reinitialized"},
+      {h::kTorqueNumericalGuard, "torque_numerical_guard"},
+      {h::kTorqueRejectedInput, "torque_rejected_input"},
+      {h::kTorqueDisturbed, "torque_disturbed"},
+      {h::kConverterFromCharacteristic, "converter_from_characteristic"},
+      {h::kCamSensorDrift, "cam_sensor_drift"}};
+  std::uint32_t seen = 0;
+  std::string all;
+  for (const auto& [mask, name] : names) {
+    const unsigned bit = static_cast<unsigned>(__builtin_ctz(mask));
+    CHECK(mask == 1u << bit);
+    CHECK(std::string(status_health_name(bit)) == name);
+    seen |= mask;
+    all += std::string(" ") + name;
+  }
+  CHECK(seen == 0xFFFFu);
+  CHECK(std::string(status_health_name(16)) == "?");
+  StatusSnapshot s = sample();
+  s.health = 0xFFFF;
+  CHECK(text_of(s, 12'000'000'000).find("Health              : 0xFFFF" + all + "\n") !=
+        std::string::npos);
 }
 
 TEST_CASE("the board gives the reader the latest snapshot, none until the first") {
@@ -171,10 +232,13 @@ TEST_CASE("a reader never sees a snapshot half written") {
     }
   });
   StatusSnapshot out;
-  std::uint64_t last = 0, reads = 0;
-  while (reads < 20000) {
+  std::uint64_t last = 0, reads = 0, distinct = 0;
+  // Until the writer has moved on many times under the reader (or a deadline of seconds).
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((reads < 20000 || distinct < 1000) && std::chrono::steady_clock::now() < until) {
     if (!board.read(out)) continue;
     ++reads;
+    if (out.ticks != last) ++distinct;
     REQUIRE(out.timer_wakes == out.ticks);
     REQUIRE(out.overruns == out.ticks);
     REQUIRE(out.channels[kStatusMaxChannels - 1].rx_frames == out.ticks);
@@ -183,4 +247,5 @@ TEST_CASE("a reader never sees a snapshot half written") {
   }
   stop = true;
   writer.join();
+  CHECK(distinct >= 1000);
 }

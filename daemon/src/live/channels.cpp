@@ -117,10 +117,10 @@ void Live::set_phase(Channel& ch, Phase p, const char* why) {
   if (ch.phase == p) return;
   const Phase before = ch.phase;
   ch.phase = p;
-  static constexpr const char* kNames[] = {"up", "down", "absent"};
   log_.log(LogKind::kLink, now_, p == Phase::kUp ? kInfo : kWarn, ch.opts.interface,
-           "%s: %s -> %s: %s", ch.opts.interface, kNames[static_cast<int>(before)],
-           kNames[static_cast<int>(p)], why);
+           "%s: %s -> %s: %s", ch.opts.interface,
+           link_phase_name(static_cast<std::uint8_t>(before)),
+           link_phase_name(static_cast<std::uint8_t>(p)), why);
   if (p != Phase::kUp) {
     ++ch.events;
     // Outputs computed from a bus that went away must not look current: every input is
@@ -144,12 +144,11 @@ void Live::refresh_health() {
   std::uint8_t worst = 0;
   std::uint64_t rx = 0, tx = 0, ev = 0;
   for (const Channel& ch : channels_) {
-    std::uint8_t s = static_cast<std::uint8_t>(ch.bus.state);
-    if (ch.controller) s = std::max(s, static_cast<std::uint8_t>(ch.ctrl.state));
+    std::uint8_t s = static_cast<std::uint8_t>(ch.bus_state());
     if (ch.phase == Phase::kDown) s = static_cast<std::uint8_t>(can::BusState::kDown);
     if (ch.phase == Phase::kAbsent) s = static_cast<std::uint8_t>(can::BusState::kAbsent);
     worst = std::max(worst, s);
-    rx += ch.rx_drops + ch.bus.controller_rx_overflows;
+    rx += ch.rx_lost();
     tx += ch.tx_drops;
     ev += ch.events;
   }

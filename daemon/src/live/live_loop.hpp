@@ -56,6 +56,15 @@ struct Channel {
   std::uint64_t tx_frames = 0, tx_drops = 0;
   std::uint32_t events = 0;  ///< down, removed, bus-off
   std::uint32_t reopens = 0;
+
+  /// Frames lost on receive: those the socket's queue dropped (rx_drops, SO_RXQ_OVFL) and
+  /// those the controller's receive buffer lost (its overflow error frames). The status's and
+  /// the summary's rx_drops, and HealthCounters::rx_drops summed over the channels.
+  std::uint64_t rx_lost() const { return rx_drops + bus.controller_rx_overflows; }
+  /// The bus state from the error frames, or the controller's when it reports a worse one.
+  can::BusState bus_state() const {
+    return controller ? std::max(bus.state, ctrl.state) : bus.state;
+  }
 };
 
 class Live final : public TickSink {
@@ -146,6 +155,10 @@ class Live final : public TickSink {
   // Figures.
   std::uint64_t timer_wakes_ = 0, overruns_ = 0, ticks_sent_ = 0;
   std::int64_t jitter_max_ = 0, jitter_sum_ = 0;
+  /// The timer's mean lateness over its wake-ups so far; 0 before the first.
+  std::int64_t jitter_mean_ns() const {
+    return timer_wakes_ ? jitter_sum_ / static_cast<std::int64_t>(timer_wakes_) : 0;
+  }
   // Tick latency: from tick_start_ns_ (the timer's expiry, or the trigger frame's stamp) to
   // the tick's last frame handed to the socket.
   TickLatency latency_;

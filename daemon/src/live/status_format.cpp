@@ -15,12 +15,12 @@ namespace tcestd::daemon {
 namespace {
 
 // Appends to a fixed buffer; what does not fit is cut off, the text stays NUL-terminated.
-class Out {
+class Appender {
  public:
-  Out(char* b, std::size_t n) : b_(b), n_(n) {
+  Appender(char* b, std::size_t n) : b_(b), n_(n) {
     if (n_) b_[0] = '\0';
   }
-  void f(const char* fmt, ...) __attribute__((format(printf, 2, 3))) {
+  void print(const char* fmt, ...) __attribute__((format(printf, 2, 3))) {
     if (len_ + 1 >= n_) return;
     va_list ap;
     va_start(ap, fmt);
@@ -32,9 +32,24 @@ class Out {
   /// A JSON number, or null when it is not finite.
   void num(double v) {
     if (std::isfinite(v))
-      f("%.9g", v);
+      print("%.9g", v);
     else
-      f("null");
+      print("null");
+  }
+  /// `s` as a JSON string, quotes included, escaped as json_string() (state_json.hpp) does:
+  /// '"' and '\\' by a backslash, the control characters as \u00XX.
+  void text(const char* s) {
+    print("\"");
+    for (; *s; ++s) {
+      const unsigned char ch = static_cast<unsigned char>(*s);
+      if (ch == '"' || ch == '\\')
+        print("\\%c", ch);
+      else if (ch < 0x20)
+        print("\\u%04x", ch);
+      else
+        print("%c", ch);
+    }
+    print("\"");
   }
   std::size_t len() const { return len_; }
 
@@ -60,12 +75,8 @@ constexpr const char* kHealthNames[16] = {"wheel_speed_missing",
                                           "torque_disturbed",
                                           "converter_from_characteristic",
                                           "cam_sensor_drift"};
-constexpr const char* kPhaseNames[] = {"up", "down", "absent"};
 constexpr const char* kClutchNames[] = {"unknown", "open", "overtaken", "slip"};
 
-const char* phase_name(std::uint8_t p) {
-  return p < 3 ? kPhaseNames[p] : "?";
-}
 const char* clutch_name(std::uint8_t c) {
   return c < 4 ? kClutchNames[c] : "?";
 }
@@ -86,74 +97,78 @@ double age(std::int64_t now, std::int64_t then) {
 
 constexpr int kLabel = 19;  ///< the label column's width
 
-void text_estimate(Out& o, const char* label, const StatusEstimate& e, double scale,
+void text_estimate(Appender& o, const char* label, const StatusEstimate& e, double scale,
                    const char* fmt, const char* unit) {
-  o.f("%-*s : ", kLabel, label);
+  o.print("%-*s : ", kLabel, label);
   if (std::isfinite(e.value))
-    o.f(fmt, e.value * scale);
+    o.print(fmt, e.value * scale);
   else
-    o.f("-");
-  o.f("%s, sd ", unit);
+    o.print("-");
+  o.print("%s, sd ", unit);
   if (std::isfinite(e.sd))
-    o.f(fmt, e.sd * scale);
+    o.print(fmt, e.sd * scale);
   else
-    o.f("-");
-  o.f("%s, %s\n", unit, e.valid ? "valid" : "invalid");
+    o.print("-");
+  o.print("%s, %s\n", unit, e.valid ? "valid" : "invalid");
 }
 
-void text_bits(Out& o, const StatusSnapshot& s) {
-  o.f("%-*s : 0x%04X", kLabel, "Health", s.health);
+void text_bits(Appender& o, const StatusSnapshot& s) {
+  o.print("%-*s : 0x%04X", kLabel, "Health", s.health);
   for (unsigned b = 0; b < 16; ++b)
-    if (s.health & (1u << b)) o.f(" %s", kHealthNames[b]);
-  o.f("\n%-*s :", kLabel, "Stale inputs");
-  if (!s.stale_inputs) o.f(" none");
+    if (s.health & (1u << b)) o.print(" %s", kHealthNames[b]);
+  o.print("\n%-*s :", kLabel, "Stale inputs");
+  if (!s.stale_inputs) o.print(" none");
   for (std::size_t r = 0; r < est::kRoleCount && r < 32; ++r)
     if (s.stale_inputs & (1u << r))
-      o.f(" %.*s", static_cast<int>(est::kRoleNames[r].size()), est::kRoleNames[r].data());
-  o.f("\n");
+      o.print(" %.*s", static_cast<int>(est::kRoleNames[r].size()), est::kRoleNames[r].data());
+  o.print("\n");
 }
 
-void json_estimate(Out& o, const char* key, const StatusEstimate& e) {
-  o.f("\"%s\":{\"value\":", key);
+void json_estimate(Appender& o, const char* key, const StatusEstimate& e) {
+  o.print("\"%s\":{\"value\":", key);
   o.num(e.value);
-  o.f(",\"sd\":");
+  o.print(",\"sd\":");
   o.num(e.sd);
-  o.f(",\"valid\":%s}", e.valid ? "true" : "false");
+  o.print(",\"valid\":%s}", e.valid ? "true" : "false");
 }
 
-void json_bits(Out& o, const StatusSnapshot& s) {
-  o.f("\"health\":{\"bits\":%u,\"names\":[", s.health);
+void json_bits(Appender& o, const StatusSnapshot& s) {
+  o.print("\"health\":{\"bits\":%u,\"names\":[", s.health);
   const char* sep = "";
   for (unsigned b = 0; b < 16; ++b)
     if (s.health & (1u << b)) {
-      o.f("%s\"%s\"", sep, kHealthNames[b]);
+      o.print("%s\"%s\"", sep, kHealthNames[b]);
       sep = ",";
     }
-  o.f("]},\"stale_inputs\":[");
+  o.print("]},\"stale_inputs\":[");
   sep = "";
   for (std::size_t r = 0; r < est::kRoleCount && r < 32; ++r)
     if (s.stale_inputs & (1u << r)) {
-      o.f("%s\"%.*s\"", sep, static_cast<int>(est::kRoleNames[r].size()),
-          est::kRoleNames[r].data());
+      o.print("%s\"%.*s\"", sep, static_cast<int>(est::kRoleNames[r].size()),
+              est::kRoleNames[r].data());
       sep = ",";
     }
-  o.f("],");
+  o.print("],");
 }
 
-void json_channels(Out& o, const StatusSnapshot& s) {
-  o.f("\"interfaces\":[");
+void json_channels(Appender& o, const StatusSnapshot& s) {
+  o.print("\"interfaces\":[");
   for (std::uint32_t i = 0; i < s.channel_count && i < kStatusMaxChannels; ++i) {
     const StatusChannel& c = s.channels[i];
-    o.f("%s{\"name\":%s,\"phase\":\"%s\",\"bus\":\"%s\",\"inputs\":%s,", i ? "," : "", c.name_json,
-        phase_name(c.phase), bus_name(c.bus_state), c.inputs ? "true" : "false");
-    o.f("\"rx_frames\":%llu,\"rx_drops\":%llu,\"rx_errors\":%llu,\"rx_remote\":%llu,",
+    o.print("%s{\"name\":", i ? "," : "");
+    o.text(c.name);
+    o.print(",\"phase\":\"%s\",\"bus\":\"%s\",\"inputs\":%s,", link_phase_name(c.phase),
+            bus_name(c.bus_state), c.inputs ? "true" : "false");
+    o.print(
+        "\"rx_frames\":%llu,\"rx_drops\":%llu,\"rx_errors\":%llu,\"rx_remote\":%llu,",
         static_cast<unsigned long long>(c.rx_frames), static_cast<unsigned long long>(c.rx_drops),
         static_cast<unsigned long long>(c.rx_errors), static_cast<unsigned long long>(c.rx_remote));
-    o.f("\"tx_frames\":%llu,\"tx_drops\":%llu,\"error_frames\":%u,\"events\":%u,\"reopens\":%u}",
+    o.print(
+        "\"tx_frames\":%llu,\"tx_drops\":%llu,\"error_frames\":%u,\"events\":%u,\"reopens\":%u}",
         static_cast<unsigned long long>(c.tx_frames), static_cast<unsigned long long>(c.tx_drops),
         c.error_frames, c.events, c.reopens);
   }
-  o.f("]");
+  o.print("]");
 }
 
 }  // namespace
@@ -164,101 +179,107 @@ const char* status_health_name(unsigned bit) {
 
 std::size_t format_status_text(const StatusSnapshot& s, std::int64_t now_ns, char* buf,
                                std::size_t n) {
-  Out o(buf, n);
+  Appender o(buf, n);
   using ull = unsigned long long;
-  o.f("%-*s : tcestd %s (pid %lld)\n", kLabel, "Version", s.version, static_cast<long long>(s.pid));
-  o.f("%-*s : %.1f s (%u reload(s))\n", kLabel, "Uptime", seconds(now_ns - s.started_ns),
-      s.reloads);
-  o.f("%-*s : %s\n", kLabel, "Configuration", s.config_path);
-  o.f("%-*s : sha256 %s\n", kLabel, "Configuration hash", s.config_sha256);
-  o.f("%-*s : every %.3f ms, %s%s\n", kLabel, "Tick", static_cast<double>(s.period_ns) / 1e6,
-      s.triggered ? "on the trigger frame" : "from the timer",
-      s.listen_only ? ", listen-only" : "");
-  o.f("%-*s : %llu (timer wakes %llu, overruns %llu)\n", kLabel, "Ticks", ull(s.ticks),
-      ull(s.timer_wakes), ull(s.overruns));
-  o.f("%-*s : mean %lld us, max %lld us\n", kLabel, "Timer jitter",
-      static_cast<long long>(s.jitter_mean_ns / 1000),
-      static_cast<long long>(s.jitter_max_ns / 1000));
-  o.f("%-*s : p99 %lld us, max %lld us (last window)\n", kLabel, "Tick latency",
-      static_cast<long long>(s.latency_p99_ns / 1000),
-      static_cast<long long>(s.latency_max_ns / 1000));
+  o.print("%-*s : tcestd %s (pid %lld)\n", kLabel, "Version", s.version,
+          static_cast<long long>(s.pid));
+  o.print("%-*s : %.1f s (%u reload(s))\n", kLabel, "Uptime", seconds(now_ns - s.started_ns),
+          s.reloads);
+  o.print("%-*s : %s\n", kLabel, "Configuration", s.config_path);
+  o.print("%-*s : sha256 %s\n", kLabel, "Configuration hash", s.config_sha256);
+  o.print("%-*s : every %.3f ms, %s%s\n", kLabel, "Tick", static_cast<double>(s.period_ns) / 1e6,
+          s.triggered ? "on the trigger frame" : "from the timer",
+          s.listen_only ? ", listen-only" : "");
+  o.print("%-*s : %llu (timer wakes %llu, overruns %llu)\n", kLabel, "Ticks", ull(s.ticks),
+          ull(s.timer_wakes), ull(s.overruns));
+  o.print("%-*s : mean %lld us, max %lld us\n", kLabel, "Timer jitter",
+          static_cast<long long>(s.jitter_mean_ns / 1000),
+          static_cast<long long>(s.jitter_max_ns / 1000));
+  o.print("%-*s : p99 %lld us, max %lld us (last window)\n", kLabel, "Tick latency",
+          static_cast<long long>(s.latency_p99_ns / 1000),
+          static_cast<long long>(s.latency_max_ns / 1000));
   const double tick_age = age(now_ns, s.last_tick_ns);
   if (std::isfinite(tick_age))
-    o.f("%-*s : %.3f s ago\n", kLabel, "Last tick", tick_age);
+    o.print("%-*s : %.3f s ago\n", kLabel, "Last tick", tick_age);
   else
-    o.f("%-*s : none yet\n", kLabel, "Last tick");
+    o.print("%-*s : none yet\n", kLabel, "Last tick");
   text_estimate(o, "x_ct", s.x_ct_m, 1e3, "%.3f", " mm");
   text_estimate(o, "T_f", s.t_f_nm, 1.0, "%.1f", " Nm");
   text_estimate(o, "mu_c", s.mu_c, 1.0, "%.4f", "");
   text_estimate(o, "mu table", s.mu_table, 1.0, "%.4f", "");
-  o.f("%-*s : %s\n", kLabel, "Clutch state", clutch_name(s.clutch_state));
+  o.print("%-*s : %s\n", kLabel, "Clutch state", clutch_name(s.clutch_state));
   text_bits(o, s);
-  o.f("%-*s : %s\n", kLabel, "Bus", bus_name(s.bus_state));
-  o.f("%-*s : used %llu, unknown %llu, bad %llu\n", kLabel, "Input frames", ull(s.frames_used),
-      ull(s.frames_unknown), ull(s.bad_input_frames));
-  o.f("%-*s : faults 0x%X, refused %u, lost %u\n", kLabel, "Integrity", s.integrity_faults,
-      s.integrity_failures, s.lost_frames);
+  o.print("%-*s : %s\n", kLabel, "Bus", bus_name(s.bus_state));
+  o.print("%-*s : used %llu, unknown %llu, bad %llu\n", kLabel, "Input frames", ull(s.frames_used),
+          ull(s.frames_unknown), ull(s.bad_input_frames));
+  o.print("%-*s : faults 0x%X, refused %u, lost %u\n", kLabel, "Integrity", s.integrity_faults,
+          s.integrity_failures, s.lost_frames);
   for (std::uint32_t i = 0; i < s.channel_count && i < kStatusMaxChannels; ++i) {
     const StatusChannel& c = s.channels[i];
-    o.f("%-*s : %s, %s, rx %llu (dropped %llu, errors %llu), tx %llu (dropped %llu), events %u, "
+    o.print(
+        "%-*s : %s, %s, rx %llu (dropped %llu, errors %llu), tx %llu (dropped %llu), events %u, "
         "reopens %u\n",
-        kLabel, c.name, phase_name(c.phase), bus_name(c.bus_state), ull(c.rx_frames),
+        kLabel, c.name, link_phase_name(c.phase), bus_name(c.bus_state), ull(c.rx_frames),
         ull(c.rx_drops), ull(c.rx_errors), ull(c.tx_frames), ull(c.tx_drops), c.events, c.reopens);
   }
   if (!s.learned_enabled) {
-    o.f("%-*s : not kept (no state directory)\n", kLabel, "Learned state");
+    o.print("%-*s : not kept (no state directory)\n", kLabel, "Learned state");
   } else {
-    o.f("%-*s : %s, saves %llu (failed %llu%s), ", kLabel, "Learned state",
-        learned_name(s.learned_status), ull(s.learned_saves), ull(s.learned_failures),
-        s.learned_save_failed ? ", the last one" : "");
+    o.print("%-*s : %s, saves %llu (failed %llu%s), ", kLabel, "Learned state",
+            learned_name(s.learned_status), ull(s.learned_saves), ull(s.learned_failures),
+            s.learned_save_failed ? ", the last one" : "");
     const double saved = age(now_ns, s.learned_saved_ns);
     if (std::isfinite(saved))
-      o.f("last saved %.1f s ago\n", saved);
+      o.print("last saved %.1f s ago\n", saved);
     else
-      o.f("not saved yet\n");
+      o.print("not saved yet\n");
   }
   return o.len();
 }
 
 std::size_t format_status_json(const StatusSnapshot& s, std::int64_t now_ns, char* buf,
                                std::size_t n) {
-  Out o(buf, n);
+  Appender o(buf, n);
   using ull = unsigned long long;
-  o.f("{\"version\":\"%s\",\"pid\":%lld,\"uptime_s\":", s.version, static_cast<long long>(s.pid));
+  o.print("{\"version\":\"%s\",\"pid\":%lld,\"uptime_s\":", s.version,
+          static_cast<long long>(s.pid));
   o.num(seconds(now_ns - s.started_ns));
-  o.f(",\"reloads\":%u,\"config\":{\"path\":%s,\"sha256\":\"%s\"},", s.reloads, s.config_path_json,
-      s.config_sha256);
-  o.f("\"tick\":{\"period_ns\":%lld,\"triggered\":%s,\"listen_only\":%s,\"ticks\":%llu,",
-      static_cast<long long>(s.period_ns), s.triggered ? "true" : "false",
-      s.listen_only ? "true" : "false", ull(s.ticks));
-  o.f("\"timer_wakes\":%llu,\"overruns\":%llu,\"jitter_mean_ns\":%lld,\"jitter_max_ns\":%lld,",
-      ull(s.timer_wakes), ull(s.overruns), static_cast<long long>(s.jitter_mean_ns),
-      static_cast<long long>(s.jitter_max_ns));
-  o.f("\"latency_p99_ns\":%lld,\"latency_max_ns\":%lld,\"last_tick_age_s\":",
-      static_cast<long long>(s.latency_p99_ns), static_cast<long long>(s.latency_max_ns));
+  o.print(",\"reloads\":%u,\"config\":{\"path\":", s.reloads);
+  o.text(s.config_path);
+  o.print(",\"sha256\":\"%s\"},", s.config_sha256);
+  o.print("\"tick\":{\"period_ns\":%lld,\"triggered\":%s,\"listen_only\":%s,\"ticks\":%llu,",
+          static_cast<long long>(s.period_ns), s.triggered ? "true" : "false",
+          s.listen_only ? "true" : "false", ull(s.ticks));
+  o.print("\"timer_wakes\":%llu,\"overruns\":%llu,\"jitter_mean_ns\":%lld,\"jitter_max_ns\":%lld,",
+          ull(s.timer_wakes), ull(s.overruns), static_cast<long long>(s.jitter_mean_ns),
+          static_cast<long long>(s.jitter_max_ns));
+  o.print("\"latency_p99_ns\":%lld,\"latency_max_ns\":%lld,\"last_tick_age_s\":",
+          static_cast<long long>(s.latency_p99_ns), static_cast<long long>(s.latency_max_ns));
   o.num(age(now_ns, s.last_tick_ns));
-  o.f("},\"estimates\":{");
+  o.print("},\"estimates\":{");
   json_estimate(o, "x_ct_m", s.x_ct_m);
-  o.f(",");
+  o.print(",");
   json_estimate(o, "t_f_nm", s.t_f_nm);
-  o.f(",");
+  o.print(",");
   json_estimate(o, "mu_c", s.mu_c);
-  o.f(",");
+  o.print(",");
   json_estimate(o, "mu_table", s.mu_table);
-  o.f(",\"clutch_state\":\"%s\",\"valid_bits\":%u},", clutch_name(s.clutch_state), s.valid_bits);
+  o.print(",\"clutch_state\":\"%s\",\"valid_bits\":%u},", clutch_name(s.clutch_state),
+          s.valid_bits);
   json_bits(o, s);
-  o.f("\"bus\":{\"state\":\"%s\",\"frames_used\":%llu,\"frames_unknown\":%llu,",
-      bus_name(s.bus_state), ull(s.frames_used), ull(s.frames_unknown));
-  o.f("\"bad_input_frames\":%llu,\"integrity_faults\":%u,\"integrity_failures\":%u,"
+  o.print("\"bus\":{\"state\":\"%s\",\"frames_used\":%llu,\"frames_unknown\":%llu,",
+          bus_name(s.bus_state), ull(s.frames_used), ull(s.frames_unknown));
+  o.print(
+      "\"bad_input_frames\":%llu,\"integrity_faults\":%u,\"integrity_failures\":%u,"
       "\"lost_frames\":%u,",
       ull(s.bad_input_frames), s.integrity_faults, s.integrity_failures, s.lost_frames);
   json_channels(o, s);
-  o.f("},\"learned_state\":{\"kept\":%s,\"status\":\"%s\",\"save_failed\":%s,\"saves\":%llu,",
-      s.learned_enabled ? "true" : "false", learned_name(s.learned_status),
-      s.learned_save_failed ? "true" : "false", ull(s.learned_saves));
-  o.f("\"failures\":%llu,\"last_save_age_s\":", ull(s.learned_failures));
+  o.print("},\"learned_state\":{\"kept\":%s,\"status\":\"%s\",\"save_failed\":%s,\"saves\":%llu,",
+          s.learned_enabled ? "true" : "false", learned_name(s.learned_status),
+          s.learned_save_failed ? "true" : "false", ull(s.learned_saves));
+  o.print("\"failures\":%llu,\"last_save_age_s\":", ull(s.learned_failures));
   o.num(age(now_ns, s.learned_saved_ns));
-  o.f("}}\n");
+  o.print("}}\n");
   return o.len();
 }
 

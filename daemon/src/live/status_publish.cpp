@@ -36,7 +36,6 @@ void Live::status_start() {
   StatusSnapshot& s = snap_;
   copy_text(s.version, TCESTD_VERSION);
   copy_text(s.config_path, cfg_.path);
-  copy_text(s.config_path_json, json_string(std::string(s.config_path)));
   const std::array<std::uint8_t, 32> h = config_sha256(cfg_);
   copy_text(s.config_sha256, hex_string(h.data(), h.size()));
   s.pid = ::getpid();
@@ -49,7 +48,6 @@ void Live::status_start() {
     if (s.channel_count == kStatusMaxChannels) break;
     StatusChannel& c = s.channels[s.channel_count++];
     copy_text(c.name, ch.opts.interface);
-    copy_text(c.name_json, json_string(ch.opts.interface));
     c.inputs = ch.inputs;
   }
   publish_status();  // the server answers from the start, the first tick not yet come
@@ -79,7 +77,7 @@ void Live::publish_status() {
   s.ticks = e.ticks;
   s.timer_wakes = timer_wakes_;
   s.overruns = overruns_;
-  s.jitter_mean_ns = timer_wakes_ ? jitter_sum_ / static_cast<std::int64_t>(timer_wakes_) : 0;
+  s.jitter_mean_ns = jitter_mean_ns();
   s.jitter_max_ns = jitter_max_;
   s.latency_p99_ns = latency_.window().p99_ns;
   s.latency_max_ns = latency_.window().max_ns;
@@ -94,11 +92,9 @@ void Live::publish_status() {
     const Channel& ch = channels_[i];
     StatusChannel& c = s.channels[i];
     c.phase = static_cast<std::uint8_t>(ch.phase);
-    std::uint8_t bus = static_cast<std::uint8_t>(ch.bus.state);
-    if (ch.controller) bus = std::max(bus, static_cast<std::uint8_t>(ch.ctrl.state));
-    c.bus_state = bus;
+    c.bus_state = static_cast<std::uint8_t>(ch.bus_state());
     c.rx_frames = ch.rx_frames;
-    c.rx_drops = ch.rx_drops + ch.bus.controller_rx_overflows;
+    c.rx_drops = ch.rx_lost();
     c.rx_errors = ch.rx_errors;
     c.rx_remote = ch.rx_remote;
     c.tx_frames = ch.tx_frames;

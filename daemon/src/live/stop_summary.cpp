@@ -11,14 +11,13 @@ namespace tcestd::daemon::live {
 void Live::summary() const {
   rusage ru{};
   ::getrusage(RUSAGE_SELF, &ru);
-  const std::uint64_t wakes = timer_wakes_ ? timer_wakes_ : 1;
   const EngineCounters& e = engine_.counters();
   log_line(kInfo,
            "summary: ticks=%llu overruns=%llu jitter_mean_us=%lld jitter_max_us=%lld "
            "frames_used=%llu frames_unknown=%llu bad_input_frames=%llu cpu_user_ms=%ld "
            "cpu_sys_ms=%ld max_rss_kib=%ld",
            static_cast<unsigned long long>(e.ticks), static_cast<unsigned long long>(overruns_),
-           static_cast<long long>(jitter_sum_ / static_cast<std::int64_t>(wakes) / 1000),
+           static_cast<long long>(jitter_mean_ns() / 1000),
            static_cast<long long>(jitter_max_ / 1000),
            static_cast<unsigned long long>(e.frames_used),
            static_cast<unsigned long long>(e.frames_unknown),
@@ -48,16 +47,17 @@ void Live::summary() const {
              static_cast<long long>(t.p99_ns / 1000), hist);
   }
   for (const Channel& ch : channels_)
-    log_line(
-        kInfo,
-        "summary %s: rx_frames=%llu rx_drops=%llu rx_remote=%llu error_frames=%u "
-        "bus_off=%u controller_overflows=%u tx_frames=%llu tx_drops=%llu events=%u "
-        "reopens=%u bus=%s",
-        ch.opts.interface, static_cast<unsigned long long>(ch.rx_frames),
-        static_cast<unsigned long long>(ch.rx_drops), static_cast<unsigned long long>(ch.rx_remote),
-        ch.bus.error_frames, ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
-        static_cast<unsigned long long>(ch.tx_frames), static_cast<unsigned long long>(ch.tx_drops),
-        ch.events, ch.reopens, can::bus_state_name(ch.bus.state));
+    log_line(kInfo,
+             "summary %s: rx_frames=%llu rx_drops=%llu rx_remote=%llu error_frames=%u "
+             "bus_off=%u controller_overflows=%u tx_frames=%llu tx_drops=%llu events=%u "
+             "reopens=%u bus=%s",
+             ch.opts.interface, static_cast<unsigned long long>(ch.rx_frames),
+             static_cast<unsigned long long>(ch.rx_lost()),
+             static_cast<unsigned long long>(ch.rx_remote), ch.bus.error_frames,
+             ch.bus.bus_off_events, ch.bus.controller_rx_overflows,
+             static_cast<unsigned long long>(ch.tx_frames),
+             static_cast<unsigned long long>(ch.tx_drops), ch.events, ch.reopens,
+             can::bus_state_name(ch.bus_state()));
   for (const MessageStatus& m : engine_.inputs().messages()) {
     const MessageCounters& n = m.counters;
     log_line(kInfo,

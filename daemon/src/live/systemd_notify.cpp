@@ -34,19 +34,17 @@ void Live::ping_watchdog() {
 void Live::notify_status() {
   char buf[256];
   const HealthCounters& h = engine_.health();
-  const std::uint64_t wakes = timer_wakes_ ? timer_wakes_ : 1;
-  std::snprintf(buf, sizeof buf,
-                "STATUS=%llu ticks, %llu overruns, jitter mean %lld us max %lld us, latency p99 "
-                "%lld us max %lld us, bus %s, drops rx %u tx %u, learned state %s%s",
-                static_cast<unsigned long long>(engine_.counters().ticks),
-                static_cast<unsigned long long>(overruns_),
-                static_cast<long long>(jitter_sum_ / static_cast<std::int64_t>(wakes) / 1000),
-                static_cast<long long>(jitter_max_ / 1000),
-                static_cast<long long>(latency_.window().p99_ns / 1000),
-                static_cast<long long>(latency_.window().max_ns / 1000),
-                can::bus_state_name(static_cast<can::BusState>(h.bus_state)), h.rx_drops,
-                h.tx_drops, learned_state_status_name(h.learned),
-                h.learned_save_failed ? ", last save FAILED" : "");
+  std::snprintf(
+      buf, sizeof buf,
+      "STATUS=%llu ticks, %llu overruns, jitter mean %lld us max %lld us, latency p99 "
+      "%lld us max %lld us, bus %s, drops rx %u tx %u, learned state %s%s",
+      static_cast<unsigned long long>(engine_.counters().ticks),
+      static_cast<unsigned long long>(overruns_), static_cast<long long>(jitter_mean_ns() / 1000),
+      static_cast<long long>(jitter_max_ / 1000),
+      static_cast<long long>(latency_.window().p99_ns / 1000),
+      static_cast<long long>(latency_.window().max_ns / 1000),
+      can::bus_state_name(static_cast<can::BusState>(h.bus_state)), h.rx_drops, h.tx_drops,
+      learned_state_status_name(h.learned), h.learned_save_failed ? ", last save FAILED" : "");
   ::sd_notify(0, buf);
 }
 

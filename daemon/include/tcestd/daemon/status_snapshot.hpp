@@ -14,6 +14,13 @@ namespace tcestd::daemon {
 inline constexpr std::size_t kStatusMaxChannels = 8;
 inline constexpr std::size_t kStatusPathSize = 512;
 
+/// The link phases by number (StatusChannel::phase, live/live_loop.hpp Phase), as the status
+/// replies and the loop's log lines name them.
+inline constexpr const char* kLinkPhaseNames[] = {"up", "down", "absent"};
+inline const char* link_phase_name(std::uint8_t phase) {
+  return phase < 3 ? kLinkPhaseNames[phase] : "?";
+}
+
 /// One estimate: its value, its standard deviation (NaN when the estimator gives none) and
 /// its validity bit.
 struct StatusEstimate {
@@ -25,8 +32,7 @@ struct StatusEstimate {
 /// One CAN interface as the loop counts it (live/live_loop.hpp, Channel).
 struct StatusChannel {
   char name[24] = {};          ///< the interface's name
-  char name_json[56] = {};     ///< the same as a JSON string, quotes included
-  std::uint8_t phase = 0;      ///< 0 up, 1 down, 2 absent
+  std::uint8_t phase = 0;      ///< 0 up, 1 down, 2 absent (kLinkPhaseNames)
   std::uint8_t bus_state = 0;  ///< can::BusState from the error frames (and the controller)
   bool inputs = false;         ///< frames from here feed the engine
   std::uint64_t rx_frames = 0, rx_drops = 0, rx_errors = 0, rx_remote = 0;
@@ -38,7 +44,6 @@ struct StatusSnapshot {
   // Set when the loop starts (and again after a reload).
   char version[32] = {};
   char config_path[kStatusPathSize] = {};
-  char config_path_json[2 * kStatusPathSize] = {};  ///< a JSON string, quotes included
   char config_sha256[65] = {};  ///< config_sha256(): the file, its layers, the DBC files
   std::int64_t pid = 0;
   std::int64_t started_ns = 0;  ///< CLOCK_MONOTONIC when `tcestd run` started
