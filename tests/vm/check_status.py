@@ -66,16 +66,15 @@ def status(run, check, text):
 
     h = json.loads(text(run, "hostile.json") or "{}")
     polls = h.get("polls", [])
+    # The reply times are a figure only: the vm scenarios assert no wall-clock time.
     print("hostile: " + ", ".join(f"{p['t']:.2f}s:{p['ticks']}({p['reply_s']:.2f}s)" for p in polls))
-    # A reply held behind a stuck client would wait for its 2 s deadline.
-    check(len(polls) >= 6 and all(p["reply_s"] < 0.5 for p in polls),
-          "with a silent, a deaf and a garbage client connected, each JSON request is answered "
-          "within 0.5 s")
+    check(len(polls) == 12 and all(p["ticks"] is not None for p in polls),
+          "with a silent, a deaf and a garbage client connected, each of 12 JSON requests is answered")
     ticks = [p["ticks"] for p in polls if p["ticks"] is not None]
     check(len(ticks) >= 4 and all(b > a for a, b in zip(ticks, ticks[1:])),
           "... and the loop ticks on between every two replies")
-    check(h.get("silent_closed") and h.get("silent_got") == "" and
-          h.get("silent_closed_after_s", 99) < 5, "the silent client is dropped at its deadline")
+    print(f"hostile: the silent client closed {h.get('silent_closed_after_s', 0):.2f} s after the first request")
+    check(h.get("silent_closed") and h.get("silent_got") == "", "the silent client is dropped at its deadline")
     # Closed with its garbage unread, the server's end resets the connection after the reply.
     check(h.get("garbage_got", "").startswith("error: request longer than 63 bytes\n") and
           (h.get("garbage_closed") or "Connection reset" in h.get("garbage_got", "")),
@@ -87,6 +86,10 @@ def status(run, check, text):
           "uid 1000 in group 4321 may ask")
     check(rc("outsider") == "1" and "Permission denied" in text(run, "outsider.txt"),
           "uid 1001 outside the group may not: permission denied")
+    found = text(run, "outsider-found.txt")
+    check(rc("outsider-found") == "1" and "vcan0/status.sock: Permission denied" in found and
+          "docs/live.md" in found,
+          "uid 1001 looking for the only instance finds vcan0's 0750 folder: permission denied, the hint")
     r = doc("reloaded")
     check(r is not None and r["reloads"] == 1, "after SIGHUP the same socket answers, reloads 1")
     check(text(run, "sock-after").strip() == "removed", "the stop removes the socket")

@@ -1,15 +1,19 @@
 # `tcestd status` against a running `tcestd run` on vcan0 (docs/live.md, "Status"): the screen
 # and the JSON during a drive, by socket path, by instance name and as the only instance; a
 # client that never sends, one that never reads and one that sends garbage while the ticks are
-# counted; the socket's group (a uid in it may ask, one outside may not); a reload; the socket
-# removed at the stop. check_status.py asserts on what this writes.
+# counted; the socket's group (a uid in it may ask, one outside may not, by path or when it
+# looks for the only instance); a reload; the socket removed at the stop. check_status.py
+# asserts on what this writes.
 build=$1 src=$2
 . "$src/tests/vm/lib.sh"
 sock=/run/tcestd/vcan0/status.sock
 make_config /tmp/st timer vcan0
 cp /tmp/st/cfg.yaml /tmp/st/example_4wd.dbc "$out/"
 mkdir -p /tmp/st/state /run/tcestd/vcan0
-chmod 0755 /run/tcestd /run/tcestd/vcan0
+# The runtime folder as the unit's RuntimeDirectoryMode=0750 leaves it, of the daemon's group.
+chmod 0755 /run/tcestd
+chgrp 4321 /run/tcestd/vcan0
+chmod 0750 /run/tcestd/vcan0
 # The daemon as root with group 4321 (what Group= in a unit drop-in gives it): the socket's
 # group, mode 0660; its place from $RUNTIME_DIRECTORY, as the unit's RuntimeDirectory= sets it.
 RUNTIME_DIRECTORY=/run/tcestd/vcan0 setpriv --regid 4321 --clear-groups "$tcestd" run -c /tmp/st/cfg.yaml --state-dir /tmp/st/state \
@@ -35,7 +39,7 @@ ask json --json --socket "$sock"
 ask only --json
 ask bad-instance nosuch
 
-# Hostile clients, and a JSON request every 0.25 s meanwhile (ticks and reply times).
+# Hostile clients, and 12 JSON requests 0.25 s apart meanwhile (ticks and reply times).
 python3 - "$sock" "$out/hostile.json" <<'PY'
 import json, os, socket, sys, time
 sock, result = sys.argv[1:3]
@@ -48,7 +52,7 @@ deaf = connect(); deaf.sendall(b"json\n")  # never reads
 garbage = connect(); garbage.sendall(os.urandom(4096).replace(b"\n", b"."))  # no line end
 t0 = time.monotonic()
 polls = []
-while time.monotonic() - t0 < 3.0:
+for _ in range(12):
     a = time.monotonic()
     c = connect()
     c.sendall(b"json\n")
@@ -86,13 +90,20 @@ echo "$rc" >"$out/member.rc"
 rc=0
 setpriv --reuid 1001 --regid 1001 --clear-groups "$tcestd" status --socket "$sock" >"$out/outsider.txt" 2>&1 || rc=$?
 echo "$rc" >"$out/outsider.rc"
+rc=0
+setpriv --reuid 1001 --regid 1001 --clear-groups "$tcestd" status >"$out/outsider-found.txt" 2>&1 || rc=$?
+echo "$rc" >"$out/outsider-found.rc"
 wait "$player"
 alive "after the hostile clients"
 
 kill -HUP "$daemon"
 wait_for "$out/daemon.err" "reloading: restarting the loop" 10
-sleep 1
-ask reloaded --json --socket "$sock"
+# Asked until the loop after the reload has published (within 20 s).
+for _ in $(seq 80); do
+  ask reloaded --json --socket "$sock"
+  grep -q '"reloads":1,' "$out/reloaded.txt" && break
+  sleep 0.25
+done
 stop_daemon
 [ -e "$sock" ] && echo present >"$out/sock-after" || echo removed >"$out/sock-after"
 ask stopped --socket "$sock"
