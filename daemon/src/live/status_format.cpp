@@ -38,7 +38,7 @@ class Appender {
   }
   /// `s` as a JSON string, quotes included, escaped as json_string() (state_json.hpp) does:
   /// '"' and '\\' by a backslash, the control characters as \u00XX.
-  void text(const char* s) {
+  void json_string(const char* s) {
     print("\"");
     for (; *s; ++s) {
       const unsigned char ch = static_cast<unsigned char>(*s);
@@ -156,7 +156,7 @@ void json_channels(Appender& o, const StatusSnapshot& s) {
   for (std::uint32_t i = 0; i < s.channel_count && i < kStatusMaxChannels; ++i) {
     const StatusChannel& c = s.channels[i];
     o.print("%s{\"name\":", i ? "," : "");
-    o.text(c.name);
+    o.json_string(c.name);
     o.print(",\"phase\":\"%s\",\"bus\":\"%s\",\"inputs\":%s,", link_phase_name(c.phase),
             bus_name(c.bus_state), c.inputs ? "true" : "false");
     o.print(
@@ -245,7 +245,7 @@ std::size_t format_status_json(const StatusSnapshot& s, std::int64_t now_ns, cha
           static_cast<long long>(s.pid));
   o.num(seconds(now_ns - s.started_ns));
   o.print(",\"reloads\":%u,\"config\":{\"path\":", s.reloads);
-  o.text(s.config_path);
+  o.json_string(s.config_path);
   o.print(",\"sha256\":\"%s\"},", s.config_sha256);
   o.print("\"tick\":{\"period_ns\":%lld,\"triggered\":%s,\"listen_only\":%s,\"ticks\":%llu,",
           static_cast<long long>(s.period_ns), s.triggered ? "true" : "false",
