@@ -183,6 +183,7 @@ estimators:
       coulomb_per_load: 0.01
       stiction_n: 30                 # F_s = stiction_n + stiction_per_load * F_N; assumed
       stiction_per_load: 0.015
+      efficiency_share: 0.0          # share of stiction_per_load kept at speed (the efficiency, docs/touchpoint.md (T.3)); 0: (2.32)
       viscous_n_s_per_m: 2000        # F_v; assumed
       stribeck_velocity_mps: 1.0e-3  # v_s; assumed
       stribeck_exponent: 2           # delta

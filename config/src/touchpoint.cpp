@@ -83,6 +83,7 @@ void parse_touchpoint(MapView& t, const est::ActuatorParams& actuator, est::Touc
   number(f, "coulomb_per_load", fp.coulomb_per_load, kRelative);
   number(f, "stiction_n", fp.stiction_n, non_negative(1e6));
   number(f, "stiction_per_load", fp.stiction_per_load, kRelative);
+  number(f, "efficiency_share", fp.efficiency_share, non_negative(1.0));
   number(f, "viscous_n_s_per_m", fp.viscous_n_s_per_m, non_negative(1e9));
   number(f, "stribeck_velocity_mps", fp.stribeck_velocity_mps, positive(10.0));
   number(f, "stribeck_exponent", fp.stribeck_exponent, positive(100.0));

@@ -201,10 +201,13 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
             "'estimators.touchpoint.trigger.ball_beyond_estimate_m'");
   one_error(mutate("      settle_tau_s: 0.0 ", "      settle_tau_s: -0.02 "),
             "'estimators.touchpoint.adaptive.settle_tau_s'");
+  one_error(mutate("      efficiency_share: 0.0 ", "      efficiency_share: 1.5 "),
+            "'estimators.touchpoint.friction.efficiency_share'");
 }
 
-TEST_CASE("the release-slip trigger and the settling filter load from their keys",
-          "[config][touchpoint]") {
+TEST_CASE(
+    "the release-slip trigger, the settling filter and the efficiency share load from their keys",
+    "[config][touchpoint]") {
   const auto base = load_config(kExample);
   REQUIRE(base.ok());
   CHECK(base.config.pipeline.touchpoint.trigger.mode == tcestd::est::TriggerMode::kTable);
@@ -217,4 +220,9 @@ TEST_CASE("the release-slip trigger and the settling filter load from their keys
   CHECK(tp.trigger.mode == tcestd::est::TriggerMode::kReleaseSlip);
   CHECK(tp.trigger.min_release_speed_mps == Approx(2e-5));
   CHECK(tp.adaptive.settle_tau_s == Approx(0.02));
+  CHECK(base.config.pipeline.touchpoint.friction.efficiency_share == 0.0);
+  const auto share = load_config_text(
+      mutate("      efficiency_share: 0.0 ", "      efficiency_share: 1.0 "), kExample);
+  REQUIRE(share.ok());
+  CHECK(share.config.pipeline.touchpoint.friction.efficiency_share == 1.0);
 }

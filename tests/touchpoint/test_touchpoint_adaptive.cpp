@@ -320,6 +320,60 @@ TEST_CASE("the friction correction recovers the touchpoint under kinetic frictio
   }
 }
 
+TEST_CASE("the efficiency share keeps the release's load friction at speed",
+          "[touchpoint][adaptive][friction]") {
+  // The simulated actuator (RK4, spring 2.11) back-driven at 5 mm/s, five Stribeck velocities,
+  // with a release efficiency of 0.6: a load-proportional loss without a Stribeck drop, as a
+  // gear train's efficiency (docs/touchpoint.md "The friction at release speed"). The
+  // estimator's MGKF has the calibration's levels: per load 0.4 static, the kinetic level tied
+  // at 2/3 of it. Held at the true touchpoint, the one-sample estimate shows what the load
+  // model implies (x'_ct of (2.29) less F_f/k_c, the friction fed through G_d): with the
+  // efficiency share 1 the truth but for the known load's ZOH over a period of falling load
+  // (about 10 um here), with 0 the dropped third of the loss in touchpoint, 0.4/3 of the
+  // spring's travel.
+  const double x_true = 1.6e-3, eta_b = 0.6, vb = -5e-3;
+  const auto one_sample_error = [&](double share, double& travel) {
+    AdaptiveParams p = adaptive_params(BallRampFrictionModel::kMgkf);
+    p.friction.coulomb_n = p.friction.stiction_n = p.friction.viscous_n_s_per_m = 0.0;
+    p.friction.stiction_per_load = 1.0 - eta_b;
+    p.friction.coulomb_per_load = (1.0 - eta_b) * 2.0 / 3.0;
+    p.friction.static_velocity_mps = 2e-5;
+    p.friction.efficiency_share = share;
+    p.settle_tau_s = 0.02;
+    p.initial_touchpoint_m = x_true;
+    AdaptiveTouchpoint est(p);
+    const ActuatorModel& m = est.model();
+    const ActuatorParams& a = p.actuator;
+    SimActuator sim(p.actuator, x_true);
+    sim.release_efficiency = eta_b;
+    sim.th = m.motor_angle_rad(m.cam_angle_at_ball_rad(x_true + 1.5e-3));
+    const double w = vb / m.ball_per_motor_rad_m();
+    sim.om = w;
+    double err = 0.0;
+    for (int k = 0; k < 20; ++k) {
+      // The voltage that holds the speed quasi-statically against the plant's load.
+      const double tl = sim.load(sim.th, w);
+      const double i = (tl + a.motor_damping_nms * w) / a.torque_constant_nm_per_a;
+      if (k == 0) sim.cur = i;
+      const double u = a.motor_resistance_ohm * i + a.back_emf_v_s_per_rad * w;
+      const double v_actual = sim.om * m.ball_per_motor_rad_m();
+      const AdaptiveOutput o = est.step(adaptive_input(k, m, u, sim.cam_volts(), v_actual, false));
+      err = o.x_ct_uncorrected_m - o.f_f_n / a.clutch_stiffness_n_per_m - x_true;
+      travel = sim.ball() - x_true;
+      sim.advance(u, kT, 100);
+    }
+    return err;
+  };
+  double travel_kept = 0.0, travel_dropped = 0.0;
+  const double kept = one_sample_error(1.0, travel_kept);
+  const double dropped = one_sample_error(0.0, travel_dropped);
+  INFO("one-sample error: share 1 " << kept * 1e6 << " um, share 0 " << dropped * 1e6 << " um at "
+                                    << travel_dropped * 1e6 << " um of travel");
+  REQUIRE(travel_dropped > 0.3e-3);
+  CHECK(std::fabs(kept) < 0.025 * travel_kept);
+  CHECK(dropped == Approx((1.0 - eta_b) / 3.0 * travel_dropped).epsilon(0.25));
+}
+
 TEST_CASE("reported SD agrees with the actual error over many seeds",
           "[touchpoint][adaptive][stats]") {
   AdaptiveParams p = adaptive_params();

@@ -26,10 +26,15 @@ enum class BallRampFrictionBranch : std::uint8_t {
 
 struct BallRampFrictionParams {
   BallRampFrictionModel model = BallRampFrictionModel::kMgkf;
-  double coulomb_n = 20.0;                ///< (N) constant part of F_c; assumed
-  double coulomb_per_load = 0.01;         ///< (1) F_c per newton of F_N; assumed
-  double stiction_n = 30.0;               ///< (N) constant part of F_s; assumed
-  double stiction_per_load = 0.015;       ///< (1) F_s per newton of F_N; assumed
+  double coulomb_n = 20.0;           ///< (N) constant part of F_c; assumed
+  double coulomb_per_load = 0.01;    ///< (1) F_c per newton of F_N; assumed
+  double stiction_n = 30.0;          ///< (N) constant part of F_s; assumed
+  double stiction_per_load = 0.015;  ///< (1) F_s per newton of F_N; assumed
+  /// (1) share s of stiction_per_load that is the gear train's efficiency loss (2.4, 2.10,
+  /// 2.13), a load-proportional friction without a Stribeck drop: the kinetic level per load
+  /// is s stiction_per_load + (1 - s) coulomb_per_load (docs/touchpoint.md "The friction at
+  /// release speed", (T.3)). 0 is (2.32) with the configured levels.
+  double efficiency_share = 0.0;
   double viscous_n_s_per_m = 2.0e3;       ///< (N s/m) F_v; assumed
   double stribeck_velocity_mps = 1.0e-3;  ///< (m/s) v_s; assumed
   double stribeck_exponent = 2.0;         ///< (1) delta, typically 1 or 2
