@@ -10,9 +10,13 @@ set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 
-# qemu's -L: the arm64 dynamic loader and libc of the cross toolchain; the loader then finds
-# the multiarch libraries in /usr/lib/aarch64-linux-gnu.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static -L /usr/aarch64-linux-gnu)
+# qemu-user without -L: the program's /lib/ld-linux-aarch64.so.1 is the multiarch libc6:arm64's
+# loader, which loads that package's libc. `-L /usr/aarch64-linux-gnu` would take the loader of
+# the cross toolchain's libc6-arm64-cross, whose version differs from libc6:arm64's (2.36-8 and
+# 2.36-9+deb12u15 in Debian 12), while the libraries it loads find libc in
+# /lib/aarch64-linux-gnu: a loader and a libc of two versions disagree on their private data
+# (the first pthread_create loops forever in the stack cache).
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static)
 
 # Find roots: the multiarch system itself (/, whose lib/aarch64-linux-gnu CMake searches
 # through CMAKE_LIBRARY_ARCHITECTURE) and the unpacked libyaml-cpp-dev:arm64, which cannot be
