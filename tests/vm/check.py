@@ -4,6 +4,7 @@
 usage: check.py SCENARIO RUN_DIR BUILD_DIR SOURCE_DIR
 Output frames are decoded by the layout of daemon/src/output_frames.cpp (base_id 0x6A0).
 """
+import json
 import os
 import re
 import shutil
@@ -441,6 +442,23 @@ def props(run, name):
     return out
 
 
+def journal_fields(d, name):
+    """The daemon's entries as journald stored them (journalctl -o json): sent through the
+    journal's own protocol with the fields of docs/live.md "Logs", not through stderr."""
+    own = [e for e in (json.loads(l) for l in text(d, "daemon.json").splitlines() if l.strip())
+           if e.get("SYSLOG_IDENTIFIER") == "tcestd" and e.get("_TRANSPORT") == "journal"]
+    ready = [e for e in own if str(e.get("MESSAGE", "")).startswith("ready: ")]
+    loop = [e for e in own if "TCESTD_TICKS" in e]
+    print(f"{name}: journal: {len(own)} entries of tcestd's own, {len(loop)} with TCESTD_TICKS")
+    check(ready and all(e.get("PRIORITY") == "6" and e.get("INTERFACE") == "vcan0" and
+                        e.get("TCESTD_CONFIG_FILE") == "/etc/tcestd/vcan0.yaml" for e in ready),
+          f"{name}: the journal holds the ready line at PRIORITY 6 with INTERFACE=vcan0 and "
+          f"TCESTD_CONFIG_FILE")
+    check(all(str(e["TCESTD_TICKS"]).isdigit() and e.get("INTERFACE") == "vcan0" for e in loop) and
+          all(e.get("PRIORITY") == "4" for e in loop if str(e.get("MESSAGE", "")).startswith("overrun:")),
+          f"{name}: the loop's lines carry TCESTD_TICKS and INTERFACE, an overrun at PRIORITY 4")
+
+
 def unit(run, build, src):
     show = props(run, "unit-show.txt")
     if show.get("SystemCallErrorNumber") == "2147483646":  # systemd's value for "kill"
@@ -484,6 +502,7 @@ def unit(run, build, src):
                   f"{name}: normal scheduling, nothing locked")
         check(after.get("ActiveState") == "active" and after.get("NRestarts") == "0",
               f"{name}: active after the drive, never restarted")
+        journal_fields(d, name)
         # rt-off starts with an empty state directory, rt-on from the file rt-off saved.
         live = equals_replay(d, build, src, state=os.path.join(run, "rt-off", "learned.state") if rt else None,
                              mask_learned=not rt)

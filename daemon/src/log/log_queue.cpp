@@ -68,6 +68,10 @@ bool LoopQueue::try_push(Level level, std::string_view text, const Fields* field
   const std::uint32_t h = head_.load(std::memory_order_relaxed);
   if (h - tail_.load(std::memory_order_acquire) >= kSlots) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
+    // The writer may have drained the ring and gone to sleep since the count was read: wake
+    // it, so that the lost lines are reported without waiting for the next line.
+    wake_.fetch_add(1, std::memory_order_release);
+    wake_.notify_one();
     return false;
   }
   fill((*slots_)[h % kSlots], level, text, fields, plain);

@@ -41,6 +41,7 @@ mark_journal() { journalctl -q -n 1 --show-cursor | sed -n 's/^-- cursor: //p' >
 journal() {
   journalctl --sync
   journalctl -q -o cat -u "$unit" --after-cursor="$(cat "$out/$1/cursor")" >"$out/$1/daemon.err"
+  journalctl -q -o json -u "$unit" --after-cursor="$(cat "$out/$1/cursor")" >"$out/$1/daemon.json"
 }
 
 # wait_for_journal NAME PATTERN SECONDS: until this invocation's journal has a matching line.
