@@ -220,8 +220,28 @@ TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[sta
   std::string err;
   REQUIRE(daemon::save_learned_state(path, state_for(1), id, 1, err));
   std::uint64_t old_seq = 1;
+  // The kills fall from the start of the writer to past its first whole save: the window is
+  // the slowest of five children that fork, save once and exit (two fsyncs; far longer under
+  // an emulator or on a loaded machine), twice over, and at least 3 ms.
+  auto one_save_us = [&] {
+    const auto a = std::chrono::steady_clock::now();
+    const pid_t child = ::fork();
+    if (child == 0) {
+      std::string e;
+      daemon::save_learned_state(path, state_for(old_seq), id, old_seq, e);
+      ::_exit(0);
+    }
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() -
+                                                                 a)
+        .count();
+  };
+  long long save_us = 0;
+  for (int k = 0; k < 5; ++k) save_us = std::max<long long>(save_us, one_save_us());
+  const int window_us = static_cast<int>(std::clamp<long long>(2 * save_us, 3000, 200'000));
   std::mt19937 rng(2026);
-  std::uniform_int_distribution<int> delay_us(0, 3000);
+  std::uniform_int_distribution<int> delay_us(0, window_us);
   const auto t0 = std::chrono::steady_clock::now();
   int kills = 0, advanced = 0;
   for (int round = 0; round < 600; ++round) {
@@ -247,7 +267,8 @@ TEST_CASE("killer test: SIGKILL at random points never leaves a bad file", "[sta
     old_seq = l.sequence;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  WARN("killer test: " << kills << " kills in " << s << " s, the state advanced in " << advanced
+  WARN("killer test: " << kills << " kills in " << s << " s (window " << window_us
+                       << " us, one save " << save_us << " us), the state advanced in " << advanced
                        << " rounds, last sequence " << old_seq);
   CHECK(advanced > 0);
   remove_dir(dir);
