@@ -16,6 +16,7 @@
 #include <cstring>
 #include <ctime>
 
+#include "clock.hpp"
 #include "tcestd/daemon/status_server.hpp"
 
 namespace tcestd::daemon {
@@ -24,9 +25,7 @@ namespace {
 constexpr int kRetryMs = 10;  ///< between two connects while the listen queue is full
 
 std::int64_t now_ms() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t(ts.tv_sec) * 1000 + ts.tv_nsec / 1'000'000;
+  return live::clock_ns(CLOCK_MONOTONIC) / live::kMs;
 }
 
 // Waits for `events` on `fd` (none: only the time) for at most `cap_ms` and not past

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <ctime>
 
+#include "clock.hpp"
 #include "tcestd/daemon/state_store.hpp"
 
 namespace tcestd::daemon {
@@ -24,9 +25,7 @@ constexpr std::int64_t kMsNs = 1'000'000;
 constexpr std::size_t kStack = 256 * 1024;  ///< the thread's stack: the replies live in the heap
 
 std::int64_t monotonic_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  return live::clock_ns(CLOCK_MONOTONIC);
 }
 
 // A socket at `path` that no process answers on (what a killed daemon leaves) is removed; one

@@ -11,10 +11,7 @@ double sgn(double x) {
 }  // namespace
 
 double BallRampFriction::coulomb_level(double f_n) const {
-  // (T.3): the efficiency's share of the per-load level keeps its static value at speed.
-  const double per_load = p_.efficiency_share * p_.stiction_per_load +
-                          (1.0 - p_.efficiency_share) * p_.coulomb_per_load;
-  return p_.coulomb_n + per_load * (f_n > 0.0 ? f_n : 0.0);
+  return p_.coulomb_n + kinetic_per_load_ * (f_n > 0.0 ? f_n : 0.0);
 }
 
 double BallRampFriction::stiction_level(double f_n) const {

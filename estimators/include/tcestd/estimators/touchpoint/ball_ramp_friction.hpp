@@ -49,7 +49,11 @@ struct BallRampFrictionResult {
 class BallRampFriction {
  public:
   using Params = BallRampFrictionParams;
-  explicit BallRampFriction(const Params& p) : p_(p) {}
+  explicit BallRampFriction(const Params& p)
+      : p_(p),
+        // (T.3): the efficiency's share of the per-load level keeps its static value at speed.
+        kinetic_per_load_(p.efficiency_share * p.stiction_per_load +
+                          (1.0 - p.efficiency_share) * p.coulomb_per_load) {}
   const Params& params() const { return p_; }
 
   /// (N) Coulomb level F_c and stiction level F_s at normal force F_N, each a constant plus a
@@ -64,6 +68,7 @@ class BallRampFriction {
 
  private:
   Params p_;
+  double kinetic_per_load_;  ///< (1) F_c per newton of F_N, (T.3)
 };
 
 }  // namespace tcestd::est
