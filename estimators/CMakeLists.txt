@@ -5,6 +5,7 @@ add_library(tcestd_estimators
   src/torque/vehicle_speed.cpp
   src/torque/clutch_state.cpp
   src/torque/ctm.cpp
+  src/torque/transient_slip.cpp
   src/torque/compensation.cpp
   src/torque/converter.cpp
   src/torque/ekf_ui.cpp

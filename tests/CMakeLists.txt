@@ -90,6 +90,7 @@ tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tces
 
 # Estimators (Ch. 4-5): the torque models and the EKF with unknown input.
 tcestd_add_test(test_torque_models SOURCES estimators/test_torque_models.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_transient_slip SOURCES estimators/test_transient_slip.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_torque_timing SOURCES estimators/test_torque_timing.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_converter SOURCES estimators/test_converter.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)

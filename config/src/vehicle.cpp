@@ -142,6 +142,10 @@ void parse_tires(MapView& t, est::PipelineParams& p) {
   p.speed.stiffness_rear_n = p.vehicle.stiffness_rear_n;
   number(t, "speed_stiffness_front_n", p.speed.stiffness_front_n, positive(1e8));
   number(t, "speed_stiffness_rear_n", p.speed.stiffness_rear_n, positive(1e8));
+  // sigma of the transient slip (R.1): a tire's relaxation length is a fraction of its
+  // circumference; 0 is the text's quasi-static law.
+  number(t, "relaxation_length_front_m", p.vehicle.relaxation_length_front_m, non_negative(2.0));
+  number(t, "relaxation_length_rear_m", p.vehicle.relaxation_length_rear_m, non_negative(2.0));
   t.finish();
 }
 

@@ -9,6 +9,7 @@ void CtmTorque::reset() {
   prev_time_ns_ = 0;
   prev_w_f_ = 0.0;
   w_f_dot_ = 0.0;
+  slip_.reset();
 }
 
 CtmOutput CtmTorque::step(const CtmInput& in) {
@@ -35,19 +36,24 @@ CtmOutput CtmTorque::step(const CtmInput& in) {
   prev_w_f_ = in.w_f_radps;
   out.w_f_dot_radps2 = w_f_dot_;
 
+  // eq. (4.23): v_fc = r_efc w_f + Delta v_f (Delta v_f = 0 reduces it to CTM-1/2's r_ef w_f).
+  const double front_tire_speed = in.r_ef_m * in.w_f_radps + in.delta_v_f_mps;
+  const bool rolling = std::isfinite(in.delta_v_f_mps) && in.v_mps >= p_.min_speed_mps &&
+                       front_tire_speed >= p_.min_speed_mps;
+  // eqs. (4.3)-(4.4), acceleration branch, and (4.25): lambda_f = (v_fc - v) / v_fc, through
+  // the transient slip (R.1)-(R.2), F_f = C_f lambda_f. The lag runs whenever the tire rolls,
+  // with the clutch open too, so that it is settled when torque comes through.
+  if (rolling)
+    out.slip_ratio_front =
+        slip_.step(in.time_ns, (front_tire_speed - in.v_mps) / front_tire_speed, in.v_mps);
+  else
+    slip_.reset();
   if (in.clutch == ClutchState::kOpen) {  // Fig. 4.3 step 1
     out.t_f_nm = 0.0;
     out.valid = true;
     return out;
   }
-  // eq. (4.23): v_fc = r_efc w_f + Delta v_f (Delta v_f = 0 reduces it to CTM-1/2's r_ef w_f).
-  const double front_tire_speed = in.r_ef_m * in.w_f_radps + in.delta_v_f_mps;
-  if (in.clutch == ClutchState::kUnknown || !std::isfinite(in.delta_v_f_mps) ||
-      in.v_mps < p_.min_speed_mps || front_tire_speed < p_.min_speed_mps)
-    return out;
-  // eqs. (4.3)-(4.4), acceleration branch, and (4.25): lambda_f = (v_fc - v) / v_fc,
-  // F_f = C_f lambda_f.
-  out.slip_ratio_front = (front_tire_speed - in.v_mps) / front_tire_speed;
+  if (in.clutch == ClutchState::kUnknown || !rolling) return out;
   const double f_f = p_.vehicle.stiffness_front_n * out.slip_ratio_front;
   // eq. (4.2), (4.26): T_f i_fd = J_f w_f-dot + F_f r_ef, with the differential's efficiency
   // and the rolling moment when configured: eta T_f i_fd = J_f w_f-dot + (F_f + F_roll) r_ef.

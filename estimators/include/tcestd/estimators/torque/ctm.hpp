@@ -7,13 +7,14 @@
 #include <cstdint>
 
 #include "tcestd/estimators/torque/clutch_state.hpp"
+#include "tcestd/estimators/torque/transient_slip.hpp"
 #include "tcestd/estimators/torque/vehicle_params.hpp"
 
 namespace tcestd::est {
 
 struct CtmParams {
-  /// J_f, i_fd, C_f, eta_fd (the wheels get eta_fd i_fd T_f) and the front axle's rolling
-  /// moment (times r_ef) of the vehicle.
+  /// J_f, i_fd, C_f, eta_fd (the wheels get eta_fd i_fd T_f), the front axle's rolling
+  /// moment (times r_ef) and the front relaxation length (R.1) of the vehicle.
   VehicleParams vehicle;
   double min_speed_mps = 1.0;  ///< (m/s) below this T_f is not computed (slip ratio singular)
   /// (s) time constant of the first-order filter on the wheel-speed difference that gives
@@ -34,7 +35,7 @@ struct CtmInput {
 
 struct CtmOutput {
   double t_f_nm = 0.0;
-  double slip_ratio_front = 0.0;  ///< lambda_f of (4.3)
+  double slip_ratio_front = 0.0;  ///< lambda_f of (4.3), transient (R.1) when sigma_f > 0
   double w_f_dot_radps2 = 0.0;
   bool valid = false;
 };
@@ -42,13 +43,15 @@ struct CtmOutput {
 class CtmTorque {
  public:
   using Params = CtmParams;
-  explicit CtmTorque(const Params& p) : p_(p) {}
+  explicit CtmTorque(const Params& p)
+      : p_(p), slip_(TransientSlipParams{p.vehicle.relaxation_length_front_m}) {}
   CtmOutput step(const CtmInput& in);
   void reset();
   const Params& params() const { return p_; }
 
  private:
   Params p_;
+  TransientSlip slip_;
   bool have_prev_ = false;
   std::int64_t prev_time_ns_ = 0;
   double prev_w_f_ = 0.0;

@@ -21,6 +21,10 @@ struct VehicleParams {
   /// (4.10)-(4.11) has its own pair (VehicleSpeedParams, docs/torque.md "The speed pair").
   double stiffness_front_n = 2.5e5;
   double stiffness_rear_n = 2.5e5;
+  /// (m) sigma of the transient slip (R.1)-(R.2) per axle (docs/equations.md): the slip force
+  /// lags the slip by sigma / |v|. 0 is the text's quasi-static law (4.3)-(4.4), (5.4)-(5.5).
+  double relaxation_length_front_m = 0.0;
+  double relaxation_length_rear_m = 0.0;
   double drag_product_kg_per_m = 0.7965;  ///< (kg/m) C_a rho_a A_a of (4.6), Table 4.1
   /// Rolling resistance (4.7) as a moment at each wheel, (a_r + b_r v^2) F_z r per wheel with
   /// the static axle loads, in place of the text's force on the body in (4.9) and (5.6): a

@@ -1,0 +1,23 @@
+#include "tcestd/estimators/torque/transient_slip.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tcestd::est {
+
+double TransientSlip::step(std::int64_t time_ns, double steady, double speed_mps) {
+  const double dt = static_cast<double>(time_ns - last_ns_) * 1e-9;
+  if (!have_ || !(p_.relaxation_length_m > 0.0) || !(dt > 0.0) || dt > p_.max_dt_s) {
+    k_ = steady;
+  } else {
+    // (R.2): the time constant sigma / |V| with |V| kept off zero.
+    const double speed = std::max(std::fabs(speed_mps), p_.min_speed_mps);
+    const double gain = -std::expm1(-dt * speed / p_.relaxation_length_m);
+    k_ += gain * (steady - k_);
+  }
+  have_ = true;
+  last_ns_ = time_ns;
+  return k_;
+}
+
+}  // namespace tcestd::est

@@ -1,0 +1,100 @@
+// The transient slip (R.1)-(R.2) of docs/equations.md and its use in the torque equation of
+// CTM-1/2/3: each step against a hand computation and against a fine integration of (R.1).
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "tcestd/estimators/torque/ctm.hpp"
+#include "tcestd/estimators/torque/transient_slip.hpp"
+
+using namespace tcestd::est;
+
+namespace {
+constexpr std::int64_t kTickNs = 10'000'000;  // 10 ms
+}
+
+TEST_CASE("transient slip with sigma 0 is the steady slip (4.3)", "[torque][transient]") {
+  TransientSlip s(TransientSlipParams{0.0});
+  REQUIRE(s.step(0, 0.02, 10.0) == 0.02);
+  REQUIRE(s.step(kTickNs, -0.01, 10.0) == -0.01);
+  REQUIRE(s.step(2 * kTickNs, 0.3, 0.0) == 0.3);
+}
+
+TEST_CASE("transient slip (R.2) against a hand computation", "[torque][transient]") {
+  TransientSlip s(TransientSlipParams{0.4});
+  // The first step starts relaxed.
+  REQUIRE(s.step(0, 0.0, 8.0) == 0.0);
+  // A slip step to 0.05 at 8 m/s: tau = 0.4 / 8 = 50 ms, one 10 ms step gives
+  // 0.05 (1 - exp(-0.2)) = 0.0090635.
+  REQUIRE(s.step(kTickNs, 0.05, 8.0) == Approx(0.05 * (1.0 - std::exp(-0.2))));
+  // The next 10 ms: 0.05 - (0.05 - k) exp(-0.2) = 0.05 (1 - exp(-0.4)).
+  REQUIRE(s.step(2 * kTickNs, 0.05, 8.0) == Approx(0.05 * (1.0 - std::exp(-0.4))));
+  // At 4 m/s the lag doubles: tau = 100 ms.
+  const double k2 = 0.05 * (1.0 - std::exp(-0.4));
+  REQUIRE(s.step(3 * kTickNs, 0.0, 4.0) == Approx(k2 * std::exp(-0.1)));
+  REQUIRE(s.value() == Approx(k2 * std::exp(-0.1)));
+}
+
+TEST_CASE("transient slip follows a fine integration of (R.1)", "[torque][transient]") {
+  // sigma dk/dt + |V| k = |V| k_ss with V and k_ss changing per 10 ms tick, integrated with
+  // 10000 Euler sub-steps per tick, against the exact-hold step (R.2).
+  const double sigma = 0.35;
+  TransientSlip s(TransientSlipParams{sigma});
+  double k_fine = 0.0;
+  s.step(0, 0.0, 2.0);
+  double worst = 0.0;
+  for (int i = 1; i <= 200; ++i) {
+    const double v = 1.0 + 0.05 * i;                       // accelerating from 1 to 11 m/s
+    const double k_ss = 0.04 * std::sin(0.07 * i) + 0.01;  // a slip that moves
+    const double got = s.step(i * kTickNs, k_ss, v);
+    const int n = 10'000;
+    const double h = 0.01 / n;
+    for (int j = 0; j < n; ++j) k_fine += h * v * (k_ss - k_fine) / sigma;
+    worst = std::max(worst, std::fabs(got - k_fine));
+  }
+  REQUIRE(worst < 1e-6);
+}
+
+TEST_CASE("transient slip: slow speeds are held at the floor, gaps restart",
+          "[torque][transient]") {
+  TransientSlipParams p{0.3};
+  p.min_speed_mps = 0.5;
+  TransientSlip s(p);
+  s.step(0, 0.0, 0.0);
+  // At standstill the time constant is sigma / 0.5 = 0.6 s.
+  REQUIRE(s.step(kTickNs, 0.1, 0.0) == Approx(0.1 * (1.0 - std::exp(-0.01 * 0.5 / 0.3))));
+  // A gap longer than max_dt_s (0.1 s) restarts at the steady slip.
+  REQUIRE(s.step(kTickNs + 200'000'000, 0.07, 5.0) == 0.07);
+  // So does time going backwards.
+  REQUIRE(s.step(kTickNs, 0.02, 5.0) == 0.02);
+  // And a reset.
+  s.reset();
+  REQUIRE(s.step(2 * kTickNs, -0.03, 5.0) == -0.03);
+}
+
+TEST_CASE("CTM torque with a relaxation length lags a slip step by sigma / v",
+          "[torque][transient]") {
+  CtmParams p;
+  p.vehicle.relaxation_length_front_m = 0.5;
+  p.accel_filter_tau_s = 0.04;
+  CtmTorque t(p);
+  // w_f = 25 rad/s, r = 0.4 m: v_fc = 10; v = 10 (no slip) first, then v = 9.9 (lambda 0.01).
+  auto o = t.step({0, 25.0, 0.4, 10.0, 0.0, true, ClutchState::kOvertaken});
+  REQUIRE(o.valid);
+  REQUIRE(o.slip_ratio_front == Approx(0.0).margin(1e-15));
+  o = t.step({kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
+  // tau = 0.5 / 9.9 s: lambda = 0.01 (1 - exp(-0.01 * 9.9 / 0.5)); w_f constant: no J_f term.
+  const double lambda = 0.01 * (1.0 - std::exp(-0.01 * 9.9 / 0.5));
+  REQUIRE(o.slip_ratio_front == Approx(lambda));
+  REQUIRE(o.t_f_nm == Approx(2.5e5 * lambda * 0.4 / 3.09));
+  // Held, it converges to the quasi-static torque of (4.2).
+  for (int i = 2; i < 100; ++i)
+    o = t.step({i * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
+  REQUIRE(o.t_f_nm == Approx(2.5e5 * 0.01 * 0.4 / 3.09).epsilon(1e-6));
+  // The lag runs with the clutch open too: after an open stretch at that slip, engaging gives
+  // the settled torque at once.
+  CtmTorque u(p);
+  for (int i = 0; i < 100; ++i)
+    u.step({i * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOpen});
+  o = u.step({100 * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
+  REQUIRE(o.t_f_nm == Approx(2.5e5 * 0.01 * 0.4 / 3.09).epsilon(1e-6));
+}
