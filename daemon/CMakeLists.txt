@@ -12,6 +12,7 @@ add_library(tcestd_daemon_core
   src/calibration/ekf_noise_choice.cpp
   src/calibration/fitted_config.cpp
   src/calibration/four_wheel_fit.cpp
+  src/calibration/relaxation_fit.cpp
   src/calibration/fragment.cpp
   src/calibration/plausibility.cpp
   src/calibration/radius_fit.cpp

@@ -23,6 +23,10 @@ void apply(config::Config& c, const std::string& key, double v) {
     p.speed.stiffness_front_n = v;
   else if (key == "tires.speed_stiffness_rear_n")
     p.speed.stiffness_rear_n = v;
+  else if (key == "tires.relaxation_length_front_m")
+    p.vehicle.relaxation_length_front_m = v;
+  else if (key == "tires.relaxation_length_rear_m")
+    p.vehicle.relaxation_length_rear_m = v;
   else if (key == "estimators.vehicle_speed.wheel_speed_lag_s")
     p.speed.wheel_speed_lag_s = v;
   else if (key == "vehicle.front_inertia_kgm2")

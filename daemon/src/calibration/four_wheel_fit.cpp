@@ -7,6 +7,7 @@
 #include "fits.hpp"
 #include "least_squares.hpp"
 #include "plausibility.hpp"
+#include "relaxation_fit.hpp"
 
 namespace tcestd::daemon::calibration {
 namespace {
@@ -111,6 +112,53 @@ std::string accept_offset_fit(const config::Config& c, const std::string& ckey, 
   return {};
 }
 
+// The relaxation length of an axle (R.1): the sigma whose lagged slip regressors leave the
+// least residual, written when determined and plausible; else sigma 0 (the quasi-static law)
+// and the reason. Returns the sigma the axle's fit then uses.
+double accept_relaxation(const config::Config& c, const std::string& key,
+                         const std::optional<RelaxationChoice>& ch, double max_m,
+                         double configured_m, std::vector<FitResult>& fits) {
+  // The fits are for the T_f the replay publishes: where its model takes no relaxation, a
+  // sigma fitted here would bend C_f and (4.19) towards a law the estimate does not run.
+  if (!ch) {
+    fits.push_back({key, 0, false, "the fit is singular at every sigma"});
+    return 0.0;
+  }
+  const std::string profile =
+      fmt::format("residual {:.1f} N*m RMS at the wheels at sigma 0, {:.1f} at {:.3f} m, {} ticks",
+                  ch->rms_at_zero, ch->rms, ch->sigma_m, ch->n);
+  if (c.pipeline.torque.model == est::TorqueModel::kEkfUi) {
+    fits.push_back({key, 0, false,
+                    fmt::format("held at {} m: the EKF-UI's model (5.4)-(5.5) takes no "
+                                "relaxation, the CTM models (4.2) do (estimators.torque.model); "
+                                "the profile: {}",
+                                configured_m, profile)});
+    return configured_m;
+  }
+  std::string why;
+  if (ch->sigma_m <= 0.0)
+    why = "the quasi-static law (sigma 0) leaves the least residual";
+  else if (ch->at_grid_end)
+    why =
+        fmt::format("the residual still falls at {} m, beyond any tire's relaxation length", max_m);
+  else if (!determined(ch->sigma_m, ch->se_m))
+    why = fmt::format("not determined: {}", se_text(ch->se_m));
+  if (!why.empty()) {
+    fits.push_back({key, 0, false, why + "; " + profile, ch->se_m});
+    return 0.0;
+  }
+  fits.push_back({key, ch->sigma_m, true,
+                  fmt::format("(R.1)-(R.2) profile least squares with the axle's fit, {}, "
+                              "standard error {:.2g} m",
+                              profile, ch->se_m),
+                  ch->se_m});
+  return ch->sigma_m;
+}
+
+// The longest relaxation length the fit considers (m): about half a large tire's
+// circumference; tires measure 0.2-0.5 m.
+constexpr double kMaxRelaxationM = 1.0;
+
 }  // namespace
 
 // Both axles driven through the transfer case (--driven both), with the front propeller-shaft
@@ -212,8 +260,25 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   };
 
   // Front: theta = [C_f, C n1, C n2, C n3] with J_f held; [C_f, J_f, ...] only as the check.
+  // The slip regressors pass through the transient slip (R.2) at the sigma chosen first.
   {
     const std::string ckey = "tires.longitudinal_stiffness_front_n";
+    auto front_residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+      const std::vector<Lagged> l = lagged_regressors(rows, rf, &Row::w_f, sigma);
+      Ls<4> ls;
+      for (std::size_t k : use) {
+        const Row& r = rows[k];
+        ls.add(Eigen::Vector4d(l[k].slip, -l[k].a2, -l[k].a, -1.0),
+               ifd * r.t_ref - roll_f(r) - front.j_cfg * r.wd_f);
+      }
+      const auto sol = ls.solve();
+      if (!sol) return std::nullopt;
+      return std::make_pair(sol->rms, ls.n);
+    };
+    const double sigma_f = accept_relaxation(
+        c, "tires.relaxation_length_front_m", choose_relaxation(front_residual, kMaxRelaxationM, 4),
+        kMaxRelaxationM, c.pipeline.vehicle.relaxation_length_front_m, out.fits);
+    const std::vector<Lagged> lf = lagged_regressors(rows, rf, &Row::w_f, sigma_f);
     Ls<5> free_j;
     Ls<2> fixed_j;       // [C_f, C n3] with J_f held and no acceleration terms
     Ls<4> fixed_j_comp;  // [C_f, C n1, C n2, C n3] with J_f held
@@ -221,12 +286,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
       const Row& r = rows[k];
       const double wd = r.wd_f;
       const double y = ifd * r.t_ref - roll_f(r);
-      const double x = rf - r.v_est / r.w_f;
+      const double x = lf[k].slip;
       Eigen::Matrix<double, 5, 1> v;
-      v << x, wd, -r.a * r.a, -r.a, -1.0;
+      v << x, wd, -lf[k].a2, -lf[k].a, -1.0;
       free_j.add(v, y);
       fixed_j.add(Eigen::Vector2d(x, -1.0), y - front.j_cfg * wd);
-      fixed_j_comp.add(Eigen::Vector4d(x, -r.a * r.a, -r.a, -1.0), y - front.j_cfg * wd);
+      fixed_j_comp.add(Eigen::Vector4d(x, -lf[k].a2, -lf[k].a, -1.0), y - front.j_cfg * wd);
     }
     const auto sj = free_j.solve();
     out.fits.push_back({"vehicle.front_inertia_kgm2", 0, false,
@@ -275,6 +340,23 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   {
     const std::string ckey = "tires.longitudinal_stiffness_rear_n";
     const double s0 = c.pipeline.driveline.engine_torque_scale;
+    auto rear_residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+      const std::vector<Lagged> l = lagged_regressors(rows, rr, &Row::w_r, sigma);
+      Ls<5> ls;
+      for (std::size_t k : use) {
+        const Row& r = rows[k];
+        Eigen::Matrix<double, 5, 1> u;
+        u << ird * r.t_to, -l[k].slip, l[k].a2, l[k].a, 1.0;
+        ls.add(u, ird * r.t_ref + roll_r(r) + rear.j_cfg * r.wd_r);
+      }
+      const auto sol = ls.solve();
+      if (!sol) return std::nullopt;
+      return std::make_pair(sol->rms, ls.n);
+    };
+    const double sigma_r = accept_relaxation(
+        c, "tires.relaxation_length_rear_m", choose_relaxation(rear_residual, kMaxRelaxationM, 5),
+        kMaxRelaxationM, c.pipeline.vehicle.relaxation_length_rear_m, out.fits);
+    const std::vector<Lagged> lr = lagged_regressors(rows, rr, &Row::w_r, sigma_r);
     Ls<6> free_j;
     Ls<5> fixed_j;
     Ls<3> small;  // [s, C_r, C n3]
@@ -283,12 +365,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
       const Row& r = rows[k];
       const double wd = r.wd_r;
       const double y = ird * r.t_ref + roll_r(r);
-      const double x = rr - r.v_est / r.w_r;
+      const double x = lr[k].slip;
       Eigen::Matrix<double, 6, 1> v;
-      v << ird * r.t_to, -x, -wd, r.a * r.a, r.a, 1.0;
+      v << ird * r.t_to, -x, -wd, lr[k].a2, lr[k].a, 1.0;
       free_j.add(v, y);
       Eigen::Matrix<double, 5, 1> u;
-      u << ird * r.t_to, -x, r.a * r.a, r.a, 1.0;
+      u << ird * r.t_to, -x, lr[k].a2, lr[k].a, 1.0;
       fixed_j.add(u, y + rear.j_cfg * wd);
       small.add(Eigen::Vector3d(ird * r.t_to, -x, 1.0), y + rear.j_cfg * wd);
       held.add(Eigen::Vector2d(x, -1.0),

@@ -1,0 +1,70 @@
+#include "relaxation_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tcestd::daemon::calibration {
+
+std::vector<Lagged> lagged_regressors(const std::vector<Row>& rows, double radius_m, double Row::*w,
+                                      double sigma_m) {
+  std::vector<Lagged> out(rows.size());
+  bool have = false;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& r = rows[k];
+    const bool ok = r.inputs_ok && r.v_est_ok && r.*w > 0.0;
+    const Lagged now{ok ? radius_m - r.v_est / (r.*w) : 0.0, r.a * r.a, r.a};
+    const bool cont = have && k > 0 && rows[k - 1].log == r.log && r.t_s - rows[k - 1].t_s > 0.0 &&
+                      r.t_s - rows[k - 1].t_s <= 0.1;
+    if (!ok || !cont || !(sigma_m > 0.0)) {
+      out[k] = now;
+    } else {
+      // (R.2) with |v| kept at least 0.5 m/s, as the estimators run it.
+      const double dt = r.t_s - rows[k - 1].t_s;
+      const double g = -std::expm1(-dt * std::max(std::fabs(r.v_est), 0.5) / sigma_m);
+      const Lagged& p = out[k - 1];
+      out[k] = {p.slip + g * (now.slip - p.slip), p.a2 + g * (now.a2 - p.a2),
+                p.a + g * (now.a - p.a)};
+    }
+    have = ok;
+  }
+  return out;
+}
+
+std::optional<RelaxationChoice> choose_relaxation(
+    const std::function<std::optional<std::pair<double, std::size_t>>(double)>& residual,
+    double max_m, int n_params) {
+  constexpr double kStep = 0.05;
+  const int n_grid = static_cast<int>(std::lround(max_m / kStep));
+  std::vector<double> rss(n_grid + 1, -1.0);
+  std::size_t n = 0;
+  int best = -1;
+  for (int i = 0; i <= n_grid; ++i) {
+    const auto r = residual(i * kStep);
+    if (!r) continue;
+    n = r->second;
+    rss[i] = r->first * r->first * double(r->second);
+    if (best < 0 || rss[i] < rss[best]) best = i;
+  }
+  if (best < 0 || rss[0] < 0.0 || n <= static_cast<std::size_t>(n_params + 1)) return std::nullopt;
+  RelaxationChoice c;
+  c.n = n;
+  c.rms_at_zero = std::sqrt(rss[0] / double(n));
+  c.sigma_m = best * kStep;
+  c.rms = std::sqrt(rss[best] / double(n));
+  c.at_grid_end = best == n_grid;
+  if (best == 0 || best == n_grid || rss[best - 1] < 0.0 || rss[best + 1] < 0.0) return c;
+  // The parabola through the minimum and its neighbours: its vertex, and from its curvature
+  // the standard error, var(sigma) = 2 s^2 / RSS'' with s^2 = RSS_min / (n - p) (the profile
+  // of a least-squares fit is a chi-square in the one non-linear parameter).
+  const double lo = rss[best - 1], mid = rss[best], hi = rss[best + 1];
+  const double curv = (hi - 2.0 * mid + lo) / (kStep * kStep);
+  if (!(curv > 0.0)) return c;
+  const double shift = -kStep * (hi - lo) / (2.0 * (hi - 2.0 * mid + lo));
+  c.sigma_m = best * kStep + std::clamp(shift, -kStep, kStep);
+  if (const auto r = residual(c.sigma_m)) c.rms = r->first;
+  const double s2 = c.rms * c.rms * double(n) / double(n - n_params - 1);
+  c.se_m = std::sqrt(2.0 * s2 / curv);
+  return c;
+}
+
+}  // namespace tcestd::daemon::calibration

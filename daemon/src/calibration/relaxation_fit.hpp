@@ -1,0 +1,43 @@
+// The relaxation length sigma of the transient slip (R.1)-(R.2) (docs/equations.md), chosen
+// for one axle of the four-wheel fit: the slip regressors of its least-squares model pass
+// through the lag (R.2) at each sigma of a grid, and sigma is where the fit's residual is least
+// (a profile least squares: the model is linear in every parameter but sigma).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drives.hpp"
+
+namespace tcestd::daemon::calibration {
+
+/// Per row, the lagged slip regressor `r - v/w` and the lagged (4.19) regressors a^2 and a of
+/// the axle (wheel speed `w` of the row, rolling radius `radius_m`), through (R.2) with
+/// relaxation length `sigma_m` over consecutive rows of one log (restarted at a gap of more
+/// than 0.1 s or a row whose inputs are not valid). sigma 0 gives the rows' own values.
+struct Lagged {
+  double slip = 0.0, a2 = 0.0, a = 0.0;
+};
+std::vector<Lagged> lagged_regressors(const std::vector<Row>& rows, double radius_m, double Row::*w,
+                                      double sigma_m);
+
+/// The profile of the residual RMS over sigma and the chosen sigma with its standard error.
+struct RelaxationChoice {
+  double sigma_m = 0.0;  ///< the chosen sigma (0: the quasi-static law fits best)
+  double se_m = -1.0;    ///< its standard error from the profile's curvature (negative: none)
+  double rms_at_zero = 0.0, rms = 0.0;  ///< the residual RMS at sigma 0 and at the choice
+  std::size_t n = 0;                    ///< ticks of the fit
+  bool at_grid_end = false;             ///< the residual still falls at the grid's longest sigma
+};
+
+/// `residual(sigma)` returns the fit's residual RMS and its number of ticks at sigma, or
+/// nothing when the fit is singular there. The grid is 0, 0.05, ..., `max_m`; the minimum is
+/// refined by the parabola through it and its neighbours.
+std::optional<RelaxationChoice> choose_relaxation(
+    const std::function<std::optional<std::pair<double, std::size_t>>(double)>& residual,
+    double max_m, int n_params);
+
+}  // namespace tcestd::daemon::calibration
