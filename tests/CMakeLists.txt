@@ -187,6 +187,9 @@ add_test(NAME friction_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/daemon/frictio
 # sections included, and leaves every other line of the base as it is.
 add_test(NAME apply_fragment_paths COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/tools/apply_fragment_paths.py ${PROJECT_SOURCE_DIR})
+# tools/compare-truth scores a gear change's window apart from overtaken and slipping.
+add_test(NAME shift_scoring COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/tools/shift_scoring.py ${PROJECT_SOURCE_DIR})
 
 # tools/report in quick mode on short drives: every table present with finite figures. It
 # needs bench_pipeline (the performance table), so it exists where the benchmarks are built.

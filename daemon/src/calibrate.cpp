@@ -10,6 +10,7 @@
 #include "calibration/fitted_config.hpp"
 #include "calibration/fragment.hpp"
 #include "calibration/plausibility.hpp"
+#include "calibration/relaxation_fit.hpp"
 #include "calibration/validation.hpp"
 
 namespace tcestd::daemon {
@@ -64,7 +65,17 @@ bool calibrate_four_wheel(const config::Config& c, const CalibrateOptions& opt, 
                           CalibrateReport& out) {
   config::Config cc;
   if (!fit_speed_pair_on_radii(c, opt, d, out, cc)) return false;
-  if (!fit_torque_chain(c, opt, d, out, cc)) return false;
+  // The relaxation length (R.1) on replays with the pair; the torque fits then run at it.
+  if (!calibration::choose_relaxation_by_replay(c, opt, d, cc, out)) return false;
+  const config::Config c_sigma = calibration::with_fits(c, out.fits);
+  config::Config c_fit = c;
+  c_fit.pipeline.vehicle.relaxation_length_front_m =
+      c_sigma.pipeline.vehicle.relaxation_length_front_m;
+  c_fit.pipeline.vehicle.relaxation_length_rear_m =
+      c_sigma.pipeline.vehicle.relaxation_length_rear_m;
+  est::share_vehicle(c_fit.pipeline);
+  cc = vetted(c, 0.0, out.fits);
+  if (!fit_torque_chain(c_fit, opt, d, out, cc)) return false;
   if (c.pipeline.torque.model == est::TorqueModel::kEkfUi) {
     if (!calibration::choose_ekf_noise(cc, d, out.fits)) return false;
     cc = calibration::with_fits(c, out.fits);

@@ -41,6 +41,22 @@ if grep -q "^ *engine_torque_scale: " "$work/frag.yaml"; then
   awk -v s="$(val engine_torque_scale)" 'BEGIN { exit !(s > 0.85 && s < 1.15) }' ||
     { echo "implausible scale accepted"; exit 1; }
 fi
+# The relaxation length (R.1): held, saying why, for the EKF-UI, whose model does not take it;
+# with CTM-3, whose torque equation and speed (R.3) do, chosen by the profile over replays
+# with its standard error, one value for both axles.
+grep -q "^# not fitted: tires.relaxation_length_front_m: held at 0 m: the EKF-UI" "$work/frag.yaml" ||
+  { echo "EKF-UI: the relaxation length is not held with its reason"; exit 1; }
+sed -e 's/^\(    model:\) ekf_ui /\1 ctm3 /' -e "s#^dbc: *#dbc: $src/config/examples/#" "$cfg" >"$work/ctm3.yaml"
+grep -q "^    model: ctm3 " "$work/ctm3.yaml"
+"$tcestd" calibrate "$work/cal.log" -c "$work/ctm3.yaml" --speed-ref GNSS_REF.GNSS_SPEED \
+  --torque-ref TC_TORQUE_SENSOR.FRONT_SHAFT_TORQUE --torque-at shaft --driven both \
+  -o "$work/frag3.yaml" >/dev/null
+grep "relaxation_length" "$work/frag3.yaml"
+grep -qE "^  relaxation_length_front_m: [0-9.]+   # \(R.1\)-\(R.3\) profile least squares over replays, front residual [0-9.]+ N\*m RMS at the wheels at sigma 0, [0-9.]+ at [0-9.]+ m, [0-9]+ ticks, standard error" "$work/frag3.yaml" ||
+  { echo "CTM-3: the relaxation length is not fitted by the profile"; exit 1; }
+sf=$(grep "^  relaxation_length_front_m: " "$work/frag3.yaml" | sed 's/^ *[a-z_]*: *\([^ ]*\).*/\1/')
+grep -q "^  relaxation_length_rear_m: $sf " "$work/frag3.yaml" || { echo "rear sigma is not the front's"; exit 1; }
+awk -v s="$sf" 'BEGIN { exit !(s > 0.05 && s < 1.0) }' || { echo "sigma $sf outside the grid"; exit 1; }
 # A steady cruise does not excite C: refused with the reason.
 "$tcsim" --scenario cruise-2wd --seed 3 --config "$cfg" --out "$work/cr.log" --truth "$work/cr.csv"
 "$tcestd" calibrate "$work/cr.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \

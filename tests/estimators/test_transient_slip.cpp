@@ -2,9 +2,11 @@
 // CTM-1/2/3: each step against a hand computation and against a fine integration of (R.1).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <vector>
 
 #include "tcestd/estimators/torque/ctm.hpp"
 #include "tcestd/estimators/torque/transient_slip.hpp"
+#include "tcestd/estimators/torque/vehicle_speed.hpp"
 
 using namespace tcestd::est;
 
@@ -97,4 +99,84 @@ TEST_CASE("CTM torque with a relaxation length lags a slip step by sigma / v",
     u.step({i * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOpen});
   o = u.step({100 * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
   REQUIRE(o.t_f_nm == Approx(2.5e5 * 0.01 * 0.4 / 3.09).epsilon(1e-6));
+}
+
+namespace {
+// A launch whose tire forces lag their slips by (R.1), integrated finely: the true speed,
+// the tire speeds r w = v / (1 - lambda) the ABS would give and the acceleration the body's
+// force balance gives (no drag, no rolling resistance).
+struct LaunchTick {
+  double v, v_f, v_r, a;
+};
+std::vector<LaunchTick> transient_launch(double sigma, double cf, double cr, double mass) {
+  std::vector<LaunchTick> out;
+  double v = 1.0, kf = 0.0, kr = 0.0;
+  for (int i = 0; i < 300; ++i) {
+    const double t = 0.01 * i;
+    // Slips that rise with the torque of a launch and fall back.
+    const double lf = 0.03 * (1.0 - std::exp(-t / 0.3)) * std::exp(-t / 2.0);
+    const double lr = 0.04 * (1.0 - std::exp(-t / 0.2)) * std::exp(-t / 2.0);
+    const int n = 1000;
+    const double h = 0.01 / n;
+    double a = 0.0;
+    for (int j = 0; j < n; ++j) {
+      kf += h * std::max(v, 0.5) * (lf - kf) / sigma;
+      kr += h * std::max(v, 0.5) * (lr - kr) / sigma;
+      a = (cf * kf + cr * kr) / mass;
+      v += h * a;
+    }
+    out.push_back({v, v / (1.0 - lf), v / (1.0 - lr), a});
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("speed (R.3): sigma 0 is (4.11), a steady state is (4.11)'s", "[torque][transient]") {
+  VehicleSpeedParams p;
+  p.vehicle.relaxation_length_front_m = 0.0;
+  VehicleSpeed quasi(p);
+  p.vehicle.relaxation_length_front_m = 0.4;
+  p.vehicle.relaxation_length_rear_m = 0.3;
+  VehicleSpeed lagged(p);
+  VehicleSpeedOutput q, l;
+  for (int i = 0; i < 400; ++i) {
+    const VehicleSpeedInput in{10.0, 10.2, 0.5, true, i * kTickNs};
+    q = quasi.step(in);
+    l = lagged.step(in);
+    if (i == 0) REQUIRE(l.v_mps == q.v_mps);  // the first step starts relaxed
+  }
+  // Held inputs: the transient slips settle at the quasi-static ones and so does the speed.
+  REQUIRE(l.v_mps == Approx(q.v_mps).epsilon(1e-9));
+  REQUIRE(l.slip_front == Approx(1.0 - q.v_mps / 10.0).epsilon(1e-9));
+  REQUIRE(l.slip_rear == Approx(1.0 - q.v_mps / 10.2).epsilon(1e-9));
+  // The balance (R.3) holds at every step: sum C_i slip_i = F.
+  REQUIRE(2.5e5 * l.slip_front + 2.5e5 * l.slip_rear == Approx(l.total_force_n).epsilon(1e-6));
+}
+
+TEST_CASE("speed (R.3) follows a launch whose forces lag; (4.11) does not", "[torque][transient]") {
+  const double sigma = 0.35, c = 2.5e5, mass = 2949.0;
+  const std::vector<LaunchTick> launch = transient_launch(sigma, c, c, mass);
+  VehicleSpeedParams p;
+  p.vehicle.mass_kg = mass;
+  p.vehicle.drag_product_kg_per_m = 0.0;
+  p.vehicle.rolling_a = 0.0;
+  p.vehicle.rolling_b_s2_per_m2 = 0.0;
+  VehicleSpeed quasi(p);
+  p.vehicle.relaxation_length_front_m = sigma;
+  p.vehicle.relaxation_length_rear_m = sigma;
+  VehicleSpeed lagged(p);
+  double e_q = 0.0, e_l = 0.0;
+  for (std::size_t i = 0; i < launch.size(); ++i) {
+    const LaunchTick& k = launch[i];
+    const VehicleSpeedInput in{k.v_f, k.v_r, k.a, true, static_cast<std::int64_t>(i) * kTickNs};
+    const auto q = quasi.step(in);
+    const auto l = lagged.step(in);
+    REQUIRE(q.valid);
+    REQUIRE(l.valid);
+    e_q = std::max(e_q, std::fabs(q.v_mps - k.v));
+    e_l = std::max(e_l, std::fabs(l.v_mps - k.v));
+  }
+  INFO("worst speed error: (4.11) " << e_q << " m/s, (R.3) " << e_l << " m/s");
+  REQUIRE(e_l < 0.1 * e_q);
+  REQUIRE(e_l < 0.005);
 }

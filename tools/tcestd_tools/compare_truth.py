@@ -5,7 +5,9 @@ usage: tools/compare-truth ESTIMATES.csv TRUTH.csv
 Rows are joined on t_s (both are written from integer time, so equal instants print equal).
 Torque is scored as the dissertation scores it, over the acceleration phases with the clutch
 engaged: AMSE (5.32) in N*m and RMSE% (4.30) of the relative error; rows whose true torque is
-below 20 N*m are left out of the relative error, which would otherwise divide by ~0.
+below 20 N*m are left out of the relative error, which would otherwise divide by ~0. Ticks
+within 0.1 s before to 0.5 s after a gear change of the truth are scored apart as "shift"
+(the torque and inertia phases and the driveline's ring-out), not as overtaken or slipping.
 
 The touchpoint is scored twice: over every tick with an estimate (not the prior, tp_flags 32),
 and per engagement (tcsim's `engagements` counter): the estimate at the last tick of each
@@ -21,7 +23,7 @@ import math
 import sys
 
 from .common import num
-from .scoring import TorqueErrors, scored_tick
+from .scoring import SHIFT_AFTER_S, SHIFT_BEFORE_S, TorqueErrors, scored_tick, shift_times
 
 
 def load(path):
@@ -120,7 +122,8 @@ def main(argv=None):
         return 2
     est, truth = load(argv[1]), load(argv[2])
     phases = {"overtaken": 2, "slip": 3}
-    acc = {name: TorqueErrors() for name in phases}
+    acc = {name: TorqueErrors() for name in list(phases) + ["shift"]}
+    shifting = shift_times(truth.values())
     v_err2, v_n, v_missing = 0.0, 0, 0
     rf_err = []
     xct_err, xct_true = [], []  # touchpoint where the estimate is valid (mm)
@@ -152,16 +155,18 @@ def main(argv=None):
                 and (num(tr.get("f_n_n")) or 0.0) > 300.0):
             mu_err.append((mu_est - mu_true) / mu_true)
         state = int(tr["clutch_state"])
-        for name, code in phases.items():
-            if state == code and scored_tick(tr):
-                acc[name].add(num(e["t_f_nm"]), num(tr["t_f_nm"]))
+        if scored_tick(tr):
+            name = "shift" if t in shifting else "overtaken" if state == 2 else "slip"
+            acc[name].add(num(e["t_f_nm"]), num(tr["t_f_nm"]))
     print(f"against the truth ({joined} ticks joined with {argv[2]}):")
     for name, s in acc.items():
         if s.n == 0:
             print(f"  T_f {name:9s}: no accelerating ticks")
             continue
         print(f"  T_f {name:9s}: AMSE {s.amse():7.2f} N*m, RMSE {s.rmse_pct():6.2f} % over {s.n} "
-              f"accelerating ticks ({s.missing} without an estimate)")
+              f"accelerating ticks ({s.missing} without an estimate)"
+              + (f", from {SHIFT_BEFORE_S} s before to {SHIFT_AFTER_S} s after a gear change"
+                 if name == "shift" else ""))
     if v_n:
         print(f"  v            : RMSE {math.sqrt(v_err2 / v_n):.4f} m/s over {v_n} ticks above 1 m/s"
               f" ({v_missing} without an estimate)")

@@ -3,7 +3,7 @@ step, judged on drives the calibration never saw, its design-data configuration 
 
 usage: tools/family-report [--build DIR] [--tuning] [--judging K] [--vehicles N,N,...]
                            [--quick] [--jobs J] [--work DIR] [--out FILE] [--docs]
-                           [--per-vehicle FILE] [--layer FILE]
+                           [--per-vehicle FILE] [--layer FILE] [--layer-calibration]
 
 For each vehicle N (tcsim --vehicle N, docs/tcsim.md "The vehicle family"):
   1. tcsim --vehicle N --write-vehicle DIR: the maker's DBC and design-data configuration;
@@ -37,6 +37,9 @@ evaluation drives) as CSV, one row per vehicle and set.
 --layer FILE: a configuration fragment (docs/configuration.md "Layers", without `base`) laid
 over each vehicle's design and calibrated files for the learning and evaluation replays (the
 calibration steps run without it): a variant of the estimators judged the same way.
+--layer-calibration: the layer lies under the calibration steps too (between the design file
+and `calibrate-actuator`), so that a variant whose fits differ (a torque model that takes a
+relaxation length) is calibrated as it runs.
 --quick: one evaluation drive per vehicle (for the CTest smoke run; figures not comparable).
 Exit 1 when the workflow could not run on a vehicle (listed in the output).
 """
@@ -77,6 +80,7 @@ FIGURES = [
     ("xct_cover", "ticks with an x_ct estimate", "%"),
     ("tf_over", "T_f RMSE, overtaken", "%"),
     ("tf_slip", "T_f RMSE, slipping", "%"),
+    ("tf_shift", "T_f RMSE, shifts (apart from the two above)", "%"),
     ("tf_over_nm", "T_f AMSE (5.32), overtaken", "N·m"),
     ("tf_slip_nm", "T_f AMSE (5.32), slipping", "N·m"),
     ("v", "speed RMSE", "m/s"),
@@ -127,6 +131,7 @@ def parse_scores(text):
 
     put("tf_over", re.search(r"T_f overtaken: AMSE +[-0-9.]+ N\*m, RMSE +([-0-9.]+) % over (\d+)", text))
     put("tf_slip", re.search(r"T_f slip +: AMSE +[-0-9.]+ N\*m, RMSE +([-0-9.]+) % over (\d+)", text))
+    put("tf_shift", re.search(r"T_f shift +: AMSE +[-0-9.]+ N\*m, RMSE +([-0-9.]+) % over (\d+)", text))
     put("tf_over_nm", re.search(r"T_f overtaken: AMSE +([-0-9.]+) N\*m, RMSE +[-0-9.]+ % over (\d+)", text))
     put("tf_slip_nm", re.search(r"T_f slip +: AMSE +([-0-9.]+) N\*m, RMSE +[-0-9.]+ % over (\d+)", text))
     put("v", re.search(r"v +: RMSE ([-0-9.]+) m/s over (\d+)", text))
@@ -202,21 +207,24 @@ def layered(cfg, layer, name):
     return path
 
 
-def one_vehicle(n, build, work, quick, layer=None):
+def one_vehicle(n, build, work, quick, layer=None, layer_calibration=False):
     tcsim, tcestd = binary("tcsim", build), binary("tcestd", build)
     d = os.path.join(work, f"vehicle-{n}")
     os.makedirs(d, exist_ok=True)
     run([tcsim, "--vehicle", str(n), "--write-vehicle", d])
-    design = os.path.join(d, f"vehicle-{n}.yaml")
+    design = vehicle_file = os.path.join(d, f"vehicle-{n}.yaml")
     speed_ref, torque_ref = references(design)
 
     def drive(scenario, seed, name):
         log_path = os.path.join(d, name + ".log")
         truth = os.path.join(d, name + "-truth.csv")
         run([tcsim, "--vehicle", str(n), "--scenario", scenario, "--seed", str(seed),
-             "--config", design, "--out", log_path, "--truth", truth])
+             "--config", vehicle_file, "--out", log_path, "--truth", truth])
         return log_path, truth
 
+    if layer and layer_calibration:
+        design = layered(design, layer, "layer-under-calibration.yaml")
+        layer = None  # the calibrations lie over it
     bench_log, _ = drive(*BENCH, "bench")
     cal_log, _ = drive(*CALIBRATION, "cal")
     val_log, _ = drive(*VALIDATION, "val")
@@ -301,7 +309,7 @@ def fmt(v, unit):
 
 
 # Figures that are a root mean square: pooled over the drives as one RMS over all their ticks.
-RMS_FIGURES = {"tf_over", "tf_slip", "tf_over_nm", "tf_slip_nm", "v", "xct_rms", "mu",
+RMS_FIGURES = {"tf_over", "tf_slip", "tf_shift", "tf_over_nm", "tf_slip_nm", "v", "xct_rms", "mu",
                "xct_eng_sd", "xct_eng_sd_um"}
 
 
@@ -411,6 +419,7 @@ def main():
     ap.add_argument("--docs", action="store_true")
     ap.add_argument("--per-vehicle")
     ap.add_argument("--layer")
+    ap.add_argument("--layer-calibration", action="store_true")
     a = ap.parse_args()
     sets = []
     if a.vehicles:
@@ -440,7 +449,8 @@ def main():
         results = []
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
             futs = {ex.submit(one_vehicle, n, a.build, work, a.quick,
-                                 a.layer and os.path.abspath(a.layer)): n for n in vehicles}
+                                 a.layer and os.path.abspath(a.layer), a.layer_calibration): n
+                    for n in vehicles}
             for f in concurrent.futures.as_completed(futs):
                 n = futs[f]
                 try:

@@ -6,6 +6,11 @@ import math
 from .common import num
 
 REL_MIN_NM = 20.0  # ticks whose true torque is below this are left out of the relative error
+# A gear change's window (s before, s after the truth's gear changes): the torque phase before
+# it, the inertia phase (0.25-0.40 s on the family, docs/tcsim.md) and the driveline's ring-out
+# after. Torque in it is scored apart ("shift"), not as overtaken or slipping.
+SHIFT_BEFORE_S = 0.1
+SHIFT_AFTER_S = 0.5
 
 
 def scored_tick(truth_row):
@@ -13,6 +18,25 @@ def scored_tick(truth_row):
     true acceleration above 0.2 m/s^2 and the true speed at least 1 m/s."""
     a, v = num(truth_row["a_mps2"]), num(truth_row["v_mps"])
     return int(truth_row["clutch_state"]) in (2, 3) and a is not None and a > 0.2 and (v or 0.0) >= 1.0
+
+
+def shift_times(truth_rows):
+    """The t_s keys of the truth rows (in time order) inside a gear change's window."""
+    rows = list(truth_rows)
+    changes, last = [], None
+    for r in rows:
+        g = r.get("gear")
+        if last is not None and g != last:
+            changes.append(float(r["t_s"]))
+        last = g
+    out, i = set(), 0
+    for r in rows:
+        t = float(r["t_s"])
+        while i < len(changes) and changes[i] + SHIFT_AFTER_S < t:
+            i += 1
+        if i < len(changes) and changes[i] - SHIFT_BEFORE_S <= t:
+            out.add(r["t_s"])
+    return out
 
 
 class TorqueErrors:

@@ -26,11 +26,20 @@ void fit_speed_pair(const config::Config& c, const CalibrateOptions& opt,
                     const std::vector<Row>& v1, const std::vector<Row>& v2,
                     std::vector<FitResult>& fits);
 
+/// The accepted front fit's wheel-torque residual RMS (0 when C_f is refused) and its ticks.
+struct FrontResidual {
+  double rms_nm = 0.0;
+  std::size_t n = 0;
+};
+
 /// Both axles driven through the transfer case: the stiffnesses, (4.19), the torque scale and
-/// the EKF-UI noise from what the fits leave (four_wheel_fit.cpp). `a_ref_out` is the
-/// acceleration (4.19) is checked at.
+/// the EKF-UI noise from what the fits leave (four_wheel_fit.cpp), with the slips through the
+/// transient slip (R.2) at the relaxation lengths of `c` (those the rows were replayed with).
+/// `a_ref_out` is the acceleration (4.19) is checked at; `front_residual`, when given, gets the
+/// front fit's residual.
 void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
-                    const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out);
+                    const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out,
+                    FrontResidual* front_residual = nullptr);
 
 /// The EKF-UI's noise chosen on the replays of the drives with configuration `cc` against the
 /// torque reference (ekf_noise_choice.cpp). False when a replay's ticks differ.

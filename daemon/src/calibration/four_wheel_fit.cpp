@@ -112,53 +112,6 @@ std::string accept_offset_fit(const config::Config& c, const std::string& ckey, 
   return {};
 }
 
-// The relaxation length of an axle (R.1): the sigma whose lagged slip regressors leave the
-// least residual, written when determined and plausible; else sigma 0 (the quasi-static law)
-// and the reason. Returns the sigma the axle's fit then uses.
-double accept_relaxation(const config::Config& c, const std::string& key,
-                         const std::optional<RelaxationChoice>& ch, double max_m,
-                         double configured_m, std::vector<FitResult>& fits) {
-  // The fits are for the T_f the replay publishes: where its model takes no relaxation, a
-  // sigma fitted here would bend C_f and (4.19) towards a law the estimate does not run.
-  if (!ch) {
-    fits.push_back({key, 0, false, "the fit is singular at every sigma"});
-    return 0.0;
-  }
-  const std::string profile =
-      fmt::format("residual {:.1f} N*m RMS at the wheels at sigma 0, {:.1f} at {:.3f} m, {} ticks",
-                  ch->rms_at_zero, ch->rms, ch->sigma_m, ch->n);
-  if (c.pipeline.torque.model == est::TorqueModel::kEkfUi) {
-    fits.push_back({key, 0, false,
-                    fmt::format("held at {} m: the EKF-UI's model (5.4)-(5.5) takes no "
-                                "relaxation, the CTM models (4.2) do (estimators.torque.model); "
-                                "the profile: {}",
-                                configured_m, profile)});
-    return configured_m;
-  }
-  std::string why;
-  if (ch->sigma_m <= 0.0)
-    why = "the quasi-static law (sigma 0) leaves the least residual";
-  else if (ch->at_grid_end)
-    why =
-        fmt::format("the residual still falls at {} m, beyond any tire's relaxation length", max_m);
-  else if (!determined(ch->sigma_m, ch->se_m))
-    why = fmt::format("not determined: {}", se_text(ch->se_m));
-  if (!why.empty()) {
-    fits.push_back({key, 0, false, why + "; " + profile, ch->se_m});
-    return 0.0;
-  }
-  fits.push_back({key, ch->sigma_m, true,
-                  fmt::format("(R.1)-(R.2) profile least squares with the axle's fit, {}, "
-                              "standard error {:.2g} m",
-                              profile, ch->se_m),
-                  ch->se_m});
-  return ch->sigma_m;
-}
-
-// The longest relaxation length the fit considers (m): about half a large tire's
-// circumference; tires measure 0.2-0.5 m.
-constexpr double kMaxRelaxationM = 1.0;
-
 }  // namespace
 
 // Both axles driven through the transfer case (--driven both), with the front propeller-shaft
@@ -175,7 +128,10 @@ constexpr double kMaxRelaxationM = 1.0;
 // A value not determined (standard error above 20 %) or outside its plausible range is
 // refused with the reason and a smaller model refitted.
 void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
-                    const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out) {
+                    const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out,
+                    FrontResidual* front_residual) {
+  const double sigma_f = c.pipeline.vehicle.relaxation_length_front_m;
+  const double sigma_r = c.pipeline.vehicle.relaxation_length_rear_m;
   const std::vector<Row> rows = smoothed(raw, opt.smoothing_half_ticks);
   // The wheels get eta i_d T of a shaft torque T, and carry the rolling moments when (4.7)
   // acts at the wheels (docs/torque.md "Losses at the wheels"); both 1 and 0 in the text.
@@ -260,24 +216,10 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   };
 
   // Front: theta = [C_f, C n1, C n2, C n3] with J_f held; [C_f, J_f, ...] only as the check.
-  // The slip regressors pass through the transient slip (R.2) at the sigma chosen first.
+  // The slip regressors pass through the transient slip (R.2) at the configuration's sigma, the
+  // one the rows were replayed with (relaxation_fit.hpp chooses it).
   {
     const std::string ckey = "tires.longitudinal_stiffness_front_n";
-    auto front_residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
-      const std::vector<Lagged> l = lagged_regressors(rows, rf, &Row::w_f, sigma);
-      Ls<4> ls;
-      for (std::size_t k : use) {
-        const Row& r = rows[k];
-        ls.add(Eigen::Vector4d(l[k].slip, -l[k].a2, -l[k].a, -1.0),
-               ifd * r.t_ref - roll_f(r) - front.j_cfg * r.wd_f);
-      }
-      const auto sol = ls.solve();
-      if (!sol) return std::nullopt;
-      return std::make_pair(sol->rms, ls.n);
-    };
-    const double sigma_f = accept_relaxation(
-        c, "tires.relaxation_length_front_m", choose_relaxation(front_residual, kMaxRelaxationM, 4),
-        kMaxRelaxationM, c.pipeline.vehicle.relaxation_length_front_m, out.fits);
     const std::vector<Lagged> lf = lagged_regressors(rows, rf, &Row::w_f, sigma_f);
     Ls<5> free_j;
     Ls<2> fixed_j;       // [C_f, C n3] with J_f held and no acceleration terms
@@ -336,26 +278,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     }
   }
 
+  if (front_residual) *front_residual = {front.resid_nm, use.size()};
+
   // Rear: theta = [s, C_r, C n1, C n2, C n3] with J_r held; with J_r free only as the check.
   {
     const std::string ckey = "tires.longitudinal_stiffness_rear_n";
     const double s0 = c.pipeline.driveline.engine_torque_scale;
-    auto rear_residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
-      const std::vector<Lagged> l = lagged_regressors(rows, rr, &Row::w_r, sigma);
-      Ls<5> ls;
-      for (std::size_t k : use) {
-        const Row& r = rows[k];
-        Eigen::Matrix<double, 5, 1> u;
-        u << ird * r.t_to, -l[k].slip, l[k].a2, l[k].a, 1.0;
-        ls.add(u, ird * r.t_ref + roll_r(r) + rear.j_cfg * r.wd_r);
-      }
-      const auto sol = ls.solve();
-      if (!sol) return std::nullopt;
-      return std::make_pair(sol->rms, ls.n);
-    };
-    const double sigma_r = accept_relaxation(
-        c, "tires.relaxation_length_rear_m", choose_relaxation(rear_residual, kMaxRelaxationM, 5),
-        kMaxRelaxationM, c.pipeline.vehicle.relaxation_length_rear_m, out.fits);
     const std::vector<Lagged> lr = lagged_regressors(rows, rr, &Row::w_r, sigma_r);
     Ls<6> free_j;
     Ls<5> fixed_j;

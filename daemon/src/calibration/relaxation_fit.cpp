@@ -1,7 +1,14 @@
 #include "relaxation_fit.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+
 #include <cmath>
+
+#include "fit_text.hpp"
+#include "fits.hpp"
+#include "plausibility.hpp"
 
 namespace tcestd::daemon::calibration {
 
@@ -65,6 +72,89 @@ std::optional<RelaxationChoice> choose_relaxation(
   const double s2 = c.rms * c.rms * double(n) / double(n - n_params - 1);
   c.se_m = std::sqrt(2.0 * s2 / curv);
   return c;
+}
+
+bool takes_relaxation(const config::Config& c) {
+  return c.pipeline.torque.model != est::TorqueModel::kEkfUi;
+}
+
+double accept_relaxation(const config::Config& c, const std::string& key,
+                         const std::optional<RelaxationChoice>& ch, double configured_m,
+                         std::vector<FitResult>& fits) {
+  if (!takes_relaxation(c)) {
+    fits.push_back({key, 0, false,
+                    fmt::format("held at {} m: the EKF-UI's model (5.4)-(5.5) takes no "
+                                "relaxation, the CTM models (4.2) do (estimators.torque.model)",
+                                configured_m)});
+    return configured_m;
+  }
+  if (!ch) {
+    fits.push_back({key, 0, false, "the fit is singular at every sigma"});
+    return configured_m;
+  }
+  const std::string profile = fmt::format(
+      "front residual {:.1f} N*m RMS at the wheels at sigma 0, {:.1f} at {:.3f} m, {} ticks",
+      ch->rms_at_zero, ch->rms, ch->sigma_m, ch->n);
+  std::string why;
+  if (ch->sigma_m <= 0.0)
+    why = "the quasi-static law (sigma 0) leaves the least residual";
+  else if (ch->at_grid_end)
+    why = fmt::format("the residual still falls at {} m, beyond any tire's relaxation length",
+                      kMaxRelaxationM);
+  else if (!determined(ch->sigma_m, ch->se_m))
+    why = fmt::format("not determined: {}", se_text(ch->se_m));
+  if (!why.empty()) {
+    fits.push_back({key, 0, false, why + "; " + profile, ch->se_m});
+    return configured_m;
+  }
+  fits.push_back({key, ch->sigma_m, true,
+                  fmt::format("(R.1)-(R.3) profile least squares over replays, {}, standard "
+                              "error {:.2g} m",
+                              profile, ch->se_m),
+                  ch->se_m});
+  return ch->sigma_m;
+}
+
+bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions& opt, Drives& d,
+                                 const config::Config& cc, CalibrateReport& out) {
+  if (!takes_relaxation(c)) {
+    for (const char* key : {"tires.relaxation_length_front_m", "tires.relaxation_length_rear_m"})
+      accept_relaxation(c, key, std::nullopt, 0.0, out.fits);
+    return true;
+  }
+  bool ticks_ok = true;
+  auto at = [](config::Config x, double sigma) {
+    x.pipeline.vehicle.relaxation_length_front_m = sigma;
+    x.pipeline.vehicle.relaxation_length_rear_m = sigma;
+    est::share_vehicle(x.pipeline);
+    return x;
+  };
+  auto residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+    std::vector<Row> rows;
+    if (!d.replay(at(cc, sigma), rows)) {
+      ticks_ok = false;
+      return std::nullopt;
+    }
+    CalibrateReport trial = out;
+    double a_ref = 0.0;
+    FrontResidual front;
+    fit_four_wheel(at(c, sigma), opt, rows, trial, a_ref, &front);
+    if (!(front.rms_nm > 0.0)) return std::nullopt;
+    return std::make_pair(front.rms_nm, front.n);
+  };
+  const auto choice = choose_relaxation(residual, kMaxRelaxationM, 4);
+  if (!ticks_ok) return false;
+  const double sigma = accept_relaxation(c, "tires.relaxation_length_front_m", choice,
+                                         c.pipeline.vehicle.relaxation_length_front_m, out.fits);
+  // The rear takes the front's sigma: one tire type, and (R.3) couples the axles' sigmas.
+  FitResult rear = out.fits.back();
+  rear.key = "tires.relaxation_length_rear_m";
+  if (rear.fitted) {
+    rear.value = sigma;
+    rear.note = "the front's sigma (one profile for both axles)";
+  }
+  out.fits.push_back(rear);
+  return true;
 }
 
 }  // namespace tcestd::daemon::calibration

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "drives.hpp"
+#include "tcestd/config/config.hpp"
+#include "tcestd/daemon/calibrate.hpp"
 
 namespace tcestd::daemon::calibration {
 
@@ -39,5 +41,28 @@ struct RelaxationChoice {
 std::optional<RelaxationChoice> choose_relaxation(
     const std::function<std::optional<std::pair<double, std::size_t>>(double)>& residual,
     double max_m, int n_params);
+
+/// The longest relaxation length the profile considers (m): about half a large tire's
+/// circumference; tires measure 0.2-0.5 m.
+inline constexpr double kMaxRelaxationM = 1.0;
+
+/// Whether the T_f the configuration publishes runs the transient slip: the fits are for that
+/// T_f, and a sigma fitted for a model that does not take it would bend C_f and (4.19).
+bool takes_relaxation(const config::Config& c);
+
+/// The relaxation length of the choice as a fit of `key` (written when determined and below
+/// the grid's end; else refused with the reason and the profile). Returns the sigma the fits
+/// then run with: the choice, or `configured_m` when refused.
+double accept_relaxation(const config::Config& c, const std::string& key,
+                         const std::optional<RelaxationChoice>& ch, double configured_m,
+                         std::vector<FitResult>& fits);
+
+/// One sigma for both axles, chosen by profile least squares over replays: for each sigma of
+/// the grid the drives are replayed with `cc` at that sigma (the speed (R.3) and the torque
+/// models take it) and the four-wheel fit run on the replay; the front fit's residual is the
+/// profile. The choice is added to `out.fits` for both axles. False when a replay's ticks
+/// differ.
+bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions& opt, Drives& d,
+                                 const config::Config& cc, CalibrateReport& out);
 
 }  // namespace tcestd::daemon::calibration

@@ -128,7 +128,7 @@ void Pipeline::vehicle_speed_stage(const Snapshot& s, DrivelineTick& d, Outputs&
   const Sample& ax = s[Role::kAccelX];
   d.speed = speed_.step(VehicleSpeedInput{d.rc.r_efc_m * d.w_f + d.slip.delta_v_f_mps,
                                           d.rc.r_erc_m * d.w_r, ax.value,
-                                          d.wheels && d.radius_ok && ax.valid});
+                                          d.wheels && d.radius_ok && ax.valid, s.time_ns});
   if (d.speed.valid) {
     out.v_mps = d.speed.v_current_mps;
     out.valid_bits |= output_valid::kVehicleSpeed;
