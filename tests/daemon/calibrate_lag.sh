@@ -185,6 +185,17 @@ grep -q "^# not fitted: tires.longitudinal_stiffness_front_n: fitted [0-9.e+]*, 
 grep -q "^ *undeformed_radius_front_m: " "$work/biased.yaml" || { echo "radius lost"; exit 1; }
 grep -q "^tcestd: calibrate: held-back validation: .*; refused: " "$work/biased.yaml.err" ||
   { echo "refusal not on the terminal"; exit 1; }
+# With CTM-3, whose torque equation takes the relaxation length (R.1), the refusal takes the
+# relaxation length with the torque fits: it was fitted with them.
+sed -e 's/^\(    model:\) ekf_ui /\1 ctm3 /' "$work/design.yaml" >"$work/ctm3.yaml"
+grep -q "^    model: ctm3 " "$work/ctm3.yaml"
+"$tcestd" calibrate "$work/biased.log" -c "$work/ctm3.yaml" --speed-ref GNSS_REF.GNSS_SPEED \
+  --torque-ref TC_TORQUE_SENSOR.FRONT_SHAFT_TORQUE --torque-at shaft --driven both \
+  -o "$work/biased3.yaml" 2>/dev/null >/dev/null
+grep "relaxation_length" "$work/biased3.yaml"
+if grep -q "^ *relaxation_length_front_m: " "$work/biased3.yaml"; then echo "sigma written"; exit 1; fi
+grep -q "^# not fitted: tires.relaxation_length_front_m: .*refused by the held-back validation" \
+  "$work/biased3.yaml" || { echo "sigma not refused with the torque fits"; exit 1; }
 
 # A held-back error far above the fitted ticks' is refused too, even when the design values do
 # worse there: the sensor reads twice the torque over the held-back tail only.

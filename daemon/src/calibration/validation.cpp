@@ -66,12 +66,13 @@ std::string held_back_ticks(const CalibrateOptions& opt, const Drives& d) {
                               split < rows.size() ? rows[split].t_s - t0 : 0.0, opt.logs.back());
 }
 
-// The torque calibration goes; the radii (from the reference speed) and the measurement noise
-// stay.
+// The torque calibration goes, the relaxation length (R.1) with it; the radii (from the
+// reference speed) and the measurement noise stay.
 void refuse_torque_fits(std::vector<FitResult>& fits, const std::string& why) {
   for (FitResult& f : fits) {
     if (!f.fitted) continue;
     const bool torque = f.key.rfind("tires.longitudinal_stiffness", 0) == 0 ||
+                        f.key.rfind("tires.relaxation_length", 0) == 0 ||
                         f.key.rfind("estimators.radius_compensation", 0) == 0 ||
                         f.key == "vehicle.engine_torque_scale" ||
                         (f.key.rfind("estimators.ekf_ui.", 0) == 0 &&
