@@ -441,7 +441,9 @@ def main():
            "A vehicle's figure is taken over all the ticks of its evaluation drives (an RMS pooled, "
            "sqrt(sum n x^2 / sum n), so a drive weighs by its scored ticks). Each evaluation drive "
            "starts from the learned state (touchpoint, μ table) its configuration's daemon has "
-           "after the calibration and validation drives.", ""]
+           "after the calibration and validation drives. T_f's overtaken and slipping figures "
+           "leave out the ticks from 0.1 s before to 0.5 s after a gear change of the truth, which "
+           "the shifts row scores (tools/compare-truth).", ""]
     failed = []
     judged = None
     per_vehicle = []
