@@ -52,10 +52,22 @@ grep -q "^    model: ctm3 " "$work/ctm3.yaml"
   --torque-ref TC_TORQUE_SENSOR.FRONT_SHAFT_TORQUE --torque-at shaft --driven both \
   -o "$work/frag3.yaml" >/dev/null
 grep "relaxation_length" "$work/frag3.yaml"
-grep -qE "^  relaxation_length_front_m: [0-9.]+   # \(R.1\)-\(R.3\) profile least squares over replays, front residual [0-9.]+ N\*m RMS at the wheels at sigma 0, [0-9.]+ at [0-9.]+ m, [0-9]+ ticks, standard error" "$work/frag3.yaml" ||
-  { echo "CTM-3: the relaxation length is not fitted by the profile"; exit 1; }
-sf=$(grep "^  relaxation_length_front_m: " "$work/frag3.yaml" | sed 's/^ *[a-z_]*: *\([^ ]*\).*/\1/')
-grep -q "^  relaxation_length_rear_m: $sf " "$work/frag3.yaml" || { echo "rear sigma is not the front's"; exit 1; }
+# Written with the profile's figures, or fitted and then refused by the held-back validation
+# with the torque fits (the tail this drive holds back is its full-load launch).
+if grep -q "^  relaxation_length_front_m: " "$work/frag3.yaml"; then
+  grep -qE "^  relaxation_length_front_m: [0-9.]+   # \(R.1\)-\(R.3\) profile least squares over replays, front residual [0-9.]+ N\*m RMS at the wheels at sigma 0, [0-9.]+ at [0-9.]+ m, [0-9]+ ticks, standard error" "$work/frag3.yaml" ||
+    { echo "CTM-3: the relaxation length is written without its profile"; exit 1; }
+  sf=$(grep "^  relaxation_length_front_m: " "$work/frag3.yaml" | sed 's/^ *[a-z_]*: *\([^ ]*\).*/\1/')
+  grep -q "^  relaxation_length_rear_m: $sf " "$work/frag3.yaml" || { echo "rear sigma is not the front's"; exit 1; }
+else
+  line=$(grep "^# not fitted: tires.relaxation_length_front_m: fitted [0-9.]*, standard error [0-9.e-]*, refused by the held-back validation" "$work/frag3.yaml") ||
+    { echo "CTM-3: the relaxation length neither fitted nor refused after its profile"; exit 1; }
+  sf=$(echo "$line" | sed 's/.*: fitted \([0-9.]*\),.*/\1/')
+  grep -q "^# not fitted: tires.relaxation_length_rear_m: fitted $sf, .*refused by the held-back validation" "$work/frag3.yaml" ||
+    { echo "rear sigma is not the front's, or not refused with it"; exit 1; }
+  grep -q "^# not fitted: tires.longitudinal_stiffness_front_n: .*refused by the held-back validation" "$work/frag3.yaml" ||
+    { echo "sigma refused without the torque fits"; exit 1; }
+fi
 awk -v s="$sf" 'BEGIN { exit !(s > 0.05 && s < 1.0) }' || { echo "sigma $sf outside the grid"; exit 1; }
 # A steady cruise does not excite C: refused with the reason.
 "$tcsim" --scenario cruise-2wd --seed 3 --config "$cfg" --out "$work/cr.log" --truth "$work/cr.csv"
