@@ -89,7 +89,7 @@ tires:
   longitudinal_stiffness_front_n: 2.5e5  # C_f, Table 4.1
   longitudinal_stiffness_rear_n: 2.5e5   # C_r, Table 4.1
   relaxation_length_front_m: 0.0     # sigma of the transient slip (R.1), docs/equations.md;
-  relaxation_length_rear_m: 0.0      # 0: the text's (4.4); CTM-1/2/3 take it (docs/torque.md)
+  relaxation_length_rear_m: 0.0      # 0: the text's (4.4); CTM-1/2/3 and the speed take it
   # speed_stiffness_front_n / _rear_n: a pair of the speed (4.10)-(4.11)'s own; absent, the speed
   # takes the pair above (tcestd calibrate fits it: docs/torque.md "The speed pair")
 

@@ -89,3 +89,39 @@ TEST_CASE("relaxation length chosen at the profile's minimum, with its standard 
       [](double) -> std::optional<std::pair<double, std::size_t>> { return std::nullopt; }, 1.0, 4);
   REQUIRE_FALSE(none);
 }
+
+TEST_CASE("a relaxation length without a curvature at its minimum is refused",
+          "[calibrate][transient]") {
+  // The profile's minimum at 0.35 m with its right-hand neighbour singular: no parabola, no
+  // standard error, so not determined, whatever the residual says.
+  const std::size_t n = 5000;
+  auto holed = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+    if (std::fabs(sigma - 0.40) < 1e-9) return std::nullopt;
+    return std::make_pair(std::sqrt(40.0 * 40.0 + 2.0e4 * (sigma - 0.35) * (sigma - 0.35)), n);
+  };
+  const auto ch = choose_relaxation(holed, 1.0, 4);
+  REQUIRE(ch);
+  REQUIRE(ch->sigma_m == Approx(0.35));
+  REQUIRE(ch->se_m < 0.0);
+  tcestd::config::Config c;
+  c.pipeline.torque.model = tcestd::est::TorqueModel::kCtm3;
+  std::vector<tcestd::daemon::FitResult> fits;
+  REQUIRE(accept_relaxation(c, "tires.relaxation_length_front_m", ch, 0.0, fits) == 0.0);
+  REQUIRE(fits.size() == 1);
+  REQUIRE_FALSE(fits[0].fitted);
+  REQUIRE(fits[0].note.find("not determined") != std::string::npos);
+  // A determined one is written with its standard error; the EKF-UI holds the configured one.
+  fits.clear();
+  const auto good = choose_relaxation(
+      [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+        return std::make_pair(std::sqrt(40.0 * 40.0 + 2.0e4 * (sigma - 0.33) * (sigma - 0.33)), n);
+      },
+      1.0, 4);
+  REQUIRE(accept_relaxation(c, "tires.relaxation_length_front_m", good, 0.0, fits) == Approx(0.33));
+  REQUIRE(fits.back().fitted);
+  REQUIRE(fits.back().se > 0.0);
+  c.pipeline.torque.model = tcestd::est::TorqueModel::kEkfUi;
+  REQUIRE(accept_relaxation(c, "tires.relaxation_length_front_m", good, 0.2, fits) == 0.2);
+  REQUIRE_FALSE(fits.back().fitted);
+  REQUIRE(fits.back().note.find("held at 0.2 m") != std::string::npos);
+}

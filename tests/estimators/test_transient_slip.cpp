@@ -92,13 +92,17 @@ TEST_CASE("CTM torque with a relaxation length lags a slip step by sigma / v",
   for (int i = 2; i < 100; ++i)
     o = t.step({i * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
   REQUIRE(o.t_f_nm == Approx(2.5e5 * 0.01 * 0.4 / 3.09).epsilon(1e-6));
-  // The lag runs with the clutch open too: after an open stretch at that slip, engaging gives
-  // the settled torque at once.
+  // The lag runs with the clutch open too: a slip step at the last open tick is half-way
+  // through its lag when the clutch engages one tick later (a lag restarted at the engagement
+  // would give the settled torque at once).
   CtmTorque u(p);
   for (int i = 0; i < 100; ++i)
-    u.step({i * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOpen});
-  o = u.step({100 * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
-  REQUIRE(o.t_f_nm == Approx(2.5e5 * 0.01 * 0.4 / 3.09).epsilon(1e-6));
+    u.step({i * kTickNs, 25.0, 0.4, 10.0, 0.0, true, ClutchState::kOpen});
+  u.step({100 * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOpen});
+  o = u.step({101 * kTickNs, 25.0, 0.4, 9.9, 0.0, true, ClutchState::kOvertaken});
+  const double two_ticks = 0.01 * (1.0 - std::exp(-2.0 * 0.01 * 9.9 / 0.5));
+  REQUIRE(o.slip_ratio_front == Approx(two_ticks));
+  REQUIRE(o.t_f_nm == Approx(2.5e5 * two_ticks * 0.4 / 3.09));
 }
 
 namespace {
@@ -139,18 +143,29 @@ TEST_CASE("speed (R.3): sigma 0 is (4.11), a steady state is (4.11)'s", "[torque
   p.vehicle.relaxation_length_rear_m = 0.3;
   VehicleSpeed lagged(p);
   VehicleSpeedOutput q, l;
+  // sigma 0 on moving inputs: each step is (4.11)'s closed form, the first step of a fresh
+  // filter, bit for bit.
+  for (int i = 0; i < 50; ++i) {
+    const VehicleSpeedInput in{10.0 + 0.01 * i, 10.2 + 0.013 * i, 0.5 - 0.01 * i, true,
+                               i * kTickNs};
+    VehicleSpeedParams p0 = p;
+    p0.vehicle.relaxation_length_front_m = p0.vehicle.relaxation_length_rear_m = 0.0;
+    VehicleSpeed fresh(p0);
+    REQUIRE(quasi.step(in).v_mps == fresh.step(in).v_mps);
+  }
+  quasi.reset();
   for (int i = 0; i < 400; ++i) {
     const VehicleSpeedInput in{10.0, 10.2, 0.5, true, i * kTickNs};
     q = quasi.step(in);
     l = lagged.step(in);
     if (i == 0) REQUIRE(l.v_mps == q.v_mps);  // the first step starts relaxed
+    // The balance (R.3) holds at every step: sum C_i slip_i = F.
+    REQUIRE(2.5e5 * l.slip_front + 2.5e5 * l.slip_rear == Approx(l.total_force_n).epsilon(1e-6));
   }
   // Held inputs: the transient slips settle at the quasi-static ones and so does the speed.
   REQUIRE(l.v_mps == Approx(q.v_mps).epsilon(1e-9));
   REQUIRE(l.slip_front == Approx(1.0 - q.v_mps / 10.0).epsilon(1e-9));
   REQUIRE(l.slip_rear == Approx(1.0 - q.v_mps / 10.2).epsilon(1e-9));
-  // The balance (R.3) holds at every step: sum C_i slip_i = F.
-  REQUIRE(2.5e5 * l.slip_front + 2.5e5 * l.slip_rear == Approx(l.total_force_n).epsilon(1e-6));
 }
 
 TEST_CASE("speed (R.3) follows a launch whose forces lag; (4.11) does not", "[torque][transient]") {
@@ -178,5 +193,5 @@ TEST_CASE("speed (R.3) follows a launch whose forces lag; (4.11) does not", "[to
   }
   INFO("worst speed error: (4.11) " << e_q << " m/s, (R.3) " << e_l << " m/s");
   REQUIRE(e_l < 0.1 * e_q);
-  REQUIRE(e_l < 0.005);
+  REQUIRE(e_l < 0.5e-3);
 }

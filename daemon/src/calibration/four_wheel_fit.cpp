@@ -130,8 +130,10 @@ std::string accept_offset_fit(const config::Config& c, const std::string& ckey, 
 void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                     const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out,
                     FrontResidual* front_residual) {
-  const double sigma_f = c.pipeline.vehicle.relaxation_length_front_m;
-  const double sigma_r = c.pipeline.vehicle.relaxation_length_rear_m;
+  // The slips lag by (R.2) only where the published T_f's model takes it (relaxation_fit.hpp).
+  const bool lag = takes_relaxation(c);
+  const double sigma_f = lag ? c.pipeline.vehicle.relaxation_length_front_m : 0.0;
+  const double sigma_r = lag ? c.pipeline.vehicle.relaxation_length_rear_m : 0.0;
   const std::vector<Row> rows = smoothed(raw, opt.smoothing_half_ticks);
   // The wheels get eta i_d T of a shaft torque T, and carry the rolling moments when (4.7)
   // acts at the wheels (docs/torque.md "Losses at the wheels"); both 1 and 0 in the text.

@@ -142,6 +142,14 @@ void vet(const config::Config& c, double a_ref, std::vector<FitResult>& fits) {
     for (FitResult& f : fits)
       if (f.fitted && joint(f.key)) withdraw(f, why);
   }
+  // The relaxation length (R.1) is fitted jointly with the front stiffness: one refused, it goes.
+  const auto cf_refused = std::find_if(fits.begin(), fits.end(), [](const FitResult& f) {
+    return f.key == "tires.longitudinal_stiffness_front_n" && !f.fitted;
+  });
+  if (cf_refused != fits.end())
+    for (FitResult& f : fits)
+      if (f.fitted && f.key.rfind("tires.relaxation_length", 0) == 0)
+        withdraw(f, "fitted jointly with tires.longitudinal_stiffness_front_n, which is refused");
   for (const char axle : {'f', 'r'}) {
     const std::string prefix = std::string("estimators.radius_compensation.n_") + axle;
     const std::string ckey =

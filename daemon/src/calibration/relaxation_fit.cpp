@@ -101,6 +101,8 @@ double accept_relaxation(const config::Config& c, const std::string& key,
   else if (ch->at_grid_end)
     why = fmt::format("the residual still falls at {} m, beyond any tire's relaxation length",
                       kMaxRelaxationM);
+  else if (!(ch->se_m > 0.0))
+    why = "not determined: the profile has no curvature at its minimum (a neighbour is refused)";
   else if (!determined(ch->sigma_m, ch->se_m))
     why = fmt::format("not determined: {}", se_text(ch->se_m));
   if (!why.empty()) {
@@ -118,8 +120,10 @@ double accept_relaxation(const config::Config& c, const std::string& key,
 bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions& opt, Drives& d,
                                  const config::Config& cc, CalibrateReport& out) {
   if (!takes_relaxation(c)) {
-    for (const char* key : {"tires.relaxation_length_front_m", "tires.relaxation_length_rear_m"})
-      accept_relaxation(c, key, std::nullopt, 0.0, out.fits);
+    accept_relaxation(c, "tires.relaxation_length_front_m", std::nullopt,
+                      c.pipeline.vehicle.relaxation_length_front_m, out.fits);
+    accept_relaxation(c, "tires.relaxation_length_rear_m", std::nullopt,
+                      c.pipeline.vehicle.relaxation_length_rear_m, out.fits);
     return true;
   }
   bool ticks_ok = true;

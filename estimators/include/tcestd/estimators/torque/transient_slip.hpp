@@ -10,8 +10,8 @@
 namespace tcestd::est {
 
 struct TransientSlipParams {
-  /// (m) sigma, the rolling distance over which the slip force builds up (Pacejka's relaxation
-  /// length: 0.2-0.5 m for passenger and light-truck tires); 0 is the quasi-static (4.4).
+  /// (m) sigma, the rolling distance over which the slip force builds up (docs/tcsim.md draws
+  /// 0.20-0.50 m for the family's tires); 0 is the quasi-static (4.4).
   double relaxation_length_m = 0.0;
   /// (m/s) |V| is held at least this in the time constant sigma / |V|: near standstill the
   /// lag would grow without bound and the slip ratio itself is singular there.
