@@ -9,6 +9,7 @@
 #include "fit_text.hpp"
 #include "fits.hpp"
 #include "plausibility.hpp"
+#include "tcestd/estimators/torque/transient_slip.hpp"
 
 namespace tcestd::daemon::calibration {
 
@@ -27,7 +28,7 @@ std::vector<Lagged> lagged_regressors(const std::vector<Row>& rows, double radiu
     } else {
       // (R.2) with |v| kept at least 0.5 m/s, as the estimators run it.
       const double dt = r.t_s - rows[k - 1].t_s;
-      const double g = -std::expm1(-dt * std::max(std::fabs(r.v_est), 0.5) / sigma_m);
+      const double g = est::relaxation_gain(dt, r.v_est, sigma_m);
       const Lagged& p = out[k - 1];
       out[k] = {p.slip + g * (now.slip - p.slip), p.a2 + g * (now.a2 - p.a2),
                 p.a + g * (now.a - p.a)};

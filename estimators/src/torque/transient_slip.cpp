@@ -11,9 +11,7 @@ double TransientSlip::step(std::int64_t time_ns, double steady, double speed_mps
     k_ = steady;
   } else {
     // (R.2): the time constant sigma / |V| with |V| kept off zero.
-    const double speed = std::max(std::fabs(speed_mps), p_.min_speed_mps);
-    const double gain = -std::expm1(-dt * speed / p_.relaxation_length_m);
-    k_ += gain * (steady - k_);
+    k_ += relaxation_gain(dt, speed_mps, p_.relaxation_length_m, p_.min_speed_mps) * (steady - k_);
   }
   have_ = true;
   last_ns_ = time_ns;

@@ -1,17 +1,11 @@
 #include "tcestd/estimators/torque/vehicle_speed.hpp"
 
+#include "tcestd/estimators/torque/transient_slip.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace tcestd::est {
-
-namespace {
-// The gain of (R.2) over dt at the speed v for relaxation length sigma (1 for sigma 0).
-double lag_gain(double dt_s, double v_mps, double sigma_m) {
-  if (!(sigma_m > 0.0)) return 1.0;
-  return -std::expm1(-dt_s * std::max(std::fabs(v_mps), 0.5) / sigma_m);
-}
-}  // namespace
 
 VehicleSpeedOutput VehicleSpeed::step(const VehicleSpeedInput& in) {
   VehicleSpeedOutput out;
@@ -30,8 +24,10 @@ VehicleSpeedOutput VehicleSpeed::step(const VehicleSpeedInput& in) {
   // step's speed, so that v stays the root of a quadratic.
   const double dt = static_cast<double>(in.time_ns - last_ns_) * 1e-9;
   const bool lagged = have_ && dt > 0.0 && dt <= 0.1;
-  const double gf = lagged ? lag_gain(dt, last_v_, p_.vehicle.relaxation_length_front_m) : 1.0;
-  const double gr = lagged ? lag_gain(dt, last_v_, p_.vehicle.relaxation_length_rear_m) : 1.0;
+  const double gf =
+      lagged ? relaxation_gain(dt, last_v_, p_.vehicle.relaxation_length_front_m) : 1.0;
+  const double gr =
+      lagged ? relaxation_gain(dt, last_v_, p_.vehicle.relaxation_length_rear_m) : 1.0;
   // (4.11), and (R.3) with the transient slips: sum_i C_i slip_i = F(v) with lambda_i(v) =
   // 1 - v / v_i is (4.11) with the stiffnesses g_i C_i and the force less the part the tires
   // still carry, sum_i (1 - g_i) C_i slip_i,prev. g_i = 1 is (4.11) exactly.

@@ -5,6 +5,8 @@
 // with the time constant sigma / |V|. sigma = 0 is the text's law exactly (k = k_ss).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 namespace tcestd::est {
@@ -19,6 +21,15 @@ struct TransientSlipParams {
   /// (s) a longer gap between steps restarts the lag at the steady slip
   double max_dt_s = 0.1;
 };
+
+/// The gain of (R.2) over `dt_s` at the speed `speed_mps` (|v| kept at least `min_speed_mps`)
+/// for relaxation length `sigma_m`: 1 - exp(-dt |v| / sigma); 1 for sigma 0 (no lag). The one
+/// definition the torque equation, the speed (R.3) and the calibration's regressors share.
+inline double relaxation_gain(double dt_s, double speed_mps, double sigma_m,
+                              double min_speed_mps = TransientSlipParams{}.min_speed_mps) {
+  if (!(sigma_m > 0.0)) return 1.0;
+  return -std::expm1(-dt_s * std::max(std::fabs(speed_mps), min_speed_mps) / sigma_m);
+}
 
 class TransientSlip {
  public:
