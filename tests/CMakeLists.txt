@@ -97,6 +97,7 @@ tcestd_add_test(test_converter SOURCES estimators/test_converter.cpp support/cou
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
                 touchpoint/test_touchpoint_backstepping.cpp touchpoint/test_touchpoint_identify.cpp
+                touchpoint/test_touchpoint_lever.cpp
                 touchpoint/test_touchpoint_direct.cpp touchpoint/test_touchpoint_trigger.cpp
                 touchpoint/test_touchpoint_gaps.cpp
                 LIBS tcestd::estimators)
@@ -173,7 +174,8 @@ if(TARGET tcsim)
   # The clutch state's open threshold that follows the touchpoint, against the fixed one.
   add_test(NAME open_threshold COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/open_threshold.sh
            ${tcestd_exe} ${tcsim_exe} ${PROJECT_SOURCE_DIR})
-  # calibrate-actuator accepts the bench of a drawn vehicle with a high reduction.
+  # calibrate-actuator accepts the bench of a drawn vehicle with a high reduction, and a refused
+  # bench says how many runs would determine K (that many are then accepted).
   add_test(NAME family_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touchpoint/family_bench.sh
            ${tcestd_exe} ${tcsim_exe})
   # A 0.12 V cam-sensor drift flagged at the home stop on a drawn vehicle; none without it.

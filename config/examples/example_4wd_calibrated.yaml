@@ -99,6 +99,7 @@ actuator:
   cam_poly_m: [0.0, 0.016, -0.006917, 0.002315]  # g(theta_2) of (3.3) [m, m/rad, m/rad^2, m/rad^3]: the cam's
                                      # measured profile (Fig. 2.4); replaces k_cam, b_cam (docs/touchpoint.md)
   operating_cam_rad: 0.6795          # tangent of (2.16): median bench angle (tcestd calibrate-actuator)
+  lever_follows_cam: false           # true: the force at the ball reaches the motor through the cam's local slope (docs/touchpoint.md "The lever follows the cam"); false: the constant c_f of (2.15)
   ball_orbit_radius_m: 0.05          # r_b, assumed
   ramp_angle_deg: 5.0                # beta, assumed
   clutch_stiffness_n_per_m: 2.0e7    # k_c, assumed

@@ -55,6 +55,7 @@ void parse_actuator(MapView& a, est::ActuatorParams& p) {
                     "h3 (m/rad^3)] for 'actuator.cam_poly_m'");
   }
   number(a, "operating_cam_rad", p.operating_cam_rad, positive(100.0));
+  boolean(a, "lever_follows_cam", p.lever_follows_cam);
   number(a, "cam_sensor_offset_v", p.cam_sensor_offset_v, kVoltageV);
   number(a, "cam_sensor_gain_v_per_rad", p.cam_sensor_gain_v_per_rad, closed(-1000.0, 1000.0));
   if (p.cam_sensor_gain_v_per_rad == 0.0)

@@ -50,6 +50,23 @@ class Feeder final : public TickSink {
 
 namespace {
 
+// What a refusal on a standard error asks for: the bench runs like the given ones that would
+// bring `se` below `limit`. The fit's samples are independent to the SE's own assumption, so
+// the SE falls with the square root of their number, and n runs of the same procedure give
+// se / sqrt(n / runs). The figure is what the SE promises, not a guarantee: a further run
+// adds its own draw of the noise.
+std::string more_runs(double se, double limit, std::size_t runs) {
+  if (!(se > 0.0) || !(limit > 0.0) || runs == 0) return {};
+  const double ratio = se / limit;
+  const auto needed =
+      static_cast<std::size_t>(std::ceil(ratio * ratio * static_cast<double>(runs) * 1.05));
+  if (needed <= runs || needed > 100 * runs) return {};
+  return fmt::format(
+      "; about {} bench run{} like {} would (the SE falls as the square root of the samples): "
+      "record {} more and give them all to one calibrate-actuator",
+      needed, needed == 1 ? "" : "s", runs == 1 ? "this one" : "these", needed - runs);
+}
+
 // One pass over the logs into a fresh identifier.
 int identify(const config::Config& c, const std::vector<std::string>& logs, std::int64_t period_ns,
              est::ActuatorIdentifier& id, est::CamReference& home, std::uint64_t& ticks,
@@ -194,8 +211,9 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
         two ? ", 25 of each direction to tell the spring from the friction" : "",
         two ? "up and down " : "");
   } else if (!(r.k_se < 0.1 * r.k_nm_per_rad)) {
-    why = fmt::format("K {:.4g} N m/rad with SE {:.2g}: not determined to 10 % by the bench",
-                      r.k_nm_per_rad, r.k_se);
+    why = fmt::format("K {:.4g} N m/rad with SE {:.2g}: not determined to 10 % by the bench{}",
+                      r.k_nm_per_rad, r.k_se,
+                      more_runs(r.k_se, 0.1 * std::fabs(r.k_nm_per_rad), logs.size()));
   } else if (two && !(r.k_nm_per_rad > 0.5 * design_k && r.k_nm_per_rad < 2.0 * design_k)) {
     why = fmt::format(
         "K {:.4g} N m/rad is {} the design {:.4g} (virtual work through the "
@@ -219,8 +237,10 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
     else if (!(mu.se < 0.5 * std::max(std::fabs(mu.value), tp.friction.stiction_per_load)))
       why = fmt::format(
           "stiction_per_load {:.4g} (SE {:.2g}) not determined to half its value "
-          "by the bench",
-          mu.value, mu.se);
+          "by the bench{}",
+          mu.value, mu.se,
+          more_runs(mu.se, 0.5 * std::max(std::fabs(mu.value), tp.friction.stiction_per_load),
+                    logs.size()));
   }
   const bool accepted = why.empty();
   const std::string angle = fmt::format(

@@ -10,7 +10,9 @@ For each vehicle N (tcsim --vehicle N, docs/tcsim.md "The vehicle family"):
   2. the bench run (scenario actuator-bench) and the calibration drive (scenario calibration,
      with the reference instruments) on that vehicle's bus;
   3. the workflow of docs/configuration.md "Layers":
-       tcestd calibrate-actuator bench.log -c vehicle-N.yaml -o bench.yaml
+       tcestd calibrate-actuator bench.log [bench-2.log ...] -c vehicle-N.yaml -o bench.yaml
+     (more bench runs, the next seeds, where a refusal on a standard error asks for them, as
+     the engineer it tells would record them; MAX_BENCH_RUNS in all)
        tcestd calibrate cal.log -c bench.yaml --speed-ref ... --torque-ref ... \
            --validate val.log -o drive.yaml
      (val.log: a second calibration drive, held back and scored with the fitted and the
@@ -67,6 +69,11 @@ TUNING = [1, 2, 3, 4, 5]
 # Judging vehicles are drawn above this: no tuning vehicle is ever among them.
 JUDGING_BASE = 1000
 BENCH = ("actuator-bench", 11)
+# calibrate-actuator's refusal on a standard error says how many bench runs of the same
+# procedure would determine the value ("about N bench runs"); the workflow records them (the
+# next seeds) and fits them together, up to this many runs in all (docs/touchpoint.md "The
+# bench on the vehicle family").
+MAX_BENCH_RUNS = 5
 CALIBRATION = ("calibration", 3)
 # The held-back drive of `tcestd calibrate --validate`: the same calibration scenario, another
 # seed. The tail of the calibration drive is another regime (its only full-load standing start:
@@ -225,13 +232,26 @@ def one_vehicle(n, build, work, quick, layer=None, layer_calibration=False):
     if layer and layer_calibration:
         design = layered(design, layer, "layer-under-calibration.yaml")
         layer = None  # the calibrations lie over it
-    bench_log, _ = drive(*BENCH, "bench")
+    bench_logs = [drive(*BENCH, "bench")[0]]
     cal_log, _ = drive(*CALIBRATION, "cal")
     val_log, _ = drive(*VALIDATION, "val")
     res = {"n": n, "steps": {}, "refused": {}, "fitted": [], "scores": {}}
     top = design
     bench = os.path.join(d, "bench.yaml")
-    r = run([tcestd, "calibrate-actuator", bench_log, "-c", design, "-o", bench], ok=(0, 3))
+    while True:
+        if os.path.exists(bench):
+            os.remove(bench)
+        r = run([tcestd, "calibrate-actuator", *bench_logs, "-c", design, "-o", bench],
+                ok=(0, 3))
+        said = r.stderr + (open(bench).read() if os.path.exists(bench) else "")
+        m = re.search(r"about (\d+) bench runs", said)
+        want = int(m.group(1)) if m else 0
+        if want <= len(bench_logs) or want > MAX_BENCH_RUNS:
+            break
+        while len(bench_logs) < want:
+            k = len(bench_logs)
+            bench_logs.append(drive(BENCH[0], BENCH[1] + k, f"bench-{k + 1}")[0])
+    res["bench_runs"] = len(bench_logs)
     res["steps"]["calibrate-actuator"] = r.returncode
     if r.returncode == 0:
         top = bench
@@ -436,7 +456,8 @@ def main():
     out = ["# Accuracy across the vehicle family", "",
            f"`{shown_command('tools/family-report', sys.argv[1:], PATH_OPTIONS)}`; evaluation drives: "
            + ", ".join(f"{s} seed {k}" for s, k in (EVALUATION[:1] if a.quick else EVALUATION))
-           + f"; bench {BENCH[0]} seed {BENCH[1]}, calibration drive {CALIBRATION[0]} seed "
+           + f"; bench {BENCH[0]} seed {BENCH[1]} (and the next seeds, up to {MAX_BENCH_RUNS} runs, "
+           f"where calibrate-actuator's refusal asks for more runs), calibration drive {CALIBRATION[0]} seed "
            f"{CALIBRATION[1]}, held back for validation {VALIDATION[0]} seed {VALIDATION[1]}. "
            "A vehicle's figure is taken over all the ticks of its evaluation drives (an RMS pooled, "
            "sqrt(sum n x^2 / sum n), so a drive weighs by its scored ticks). Each evaluation drive "
@@ -464,7 +485,8 @@ def main():
         results.sort(key=lambda r: r["n"])
         out += table(results, label)
         for r in results:
-            row = {"set": label.split(" ")[0].lower(), "vehicle": r["n"]}
+            row = {"set": label.split(" ")[0].lower(), "vehicle": r["n"],
+                   "bench_runs": r.get("bench_runs", 1)}
             for key, _, _ in FIGURES:
                 for which in ("design", "calibrated"):
                     v = vehicle_figure(r, key, which)

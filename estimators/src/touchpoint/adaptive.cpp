@@ -149,9 +149,10 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       // without the inertia term (F_e is only used when stuck).
       const double knee_m = clutch_knee_departure_m(a, in.ball_m - x_ct_hat);
       const double f_n = kc * (in.ball_m - x_ct_hat + knee_m);
+      const double lever = model_.cam_lever_factor(in.motor_angle_rad / a.reduction_ratio);
       const double f_a =
           (a.torque_constant_nm_per_a * current_a_ - a.motor_damping_nms * in.motor_speed_radps) /
-          c_f;
+          (lever * c_f);
       const BallRampFrictionResult fr = friction_.force(in.ball_velocity_mps, f_n, f_n - f_a);
       out.f_f_n = fr.f_f_n;
       out.f_n_n = f_n;
@@ -166,6 +167,10 @@ AdaptiveOutput AdaptiveTouchpoint::step(const Input& in) {
       // the departure at the current estimate is a known load, so theta-hat is the d of the
       // touchpoint where F_N starts (docs/touchpoint.md, "The physical touchpoint").
       if (knee_m != 0.0) load_nm += model_.d_per_touchpoint_nm_per_m() * knee_m;
+      // With the lever following the cam the whole force at the ball, spring and friction,
+      // reaches the motor through c_f l(theta_2)/l(theta_op): the part beyond c_f is known at
+      // the current estimate as well (docs/touchpoint.md "The lever follows the cam").
+      if (lever != 1.0) load_nm += (lever - 1.0) * c_f * (f_n + fr.f_f_n);
     } else {
       // Ball off the clutch: no load at all, where the model (2.16) would say K theta_1 + d.
       load_nm = -(model_.stiffness_nm_per_rad() * in.motor_angle_rad + theta_);

@@ -77,6 +77,12 @@ class ActuatorModel {
   double ball_per_motor_rad_at_m(double theta2_rad) const {
     return p_.ball_ramp_gain * cam_stroke_slope_m_per_rad(theta2_rad) / p_.reduction_ratio;
   }
+  /// (1) the lever at theta_2 against the tangent's: l(theta_2)/l(theta_op) with
+  /// lever_follows_cam, else 1 (the constant c_f of (2.15)). The load torque of a force F at
+  /// the ball is c_f F times this.
+  double cam_lever_factor(double theta2_rad) const {
+    return p_.lever_follows_cam ? ball_per_motor_rad_at_m(theta2_rad) / slope_op_ : 1.0;
+  }
   /// (rad) theta_2 of the tangent (operating_cam_rad, or the angle of x_c0).
   double operating_cam_rad() const { return theta_op_; }
   /// (m) the ball position of the tangent at theta_1 = 0: x_b ~ intercept + slope theta_1.

@@ -36,6 +36,11 @@ struct ActuatorParams {
   /// (rad) theta_2 at which (2.16) is the tangent of the cam: K and d are the load's slope and
   /// intercept there. Only matters with a nonlinear cam; NaN: the angle of x_c0.
   double operating_cam_rad = std::numeric_limits<double>::quiet_NaN();
+  /// false: the force at the ball reaches the motor through the constant c_f of (2.15) at
+  /// operating_cam_rad (the text's affine cam); true: through the cam's local slope, by virtual
+  /// work c_f l(theta_2)/l(theta_op) with l = k_br g'(theta_2)/i_r of (3.3), as
+  /// `calibrate-actuator` fits the bench (docs/touchpoint.md "The lever follows the cam").
+  bool lever_follows_cam = false;
   double ball_ramp_gain = 0.25;           ///< (1) k_br of (2.7)
   double ball_ramp_offset_m = 0.0;        ///< (m) b_br of (2.7)
   double ball_orbit_radius_m = 0.05;      ///< (m) r_b of (2.13)
