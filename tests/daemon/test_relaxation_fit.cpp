@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "../../daemon/src/calibration/fits.hpp"
 #include "../../daemon/src/calibration/relaxation_fit.hpp"
 #include "tcestd/estimators/torque/transient_slip.hpp"
 
@@ -124,4 +125,58 @@ TEST_CASE("a relaxation length without a curvature at its minimum is refused",
   REQUIRE(accept_relaxation(c, "tires.relaxation_length_front_m", good, 0.2, fits) == 0.2);
   REQUIRE_FALSE(fits.back().fitted);
   REQUIRE(fits.back().note.find("held at 0.2 m") != std::string::npos);
+}
+
+TEST_CASE("the relaxation profile compares mean squares and reports the minimum's ticks",
+          "[calibrate][transient]") {
+  // The RMS least at 0.33 m on fewer ticks the longer sigma: a sum of squares would fall with
+  // the ticks and put the minimum further out; the mean square keeps it at 0.33 m.
+  auto ticks = [](double sigma) { return std::size_t(5000 - std::lround(3000.0 * sigma)); };
+  auto profile = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+    return std::make_pair(std::sqrt(40.0 * 40.0 + 2.0e4 * (sigma - 0.33) * (sigma - 0.33)),
+                          ticks(sigma));
+  };
+  const auto c = choose_relaxation(profile, 1.0, 4);
+  REQUIRE(c);
+  REQUIRE(c->sigma_m == Approx(0.33).margin(1e-9));
+  REQUIRE(c->rms == Approx(40.0).epsilon(1e-9));
+  REQUIRE(c->n == ticks(0.35));
+  REQUIRE(c->rms_at_zero == Approx(std::sqrt(40.0 * 40.0 + 2.0e4 * 0.33 * 0.33)));
+}
+
+TEST_CASE("the four-wheel fit runs on a given tick set whatever the replay's speed",
+          "[calibrate][transient]") {
+  // Two replays whose speeds differ by 0.3 m/s across the fit's 3 m/s selection: on its own
+  // selection the faster one has more ticks; on the first one's ticks both have the same.
+  auto replay = [](double dv) {
+    std::vector<Row> rows(2000);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      Row& r = rows[k];
+      const double t = 0.01 * double(k);
+      r.t_s = t;
+      r.v_est = r.v_ref = 2.0 + 0.005 * double(k) + dv;
+      r.a = 0.6 + 0.4 * std::sin(0.7 * t);
+      r.w_f = r.v_est / (0.4 * (1.0 - 0.02 - 0.01 * std::sin(1.3 * t)));
+      r.w_r = r.v_est / (0.4 * (1.0 - 0.02 - 0.01 * std::cos(0.9 * t)));
+      r.t_ref = 200.0 + 100.0 * std::sin(1.3 * t);
+      r.t_to = 450.0 + 50.0 * std::cos(0.9 * t);
+      r.inputs_ok = r.v_ok = r.t_ok = r.t_to_ok = r.v_est_ok = true;
+    }
+    return rows;
+  };
+  tcestd::config::Config c;
+  tcestd::daemon::CalibrateOptions opt;
+  tcestd::daemon::CalibrateReport out;
+  out.rolling_radius_front_m = out.rolling_radius_rear_m = 0.4;
+  double a_ref = 0.0;
+  FrontResidual zero, own, given;
+  fit_four_wheel(c, opt, replay(0.0), out, a_ref, &zero);
+  REQUIRE(zero.n > opt.min_ticks);
+  REQUIRE(zero.ms_full >= 0.0);
+  fit_four_wheel(c, opt, replay(0.3), out, a_ref, &own);
+  REQUIRE(own.n > zero.n);
+  fit_four_wheel(c, opt, replay(0.3), out, a_ref, &given, &zero.ticks);
+  REQUIRE(given.n == zero.n);
+  REQUIRE(given.ticks == zero.ticks);
+  REQUIRE(given.ms_full >= 0.0);
 }

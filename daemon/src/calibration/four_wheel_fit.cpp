@@ -129,7 +129,7 @@ std::string accept_offset_fit(const config::Config& c, const std::string& ckey, 
 // refused with the reason and a smaller model refitted.
 void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                     const std::vector<Row>& raw, CalibrateReport& out, double& a_ref_out,
-                    FrontResidual* front_residual) {
+                    FrontResidual* front_residual, const std::vector<char>* ticks) {
   // The slips lag by (R.2) only where the published T_f's model takes it (relaxation_fit.hpp).
   const bool lag = takes_relaxation(c);
   const double sigma_f = lag ? c.pipeline.vehicle.relaxation_length_front_m : 0.0;
@@ -155,8 +155,9 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
   double a_lo = 1e9, a_hi = -1e9;
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Row& r = rows[k];
-    if (r.held || !r.inputs_ok || !r.v_ok || !r.t_ok || !r.t_to_ok || !r.v_est_ok ||
-        r.v_est < opt.min_speed_mps || r.a <= opt.accel_threshold_mps2)
+    if (r.held || !r.inputs_ok || !r.v_ok || !r.t_ok || !r.t_to_ok || !r.v_est_ok) continue;
+    if (ticks ? !(k < ticks->size() && (*ticks)[k])
+              : r.v_est < opt.min_speed_mps || r.a <= opt.accel_threshold_mps2)
       continue;
     use.push_back(k);
     a_lo = std::min(a_lo, r.a);
@@ -243,6 +244,10 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
                         sj ? sj->se(1) : -1.0});
     const auto s4 = fixed_j_comp.solve();
     const auto s2 = fixed_j.solve();
+    if (front_residual) {
+      front_residual->ms_full = s4 ? s4->rms * s4->rms : -1.0;
+      front_residual->ms_offset = s2 ? s2->rms * s2->rms : -1.0;
+    }
     std::string why4 = !a_excited ? std::string("the accelerations do not excite (4.19)")
                        : !s4      ? std::string("the normal matrix is singular")
                                   : stiffness_why(ckey, s4->theta(0), s4->se(0));
@@ -250,6 +255,7 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     if (why4.empty()) {
       const double cf = s4->theta(0);
       front.resid_nm = s4->rms;
+      if (front_residual) front_residual->full = true;
       out.fits.push_back({ckey, cf, true,
                           fmt::format("(4.2)-(4.4) with J_f held, v (4.11) from the wheel "
                                       "speeds, against the shaft torque on {} accelerating "
@@ -280,7 +286,12 @@ void fit_four_wheel(const config::Config& c, const CalibrateOptions& opt,
     }
   }
 
-  if (front_residual) *front_residual = {front.resid_nm, use.size()};
+  if (front_residual) {
+    front_residual->rms_nm = front.resid_nm;
+    front_residual->n = use.size();
+    front_residual->ticks.assign(rows.size(), 0);
+    for (std::size_t k : use) front_residual->ticks[k] = 1;
+  }
 
   // Rear: theta = [s, C_r, C n1, C n2, C n3] with J_r held; with J_r free only as the check.
   {

@@ -43,29 +43,33 @@ std::optional<RelaxationChoice> choose_relaxation(
     double max_m, int n_params) {
   constexpr double kStep = 0.05;
   const int n_grid = static_cast<int>(std::lround(max_m / kStep));
-  std::vector<double> rss(n_grid + 1, -1.0);
-  std::size_t n = 0;
+  // Mean squares, not sums: a sum over more ticks is larger for the same fit.
+  std::vector<double> ms(n_grid + 1, -1.0);
+  std::vector<std::size_t> ns(n_grid + 1, 0);
   int best = -1;
   for (int i = 0; i <= n_grid; ++i) {
     const auto r = residual(i * kStep);
     if (!r) continue;
-    n = r->second;
-    rss[i] = r->first * r->first * double(r->second);
-    if (best < 0 || rss[i] < rss[best]) best = i;
+    ns[i] = r->second;
+    ms[i] = r->first * r->first;
+    if (best < 0 || ms[i] < ms[best]) best = i;
   }
-  if (best < 0 || rss[0] < 0.0 || n <= static_cast<std::size_t>(n_params + 1)) return std::nullopt;
+  if (best < 0 || ms[0] < 0.0) return std::nullopt;
+  const std::size_t n = ns[best];
+  if (n <= static_cast<std::size_t>(n_params + 1)) return std::nullopt;
   RelaxationChoice c;
   c.n = n;
-  c.rms_at_zero = std::sqrt(rss[0] / double(n));
+  c.rms_at_zero = std::sqrt(ms[0]);
   c.sigma_m = best * kStep;
-  c.rms = std::sqrt(rss[best] / double(n));
+  c.rms = std::sqrt(ms[best]);
   c.at_grid_end = best == n_grid;
-  if (best == 0 || best == n_grid || rss[best - 1] < 0.0 || rss[best + 1] < 0.0) return c;
+  if (best == 0 || best == n_grid || ms[best - 1] < 0.0 || ms[best + 1] < 0.0) return c;
   // The parabola through the minimum and its neighbours: its vertex, and from its curvature
-  // the standard error, var(sigma) = 2 s^2 / RSS'' with s^2 = RSS_min / (n - p) (the profile
-  // of a least-squares fit is a chi-square in the one non-linear parameter).
-  const double lo = rss[best - 1], mid = rss[best], hi = rss[best + 1];
-  const double curv = (hi - 2.0 * mid + lo) / (kStep * kStep);
+  // the standard error, var(sigma) = 2 s^2 / RSS'' with RSS = n MS over the minimum's n ticks
+  // and s^2 = RSS_min / (n - p) (the profile of a least-squares fit is a chi-square in the
+  // one non-linear parameter).
+  const double lo = ms[best - 1], mid = ms[best], hi = ms[best + 1];
+  const double curv = double(n) * (hi - 2.0 * mid + lo) / (kStep * kStep);
   if (!(curv > 0.0)) return c;
   const double shift = -kStep * (hi - lo) / (2.0 * (hi - 2.0 * mid + lo));
   c.sigma_m = best * kStep + std::clamp(shift, -kStep, kStep);
@@ -134,20 +138,36 @@ bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions
     est::share_vehicle(x.pipeline);
     return x;
   };
-  auto residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+  // The front fit on the replay at sigma, on `ticks` when given (else on its own selection).
+  auto front_at = [&](double sigma, const std::vector<char>* ticks, FrontResidual& front) {
     std::vector<Row> rows;
     if (!d.replay(at(cc, sigma), rows)) {
       ticks_ok = false;
-      return std::nullopt;
+      return;
     }
     CalibrateReport trial = out;
     double a_ref = 0.0;
-    FrontResidual front;
-    fit_four_wheel(at(c, sigma), opt, rows, trial, a_ref, &front);
-    if (!(front.rms_nm > 0.0)) return std::nullopt;
-    return std::make_pair(front.rms_nm, front.n);
+    fit_four_wheel(at(c, sigma), opt, rows, trial, a_ref, &front, ticks);
   };
-  const auto choice = choose_relaxation(residual, kMaxRelaxationM, 4);
+  // One tick set and one model at every sigma: the ticks the fit selects at sigma 0, and the
+  // front model it accepts there; a trial that cannot run on every one of those ticks is left
+  // out of the profile.
+  FrontResidual zero;
+  front_at(0.0, nullptr, zero);
+  if (!ticks_ok) return false;
+  const bool full = zero.full;
+  auto model_ms = [&](const FrontResidual& f) { return full ? f.ms_full : f.ms_offset; };
+  auto residual = [&](double sigma) -> std::optional<std::pair<double, std::size_t>> {
+    if (!(zero.rms_nm > 0.0)) return std::nullopt;
+    FrontResidual front;
+    if (sigma == 0.0)
+      front = zero;
+    else
+      front_at(sigma, &zero.ticks, front);
+    if (front.n != zero.n || !(model_ms(front) >= 0.0)) return std::nullopt;
+    return std::make_pair(std::sqrt(model_ms(front)), front.n);
+  };
+  const auto choice = choose_relaxation(residual, kMaxRelaxationM, full ? 4 : 2);
   if (!ticks_ok) return false;
   const double sigma = accept_relaxation(c, "tires.relaxation_length_front_m", choice,
                                          c.pipeline.vehicle.relaxation_length_front_m, out.fits);

@@ -36,8 +36,9 @@ struct RelaxationChoice {
 };
 
 /// `residual(sigma)` returns the fit's residual RMS and its number of ticks at sigma, or
-/// nothing when the fit is singular there. The grid is 0, 0.05, ..., `max_m`; the minimum is
-/// refined by the parabola through it and its neighbours.
+/// nothing when the fit is singular there. The grid is 0, 0.05, ..., `max_m`; the sigmas are
+/// compared by the mean square, the minimum refined by the parabola through it and its
+/// neighbours, and `n` is the minimum's ticks.
 std::optional<RelaxationChoice> choose_relaxation(
     const std::function<std::optional<std::pair<double, std::size_t>>(double)>& residual,
     double max_m, int n_params);
@@ -60,8 +61,9 @@ double accept_relaxation(const config::Config& c, const std::string& key,
 /// One sigma for both axles, chosen by profile least squares over replays: for each sigma of
 /// the grid the drives are replayed with `cc` at that sigma (the speed (R.3) and the torque
 /// models take it) and the four-wheel fit run on the replay; the front fit's residual is the
-/// profile. The choice is added to `out.fits` for both axles. False when a replay's ticks
-/// differ.
+/// profile, of the front model the fit accepts at sigma 0 on the ticks it selects there (the
+/// selection by speed would move with sigma). The choice is added to `out.fits` for both
+/// axles. False when a replay's ticks differ.
 bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions& opt, Drives& d,
                                  const config::Config& cc, CalibrateReport& out);
 
