@@ -190,6 +190,9 @@ add_test(NAME apply_fragment_paths COMMAND /usr/bin/python3
 # tools/compare-truth scores a gear change's window apart from overtaken and slipping.
 add_test(NAME shift_scoring COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/tools/shift_scoring.py ${PROJECT_SOURCE_DIR})
+# scoring.py's gear-change window at a realistic epoch, with gears that are not numbers.
+add_test(NAME shift_window COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/tools/shift_window.py ${PROJECT_SOURCE_DIR})
 
 # tools/report in quick mode on short drives: every table present with finite figures. It
 # needs bench_pipeline (the performance table), so it exists where the benchmarks are built.

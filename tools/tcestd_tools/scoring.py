@@ -1,6 +1,7 @@
 """The torque score of the dissertation, shared by the tools that score T_f against the truth:
 AMSE (5.32), the RMS error in N*m, and RMSE % (4.30)/(5.33) of the relative error, over the
 accelerating ticks with the clutch engaged."""
+import decimal
 import math
 
 from .common import num
@@ -20,21 +21,45 @@ def scored_tick(truth_row):
     return int(truth_row["clutch_state"]) in (2, 3) and a is not None and a > 0.2 and (v or 0.0) >= 1.0
 
 
+def time_ns(t_s):
+    """A CSV's t_s text (seconds, as the truth and the estimates write them) as integer ns,
+    exactly: a float of 1.7e9 s keeps only about 0.2 us, so window edges compared as floats
+    fall either side of a tick at them."""
+    return int(decimal.Decimal(t_s.strip()) * 1_000_000_000)
+
+
+def gear_number(value):
+    """The truth's gear as a number, or None where it is not one (empty, "N", "R", "nan"):
+    such a row carries no gear, and neither starts nor ends a gear change."""
+    try:
+        g = float(value)
+    except (TypeError, ValueError):
+        return None
+    return g if math.isfinite(g) else None
+
+
 def shift_times(truth_rows):
-    """The t_s keys of the truth rows (in time order) inside a gear change's window."""
+    """The t_s keys of the truth rows (in time order) inside a gear change's window, from
+    SHIFT_BEFORE_S before to SHIFT_AFTER_S after it, edges included, compared in integer ns.
+    A gear change is a row whose gear differs from the last numbered gear before it; rows
+    without a numbered gear (gear_number) are passed over: 1, N, 2 is one change, at the 2,
+    and 1, N, 1 none."""
     rows = list(truth_rows)
+    before_ns, after_ns = round(SHIFT_BEFORE_S * 1e9), round(SHIFT_AFTER_S * 1e9)
     changes, last = [], None
     for r in rows:
-        g = r.get("gear")
+        g = gear_number(r.get("gear"))
+        if g is None:
+            continue
         if last is not None and g != last:
-            changes.append(float(r["t_s"]))
+            changes.append(time_ns(r["t_s"]))
         last = g
     out, i = set(), 0
     for r in rows:
-        t = float(r["t_s"])
-        while i < len(changes) and changes[i] + SHIFT_AFTER_S < t:
+        t = time_ns(r["t_s"])
+        while i < len(changes) and changes[i] + after_ns < t:
             i += 1
-        if i < len(changes) and changes[i] - SHIFT_BEFORE_S <= t:
+        if i < len(changes) and changes[i] - before_ns <= t:
             out.add(r["t_s"])
     return out
 
