@@ -8,8 +8,8 @@ Generates each scenario's drive with tcsim (default build/tools/tcsim/tcsim), re
 every model (ctm1, ctm2, ctm3, ekf_ui) through `tcestd replay` with the configuration's
 `estimators.torque.model` replaced, and scores the estimates against the truth over the
 accelerating ticks with the clutch engaged, as tools/compare-truth does: AMSE (5.32) in N*m
-and RMSE% (4.30)/(5.33), overtaken and slip separately, with the speed and front radius
-errors beside them. --set KEY=VALUE replaces the value of KEY in the configuration (SECTION.KEY,
+and RMSE% (4.30)/(5.33), overtaken and slip separately (both without the ticks of a gear
+change's window, scoring.shift_times), with the speed and front radius errors beside them. --set KEY=VALUE replaces the value of KEY in the configuration (SECTION.KEY,
 or a longer path, for a key that occurs in several sections), e.g. --set n_f1_s4_per_m=0.
 --sim-config gives tcsim a different configuration (one whose loader predates a key of the
 estimators' configuration). Other tools call run_drive() and config_for() (tools/tune-ekf-noise).
@@ -25,7 +25,7 @@ import tempfile
 
 from . import yaml_keys
 from .common import EXAMPLE, absolute_dbc, binary, num, require
-from .scoring import TorqueErrors, scored_tick
+from .scoring import TorqueErrors, scored_tick, shift_times
 
 MODELS = ["ctm1", "ctm2", "ctm3", "ekf_ui"]
 # Overtaken-only and overtaken-plus-slip scenarios, as Tables 4.2 and 5.1 split them.
@@ -33,27 +33,29 @@ SCENARIOS = ["standing-start-locked", "shifts-under-load", "launch-slip", "demo"
 
 
 def score(est_path, truth_path):
-    """({clutch state: TorqueErrors} for the states 2 and 3 that have scored ticks, speed RMSE
-    m/s above 1 m/s, mean front radius error mm)."""
+    """({clutch state: TorqueErrors} for the states 2 and 3 that have scored ticks outside a
+    gear change's window, speed RMSE m/s above 1 m/s, mean front radius error mm)."""
     with open(est_path, newline="") as f:
         est = {r["t_s"]: r for r in csv.DictReader(f)}
     acc = {st: TorqueErrors() for st in (2, 3)}
     v2 = vn = 0
     rf = []
     with open(truth_path, newline="") as f:
-        for tr in csv.DictReader(f):
-            e = est.get(tr["t_s"])
-            if e is None:
-                continue
-            vt, ve = num(tr["v_mps"]), num(e["v_mps"])
-            if vt is not None and vt > 1.0 and ve is not None:
-                v2 += (ve - vt) ** 2
-                vn += 1
-            rt, re_ = num(tr["r_ef_m"]), num(e["r_ef_m"])
-            if rt is not None and re_ is not None:
-                rf.append(re_ - rt)
-            if scored_tick(tr):
-                acc[int(tr["clutch_state"])].add(num(e["t_f_nm"]), num(tr["t_f_nm"]), num(e["t_f_sd_nm"]))
+        truth = list(csv.DictReader(f))
+    shifting = shift_times(truth)
+    for tr in truth:
+        e = est.get(tr["t_s"])
+        if e is None:
+            continue
+        vt, ve = num(tr["v_mps"]), num(e["v_mps"])
+        if vt is not None and vt > 1.0 and ve is not None:
+            v2 += (ve - vt) ** 2
+            vn += 1
+        rt, re_ = num(tr["r_ef_m"]), num(e["r_ef_m"])
+        if rt is not None and re_ is not None:
+            rf.append(re_ - rt)
+        if scored_tick(tr) and tr["t_s"] not in shifting:
+            acc[int(tr["clutch_state"])].add(num(e["t_f_nm"]), num(tr["t_f_nm"]), num(e["t_f_sd_nm"]))
     vr = math.sqrt(v2 / vn) if vn else float("nan")
     rfm = 1e3 * sum(rf) / len(rf) if rf else float("nan")
     return {st: s for st, s in acc.items() if s.n}, vr, rfm

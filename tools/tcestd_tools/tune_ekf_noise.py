@@ -11,7 +11,8 @@ combination with the smallest tick-weighted AMSE among those whose 1-sigma fract
 [0.60, 0.76] (a consistent sigma), or the smallest AMSE if none does. Then, for that
 combination, it picks `sd_model_error_rel` (the relative model error added to the published
 sigma) as the smallest of 0, 0.01, ... 0.2 for which at least 68 % of the calibration
-drive's errors (tick by tick, overtaken and slip together) lie within one sigma, and prints
+drive's errors (tick by tick, overtaken and slip together, a gear change's window left out as
+tools/compare-truth scores it apart) lie within one sigma, and prints
 the whole choice as --set arguments. `tcestd calibrate --driven both` makes the same choice
 on a user's calibration log (docs/torque.md, "The EKF-UI's noise, chosen in tcestd calibrate").
 """
@@ -25,6 +26,7 @@ import tempfile
 
 from . import torque_report
 from .common import CALIBRATED, binary, require
+from .scoring import scored_tick, shift_times
 
 DEFAULT_GRID = [
     "process_sd_t_f_nm=1,2,3,5,10",
@@ -39,6 +41,24 @@ def calibration_score(a, sets, work):
     cfg = os.path.join(work, "config-ekf_ui.yaml")
     torque_report.config_for(a.config, "ekf_ui", sets, cfg)
     return torque_report.run_drive(a.tcsim, a.tcestd, a.config, {"ekf_ui": cfg}, work, "calibration", 1)["ekf_ui"]
+
+
+def sigma_errors(est_path, truth_path):
+    """(error, estimate, published sigma) of T_f on the ticks torque_report.score() scores
+    (overtaken and slip together, a gear change's window left out) that have a sigma."""
+    est = {r["t_s"]: r for r in csv.DictReader(open(est_path, newline=""))}
+    truth = list(csv.DictReader(open(truth_path, newline="")))
+    shifting = shift_times(truth)
+    errs = []
+    for tr in truth:
+        e = est.get(tr["t_s"])
+        try:
+            t_true, t_est, sd = float(tr["t_f_nm"]), float(e["t_f_nm"]), float(e["t_f_sd_nm"])
+        except (TypeError, ValueError):
+            continue
+        if scored_tick(tr) and tr["t_s"] not in shifting and math.isfinite(t_est) and sd > 0:
+            errs.append((t_est - t_true, t_est, sd))
+    return errs
 
 
 def main():
@@ -74,17 +94,8 @@ def main():
           + " ".join(choice) + f"  (AMSE {pick[0]:.1f} N*m, within 1 sd {100 * pick[1]:.0f}%)")
     # Stage 2: the relative model error of the published sigma, on the same drive.
     calibration_score(a, ["sd_model_error_rel=0", f"input_model={a.input_model}"] + a.set + choice, work)
-    est = {r["t_s"]: r for r in csv.DictReader(open(os.path.join(work, "calibration-1-ekf_ui.csv")))}
-    errs = []
-    for tr in csv.DictReader(open(os.path.join(work, "calibration-1-truth.csv"))):
-        e = est.get(tr["t_s"])
-        try:
-            st, acc, v = int(tr["clutch_state"]), float(tr["a_mps2"]), float(tr["v_mps"])
-            t_true, t_est, sd = float(tr["t_f_nm"]), float(e["t_f_nm"]), float(e["t_f_sd_nm"])
-        except (TypeError, ValueError):
-            continue
-        if st in (2, 3) and acc > 0.2 and v >= 1.0 and math.isfinite(t_est) and sd > 0:
-            errs.append((t_est - t_true, t_est, sd))
+    errs = sigma_errors(os.path.join(work, "calibration-1-ekf_ui.csv"),
+                        os.path.join(work, "calibration-1-truth.csv"))
     shutil.rmtree(work, ignore_errors=True)
     eps = 0.0
     for i in range(21):
