@@ -86,6 +86,8 @@ add_test(NAME dbc_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc/cli_dbc.sh
 tcestd_add_test(test_estimators_ctm1_chain SOURCES estimators/test_ctm1_chain.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_daemon_engine SOURCES daemon/test_engine.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_relaxation_fit SOURCES daemon/test_relaxation_fit.cpp LIBS tcestd::daemon_core)
+tcestd_add_test(test_held_back_validation SOURCES daemon/test_held_back_validation.cpp
+                LIBS tcestd::daemon_core)
 # Real-vehicle logs from ../shared/data/real (used in place).
 tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tcestd::daemon_core)
 

@@ -67,6 +67,8 @@ bool calibrate_four_wheel(const config::Config& c, const CalibrateOptions& opt, 
   if (!fit_speed_pair_on_radii(c, opt, d, out, cc)) return false;
   // The relaxation length (R.1) on replays with the pair; the torque fits then run at it.
   if (!calibration::choose_relaxation_by_replay(c, opt, d, cc, out)) return false;
+  // Kept only if it does not make the held-back speed worse (the speed (R.3) takes it).
+  if (!calibration::validate_relaxation_speed(cc, opt, d, out)) return false;
   const config::Config c_sigma = calibration::with_fits(c, out.fits);
   config::Config c_fit = c;
   c_fit.pipeline.vehicle.relaxation_length_front_m =

@@ -69,6 +69,9 @@ else
     { echo "sigma refused without the torque fits"; exit 1; }
 fi
 awk -v s="$sf" 'BEGIN { exit !(s > 0.05 && s < 1.0) }' || { echo "sigma $sf outside the grid"; exit 1; }
+# The fitted sigma's held-back speed against the reference, beside sigma 0's.
+grep -qE "^# held-back speed: speed \(4.11\) against GNSS_REF.GNSS_SPEED on [0-9]+ held-back ticks: [0-9.]+ m/s RMS at sigma [0-9.]+ m, [0-9.]+ m/s at sigma 0" "$work/frag3.yaml" ||
+  { echo "CTM-3: no held-back speed for sigma"; exit 1; }
 # A steady cruise does not excite C: refused with the reason.
 "$tcsim" --scenario cruise-2wd --seed 3 --config "$cfg" --out "$work/cr.log" --truth "$work/cr.csv"
 "$tcestd" calibrate "$work/cr.log" -c "$cfg" --speed-ref GNSS_REF.GNSS_SPEED \

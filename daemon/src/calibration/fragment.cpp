@@ -16,6 +16,7 @@ std::string calibration_fragment(const CalibrateOptions& opt, const CalibrateRep
     frag += fmt::format("# {} reads {:+.2f} % against the mean wheel speed the car sends\n",
                         opt.speed_ref, 100.0 * (out.speed_ref_over_wheel_speed - 1.0));
   if (!out.validation.note.empty()) frag += "# held-back validation: " + out.validation.note + "\n";
+  if (!out.validation.speed.empty()) frag += "# held-back speed: " + out.validation.speed + "\n";
   std::map<std::string, std::vector<const FitResult*>> sections;
   for (const FitResult& f : out.fits) {
     if (!f.fitted) continue;

@@ -122,6 +122,13 @@ double accept_relaxation(const config::Config& c, const std::string& key,
   return ch->sigma_m;
 }
 
+config::Config with_relaxation(config::Config c, double sigma_m) {
+  c.pipeline.vehicle.relaxation_length_front_m = sigma_m;
+  c.pipeline.vehicle.relaxation_length_rear_m = sigma_m;
+  est::share_vehicle(c.pipeline);
+  return c;
+}
+
 bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions& opt, Drives& d,
                                  const config::Config& cc, CalibrateReport& out) {
   if (!takes_relaxation(c)) {
@@ -132,12 +139,7 @@ bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions
     return true;
   }
   bool ticks_ok = true;
-  auto at = [](config::Config x, double sigma) {
-    x.pipeline.vehicle.relaxation_length_front_m = sigma;
-    x.pipeline.vehicle.relaxation_length_rear_m = sigma;
-    est::share_vehicle(x.pipeline);
-    return x;
-  };
+  const auto at = with_relaxation;
   // The front fit on the replay at sigma, on `ticks` when given (else on its own selection).
   auto front_at = [&](double sigma, const std::vector<char>* ticks, FrontResidual& front) {
     std::vector<Row> rows;

@@ -58,6 +58,9 @@ double accept_relaxation(const config::Config& c, const std::string& key,
                          const std::optional<RelaxationChoice>& ch, double configured_m,
                          std::vector<FitResult>& fits);
 
+/// `c` with the relaxation length `sigma_m` on both axles, shared with every stage.
+config::Config with_relaxation(config::Config c, double sigma_m);
+
 /// One sigma for both axles, chosen by profile least squares over replays: for each sigma of
 /// the grid the drives are replayed with `cc` at that sigma (the speed (R.3) and the torque
 /// models take it) and the four-wheel fit run on the replay; the front fit's residual is the

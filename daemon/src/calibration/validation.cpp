@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "plausibility.hpp"
+#include "relaxation_fit.hpp"
 
 namespace tcestd::daemon::calibration {
 namespace {
@@ -83,6 +84,66 @@ void refuse_torque_fits(std::vector<FitResult>& fits, const std::string& why) {
 }
 
 }  // namespace
+
+SpeedScore held_back_speed(const std::vector<Row>& rows, double wheel_speed_lag_s,
+                           double min_speed_mps) {
+  SpeedScore s;
+  double e2 = 0.0;
+  for (const Row& r : rows) {
+    if (!r.held || !r.inputs_ok || !r.v_ok || !r.v_est_ok || r.v_ref < min_speed_mps) continue;
+    const double e = r.v_est + wheel_speed_lag_s * r.a - r.v_ref;
+    e2 += e * e;
+    ++s.ticks;
+  }
+  if (s.ticks) s.rms_mps = std::sqrt(e2 / double(s.ticks));
+  return s;
+}
+
+std::string relaxation_speed_refusal(const SpeedScore& at_sigma, const SpeedScore& at_zero,
+                                     double sigma_m) {
+  if (!(at_sigma.rms_mps > (1.0 + kMaxSpeedWorsening) * at_zero.rms_mps)) return {};
+  return fmt::format(
+      "held-back speed error {:.4f} m/s RMS at sigma {:.3f} m is more than {:.0f} % above "
+      "sigma 0's {:.4f} m/s",
+      at_sigma.rms_mps, sigma_m, 100.0 * kMaxSpeedWorsening, at_zero.rms_mps);
+}
+
+bool validate_relaxation_speed(const config::Config& cc, const CalibrateOptions& opt, Drives& d,
+                               CalibrateReport& out) {
+  const auto front = std::find_if(out.fits.begin(), out.fits.end(), [](const FitResult& f) {
+    return f.fitted && f.key == "tires.relaxation_length_front_m";
+  });
+  if (front == out.fits.end()) return true;
+  std::string& note = out.validation.speed;
+  if (!d.hold && !d.validate_log) {
+    note = "not checked against the speed: no ticks held back (--hold-back 0)";
+    return true;
+  }
+  const double sigma = front->value;
+  std::vector<Row> at_sigma, at_zero;
+  if (!d.replay(with_relaxation(cc, sigma), at_sigma) ||
+      !d.replay(with_relaxation(cc, 0.0), at_zero))
+    return false;
+  const double lag = cc.pipeline.speed.wheel_speed_lag_s;
+  const SpeedScore s = held_back_speed(at_sigma, lag, opt.min_speed_mps);
+  const SpeedScore z = held_back_speed(at_zero, lag, opt.min_speed_mps);
+  if (s.ticks < opt.min_ticks) {
+    note = fmt::format("not checked against the speed: {} held-back ticks, {} needed", s.ticks,
+                       opt.min_ticks);
+    return true;
+  }
+  note = fmt::format(
+      "speed (4.11) against {} on {} held-back ticks: {:.4f} m/s RMS at sigma {:.3f} m, "
+      "{:.4f} m/s at sigma 0",
+      opt.speed_ref, s.ticks, s.rms_mps, sigma, z.rms_mps);
+  const std::string why = relaxation_speed_refusal(s, z, sigma);
+  if (why.empty()) return true;
+  note += "; sigma refused";
+  for (FitResult& f : out.fits)
+    if (f.fitted && f.key.rfind("tires.relaxation_length", 0) == 0)
+      withdraw(f, why, ", refused by the held-back speed: ");
+  return true;
+}
 
 bool validate_held_back(const config::Config& cc, const CalibrateOptions& opt, Drives& d,
                         CalibrateReport& out) {

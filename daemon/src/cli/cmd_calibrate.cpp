@@ -134,6 +134,8 @@ int cmd_calibrate(const std::vector<std::string>& args) {
   }
   if (!report.validation.note.empty())
     log::info("calibrate: held-back validation: {}", report.validation.note);
+  if (!report.validation.speed.empty())
+    log::info("calibrate: held-back speed: {}", report.validation.speed);
   const std::string head = tcestd::daemon::calibration_header(
       {"calibrate", TCESTD_VERSION, config_path, out_path, opt.logs});
   return finish_calibration(out, head + report.fragment, any);

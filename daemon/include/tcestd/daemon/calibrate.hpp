@@ -68,6 +68,9 @@ struct Validation {
   TorqueScore fitted, held_back, held_back_design;
   bool refused = false;
   std::string note;  ///< the figures, and why the calibration was refused if it was
+  /// The held-back speed at the fitted relaxation length and at sigma 0, and why sigma was
+  /// refused if it was ("" when no sigma is fitted).
+  std::string speed;
 };
 
 struct CalibrateReport {
