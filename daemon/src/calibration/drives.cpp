@@ -37,6 +37,9 @@ class Collector final : public TickSink {
     Row r;
     r.log = log_;
     r.t_s = double(s.time_ns) * 1e-9;
+    r.t_ns = s.time_ns;
+    r.gear_ok = s[Role::kGear].valid && std::isfinite(s[Role::kGear].value);
+    r.gear = r.gear_ok ? s[Role::kGear].value : 0.0;
     r.w_f = 0.5 * (s[Role::kWheelSpeedFl].value + s[Role::kWheelSpeedFr].value);
     r.w_r = 0.5 * (s[Role::kWheelSpeedRl].value + s[Role::kWheelSpeedRr].value);
     r.a = s[Role::kAccelX].value;

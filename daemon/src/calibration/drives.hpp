@@ -20,6 +20,9 @@ namespace tcestd::daemon::calibration {
 struct Row {
   std::size_t log = 0;
   double t_s = 0.0;
+  std::int64_t t_ns = 0;  ///< the tick's time as the log gives it
+  double gear = 0.0;      ///< the gear input (Role::kGear), when gear_ok
+  bool gear_ok = false;
   double w_f = 0.0, w_r = 0.0, a = 0.0;
   bool inputs_ok = false;
   double v_ref = 0.0, t_ref = 0.0;

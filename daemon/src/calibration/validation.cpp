@@ -11,6 +11,12 @@
 namespace tcestd::daemon::calibration {
 namespace {
 
+// The ticks the T_f scores take: held back or fitted, in the (4.30) window with T_f and the
+// reference valid, outside a gear change's window.
+bool scored_tick(const Row& r, bool held, bool shifting) {
+  return r.held == held && r.scored && r.t_ok && r.t_f_ok && !shifting;
+}
+
 // The published T_f against the torque reference over the (4.30) window: every scored tick
 // for the RMS error, those with |T_ref| >= 20 N m for the relative one (a near-zero
 // denominator), as tools/compare-truth scores it.
@@ -18,8 +24,10 @@ TorqueScore score(const std::vector<Row>& rows, bool held) {
   TorqueScore s;
   double e2 = 0.0, rel2 = 0.0;
   std::size_t n_rel = 0;
-  for (const Row& r : rows) {
-    if (r.held != held || !r.scored || !r.t_ok || !r.t_f_ok) continue;
+  const std::vector<char> shifting = gear_change_window(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& r = rows[k];
+    if (!scored_tick(r, held, shifting[k])) continue;
     const double e = r.t_f - r.t_ref;
     e2 += e * e;
     ++s.ticks;
@@ -38,8 +46,9 @@ TorqueScore score(const std::vector<Row>& rows, bool held) {
 // extrapolated there).
 double scored_accel_p95(const std::vector<Row>& rows, bool held) {
   std::vector<double> a;
-  for (const Row& r : rows)
-    if (r.held == held && r.scored && r.t_ok && r.t_f_ok) a.push_back(r.a);
+  const std::vector<char> shifting = gear_change_window(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (scored_tick(rows[k], held, shifting[k])) a.push_back(rows[k].a);
   if (a.empty()) return 0.0;
   std::sort(a.begin(), a.end());
   return a[a.size() * 95 / 100];
@@ -84,6 +93,32 @@ void refuse_torque_fits(std::vector<FitResult>& fits, const std::string& why) {
 }
 
 }  // namespace
+
+std::vector<char> gear_change_window(const std::vector<Row>& rows) {
+  constexpr std::int64_t kBeforeNs = 100'000'000, kAfterNs = 500'000'000;
+  std::vector<std::int64_t> changes;  // per row's log in turn, the ticks of a change
+  std::vector<char> out(rows.size(), 0);
+  std::size_t k0 = 0;  // the first row of the current log
+  while (k0 < rows.size()) {
+    std::size_t k1 = k0;
+    while (k1 < rows.size() && rows[k1].log == rows[k0].log) ++k1;
+    changes.clear();
+    const Row* last = nullptr;
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (!rows[k].gear_ok) continue;
+      if (last && rows[k].gear != last->gear) changes.push_back(rows[k].t_ns);
+      last = &rows[k];
+    }
+    std::size_t i = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::int64_t t = rows[k].t_ns;
+      while (i < changes.size() && changes[i] + kAfterNs < t) ++i;
+      out[k] = i < changes.size() && changes[i] - kBeforeNs <= t;
+    }
+    k0 = k1;
+  }
+  return out;
+}
 
 SpeedScore held_back_speed(const std::vector<Row>& rows, double wheel_speed_lag_s,
                            double min_speed_mps) {

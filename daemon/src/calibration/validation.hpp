@@ -11,6 +11,13 @@
 
 namespace tcestd::daemon::calibration {
 
+/// Per row, whether it is inside a gear change's window: from 0.1 s before to 0.5 s after a
+/// tick whose gear input differs from the last valid one before it in the same log (ticks
+/// without a valid gear pass over), edges included, in the log's integer ns. The window is
+/// tools/compare-truth's (docs/results.md, "Across the vehicle family"), on the gear input in
+/// place of the truth's gear; the T_f scores leave it out.
+std::vector<char> gear_change_window(const std::vector<Row>& rows);
+
 /// The published speed (4.11) against the reference speed (--speed-ref, the reference of the
 /// radii and the speed pair) on the held-back ticks with every input valid and the reference
 /// at least `min_speed_mps`; the published speed is the row's v_est (at the wheel speeds'
