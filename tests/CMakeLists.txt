@@ -86,6 +86,8 @@ add_test(NAME dbc_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc/cli_dbc.sh
 tcestd_add_test(test_estimators_ctm1_chain SOURCES estimators/test_ctm1_chain.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_daemon_engine SOURCES daemon/test_engine.cpp LIBS tcestd::daemon_core)
 tcestd_add_test(test_relaxation_fit SOURCES daemon/test_relaxation_fit.cpp LIBS tcestd::daemon_core)
+tcestd_add_test(test_held_back_validation SOURCES daemon/test_held_back_validation.cpp
+                LIBS tcestd::daemon_core)
 # Real-vehicle logs from ../shared/data/real (used in place).
 tcestd_add_test(test_real_vehicles SOURCES real/test_real_vehicles.cpp LIBS tcestd::daemon_core)
 
@@ -192,8 +194,12 @@ add_test(NAME apply_fragment_paths COMMAND /usr/bin/python3
 # tools/compare-truth scores a gear change's window apart from overtaken and slipping.
 add_test(NAME shift_scoring COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/tools/shift_scoring.py ${PROJECT_SOURCE_DIR})
+# tools/touchpoint-passages counts a hand-made truth's passages and slow loaded ticks.
 add_test(NAME touchpoint_passages COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/tools/touchpoint_passages.py ${PROJECT_SOURCE_DIR})
+# scoring.py's gear-change window at a realistic epoch, with gears that are not numbers.
+add_test(NAME shift_window COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/tools/shift_window.py ${PROJECT_SOURCE_DIR})
 
 # tools/report in quick mode on short drives: every table present with finite figures. It
 # needs bench_pipeline (the performance table), so it exists where the benchmarks are built.

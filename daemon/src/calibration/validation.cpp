@@ -6,9 +6,16 @@
 #include <cmath>
 
 #include "plausibility.hpp"
+#include "relaxation_fit.hpp"
 
 namespace tcestd::daemon::calibration {
 namespace {
+
+// The ticks the T_f scores take: held back or fitted, in the (4.30) window with T_f and the
+// reference valid, outside a gear change's window.
+bool scored_tick(const Row& r, bool held, bool shifting) {
+  return r.held == held && r.scored && r.t_ok && r.t_f_ok && !shifting;
+}
 
 // The published T_f against the torque reference over the (4.30) window: every scored tick
 // for the RMS error, those with |T_ref| >= 20 N m for the relative one (a near-zero
@@ -17,8 +24,10 @@ TorqueScore score(const std::vector<Row>& rows, bool held) {
   TorqueScore s;
   double e2 = 0.0, rel2 = 0.0;
   std::size_t n_rel = 0;
-  for (const Row& r : rows) {
-    if (r.held != held || !r.scored || !r.t_ok || !r.t_f_ok) continue;
+  const std::vector<char> shifting = gear_change_window(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& r = rows[k];
+    if (!scored_tick(r, held, shifting[k])) continue;
     const double e = r.t_f - r.t_ref;
     e2 += e * e;
     ++s.ticks;
@@ -37,8 +46,9 @@ TorqueScore score(const std::vector<Row>& rows, bool held) {
 // extrapolated there).
 double scored_accel_p95(const std::vector<Row>& rows, bool held) {
   std::vector<double> a;
-  for (const Row& r : rows)
-    if (r.held == held && r.scored && r.t_ok && r.t_f_ok) a.push_back(r.a);
+  const std::vector<char> shifting = gear_change_window(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (scored_tick(rows[k], held, shifting[k])) a.push_back(rows[k].a);
   if (a.empty()) return 0.0;
   std::sort(a.begin(), a.end());
   return a[a.size() * 95 / 100];
@@ -83,6 +93,92 @@ void refuse_torque_fits(std::vector<FitResult>& fits, const std::string& why) {
 }
 
 }  // namespace
+
+std::vector<char> gear_change_window(const std::vector<Row>& rows) {
+  constexpr std::int64_t kBeforeNs = 100'000'000, kAfterNs = 500'000'000;
+  std::vector<std::int64_t> changes;  // per row's log in turn, the ticks of a change
+  std::vector<char> out(rows.size(), 0);
+  std::size_t k0 = 0;  // the first row of the current log
+  while (k0 < rows.size()) {
+    std::size_t k1 = k0;
+    while (k1 < rows.size() && rows[k1].log == rows[k0].log) ++k1;
+    changes.clear();
+    const Row* last = nullptr;
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (!rows[k].gear_ok) continue;
+      if (last && rows[k].gear != last->gear) changes.push_back(rows[k].t_ns);
+      last = &rows[k];
+    }
+    std::size_t i = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::int64_t t = rows[k].t_ns;
+      while (i < changes.size() && changes[i] + kAfterNs < t) ++i;
+      out[k] = i < changes.size() && changes[i] - kBeforeNs <= t;
+    }
+    k0 = k1;
+  }
+  return out;
+}
+
+SpeedScore held_back_speed(const std::vector<Row>& rows, double wheel_speed_lag_s,
+                           double min_speed_mps) {
+  SpeedScore s;
+  double e2 = 0.0;
+  for (const Row& r : rows) {
+    if (!r.held || !r.inputs_ok || !r.v_ok || !r.v_est_ok || r.v_ref < min_speed_mps) continue;
+    const double e = r.v_est + wheel_speed_lag_s * r.a - r.v_ref;
+    e2 += e * e;
+    ++s.ticks;
+  }
+  if (s.ticks) s.rms_mps = std::sqrt(e2 / double(s.ticks));
+  return s;
+}
+
+std::string relaxation_speed_refusal(const SpeedScore& at_sigma, const SpeedScore& at_zero,
+                                     double sigma_m) {
+  if (!(at_sigma.rms_mps > (1.0 + kMaxSpeedWorsening) * at_zero.rms_mps)) return {};
+  return fmt::format(
+      "held-back speed error {:.4f} m/s RMS at sigma {:.3f} m is more than {:.0f} % above "
+      "sigma 0's {:.4f} m/s",
+      at_sigma.rms_mps, sigma_m, 100.0 * kMaxSpeedWorsening, at_zero.rms_mps);
+}
+
+bool validate_relaxation_speed(const config::Config& cc, const CalibrateOptions& opt, Drives& d,
+                               CalibrateReport& out) {
+  const auto front = std::find_if(out.fits.begin(), out.fits.end(), [](const FitResult& f) {
+    return f.fitted && f.key == "tires.relaxation_length_front_m";
+  });
+  if (front == out.fits.end()) return true;
+  std::string& note = out.validation.speed;
+  if (!d.hold && !d.validate_log) {
+    note = "not checked against the speed: no ticks held back (--hold-back 0)";
+    return true;
+  }
+  const double sigma = front->value;
+  std::vector<Row> at_sigma, at_zero;
+  if (!d.replay(with_relaxation(cc, sigma), at_sigma) ||
+      !d.replay(with_relaxation(cc, 0.0), at_zero))
+    return false;
+  const double lag = cc.pipeline.speed.wheel_speed_lag_s;
+  const SpeedScore s = held_back_speed(at_sigma, lag, opt.min_speed_mps);
+  const SpeedScore z = held_back_speed(at_zero, lag, opt.min_speed_mps);
+  if (s.ticks < opt.min_ticks) {
+    note = fmt::format("not checked against the speed: {} held-back ticks, {} needed", s.ticks,
+                       opt.min_ticks);
+    return true;
+  }
+  note = fmt::format(
+      "speed (4.11) against {} on {} held-back ticks: {:.4f} m/s RMS at sigma {:.3f} m, "
+      "{:.4f} m/s at sigma 0",
+      opt.speed_ref, s.ticks, s.rms_mps, sigma, z.rms_mps);
+  const std::string why = relaxation_speed_refusal(s, z, sigma);
+  if (why.empty()) return true;
+  note += "; sigma refused";
+  for (FitResult& f : out.fits)
+    if (f.fitted && f.key.rfind("tires.relaxation_length", 0) == 0)
+      withdraw(f, why, ", refused by the held-back speed: ");
+  return true;
+}
 
 bool validate_held_back(const config::Config& cc, const CalibrateOptions& opt, Drives& d,
                         CalibrateReport& out) {
