@@ -81,6 +81,8 @@ void parse_estimators(MapView& e, const est::ActuatorParams& actuator, est::Pipe
   number(ek, "process_sd_v_mps", f.process_sd_v_mps, kSpeedSdMps);
   number(ek, "process_sd_t_f_nm", f.process_sd_t_f_nm, kTorqueSdNm);
   number(ek, "initial_sd_t_f_nm", f.initial_sd_t_f_nm, kTorqueSdNm);
+  number(ek, "process_sd_slip", f.process_sd_slip, non_negative(1.0));  // (R.1) lambda'
+  number(ek, "initial_sd_slip", f.initial_sd_slip, positive(1.0));
   number(ek, "sd_model_error_rel", f.sd_model_error_rel, kRelative);
   number(ek, "meas_sd_w_f_radps", f.meas_sd_w_f_radps, kWheelSpeedSdRadps);
   number(ek, "meas_sd_v_mps", f.meas_sd_v_mps, kSpeedSdMps);

@@ -32,6 +32,21 @@ TEST_CASE("the torque model and its parameters load and are checked", "[config][
   REQUIRE(rw.config.pipeline.ekf.input_model == tcestd::est::EkfInputModel::kRandomWalk);
   REQUIRE(rw.config.pipeline.ekf.process_sd_t_f_nm == Approx(20.0));
   REQUIRE(rw.config.pipeline.ekf.initial_sd_t_f_nm == Approx(500.0));
+  // The transient tire's slip states (R.1): their noise and prior, defaults 1e-4 and 0.01.
+  REQUIRE(p.ekf.process_sd_slip == Approx(1e-4));
+  REQUIRE(p.ekf.initial_sd_slip == Approx(0.01));
+  const auto slip = load_config_text(
+      mutate(
+          "    initial_sd_t_f_nm: 500.0 ",
+          "    process_sd_slip: 2.0e-4\n    initial_sd_slip: 0.02\n    initial_sd_t_f_nm: 500.0 "),
+      kExample);
+  REQUIRE(slip.ok());
+  REQUIRE(slip.config.pipeline.ekf.process_sd_slip == Approx(2e-4));
+  REQUIRE(slip.config.pipeline.ekf.initial_sd_slip == Approx(0.02));
+  REQUIRE_FALSE(load_config_text(mutate("    initial_sd_t_f_nm: 500.0 ",
+                                        "    initial_sd_slip: 0\n    initial_sd_t_f_nm: 500.0 "),
+                                 kExample)
+                    .ok());
 }
 
 TEST_CASE("torque configuration mistakes are errors at their position", "[config][torque]") {

@@ -9,82 +9,20 @@ namespace tcestd::est {
 
 namespace ekf_ui {
 
-Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
-                    double dt_s, double floor_wheel_radps) {
-  const double jf = m.vehicle.front_inertia_kgm2, jr = m.vehicle.rear_inertia_kgm2;
-  const double ifd = m.vehicle.front_diff_ratio, ird = m.vehicle.rear_diff_ratio;
-  const double cf = m.vehicle.stiffness_front_n, cr = m.vehicle.stiffness_rear_n;
-  const double mass = m.vehicle.mass_kg;
-  const double rf = k.r_ef_m, rr = k.r_er_m;
-  // Slip variant (5.9)-(5.11): v_fc = r_fef w_f + k r_fef u_3 / i_fd = r_fef (w_f + s), so the
-  // overtaken model (A.1) is the case s = 0. `wf_s` is the front tire's compensated angular speed.
-  const double s = m.slip_speed_factor * k.slip_radps / ifd;
-  const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
-  const double wr = std::max(x[kWr], floor_wheel_radps);
-  const double v = x[kVc];
-  // Tire forces (5.4)-(5.5): F_fc = C_f (1 - v_c / v_fc), F_r = C_r (1 - v_c / (r_ref w_r)).
-  const double f_fc = cf * (1.0 - v / (rf * wf_s));
-  const double f_r = cr * (1.0 - v / (rr * wr));
-  // Resistances (5.6): F_a + F_ro = (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g.
-  const double res =
-      0.5 * m.vehicle.drag_product_kg_per_m * v * v +
-      (m.vehicle.rolling_a + m.vehicle.rolling_b_s2_per_m2 * v * v) * mass * m.vehicle.gravity_mps2;
-  const double dres_dv = m.vehicle.drag_product_kg_per_m * v +
-                         2.0 * m.vehicle.rolling_b_s2_per_m2 * mass * m.vehicle.gravity_mps2 * v;
-  // Rolling moments at the wheels when (4.7) acts there instead (docs/torque.md), and the
-  // differentials' efficiencies: eta i_d T reaches the wheels.
-  const double m_f =
-      (m.vehicle.front_rolling_a_n + m.vehicle.front_rolling_b_n_s2_per_m2 * v * v) * rf;
-  const double m_r =
-      (m.vehicle.rear_rolling_a_n + m.vehicle.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
-  const double ef = m.vehicle.front_diff_efficiency * ifd,
-               er = m.vehicle.rear_diff_efficiency * ird;
-
-  // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
-  // the radii as (A.7) does (docs/equations.md "Slips in the text").
-  // Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
-  Vec3 xdot;
-  xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;
-  xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
-  xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7), grade in W
-
-  // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
-  Mat3 j = Mat3::Zero();
-  j(kWf, kWf) = -cf * v / (jf * wf_s * wf_s);
-  j(kWf, kVc) = cf / (jf * wf_s) - 2.0 * m.vehicle.front_rolling_b_n_s2_per_m2 * v * rf / jf;
-  j(kWr, kWr) = -cr * v / (jr * wr * wr);
-  j(kWr, kVc) = cr / (jr * wr) - 2.0 * m.vehicle.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
-  j(kVc, kWf) = cf * v / (mass * rf * wf_s * wf_s);
-  j(kVc, kWr) = cr * v / (mass * rr * wr * wr);
-  j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - dres_dv / mass;
-  const Vec3 b_c(ef / jf, -er / jr, 0.0);  // (A.8) divided by T_s
-
-  // Discretisation. (A.2)-(A.3) is forward Euler, x+ = x + T_s f_c, A = I + T_s J. The wheel
-  // slip modes have time constants J w / (C r) of a fraction of a millisecond, so at
-  // T_s = 10 ms the Euler factor 1 - T_s C v / (J w^2) is about -20: the unmeasured w_r
-  // prediction diverges (the "vibrations in rear tire speed" of 5.5.2). We take the linearly
-  // implicit Euler step instead, x+ = x + (I - T_s J)^-1 T_s f_c, A = (I - T_s J)^-1,
-  // B = (I - T_s J)^-1 T_s b_c: the same first-order accuracy, stable for any T_s, and equal
-  // to (A.3)-(A.8) as T_s -> 0 (docs/torque.md). f stays affine in u_1 exactly.
-  const Mat3 lhs = Mat3::Identity() - dt_s * j;
-  const Eigen::PartialPivLU<Mat3> lu(lhs);
-  Discrete d;
-  d.a = lu.solve(Mat3::Identity());
-  d.f = x + lu.solve(dt_s * xdot);
-  d.g = lu.solve(dt_s * b_c);
-  return d;
-}
-
 namespace {
 
-// The correction for R measured outputs (R = 2: [w_f, v_c]; R = 1: w_f alone).
-template <int R>
-Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
-                     const Eigen::Matrix<double, R, kNx>& c, const Eigen::Matrix<double, R, R>& v,
-                     double d_old, const Eigen::Matrix<double, R, 1>& y) {
+// The correction for R measured outputs (R = 2: [w_f, v_c]; R = 1: w_f alone) over N states.
+template <int N, int R>
+CorrectionN<N> correct_n(const Eigen::Matrix<double, N, 1>& x_pred,
+                         const Eigen::Matrix<double, N, N>& p_pred,
+                         const Eigen::Matrix<double, N, 1>& g, const Eigen::Matrix<double, R, N>& c,
+                         const Eigen::Matrix<double, R, R>& v, double d_old,
+                         const Eigen::Matrix<double, R, 1>& y) {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using MatN = Eigen::Matrix<double, N, N>;
   using VecR = Eigen::Matrix<double, R, 1>;
   using MatR = Eigen::Matrix<double, R, R>;
-  Correction out;
+  CorrectionN<N> out;
   out.x = x_pred;
   out.p = p_pred;
   // Innovation covariance from the predicted covariance, R~ = C P_xp C^T + V, where
@@ -105,10 +43,10 @@ Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
   out.d_var = 1.0 / ftrf;
   // State with the input estimate, x* = x_p + G (d - d_old), and its covariance
   // P* = (I - G M C) P_p (I - G M C)^T + G M V M^T G^T (Gillijns-De Moor (25)).
-  const Vec3 x_star = x_pred + g * dd;
-  const Eigen::Matrix<double, kNx, R> gm = g * m;
-  const Mat3 i_gmc = Mat3::Identity() - gm * c;
-  Mat3 p_star = i_gmc * p_pred * i_gmc.transpose() + gm * v * gm.transpose();
+  const VecN x_star = x_pred + g * dd;
+  const Eigen::Matrix<double, N, R> gm = g * m;
+  const MatN i_gmc = MatN::Identity() - gm * c;
+  MatN p_star = i_gmc * p_pred * i_gmc.transpose() + gm * v * gm.transpose();
   out.x = x_star;
   out.p = 0.5 * (p_star + p_star.transpose());
   if constexpr (R > 1) {
@@ -123,12 +61,12 @@ Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
     const double a_r_a = alpha * rt_star * alpha.transpose();
     if (!(a_r_a > 0.0) || !std::isfinite(a_r_a)) return out;
     // V* = P* C^T + S*, S* = E[x~* v^T] = -G M V.
-    const Eigen::Matrix<double, kNx, R> v_star = p_star * c.transpose() - gm * v;
-    const Eigen::Matrix<double, kNx, R> k = v_star * alpha.transpose() * alpha / a_r_a;
+    const Eigen::Matrix<double, N, R> v_star = p_star * c.transpose() - gm * v;
+    const Eigen::Matrix<double, N, R> k = v_star * alpha.transpose() * alpha / a_r_a;
     out.x = x_star + k * nu_star;  // (5.29), corrected
     // eq. (5.31), corrected: P = P* - K V*^T - V* K^T + K R~* K^T (equal to P* - K V*^T for
     // this gain, written so that rounding keeps it symmetric).
-    const Mat3 p_new =
+    const MatN p_new =
         p_star - k * v_star.transpose() - v_star * k.transpose() + k * rt_star * k.transpose();
     out.p = 0.5 * (p_new + p_new.transpose());
   }
@@ -136,10 +74,12 @@ Correction correct_n(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g,
   return out;
 }
 
-}  // namespace
-
-Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const Mat23& c,
-                   const Mat2& v, double d_old, const Vec2& y, double gate_sd) {
+template <int N>
+CorrectionN<N> correct_gated(const Eigen::Matrix<double, N, 1>& x_pred,
+                             const Eigen::Matrix<double, N, N>& p_pred,
+                             const Eigen::Matrix<double, N, 1>& g,
+                             const Eigen::Matrix<double, kNy, N>& c, const Mat2& v, double d_old,
+                             const Vec2& y, double gate_sd) {
   // The speed measurement's test. What the unknown input cannot explain is the component
   // alpha nu with alpha F = 0 (alpha = [-F_2, F_1]): its variance alpha R~ alpha^T does not
   // involve the input, so it can be gated like an ordinary innovation.
@@ -151,14 +91,14 @@ Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const 
   const double var = alpha * rt * alpha.transpose();
   const double ratio = res * res / (gate_sd * gate_sd * var);
   const bool fuse_speed = std::isfinite(ratio) && ratio <= 1.0;
-  Correction r;
+  CorrectionN<N> r;
   if (fuse_speed) {
-    r = correct_n<kNy>(x_pred, p_pred, g, c, v, d_old, y);
+    r = correct_n<N, kNy>(x_pred, p_pred, g, c, v, d_old, y);
   } else {
-    const Eigen::Matrix<double, 1, kNx> c1 = c.row(kYWf);
+    const Eigen::Matrix<double, 1, N> c1 = c.row(kYWf);
     const Eigen::Matrix<double, 1, 1> v1(v(kYWf, kYWf));
     const Eigen::Matrix<double, 1, 1> y1(y[kYWf]);
-    r = correct_n<1>(x_pred, p_pred, g, c1, v1, d_old, y1);
+    r = correct_n<N, 1>(x_pred, p_pred, g, c1, v1, d_old, y1);
   }
   r.innov = nu;
   r.innov_var = rt.diagonal();
@@ -169,29 +109,58 @@ Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const 
   return r;
 }
 
+}  // namespace
+
+Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const Mat23& c,
+                   const Mat2& v, double d_old, const Vec2& y, double gate_sd) {
+  return correct_gated<kNx>(x_pred, p_pred, g, c, v, d_old, y, gate_sd);
+}
+
+CorrectionN<kNt> correct(const Vec5& x_pred, const Mat5& p_pred, const Vec5& g,
+                         const Eigen::Matrix<double, kNy, kNt>& c, const Mat2& v, double d_old,
+                         const Vec2& y, double gate_sd) {
+  return correct_gated<kNt>(x_pred, p_pred, g, c, v, d_old, y, gate_sd);
+}
+
 }  // namespace ekf_ui
 
 using namespace ekf_ui;
 
 EkfUi::EkfUi(const Params& p) : p_(p) {
-  c_ << 1.0, 0.0, 0.0,  // C_k of (5.14): y = [w_f, v_c]
+  q_.c << 1.0, 0.0, 0.0,  // C_k of (5.14): y = [w_f, v_c]
       0.0, 0.0, 1.0;
   v_ = Vec2(p.meas_sd_w_f_radps * p.meas_sd_w_f_radps, p.meas_sd_v_mps * p.meas_sd_v_mps)
            .asDiagonal();
-  w_ =
+  q_.w =
       Vec3(p.process_sd_w_f_radps * p.process_sd_w_f_radps,
            p.process_sd_w_r_radps * p.process_sd_w_r_radps, p.process_sd_v_mps * p.process_sd_v_mps)
           .asDiagonal();
-  p0_ =
+  q_.p0 =
       Vec3(p.initial_sd_w_f_radps * p.initial_sd_w_f_radps,
            p.initial_sd_w_r_radps * p.initial_sd_w_r_radps, p.initial_sd_v_mps * p.initial_sd_v_mps)
           .asDiagonal();
+  // The transient tire (R.1): the same W and P_xp,0 on [w_f, w_r, v_c], the slips' own on an
+  // axle that relaxes, and an inert lambda'_i (no noise) on one whose sigma is 0.
+  const VehicleParams& veh = p.model.vehicle;
+  transient_ = veh.relaxation_length_front_m > 0.0 || veh.relaxation_length_rear_m > 0.0;
+  const double q_slip = p.process_sd_slip * p.process_sd_slip;
+  t_.c.setZero();
+  t_.c.leftCols<kNx>() = q_.c;
+  t_.w.setZero();
+  t_.w.topLeftCorner<kNx, kNx>() = q_.w;
+  t_.w(kLf, kLf) = veh.relaxation_length_front_m > 0.0 ? q_slip : 0.0;
+  t_.w(kLr, kLr) = veh.relaxation_length_rear_m > 0.0 ? q_slip : 0.0;
+  t_.p0.setZero();
+  t_.p0.topLeftCorner<kNx, kNx>() = q_.p0;
+  t_.p0(kLf, kLf) = t_.p0(kLr, kLr) = p.initial_sd_slip * p.initial_sd_slip;
   reset();
 }
 
 void EkfUi::reset() {
-  x_ = Vec3(p_.initial_state[0], p_.initial_state[1], p_.initial_state[2]);
-  p_cov_ = p0_;
+  q_.x = Vec3(p_.initial_state[0], p_.initial_state[1], p_.initial_state[2]);
+  q_.p = q_.p0;
+  t_.x << q_.x, 0.0, 0.0;
+  t_.p = t_.p0;
   d_ = p_.initial_torque_nm;
   initialized_ = false;
   reset_pending_ = false;
@@ -207,21 +176,27 @@ bool EkfUi::inputs_finite(const EkfUiInput& in) const {
          in.known.r_ef_m > 0.0 && in.known.r_er_m > 0.0;
 }
 
-void EkfUi::initialize(const EkfUiInput& in) {
+template <int N>
+void EkfUi::initialize(FilterState<N>& fs, const EkfUiInput& in) {
   // Step 0 (5.26), defaults of 5.5.1. From the measurement when asked (the default): the
   // text's x(0) = 0.01 exists only to keep (A.1)'s denominators finite at standstill, and the
   // filter here starts only above the minimum speed, where the measurement is the better prior.
+  Vec3 x0;
   if (p_.init_from_measurement)
-    x_ = Vec3(in.w_f_radps, in.w_r_radps, in.v_mps);
+    x0 = Vec3(in.w_f_radps, in.w_r_radps, in.v_mps);
   else
-    x_ = Vec3(p_.initial_state[0], p_.initial_state[1], p_.initial_state[2]);
-  x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
-  x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
-  x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
-  p_cov_ = p0_;
-  p_aug_.setZero();
-  p_aug_.topLeftCorner<kNx, kNx>() = p0_;
-  p_aug_(kZTf, kZTf) = p_.initial_sd_t_f_nm * p_.initial_sd_t_f_nm;
+    x0 = Vec3(p_.initial_state[0], p_.initial_state[1], p_.initial_state[2]);
+  x0[kWf] = std::max(x0[kWf], p_.floor_wheel_radps);
+  x0[kWr] = std::max(x0[kWr], p_.floor_wheel_radps);
+  x0[kVc] = std::max(x0[kVc], p_.floor_speed_mps);
+  fs.x.template head<kNx>() = x0;
+  // The transient slips start relaxed, lambda'_i = lambda_i (R.1) of those speeds.
+  if constexpr (N == kNt)
+    fs.x.template tail<2>() = steady_slips(p_.model, x0, in.known, p_.floor_wheel_radps);
+  fs.p = fs.p0;
+  fs.p_aug.setZero();
+  fs.p_aug.template topLeftCorner<N, N>() = fs.p0;
+  fs.p_aug(N, N) = p_.initial_sd_t_f_nm * p_.initial_sd_t_f_nm;
   d_ = p_.initial_torque_nm;
   rejections_ = 0;
   initialized_ = true;
@@ -240,13 +215,15 @@ void EkfUi::count_speed_rejection(bool fused, EkfUiOutput& out) {
   }
 }
 
-void EkfUi::floor_states(EkfUiOutput& out) {
+template <int N>
+void EkfUi::floor_states(FilterState<N>& fs, EkfUiOutput& out) {
   // States off the model's zeros (the denominators of (A.1)), flagged when it acts.
-  if (x_[kWf] < p_.floor_wheel_radps || x_[kWr] < p_.floor_wheel_radps ||
-      x_[kVc] < p_.floor_speed_mps) {
-    x_[kWf] = std::max(x_[kWf], p_.floor_wheel_radps);
-    x_[kWr] = std::max(x_[kWr], p_.floor_wheel_radps);
-    x_[kVc] = std::max(x_[kVc], p_.floor_speed_mps);
+  auto& x = fs.x;
+  if (x[kWf] < p_.floor_wheel_radps || x[kWr] < p_.floor_wheel_radps ||
+      x[kVc] < p_.floor_speed_mps) {
+    x[kWf] = std::max(x[kWf], p_.floor_wheel_radps);
+    x[kWr] = std::max(x[kWr], p_.floor_wheel_radps);
+    x[kVc] = std::max(x[kVc], p_.floor_speed_mps);
     out.health |= ekf_ui_health::kStateFloored;
   }
 }
@@ -278,25 +255,42 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   const double dt = static_cast<double>(in.time_ns - last_time_ns_) * 1e-9;
   const double ts = p_.sample_time_s;
   const bool gap = initialized_ && !(dt >= 0.5 * ts && dt <= 2.0 * ts);
-  if (!initialized_ || reset_pending_ || in.reinit || gap || !(dt > 0.0) || dt > p_.max_gap_s) {
-    initialize(in);
+  const bool restart =
+      !initialized_ || reset_pending_ || in.reinit || gap || !(dt > 0.0) || dt > p_.max_gap_s;
+  if (restart) {
     out.health |= ekf_ui_health::kInitialized;
     if (gap) out.health |= ekf_ui_health::kGap;
-    out.x = x_;
-    out.sd = p_cov_.diagonal().cwiseSqrt();
+    if (transient_) {
+      initialize(t_, in);
+      out.x = t_.x.head<kNx>();
+      out.sd = t_.p.diagonal().head<kNx>().cwiseSqrt();
+    } else {
+      initialize(q_, in);
+      out.x = q_.x;
+      out.sd = q_.p.diagonal().cwiseSqrt();
+    }
     return out;  // the first input estimate needs the next measurement (one-step lag)
   }
-  if (p_.input_model == EkfInputModel::kRandomWalk) return step_random_walk(in, dt, out);
+  if (p_.input_model == EkfInputModel::kRandomWalk)
+    return transient_ ? step_random_walk(t_, in, dt, out) : step_random_walk(q_, in, dt, out);
+  return transient_ ? step_unknown_input(t_, in, dt, out) : step_unknown_input(q_, in, dt, out);
+}
 
+// The published recursion (5.26)-(5.31), corrected (docs/torque.md), over the quasi-static
+// tire's states or the transient tire's (R.1).
+template <int N>
+EkfUiOutput EkfUi::step_unknown_input(FilterState<N>& fs, const EkfUiInput& in, double dt,
+                                      EkfUiOutput out) {
+  using MatN = Eigen::Matrix<double, N, N>;
   // Stage 3: prediction (5.27) and covariance prediction (5.28) first line, linearised at the
   // last estimate (5.16)-(5.19), over the known inputs of the interval's start (forward Euler).
-  const Discrete m = discretise(p_.model, x_, d_, last_known_, dt, p_.floor_wheel_radps);
-  Mat3 p_pred = m.a * p_cov_ * m.a.transpose() + w_;
+  const DiscreteN<N> m = discretise(p_.model, fs.x, d_, last_known_, dt, p_.floor_wheel_radps);
+  MatN p_pred = m.a * fs.p * m.a.transpose() + fs.w;
   p_pred = 0.5 * (p_pred + p_pred.transpose());
 
   // Stage 4: input estimate, speed gate and correction (5.28)-(5.31), corrected.
   const Vec2 y(in.w_f_radps, in.v_mps);
-  const Correction c = correct(m.f, p_pred, m.g, c_, v_, d_, y, p_.innovation_gate_sd);
+  const CorrectionN<N> c = correct(m.f, p_pred, m.g, fs.c, v_, d_, y, p_.innovation_gate_sd);
   if (!c.ok) {
     out.health |= ekf_ui_health::kNumericalReset;
     reset_pending_ = true;
@@ -318,17 +312,17 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
   count_speed_rejection(c.speed_fused, out);
 
   // Stage 6: keep the estimate healthy: states off the model's zeros, variances bounded.
-  x_ = c.x;
-  floor_states(out);
-  p_cov_ = c.p;
-  for (int i = 0; i < kNx; ++i) {
-    const double var = p_cov_(i, i);
+  fs.x = c.x;
+  floor_states(fs, out);
+  fs.p = c.p;
+  for (int i = 0; i < N; ++i) {
+    const double var = fs.p(i, i);
     if (var < p_.min_variance || var > p_.max_variance) {
       const double clamped = std::clamp(var, p_.min_variance, p_.max_variance);
       // Scale the row and column so the correlations stay valid (PSD is kept).
       const double sc = std::sqrt(clamped / std::max(var, 1e-300));
-      p_cov_.row(i) *= sc;
-      p_cov_.col(i) *= sc;
+      fs.p.row(i) *= sc;
+      fs.p.col(i) *= sc;
       out.health |= ekf_ui_health::kCovarianceClamped;
     }
   }
@@ -338,8 +332,8 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
 
   out.t_f_nm = c.d;
   out.t_f_sd_nm = std::sqrt(c.d_var + std::pow(p_.sd_model_error_rel * c.d, 2));
-  out.x = x_;
-  out.sd = p_cov_.diagonal().cwiseSqrt();
+  out.x = fs.x.template head<kNx>();
+  out.sd = fs.p.diagonal().template head<kNx>().cwiseSqrt();
   out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);
   return out;
 }
@@ -352,22 +346,28 @@ EkfUiOutput EkfUi::step(const EkfUiInput& in) {
 // z_p = [f(x, u_old), u_old], A_z = [[A, B], [0, 1]], P_p = A_z P A_z^T + diag(W, 0)
 // + q_T Gamma Gamma^T with Gamma = [B; 1]. Then the ordinary EKF correction (Joseph form).
 // As q_T -> infinity the prior on u_1,k is flat and the filter is the unknown-input one.
-EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput out) {
-  const Discrete m = discretise(p_.model, x_, d_, last_known_, dt, p_.floor_wheel_radps);
-  Mat4 a = Mat4::Zero();
-  a.topLeftCorner<kNx, kNx>() = m.a;
-  a.block<kNx, 1>(0, kZTf) = m.g;
-  a(kZTf, kZTf) = 1.0;
-  Vec4 gamma;
+template <int N>
+EkfUiOutput EkfUi::step_random_walk(FilterState<N>& fs, const EkfUiInput& in, double dt,
+                                    EkfUiOutput out) {
+  // z = [x, T_f]: T_f at index N (kZTf over the quasi-static tire's states).
+  constexpr int kZ = N + 1;
+  using VecZ = Eigen::Matrix<double, kZ, 1>;
+  using MatZ = Eigen::Matrix<double, kZ, kZ>;
+  const DiscreteN<N> m = discretise(p_.model, fs.x, d_, last_known_, dt, p_.floor_wheel_radps);
+  MatZ a = MatZ::Zero();
+  a.template topLeftCorner<N, N>() = m.a;
+  a.template block<N, 1>(0, N) = m.g;
+  a(N, N) = 1.0;
+  VecZ gamma;
   gamma << m.g, 1.0;
-  Mat4 p_pred = a * p_aug_ * a.transpose() +
+  MatZ p_pred = a * fs.p_aug * a.transpose() +
                 (p_.process_sd_t_f_nm * p_.process_sd_t_f_nm) * (gamma * gamma.transpose());
-  p_pred.topLeftCorner<kNx, kNx>() += w_;
+  p_pred.template topLeftCorner<N, N>() += fs.w;
   p_pred = 0.5 * (p_pred + p_pred.transpose());
-  Vec4 z_pred;
+  VecZ z_pred;
   z_pred << m.f, d_;
 
-  Eigen::Matrix<double, kNy, kNz> c = Eigen::Matrix<double, kNy, kNz>::Zero();
+  Eigen::Matrix<double, kNy, kZ> c = Eigen::Matrix<double, kNy, kZ>::Zero();
   c(kYWf, kWf) = 1.0;  // C of (5.14), with a zero column for T_f
   c(kYVc, kVc) = 1.0;
   const Vec2 y(in.w_f_radps, in.v_mps);
@@ -381,7 +381,7 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
   const double gate2 = p_.innovation_gate_sd * p_.innovation_gate_sd;
   const double ratio = res * res / (gate2 * var);
   const bool fuse_speed = std::isfinite(ratio) && ratio <= 1.0;
-  Eigen::Matrix<double, kNz, kNy> k = Eigen::Matrix<double, kNz, kNy>::Zero();
+  Eigen::Matrix<double, kZ, kNy> k = Eigen::Matrix<double, kZ, kNy>::Zero();
   bool ok = s_ww > 0.0 && std::isfinite(s_ww) && var > 0.0;
   if (ok && fuse_speed) {
     const Eigen::LDLT<Mat2> ldlt(s);
@@ -390,9 +390,9 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
   } else if (ok) {
     k.col(kYWf) = p_pred.col(kWf) / s_ww;
   }
-  Vec4 z = z_pred + k * nu;
-  const Mat4 i_kc = Mat4::Identity() - k * c;
-  Mat4 p_new = i_kc * p_pred * i_kc.transpose() + k * v_ * k.transpose();  // Joseph form
+  VecZ z = z_pred + k * nu;
+  const MatZ i_kc = MatZ::Identity() - k * c;
+  MatZ p_new = i_kc * p_pred * i_kc.transpose() + k * v_ * k.transpose();  // Joseph form
   p_new = 0.5 * (p_new + p_new.transpose());
   if (!ok || !z.allFinite() || !p_new.allFinite()) {
     out.health |= ekf_ui_health::kNumericalReset;
@@ -409,11 +409,11 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
   out.meas[kYWf].test_ratio = nu[kYWf] * nu[kYWf] / (gate2 * s_ww);
   out.meas[kYWf].fused = true;
   count_speed_rejection(fuse_speed, out);
-  x_ = z.head<kNx>();
-  floor_states(out);
-  for (int i = 0; i < kNz; ++i) {
+  fs.x = z.template head<N>();
+  floor_states(fs, out);
+  for (int i = 0; i < kZ; ++i) {
     const double v = p_new(i, i);
-    const double hi = i == kZTf ? 1e12 : p_.max_variance;  // T_f in (N m)^2
+    const double hi = i == N ? 1e12 : p_.max_variance;  // T_f in (N m)^2
     if (v < p_.min_variance || v > hi) {
       const double sc = std::sqrt(std::clamp(v, p_.min_variance, hi) / std::max(v, 1e-300));
       p_new.row(i) *= sc;
@@ -421,15 +421,15 @@ EkfUiOutput EkfUi::step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput
       out.health |= ekf_ui_health::kCovarianceClamped;
     }
   }
-  p_aug_ = p_new;
-  p_cov_ = p_aug_.topLeftCorner<kNx, kNx>();
-  d_ = z[kZTf];
+  fs.p_aug = p_new;
+  fs.p = fs.p_aug.template topLeftCorner<N, N>();
+  d_ = z[N];
   last_time_ns_ = in.time_ns;
   last_known_ = in.known;
   out.t_f_nm = d_;
-  out.t_f_sd_nm = std::sqrt(p_aug_(kZTf, kZTf) + std::pow(p_.sd_model_error_rel * d_, 2));
-  out.x = x_;
-  out.sd = p_cov_.diagonal().cwiseSqrt();
+  out.t_f_sd_nm = std::sqrt(fs.p_aug(N, N) + std::pow(p_.sd_model_error_rel * d_, 2));
+  out.x = fs.x.template head<kNx>();
+  out.sd = fs.p.diagonal().template head<kNx>().cwiseSqrt();
   out.valid = std::isfinite(out.t_f_nm) && std::isfinite(out.t_f_sd_nm);
   return out;
 }

@@ -1,7 +1,9 @@
 // Extended Kalman filter with unknown input (EKF-UI) for the front propeller-shaft torque,
 // Chapter 5: states x = [w_f, w_r, v_c] (5.14), unknown input u_1 = T_f, known inputs
 // u_2 = T_to and, for the slip variant, u_3 = the propeller-shaft slip speed (5.5.3), outputs
-// y = [w_f, v_c] with v_c from the speed estimator (5.8).
+// y = [w_f, v_c] with v_c from the speed estimator (5.8). With a relaxation length above 0 the
+// tire forces lag the slips (R.1)-(R.2) of docs/equations.md and the states are
+// x = [w_f, w_r, v_c, lambda'_f, lambda'_r] (docs/torque.md "The transient tire in the EKF-UI").
 //
 // The input estimate is the one of Yang, Pan and Huang (2007) that (5.28)-(5.30) transcribe,
 // once its slips are corrected (the gain from the predicted covariance, the innovation against
@@ -40,6 +42,14 @@ inline constexpr int kNz = 4;
 inline constexpr int kZTf = 3;
 using Vec4 = Eigen::Matrix<double, kNz, 1>;
 using Mat4 = Eigen::Matrix<double, kNz, kNz>;
+/// The transient tire's states (R.1): x = [w_f, w_r, v_c, lambda'_f, lambda'_r] when either
+/// relaxation length is above 0. An axle whose length is 0 keeps the text's force C lambda and
+/// its lambda' is inert (identity dynamics, no coupling, no noise).
+inline constexpr int kLf = 3;  ///< front transient slip lambda'_f (1)
+inline constexpr int kLr = 4;  ///< rear transient slip lambda'_r (1)
+inline constexpr int kNt = 5;
+using Vec5 = Eigen::Matrix<double, kNt, 1>;
+using Mat5 = Eigen::Matrix<double, kNt, kNt>;
 
 /// Physical parameters of the propulsion model of Section 5.2.
 struct ModelParams {
@@ -51,11 +61,21 @@ struct ModelParams {
   double slip_speed_factor = 0.5;
 };
 
-/// One evaluation of the discretised model (A.3) and its Jacobians (A.4)-(A.8).
-struct Discrete {
-  Vec3 f;  ///< f(x, u) of (A.3)
-  Mat3 a;  ///< A_k = df/dx (5.18), (A.4)-(A.7)
-  Vec3 g;  ///< B_k = df/du_1 (5.19), (A.8)
+/// One evaluation of the discretised model (A.3) and its Jacobians (A.4)-(A.8), over N states.
+template <int N>
+struct DiscreteN {
+  Eigen::Matrix<double, N, 1> f;  ///< f(x, u) of (A.3)
+  Eigen::Matrix<double, N, N> a;  ///< A_k = df/dx (5.18), (A.4)-(A.7)
+  Eigen::Matrix<double, N, 1> g;  ///< B_k = df/du_1 (5.19), (A.8)
+};
+using Discrete = DiscreteN<kNx>;
+using DiscreteTransient = DiscreteN<kNt>;
+
+/// The continuous model of the transient tire: the rates, their Jacobian and the input column.
+struct TransientRates {
+  Vec5 xdot;  ///< dx/dt
+  Mat5 j;     ///< d(dx/dt)/dx
+  Vec5 b;     ///< d(dx/dt)/du_1
 };
 
 /// Known quantities of one step: the known inputs and the radii of (5.13).
@@ -72,10 +92,28 @@ struct KnownInputs {
 Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
                     double dt_s, double floor_wheel_radps);
 
-/// Result of one correction.
-struct Correction {
-  Vec3 x;              ///< corrected state
-  Mat3 p;              ///< its covariance
+/// The text's slips (4.3) of the model's states, [lambda_f, lambda_r] with
+/// lambda_f = 1 - v_c / (r_fef (w_f + s)) (slip variant as in discretise), lambda_r =
+/// 1 - v_c / (r_ref w_r), the wheel speeds floored as in (A.1).
+Vec2 steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
+                  double floor_wheel_radps);
+
+/// The continuous model with the transient tire (R.1): rows w_f, w_r, v_c of (A.1) with
+/// F_i = C_i lambda'_i, and d lambda'_i/dt = (|v_c| / sigma_i) (lambda_i - lambda'_i), |v_c|
+/// kept at least TransientSlipParams::min_speed_mps. An axle with sigma_i = 0 has the text's
+/// F_i = C_i lambda_i (5.4)-(5.5) and a zero lambda'_i row and column.
+TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_nm,
+                               const KnownInputs& k, double floor_wheel_radps);
+
+/// The exponential Euler step over transient_rates (exact for the linearised model over dt).
+DiscreteTransient discretise(const ModelParams& m, const Vec5& x, double t_f_nm,
+                             const KnownInputs& k, double dt_s, double floor_wheel_radps);
+
+/// Result of one correction, over N states.
+template <int N>
+struct CorrectionN {
+  Eigen::Matrix<double, N, 1> x;  ///< corrected state
+  Eigen::Matrix<double, N, N> p;  ///< its covariance
   double d = 0.0;      ///< unknown-input estimate (of the step that ends at this measurement)
   double d_var = 0.0;  ///< its variance (F^T R~^-1 F)^-1
   Vec2 innov = Vec2::Zero();        ///< y - C x_p
@@ -86,6 +124,7 @@ struct Correction {
   bool speed_fused = false;         ///< false: the speed failed its gate and was not fused
   bool ok = false;                  ///< false: R~ or F^T R~^-1 F not positive (nothing changed)
 };
+using Correction = CorrectionN<kNx>;
 
 /// The correction step (5.28)-(5.31), corrected (docs/torque.md): with x_p = f(x, d_old) (5.27),
 ///   R~ = C P_p C^T + V,  F = C G,  M = (F^T R~^-1 F)^-1 F^T R~^-1,
@@ -96,6 +135,22 @@ struct Correction {
 /// dropped, then only the input is estimated and x = x*. Never allocates; fixed-size Eigen.
 Correction correct(const Vec3& x_pred, const Mat3& p_pred, const Vec3& g, const Mat23& c,
                    const Mat2& v, double d_old, const Vec2& y, double gate_sd);
+/// The same over the transient tire's states.
+CorrectionN<kNt> correct(const Vec5& x_pred, const Mat5& p_pred, const Vec5& g,
+                         const Eigen::Matrix<double, kNy, kNt>& c, const Mat2& v, double d_old,
+                         const Vec2& y, double gate_sd);
+
+/// The filter's state over N states: the estimate, its covariance, and the fixed matrices.
+template <int N>
+struct FilterState {
+  Eigen::Matrix<double, N, 1> x = Eigen::Matrix<double, N, 1>::Zero();
+  Eigen::Matrix<double, N, N> p = Eigen::Matrix<double, N, N>::Identity();
+  /// covariance of [x, T_f] (random walk)
+  Eigen::Matrix<double, N + 1, N + 1> p_aug = Eigen::Matrix<double, N + 1, N + 1>::Identity();
+  Eigen::Matrix<double, kNy, N> c;  ///< C_k of (5.14)
+  Eigen::Matrix<double, N, N> w;    ///< W
+  Eigen::Matrix<double, N, N> p0;   ///< P_xp,0
+};
 
 }  // namespace ekf_ui
 
@@ -133,6 +188,10 @@ struct EkfUiParams {
   EkfInputModel input_model = EkfInputModel::kUnknownInput;
   double process_sd_t_f_nm = 20.0;   ///< (N m per step) random-walk input model only
   double initial_sd_t_f_nm = 500.0;  ///< (N m) random-walk input model: prior of T_f at a start
+  /// (1 per step) process noise on a transient slip lambda'_i (R.1), axles with sigma_i > 0
+  double process_sd_slip = 1e-4;
+  /// (1) initial sd of a transient slip; at a start lambda'_i = lambda_i of the measured speeds
+  double initial_sd_slip = 0.01;
   /// (1) relative model error added to the published sigma only: sd = sqrt(var + (e T_f)^2).
   /// The filter's noise is white; the tire law's error on a real (or tcsim) tire is not, and
   /// scales with the torque (docs/torque.md). 0 publishes the filter's own variance.
@@ -206,21 +265,27 @@ class EkfUi {
   bool initialized() const { return initialized_; }
 
  private:
-  void initialize(const EkfUiInput& in);
+  template <int N>
+  void initialize(ekf_ui::FilterState<N>& fs, const EkfUiInput& in);
   bool inputs_finite(const EkfUiInput& in) const;
-  EkfUiOutput step_random_walk(const EkfUiInput& in, double dt, EkfUiOutput out);
+  template <int N>
+  EkfUiOutput step_unknown_input(ekf_ui::FilterState<N>& fs, const EkfUiInput& in, double dt,
+                                 EkfUiOutput out);
+  template <int N>
+  EkfUiOutput step_random_walk(ekf_ui::FilterState<N>& fs, const EkfUiInput& in, double dt,
+                               EkfUiOutput out);
   void count_speed_rejection(bool fused, EkfUiOutput& out);
-  void floor_states(EkfUiOutput& out);
+  template <int N>
+  void floor_states(ekf_ui::FilterState<N>& fs, EkfUiOutput& out);
 
   Params p_;
-  ekf_ui::Mat23 c_;  ///< C_k of (5.14)
-  ekf_ui::Mat2 v_;   ///< V
-  ekf_ui::Mat3 w_;   ///< W
-  ekf_ui::Mat3 p0_;  ///< P_xp,0
-  ekf_ui::Vec3 x_ = ekf_ui::Vec3::Zero();
-  ekf_ui::Mat3 p_cov_ = ekf_ui::Mat3::Identity();
-  ekf_ui::Mat4 p_aug_ = ekf_ui::Mat4::Identity();  ///< covariance of [x, T_f] (random walk)
-  double d_ = 0.0;                                 ///< last input estimate (u_1,k of (5.27))
+  /// true: either relaxation length is above 0 and the filter runs on `t_` (R.1), else on `q_`
+  bool transient_ = false;
+  ekf_ui::Mat2 v_;                      ///< V
+  ekf_ui::FilterState<ekf_ui::kNx> q_;  ///< the quasi-static tire's x = [w_f, w_r, v_c]
+  ekf_ui::FilterState<ekf_ui::kNt>
+      t_;           ///< the transient tire's [w_f, w_r, v_c, lambda'_f, lambda'_r]
+  double d_ = 0.0;  ///< last input estimate (u_1,k of (5.27))
   bool initialized_ = false;
   bool reset_pending_ = false;
   int rejections_ = 0;

@@ -1,0 +1,206 @@
+// The EKF-UI's process model: the propulsion model (A.1) corrected, its slip variant and its
+// implicit Euler discretisation (A.2)-(A.8), and the same with the transient tire (R.1)-(R.2)
+// of docs/equations.md as two more states.
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "tcestd/estimators/torque/ekf_ui.hpp"
+#include "tcestd/estimators/torque/transient_slip.hpp"
+
+namespace tcestd::est {
+
+namespace ekf_ui {
+
+Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
+                    double dt_s, double floor_wheel_radps) {
+  const double jf = m.vehicle.front_inertia_kgm2, jr = m.vehicle.rear_inertia_kgm2;
+  const double ifd = m.vehicle.front_diff_ratio, ird = m.vehicle.rear_diff_ratio;
+  const double cf = m.vehicle.stiffness_front_n, cr = m.vehicle.stiffness_rear_n;
+  const double mass = m.vehicle.mass_kg;
+  const double rf = k.r_ef_m, rr = k.r_er_m;
+  // Slip variant (5.9)-(5.11): v_fc = r_fef w_f + k r_fef u_3 / i_fd = r_fef (w_f + s), so the
+  // overtaken model (A.1) is the case s = 0. `wf_s` is the front tire's compensated angular speed.
+  const double s = m.slip_speed_factor * k.slip_radps / ifd;
+  const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
+  const double wr = std::max(x[kWr], floor_wheel_radps);
+  const double v = x[kVc];
+  // Tire forces (5.4)-(5.5): F_fc = C_f (1 - v_c / v_fc), F_r = C_r (1 - v_c / (r_ref w_r)).
+  const double f_fc = cf * (1.0 - v / (rf * wf_s));
+  const double f_r = cr * (1.0 - v / (rr * wr));
+  // Resistances (5.6): F_a + F_ro = (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g.
+  const double res =
+      0.5 * m.vehicle.drag_product_kg_per_m * v * v +
+      (m.vehicle.rolling_a + m.vehicle.rolling_b_s2_per_m2 * v * v) * mass * m.vehicle.gravity_mps2;
+  const double dres_dv = m.vehicle.drag_product_kg_per_m * v +
+                         2.0 * m.vehicle.rolling_b_s2_per_m2 * mass * m.vehicle.gravity_mps2 * v;
+  // Rolling moments at the wheels when (4.7) acts there instead (docs/torque.md), and the
+  // differentials' efficiencies: eta i_d T reaches the wheels.
+  const double m_f =
+      (m.vehicle.front_rolling_a_n + m.vehicle.front_rolling_b_n_s2_per_m2 * v * v) * rf;
+  const double m_r =
+      (m.vehicle.rear_rolling_a_n + m.vehicle.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
+  const double ef = m.vehicle.front_diff_efficiency * ifd,
+               er = m.vehicle.rear_diff_efficiency * ird;
+
+  // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
+  // the radii as (A.7) does (docs/equations.md "Slips in the text").
+  // Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
+  Vec3 xdot;
+  xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;
+  xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
+  xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7), grade in W
+
+  // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
+  Mat3 j = Mat3::Zero();
+  j(kWf, kWf) = -cf * v / (jf * wf_s * wf_s);
+  j(kWf, kVc) = cf / (jf * wf_s) - 2.0 * m.vehicle.front_rolling_b_n_s2_per_m2 * v * rf / jf;
+  j(kWr, kWr) = -cr * v / (jr * wr * wr);
+  j(kWr, kVc) = cr / (jr * wr) - 2.0 * m.vehicle.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
+  j(kVc, kWf) = cf * v / (mass * rf * wf_s * wf_s);
+  j(kVc, kWr) = cr * v / (mass * rr * wr * wr);
+  j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - dres_dv / mass;
+  const Vec3 b_c(ef / jf, -er / jr, 0.0);  // (A.8) divided by T_s
+
+  // Discretisation. (A.2)-(A.3) is forward Euler, x+ = x + T_s f_c, A = I + T_s J. The wheel
+  // slip modes have time constants J w / (C r) of a fraction of a millisecond, so at
+  // T_s = 10 ms the Euler factor 1 - T_s C v / (J w^2) is about -20: the unmeasured w_r
+  // prediction diverges (the "vibrations in rear tire speed" of 5.5.2). We take the linearly
+  // implicit Euler step instead, x+ = x + (I - T_s J)^-1 T_s f_c, A = (I - T_s J)^-1,
+  // B = (I - T_s J)^-1 T_s b_c: the same first-order accuracy, stable for any T_s, and equal
+  // to (A.3)-(A.8) as T_s -> 0 (docs/torque.md). f stays affine in u_1 exactly.
+  const Mat3 lhs = Mat3::Identity() - dt_s * j;
+  const Eigen::PartialPivLU<Mat3> lu(lhs);
+  Discrete d;
+  d.a = lu.solve(Mat3::Identity());
+  d.f = x + lu.solve(dt_s * xdot);
+  d.g = lu.solve(dt_s * b_c);
+  return d;
+}
+
+namespace {
+
+// (R.1): |v_c| is kept at least this in the time constant sigma / |v_c|, as TransientSlip does.
+const double kMinRelaxationSpeedMps = TransientSlipParams{}.min_speed_mps;
+
+}  // namespace
+
+Vec2 steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
+                  double floor_wheel_radps) {
+  const double s = m.slip_speed_factor * k.slip_radps / m.vehicle.front_diff_ratio;
+  const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
+  const double wr = std::max(x[kWr], floor_wheel_radps);
+  return Vec2(1.0 - x[kVc] / (k.r_ef_m * wf_s), 1.0 - x[kVc] / (k.r_er_m * wr));
+}
+
+TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_nm,
+                               const KnownInputs& k, double floor_wheel_radps) {
+  const VehicleParams& p = m.vehicle;
+  const double jf = p.front_inertia_kgm2, jr = p.rear_inertia_kgm2;
+  const double cf = p.stiffness_front_n, cr = p.stiffness_rear_n;
+  const double mass = p.mass_kg, g = p.gravity_mps2;
+  const double rf = k.r_ef_m, rr = k.r_er_m;
+  const double sig_f = p.relaxation_length_front_m, sig_r = p.relaxation_length_rear_m;
+  const bool lag_f = sig_f > 0.0, lag_r = sig_r > 0.0;
+  // The slip variant and the floors as in discretise over [w_f, w_r, v_c].
+  const double s = m.slip_speed_factor * k.slip_radps / p.front_diff_ratio;
+  const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
+  const double wr = std::max(x[kWr], floor_wheel_radps);
+  const double v = x[kVc];
+  // The text's slips (4.3) and their derivatives in the states.
+  const double lam_f = 1.0 - v / (rf * wf_s), lam_r = 1.0 - v / (rr * wr);
+  const double dlf_dwf = v / (rf * wf_s * wf_s), dlf_dv = -1.0 / (rf * wf_s);
+  const double dlr_dwr = v / (rr * wr * wr), dlr_dv = -1.0 / (rr * wr);
+  // (R.1): F_i = C_i lambda'_i where the axle relaxes, the text's C_i lambda_i (5.4)-(5.5) else.
+  const double f_fc = cf * (lag_f ? x[kLf] : lam_f);
+  const double f_r = cr * (lag_r ? x[kLr] : lam_r);
+  // Resistances (5.6), rolling moments at the wheels and the differentials' efficiencies, as
+  // in discretise.
+  const double res = 0.5 * p.drag_product_kg_per_m * v * v +
+                     (p.rolling_a + p.rolling_b_s2_per_m2 * v * v) * mass * g;
+  const double dres_dv = p.drag_product_kg_per_m * v + 2.0 * p.rolling_b_s2_per_m2 * mass * g * v;
+  const double m_f = (p.front_rolling_a_n + p.front_rolling_b_n_s2_per_m2 * v * v) * rf;
+  const double m_r = (p.rear_rolling_a_n + p.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
+  const double ef = p.front_diff_efficiency * p.front_diff_ratio;
+  const double er = p.rear_diff_efficiency * p.rear_diff_ratio;
+  // (R.1)'s rate |v| / sigma, with |v| floored, and its derivative in v.
+  const double speed = std::max(std::fabs(v), kMinRelaxationSpeedMps);
+  const double dspeed_dv = std::fabs(v) > kMinRelaxationSpeedMps ? std::copysign(1.0, v) : 0.0;
+
+  TransientRates r;
+  r.xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;              // (5.2)
+  r.xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
+  r.xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7)
+  r.xdot[kLf] = lag_f ? speed / sig_f * (lam_f - x[kLf]) : 0.0;     // (R.1)
+  r.xdot[kLr] = lag_r ? speed / sig_r * (lam_r - x[kLr]) : 0.0;
+  r.b << ef / jf, -er / jr, 0.0, 0.0, 0.0;  // (A.8) divided by T_s
+
+  Mat5& j = r.j;
+  j.setZero();
+  j(kWf, kVc) = -2.0 * p.front_rolling_b_n_s2_per_m2 * v * rf / jf;
+  j(kWr, kVc) = -2.0 * p.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
+  j(kVc, kVc) = -dres_dv / mass;
+  if (lag_f) {
+    j(kWf, kLf) = -cf * rf / jf;
+    j(kVc, kLf) = cf / mass;
+    j(kLf, kWf) = speed / sig_f * dlf_dwf;
+    j(kLf, kVc) = speed / sig_f * dlf_dv + dspeed_dv / sig_f * (lam_f - x[kLf]);
+    j(kLf, kLf) = -speed / sig_f;
+  } else {  // (A.5)-(A.7) with x1 + s
+    j(kWf, kWf) = -cf * rf * dlf_dwf / jf;
+    j(kWf, kVc) += -cf * rf * dlf_dv / jf;
+    j(kVc, kWf) = cf * dlf_dwf / mass;
+    j(kVc, kVc) += cf * dlf_dv / mass;
+  }
+  if (lag_r) {
+    j(kWr, kLr) = -cr * rr / jr;
+    j(kVc, kLr) = cr / mass;
+    j(kLr, kWr) = speed / sig_r * dlr_dwr;
+    j(kLr, kVc) = speed / sig_r * dlr_dv + dspeed_dv / sig_r * (lam_r - x[kLr]);
+    j(kLr, kLr) = -speed / sig_r;
+  } else {
+    j(kWr, kWr) = -cr * rr * dlr_dwr / jr;
+    j(kWr, kVc) += -cr * rr * dlr_dv / jr;
+    j(kVc, kWr) = cr * dlr_dwr / mass;
+    j(kVc, kVc) += cr * dlr_dv / mass;
+  }
+  return r;
+}
+
+DiscreteTransient discretise(const ModelParams& m, const Vec5& x, double t_f_nm,
+                             const KnownInputs& k, double dt_s, double floor_wheel_radps) {
+  // The exponential Euler step of the linearisation (docs/torque.md "The transient tire in the
+  // EKF-UI"): x+ = x + T_s phi1(T_s J) f_c, A = e^(T_s J), B = T_s phi1(T_s J) b_c with
+  // phi1(Z) = Z^-1 (e^Z - I), all from one exponential of
+  //   T_s [[J, f_c, b_c], [0, 0, 0], [0, 0, 0]] = [[A, x+ - x, B], [0, I]].
+  // With a relaxing tire the wheel and its slip ring at sqrt(C r^2 / (J sigma)) (about 40 Hz),
+  // nearly undamped; the implicit step of discretise over [w_f, w_r, v_c] damps that mode
+  // within a tick and lags T_f by several ticks, the exponential one is exact for it and as
+  // stable on the stiff modes. An inert lambda'_i (zero row and column of J) keeps A's identity
+  // row and column and its value.
+  const TransientRates r = transient_rates(m, x, t_f_nm, k, floor_wheel_radps);
+  constexpr int kN = kNt + 2;
+  using MatE = Eigen::Matrix<double, kN, kN>;
+  MatE z = MatE::Zero();
+  z.topLeftCorner<kNt, kNt>() = dt_s * r.j;
+  z.block<kNt, 1>(0, kNt) = dt_s * r.xdot;
+  z.block<kNt, 1>(0, kNt + 1) = dt_s * r.b;
+  // Scaling and squaring: e^Z = (e^(Z / 2^q))^(2^q) with ||Z / 2^q||_1 <= 1/2, the inner
+  // exponential by its Taylor series to degree 12 (Horner), truncation below 1e-13.
+  const double norm = z.cwiseAbs().colwise().sum().maxCoeff();
+  int q = 0;
+  if (norm > 0.5) q = std::min(60, static_cast<int>(std::ceil(std::log2(norm / 0.5))));
+  const MatE zs = z / std::ldexp(1.0, q);
+  MatE e = MatE::Identity();
+  for (int i = 12; i >= 1; --i) e = MatE::Identity() + zs * e / static_cast<double>(i);
+  for (int i = 0; i < q; ++i) e = (e * e).eval();
+  DiscreteTransient d;
+  d.a = e.topLeftCorner<kNt, kNt>();
+  d.f = x + e.block<kNt, 1>(0, kNt);
+  d.g = e.block<kNt, 1>(0, kNt + 1);
+  return d;
+}
+
+}  // namespace ekf_ui
+
+}  // namespace tcestd::est
