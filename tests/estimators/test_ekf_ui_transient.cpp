@@ -2,13 +2,15 @@
 // Jacobian against central differences, an inert slip state where sigma is 0, the limit
 // sigma -> 0, the relaxation lengths reaching the filter through share_vehicle, and a
 // simulated launch whose tire forces lag, tracked by the filter that models the lag clearly
-// better than by the one that does not (both input models).
+// better than by the one that does not (both input models); a long run stays positive and
+// allocates nothing.
 #include <catch2/catch.hpp>
 
 #include <array>
 #include <cmath>
 #include <random>
 
+#include "../support/counting_new.hpp"
 #include "tcestd/estimators/pipeline.hpp"
 #include "tcestd/estimators/torque/ekf_ui.hpp"
 
@@ -60,11 +62,15 @@ TEST_CASE("transient tire (R.1): the Jacobian matches central differences", "[to
   const KnownInputs k{900.0, 3.0, 0.401, 0.399};
   // Slips behind their steady values, so the derivative of |v| / sigma enters too.
   const Vec5 x(24.0, 24.6, 9.5, 0.004, 0.01);
-  SECTION("both axles relax") { check_jacobian(lagging(0.35, 0.25), x, k); }
+  SECTION("both axles relax") {
+    check_jacobian(lagging(0.35, 0.25), x, k);
+  }
   SECTION("the front only: the rear keeps the text's law") {
     check_jacobian(lagging(0.35, 0.0), x, k);
   }
-  SECTION("the rear only") { check_jacobian(lagging(0.0, 0.3), x, k); }
+  SECTION("the rear only") {
+    check_jacobian(lagging(0.0, 0.3), x, k);
+  }
   SECTION("below the speed floor of the time constant") {
     check_jacobian(lagging(0.35, 0.25), Vec5(1.2, 1.25, 0.3, 0.02, 0.03), k);
   }
@@ -110,10 +116,9 @@ TEST_CASE("transient tire: an axle with sigma 0 has the text's force and an iner
   // The front force is C_f lambda'_f: w_f' = (T_f eta i_fd - C_f lambda'_f r_fef - M_f) / J_f.
   const VehicleParams& p = m.vehicle;
   const double m_f = (p.front_rolling_a_n + p.front_rolling_b_n_s2_per_m2 * 9.5 * 9.5) * 0.401;
-  REQUIRE(r.xdot[kWf] ==
-          Approx((350.0 * p.front_diff_efficiency * p.front_diff_ratio -
-                  p.stiffness_front_n * 0.004 * 0.401 - m_f) /
-                 p.front_inertia_kgm2));
+  REQUIRE(r.xdot[kWf] == Approx((350.0 * p.front_diff_efficiency * p.front_diff_ratio -
+                                 p.stiffness_front_n * 0.004 * 0.401 - m_f) /
+                                p.front_inertia_kgm2));
   // (R.1): lambda'_f' = (|v| / sigma) (lambda_f - lambda'_f), lambda_f of the slip variant.
   const Vec2 lam = steady_slips(m, x3, k, 0.5);
   REQUIRE(lam[0] == Approx(1.0 - 9.5 / (0.401 * (24.0 + 0.5 * 3.0 / p.front_diff_ratio))));
@@ -143,9 +148,9 @@ struct LaggingPlant {
     const VehicleParams& p = m.vehicle;
     const double lf = 1.0 - x[2] / (0.4 * x[0]), lr = 1.0 - x[2] / (0.4 * x[1]);
     const double ff = p.stiffness_front_n * x[3], fr = p.stiffness_rear_n * x[4];
-    const double res = 0.5 * p.drag_product_kg_per_m * x[2] * x[2] +
-                       (p.rolling_a + p.rolling_b_s2_per_m2 * x[2] * x[2]) * p.mass_kg *
-                           p.gravity_mps2;
+    const double res =
+        0.5 * p.drag_product_kg_per_m * x[2] * x[2] +
+        (p.rolling_a + p.rolling_b_s2_per_m2 * x[2] * x[2]) * p.mass_kg * p.gravity_mps2;
     const double a = std::max(std::fabs(x[2]), 0.5) / sigma;
     return {(t_f * p.front_diff_efficiency * p.front_diff_ratio - ff * 0.4) / p.front_inertia_kgm2,
             ((t_to - t_f) * p.rear_diff_efficiency * p.rear_diff_ratio - fr * 0.4) /
@@ -155,10 +160,10 @@ struct LaggingPlant {
   void start(double v0, double t_f, double t_to) {
     // Relaxed at the slips the torques demand.
     const VehicleParams& p = m.vehicle;
-    const double lf = t_f * p.front_diff_efficiency * p.front_diff_ratio / 0.4 /
-                      p.stiffness_front_n;
-    const double lr = (t_to - t_f) * p.rear_diff_efficiency * p.rear_diff_ratio / 0.4 /
-                      p.stiffness_rear_n;
+    const double lf =
+        t_f * p.front_diff_efficiency * p.front_diff_ratio / 0.4 / p.stiffness_front_n;
+    const double lr =
+        (t_to - t_f) * p.rear_diff_efficiency * p.rear_diff_ratio / 0.4 / p.stiffness_rear_n;
     s = {v0 / (0.4 * (1.0 - lf)), v0 / (0.4 * (1.0 - lr)), v0, lf, lr};
   }
   void advance(double dt, double t_f, double t_to, int n = 100) {
@@ -179,8 +184,12 @@ struct LaggingPlant {
 };
 
 // T_f ramps 50 -> 850 N m over 1 s from 1.5 m/s, then holds; the rear takes the rest of T_to.
-double launch_t_f(double t) { return 50.0 + 800.0 * std::min(t, 1.0); }
-double launch_t_to(double t) { return 2.0 * launch_t_f(t) + 200.0; }
+double launch_t_f(double t) {
+  return 50.0 + 800.0 * std::min(t, 1.0);
+}
+double launch_t_to(double t) {
+  return 2.0 * launch_t_f(t) + 200.0;
+}
 
 // (rad/s, m/s) the sensors' noise, and the filter's V to match
 constexpr double kNoise = 2e-3;
@@ -225,8 +234,7 @@ double launch_rms(EkfInputModel model, double sigma) {
 
 }  // namespace
 
-TEST_CASE("transient tire: a launch on lagging tires is tracked with sigma, not without",
-          "[ekf]") {
+TEST_CASE("transient tire: a launch on lagging tires is tracked with sigma, not without", "[ekf]") {
   for (const EkfInputModel model : {EkfInputModel::kUnknownInput, EkfInputModel::kRandomWalk}) {
     const double with = launch_rms(model, 0.35), without = launch_rms(model, 0.0);
     WARN((model == EkfInputModel::kUnknownInput ? "unknown input" : "random walk")
@@ -266,5 +274,40 @@ TEST_CASE("transient tire: as sigma -> 0 the filter tends to the quasi-static on
     }
     WARN("largest T_f difference " << worst << " N m");
     REQUIRE(worst < 6.0);  // 2 % of T_f
+  }
+}
+
+TEST_CASE("transient tire: a long run stays positive and allocates nothing", "[ekf][alloc]") {
+  for (const EkfInputModel model : {EkfInputModel::kUnknownInput, EkfInputModel::kRandomWalk}) {
+    EkfUiParams p;
+    p.input_model = model;
+    p.meas_sd_w_f_radps = p.meas_sd_v_mps = kNoise;
+    p.model.vehicle.relaxation_length_front_m = 0.35;  // the rear keeps the text's law
+    EkfUi f(p);
+    LaggingPlant pl;
+    pl.start(3.0, 200.0, 700.0);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> n(0.0, kNoise);
+    std::array<double, 3 * 3000> noise;
+    for (double& e : noise) e = n(rng);
+    bool healthy = true;
+    REQUIRE(tcestd::test::allocation_counting_active());
+    tcestd::test::AllocationScope allocations;
+    for (int k = 0; k < 3000; ++k) {
+      EkfUiInput in;
+      in.time_ns = k * kTickNs;
+      in.w_f_radps = pl.s[0] + noise[3 * k];
+      in.w_r_radps = pl.s[1] + noise[3 * k + 1];
+      in.v_mps = pl.s[2] + noise[3 * k + 2];
+      in.known = KnownInputs{700.0, 0.0, 0.4, 0.4};
+      in.measurements_valid = in.t_to_valid = in.active = true;
+      const EkfUiOutput o = f.step(in);
+      if (k > 0)
+        healthy = healthy && o.valid && o.sd.allFinite() && (o.sd.array() > 0.0).all() &&
+                  (k < 100 || std::fabs(o.t_f_nm - 200.0) < 20.0);  // after the prior's 1 s
+      pl.advance(0.01, 200.0, 700.0, 20);
+    }
+    REQUIRE(allocations.count() == 0);
+    REQUIRE(healthy);
   }
 }

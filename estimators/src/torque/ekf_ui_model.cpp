@@ -83,6 +83,35 @@ namespace {
 // (R.1): |v_c| is kept at least this in the time constant sigma / |v_c|, as TransientSlip does.
 const double kMinRelaxationSpeedMps = TransientSlipParams{}.min_speed_mps;
 
+// One axle's part of the transient rates: its wheel row w, its slip state l.
+struct Axle {
+  int w, l;
+  double c, r, inertia, sigma;
+  double lam, dlam_dw, dlam_dv;  ///< the text's slip (4.3) and its derivatives in w and v_c
+};
+
+// The slip row (R.1) and the force's columns where the axle relaxes (sigma > 0); else the
+// text's force C lambda (A.5)-(A.7) with x1 + s at the front, and an inert lambda' (zero row
+// and column).
+void axle_terms(TransientRates& t, const Axle& a, const Vec5& x, double mass, double speed,
+                double dspeed_dv) {
+  Mat5& j = t.j;
+  if (a.sigma > 0.0) {
+    t.xdot[a.l] = speed / a.sigma * (a.lam - x[a.l]);
+    j(a.w, a.l) = -a.c * a.r / a.inertia;
+    j(kVc, a.l) = a.c / mass;
+    j(a.l, a.w) = speed / a.sigma * a.dlam_dw;
+    j(a.l, kVc) = speed / a.sigma * a.dlam_dv + dspeed_dv / a.sigma * (a.lam - x[a.l]);
+    j(a.l, a.l) = -speed / a.sigma;
+  } else {
+    t.xdot[a.l] = 0.0;
+    j(a.w, a.w) = -a.c * a.r * a.dlam_dw / a.inertia;
+    j(a.w, kVc) += -a.c * a.r * a.dlam_dv / a.inertia;
+    j(kVc, a.w) = a.c * a.dlam_dw / mass;
+    j(kVc, kVc) += a.c * a.dlam_dv / mass;
+  }
+}
+
 }  // namespace
 
 Vec2 steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
@@ -101,7 +130,7 @@ TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_n
   const double mass = p.mass_kg, g = p.gravity_mps2;
   const double rf = k.r_ef_m, rr = k.r_er_m;
   const double sig_f = p.relaxation_length_front_m, sig_r = p.relaxation_length_rear_m;
-  const bool lag_f = sig_f > 0.0, lag_r = sig_r > 0.0;
+  const bool lag_f = sig_f > 0.0, lag_r = sig_r > 0.0;  // else the axle's lambda' is inert
   // The slip variant and the floors as in discretise over [w_f, w_r, v_c].
   const double s = m.slip_speed_factor * k.slip_radps / p.front_diff_ratio;
   const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
@@ -128,42 +157,20 @@ TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_n
   const double dspeed_dv = std::fabs(v) > kMinRelaxationSpeedMps ? std::copysign(1.0, v) : 0.0;
 
   TransientRates r;
-  r.xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;              // (5.2)
+  r.xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;               // (5.2)
   r.xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
   r.xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7)
-  r.xdot[kLf] = lag_f ? speed / sig_f * (lam_f - x[kLf]) : 0.0;     // (R.1)
-  r.xdot[kLr] = lag_r ? speed / sig_r * (lam_r - x[kLr]) : 0.0;
-  r.b << ef / jf, -er / jr, 0.0, 0.0, 0.0;  // (A.8) divided by T_s
+  r.b << ef / jf, -er / jr, 0.0, 0.0, 0.0;                          // (A.8) divided by T_s
 
   Mat5& j = r.j;
   j.setZero();
   j(kWf, kVc) = -2.0 * p.front_rolling_b_n_s2_per_m2 * v * rf / jf;
   j(kWr, kVc) = -2.0 * p.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
   j(kVc, kVc) = -dres_dv / mass;
-  if (lag_f) {
-    j(kWf, kLf) = -cf * rf / jf;
-    j(kVc, kLf) = cf / mass;
-    j(kLf, kWf) = speed / sig_f * dlf_dwf;
-    j(kLf, kVc) = speed / sig_f * dlf_dv + dspeed_dv / sig_f * (lam_f - x[kLf]);
-    j(kLf, kLf) = -speed / sig_f;
-  } else {  // (A.5)-(A.7) with x1 + s
-    j(kWf, kWf) = -cf * rf * dlf_dwf / jf;
-    j(kWf, kVc) += -cf * rf * dlf_dv / jf;
-    j(kVc, kWf) = cf * dlf_dwf / mass;
-    j(kVc, kVc) += cf * dlf_dv / mass;
-  }
-  if (lag_r) {
-    j(kWr, kLr) = -cr * rr / jr;
-    j(kVc, kLr) = cr / mass;
-    j(kLr, kWr) = speed / sig_r * dlr_dwr;
-    j(kLr, kVc) = speed / sig_r * dlr_dv + dspeed_dv / sig_r * (lam_r - x[kLr]);
-    j(kLr, kLr) = -speed / sig_r;
-  } else {
-    j(kWr, kWr) = -cr * rr * dlr_dwr / jr;
-    j(kWr, kVc) += -cr * rr * dlr_dv / jr;
-    j(kVc, kWr) = cr * dlr_dwr / mass;
-    j(kVc, kVc) += cr * dlr_dv / mass;
-  }
+  axle_terms(r, Axle{kWf, kLf, cf, rf, jf, sig_f, lam_f, dlf_dwf, dlf_dv}, x, mass, speed,
+             dspeed_dv);
+  axle_terms(r, Axle{kWr, kLr, cr, rr, jr, sig_r, lam_r, dlr_dwr, dlr_dv}, x, mass, speed,
+             dspeed_dv);
   return r;
 }
 
