@@ -7,10 +7,14 @@
 using namespace tcestd;
 using namespace tcestd::est;
 
-// Argument 0: the unknown-input recursion; 1: the random-walk input model.
+// Argument 0: the unknown-input recursion; 1: the random-walk input model; 2, 3: the same with
+// the transient tire (R.1), relaxation length 0.35 m on both axles.
 static void BM_EkfUiStep(benchmark::State& state) {
   EkfUiParams params;
-  if (state.range(0) == 1) params.input_model = EkfInputModel::kRandomWalk;
+  if (state.range(0) % 2 == 1) params.input_model = EkfInputModel::kRandomWalk;
+  if (state.range(0) >= 2)
+    params.model.vehicle.relaxation_length_front_m = params.model.vehicle.relaxation_length_rear_m =
+        0.35;
   EkfUi f(params);
   test::LinearTirePlant pl;
   pl.start(10.0, 300.0, 900.0);
@@ -26,7 +30,7 @@ static void BM_EkfUiStep(benchmark::State& state) {
     benchmark::DoNotOptimize(f.step(in));
   }
 }
-BENCHMARK(BM_EkfUiStep)->DenseRange(0, 1);
+BENCHMARK(BM_EkfUiStep)->DenseRange(0, 3);
 
 static void BM_PipelineStep(benchmark::State& state) {
   PipelineParams p;

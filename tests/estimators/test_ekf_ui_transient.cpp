@@ -120,10 +120,10 @@ TEST_CASE("transient tire: an axle with sigma 0 has the text's force and an iner
                                  p.stiffness_front_n * 0.004 * 0.401 - m_f) /
                                 p.front_inertia_kgm2));
   // (R.1): lambda'_f' = (|v| / sigma) (lambda_f - lambda'_f), lambda_f of the slip variant.
-  const Vec2 lam = steady_slips(m, x3, k, 0.5);
-  REQUIRE(lam[0] == Approx(1.0 - 9.5 / (0.401 * (24.0 + 0.5 * 3.0 / p.front_diff_ratio))));
-  REQUIRE(lam[1] == Approx(1.0 - 9.5 / (0.399 * 24.6)));
-  REQUIRE(r.xdot[kLf] == Approx(9.5 / 0.35 * (lam[0] - 0.004)));
+  const auto lam = steady_slips(m, x3, k, 0.5);
+  REQUIRE(lam[0].lam == Approx(1.0 - 9.5 / (0.401 * (24.0 + 0.5 * 3.0 / p.front_diff_ratio))));
+  REQUIRE(lam[1].lam == Approx(1.0 - 9.5 / (0.399 * 24.6)));
+  REQUIRE(r.xdot[kLf] == Approx(9.5 / 0.35 * (lam[0].lam - 0.004)));
 }
 
 TEST_CASE("the relaxation lengths reach the EKF-UI's model through share_vehicle", "[ekf]") {

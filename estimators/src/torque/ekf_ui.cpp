@@ -190,12 +190,21 @@ void EkfUi::initialize(FilterState<N>& fs, const EkfUiInput& in) {
   x0[kWr] = std::max(x0[kWr], p_.floor_wheel_radps);
   x0[kVc] = std::max(x0[kVc], p_.floor_speed_mps);
   fs.x.template head<kNx>() = x0;
-  // The transient slips start relaxed, lambda'_i = lambda_i (R.1) of those speeds.
-  if constexpr (N == kNt)
-    fs.x.template tail<2>() = steady_slips(p_.model, x0, in.known, p_.floor_wheel_radps);
   fs.p = fs.p0;
+  if constexpr (N == kNt) {
+    // The transient slips start relaxed, lambda'_i = lambda_i (R.1) of those speeds, their
+    // variance initial_sd_slip^2 plus what the speeds' noise V puts in lambda_i (w_r taken as
+    // noisy as w_f): at low speed that is most of it.
+    const std::array<SteadySlip, 2> lam =
+        steady_slips(p_.model, x0, in.known, p_.floor_wheel_radps);
+    for (int i = 0; i < 2; ++i) {
+      fs.x[kLf + i] = lam[i].lam;
+      fs.p(kLf + i, kLf + i) += std::pow(lam[i].dlam_dw * p_.meas_sd_w_f_radps, 2) +
+                                std::pow(lam[i].dlam_dv * p_.meas_sd_v_mps, 2);
+    }
+  }
   fs.p_aug.setZero();
-  fs.p_aug.template topLeftCorner<N, N>() = fs.p0;
+  fs.p_aug.template topLeftCorner<N, N>() = fs.p;
   fs.p_aug(N, N) = p_.initial_sd_t_f_nm * p_.initial_sd_t_f_nm;
   d_ = p_.initial_torque_nm;
   rejections_ = 0;

@@ -87,7 +87,7 @@ const double kMinRelaxationSpeedMps = TransientSlipParams{}.min_speed_mps;
 struct Axle {
   int w, l;
   double c, r, inertia, sigma;
-  double lam, dlam_dw, dlam_dv;  ///< the text's slip (4.3) and its derivatives in w and v_c
+  SteadySlip slip;  ///< the text's slip (4.3) and its derivatives in w and v_c
 };
 
 // The slip row (R.1) and the force's columns where the axle relaxes (sigma > 0); else the
@@ -97,29 +97,31 @@ void axle_terms(TransientRates& t, const Axle& a, const Vec5& x, double mass, do
                 double dspeed_dv) {
   Mat5& j = t.j;
   if (a.sigma > 0.0) {
-    t.xdot[a.l] = speed / a.sigma * (a.lam - x[a.l]);
+    t.xdot[a.l] = speed / a.sigma * (a.slip.lam - x[a.l]);
     j(a.w, a.l) = -a.c * a.r / a.inertia;
     j(kVc, a.l) = a.c / mass;
-    j(a.l, a.w) = speed / a.sigma * a.dlam_dw;
-    j(a.l, kVc) = speed / a.sigma * a.dlam_dv + dspeed_dv / a.sigma * (a.lam - x[a.l]);
+    j(a.l, a.w) = speed / a.sigma * a.slip.dlam_dw;
+    j(a.l, kVc) = speed / a.sigma * a.slip.dlam_dv + dspeed_dv / a.sigma * (a.slip.lam - x[a.l]);
     j(a.l, a.l) = -speed / a.sigma;
   } else {
     t.xdot[a.l] = 0.0;
-    j(a.w, a.w) = -a.c * a.r * a.dlam_dw / a.inertia;
-    j(a.w, kVc) += -a.c * a.r * a.dlam_dv / a.inertia;
-    j(kVc, a.w) = a.c * a.dlam_dw / mass;
-    j(kVc, kVc) += a.c * a.dlam_dv / mass;
+    j(a.w, a.w) = -a.c * a.r * a.slip.dlam_dw / a.inertia;
+    j(a.w, kVc) += -a.c * a.r * a.slip.dlam_dv / a.inertia;
+    j(kVc, a.w) = a.c * a.slip.dlam_dw / mass;
+    j(kVc, kVc) += a.c * a.slip.dlam_dv / mass;
   }
 }
 
 }  // namespace
 
-Vec2 steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
-                  double floor_wheel_radps) {
+std::array<SteadySlip, 2> steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
+                                       double floor_wheel_radps) {
   const double s = m.slip_speed_factor * k.slip_radps / m.vehicle.front_diff_ratio;
   const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
   const double wr = std::max(x[kWr], floor_wheel_radps);
-  return Vec2(1.0 - x[kVc] / (k.r_ef_m * wf_s), 1.0 - x[kVc] / (k.r_er_m * wr));
+  const double v = x[kVc], rf = k.r_ef_m, rr = k.r_er_m;
+  return {SteadySlip{1.0 - v / (rf * wf_s), v / (rf * wf_s * wf_s), -1.0 / (rf * wf_s)},
+          SteadySlip{1.0 - v / (rr * wr), v / (rr * wr * wr), -1.0 / (rr * wr)}};
 }
 
 TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_nm,
@@ -131,18 +133,13 @@ TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_n
   const double rf = k.r_ef_m, rr = k.r_er_m;
   const double sig_f = p.relaxation_length_front_m, sig_r = p.relaxation_length_rear_m;
   const bool lag_f = sig_f > 0.0, lag_r = sig_r > 0.0;  // else the axle's lambda' is inert
-  // The slip variant and the floors as in discretise over [w_f, w_r, v_c].
-  const double s = m.slip_speed_factor * k.slip_radps / p.front_diff_ratio;
-  const double wf_s = std::max(x[kWf] + s, floor_wheel_radps);
-  const double wr = std::max(x[kWr], floor_wheel_radps);
   const double v = x[kVc];
-  // The text's slips (4.3) and their derivatives in the states.
-  const double lam_f = 1.0 - v / (rf * wf_s), lam_r = 1.0 - v / (rr * wr);
-  const double dlf_dwf = v / (rf * wf_s * wf_s), dlf_dv = -1.0 / (rf * wf_s);
-  const double dlr_dwr = v / (rr * wr * wr), dlr_dv = -1.0 / (rr * wr);
+  // The text's slips (4.3) and their derivatives, the slip variant and the floors as in
+  // discretise over [w_f, w_r, v_c].
+  const std::array<SteadySlip, 2> lam = steady_slips(m, x.head<kNx>(), k, floor_wheel_radps);
   // (R.1): F_i = C_i lambda'_i where the axle relaxes, the text's C_i lambda_i (5.4)-(5.5) else.
-  const double f_fc = cf * (lag_f ? x[kLf] : lam_f);
-  const double f_r = cr * (lag_r ? x[kLr] : lam_r);
+  const double f_fc = cf * (lag_f ? x[kLf] : lam[0].lam);
+  const double f_r = cr * (lag_r ? x[kLr] : lam[1].lam);
   // Resistances (5.6), rolling moments at the wheels and the differentials' efficiencies, as
   // in discretise.
   const double res = 0.5 * p.drag_product_kg_per_m * v * v +
@@ -167,10 +164,8 @@ TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_n
   j(kWf, kVc) = -2.0 * p.front_rolling_b_n_s2_per_m2 * v * rf / jf;
   j(kWr, kVc) = -2.0 * p.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
   j(kVc, kVc) = -dres_dv / mass;
-  axle_terms(r, Axle{kWf, kLf, cf, rf, jf, sig_f, lam_f, dlf_dwf, dlf_dv}, x, mass, speed,
-             dspeed_dv);
-  axle_terms(r, Axle{kWr, kLr, cr, rr, jr, sig_r, lam_r, dlr_dwr, dlr_dv}, x, mass, speed,
-             dspeed_dv);
+  axle_terms(r, Axle{kWf, kLf, cf, rf, jf, sig_f, lam[0]}, x, mass, speed, dspeed_dv);
+  axle_terms(r, Axle{kWr, kLr, cr, rr, jr, sig_r, lam[1]}, x, mass, speed, dspeed_dv);
   return r;
 }
 
@@ -195,8 +190,9 @@ DiscreteTransient discretise(const ModelParams& m, const Vec5& x, double t_f_nm,
   // Scaling and squaring: e^Z = (e^(Z / 2^q))^(2^q) with ||Z / 2^q||_1 <= 1/2, the inner
   // exponential by its Taylor series to degree 12 (Horner), truncation below 1e-13.
   const double norm = z.cwiseAbs().colwise().sum().maxCoeff();
+  // (a non-finite Z gives a non-finite step, which the filter reports as a numerical reset)
   int q = 0;
-  if (norm > 0.5) q = std::min(60, static_cast<int>(std::ceil(std::log2(norm / 0.5))));
+  if (norm > 0.5) q = norm < 1e18 ? static_cast<int>(std::ceil(std::log2(norm / 0.5))) : 60;
   const MatE zs = z / std::ldexp(1.0, q);
   MatE e = MatE::Identity();
   for (int i = 12; i >= 1; --i) e = MatE::Identity() + zs * e / static_cast<double>(i);

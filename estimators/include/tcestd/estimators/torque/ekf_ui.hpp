@@ -92,11 +92,17 @@ struct KnownInputs {
 Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
                     double dt_s, double floor_wheel_radps);
 
-/// The text's slips (4.3) of the model's states, [lambda_f, lambda_r] with
-/// lambda_f = 1 - v_c / (r_fef (w_f + s)) (slip variant as in discretise), lambda_r =
-/// 1 - v_c / (r_ref w_r), the wheel speeds floored as in (A.1).
-Vec2 steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
-                  double floor_wheel_radps);
+/// The text's slip (4.3) of one axle and its derivatives in the axle's wheel speed and v_c.
+struct SteadySlip {
+  double lam = 0.0;
+  double dlam_dw = 0.0;
+  double dlam_dv = 0.0;
+};
+/// The text's slips of the model's states, [front, rear]: lambda_f = 1 - v_c / (r_fef (w_f + s))
+/// (slip variant as in discretise), lambda_r = 1 - v_c / (r_ref w_r), the wheel speeds floored
+/// as in (A.1).
+std::array<SteadySlip, 2> steady_slips(const ModelParams& m, const Vec3& x, const KnownInputs& k,
+                                       double floor_wheel_radps);
 
 /// The continuous model with the transient tire (R.1): rows w_f, w_r, v_c of (A.1) with
 /// F_i = C_i lambda'_i, and d lambda'_i/dt = (|v_c| / sigma_i) (lambda_i - lambda'_i), |v_c|
@@ -190,7 +196,8 @@ struct EkfUiParams {
   double initial_sd_t_f_nm = 500.0;  ///< (N m) random-walk input model: prior of T_f at a start
   /// (1 per step) process noise on a transient slip lambda'_i (R.1), axles with sigma_i > 0
   double process_sd_slip = 1e-4;
-  /// (1) initial sd of a transient slip; at a start lambda'_i = lambda_i of the measured speeds
+  /// (1) initial sd of a transient slip, to which the start adds the part of the measured
+  /// speeds' noise (V) in lambda_i; at a start lambda'_i = lambda_i of the measured speeds
   double initial_sd_slip = 0.01;
   /// (1) relative model error added to the published sigma only: sd = sqrt(var + (e T_f)^2).
   /// The filter's noise is white; the tire law's error on a real (or tcsim) tire is not, and
