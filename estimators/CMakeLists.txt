@@ -10,6 +10,7 @@ add_library(tcestd_estimators
   src/torque/converter.cpp
   src/torque/ekf_ui.cpp
   src/torque/ekf_ui_model.cpp
+  src/torque/ekf_ui_exponential.cpp
   # Chapters 2-3: the touchpoint
   src/touchpoint/actuator_model.cpp
   src/touchpoint/ball_ramp_friction.cpp

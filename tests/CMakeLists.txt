@@ -96,6 +96,7 @@ tcestd_add_test(test_torque_timing SOURCES estimators/test_torque_timing.cpp LIB
 tcestd_add_test(test_converter SOURCES estimators/test_converter.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_ekf_ui SOURCES estimators/test_ekf_ui.cpp support/counting_new.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_ekf_ui_transient SOURCES estimators/test_ekf_ui_transient.cpp support/counting_new.cpp LIBS tcestd::estimators)
+tcestd_add_test(test_ekf_ui_exponential SOURCES estimators/test_ekf_ui_exponential.cpp LIBS tcestd::estimators)
 tcestd_add_test(test_touchpoint SOURCES touchpoint/test_touchpoint_adaptive.cpp
                 touchpoint/test_touchpoint_backstepping.cpp touchpoint/test_touchpoint_identify.cpp
                 touchpoint/test_touchpoint_lever.cpp

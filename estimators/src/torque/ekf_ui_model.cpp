@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "tcestd/estimators/torque/ekf_ui.hpp"
+#include "tcestd/estimators/torque/ekf_ui_exponential.hpp"
 #include "tcestd/estimators/torque/transient_slip.hpp"
 
 namespace tcestd::est {
@@ -173,34 +174,23 @@ DiscreteTransient discretise(const ModelParams& m, const Vec5& x, double t_f_nm,
                              const KnownInputs& k, double dt_s, double floor_wheel_radps) {
   // The exponential Euler step of the linearisation (docs/torque.md "The transient tire in the
   // EKF-UI"): x+ = x + T_s phi1(T_s J) f_c, A = e^(T_s J), B = T_s phi1(T_s J) b_c with
-  // phi1(Z) = Z^-1 (e^Z - I), all from one exponential of
-  //   T_s [[J, f_c, b_c], [0, 0, 0], [0, 0, 0]] = [[A, x+ - x, B], [0, I]].
+  // phi1(Z) = Z^-1 (e^Z - I), the blocks of the exponential of
+  //   T_s [[J, f_c, b_c], [0, 0, 0], [0, 0, 0]] = [[A, x+ - x, B], [0, I]]
+  // (exponential_blocks: the 5x5 block and its two columns, never the 7x7 matrix).
   // With a relaxing tire the wheel and its slip ring at sqrt(C r^2 / (J sigma)) (about 40 Hz),
   // nearly undamped; the implicit step of discretise over [w_f, w_r, v_c] damps that mode
   // within a tick and lags T_f by several ticks, the exponential one is exact for it and as
   // stable on the stiff modes. An inert lambda'_i (zero row and column of J) keeps A's identity
   // row and column and its value.
   const TransientRates r = transient_rates(m, x, t_f_nm, k, floor_wheel_radps);
-  constexpr int kN = kNt + 2;
-  using MatE = Eigen::Matrix<double, kN, kN>;
-  MatE z = MatE::Zero();
-  z.topLeftCorner<kNt, kNt>() = dt_s * r.j;
-  z.block<kNt, 1>(0, kNt) = dt_s * r.xdot;
-  z.block<kNt, 1>(0, kNt + 1) = dt_s * r.b;
-  // Scaling and squaring: e^Z = (e^(Z / 2^q))^(2^q) with ||Z / 2^q||_1 <= 1/2, the inner
-  // exponential by its Taylor series to degree 12 (Horner), truncation below 1e-13.
-  const double norm = z.cwiseAbs().colwise().sum().maxCoeff();
-  // (a non-finite Z gives a non-finite step, which the filter reports as a numerical reset)
-  int q = 0;
-  if (norm > 0.5) q = norm < 1e18 ? static_cast<int>(std::ceil(std::log2(norm / 0.5))) : 60;
-  const MatE zs = z / std::ldexp(1.0, q);
-  MatE e = MatE::Identity();
-  for (int i = 12; i >= 1; --i) e = MatE::Identity() + zs * e / static_cast<double>(i);
-  for (int i = 0; i < q; ++i) e = (e * e).eval();
+  Mat52 c;
+  c.col(0) = dt_s * r.xdot;
+  c.col(1) = dt_s * r.b;
+  const ExponentialBlocks e = exponential_blocks(dt_s * r.j, c);
   DiscreteTransient d;
-  d.a = e.topLeftCorner<kNt, kNt>();
-  d.f = x + e.block<kNt, 1>(0, kNt);
-  d.g = e.block<kNt, 1>(0, kNt + 1);
+  d.a = e.e;
+  d.f = x + e.phi_c.col(0);
+  d.g = e.phi_c.col(1);
   return d;
 }
 
