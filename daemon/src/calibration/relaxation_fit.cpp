@@ -84,8 +84,10 @@ double accept_relaxation(const config::Config& c, const std::string& key,
                          std::vector<FitResult>& fits) {
   if (!takes_relaxation(c)) {
     fits.push_back({key, 0, false,
-                    fmt::format("held at {} m: the EKF-UI's model (5.4)-(5.5) takes no "
-                                "relaxation, the CTM models (4.2) do (estimators.torque.model)",
+                    fmt::format("held at {} m: the EKF-UI runs the relaxation length as a "
+                                "design value, not fitted (docs/torque.md \"The transient tire "
+                                "in the EKF-UI\"); the CTM models (4.2) fit it "
+                                "(estimators.torque.model)",
                                 configured_m)});
     return configured_m;
   }

@@ -46,8 +46,11 @@ std::optional<RelaxationChoice> choose_relaxation(
 /// circumference; tires measure 0.2-0.5 m.
 inline constexpr double kMaxRelaxationM = 1.0;
 
-/// Whether the T_f the configuration publishes runs the transient slip: the fits are for that
-/// T_f, and a sigma fitted for a model that does not take it would bend C_f and (4.19).
+/// Whether calibrate fits sigma for the T_f the configuration publishes, and its torque fits
+/// lag the slips by it: for the CTM models. The EKF-UI runs the configured sigma as a design
+/// value (the tire's data sheet) over the quasi-static fits: fitted for it, sigma comes out
+/// longer than the tires' and does worse on the tuning vehicles (docs/torque.md "The
+/// transient tire in the EKF-UI").
 bool takes_relaxation(const config::Config& c);
 
 /// The relaxation length of the choice as a fit of `key` (written when determined and below
