@@ -368,9 +368,10 @@ def headline_rows(results, label):
     """The README's rows: the judging set's 90th percentiles, design and calibrated."""
     L = [f"Across the vehicle family ({label}; `tools/family-report`, docs/results.md): the "
          "90th percentile over the vehicles, each calibrated by the workflow of "
-         "docs/configuration.md \"Layers\" on its own bench run and calibration drive and judged "
-         "on drives the calibration never saw. A row counts the vehicles that have its figure (x_ct "
-         "and μ only where the touchpoint converged); the text's aims (docs/results.md, one "
+         "docs/configuration.md \"Layers\" on its own bench runs (more than one where "
+         "calibrate-actuator asks for them) and calibration drive and judged on drives the "
+         "calibration never saw. A row counts the vehicles that have its figure (x_ct and μ "
+         "only where the touchpoint converged); the text's aims (docs/results.md, one "
          "vehicle) are far from met on the family.", "",
          "| figure | design data, p90 | calibrated, p90 | calibrated better on |",
          "| --- | ---: | ---: | ---: |"]
