@@ -212,8 +212,7 @@ int run_calibrate_actuator(const config::Config& c, const std::vector<std::strin
         two ? "up and down " : "");
   } else if (!(r.k_se < 0.1 * r.k_nm_per_rad)) {
     why = fmt::format("K {:.4g} N m/rad with SE {:.2g}: not determined to 10 % by the bench{}",
-                      r.k_nm_per_rad, r.k_se,
-                      more_runs(r.k_se, 0.1 * std::fabs(r.k_nm_per_rad), logs.size()));
+                      r.k_nm_per_rad, r.k_se, more_runs(r.k_se, 0.1 * r.k_nm_per_rad, logs.size()));
   } else if (two && !(r.k_nm_per_rad > 0.5 * design_k && r.k_nm_per_rad < 2.0 * design_k)) {
     why = fmt::format(
         "K {:.4g} N m/rad is {} the design {:.4g} (virtual work through the "

@@ -112,6 +112,12 @@ TEST_CASE("the touchpoint section loads into the pipeline parameters", "[config]
   CHECK(tp.actuator.cam_poly_m[1] == Approx(0.016));
   CHECK(tp.actuator.cam_poly_m[3] == Approx(0.002315));
   CHECK(tp.actuator.operating_cam_rad == Approx(0.6795));
+  // The lever of (2.15), unless the cam's is asked for (T.4).
+  CHECK_FALSE(tp.actuator.lever_follows_cam);
+  const auto lever =
+      load_config_text(mutate("  lever_follows_cam: false", "  lever_follows_cam: true"), kExample);
+  REQUIRE(lever.ok());
+  CHECK(lever.config.pipeline.touchpoint.actuator.lever_follows_cam);
   CHECK(tp.trigger.slip_max_rpm == Approx(300.0));
   CHECK(tp.adaptive.gamma == Approx(0.05));
   CHECK(tp.backstepping.forgetting == Approx(0.99));
@@ -194,6 +200,8 @@ TEST_CASE("touchpoint mistakes are refused at their position", "[config][touchpo
             "for 'actuator.cam_poly_m'");
   one_error(mutate("  operating_cam_rad: 0.6795", "  operating_cam_rad: -1"),
             "expected a positive number for 'actuator.operating_cam_rad'");
+  one_error(mutate("  lever_follows_cam: false", "  lever_follows_cam: 2"),
+            "expected true or false for 'actuator.lever_follows_cam'");
   one_error(mutate("  load_stiffness_nm_per_rad: 0.0398", "  load_stiffness_nm_per_rad: -0.03"),
             "expected a number >= 0 for 'actuator.load_stiffness_nm_per_rad'");
   one_error(mutate("      motor_voltage_max_v: 12.0", "      motor_voltage_max_v: -20.0"),

@@ -74,7 +74,7 @@ TEST_CASE("transient tire (R.1): the Jacobian matches central differences", "[to
   SECTION("below the speed floor of the time constant") {
     check_jacobian(lagging(0.35, 0.25), Vec5(1.2, 1.25, 0.3, 0.02, 0.03), k);
   }
-  SECTION("the implicit step's A tends to I + T_s J") {
+  SECTION("the exponential step's A tends to I + T_s J") {
     const ModelParams m = lagging(0.35, 0.25);
     const double dt = 1e-10;
     const DiscreteTransient d = discretise(m, x, 350.0, k, dt, 0.5);

@@ -28,7 +28,7 @@ grep -qE '^  load_stiffness_nm_per_rad: [0-9.e-]+ ' "$work/bench.yaml" ||
   --out "$work/b3-1.log" >/dev/null 2>&1
 "$tcestd" calibrate-actuator "$work/b3-1.log" -c "$work/vehicle-3.yaml" >"$work/out3.txt" 2>&1 || true
 grep -E "refused: K" "$work/out3.txt" || { echo "FAIL: vehicle 3's one bench run was not refused"; exit 1; }
-runs=$(grep -oE "about [0-9]+ bench runs" "$work/out3.txt" | grep -oE "[0-9]+" | head -1)
+runs=$(grep -oE "about [0-9]+ bench runs" "$work/out3.txt" | grep -oE "[0-9]+" | head -1 || true)
 [ -n "$runs" ] && [ "$runs" -ge 2 ] && [ "$runs" -le 5 ] ||
   { echo "FAIL: the refusal does not say how many bench runs would do (got '${runs:-}')"; exit 1; }
 logs=("$work/b3-1.log")

@@ -39,6 +39,15 @@ TEST_CASE("the lever ratio is the cam's local slope against the tangent's, 1 whe
   CHECK(told.cam_lever_factor(0.64) == Approx(slope(0.64) / slope(kOperatingRad)).epsilon(1e-12));
   CHECK(told.cam_lever_factor(kOperatingRad) == Approx(1.0).epsilon(1e-12));
   CHECK(plain.cam_lever_factor(0.64) == 1.0);
+  // A cam whose slope turns negative beyond its travel (g' = 0.016 - 0.04 p < 0 above 0.4 rad):
+  // there the tangent's lever stands, never a lever of 0 or below.
+  ActuatorParams turning = lever_plant_params(true);
+  turning.cam_poly_m = {0.0, 0.016, -0.02, 0.0};
+  turning.operating_cam_rad = 0.2;
+  const ActuatorModel t(turning);
+  CHECK(t.cam_lever_factor(0.3) == Approx(0.004 / 0.008).epsilon(1e-12));
+  CHECK(t.cam_lever_factor(0.4) == 1.0);
+  CHECK(t.cam_lever_factor(0.6) == 1.0);
 }
 
 TEST_CASE("adaptive: told the lever, a release on a virtual-work plant ends at the touchpoint",

@@ -486,12 +486,12 @@ def main():
         results.sort(key=lambda r: r["n"])
         out += table(results, label)
         for r in results:
-            row = {"set": label.split(" ")[0].lower(), "vehicle": r["n"],
-                   "bench_runs": r.get("bench_runs", 1)}
+            row = {"set": label.split(" ")[0].lower(), "vehicle": r["n"]}
             for key, _, _ in FIGURES:
                 for which in ("design", "calibrated"):
                     v = vehicle_figure(r, key, which)
                     row[f"{key}_{which}"] = "" if v is None else f"{v:.6g}"
+            row["bench_runs"] = r.get("bench_runs", 1)
             per_vehicle.append(row)
         if label.startswith("Judging"):
             judged = (results, label.split(";")[0].replace("(", "").strip())

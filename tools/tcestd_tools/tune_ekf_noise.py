@@ -46,17 +46,20 @@ def calibration_score(a, sets, work):
 def sigma_errors(est_path, truth_path):
     """(error, estimate, published sigma) of T_f on the ticks torque_report.score() scores
     (overtaken and slip together, a gear change's window left out) that have a sigma."""
-    est = {r["t_s"]: r for r in csv.DictReader(open(est_path, newline=""))}
-    truth = list(csv.DictReader(open(truth_path, newline="")))
+    with open(est_path, newline="") as f:
+        est = {r["t_s"]: r for r in csv.DictReader(f)}
+    with open(truth_path, newline="") as f:
+        truth = list(csv.DictReader(f))
     shifting = shift_times(truth)
     errs = []
     for tr in truth:
         e = est.get(tr["t_s"])
         try:
             t_true, t_est, sd = float(tr["t_f_nm"]), float(e["t_f_nm"]), float(e["t_f_sd_nm"])
+            scored = scored_tick(tr)
         except (TypeError, ValueError):
-            continue
-        if scored_tick(tr) and tr["t_s"] not in shifting and math.isfinite(t_est) and sd > 0:
+            continue  # a row without a number (an empty clutch state, a missing estimate)
+        if scored and tr["t_s"] not in shifting and math.isfinite(t_est) and sd > 0:
             errs.append((t_est - t_true, t_est, sd))
     return errs
 

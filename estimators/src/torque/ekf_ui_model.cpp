@@ -1,6 +1,6 @@
 // The EKF-UI's process model: the propulsion model (A.1) corrected, its slip variant and its
-// implicit Euler discretisation (A.2)-(A.8), and the same with the transient tire (R.1)-(R.2)
-// of docs/equations.md as two more states.
+// implicit Euler discretisation (A.2)-(A.8) for the three states; with the transient tire
+// (R.1)-(R.2) of docs/equations.md as two more states, the exponential Euler step.
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>

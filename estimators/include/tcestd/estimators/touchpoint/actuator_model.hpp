@@ -79,9 +79,13 @@ class ActuatorModel {
   }
   /// (1) the lever at theta_2 against the tangent's: l(theta_2)/l(theta_op) with
   /// lever_follows_cam, else 1 (the constant c_f of (2.15)). The load torque of a force F at
-  /// the ball is c_f F times this.
+  /// the ball is c_f F times this. Where the cubic's slope is not positive (beyond the cam's
+  /// travel, where (3.3) no longer describes it) the tangent's lever stands: a lever of 0 or
+  /// below would divide the drive force by 0 or turn it round.
   double cam_lever_factor(double theta2_rad) const {
-    return p_.lever_follows_cam ? ball_per_motor_rad_at_m(theta2_rad) / slope_op_ : 1.0;
+    if (!p_.lever_follows_cam) return 1.0;
+    const double ratio = ball_per_motor_rad_at_m(theta2_rad) / slope_op_;
+    return ratio > 0.0 && std::isfinite(ratio) ? ratio : 1.0;
   }
   /// (rad) theta_2 of the tangent (operating_cam_rad, or the angle of x_c0).
   double operating_cam_rad() const { return theta_op_; }
