@@ -243,7 +243,10 @@ def one_vehicle(n, build, work, quick, layer=None, layer_calibration=False):
             os.remove(bench)
         r = run([tcestd, "calibrate-actuator", *bench_logs, "-c", design, "-o", bench],
                 ok=(0, 3))
-        said = r.stderr + (open(bench).read() if os.path.exists(bench) else "")
+        said = r.stderr
+        if os.path.exists(bench):
+            with open(bench) as f:
+                said += f.read()
         m = re.search(r"about (\d+) bench runs", said)
         want = int(m.group(1)) if m else 0
         if want <= len(bench_logs) or want > MAX_BENCH_RUNS:
@@ -457,9 +460,9 @@ def main():
     out = ["# Accuracy across the vehicle family", "",
            f"`{shown_command('tools/family-report', sys.argv[1:], PATH_OPTIONS)}`; evaluation drives: "
            + ", ".join(f"{s} seed {k}" for s, k in (EVALUATION[:1] if a.quick else EVALUATION))
-           + f"; bench {BENCH[0]} seed {BENCH[1]} (and the next seeds, up to {MAX_BENCH_RUNS} runs, "
-           f"where calibrate-actuator's refusal asks for more runs), calibration drive {CALIBRATION[0]} seed "
-           f"{CALIBRATION[1]}, held back for validation {VALIDATION[0]} seed {VALIDATION[1]}. "
+           + f"; bench {BENCH[0]} seed {BENCH[1]} (and the next seeds, up to {MAX_BENCH_RUNS} "
+           "runs, where calibrate-actuator's refusal asks for more runs), calibration drive "
+           f"{CALIBRATION[0]} seed {CALIBRATION[1]}, held back for validation {VALIDATION[0]} seed {VALIDATION[1]}. "
            "A vehicle's figure is taken over all the ticks of its evaluation drives (an RMS pooled, "
            "sqrt(sum n x^2 / sum n), so a drive weighs by its scored ticks). Each evaluation drive "
            "starts from the learned state (touchpoint, μ table) its configuration's daemon has "

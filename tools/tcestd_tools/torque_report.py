@@ -9,8 +9,9 @@ every model (ctm1, ctm2, ctm3, ekf_ui) through `tcestd replay` with the configur
 `estimators.torque.model` replaced, and scores the estimates against the truth over the
 accelerating ticks with the clutch engaged, as tools/compare-truth does: AMSE (5.32) in N*m
 and RMSE% (4.30)/(5.33), overtaken and slip separately (both without the ticks of a gear
-change's window, scoring.shift_times), with the speed and front radius errors beside them. --set KEY=VALUE replaces the value of KEY in the configuration (SECTION.KEY,
-or a longer path, for a key that occurs in several sections), e.g. --set n_f1_s4_per_m=0.
+change's window, scoring.shift_times), with the speed and front radius errors beside them.
+--set KEY=VALUE replaces the value of KEY in the configuration (SECTION.KEY, or a longer path,
+for a key that occurs in several sections), e.g. --set n_f1_s4_per_m=0.
 --sim-config gives tcsim a different configuration (one whose loader predates a key of the
 estimators' configuration). Other tools call run_drive() and config_for() (tools/tune-ekf-noise).
 """

@@ -22,11 +22,14 @@ import csv
 import statistics
 import sys
 
+from .scoring import time_ns
+
 COLS = ("t_s", "x_b_mm", "x_ct_mm", "motor_v", "slip_rpm", "f_n_n")
 
 
 def read(path):
-    """Rows of the columns above as floats; a row that does not parse names file:line."""
+    """Rows of the columns above, t_s as integer ns (scoring.time_ns), the rest as floats; a
+    row that does not parse names file:line."""
     rows = []
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
@@ -35,8 +38,8 @@ def read(path):
             raise SystemExit(f"{path}:1: expected the truth columns {', '.join(missing)}")
         for line, r in enumerate(reader, start=2):
             try:
-                rows.append(tuple(float(r[c]) for c in COLS))
-            except (TypeError, ValueError):
+                rows.append((time_ns(r[COLS[0]]),) + tuple(float(r[c]) for c in COLS[1:]))
+            except (TypeError, ValueError, ArithmeticError):
                 raise SystemExit(f"{path}:{line}: expected numbers in {', '.join(COLS)}")
     return rows
 
@@ -53,7 +56,7 @@ def passages(rows, band_mm):
             side = new or side
             continue
         side = new
-        dt = rows[k + 1][0] - rows[k - 1][0]
+        dt = (rows[k + 1][0] - rows[k - 1][0]) * 1e-9
         speed = (rows[k + 1][1] - rows[k - 1][1]) / dt if dt > 0 else float("nan")
         near, j = 0, k - 1
         while j >= 0 and abs(rows[j][1] - rows[j][2]) <= band_mm:
@@ -71,7 +74,7 @@ def slow_loaded_ticks(rows, slow):
     to `slow` mm/s, those of them with |slip| > 5 rpm)."""
     n = n_slip = 0
     for k in range(1, len(rows) - 1):
-        dt = rows[k + 1][0] - rows[k - 1][0]
+        dt = (rows[k + 1][0] - rows[k - 1][0]) * 1e-9
         if dt <= 0 or rows[k][5] <= 0.0:
             continue
         v = (rows[k + 1][1] - rows[k - 1][1]) / dt
@@ -101,7 +104,7 @@ def main(argv=None):
         ps = passages(rows, band)
         print(f"{path}: {len(ps)} passages through the true touchpoint (t from the first row)")
         for p in ps:
-            print(f"  t {p['t'] - rows[0][0]:7.2f} s  {p['dir']:7s}  ball {p['speed']:+7.2f} mm/s  "
+            print(f"  t {(p['t'] - rows[0][0]) * 1e-9:7.2f} s  {p['dir']:7s}  ball {p['speed']:+7.2f} mm/s  "
                   f"motor {p['u']:+6.2f} V  |slip| {p['slip']:7.1f} rpm  "
                   f"{p['near']} ticks within {band:g} mm")
         for d in ("apply", "release"):

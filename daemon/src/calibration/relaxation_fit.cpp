@@ -141,17 +141,16 @@ bool choose_relaxation_by_replay(const config::Config& c, const CalibrateOptions
     return true;
   }
   bool ticks_ok = true;
-  const auto at = with_relaxation;
   // The front fit on the replay at sigma, on `ticks` when given (else on its own selection).
   auto front_at = [&](double sigma, const std::vector<char>* ticks, FrontResidual& front) {
     std::vector<Row> rows;
-    if (!d.replay(at(cc, sigma), rows)) {
+    if (!d.replay(with_relaxation(cc, sigma), rows)) {
       ticks_ok = false;
       return;
     }
     CalibrateReport trial = out;
     double a_ref = 0.0;
-    fit_four_wheel(at(c, sigma), opt, rows, trial, a_ref, &front, ticks);
+    fit_four_wheel(with_relaxation(c, sigma), opt, rows, trial, a_ref, &front, ticks);
   };
   // One tick set and one model at every sigma: the ticks the fit selects at sigma 0, and the
   // front model it accepts there; a trial that cannot run on every one of those ticks is left

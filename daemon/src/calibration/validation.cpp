@@ -20,11 +20,10 @@ bool scored_tick(const Row& r, bool held, bool shifting) {
 // The published T_f against the torque reference over the (4.30) window: every scored tick
 // for the RMS error, those with |T_ref| >= 20 N m for the relative one (a near-zero
 // denominator), as tools/compare-truth scores it.
-TorqueScore score(const std::vector<Row>& rows, bool held) {
+TorqueScore score(const std::vector<Row>& rows, const std::vector<char>& shifting, bool held) {
   TorqueScore s;
   double e2 = 0.0, rel2 = 0.0;
   std::size_t n_rel = 0;
-  const std::vector<char> shifting = gear_change_window(rows);
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Row& r = rows[k];
     if (!scored_tick(r, held, shifting[k])) continue;
@@ -44,9 +43,9 @@ TorqueScore score(const std::vector<Row>& rows, bool held) {
 // The 95th percentile of a_x over the ticks score() scores (held back or fitted): how far the
 // held-back ticks reach beyond the accelerations the fits saw ((4.19) is a quadratic in a_x,
 // extrapolated there).
-double scored_accel_p95(const std::vector<Row>& rows, bool held) {
+double scored_accel_p95(const std::vector<Row>& rows, const std::vector<char>& shifting,
+                        bool held) {
   std::vector<double> a;
-  const std::vector<char> shifting = gear_change_window(rows);
   for (std::size_t k = 0; k < rows.size(); ++k)
     if (scored_tick(rows[k], held, shifting[k])) a.push_back(rows[k].a);
   if (a.empty()) return 0.0;
@@ -190,9 +189,12 @@ bool validate_held_back(const config::Config& cc, const CalibrateOptions& opt, D
   std::vector<Row> chain;
   if (!d.replay(cc, chain)) return false;
   v.what = held_back_ticks(opt, d);
-  v.fitted = score(chain, false);
-  v.held_back = score(chain, true);
-  v.held_back_design = score(d.rows, true);
+  // The replays share their ticks and inputs (d.replay checks the ticks), so one gear-change
+  // window serves both.
+  const std::vector<char> shifting = gear_change_window(chain);
+  v.fitted = score(chain, shifting, false);
+  v.held_back = score(chain, shifting, true);
+  v.held_back_design = score(d.rows, shifting, true);
   if (v.held_back.ticks < opt.min_ticks || v.fitted.ticks < opt.min_ticks) {
     v.note = fmt::format("not possible: {} scored ticks held back, {} fitted, {} needed",
                          v.held_back.ticks, v.fitted.ticks, opt.min_ticks);
@@ -209,7 +211,7 @@ bool validate_held_back(const config::Config& cc, const CalibrateOptions& opt, D
   v.note += fmt::format(
       "; a_x 95th percentile of the scored ticks {:.2f} m/s^2 held "
       "back, {:.2f} m/s^2 fitted",
-      scored_accel_p95(chain, true), scored_accel_p95(chain, false));
+      scored_accel_p95(chain, shifting, true), scored_accel_p95(chain, shifting, false));
   if (!v.refused) return true;
   // Worse than the design values is the reason named first: it says the calibration would do
   // harm, where far above the fitted ticks says only that it does not carry.

@@ -351,11 +351,11 @@ EkfUiOutput EkfUi::step_unknown_input(FilterState<N>& fs, const EkfUiInput& in, 
 // fourth state. z_k = [x_k, u_1,k-1] holds the input of the interval that ended at the last
 // measurement (the same timing as the unknown-input estimate); the interval's input is
 // u_1,k = u_1,k-1 + eta, var(eta) = q_T, and x_k+1 = f(x_k, u_1,k) with the discretised model
-// (A.1)-(A.3) (the implicit step for three states, the exponential one for five): linearised, x_k+1
-// = f(x_k, u_1,k-1) + B eta, so z_p = [f(x, u_old), u_old], A_z = [[A, B], [0, 1]], P_p = A_z P
-// A_z^T + diag(W, 0)
-// + q_T Gamma Gamma^T with Gamma = [B; 1]. Then the ordinary EKF correction (Joseph form).
-// As q_T -> infinity the prior on u_1,k is flat and the filter is the unknown-input one.
+// (A.1)-(A.3) (the implicit step for three states, the exponential one for five): linearised,
+// x_k+1 = f(x_k, u_1,k-1) + B eta, so z_p = [f(x, u_old), u_old], A_z = [[A, B], [0, 1]],
+// P_p = A_z P A_z^T + diag(W, 0) + q_T Gamma Gamma^T with Gamma = [B; 1]. Then the ordinary EKF
+// correction (Joseph form). As q_T -> infinity the prior on u_1,k is flat and the filter is the
+// unknown-input one.
 template <int N>
 EkfUiOutput EkfUi::step_random_walk(FilterState<N>& fs, const EkfUiInput& in, double dt,
                                     EkfUiOutput out) {

@@ -13,10 +13,48 @@ namespace tcestd::est {
 
 namespace ekf_ui {
 
+namespace {
+
+// What both tire models share at the speed v_c: the resistances (5.6), F_a + F_ro =
+// (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g, and their slope; the rolling moments at the
+// wheels when (4.7) acts there instead (docs/torque.md); the differentials' efficiencies:
+// eta i_d T reaches the wheels.
+struct BodyLoads {
+  double res = 0.0, dres_dv = 0.0;  ///< (N), (N s/m)
+  double m_f = 0.0, m_r = 0.0;      ///< (N m) rolling moments at the front and rear wheels
+  double ef = 0.0, er = 0.0;        ///< (1) eta_d i_d, front and rear
+};
+
+BodyLoads body_loads(const VehicleParams& p, const KnownInputs& k, double v) {
+  BodyLoads b;
+  b.res = 0.5 * p.drag_product_kg_per_m * v * v +
+          (p.rolling_a + p.rolling_b_s2_per_m2 * v * v) * p.mass_kg * p.gravity_mps2;
+  b.dres_dv =
+      p.drag_product_kg_per_m * v + 2.0 * p.rolling_b_s2_per_m2 * p.mass_kg * p.gravity_mps2 * v;
+  b.m_f = (p.front_rolling_a_n + p.front_rolling_b_n_s2_per_m2 * v * v) * k.r_ef_m;
+  b.m_r = (p.rear_rolling_a_n + p.rear_rolling_b_n_s2_per_m2 * v * v) * k.r_er_m;
+  b.ef = p.front_diff_efficiency * p.front_diff_ratio;
+  b.er = p.rear_diff_efficiency * p.rear_diff_ratio;
+  return b;
+}
+
+// The rows w_f, w_r, v_c of eq. (A.1), corrected (row 1 with the front radius r_fef,
+// docs/equations.md "Slips in the text"), for the tire forces f_fc, f_r:
+// J_f w_f' = T_f i_fd - F_fc r_fef (5.2), (5.1) and (5.3) at the rear, (5.6)-(5.7) for v_c
+// (the grade in W).
+Vec3 body_rates(const VehicleParams& p, const KnownInputs& k, const BodyLoads& b, double t_f_nm,
+                double f_fc, double f_r) {
+  return Vec3((t_f_nm * b.ef - f_fc * k.r_ef_m - b.m_f) / p.front_inertia_kgm2,
+              ((k.t_to_nm - t_f_nm) * b.er - f_r * k.r_er_m - b.m_r) / p.rear_inertia_kgm2,
+              (f_fc + f_r - b.res) / p.mass_kg);
+}
+
+}  // namespace
+
 Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const KnownInputs& k,
                     double dt_s, double floor_wheel_radps) {
   const double jf = m.vehicle.front_inertia_kgm2, jr = m.vehicle.rear_inertia_kgm2;
-  const double ifd = m.vehicle.front_diff_ratio, ird = m.vehicle.rear_diff_ratio;
+  const double ifd = m.vehicle.front_diff_ratio;
   const double cf = m.vehicle.stiffness_front_n, cr = m.vehicle.stiffness_rear_n;
   const double mass = m.vehicle.mass_kg;
   const double rf = k.r_ef_m, rr = k.r_er_m;
@@ -29,28 +67,9 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   // Tire forces (5.4)-(5.5): F_fc = C_f (1 - v_c / v_fc), F_r = C_r (1 - v_c / (r_ref w_r)).
   const double f_fc = cf * (1.0 - v / (rf * wf_s));
   const double f_r = cr * (1.0 - v / (rr * wr));
-  // Resistances (5.6): F_a + F_ro = (C_a rho_a A_a / 2) v^2 + (a_r + b_r v^2) m g.
-  const double res =
-      0.5 * m.vehicle.drag_product_kg_per_m * v * v +
-      (m.vehicle.rolling_a + m.vehicle.rolling_b_s2_per_m2 * v * v) * mass * m.vehicle.gravity_mps2;
-  const double dres_dv = m.vehicle.drag_product_kg_per_m * v +
-                         2.0 * m.vehicle.rolling_b_s2_per_m2 * mass * m.vehicle.gravity_mps2 * v;
-  // Rolling moments at the wheels when (4.7) acts there instead (docs/torque.md), and the
-  // differentials' efficiencies: eta i_d T reaches the wheels.
-  const double m_f =
-      (m.vehicle.front_rolling_a_n + m.vehicle.front_rolling_b_n_s2_per_m2 * v * v) * rf;
-  const double m_r =
-      (m.vehicle.rear_rolling_a_n + m.vehicle.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
-  const double ef = m.vehicle.front_diff_efficiency * ifd,
-               er = m.vehicle.rear_diff_efficiency * ird;
-
-  // eq. (A.1), corrected: row 1 uses the front radius r_fef, row 3 divides x3/x1 and x3/x2 by
-  // the radii as (A.7) does (docs/equations.md "Slips in the text").
-  // Row 1: J_f w_f' = T_f i_fd - F_fc r_fef (5.2).
-  Vec3 xdot;
-  xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;
-  xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
-  xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7), grade in W
+  const BodyLoads b = body_loads(m.vehicle, k, v);
+  // eq. (A.1), corrected; row 3 divides x3/x1 and x3/x2 by the radii as (A.7) does.
+  const Vec3 xdot = body_rates(m.vehicle, k, b, t_f_nm, f_fc, f_r);
 
   // Jacobian of (A.1), (A.5)-(A.7) divided by T_s, with x1 replaced by x1 + s in the slip variant.
   Mat3 j = Mat3::Zero();
@@ -60,8 +79,8 @@ Discrete discretise(const ModelParams& m, const Vec3& x, double t_f_nm, const Kn
   j(kWr, kVc) = cr / (jr * wr) - 2.0 * m.vehicle.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
   j(kVc, kWf) = cf * v / (mass * rf * wf_s * wf_s);
   j(kVc, kWr) = cr * v / (mass * rr * wr * wr);
-  j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - dres_dv / mass;
-  const Vec3 b_c(ef / jf, -er / jr, 0.0);  // (A.8) divided by T_s
+  j(kVc, kVc) = -cf / (mass * rf * wf_s) - cr / (mass * rr * wr) - b.dres_dv / mass;
+  const Vec3 b_c(b.ef / jf, -b.er / jr, 0.0);  // (A.8) divided by T_s
 
   // Discretisation. (A.2)-(A.3) is forward Euler, x+ = x + T_s f_c, A = I + T_s J. The wheel
   // slip modes have time constants J w / (C r) of a fraction of a millisecond, so at
@@ -130,7 +149,7 @@ TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_n
   const VehicleParams& p = m.vehicle;
   const double jf = p.front_inertia_kgm2, jr = p.rear_inertia_kgm2;
   const double cf = p.stiffness_front_n, cr = p.stiffness_rear_n;
-  const double mass = p.mass_kg, g = p.gravity_mps2;
+  const double mass = p.mass_kg;
   const double rf = k.r_ef_m, rr = k.r_er_m;
   const double sig_f = p.relaxation_length_front_m, sig_r = p.relaxation_length_rear_m;
   const bool lag_f = sig_f > 0.0, lag_r = sig_r > 0.0;  // else the axle's lambda' is inert
@@ -141,30 +160,20 @@ TransientRates transient_rates(const ModelParams& m, const Vec5& x, double t_f_n
   // (R.1): F_i = C_i lambda'_i where the axle relaxes, the text's C_i lambda_i (5.4)-(5.5) else.
   const double f_fc = cf * (lag_f ? x[kLf] : lam[0].lam);
   const double f_r = cr * (lag_r ? x[kLr] : lam[1].lam);
-  // Resistances (5.6), rolling moments at the wheels and the differentials' efficiencies, as
-  // in discretise.
-  const double res = 0.5 * p.drag_product_kg_per_m * v * v +
-                     (p.rolling_a + p.rolling_b_s2_per_m2 * v * v) * mass * g;
-  const double dres_dv = p.drag_product_kg_per_m * v + 2.0 * p.rolling_b_s2_per_m2 * mass * g * v;
-  const double m_f = (p.front_rolling_a_n + p.front_rolling_b_n_s2_per_m2 * v * v) * rf;
-  const double m_r = (p.rear_rolling_a_n + p.rear_rolling_b_n_s2_per_m2 * v * v) * rr;
-  const double ef = p.front_diff_efficiency * p.front_diff_ratio;
-  const double er = p.rear_diff_efficiency * p.rear_diff_ratio;
+  const BodyLoads b = body_loads(p, k, v);
   // (R.1)'s rate |v| / sigma, with |v| floored, and its derivative in v.
   const double speed = std::max(std::fabs(v), kMinRelaxationSpeedMps);
   const double dspeed_dv = std::fabs(v) > kMinRelaxationSpeedMps ? std::copysign(1.0, v) : 0.0;
 
   TransientRates r;
-  r.xdot[kWf] = (t_f_nm * ef - f_fc * rf - m_f) / jf;               // (5.2)
-  r.xdot[kWr] = ((k.t_to_nm - t_f_nm) * er - f_r * rr - m_r) / jr;  // (5.1), (5.3)
-  r.xdot[kVc] = (f_fc + f_r - res) / mass;                          // (5.6)-(5.7)
-  r.b << ef / jf, -er / jr, 0.0, 0.0, 0.0;                          // (A.8) divided by T_s
+  r.xdot.head<kNx>() = body_rates(p, k, b, t_f_nm, f_fc, f_r);
+  r.b << b.ef / jf, -b.er / jr, 0.0, 0.0, 0.0;  // (A.8) divided by T_s
 
   Mat5& j = r.j;
   j.setZero();
   j(kWf, kVc) = -2.0 * p.front_rolling_b_n_s2_per_m2 * v * rf / jf;
   j(kWr, kVc) = -2.0 * p.rear_rolling_b_n_s2_per_m2 * v * rr / jr;
-  j(kVc, kVc) = -dres_dv / mass;
+  j(kVc, kVc) = -b.dres_dv / mass;
   axle_terms(r, Axle{kWf, kLf, cf, rf, jf, sig_f, lam[0]}, x, mass, speed, dspeed_dv);
   axle_terms(r, Axle{kWr, kLr, cr, rr, jr, sig_r, lam[1]}, x, mass, speed, dspeed_dv);
   return r;

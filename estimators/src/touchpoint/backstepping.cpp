@@ -122,17 +122,19 @@ double DeadbeatBackstepping::known_load_nm(double x1, double x2, double x3, Outp
   // The lever beyond c_f on the whole force at the ball, as in the adaptive scheme
   // (docs/touchpoint.md "The lever follows the cam").
   const double lever = model_.cam_lever_factor(x1 / a.reduction_ratio);
-  if (p_.friction.model == BallRampFrictionModel::kNone)
-    return lever != 1.0 ? knee_nm + (lever - 1.0) * c_f * f_n : knee_nm;
-  const double f_a = (a.motor_inertia_kgm2 * x3 - a.motor_damping_nms * x2) / (lever * c_f);
-  const BallRampFrictionResult fr =
-      friction_.force(x2 * model_.ball_per_motor_rad_at_m(x1 / a.reduction_ratio), f_n, f_n - f_a);
-  if (out) {
-    out->f_f_n = fr.f_f_n;
-    out->branch = fr.branch;
+  double known = knee_nm, f_f = 0.0;
+  if (p_.friction.model != BallRampFrictionModel::kNone) {
+    const double f_a = (a.motor_inertia_kgm2 * x3 - a.motor_damping_nms * x2) / (lever * c_f);
+    const BallRampFrictionResult fr = friction_.force(
+        x2 * model_.ball_per_motor_rad_at_m(x1 / a.reduction_ratio), f_n, f_n - f_a);
+    if (out) {
+      out->f_f_n = fr.f_f_n;
+      out->branch = fr.branch;
+    }
+    f_f = fr.f_f_n;
+    known = c_f * f_f + knee_nm;
   }
-  const double known = c_f * fr.f_f_n + knee_nm;
-  return lever != 1.0 ? known + (lever - 1.0) * c_f * (f_n + fr.f_f_n) : known;
+  return lever != 1.0 ? known + (lever - 1.0) * c_f * (f_n + f_f) : known;
 }
 
 void DeadbeatBackstepping::update(double eps, double phi, Output* out) {
